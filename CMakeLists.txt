@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.20)
+project(nearfield VERSION 0.1.0 LANGUAGES CXX)
+
+# Release with debug info unless the caller chose otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(NEARFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(NEARFIELD_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(NEARFIELD_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(NEARFIELD_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+
+include(cmake/NearfieldHelpers.cmake)
+
+if(NEARFIELD_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenEXR 3 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+
+add_subdirectory(format)
+add_subdirectory(sdk)
+add_subdirectory(cli)
+
+if(NEARFIELD_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(NEARFIELD_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()
+
+# Package config so that other projects can find_package(nearfield CONFIG).
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/nearfieldConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/nearfieldConfig.cmake
+    INSTALL_DESTINATION ${NEARFIELD_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/nearfieldConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+install(EXPORT nearfieldTargets NAMESPACE nearfield:: DESTINATION ${NEARFIELD_CMAKE_DIR})
+install(FILES ${PROJECT_BINARY_DIR}/nearfieldConfig.cmake
+              ${PROJECT_BINARY_DIR}/nearfieldConfigVersion.cmake
+        DESTINATION ${NEARFIELD_CMAKE_DIR})

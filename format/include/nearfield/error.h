@@ -1,0 +1,43 @@
+#pragma once
+/// \file error.h
+/// The one exception hierarchy of nearfield. Library code throws these; only a
+/// program's main() turns them into exit codes (a library must never exit or abort:
+/// it would kill a Python interpreter hosting it).
+
+#include <stdexcept>
+#include <string>
+
+namespace nearfield {
+
+/// Base class of every error nearfield throws. Carries the file (may be empty), the
+/// field that was wrong (may be empty), what was expected and what was found, and a
+/// full human-readable message in what().
+class Error : public std::runtime_error {
+public:
+    Error(const std::string& message, std::string file = {}, std::string field = {},
+          std::string expected = {}, std::string found = {});
+
+    const std::string& file() const noexcept { return m_file; }
+    const std::string& field() const noexcept { return m_field; }
+    const std::string& expected() const noexcept { return m_expected; }
+    const std::string& found() const noexcept { return m_found; }
+
+    /// Compose "file 'F': field 'X': expected E, found V: message" from the parts that
+    /// are present.
+    static std::string compose(const std::string& message, const std::string& file,
+                               const std::string& field, const std::string& expected,
+                               const std::string& found);
+
+private:
+    std::string m_file, m_field, m_expected, m_found;
+};
+
+/// A caller passed a value outside a function's documented domain.
+class InvalidArgument : public Error {
+public:
+    InvalidArgument(const std::string& field, const std::string& expected,
+                    const std::string& found)
+        : Error("invalid argument", {}, field, expected, found) {}
+};
+
+}  // namespace nearfield

@@ -1,1 +1,4 @@
-
+# Benchmarks: never part of ctest's default run. Each prints a table; scripts/bench runs all.
+add_executable(bench_dual bench_dual.cpp)
+target_link_libraries(bench_dual PRIVATE nearfield::sdk)
+nearfield_warnings(bench_dual)

@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "nearfield/error.h"
+#include "nearfield/format/nfl_io.h"
 
 namespace {
 
@@ -14,8 +17,96 @@ int usage(std::FILE* to) {
     std::fprintf(to,
                  "usage: nearfield <command> [options]\n"
                  "commands:\n"
-                 "  version                      print the version\n");
+                 "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
+                 "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
+                 "  version                  print the version\n");
     return to == stdout ? 0 : 2;
+}
+
+nlohmann::json basis_json(const nearfield::BasisInfo& b) {
+    return {{"degree", b.degree},
+            {"spacing_m", {b.spacing_m[0], b.spacing_m[1]}},
+            {"count", {b.count[0], b.count[1]}},
+            {"origin_m", {b.origin_m[0], b.origin_m[1]}}};
+}
+
+int cmd_info(const std::vector<std::string>& args) {
+    std::string file;
+    bool json = false;
+    for (const auto& a : args) {
+        if (a == "--json") json = true;
+        else if (file.empty() && a.rfind("--", 0) != 0) file = a;
+        else throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", a);
+    }
+    if (file.empty()) throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", "no file");
+    const nearfield::NflHeader h = nearfield::read_nfl_header(file);
+    nlohmann::json j;
+    j["file"] = file;
+    j["format_version"] = h.version;
+    j["configuration"] = nearfield::to_string(h.configuration);
+    j["channels"] = h.channels;
+    if (!h.wavelengths_nm.empty()) j["wavelengths_nm"] = h.wavelengths_nm;
+    j["units"] = nearfield::to_string(h.units);
+    j["flux_unit"] = h.units == nearfield::Units::Radiometric ? "W" : "lm";
+    if (h.flux.size() == 1) j["flux"] = h.flux[0];
+    else j["flux"] = h.flux;
+    j["basis_s"] = basis_json(h.basis_s);
+    j["basis_m"] = basis_json(h.basis_m);
+    if (h.configuration == nearfield::Configuration::Planar) {
+        j["plane_s_z_m"] = h.planar.s_z_m;
+        j["plane_m_z_m"] = h.planar.m_z_m;
+    } else {
+        const auto& c = h.cylindrical;
+        j["cylinder"] = {{"axis_origin_m", c.axis_origin_m}, {"axis_direction", c.axis_direction},
+                         {"angular_origin", c.angular_origin}, {"radius_s_m", c.radius_s_m},
+                         {"radius_m_m", c.radius_m_m}};
+    }
+    j["sample_type"] = h.sample_type == nearfield::SampleType::Half ? "half" : "float32";
+    j["scale"] = h.scale;
+    j["mosaic"] = {h.mosaic_width(), h.mosaic_height()};
+    j["provenance"] = {{"software", h.provenance.software},
+                       {"manifest_hash", h.provenance.manifest_hash},
+                       {"dual_method", h.provenance.dual_method},
+                       {"dual_taps", h.provenance.dual_taps},
+                       {"created_utc", h.provenance.created_utc}};
+    j["checksum"] = h.checksum;
+    if (json) {
+        std::cout << j.dump(2) << "\n";
+        return 0;
+    }
+    std::printf("%s: nearfield format v%d, %s, units %s\n", file.c_str(), h.version,
+                nearfield::to_string(h.configuration), nearfield::to_string(h.units));
+    if (h.configuration == nearfield::Configuration::Planar)
+        std::printf("  planes: S at z = %g m, M at z = %g m\n", h.planar.s_z_m, h.planar.m_z_m);
+    else
+        std::printf("  cylinders: R_S = %g m, R_M = %g m\n", h.cylindrical.radius_s_m, h.cylindrical.radius_m_m);
+    for (const auto& [name, b] : {std::pair{"S", &h.basis_s}, std::pair{"M", &h.basis_m}})
+        std::printf("  basis %s: degree %d, %lld x %lld functions, spacing %g x %g m, origin (%g, %g) m\n", name,
+                    b->degree, (long long)b->count[0], (long long)b->count[1], b->spacing_m[0], b->spacing_m[1],
+                    b->origin_m[0], b->origin_m[1]);
+    for (std::size_t c = 0; c < h.channels.size(); ++c)
+        std::printf("  flux %s: %.6g %s\n", h.channels[c].c_str(), h.flux[c],
+                    h.units == nearfield::Units::Radiometric ? "W" : "lm");
+    std::printf("  storage: %s, mosaic %lld x %lld, %s\n", j["sample_type"].get<std::string>().c_str(),
+                (long long)h.mosaic_width(), (long long)h.mosaic_height(), h.checksum.c_str());
+    std::printf("  provenance: %s, dual %s%s, created %s\n", h.provenance.software.c_str(),
+                h.provenance.dual_method.c_str(),
+                h.provenance.dual_taps ? (" K=" + std::to_string(h.provenance.dual_taps)).c_str() : "",
+                h.provenance.created_utc.c_str());
+    return 0;
+}
+
+int cmd_check(const std::vector<std::string>& args) {
+    if (args.size() != 1) throw nearfield::InvalidArgument("check", "exactly one FILE.nfl", std::to_string(args.size()) + " arguments");
+    try {
+        const nearfield::NflFile f = nearfield::read_nfl(args[0]);
+        std::printf("ok: %s (%lld coefficients, %s)\n", args[0].c_str(),
+                    (long long)f.coefficients.data.size(), f.header.checksum.c_str());
+        return 0;
+    } catch (const nearfield::Error& e) {
+        std::printf("invalid: %s\n", e.what());
+        return 1;
+    }
 }
 
 }  // namespace
@@ -30,11 +121,10 @@ int main(int argc, char** argv) {
             std::printf("nearfield %s\n", NEARFIELD_VERSION);
             return 0;
         }
+        if (cmd == "info") return cmd_info(args);
+        if (cmd == "check") return cmd_check(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
-    } catch (const nearfield::Error& e) {
-        std::fprintf(stderr, "nearfield %s: %s\n", cmd.c_str(), e.what());
-        return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "nearfield %s: %s\n", cmd.c_str(), e.what());
         return 1;

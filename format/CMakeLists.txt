@@ -1,2 +1,8 @@
-nearfield_library(format SOURCES src/error.cpp)
+nearfield_library(format SOURCES
+    src/error.cpp
+    src/format_error.cpp
+    src/checksum.cpp
+    src/attributes.cpp
+    src/streams.cpp
+    src/nfl_io.cpp)
 target_link_libraries(nearfield_format PUBLIC OpenEXR::OpenEXR)

@@ -11,4 +11,38 @@ add_executable(test_sdk
     sdk/test_dual.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
 nearfield_warnings(test_sdk)
-catch_discover_tests(test_sdk)
+catch_discover_tests(test_sdk TEST_SPEC "~[large]")
+catch_discover_tests(test_sdk TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+
+add_executable(test_format
+    format/test_nfl_io.cpp
+    format/test_corrupt_corpus.cpp)
+target_link_libraries(test_format PRIVATE nearfield::format nearfield_test_main)
+target_compile_definitions(test_format PRIVATE
+    NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+nearfield_warnings(test_format)
+catch_discover_tests(test_format TEST_SPEC "~[large]~[sample]")
+catch_discover_tests(test_format TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+
+# The corrupt corpus generator (scripts/make-corrupt-corpus); not run by ctest.
+add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)
+target_link_libraries(make_corrupt_corpus PRIVATE nearfield::format)
+
+# Command-line contract (DESIGN §7) on a sample file written by a fixture.
+add_test(NAME "cli: write sample" COMMAND test_format "[sample]")
+set_tests_properties("cli: write sample" PROPERTIES FIXTURES_SETUP sample_nfl)
+set(sample ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl)
+add_test(NAME "cli: check accepts a valid file" COMMAND nearfield_cli check ${sample})
+set_tests_properties("cli: check accepts a valid file" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "^ok: .*sample.nfl \\(72 coefficients, crc32c:[0-9a-f]+\\)")
+add_test(NAME "cli: check rejects a corrupt file with one line"
+    COMMAND nearfield_cli check ${PROJECT_SOURCE_DIR}/tests/data/corrupt/bitflip_last_coefficient.nfl)
+set_tests_properties("cli: check rejects a corrupt file with one line" PROPERTIES WILL_FAIL ON)
+add_test(NAME "cli: check message names the problem"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> check ${PROJECT_SOURCE_DIR}/tests/data/corrupt/degree_12.nfl; test $? -eq 1")
+set_tests_properties("cli: check message names the problem" PROPERTIES
+    PASS_REGULAR_EXPRESSION "invalid: BadValue: file .*degree_12.nfl': field 'nearfield.basis_s.degree': degree out of range: expected 0…9, found 12")
+add_test(NAME "cli: info --json has the contract fields" COMMAND nearfield_cli info ${sample} --json)
+set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
+

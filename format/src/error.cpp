@@ -22,4 +22,12 @@ Error::Error(const std::string& message, std::string file, std::string field,
       m_expected(std::move(expected)),
       m_found(std::move(found)) {}
 
+Error::Error(const std::string& kind, const std::string& message, std::string file,
+             std::string field, std::string expected, std::string found)
+    : std::runtime_error(kind + ": " + compose(message, file, field, expected, found)),
+      m_file(std::move(file)),
+      m_field(std::move(field)),
+      m_expected(std::move(expected)),
+      m_found(std::move(found)) {}
+
 }  // namespace nearfield

@@ -16,13 +16,16 @@ class Error : public std::runtime_error {
 public:
     Error(const std::string& message, std::string file = {}, std::string field = {},
           std::string expected = {}, std::string found = {});
+    /// Same, with a leading kind ("BadValue") before the composed message.
+    Error(const std::string& kind, const std::string& message, std::string file, std::string field,
+          std::string expected, std::string found);
 
     const std::string& file() const noexcept { return m_file; }
     const std::string& field() const noexcept { return m_field; }
     const std::string& expected() const noexcept { return m_expected; }
     const std::string& found() const noexcept { return m_found; }
 
-    /// Compose "file 'F': field 'X': expected E, found V: message" from the parts that
+    /// Compose "file 'F': field 'X': message: expected E, found V" from the parts that
     /// are present.
     static std::string compose(const std::string& message, const std::string& file,
                                const std::string& field, const std::string& expected,

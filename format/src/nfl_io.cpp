@@ -1,0 +1,580 @@
+#include "nearfield/format/nfl_io.h"
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
+#include <OpenEXR/ImfVersion.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "attributes.h"
+#include "nearfield/format/checksum.h"
+#include "streams.h"
+
+namespace nearfield {
+
+const char* to_string(Configuration c) noexcept {
+    return c == Configuration::Planar ? "planar" : "cylindrical";
+}
+const char* to_string(Units u) noexcept {
+    return u == Units::Radiometric ? "radiometric" : "photometric";
+}
+std::string channel_set_name(const std::vector<std::string>& channels) {
+    if (channels == std::vector<std::string>{"Y"}) return "Y";
+    if (channels == std::vector<std::string>{"R", "G", "B"}) return "R,G,B";
+    return "spectral";
+}
+
+namespace {
+
+using E = FormatErrorCode;
+
+// Shortest decimal that reads back as the same double (0.0455, not 0.045499999999999999).
+std::string num(double v) {
+    char buf[40];
+    for (int prec = 6; prec <= 17; ++prec) {
+        std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (std::strtod(buf, nullptr) == v || !std::isfinite(v)) break;
+    }
+    return buf;
+}
+std::string pair(const std::array<double, 2>& a) { return "(" + num(a[0]) + ", " + num(a[1]) + ")"; }
+
+bool finite_all(std::initializer_list<double> v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+// Overflow-safe product; false on overflow.
+bool mul(std::uint64_t a, std::uint64_t b, std::uint64_t& out) {
+    return !__builtin_mul_overflow(a, b, &out);
+}
+
+constexpr std::int64_t kMaxCountPerAxis = 1 << 24;
+
+void validate_basis(const BasisInfo& b, const std::string& prefix, const std::string& file) {
+    if (b.degree < 0 || b.degree > 9)
+        throw FormatError(E::BadValue, "degree out of range", file, prefix + ".degree", "0…9",
+                          std::to_string(b.degree));
+    if (!finite_all({b.spacing_m[0], b.spacing_m[1]}) || !(b.spacing_m[0] > 0) || !(b.spacing_m[1] > 0))
+        throw FormatError(E::BadValue, "spacing must be positive", file, prefix + ".spacing_m",
+                          "finite values > 0", pair(b.spacing_m));
+    if (!finite_all({b.origin_m[0], b.origin_m[1]}))
+        throw FormatError(E::BadValue, "origin must be finite", file, prefix + ".origin_m",
+                          "finite values", pair(b.origin_m));
+    for (int a = 0; a < 2; ++a)
+        if (b.count[std::size_t(a)] < 1 || b.count[std::size_t(a)] > kMaxCountPerAxis)
+            throw FormatError(E::BadValue, "count out of range", file, prefix + ".count",
+                              "1…" + std::to_string(kMaxCountPerAxis) + " per axis",
+                              "(" + std::to_string(b.count[0]) + ", " + std::to_string(b.count[1]) + ")");
+}
+
+void validate_geometry(const NflHeader& h, const std::string& file) {
+    for (double v : h.luminaire_to_world)
+        if (!std::isfinite(v))
+            throw FormatError(E::BadValue, "transform must be finite", file,
+                              "nearfield.frame.luminaire_to_world", "finite entries", num(v));
+    const auto& t = h.luminaire_to_world;
+    if (t[12] != 0 || t[13] != 0 || t[14] != 0 || t[15] != 1)
+        throw FormatError(E::BadValue, "transform must be affine", file,
+                          "nearfield.frame.luminaire_to_world", "last row (0, 0, 0, 1)",
+                          "(" + num(t[12]) + ", " + num(t[13]) + ", " + num(t[14]) + ", " + num(t[15]) + ")");
+    if (h.configuration == Configuration::Planar) {
+        const auto& p = h.planar;
+        if (!finite_all({p.s_z_m, p.m_z_m}))
+            throw FormatError(E::BadValue, "plane positions must be finite", file,
+                              "nearfield.planar", "finite z_S, z_M",
+                              "z_S = " + num(p.s_z_m) + ", z_M = " + num(p.m_z_m));
+        if (!(p.m_z_m > p.s_z_m))
+            throw FormatError(E::BadValue, "the M plane must lie beyond the S plane", file,
+                              "nearfield.planar.m_z_m", "z_M > z_S = " + num(p.s_z_m), num(p.m_z_m));
+        return;
+    }
+    const auto& c = h.cylindrical;
+    auto norm = [](const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    auto tri = [](const std::array<double, 3>& v) { return "(" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + ")"; };
+    for (const auto& [name, v] : {std::pair{"axis_origin_m", &c.axis_origin_m},
+                                  std::pair{"axis_direction", &c.axis_direction},
+                                  std::pair{"angular_origin", &c.angular_origin}})
+        if (!finite_all({(*v)[0], (*v)[1], (*v)[2]}))
+            throw FormatError(E::BadValue, "vector must be finite", file,
+                              std::string("nearfield.cylinder.") + name, "finite components", tri(*v));
+    if (std::fabs(norm(c.axis_direction) - 1.0) > 1e-9)
+        throw FormatError(E::BadValue, "axis direction must be a unit vector", file,
+                          "nearfield.cylinder.axis_direction", "length 1", tri(c.axis_direction));
+    const double dot = c.axis_direction[0] * c.angular_origin[0] + c.axis_direction[1] * c.angular_origin[1] +
+                       c.axis_direction[2] * c.angular_origin[2];
+    if (std::fabs(norm(c.angular_origin) - 1.0) > 1e-9 || std::fabs(dot) > 1e-9)
+        throw FormatError(E::BadValue, "angular origin must be a unit vector perpendicular to the axis",
+                          file, "nearfield.cylinder.angular_origin", "unit, perpendicular to the axis",
+                          tri(c.angular_origin));
+    if (!std::isfinite(c.radius_s_m) || !(c.radius_s_m > 0))
+        throw FormatError(E::BadValue, "radius must be positive", file,
+                          "nearfield.cylinder.radius_s_m", "finite value > 0", num(c.radius_s_m));
+    if (!std::isfinite(c.radius_m_m) || !(c.radius_m_m > c.radius_s_m))
+        throw FormatError(E::BadValue, "the M cylinder must lie beyond the S cylinder", file,
+                          "nearfield.cylinder.radius_m_m", "finite R_M > R_S = " + num(c.radius_s_m),
+                          num(c.radius_m_m));
+}
+
+void validate_channels(const NflHeader& h, const std::string& file) {
+    const std::string set = channel_set_name(h.channels);
+    if (h.channels.empty() || h.channels.size() > 1000)
+        throw FormatError(E::BadValue, "channel count out of range", file, "nearfield.channels",
+                          "1…1000 channels", std::to_string(h.channels.size()));
+    if (set == "spectral") {
+        if (h.wavelengths_nm.size() != h.channels.size())
+            throw FormatError(E::BadValue, "one wavelength per spectral band", file,
+                              "nearfield.channels.wavelengths_nm", std::to_string(h.channels.size()),
+                              std::to_string(h.wavelengths_nm.size()));
+        for (std::size_t i = 0; i < h.channels.size(); ++i) {
+            char name[24];
+            std::snprintf(name, sizeof name, "S%03zu", i);
+            if (h.channels[i] != name)
+                throw FormatError(E::BadValue, "spectral bands are named S000, S001, …", file,
+                                  "nearfield.channels", name, h.channels[i]);
+            const double w = h.wavelengths_nm[i];
+            if (!std::isfinite(w) || !(w > 0) || (i > 0 && !(w > h.wavelengths_nm[i - 1])))
+                throw FormatError(E::BadValue, "wavelengths must be positive and increasing", file,
+                                  "nearfield.channels.wavelengths_nm", "increasing values > 0 nm",
+                                  num(w) + " at band " + std::to_string(i));
+        }
+    } else if (!h.wavelengths_nm.empty()) {
+        throw FormatError(E::BadValue, "wavelengths given for a non-spectral channel set", file,
+                          "nearfield.channels.wavelengths_nm", "absent", std::to_string(h.wavelengths_nm.size()) + " values");
+    }
+}
+
+}  // namespace
+
+void validate_header(const NflHeader& h, const std::string& file, const ReadLimits& limits) {
+    if (h.version != kNflVersion)
+        throw FormatError(E::UnsupportedVersion, "unsupported format version", file,
+                          "nearfield.version", std::to_string(kNflVersion), std::to_string(h.version));
+    validate_geometry(h, file);
+    validate_basis(h.basis_s, "nearfield.basis_s", file);
+    validate_basis(h.basis_m, "nearfield.basis_m", file);
+    validate_channels(h, file);
+    if (!std::isfinite(h.scale) || !(h.scale > 0))
+        throw FormatError(E::BadValue, "scale must be positive", file, "nearfield.scale",
+                          "finite value > 0", num(h.scale));
+    for (std::size_t c = 0; c < h.flux.size(); ++c)
+        if (!std::isfinite(h.flux[c]))
+            throw FormatError(E::BadValue, "flux must be finite", file,
+                              "nearfield.flux." + (c < h.channels.size() ? h.channels[c] : "?"),
+                              "finite value", num(h.flux[c]));
+    const auto& pv = h.provenance;
+    if (pv.dual_method != "exact" && pv.dual_method != "taps" && pv.dual_method != "none")
+        throw FormatError(E::BadValue, "unknown dual method", file, "nearfield.provenance.dual_method",
+                          "'exact', 'taps' or 'none'", "'" + pv.dual_method + "'");
+    if ((pv.dual_method == "taps") != (pv.dual_taps > 0) || pv.dual_taps < 0)
+        throw FormatError(E::BadValue, "dual taps must be > 0 exactly when the method is 'taps'", file,
+                          "nearfield.provenance.dual_taps", pv.dual_method == "taps" ? "K >= 1" : "0",
+                          std::to_string(pv.dual_taps));
+
+    // Sizes: overflow-safe products, then limits; all before any allocation.
+    std::uint64_t n = 1;
+    const std::int64_t counts[4] = {h.basis_s.count[0], h.basis_s.count[1], h.basis_m.count[0], h.basis_m.count[1]};
+    std::string shape;
+    bool overflow = false;
+    for (std::int64_t c : counts) {
+        shape += (shape.empty() ? "" : "x") + std::to_string(c);
+        overflow |= !mul(n, std::uint64_t(c), n);
+    }
+    overflow |= !mul(n, h.channels.size(), n);
+    if (overflow)
+        throw FormatError(E::SizeLimit, "coefficient count overflows 64 bits", file, "nearfield.basis_*.count",
+                          "a product below 2^64", shape + " x " + std::to_string(h.channels.size()) + " channels");
+    if (n > limits.max_coefficients)
+        throw FormatError(E::SizeLimit, "too many coefficients", file, "nearfield.basis_*.count",
+                          "at most " + std::to_string(limits.max_coefficients),
+                          std::to_string(n) + " (" + shape + " x " + std::to_string(h.channels.size()) + ")");
+    std::uint64_t bytes = 0;
+    if (!mul(n, h.sample_type == SampleType::Half ? 2 : 4, bytes) || bytes > limits.max_bytes)
+        throw FormatError(E::SizeLimit, "coefficient data too large", file, "nearfield.basis_*.count",
+                          "at most " + std::to_string(limits.max_bytes) + " bytes", std::to_string(bytes) + " bytes");
+    if (h.mosaic_width() > INT32_MAX || h.mosaic_height() > INT32_MAX)
+        throw FormatError(E::SizeLimit, "mosaic exceeds OpenEXR's 2^31 pixel limit per axis", file,
+                          "nearfield.basis_*.count", "width and height below 2^31",
+                          std::to_string(h.mosaic_width()) + " x " + std::to_string(h.mosaic_height()));
+}
+
+namespace {
+
+// ---- reading -------------------------------------------------------------------------
+
+void check_magic(const unsigned char* b, std::uint64_t size, const std::string& file) {
+    if (size == 0) throw FormatError(E::NotExr, "empty file", file, {}, "an OpenEXR file", "0 bytes");
+    if (size < 8 || !(b[0] == 0x76 && b[1] == 0x2f && b[2] == 0x31 && b[3] == 0x01)) {
+        char found[64];
+        std::snprintf(found, sizeof found, "%llu bytes starting %02x %02x %02x %02x",
+                      (unsigned long long)size, size > 0 ? b[0] : 0, size > 1 ? b[1] : 0,
+                      size > 2 ? b[2] : 0, size > 3 ? b[3] : 0);
+        throw FormatError(E::NotExr, "not an OpenEXR file", file, "magic number", "76 2f 31 01", found);
+    }
+    const int version = int(b[4]) | int(b[5]) << 8 | int(b[6]) << 16 | int(b[7]) << 24;
+    if (Imf::getVersion(version) != 2)
+        throw FormatError(E::NotExr, "unsupported OpenEXR version", file, "version field", "2",
+                          std::to_string(Imf::getVersion(version)));
+    if (Imf::isTiled(version) || Imf::isNonImage(version) || Imf::isMultiPart(version))
+        throw FormatError(E::UnsupportedLayout, "only single-part scanline files are .nfl files", file,
+                          "version flags", "scanline, single part", "tiled, deep or multi-part");
+}
+
+Imf::Header parse_exr_header(Imf::IStream& is, const std::string& file) {
+    Imf::Header exr;
+    try {
+        is.seekg(8);
+        int version = 2;
+        exr.readFrom(is, version);
+    } catch (const std::exception& e) {
+        throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
+                          file, {}, {}, e.what());
+    }
+    return exr;
+}
+
+// Structure of the EXR image against the nearfield header: data window, channels,
+// compression, and whether the file is large enough to hold what it declares.
+void check_structure(const Imf::Header& exr, const NflHeader& h, std::uint64_t file_size,
+                     const std::string& file) {
+    const Imath::Box2i dw = exr.dataWindow();
+    const std::int64_t w = std::int64_t(dw.max.x) - dw.min.x + 1, ht = std::int64_t(dw.max.y) - dw.min.y + 1;
+    if (dw.min.x != 0 || dw.min.y != 0 || w != h.mosaic_width() || ht != h.mosaic_height())
+        throw FormatError(E::SizeMismatch, "mosaic size differs from the basis counts", file, "dataWindow",
+                          "(0,0)-(" + std::to_string(h.mosaic_width() - 1) + "," + std::to_string(h.mosaic_height() - 1) + ")",
+                          "(" + std::to_string(dw.min.x) + "," + std::to_string(dw.min.y) + ")-(" +
+                              std::to_string(dw.max.x) + "," + std::to_string(dw.max.y) + ")");
+    std::vector<std::string> names;
+    int type = -1;
+    for (auto it = exr.channels().begin(); it != exr.channels().end(); ++it) {
+        names.push_back(it.name());
+        const Imf::Channel& ch = it.channel();
+        if (ch.xSampling != 1 || ch.ySampling != 1)
+            throw FormatError(E::ChannelMismatch, "subsampled channel", file, std::string("channel ") + it.name(),
+                              "sampling 1x1", std::to_string(ch.xSampling) + "x" + std::to_string(ch.ySampling));
+        if (ch.type != Imf::FLOAT && ch.type != Imf::HALF)
+            throw FormatError(E::ChannelMismatch, "channel type", file, std::string("channel ") + it.name(),
+                              "FLOAT or HALF", "UINT");
+        if (type >= 0 && int(ch.type) != type)
+            throw FormatError(E::ChannelMismatch, "channels of mixed sample types", file,
+                              std::string("channel ") + it.name(), "one type for all channels", "FLOAT and HALF");
+        type = int(ch.type);
+    }
+    std::vector<std::string> want = h.channels;
+    std::sort(want.begin(), want.end());
+    if (names != want) {
+        auto join = [](const std::vector<std::string>& v) {
+            std::string s;
+            for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
+            return s.empty() ? std::string("none") : s;
+        };
+        throw FormatError(E::ChannelMismatch, "EXR channels differ from nearfield.channels", file,
+                          "channels", join(want), join(names));
+    }
+    const Imf::Compression comp = exr.compression();
+    std::uint64_t max_ratio = 0, lines_per_chunk = 1;
+    switch (comp) {
+        case Imf::NO_COMPRESSION: max_ratio = 1; break;
+        case Imf::RLE_COMPRESSION: max_ratio = 64; break;
+        case Imf::ZIPS_COMPRESSION: max_ratio = 1100; break;
+        case Imf::ZIP_COMPRESSION: max_ratio = 1100; lines_per_chunk = 16; break;
+        case Imf::PIZ_COMPRESSION: max_ratio = 1100; lines_per_chunk = 32; break;
+        default:
+            throw FormatError(E::BadValue, "lossy compression cannot hold exact coefficients", file,
+                              "compression", "NONE, RLE, ZIPS, ZIP or PIZ", std::to_string(int(comp)));
+    }
+    // Each chunk costs ≥ 8 bytes of offset table and 8 of chunk header; the pixel data
+    // cannot shrink below raw/max_ratio (deflate's ceiling is about 1032:1).
+    const std::uint64_t bytes_per = type == Imf::HALF ? 2 : 4;
+    const std::uint64_t raw = std::uint64_t(w) * std::uint64_t(ht) * h.channels.size() * bytes_per;
+    const std::uint64_t chunks = (std::uint64_t(ht) + lines_per_chunk - 1) / lines_per_chunk;
+    if (chunks * 16 > file_size || raw / max_ratio > file_size)
+        throw FormatError(E::SizeMismatch, "file too small for the data it declares", file, "dataWindow",
+                          "at least " + std::to_string(std::max(chunks * 16, raw / max_ratio)) + " bytes",
+                          std::to_string(file_size) + " bytes");
+}
+
+std::string format_checksum(std::uint32_t crc) {
+    char s[24];
+    std::snprintf(s, sizeof s, "crc32c:%08x", crc);
+    return s;
+}
+
+// CRC-32C of the stored samples (float32 bits, or half bits) in mosaic order.
+std::uint32_t stored_checksum(const float* v, std::size_t n, SampleType type) {
+    if (type == SampleType::Float32) return crc32c(0, v, n * sizeof(float));
+    std::uint32_t crc = 0;
+    std::vector<std::uint16_t> buf(std::min<std::size_t>(n, 1 << 16));
+    for (std::size_t i = 0; i < n; i += buf.size()) {
+        const std::size_t m = std::min(buf.size(), n - i);
+        for (std::size_t j = 0; j < m; ++j) buf[j] = half(v[i + j]).bits();
+        crc = crc32c(crc, buf.data(), m * 2);
+    }
+    return crc;
+}
+
+std::vector<double> flux_of(const NflHeader& h, const float* v, std::size_t n, std::vector<double>* abs_sum) {
+    const std::size_t c = h.channels.size();
+    std::vector<double> sum(c, 0.0), asum(c, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        sum[i % c] += v[i];
+        asum[i % c] += std::fabs(v[i]);
+    }
+    const double w = h.scale * h.basis_s.spacing_m[0] * h.basis_s.spacing_m[1] * h.basis_m.spacing_m[0] *
+                     h.basis_m.spacing_m[1];
+    for (std::size_t k = 0; k < c; ++k) {
+        sum[k] *= w;
+        asum[k] *= w;
+    }
+    if (abs_sum) *abs_sum = asum;
+    return sum;
+}
+
+int thread_count(int requested) {
+    if (requested > 0) return requested;
+    return int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t size,
+                    const std::string& file, const ReadLimits& limits, bool pixels) {
+    check_magic(first8, size, file);
+    const Imf::Header exr = parse_exr_header(is, file);
+    NflFile out;
+    out.header = detail::from_imf(exr, file);
+    {
+        int t = -1;
+        for (auto it = exr.channels().begin(); it != exr.channels().end(); ++it) t = it.channel().type;
+        out.header.sample_type = t == Imf::HALF ? SampleType::Half : SampleType::Float32;
+    }
+    validate_header(out.header, file, limits);
+    const std::string& cs = out.header.checksum;
+    if (cs.size() != 15 || cs.compare(0, 7, "crc32c:") != 0 ||
+        cs.find_first_not_of("0123456789abcdef", 7) != std::string::npos)
+        throw FormatError(E::BadValue, "malformed checksum", file, "nearfield.checksum",
+                          "'crc32c:' and 8 lowercase hex digits", "'" + cs + "'");
+    check_structure(exr, out.header, size, file);
+    if (!pixels) return out;
+
+    NflHeader& h = out.header;
+    NflCoefficients& co = out.coefficients;
+    co.width = h.mosaic_width();
+    co.height = h.mosaic_height();
+    co.channels = std::int64_t(h.channels.size());
+    const std::size_t n = std::size_t(co.width) * std::size_t(co.height) * std::size_t(co.channels);
+    co.data.assign(n, 0.0f);
+    try {
+        is.seekg(0);
+        Imf::InputFile in(is, thread_count(0));
+        Imf::FrameBuffer fb;
+        const std::size_t xs = sizeof(float) * std::size_t(co.channels), ys = xs * std::size_t(co.width);
+        for (std::size_t c = 0; c < h.channels.size(); ++c)
+            fb.insert(h.channels[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(co.data.data() + c), xs, ys));
+        in.setFrameBuffer(fb);
+        in.readPixels(0, int(co.height) - 1);
+    } catch (const std::exception& e) {
+        throw FormatError(E::CorruptData, "pixel data could not be decoded (truncated or corrupt)", file,
+                          "pixels", {}, e.what());
+    }
+    // Phase: values.
+    for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(co.data[i])) {
+            const std::size_t px = i / std::size_t(co.channels), c = i % std::size_t(co.channels);
+            const std::int64_t x = std::int64_t(px % std::size_t(co.width)), y = std::int64_t(px / std::size_t(co.width));
+            const std::int64_t nk = h.basis_m.count[0], nl = h.basis_m.count[1];
+            throw FormatError(E::BadValue, "coefficient is not finite", file, "pixels",
+                              "finite values",
+                              num(co.data[i]) + " at (m,n,k,l) = (" + std::to_string(x / nk) + "," +
+                                  std::to_string(y / nl) + "," + std::to_string(x % nk) + "," +
+                                  std::to_string(y % nl) + "), channel " + h.channels[c]);
+        }
+    // Phase: checksum.
+    const std::string got = format_checksum(stored_checksum(co.data.data(), n, h.sample_type));
+    if (got != h.checksum)
+        throw FormatError(E::ChecksumMismatch, "coefficient data does not match its checksum", file,
+                          "nearfield.checksum", h.checksum, got);
+    // Phase: flux.
+    std::vector<double> asum;
+    const std::vector<double> flux = flux_of(h, co.data.data(), n, &asum);
+    for (std::size_t c = 0; c < flux.size(); ++c)
+        if (std::fabs(flux[c] - h.flux[c]) > 1e-9 * asum[c] + 1e-300)
+            throw FormatError(E::BadValue, "flux disagrees with the coefficients", file,
+                              "nearfield.flux." + h.channels[c], num(flux[c]), num(h.flux[c]));
+    // Stored values to coefficients.
+    if (h.scale != 1.0)
+        for (float& v : co.data) v = float(double(v) * h.scale);
+    return out;
+}
+
+std::uint64_t file_size_of(const std::string& path) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0)
+        throw FormatError(E::Io, std::string("cannot open: ") + std::strerror(errno), path);
+    if (!S_ISREG(st.st_mode)) throw FormatError(E::Io, "not a regular file", path);
+    return std::uint64_t(st.st_size);
+}
+
+NflFile read_path(const std::string& path, const ReadLimits& limits, bool pixels) {
+    const std::uint64_t size = file_size_of(path);
+    unsigned char first8[8] = {0};
+    {
+        std::ifstream f(path, std::ios::binary);
+        if (!f) throw FormatError(E::Io, std::string("cannot open: ") + std::strerror(errno), path);
+        f.read(reinterpret_cast<char*>(first8), 8);
+    }
+    std::unique_ptr<Imf::StdIFStream> is;
+    try {
+        is = std::make_unique<Imf::StdIFStream>(path.c_str());
+    } catch (const std::exception& e) {
+        throw FormatError(E::Io, "cannot open", path, {}, {}, e.what());
+    }
+    return read_stream(*is, first8, size, path, limits, pixels);
+}
+
+}  // namespace
+
+NflFile read_nfl(const std::string& path, const ReadLimits& limits) { return read_path(path, limits, true); }
+
+NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits) {
+    return read_path(path, limits, false).header;
+}
+
+NflFile check_nfl_bytes(const void* data, std::size_t size, const std::string& name, const ReadLimits& limits) {
+    detail::MemoryIStream is(data, size, name);
+    unsigned char first8[8] = {0};
+    std::memcpy(first8, data, std::min<std::size_t>(size, 8));
+    return read_stream(is, first8, size, name, limits, true);
+}
+
+// ---- writing -------------------------------------------------------------------------
+
+namespace {
+
+std::string utc_now() {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char s[32];
+    std::strftime(s, sizeof s, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return s;
+}
+
+std::string temp_name(const std::string& path) {
+    static std::atomic<unsigned> counter{0};
+    return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+}
+
+void fsync_directory(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+        ::fsync(fd);
+        ::close(fd);
+    }
+}
+
+}  // namespace
+
+NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const NflCoefficients& co,
+                    const WriteOptions& options) {
+    NflHeader h = header_in;
+    h.flux.clear();  // computed below; the caller's values are not trusted
+    validate_header(h, path);
+    if (co.width != h.mosaic_width() || co.height != h.mosaic_height() ||
+        co.channels != std::int64_t(h.channels.size()) ||
+        co.data.size() != std::size_t(co.width) * std::size_t(co.height) * std::size_t(co.channels))
+        throw FormatError(E::SizeMismatch, "coefficient array does not match the header", path, "coefficients",
+                          std::to_string(h.mosaic_width()) + "x" + std::to_string(h.mosaic_height()) + "x" +
+                              std::to_string(h.channels.size()),
+                          std::to_string(co.width) + "x" + std::to_string(co.height) + "x" +
+                              std::to_string(co.channels) + " (" + std::to_string(co.data.size()) + " values)");
+    const std::size_t n = co.data.size();
+    for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(co.data[i]))
+            throw FormatError(E::BadValue, "coefficient is not finite", path, "coefficients", "finite values",
+                              num(co.data[i]) + " at index " + std::to_string(i));
+
+    // Half: scale by a power of two so the largest magnitude sits at 2^14, keeping a
+    // 1:50,000 range out of half's denormals (smallest normal 6.1e-5, DESIGN §8).
+    const float* stored = co.data.data();
+    std::vector<float> scaled;   // quantised values, for flux and checksum
+    std::vector<half> halves;    // what OpenEXR writes for half channels
+    h.scale = 1.0;
+    if (h.sample_type == SampleType::Half) {
+        float peak = 0.0f;
+        for (float v : co.data) peak = std::max(peak, std::fabs(v));
+        if (peak > 0.0f) h.scale = std::ldexp(1.0, std::ilogb(double(peak)) - 14);
+        scaled.resize(n);
+        halves.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            halves[i] = half(float(double(co.data[i]) / h.scale));
+            scaled[i] = float(halves[i]);
+        }
+        stored = scaled.data();
+    }
+    h.flux = flux_of(h, stored, n, nullptr);
+    h.checksum = format_checksum(stored_checksum(stored, n, h.sample_type));
+    if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now();
+    if (h.provenance.dual_method.empty()) h.provenance.dual_method = "none";
+
+    Imf::Header exr(int(h.mosaic_width()), int(h.mosaic_height()));
+    detail::to_imf(h, exr);
+
+    const std::string tmp = temp_name(path);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) throw FormatError(E::Io, std::string("cannot create temporary file: ") + std::strerror(errno), tmp);
+    auto fail = [&](const std::string& why) {
+        ::close(fd);
+        ::unlink(tmp.c_str());
+        throw FormatError(E::Io, "write failed, previous file left unchanged: " + why, path);
+    };
+    detail::FdOStream os(fd, tmp, options.on_write);
+    try {
+        Imf::OutputFile out(os, exr, thread_count(options.threads));
+        Imf::FrameBuffer fb;
+        const std::size_t xs = sizeof(float) * std::size_t(co.channels), ys = xs * std::size_t(co.width);
+        const std::size_t hxs = sizeof(half) * std::size_t(co.channels), hys = hxs * std::size_t(co.width);
+        for (std::size_t c = 0; c < h.channels.size(); ++c) {
+            if (h.sample_type == SampleType::Half)
+                fb.insert(h.channels[c], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.data() + c), hxs, hys));
+            else
+                fb.insert(h.channels[c],
+                          Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(stored + c)), xs, ys));
+        }
+        out.setFrameBuffer(fb);
+        out.writePixels(int(h.mosaic_height()));
+    } catch (const std::exception& e) {
+        fail(e.what());
+    }
+    if (os.failed()) fail(os.failure());
+    if (::fsync(fd) != 0) fail(std::string("fsync: ") + std::strerror(errno));
+    if (::close(fd) != 0) {
+        ::unlink(tmp.c_str());
+        throw FormatError(E::Io, std::string("close failed: ") + std::strerror(errno), path);
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        ::unlink(tmp.c_str());
+        throw FormatError(E::Io, std::string("rename failed: ") + std::strerror(err), path);
+    }
+    fsync_directory(path);
+    return h;
+}
+
+}  // namespace nearfield

@@ -1,0 +1,239 @@
+// Tests for nearfield/format/nfl_io.h: round trips, limits, atomic writes.
+#include <catch2/catch.hpp>
+
+#include <Imath/half.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <dirent.h>
+#include <fstream>
+#include <string>
+
+#include "nearfield/format/checksum.h"
+#include "nearfield/format/nfl_io.h"
+#include "nfl_samples.h"
+
+using namespace nearfield;
+namespace nt = nearfield_test;
+
+namespace {
+
+std::string temp_dir() {
+    static std::string dir = [] {
+        char tmpl[] = "/tmp/nearfield-test-XXXXXX";
+        const char* d = mkdtemp(tmpl);
+        return std::string(d ? d : "/tmp");
+    }();
+    return dir;
+}
+
+bool bit_equal(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+std::size_t files_in(const std::string& dir) {
+    std::size_t n = 0;
+    DIR* d = opendir(dir.c_str());
+    while (dirent* e = d ? readdir(d) : nullptr)
+        if (e->d_name[0] != '.') ++n;
+    if (d) closedir(d);
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("nfl: float32 write then read is bit-exact, planar and cylindrical, 1/3/N channels",
+          "[format][roundtrip]") {
+    for (int conf = 0; conf < 2; ++conf)
+        for (int chans : {1, 3, 5}) {
+            NflHeader h = conf == 0 ? nt::planar_header(3, 5, 7, 2) : nt::cylindrical_header();
+            if (chans == 3) h.channels = {"R", "G", "B"};
+            if (chans == 5) {
+                h.channels = {"S000", "S001", "S002", "S003", "S004"};
+                h.wavelengths_nm = {400, 480.5, 560, 640, 720};
+            }
+            const NflCoefficients c = nt::coefficients_for(h, unsigned(conf * 10 + chans));
+            const std::string path = temp_dir() + "/rt.nfl";
+            const NflHeader written = write_nfl(path, h, c);
+            const NflFile f = read_nfl(path);
+            INFO("configuration " << conf << " channels " << chans);
+            CHECK(bit_equal(f.coefficients.data, c.data));
+            CHECK(f.header.channels == h.channels);
+            CHECK(f.header.wavelengths_nm == h.wavelengths_nm);
+            CHECK(f.header.configuration == h.configuration);
+            CHECK(f.header.basis_m.count == h.basis_m.count);
+            CHECK(f.header.basis_s.spacing_m == h.basis_s.spacing_m);
+            CHECK(f.header.checksum == written.checksum);
+            CHECK(f.header.flux == written.flux);
+            if (conf == 1) CHECK(f.header.cylindrical.radius_m_m == 1.0);
+            // flux = Σ coefficients · hS² hM² (DESIGN §2), in double from the float values.
+            double sum = 0;
+            for (std::size_t i = 0; i < c.data.size(); i += std::size_t(chans)) sum += c.data[i];
+            const double w = 0.0455 * 0.0455 * 0.01638 * 0.01638;
+            CHECK(f.header.flux[0] == Approx(sum * w).epsilon(1e-12));
+        }
+}
+
+TEST_CASE("nfl: 1x1x1x1 and odd sizes round-trip", "[format][roundtrip]") {
+    for (auto dims : {std::array<int, 4>{1, 1, 1, 1}, std::array<int, 4>{1, 7, 3, 1}, std::array<int, 4>{13, 1, 1, 17}}) {
+        NflHeader h = nt::planar_header(dims[0], dims[1], dims[2], dims[3]);
+        const NflCoefficients c = nt::coefficients_for(h, 3);
+        const std::string path = temp_dir() + "/odd.nfl";
+        write_nfl(path, h, c);
+        CHECK(bit_equal(read_nfl(path).coefficients.data, c.data));
+    }
+}
+
+TEST_CASE("nfl: half storage is within half precision across a 1:50,000 range", "[format][roundtrip][hard]") {
+    NflHeader h = nt::planar_header(4, 3, 5, 6);
+    h.sample_type = SampleType::Half;
+    const NflCoefficients c = nt::coefficients_for(h, 9);  // values 0.2 … 3.7e4, negatives too
+    const std::string path = temp_dir() + "/half.nfl";
+    const NflHeader written = write_nfl(path, h, c);
+    const NflFile f = read_nfl(path);
+    CHECK(f.header.sample_type == SampleType::Half);
+    CHECK(written.scale != 1.0);
+    // Half has an 11-bit significand: relative rounding error ≤ 2^-11 for normal values;
+    // the power-of-two scale keeps the smallest |value| (≈ 0.2/3.7e4 of the peak ≈ 2^-17.5
+    // of it, i.e. ≈ 0.09 after scaling to 2^14) well inside the normal range (≥ 6.1e-5).
+    double worst = 0;
+    for (std::size_t i = 0; i < c.data.size(); ++i)
+        worst = std::max(worst, std::fabs(double(f.coefficients.data[i]) - c.data[i]) / std::fabs(c.data[i]));
+    CHECK(worst <= std::ldexp(1.0, -11));
+    CHECK(worst > 0.0);  // half really was used
+}
+
+TEST_CASE("nfl: attributes are readable as plain OpenEXR", "[format]") {
+    // The header struct survives, and the checksum is the CRC-32C of the float32 samples.
+    NflHeader h = nt::planar_header();
+    const NflCoefficients c = nt::coefficients_for(h);
+    const std::string path = temp_dir() + "/attr.nfl";
+    write_nfl(path, h, c);
+    const NflHeader r = read_nfl_header(path);
+    char expect[24];
+    std::snprintf(expect, sizeof expect, "crc32c:%08x", crc32c(0, c.data.data(), c.data.size() * 4));
+    CHECK(r.checksum == expect);
+    CHECK(r.provenance.dual_method == "exact");
+    CHECK(r.provenance.created_utc.size() == 20);
+    CHECK(r.planar.s_z_m == 0.30);
+    CHECK(r.planar.m_z_m == 1.05);
+}
+
+TEST_CASE("crc32c: known check value", "[format][checksum]") {
+    // The CRC-32C check value of "123456789" is 0xE3069283 (RFC 3720, appendix B.4).
+    CHECK(crc32c(0, "123456789", 9) == 0xE3069283u);
+    // Piecewise equals whole.
+    CHECK(crc32c(crc32c(0, "1234", 4), "56789", 5) == 0xE3069283u);
+    CHECK(crc32c(0, "", 0) == 0u);
+}
+
+TEST_CASE("nfl: limits are checked before allocation", "[format][limits]") {
+    NflHeader h = nt::planar_header();
+    const std::string path = temp_dir() + "/limits.nfl";
+    write_nfl(path, h, nt::coefficients_for(h));
+    ReadLimits small;
+    small.max_coefficients = 10;
+    CHECK_THROWS_WITH(read_nfl(path, small), Catch::Contains("too many coefficients: expected at most 10, found 72"));
+    ReadLimits bytes;
+    bytes.max_bytes = 100;
+    CHECK_THROWS_WITH(read_nfl(path, bytes), Catch::Contains("coefficient data too large"));
+    CHECK_NOTHROW(read_nfl(path));
+}
+
+TEST_CASE("nfl: the writer rejects bad input and writes nothing", "[format][writer]") {
+    const std::string dir = temp_dir() + "/writer-bad";
+    std::string cmd = "mkdir -p " + dir;
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    NflHeader h = nt::planar_header();
+    NflCoefficients c = nt::coefficients_for(h);
+    c.data[3] = NAN;
+    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", h, c), Catch::Contains("coefficient is not finite"));
+    c = nt::coefficients_for(h);
+    c.data.pop_back();
+    CHECK_THROWS_AS(write_nfl(dir + "/x.nfl", h, c), FormatError);
+    NflHeader bad = h;
+    bad.basis_s.spacing_m[0] = -1;
+    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", bad, nt::coefficients_for(h)), Catch::Contains("spacing must be positive"));
+    CHECK(files_in(dir) == 0);
+    CHECK_THROWS_WITH(write_nfl("/nonexistent-dir/x.nfl", h, nt::coefficients_for(h)), Catch::Contains("cannot create temporary file"));
+}
+
+TEST_CASE("nfl: a failure mid-write leaves the previous file intact", "[format][atomic]") {
+    const std::string dir = temp_dir() + "/atomic";
+    REQUIRE(std::system(("mkdir -p " + dir).c_str()) == 0);
+    const std::string path = dir + "/light.nfl";
+    NflHeader h = nt::planar_header(6, 5, 20, 18);
+    const NflCoefficients first = nt::coefficients_for(h, 1), second = nt::coefficients_for(h, 2);
+    write_nfl(path, h, first);
+    WriteOptions fail;
+    fail.on_write = [](std::uint64_t bytes) {
+        if (bytes > 2000) throw std::runtime_error("injected: disk full");
+    };
+    CHECK_THROWS_WITH(write_nfl(path, h, second, fail), Catch::Contains("injected: disk full"));
+    CHECK(bit_equal(read_nfl(path).coefficients.data, first.data));
+    CHECK(files_in(dir) == 1);  // the temporary was removed
+    write_nfl(path, h, second);
+    CHECK(bit_equal(read_nfl(path).coefficients.data, second.data));
+}
+
+TEST_CASE("nfl: a writer process killed mid-write leaves the previous file intact", "[format][atomic]") {
+    const std::string dir = temp_dir() + "/killed";
+    REQUIRE(std::system(("mkdir -p " + dir).c_str()) == 0);
+    const std::string path = dir + "/light.nfl";
+    NflHeader h = nt::planar_header(8, 8, 30, 30);
+    const NflCoefficients first = nt::coefficients_for(h, 1);
+    write_nfl(path, h, first);
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        WriteOptions die;
+        die.threads = 1;
+        die.on_write = [](std::uint64_t bytes) {
+            if (bytes > 20000) ::kill(::getpid(), SIGKILL);
+        };
+        write_nfl(path, h, nt::coefficients_for(h, 2), die);
+        _exit(0);  // not reached
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    REQUIRE(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == SIGKILL);
+    CHECK(bit_equal(read_nfl(path).coefficients.data, first.data));
+}
+
+TEST_CASE("nfl: writes the CLI sample file", "[format][sample]") {
+    // Fixture for the CLI tests (tests/CMakeLists.txt): a small valid file.
+    NflHeader h = nt::planar_header();
+    write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl", h, nt::coefficients_for(h));
+    CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl").coefficients.data.size() == 72);
+}
+
+TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][large]") {
+    // 100 x 100 filter positions x 100 x 100 screen functions = 10^8 float32 = 400 MB.
+    NflHeader h = nt::planar_header(100, 100, 100, 100);
+    NflCoefficients c;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 1;
+    c.data.resize(std::size_t(c.width * c.height));
+    for (std::size_t i = 0; i < c.data.size(); ++i) c.data[i] = float(std::sin(double(i % 9973) * 0.01)) * 100.0f;
+    const std::string path = temp_dir() + "/large.nfl";
+    write_nfl(path, h, c);
+    {
+        const NflFile f = read_nfl(path);
+        CHECK(bit_equal(f.coefficients.data, c.data));
+    }
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double peak_mb = double(ru.ru_maxrss) / 1024.0;
+    WARN("peak resident memory " << peak_mb << " MB for two 400 MB coefficient arrays");
+    // The source array and the read array are 400 MB each; the reader and the writer add
+    // only per-chunk buffers, so the peak stays below 2 x 400 MB + 150 MB.
+    CHECK(peak_mb < 950.0);
+    std::remove(path.c_str());
+}

@@ -19,6 +19,12 @@ option(NEARFIELD_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 
 include(cmake/NearfieldHelpers.cmake)
 
+if(NEARFIELD_FUZZ)
+    # Instrument every library for coverage; only the harness links libFuzzer's main.
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(NEARFIELD_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     add_link_options(-fsanitize=address,undefined)
@@ -34,6 +40,9 @@ add_subdirectory(cli)
 if(NEARFIELD_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(NEARFIELD_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()
 if(NEARFIELD_BUILD_BENCH)
     add_subdirectory(bench)

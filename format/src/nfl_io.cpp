@@ -236,11 +236,116 @@ void check_magic(const unsigned char* b, std::uint64_t size, const std::string& 
                           "version flags", "scanline, single part", "tiled, deep or multi-part");
 }
 
-Imf::Header parse_exr_header(Imf::IStream& is, const std::string& file) {
+// OpenEXR parses some attribute types by their content rather than by their declared
+// size (a channel list runs to its terminating empty name; fixed-size types read a fixed
+// count; unknown types are allocated at the declared size). For the walk above to agree
+// with OpenEXR's own parse on every input it lets through, each attribute's declared size
+// must match what OpenEXR will consume, and only known types are admitted.
+void check_attribute_shape(Imf::IStream& is, const std::string& name, const std::string& type,
+                           std::uint64_t size, std::size_t max_name, const std::string& file) {
+    static const std::pair<const char*, std::uint64_t> fixed[] = {
+        {"box2i", 16}, {"box2f", 16}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12},
+        {"v3d", 24}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128}, {"int", 4}, {"float", 4},
+        {"double", 8}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1}, {"deepImageState", 1},
+        {"chromaticities", 32}, {"rational", 8}, {"timecode", 8}, {"keycode", 28}, {"tiledesc", 9}};
+    auto bad = [&](const std::string& expected) {
+        throw FormatError(E::HeaderParse, "attribute value does not match its declared size", file, name,
+                          expected, std::to_string(size) + " bytes of type " + type);
+    };
+    for (const auto& [t, n] : fixed)
+        if (type == t) {
+            if (size != n) bad(std::to_string(n) + " bytes");
+            return;
+        }
+    if (type == "string") return;
+    if (type == "floatvector") {
+        if (size % 4) bad("a multiple of 4 bytes");
+        return;
+    }
+    if (type == "chlist") {
+        // Entries: name\0, then 16 bytes (type, pLinear, reserved, xSampling, ySampling),
+        // ending with an empty name; the whole must fill the declared size exactly.
+        const std::uint64_t start = is.tellg();
+        std::uint64_t used = 0;
+        for (;;) {
+            std::string ch;
+            char c = 0;
+            do {
+                if (used >= size) bad("a channel list ending inside its size");
+                is.read(&c, 1);
+                ++used;
+                if (c) ch += c;
+            } while (c && ch.size() <= max_name);
+            if (ch.size() > max_name) bad("channel names of at most " + std::to_string(max_name) + " bytes");
+            if (ch.empty()) break;
+            if (size - used < 16) bad("16 bytes per channel entry");
+            char skip[16];
+            is.read(skip, 16);
+            used += 16;
+        }
+        if (used != size) bad(std::to_string(used) + " bytes of channel list");
+        is.seekg(start);
+        return;
+    }
+    throw FormatError(E::HeaderParse, "attribute type not allowed in a .nfl file", file, name,
+                      "a standard OpenEXR attribute type", "'" + type + "'");
+}
+
+// Walk the attribute list (name, type, 32-bit size, value) checking every declared size
+// against the bytes left in the file, so that OpenEXR never allocates for an attribute the
+// file cannot hold (a mutated size field would otherwise cost gigabytes).
+void prescan_attributes(Imf::IStream& is, std::uint64_t file_size, int version, const std::string& file) {
+    // OpenEXR reads names of at most 31 bytes (255 with the long-names flag); a longer one
+    // would make its parse diverge from this walk, so it is rejected here.
+    const std::size_t max_name = (version & Imf::LONG_NAMES_FLAG) ? 255 : 31;
+    auto read_name = [&](const char* what) {
+        std::string name;
+        char c = 0;
+        do {
+            if (is.tellg() >= file_size)
+                throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
+                                  file, {}, {}, std::string("end of file inside an attribute ") + what);
+            is.read(&c, 1);
+            if (c) name += c;
+        } while (c && name.size() <= max_name);
+        if (name.size() > max_name)
+            throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
+                              file, {}, "attribute " + std::string(what) + "s of at most " + std::to_string(max_name) + " bytes",
+                              "'" + name.substr(0, 40) + "…'");
+        return name;
+    };
+    try {
+        is.seekg(8);
+        for (int count = 0; count < 100000; ++count) {
+            const std::string name = read_name("name");
+            if (name.empty()) return;
+            const std::string type = read_name("type");
+            if (file_size - is.tellg() < 4)
+                throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
+                                  file, name, {}, "end of file inside the attribute size");
+            unsigned char b[4];
+            is.read(reinterpret_cast<char*>(b), 4);
+            const std::uint64_t size = std::uint64_t(b[0]) | std::uint64_t(b[1]) << 8 | std::uint64_t(b[2]) << 16 |
+                                       std::uint64_t(b[3]) << 24;
+            const std::uint64_t left = file_size - is.tellg();
+            if (size > left)
+                throw FormatError(E::HeaderParse, "attribute size runs past the end of the file", file, name,
+                                  "at most " + std::to_string(left) + " bytes", std::to_string(size) + " bytes");
+            check_attribute_shape(is, name, type, size, max_name, file);
+            is.seekg(is.tellg() + size);
+        }
+    } catch (const FormatError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)", file, {},
+                          {}, e.what());
+    }
+}
+
+Imf::Header parse_exr_header(Imf::IStream& is, int version, const std::string& file) {
     Imf::Header exr;
     try {
         is.seekg(8);
-        int version = 2;
         exr.readFrom(is, version);
     } catch (const std::exception& e) {
         throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
@@ -354,7 +459,10 @@ int thread_count(int requested) {
 NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t size,
                     const std::string& file, const ReadLimits& limits, bool pixels) {
     check_magic(first8, size, file);
-    const Imf::Header exr = parse_exr_header(is, file);
+    // The same version field (with its long-names flag) drives both walks of the header.
+    const int version = int(first8[4]) | int(first8[5]) << 8 | int(first8[6]) << 16 | int(first8[7]) << 24;
+    prescan_attributes(is, size, version, file);
+    const Imf::Header exr = parse_exr_header(is, version, file);
     NflFile out;
     out.header = detail::from_imf(exr, file);
     {
@@ -380,7 +488,8 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
     co.data.assign(n, 0.0f);
     try {
         is.seekg(0);
-        Imf::InputFile in(is, thread_count(0));
+        // Threads pay only for large files; a pool per small file costs more than it saves.
+        Imf::InputFile in(is, n * 4 > (8u << 20) ? thread_count(0) : 0);
         Imf::FrameBuffer fb;
         const std::size_t xs = sizeof(float) * std::size_t(co.channels), ys = xs * std::size_t(co.width);
         for (std::size_t c = 0; c < h.channels.size(); ++c)

@@ -13,7 +13,9 @@
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfVecAttribute.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -82,6 +84,25 @@ void rewrite(const std::string& src, const std::string& name, const std::functio
     out.writePixels(ndw.max.y + 1);
 }
 
+// Offset of the 4-byte size field of attribute `name` of type `type` in a file's bytes.
+std::size_t size_field(const std::vector<char>& b, const std::string& name, const std::string& type) {
+    std::string key = name;
+    key += '\0';
+    key += type;
+    key += '\0';
+    const auto it = std::search(b.begin(), b.end(), key.begin(), key.end());
+    if (it == b.end()) throw std::runtime_error("attribute not found: " + name);
+    return std::size_t(it - b.begin()) + key.size();
+}
+void put_u32(std::vector<char>& b, std::size_t at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) b[at + std::size_t(i)] = char((v >> (8 * i)) & 0xFF);
+}
+std::uint32_t get_u32(const std::vector<char>& b, std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= std::uint32_t(std::uint8_t(b[at + std::size_t(i)])) << (8 * i);
+    return v;
+}
+
 void set_string(Imf::Header& h, const char* n, const std::string& v) { h.insert(n, Imf::StringAttribute(v)); }
 void set_double(Imf::Header& h, const char* n, double v) { h.insert(n, Imf::DoubleAttribute(v)); }
 
@@ -136,6 +157,24 @@ int main(int argc, char** argv) {
         auto t = g;
         t[5] |= 0x02;  // bit 9: tiled
         save("tiled_flag.nfl", t);
+    }
+    // Header-structure damage found by the fuzzer (each once made OpenEXR allocate
+    // gigabytes before failing): sizes that disagree with the attribute's content.
+    {
+        auto b = g;
+        const std::size_t at = size_field(b, "channels", "chlist");
+        put_u32(b, at, get_u32(b, at) + 19);
+        save("fuzz_chlist_size_overrun.nfl", b);
+        auto d = g;
+        put_u32(d, size_field(d, "dataWindow", "box2i"), 0);
+        save("fuzz_box2i_size_zero.nfl", d);
+        auto e = g;
+        put_u32(e, size_field(e, "nearfield.provenance.software", "string"), 0x7fff0000u);
+        save("fuzz_attribute_size_past_eof.nfl", e);
+        auto f = g;
+        const std::size_t v = size_field(f, "nearfield.version", "int");
+        f[v - 2] = 'x';  // type "int" becomes "inx": an opaque type of declared size
+        save("fuzz_opaque_attribute_type.nfl", f);
     }
     // Attribute-level damage.
     rewrite(good, "missing_version.nfl", [](Imf::Header& x) { x.erase("nearfield.version"); });

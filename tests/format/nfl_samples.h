@@ -19,6 +19,7 @@ inline nearfield::NflHeader planar_header(int ns_u = 3, int ns_v = 2, int nm_s =
     h.units = nearfield::Units::Radiometric;
     h.provenance.software = "nearfield tests";
     h.provenance.dual_method = "exact";
+    h.provenance.created_utc = "2026-01-01T00:00:00Z";  // fixed: the corpus is reproducible
     return h;
 }
 

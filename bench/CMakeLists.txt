@@ -2,3 +2,7 @@
 add_executable(bench_dual bench_dual.cpp)
 target_link_libraries(bench_dual PRIVATE nearfield::sdk)
 nearfield_warnings(bench_dual)
+
+add_executable(bench_format bench_format.cpp)
+target_link_libraries(bench_format PRIVATE nearfield::format)
+nearfield_warnings(bench_format)

@@ -434,21 +434,45 @@ std::uint32_t stored_checksum(const float* v, std::size_t n, SampleType type) {
     return crc;
 }
 
-std::vector<double> flux_of(const NflHeader& h, const float* v, std::size_t n, std::vector<double>* abs_sum) {
+// One pass over the stored values: per-channel sums and absolute sums (times the scale and
+// the spacings: the flux, DESIGN §2), and the index of the first non-finite value (or n).
+struct ValueScan {
+    std::vector<double> flux, abs_flux;
+    std::size_t first_non_finite;
+};
+
+ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
     const std::size_t c = h.channels.size();
-    std::vector<double> sum(c, 0.0), asum(c, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-        sum[i % c] += v[i];
-        asum[i % c] += std::fabs(v[i]);
+    ValueScan r{std::vector<double>(c, 0.0), std::vector<double>(c, 0.0), n};
+    std::size_t bad = n;
+    for (std::size_t k = 0; k < c; ++k) {
+        // Four partial sums keep the loop vectorisable without -ffast-math.
+        double s[4] = {0, 0, 0, 0}, a[4] = {0, 0, 0, 0};
+        std::size_t i = k, lane = 0;
+        for (; i < n; i += c, lane = (lane + 1) & 3) {
+            const double x = v[i];
+            s[lane] += x;
+            a[lane] += std::fabs(x);
+        }
+        const double sum = (s[0] + s[1]) + (s[2] + s[3]), asum = (a[0] + a[1]) + (a[2] + a[3]);
+        // A NaN or Inf anywhere makes the absolute sum non-finite: only then search for it.
+        if (!std::isfinite(asum))
+            for (std::size_t j = k; j < n; j += c)
+                if (!std::isfinite(v[j])) {
+                    bad = std::min(bad, j);
+                    break;
+                }
+        r.flux[k] = sum;
+        r.abs_flux[k] = asum;
     }
     const double w = h.scale * h.basis_s.spacing_m[0] * h.basis_s.spacing_m[1] * h.basis_m.spacing_m[0] *
                      h.basis_m.spacing_m[1];
     for (std::size_t k = 0; k < c; ++k) {
-        sum[k] *= w;
-        asum[k] *= w;
+        r.flux[k] *= w;
+        r.abs_flux[k] *= w;
     }
-    if (abs_sum) *abs_sum = asum;
-    return sum;
+    r.first_non_finite = bad;
+    return r;
 }
 
 int thread_count(int requested) {
@@ -500,30 +524,28 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
         throw FormatError(E::CorruptData, "pixel data could not be decoded (truncated or corrupt)", file,
                           "pixels", {}, e.what());
     }
-    // Phase: values.
-    for (std::size_t i = 0; i < n; ++i)
-        if (!std::isfinite(co.data[i])) {
-            const std::size_t px = i / std::size_t(co.channels), c = i % std::size_t(co.channels);
-            const std::int64_t x = std::int64_t(px % std::size_t(co.width)), y = std::int64_t(px / std::size_t(co.width));
-            const std::int64_t nk = h.basis_m.count[0], nl = h.basis_m.count[1];
-            throw FormatError(E::BadValue, "coefficient is not finite", file, "pixels",
-                              "finite values",
-                              num(co.data[i]) + " at (m,n,k,l) = (" + std::to_string(x / nk) + "," +
-                                  std::to_string(y / nl) + "," + std::to_string(x % nk) + "," +
-                                  std::to_string(y % nl) + "), channel " + h.channels[c]);
-        }
+    // Phase: values (finite), in the same pass that sums the flux.
+    const ValueScan scan = scan_values(h, co.data.data(), n);
+    if (scan.first_non_finite < n) {
+        const std::size_t i = scan.first_non_finite;
+        const std::size_t px = i / std::size_t(co.channels), c = i % std::size_t(co.channels);
+        const std::int64_t x = std::int64_t(px % std::size_t(co.width)), y = std::int64_t(px / std::size_t(co.width));
+        const std::int64_t nk = h.basis_m.count[0], nl = h.basis_m.count[1];
+        throw FormatError(E::BadValue, "coefficient is not finite", file, "pixels", "finite values",
+                          num(co.data[i]) + " at (m,n,k,l) = (" + std::to_string(x / nk) + "," +
+                              std::to_string(y / nl) + "," + std::to_string(x % nk) + "," +
+                              std::to_string(y % nl) + "), channel " + h.channels[c]);
+    }
     // Phase: checksum.
     const std::string got = format_checksum(stored_checksum(co.data.data(), n, h.sample_type));
     if (got != h.checksum)
         throw FormatError(E::ChecksumMismatch, "coefficient data does not match its checksum", file,
                           "nearfield.checksum", h.checksum, got);
     // Phase: flux.
-    std::vector<double> asum;
-    const std::vector<double> flux = flux_of(h, co.data.data(), n, &asum);
-    for (std::size_t c = 0; c < flux.size(); ++c)
-        if (std::fabs(flux[c] - h.flux[c]) > 1e-9 * asum[c] + 1e-300)
+    for (std::size_t c = 0; c < scan.flux.size(); ++c)
+        if (std::fabs(scan.flux[c] - h.flux[c]) > 1e-9 * scan.abs_flux[c] + 1e-300)
             throw FormatError(E::BadValue, "flux disagrees with the coefficients", file,
-                              "nearfield.flux." + h.channels[c], num(flux[c]), num(h.flux[c]));
+                              "nearfield.flux." + h.channels[c], num(scan.flux[c]), num(h.flux[c]));
     // Stored values to coefficients.
     if (h.scale != 1.0)
         for (float& v : co.data) v = float(double(v) * h.scale);
@@ -566,7 +588,7 @@ NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits) {
 NflFile check_nfl_bytes(const void* data, std::size_t size, const std::string& name, const ReadLimits& limits) {
     detail::MemoryIStream is(data, size, name);
     unsigned char first8[8] = {0};
-    std::memcpy(first8, data, std::min<std::size_t>(size, 8));
+    if (size > 0) std::memcpy(first8, data, std::min<std::size_t>(size, 8));
     return read_stream(is, first8, size, name, limits, true);
 }
 
@@ -614,17 +636,17 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
                           std::to_string(co.width) + "x" + std::to_string(co.height) + "x" +
                               std::to_string(co.channels) + " (" + std::to_string(co.data.size()) + " values)");
     const std::size_t n = co.data.size();
-    for (std::size_t i = 0; i < n; ++i)
-        if (!std::isfinite(co.data[i]))
-            throw FormatError(E::BadValue, "coefficient is not finite", path, "coefficients", "finite values",
-                              num(co.data[i]) + " at index " + std::to_string(i));
+    h.scale = 1.0;
+    const ValueScan scan = scan_values(h, co.data.data(), n);
+    if (scan.first_non_finite < n)
+        throw FormatError(E::BadValue, "coefficient is not finite", path, "coefficients", "finite values",
+                          num(co.data[scan.first_non_finite]) + " at index " + std::to_string(scan.first_non_finite));
 
     // Half: scale by a power of two so the largest magnitude sits at 2^14, keeping a
     // 1:50,000 range out of half's denormals (smallest normal 6.1e-5, DESIGN §8).
     const float* stored = co.data.data();
     std::vector<float> scaled;   // quantised values, for flux and checksum
     std::vector<half> halves;    // what OpenEXR writes for half channels
-    h.scale = 1.0;
     if (h.sample_type == SampleType::Half) {
         float peak = 0.0f;
         for (float v : co.data) peak = std::max(peak, std::fabs(v));
@@ -637,7 +659,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
         }
         stored = scaled.data();
     }
-    h.flux = flux_of(h, stored, n, nullptr);
+    h.flux = h.sample_type == SampleType::Half ? scan_values(h, stored, n).flux : scan.flux;
     h.checksum = format_checksum(stored_checksum(stored, n, h.sample_type));
     if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now();
     if (h.provenance.dual_method.empty()) h.provenance.dual_method = "none";
@@ -672,7 +694,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
         fail(e.what());
     }
     if (os.failed()) fail(os.failure());
-    if (::fsync(fd) != 0) fail(std::string("fsync: ") + std::strerror(errno));
+    if (options.durable && ::fsync(fd) != 0) fail(std::string("fsync: ") + std::strerror(errno));
     if (::close(fd) != 0) {
         ::unlink(tmp.c_str());
         throw FormatError(E::Io, std::string("close failed: ") + std::strerror(errno), path);
@@ -682,7 +704,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
         ::unlink(tmp.c_str());
         throw FormatError(E::Io, std::string("rename failed: ") + std::strerror(err), path);
     }
-    fsync_directory(path);
+    if (options.durable) fsync_directory(path);
     return h;
 }
 

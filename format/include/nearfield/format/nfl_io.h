@@ -40,6 +40,9 @@ void validate_header(const NflHeader& header, const std::string& name,
 /// Options of write_nfl.
 struct WriteOptions {
     int threads = 0;  ///< OpenEXR threads for compression; 0 = hardware concurrency
+    /// fsync the file and its directory before and after the rename, so the new content
+    /// survives a power cut. Off only for scratch files; the rename stays atomic either way.
+    bool durable = true;
     /// Test hook: called with the running byte count after each write; a throw from it
     /// aborts the write the way a full disk would.
     std::function<void(std::uint64_t bytes_written)> on_write;

@@ -1,0 +1,26 @@
+#pragma once
+/// \file vec3.h
+/// A plain 3-vector of doubles (metres or unitless directions) and a ray.
+
+#include <cmath>
+
+namespace nearfield {
+
+struct Vec3 {
+    double x = 0, y = 0, z = 0;
+};
+
+inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+inline Vec3 normalize(Vec3 a) { return (1.0 / length(a)) * a; }
+
+/// A ray in the luminaire frame: origin in metres, direction of any non-zero length.
+struct Ray {
+    Vec3 origin;
+    Vec3 direction;
+};
+
+}  // namespace nearfield

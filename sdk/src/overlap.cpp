@@ -1,0 +1,110 @@
+#include "nearfield/overlap.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nearfield {
+
+namespace {
+
+// Gauss–Legendre nodes and weights on [0, 1] for n = 1…10 points, computed once.
+struct GaussTable {
+    std::vector<std::vector<double>> x, w;
+    GaussTable() : x(11), w(11) {
+        const double pi = std::acos(-1.0);
+        for (int n = 1; n <= 10; ++n)
+            for (int i = 0; i < n; ++i) {
+                double z = std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 1;
+                for (int it = 0; it < 100; ++it) {
+                    double p0 = 1, p1 = z;
+                    for (int k = 2; k <= n; ++k) {
+                        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    dp = n == 1 ? 1.0 : n * (z * p1 - p0) / (z * z - 1);
+                    if (n == 1) {
+                        z = 0;
+                        break;
+                    }
+                    const double dz = p1 / dp;
+                    z -= dz;
+                    if (std::fabs(dz) < 1e-16) break;
+                }
+                x[std::size_t(n)].push_back(0.5 * (1 + z));
+                w[std::size_t(n)].push_back(n == 1 ? 1.0 : 1.0 / ((1 - z * z) * dp * dp));
+            }
+    }
+};
+
+const GaussTable& gauss() {
+    static const GaussTable t;
+    return t;
+}
+
+}  // namespace
+
+double bspline_overlap(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline& psi,
+                       std::ptrdiff_t j, double beta, double gamma) {
+    const Interval a = phi.support(i);
+    const Interval b = psi.support(j);
+    // Ψ_j(βu + γ) ≠ 0 for u in the preimage of b.
+    double lo = (b.lo - gamma) / beta, hi = (b.hi - gamma) / beta;
+    if (lo > hi) std::swap(lo, hi);
+    lo = std::max(lo, a.lo);
+    hi = std::min(hi, a.hi);
+    if (!(hi > lo)) return 0.0;
+    // Breakpoints: knots of Φ_i and preimages of the knots of Ψ_j inside [lo, hi].
+    double cuts[2 * (kMaxDegree + 2) + 2];
+    int nc = 0;
+    cuts[nc++] = lo;
+    for (int k = 1; k <= phi.degree(); ++k) {
+        const double x = a.lo + k * phi.spacing();
+        if (x > lo && x < hi) cuts[nc++] = x;
+    }
+    for (int k = 1; k <= psi.degree(); ++k) {
+        const double x = (b.lo + k * psi.spacing() - gamma) / beta;
+        if (x > lo && x < hi) cuts[nc++] = x;
+    }
+    cuts[nc++] = hi;
+    std::sort(cuts, cuts + nc);
+    // The product is a polynomial of degree p_phi + p_psi on each piece.
+    const int n = (phi.degree() + psi.degree()) / 2 + 1;
+    const auto& gx = gauss().x[std::size_t(n)];
+    const auto& gw = gauss().w[std::size_t(n)];
+    double sum = 0.0;
+    for (int c = 0; c + 1 < nc; ++c) {
+        const double x0 = cuts[c], len = cuts[c + 1] - cuts[c];
+        if (!(len > 0)) continue;
+        double piece = 0.0;
+        for (std::size_t g = 0; g < gx.size(); ++g) {
+            const double u = x0 + len * gx[g];
+            piece += gw[g] * phi.value(i, u) * psi.value(j, beta * u + gamma);
+        }
+        sum += piece * len;
+    }
+    return sum;
+}
+
+std::vector<OverlapEntry> overlap_matrix(const UniformBSpline& phi, const UniformBSpline& psi,
+                                         double beta, double gamma) {
+    std::vector<OverlapEntry> out;
+    const double half_psi = 0.5 * (psi.degree() + 1);
+    for (std::size_t i = 0; i < phi.count(); ++i) {
+        const Interval a = phi.support(std::ptrdiff_t(i));
+        double y0 = beta * a.lo + gamma, y1 = beta * a.hi + gamma;
+        if (y0 > y1) std::swap(y0, y1);
+        // Ψ_j overlaps [y0, y1] when its centre lies within half its support of it.
+        const double j0 = std::ceil((y0 - psi.origin()) / psi.spacing() - half_psi);
+        const double j1 = std::floor((y1 - psi.origin()) / psi.spacing() + half_psi);
+        const std::ptrdiff_t jlo = std::max<std::ptrdiff_t>(0, std::ptrdiff_t(j0));
+        const std::ptrdiff_t jhi = std::min<std::ptrdiff_t>(std::ptrdiff_t(psi.count()) - 1, std::ptrdiff_t(j1));
+        for (std::ptrdiff_t j = jlo; j <= jhi; ++j) {
+            const double v = bspline_overlap(phi, std::ptrdiff_t(i), psi, j, beta, gamma);
+            if (v != 0.0) out.push_back({int(i), int(j), v});
+        }
+    }
+    return out;
+}
+
+}  // namespace nearfield

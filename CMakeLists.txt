@@ -32,9 +32,12 @@ endif()
 
 find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(format)
 add_subdirectory(sdk)
+add_subdirectory(plugins)
 add_subdirectory(cli)
 
 if(NEARFIELD_BUILD_TESTS)

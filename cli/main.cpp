@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "commands.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 
@@ -19,6 +20,12 @@ int usage(std::FILE* to) {
                  "commands:\n"
                  "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
                  "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
+                 "  simulate --luminaire point|disk --rig planar [--preset small|paper]\n"
+                 "           [--disk-radius M] [--radiance L] [--seed N] [--rays N] --out DIR\n"
+                 "  ground-truth --luminaire ... --wall-distance D[,D...] --out DIR\n"
+                 "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--threads N]\n"
+                 "  render FILE.nfl --wall-distance D[,D...] [--method quadrature] [--far-field] --out DIR\n"
+                 "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
 }
@@ -123,6 +130,11 @@ int main(int argc, char** argv) {
         }
         if (cmd == "info") return cmd_info(args);
         if (cmd == "check") return cmd_check(args);
+        if (cmd == "simulate") return cmd_simulate(args);
+        if (cmd == "ground-truth") return cmd_ground_truth(args);
+        if (cmd == "convert") return cmd_convert(args);
+        if (cmd == "render") return cmd_render(args);
+        if (cmd == "compare") return cmd_compare(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
     } catch (const std::exception& e) {

@@ -5,5 +5,11 @@ nearfield_library(sdk SOURCES
     src/dual.cpp
     src/ndarray.cpp
     src/geometry.cpp
-    src/overlap.cpp)
-target_link_libraries(nearfield_sdk PUBLIC nearfield::format)
+    src/overlap.cpp
+    src/light_field.cpp
+    src/manifest.cpp
+    src/wall_map.cpp
+    src/progress.cpp
+    src/converter.cpp)
+target_compile_definitions(nearfield_sdk PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(nearfield_sdk PUBLIC nearfield::format PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)

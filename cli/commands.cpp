@@ -1,0 +1,148 @@
+// Subcommands that run the chain: simulate, ground-truth, convert, render.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "nearfield/converter.h"
+#include "nearfield/light_field.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+#include "nearfield/wall_map.h"
+#include "options.h"
+
+namespace {
+
+std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
+    const std::string kind = o.need("--luminaire");
+    if (kind == "disk") return nearfield::make_disk(o.number("--disk-radius", 0.05), o.number("--radiance", 1.0));
+    if (kind == "point") return nearfield::make_point(o.number("--intensity", 1.0));
+    if (kind == "headlight")
+        throw nearfield::InvalidArgument("--luminaire", "'disk' or 'point' (the headlight model is not built yet)", "'headlight'");
+    throw nearfield::InvalidArgument("--luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+}
+
+const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity"};
+
+std::set<std::string> with(std::set<std::string> a, const std::set<std::string>& b) {
+    a.insert(b.begin(), b.end());
+    return a;
+}
+
+void make_dir(const std::string& d) {
+    std::string cur;
+    for (std::size_t i = 0; i <= d.size(); ++i) {
+        if (i == d.size() || d[i] == '/') {
+            if (!cur.empty()) ::mkdir(cur.c_str(), 0755);
+        }
+        if (i < d.size()) cur += d[i];
+    }
+    struct stat st;
+    if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw nearfield::Error("cannot create output directory", d);
+}
+
+}  // namespace
+
+int cmd_simulate(const std::vector<std::string>& args) {
+    const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range"}), {});
+    const auto lum = luminaire(o);
+    if (o.get("--rig", "planar") != "planar")
+        throw nearfield::InvalidArgument("--rig", "'planar' (the cylindrical rig is not built yet)", "'" + o.get("--rig") + "'");
+    nearfield::PlanarRigSettings s = nearfield::planar_preset(o.get("--preset", "small"), *lum);
+    s.seed = std::uint64_t(o.number("--seed", 1));
+    if (o.values.count("--rays")) s.rays = std::uint64_t(o.number("--rays", 0));
+    s.threads = int(o.number("--threads", 0));
+    s.slide_range = o.number("--slide-range", s.slide_range);
+    const std::string out = o.need("--out");
+    make_dir(out);
+    const auto rep = nearfield::simulate_planar(*lum, s, out);
+    std::printf("simulate: %s, preset %s: %d x %d filter positions, %d x %d pixels, %llu rays in %.1f s (%.1f M rays/s)\n",
+                lum->describe_json().c_str(), s.preset.c_str(), rep.grid[0], rep.grid[1], s.pixels[0], s.pixels[1],
+                (unsigned long long)rep.rays, rep.seconds, rep.rays / rep.seconds / 1e6);
+    std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
+    return 0;
+}
+
+int cmd_ground_truth(const std::vector<std::string>& args) {
+    const Options o(args, with(kLuminaireOptions, {"--wall-distance", "--out", "--pixels"}), {});
+    const auto lum = luminaire(o);
+    const std::string out = o.need("--out");
+    make_dir(out);
+    for (const auto& w : nearfield::ground_truth_walls(*lum, o.numbers("--wall-distance"), int(o.number("--pixels", 241)))) {
+        const std::string path = nearfield::write_wall_map(out, w, "ground truth: " + lum->describe_json());
+        double peak = 0;
+        for (double v : w.values) peak = std::max(peak, v);
+        std::printf("ground-truth: %s (peak %.6g W/m^2)\n", path.c_str(), peak);
+    }
+    return 0;
+}
+
+int cmd_convert(const std::vector<std::string>& args) {
+    const Options o(args, {"--out-file", "--dual", "--threads"}, {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("convert", "MANIFEST.json -o OUT.nfl", "no manifest");
+    nearfield::ConvertOptions opt;
+    opt.dual = o.get("--dual", "exact");
+    opt.threads = int(o.number("--threads", 0));
+    const std::string out = o.need("--out-file");
+    const auto r = nearfield::convert_acquisition(o.positional[0], out, opt);
+    std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s) in %.2f s\n", r.images,
+                out.c_str(), (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3],
+                opt.dual.c_str(), r.seconds);
+    std::printf("convert: flux %.6g, negative coefficients %.1f%%, energy in border functions %.3f%%, round-trip residual %.2e\n",
+                r.flux, 100 * r.negative_fraction, 100 * r.border_energy_fraction, r.roundtrip_residual);
+    for (const auto& w : r.warnings) std::printf("convert: warning: %s\n", w.c_str());
+    return 0;
+}
+
+int cmd_render(const std::vector<std::string>& args) {
+    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels"}, {"--far-field"});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
+    const std::string method = o.get("--method", "quadrature");
+    if (method != "quadrature")
+        throw nearfield::InvalidArgument("--method", "'quadrature' (the photon mapper is not built yet)", "'" + method + "'");
+    if (o.values.count("--scene")) throw nearfield::InvalidArgument("--scene", "no scene (the glTF renderer is not built yet)", o.get("--scene"));
+    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    const std::string out = o.need("--out");
+    make_dir(out);
+    const bool far = o.flag("--far-field");
+    const auto ext = lf.extent_on_s();
+    const double size = std::max(ext[2] - ext[0], ext[3] - ext[1]);
+    std::printf("render: plan: one planar receiver per distance; %s; direct light only (a lone wall sees nothing else)\n",
+                far ? "far-field point source at the origin (forced)" : "near-field emission, exact quadrature over S");
+    for (double d : o.numbers("--wall-distance")) {
+        nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto xs = w.xs(), ys = w.ys();
+        if (far) {
+            for (int y = 0; y < w.ny; ++y)
+                for (int x = 0; x < w.nx; ++x) {
+                    const nearfield::Vec3 p{xs[std::size_t(x)], ys[std::size_t(y)], d};
+                    const double r2 = nearfield::dot(p, p);
+                    w.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] = lf.intensity(p) * (d / std::sqrt(r2)) / r2;
+                }
+        } else {
+            w.values = lf.wall_irradiance(d, xs, ys);
+        }
+        const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const std::string path = nearfield::write_wall_map(out, w, far ? "far field" : "near field quadrature");
+        std::printf("render: %s in %.2f s (wall at %.2f m = %.1f x the luminaire's extent on S, %.3f m)\n", path.c_str(), sec, d,
+                    d / size, size);
+    }
+    return 0;
+}
+
+int cmd_compare(const std::vector<std::string>& args) {
+    const Options o(args, {"--within-deg"}, {});
+    if (o.positional.size() != 2) throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A]", "wrong arguments");
+    const auto a = nearfield::read_wall_map(o.positional[0]);
+    const auto b = nearfield::read_wall_map(o.positional[1]);
+    const double deg = o.number("--within-deg", 14.0);
+    const auto e = nearfield::compare_walls(a, b, deg);
+    std::printf("compare: %s vs %s within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
+                o.positional[0].c_str(), o.positional[1].c_str(), deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak,
+                e.pixels);
+    return 0;
+}

@@ -1,0 +1,50 @@
+#pragma once
+/// \file planar_rig.h
+/// The virtual planar acquisition rig (the report's §4.1, Table 4): a filter plane carrying
+/// the primary B-spline slide, stepped over a grid, and a diffuse screen imaged by an HDR
+/// camera. One batch of rays serves every filter position: each ray adds its power times
+/// the slide's transmittance to every position whose slide it crosses.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "nearfield/simulator/luminaire.h"
+
+namespace nearfield {
+
+struct PlanarRigSettings {
+    std::string preset = "small";
+    double filter_z_m = 0.30;   ///< source–filter distance
+    double screen_z_m = 1.05;   ///< source–screen distance (filter–screen 75 cm)
+    int filter_degree = 2;
+    double filter_spacing_m = 0.0455;   ///< knot spacing (support 136.5 mm for p = 2)
+    std::array<int, 2> grid{{0, 0}};    ///< filter positions; 0 = cover the ray footprint
+    std::array<double, 2> screen_size_m{{1.2, 1.0}};
+    std::array<int, 2> pixels{{960, 840}};
+    int screen_degree = 2;
+    double screen_spacing_m = 0.01638;  ///< reconstruction basis on M (support 49.14 mm)
+    /// Slide dynamic range: transmittance never drops below 1/range inside a slide
+    /// (Table 4: 1:50,000). 0 = an ideal slide.
+    double slide_range = 50000;
+    std::uint64_t rays = 0;  ///< 0 = the preset's default
+    std::uint64_t seed = 1;
+    int threads = 0;         ///< 0 = hardware concurrency
+};
+
+/// Settings of a preset ("small": seconds, for tests; "paper": Table 4, 23×15 × 960×840),
+/// with the filter grid sized to cover the luminaire's footprint when the preset has none.
+PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum);
+
+struct SimulationReport {
+    std::uint64_t rays = 0;
+    double seconds = 0;
+    int images = 0;
+    std::array<int, 2> grid{{0, 0}};
+    double flux_emitted_w = 0;
+};
+
+/// Simulate and write DIR/manifest.json and DIR/img_<m>_<n>.exr (irradiance in W/m²).
+SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s, const std::string& out_dir);
+
+}  // namespace nearfield

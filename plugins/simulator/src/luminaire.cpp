@@ -1,0 +1,136 @@
+#include "nearfield/simulator/luminaire.h"
+
+#include <cmath>
+#include <string>
+
+#include "nearfield/error.h"
+#include <vector>
+
+namespace nearfield {
+
+namespace {
+
+class Point : public Luminaire {
+public:
+    explicit Point(double i) : m_i(i) {}
+    double flux() const override { return 4 * M_PI * m_i; }
+    int dimensions() const override { return 2; }
+    Ray emit(const double* u) const override {
+        const double z = 1 - 2 * u[0], phi = 2 * M_PI * u[1];
+        const double r = std::sqrt(std::max(0.0, 1 - z * z));
+        return {{0, 0, 0}, {r * std::cos(phi), r * std::sin(phi), z}};
+    }
+    double wall_irradiance(Vec3 p) const override {
+        const double d2 = dot(p, p);
+        return p.z > 0 ? m_i * (p.z / std::sqrt(d2)) / d2 : 0.0;
+    }
+    double radius() const override { return 0.0; }
+    std::string describe_json() const override {
+        return "{\"type\":\"point\",\"intensity_w_sr\":" + std::to_string(m_i) + "}";
+    }
+
+private:
+    double m_i;
+};
+
+class Disk : public Luminaire {
+public:
+    Disk(double r, double l) : m_r(r), m_l(l) {}
+    double flux() const override { return M_PI * m_r * m_r * M_PI * m_l; }
+    int dimensions() const override { return 4; }
+    Ray emit(const double* x) const override {
+        // Uniform point on the disk, cosine-weighted direction (Lambertian).
+        const double a = std::sqrt(x[0]) * m_r, pa = 2 * M_PI * x[1];
+        const double u = x[2], pd = 2 * M_PI * x[3];
+        const double s = std::sqrt(u);
+        return {{a * std::cos(pa), a * std::sin(pa), 0}, {s * std::cos(pd), s * std::sin(pd), std::sqrt(1 - u)}};
+    }
+    double wall_irradiance(Vec3 p) const override {
+        // E = L D² ∫_disk dA / d⁴ (both cosines are D/d). Polar Gauss–Legendre, 48 × 96
+        // points: the integrand is smooth for D > 0 (relative error < 1e-9 at D ≥ 0.3 m).
+        if (!(p.z > 0)) return 0.0;
+        static const auto rule = gauss(48);
+        static const auto rule_phi = gauss(96);
+        double sum = 0;
+        for (std::size_t i = 0; i < rule.first.size(); ++i) {
+            const double r = 0.5 * m_r * (1 + rule.first[i]);
+            double ring = 0;
+            for (std::size_t j = 0; j < rule_phi.first.size(); ++j) {
+                const double phi = M_PI * (1 + rule_phi.first[j]);
+                const double dx = p.x - r * std::cos(phi), dy = p.y - r * std::sin(phi);
+                const double d2 = dx * dx + dy * dy + p.z * p.z;
+                ring += rule_phi.second[j] * M_PI / (d2 * d2);
+            }
+            sum += rule.second[i] * 0.5 * m_r * r * ring;
+        }
+        return m_l * p.z * p.z * sum;
+    }
+    double radius() const override { return m_r; }
+    std::string describe_json() const override {
+        return "{\"type\":\"disk\",\"radius_m\":" + std::to_string(m_r) + ",\"radiance_w_m2_sr\":" + std::to_string(m_l) + "}";
+    }
+
+private:
+    static std::pair<std::vector<double>, std::vector<double>> gauss(int n) {
+        std::vector<double> x, w;
+        for (int i = 0; i < n; ++i) {
+            double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 1;
+            for (int it = 0; it < 100; ++it) {
+                double p0 = 1, p1 = z;
+                for (int k = 2; k <= n; ++k) {
+                    const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n * (z * p1 - p0) / (z * z - 1);
+                const double dz = p1 / dp;
+                z -= dz;
+                if (std::fabs(dz) < 1e-16) break;
+            }
+            x.push_back(z);
+            w.push_back(2 / ((1 - z * z) * dp * dp));
+        }
+        return {x, w};
+    }
+    double m_r, m_l;
+};
+
+}  // namespace
+
+std::unique_ptr<Luminaire> make_point(double i) {
+    if (!(i > 0) || !std::isfinite(i)) throw InvalidArgument("intensity", "finite value > 0 W/sr", std::to_string(i));
+    return std::make_unique<Point>(i);
+}
+
+std::unique_ptr<Luminaire> make_disk(double r, double l) {
+    if (!(r > 0) || !std::isfinite(r)) throw InvalidArgument("disk radius", "finite value > 0 m", std::to_string(r));
+    if (!(l > 0) || !std::isfinite(l)) throw InvalidArgument("radiance", "finite value > 0", std::to_string(l));
+    return std::make_unique<Disk>(r, l);
+}
+
+double disk_irradiance_closed_form(double r, double L, double D, double rho) {
+    // DESIGN §6: E(ρ) = (πL/2)(1 − (D² + ρ² − r²) / √((D² + ρ² + r²)² − 4r²ρ²)).
+    const double a = D * D + rho * rho;
+    return 0.5 * M_PI * L * (1 - (a - r * r) / std::sqrt((a + r * r) * (a + r * r) - 4 * r * r * rho * rho));
+}
+
+}  // namespace nearfield
+
+namespace nearfield {
+
+std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances, int pixels,
+                                        double half_angle_deg) {
+    std::vector<WallMap> out;
+    for (double d : distances) {
+        WallMap w = make_wall(d, half_angle_deg, pixels);
+        const auto xs = w.xs(), ys = w.ys();
+        for (int y = 0; y < w.ny; ++y)
+            for (int x = 0; x < w.nx; ++x)
+                w.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
+                    lum.wall_irradiance({xs[std::size_t(x)], ys[std::size_t(y)], d});
+        out.push_back(std::move(w));
+    }
+    return out;
+}
+
+}  // namespace nearfield

@@ -1,0 +1,186 @@
+#include "nearfield/simulator/planar_rig.h"
+
+#include <OpenImageIO/imageio.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "nearfield/bspline.h"
+#include "nearfield/error.h"
+#include "nearfield/manifest.h"
+#include "nearfield/progress.h"
+
+namespace nearfield {
+
+PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
+    PlanarRigSettings s;
+    s.preset = name;
+    if (name == "small") {
+        s.pixels = {240, 200};
+        s.rays = 40'000'000;
+    } else if (name == "paper") {
+        s.pixels = {960, 840};
+        s.grid = {23, 15};
+        s.rays = 400'000'000;
+    } else {
+        throw InvalidArgument("preset", "'small' or 'paper'", "'" + name + "'");
+    }
+    if (s.grid[0] == 0) {
+        // Footprint on S of every ray from the source to the screen: |u| ≤ R + (W/2 + R)·z_S/z_M.
+        const double R = lum.radius(), h = s.filter_spacing_m;
+        for (int a = 0; a < 2; ++a) {
+            const double U = R + (0.5 * s.screen_size_m[std::size_t(a)] + R) * s.filter_z_m / s.screen_z_m;
+            // The basis is complete on [c_0 + (p−1)h/2, c_(N−1) − (p−1)h/2]; make that hold ±U.
+            s.grid[std::size_t(a)] = int(std::ceil((2 * U + (s.filter_degree - 1) * h) / h)) + 1;
+        }
+    }
+    return s;
+}
+
+namespace {
+
+// The R_d Kronecker sequence (M. Roberts, "The unreasonable effectiveness of quasirandom
+// sequences", 2018): x_n,i = frac(shift_i + n·α_i), α_i = φ_d^−(i+1), φ_d the real root of
+// x^(d+1) = x + 1, with a random shift per dimension from the seed (Cranley–Patterson).
+class KroneckerSequence {
+public:
+    KroneckerSequence(std::uint64_t seed, int dims) : m_dims(dims) {
+        double phi = 2.0;
+        for (int it = 0; it < 100; ++it) phi = std::pow(1.0 + phi, 1.0 / (dims + 1));
+        Rng shift(seed, 0xC0FFEE);
+        double a = 1.0;
+        for (int i = 0; i < dims; ++i) {
+            a /= phi;
+            m_alpha[i] = a;
+            m_shift[i] = shift.uniform();
+        }
+    }
+    void point(std::uint64_t n, double* out) const {
+        const double k = double(n);
+        for (int i = 0; i < m_dims; ++i) {
+            const double v = m_shift[i] + k * m_alpha[i];
+            out[i] = v - std::floor(v);
+        }
+    }
+
+private:
+    int m_dims;
+    double m_alpha[16] = {}, m_shift[16] = {};
+};
+
+void write_image(const std::string& path, const float* px, int w, int h) {
+    OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Y"};
+    spec.attribute("compression", "zip");
+    spec.attribute("nearfield.quantity", "irradiance W/m^2");
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px) || !out->close())
+        throw Error("cannot write image: " + (out ? out->geterror() : OIIO::geterror()), path);
+}
+
+}  // namespace
+
+SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s, const std::string& dir) {
+    ::mkdir(dir.c_str(), 0755);
+    const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
+    if (gu < 1 || gv < 1 || W < 1 || H < 1) throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
+    const double h = s.filter_spacing_m;
+    const UniformBSpline fu(s.filter_degree, h, -0.5 * (gu - 1) * h, std::size_t(gu));
+    const UniformBSpline fv(s.filter_degree, h, -0.5 * (gv - 1) * h, std::size_t(gv));
+    const int p = s.filter_degree;
+    const double s0 = -0.5 * s.screen_size_m[0], t1 = 0.5 * s.screen_size_m[1];
+    const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H;
+    const std::size_t image_px = std::size_t(W) * std::size_t(H);
+    const std::uint64_t rays = s.rays ? s.rays : 10'000'000;
+    const double weight = lum.flux() / double(rays) / (dx * dy);  // W per ray → W/m² per pixel
+    const float floor_t = s.slide_range > 0 ? float(1.0 / s.slide_range) : 0.0f;
+    const int threads = s.threads > 0 ? s.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+
+    // Per-thread accumulators (summed at the end), so the result does not depend on timing.
+    std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
+    const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
+    std::atomic<std::uint64_t> next{0};
+    // Quasi-random emission: for the same ray count the images carry several times less
+    // noise than with independent samples (measured in the disk end-to-end test).
+    const KroneckerSequence qmc(s.seed, lum.dimensions());
+    Progress bar("simulate", rays, "rays");
+    auto work = [&](int t) {
+        std::vector<float>& img = acc[std::size_t(t)];
+        img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
+        double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
+        double x[16];
+        for (std::uint64_t c; (c = next++) < chunks;) {
+            const std::uint64_t n = std::min(chunk, rays - c * chunk);
+            for (std::uint64_t r = 0; r < n; ++r) {
+                qmc.point(c * chunk + r, x);
+                const Ray ray = lum.emit(x);
+                if (!(ray.direction.z > 0)) continue;
+                const double ax = ray.direction.x / ray.direction.z, ay = ray.direction.y / ray.direction.z;
+                const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
+                const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);
+                const int ix = int(std::floor((sx - s0) / dx)), iy = int(std::floor((t1 - sy) / dy));
+                if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
+                const double u = ray.origin.x + ax * (s.filter_z_m - ray.origin.z);
+                const double v = ray.origin.y + ay * (s.filter_z_m - ray.origin.z);
+                const std::ptrdiff_t m0 = fu.nonzero(u, wu), n0 = fv.nonzero(v, wv);
+                const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
+                for (int i = 0; i <= p; ++i) {
+                    const std::ptrdiff_t m = m0 + i;
+                    if (m < 0 || m >= gu) continue;
+                    for (int j = 0; j <= p; ++j) {
+                        const std::ptrdiff_t nn = n0 + j;
+                        if (nn < 0 || nn >= gv) continue;
+                        const float tr = std::max(float(wu[i] * wv[j]), floor_t);
+                        img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
+                    }
+                }
+            }
+            bar.add(n);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    bar.finish();
+    for (int t = 1; t < threads; ++t)
+        for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];
+
+    Manifest man;
+    man.filter_z_m = s.filter_z_m;
+    man.screen_z_m = s.screen_z_m;
+    man.filter_degree = s.filter_degree;
+    man.filter_spacing_m = {h, h};
+    man.filter_origin_m = {fu.origin(), fv.origin()};
+    man.filter_grid = {gu, gv};
+    man.screen_size_m = s.screen_size_m;
+    man.screen_center_m = {0, 0};
+    man.screen_pixels = {W, H};
+    man.screen_degree = s.screen_degree;
+    man.screen_spacing_m = {s.screen_spacing_m, s.screen_spacing_m};
+    man.units = "radiometric";
+    man.calibration = 1.0;
+    for (int m = 0; m < gu; ++m)
+        for (int n = 0; n < gv; ++n) {
+            const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
+            write_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
+            man.images.push_back({{m, n}, file, 1.0});
+        }
+    man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) +
+                         ",\"seed\":" + std::to_string(s.seed) + ",\"slide_range\":" + std::to_string(s.slide_range) +
+                         ",\"preset\":\"" + s.preset + "\"}";
+    write_manifest(dir + "/manifest.json", man);
+    SimulationReport rep;
+    rep.rays = rays;
+    rep.seconds = bar.seconds();
+    rep.images = gu * gv;
+    rep.grid = {gu, gv};
+    rep.flux_emitted_w = lum.flux();
+    return rep;
+}
+
+}  // namespace nearfield

@@ -1,0 +1,40 @@
+#pragma once
+/// \file converter.h
+/// From filtered HDR acquisitions to a .nfl file (DESIGN §2–3; the report's numerical half
+/// of the projection): for each image, exact inner products with the M basis (each pixel
+/// is the average irradiance over its footprint, so ∫_pixel Φ_k Φ_l is integrated
+/// exactly), then the dual along s, t and u, v, then the file with its provenance.
+/// Images are read one at a time per thread: memory is bounded by the coefficient tensor.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nearfield/manifest.h"
+
+namespace nearfield {
+
+struct ConvertOptions {
+    std::string dual = "exact";  ///< "exact", "taps=K" or "taps=K,renormalised"
+    int threads = 0;             ///< 0 = hardware concurrency
+};
+
+struct ConvertReport {
+    int images = 0;
+    std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};  ///< nS,u nS,v nM,s nM,t
+    double seconds = 0;
+    double flux = 0;                    ///< channel 0, W or lm
+    double negative_fraction = 0;       ///< of coefficients < 0
+    double border_energy_fraction = 0;  ///< Σ|L| on border functions / Σ|L|
+    double roundtrip_residual = 0;      ///< max |G⁴·L − c| / max |c|
+    std::uint64_t negative_pixels = 0;
+    std::uint64_t saturated_pixels = 0;
+    std::vector<std::string> warnings;
+};
+
+/// Convert and write `out_nfl` atomically. Throws Error (naming file and place) on bad
+/// data; never writes a partial output.
+ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
+                                  const ConvertOptions& options = {});
+
+}  // namespace nearfield

@@ -1,0 +1,74 @@
+#pragma once
+/// \file light_field.h
+/// The runtime view of a .nfl file: radiance along rays, flux, and the exact separable
+/// integrals that give wall irradiance and far-field intensity (DESIGN §2, §5).
+/// Planar configuration; cylindrical files are rejected with a clear error for now.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "nearfield/bspline.h"
+#include "nearfield/format/header.h"
+#include "nearfield/geometry.h"
+#include "nearfield/vec3.h"
+
+namespace nearfield {
+
+class LightField {
+public:
+    /// Takes the file's header and coefficients (moved in). Throws Error for a
+    /// configuration this runtime does not evaluate yet.
+    explicit LightField(NflFile file);
+    /// read_nfl + constructor.
+    static LightField load(const std::string& path);
+
+    const NflHeader& header() const noexcept { return m_header; }
+    const PlanarRig& rig() const noexcept { return m_rig; }
+    /// Basis of axis a: 0 = u, 1 = v (on S), 2 = s, 3 = t (on M).
+    const UniformBSpline& basis(int a) const { return m_basis.at(std::size_t(a)); }
+    int channels() const noexcept { return int(m_header.channels.size()); }
+
+    /// Coefficient L_mnkl of channel c (W·m⁻⁴ or lm·m⁻⁴).
+    float coefficient(int m, int n, int k, int l, int c = 0) const {
+        return m_coef[std::size_t(c)][index(m, n, k, l)];
+    }
+
+    /// Radiance along a ray of the luminaire frame (W·m⁻²·sr⁻¹, or cd·m⁻²): Σ over the
+    /// (p+1)⁴ non-zero terms of L·Φ·Φ·Φ·Φ / g. Zero for rays outside the measured set
+    /// (not travelling towards +z, or crossing S or M outside the bases' support).
+    double radiance(const Ray& ray, int channel = 0) const noexcept;
+
+    /// Radiance of `n` rays into out[0…n−1].
+    void radiance(const Ray* rays, std::size_t n, double* out, int channel = 0) const noexcept;
+
+    /// Σ coefficients · hS,u hS,v hM,s hM,t (W or lm).
+    double flux(int channel = 0) const noexcept;
+
+    /// Irradiance (W/m² or lx) on the wall plane z = distance_m at points (x, y): the exact
+    /// integral of the light field over S for each point (no sampling error).
+    /// Values are written row-major, ys outer: out[iy·nx + ix].
+    std::vector<double> wall_irradiance(double distance_m, const std::vector<double>& xs,
+                                        const std::vector<double>& ys, int channel = 0) const;
+
+    /// Far-field intensity (W/sr or cd) in direction `dir` (any length, dir.z > 0; 0 else):
+    /// ∫ L̃ cos θ dA over S, exact.
+    double intensity(Vec3 dir, int channel = 0) const;
+
+    /// Axis-aligned box of the rays' origins on S where the basis is complete: the extent of
+    /// the luminaire as the file sees it (metres, on S).
+    std::array<double, 4> extent_on_s() const noexcept;
+
+private:
+    std::size_t index(int m, int n, int k, int l) const noexcept {
+        return ((std::size_t(m) * m_n[1] + std::size_t(n)) * m_n[2] + std::size_t(k)) * m_n[3] + std::size_t(l);
+    }
+
+    NflHeader m_header;
+    PlanarRig m_rig;
+    std::vector<UniformBSpline> m_basis;
+    std::array<std::size_t, 4> m_n{};
+    std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l]
+};
+
+}  // namespace nearfield

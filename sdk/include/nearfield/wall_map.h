@@ -1,0 +1,52 @@
+#pragma once
+/// \file wall_map.h
+/// Wall maps (DESIGN §7): irradiance (W/m²) or illuminance (lx) on the wall plane z = D of
+/// the luminaire frame, square pixels, written as `wall_<D cm>cm.exr` (channel Y, attributes
+/// nearfield.wall.distance_m and nearfield.wall.extent_m = [xmin, ymin, xmax, ymax], pixel
+/// edges, metres) with a PNG beside it: log false colour and 15 isolines.
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace nearfield {
+
+struct WallMap {
+    double distance_m = 0;
+    std::array<double, 4> extent_m{{0, 0, 0, 0}};  ///< xmin, ymin, xmax, ymax (pixel edges)
+    int nx = 0, ny = 0;
+    /// Row-major, row 0 at the top (y = ymax), like the image.
+    std::vector<double> values;
+    std::string units = "radiometric";
+
+    /// Pixel-centre coordinates: x left to right, y top to bottom.
+    std::vector<double> xs() const;
+    std::vector<double> ys() const;
+    double at(int ix, int iy) const { return values[std::size_t(iy) * std::size_t(nx) + std::size_t(ix)]; }
+};
+
+/// A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
+WallMap make_wall(double distance_m, double half_angle_deg = 30.0, int pixels = 241);
+
+/// "wall_120cm" for 1.2 m (rounded to whole centimetres).
+std::string wall_basename(double distance_m);
+
+/// Write DIR/wall_<D>cm.exr and .png. Returns the EXR path. Throws Error.
+std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title = {});
+/// Read a wall map written by write_wall_map. Throws Error.
+WallMap read_wall_map(const std::string& exr_path);
+
+/// Log false colour with 15 isolines (display only: values ≤ floor are shown as floor).
+/// `decades`: dynamic range shown below the peak.
+void write_false_colour_png(const std::string& path, const WallMap& w, double decades = 3.0,
+                            int isolines = 15);
+
+/// RMS and maximum of (a − b) over pixels whose centre lies within `half_angle_deg` of the
+/// axis as seen from the origin, both divided by the peak of b in that region.
+struct WallError {
+    double rms_rel_peak = 0, max_rel_peak = 0, peak = 0;
+    int pixels = 0;
+};
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg);
+
+}  // namespace nearfield

@@ -1,0 +1,278 @@
+#include "nearfield/converter.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "nearfield/bspline.h"
+#include "nearfield/dual.h"
+#include "nearfield/error.h"
+#include "nearfield/format/nfl_io.h"
+#include "nearfield/gram.h"
+#include "nearfield/progress.h"
+
+namespace nearfield {
+
+namespace {
+
+// Exact integrals of the basis over each pixel interval [edge_i, edge_(i+1)] of one axis:
+// first index and up to p+2 values per pixel.
+struct PixelIntegrals {
+    std::vector<std::ptrdiff_t> first;
+    std::vector<double> values;  // (p+2) per pixel
+    int width = 0;
+};
+
+PixelIntegrals pixel_integrals(const UniformBSpline& b, double lo, double pixel, int n, bool reversed) {
+    PixelIntegrals r;
+    r.width = b.degree() + 2;
+    r.first.resize(std::size_t(n));
+    r.values.assign(std::size_t(n) * std::size_t(r.width), 0.0);
+    for (int i = 0; i < n; ++i) {
+        // reversed: image rows run top (t max) to bottom.
+        const double a = reversed ? lo - (i + 1) * pixel : lo + i * pixel, c = a + pixel;
+        const double z = (a - b.origin()) / b.spacing() - 0.5 * (b.degree() + 1);
+        const std::ptrdiff_t k0 = std::ptrdiff_t(std::floor(z));
+        r.first[std::size_t(i)] = k0 + 1;
+        for (int q = 0; q < r.width; ++q) {
+            const std::ptrdiff_t k = k0 + 1 + q;
+            if (k >= 0 && k < std::ptrdiff_t(b.count()))
+                r.values[std::size_t(i) * std::size_t(r.width) + std::size_t(q)] = b.integral(k, a, c);
+        }
+    }
+    return r;
+}
+
+std::string image_path(const Manifest& m, const std::string& file) {
+    return (!file.empty() && file[0] == '/') ? file : m.directory + "/" + file;
+}
+
+}  // namespace
+
+ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
+                                  const ConvertOptions& opt) {
+    const Manifest man = read_manifest(manifest_path);
+    Progress bar("convert", man.images.size(), "images");
+    const int gu = man.filter_grid[0], gv = man.filter_grid[1];
+    const UniformBSpline su(man.filter_degree, man.filter_spacing_m[0], man.filter_origin_m[0], std::size_t(gu));
+    const UniformBSpline sv(man.filter_degree, man.filter_spacing_m[1], man.filter_origin_m[1], std::size_t(gv));
+    // M basis: the largest centred grid whose complete region lies on the screen.
+    const int pm = man.screen_degree;
+    std::array<std::size_t, 2> nm{};
+    std::array<double, 2> om{};
+    for (int a = 0; a < 2; ++a) {
+        const double h = man.screen_spacing_m[std::size_t(a)], w = man.screen_size_m[std::size_t(a)];
+        const double n = std::floor((w - (pm - 1) * h) / h) + 1;
+        if (!(n >= 1)) throw Error("reconstruction spacing larger than the screen", manifest_path, "reconstruction.spacing_m");
+        nm[std::size_t(a)] = std::size_t(n);
+        om[std::size_t(a)] = man.screen_center_m[std::size_t(a)] - 0.5 * (n - 1) * h;
+    }
+    const UniformBSpline ms(pm, man.screen_spacing_m[0], om[0], nm[0]);
+    const UniformBSpline mt(pm, man.screen_spacing_m[1], om[1], nm[1]);
+    const int W = man.screen_pixels[0], H = man.screen_pixels[1];
+    const double px = man.screen_size_m[0] / W, py = man.screen_size_m[1] / H;
+    const PixelIntegrals ax = pixel_integrals(ms, man.screen_center_m[0] - 0.5 * man.screen_size_m[0], px, W, false);
+    const PixelIntegrals ay = pixel_integrals(mt, man.screen_center_m[1] + 0.5 * man.screen_size_m[1], py, H, true);
+
+    const std::size_t NK = nm[0], NL = nm[1], block = NK * NL;
+    int channels = 0;
+    std::vector<double> c;  // [channel][m][n][k][l]
+    std::mutex lock;
+    std::atomic<std::size_t> next{0};
+    ConvertReport rep;
+    std::atomic<std::uint64_t> negative{0};
+    std::string first_error;
+
+    auto process = [&](const ManifestImage& im) {
+        const std::string path = image_path(man, im.file);
+        auto in = OIIO::ImageInput::open(path);
+        if (!in) throw Error("cannot read image: " + OIIO::geterror(), path);
+        const OIIO::ImageSpec& spec = in->spec();
+        if (spec.width != W || spec.height != H)
+            throw Error("image size differs from the manifest", path, "pixels",
+                        std::to_string(W) + "x" + std::to_string(H), std::to_string(spec.width) + "x" + std::to_string(spec.height));
+        const int nc = spec.nchannels >= 3 ? 3 : 1;
+        if (spec.nchannels != 1 && spec.nchannels != 3 && spec.nchannels != 4)
+            throw Error("images must have 1 (Y) or 3 (RGB) channels", path, "channels", "1 or 3", std::to_string(spec.nchannels));
+        std::vector<float> img(std::size_t(W) * std::size_t(H) * std::size_t(nc));
+        if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.data()))
+            throw Error("cannot decode image: " + in->geterror(), path);
+        {
+            std::lock_guard<std::mutex> g(lock);
+            if (channels == 0) {
+                channels = nc;
+                c.assign(std::size_t(nc) * std::size_t(gu) * std::size_t(gv) * block, 0.0);
+            } else if (channels != nc) {
+                throw Error("images mix channel counts", path, "channels", std::to_string(channels), std::to_string(nc));
+            }
+        }
+        std::uint64_t nonfinite = 0, neg = 0;
+        std::size_t first_bad = img.size();
+        for (std::size_t i = 0; i < img.size(); ++i) {
+            if (!std::isfinite(img[i])) {
+                if (first_bad == img.size()) first_bad = i;
+                ++nonfinite;
+            } else if (img[i] < 0) {
+                ++neg;
+            }
+        }
+        if (nonfinite)
+            throw Error("image has non-finite pixels", path, "pixels", "finite values",
+                        std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(W)) +
+                            ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(W)) + ")");
+        negative += neg;
+        const double scale = man.calibration / im.exposure_s;
+        // Separable exact inner products: T[y][k] = Σ_x E·a_k(x), then C[k][l] = Σ_y T[y][k]·b_l(y).
+        std::vector<double> T(std::size_t(H) * NK);
+        for (int ch = 0; ch < nc; ++ch) {
+            std::fill(T.begin(), T.end(), 0.0);
+            for (int y = 0; y < H; ++y) {
+                const float* row = img.data() + std::size_t(y) * std::size_t(W) * std::size_t(nc) + std::size_t(ch);
+                double* t = T.data() + std::size_t(y) * NK;
+                for (int x = 0; x < W; ++x) {
+                    const double e = row[std::size_t(x) * std::size_t(nc)];
+                    if (e == 0.0) continue;
+                    const std::ptrdiff_t k0 = ax.first[std::size_t(x)];
+                    const double* v = ax.values.data() + std::size_t(x) * std::size_t(ax.width);
+                    for (int q = 0; q < ax.width; ++q) {
+                        const std::ptrdiff_t k = k0 + q;
+                        if (k >= 0 && k < std::ptrdiff_t(NK)) t[k] += e * v[q];
+                    }
+                }
+            }
+            double* out = c.data() + ((std::size_t(ch) * std::size_t(gu) + std::size_t(im.index[0])) * std::size_t(gv) + std::size_t(im.index[1])) * block;
+            for (int y = 0; y < H; ++y) {
+                const double* t = T.data() + std::size_t(y) * NK;
+                const std::ptrdiff_t l0 = ay.first[std::size_t(y)];
+                const double* v = ay.values.data() + std::size_t(y) * std::size_t(ay.width);
+                for (int q = 0; q < ay.width; ++q) {
+                    const std::ptrdiff_t l = l0 + q;
+                    if (l < 0 || l >= std::ptrdiff_t(NL) || v[q] == 0.0) continue;
+                    for (std::size_t k = 0; k < NK; ++k) out[k * NL + std::size_t(l)] += scale * v[q] * t[k];
+                }
+            }
+        }
+        bar.add(1);
+    };
+    const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    auto worker = [&] {
+        for (std::size_t i; (i = next++) < man.images.size();) {
+            try {
+                process(man.images[i]);
+            } catch (const std::exception& e) {
+                std::lock_guard<std::mutex> g(lock);
+                if (first_error.empty()) first_error = e.what();
+                next = man.images.size();
+            }
+        }
+    };
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+    if (!first_error.empty()) throw Error("conversion stopped, nothing written: " + first_error, manifest_path);
+    bar.finish();
+
+    // Dual along t, s (M) then v, u (S), per channel: L = G⁻¹ c on every axis.
+    const std::vector<std::size_t> shape = {std::size_t(gu), std::size_t(gv), NK, NL};
+    const std::size_t per = std::size_t(gu) * std::size_t(gv) * block;
+    std::vector<double> L = c;
+    {
+        const auto d0 = make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[0], std::size_t(gu));
+        const auto d1 = make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[1], std::size_t(gv));
+        const auto d2 = make_dual(opt.dual, pm, man.screen_spacing_m[0], NK);
+        const auto d3 = make_dual(opt.dual, pm, man.screen_spacing_m[1], NL);
+        for (int ch = 0; ch < channels; ++ch) {
+            double* base = L.data() + std::size_t(ch) * per;
+            apply_along_axis(*d3, base, shape, 3);
+            apply_along_axis(*d2, base, shape, 2);
+            apply_along_axis(*d1, base, shape, 1);
+            apply_along_axis(*d0, base, shape, 0);
+        }
+    }
+    // Round trip: re-filter with the primary basis (G along every axis) against c.
+    {
+        std::vector<double> r(L.begin(), L.begin() + std::ptrdiff_t(per)), tmp;
+        const SymmetricBandMatrix<double> g[4] = {gram_matrix(man.filter_degree, man.filter_spacing_m[0], std::size_t(gu)),
+                                                  gram_matrix(man.filter_degree, man.filter_spacing_m[1], std::size_t(gv)),
+                                                  gram_matrix(pm, man.screen_spacing_m[0], NK), gram_matrix(pm, man.screen_spacing_m[1], NL)};
+        for (int a = 0; a < 4; ++a) {
+            const AxisLayout lay = axis_layout(shape, a);
+            std::vector<double> line(lay.n), out(lay.n);
+            for (std::size_t o = 0; o < lay.outer; ++o)
+                for (std::size_t in = 0; in < lay.inner; ++in) {
+                    double* p0 = r.data() + o * lay.n * lay.inner + in;
+                    for (std::size_t i = 0; i < lay.n; ++i) line[i] = p0[i * lay.inner];
+                    g[a].multiply(line.data(), out.data());
+                    for (std::size_t i = 0; i < lay.n; ++i) p0[i * lay.inner] = out[i];
+                }
+        }
+        double num = 0, den = 0;
+        for (std::size_t i = 0; i < per; ++i) {
+            num = std::max(num, std::fabs(r[i] - c[i]));
+            den = std::max(den, std::fabs(c[i]));
+        }
+        rep.roundtrip_residual = den > 0 ? num / den : 0.0;
+    }
+
+    // Statistics on channel 0, and the file.
+    const double h4 = man.filter_spacing_m[0] * man.filter_spacing_m[1] * man.screen_spacing_m[0] * man.screen_spacing_m[1];
+    std::size_t negc = 0;
+    double abs_all = 0, abs_border = 0, flux = 0;
+    for (std::size_t m = 0; m < std::size_t(gu); ++m)
+        for (std::size_t n = 0; n < std::size_t(gv); ++n)
+            for (std::size_t k = 0; k < NK; ++k)
+                for (std::size_t l = 0; l < NL; ++l) {
+                    const double v = L[((m * std::size_t(gv) + n) * NK + k) * NL + l];
+                    negc += v < 0;
+                    flux += v;
+                    abs_all += std::fabs(v);
+                    if (m == 0 || n == 0 || k == 0 || l == 0 || m + 1 == std::size_t(gu) || n + 1 == std::size_t(gv) || k + 1 == NK || l + 1 == NL)
+                        abs_border += std::fabs(v);
+                }
+    rep.images = int(man.images.size());
+    rep.counts = {gu, gv, std::int64_t(NK), std::int64_t(NL)};
+    rep.flux = flux * h4;
+    rep.negative_fraction = double(negc) / double(per);
+    rep.border_energy_fraction = abs_all > 0 ? abs_border / abs_all : 0.0;
+    rep.negative_pixels = negative;
+    if (rep.border_energy_fraction > 0.01)
+        rep.warnings.push_back("coverage: " + std::to_string(100 * rep.border_energy_fraction) +
+                               "% of |L| sits in border basis functions; the source's footprint reaches a grid edge");
+    if (negative) rep.warnings.push_back(std::to_string(negative.load()) + " negative pixels (noise?) were kept as measured");
+
+    NflHeader hd;
+    hd.configuration = Configuration::Planar;
+    hd.planar = {man.filter_z_m, man.screen_z_m};
+    hd.basis_s = {man.filter_degree, man.filter_spacing_m, {{su.origin(), sv.origin()}}, {{gu, gv}}};
+    hd.basis_m = {pm, man.screen_spacing_m, {{ms.origin(), mt.origin()}}, {{std::int64_t(NK), std::int64_t(NL)}}};
+    hd.channels = channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};
+    hd.units = man.units == "photometric" ? Units::Photometric : Units::Radiometric;
+    hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING;
+    hd.provenance.manifest_hash = manifest_hash(manifest_path);
+    hd.provenance.dual_method = opt.dual == "exact" ? "exact" : "taps";
+    hd.provenance.dual_taps = opt.dual == "exact" ? 0 : std::atoi(opt.dual.c_str() + 5);
+    NflCoefficients co;
+    co.width = hd.mosaic_width();
+    co.height = hd.mosaic_height();
+    co.channels = channels;
+    co.data.resize(std::size_t(co.width) * std::size_t(co.height) * std::size_t(channels));
+    for (int ch = 0; ch < channels; ++ch)
+        for (std::size_t m = 0; m < std::size_t(gu); ++m)
+            for (std::size_t n = 0; n < std::size_t(gv); ++n)
+                for (std::size_t k = 0; k < NK; ++k)
+                    for (std::size_t l = 0; l < NL; ++l) {
+                        const std::size_t x = m * NK + k, y = n * NL + l;
+                        co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) + std::size_t(ch)] =
+                            float(L[std::size_t(ch) * per + ((m * std::size_t(gv) + n) * NK + k) * NL + l]);
+                    }
+    write_nfl(out_nfl, hd, co);
+    rep.seconds = bar.seconds();
+    return rep;
+}
+
+}  // namespace nearfield

@@ -1,0 +1,157 @@
+#include "nearfield/light_field.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nearfield/error.h"
+#include "nearfield/format/nfl_io.h"
+#include "nearfield/overlap.h"
+
+namespace nearfield {
+
+namespace {
+
+PlanarRig rig_of(const NflHeader& h) {
+    if (h.configuration != Configuration::Planar)
+        throw Error("the runtime evaluates planar light fields only in this version", {},
+                    "nearfield.configuration", "planar", to_string(h.configuration));
+    return PlanarRig(h.planar.s_z_m, h.planar.m_z_m);
+}
+
+}  // namespace
+
+LightField::LightField(NflFile file) : m_header(std::move(file.header)), m_rig(rig_of(m_header)) {
+    const BasisInfo& s = m_header.basis_s;
+    const BasisInfo& m = m_header.basis_m;
+    for (int a = 0; a < 2; ++a)
+        m_basis.emplace_back(s.degree, s.spacing_m[std::size_t(a)], s.origin_m[std::size_t(a)], std::size_t(s.count[std::size_t(a)]));
+    for (int a = 0; a < 2; ++a)
+        m_basis.emplace_back(m.degree, m.spacing_m[std::size_t(a)], m.origin_m[std::size_t(a)], std::size_t(m.count[std::size_t(a)]));
+    for (int a = 0; a < 4; ++a) m_n[std::size_t(a)] = m_basis[std::size_t(a)].count();
+    // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
+    // so the innermost evaluation loop reads contiguous l.
+    const NflCoefficients& co = file.coefficients;
+    const std::size_t C = std::size_t(co.channels), W = std::size_t(co.width);
+    m_coef.assign(C, std::vector<float>(m_n[0] * m_n[1] * m_n[2] * m_n[3]));
+    for (std::size_t n = 0; n < m_n[1]; ++n)
+        for (std::size_t l = 0; l < m_n[3]; ++l) {
+            const std::size_t y = n * m_n[3] + l;
+            for (std::size_t mm = 0; mm < m_n[0]; ++mm)
+                for (std::size_t k = 0; k < m_n[2]; ++k) {
+                    const std::size_t x = mm * m_n[2] + k;
+                    for (std::size_t c = 0; c < C; ++c)
+                        m_coef[c][index(int(mm), int(n), int(k), int(l))] = co.data[(y * W + x) * C + c];
+                }
+        }
+}
+
+LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }
+
+double LightField::radiance(const Ray& ray, int channel) const noexcept {
+    PlanarCrossing c;
+    if (!m_rig.cross(ray, c)) return 0.0;
+    double w[4][kMaxDegree + 1];
+    std::ptrdiff_t first[4];
+    const double coord[4] = {c.u, c.v, c.s, c.t};
+    for (int a = 0; a < 4; ++a) {
+        first[a] = m_basis[std::size_t(a)].nonzero(coord[a], w[a]);
+        // Entirely outside the grid: no terms (and never divide by a g computed there).
+        if (first[a] + m_basis[std::size_t(a)].degree() < 0 || first[a] >= std::ptrdiff_t(m_n[std::size_t(a)])) return 0.0;
+    }
+    const float* L = m_coef[std::size_t(channel)].data();
+    const int pS = m_basis[0].degree(), pM = m_basis[2].degree();
+    double sum = 0.0;
+    for (int i = 0; i <= pS; ++i) {
+        const std::ptrdiff_t m = first[0] + i;
+        if (w[0][i] == 0.0) continue;
+        for (int j = 0; j <= pS; ++j) {
+            const std::ptrdiff_t n = first[1] + j;
+            const double wmn = w[0][i] * w[1][j];
+            if (wmn == 0.0) continue;
+            for (int k = 0; k <= pM; ++k) {
+                const std::ptrdiff_t kk = first[2] + k;
+                const double wmnk = wmn * w[2][k];
+                if (wmnk == 0.0) continue;
+                const float* row = L + index(int(m), int(n), int(kk), 0);
+                double part = 0.0;
+                for (int l = 0; l <= pM; ++l) {
+                    const std::ptrdiff_t ll = first[3] + l;
+                    if (w[3][l] != 0.0) part += w[3][l] * row[ll];
+                }
+                sum += wmnk * part;
+            }
+        }
+    }
+    return sum / c.g;
+}
+
+void LightField::radiance(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = radiance(rays[i], channel);
+}
+
+double LightField::flux(int channel) const noexcept {
+    double s = 0.0;
+    for (float v : m_coef[std::size_t(channel)]) s += v;
+    return s * m_basis[0].spacing() * m_basis[1].spacing() * m_basis[2].spacing() * m_basis[3].spacing();
+}
+
+std::vector<double> LightField::wall_irradiance(double D, const std::vector<double>& xs,
+                                                const std::vector<double>& ys, int channel) const {
+    const double zs = m_rig.z_s(), gap = m_rig.gap();
+    if (!std::isfinite(D) || !(D > zs))
+        throw InvalidArgument("distance_m", "a wall beyond the S plane (> " + std::to_string(zs) + " m)",
+                              std::to_string(D));
+    // A ray from (u, v) on S to the wall point (X, Y) crosses M at s = (1−α)u + αX with
+    // α = Δ/(D − z_S). The cos⁴θ of g cancels the one of the wall's solid angle, leaving
+    // E(X,Y) = α² Σ L_mnkl A_mk(X) B_nl(Y), A_mk(X) = ∫Φ_m(u) Φ_k((1−α)u + αX) du.
+    const double alpha = gap / (D - zs), beta = 1.0 - alpha;
+    auto tables = [&](const std::vector<double>& pts, int ax_s, int ax_m) {
+        std::vector<std::vector<OverlapEntry>> t;
+        t.reserve(pts.size());
+        for (double X : pts) t.push_back(overlap_matrix(m_basis[std::size_t(ax_s)], m_basis[std::size_t(ax_m)], beta, alpha * X));
+        return t;
+    };
+    if (std::fabs(beta) < 1e-12)
+        throw InvalidArgument("distance_m", "a wall not on the M plane itself", std::to_string(D));
+    const auto A = tables(xs, 0, 2), B = tables(ys, 1, 3);
+    const float* L = m_coef[std::size_t(channel)].data();
+    std::vector<double> out(xs.size() * ys.size(), 0.0);
+    for (std::size_t iy = 0; iy < ys.size(); ++iy) {
+        // T_mk = Σ_nl B_nl L_mnkl for this row, over the (m, k) pairs any column needs.
+        std::vector<double> T(m_n[0] * m_n[2], 0.0);
+        for (const OverlapEntry& b : B[iy])
+            for (std::size_t m = 0; m < m_n[0]; ++m) {
+                const float* base = L + index(int(m), b.i, 0, b.j);
+                double* trow = T.data() + m * m_n[2];
+                for (std::size_t k = 0; k < m_n[2]; ++k) trow[k] += b.value * base[k * m_n[3]];
+            }
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            double e = 0.0;
+            for (const OverlapEntry& a : A[ix]) e += a.value * T[std::size_t(a.i) * m_n[2] + std::size_t(a.j)];
+            out[iy * xs.size() + ix] = alpha * alpha * e;
+        }
+    }
+    return out;
+}
+
+double LightField::intensity(Vec3 dir, int channel) const {
+    if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y)) return 0.0;
+    const double gap = m_rig.gap();
+    const double tx = dir.x / dir.z, ty = dir.y / dir.z;
+    const double cos_t = dir.z / length(dir);
+    // I = Δ²/cos³θ · Σ L A_mk B_nl with A_mk = ∫Φ_m(u) Φ_k(u + Δ·tan θx) du.
+    const auto A = overlap_matrix(m_basis[0], m_basis[2], 1.0, gap * tx);
+    const auto B = overlap_matrix(m_basis[1], m_basis[3], 1.0, gap * ty);
+    const float* L = m_coef[std::size_t(channel)].data();
+    double sum = 0.0;
+    for (const OverlapEntry& a : A)
+        for (const OverlapEntry& b : B) sum += a.value * b.value * L[index(a.i, b.i, a.j, b.j)];
+    return gap * gap / (cos_t * cos_t * cos_t) * sum;
+}
+
+std::array<double, 4> LightField::extent_on_s() const noexcept {
+    const Interval u = m_basis[0].domain(), v = m_basis[1].domain();
+    return {u.lo, v.lo, u.hi, v.hi};
+}
+
+}  // namespace nearfield

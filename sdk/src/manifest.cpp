@@ -1,0 +1,157 @@
+#include "nearfield/manifest.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "nearfield/error.h"
+
+namespace nearfield {
+
+using nlohmann::json;
+
+namespace {
+
+[[noreturn]] void bad(const std::string& file, const std::string& field, const std::string& expected,
+                      const std::string& found) {
+    throw Error("invalid manifest", file, field, expected, found);
+}
+
+const json& req(const json& j, const char* key, const std::string& file, const std::string& where) {
+    if (!j.is_object() || !j.contains(key)) bad(file, where + key, "present", "missing");
+    return j.at(key);
+}
+
+double num(const json& j, const std::string& file, const std::string& field, bool positive) {
+    if (!j.is_number()) bad(file, field, "a number", j.dump());
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || (positive && !(v > 0))) bad(file, field, positive ? "a finite number > 0" : "a finite number", j.dump());
+    return v;
+}
+
+template <typename T, std::size_t N>
+std::array<T, N> arr(const json& j, const std::string& file, const std::string& field, bool positive) {
+    if (!j.is_array() || j.size() != N) bad(file, field, "an array of " + std::to_string(N) + " numbers", j.dump());
+    std::array<T, N> out{};
+    for (std::size_t i = 0; i < N; ++i) {
+        const double v = num(j[i], file, field + "[" + std::to_string(i) + "]", positive);
+        if (std::is_integral<T>::value && v != std::floor(v)) bad(file, field, "integers", j.dump());
+        out[i] = T(v);
+    }
+    return out;
+}
+
+}  // namespace
+
+Manifest read_manifest(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw Error("cannot open manifest", path);
+    json j;
+    try {
+        f >> j;
+    } catch (const std::exception& e) {
+        throw Error(std::string("manifest is not valid JSON: ") + e.what(), path);
+    }
+    Manifest m;
+    const auto slash = path.find_last_of('/');
+    m.directory = slash == std::string::npos ? "." : path.substr(0, slash);
+    m.version = int(num(req(j, "version", path, ""), path, "version", true));
+    if (m.version != 1) bad(path, "version", "1", std::to_string(m.version));
+    const json& g = req(j, "geometry", path, "");
+    m.configuration = req(g, "configuration", path, "geometry.").get<std::string>();
+    if (m.configuration != "planar")
+        bad(path, "geometry.configuration", "'planar' (the cylindrical converter is not built yet)", "'" + m.configuration + "'");
+    m.filter_z_m = num(req(g, "filter_z_m", path, "geometry."), path, "geometry.filter_z_m", false);
+    m.screen_z_m = num(req(g, "screen_z_m", path, "geometry."), path, "geometry.screen_z_m", false);
+    if (!(m.screen_z_m > m.filter_z_m))
+        bad(path, "geometry.screen_z_m", "beyond filter_z_m = " + std::to_string(m.filter_z_m), std::to_string(m.screen_z_m));
+    const json& fl = req(j, "filter", path, "");
+    m.filter_degree = int(num(req(fl, "degree", path, "filter."), path, "filter.degree", false));
+    if (m.filter_degree < 0 || m.filter_degree > 9) bad(path, "filter.degree", "0…9", std::to_string(m.filter_degree));
+    m.filter_spacing_m = arr<double, 2>(req(fl, "spacing_m", path, "filter."), path, "filter.spacing_m", true);
+    m.filter_origin_m = arr<double, 2>(req(fl, "origin_m", path, "filter."), path, "filter.origin_m", false);
+    m.filter_grid = arr<int, 2>(req(fl, "grid", path, "filter."), path, "filter.grid", true);
+    const json& sc = req(j, "screen", path, "");
+    m.screen_size_m = arr<double, 2>(req(sc, "size_m", path, "screen."), path, "screen.size_m", true);
+    m.screen_center_m = arr<double, 2>(req(sc, "center_m", path, "screen."), path, "screen.center_m", false);
+    m.screen_pixels = arr<int, 2>(req(sc, "pixels", path, "screen."), path, "screen.pixels", true);
+    m.mapping = req(sc, "mapping", path, "screen.").get<std::string>();
+    if (m.mapping != "rectified") bad(path, "screen.mapping", "'rectified'", "'" + m.mapping + "'");
+    const json& rc = req(j, "reconstruction", path, "");
+    m.screen_degree = int(num(req(rc, "degree", path, "reconstruction."), path, "reconstruction.degree", false));
+    if (m.screen_degree < 0 || m.screen_degree > 9) bad(path, "reconstruction.degree", "0…9", std::to_string(m.screen_degree));
+    m.screen_spacing_m = arr<double, 2>(req(rc, "spacing_m", path, "reconstruction."), path, "reconstruction.spacing_m", true);
+    const json& un = req(j, "units", path, "");
+    m.units = req(un, "quantity", path, "units.").get<std::string>();
+    if (m.units != "radiometric" && m.units != "photometric")
+        bad(path, "units.quantity", "'radiometric' or 'photometric'", "'" + m.units + "'");
+    m.calibration = num(req(un, "calibration", path, "units."), path, "units.calibration", true);
+    const json& im = req(j, "images", path, "");
+    if (!im.is_array()) bad(path, "images", "an array", im.type_name());
+    std::set<std::pair<int, int>> seen;
+    for (std::size_t i = 0; i < im.size(); ++i) {
+        const std::string where = "images[" + std::to_string(i) + "].";
+        ManifestImage e;
+        e.index = arr<int, 2>(req(im[i], "index", path, where), path, where + "index", false);
+        if (e.index[0] < 0 || e.index[1] < 0 || e.index[0] >= m.filter_grid[0] || e.index[1] >= m.filter_grid[1])
+            bad(path, where + "index", "inside the filter grid " + std::to_string(m.filter_grid[0]) + "x" + std::to_string(m.filter_grid[1]),
+                im[i]["index"].dump());
+        if (!seen.insert({e.index[0], e.index[1]}).second) bad(path, where + "index", "each grid index once", "a duplicate " + im[i]["index"].dump());
+        e.file = req(im[i], "file", path, where).get<std::string>();
+        e.exposure_s = num(req(im[i], "exposure_s", path, where), path, where + "exposure_s", true);
+        m.images.push_back(e);
+    }
+    const std::size_t want = std::size_t(m.filter_grid[0]) * std::size_t(m.filter_grid[1]);
+    if (m.images.size() != want) {
+        std::string missing;
+        for (int a = 0; a < m.filter_grid[0] && missing.size() < 60; ++a)
+            for (int b = 0; b < m.filter_grid[1]; ++b)
+                if (!seen.count({a, b})) missing += "[" + std::to_string(a) + "," + std::to_string(b) + "] ";
+        bad(path, "images", std::to_string(want) + " images (one per grid position)",
+            std::to_string(m.images.size()) + (missing.empty() ? "" : ", missing " + missing));
+    }
+    if (j.contains("luminaire")) m.luminaire_json = j["luminaire"].dump();
+    return m;
+}
+
+void write_manifest(const std::string& path, const Manifest& m) {
+    json j;
+    j["version"] = m.version;
+    j["geometry"] = {{"configuration", m.configuration}, {"filter_z_m", m.filter_z_m}, {"screen_z_m", m.screen_z_m}};
+    j["filter"] = {{"degree", m.filter_degree}, {"spacing_m", m.filter_spacing_m},
+                   {"origin_m", m.filter_origin_m}, {"grid", m.filter_grid}};
+    j["screen"] = {{"size_m", m.screen_size_m}, {"center_m", m.screen_center_m},
+                   {"pixels", m.screen_pixels}, {"mapping", m.mapping}};
+    j["reconstruction"] = {{"degree", m.screen_degree}, {"spacing_m", m.screen_spacing_m}};
+    j["units"] = {{"quantity", m.units}, {"calibration", m.calibration},
+                  {"meaning", "pixel * calibration / exposure_s = irradiance in W/m^2 (radiometric) or lx (photometric)"}};
+    json im = json::array();
+    for (const auto& e : m.images) im.push_back({{"index", e.index}, {"file", e.file}, {"exposure_s", e.exposure_s}});
+    j["images"] = im;
+    if (!m.luminaire_json.empty()) j["luminaire"] = json::parse(m.luminaire_json);
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp);
+        f << j.dump(2) << "\n";
+        if (!f) throw Error("cannot write manifest", tmp);
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename manifest into place", path);
+}
+
+std::string manifest_hash(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::uint64_t h = 1469598103934665603ull;
+    for (std::istreambuf_iterator<char> it(f), end; it != end; ++it) {
+        h ^= std::uint8_t(*it);
+        h *= 1099511628211ull;
+    }
+    char s[32];
+    std::snprintf(s, sizeof s, "fnv1a64:%016llx", (unsigned long long)h);
+    return s;
+}
+
+}  // namespace nearfield

@@ -1,0 +1,165 @@
+#include "nearfield/wall_map.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "nearfield/error.h"
+
+namespace nearfield {
+
+std::vector<double> WallMap::xs() const {
+    std::vector<double> v(static_cast<std::size_t>(nx));
+    const double dx = (extent_m[2] - extent_m[0]) / nx;
+    for (int i = 0; i < nx; ++i) v[std::size_t(i)] = extent_m[0] + (i + 0.5) * dx;
+    return v;
+}
+
+std::vector<double> WallMap::ys() const {
+    std::vector<double> v(static_cast<std::size_t>(ny));
+    const double dy = (extent_m[3] - extent_m[1]) / ny;
+    for (int i = 0; i < ny; ++i) v[std::size_t(i)] = extent_m[3] - (i + 0.5) * dy;
+    return v;
+}
+
+WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
+    if (!(distance_m > 0) || !std::isfinite(distance_m))
+        throw InvalidArgument("wall distance", "a finite distance > 0 m", std::to_string(distance_m));
+    if (pixels < 2 || pixels > 8192) throw InvalidArgument("wall pixels", "2…8192", std::to_string(pixels));
+    WallMap w;
+    w.distance_m = distance_m;
+    const double half = distance_m * std::tan(half_angle_deg * M_PI / 180.0);
+    w.extent_m = {-half, -half, half, half};
+    w.nx = w.ny = pixels;
+    w.values.assign(std::size_t(pixels) * std::size_t(pixels), 0.0);
+    return w;
+}
+
+std::string wall_basename(double distance_m) {
+    return "wall_" + std::to_string(int(std::lround(distance_m * 100.0))) + "cm";
+}
+
+namespace {
+
+// A perceptually ordered dark-to-bright palette (black, purple, red, orange, yellow,
+// white), linear between stops.
+void palette(double t, unsigned char rgb[3]) {
+    static const double stops[6][3] = {{0, 0, 0.02}, {0.32, 0.05, 0.45}, {0.75, 0.15, 0.3},
+                                       {0.97, 0.5, 0.05}, {0.99, 0.85, 0.25}, {1, 1, 0.95}};
+    t = std::clamp(t, 0.0, 1.0) * 5.0;
+    const int i = std::min(4, int(t));
+    const double f = t - i;
+    for (int c = 0; c < 3; ++c)
+        rgb[c] = (unsigned char)std::lround(255.0 * ((1 - f) * stops[i][c] + f * stops[i + 1][c]));
+}
+
+}  // namespace
+
+void write_false_colour_png(const std::string& path, const WallMap& w, double decades, int isolines) {
+    double peak = 0;
+    for (double v : w.values) peak = std::max(peak, v);
+    std::vector<double> lit;
+    for (double v : w.values)
+        if (v > peak * std::pow(10.0, -decades)) lit.push_back(v);
+    double low = peak;
+    if (!lit.empty()) {
+        std::nth_element(lit.begin(), lit.begin() + std::ptrdiff_t(lit.size() / 20), lit.end());
+        low = lit[lit.size() / 20];
+    }
+    // Log range: from the 5th percentile of the lit pixels (at most `decades` below the peak)
+    // to the peak, so the 15 isolines spread over what the wall shows (the report's Fig. 10).
+    const double floor_v = peak > 0 ? std::max(low, peak * std::pow(10.0, -decades)) : 1.0;
+    decades = peak > floor_v ? std::log10(peak / floor_v) : 1.0;
+    std::vector<double> level(w.values.size());
+    for (std::size_t i = 0; i < w.values.size(); ++i) {
+        const double v = std::max(w.values[i], floor_v);
+        level[i] = peak > 0 ? (std::log10(v) - std::log10(floor_v)) / decades : 0.0;  // 0…1
+    }
+    std::vector<unsigned char> img(w.values.size() * 3);
+    for (std::size_t i = 0; i < level.size(); ++i) palette(level[i], &img[i * 3]);
+    // Isolines: where the quantised log level changes between neighbours.
+    auto band = [&](std::size_t i) { return int(std::floor(level[i] * isolines)); };
+    for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx; ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);
+            if (level[i] <= 0.0) continue;
+            const bool edge = (x + 1 < w.nx && band(i) != band(i + 1)) ||
+                              (y + 1 < w.ny && band(i) != band(i + std::size_t(w.nx)));
+            if (edge)
+                for (int c = 0; c < 3; ++c) img[i * 3 + std::size_t(c)] = level[i] > 0.6 ? 30 : 235;
+        }
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw Error("cannot create PNG writer", path);
+    OIIO::ImageSpec spec(w.nx, w.ny, 3, OIIO::TypeDesc::UINT8);
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.data()) || !out->close())
+        throw Error("cannot write PNG: " + out->geterror(), path);
+}
+
+std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title) {
+    const std::string base = dir + "/" + wall_basename(w.distance_m);
+    const std::string exr = base + ".exr", tmp = base + ".tmp.exr";
+    std::vector<float> px(w.values.begin(), w.values.end());
+    OIIO::ImageSpec spec(w.nx, w.ny, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Y"};
+    spec.attribute("compression", "zip");
+    spec.attribute("nearfield.wall.distance_m", float(w.distance_m));
+    const float ext[4] = {float(w.extent_m[0]), float(w.extent_m[1]), float(w.extent_m[2]), float(w.extent_m[3])};
+    spec.attribute("nearfield.wall.extent_m", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 4), ext);
+    spec.attribute("nearfield.wall.units", w.units == "photometric" ? "lx" : "W/m^2");
+    if (!title.empty()) spec.attribute("ImageDescription", title);
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw Error("cannot create EXR writer", tmp);
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close())
+        throw Error("cannot write EXR: " + out->geterror(), tmp);
+    if (std::rename(tmp.c_str(), exr.c_str()) != 0) throw Error("cannot rename into place", exr);
+    write_false_colour_png(base + ".png", w);
+    return exr;
+}
+
+WallMap read_wall_map(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error("cannot open wall map: " + OIIO::geterror(), path);
+    const OIIO::ImageSpec& spec = in->spec();
+    WallMap w;
+    w.nx = spec.width;
+    w.ny = spec.height;
+    w.distance_m = spec.get_float_attribute("nearfield.wall.distance_m", -1.0f);
+    const OIIO::ParamValue* ext = spec.find_attribute("nearfield.wall.extent_m");
+    if (w.distance_m <= 0 || !ext || ext->nvalues() * int(ext->type().aggregate) * std::max(1, ext->type().arraylen) < 4)
+        throw Error("not a wall map (missing nearfield.wall.* attributes)", path);
+    const float* e = static_cast<const float*>(ext->data());
+    w.extent_m = {e[0], e[1], e[2], e[3]};
+    std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));
+    if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data())) throw Error("cannot read wall map: " + in->geterror(), path);
+    w.values.assign(px.begin(), px.end());
+    return w;
+}
+
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg) {
+    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+    const auto xs = b.xs(), ys = b.ys();
+    const double t = std::tan(half_angle_deg * M_PI / 180.0);
+    WallError r;
+    for (int y = 0; y < b.ny; ++y)
+        for (int x = 0; x < b.nx; ++x) {
+            const double rho = std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]);
+            if (rho <= t * b.distance_m) r.peak = std::max(r.peak, b.at(x, y));
+        }
+    double sum2 = 0;
+    for (int y = 0; y < b.ny; ++y)
+        for (int x = 0; x < b.nx; ++x) {
+            const double rho = std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]);
+            if (rho > t * b.distance_m) continue;
+            const double d = (a.at(x, y) - b.at(x, y)) / r.peak;
+            sum2 += d * d;
+            r.max_rel_peak = std::max(r.max_rel_peak, std::fabs(d));
+            ++r.pixels;
+        }
+    r.rms_rel_peak = r.pixels ? std::sqrt(sum2 / r.pixels) : 0.0;
+    return r;
+}
+
+}  // namespace nearfield

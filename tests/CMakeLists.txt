@@ -8,7 +8,8 @@ target_link_libraries(nearfield_test_main PUBLIC Catch2::Catch2)
 add_executable(test_sdk
     sdk/test_bspline.cpp
     sdk/test_gram.cpp
-    sdk/test_dual.cpp)
+    sdk/test_dual.cpp
+    sdk/test_light_field.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
 nearfield_warnings(test_sdk)
 catch_discover_tests(test_sdk TEST_SPEC "~[large]")
@@ -23,6 +24,12 @@ target_compile_definitions(test_format PRIVATE
 nearfield_warnings(test_format)
 catch_discover_tests(test_format TEST_SPEC "~[large]~[sample]")
 catch_discover_tests(test_format TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+
+add_executable(test_plugins plugins/test_simulator.cpp e2e/test_disk_chain.cpp)
+target_link_libraries(test_plugins PRIVATE nearfield::simulator nearfield_test_main OpenImageIO::OpenImageIO)
+target_compile_definitions(test_plugins PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+nearfield_warnings(test_plugins)
+catch_discover_tests(test_plugins)
 
 # The corrupt corpus generator (scripts/make-corrupt-corpus); not run by ctest.
 add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)

@@ -1,0 +1,91 @@
+// Tests for the virtual rig: luminaires against closed forms, images against quadrature.
+#include <catch2/catch.hpp>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "nearfield/bspline.h"
+#include "nearfield/manifest.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+
+using namespace nearfield;
+
+TEST_CASE("disk: direct ground truth matches the closed form of DESIGN §6", "[simulator]") {
+    const auto disk = make_disk(0.05, 1.0);
+    for (double D : {0.3, 1.2, 3.0})
+        for (double rho : {0.0, 0.02, 0.1, 0.5, 1.3}) {
+            const double e = disk->wall_irradiance({rho * 0.6, rho * 0.8, D});
+            // Polar Gauss-Legendre 48x96 of a smooth integrand: 1e-9 relative.
+            CHECK(e == Approx(disk_irradiance_closed_form(0.05, 1.0, D, rho)).epsilon(1e-9));
+        }
+    // Flux π r² π L.
+    CHECK(disk->flux() == Approx(M_PI * M_PI * 0.0025).epsilon(1e-15));
+}
+
+TEST_CASE("point: E = I cos(theta) / d^2", "[simulator]") {
+    const auto p = make_point(2.5);
+    CHECK(p->wall_irradiance({0, 0, 2}) == Approx(2.5 / 4).epsilon(1e-15));
+    CHECK(p->wall_irradiance({1, 1, 1}) == Approx(2.5 * (1 / std::sqrt(3.0)) / 3).epsilon(1e-14));
+    CHECK(p->flux() == Approx(4 * M_PI * 2.5).epsilon(1e-15));
+}
+
+TEST_CASE("rig: simulated disk images agree with irradiance through the filter by quadrature", "[simulator][rig]") {
+    const auto disk = make_disk(0.05, 1.0);
+    PlanarRigSettings s = planar_preset("small", *disk);
+    s.rays = 20'000'000;
+    s.slide_range = 0;  // ideal slide: the quadrature below has no floor
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/rig-disk";
+    const auto rep = simulate_planar(*disk, s, dir);
+    REQUIRE(rep.images == s.grid[0] * s.grid[1]);
+    const Manifest man = read_manifest(dir + "/manifest.json");
+    // Filter position in the middle, blocks of 8x8 pixels around three screen points.
+    const int m = s.grid[0] / 2, n = s.grid[1] / 2;
+    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
+    REQUIRE(in);
+    const int W = in->spec().width, H = in->spec().height;
+    std::vector<float> img(std::size_t(W) * std::size_t(H));
+    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
+    const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
+    const double dx = 1.2 / W, dy = 1.0 / H;
+    for (auto [px, py] : {std::pair{112, 92}, std::pair{140, 70}, std::pair{90, 110}, std::pair{128, 84}}) {
+        // Measured: mean over a 16x16 block. Expected: E'(P) = ∫ L·g·Φ_m(u)Φ_n(v) du dv with
+        // L = 1 where the line from P through Q meets the disk, on a 300² grid over the
+        // filter support, at the block's 4x4 sub-points.
+        double meas = 0;
+        for (int y = py; y < py + 16; ++y)
+            for (int x = px; x < px + 16; ++x) meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)] / 256.0;
+        double quad = 0;
+        const auto su = fu.support(m), sv = fv.support(n);
+        const int g = 300;
+        for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b) {
+                const Vec3 P{-0.6 + (px + 4 * a + 2) * dx, 0.5 - (py + 4 * b + 2) * dy, 1.05};
+                double e = 0;
+                for (int i = 0; i < g; ++i)
+                    for (int j = 0; j < g; ++j) {
+                        const double u = su.lo + (i + 0.5) * (su.hi - su.lo) / g, v = sv.lo + (j + 0.5) * (sv.hi - sv.lo) / g;
+                        const Vec3 d = P - Vec3{u, v, 0.3};
+                        const double t = -0.3 / d.z;  // back to z = 0
+                        const double hx = u + t * d.x, hy = v + t * d.y;
+                        if (hx * hx + hy * hy > 0.0025) continue;
+                        const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
+                        e += c * c / r2 * fu.value(m, u) * fv.value(n, v);
+                    }
+                quad += e * (su.hi - su.lo) * (sv.hi - sv.lo) / (g * g) / 16.0;
+            }
+        // Monte Carlo error of the block: with transmittances T_i ≤ 1 the relative standard
+        // deviation is sqrt(ΣT²)/ΣT ≤ 1/sqrt(ΣT), ΣT = 256·mean/(power per ray per pixel area)
+        // (quasi-random rays do better still). Tolerance: 3σ plus 0.5% for the quadrature's
+        // midpoint rule across the disk's sharp edge.
+        const double per_ray = disk->flux() / double(s.rays) / (dx * dy);
+        const double sigma = 1.0 / std::sqrt(256.0 * meas / per_ray);
+        INFO("block at " << px << "," << py << ": measured " << meas << ", quadrature " << quad << ", sigma " << sigma);
+        CHECK(quad > 0.0);
+        CHECK(meas == Approx(quad).epsilon(3 * sigma + 0.005));
+    }
+}

@@ -1,0 +1,132 @@
+// Tests for nearfield/light_field.h: evaluation, flux, wall quadrature and far field.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "nearfield/geometry.h"
+#include "nearfield/light_field.h"
+
+using namespace nearfield;
+
+namespace {
+
+// A planar light field with the given coefficients function f(m, n, k, l).
+template <typename F>
+LightField make_field(int pS, int pM, std::array<int, 4> n, F f, double hs = 0.05, double hm = 0.03) {
+    NflFile file;
+    NflHeader& h = file.header;
+    h.planar = {0.3, 1.05};
+    h.basis_s = {pS, {{hs, hs}}, {{-0.5 * (n[0] - 1) * hs, -0.5 * (n[1] - 1) * hs}}, {{n[0], n[1]}}};
+    h.basis_m = {pM, {{hm, hm}}, {{-0.5 * (n[2] - 1) * hm, -0.5 * (n[3] - 1) * hm}}, {{n[2], n[3]}}};
+    NflCoefficients& c = file.coefficients;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 1;
+    c.data.resize(std::size_t(c.width * c.height));
+    for (int m = 0; m < n[0]; ++m)
+        for (int nn = 0; nn < n[1]; ++nn)
+            for (int k = 0; k < n[2]; ++k)
+                for (int l = 0; l < n[3]; ++l) c.data[c.index(m, nn, k, l, 0, n[2], n[3])] = float(f(m, nn, k, l));
+    return LightField(std::move(file));
+}
+
+}  // namespace
+
+TEST_CASE("light field: a single basis function evaluates to PhiPhiPhiPhi/g exactly", "[light_field]") {
+    for (int p = 1; p <= 5; ++p) {
+        const LightField lf = make_field(p, p, {5, 4, 7, 6}, [](int m, int n, int k, int l) {
+            return (m == 2 && n == 1 && k == 3 && l == 2) ? 1.0 : 0.0;
+        });
+        PlanarRig rig(0.3, 1.05);
+        std::mt19937_64 rng(p);
+        std::uniform_real_distribution<double> u(-0.15, 0.15);
+        for (int i = 0; i < 2000; ++i) {
+            const double uu = u(rng), vv = u(rng), ss = u(rng), tt = u(rng);
+            const Ray r = rig.ray(uu, vv, ss, tt);
+            PlanarCrossing c;
+            REQUIRE(rig.cross(r, c));
+            const double expect = lf.basis(0).value(2, uu) * lf.basis(1).value(1, vv) * lf.basis(2).value(3, ss) *
+                                  lf.basis(3).value(2, tt) / c.g;
+            INFO("p = " << p);
+            CHECK(lf.radiance(r) == Approx(expect).epsilon(1e-12).margin(1e-300));
+        }
+    }
+}
+
+TEST_CASE("light field: rays outside the measured set carry no radiance, never NaN", "[light_field][hard]") {
+    const LightField lf = make_field(2, 2, {5, 5, 6, 6}, [](int, int, int, int) { return 1.0; });
+    CHECK(lf.radiance({{0, 0, 0}, {0, 0, -1}}) == 0.0);                 // away from the planes
+    CHECK(lf.radiance({{0, 0, 0}, {1, 0, 0}}) == 0.0);                  // parallel to them
+    CHECK(lf.radiance({{5, 5, 0}, {0, 0, 1}}) == 0.0);                  // far outside the grid
+    CHECK(lf.radiance({{NAN, 0, 0}, {0, 0, 1}}) == 0.0);
+    CHECK(lf.radiance({{0, 0, 0}, {INFINITY, 0, 1}}) == 0.0);
+    // Grazing: cos θ → 0 makes 1/g huge, but the basis is then zero on M: finite, 0.
+    const double r = lf.radiance({{0, 0, 0}, {1e6, 0, 1}});
+    CHECK(std::isfinite(r));
+    CHECK(r == 0.0);
+    // On knots exactly: finite and equal to the limit from both sides (C^(p-1), p = 2).
+    PlanarRig rig(0.3, 1.05);
+    const double knot = lf.basis(0).centre(2) + 0.5 * lf.basis(0).spacing();
+    const double a = lf.radiance(rig.ray(knot, 0.01, 0.0, 0.0));
+    const double b = lf.radiance(rig.ray(knot - 1e-9, 0.01, 0.0, 0.0));
+    const double c = lf.radiance(rig.ray(knot + 1e-9, 0.01, 0.0, 0.0));
+    CHECK(std::isfinite(a));
+    CHECK(a == Approx(b).epsilon(1e-6));
+    CHECK(a == Approx(c).epsilon(1e-6));
+}
+
+TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative coefficients", "[light_field]") {
+    const LightField lf = make_field(2, 3, {4, 3, 5, 6}, [](int m, int n, int k, int l) { return (m + 2 * n - k + l) % 3 - 0.7; });
+    double sum = 0;
+    for (int m = 0; m < 4; ++m)
+        for (int n = 0; n < 3; ++n)
+            for (int k = 0; k < 5; ++k)
+                for (int l = 0; l < 6; ++l) sum += double(float((m + 2 * n - k + l) % 3 - 0.7));
+    CHECK(lf.flux() == Approx(sum * 0.05 * 0.05 * 0.03 * 0.03).epsilon(1e-12));
+}
+
+TEST_CASE("light field: exact wall quadrature equals brute-force integration of radiance", "[light_field][quadrature]") {
+    // E(X) = ∫_S L̃(Q→X) cos θ_S cos θ_X / |X−Q|² dA_Q, integrated here with a fine midpoint
+    // rule over S; the separable overlap formula must agree to the midpoint rule's error.
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
+        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+    });
+    const double D = 1.4;
+    const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
+    const auto fast = lf.wall_irradiance(D, xs, ys);
+    const auto ext = lf.extent_on_s();
+    const int n = 600;
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            double sum = 0;
+            const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const Vec3 q{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3};
+                    const Vec3 x{xs[ix], ys[iy], D};
+                    const Vec3 d = x - q;
+                    const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
+                    sum += lf.radiance({q, d}) * c * c / r2 * du * dv;
+                }
+            INFO("x = " << xs[ix] << " y = " << ys[iy]);
+            // Midpoint rule on 600² cells of a C¹ integrand: relative error ~1e-5.
+            CHECK(fast[iy * xs.size() + ix] == Approx(sum).epsilon(1e-4));
+        }
+}
+
+TEST_CASE("light field: far-field intensity equals brute-force projected-area integral", "[light_field][far_field]") {
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
+    const auto ext = lf.extent_on_s();
+    for (const Vec3 dir : {Vec3{0, 0, 1}, Vec3{0.1, -0.05, 1}, Vec3{-0.2, 0.12, 1}}) {
+        const int n = 600;
+        double sum = 0;
+        const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
+        const double c = dir.z / length(dir);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                sum += lf.radiance({{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3}, dir}) * c * du * dv;
+        CHECK(lf.intensity(dir) == Approx(sum).epsilon(1e-4));
+    }
+    CHECK(lf.intensity({0, 0, -1}) == 0.0);
+}

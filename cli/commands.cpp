@@ -116,16 +116,7 @@ int cmd_render(const std::vector<std::string>& args) {
         nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
-        if (far) {
-            for (int y = 0; y < w.ny; ++y)
-                for (int x = 0; x < w.nx; ++x) {
-                    const nearfield::Vec3 p{xs[std::size_t(x)], ys[std::size_t(y)], d};
-                    const double r2 = nearfield::dot(p, p);
-                    w.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] = lf.intensity(p) * (d / std::sqrt(r2)) / r2;
-                }
-        } else {
-            w.values = lf.wall_irradiance(d, xs, ys);
-        }
+        w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string path = nearfield::write_wall_map(out, w, far ? "far field" : "near field quadrature");
         std::printf("render: %s in %.2f s (wall at %.2f m = %.1f x the luminaire's extent on S, %.3f m)\n", path.c_str(), sec, d,

@@ -95,6 +95,34 @@ double LightField::flux(int channel) const noexcept {
     return s * m_basis[0].spacing() * m_basis[1].spacing() * m_basis[2].spacing() * m_basis[3].spacing();
 }
 
+struct LightField::OverlapTables {
+    std::vector<std::vector<OverlapEntry>> a;  // per column: (m, k) overlaps
+    std::vector<std::vector<OverlapEntry>> b;  // per row: (n, l) overlaps
+};
+
+std::vector<double> LightField::separable_sum(const OverlapTables& t, int channel) const {
+    const float* L = m_coef[std::size_t(channel)].data();
+    const std::size_t nx = t.a.size(), ny = t.b.size();
+    std::vector<double> out(nx * ny, 0.0);
+    std::vector<double> T(m_n[0] * m_n[2]);
+    for (std::size_t iy = 0; iy < ny; ++iy) {
+        // T_mk = Σ_nl B_nl L_mnkl for this row, then each column contracts with A.
+        std::fill(T.begin(), T.end(), 0.0);
+        for (const OverlapEntry& b : t.b[iy])
+            for (std::size_t m = 0; m < m_n[0]; ++m) {
+                const float* base = L + index(int(m), b.i, 0, b.j);
+                double* trow = T.data() + m * m_n[2];
+                for (std::size_t k = 0; k < m_n[2]; ++k) trow[k] += b.value * base[k * m_n[3]];
+            }
+        for (std::size_t ix = 0; ix < nx; ++ix) {
+            double e = 0.0;
+            for (const OverlapEntry& a : t.a[ix]) e += a.value * T[std::size_t(a.i) * m_n[2] + std::size_t(a.j)];
+            out[iy * nx + ix] = e;
+        }
+    }
+    return out;
+}
+
 std::vector<double> LightField::wall_irradiance(double D, const std::vector<double>& xs,
                                                 const std::vector<double>& ys, int channel) const {
     const double zs = m_rig.z_s(), gap = m_rig.gap();
@@ -105,32 +133,32 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
     // α = Δ/(D − z_S). The cos⁴θ of g cancels the one of the wall's solid angle, leaving
     // E(X,Y) = α² Σ L_mnkl A_mk(X) B_nl(Y), A_mk(X) = ∫Φ_m(u) Φ_k((1−α)u + αX) du.
     const double alpha = gap / (D - zs), beta = 1.0 - alpha;
-    auto tables = [&](const std::vector<double>& pts, int ax_s, int ax_m) {
-        std::vector<std::vector<OverlapEntry>> t;
-        t.reserve(pts.size());
-        for (double X : pts) t.push_back(overlap_matrix(m_basis[std::size_t(ax_s)], m_basis[std::size_t(ax_m)], beta, alpha * X));
-        return t;
-    };
     if (std::fabs(beta) < 1e-12)
         throw InvalidArgument("distance_m", "a wall not on the M plane itself", std::to_string(D));
-    const auto A = tables(xs, 0, 2), B = tables(ys, 1, 3);
-    const float* L = m_coef[std::size_t(channel)].data();
-    std::vector<double> out(xs.size() * ys.size(), 0.0);
-    for (std::size_t iy = 0; iy < ys.size(); ++iy) {
-        // T_mk = Σ_nl B_nl L_mnkl for this row, over the (m, k) pairs any column needs.
-        std::vector<double> T(m_n[0] * m_n[2], 0.0);
-        for (const OverlapEntry& b : B[iy])
-            for (std::size_t m = 0; m < m_n[0]; ++m) {
-                const float* base = L + index(int(m), b.i, 0, b.j);
-                double* trow = T.data() + m * m_n[2];
-                for (std::size_t k = 0; k < m_n[2]; ++k) trow[k] += b.value * base[k * m_n[3]];
-            }
+    OverlapTables t;
+    for (double X : xs) t.a.push_back(overlap_matrix(m_basis[0], m_basis[2], beta, alpha * X));
+    for (double Y : ys) t.b.push_back(overlap_matrix(m_basis[1], m_basis[3], beta, alpha * Y));
+    std::vector<double> out = separable_sum(t, channel);
+    for (double& e : out) e *= alpha * alpha;
+    return out;
+}
+
+std::vector<double> LightField::far_field_wall(double D, const std::vector<double>& xs,
+                                               const std::vector<double>& ys, int channel) const {
+    if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
+    // Direction to (X, Y, D) from the origin has tan θx = X/D, tan θy = Y/D: the intensity's
+    // A and B tables depend on the column and the row only (see intensity()).
+    const double gap = m_rig.gap();
+    OverlapTables t;
+    for (double X : xs) t.a.push_back(overlap_matrix(m_basis[0], m_basis[2], 1.0, gap * X / D));
+    for (double Y : ys) t.b.push_back(overlap_matrix(m_basis[1], m_basis[3], 1.0, gap * Y / D));
+    std::vector<double> out = separable_sum(t, channel);
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
         for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-            double e = 0.0;
-            for (const OverlapEntry& a : A[ix]) e += a.value * T[std::size_t(a.i) * m_n[2] + std::size_t(a.j)];
-            out[iy * xs.size() + ix] = alpha * alpha * e;
+            const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D, cos_t = D / std::sqrt(r2);
+            // I = Δ²/cos³θ · Σ; E = I cos θ / r².
+            out[iy * xs.size() + ix] *= gap * gap / (cos_t * cos_t * cos_t) * cos_t / r2;
         }
-    }
     return out;
 }
 

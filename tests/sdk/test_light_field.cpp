@@ -130,3 +130,16 @@ TEST_CASE("light field: far-field intensity equals brute-force projected-area in
     }
     CHECK(lf.intensity({0, 0, -1}) == 0.0);
 }
+
+TEST_CASE("light field: far-field wall equals intensity * cos / d^2 pixel by pixel", "[light_field][far_field]") {
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
+    const std::vector<double> xs = {-0.3, 0.0, 0.21}, ys = {0.1, -0.25};
+    const double D = 2.0;
+    const auto w = lf.far_field_wall(D, xs, ys);
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            const Vec3 p{xs[ix], ys[iy], D};
+            const double r2 = dot(p, p);
+            CHECK(w[iy * xs.size() + ix] == Approx(lf.intensity(p) * (D / std::sqrt(r2)) / r2).epsilon(1e-12));
+        }
+}

@@ -51,6 +51,11 @@ public:
     std::vector<double> wall_irradiance(double distance_m, const std::vector<double>& xs,
                                         const std::vector<double>& ys, int channel = 0) const;
 
+    /// The far-field approximation of the same wall: a point source at the origin with the
+    /// file's intensity, E = I(ω)·cos θ / d². Same layout as wall_irradiance().
+    std::vector<double> far_field_wall(double distance_m, const std::vector<double>& xs,
+                                       const std::vector<double>& ys, int channel = 0) const;
+
     /// Far-field intensity (W/sr or cd) in direction `dir` (any length, dir.z > 0; 0 else):
     /// ∫ L̃ cos θ dA over S, exact.
     double intensity(Vec3 dir, int channel = 0) const;
@@ -60,6 +65,11 @@ public:
     std::array<double, 4> extent_on_s() const noexcept;
 
 private:
+    struct OverlapTables;
+    // Σ_mnkl L_mnkl A[ix]_mk B[iy]_nl for every (ix, iy), the contraction shared by the
+    // wall quadrature and the far field.
+    std::vector<double> separable_sum(const OverlapTables& t, int channel) const;
+
     std::size_t index(int m, int n, int k, int l) const noexcept {
         return ((std::size_t(m) * m_n[1] + std::size_t(n)) * m_n[2] + std::size_t(k)) * m_n[3] + std::size_t(l);
     }

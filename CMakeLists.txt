@@ -34,6 +34,7 @@ find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
 
 add_subdirectory(format)
 add_subdirectory(sdk)

@@ -20,12 +20,11 @@ std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
     const std::string kind = o.need("--luminaire");
     if (kind == "disk") return nearfield::make_disk(o.number("--disk-radius", 0.05), o.number("--radiance", 1.0));
     if (kind == "point") return nearfield::make_point(o.number("--intensity", 1.0));
-    if (kind == "headlight")
-        throw nearfield::InvalidArgument("--luminaire", "'disk' or 'point' (the headlight model is not built yet)", "'headlight'");
+    if (kind == "headlight") return nearfield::make_headlight(o.number("--flux", 10.0));
     throw nearfield::InvalidArgument("--luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
 }
 
-const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity"};
+const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity", "--flux"};
 
 std::set<std::string> with(std::set<std::string> a, const std::set<std::string>& b) {
     a.insert(b.begin(), b.end());
@@ -67,11 +66,13 @@ int cmd_simulate(const std::vector<std::string>& args) {
 }
 
 int cmd_ground_truth(const std::vector<std::string>& args) {
-    const Options o(args, with(kLuminaireOptions, {"--wall-distance", "--out", "--pixels"}), {});
+    const Options o(args, with(kLuminaireOptions, {"--wall-distance", "--out", "--pixels", "--rays", "--seed"}), {});
     const auto lum = luminaire(o);
     const std::string out = o.need("--out");
     make_dir(out);
-    for (const auto& w : nearfield::ground_truth_walls(*lum, o.numbers("--wall-distance"), int(o.number("--pixels", 241)))) {
+    const auto walls = nearfield::ground_truth_walls(*lum, o.numbers("--wall-distance"), int(o.number("--pixels", 241)), 30.0,
+                                                     std::uint64_t(o.number("--rays", 1e8)), std::uint64_t(o.number("--seed", 7)));
+    for (const auto& w : walls) {
         const std::string path = nearfield::write_wall_map(out, w, "ground truth: " + lum->describe_json());
         double peak = 0;
         for (double v : w.values) peak = std::max(peak, v);
@@ -126,10 +127,18 @@ int cmd_render(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg"}, {});
-    if (o.positional.size() != 2) throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A]", "wrong arguments");
-    const auto a = nearfield::read_wall_map(o.positional[0]);
-    const auto b = nearfield::read_wall_map(o.positional[1]);
+    const Options o(args, {"--within-deg"}, {"--angular"});
+    if (o.positional.size() != 2)
+        throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular]", "wrong arguments");
+    auto a = nearfield::read_wall_map(o.positional[0]);
+    auto b = nearfield::read_wall_map(o.positional[1]);
+    if (o.flag("--angular")) {
+        // Walls at different distances with the same angular pixel grid: compare E·D², the
+        // angular pattern a far-field source would keep at every distance.
+        for (double& v : a.values) v *= a.distance_m * a.distance_m;
+        for (double& v : b.values) v *= b.distance_m * b.distance_m;
+        a.distance_m = b.distance_m;
+    }
     const double deg = o.number("--within-deg", 14.0);
     const auto e = nearfield::compare_walls(a, b, deg);
     std::printf("compare: %s vs %s within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",

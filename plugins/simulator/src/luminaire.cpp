@@ -4,6 +4,12 @@
 #include <string>
 
 #include "nearfield/error.h"
+#include "nearfield/progress.h"
+#include "kronecker.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
 #include <vector>
 
 namespace nearfield {
@@ -15,10 +21,11 @@ public:
     explicit Point(double i) : m_i(i) {}
     double flux() const override { return 4 * M_PI * m_i; }
     int dimensions() const override { return 2; }
-    Ray emit(const double* u) const override {
+    bool emit(const double* u, Ray& ray) const override {
         const double z = 1 - 2 * u[0], phi = 2 * M_PI * u[1];
         const double r = std::sqrt(std::max(0.0, 1 - z * z));
-        return {{0, 0, 0}, {r * std::cos(phi), r * std::sin(phi), z}};
+        ray = {{0, 0, 0}, {r * std::cos(phi), r * std::sin(phi), z}};
+        return true;
     }
     double wall_irradiance(Vec3 p) const override {
         const double d2 = dot(p, p);
@@ -38,12 +45,13 @@ public:
     Disk(double r, double l) : m_r(r), m_l(l) {}
     double flux() const override { return M_PI * m_r * m_r * M_PI * m_l; }
     int dimensions() const override { return 4; }
-    Ray emit(const double* x) const override {
+    bool emit(const double* x, Ray& ray) const override {
         // Uniform point on the disk, cosine-weighted direction (Lambertian).
         const double a = std::sqrt(x[0]) * m_r, pa = 2 * M_PI * x[1];
         const double u = x[2], pd = 2 * M_PI * x[3];
         const double s = std::sqrt(u);
-        return {{a * std::cos(pa), a * std::sin(pa), 0}, {s * std::cos(pd), s * std::sin(pd), std::sqrt(1 - u)}};
+        ray = {{a * std::cos(pa), a * std::sin(pa), 0}, {s * std::cos(pd), s * std::sin(pd), std::sqrt(1 - u)}};
+        return true;
     }
     double wall_irradiance(Vec3 p) const override {
         // E = L D² ∫_disk dA / d⁴ (both cosines are D/d). Polar Gauss–Legendre, 48 × 96
@@ -119,16 +127,64 @@ double disk_irradiance_closed_form(double r, double L, double D, double rho) {
 namespace nearfield {
 
 std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances, int pixels,
-                                        double half_angle_deg) {
+                                        double half_angle_deg, std::uint64_t rays, std::uint64_t seed) {
     std::vector<WallMap> out;
-    for (double d : distances) {
-        WallMap w = make_wall(d, half_angle_deg, pixels);
-        const auto xs = w.xs(), ys = w.ys();
-        for (int y = 0; y < w.ny; ++y)
-            for (int x = 0; x < w.nx; ++x)
-                w.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
-                    lum.wall_irradiance({xs[std::size_t(x)], ys[std::size_t(y)], d});
-        out.push_back(std::move(w));
+    for (double d : distances) out.push_back(make_wall(d, half_angle_deg, pixels));
+    if (lum.has_direct_irradiance()) {
+        for (WallMap& w : out) {
+            const auto xs = w.xs(), ys = w.ys();
+            for (int y = 0; y < w.ny; ++y)
+                for (int x = 0; x < w.nx; ++x)
+                    w.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
+                        lum.wall_irradiance({xs[std::size_t(x)], ys[std::size_t(y)], w.distance_m});
+        }
+        return out;
+    }
+    // Traced: every ray's crossing of each wall plane, binned; W per ray / pixel area.
+    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    const KroneckerSequence qmc(seed, lum.dimensions());
+    std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
+    const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
+    std::atomic<std::uint64_t> next{0};
+    Progress bar("ground truth", rays, "rays");
+    auto work = [&](int t) {
+        auto& a = acc[std::size_t(t)];
+        a.assign(out.size() * std::size_t(pixels) * std::size_t(pixels), 0.0);
+        double x[16];
+        for (std::uint64_t c; (c = next++) < chunks;) {
+            const std::uint64_t n = std::min(chunk, rays - c * chunk);
+            for (std::uint64_t r = 0; r < n; ++r) {
+                qmc.point(c * chunk + r, x);
+                Ray ray;
+                if (!lum.emit(x, ray) || !(ray.direction.z > 0)) continue;
+                for (std::size_t w = 0; w < out.size(); ++w) {
+                    const WallMap& wm = out[w];
+                    const double k = (wm.distance_m - ray.origin.z) / ray.direction.z;
+                    if (!(k > 0)) continue;
+                    const double px = ray.origin.x + k * ray.direction.x, py = ray.origin.y + k * ray.direction.y;
+                    const int ix = int(std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
+                    const int iy = int(std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
+                    if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
+                    a[(w * std::size_t(pixels) + std::size_t(iy)) * std::size_t(pixels) + std::size_t(ix)] += 1.0;
+                }
+            }
+            bar.add(n);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    bar.finish();
+    for (std::size_t w = 0; w < out.size(); ++w) {
+        WallMap& wm = out[w];
+        const double area = (wm.extent_m[2] - wm.extent_m[0]) / wm.nx * (wm.extent_m[3] - wm.extent_m[1]) / wm.ny;
+        const double per_ray = lum.flux() / double(rays) / area;
+        for (std::size_t i = 0; i < wm.values.size(); ++i) {
+            double s = 0;
+            for (int t = 0; t < threads; ++t) s += acc[std::size_t(t)][w * wm.values.size() + i];
+            wm.values[i] = s * per_ray;
+        }
     }
     return out;
 }

@@ -13,6 +13,7 @@
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
 #include "nearfield/progress.h"
+#include "kronecker.h"
 
 namespace nearfield {
 
@@ -42,35 +43,6 @@ PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
 }
 
 namespace {
-
-// The R_d Kronecker sequence (M. Roberts, "The unreasonable effectiveness of quasirandom
-// sequences", 2018): x_n,i = frac(shift_i + n·α_i), α_i = φ_d^−(i+1), φ_d the real root of
-// x^(d+1) = x + 1, with a random shift per dimension from the seed (Cranley–Patterson).
-class KroneckerSequence {
-public:
-    KroneckerSequence(std::uint64_t seed, int dims) : m_dims(dims) {
-        double phi = 2.0;
-        for (int it = 0; it < 100; ++it) phi = std::pow(1.0 + phi, 1.0 / (dims + 1));
-        Rng shift(seed, 0xC0FFEE);
-        double a = 1.0;
-        for (int i = 0; i < dims; ++i) {
-            a /= phi;
-            m_alpha[i] = a;
-            m_shift[i] = shift.uniform();
-        }
-    }
-    void point(std::uint64_t n, double* out) const {
-        const double k = double(n);
-        for (int i = 0; i < m_dims; ++i) {
-            const double v = m_shift[i] + k * m_alpha[i];
-            out[i] = v - std::floor(v);
-        }
-    }
-
-private:
-    int m_dims;
-    double m_alpha[16] = {}, m_shift[16] = {};
-};
 
 void write_image(const std::string& path, const float* px, int w, int h) {
     OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::FLOAT);
@@ -117,8 +89,8 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
             const std::uint64_t n = std::min(chunk, rays - c * chunk);
             for (std::uint64_t r = 0; r < n; ++r) {
                 qmc.point(c * chunk + r, x);
-                const Ray ray = lum.emit(x);
-                if (!(ray.direction.z > 0)) continue;
+                Ray ray;
+                if (!lum.emit(x, ray) || !(ray.direction.z > 0)) continue;
                 const double ax = ray.direction.x / ray.direction.z, ay = ray.direction.y / ray.direction.z;
                 const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
                 const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);

@@ -19,15 +19,18 @@ public:
     virtual double flux() const = 0;
     /// How many uniforms emit() consumes.
     virtual int dimensions() const = 0;
-    /// One ray drawn with density ∝ emitted power from `dimensions()` uniforms in [0, 1)
-    /// (random or quasi-random); every ray carries flux()/N for N rays.
-    virtual Ray emit(const double* u) const = 0;
+    /// One emitted ray, drawn with density ∝ emitted power from `dimensions()` uniforms in
+    /// [0, 1) (random or quasi-random). Every draw carries flux()/N for N draws; a draw
+    /// absorbed inside the luminaire (by a shield, say) returns false and carries nothing.
+    virtual bool emit(const double* u, Ray& ray) const = 0;
     /// emit() from a random-number generator.
-    Ray emit(Rng& rng) const {
+    bool emit(Rng& rng, Ray& ray) const {
         double u[16];
         for (int i = 0; i < dimensions(); ++i) u[i] = rng.uniform();
-        return emit(u);
+        return emit(u, ray);
     }
+    /// Whether wall_irradiance() is available (a closed form or deterministic quadrature).
+    virtual bool has_direct_irradiance() const { return true; }
     /// Irradiance (W/m²) at point `p` on a surface facing −z (a wall z = const), computed
     /// directly from the emitter by quadrature.
     virtual double wall_irradiance(Vec3 p) const = 0;
@@ -44,6 +47,14 @@ std::unique_ptr<Luminaire> make_point(double intensity_w_sr = 1.0);
 /// facing +z: flux π r² · π L (DESIGN §6 for its wall irradiance).
 std::unique_ptr<Luminaire> make_disk(double radius_m = 0.05, double radiance = 1.0);
 
+/// A procedural low-beam car headlight: an axial cylindrical filament (Lambertian surface)
+/// just in front of the focus of a parabolic mirror (focal length 20 mm, aperture 160 mm),
+/// with a shield below the filament that leaves only the upper mirror lit, except for a 15°
+/// wedge just below +x: the reflected beam falls below the horizon, with a cut-off that
+/// rises on the −x side (asymmetric, low-beam-like). Light that leaves without a reflection is stopped by the bulb cap. The mirror
+/// is ray traced with Embree. `flux_w` is the filament's emitted flux.
+std::unique_ptr<Luminaire> make_headlight(double flux_w = 10.0);
+
 /// The closed form of DESIGN §6: on-axis-offset ρ irradiance of the disk on a parallel wall.
 double disk_irradiance_closed_form(double radius_m, double radiance, double distance_m, double rho_m);
 
@@ -58,7 +69,10 @@ namespace nearfield {
 /// Ground truth (the report's "real light source", Fig. 10): wall maps at each distance,
 /// values at pixel centres computed directly from the luminaire (its wall_irradiance), not
 /// through any light field. Walls cover ±half_angle_deg.
+/// For luminaires without direct irradiance, the walls are estimated from `rays` traced rays
+/// (quasi-random, binned per pixel).
 std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances_m,
-                                        int pixels = 241, double half_angle_deg = 30.0);
+                                        int pixels = 241, double half_angle_deg = 30.0,
+                                        std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
 
 }  // namespace nearfield

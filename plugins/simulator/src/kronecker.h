@@ -1,0 +1,39 @@
+#pragma once
+// Private: the quasi-random sequence the virtual rig and the ground truth draw rays from.
+#include <cmath>
+#include <cstdint>
+
+#include "nearfield/rng.h"
+
+namespace nearfield {
+
+// The R_d Kronecker sequence (M. Roberts, "The unreasonable effectiveness of quasirandom
+// sequences", 2018): x_n,i = frac(shift_i + n·α_i), α_i = φ_d^−(i+1), φ_d the real root of
+// x^(d+1) = x + 1, with a random shift per dimension from the seed (Cranley–Patterson).
+class KroneckerSequence {
+public:
+    KroneckerSequence(std::uint64_t seed, int dims) : m_dims(dims) {
+        double phi = 2.0;
+        for (int it = 0; it < 100; ++it) phi = std::pow(1.0 + phi, 1.0 / (dims + 1));
+        Rng shift(seed, 0xC0FFEE);
+        double a = 1.0;
+        for (int i = 0; i < dims; ++i) {
+            a /= phi;
+            m_alpha[i] = a;
+            m_shift[i] = shift.uniform();
+        }
+    }
+    void point(std::uint64_t n, double* out) const {
+        const double k = double(n);
+        for (int i = 0; i < m_dims; ++i) {
+            const double v = m_shift[i] + k * m_alpha[i];
+            out[i] = v - std::floor(v);
+        }
+    }
+
+private:
+    int m_dims;
+    double m_alpha[16] = {}, m_shift[16] = {};
+};
+
+}  // namespace nearfield

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "nearfield/bspline.h"
+#include "nearfield/error.h"
 #include "nearfield/manifest.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -88,4 +89,45 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
         CHECK(quad > 0.0);
         CHECK(meas == Approx(quad).epsilon(3 * sigma + 0.005));
     }
+}
+
+TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the near-field effect)", "[simulator][headlight]") {
+    const auto hl = make_headlight(10.0);
+    // Two independent traced estimates at 120 cm measure the noise floor of the comparison.
+    auto a = ground_truth_walls(*hl, {1.2, 3.0}, 121, 30.0, 8'000'000, 1);
+    auto b = ground_truth_walls(*hl, {1.2}, 121, 30.0, 8'000'000, 2);
+    // Angular pattern E·D²: identical at every distance for a far-field source.
+    for (auto* w : {&a[0], &a[1], &b[0]})
+        for (double& v : w->values) v *= w->distance_m * w->distance_m;
+    WallMap far = a[1];
+    far.distance_m = 1.2;
+    const WallError effect = compare_walls(a[0], far, 30.0);
+    const WallError noise = compare_walls(b[0], a[0], 30.0);
+    WARN("near-field effect: RMS " << 100 * effect.rms_rel_peak << "%, max " << 100 * effect.max_rel_peak
+                                   << "% of peak; noise floor RMS " << 100 * noise.rms_rel_peak << "%, max " << 100 * noise.max_rel_peak << "%");
+    // The cut-off moves: the difference is well above the estimate's own noise.
+    CHECK(effect.max_rel_peak > 0.15);
+    CHECK(effect.rms_rel_peak > 3 * noise.rms_rel_peak);
+    // The beam leaves below the horizon: on a wall the mirror's 16 cm aperture smears it
+    // up by a few cm (itself a near-field effect), so this is checked on the rays' angles.
+    Rng rng(5);
+    int leaving = 0, above3 = 0, below = 0;
+    for (int i = 0; i < 400000; ++i) {
+        Ray r;
+        if (!hl->emit(rng, r)) continue;
+        ++leaving;
+        const double ty = r.direction.y / r.direction.z;
+        above3 += ty > std::tan(3.0 * M_PI / 180.0);
+        below += ty < 0;
+    }
+    INFO("rays leaving " << leaving << ", more than 3 deg up " << above3 << ", below the horizon " << below);
+    CHECK(double(above3) < 0.01 * leaving);
+    CHECK(double(below) > 0.85 * leaving);
+    // The mirror and the shield pass a real share of the filament's flux (a real lamp ~40%).
+    CHECK(double(leaving) > 0.2 * 400000);
+}
+
+TEST_CASE("headlight: invalid flux is rejected", "[simulator][headlight]") {
+    CHECK_THROWS_AS(make_headlight(0.0), InvalidArgument);
+    CHECK_THROWS_AS(make_headlight(NAN), InvalidArgument);
 }

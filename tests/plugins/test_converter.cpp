@@ -1,0 +1,155 @@
+// Converter: bad data gets a clear error naming file and place, and never a partial output.
+#include <catch2/catch.hpp>
+
+#include <OpenImageIO/imageio.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "nearfield/converter.h"
+#include "nearfield/dual.h"
+#include "nearfield/light_field.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+
+using namespace nearfield;
+
+namespace {
+
+// A tiny acquisition of the point source: 5x5 positions, 60x50 pixels.
+std::string tiny_acquisition(const std::string& name) {
+    const auto p = make_point(1.0);
+    PlanarRigSettings s = planar_preset("small", *p);
+    s.grid = {5, 5};
+    s.pixels = {60, 50};
+    s.screen_spacing_m = 0.06;
+    s.rays = 2'000'000;
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/conv-" + name;
+    simulate_planar(*p, s, dir);
+    return dir;
+}
+
+nlohmann::json load(const std::string& path) {
+    std::ifstream f(path);
+    return nlohmann::json::parse(f);
+}
+void save(const std::string& path, const nlohmann::json& j) { std::ofstream(path) << j.dump(2); }
+bool exists(const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+void expect_failure(const std::string& dir, const std::string& message) {
+    const std::string out = dir + "/out.nfl";
+    std::remove(out.c_str());
+    INFO(dir);
+    CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", out), Catch::Contains(message));
+    CHECK_FALSE(exists(out));  // nothing written, not even a partial file
+}
+
+void write_float_image(const std::string& path, int w, int h, float value, int nan_at = -1) {
+    std::vector<float> px(std::size_t(w) * std::size_t(h), value);
+    if (nan_at >= 0) px[std::size_t(nan_at)] = NAN;
+    OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::FLOAT);
+    auto o = OIIO::ImageOutput::create(path);
+    REQUIRE(o);
+    REQUIRE(o->open(path, spec));
+    REQUIRE(o->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    o->close();
+}
+
+}  // namespace
+
+TEST_CASE("converter: a point source converts, round trip to round-off, flux accounted", "[converter]") {
+    const std::string dir = tiny_acquisition("ok");
+    const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
+    CHECK(r.roundtrip_residual < 1e-12);
+    CHECK(r.images == 25);
+    CHECK(std::isfinite(r.flux));
+    CHECK(r.flux > 0);
+    const LightField lf = LightField::load(dir + "/out.nfl");
+    CHECK(lf.header().provenance.dual_method == "exact");
+    CHECK(lf.header().provenance.manifest_hash.rfind("fnv1a64:", 0) == 0);
+}
+
+TEST_CASE("converter: a missing image is named, nothing is written", "[converter][bad-data]") {
+    const std::string dir = tiny_acquisition("missing");
+    std::remove((dir + "/img_2_3.exr").c_str());
+    expect_failure(dir, "img_2_3.exr");
+}
+
+TEST_CASE("converter: a wrong image size is named with both sizes", "[converter][bad-data]") {
+    const std::string dir = tiny_acquisition("size");
+    write_float_image(dir + "/img_1_1.exr", 30, 50, 1.0f);
+    expect_failure(dir, "img_1_1.exr': field 'pixels': image size differs from the manifest: expected 60x50, found 30x50");
+}
+
+TEST_CASE("converter: NaN pixels are counted and located", "[converter][bad-data][hard]") {
+    const std::string dir = tiny_acquisition("nan");
+    write_float_image(dir + "/img_0_4.exr", 60, 50, 1.0f, 61);
+    expect_failure(dir, "image has non-finite pixels: expected finite values, found 1 NaN/Inf, first at (x, y) = (1, 1)");
+}
+
+TEST_CASE("converter: an empty (all-zero) image is data, not an error", "[converter][hard]") {
+    const std::string dir = tiny_acquisition("zero");
+    write_float_image(dir + "/img_0_0.exr", 60, 50, 0.0f);
+    CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
+}
+
+TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest", "[converter][bad-data]") {
+    const std::string dir = tiny_acquisition("manifest");
+    const nlohmann::json good = load(dir + "/manifest.json");
+    nlohmann::json j = good;
+    j["images"][3]["index"] = j["images"][4]["index"];
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "field 'images[4].index': invalid manifest: expected each grid index once, found a duplicate [0,4]");
+    j = good;
+    j["images"].erase(7);
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "expected 25 images (one per grid position), found 24, missing [1,2]");
+    j = good;
+    j["images"][0]["index"] = {9, 0};
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "field 'images[0].index': invalid manifest: expected inside the filter grid 5x5");
+    j = good;
+    j["geometry"]["screen_z_m"] = 0.1;
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "field 'geometry.screen_z_m'");
+    j = good;
+    j["images"][2]["exposure_s"] = -1;
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "field 'images[2].exposure_s': invalid manifest: expected a finite number > 0, found -1");
+    std::ofstream(dir + "/manifest.json") << "{ not json";
+    expect_failure(dir, "manifest is not valid JSON");
+}
+
+TEST_CASE("converter: K-tap duals approach the exact conversion as K grows", "[converter][taps]") {
+    const std::string dir = tiny_acquisition("taps");
+    convert_acquisition(dir + "/manifest.json", dir + "/exact.nfl");
+    const LightField exact = LightField::load(dir + "/exact.nfl");
+    const auto ref = exact.wall_irradiance(1.2, {0.0, 0.1, 0.2}, {0.0, -0.1});
+    double prev = 1e30;
+    for (int k : {5, 9, 14, 21}) {
+        ConvertOptions o;
+        o.dual = "taps=" + std::to_string(k);
+        const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/taps.nfl", o);
+        const LightField lf = LightField::load(dir + "/taps.nfl");
+        CHECK(lf.header().provenance.dual_method == "taps");
+        CHECK(lf.header().provenance.dual_taps == k);
+        const auto w = lf.wall_irradiance(1.2, {0.0, 0.1, 0.2}, {0.0, -0.1});
+        double err = 0;
+        for (std::size_t i = 0; i < w.size(); ++i) err = std::max(err, std::fabs(w[i] - ref[i]) / ref[0]);
+        INFO("K = " << k << " error " << err);
+        CHECK(err <= prev);
+        prev = err;
+        // Truncation shows in the round trip while K is below the grid's count (5 on S).
+        // (M has 19 functions per axis, so K = 21 is exact everywhere.)
+        if (k < 19) CHECK(r.roundtrip_residual > 1e-6);
+        else CHECK(r.roundtrip_residual < 1e-12);
+    }
+    CHECK(prev < 1e-6);  // K = 21 spans every axis of this small grid: exact
+}

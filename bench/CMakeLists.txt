@@ -6,3 +6,7 @@ nearfield_warnings(bench_dual)
 add_executable(bench_format bench_format.cpp)
 target_link_libraries(bench_format PRIVATE nearfield::format)
 nearfield_warnings(bench_format)
+
+add_executable(bench_convert bench_convert.cpp)
+target_link_libraries(bench_convert PRIVATE nearfield::simulator OpenImageIO::OpenImageIO Threads::Threads)
+nearfield_warnings(bench_convert)

@@ -10,6 +10,7 @@ nearfield_library(sdk SOURCES
     src/manifest.cpp
     src/wall_map.cpp
     src/progress.cpp
-    src/converter.cpp)
+    src/converter.cpp
+    src/emission.cpp)
 target_compile_definitions(nearfield_sdk PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(nearfield_sdk PUBLIC nearfield::format PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)

@@ -47,7 +47,12 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)), m_rig(r
 
 LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }
 
-double LightField::radiance(const Ray& ray, int channel) const noexcept {
+double LightField::radiance(const Ray& ray, int channel) const noexcept { return evaluate<false>(ray, channel); }
+
+double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }
+
+template <bool Abs>
+double LightField::evaluate(const Ray& ray, int channel) const noexcept {
     PlanarCrossing c;
     if (!m_rig.cross(ray, c)) return 0.0;
     double w[4][kMaxDegree + 1];
@@ -76,7 +81,7 @@ double LightField::radiance(const Ray& ray, int channel) const noexcept {
                 double part = 0.0;
                 for (int l = 0; l <= pM; ++l) {
                     const std::ptrdiff_t ll = first[3] + l;
-                    if (w[3][l] != 0.0) part += w[3][l] * row[ll];
+                    if (w[3][l] != 0.0) part += w[3][l] * (Abs ? std::fabs(row[ll]) : row[ll]);
                 }
                 sum += wmnk * part;
             }

@@ -39,6 +39,10 @@ public:
     /// (not travelling towards +z, or crossing S or M outside the bases' support).
     double radiance(const Ray& ray, int channel = 0) const noexcept;
 
+    /// The |L| mixture: Σ |L_mnkl|·Φ·Φ·Φ·Φ / g, the density (up to Σ|L|h⁴) that the
+    /// signed emission sampler draws rays from; ≥ |radiance|.
+    double mixture_radiance(const Ray& ray, int channel = 0) const noexcept;
+
     /// Radiance of `n` rays into out[0…n−1].
     void radiance(const Ray* rays, std::size_t n, double* out, int channel = 0) const noexcept;
 
@@ -65,6 +69,8 @@ public:
     std::array<double, 4> extent_on_s() const noexcept;
 
 private:
+    template <bool Abs>
+    double evaluate(const Ray& ray, int channel) const noexcept;
     struct OverlapTables;
     // Σ_mnkl L_mnkl A[ix]_mk B[iy]_nl for every (ix, iy), the contraction shared by the
     // wall quadrature and the far field.

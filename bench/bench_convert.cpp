@@ -1,0 +1,158 @@
+// The report's headline number: converting a filtered acquisition. Simulates the `paper`
+// preset (23×15 images of 960×840 floats) once, then in one run and on the same cores:
+// reading every image with OpenImageIO alone (the floor), the exact conversion, and the
+// K-tap conversions, each with its peak memory (measured in a child process) and the disk
+// wall error at 1.2 m and 3.0 m inside ±14° against the closed form.
+// Usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]
+#include <OpenImageIO/imageio.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nearfield/converter.h"
+#include "nearfield/light_field.h"
+#include "nearfield/manifest.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+#include "nearfield/wall_map.h"
+
+using namespace nearfield;
+using clk = std::chrono::steady_clock;
+
+namespace {
+
+double read_all(const Manifest& m, int threads) {
+    const auto t0 = clk::now();
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        std::vector<float> px;
+        for (std::size_t i; (i = next++) < m.images.size();) {
+            auto in = OIIO::ImageInput::open(m.directory + "/" + m.images[i].file);
+            if (!in) continue;
+            px.resize(std::size_t(in->spec().width) * std::size_t(in->spec().height) * std::size_t(in->spec().nchannels));
+            in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data());
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    return std::chrono::duration<double>(clk::now() - t0).count();
+}
+
+// Run the CLI (`nearfield convert`, the tool users run) in a child process: its wall time
+// and peak RSS (MB). fork+exec, since forking a process that holds thread pools is unsafe.
+std::pair<double, double> run_convert(const std::string& cli, const std::string& manifest, const std::string& out,
+                                      const std::string& dual, int threads) {
+    const auto t0 = clk::now();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const std::string th = std::to_string(threads);
+        if (!freopen("/dev/null", "w", stdout)) _exit(127);
+        execl(cli.c_str(), cli.c_str(), "convert", manifest.c_str(), "-o", out.c_str(), "--dual", dual.c_str(), "--threads",
+              th.c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    int status = 0;
+    rusage ru{};
+    wait4(pid, &status, 0, &ru);
+    const double t = std::chrono::duration<double>(clk::now() - t0).count();
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::fprintf(stderr, "bench_convert: '%s convert' failed\n", cli.c_str());
+        std::exit(1);
+    }
+    return {t, double(ru.ru_maxrss) / 1024.0};
+}
+
+double wall_error(const std::string& nfl, double d) {
+    const LightField lf = LightField::load(nfl);
+    WallMap w = make_wall(d, 30.0, 121);
+    WallMap ref = w;
+    const auto xs = w.xs(), ys = w.ys();
+    w.values = lf.wall_irradiance(d, xs, ys);
+    for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx; ++x)
+            ref.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
+                disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+    return compare_walls(w, ref, 14.0).rms_rel_peak;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string preset = "paper", dir = "/tmp/nearfield-bench-convert";
+    std::uint64_t rays = 0;
+    int repeat = 2;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--preset") && i + 1 < argc) preset = argv[++i];
+        else if (!std::strcmp(argv[i], "--rays") && i + 1 < argc) rays = std::strtoull(argv[++i], nullptr, 10);
+        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc) dir = argv[++i];
+        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+        else {
+            std::fprintf(stderr, "usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]\n");
+            return 2;
+        }
+    }
+    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    std::string cli = argv[0];
+    cli = cli.substr(0, cli.find_last_of('/') + 1) + "nearfield";
+    const auto disk = make_disk(0.05, 1.0);
+    PlanarRigSettings s = planar_preset(preset, *disk);
+    if (rays) s.rays = rays;
+    // Simulated in a child too (the CLI), so this process starts no thread pool before forking.
+    const auto t0 = clk::now();
+    {
+        const pid_t pid = fork();
+        if (pid == 0) {
+            if (!freopen("/dev/null", "w", stdout)) _exit(127);
+            const std::string r = std::to_string(s.rays);
+            execl(cli.c_str(), cli.c_str(), "simulate", "--luminaire", "disk", "--rig", "planar", "--preset", preset.c_str(),
+                  "--rays", r.c_str(), "--out", dir.c_str(), (char*)nullptr);
+            _exit(127);
+        }
+        int status = 0;
+        waitpid(pid, &status, 0);
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            std::fprintf(stderr, "bench_convert: simulation failed\n");
+            return 1;
+        }
+    }
+    const double t_sim = std::chrono::duration<double>(clk::now() - t0).count();
+    SimulationReport sim;
+    sim.rays = s.rays;
+    sim.grid = s.grid;
+    const Manifest man = read_manifest(dir + "/manifest.json");
+    std::printf("# conversion of the '%s' preset: %d x %d images of %d x %d floats (disk, %.2g rays simulated in %.1f s, %.1f M rays/s), %d threads\n",
+                preset.c_str(), sim.grid[0], sim.grid[1], s.pixels[0], s.pixels[1], double(sim.rays), t_sim,
+                double(sim.rays) / t_sim / 1e6, threads);
+    double t_read = 1e30;
+    // The OpenImageIO floor runs in this process; afterwards it only forks to exec.
+    for (int r = 0; r < repeat; ++r) t_read = std::min(t_read, read_all(man, threads));
+    std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB", "wall err 1.2m", "wall err 3.0m");
+    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-", "-", "-");
+    std::fflush(stdout);
+    for (const std::string dual : {"exact", "taps=5", "taps=9", "taps=14", "taps=21"}) {
+        double best = 1e30, mem = 0;
+        for (int r = 0; r < repeat; ++r) {
+            const auto [t, rss] = run_convert(cli, dir + "/manifest.json", dir + "/bench.nfl", dual, threads);
+            best = std::min(best, t);
+            mem = std::max(mem, rss);
+        }
+        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, dual " + dual).c_str(), best, best / t_read, mem,
+                    100 * wall_error(dir + "/bench.nfl", 1.2), 100 * wall_error(dir + "/bench.nfl", 3.0));
+        std::fflush(stdout);
+    }
+    std::printf("# wall err: RMS of (converted - closed form) within 14 deg, in %% of the peak (DESIGN §6)\n");
+    return 0;
+}

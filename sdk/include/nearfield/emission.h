@@ -1,0 +1,78 @@
+#pragma once
+/// \file emission.h
+/// Photon emission from a light field (DESIGN §2). Because 1/g cancels the étendue, the
+/// flux of basis function i is exactly L_i·h⁴, so emission is exact:
+/// - EmissionSampler (signed): pick i with probability |L_i|/Σ|L|, draw u ~ Φ_m, v ~ Φ_n,
+///   s ~ Φ_k, t ~ Φ_l (each a sum of p+1 uniforms); the photon is the ray from (u,v) on S
+///   through (s,t) on M with power sign(L_i)·Σ|L|h⁴. The mean power is the flux, unbiased.
+/// - PositiveSampler: rays distributed exactly as max(L̃, 0), equal weights, by accepting
+///   draws of the |L| mixture with probability max(L̃,0)/Σ|L_i|Ψ_i ≤ 1 (for ray files).
+
+#include <cstdint>
+#include <vector>
+
+#include "nearfield/light_field.h"
+#include "nearfield/rng.h"
+#include "nearfield/vec3.h"
+
+namespace nearfield {
+
+/// An emitted photon: origin on S (m), unit direction, power (W or lm; signed).
+struct Photon {
+    Vec3 origin;
+    Vec3 direction;
+    double power = 0;
+};
+
+class EmissionSampler {
+public:
+    /// Builds an alias table over |L| of one channel, O(count). Keeps a reference to `lf`.
+    explicit EmissionSampler(const LightField& lf, int channel = 0);
+
+    /// Uniforms one sample consumes: 2 (alias table) + 2·(pS+1) + 2·(pM+1).
+    int dimensions() const noexcept { return m_dims; }
+    /// A photon from dimensions() uniforms in [0, 1) from any source.
+    Photon sample(const double* u) const noexcept;
+    Photon sample(Rng& rng) const noexcept;
+
+    /// Σ|L|·h⁴: the magnitude of every photon's power.
+    double abs_flux() const noexcept { return m_abs_flux; }
+    /// Σ L·h⁴: the mean photon power.
+    double flux() const noexcept { return m_flux; }
+    /// Probability of picking coefficient i (index in [m][n][k][l] order).
+    double index_pdf(std::size_t i) const noexcept;
+    /// Density of the sampled (u, v, s, t) in 1/m⁴: Σ_i |L_i|/Σ|L| · Φ_mΦ_nΦ_kΦ_l / h⁴.
+    double pdf(double u, double v, double s, double t) const noexcept;
+
+    /// Coefficient index of the sample drawn from these uniforms (for tests).
+    std::size_t pick(const double* u) const noexcept;
+
+private:
+    const LightField& m_lf;
+    int m_channel, m_dims;
+    std::vector<float> m_prob;          // alias table: acceptance probability
+    std::vector<std::uint32_t> m_alias; // alias table: alternative index
+    std::vector<float> m_abs;           // |L_i| in [m][n][k][l] order
+    double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0;
+    std::size_t m_n[4] = {0, 0, 0, 0};
+};
+
+class PositiveSampler {
+public:
+    explicit PositiveSampler(const LightField& lf, int channel = 0);
+    /// Draw until a ray is accepted (at most max_tries draws; returns false if none was).
+    /// The photon's power is left 0: every accepted ray has the same weight, positive_flux()/N.
+    bool sample(Rng& rng, Photon& out, int max_tries = 1000) const noexcept;
+    /// Accepted / drawn so far, over all calls (thread-unsafe statistics).
+    double acceptance_rate() const noexcept { return m_drawn ? double(m_accepted) / double(m_drawn) : 0.0; }
+    /// ∫max(L̃,0)·g = Σ|L|h⁴ · acceptance probability, estimated from the draws so far.
+    double positive_flux() const noexcept { return m_signed.abs_flux() * acceptance_rate(); }
+
+private:
+    const LightField& m_lf;
+    EmissionSampler m_signed;
+    int m_channel;
+    mutable std::uint64_t m_drawn = 0, m_accepted = 0;
+};
+
+}  // namespace nearfield

@@ -1,0 +1,113 @@
+#include "nearfield/emission.h"
+
+#include <cmath>
+
+#include "nearfield/error.h"
+
+namespace nearfield {
+
+EmissionSampler::EmissionSampler(const LightField& lf, int channel) : m_lf(lf), m_channel(channel) {
+    if (channel < 0 || channel >= lf.channels())
+        throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1), std::to_string(channel));
+    for (int a = 0; a < 4; ++a) m_n[a] = lf.basis(a).count();
+    m_dims = 2 + 2 * (lf.basis(0).degree() + 1) + 2 * (lf.basis(2).degree() + 1);
+    const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
+    m_abs.resize(n);
+    double sum = 0;
+    std::size_t i = 0;
+    for (std::size_t m = 0; m < m_n[0]; ++m)
+        for (std::size_t nn = 0; nn < m_n[1]; ++nn)
+            for (std::size_t k = 0; k < m_n[2]; ++k)
+                for (std::size_t l = 0; l < m_n[3]; ++l, ++i) {
+                    const double c = lf.coefficient(int(m), int(nn), int(k), int(l), channel);
+                    m_abs[i] = float(std::fabs(c));
+                    m_abs_sum += std::fabs(c);
+                    sum += c;
+                }
+    const double h4 = lf.basis(0).spacing() * lf.basis(1).spacing() * lf.basis(2).spacing() * lf.basis(3).spacing();
+    m_abs_flux = m_abs_sum * h4;
+    m_flux = sum * h4;
+    if (!(m_abs_sum > 0)) throw Error("the light field emits nothing (all coefficients are zero)", {}, "coefficients");
+    // Vose's alias method: O(1) draws.
+    m_prob.assign(n, 0.0f);
+    m_alias.assign(n, 0);
+    std::vector<double> scaled(n);
+    std::vector<std::uint32_t> small, large;
+    for (std::size_t j = 0; j < n; ++j) {
+        scaled[j] = double(m_abs[j]) * double(n) / m_abs_sum;
+        (scaled[j] < 1.0 ? small : large).push_back(std::uint32_t(j));
+    }
+    while (!small.empty() && !large.empty()) {
+        const std::uint32_t s = small.back(), l = large.back();
+        small.pop_back();
+        m_prob[s] = float(scaled[s]);
+        m_alias[s] = l;
+        scaled[l] -= 1.0 - scaled[s];
+        if (scaled[l] < 1.0) {
+            large.pop_back();
+            small.push_back(l);
+        }
+    }
+    for (std::uint32_t j : large) m_prob[j] = 1.0f, m_alias[j] = j;
+    for (std::uint32_t j : small) m_prob[j] = 1.0f, m_alias[j] = j;
+}
+
+std::size_t EmissionSampler::pick(const double* u) const noexcept {
+    const std::size_t n = m_prob.size();
+    std::size_t i = std::min(n - 1, std::size_t(u[0] * double(n)));
+    return u[1] < double(m_prob[i]) ? i : m_alias[i];
+}
+
+Photon EmissionSampler::sample(const double* u) const noexcept {
+    const std::size_t i = pick(u);
+    const std::size_t l = i % m_n[3], k = (i / m_n[3]) % m_n[2], nn = (i / (m_n[3] * m_n[2])) % m_n[1],
+                      m = i / (m_n[3] * m_n[2] * m_n[1]);
+    const int pS = m_lf.basis(0).degree(), pM = m_lf.basis(2).degree();
+    const double* x = u + 2;
+    const double uu = m_lf.basis(0).sample(std::ptrdiff_t(m), x);
+    const double vv = m_lf.basis(1).sample(std::ptrdiff_t(nn), x + (pS + 1));
+    const double ss = m_lf.basis(2).sample(std::ptrdiff_t(k), x + 2 * (pS + 1));
+    const double tt = m_lf.basis(3).sample(std::ptrdiff_t(l), x + 2 * (pS + 1) + (pM + 1));
+    const Ray r = m_lf.rig().ray(uu, vv, ss, tt);
+    const float c = m_lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
+    return {r.origin, normalize(r.direction), c < 0 ? -m_abs_flux : m_abs_flux};
+}
+
+Photon EmissionSampler::sample(Rng& rng) const noexcept {
+    double u[2 + 4 * (kMaxDegree + 1)];
+    for (int d = 0; d < m_dims; ++d) u[d] = rng.uniform();
+    return sample(u);
+}
+
+double EmissionSampler::index_pdf(std::size_t i) const noexcept { return double(m_abs[i]) / m_abs_sum; }
+
+double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
+    const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() * m_lf.basis(3).spacing();
+    const Ray r = m_lf.rig().ray(u, v, s, t);
+    PlanarCrossing c;
+    if (!m_lf.rig().cross(r, c)) return 0.0;
+    // mixture_radiance = Σ|L|ΦΦΦΦ/g, so Σ|L|ΦΦΦΦ = mixture·g.
+    return m_lf.mixture_radiance(r, m_channel) * c.g / (m_abs_sum * h4);
+}
+
+PositiveSampler::PositiveSampler(const LightField& lf, int channel) : m_lf(lf), m_signed(lf, channel), m_channel(channel) {}
+
+bool PositiveSampler::sample(Rng& rng, Photon& out, int max_tries) const noexcept {
+    for (int t = 0; t < max_tries; ++t) {
+        const Photon p = m_signed.sample(rng);
+        ++m_drawn;
+        const Ray r{p.origin, p.direction};
+        const double mix = m_lf.mixture_radiance(r, m_channel);
+        if (!(mix > 0)) continue;
+        const double l = m_lf.radiance(r, m_channel);
+        if (l > 0 && rng.uniform() * mix < l) {
+            ++m_accepted;
+            out = p;
+            out.power = 0;
+            return true;
+        }
+    }
+    return false;
+}
+
+}  // namespace nearfield

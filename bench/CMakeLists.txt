@@ -10,3 +10,7 @@ nearfield_warnings(bench_format)
 add_executable(bench_convert bench_convert.cpp)
 target_link_libraries(bench_convert PRIVATE nearfield::simulator OpenImageIO::OpenImageIO Threads::Threads)
 nearfield_warnings(bench_convert)
+
+add_executable(bench_runtime bench_runtime.cpp)
+target_link_libraries(bench_runtime PRIVATE nearfield::sdk)
+nearfield_warnings(bench_runtime)

@@ -8,6 +8,26 @@
 namespace nearfield {
 
 void cardinal_bspline_local(int p, double t, double* out) {
+    // Closed forms for the common degrees (the same polynomials the recurrence produces).
+    if (p == 1) {
+        out[0] = t;
+        out[1] = 1.0 - t;
+        return;
+    }
+    if (p == 2) {
+        out[0] = 0.5 * t * t;
+        out[1] = 0.5 + t * (1.0 - t);
+        out[2] = 0.5 * (1.0 - t) * (1.0 - t);
+        return;
+    }
+    if (p == 3) {
+        const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
+        out[0] = t3 / 6.0;
+        out[1] = (1.0 + 3.0 * (t + t2 - t3)) / 6.0;
+        out[2] = (4.0 - 6.0 * t2 + 3.0 * t3) / 6.0;
+        out[3] = s * s * s / 6.0;
+        return;
+    }
     // v_d[r] = N_d(t + r); every term of the recurrence is non-negative, so there is no
     // cancellation at any degree (unlike the truncated-power formula).
     out[0] = 1.0;
@@ -56,7 +76,7 @@ double cardinal_bspline_cdf(int p, double x) {
 }
 
 UniformBSpline::UniformBSpline(int degree, double spacing, double origin, std::size_t count)
-    : m_degree(degree), m_spacing(spacing), m_origin(origin), m_count(count) {
+    : m_degree(degree), m_spacing(spacing), m_inv_spacing(1.0 / spacing), m_origin(origin), m_count(count) {
     if (degree < 0 || degree > kMaxDegree)
         throw InvalidArgument("degree", "0…9", std::to_string(degree));
     if (!std::isfinite(spacing) || !(spacing > 0.0))
@@ -102,7 +122,7 @@ Interval UniformBSpline::domain() const noexcept {
 
 std::ptrdiff_t UniformBSpline::nonzero(double x, double* values) const noexcept {
     const int p = m_degree;
-    const double z = (x - m_origin) / m_spacing + 0.5 * (p + 1);
+    const double z = (x - m_origin) * m_inv_spacing + 0.5 * (p + 1);
     if (!std::isfinite(z)) {
         for (int q = 0; q <= p; ++q) values[q] = 0.0;
         return 0;

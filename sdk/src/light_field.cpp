@@ -56,36 +56,38 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
     PlanarCrossing c;
     if (!m_rig.cross(ray, c)) return 0.0;
     double w[4][kMaxDegree + 1];
+    int lo[4], hi[4];
     std::ptrdiff_t first[4];
     const double coord[4] = {c.u, c.v, c.s, c.t};
     for (int a = 0; a < 4; ++a) {
-        first[a] = m_basis[std::size_t(a)].nonzero(coord[a], w[a]);
-        // Entirely outside the grid: no terms (and never divide by a g computed there).
-        if (first[a] + m_basis[std::size_t(a)].degree() < 0 || first[a] >= std::ptrdiff_t(m_n[std::size_t(a)])) return 0.0;
+        const UniformBSpline& b = m_basis[std::size_t(a)];
+        first[a] = b.nonzero(coord[a], w[a]);
+        // Only the terms inside the grid; none at all outside it (and then g, computed
+        // outside the measured set, is never divided by).
+        lo[a] = int(std::max<std::ptrdiff_t>(0, -first[a]));
+        hi[a] = int(std::min<std::ptrdiff_t>(b.degree(), std::ptrdiff_t(m_n[std::size_t(a)]) - 1 - first[a]));
+        if (lo[a] > hi[a]) return 0.0;
     }
     const float* L = m_coef[std::size_t(channel)].data();
-    const int pS = m_basis[0].degree(), pM = m_basis[2].degree();
+    const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
+    // Offset of term (0,0,0,0); may point before the array when first < 0, so it is kept
+    // as a signed offset and only in-grid terms (lo…hi) are ever read.
+    const std::ptrdiff_t origin = first[0] * std::ptrdiff_t(sm) + first[1] * std::ptrdiff_t(sn) +
+                                  first[2] * std::ptrdiff_t(sk) + first[3];
     double sum = 0.0;
-    for (int i = 0; i <= pS; ++i) {
-        const std::ptrdiff_t m = first[0] + i;
-        if (w[0][i] == 0.0) continue;
-        for (int j = 0; j <= pS; ++j) {
-            const std::ptrdiff_t n = first[1] + j;
-            const double wmn = w[0][i] * w[1][j];
-            if (wmn == 0.0) continue;
-            for (int k = 0; k <= pM; ++k) {
-                const std::ptrdiff_t kk = first[2] + k;
-                const double wmnk = wmn * w[2][k];
-                if (wmnk == 0.0) continue;
-                const float* row = L + index(int(m), int(n), int(kk), 0);
-                double part = 0.0;
-                for (int l = 0; l <= pM; ++l) {
-                    const std::ptrdiff_t ll = first[3] + l;
-                    if (w[3][l] != 0.0) part += w[3][l] * (Abs ? std::fabs(row[ll]) : row[ll]);
-                }
-                sum += wmnk * part;
+    for (int i = lo[0]; i <= hi[0]; ++i) {
+        double si = 0.0;
+        for (int j = lo[1]; j <= hi[1]; ++j) {
+            double sj = 0.0;
+            for (int k = lo[2]; k <= hi[2]; ++k) {
+                const float* row = L + (origin + std::ptrdiff_t(std::size_t(i) * sm + std::size_t(j) * sn + std::size_t(k) * sk));
+                double sk_ = 0.0;
+                for (int l = lo[3]; l <= hi[3]; ++l) sk_ += w[3][l] * (Abs ? std::fabs(row[l]) : row[l]);
+                sj += w[2][k] * sk_;
             }
+            si += w[1][j] * sj;
         }
+        sum += w[0][i] * si;
     }
     return sum / c.g;
 }

@@ -89,6 +89,7 @@ private:
 
     int m_degree;
     double m_spacing;
+    double m_inv_spacing;
     double m_origin;
     std::size_t m_count;
 };

@@ -1,0 +1,178 @@
+// Tests for nearfield/emission.h: the signed and the positive photon samplers.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "nearfield/emission.h"
+
+using namespace nearfield;
+
+namespace {
+
+LightField field(int p, unsigned seed) {
+    NflFile file;
+    NflHeader& h = file.header;
+    h.planar = {0.3, 1.05};
+    const int n[4] = {6, 5, 7, 6};
+    h.basis_s = {p, {{0.05, 0.05}}, {{-0.125, -0.1}}, {{n[0], n[1]}}};
+    h.basis_m = {p, {{0.04, 0.04}}, {{-0.12, -0.1}}, {{n[2], n[3]}}};
+    NflCoefficients& c = file.coefficients;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 1;
+    c.data.resize(std::size_t(c.width * c.height));
+    Rng rng(seed);
+    // Heavy negative lobes: about a third of the coefficients negative.
+    for (float& v : c.data) v = float(rng.uniform() * 3.0 - 1.0);
+    return LightField(std::move(file));
+}
+
+// Upper critical value of chi-square with k degrees of freedom at significance 1e-3
+// (Wilson–Hilferty approximation, z = 3.0902).
+double chi2_critical(int k) {
+    const double z = 3.0902, a = 2.0 / (9.0 * k);
+    return k * std::pow(1 - a + z * std::sqrt(a), 3);
+}
+
+}  // namespace
+
+TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1..3", "[emission][sampling]") {
+    for (int p = 1; p <= 3; ++p) {
+        const LightField lf = field(p, 11 + unsigned(p));
+        const EmissionSampler es(lf);
+        const auto du = lf.basis(0).domain(), ds = lf.basis(2).domain();
+        const int bu = 12, bs = 12;
+        std::vector<double> counts(bu * bs, 0.0), expect(bu * bs, 0.0);
+        const int N = 400000;
+        Rng rng(99);
+        const PlanarRig& rig = lf.rig();
+        for (int i = 0; i < N; ++i) {
+            const Photon ph = es.sample(rng);
+            PlanarCrossing c;
+            REQUIRE(rig.cross({ph.origin, ph.direction}, c));
+            const int iu = std::min(bu - 1, int((c.u - du.lo) / (du.hi - du.lo) * bu));
+            const int is = std::min(bs - 1, int((c.s - ds.lo) / (ds.hi - ds.lo) * bs));
+            counts[std::size_t(iu * bs + is)] += 1;
+        }
+        // Expected: Σ_i |L_i|/Σ|L| · P(u ∈ bin | m) · P(s ∈ bin | k), exact B-spline integrals.
+        const std::size_t nm = lf.basis(0).count(), nn = lf.basis(1).count(), nk = lf.basis(2).count(), nl = lf.basis(3).count();
+        std::size_t idx = 0;
+        for (std::size_t m = 0; m < nm; ++m)
+            for (std::size_t n = 0; n < nn; ++n)
+                for (std::size_t k = 0; k < nk; ++k)
+                    for (std::size_t l = 0; l < nl; ++l, ++idx) {
+                        const double w = es.index_pdf(idx);
+                        if (w == 0) continue;
+                        for (int a = 0; a < bu; ++a) {
+                            const double pu = lf.basis(0).integral(std::ptrdiff_t(m), du.lo + a * (du.hi - du.lo) / bu,
+                                                                   du.lo + (a + 1) * (du.hi - du.lo) / bu) / lf.basis(0).spacing();
+                            if (pu == 0) continue;
+                            for (int b = 0; b < bs; ++b) {
+                                const double ps = lf.basis(2).integral(std::ptrdiff_t(k), ds.lo + b * (ds.hi - ds.lo) / bs,
+                                                                       ds.lo + (b + 1) * (ds.hi - ds.lo) / bs) / lf.basis(2).spacing();
+                                expect[std::size_t(a * bs + b)] += N * w * pu * ps;
+                            }
+                        }
+                    }
+        double chi2 = 0;
+        int dof = -1;
+        for (std::size_t b = 0; b < counts.size(); ++b)
+            if (expect[b] > 5) {
+                chi2 += (counts[b] - expect[b]) * (counts[b] - expect[b]) / expect[b];
+                ++dof;
+            }
+        INFO("p = " << p << " chi2 = " << chi2 << " dof " << dof << " critical " << chi2_critical(dof));
+        CHECK(chi2 < chi2_critical(dof));
+    }
+}
+
+TEST_CASE("emission: mean signed photon power over 10^7 samples equals the flux within 3 sigma", "[emission][sampling]") {
+    const LightField lf = field(2, 5);
+    const EmissionSampler es(lf);
+    REQUIRE(es.flux() == Approx(lf.flux()).epsilon(1e-9));
+    const int N = 10'000'000;
+    Rng rng(123);
+    double sum = 0;
+    for (int i = 0; i < N; ++i) sum += es.sample(rng).power;
+    const double mean = sum / N;
+    // Each power is ±Σ|flux|: variance = Σ|flux|² − flux².
+    const double sigma = std::sqrt((es.abs_flux() * es.abs_flux() - es.flux() * es.flux()) / N);
+    INFO("mean " << mean << " flux " << es.flux() << " sigma " << sigma);
+    CHECK(std::fabs(mean - es.flux()) < 3 * sigma);
+    CHECK(es.flux() < es.abs_flux());  // negative lobes are really there
+}
+
+TEST_CASE("emission: the sampler is deterministic for a seed and uses any uniform source", "[emission]") {
+    const LightField lf = field(2, 5);
+    const EmissionSampler es(lf);
+    Rng a(7), b(7);
+    for (int i = 0; i < 100; ++i) {
+        const Photon p = es.sample(a), q = es.sample(b);
+        CHECK(p.origin.x == q.origin.x);
+        CHECK(p.direction.z == q.direction.z);
+        CHECK(p.power == q.power);
+    }
+    std::vector<double> u(std::size_t(es.dimensions()), 0.5);
+    const Photon c = es.sample(u.data());
+    CHECK(std::fabs(c.origin.z - 0.3) < 1e-15);
+    CHECK(length(c.direction) == Approx(1.0).epsilon(1e-15));
+}
+
+TEST_CASE("emission: positive sampler matches max(L,0) (weighted mixture draws)", "[emission][sampling]") {
+    // Two estimates of the histogram in u of rays distributed as max(L̃,0)·g: accepted rays
+    // of the positive sampler, and mixture draws weighted by max(L̃,0)/M. They must agree
+    // within their combined statistical error (chi-square two-sample, significance 1e-3).
+    const LightField lf = field(2, 21);
+    const PositiveSampler ps(lf);
+    const EmissionSampler es(lf);
+    const auto du = lf.basis(0).domain();
+    const int bins = 20, N = 300000;
+    std::vector<double> acc(bins, 0.0), wsum(bins, 0.0), w2(bins, 0.0);
+    Rng rng(3), rng2(4);
+    for (int i = 0; i < N; ++i) {
+        Photon p;
+        REQUIRE(ps.sample(rng, p));
+        const int b = std::min(bins - 1, int((p.origin.x - du.lo) / (du.hi - du.lo) * bins));
+        acc[std::size_t(b)] += 1;
+    }
+    const int M = 1'000'000;
+    double total_w = 0;
+    for (int i = 0; i < M; ++i) {
+        const Photon p = es.sample(rng2);
+        const Ray r{p.origin, p.direction};
+        const double w = std::max(lf.radiance(r), 0.0) / lf.mixture_radiance(r);
+        const int b = std::min(bins - 1, int((p.origin.x - du.lo) / (du.hi - du.lo) * bins));
+        wsum[std::size_t(b)] += w;
+        w2[std::size_t(b)] += w * w;
+        total_w += w;
+    }
+    double chi2 = 0;
+    int dof = -1;
+    for (int b = 0; b < bins; ++b) {
+        const double pa = acc[std::size_t(b)] / N, pb = wsum[std::size_t(b)] / total_w;
+        const double var = pa / N + w2[std::size_t(b)] / (total_w * total_w);
+        if (var <= 0 || acc[std::size_t(b)] < 10) continue;
+        chi2 += (pa - pb) * (pa - pb) / var;
+        ++dof;
+    }
+    INFO("chi2 " << chi2 << " dof " << dof << " acceptance " << ps.acceptance_rate());
+    CHECK(chi2 < chi2_critical(dof));
+    // The acceptance rate is the positive flux over Σ|L|h⁴.
+    CHECK(ps.acceptance_rate() == Approx(total_w / M).epsilon(0.02));
+    CHECK(ps.acceptance_rate() > 0.2);
+    CHECK(ps.acceptance_rate() < 1.0);
+}
+
+TEST_CASE("emission: an all-zero light field is refused, not divided by zero", "[emission][hard]") {
+    NflFile file;
+    file.header.planar = {0.3, 1.05};
+    file.header.basis_s = {2, {{0.05, 0.05}}, {{0, 0}}, {{2, 2}}};
+    file.header.basis_m = {2, {{0.05, 0.05}}, {{0, 0}}, {{2, 2}}};
+    file.coefficients.width = 4;
+    file.coefficients.height = 4;
+    file.coefficients.channels = 1;
+    file.coefficients.data.assign(16, 0.0f);
+    const LightField lf(std::move(file));
+    CHECK_THROWS_WITH(EmissionSampler(lf), Catch::Contains("emits nothing"));
+}

@@ -1,6 +1,7 @@
 // Subcommands that run the chain: simulate, ground-truth, convert, render.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,8 @@
 
 #include "commands.h"
 #include "nearfield/converter.h"
+#include "nearfield/far_field.h"
+#include "nearfield/luminance_image.h"
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -99,30 +102,67 @@ int cmd_convert(const std::vector<std::string>& args) {
 }
 
 int cmd_render(const std::vector<std::string>& args) {
-    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels"}, {"--far-field"});
+    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance"},
+                    {"--far-field", "--near-field"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
     const std::string method = o.get("--method", "quadrature");
     if (method != "quadrature")
         throw nearfield::InvalidArgument("--method", "'quadrature' (the photon mapper is not built yet)", "'" + method + "'");
     if (o.values.count("--scene")) throw nearfield::InvalidArgument("--scene", "no scene (the glTF renderer is not built yet)", o.get("--scene"));
+    if (o.flag("--far-field") && o.flag("--near-field"))
+        throw nearfield::InvalidArgument("--far-field/--near-field", "at most one of them", "both");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
     const std::string out = o.need("--out");
     make_dir(out);
-    const bool far = o.flag("--far-field");
-    const auto ext = lf.extent_on_s();
-    const double size = std::max(ext[2] - ext[0], ext[3] - ext[1]);
-    std::printf("render: plan: one planar receiver per distance; %s; direct light only (a lone wall sees nothing else)\n",
-                far ? "far-field point source at the origin (forced)" : "near-field emission, exact quadrature over S");
-    for (double d : o.numbers("--wall-distance")) {
+    const auto distances = o.numbers("--wall-distance");
+    // The plan: near-field emission inside the distance where the far field's error exceeds
+    // the tolerance, the far-field point source beyond it, unless forced either way.
+    const double tol = o.number("--far-tolerance", 0.01);
+    double d_far = 0;
+    if (!o.flag("--far-field") && !o.flag("--near-field")) {
+        const double dmax = *std::max_element(distances.begin(), distances.end());
+        const double search = std::max(2 * dmax, 1.0);
+        d_far = nearfield::far_field_distance(lf, tol, lf.rig().z_s() * 1.5, search);
+        if (d_far >= search)
+            std::printf("render: the far field stays worse than %.1f%% RMS of the peak up to %.2f m (measured on this file)\n",
+                        100 * tol, search);
+        else
+            std::printf("render: far field within %.1f%% RMS of the peak beyond %.2f m (measured on this file)\n", 100 * tol, d_far);
+    }
+    for (double d : distances) {
+        const bool far = o.flag("--far-field") || (!o.flag("--near-field") && d >= d_far);
+        std::printf("render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone wall sees no other "
+                    "surface), %s%s\n", d, far ? "far-field point source" : "near-field emission by exact quadrature over S",
+                    o.flag("--far-field") || o.flag("--near-field") ? " (forced)" : "");
         nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
         w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string path = nearfield::write_wall_map(out, w, far ? "far field" : "near field quadrature");
-        std::printf("render: %s in %.2f s (wall at %.2f m = %.1f x the luminaire's extent on S, %.3f m)\n", path.c_str(), sec, d,
-                    d / size, size);
+        std::printf("render: %s in %.2f s\n", path.c_str(), sec);
     }
+    return 0;
+}
+
+int cmd_luminance(const std::vector<std::string>& args) {
+    const Options o(args, {"--camera", "--look-at", "--fov", "--pixels", "--out-file"}, {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("luminance", "FILE.nfl --camera X,Y,Z -o OUT", "no file");
+    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    nearfield::PinholeCamera cam;
+    const auto c = o.numbers("--camera");
+    if (c.size() != 3) throw nearfield::InvalidArgument("--camera", "X,Y,Z in metres", o.get("--camera"));
+    cam.position = {c[0], c[1], c[2]};
+    if (o.values.count("--look-at")) {
+        const auto l = o.numbers("--look-at");
+        if (l.size() != 3) throw nearfield::InvalidArgument("--look-at", "X,Y,Z in metres", o.get("--look-at"));
+        cam.look_at = {l[0], l[1], l[2]};
+    }
+    cam.fov_deg = o.number("--fov", 10.0);
+    cam.width = cam.height = int(o.number("--pixels", 256));
+    const std::string out = o.need("--out-file");
+    nearfield::write_luminance_image(out, nearfield::luminance_image(lf, cam));
+    std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(), out.c_str(), cam.width, cam.height);
     return 0;
 }
 

@@ -24,7 +24,9 @@ int usage(std::FILE* to) {
                  "           [--disk-radius M] [--radiance L] [--seed N] [--rays N] --out DIR\n"
                  "  ground-truth --luminaire ... --wall-distance D[,D...] --out DIR\n"
                  "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--threads N]\n"
-                 "  render FILE.nfl --wall-distance D[,D...] [--method quadrature] [--far-field] --out DIR\n"
+                 "  render FILE.nfl --wall-distance D[,D...] [--method quadrature] [--far-field|--near-field]\n"
+                 "         [--far-tolerance F] --out DIR\n"
+                 "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
@@ -135,6 +137,7 @@ int main(int argc, char** argv) {
         if (cmd == "convert") return cmd_convert(args);
         if (cmd == "render") return cmd_render(args);
         if (cmd == "compare") return cmd_compare(args);
+        if (cmd == "luminance") return cmd_luminance(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
     } catch (const std::exception& e) {

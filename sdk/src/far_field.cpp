@@ -1,0 +1,64 @@
+#include "nearfield/far_field.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nearfield/error.h"
+#include "nearfield/wall_map.h"
+
+namespace nearfield {
+
+double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int channel) {
+    if (!(half_angle_deg > 0) || !(half_angle_deg < 90))
+        throw InvalidArgument("half_angle_deg", "in (0, 90)", std::to_string(half_angle_deg));
+    const Vec3 a = normalize(axis);
+    // An orthonormal frame around the axis.
+    const Vec3 helper = std::fabs(a.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    Vec3 e1 = normalize(helper - dot(helper, a) * a);
+    const Vec3 e2{a.y * e1.z - a.z * e1.y, a.z * e1.x - a.x * e1.z, a.x * e1.y - a.y * e1.x};
+    const double tmax = half_angle_deg * M_PI / 180.0;
+    static const double gx[12] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175, 0.7699026741943047,
+                                  0.9041172563704749, 0.9815606342467192};
+    static const double gw[12] = {0.2491470458134028, 0.2334925365383548, 0.2031674267230659, 0.1600783285433462,
+                                  0.1069393259953184, 0.0471753363865118};
+    // 12-point Gauss–Legendre on [0, θmax] (symmetric nodes ±gx), 48 φ samples.
+    double sum = 0;
+    for (int i = 0; i < 12; ++i) {
+        const double x = (i < 6 ? -gx[5 - i] : gx[i - 6]), w = (i < 6 ? gw[5 - i] : gw[i - 6]);
+        const double th = 0.5 * tmax * (1 + x);
+        double ring = 0;
+        for (int j = 0; j < 48; ++j) {
+            const double ph = 2 * M_PI * (j + 0.5) / 48;
+            const Vec3 d = std::cos(th) * a + (std::sin(th) * std::cos(ph)) * e1 + (std::sin(th) * std::sin(ph)) * e2;
+            ring += lf.intensity(d, channel);
+        }
+        sum += w * 0.5 * tmax * std::sin(th) * ring * (2 * M_PI / 48);
+    }
+    return sum;
+}
+
+NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double half_angle_deg, int pixels, int channel) {
+    WallMap w = make_wall(d, half_angle_deg, pixels);
+    const auto xs = w.xs(), ys = w.ys();
+    WallMap nearw = w, farw = w;
+    nearw.values = lf.wall_irradiance(d, xs, ys, channel);
+    farw.values = lf.far_field_wall(d, xs, ys, channel);
+    const WallError e = compare_walls(farw, nearw, half_angle_deg);
+    return {d, e.rms_rel_peak, e.max_rel_peak};
+}
+
+double far_field_distance(const LightField& lf, double tol, double d_min, double d_max, double half_angle_deg, int channel) {
+    if (!(d_min > lf.rig().z_s()) || !(d_max > d_min))
+        throw InvalidArgument("distance range", "z_S < d_min < d_max", std::to_string(d_min) + "…" + std::to_string(d_max));
+    auto bad = [&](double d) { return near_far_discrepancy(lf, d, half_angle_deg, 61, channel).rms_rel_peak > tol; };
+    if (!bad(d_min)) return d_min;
+    if (bad(d_max)) return d_max;
+    double lo = d_min, hi = d_max;
+    while (hi / lo > 1.01) {
+        const double mid = std::sqrt(lo * hi);
+        (bad(mid) ? lo : hi) = mid;
+    }
+    return hi;
+}
+
+}  // namespace nearfield

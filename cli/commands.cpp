@@ -11,6 +11,8 @@
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
 #include "nearfield/luminance_image.h"
+#include "nearfield/renderer/photon_map.h"
+#include "nearfield/renderer/scene.h"
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -101,14 +103,52 @@ int cmd_convert(const std::vector<std::string>& args) {
     return 0;
 }
 
+namespace {
+
+// A glTF scene: the plan from the scene, photons traced through it, a map of the photons
+// stored per surface printed as a summary (camera views are not built yet).
+int render_scene(const Options& o) {
+    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    const nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
+    if (!scene.has_luminaire)
+        throw nearfield::Error("the scene places no luminaire (a node with extras {\"nearfield\": {...}})", o.get("--scene"), "nodes");
+    const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01), lf.rig().z_s() * 1.5, 20.0);
+    nearfield::RenderPlan plan = nearfield::analyse_scene(scene, d_far);
+    auto force = [&](const char* name, bool& flag) {
+        if (!o.values.count(name)) return;
+        const std::string v = o.get(name);
+        if (v != "on" && v != "off") throw nearfield::InvalidArgument(name, "'on' or 'off'", "'" + v + "'");
+        flag = v == "on";
+    };
+    force("--interreflection", plan.interreflection);
+    force("--specular", plan.specular);
+    if (o.flag("--far-field")) plan.near_field = false;
+    if (o.flag("--near-field")) plan.near_field = true;
+    plan.positive_photons = o.flag("--positive");
+    std::printf("render: plan: %s\n", plan.describe().c_str());
+    nearfield::PhotonStats st;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto rec = nearfield::trace_photons(lf, scene, plan, std::uint64_t(o.number("--photons", 2e7)), std::uint64_t(o.number("--seed", 1)), &st);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> per(scene.surfaces.size(), 0.0);
+    for (const auto& r : rec) per[std::size_t(r.surface)] += r.power;
+    std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu stored\n", (unsigned long long)st.emitted, sec,
+                st.emitted / sec / 1e6, (unsigned long long)st.stored);
+    for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
+    return 0;
+}
+
+}  // namespace
+
 int cmd_render(const std::vector<std::string>& args) {
-    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance"},
-                    {"--far-field", "--near-field"});
+    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k",
+                           "--seed", "--interreflection", "--specular", "--unit-scale"},
+                    {"--far-field", "--near-field", "--positive"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
-    const std::string method = o.get("--method", "quadrature");
-    if (method != "quadrature")
-        throw nearfield::InvalidArgument("--method", "'quadrature' (the photon mapper is not built yet)", "'" + method + "'");
-    if (o.values.count("--scene")) throw nearfield::InvalidArgument("--scene", "no scene (the glTF renderer is not built yet)", o.get("--scene"));
+    const std::string method = o.get("--method", "photons");
+    if (method != "quadrature" && method != "photons")
+        throw nearfield::InvalidArgument("--method", "'photons' or 'quadrature'", "'" + method + "'");
+    if (o.values.count("--scene")) return render_scene(o);
     if (o.flag("--far-field") && o.flag("--near-field"))
         throw nearfield::InvalidArgument("--far-field/--near-field", "at most one of them", "both");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
@@ -137,9 +177,27 @@ int cmd_render(const std::vector<std::string>& args) {
         nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
-        w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
+        if (method == "quadrature") {
+            w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
+        } else {
+            nearfield::RenderPlan plan;
+            plan.near_field = !far;
+            plan.positive_photons = o.flag("--positive");
+            const auto photons = std::uint64_t(o.number("--photons", 1e8));
+            nearfield::PhotonStats st;
+            const auto rec = nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, std::uint64_t(o.number("--seed", 1)), &st);
+            nearfield::estimate_wall(rec, 0, int(o.number("--k", 100000)), w);
+            // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
+            nearfield::WallMap q = w;
+            q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
+            const auto e = nearfield::compare_walls(w, q, 14.0);
+            std::printf("render: %llu photons (%llu on the wall), sampling %.1f s, Embree tracing %.1f s (thread time); photon map vs "
+                        "quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
+                        (unsigned long long)st.emitted, (unsigned long long)st.stored, st.seconds_sampling, st.seconds_tracing,
+                        100 * e.rms_rel_peak, 100 * e.max_rel_peak);
+        }
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const std::string path = nearfield::write_wall_map(out, w, far ? "far field" : "near field quadrature");
+        const std::string path = nearfield::write_wall_map(out, w, std::string(far ? "far field" : "near field") + ", " + method);
         std::printf("render: %s in %.2f s\n", path.c_str(), sec);
     }
     return 0;

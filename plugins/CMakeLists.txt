@@ -1,2 +1,3 @@
 find_package(Threads REQUIRED)
 add_subdirectory(simulator)
+add_subdirectory(renderer)

@@ -5,7 +5,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/progress.h"
-#include "kronecker.h"
+#include "nearfield/qmc.h"
 
 #include <algorithm>
 #include <atomic>

@@ -13,7 +13,7 @@
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
 #include "nearfield/progress.h"
-#include "kronecker.h"
+#include "nearfield/qmc.h"
 
 namespace nearfield {
 

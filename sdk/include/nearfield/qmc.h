@@ -1,5 +1,9 @@
 #pragma once
-// Private: the quasi-random sequence the virtual rig and the ground truth draw rays from.
+/// \file qmc.h
+/// Quasi-random points for emission (the virtual rig, ground truth, photon tracing): for the
+/// same count they integrate smooth and piecewise-smooth integrands with much less error
+/// than independent random samples.
+
 #include <cmath>
 #include <cstdint>
 
@@ -12,6 +16,7 @@ namespace nearfield {
 // x^(d+1) = x + 1, with a random shift per dimension from the seed (Cranley–Patterson).
 class KroneckerSequence {
 public:
+    /// dims ≤ 32.
     KroneckerSequence(std::uint64_t seed, int dims) : m_dims(dims) {
         double phi = 2.0;
         for (int it = 0; it < 100; ++it) phi = std::pow(1.0 + phi, 1.0 / (dims + 1));
@@ -33,7 +38,7 @@ public:
 
 private:
     int m_dims;
-    double m_alpha[16] = {}, m_shift[16] = {};
+    double m_alpha[32] = {}, m_shift[32] = {};
 };
 
 }  // namespace nearfield

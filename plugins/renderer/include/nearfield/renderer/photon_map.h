@@ -1,0 +1,60 @@
+#pragma once
+/// \file photon_map.h
+/// Photon tracing with Embree and k-nearest-neighbour density estimation on diffuse
+/// receivers. Photons come from the runtime's exact emission sampler (signed by default,
+/// the positive sampler as an option), so the estimate is unbiased in the photon count and
+/// only the kernel adds bias: a uniform square kernel over the k nearest photons in the L∞
+/// norm (the smallest square around the pixel holding k photons), E ≈ Σ power / area. It
+/// blurs the map by about the square's half-width h (second order where the irradiance is
+/// smooth: E_est ≈ E + (h²/6)·∇²E). Signed photons need a larger k than positive ones for
+/// the same noise: their variance grows with (Σ|L| / Σ L)².
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nearfield/light_field.h"
+#include "nearfield/renderer/scene.h"
+#include "nearfield/wall_map.h"
+
+namespace nearfield {
+
+/// What to simulate; the renderer's plan (decided by analyse_scene, each flag forceable).
+struct RenderPlan {
+    bool near_field = true;        ///< emission from the light field (else its far-field point source)
+    bool interreflection = false;  ///< diffuse bounces between surfaces that see each other
+    bool specular = false;         ///< mirror reflections (caustics)
+    bool positive_photons = false; ///< the positive sampler instead of signed photons
+    int max_bounces = 8;
+    std::string describe() const;
+};
+
+/// Decide the effects from the scene: specular paths only if a material is a mirror;
+/// interreflection only if some pair of surfaces can see each other (non-coplanar surfaces
+/// whose triangles face each other); near field unless every surface is beyond the far-field
+/// distance `far_distance_m` from the luminaire.
+RenderPlan analyse_scene(const Scene& scene, double far_distance_m);
+
+/// A stored photon, 20 bytes (10^8 photons = 2 GB): world position (m), power, surface.
+struct PhotonRecord {
+    float x = 0, y = 0, z = 0;
+    float power = 0;
+    int surface = 0;
+};
+
+struct PhotonStats {
+    std::uint64_t emitted = 0, stored = 0;
+    double seconds_tracing = 0, seconds_sampling = 0;
+};
+
+/// Trace `photons` photons through the scene (multi-threaded, deterministic for a seed) and
+/// keep those that land on diffuse surfaces, with their power (W or lm, signed).
+std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats = nullptr);
+
+/// Irradiance on the wall plane z = w.distance_m (luminaire frame = world for the built-in
+/// wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neighbour
+/// density estimation with a square kernel, O(log) per pixel through summed-area tables.
+void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w);
+
+}  // namespace nearfield

@@ -1,0 +1,270 @@
+#include "nearfield/renderer/photon_map.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "nearfield/emission.h"
+#include "nearfield/error.h"
+#include "nearfield/progress.h"
+#include "nearfield/qmc.h"
+
+namespace nearfield {
+
+std::string RenderPlan::describe() const {
+    std::string s = near_field ? "near-field emission from the light field" : "far-field point source";
+    s += interreflection ? ", diffuse interreflection" : ", direct light only (no two surfaces see each other)";
+    s += specular ? ", specular paths (mirrors present)" : ", no specular paths (no mirror)";
+    s += positive_photons ? ", positive photons" : ", signed photons";
+    return s;
+}
+
+namespace {
+
+Vec3 normal_of(const Triangle& t) {
+    const Vec3 e1 = t.b - t.a, e2 = t.c - t.a;
+    return normalize(Vec3{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x});
+}
+
+Vec3 transform_point(const std::array<double, 16>& m, Vec3 p) {
+    return {m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
+            m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]};
+}
+Vec3 transform_dir(const std::array<double, 16>& m, Vec3 d) {
+    return {m[0] * d.x + m[1] * d.y + m[2] * d.z, m[4] * d.x + m[5] * d.y + m[6] * d.z, m[8] * d.x + m[9] * d.y + m[10] * d.z};
+}
+
+void embree_error(void*, RTCError code, const char* str) {
+    std::fprintf(stderr, "nearfield: Embree error %d: %s\n", int(code), str ? str : "");
+}
+
+}  // namespace
+
+RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
+    RenderPlan p;
+    for (const Triangle& t : scene.triangles)
+        if (scene.materials.at(std::size_t(t.material)).mirror) p.specular = true;
+    // Two surfaces see each other if some triangle of one lies in front of some triangle of
+    // the other and vice versa (centroid test; conservative enough to decide the effect).
+    const std::size_t n = scene.triangles.size();
+    for (std::size_t i = 0; i < n && !p.interreflection; ++i) {
+        const Triangle& a = scene.triangles[i];
+        const Vec3 na = normal_of(a), ca = (1.0 / 3) * (a.a + a.b + a.c);
+        for (std::size_t j = i + 1; j < n; ++j) {
+            const Triangle& b = scene.triangles[j];
+            if (b.surface == a.surface) continue;
+            const Vec3 nb = normal_of(b), cb = (1.0 / 3) * (b.a + b.b + b.c);
+            const Vec3 d = cb - ca;
+            // Facing: each centroid lies on the other's lit side (either side: glTF walls
+            // are often single-sided with either winding).
+            if (std::fabs(dot(na, d)) > 1e-9 * length(d) && std::fabs(dot(nb, d)) > 1e-9 * length(d) &&
+                std::fabs(std::fabs(dot(na, nb)) - 1.0) > 1e-9) {
+                p.interreflection = true;
+                break;
+            }
+        }
+    }
+    double nearest = HUGE_VAL;
+    const Vec3 o = transform_point(scene.luminaire_to_world, {0, 0, 0});
+    for (const Triangle& t : scene.triangles)
+        for (const Vec3& v : {t.a, t.b, t.c}) nearest = std::min(nearest, length(v - o));
+    p.near_field = nearest < far_distance_m;
+    return p;
+}
+
+std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
+    if (scene.triangles.empty()) throw Error("the scene has no triangles", {}, "scene");
+    RTCDevice dev = rtcNewDevice(nullptr);
+    if (!dev) throw Error("cannot create an Embree device");
+    rtcSetDeviceErrorFunction(dev, embree_error, nullptr);
+    RTCScene rs = rtcNewScene(dev);
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const std::size_t nt = scene.triangles.size();
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
+    auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+    for (std::size_t t = 0; t < nt; ++t) {
+        const Triangle& tr = scene.triangles[t];
+        const Vec3 p[3] = {tr.a, tr.b, tr.c};
+        for (int k = 0; k < 3; ++k) {
+            v[9 * t + 3 * std::size_t(k)] = float(p[k].x);
+            v[9 * t + 3 * std::size_t(k) + 1] = float(p[k].y);
+            v[9 * t + 3 * std::size_t(k) + 2] = float(p[k].z);
+            ix[3 * t + std::size_t(k)] = unsigned(3 * t + std::size_t(k));
+        }
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(rs, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(rs);
+
+    const EmissionSampler es(lf);
+    const PositiveSampler pos(lf);
+    const double far_intensity_flux = lf.flux();  // far field: a point with the file's I(ω)
+    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    // Quasi-random uniforms for the signed sampler (measured: several times less noise in
+    // the wall estimate than independent samples for the same photon count).
+    const KroneckerSequence qmc(seed, es.dimensions());
+    const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
+    std::atomic<std::uint64_t> next{0};
+    std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(threads));
+    std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
+    Progress bar("photons", photons, "photons");
+    auto work = [&](int ti) {
+        auto& mine = out[std::size_t(ti)];
+        mine.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
+        using clk = std::chrono::steady_clock;
+        for (std::uint64_t c; (c = next++) < chunks;) {
+            Rng rng(seed, c);
+            const std::uint64_t n = std::min(chunk, photons - c * chunk);
+            for (std::uint64_t i = 0; i < n; ++i) {
+                const auto s0 = clk::now();
+                Photon ph;
+                if (!plan.near_field) {
+                    // Far field: from the origin, direction drawn from the signed sampler's
+                    // directions (the same angular distribution integrated over S).
+                    ph = es.sample(rng);
+                    ph.origin = {0, 0, 0};
+                } else if (plan.positive_photons) {
+                    if (!pos.sample(rng, ph)) continue;
+                    ph.power = 1.0;  // rescaled below to the positive flux per photon
+                } else {
+                    double u[32];
+                    qmc.point(c * chunk + i, u);
+                    ph = es.sample(u);
+                }
+                (void)far_intensity_flux;
+                Vec3 o = transform_point(scene.luminaire_to_world, ph.origin);
+                Vec3 d = normalize(transform_dir(scene.luminaire_to_world, ph.direction));
+                double power = ph.power;
+                const auto s1 = clk::now();
+                t_sample[std::size_t(ti)] += std::chrono::duration<double>(s1 - s0).count();
+                for (int bounce = 0; bounce <= plan.max_bounces; ++bounce) {
+                    RTCRayHit rh;
+                    rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
+                    rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+                    rh.ray.tnear = bounce ? 1e-5f : 0.0f;
+                    rh.ray.tfar = 1e30f;
+                    rh.ray.mask = 0xFFFFFFFFu;
+                    rh.ray.flags = 0;
+                    rh.ray.time = 0;
+                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                    RTCIntersectContext ctx;
+                    rtcInitIntersectContext(&ctx);
+                    rtcIntersect1(rs, &ctx, &rh);
+                    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+                    const Triangle& tr = scene.triangles[rh.hit.primID];
+                    const Material& m = scene.materials[std::size_t(tr.material)];
+                    const Vec3 p = o + double(rh.ray.tfar) * d;
+                    Vec3 nrm = normal_of(tr);
+                    if (dot(nrm, d) > 0) nrm = -1.0 * nrm;
+                    if (m.mirror) {
+                        if (!plan.specular) break;
+                        d = d - (2 * dot(d, nrm)) * nrm;
+                        o = p;
+                        continue;
+                    }
+                    mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
+                    if (!plan.interreflection) break;
+                    // Russian roulette with the albedo: survivors keep their power.
+                    const double a = m.luminance_albedo();
+                    if (rng.uniform() >= a) break;
+                    const double u1 = rng.uniform(), u2 = 2 * M_PI * rng.uniform(), r = std::sqrt(u1);
+                    const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+                    const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
+                    const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z, nrm.x * t1.y - nrm.y * t1.x};
+                    d = (r * std::cos(u2)) * t1 + (r * std::sin(u2)) * t2 + std::sqrt(1 - u1) * nrm;
+                    o = p;
+                }
+                t_trace[std::size_t(ti)] += std::chrono::duration<double>(clk::now() - s1).count();
+            }
+            bar.add(n);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& t : pool) t.join();
+    bar.finish();
+    rtcReleaseScene(rs);
+    rtcReleaseDevice(dev);
+    std::vector<PhotonRecord> all;
+    std::size_t total = 0;
+    for (auto& o : out) total += o.size();
+    all.reserve(total);
+    for (auto& o : out) {
+        all.insert(all.end(), o.begin(), o.end());
+        std::vector<PhotonRecord>().swap(o);
+    }
+    // Photon power: each of the N emitted photons carries its sample's power / N.
+    const double scale = plan.positive_photons && plan.near_field ? pos.positive_flux() / double(photons) : 1.0 / double(photons);
+    for (auto& p : all) p.power = float(p.power * scale);
+    if (stats) {
+        stats->emitted = photons;
+        stats->stored = all.size();
+        for (int t = 0; t < threads; ++t) {
+            stats->seconds_sampling += t_sample[std::size_t(t)];
+            stats->seconds_tracing += t_trace[std::size_t(t)];
+        }
+    }
+    return all;
+}
+
+void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
+    std::fill(w.values.begin(), w.values.end(), 0.0);
+    if (k < 1) throw InvalidArgument("k", ">= 1", std::to_string(k));
+    // Summed-area tables of photon counts and powers on a grid 4x finer than the map: for
+    // each pixel the smallest square (half-width in cells, by bisection) holding at least k
+    // photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, in O(log) per pixel.
+    const int f = 4, gx = w.nx * f, gy = w.ny * f;
+    const double x0 = w.extent_m[0], y1 = w.extent_m[3];
+    const double cx = (w.extent_m[2] - x0) / gx, cy = (y1 - w.extent_m[1]) / gy;
+    std::vector<double> cnt(std::size_t(gx + 1) * std::size_t(gy + 1), 0.0), pow_(cnt.size(), 0.0);
+    auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(gx + 1) + std::size_t(x); };
+    std::size_t total = 0;
+    for (const auto& p : photons) {
+        if (p.surface != surface) continue;
+        const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
+        if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
+        cnt[at(ix + 1, iy + 1)] += 1;
+        pow_[at(ix + 1, iy + 1)] += p.power;
+        ++total;
+    }
+    if (total == 0) return;
+    for (int y = 1; y <= gy; ++y)
+        for (int x = 1; x <= gx; ++x) {
+            cnt[at(x, y)] += cnt[at(x - 1, y)] + cnt[at(x, y - 1)] - cnt[at(x - 1, y - 1)];
+            pow_[at(x, y)] += pow_[at(x - 1, y)] + pow_[at(x, y - 1)] - pow_[at(x - 1, y - 1)];
+        }
+    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb, int yb) {  // cells [xa, xb) × [ya, yb)
+        return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] + t[at(xa, ya)];
+    };
+    const double need = double(std::min<std::size_t>(std::size_t(k), total));
+    for (int py = 0; py < w.ny; ++py)
+        for (int px = 0; px < w.nx; ++px) {
+            const int mx = px * f + f / 2, my = py * f + f / 2;  // pixel centre on the fine grid
+            int lo = 1, hi = std::max(gx, gy);
+            auto counted = [&](int h) {
+                return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h), std::min(gy, my + h));
+            };
+            if (counted(hi) < need) lo = hi;
+            while (lo < hi) {
+                const int mid = (lo + hi) / 2;
+                if (counted(mid) >= need) hi = mid;
+                else lo = mid + 1;
+            }
+            const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo), xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
+            // Area of the box on the wall; at the map's edge only the part inside counts.
+            const double area = double(xb - xa) * cx * double(yb - ya) * cy;
+            w.values[std::size_t(py) * std::size_t(w.nx) + std::size_t(px)] = box(pow_, xa, ya, xb, yb) / area;
+        }
+}
+
+}  // namespace nearfield

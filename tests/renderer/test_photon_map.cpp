@@ -1,0 +1,42 @@
+// The photon-mapped walls of the converted Lambertian disk against the closed form.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "nearfield/converter.h"
+#include "nearfield/light_field.h"
+#include "nearfield/renderer/photon_map.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+
+using namespace nearfield;
+
+TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e]") {
+    const auto disk = make_disk(0.05, 1.0);
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/photons-disk";
+    simulate_planar(*disk, planar_preset("small", *disk), dir);
+    convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
+    const LightField lf = LightField::load(dir + "/disk.nfl");
+    for (double d : {1.2, 3.0}) {
+        RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
+        PhotonStats st;
+        // The renderer's defaults (nearfield render): 10^8 signed photons, k = 10^5.
+        const auto rec = trace_photons(lf, wall_scene(d), plan, 100'000'000, 1, &st);
+        WallMap w = make_wall(d);
+        estimate_wall(rec, 0, 100000, w);
+        WallMap closed = w, quad = w;
+        const auto xs = w.xs(), ys = w.ys();
+        for (int y = 0; y < w.ny; ++y)
+            for (int x = 0; x < w.nx; ++x)
+                closed.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
+                    disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+        quad.values = lf.wall_irradiance(d, xs, ys);
+        const WallError e = compare_walls(w, closed, 14.0), eq = compare_walls(w, quad, 14.0);
+        WARN("D = " << d << " m: photon map vs closed form RMS " << 100 * e.rms_rel_peak << "%, vs quadrature " << 100 * eq.rms_rel_peak
+                    << "%; sampling " << st.seconds_sampling << " s, tracing " << st.seconds_tracing << " s (thread time)");
+        CHECK(e.rms_rel_peak < 0.01);
+        CHECK(eq.rms_rel_peak < 0.01);  // the quadrature cross-check agrees
+        CHECK(st.stored > 95'000'000u);  // a lone wall: every photon towards it lands
+    }
+}

@@ -172,7 +172,8 @@ int cmd_render(const std::vector<std::string>& args) {
     for (double d : distances) {
         const bool far = o.flag("--far-field") || (!o.flag("--near-field") && d >= d_far);
         std::printf("render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone wall sees no other "
-                    "surface), %s%s\n", d, far ? "far-field point source" : "near-field emission by exact quadrature over S",
+                    "surface), %s, %s%s\n", d, far ? "far-field point source" : "near-field emission",
+                    method == "quadrature" ? "exact quadrature over S" : "photon map (signed photons, k-nearest estimate)",
                     o.flag("--far-field") || o.flag("--near-field") ? " (forced)" : "");
         nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
         const auto t0 = std::chrono::steady_clock::now();

@@ -60,4 +60,5 @@ target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simul
 target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_renderer)
-catch_discover_tests(test_renderer)
+catch_discover_tests(test_renderer TEST_SPEC "~[large]")
+catch_discover_tests(test_renderer TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)

@@ -66,7 +66,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     CHECK(std::fabs(img.values[0]) < 0.05);                          // corner: the line meets z = 0 at 15 cm, outside the disk
 }
 
-TEST_CASE("far field: the headlight's near field differs from its far field at 1.2 m, less at 3 m", "[far_field][headlight]") {
+TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight]") {
     const auto hl = make_headlight(10.0);
     const LightField lf = converted(*hl, "headlight");
     const NearFarDiscrepancy at120 = near_far_discrepancy(lf, 1.2), at300 = near_far_discrepancy(lf, 3.0);

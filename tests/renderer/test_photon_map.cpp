@@ -12,7 +12,7 @@
 
 using namespace nearfield;
 
-TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e]") {
+TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e][large]") {
     const auto disk = make_disk(0.05, 1.0);
     const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/photons-disk";
     simulate_planar(*disk, planar_preset("small", *disk), dir);

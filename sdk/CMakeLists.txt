@@ -13,6 +13,8 @@ nearfield_library(sdk SOURCES
     src/converter.cpp
     src/emission.cpp
     src/far_field.cpp
-    src/luminance_image.cpp)
+    src/luminance_image.cpp
+    src/quadrature.cpp
+    src/parallel.cpp)
 target_compile_definitions(nearfield_sdk PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(nearfield_sdk PUBLIC nearfield::format PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)

@@ -55,7 +55,7 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
 
 
-add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp)
+add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp)
 target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main)
 target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")

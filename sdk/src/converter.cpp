@@ -13,6 +13,7 @@
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/gram.h"
+#include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 
 namespace nearfield {
@@ -82,10 +83,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     int channels = 0;
     std::vector<double> c;  // [channel][m][n][k][l]
     std::mutex lock;
-    std::atomic<std::size_t> next{0};
     ConvertReport rep;
     std::atomic<std::uint64_t> negative{0};
-    std::string first_error;
 
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(man, im.file);
@@ -158,23 +157,11 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         }
         bar.add(1);
     };
-    const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    auto worker = [&] {
-        for (std::size_t i; (i = next++) < man.images.size();) {
-            try {
-                process(man.images[i]);
-            } catch (const std::exception& e) {
-                std::lock_guard<std::mutex> g(lock);
-                if (first_error.empty()) first_error = e.what();
-                next = man.images.size();
-            }
-        }
-    };
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
-    if (!first_error.empty()) throw Error("conversion stopped, nothing written: " + first_error, manifest_path);
+    try {
+        parallel_chunks(man.images.size(), opt.threads, [&](int, std::uint64_t i) { process(man.images[std::size_t(i)]); });
+    } catch (const std::exception& e) {
+        throw Error(std::string("conversion stopped, nothing written: ") + e.what(), manifest_path);
+    }
     bar.finish();
 
     // Dual along t, s (M) then v, u (S), per channel: L = G⁻¹ c on every axis.

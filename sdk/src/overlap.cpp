@@ -3,46 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "nearfield/quadrature.h"
+
 namespace nearfield {
-
-namespace {
-
-// Gauss–Legendre nodes and weights on [0, 1] for n = 1…10 points, computed once.
-struct GaussTable {
-    std::vector<std::vector<double>> x, w;
-    GaussTable() : x(11), w(11) {
-        const double pi = std::acos(-1.0);
-        for (int n = 1; n <= 10; ++n)
-            for (int i = 0; i < n; ++i) {
-                double z = std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 1;
-                for (int it = 0; it < 100; ++it) {
-                    double p0 = 1, p1 = z;
-                    for (int k = 2; k <= n; ++k) {
-                        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                        p0 = p1;
-                        p1 = p2;
-                    }
-                    dp = n == 1 ? 1.0 : n * (z * p1 - p0) / (z * z - 1);
-                    if (n == 1) {
-                        z = 0;
-                        break;
-                    }
-                    const double dz = p1 / dp;
-                    z -= dz;
-                    if (std::fabs(dz) < 1e-16) break;
-                }
-                x[std::size_t(n)].push_back(0.5 * (1 + z));
-                w[std::size_t(n)].push_back(n == 1 ? 1.0 : 1.0 / ((1 - z * z) * dp * dp));
-            }
-    }
-};
-
-const GaussTable& gauss() {
-    static const GaussTable t;
-    return t;
-}
-
-}  // namespace
 
 double bspline_overlap(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline& psi,
                        std::ptrdiff_t j, double beta, double gamma) {
@@ -70,18 +33,17 @@ double bspline_overlap(const UniformBSpline& phi, std::ptrdiff_t i, const Unifor
     std::sort(cuts, cuts + nc);
     // The product is a polynomial of degree p_phi + p_psi on each piece.
     const int n = (phi.degree() + psi.degree()) / 2 + 1;
-    const auto& gx = gauss().x[std::size_t(n)];
-    const auto& gw = gauss().w[std::size_t(n)];
+    const GaussRule& rule = gauss_legendre(n);
     double sum = 0.0;
     for (int c = 0; c + 1 < nc; ++c) {
         const double x0 = cuts[c], len = cuts[c + 1] - cuts[c];
         if (!(len > 0)) continue;
         double piece = 0.0;
-        for (std::size_t g = 0; g < gx.size(); ++g) {
-            const double u = x0 + len * gx[g];
-            piece += gw[g] * phi.value(i, u) * psi.value(j, beta * u + gamma);
+        for (std::size_t g = 0; g < rule.x.size(); ++g) {
+            const double u = x0 + 0.5 * len * (1.0 + rule.x[g]);
+            piece += rule.w[g] * phi.value(i, u) * psi.value(j, beta * u + gamma);
         }
-        sum += piece * len;
+        sum += 0.5 * piece * len;
     }
     return sum;
 }

@@ -8,7 +8,7 @@
 
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
-#include "quadrature.h"
+#include "nearfield/quadrature.h"
 
 using nearfield::UniformBSpline;
 
@@ -64,7 +64,7 @@ TEST_CASE("bspline: integral of each function equals the spacing for p = 0..9", 
         CHECK(b.integral(2, s.lo, b.centre(2)) == Approx(0.5 * 0.01638).epsilon(1e-13));
         // Against Gauss-Legendre quadrature on knot-aligned pieces: 6 points are exact for
         // the polynomial pieces of degree ≤ 9, so only round-off separates the two.
-        const auto rule = nearfield_test::gauss_legendre(6);
+        const auto& rule = nearfield::gauss_legendre(6);
         const double a = s.lo + 0.3 * b.spacing(), c = s.hi - 0.45 * b.spacing();
         std::vector<double> cuts = {a};
         for (double k = s.lo + b.spacing(); k < c - 1e-15; k += b.spacing())

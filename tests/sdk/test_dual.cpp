@@ -10,7 +10,7 @@
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
 #include "nearfield/gram.h"
-#include "quadrature.h"
+#include "nearfield/quadrature.h"
 
 using namespace nearfield;
 
@@ -22,7 +22,7 @@ namespace {
 // double coordinates alone would add a 1e-12 error that is not the dual's.
 double dual_inner_product(int p, double h, const std::vector<double>& a, std::ptrdiff_t j) {
     const UniformBSpline b(p, h, -p * h, 2 * std::size_t(p) + 1);
-    const auto rule = nearfield_test::gauss_legendre(p + 1);  // exact to degree 2p+1
+    const auto& rule = nearfield::gauss_legendre(p + 1);  // exact to degree 2p+1
     const auto s = b.support(p);
     double vals[kMaxDegree + 1];
     double sum = 0.0;

@@ -9,7 +9,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
 #include "nearfield/gram.h"
-#include "quadrature.h"
+#include "nearfield/quadrature.h"
 
 using namespace nearfield;
 
@@ -17,7 +17,7 @@ TEST_CASE("gram: entries equal Gauss-Legendre inner products for p = 0..9", "[gr
     for (int p = 0; p <= 9; ++p) {
         const double h = 0.0455;
         UniformBSpline b(p, h, 0.0, 2 * std::size_t(p) + 3);
-        const auto rule = nearfield_test::gauss_legendre(p + 2);  // exact to degree 2p+3
+        const auto& rule = nearfield::gauss_legendre(p + 2);  // exact to degree 2p+3
         const std::vector<double> e = gram_entries(p, h);
         const std::ptrdiff_t i = p + 1;
         for (int k = 0; k <= p + 1; ++k) {
@@ -139,4 +139,19 @@ TEST_CASE("banded cholesky: an indefinite matrix is rejected, not factored", "[g
     CHECK_THROWS_WITH(BandedCholesky<double>(g), Catch::Contains("not positive definite"));
     g.band = {NAN, 0.0, 1.0, 0.1, 1.0, 0.1};
     CHECK_THROWS_AS(BandedCholesky<double>(g), nearfield::Error);
+}
+
+TEST_CASE("quadrature: Gauss-Legendre rules integrate polynomials of degree 2n-1 exactly", "[quadrature]") {
+    for (int n : {1, 2, 3, 6, 24, 96}) {
+        const auto& r = nearfield::gauss_legendre(n);
+        REQUIRE(r.x.size() == std::size_t(n));
+        for (int deg = 0; deg <= 2 * n - 1 && deg <= 40; ++deg) {
+            double q = 0;
+            for (std::size_t i = 0; i < r.x.size(); ++i) q += r.w[i] * std::pow(r.x[i], deg);
+            const double exact = deg % 2 ? 0.0 : 2.0 / (deg + 1);
+            INFO("n = " << n << " degree " << deg);
+            CHECK(q == Approx(exact).margin(1e-14));
+        }
+    }
+    CHECK_THROWS_AS(nearfield::gauss_legendre(0), nearfield::InvalidArgument);
 }

@@ -12,6 +12,7 @@
 
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
+#include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/qmc.h"
 
@@ -107,20 +108,19 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
     const EmissionSampler es(lf);
     const PositiveSampler pos(lf);
     const double far_intensity_flux = lf.flux();  // far field: a point with the file's I(ω)
-    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = thread_count();
     // Quasi-random uniforms for the signed sampler (measured: several times less noise in
     // the wall estimate than independent samples for the same photon count).
     const KroneckerSequence qmc(seed, es.dimensions());
     const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
-    std::atomic<std::uint64_t> next{0};
     std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(threads));
     std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
     Progress bar("photons", photons, "photons");
-    auto work = [&](int ti) {
+    for (auto& o : out) o.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
+    parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
         auto& mine = out[std::size_t(ti)];
-        mine.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
         using clk = std::chrono::steady_clock;
-        for (std::uint64_t c; (c = next++) < chunks;) {
+        {
             Rng rng(seed, c);
             const std::uint64_t n = std::min(chunk, photons - c * chunk);
             for (std::uint64_t i = 0; i < n; ++i) {
@@ -187,11 +187,7 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
             }
             bar.add(n);
         }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& t : pool) t.join();
+    });
     bar.finish();
     rtcReleaseScene(rs);
     rtcReleaseDevice(dev);

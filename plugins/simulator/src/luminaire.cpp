@@ -4,7 +4,9 @@
 #include <string>
 
 #include "nearfield/error.h"
+#include "nearfield/parallel.h"
 #include "nearfield/progress.h"
+#include "nearfield/quadrature.h"
 #include "nearfield/qmc.h"
 
 #include <algorithm>
@@ -57,19 +59,19 @@ public:
         // E = L D² ∫_disk dA / d⁴ (both cosines are D/d). Polar Gauss–Legendre, 48 × 96
         // points: the integrand is smooth for D > 0 (relative error < 1e-9 at D ≥ 0.3 m).
         if (!(p.z > 0)) return 0.0;
-        static const auto rule = gauss(48);
-        static const auto rule_phi = gauss(96);
+        const GaussRule& rule = gauss_legendre(48);
+        const GaussRule& rule_phi = gauss_legendre(96);
         double sum = 0;
-        for (std::size_t i = 0; i < rule.first.size(); ++i) {
-            const double r = 0.5 * m_r * (1 + rule.first[i]);
+        for (std::size_t i = 0; i < rule.x.size(); ++i) {
+            const double r = 0.5 * m_r * (1 + rule.x[i]);
             double ring = 0;
-            for (std::size_t j = 0; j < rule_phi.first.size(); ++j) {
-                const double phi = M_PI * (1 + rule_phi.first[j]);
+            for (std::size_t j = 0; j < rule_phi.x.size(); ++j) {
+                const double phi = M_PI * (1 + rule_phi.x[j]);
                 const double dx = p.x - r * std::cos(phi), dy = p.y - r * std::sin(phi);
                 const double d2 = dx * dx + dy * dy + p.z * p.z;
-                ring += rule_phi.second[j] * M_PI / (d2 * d2);
+                ring += rule_phi.w[j] * M_PI / (d2 * d2);
             }
-            sum += rule.second[i] * 0.5 * m_r * r * ring;
+            sum += rule.w[i] * 0.5 * m_r * r * ring;
         }
         return m_l * p.z * p.z * sum;
     }
@@ -79,27 +81,6 @@ public:
     }
 
 private:
-    static std::pair<std::vector<double>, std::vector<double>> gauss(int n) {
-        std::vector<double> x, w;
-        for (int i = 0; i < n; ++i) {
-            double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 1;
-            for (int it = 0; it < 100; ++it) {
-                double p0 = 1, p1 = z;
-                for (int k = 2; k <= n; ++k) {
-                    const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n * (z * p1 - p0) / (z * z - 1);
-                const double dz = p1 / dp;
-                z -= dz;
-                if (std::fabs(dz) < 1e-16) break;
-            }
-            x.push_back(z);
-            w.push_back(2 / ((1 - z * z) * dp * dp));
-        }
-        return {x, w};
-    }
     double m_r, m_l;
 };
 
@@ -141,17 +122,16 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
         return out;
     }
     // Traced: every ray's crossing of each wall plane, binned; W per ray / pixel area.
-    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = thread_count();
     const KroneckerSequence qmc(seed, lum.dimensions());
     std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
+    for (auto& a : acc) a.assign(out.size() * std::size_t(pixels) * std::size_t(pixels), 0.0);
     const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
-    std::atomic<std::uint64_t> next{0};
     Progress bar("ground truth", rays, "rays");
-    auto work = [&](int t) {
+    parallel_chunks(chunks, threads, [&](int t, std::uint64_t c) {
         auto& a = acc[std::size_t(t)];
-        a.assign(out.size() * std::size_t(pixels) * std::size_t(pixels), 0.0);
         double x[16];
-        for (std::uint64_t c; (c = next++) < chunks;) {
+        {
             const std::uint64_t n = std::min(chunk, rays - c * chunk);
             for (std::uint64_t r = 0; r < n; ++r) {
                 qmc.point(c * chunk + r, x);
@@ -170,11 +150,7 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
             }
             bar.add(n);
         }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
+    });
     bar.finish();
     for (std::size_t w = 0; w < out.size(); ++w) {
         WallMap& wm = out[w];

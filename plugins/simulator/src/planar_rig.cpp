@@ -12,6 +12,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
+#include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/qmc.h"
 
@@ -70,22 +71,21 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     const std::uint64_t rays = s.rays ? s.rays : 10'000'000;
     const double weight = lum.flux() / double(rays) / (dx * dy);  // W per ray → W/m² per pixel
     const float floor_t = s.slide_range > 0 ? float(1.0 / s.slide_range) : 0.0f;
-    const int threads = s.threads > 0 ? s.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = thread_count(s.threads);
 
     // Per-thread accumulators (summed at the end), so the result does not depend on timing.
     std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
     const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
-    std::atomic<std::uint64_t> next{0};
     // Quasi-random emission: for the same ray count the images carry several times less
     // noise than with independent samples (measured in the disk end-to-end test).
     const KroneckerSequence qmc(s.seed, lum.dimensions());
     Progress bar("simulate", rays, "rays");
-    auto work = [&](int t) {
+    for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
+    parallel_chunks(chunks, threads, [&](int t, std::uint64_t c) {
         std::vector<float>& img = acc[std::size_t(t)];
-        img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
         double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
         double x[16];
-        for (std::uint64_t c; (c = next++) < chunks;) {
+        {
             const std::uint64_t n = std::min(chunk, rays - c * chunk);
             for (std::uint64_t r = 0; r < n; ++r) {
                 qmc.point(c * chunk + r, x);
@@ -113,11 +113,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
             }
             bar.add(n);
         }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
+    });
     bar.finish();
     for (int t = 1; t < threads; ++t)
         for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];

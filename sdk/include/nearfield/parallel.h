@@ -1,0 +1,20 @@
+#pragma once
+/// \file parallel.h
+/// The one threading pattern of the project: chunks handed out in order by an atomic
+/// counter to a few threads. Results must not depend on which thread ran a chunk (seed
+/// random streams by chunk index), so every run is deterministic.
+
+#include <cstdint>
+#include <functional>
+
+namespace nearfield {
+
+/// `requested` if > 0, else the hardware concurrency (at least 1).
+int thread_count(int requested = 0);
+
+/// Run fn(thread, chunk) for every chunk in [0, chunks) on thread_count(threads) threads,
+/// thread 0 being the caller. The first exception thrown by any call stops the hand-out of
+/// further chunks and is rethrown here after all threads have joined.
+void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn);
+
+}  // namespace nearfield

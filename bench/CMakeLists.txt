@@ -14,3 +14,8 @@ nearfield_warnings(bench_convert)
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE nearfield::sdk)
 nearfield_warnings(bench_runtime)
+
+add_executable(bench_renderer bench_renderer.cpp)
+target_link_libraries(bench_renderer PRIVATE nearfield::renderer nearfield::simulator)
+target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+nearfield_warnings(bench_renderer)

@@ -51,7 +51,9 @@ void make_dir(const std::string& d) {
 }  // namespace
 
 int cmd_simulate(const std::vector<std::string>& args) {
-    const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range"}), {});
+    const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
+                                                   "--full-well", "--read-noise"}),
+                    {"--camera-noise"});
     const auto lum = luminaire(o);
     if (o.get("--rig", "planar") != "planar")
         throw nearfield::InvalidArgument("--rig", "'planar' (the cylindrical rig is not built yet)", "'" + o.get("--rig") + "'");
@@ -60,6 +62,9 @@ int cmd_simulate(const std::vector<std::string>& args) {
     if (o.values.count("--rays")) s.rays = std::uint64_t(o.number("--rays", 0));
     s.threads = int(o.number("--threads", 0));
     s.slide_range = o.number("--slide-range", s.slide_range);
+    s.camera_noise = o.flag("--camera-noise");
+    s.full_well_e = o.number("--full-well", s.full_well_e);
+    s.read_noise_e = o.number("--read-noise", s.read_noise_e);
     const std::string out = o.need("--out");
     make_dir(out);
     const auto rep = nearfield::simulate_planar(*lum, s, out);

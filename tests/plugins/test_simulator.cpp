@@ -131,3 +131,44 @@ TEST_CASE("headlight: invalid flux is rejected", "[simulator][headlight]") {
     CHECK_THROWS_AS(make_headlight(0.0), InvalidArgument);
     CHECK_THROWS_AS(make_headlight(NAN), InvalidArgument);
 }
+
+TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expected shot noise", "[simulator][rig][noise]") {
+    const auto disk = make_disk(0.05, 1.0);
+    PlanarRigSettings s = planar_preset("small", *disk);
+    s.rays = 5'000'000;
+    const std::string clean = std::string(NEARFIELD_BINARY_DIR) + "/rig-clean", noisy = std::string(NEARFIELD_BINARY_DIR) + "/rig-noisy";
+    simulate_planar(*disk, s, clean);
+    s.camera_noise = true;
+    simulate_planar(*disk, s, noisy);
+    auto load = [](const std::string& p) {
+        auto in = OIIO::ImageInput::open(p);
+        std::vector<float> v(std::size_t(in->spec().width) * std::size_t(in->spec().height));
+        in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, v.data());
+        return v;
+    };
+    const std::string img = "/img_" + std::to_string(s.grid[0] / 2) + "_" + std::to_string(s.grid[1] / 2) + ".exr";
+    const auto a = load(clean + img), b = load(noisy + img);
+    double peak = 0;
+    for (float v : a) peak = std::max(peak, double(v));
+    // Bright pixels (> 30% of this image's peak): signal ≥ 0.3·4·full well·(peak/global
+    // peak) electrons in the longest unsaturated exposure; relative shot noise ~1/sqrt(N).
+    double sa = 0, sb = 0, sq = 0;
+    int n = 0, negative = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        if (b[i] < 0) ++negative;
+        if (a[i] < 0.3 * peak) continue;
+        sa += a[i];
+        sb += b[i];
+        sq += (b[i] - a[i]) * (b[i] - a[i]) / (double(a[i]) * a[i]);
+        ++n;
+    }
+    REQUIRE(n > 100);
+    const double rel_rms = std::sqrt(sq / n);
+    INFO("bright pixels " << n << ": mean ratio " << sb / sa << ", relative RMS noise " << rel_rms << ", negative pixels " << negative);
+    CHECK(sb / sa == Approx(1.0).epsilon(3 * rel_rms / std::sqrt(double(n)) + 1e-4));  // unbiased
+    // At most a few electrons' worth of 1/sqrt(20000·4·0.3/16) ≈ 5% between exposures;
+    // at least the shot noise of a full well, 1/sqrt(20000) = 0.7%.
+    CHECK(rel_rms > 0.007);
+    CHECK(rel_rms < 0.05);
+    CHECK(negative > 0);  // read noise in the dark: kept, never clamped
+}

@@ -45,6 +45,37 @@ PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
 
 namespace {
 
+// The camera of the rig (PlanarRigSettings::camera_noise): the longest exposure saturates
+// at 4x the brightest pixel of all images, the others are bracketed below it; each
+// exposure gets shot and read noise and clips at the full well; the merge averages the
+// unsaturated exposures with weights t²/variance and returns irradiance again.
+void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s, std::uint64_t stream) {
+    if (!(peak > 0)) return;
+    const double tmax = *std::max_element(s.exposures_s.begin(), s.exposures_s.end());
+    const double gain = 4.0 * s.full_well_e / (peak * tmax);  // electrons per (W/m²·s)
+    Rng rng(s.seed ^ 0x5EED, stream);
+    auto gauss = [&] {
+        const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
+        return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+    };
+    for (float& px : img) {
+        const double e = std::max(0.0, double(px));
+        double num = 0, den = 0;
+        for (double t : s.exposures_s) {
+            const double mean = e * gain * t;
+            double sig = mean + std::sqrt(mean) * gauss() + s.read_noise_e * gauss();
+            if (sig >= s.full_well_e) continue;  // saturated: not used
+            const double var = std::max(mean, 1.0) + s.read_noise_e * s.read_noise_e;
+            const double w = t * t / var;
+            num += w * sig / (gain * t);
+            den += w;
+        }
+        // All saturated cannot happen (the shortest exposure is 4 stops below the longest,
+        // which saturates at 4x the peak): keep the estimate finite anyway.
+        px = float(den > 0 ? num / den : s.full_well_e / (gain * *std::min_element(s.exposures_s.begin(), s.exposures_s.end())));
+    }
+}
+
 void write_image(const std::string& path, const float* px, int w, int h) {
     OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
@@ -132,6 +163,16 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     man.screen_spacing_m = {s.screen_spacing_m, s.screen_spacing_m};
     man.units = "radiometric";
     man.calibration = 1.0;
+    if (s.camera_noise) {
+        if (s.exposures_s.empty()) throw InvalidArgument("exposures", "at least one exposure", "none");
+        double peak = 0;
+        for (float v : acc[0]) peak = std::max(peak, double(v));
+        for (std::size_t i = 0; i < std::size_t(gu) * std::size_t(gv); ++i) {
+            std::vector<float> one(acc[0].begin() + std::ptrdiff_t(i * image_px), acc[0].begin() + std::ptrdiff_t((i + 1) * image_px));
+            take_hdr(one, peak, s, i);
+            std::copy(one.begin(), one.end(), acc[0].begin() + std::ptrdiff_t(i * image_px));
+        }
+    }
     for (int m = 0; m < gu; ++m)
         for (int n = 0; n < gv; ++n) {
             const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
@@ -140,7 +181,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
         }
     man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) +
                          ",\"seed\":" + std::to_string(s.seed) + ",\"slide_range\":" + std::to_string(s.slide_range) +
-                         ",\"preset\":\"" + s.preset + "\"}";
+                         ",\"preset\":\"" + s.preset + "\",\"camera_noise\":" + (s.camera_noise ? "true" : "false") + "}";
     write_manifest(dir + "/manifest.json", man);
     SimulationReport rep;
     rep.rays = rays;

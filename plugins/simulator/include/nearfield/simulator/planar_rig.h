@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "nearfield/simulator/luminaire.h"
 
@@ -27,6 +28,15 @@ struct PlanarRigSettings {
     /// Slide dynamic range: transmittance never drops below 1/range inside a slide
     /// (Table 4: 1:50,000). 0 = an ideal slide.
     double slide_range = 50000;
+    /// Camera model (off: the images are the exact irradiance estimates). On: each image
+    /// is taken at every exposure of `exposures_s` with shot noise (Poisson, Gaussian
+    /// approximation) and read noise on a sensor of `full_well_e` electrons, clipped at
+    /// saturation, and merged to HDR from the unsaturated exposures weighted by their
+    /// signal-to-noise (exposure bracketing, as a lab does).
+    bool camera_noise = false;
+    double full_well_e = 20000;                      ///< electrons at saturation
+    double read_noise_e = 5;                         ///< electrons RMS
+    std::vector<double> exposures_s{{1.0, 1.0 / 16, 1.0 / 256}};  ///< bracket, 4 stops apart
     std::uint64_t rays = 0;  ///< 0 = the preset's default
     std::uint64_t seed = 1;
     int threads = 0;         ///< 0 = hardware concurrency

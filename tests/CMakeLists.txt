@@ -10,7 +10,8 @@ add_executable(test_sdk
     sdk/test_gram.cpp
     sdk/test_dual.cpp
     sdk/test_light_field.cpp
-    sdk/test_emission.cpp)
+    sdk/test_emission.cpp
+    sdk/test_cylinder.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
 nearfield_warnings(test_sdk)
 catch_discover_tests(test_sdk TEST_SPEC "~[large]")

@@ -68,7 +68,7 @@ Photon EmissionSampler::sample(const double* u) const noexcept {
     const double vv = m_lf.basis(1).sample(std::ptrdiff_t(nn), x + (pS + 1));
     const double ss = m_lf.basis(2).sample(std::ptrdiff_t(k), x + 2 * (pS + 1));
     const double tt = m_lf.basis(3).sample(std::ptrdiff_t(l), x + 2 * (pS + 1) + (pM + 1));
-    const Ray r = m_lf.rig().ray(uu, vv, ss, tt);
+    const Ray r = m_lf.ray(uu, vv, ss, tt);
     const float c = m_lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
     return {r.origin, normalize(r.direction), c < 0 ? -m_abs_flux : m_abs_flux};
 }
@@ -83,11 +83,11 @@ double EmissionSampler::index_pdf(std::size_t i) const noexcept { return double(
 
 double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
     const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() * m_lf.basis(3).spacing();
-    const Ray r = m_lf.rig().ray(u, v, s, t);
-    PlanarCrossing c;
-    if (!m_lf.rig().cross(r, c)) return 0.0;
+    const Ray r = m_lf.ray(u, v, s, t);
+    double x[4], g;
+    if (!m_lf.crossing(r, x, g)) return 0.0;
     // mixture_radiance = Σ|L|ΦΦΦΦ/g, so Σ|L|ΦΦΦΦ = mixture·g.
-    return m_lf.mixture_radiance(r, m_channel) * c.g / (m_abs_sum * h4);
+    return m_lf.mixture_radiance(r, m_channel) * g / (m_abs_sum * h4);
 }
 
 PositiveSampler::PositiveSampler(const LightField& lf, int channel) : m_lf(lf), m_signed(lf, channel), m_channel(channel) {}

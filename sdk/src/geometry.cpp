@@ -29,4 +29,65 @@ bool PlanarRig::cross(const Ray& r, PlanarCrossing& c) const noexcept {
     return std::isfinite(c.u) && std::isfinite(c.v) && std::isfinite(c.s) && std::isfinite(c.t);
 }
 
+namespace {
+
+Vec3 cross3(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+}  // namespace
+
+CylindricalRig::CylindricalRig(Vec3 o, Vec3 a, Vec3 e0, double rs, double rm) : m_o(o), m_a(a), m_e0(e0), m_rs(rs), m_rm(rm) {
+    auto finite = [](Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    if (!finite(o) || !finite(a) || !finite(e0)) throw InvalidArgument("cylinder", "finite vectors", "non-finite");
+    if (std::fabs(length(a) - 1) > 1e-9) throw InvalidArgument("cylinder axis", "a unit vector", std::to_string(length(a)));
+    if (std::fabs(length(e0) - 1) > 1e-9 || std::fabs(dot(a, e0)) > 1e-9)
+        throw InvalidArgument("cylinder angular origin", "a unit vector perpendicular to the axis", "not");
+    if (!std::isfinite(rs) || !std::isfinite(rm) || !(rs > 0) || !(rm > rs))
+        throw InvalidArgument("cylinder radii", "0 < R_S < R_M", std::to_string(rs) + ", " + std::to_string(rm));
+    m_e1 = cross3(a, e0);
+}
+
+Vec3 CylindricalRig::point(double r, double arc, double height) const noexcept {
+    const double phi = arc / r;
+    return m_o + height * m_a + (r * std::cos(phi)) * m_e0 + (r * std::sin(phi)) * m_e1;
+}
+
+Ray CylindricalRig::ray(double u, double v, double s, double t) const noexcept {
+    const Vec3 p = point(m_rs, u, v), q = point(m_rm, s, t);
+    return {p, q - p};
+}
+
+bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept {
+    const Vec3 o = r.origin - m_o, d = r.direction;
+    if (!std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z)) return false;
+    // Components perpendicular to the axis: |o⊥ + k d⊥|² = R² has the outgoing root
+    // k = (−b + √(b² − a(|o⊥|² − R²)))/a with a = |d⊥|², b = o⊥·d⊥.
+    const Vec3 op = o - dot(o, m_a) * m_a, dp = d - dot(d, m_a) * m_a;
+    const double a = dot(dp, dp), b = dot(op, dp), oo = dot(op, op);
+    if (!(a > 1e-300) || oo >= m_rm * m_rm) return false;
+    auto leave = [&](double R, double& k) {
+        const double disc = b * b - a * (oo - R * R);
+        if (!(disc >= 0)) return false;
+        k = (-b + std::sqrt(disc)) / a;
+        return true;
+    };
+    double ks = 0, km = 0;
+    if (!leave(m_rs, ks) || !leave(m_rm, km) || !(km > ks)) return false;
+    const Vec3 ps = o + ks * d, pm = o + km * d;
+    auto coords = [&](Vec3 p, double R, double& arc, double& h) {
+        double phi = std::atan2(dot(p, m_e1), dot(p, m_e0));
+        if (phi < 0) phi += 2 * M_PI;
+        arc = R * phi;
+        h = dot(p, m_a);
+    };
+    coords(ps, m_rs, c.u, c.v);
+    coords(pm, m_rm, c.s, c.t);
+    // θ between the ray and each cylinder's outward normal (the radial direction there).
+    const double dl = length(d);
+    const Vec3 ns = (1.0 / m_rs) * (ps - dot(ps, m_a) * m_a), nm = (1.0 / m_rm) * (pm - dot(pm, m_a) * m_a);
+    const double cs = dot(ns, d) / dl, cm = dot(nm, d) / dl;
+    const double dist2 = (km - ks) * (km - ks) * dl * dl;
+    c.g = cs * cm / dist2;
+    return c.g > 0 && std::isfinite(c.g);
+}
+
 }  // namespace nearfield

@@ -9,18 +9,15 @@
 
 namespace nearfield {
 
-namespace {
-
-PlanarRig rig_of(const NflHeader& h) {
-    if (h.configuration != Configuration::Planar)
-        throw Error("the runtime evaluates planar light fields only in this version", {},
-                    "nearfield.configuration", "planar", to_string(h.configuration));
-    return PlanarRig(h.planar.s_z_m, h.planar.m_z_m);
-}
-
-}  // namespace
-
-LightField::LightField(NflFile file) : m_header(std::move(file.header)), m_rig(rig_of(m_header)) {
+LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
+    m_planar = m_header.configuration == Configuration::Planar;
+    if (m_planar) {
+        m_rig = PlanarRig(m_header.planar.s_z_m, m_header.planar.m_z_m);
+    } else {
+        const auto& c = m_header.cylindrical;
+        auto v = [](const std::array<double, 3>& a) { return Vec3{a[0], a[1], a[2]}; };
+        m_cyl = std::make_unique<CylindricalRig>(v(c.axis_origin_m), v(c.axis_direction), v(c.angular_origin), c.radius_s_m, c.radius_m_m);
+    }
     const BasisInfo& s = m_header.basis_s;
     const BasisInfo& m = m_header.basis_m;
     for (int a = 0; a < 2; ++a)
@@ -28,6 +25,14 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)), m_rig(r
     for (int a = 0; a < 2; ++a)
         m_basis.emplace_back(m.degree, m.spacing_m[std::size_t(a)], m.origin_m[std::size_t(a)], std::size_t(m.count[std::size_t(a)]));
     for (int a = 0; a < 4; ++a) m_n[std::size_t(a)] = m_basis[std::size_t(a)].count();
+    if (!m_planar) {
+        m_period[0] = m_cyl->circumference_s();
+        m_period[2] = m_cyl->circumference_m();
+        for (int a : {0, 2}) {
+            const double cover = double(m_n[std::size_t(a)]) * m_basis[std::size_t(a)].spacing();
+            m_wrap[a] = std::fabs(cover - m_period[a]) <= 1e-9 * m_period[a];
+        }
+    }
     // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
     // so the innermost evaluation loop reads contiguous l.
     const NflCoefficients& co = file.coefficients;
@@ -47,12 +52,84 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)), m_rig(r
 
 LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }
 
+const PlanarRig& LightField::rig() const {
+    if (!m_planar) throw Error("a cylindrical light field has no two-plane geometry", {}, "nearfield.configuration", "planar", "cylindrical");
+    return m_rig;
+}
+
+const CylindricalRig& LightField::cylinders() const {
+    if (m_planar) throw Error("a planar light field has no cylinders", {}, "nearfield.configuration", "cylindrical", "planar");
+    return *m_cyl;
+}
+
+Ray LightField::ray(double u, double v, double s, double t) const noexcept {
+    return m_planar ? m_rig.ray(u, v, s, t) : m_cyl->ray(u, v, s, t);
+}
+
+bool LightField::crossing(const Ray& ray, double x[4], double& g) const noexcept {
+    if (m_planar) {
+        PlanarCrossing c;
+        if (!m_rig.cross(ray, c)) return false;
+        x[0] = c.u, x[1] = c.v, x[2] = c.s, x[3] = c.t, g = c.g;
+        return true;
+    }
+    CylindricalCrossing c;
+    if (!m_cyl->cross(ray, c)) return false;
+    x[0] = c.u, x[1] = c.v, x[2] = c.s, x[3] = c.t, g = c.g;
+    return true;
+}
+
 double LightField::radiance(const Ray& ray, int channel) const noexcept { return evaluate<false>(ray, channel); }
 
 double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }
 
 template <bool Abs>
 double LightField::evaluate(const Ray& ray, int channel) const noexcept {
+    if (!m_planar) {
+        // Cylinders: u and s are periodic. A basis covering the whole circle wraps (indices
+        // modulo count, so functions straddling the seam at φ = 0 are whole); a partial one
+        // takes the representative of u nearest its centre.
+        double x[4], g;
+        if (!crossing(ray, x, g)) return 0.0;
+        std::size_t idx[4][kMaxDegree + 1];
+        double w[4][kMaxDegree + 1];
+        int cnt[4];
+        for (int a = 0; a < 4; ++a) {
+            const UniformBSpline& b = m_basis[std::size_t(a)];
+            const int p = b.degree();
+            double xa = x[a];
+            if (m_period[a] > 0 && !m_wrap[a]) {
+                const Interval d = b.domain();
+                const double mid = 0.5 * (d.lo + d.hi);
+                xa -= m_period[a] * std::round((xa - mid) / m_period[a]);
+            }
+            const double z = (xa - b.origin()) / b.spacing() + 0.5 * (p + 1);
+            const double jf = std::floor(z);
+            double v[kMaxDegree + 1];
+            cardinal_bspline_local(p, z - jf, v);
+            cnt[a] = 0;
+            const std::ptrdiff_t n = std::ptrdiff_t(m_n[std::size_t(a)]);
+            for (int q = 0; q <= p; ++q) {
+                std::ptrdiff_t i = std::ptrdiff_t(jf) - p + q;
+                if (m_wrap[a]) i = ((i % n) + n) % n;
+                if (i < 0 || i >= n) continue;
+                idx[a][cnt[a]] = std::size_t(i);
+                w[a][cnt[a]++] = v[p - q];
+            }
+            if (cnt[a] == 0) return 0.0;
+        }
+        const float* L = m_coef[std::size_t(channel)].data();
+        double sum = 0.0;
+        for (int i = 0; i < cnt[0]; ++i)
+            for (int j = 0; j < cnt[1]; ++j)
+                for (int k = 0; k < cnt[2]; ++k) {
+                    const float* row = L + index(int(idx[0][i]), int(idx[1][j]), int(idx[2][k]), 0);
+                    double part = 0.0;
+                    for (int l = 0; l < cnt[3]; ++l) part += w[3][l] * (Abs ? std::fabs(row[idx[3][l]]) : row[idx[3][l]]);
+                    sum += w[0][i] * w[1][j] * w[2][k] * part;
+                }
+        return sum / g;
+    }
     PlanarCrossing c;
     if (!m_rig.cross(ray, c)) return 0.0;
     double w[4][kMaxDegree + 1];
@@ -132,7 +209,7 @@ std::vector<double> LightField::separable_sum(const OverlapTables& t, int channe
 
 std::vector<double> LightField::wall_irradiance(double D, const std::vector<double>& xs,
                                                 const std::vector<double>& ys, int channel) const {
-    const double zs = m_rig.z_s(), gap = m_rig.gap();
+    const double zs = rig().z_s(), gap = rig().gap();
     if (!std::isfinite(D) || !(D > zs))
         throw InvalidArgument("distance_m", "a wall beyond the S plane (> " + std::to_string(zs) + " m)",
                               std::to_string(D));
@@ -155,7 +232,7 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
     if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
     // Direction to (X, Y, D) from the origin has tan θx = X/D, tan θy = Y/D: the intensity's
     // A and B tables depend on the column and the row only (see intensity()).
-    const double gap = m_rig.gap();
+    const double gap = rig().gap();
     OverlapTables t;
     for (double X : xs) t.a.push_back(overlap_matrix(m_basis[0], m_basis[2], 1.0, gap * X / D));
     for (double Y : ys) t.b.push_back(overlap_matrix(m_basis[1], m_basis[3], 1.0, gap * Y / D));
@@ -170,8 +247,8 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
 }
 
 double LightField::intensity(Vec3 dir, int channel) const {
+    const double gap = rig().gap();
     if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y)) return 0.0;
-    const double gap = m_rig.gap();
     const double tx = dir.x / dir.z, ty = dir.y / dir.z;
     const double cos_t = dir.z / length(dir);
     // I = Δ²/cos³θ · Σ L A_mk B_nl with A_mk = ∫Φ_m(u) Φ_k(u + Δ·tan θx) du.

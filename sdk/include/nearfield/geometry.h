@@ -36,4 +36,39 @@ private:
     double m_zs, m_zm;
 };
 
+/// Two coaxial cylinders (the report's §4.2): S of radius R_S, M of radius R_M > R_S around
+/// the axis through `axis_origin` along the unit `axis`. On each, the first coordinate is
+/// arc length R·φ with φ ∈ [0, 2π) measured from the unit `angular_origin` (⟂ axis),
+/// counter-clockwise about the axis; the second is the height along the axis. Light
+/// travels outwards: a ray crosses S, then M, where it leaves each cylinder.
+struct CylindricalCrossing {
+    double u = 0, v = 0, s = 0, t = 0;  ///< arc lengths and heights (m)
+    double g = 0;                       ///< cos θS cos θM / d² (1/m²)
+};
+
+class CylindricalRig {
+public:
+    /// Throws InvalidArgument for non-finite values, a non-unit axis or angular origin, an
+    /// angular origin not ⟂ the axis, or radii not 0 < R_S < R_M.
+    CylindricalRig(Vec3 axis_origin, Vec3 axis, Vec3 angular_origin, double radius_s_m, double radius_m_m);
+
+    double radius_s() const noexcept { return m_rs; }
+    double radius_m() const noexcept { return m_rm; }
+    /// 2πR_S and 2πR_M: the period of u and of s.
+    double circumference_s() const noexcept { return 2 * M_PI * m_rs; }
+    double circumference_m() const noexcept { return 2 * M_PI * m_rm; }
+
+    /// Where the line of `ray` leaves S and M (in its direction of travel). False when the
+    /// ray runs parallel to the axis, starts outside M, or is not finite.
+    bool cross(const Ray& ray, CylindricalCrossing& out) const noexcept;
+
+    /// The ray from (u, v) on S to (s, t) on M (origin on S, direction unnormalised).
+    Ray ray(double u, double v, double s, double t) const noexcept;
+
+private:
+    Vec3 point(double r, double arc, double height) const noexcept;
+    Vec3 m_o, m_a, m_e0, m_e1;
+    double m_rs, m_rm;
+};
+
 }  // namespace nearfield

@@ -2,9 +2,11 @@
 /// \file light_field.h
 /// The runtime view of a .nfl file: radiance along rays, flux, and the exact separable
 /// integrals that give wall irradiance and far-field intensity (DESIGN §2, §5).
-/// Planar configuration; cylindrical files are rejected with a clear error for now.
+/// Planar and cylindrical configurations for radiance, flux and emission; the exact wall
+/// and far-field integrals are planar only (they throw for a cylindrical file).
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,7 +26,16 @@ public:
     static LightField load(const std::string& path);
 
     const NflHeader& header() const noexcept { return m_header; }
-    const PlanarRig& rig() const noexcept { return m_rig; }
+    bool planar() const noexcept { return m_planar; }
+    /// The two-plane geometry; throws Error for a cylindrical file.
+    const PlanarRig& rig() const;
+    /// The two-cylinder geometry; throws Error for a planar file.
+    const CylindricalRig& cylinders() const;
+    /// The ray from (u, v) on S to (s, t) on M, in either configuration.
+    Ray ray(double u, double v, double s, double t) const noexcept;
+    /// Crossing coordinates (u, v, s, t) of a ray and its geometric term g; false for rays
+    /// outside the measured set.
+    bool crossing(const Ray& ray, double coords[4], double& g) const noexcept;
     /// Basis of axis a: 0 = u, 1 = v (on S), 2 = s, 3 = t (on M).
     const UniformBSpline& basis(int a) const { return m_basis.at(std::size_t(a)); }
     int channels() const noexcept { return int(m_header.channels.size()); }
@@ -81,7 +92,13 @@ private:
     }
 
     NflHeader m_header;
-    PlanarRig m_rig;
+    bool m_planar = true;
+    PlanarRig m_rig{0.0, 1.0};
+    std::unique_ptr<CylindricalRig> m_cyl;
+    // Per axis: the period of the coordinate (2πR for u and s on a cylinder, else 0) and
+    // whether the basis wraps around it (covers the full circle: indices taken modulo count).
+    double m_period[4] = {0, 0, 0, 0};
+    bool m_wrap[4] = {false, false, false, false};
     std::vector<UniformBSpline> m_basis;
     std::array<std::size_t, 4> m_n{};
     std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l]

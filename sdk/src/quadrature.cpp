@@ -12,34 +12,38 @@ namespace nearfield {
 
 namespace {
 
+// P_n(x) by the three-term recurrence, and its derivative P_n'(x) (|x| < 1, n ≥ 1).
+void legendre(int n, double x, double& p, double& dp) {
+    double p0 = 1, p1 = x;
+    for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    p = p1;
+    dp = n * (x * p1 - p0) / (x * x - 1);
+}
+
 GaussRule compute(int n) {
     GaussRule r;
+    if (n == 1) {
+        r.x = {0.0};
+        r.w = {2.0};
+        return r;
+    }
     const double pi = std::acos(-1.0);
     for (int i = 0; i < n; ++i) {
-        double x = n == 1 ? 0.0 : std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 1.0;
-        for (int it = 0; it < 100 && n > 1; ++it) {
-            double p0 = 1, p1 = x;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (x * p1 - p0) / (x * x - 1);
-            const double dx = p1 / dp;
+        // Newton from the Chebyshev-like guess, then the weight from P_n' at the root.
+        double x = std::cos(pi * (i + 0.75) / (n + 0.5)), p = 0, dp = 1;
+        for (int it = 0; it < 100; ++it) {
+            legendre(n, x, p, dp);
+            const double dx = p / dp;
             x -= dx;
             if (std::fabs(dx) < 1e-16) break;
         }
-        if (n > 1) {
-            double p0 = 1, p1 = x;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (x * p1 - p0) / (x * x - 1);
-        }
+        legendre(n, x, p, dp);
         r.x.push_back(x);
-        r.w.push_back(n == 1 ? 2.0 : 2.0 / ((1 - x * x) * dp * dp));
+        r.w.push_back(2.0 / ((1 - x * x) * dp * dp));
     }
     // Ascending order.
     std::reverse(r.x.begin(), r.x.end());

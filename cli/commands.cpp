@@ -11,6 +11,7 @@
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
 #include "nearfield/luminance_image.h"
+#include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
 #include "nearfield/light_field.h"
@@ -114,7 +115,19 @@ namespace {
 // stored per surface printed as a summary (camera views are not built yet).
 int render_scene(const Options& o) {
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    const nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
+    nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
+    if (o.values.count("--luminaire-at")) {
+        // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
+        const auto p = o.numbers("--luminaire-at");
+        const auto a = o.values.count("--luminaire-aim") ? o.numbers("--luminaire-aim") : std::vector<double>{0, 0, 1};
+        if (p.size() != 3 || a.size() != 3) throw nearfield::InvalidArgument("--luminaire-at/--luminaire-aim", "X,Y,Z", "other");
+        const nearfield::Vec3 z = nearfield::normalize({a[0], a[1], a[2]});
+        const nearfield::Vec3 h = std::fabs(z.y) < 0.9 ? nearfield::Vec3{0, 1, 0} : nearfield::Vec3{1, 0, 0};
+        const nearfield::Vec3 x = nearfield::normalize({h.y * z.z - h.z * z.y, h.z * z.x - h.x * z.z, h.x * z.y - h.y * z.x});
+        const nearfield::Vec3 y{z.y * x.z - z.z * x.y, z.z * x.x - z.x * x.z, z.x * x.y - z.y * x.x};
+        scene.luminaire_to_world = {x.x, y.x, z.x, p[0], x.y, y.y, z.y, p[1], x.z, y.z, z.z, p[2], 0, 0, 0, 1};
+        scene.has_luminaire = true;
+    }
     if (!scene.has_luminaire)
         throw nearfield::Error("the scene places no luminaire (a node with extras {\"nearfield\": {...}})", o.get("--scene"), "nodes");
     const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01), lf.rig().z_s() * 1.5, 20.0);
@@ -140,6 +153,25 @@ int render_scene(const Options& o) {
     std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu stored\n", (unsigned long long)st.emitted, sec,
                 st.emitted / sec / 1e6, (unsigned long long)st.stored);
     for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
+    if (o.values.count("--camera")) {
+        nearfield::ViewCamera cam;
+        const auto c = o.numbers("--camera");
+        if (c.size() != 3) throw nearfield::InvalidArgument("--camera", "X,Y,Z in metres", o.get("--camera"));
+        cam.position = {c[0], c[1], c[2]};
+        if (o.values.count("--look-at")) {
+            const auto l = o.numbers("--look-at");
+            if (l.size() != 3) throw nearfield::InvalidArgument("--look-at", "X,Y,Z in metres", o.get("--look-at"));
+            cam.look_at = {l[0], l[1], l[2]};
+        }
+        cam.fov_deg = o.number("--fov", 40.0);
+        cam.width = cam.height = int(o.number("--pixels", 256));
+        const auto img = nearfield::render_view(scene, rec, cam, int(o.number("--k", 200)));
+        const std::string out = o.need("--out");
+        make_dir(out);
+        nearfield::LuminanceImage li{cam.width, cam.height, img};
+        nearfield::write_luminance_image(out + "/view", li, 0);
+        std::printf("render: camera view %s/view.exr and .png (radiance of the photon map seen from the camera)\n", out.c_str());
+    }
     return 0;
 }
 
@@ -147,7 +179,8 @@ int render_scene(const Options& o) {
 
 int cmd_render(const std::vector<std::string>& args) {
     const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k",
-                           "--seed", "--interreflection", "--specular", "--unit-scale"},
+                           "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
+                           "--luminaire-at", "--luminaire-aim"},
                     {"--far-field", "--near-field", "--positive"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
     const std::string method = o.get("--method", "photons");

@@ -33,7 +33,7 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
     return img;
 }
 
-void write_luminance_image(const std::string& path, const LuminanceImage& img) {
+void write_luminance_image(const std::string& path, const LuminanceImage& img, int isolines) {
     std::vector<float> px(img.values.begin(), img.values.end());
     OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
@@ -45,7 +45,7 @@ void write_luminance_image(const std::string& path, const LuminanceImage& img) {
     w.nx = img.width;
     w.ny = img.height;
     w.values = img.values;
-    write_false_colour_png(path + ".png", w, 4.0);
+    write_false_colour_png(path + ".png", w, 4.0, isolines);
 }
 
 }  // namespace nearfield

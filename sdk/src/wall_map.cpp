@@ -82,6 +82,7 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
     for (std::size_t i = 0; i < level.size(); ++i) palette(level[i], &img[i * 3]);
     // Isolines: where the quantised log level changes between neighbours.
     auto band = [&](std::size_t i) { return int(std::floor(level[i] * isolines)); };
+    if (isolines > 0)
     for (int y = 0; y < w.ny; ++y)
         for (int x = 0; x < w.nx; ++x) {
             const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);

@@ -7,6 +7,7 @@
 
 #include "nearfield/converter.h"
 #include "nearfield/light_field.h"
+#include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -75,4 +76,26 @@ TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths and a
     CHECK(wall_mirror > 1.02 * wall_diffuse);
     // Without specular paths the mirror's photons end there: fewer bounces to trace.
     CHECK(t2 <= t1 * 1.2);
+}
+
+TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view]") {
+    const auto disk = make_disk(0.05, 1.0);
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/view-disk";
+    simulate_planar(*disk, planar_preset("small", *disk), dir);
+    convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
+    const LightField lf = LightField::load(dir + "/disk.nfl");
+    const Scene wall = wall_scene(1.2);
+    const auto rec = trace_photons(lf, wall, analyse_scene(wall, 100.0), 4'000'000, 1);
+    ViewCamera cam;
+    cam.position = {0.0, 0.0, 0.5};
+    cam.look_at = {0.0, 0.0, 1.2};
+    cam.fov_deg = 20;
+    cam.width = cam.height = 21;
+    const auto img = render_view(wall, rec, cam, 4000);
+    // The centre pixel looks at (0, 0, 1.2): radiance = ρ E / π with ρ = 1 and E the exact
+    // wall irradiance there. k = 4000 signed photons: ~5% noise, so 15%.
+    const double e = lf.wall_irradiance(1.2, {0.0}, {0.0})[0];
+    CHECK(img[10 * 21 + 10] == Approx(e / M_PI).epsilon(0.15));
+    // Every pixel sees the lit wall.
+    for (double v : img) CHECK(v > 0);
 }

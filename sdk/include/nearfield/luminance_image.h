@@ -27,7 +27,8 @@ struct LuminanceImage {
 
 LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, int channel = 0);
 
-/// Write PATH.exr (channel Y) and PATH.png (log false colour). Throws Error.
-void write_luminance_image(const std::string& path_without_extension, const LuminanceImage& img);
+/// Write PATH.exr (channel Y) and PATH.png (log false colour over 4 decades, with
+/// `isolines` isolines; 0 for noisy images such as photon-map views). Throws Error.
+void write_luminance_image(const std::string& path_without_extension, const LuminanceImage& img, int isolines = 15);
 
 }  // namespace nearfield

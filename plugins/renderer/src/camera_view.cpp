@@ -1,0 +1,136 @@
+#include "nearfield/renderer/camera_view.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "nearfield/error.h"
+#include "nearfield/parallel.h"
+
+namespace nearfield {
+
+namespace {
+
+Vec3 cross3(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// Photons of every surface in a uniform 3D hash grid for k-nearest queries.
+class PhotonGrid {
+public:
+    PhotonGrid(const std::vector<PhotonRecord>& p, double cell) : m_p(p), m_cell(cell) {
+        for (std::size_t i = 0; i < p.size(); ++i) m_cells[key(p[i].x, p[i].y, p[i].z)].push_back(std::uint32_t(i));
+    }
+    // Σ power / (π r²) over the k nearest photons of `surface` around q (r ≤ max_r).
+    double irradiance(Vec3 q, int surface, int k, double max_r) const {
+        std::vector<std::pair<double, float>> cand;
+        const long cx = long(std::floor(q.x / m_cell)), cy = long(std::floor(q.y / m_cell)), cz = long(std::floor(q.z / m_cell));
+        for (int ring = 1; ring * m_cell <= 2 * max_r + m_cell; ++ring) {
+            cand.clear();
+            for (long x = cx - ring; x <= cx + ring; ++x)
+                for (long y = cy - ring; y <= cy + ring; ++y)
+                    for (long z = cz - ring; z <= cz + ring; ++z) {
+                        auto it = m_cells.find(pack(x, y, z));
+                        if (it == m_cells.end()) continue;
+                        for (std::uint32_t i : it->second) {
+                            const PhotonRecord& p = m_p[i];
+                            if (p.surface != surface) continue;
+                            const double dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+                            cand.emplace_back(dx * dx + dy * dy + dz * dz, p.power);
+                        }
+                    }
+            if (cand.size() >= std::size_t(k)) {
+                std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
+                if (cand[std::size_t(k - 1)].first <= double(ring * m_cell) * double(ring * m_cell)) break;
+            }
+        }
+        if (cand.empty()) return 0.0;
+        const std::size_t m = std::min(cand.size(), std::size_t(k));
+        std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(m - 1), cand.end());
+        double r2 = 0, sum = 0;
+        for (std::size_t i = 0; i < m; ++i) r2 = std::max(r2, cand[i].first), sum += cand[i].second;
+        r2 = std::min(r2, max_r * max_r);
+        return r2 > 0 ? sum / (M_PI * r2) : 0.0;
+    }
+
+private:
+    static std::uint64_t pack(long x, long y, long z) {
+        return (std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) | std::uint64_t(z & 0x1FFFFF);
+    }
+    std::uint64_t key(double x, double y, double z) const {
+        return pack(long(std::floor(x / m_cell)), long(std::floor(y / m_cell)), long(std::floor(z / m_cell)));
+    }
+    const std::vector<PhotonRecord>& m_p;
+    double m_cell;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_cells;
+};
+
+}  // namespace
+
+std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons, const ViewCamera& cam, int k) {
+    if (scene.triangles.empty()) throw Error("the scene has no triangles", {}, "scene");
+    if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
+        throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
+    RTCDevice dev = rtcNewDevice(nullptr);
+    RTCScene rs = rtcNewScene(dev);
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const std::size_t nt = scene.triangles.size();
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
+    auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+    for (std::size_t t = 0; t < nt; ++t) {
+        const Vec3 p[3] = {scene.triangles[t].a, scene.triangles[t].b, scene.triangles[t].c};
+        for (int c = 0; c < 3; ++c) {
+            v[9 * t + 3 * std::size_t(c)] = float(p[c].x), v[9 * t + 3 * std::size_t(c) + 1] = float(p[c].y),
+                                   v[9 * t + 3 * std::size_t(c) + 2] = float(p[c].z);
+            ix[3 * t + std::size_t(c)] = unsigned(3 * t + std::size_t(c));
+        }
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(rs, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(rs);
+    // Grid cell and the kernel's largest radius from the scene's size.
+    const auto b = scene.bounds();
+    const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    const PhotonGrid grid(photons, size / 64);
+    const Vec3 f = normalize(cam.look_at - cam.position);
+    const Vec3 r = normalize(cross3(f, cam.up)), u = cross3(r, f);
+    const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
+    std::vector<double> img(std::size_t(cam.width) * std::size_t(cam.height), 0.0);
+    parallel_chunks(std::uint64_t(cam.height), 0, [&](int, std::uint64_t y) {
+        for (int x = 0; x < cam.width; ++x) {
+            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx, sy = (1 - 2 * (double(y) + 0.5) / cam.height) * ty;
+            Vec3 o = cam.position, d = normalize(f + sx * r + sy * u);
+            double value = 0;
+            for (int bounce = 0; bounce < 8; ++bounce) {
+                RTCRayHit rh;
+                rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
+                rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+                rh.ray.tnear = bounce ? 1e-5f : 0.0f, rh.ray.tfar = 1e30f, rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0;
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                RTCIntersectContext ctx;
+                rtcInitIntersectContext(&ctx);
+                rtcIntersect1(rs, &ctx, &rh);
+                if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+                const Triangle& tr = scene.triangles[rh.hit.primID];
+                const Material& m = scene.materials[std::size_t(tr.material)];
+                const Vec3 p = o + double(rh.ray.tfar) * d;
+                if (m.mirror) {
+                    Vec3 n = normalize(cross3(tr.b - tr.a, tr.c - tr.a));
+                    d = d - (2 * dot(d, n)) * n;
+                    o = p;
+                    continue;
+                }
+                value = m.luminance_albedo() / M_PI * grid.irradiance(p, tr.surface, k, size / 8);
+                break;
+            }
+            img[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = value;
+        }
+    });
+    rtcReleaseScene(rs);
+    rtcReleaseDevice(dev);
+    return img;
+}
+
+}  // namespace nearfield

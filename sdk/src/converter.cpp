@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
-#include <thread>
 
 #include "nearfield/bspline.h"
 #include "nearfield/dual.h"

@@ -3,12 +3,9 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
-#include <thread>
 
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
@@ -107,7 +104,6 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
 
     const EmissionSampler es(lf);
     const PositiveSampler pos(lf);
-    const double far_intensity_flux = lf.flux();  // far field: a point with the file's I(ω)
     const int threads = thread_count();
     // Quasi-random uniforms for the signed sampler (measured: several times less noise in
     // the wall estimate than independent samples for the same photon count).
@@ -139,7 +135,6 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     qmc.point(c * chunk + i, u);
                     ph = es.sample(u);
                 }
-                (void)far_intensity_flux;
                 Vec3 o = transform_point(scene.luminaire_to_world, ph.origin);
                 Vec3 d = normalize(transform_dir(scene.luminaire_to_world, ph.direction));
                 double power = ph.power;

@@ -84,6 +84,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     std::mutex lock;
     ConvertReport rep;
     std::atomic<std::uint64_t> negative{0};
+    std::uint64_t saturated = 0;
+    std::vector<std::string> saturated_images;
 
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(man, im.file);
@@ -108,7 +110,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 throw Error("images mix channel counts", path, "channels", std::to_string(channels), std::to_string(nc));
             }
         }
-        std::uint64_t nonfinite = 0, neg = 0;
+        std::uint64_t nonfinite = 0, neg = 0, sat = 0;
         std::size_t first_bad = img.size();
         for (std::size_t i = 0; i < img.size(); ++i) {
             if (!std::isfinite(img[i])) {
@@ -116,6 +118,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 ++nonfinite;
             } else if (img[i] < 0) {
                 ++neg;
+            } else if (man.saturation > 0 && img[i] >= man.saturation) {
+                ++sat;
             }
         }
         if (nonfinite)
@@ -123,6 +127,11 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                         std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(W)) +
                             ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(W)) + ")");
         negative += neg;
+        if (sat) {
+            std::lock_guard<std::mutex> g(lock);
+            saturated += sat;
+            saturated_images.push_back(im.file + " (" + std::to_string(sat) + ")");
+        }
         const double scale = man.calibration / im.exposure_s;
         // Separable exact inner products: T[y][k] = Σ_x E·a_k(x), then C[k][l] = Σ_y T[y][k]·b_l(y).
         std::vector<double> T(std::size_t(H) * NK);
@@ -230,6 +239,16 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         rep.warnings.push_back("coverage: " + std::to_string(100 * rep.border_energy_fraction) +
                                "% of |L| sits in border basis functions; the source's footprint reaches a grid edge");
     if (negative) rep.warnings.push_back(std::to_string(negative.load()) + " negative pixels (noise?) were kept as measured");
+    rep.saturated_pixels = saturated;
+    if (saturated) {
+        std::sort(saturated_images.begin(), saturated_images.end());
+        std::string list;
+        for (std::size_t i = 0; i < saturated_images.size() && i < 5; ++i) list += (i ? ", " : "") + saturated_images[i];
+        if (saturated_images.size() > 5) list += ", …";
+        rep.warnings.push_back(std::to_string(saturated) + " saturated pixels (>= " + std::to_string(man.saturation) + ") in " +
+                               std::to_string(saturated_images.size()) + " images: " + list +
+                               "; their irradiance is a lower bound, so the coefficients there are too");
+    }
 
     NflHeader hd;
     hd.configuration = Configuration::Planar;

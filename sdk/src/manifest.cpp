@@ -90,6 +90,7 @@ Manifest read_manifest(const std::string& path) {
     if (m.units != "radiometric" && m.units != "photometric")
         bad(path, "units.quantity", "'radiometric' or 'photometric'", "'" + m.units + "'");
     m.calibration = num(req(un, "calibration", path, "units."), path, "units.calibration", true);
+    if (un.contains("saturation")) m.saturation = num(un["saturation"], path, "units.saturation", true);
     const json& im = req(j, "images", path, "");
     if (!im.is_array()) bad(path, "images", "an array", im.type_name());
     std::set<std::pair<int, int>> seen;
@@ -129,6 +130,7 @@ void write_manifest(const std::string& path, const Manifest& m) {
     j["reconstruction"] = {{"degree", m.screen_degree}, {"spacing_m", m.screen_spacing_m}};
     j["units"] = {{"quantity", m.units}, {"calibration", m.calibration},
                   {"meaning", "pixel * calibration / exposure_s = irradiance in W/m^2 (radiometric) or lx (photometric)"}};
+    if (m.saturation > 0) j["units"]["saturation"] = m.saturation;
     json im = json::array();
     for (const auto& e : m.images) im.push_back({{"index", e.index}, {"file", e.file}, {"exposure_s", e.exposure_s}});
     j["images"] = im;

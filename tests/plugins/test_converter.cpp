@@ -153,3 +153,19 @@ TEST_CASE("converter: K-tap duals approach the exact conversion as K grows", "[c
     }
     CHECK(prev < 1e-6);  // K = 21 spans every axis of this small grid: exact
 }
+
+TEST_CASE("converter: saturated pixels are counted and reported per image", "[converter][bad-data]") {
+    const std::string dir = tiny_acquisition("saturated");
+    nlohmann::json j = load(dir + "/manifest.json");
+    j["units"]["saturation"] = 5.0;
+    save(dir + "/manifest.json", j);
+    write_float_image(dir + "/img_2_2.exr", 60, 50, 7.0f);  // every pixel of one image at 7 > 5
+    const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
+    CHECK(r.saturated_pixels == 3000u);
+    bool warned = false;
+    for (const auto& w : r.warnings) warned |= w.find("3000 saturated pixels (>= 5.000000) in 1 images: img_2_2.exr (3000)") != std::string::npos;
+    CHECK(warned);
+    j["units"]["saturation"] = -1;
+    save(dir + "/manifest.json", j);
+    CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", dir + "/out2.nfl"), Catch::Contains("field 'units.saturation'"));
+}

@@ -39,6 +39,9 @@ struct Manifest {
     /// Pixel value · calibration / exposure_s = irradiance in W/m² (radiometric) or lx.
     std::string units = "radiometric";
     double calibration = 1.0;
+    /// Optional: raw pixel value at or above which the camera saturated (0 = unknown).
+    /// The converter counts such pixels and warns with their number per image.
+    double saturation = 0.0;
     std::vector<ManifestImage> images;
     /// Free-form description of a synthetic luminaire (JSON text), empty for real data.
     std::string luminaire_json;

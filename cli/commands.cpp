@@ -118,9 +118,8 @@ int render_scene(const Options& o) {
     nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
     if (o.values.count("--luminaire-at")) {
         // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
-        const auto p = o.numbers("--luminaire-at");
-        const auto a = o.values.count("--luminaire-aim") ? o.numbers("--luminaire-aim") : std::vector<double>{0, 0, 1};
-        if (p.size() != 3 || a.size() != 3) throw nearfield::InvalidArgument("--luminaire-at/--luminaire-aim", "X,Y,Z", "other");
+        const auto p = o.triple("--luminaire-at");
+        const auto a = o.values.count("--luminaire-aim") ? o.triple("--luminaire-aim") : std::array<double, 3>{{0, 0, 1}};
         const nearfield::Vec3 z = nearfield::normalize({a[0], a[1], a[2]});
         const nearfield::Vec3 h = std::fabs(z.y) < 0.9 ? nearfield::Vec3{0, 1, 0} : nearfield::Vec3{1, 0, 0};
         const nearfield::Vec3 x = nearfield::normalize({h.y * z.z - h.z * z.y, h.z * z.x - h.x * z.z, h.x * z.y - h.y * z.x});
@@ -155,12 +154,10 @@ int render_scene(const Options& o) {
     for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
     if (o.values.count("--camera")) {
         nearfield::ViewCamera cam;
-        const auto c = o.numbers("--camera");
-        if (c.size() != 3) throw nearfield::InvalidArgument("--camera", "X,Y,Z in metres", o.get("--camera"));
+        const auto c = o.triple("--camera");
         cam.position = {c[0], c[1], c[2]};
         if (o.values.count("--look-at")) {
-            const auto l = o.numbers("--look-at");
-            if (l.size() != 3) throw nearfield::InvalidArgument("--look-at", "X,Y,Z in metres", o.get("--look-at"));
+            const auto l = o.triple("--look-at");
             cam.look_at = {l[0], l[1], l[2]};
         }
         cam.fov_deg = o.number("--fov", 40.0);
@@ -247,12 +244,10 @@ int cmd_luminance(const std::vector<std::string>& args) {
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("luminance", "FILE.nfl --camera X,Y,Z -o OUT", "no file");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
     nearfield::PinholeCamera cam;
-    const auto c = o.numbers("--camera");
-    if (c.size() != 3) throw nearfield::InvalidArgument("--camera", "X,Y,Z in metres", o.get("--camera"));
+    const auto c = o.triple("--camera");
     cam.position = {c[0], c[1], c[2]};
     if (o.values.count("--look-at")) {
-        const auto l = o.numbers("--look-at");
-        if (l.size() != 3) throw nearfield::InvalidArgument("--look-at", "X,Y,Z in metres", o.get("--look-at"));
+        const auto l = o.triple("--look-at");
         cam.look_at = {l[0], l[1], l[2]};
     }
     cam.fov_deg = o.number("--fov", 10.0);

@@ -1,5 +1,6 @@
 #pragma once
 // Minimal option parsing for the subcommands: --name value, --flag, positionals.
+#include <array>
 #include <map>
 #include <set>
 #include <string>
@@ -66,4 +67,10 @@ struct Options {
         return out;
     }
     bool flag(const std::string& k) const { return flags.count(k) > 0; }
+    /// A point or direction given as X,Y,Z.
+    std::array<double, 3> triple(const std::string& k) const {
+        const auto v = numbers(k);
+        if (v.size() != 3) throw nearfield::InvalidArgument(k, "X,Y,Z (three comma-separated numbers)", "'" + get(k) + "'");
+        return {v[0], v[1], v[2]};
+    }
 };

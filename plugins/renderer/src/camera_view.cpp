@@ -1,11 +1,11 @@
 #include "nearfield/renderer/camera_view.h"
 
-#include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
+#include "embree_scene.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
 
@@ -68,27 +68,9 @@ private:
 }  // namespace
 
 std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons, const ViewCamera& cam, int k) {
-    if (scene.triangles.empty()) throw Error("the scene has no triangles", {}, "scene");
     if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
         throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
-    RTCDevice dev = rtcNewDevice(nullptr);
-    RTCScene rs = rtcNewScene(dev);
-    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    const std::size_t nt = scene.triangles.size();
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
-    auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
-    for (std::size_t t = 0; t < nt; ++t) {
-        const Vec3 p[3] = {scene.triangles[t].a, scene.triangles[t].b, scene.triangles[t].c};
-        for (int c = 0; c < 3; ++c) {
-            v[9 * t + 3 * std::size_t(c)] = float(p[c].x), v[9 * t + 3 * std::size_t(c) + 1] = float(p[c].y),
-                                   v[9 * t + 3 * std::size_t(c) + 2] = float(p[c].z);
-            ix[3 * t + std::size_t(c)] = unsigned(3 * t + std::size_t(c));
-        }
-    }
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(rs, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(rs);
+    const detail::EmbreeScene rs(scene);
     // Grid cell and the kernel's largest radius from the scene's size.
     const auto b = scene.bounds();
     const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
@@ -103,19 +85,12 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
             Vec3 o = cam.position, d = normalize(f + sx * r + sy * u);
             double value = 0;
             for (int bounce = 0; bounce < 8; ++bounce) {
-                RTCRayHit rh;
-                rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
-                rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
-                rh.ray.tnear = bounce ? 1e-5f : 0.0f, rh.ray.tfar = 1e30f, rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0;
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                RTCIntersectContext ctx;
-                rtcInitIntersectContext(&ctx);
-                rtcIntersect1(rs, &ctx, &rh);
-                if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
-                const Triangle& tr = scene.triangles[rh.hit.primID];
+                unsigned hit = 0;
+                double th = 0;
+                if (!rs.intersect(o, d, bounce ? 1e-5f : 0.0f, hit, th)) break;
+                const Triangle& tr = scene.triangles[hit];
                 const Material& m = scene.materials[std::size_t(tr.material)];
-                const Vec3 p = o + double(rh.ray.tfar) * d;
+                const Vec3 p = o + th * d;
                 if (m.mirror) {
                     Vec3 n = normalize(cross3(tr.b - tr.a, tr.c - tr.a));
                     d = d - (2 * dot(d, n)) * n;
@@ -128,8 +103,6 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
             img[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = value;
         }
     });
-    rtcReleaseScene(rs);
-    rtcReleaseDevice(dev);
     return img;
 }
 

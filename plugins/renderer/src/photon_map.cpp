@@ -1,12 +1,12 @@
 #include "nearfield/renderer/photon_map.h"
 
-#include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "embree_scene.h"
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
@@ -38,9 +38,6 @@ Vec3 transform_dir(const std::array<double, 16>& m, Vec3 d) {
     return {m[0] * d.x + m[1] * d.y + m[2] * d.z, m[4] * d.x + m[5] * d.y + m[6] * d.z, m[8] * d.x + m[9] * d.y + m[10] * d.z};
 }
 
-void embree_error(void*, RTCError code, const char* str) {
-    std::fprintf(stderr, "nearfield: Embree error %d: %s\n", int(code), str ? str : "");
-}
 
 }  // namespace
 
@@ -78,29 +75,7 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
 
 std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
                                         std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
-    if (scene.triangles.empty()) throw Error("the scene has no triangles", {}, "scene");
-    RTCDevice dev = rtcNewDevice(nullptr);
-    if (!dev) throw Error("cannot create an Embree device");
-    rtcSetDeviceErrorFunction(dev, embree_error, nullptr);
-    RTCScene rs = rtcNewScene(dev);
-    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    const std::size_t nt = scene.triangles.size();
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
-    auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
-    for (std::size_t t = 0; t < nt; ++t) {
-        const Triangle& tr = scene.triangles[t];
-        const Vec3 p[3] = {tr.a, tr.b, tr.c};
-        for (int k = 0; k < 3; ++k) {
-            v[9 * t + 3 * std::size_t(k)] = float(p[k].x);
-            v[9 * t + 3 * std::size_t(k) + 1] = float(p[k].y);
-            v[9 * t + 3 * std::size_t(k) + 2] = float(p[k].z);
-            ix[3 * t + std::size_t(k)] = unsigned(3 * t + std::size_t(k));
-        }
-    }
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(rs, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(rs);
+    const detail::EmbreeScene rs(scene);
 
     const EmissionSampler es(lf);
     const PositiveSampler pos(lf);
@@ -141,23 +116,12 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                 const auto s1 = clk::now();
                 t_sample[std::size_t(ti)] += std::chrono::duration<double>(s1 - s0).count();
                 for (int bounce = 0; bounce <= plan.max_bounces; ++bounce) {
-                    RTCRayHit rh;
-                    rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
-                    rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
-                    rh.ray.tnear = bounce ? 1e-5f : 0.0f;
-                    rh.ray.tfar = 1e30f;
-                    rh.ray.mask = 0xFFFFFFFFu;
-                    rh.ray.flags = 0;
-                    rh.ray.time = 0;
-                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                    RTCIntersectContext ctx;
-                    rtcInitIntersectContext(&ctx);
-                    rtcIntersect1(rs, &ctx, &rh);
-                    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
-                    const Triangle& tr = scene.triangles[rh.hit.primID];
+                    unsigned hit = 0;
+                    double th = 0;
+                    if (!rs.intersect(o, d, bounce ? 1e-5f : 0.0f, hit, th)) break;
+                    const Triangle& tr = scene.triangles[hit];
                     const Material& m = scene.materials[std::size_t(tr.material)];
-                    const Vec3 p = o + double(rh.ray.tfar) * d;
+                    const Vec3 p = o + th * d;
                     Vec3 nrm = normal_of(tr);
                     if (dot(nrm, d) > 0) nrm = -1.0 * nrm;
                     if (m.mirror) {
@@ -184,8 +148,6 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
         }
     });
     bar.finish();
-    rtcReleaseScene(rs);
-    rtcReleaseDevice(dev);
     std::vector<PhotonRecord> all;
     std::size_t total = 0;
     for (auto& o : out) total += o.size();

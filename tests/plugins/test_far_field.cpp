@@ -11,20 +11,11 @@
 #include "nearfield/luminance_image.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "support/converted.h"
 
 using namespace nearfield;
 
-namespace {
-
-LightField converted(const Luminaire& lum, const std::string& name) {
-    PlanarRigSettings s = planar_preset("small", lum);
-    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/ff-" + name;
-    simulate_planar(lum, s, dir);
-    convert_acquisition(dir + "/manifest.json", dir + "/lf.nfl");
-    return LightField::load(dir + "/lf.nfl");
-}
-
-}  // namespace
+using nearfield_test::converted;
 
 TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(theta)", "[far_field][e2e]") {
     const auto point = make_point(1.0);

@@ -11,6 +11,7 @@
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "support/converted.h"
 
 using namespace nearfield;
 
@@ -38,11 +39,7 @@ Scene mirror_scene() {
 }  // namespace
 
 TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths and a faster render", "[renderer][plan][caustic]") {
-    const auto disk = make_disk(0.05, 1.0);
-    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/caustic-disk";
-    simulate_planar(*disk, planar_preset("small", *disk), dir);
-    convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
-    const LightField lf = LightField::load(dir + "/disk.nfl");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-disk");
 
     Scene with_mirror = mirror_scene();
     const RenderPlan p1 = analyse_scene(with_mirror, 100.0);
@@ -79,11 +76,7 @@ TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths and a
 }
 
 TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view]") {
-    const auto disk = make_disk(0.05, 1.0);
-    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/view-disk";
-    simulate_planar(*disk, planar_preset("small", *disk), dir);
-    convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
-    const LightField lf = LightField::load(dir + "/disk.nfl");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "view-disk");
     const Scene wall = wall_scene(1.2);
     const auto rec = trace_photons(lf, wall, analyse_scene(wall, 100.0), 4'000'000, 1);
     ViewCamera cam;

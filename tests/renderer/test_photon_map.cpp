@@ -9,15 +9,12 @@
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "support/converted.h"
 
 using namespace nearfield;
 
 TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e][large]") {
-    const auto disk = make_disk(0.05, 1.0);
-    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/photons-disk";
-    simulate_planar(*disk, planar_preset("small", *disk), dir);
-    convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
-    const LightField lf = LightField::load(dir + "/disk.nfl");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "photons-disk");
     for (double d : {1.2, 3.0}) {
         RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
         PhotonStats st;

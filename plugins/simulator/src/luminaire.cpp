@@ -7,7 +7,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/quadrature.h"
-#include "nearfield/qmc.h"
+#include "emit_rays.h"
 
 #include <algorithm>
 #include <atomic>
@@ -123,35 +123,21 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
     }
     // Traced: every ray's crossing of each wall plane, binned; W per ray / pixel area.
     const int threads = thread_count();
-    const KroneckerSequence qmc(seed, lum.dimensions());
     std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
     for (auto& a : acc) a.assign(out.size() * std::size_t(pixels) * std::size_t(pixels), 0.0);
-    const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
-    Progress bar("ground truth", rays, "rays");
-    parallel_chunks(chunks, threads, [&](int t, std::uint64_t c) {
+    detail::for_each_emitted_ray(lum, rays, seed, threads, "ground truth", [&](int t, const Ray& ray) {
         auto& a = acc[std::size_t(t)];
-        double x[16];
-        {
-            const std::uint64_t n = std::min(chunk, rays - c * chunk);
-            for (std::uint64_t r = 0; r < n; ++r) {
-                qmc.point(c * chunk + r, x);
-                Ray ray;
-                if (!lum.emit(x, ray) || !(ray.direction.z > 0)) continue;
-                for (std::size_t w = 0; w < out.size(); ++w) {
-                    const WallMap& wm = out[w];
-                    const double k = (wm.distance_m - ray.origin.z) / ray.direction.z;
-                    if (!(k > 0)) continue;
-                    const double px = ray.origin.x + k * ray.direction.x, py = ray.origin.y + k * ray.direction.y;
-                    const int ix = int(std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
-                    const int iy = int(std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
-                    if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
-                    a[(w * std::size_t(pixels) + std::size_t(iy)) * std::size_t(pixels) + std::size_t(ix)] += 1.0;
-                }
-            }
-            bar.add(n);
+        for (std::size_t w = 0; w < out.size(); ++w) {
+            const WallMap& wm = out[w];
+            const double k = (wm.distance_m - ray.origin.z) / ray.direction.z;
+            if (!(k > 0)) continue;
+            const double px = ray.origin.x + k * ray.direction.x, py = ray.origin.y + k * ray.direction.y;
+            const int ix = int(std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
+            const int iy = int(std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
+            if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
+            a[(w * std::size_t(pixels) + std::size_t(iy)) * std::size_t(pixels) + std::size_t(ix)] += 1.0;
         }
     });
-    bar.finish();
     for (std::size_t w = 0; w < out.size(); ++w) {
         WallMap& wm = out[w];
         const double area = (wm.extent_m[2] - wm.extent_m[0]) / wm.nx * (wm.extent_m[3] - wm.extent_m[1]) / wm.ny;

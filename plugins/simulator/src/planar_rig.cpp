@@ -5,7 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <atomic>
+#include <chrono>
 #include <thread>
 #include <vector>
 
@@ -14,7 +14,7 @@
 #include "nearfield/manifest.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
-#include "nearfield/qmc.h"
+#include "emit_rays.h"
 
 namespace nearfield {
 
@@ -106,46 +106,34 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
 
     // Per-thread accumulators (summed at the end), so the result does not depend on timing.
     std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
-    const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
     // Quasi-random emission: for the same ray count the images carry several times less
     // noise than with independent samples (measured in the disk end-to-end test).
-    const KroneckerSequence qmc(s.seed, lum.dimensions());
-    Progress bar("simulate", rays, "rays");
     for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
-    parallel_chunks(chunks, threads, [&](int t, std::uint64_t c) {
+    const auto t_start = std::chrono::steady_clock::now();
+    detail::for_each_emitted_ray(lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
         std::vector<float>& img = acc[std::size_t(t)];
         double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
-        double x[16];
-        {
-            const std::uint64_t n = std::min(chunk, rays - c * chunk);
-            for (std::uint64_t r = 0; r < n; ++r) {
-                qmc.point(c * chunk + r, x);
-                Ray ray;
-                if (!lum.emit(x, ray) || !(ray.direction.z > 0)) continue;
-                const double ax = ray.direction.x / ray.direction.z, ay = ray.direction.y / ray.direction.z;
-                const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
-                const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);
-                const int ix = int(std::floor((sx - s0) / dx)), iy = int(std::floor((t1 - sy) / dy));
-                if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
-                const double u = ray.origin.x + ax * (s.filter_z_m - ray.origin.z);
-                const double v = ray.origin.y + ay * (s.filter_z_m - ray.origin.z);
-                const std::ptrdiff_t m0 = fu.nonzero(u, wu), n0 = fv.nonzero(v, wv);
-                const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
-                for (int i = 0; i <= p; ++i) {
-                    const std::ptrdiff_t m = m0 + i;
-                    if (m < 0 || m >= gu) continue;
-                    for (int j = 0; j <= p; ++j) {
-                        const std::ptrdiff_t nn = n0 + j;
-                        if (nn < 0 || nn >= gv) continue;
-                        const float tr = std::max(float(wu[i] * wv[j]), floor_t);
-                        img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
-                    }
-                }
+        const double ax = ray.direction.x / ray.direction.z, ay = ray.direction.y / ray.direction.z;
+        const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
+        const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);
+        const int ix = int(std::floor((sx - s0) / dx)), iy = int(std::floor((t1 - sy) / dy));
+        if (ix < 0 || ix >= W || iy < 0 || iy >= H) return;
+        const double u = ray.origin.x + ax * (s.filter_z_m - ray.origin.z);
+        const double v = ray.origin.y + ay * (s.filter_z_m - ray.origin.z);
+        const std::ptrdiff_t m0 = fu.nonzero(u, wu), n0 = fv.nonzero(v, wv);
+        const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
+        for (int i = 0; i <= p; ++i) {
+            const std::ptrdiff_t m = m0 + i;
+            if (m < 0 || m >= gu) continue;
+            for (int j = 0; j <= p; ++j) {
+                const std::ptrdiff_t nn = n0 + j;
+                if (nn < 0 || nn >= gv) continue;
+                const float tr = std::max(float(wu[i] * wv[j]), floor_t);
+                img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
             }
-            bar.add(n);
         }
     });
-    bar.finish();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     for (int t = 1; t < threads; ++t)
         for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];
 
@@ -185,7 +173,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     write_manifest(dir + "/manifest.json", man);
     SimulationReport rep;
     rep.rays = rays;
-    rep.seconds = bar.seconds();
+    rep.seconds = seconds;
     rep.images = gu * gv;
     rep.grid = {gu, gv};
     rep.flux_emitted_w = lum.flux();

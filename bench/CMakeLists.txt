@@ -17,5 +17,6 @@ nearfield_warnings(bench_runtime)
 
 add_executable(bench_renderer bench_renderer.cpp)
 target_link_libraries(bench_renderer PRIVATE nearfield::renderer nearfield::simulator)
-target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 nearfield_warnings(bench_renderer)

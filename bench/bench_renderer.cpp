@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <tuple>
 
 #include "nearfield/converter.h"
 #include "nearfield/light_field.h"
@@ -79,6 +80,29 @@ int main(int argc, char** argv) {
         const double sec = std::chrono::duration<double>(clk::now() - t0).count();
         std::printf("%-28s %12.2f %14.2f %14.2f %10zu   plan: %s\n", name.c_str(), 2.0 / sec, st.seconds_sampling, st.seconds_tracing,
                     rec.size(), p.describe().c_str());
+    }
+
+    // Only the effects a scene calls for, timed: the glTF mirror scene and the same scene
+    // with the mirror made diffuse (tests/data/scenes), each with the plan analyse_scene
+    // makes, and each with one effect forced off.
+    std::printf("\n# effects and their cost: 4e6 photons each (2 threads)\n");
+    std::printf("%-44s %10s %12s %12s   %s\n", "scene, plan", "seconds", "M rays", "rays/photon", "plan");
+    const std::string scenes = std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/";
+    const Scene mirror = load_gltf(scenes + "mirror_wall.gltf"), matte = load_gltf(scenes + "mirror_wall_diffuse.gltf");
+    RenderPlan pm = analyse_scene(mirror, 100.0), pd = analyse_scene(matte, 100.0);
+    RenderPlan pm_nospec = pm, pd_direct = pd;
+    pm_nospec.specular = false;
+    pd_direct.interreflection = false;
+    for (const auto& [name, scene, plan] :
+         {std::tuple<const char*, const Scene*, const RenderPlan*>{"mirror, as planned", &mirror, &pm},
+          {"mirror made diffuse, as planned", &matte, &pd},
+          {"mirror, --specular off", &mirror, &pm_nospec},
+          {"mirror made diffuse, --interreflection off", &matte, &pd_direct}}) {
+        PhotonStats st;
+        const auto t0 = clk::now();
+        trace_photons(lf, *scene, *plan, 4'000'000, 1, &st);
+        const double sec = std::chrono::duration<double>(clk::now() - t0).count();
+        std::printf("%-44s %10.2f %12.2f %12.2f   %s\n", name, sec, st.rays / 1e6, double(st.rays) / 4e6, plan->describe().c_str());
     }
     return 0;
 }

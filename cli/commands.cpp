@@ -114,8 +114,12 @@ namespace {
 // A glTF scene: the plan from the scene, photons traced through it, a map of the photons
 // stored per surface printed as a summary (camera views are not built yet).
 int render_scene(const Options& o) {
-    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
     nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
+    // The light field: FILE.nfl on the command line, else the one the luminaire node names.
+    std::string file = o.positional.empty() ? scene.luminaire_file : o.positional[0];
+    if (file.empty())
+        throw nearfield::Error("no light field: give FILE.nfl or name it in the luminaire node's extras "
+                               "({\"nearfield\": {\"file\": \"lamp.nfl\"}})", o.get("--scene"), "nodes");
     if (o.values.count("--luminaire-at")) {
         // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
         const auto p = o.triple("--luminaire-at");
@@ -129,6 +133,8 @@ int render_scene(const Options& o) {
     }
     if (!scene.has_luminaire)
         throw nearfield::Error("the scene places no luminaire (a node with extras {\"nearfield\": {...}})", o.get("--scene"), "nodes");
+    std::printf("render: light field %s%s\n", file.c_str(), o.positional.empty() ? " (named by the scene's luminaire node)" : "");
+    const nearfield::LightField lf = nearfield::LightField::load(file);
     const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01), lf.rig().z_s() * 1.5, 20.0);
     nearfield::RenderPlan plan = nearfield::analyse_scene(scene, d_far);
     auto force = [&](const char* name, bool& flag) {
@@ -149,8 +155,8 @@ int render_scene(const Options& o) {
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<double> per(scene.surfaces.size(), 0.0);
     for (const auto& r : rec) per[std::size_t(r.surface)] += r.power;
-    std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu stored\n", (unsigned long long)st.emitted, sec,
-                st.emitted / sec / 1e6, (unsigned long long)st.stored);
+    std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu rays traced, %llu stored\n", (unsigned long long)st.emitted,
+                sec, st.emitted / sec / 1e6, (unsigned long long)st.rays, (unsigned long long)st.stored);
     for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
     if (o.values.count("--camera")) {
         nearfield::ViewCamera cam;
@@ -179,11 +185,11 @@ int cmd_render(const std::vector<std::string>& args) {
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
                            "--luminaire-at", "--luminaire-aim"},
                     {"--far-field", "--near-field", "--positive"});
-    if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
     const std::string method = o.get("--method", "photons");
     if (method != "quadrature" && method != "photons")
         throw nearfield::InvalidArgument("--method", "'photons' or 'quadrature'", "'" + method + "'");
-    if (o.values.count("--scene")) return render_scene(o);
+    if (o.values.count("--scene") && o.positional.size() <= 1) return render_scene(o);
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR", "no file");
     if (o.flag("--far-field") && o.flag("--near-field"))
         throw nearfield::InvalidArgument("--far-field/--near-field", "at most one of them", "both");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);

@@ -28,6 +28,7 @@ int usage(std::FILE* to) {
                  "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K]\n"
                  "         [--far-field|--near-field] [--far-tolerance F] [--positive]\n"
                  "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular on|off]] --out DIR\n"
+                 "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when left out\n"
                  "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");

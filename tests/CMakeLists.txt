@@ -64,3 +64,10 @@ target_compile_definitions(test_renderer PRIVATE
 nearfield_warnings(test_renderer)
 catch_discover_tests(test_renderer TEST_SPEC "~[large]")
 catch_discover_tests(test_renderer TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+
+# render --scene: the light field from the glTF luminaire node; bad scenes give one line.
+add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/render_scene.sh $<TARGET_FILE:nearfield_cli> ${PROJECT_SOURCE_DIR}
+            ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-render-scene)
+set_tests_properties("cli: render a glTF scene, and bad scenes fail clearly" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "^ok")

@@ -1,8 +1,8 @@
 // Only the effects a scene calls for: a mirror brings specular paths (a caustic on the
-// wall); the same scene with the mirror made diffuse plans no specular paths.
+// wall); the same scene with the mirror made diffuse plans no specular paths. Both scenes
+// are glTF files whose luminaire node names its light field.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <string>
 
 #include "nearfield/converter.h"
@@ -17,62 +17,72 @@ using namespace nearfield;
 
 namespace {
 
-// The wall at 2 m and, off to the side, a mirror tilted to send part of the beam back onto
-// the wall: the photons it reflects form a bright patch (a caustic) that the direct light
-// does not put there.
-Scene mirror_scene() {
-    Scene s = wall_scene(2.0);
-    Material mirror;
-    mirror.name = "mirror";
-    mirror.mirror = true;
-    s.materials.push_back(mirror);
-    s.surfaces.push_back({"mirror", 1});
-    // A 40 cm tall, nearly vertical mirror at x ≈ 0.45 m (22° off axis, inside the measured
-    // cone), normal (−0.988, 0, −0.153): light from the origin hitting it at z = 1.1 m is
-    // sent to x ≈ −0.3 m on the wall.
-    const Vec3 a{0.481, -0.2, 0.9}, b{0.419, -0.2, 1.3}, c{0.419, 0.2, 1.3}, d{0.481, 0.2, 0.9};
-    s.triangles.push_back({a, b, c, 1, 1});
-    s.triangles.push_back({a, c, d, 1, 1});
-    return s;
-}
+// tests/data/scenes/mirror_wall.gltf (written by make_scenes.py there): a wall at 2 m and a
+// 1.2 m mirror panel on the +x side of the beam, nearly parallel to the axis, that folds the
+// light leaving at 8°…35° back across the axis onto the wall: a bright band there (a
+// caustic) that direct light does not put there. mirror_wall_diffuse.gltf: the same panel
+// made diffuse (metallic 0).
+std::string scene_file(const char* name) { return std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/" + name; }
 
 }  // namespace
 
-TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths and a faster render", "[renderer][plan][caustic]") {
+TEST_CASE("scene: the luminaire node places the light field named in its extras", "[renderer][scene]") {
+    const Scene s = load_gltf(scene_file("mirror_wall.gltf"));
+    CHECK(s.has_luminaire);
+    // Relative to the glTF file, as glTF URIs are.
+    CHECK(s.luminaire_file == scene_file("lamp.nfl"));
+    for (int i = 0; i < 16; ++i) CHECK(s.luminaire_to_world[std::size_t(i)] == (i % 5 == 0 ? 1.0 : 0.0));
+    // The panel's material: metallic 1, roughness 0, baseColor 0.8 -> a mirror reflecting 0.8.
+    auto panel = [](const Scene& sc) {
+        for (const Surface& f : sc.surfaces)
+            if (f.name.find("panel") != std::string::npos) return sc.materials.at(std::size_t(f.material));
+        FAIL("no panel surface");
+        return Material{};
+    };
+    CHECK(panel(s).mirror);
+    CHECK(panel(s).albedo[0] == Approx(0.8).epsilon(1e-6));
+    CHECK_FALSE(panel(load_gltf(scene_file("mirror_wall_diffuse.gltf"))).mirror);
+}
+
+TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths", "[renderer][plan][caustic]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-disk");
 
-    Scene with_mirror = mirror_scene();
+    const Scene with_mirror = load_gltf(scene_file("mirror_wall.gltf"));
     const RenderPlan p1 = analyse_scene(with_mirror, 100.0);
     CHECK(p1.specular);
-    CHECK(p1.interreflection);  // the mirror and the wall face each other
-    Scene diffuse = with_mirror;
-    diffuse.materials[1].mirror = false;
-    RenderPlan p2 = analyse_scene(diffuse, 100.0);
+    CHECK(p1.interreflection);  // the wall sees the panel
+    const Scene diffuse = load_gltf(scene_file("mirror_wall_diffuse.gltf"));
+    const RenderPlan p2 = analyse_scene(diffuse, 100.0);
     CHECK_FALSE(p2.specular);
-    // Compare the specular effect alone: no diffuse bounces in either render.
-    RenderPlan q1 = p1, q2 = p2;
-    q1.interreflection = q2.interreflection = false;
+    CHECK(p2.interreflection);  // made diffuse, the panel still sees the wall
 
-    const std::uint64_t n = 4'000'000;
-    PhotonStats s1, s2;
-    auto t0 = std::chrono::steady_clock::now();
-    const auto r1 = trace_photons(lf, with_mirror, q1, n, 1, &s1);
-    const double t1 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    t0 = std::chrono::steady_clock::now();
-    const auto r2 = trace_photons(lf, diffuse, q2, n, 1, &s2);
-    const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    WARN("with mirror (specular paths): " << t1 << " s; mirror diffuse (no specular paths): " << t2 << " s");
-    // The caustic: flux the mirror reflects onto the left half of the wall (x < 0), on top of
-    // what the direct light puts there.
-    double wall_mirror = 0, wall_diffuse = 0;
-    for (const auto& p : r1)
-        if (p.surface == 0 && p.x < 0) wall_mirror += p.power;
-    for (const auto& p : r2)
-        if (p.surface == 0 && p.x < 0) wall_diffuse += p.power;
-    INFO("wall flux at x < 0: with mirror " << wall_mirror << ", diffuse " << wall_diffuse);
-    CHECK(wall_mirror > 1.02 * wall_diffuse);
-    // Without specular paths the mirror's photons end there: fewer bounces to trace.
-    CHECK(t2 <= t1 * 1.2);
+    const std::uint64_t n = 2'000'000;
+    PhotonStats s1, s2, s3;
+    const auto r1 = trace_photons(lf, with_mirror, p1, n, 1, &s1);
+    const auto r2 = trace_photons(lf, diffuse, p2, n, 1, &s2);
+    // The caustic: the flux on the wall's strip −0.3 m < x < 0.1 m (where the folded light
+    // lands) with the mirror against with the diffuse panel. The mirror sends 80% of what it
+    // catches into that strip, the diffuse panel spreads it over its hemisphere.
+    auto strip = [](const std::vector<PhotonRecord>& r) {
+        double f = 0;
+        for (const auto& p : r)
+            if (p.surface == 0 && p.x > -0.3f && p.x < 0.1f) f += p.power;
+        return f;
+    };
+    const double caustic = strip(r1), spread = strip(r2);
+    INFO("wall flux in the strip: with mirror " << caustic << " W, diffuse panel " << spread << " W");
+    CHECK(caustic > 1.3 * spread);
+    // Both account for the same light: emitted flux reaches the wall directly or via the panel.
+    // Work: the rays traced (deterministic for the seed; the time is in bench_renderer).
+    INFO("rays: mirror " << s1.rays << ", diffuse " << s2.rays);
+    CHECK(s1.rays > n);
+    // The specular effect alone: on the mirror scene, forcing specular paths off ends the
+    // photons at the mirror — fewer rays, no caustic.
+    RenderPlan off = p1;
+    off.specular = false;
+    const auto r3 = trace_photons(lf, with_mirror, off, n, 1, &s3);
+    CHECK(s3.rays < s1.rays);
+    CHECK(strip(r3) < 0.8 * caustic);
 }
 
 TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view]") {

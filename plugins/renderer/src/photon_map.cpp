@@ -17,8 +17,8 @@ namespace nearfield {
 
 std::string RenderPlan::describe() const {
     std::string s = near_field ? "near-field emission from the light field" : "far-field point source";
-    s += interreflection ? ", diffuse interreflection" : ", direct light only (no two surfaces see each other)";
-    s += specular ? ", specular paths (mirrors present)" : ", no specular paths (no mirror)";
+    s += interreflection ? ", diffuse interreflection" : ", direct light only";
+    s += specular ? ", specular paths" : ", no specular paths";
     s += positive_photons ? ", positive photons" : ", signed photons";
     return s;
 }
@@ -86,6 +86,7 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
     const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
     std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(threads));
     std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
+    std::vector<std::uint64_t> n_rays(static_cast<std::size_t>(threads), 0);
     Progress bar("photons", photons, "photons");
     for (auto& o : out) o.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
     parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
@@ -93,6 +94,9 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
         using clk = std::chrono::steady_clock;
         {
             Rng rng(seed, c);
+            // Per-chunk tallies, added to the thread's slot once (no false sharing per photon).
+            double ts = 0, tt = 0;
+            std::uint64_t nr = 0;
             const std::uint64_t n = std::min(chunk, photons - c * chunk);
             for (std::uint64_t i = 0; i < n; ++i) {
                 const auto s0 = clk::now();
@@ -114,10 +118,11 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                 Vec3 d = normalize(transform_dir(scene.luminaire_to_world, ph.direction));
                 double power = ph.power;
                 const auto s1 = clk::now();
-                t_sample[std::size_t(ti)] += std::chrono::duration<double>(s1 - s0).count();
+                ts += std::chrono::duration<double>(s1 - s0).count();
                 for (int bounce = 0; bounce <= plan.max_bounces; ++bounce) {
                     unsigned hit = 0;
                     double th = 0;
+                    ++nr;
                     if (!rs.intersect(o, d, bounce ? 1e-5f : 0.0f, hit, th)) break;
                     const Triangle& tr = scene.triangles[hit];
                     const Material& m = scene.materials[std::size_t(tr.material)];
@@ -126,6 +131,9 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     if (dot(nrm, d) > 0) nrm = -1.0 * nrm;
                     if (m.mirror) {
                         if (!plan.specular) break;
+                        // A glTF metal reflects its baseColor (F0 = baseColor, glTF 2.0
+                        // spec, appendix B): Russian roulette with it, survivors keep power.
+                        if (rng.uniform() >= m.luminance_albedo()) break;
                         d = d - (2 * dot(d, nrm)) * nrm;
                         o = p;
                         continue;
@@ -142,8 +150,11 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     d = (r * std::cos(u2)) * t1 + (r * std::sin(u2)) * t2 + std::sqrt(1 - u1) * nrm;
                     o = p;
                 }
-                t_trace[std::size_t(ti)] += std::chrono::duration<double>(clk::now() - s1).count();
+                tt += std::chrono::duration<double>(clk::now() - s1).count();
             }
+            t_sample[std::size_t(ti)] += ts;
+            t_trace[std::size_t(ti)] += tt;
+            n_rays[std::size_t(ti)] += nr;
             bar.add(n);
         }
     });
@@ -165,6 +176,7 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
         for (int t = 0; t < threads; ++t) {
             stats->seconds_sampling += t_sample[std::size_t(t)];
             stats->seconds_tracing += t_trace[std::size_t(t)];
+            stats->rays += n_rays[std::size_t(t)];
         }
     }
     return all;

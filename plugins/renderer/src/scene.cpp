@@ -177,9 +177,29 @@ Scene load_gltf(const std::string& path, double unit_scale) {
         const glm::dmat4 world = parent * local_transform(node);
         if (node.extras.Has("nearfield")) {
             const auto& nf = node.extras.Get("nearfield");
+            if (scene.has_luminaire)
+                throw Error("more than one node places a luminaire; one luminaire per scene is supported", path,
+                            "nodes[" + std::to_string(ni) + "].extras.nearfield", "one such node", "a second one");
             scene.has_luminaire = true;
-            if (nf.Has("file") && nf.Get("file").IsString()) scene.luminaire_file = nf.Get("file").Get<std::string>();
+            if (nf.Has("file")) {
+                if (!nf.Get("file").IsString())
+                    throw Error("the luminaire's file must be a string", path, "nodes[" + std::to_string(ni) + "].extras.nearfield.file",
+                                "a path to a .nfl file", "another JSON type");
+                std::string f = nf.Get("file").Get<std::string>();
+                // A relative path is relative to the glTF file, as glTF's own URIs are.
+                const auto slash = path.find_last_of('/');
+                if (!f.empty() && f[0] != '/' && slash != std::string::npos) f = path.substr(0, slash + 1) + f;
+                scene.luminaire_file = f;
+            }
+            // The light field is in metres: the node's rotation and translation place it, a
+            // scale in the hierarchy does not resize the luminaire.
             glm::dmat4 w = world;
+            for (int c = 0; c < 3; ++c) {
+                const double len = glm::length(glm::dvec3(w[c]));
+                if (!(len > 0) || !std::isfinite(len))
+                    throw Error("the luminaire node's transform is singular", path, "nodes[" + std::to_string(ni) + "]");
+                w[c] = glm::dvec4(glm::dvec3(w[c]) / len, 0.0);
+            }
             w[3] = glm::dvec4(glm::dvec3(w[3]) * unit_scale, 1.0);
             for (int r = 0; r < 4; ++r)
                 for (int c = 0; c < 4; ++c) scene.luminaire_to_world[std::size_t(r * 4 + c)] = w[c][r];

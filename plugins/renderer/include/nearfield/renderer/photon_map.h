@@ -44,6 +44,7 @@ struct PhotonRecord {
 
 struct PhotonStats {
     std::uint64_t emitted = 0, stored = 0;
+    std::uint64_t rays = 0;  ///< Embree intersection queries: the work the plan's effects cost
     double seconds_tracing = 0, seconds_sampling = 0;
 };
 

@@ -12,7 +12,8 @@
 namespace nearfield {
 
 /// Diffuse (Lambertian, albedo = glTF baseColor) or a perfect mirror (glTF metallic ≈ 1
-/// with roughness ≈ 0: metallic ≥ 0.9 and roughness ≤ 0.1).
+/// with roughness ≈ 0: metallic ≥ 0.9 and roughness ≤ 0.1) reflecting baseColor (a
+/// metal's F0 in glTF's BRDF).
 struct Material {
     std::string name;
     std::array<double, 3> albedo{{0.8, 0.8, 0.8}};
@@ -40,7 +41,7 @@ struct Scene {
     /// optical axis +z.
     std::array<double, 16> luminaire_to_world{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}};
     bool has_luminaire = false;
-    std::string luminaire_file;  ///< from the glTF node's extras, if any
+    std::string luminaire_file;  ///< from the glTF node's extras, if any; relative paths resolved against the glTF's folder
 
     /// World-space axis-aligned bounds of all triangles: {xmin, ymin, zmin, xmax, ymax, zmax}.
     std::array<double, 6> bounds() const;
@@ -51,8 +52,9 @@ struct Scene {
 /// roughness 1 — diffuse here), sparse accessors, .gltf and .glb, and files without a
 /// default scene (then every scene's root nodes). `unit_scale` multiplies positions (e.g.
 /// 0.001 for a file in millimetres). The luminaire is the node whose extras hold
-/// {"nearfield": {"file": "lamp.nfl"}} (its transform places the luminaire frame); none is
-/// also fine, has_luminaire then stays false. Throws Error for a missing or unreadable
+/// {"nearfield": {"file": "lamp.nfl"}} (its world rotation and translation place the
+/// luminaire frame, +z the optical axis; scale is ignored, the light field is in metres);
+/// none is also fine, has_luminaire then stays false; two such nodes are an error. Throws Error for a missing or unreadable
 /// file, non-finite vertices, degenerate triangles (naming mesh and triangle), and
 /// primitives that are not triangles.
 Scene load_gltf(const std::string& path, double unit_scale = 1.0);

@@ -181,7 +181,7 @@ int render_scene(const Options& o) {
 }  // namespace
 
 int cmd_render(const std::vector<std::string>& args) {
-    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k",
+    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
                            "--luminaire-at", "--luminaire-aim"},
                     {"--far-field", "--near-field", "--positive"});
@@ -241,6 +241,20 @@ int cmd_render(const std::vector<std::string>& args) {
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string path = nearfield::write_wall_map(out, w, std::string(far ? "far field" : "near field") + ", " + method);
         std::printf("render: %s in %.2f s\n", path.c_str(), sec);
+        if (!far) {
+            // Near against far: the same wall under the far-field point source (exact
+            // quadrature of the file's intensity) and the difference map, near − far.
+            nearfield::WallMap f = w;
+            f.values = lf.far_field_wall(d, xs, ys);
+            make_dir(out + "/far-field");
+            nearfield::write_wall_map(out + "/far-field", f, "far field, quadrature");
+            const std::string dp = nearfield::write_difference_map(out, w, f, "near field - far field");
+            const double half = o.number("--within-deg", 30.0);
+            const auto e = nearfield::compare_walls(f, w, half);
+            std::printf("render: near-field effect at %.2f m: far field vs near field within %.0f deg: RMS %.3f%%, max %.3f%% of "
+                        "the near-field peak (%s, far field in %s/far-field/)\n",
+                        d, half, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, dp.c_str(), out.c_str());
+        }
     }
     return 0;
 }

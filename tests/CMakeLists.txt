@@ -6,6 +6,7 @@ target_link_libraries(nearfield_test_main PUBLIC Catch2::Catch2)
 
 # One executable per library, its tests mirroring the library's headers.
 add_executable(test_sdk
+    sdk/test_wall_map.cpp
     sdk/test_bspline.cpp
     sdk/test_gram.cpp
     sdk/test_dual.cpp
@@ -13,6 +14,8 @@ add_executable(test_sdk
     sdk/test_emission.cpp
     sdk/test_cylinder.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
+target_compile_definitions(test_sdk PRIVATE
+    NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_sdk)
 catch_discover_tests(test_sdk TEST_SPEC "~[large]")
 catch_discover_tests(test_sdk TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)

@@ -56,6 +56,14 @@ void palette(double t, unsigned char rgb[3]) {
         rgb[c] = (unsigned char)std::lround(255.0 * ((1 - f) * stops[i][c] + f * stops[i + 1][c]));
 }
 
+void write_png(const std::string& path, int nx, int ny, const std::vector<unsigned char>& img) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw Error("cannot create PNG writer", path);
+    OIIO::ImageSpec spec(nx, ny, 3, OIIO::TypeDesc::UINT8);
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.data()) || !out->close())
+        throw Error("cannot write PNG: " + out->geterror(), path);
+}
+
 }  // namespace
 
 void write_false_colour_png(const std::string& path, const WallMap& w, double decades, int isolines) {
@@ -92,15 +100,13 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
             if (edge)
                 for (int c = 0; c < 3; ++c) img[i * 3 + std::size_t(c)] = level[i] > 0.6 ? 30 : 235;
         }
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error("cannot create PNG writer", path);
-    OIIO::ImageSpec spec(w.nx, w.ny, 3, OIIO::TypeDesc::UINT8);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.data()) || !out->close())
-        throw Error("cannot write PNG: " + out->geterror(), path);
+    write_png(path, w.nx, w.ny, img);
 }
 
-std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title) {
-    const std::string base = dir + "/" + wall_basename(w.distance_m);
+namespace {
+
+// The EXR of a wall map at `base`.exr, written to a temporary name and renamed into place.
+std::string write_wall_exr(const std::string& base, const WallMap& w, const std::string& title) {
     const std::string exr = base + ".exr", tmp = base + ".tmp.exr";
     std::vector<float> px(w.values.begin(), w.values.end());
     OIIO::ImageSpec spec(w.nx, w.ny, 1, OIIO::TypeDesc::FLOAT);
@@ -113,10 +119,50 @@ std::string write_wall_map(const std::string& dir, const WallMap& w, const std::
     if (!title.empty()) spec.attribute("ImageDescription", title);
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw Error("cannot create EXR writer", tmp);
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close())
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close()) {
+        std::remove(tmp.c_str());
         throw Error("cannot write EXR: " + out->geterror(), tmp);
-    if (std::rename(tmp.c_str(), exr.c_str()) != 0) throw Error("cannot rename into place", exr);
+    }
+    if (std::rename(tmp.c_str(), exr.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Error("cannot rename into place", exr);
+    }
+    return exr;
+}
+
+}  // namespace
+
+std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title) {
+    const std::string base = dir + "/" + wall_basename(w.distance_m);
+    const std::string exr = write_wall_exr(base, w, title);
     write_false_colour_png(base + ".png", w);
+    return exr;
+}
+
+std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b, const std::string& title) {
+    if (a.nx != b.nx || a.ny != b.ny || a.extent_m != b.extent_m)
+        throw InvalidArgument("difference map", "two walls on the same pixel grid",
+                              std::to_string(a.nx) + "x" + std::to_string(a.ny) + " vs " + std::to_string(b.nx) + "x" +
+                                  std::to_string(b.ny));
+    WallMap d = a;
+    double big = 0;
+    for (std::size_t i = 0; i < d.values.size(); ++i) {
+        d.values[i] = a.values[i] - b.values[i];
+        big = std::max(big, std::fabs(d.values[i]));
+    }
+    const std::string base = dir + "/" + wall_basename(a.distance_m) + "_difference";
+    const std::string exr = write_wall_exr(base, d, title);
+    // Diverging colours: blue where a < b, white where equal, red where a > b, saturating at
+    // ±max|a − b| (the scale is in the EXR, the PNG is for looking).
+    std::vector<unsigned char> img(d.values.size() * 3);
+    for (std::size_t i = 0; i < d.values.size(); ++i) {
+        const double t = big > 0 ? std::clamp(d.values[i] / big, -1.0, 1.0) : 0.0;
+        const double r = t > 0 ? 1.0 : 1.0 + t, g = 1.0 - std::fabs(t), bl = t < 0 ? 1.0 : 1.0 - t;
+        img[i * 3 + 0] = (unsigned char)std::lround(255 * (0.15 + 0.85 * r));
+        img[i * 3 + 1] = (unsigned char)std::lround(255 * (0.15 + 0.85 * g));
+        img[i * 3 + 2] = (unsigned char)std::lround(255 * (0.15 + 0.85 * bl));
+    }
+    write_png(base + ".png", d.nx, d.ny, img);
     return exr;
 }
 

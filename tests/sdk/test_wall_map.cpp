@@ -1,0 +1,83 @@
+// Wall maps: EXR round trip with their attributes, the signed difference map, the error
+// measure, and clear errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <sys/stat.h>
+
+#include "nearfield/error.h"
+#include "nearfield/wall_map.h"
+
+using namespace nearfield;
+
+namespace {
+std::string tmp_dir(const char* name) {
+    const std::string d = std::string(NEARFIELD_BINARY_DIR) + "/" + name;
+    ::mkdir(d.c_str(), 0755);
+    return d;
+}
+bool exists(const std::string& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0;
+}
+}  // namespace
+
+TEST_CASE("wall map: EXR round trip keeps values (float32), distance and extent", "[wall_map]") {
+    WallMap w = make_wall(1.2, 30.0, 31);
+    // A 1:50,000 range with a negative pixel (signed photon estimates can dip below 0).
+    for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = 1e-5 + std::pow(double(i) / double(w.values.size()), 3);
+    w.values[7] = -2e-4;
+    const std::string dir = tmp_dir("wallmap-roundtrip");
+    const std::string path = write_wall_map(dir, w, "test");
+    CHECK(path == dir + "/wall_120cm.exr");
+    CHECK(exists(dir + "/wall_120cm.png"));
+    CHECK_FALSE(exists(dir + "/wall_120cm.tmp.exr"));
+    const WallMap r = read_wall_map(path);
+    CHECK(r.nx == 31);
+    CHECK(r.ny == 31);
+    CHECK(r.distance_m == Approx(1.2).epsilon(1e-7));  // stored as float
+    CHECK(r.extent_m[2] == Approx(1.2 * std::tan(M_PI / 6)).epsilon(1e-7));
+    // float32 storage: relative 2^-24.
+    for (std::size_t i = 0; i < w.values.size(); ++i) CHECK(r.values[i] == Approx(w.values[i]).epsilon(1e-7));
+}
+
+TEST_CASE("wall map: the difference map holds a - b, signed, and compare_walls measures it", "[wall_map]") {
+    WallMap a = make_wall(3.0, 30.0, 21), b = a;
+    const auto xs = a.xs(), ys = a.ys();
+    for (int y = 0; y < a.ny; ++y)
+        for (int x = 0; x < a.nx; ++x) {
+            const double r2 = xs[std::size_t(x)] * xs[std::size_t(x)] + ys[std::size_t(y)] * ys[std::size_t(y)];
+            b.values[std::size_t(y * a.nx + x)] = std::exp(-r2);
+            a.values[std::size_t(y * a.nx + x)] = std::exp(-r2) + (x < a.nx / 2 ? 0.01 : -0.01);
+        }
+    const std::string dir = tmp_dir("wallmap-difference");
+    const std::string path = write_difference_map(dir, a, b, "a - b");
+    CHECK(path == dir + "/wall_300cm_difference.exr");
+    CHECK(exists(dir + "/wall_300cm_difference.png"));
+    const WallMap d = read_wall_map(path);
+    CHECK(d.values[0] == Approx(0.01).epsilon(1e-5));
+    CHECK(d.values[std::size_t(a.nx - 1)] == Approx(-0.01).epsilon(1e-5));
+    // ±0.01 everywhere against a peak of exp(-min r²) ≈ 1 (the centre pixel is at r = 0):
+    // RMS and max 1% of the peak, exactly (every pixel differs by the same magnitude).
+    const WallError e = compare_walls(a, b, 30.0);
+    CHECK(e.peak == Approx(1.0).epsilon(1e-12));
+    CHECK(e.rms_rel_peak == Approx(0.01).epsilon(1e-9));
+    CHECK(e.max_rel_peak == Approx(0.01).epsilon(1e-9));
+    WallMap other = make_wall(3.0, 30.0, 22);
+    CHECK_THROWS_WITH(write_difference_map(dir, a, other), Catch::Contains("two walls on the same pixel grid"));
+}
+
+TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
+    CHECK_THROWS_WITH(make_wall(0.0), Catch::Contains("a finite distance > 0 m"));
+    CHECK_THROWS_WITH(make_wall(NAN), Catch::Contains("a finite distance > 0 m"));
+    CHECK_THROWS_WITH(make_wall(1.0, 30.0, 1), Catch::Contains("2…8192"));
+    CHECK_THROWS_WITH(read_wall_map(tmp_dir("wallmap-missing") + "/none.exr"), Catch::Contains("none.exr"));
+    // An EXR that is not a wall map (no nearfield.wall.* attributes).
+    CHECK_THROWS_WITH(read_wall_map(std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/corrupt/bitflip_last_coefficient.nfl"),
+                      Catch::Contains("not a wall map"));
+    // Writing into a folder that does not exist: an error, nothing left behind.
+    WallMap w = make_wall(1.0, 30.0, 4);
+    CHECK_THROWS_WITH(write_wall_map("/nonexistent-nearfield-dir", w), Catch::Contains("nonexistent-nearfield-dir"));
+}

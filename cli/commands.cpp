@@ -135,7 +135,7 @@ int render_scene(const Options& o) {
         throw nearfield::Error("the scene places no luminaire (a node with extras {\"nearfield\": {...}})", o.get("--scene"), "nodes");
     std::printf("render: light field %s%s\n", file.c_str(), o.positional.empty() ? " (named by the scene's luminaire node)" : "");
     const nearfield::LightField lf = nearfield::LightField::load(file);
-    const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01), lf.rig().z_s() * 1.5, 20.0);
+    const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01), lf.s_distance() * 1.5, 20.0);
     nearfield::RenderPlan plan = nearfield::analyse_scene(scene, d_far);
     auto force = [&](const char* name, bool& flag) {
         if (!o.values.count(name)) return;
@@ -203,7 +203,7 @@ int cmd_render(const std::vector<std::string>& args) {
     if (!o.flag("--far-field") && !o.flag("--near-field")) {
         const double dmax = *std::max_element(distances.begin(), distances.end());
         const double search = std::max(2 * dmax, 1.0);
-        d_far = nearfield::far_field_distance(lf, tol, lf.rig().z_s() * 1.5, search);
+        d_far = nearfield::far_field_distance(lf, tol, lf.s_distance() * 1.5, search);
         if (d_far >= search)
             std::printf("render: the far field stays worse than %.1f%% RMS of the peak up to %.2f m (measured on this file)\n",
                         100 * tol, search);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "nearfield/error.h"
+#include "nearfield/quadrature.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
@@ -17,14 +18,11 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
     Vec3 e1 = normalize(helper - dot(helper, a) * a);
     const Vec3 e2{a.y * e1.z - a.z * e1.y, a.z * e1.x - a.x * e1.z, a.x * e1.y - a.y * e1.x};
     const double tmax = half_angle_deg * M_PI / 180.0;
-    static const double gx[12] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175, 0.7699026741943047,
-                                  0.9041172563704749, 0.9815606342467192};
-    static const double gw[12] = {0.2491470458134028, 0.2334925365383548, 0.2031674267230659, 0.1600783285433462,
-                                  0.1069393259953184, 0.0471753363865118};
-    // 12-point Gauss–Legendre on [0, θmax] (symmetric nodes ±gx), 48 φ samples.
+    // 12-point Gauss–Legendre on [0, θmax], 48 φ samples.
+    const GaussRule& g = gauss_legendre(12);
     double sum = 0;
     for (int i = 0; i < 12; ++i) {
-        const double x = (i < 6 ? -gx[5 - i] : gx[i - 6]), w = (i < 6 ? gw[5 - i] : gw[i - 6]);
+        const double x = g.x[std::size_t(i)], w = g.w[std::size_t(i)];
         const double th = 0.5 * tmax * (1 + x);
         double ring = 0;
         for (int j = 0; j < 48; ++j) {
@@ -48,7 +46,7 @@ NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double h
 }
 
 double far_field_distance(const LightField& lf, double tol, double d_min, double d_max, double half_angle_deg, int channel) {
-    if (!(d_min > lf.rig().z_s()) || !(d_max > d_min))
+    if (!(d_min > lf.s_distance()) || !(d_max > d_min))
         throw InvalidArgument("distance range", "z_S < d_min < d_max", std::to_string(d_min) + "…" + std::to_string(d_max));
     auto bad = [&](double d) { return near_far_discrepancy(lf, d, half_angle_deg, 61, channel).rms_rel_peak > tol; };
     if (!bad(d_min)) return d_min;

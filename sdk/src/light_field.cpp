@@ -6,6 +6,8 @@
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/overlap.h"
+#include "nearfield/parallel.h"
+#include "nearfield/quadrature.h"
 
 namespace nearfield {
 
@@ -32,6 +34,32 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
             const double cover = double(m_n[std::size_t(a)]) * m_basis[std::size_t(a)].spacing();
             m_wrap[a] = std::fabs(cover - m_period[a]) <= 1e-9 * m_period[a];
         }
+    }
+    // Quadrature nodes over S: each S cell split into `sub`² sub-cells with (p + 2)²
+    // Gauss–Legendre nodes each. The S factor is polynomial on the cell, but the M factor
+    // has kinks (C^(p−1) at M knots) inside it, so low degrees get finer sub-cells (error
+    // ~ H^(p+1) per kink): sub = ⌈4/p⌉. Measured against the exact planar formulas: below
+    // 5e-4 of the peak for p = 1…3 (tests/sdk/test_light_field.cpp). A basis that wraps
+    // around the cylinder covers the circle once.
+    {
+        const int p = m_basis[0].degree();
+        const GaussRule& g = gauss_legendre(p + 2);
+        const int sub = p == 0 ? 8 : (4 + p - 1) / p;
+        Interval du = m_basis[0].domain(), dv = m_basis[1].domain();
+        if (m_wrap[0]) du = {0.0, m_period[0]};
+        const double hu = m_basis[0].spacing() / sub, hv = m_basis[1].spacing() / sub;
+        const long cu = std::lround((du.hi - du.lo) / hu), cv = std::lround((dv.hi - dv.lo) / hv);
+        m_s_nodes.reserve(std::size_t(cu * cv) * g.x.size() * g.x.size());
+        for (long i = 0; i < cu; ++i)
+            for (long j = 0; j < cv; ++j)
+                for (std::size_t a = 0; a < g.x.size(); ++a)
+                    for (std::size_t b = 0; b < g.x.size(); ++b) {
+                        const double u = du.lo + hu * (double(i) + 0.5 * (1 + g.x[a]));
+                        const double v = dv.lo + hv * (double(j) + 0.5 * (1 + g.x[b]));
+                        const double w = 0.25 * hu * hv * g.w[a] * g.w[b];
+                        if (m_planar) m_s_nodes.push_back({{u, v, m_rig.z_s()}, {0, 0, 1}, w});
+                        else m_s_nodes.push_back({m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w});
+                    }
     }
     // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
     // so the innermost evaluation loop reads contiguous l.
@@ -207,8 +235,57 @@ std::vector<double> LightField::separable_sum(const OverlapTables& t, int channe
     return out;
 }
 
+namespace {
+
+// out[iy·nx + ix] = f(x, y) for every point, rows shared out to the threads.
+template <class F>
+std::vector<double> per_point(const std::vector<double>& xs, const std::vector<double>& ys, F f) {
+    std::vector<double> out(xs.size() * ys.size());
+    parallel_chunks(ys.size(), 0, [&](int, std::uint64_t iy) {
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) out[iy * xs.size() + ix] = f(xs[ix], ys[iy]);
+    });
+    return out;
+}
+
+}  // namespace
+
+double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
+    double e = 0.0;
+    for (const SNode& n : m_s_nodes) {
+        const Vec3 d = x - n.point;
+        const double r2 = dot(d, d), cy = dot(n.normal, d), cx = -dot(normal, d);
+        if (!(cy > 0) || !(cx > 0)) continue;
+        const double L = radiance(Ray{n.point, d}, channel);
+        if (L != 0.0) e += n.weight * L * cy * cx / (r2 * r2);
+    }
+    return e;
+}
+
+double LightField::intensity_quadrature(Vec3 dir, int channel) const {
+    const double len = length(dir);
+    if (!(len > 0) || !std::isfinite(len)) return 0.0;
+    const Vec3 w = (1.0 / len) * dir;
+    double I = 0.0;
+    for (const SNode& n : m_s_nodes) {
+        const double c = dot(n.normal, w);
+        if (!(c > 0)) continue;
+        const double L = radiance(Ray{n.point, w}, channel);
+        if (L != 0.0) I += n.weight * L * c;
+    }
+    return I;
+}
+
+double LightField::radiance_through(Vec3 p, Vec3 dir, int channel) const noexcept {
+    if (m_planar) return radiance(Ray{p, dir}, channel);  // the planar crossings depend on the line only
+    return radiance(Ray{m_cyl->closest_to_axis(p, dir), dir}, channel);
+}
+
 std::vector<double> LightField::wall_irradiance(double D, const std::vector<double>& xs,
                                                 const std::vector<double>& ys, int channel) const {
+    if (!m_planar) {
+        if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
+        return per_point(xs, ys, [&](double X, double Y) { return irradiance({X, Y, D}, {0, 0, -1}, channel); });
+    }
     const double zs = rig().z_s(), gap = rig().gap();
     if (!std::isfinite(D) || !(D > zs))
         throw InvalidArgument("distance_m", "a wall beyond the S plane (> " + std::to_string(zs) + " m)",
@@ -230,6 +307,11 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
 std::vector<double> LightField::far_field_wall(double D, const std::vector<double>& xs,
                                                const std::vector<double>& ys, int channel) const {
     if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
+    if (!m_planar)
+        return per_point(xs, ys, [&](double X, double Y) {
+            const double r2 = X * X + Y * Y + D * D;
+            return intensity_quadrature({X, Y, D}, channel) * (D / std::sqrt(r2)) / r2;
+        });
     // Direction to (X, Y, D) from the origin has tan θx = X/D, tan θy = Y/D: the intensity's
     // A and B tables depend on the column and the row only (see intensity()).
     const double gap = rig().gap();
@@ -247,6 +329,7 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
 }
 
 double LightField::intensity(Vec3 dir, int channel) const {
+    if (!m_planar) return intensity_quadrature(dir, channel);
     const double gap = rig().gap();
     if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y)) return 0.0;
     const double tx = dir.x / dir.z, ty = dir.y / dir.z;

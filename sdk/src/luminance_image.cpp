@@ -28,7 +28,7 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
             const Vec3 d = f + sx * r + sy * u;  // from the camera into the scene
             // The light travels towards the camera: the line through the camera, direction −d.
             img.values[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] =
-                lf.radiance({cam.position, -1.0 * d}, channel);
+                lf.radiance_through(cam.position, -1.0 * d, channel);
         }
     return img;
 }

@@ -105,7 +105,9 @@ TEST_CASE("cylinder: a partial basis takes the angle nearest its domain, and emi
     const Ray same = rig.ray(rig.circumference_s() - 0.1, 0.0, rig.circumference_m() - 0.15, 0.0);
     CHECK(lf.radiance(r) != 0.0);
     CHECK(lf.radiance(r) == Approx(lf.radiance(same)).epsilon(1e-9));
-    CHECK_THROWS_AS(lf.wall_irradiance(1.2, {0.0}, {0.0}), Error);  // planar only
+    // The wall quadrature works on a partial basis too (its S nodes cover only the domain).
+    CHECK(std::isfinite(lf.wall_irradiance(1.2, {0.0}, {0.0})[0]));
+    CHECK_THROWS_AS(lf.wall_irradiance(-1.0, {0.0}, {0.0}), InvalidArgument);
     const EmissionSampler es(lf);
     Rng rng(9);
     const int N = 2'000'000;
@@ -122,4 +124,71 @@ TEST_CASE("cylinder: a partial basis takes the angle nearest its domain, and emi
     INFO("mean " << sum / N << " flux " << es.flux() << " abs " << es.abs_flux() << " sigma " << sigma);
     CHECK(es.flux() < 0.9 * es.abs_flux());  // negative coefficients present
     CHECK(std::fabs(sum / N - es.flux()) < 3 * sigma);
+}
+
+TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-force integrals", "[light_field][cylinder][quadrature]") {
+    // One basis function on each cylinder, straddling the seam (m = 0, k = 0 at φ = 0,
+    // which faces +z): its light leaves the front of the cylinders towards a wall at z = D.
+    const LightField lf = cyl_field(true, 0, 0);
+    const double D = 2.5;
+    const std::vector<double> xs = {-0.05, 0.0, 0.08}, ys = {0.0, 0.03};
+    const auto w = lf.wall_irradiance(D, xs, ys);
+    double peak = 0;
+    for (double e : w) peak = std::max(peak, std::fabs(e));
+    REQUIRE(peak > 0);
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            // Independent of the S nodes: integrate over the directions from the wall point,
+            // parametrised by where the line crosses the plane z = 0 (through the axis):
+            // E = ∫ L D² / r⁴ dA. The light occupies |x| < 0.3 m, |y| < 0.4 m there.
+            const Vec3 x{xs[ix], ys[iy], D};
+            const int n = 500;
+            const double ax = 0.7, ay = 0.45, dx = 2 * ax / n, dy = 2 * ay / n;
+            double sum = 0;
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const Vec3 q{-ax + (i + 0.5) * dx, -ay + (j + 0.5) * dy, 0.0};
+                    const Vec3 d = x - q;
+                    const double r2 = dot(d, d);
+                    sum += lf.radiance_through(x, d) * D * D / (r2 * r2) * dx * dy;
+                }
+            INFO("x " << xs[ix] << " y " << ys[iy] << ": quadrature " << w[iy * xs.size() + ix] << ", brute force " << sum);
+            // Midpoint rule on 500² cells of a C¹ integrand, Gauss on S: both ~1e-4 of the
+            // peak; tolerance 1e-3 of the peak.
+            CHECK(w[iy * xs.size() + ix] == Approx(sum).margin(1e-3 * peak));
+        }
+    // Intensity: the projected-area integral over a plane ⟂ ω of the radiance along ω.
+    for (const Vec3 dir : {Vec3{0, 0, 1}, Vec3{0.1, 0.02, 1}, Vec3{-0.15, -0.05, 1}}) {
+        const Vec3 wdir = normalize(dir);
+        const Vec3 e1 = normalize(Vec3{wdir.z, 0, -wdir.x});
+        const Vec3 e2{wdir.y * e1.z - wdir.z * e1.y, wdir.z * e1.x - wdir.x * e1.z, wdir.x * e1.y - wdir.y * e1.x};
+        const int n = 500;
+        const double a = 1.05, da = 2 * a / n;
+        double sum = 0;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const Vec3 q = ((i + 0.5) * da - a) * e1 + ((j + 0.5) * da - a) * e2;
+                sum += lf.radiance_through(q, wdir) * da * da;
+            }
+        INFO("direction " << dir.x << ", " << dir.y << ", " << dir.z);
+        CHECK(lf.intensity(dir) == Approx(sum).epsilon(2e-3));
+        CHECK(lf.intensity(dir) > 0);
+    }
+    // The far-field wall is I cos θ / r² pixel by pixel, as for planar files.
+    const auto f = lf.far_field_wall(D, xs, ys);
+    const Vec3 p{xs[2], ys[1], D};
+    CHECK(f[1 * xs.size() + 2] == Approx(lf.intensity(p) * (D / length(p)) / dot(p, p)).epsilon(1e-12));
+}
+
+TEST_CASE("cylinder: the luminance image sees the light leaving the cylinders", "[light_field][cylinder]") {
+    const LightField lf = cyl_field(true, 0, 0);
+    // A camera on the +z side looking at the axis: the centre pixel's line passes through
+    // the basis functions' overlap near φ = 0; radiance_through must equal the radiance of
+    // the same line given with its origin inside the cylinders.
+    const Vec3 cam{0.0, 0.0, 3.0}, d{0.0, 0.0, 1.0};
+    const double seen = lf.radiance_through(cam, d);
+    CHECK(seen == Approx(lf.radiance({{0.0, 0.0, 0.0}, d})).epsilon(1e-12));
+    CHECK(seen != 0.0);
+    // The line through the camera that misses M carries nothing.
+    CHECK(lf.radiance_through({3.0, 0.0, 3.0}, {0, 0, 1}) == 0.0);
 }

@@ -143,3 +143,36 @@ TEST_CASE("light field: far-field wall equals intensity * cos / d^2 pixel by pix
             CHECK(w[iy * xs.size() + ix] == Approx(lf.intensity(p) * (D / std::sqrt(r2)) / r2).epsilon(1e-12));
         }
 }
+
+TEST_CASE("light field: the generic S quadrature equals the exact planar wall and far-field integrals", "[light_field][quadrature]") {
+    // irradiance() and intensity_quadrature() are what cylindrical files use; on a planar
+    // file they must agree with the exact overlap formulas. Gauss–Legendre with p + 2 nodes
+    // per S cell integrates the S pieces exactly; the M factor is piecewise polynomial with
+    // kinks inside the cell (M knots), so agreement is to the rule's error on those, here
+    // measured below 1e-4 relative: tolerance 5e-4.
+    for (int p : {1, 2, 3}) {
+        const LightField lf = make_field(p, p, {6, 5, 9, 8}, [](int m, int n, int k, int l) {
+            return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+        });
+        INFO("degree " << p);
+        for (double D : {0.8, 1.4, 3.0}) {
+            const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
+            const auto exact = lf.wall_irradiance(D, xs, ys);
+            double peak = 0;
+            for (double e : exact) peak = std::max(peak, std::fabs(e));
+            for (std::size_t iy = 0; iy < ys.size(); ++iy)
+                for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                    const double q = lf.irradiance({xs[ix], ys[iy], D}, {0, 0, -1});
+                    INFO("D " << D << " x " << xs[ix] << " y " << ys[iy]);
+                    CHECK(q == Approx(exact[iy * xs.size() + ix]).margin(5e-4 * peak));
+                }
+        }
+        for (const Vec3 dir : {Vec3{0, 0, 1}, Vec3{0.1, -0.05, 1}, Vec3{-0.2, 0.12, 1}}) {
+            const double I = lf.intensity(dir), Iq = lf.intensity_quadrature(dir);
+            CHECK(Iq == Approx(I).epsilon(5e-4));
+        }
+        // A receiver facing away, or behind S, gets nothing.
+        CHECK(lf.irradiance({0, 0, 1.4}, {0, 0, 1}) == 0.0);
+        CHECK(lf.irradiance({0, 0, 0.1}, {0, 0, -1}) == 0.0);
+    }
+}

@@ -3,6 +3,8 @@
 /// Two-plane parametrisation of rays (DESIGN §2): S is the plane z = z_S (coordinates
 /// u, v), M the plane z = z_M (s, t), z_S < z_M, in the luminaire frame, metres.
 
+#include <cmath>
+
 #include "nearfield/vec3.h"
 
 namespace nearfield {
@@ -64,6 +66,20 @@ public:
 
     /// The ray from (u, v) on S to (s, t) on M (origin on S, direction unnormalised).
     Ray ray(double u, double v, double s, double t) const noexcept;
+
+    /// The point (u, v) of S (arc length u, height v) and S's outward unit normal there.
+    Vec3 point_on_s(double u, double v) const noexcept { return point(m_rs, u, v); }
+    Vec3 normal_on_s(double u) const noexcept {
+        const double phi = u / m_rs;
+        return std::cos(phi) * m_e0 + std::sin(phi) * m_e1;
+    }
+    /// The point of the line through `p` along `d` closest to the axis: a ray origin from
+    /// which cross() finds where that line leaves S and M wherever p lies on it.
+    Vec3 closest_to_axis(Vec3 p, Vec3 d) const noexcept {
+        const Vec3 o = p - m_o, dp = d - dot(d, m_a) * m_a;
+        const double a = dot(dp, dp);
+        return a > 0 ? p - (dot(o, dp) / a) * d : p;
+    }
 
 private:
     Vec3 point(double r, double arc, double height) const noexcept;

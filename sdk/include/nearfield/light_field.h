@@ -2,8 +2,9 @@
 /// \file light_field.h
 /// The runtime view of a .nfl file: radiance along rays, flux, and the exact separable
 /// integrals that give wall irradiance and far-field intensity (DESIGN §2, §5).
-/// Planar and cylindrical configurations for radiance, flux and emission; the exact wall
-/// and far-field integrals are planar only (they throw for a cylindrical file).
+/// Planar and cylindrical configurations throughout: the wall and far-field integrals are
+/// exact (B-spline overlap integrals) for planar files and Gauss–Legendre quadrature over S
+/// for cylindrical ones.
 
 #include <array>
 #include <memory>
@@ -71,9 +72,29 @@ public:
     std::vector<double> far_field_wall(double distance_m, const std::vector<double>& xs,
                                        const std::vector<double>& ys, int channel = 0) const;
 
-    /// Far-field intensity (W/sr or cd) in direction `dir` (any length, dir.z > 0; 0 else):
-    /// ∫ L̃ cos θ dA over S, exact.
+    /// Far-field intensity (W/sr or cd) in direction `dir` (any length): ∫ L̃ cos θ dA over
+    /// S — exact for a planar file (0 unless dir.z > 0), intensity_quadrature() for a
+    /// cylindrical one.
     double intensity(Vec3 dir, int channel = 0) const;
+
+    /// Irradiance (W/m² or lx) at point `x` of a surface with unit normal `normal` (the side
+    /// facing the luminaire), in either configuration: E = ∫_S L̃(y→x) cos θ_x cos θ_y / r²
+    /// dA_y by Gauss–Legendre quadrature over the cells of the S basis (⌈4/p⌉² sub-cells of
+    /// (p + 2)² nodes each; only S points whose outward normal faces x emit towards it).
+    double irradiance(Vec3 x, Vec3 normal, int channel = 0) const;
+
+    /// Far-field intensity by the same quadrature: I(ω) = ∫_S L̃(y, ω) (n_y·ω) dA_y over the
+    /// S points facing ω. Either configuration; intensity() uses it for cylinders.
+    double intensity_quadrature(Vec3 dir, int channel = 0) const;
+
+    /// Radiance of the light that travels along `dir` through the point `p` (which may lie
+    /// anywhere on that line, e.g. a camera outside the measured volume): what an eye at p
+    /// looking along −dir sees of the luminaire. Zero for lines the file does not hold.
+    double radiance_through(Vec3 p, Vec3 dir, int channel = 0) const noexcept;
+
+    /// How far S lies from the luminaire frame's origin: z_S for planar files, R_S for
+    /// cylindrical ones. Walls and receivers closer than this are not lit by the file.
+    double s_distance() const noexcept { return m_planar ? m_rig.z_s() : m_cyl->radius_s(); }
 
     /// Axis-aligned box of the rays' origins on S where the basis is complete: the extent of
     /// the luminaire as the file sees it (metres, on S).
@@ -83,6 +104,12 @@ private:
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
     struct OverlapTables;
+    struct SNode {
+        Vec3 point, normal;
+        double weight;
+    };
+    // Quadrature nodes over the S basis's cells, built by the constructor.
+    std::vector<SNode> m_s_nodes;
     // Σ_mnkl L_mnkl A[ix]_mk B[iy]_nl for every (ix, iy), the contraction shared by the
     // wall quadrature and the far field.
     std::vector<double> separable_sum(const OverlapTables& t, int channel) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
@@ -26,7 +27,12 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
         m_basis.emplace_back(s.degree, s.spacing_m[std::size_t(a)], s.origin_m[std::size_t(a)], std::size_t(s.count[std::size_t(a)]));
     for (int a = 0; a < 2; ++a)
         m_basis.emplace_back(m.degree, m.spacing_m[std::size_t(a)], m.origin_m[std::size_t(a)], std::size_t(m.count[std::size_t(a)]));
-    for (int a = 0; a < 4; ++a) m_n[std::size_t(a)] = m_basis[std::size_t(a)].count();
+    for (int a = 0; a < 4; ++a) {
+        m_n[std::size_t(a)] = m_basis[std::size_t(a)].count();
+        m_origin[a] = m_basis[std::size_t(a)].origin();
+        m_inv_spacing[a] = 1.0 / m_basis[std::size_t(a)].spacing();
+    }
+    if (s.degree == m.degree) m_common_degree = s.degree;
     if (!m_planar) {
         m_period[0] = m_cyl->circumference_s();
         m_period[2] = m_cyl->circumference_m();
@@ -111,8 +117,92 @@ double LightField::radiance(const Ray& ray, int channel) const noexcept { return
 
 double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }
 
+namespace {
+
+// The P + 1 non-zero centred B-splines of degree P at local coordinate t ∈ [0, 1), in the
+// order of increasing function index (the closed forms of cardinal_bspline_local, reversed).
+template <int P>
+inline void weights(double t, double* w) noexcept {
+    if constexpr (P == 1) {
+        w[0] = 1.0 - t;
+        w[1] = t;
+    } else if constexpr (P == 2) {
+        const double s = 1.0 - t;
+        w[0] = 0.5 * s * s;
+        w[1] = 0.5 + t * s;
+        w[2] = 0.5 * t * t;
+    } else {
+        const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
+        w[0] = s * s * s * (1.0 / 6.0);
+        w[1] = (4.0 - 6.0 * t2 + 3.0 * t3) * (1.0 / 6.0);
+        w[2] = (1.0 + 3.0 * (t + t2 - t3)) * (1.0 / 6.0);
+        w[3] = t3 * (1.0 / 6.0);
+    }
+}
+
+// Σ_ijkl w0_i w1_j w2_k w3_l L[i·sm + j·sn + k·sk + l] in double precision, fully
+// unrolled ((P+1)⁴ terms; GCC at -O2 would otherwise keep the inner loops). Measured faster
+// than 4-wide vector loads of each row, with or without AVX2 (bench_runtime).
+template <int P, bool Abs>
+inline double contract(const float* base, std::size_t sm, std::size_t sn, std::size_t sk, const double (*w)[P + 1]) noexcept {
+    double sum = 0.0;
+#pragma GCC unroll 4
+    for (int i = 0; i <= P; ++i) {
+        double si = 0.0;
+#pragma GCC unroll 4
+        for (int j = 0; j <= P; ++j) {
+            double sj = 0.0;
+            const float* rowj = base + std::size_t(i) * sm + std::size_t(j) * sn;
+#pragma GCC unroll 4
+            for (int k = 0; k <= P; ++k) {
+                const float* row = rowj + std::size_t(k) * sk;
+                double sl = 0.0;
+#pragma GCC unroll 4
+                for (int l = 0; l <= P; ++l) sl += w[3][l] * double(Abs ? std::fabs(row[l]) : row[l]);
+                sj += w[2][k] * sl;
+            }
+            si += w[1][j] * sj;
+        }
+        sum += w[0][i] * si;
+    }
+    return sum;
+}
+
+}  // namespace
+
+template <int P, bool Abs>
+bool LightField::evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept {
+    double w[4][P + 1];
+    std::ptrdiff_t first[4];
+    for (int a = 0; a < 4; ++a) {
+        const double z = (coord[a] - m_origin[a]) * m_inv_spacing[a] + 0.5 * (P + 1);
+        if (!(z >= double(P)) || !(z < double(m_n[std::size_t(a)]))) return false;  // near an edge, or NaN
+        // z > 0 here, so truncation is floor (std::floor is a library call on baseline x86-64,
+        // without SSE4.1's roundsd: measured 25% of the time at p = 2).
+        const std::ptrdiff_t j = std::ptrdiff_t(z);
+        first[a] = j - P;
+        weights<P>(z - double(j), w[a]);
+    }
+    const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
+    const float* base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm + std::size_t(first[1]) * sn +
+                        std::size_t(first[2]) * sk + std::size_t(first[3]);
+    const double sum = contract<P, Abs>(base, sm, sn, sk, w);
+    out = sum * inv_g;
+    return true;
+}
+
 template <bool Abs>
 double LightField::evaluate(const Ray& ray, int channel) const noexcept {
+    if (m_planar && m_common_degree >= 1 && m_common_degree <= 3) {
+        PlanarCrossing c;
+        if (!m_rig.cross(ray, c)) return 0.0;
+        const double coord[4] = {c.u, c.v, c.s, c.t};
+        double out = 0.0;
+        const bool done = m_common_degree == 1   ? evaluate_interior<1, Abs>(coord, c.inv_g, channel, out)
+                          : m_common_degree == 2 ? evaluate_interior<2, Abs>(coord, c.inv_g, channel, out)
+                                                 : evaluate_interior<3, Abs>(coord, c.inv_g, channel, out);
+        if (done) return out;
+    }
     if (!m_planar) {
         // Cylinders: u and s are periodic. A basis covering the whole circle wraps (indices
         // modulo count, so functions straddling the seam at φ = 0 are whole); a partial one

@@ -12,7 +12,7 @@ namespace nearfield {
 /// Where a ray crosses S and M, and the geometric term g = cos⁴θ / Δ² (1/m²).
 struct PlanarCrossing {
     double u = 0, v = 0, s = 0, t = 0;
-    double g = 0;
+    double g = 0, inv_g = 0;  ///< the geometric term and its reciprocal
 };
 
 class PlanarRig {
@@ -27,7 +27,22 @@ public:
     /// Crossings of the line carrying `ray`. Returns false for rays that do not travel
     /// towards +z (direction.z ≤ 0) or have non-finite components: such rays carry no
     /// measured radiance.
-    bool cross(const Ray& ray, PlanarCrossing& out) const noexcept;
+    bool cross(const Ray& ray, PlanarCrossing& out) const noexcept {
+        const Vec3 d = ray.direction, o = ray.origin;
+        if (!(d.z > 0.0) || !std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) || !std::isfinite(o.x) ||
+            !std::isfinite(o.y) || !std::isfinite(o.z))
+            return false;
+        const double inv_z = 1.0 / d.z, ax = d.x * inv_z, ay = d.y * inv_z;
+        out.u = o.x + ax * (m_zs - o.z);
+        out.v = o.y + ay * (m_zs - o.z);
+        out.s = o.x + ax * (m_zm - o.z);
+        out.t = o.y + ay * (m_zm - o.z);
+        // cos²θ = 1/(1 + ax² + ay²); g = cos⁴θ/Δ², and 1/g without a division.
+        const double inv_cos2 = 1.0 + ax * ax + ay * ay, gap = m_zm - m_zs;
+        out.inv_g = inv_cos2 * inv_cos2 * gap * gap;
+        out.g = 1.0 / out.inv_g;
+        return std::isfinite(out.u) && std::isfinite(out.v) && std::isfinite(out.s) && std::isfinite(out.t);
+    }
 
     /// The ray from (u, v) on S through (s, t) on M (origin on S, direction unnormalised).
     Ray ray(double u, double v, double s, double t) const noexcept {

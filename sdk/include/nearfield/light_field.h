@@ -103,6 +103,11 @@ public:
 private:
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
+    // The planar fast path for equal degrees P = 1…3 on all axes, fully unrolled; returns
+    // false (and leaves `out` alone) when the ray's terms reach past the grid's edge, where
+    // the general path takes over.
+    template <int P, bool Abs>
+    bool evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept;
     struct OverlapTables;
     struct SNode {
         Vec3 point, normal;
@@ -127,6 +132,8 @@ private:
     double m_period[4] = {0, 0, 0, 0};
     bool m_wrap[4] = {false, false, false, false};
     std::vector<UniformBSpline> m_basis;
+    int m_common_degree = -1;  // the degree of all four axes if equal, else −1
+    double m_origin[4] = {0, 0, 0, 0}, m_inv_spacing[4] = {1, 1, 1, 1};
     std::array<std::size_t, 4> m_n{};
     std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l]
 };

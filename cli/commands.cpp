@@ -16,6 +16,7 @@
 #include "nearfield/renderer/scene.h"
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/cylindrical_rig.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"
 #include "options.h"
@@ -53,11 +54,32 @@ void make_dir(const std::string& d) {
 
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
-                                                   "--full-well", "--read-noise"}),
+                                                   "--full-well", "--read-noise", "--projection", "--position"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
-    if (o.get("--rig", "planar") != "planar")
-        throw nearfield::InvalidArgument("--rig", "'planar' (the cylindrical rig is not built yet)", "'" + o.get("--rig") + "'");
+    const std::string rig = o.get("--rig", "planar");
+    if (rig == "cylindrical") {
+        if (o.flag("--camera-noise"))
+            throw nearfield::InvalidArgument("--camera-noise", "the planar rig (the cylindrical rig is noise-free)", "--rig cylindrical");
+        nearfield::CylindricalRigSettings c = nearfield::cylindrical_preset(o.get("--preset", "small"), *lum);
+        c.seed = std::uint64_t(o.number("--seed", 1));
+        if (o.values.count("--rays")) c.rays = std::uint64_t(o.number("--rays", 0));
+        c.threads = int(o.number("--threads", 0));
+        c.slide_range = o.number("--slide-range", c.slide_range);
+        c.projection = o.get("--projection", c.projection);
+        c.position = o.get("--position", c.position);
+        const std::string out = o.need("--out");
+        make_dir(out);
+        const auto rep = nearfield::simulate_cylindrical(*lum, c, out);
+        std::printf("simulate: %s, cylindrical rig (R_S %.2f m, R_M %.2f m, %s slide, %s position), preset %s: %d x %d filter "
+                    "positions (angle x height), %d x %d pixels, %llu rays in %.1f s (%.1f M rays/s)\n",
+                    lum->describe_json().c_str(), c.radius_s_m, c.radius_m_m, c.projection.c_str(), c.position.c_str(),
+                    c.preset.c_str(), rep.grid[0], rep.grid[1], c.pixels[0], c.pixels[1], (unsigned long long)rep.rays,
+                    rep.seconds, rep.rays / rep.seconds / 1e6);
+        std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
+        return 0;
+    }
+    if (rig != "planar") throw nearfield::InvalidArgument("--rig", "'planar' or 'cylindrical'", "'" + rig + "'");
     nearfield::PlanarRigSettings s = nearfield::planar_preset(o.get("--preset", "small"), *lum);
     s.seed = std::uint64_t(o.number("--seed", 1));
     if (o.values.count("--rays")) s.rays = std::uint64_t(o.number("--rays", 0));
@@ -214,7 +236,8 @@ int cmd_render(const std::vector<std::string>& args) {
         const bool far = o.flag("--far-field") || (!o.flag("--near-field") && d >= d_far);
         std::printf("render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone wall sees no other "
                     "surface), %s, %s%s\n", d, far ? "far-field point source" : "near-field emission",
-                    method == "quadrature" ? "exact quadrature over S" : "photon map (signed photons, k-nearest estimate)",
+                    method == "quadrature" ? (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S")
+                                           : "photon map (signed photons, k-nearest estimate)",
                     o.flag("--far-field") || o.flag("--near-field") ? " (forced)" : "");
         nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
         const auto t0 = std::chrono::steady_clock::now();

@@ -51,6 +51,52 @@ std::string image_path(const Manifest& m, const std::string& file) {
     return (!file.empty() && file[0] == '/') ? file : m.directory + "/" + file;
 }
 
+// The grid the inner products run on: the screen itself for rectified planar images, or a
+// regular grid the images are resampled onto (the screen plane for a homography; the M
+// cylinder, in arc length and height, for the cylindrical rig).
+struct Grid {
+    std::array<double, 2> size{{0, 0}}, center{{0, 0}};
+    std::array<int, 2> pixels{{0, 0}};
+};
+
+// Bilinear sample of a camera image at continuous pixel coordinates (x, y) (pixel centres
+// at i + ½), channel ch; false outside the image.
+bool bilinear(const std::vector<float>& img, int W, int H, int nc, double x, double y, int ch, double& out) {
+    const double fx = x - 0.5, fy = y - 0.5;
+    if (!(fx >= -0.5) || !(fy >= -0.5) || !(fx <= W - 0.5) || !(fy <= H - 0.5)) return false;
+    const int x0 = std::clamp(int(std::floor(fx)), 0, W - 1), y0 = std::clamp(int(std::floor(fy)), 0, H - 1);
+    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+    const double ax = std::clamp(fx - x0, 0.0, 1.0), ay = std::clamp(fy - y0, 0.0, 1.0);
+    auto at = [&](int xx, int yy) { return double(img[(std::size_t(yy) * std::size_t(W) + std::size_t(xx)) * std::size_t(nc) + std::size_t(ch)]); };
+    out = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1));
+    return true;
+}
+
+// Screen-plane point (s, t) → continuous pixel coordinates of the camera image.
+struct PlaneToPixel {
+    bool homography = false;
+    std::array<double, 9> inv{};  // screen → pixel
+    double s0 = 0, t1 = 0, px = 1, py = 1;
+    void operator()(double s, double t, double& x, double& y) const {
+        if (homography) {
+            const double w = inv[6] * s + inv[7] * t + inv[8];
+            x = (inv[0] * s + inv[1] * t + inv[2]) / w;
+            y = (inv[3] * s + inv[4] * t + inv[5]) / w;
+        } else {
+            x = (s - s0) / px;
+            y = (t1 - t) / py;
+        }
+    }
+};
+
+std::array<double, 9> inverse3(const std::array<double, 9>& m) {
+    const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5], g = m[6], h = m[7], i = m[8];
+    const double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
+    const double det = a * A + b * B + c * C;
+    return {A / det, -(b * i - c * h) / det, (b * f - c * e) / det, B / det, (a * i - c * g) / det, -(a * f - c * d) / det,
+            C / det, -(a * h - b * g) / det, (a * e - b * d) / det};
+}
+
 }  // namespace
 
 ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
@@ -60,23 +106,50 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     const int gu = man.filter_grid[0], gv = man.filter_grid[1];
     const UniformBSpline su(man.filter_degree, man.filter_spacing_m[0], man.filter_origin_m[0], std::size_t(gu));
     const UniformBSpline sv(man.filter_degree, man.filter_spacing_m[1], man.filter_origin_m[1], std::size_t(gv));
-    // M basis: the largest centred grid whose complete region lies on the screen.
+    const bool cylindrical = man.configuration == "cylindrical";
+    const bool resample = cylindrical || man.mapping == "homography";
+    // The camera images' size, and where their pixels lie on the screen plane.
+    const int CW = man.mapping == "homography" ? man.camera_pixels[0] : man.screen_pixels[0];
+    const int CH = man.mapping == "homography" ? man.camera_pixels[1] : man.screen_pixels[1];
+    PlaneToPixel to_pixel;
+    to_pixel.homography = man.mapping == "homography";
+    if (to_pixel.homography) to_pixel.inv = inverse3(man.homography);
+    to_pixel.s0 = man.screen_center_m[0] - 0.5 * man.screen_size_m[0];
+    to_pixel.t1 = man.screen_center_m[1] + 0.5 * man.screen_size_m[1];
+    to_pixel.px = man.screen_size_m[0] / man.screen_pixels[0];
+    to_pixel.py = man.screen_size_m[1] / man.screen_pixels[1];
+    // The inner-product grid: the screen, or for the cylindrical rig the part of M the
+    // screens cover at every filter angle (arc length s = R_M·φ, height t), at the screen's
+    // pixel size.
+    Grid grid{man.screen_size_m, man.screen_center_m, man.screen_pixels};
+    const double RS = man.radius_s_m, RM = man.radius_m_m;
+    if (cylindrical) {
+        const double a_lo = std::atan2(man.screen_center_m[0] - 0.5 * man.screen_size_m[0], RM);
+        const double a_hi = std::atan2(man.screen_center_m[0] + 0.5 * man.screen_size_m[0], RM);
+        const double s_lo = RM * (su.centre(0) / RS + a_lo), s_hi = RM * (su.centre(std::size_t(gu - 1)) / RS + a_hi);
+        const int ns = int(std::ceil((s_hi - s_lo) / to_pixel.px));
+        grid.pixels = {ns, man.screen_pixels[1]};
+        grid.size = {ns * to_pixel.px, man.screen_size_m[1]};
+        grid.center = {0.5 * (s_lo + s_hi), man.screen_center_m[1]};
+    }
+    // M basis: the largest centred grid whose complete region lies on the grid.
     const int pm = man.screen_degree;
     std::array<std::size_t, 2> nm{};
     std::array<double, 2> om{};
     for (int a = 0; a < 2; ++a) {
-        const double h = man.screen_spacing_m[std::size_t(a)], w = man.screen_size_m[std::size_t(a)];
+        const double h = man.screen_spacing_m[std::size_t(a)], w = grid.size[std::size_t(a)];
         const double n = std::floor((w - (pm - 1) * h) / h) + 1;
         if (!(n >= 1)) throw Error("reconstruction spacing larger than the screen", manifest_path, "reconstruction.spacing_m");
         nm[std::size_t(a)] = std::size_t(n);
-        om[std::size_t(a)] = man.screen_center_m[std::size_t(a)] - 0.5 * (n - 1) * h;
+        om[std::size_t(a)] = grid.center[std::size_t(a)] - 0.5 * (n - 1) * h;
     }
     const UniformBSpline ms(pm, man.screen_spacing_m[0], om[0], nm[0]);
     const UniformBSpline mt(pm, man.screen_spacing_m[1], om[1], nm[1]);
-    const int W = man.screen_pixels[0], H = man.screen_pixels[1];
-    const double px = man.screen_size_m[0] / W, py = man.screen_size_m[1] / H;
-    const PixelIntegrals ax = pixel_integrals(ms, man.screen_center_m[0] - 0.5 * man.screen_size_m[0], px, W, false);
-    const PixelIntegrals ay = pixel_integrals(mt, man.screen_center_m[1] + 0.5 * man.screen_size_m[1], py, H, true);
+    const int W = grid.pixels[0], H = grid.pixels[1];
+    const double px = grid.size[0] / W, py = grid.size[1] / H;
+    const PixelIntegrals ax = pixel_integrals(ms, grid.center[0] - 0.5 * grid.size[0], px, W, false);
+    const PixelIntegrals ay = pixel_integrals(mt, grid.center[1] + 0.5 * grid.size[1], py, H, true);
+    const double filter_plane_r = man.filter_position == "inner" ? RS * std::cos(0.5 * (man.filter_degree + 1) * man.filter_spacing_m[0] / RS) : RS;
 
     const std::size_t NK = nm[0], NL = nm[1], block = NK * NL;
     int channels = 0;
@@ -87,18 +160,59 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     std::uint64_t saturated = 0;
     std::vector<std::string> saturated_images;
 
+    // Resample one camera image onto the inner-product grid. Homography: each grid cell's
+    // centre is mapped into the camera image (irradiance values, so no Jacobian). Cylinder:
+    // each cell centre q on M is pulled back along the line from the filter's centre c to
+    // the screen plane tangent to M at this filter angle, and the value scaled by
+    // λ = (cos θ_M / |q − c|²) / (cos θ_1 / |p − c|²), the ratio of the geometric terms on M
+    // and on the plane for that ray (the report's Eq. 10 correction, exact on the ray from
+    // the filter's centre; see docs/CYLINDRICAL.md for its direction).
+    auto resampled = [&](const std::vector<float>& cam, int nc, const ManifestImage& im) {
+        std::vector<float> out(std::size_t(W) * std::size_t(H) * std::size_t(nc), 0.0f);
+        const double s_left = grid.center[0] - 0.5 * grid.size[0], t_top = grid.center[1] + 0.5 * grid.size[1];
+        const double phi = cylindrical ? su.centre(std::size_t(im.index[0])) / RS : 0.0;
+        const double nx = std::sin(phi), nz = std::cos(phi), ex = std::cos(phi), ez = -std::sin(phi);
+        const double cx = filter_plane_r * nx, cz = filter_plane_r * nz, cy = cylindrical ? sv.centre(std::size_t(im.index[1])) : 0.0;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const double gs = s_left + (x + 0.5) * px, gt = t_top - (y + 0.5) * py;
+                double ps = gs, pt = gt, lambda = 1.0;
+                if (cylindrical) {
+                    const double a = gs / RM;
+                    if (std::fabs(a - phi) > 0.5 * M_PI) continue;
+                    const double qx = RM * std::sin(a), qz = RM * std::cos(a), qy = gt;
+                    const double dxr = qx - cx, dyr = qy - cy, dzr = qz - cz;
+                    const double dn = dxr * nx + dzr * nz;
+                    if (!(dn > 0)) continue;
+                    const double k = (RM - (cx * nx + cz * nz)) / dn;  // c + k (q − c) lies on the screen plane
+                    const double len = std::sqrt(dxr * dxr + dyr * dyr + dzr * dzr);
+                    const double cos1 = dn / len, cosm = (dxr * std::sin(a) + dzr * std::cos(a)) / len;
+                    lambda = k * k * cosm / cos1;
+                    ps = (cx + k * dxr) * ex + (cz + k * dzr) * ez;
+                    pt = cy + k * dyr;
+                }
+                double ix = 0, iy = 0;
+                to_pixel(ps, pt, ix, iy);
+                for (int ch = 0; ch < nc; ++ch) {
+                    double v = 0;
+                    if (!bilinear(cam, CW, CH, nc, ix, iy, ch, v)) break;
+                    out[(std::size_t(y) * std::size_t(W) + std::size_t(x)) * std::size_t(nc) + std::size_t(ch)] = float(lambda * v);
+                }
+            }
+        return out;
+    };
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(man, im.file);
         auto in = OIIO::ImageInput::open(path);
         if (!in) throw Error("cannot read image: " + OIIO::geterror(), path);
         const OIIO::ImageSpec& spec = in->spec();
-        if (spec.width != W || spec.height != H)
+        if (spec.width != CW || spec.height != CH)
             throw Error("image size differs from the manifest", path, "pixels",
-                        std::to_string(W) + "x" + std::to_string(H), std::to_string(spec.width) + "x" + std::to_string(spec.height));
+                        std::to_string(CW) + "x" + std::to_string(CH), std::to_string(spec.width) + "x" + std::to_string(spec.height));
         const int nc = spec.nchannels >= 3 ? 3 : 1;
         if (spec.nchannels != 1 && spec.nchannels != 3 && spec.nchannels != 4)
             throw Error("images must have 1 (Y) or 3 (RGB) channels", path, "channels", "1 or 3", std::to_string(spec.nchannels));
-        std::vector<float> img(std::size_t(W) * std::size_t(H) * std::size_t(nc));
+        std::vector<float> img(std::size_t(CW) * std::size_t(CH) * std::size_t(nc));
         if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.data()))
             throw Error("cannot decode image: " + in->geterror(), path);
         {
@@ -112,6 +226,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         }
         std::uint64_t nonfinite = 0, neg = 0, sat = 0;
         std::size_t first_bad = img.size();
+        const int IW = CW;  // the camera image's width, for naming pixels
         for (std::size_t i = 0; i < img.size(); ++i) {
             if (!std::isfinite(img[i])) {
                 if (first_bad == img.size()) first_bad = i;
@@ -124,14 +239,15 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         }
         if (nonfinite)
             throw Error("image has non-finite pixels", path, "pixels", "finite values",
-                        std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(W)) +
-                            ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(W)) + ")");
+                        std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(IW)) +
+                            ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(IW)) + ")");
         negative += neg;
         if (sat) {
             std::lock_guard<std::mutex> g(lock);
             saturated += sat;
             saturated_images.push_back(im.file + " (" + std::to_string(sat) + ")");
         }
+        if (resample) img = resampled(img, nc, im);
         const double scale = man.calibration / im.exposure_s;
         // Separable exact inner products: T[y][k] = Σ_x E·a_k(x), then C[k][l] = Σ_y T[y][k]·b_l(y).
         std::vector<double> T(std::size_t(H) * NK);
@@ -251,8 +367,13 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     }
 
     NflHeader hd;
-    hd.configuration = Configuration::Planar;
-    hd.planar = {man.filter_z_m, man.screen_z_m};
+    if (cylindrical) {
+        hd.configuration = Configuration::Cylindrical;
+        hd.cylindrical = {{{0, 0, 0}}, {{0, 1, 0}}, {{0, 0, 1}}, RS, RM};
+    } else {
+        hd.configuration = Configuration::Planar;
+        hd.planar = {man.filter_z_m, man.screen_z_m};
+    }
     hd.basis_s = {man.filter_degree, man.filter_spacing_m, {{su.origin(), sv.origin()}}, {{gu, gv}}};
     hd.basis_m = {pm, man.screen_spacing_m, {{ms.origin(), mt.origin()}}, {{std::int64_t(NK), std::int64_t(NL)}}};
     hd.channels = channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};

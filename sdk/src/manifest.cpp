@@ -33,6 +33,11 @@ double num(const json& j, const std::string& file, const std::string& field, boo
     return v;
 }
 
+std::string str(const json& j, const std::string& file, const std::string& field) {
+    if (!j.is_string()) bad(file, field, "a string", j.dump());
+    return j.get<std::string>();
+}
+
 template <typename T, std::size_t N>
 std::array<T, N> arr(const json& j, const std::string& file, const std::string& field, bool positive) {
     if (!j.is_array() || j.size() != N) bad(file, field, "an array of " + std::to_string(N) + " numbers", j.dump());
@@ -62,31 +67,54 @@ Manifest read_manifest(const std::string& path) {
     m.version = int(num(req(j, "version", path, ""), path, "version", true));
     if (m.version != 1) bad(path, "version", "1", std::to_string(m.version));
     const json& g = req(j, "geometry", path, "");
-    m.configuration = req(g, "configuration", path, "geometry.").get<std::string>();
-    if (m.configuration != "planar")
-        bad(path, "geometry.configuration", "'planar' (the cylindrical converter is not built yet)", "'" + m.configuration + "'");
-    m.filter_z_m = num(req(g, "filter_z_m", path, "geometry."), path, "geometry.filter_z_m", false);
-    m.screen_z_m = num(req(g, "screen_z_m", path, "geometry."), path, "geometry.screen_z_m", false);
-    if (!(m.screen_z_m > m.filter_z_m))
-        bad(path, "geometry.screen_z_m", "beyond filter_z_m = " + std::to_string(m.filter_z_m), std::to_string(m.screen_z_m));
+    m.configuration = str(req(g, "configuration", path, "geometry."), path, "geometry.configuration");
+    if (m.configuration == "planar") {
+        m.filter_z_m = num(req(g, "filter_z_m", path, "geometry."), path, "geometry.filter_z_m", false);
+        m.screen_z_m = num(req(g, "screen_z_m", path, "geometry."), path, "geometry.screen_z_m", false);
+        if (!(m.screen_z_m > m.filter_z_m))
+            bad(path, "geometry.screen_z_m", "beyond filter_z_m = " + std::to_string(m.filter_z_m), std::to_string(m.screen_z_m));
+    } else if (m.configuration == "cylindrical") {
+        m.radius_s_m = num(req(g, "radius_s_m", path, "geometry."), path, "geometry.radius_s_m", true);
+        m.radius_m_m = num(req(g, "radius_m_m", path, "geometry."), path, "geometry.radius_m_m", true);
+        if (!(m.radius_m_m > m.radius_s_m))
+            bad(path, "geometry.radius_m_m", "larger than radius_s_m = " + std::to_string(m.radius_s_m), std::to_string(m.radius_m_m));
+    } else {
+        bad(path, "geometry.configuration", "'planar' or 'cylindrical'", "'" + m.configuration + "'");
+    }
     const json& fl = req(j, "filter", path, "");
     m.filter_degree = int(num(req(fl, "degree", path, "filter."), path, "filter.degree", false));
     if (m.filter_degree < 0 || m.filter_degree > 9) bad(path, "filter.degree", "0…9", std::to_string(m.filter_degree));
     m.filter_spacing_m = arr<double, 2>(req(fl, "spacing_m", path, "filter."), path, "filter.spacing_m", true);
     m.filter_origin_m = arr<double, 2>(req(fl, "origin_m", path, "filter."), path, "filter.origin_m", false);
     m.filter_grid = arr<int, 2>(req(fl, "grid", path, "filter."), path, "filter.grid", true);
+    if (m.configuration == "cylindrical") {
+        if (fl.contains("projection")) m.filter_projection = str(fl["projection"], path, "filter.projection");
+        if (fl.contains("position")) m.filter_position = str(fl["position"], path, "filter.position");
+        if (m.filter_projection != "radial" && m.filter_projection != "perpendicular" && m.filter_projection != "unprojected")
+            bad(path, "filter.projection", "'radial', 'perpendicular' or 'unprojected'", "'" + m.filter_projection + "'");
+        if (m.filter_position != "tangent" && m.filter_position != "inner")
+            bad(path, "filter.position", "'tangent' or 'inner'", "'" + m.filter_position + "'");
+    }
     const json& sc = req(j, "screen", path, "");
     m.screen_size_m = arr<double, 2>(req(sc, "size_m", path, "screen."), path, "screen.size_m", true);
     m.screen_center_m = arr<double, 2>(req(sc, "center_m", path, "screen."), path, "screen.center_m", false);
     m.screen_pixels = arr<int, 2>(req(sc, "pixels", path, "screen."), path, "screen.pixels", true);
-    m.mapping = req(sc, "mapping", path, "screen.").get<std::string>();
-    if (m.mapping != "rectified") bad(path, "screen.mapping", "'rectified'", "'" + m.mapping + "'");
+    m.mapping = str(req(sc, "mapping", path, "screen."), path, "screen.mapping");
+    if (m.mapping == "homography") {
+        m.homography = arr<double, 9>(req(sc, "homography", path, "screen."), path, "screen.homography", false);
+        m.camera_pixels = arr<int, 2>(req(sc, "camera_pixels", path, "screen."), path, "screen.camera_pixels", true);
+        const auto& H = m.homography;
+        const double det = H[0] * (H[4] * H[8] - H[5] * H[7]) - H[1] * (H[3] * H[8] - H[5] * H[6]) + H[2] * (H[3] * H[7] - H[4] * H[6]);
+        if (!(std::fabs(det) > 1e-300)) bad(path, "screen.homography", "an invertible 3x3 matrix", "determinant " + std::to_string(det));
+    } else if (m.mapping != "rectified") {
+        bad(path, "screen.mapping", "'rectified' or 'homography'", "'" + m.mapping + "'");
+    }
     const json& rc = req(j, "reconstruction", path, "");
     m.screen_degree = int(num(req(rc, "degree", path, "reconstruction."), path, "reconstruction.degree", false));
     if (m.screen_degree < 0 || m.screen_degree > 9) bad(path, "reconstruction.degree", "0…9", std::to_string(m.screen_degree));
     m.screen_spacing_m = arr<double, 2>(req(rc, "spacing_m", path, "reconstruction."), path, "reconstruction.spacing_m", true);
     const json& un = req(j, "units", path, "");
-    m.units = req(un, "quantity", path, "units.").get<std::string>();
+    m.units = str(req(un, "quantity", path, "units."), path, "units.quantity");
     if (m.units != "radiometric" && m.units != "photometric")
         bad(path, "units.quantity", "'radiometric' or 'photometric'", "'" + m.units + "'");
     m.calibration = num(req(un, "calibration", path, "units."), path, "units.calibration", true);
@@ -102,7 +130,7 @@ Manifest read_manifest(const std::string& path) {
             bad(path, where + "index", "inside the filter grid " + std::to_string(m.filter_grid[0]) + "x" + std::to_string(m.filter_grid[1]),
                 im[i]["index"].dump());
         if (!seen.insert({e.index[0], e.index[1]}).second) bad(path, where + "index", "each grid index once", "a duplicate " + im[i]["index"].dump());
-        e.file = req(im[i], "file", path, where).get<std::string>();
+        e.file = str(req(im[i], "file", path, where), path, where + "file");
         e.exposure_s = num(req(im[i], "exposure_s", path, where), path, where + "exposure_s", true);
         m.images.push_back(e);
     }
@@ -122,11 +150,22 @@ Manifest read_manifest(const std::string& path) {
 void write_manifest(const std::string& path, const Manifest& m) {
     json j;
     j["version"] = m.version;
-    j["geometry"] = {{"configuration", m.configuration}, {"filter_z_m", m.filter_z_m}, {"screen_z_m", m.screen_z_m}};
+    if (m.configuration == "cylindrical")
+        j["geometry"] = {{"configuration", m.configuration}, {"radius_s_m", m.radius_s_m}, {"radius_m_m", m.radius_m_m}};
+    else
+        j["geometry"] = {{"configuration", m.configuration}, {"filter_z_m", m.filter_z_m}, {"screen_z_m", m.screen_z_m}};
     j["filter"] = {{"degree", m.filter_degree}, {"spacing_m", m.filter_spacing_m},
                    {"origin_m", m.filter_origin_m}, {"grid", m.filter_grid}};
+    if (m.configuration == "cylindrical") {
+        j["filter"]["projection"] = m.filter_projection;
+        j["filter"]["position"] = m.filter_position;
+    }
     j["screen"] = {{"size_m", m.screen_size_m}, {"center_m", m.screen_center_m},
                    {"pixels", m.screen_pixels}, {"mapping", m.mapping}};
+    if (m.mapping == "homography") {
+        j["screen"]["homography"] = m.homography;
+        j["screen"]["camera_pixels"] = m.camera_pixels;
+    }
     j["reconstruction"] = {{"degree", m.screen_degree}, {"spacing_m", m.screen_spacing_m}};
     j["units"] = {{"quantity", m.units}, {"calibration", m.calibration},
                   {"meaning", "pixel * calibration / exposure_s = irradiance in W/m^2 (radiometric) or lx (photometric)"}};

@@ -15,6 +15,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "emit_rays.h"
+#include "rig_images.h"
 
 namespace nearfield {
 
@@ -74,16 +75,6 @@ void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s, 
         // which saturates at 4x the peak): keep the estimate finite anyway.
         px = float(den > 0 ? num / den : s.full_well_e / (gain * *std::min_element(s.exposures_s.begin(), s.exposures_s.end())));
     }
-}
-
-void write_image(const std::string& path, const float* px, int w, int h) {
-    OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"Y"};
-    spec.attribute("compression", "zip");
-    spec.attribute("nearfield.quantity", "irradiance W/m^2");
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px) || !out->close())
-        throw Error("cannot write image: " + (out ? out->geterror() : OIIO::geterror()), path);
 }
 
 }  // namespace
@@ -164,7 +155,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     for (int m = 0; m < gu; ++m)
         for (int n = 0; n < gv; ++n) {
             const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
-            write_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
+            detail::write_rig_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
             man.images.push_back({{m, n}, file, 1.0});
         }
     man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) +

@@ -19,9 +19,17 @@ struct ManifestImage {
 
 struct Manifest {
     int version = 1;
-    std::string configuration = "planar";  ///< "planar" (cylindrical: not yet converted)
-    double filter_z_m = 0.30;              ///< S plane, luminaire frame
-    double screen_z_m = 1.05;              ///< M plane
+    std::string configuration = "planar";  ///< "planar" or "cylindrical"
+    double filter_z_m = 0.30;              ///< planar: S plane, luminaire frame
+    double screen_z_m = 1.05;              ///< planar: M plane
+    /// Cylindrical (report §4.2): S and M are cylinders around the luminaire's y axis, angle
+    /// measured from +z towards +x; the source turns on a rotation stage, so image [m, n]
+    /// sees a planar filter tangent to S and a planar screen tangent to M, both at the angle
+    /// φ_m = u_m / R_S of filter position m (u_m its arc-length centre).
+    double radius_s_m = 0.30;
+    double radius_m_m = 0.90;
+    std::string filter_projection = "radial";  ///< how the slide maps the cylinder's filter onto its plane
+    std::string filter_position = "tangent";   ///< "tangent" or "inner" (report §5.1.3)
     /// Filter (primary basis on S): degree, knot spacing, centre of position (0, 0), grid.
     int filter_degree = 2;
     std::array<double, 2> filter_spacing_m{{0.0455, 0.0455}};
@@ -33,6 +41,11 @@ struct Manifest {
     std::array<double, 2> screen_center_m{{0.0, 0.0}};
     std::array<int, 2> screen_pixels{{960, 840}};
     std::string mapping = "rectified";
+    /// mapping "homography": pixel (x + ½, y + ½, 1) of a camera image of camera_pixels
+    /// maps to (s·w, t·w, w) on the screen plane by this row-major 3×3 matrix; the converter
+    /// resamples each image onto the rectified grid of size/center/pixels above.
+    std::array<double, 9> homography{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    std::array<int, 2> camera_pixels{{0, 0}};
     /// Reconstruction basis on M chosen for the conversion.
     int screen_degree = 2;
     std::array<double, 2> screen_spacing_m{{0.01638, 0.01638}};

@@ -1,0 +1,250 @@
+#include "nearfield/simulator/cylindrical_rig.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "emit_rays.h"
+#include "nearfield/bspline.h"
+#include "nearfield/error.h"
+#include "nearfield/manifest.h"
+#include "nearfield/parallel.h"
+#include "rig_images.h"
+
+namespace nearfield {
+
+namespace {
+
+// The horizontal frame of filter position m at luminaire angle φ: outward normal n (the
+// direction of the tangent point) and tangential direction e (increasing φ).
+struct Frame {
+    double nx, nz, ex, ez;
+};
+Frame frame(double phi) { return {std::sin(phi), std::cos(phi), std::cos(phi), -std::sin(phi)}; }
+
+}  // namespace
+
+double slide_arc(const std::string& projection, double radius_s, double plane_r, double x) {
+    // radial: the cylinder point on the horizontal line from the axis through the slide
+    // point; perpendicular: the cylinder point straight behind it (same tangential offset);
+    // unprojected: the flat slide of the planar rig, arc length = offset.
+    if (projection == "radial") return radius_s * std::atan2(x, plane_r);
+    if (projection == "perpendicular") return std::fabs(x) < radius_s ? radius_s * std::asin(x / radius_s) : HUGE_VAL;
+    if (projection == "unprojected") return x;
+    throw InvalidArgument("projection", "'radial', 'perpendicular' or 'unprojected'", "'" + projection + "'");
+}
+
+namespace {
+
+double plane_distance(const std::string& position, double radius_s, double aperture_rad) {
+    if (position == "tangent") return radius_s;
+    if (position == "inner") return radius_s * std::cos(0.5 * aperture_rad);  // the slide's ends on S
+    throw InvalidArgument("position", "'tangent' or 'inner'", "'" + position + "'");
+}
+
+}  // namespace
+
+CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminaire& lum) {
+    CylindricalRigSettings s;
+    s.preset = name;
+    if (name == "small") {
+        s.pixels = {160, 160};
+        s.rays = 40'000'000;
+    } else if (name == "paper") {
+        // §6: the 136.5 mm filter, 9 × 7 (angle × height) positions, the paper's camera.
+        s.pixels = {960, 840};
+        s.grid = {9, 7};
+        s.rays = 400'000'000;
+    } else {
+        throw InvalidArgument("preset", "'small' or 'paper'", "'" + name + "'");
+    }
+    const double h = s.filter_spacing_m, R = lum.radius();
+    if (s.grid[0] == 0) {
+        // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
+        // axis' arc origin; the basis must be complete there (as the planar rig's grid).
+        const double U = s.radius_s_m * s.half_angle_deg * M_PI / 180 + R;
+        s.grid[0] = int(std::ceil((2 * U + (s.filter_degree - 1) * h) / h)) + 1;
+        // Heights: the planar rig's footprint rule with the screen at R_M.
+        const double V = R + (0.5 * s.screen_size_m[1] + R) * s.radius_s_m / s.radius_m_m;
+        s.grid[1] = int(std::ceil((2 * V + (s.filter_degree - 1) * h) / h)) + 1;
+    }
+    return s;
+}
+
+SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s, const std::string& dir) {
+    ::mkdir(dir.c_str(), 0755);
+    const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
+    if (gu < 1 || gv < 1 || W < 1 || H < 1) throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
+    if (!(s.radius_m_m > s.radius_s_m) || !(s.radius_s_m > lum.radius()))
+        throw InvalidArgument("cylinders", "luminaire radius < R_S < R_M", std::to_string(s.radius_s_m) + ", " + std::to_string(s.radius_m_m));
+    const double h = s.filter_spacing_m, RS = s.radius_s_m, RM = s.radius_m_m;
+    const int p = s.filter_degree;
+    const UniformBSpline fu(p, h, -0.5 * (gu - 1) * h, std::size_t(gu));  // arc length on S
+    const UniformBSpline fv(p, h, -0.5 * (gv - 1) * h, std::size_t(gv));  // height
+    const UniformBSpline slide(p, h, 0.0, 1);                              // one slide, centred at 0
+    const double aperture = (p + 1) * h / RS;
+    const double plane_r = plane_distance(s.position, RS, aperture);
+    slide_arc(s.projection, RS, plane_r, 0.0);  // validates the projection name
+    std::vector<Frame> fr(static_cast<std::size_t>(gu));
+    for (int m = 0; m < gu; ++m) fr[std::size_t(m)] = frame(fu.centre(std::size_t(m)) / RS);
+    const double s0 = -0.5 * s.screen_size_m[0], t1 = 0.5 * s.screen_size_m[1];
+    const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H;
+    const std::size_t image_px = std::size_t(W) * std::size_t(H);
+    const std::uint64_t rays = s.rays ? s.rays : 10'000'000;
+    const double weight = lum.flux() / double(rays) / (dx * dy);
+    const float floor_t = s.slide_range > 0 ? float(1.0 / s.slide_range) : 0.0f;
+    const int threads = thread_count(s.threads);
+    const double half_support = 0.5 * (p + 1) * h;
+
+    std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
+    for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
+    const auto t_start = std::chrono::steady_clock::now();
+    detail::for_each_emitted_ray(lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
+        std::vector<float>& img = acc[std::size_t(t)];
+        const Vec3 o = ray.origin, d = ray.direction;
+        double wv[kMaxDegree + 1];
+        for (int m = 0; m < gu; ++m) {
+            const Frame& f = fr[std::size_t(m)];
+            const double dn = d.x * f.nx + d.z * f.nz, on = o.x * f.nx + o.z * f.nz;
+            if (!(dn > 0) || on >= plane_r) continue;  // not towards this position's slide
+            // The slide: its plane at distance plane_r from the axis, transmittance the
+            // cylinder's filter carried by the projection.
+            const double kf = (plane_r - on) / dn;
+            const double xf = (o.x + kf * d.x) * f.ex + (o.z + kf * d.z) * f.ez, yf = o.y + kf * d.y;
+            const double a = slide_arc(s.projection, RS, plane_r, xf);
+            if (!(std::fabs(a) < half_support)) continue;
+            const double wu = slide.value(0, a);
+            // The screen: the plane tangent to M.
+            const double ks = (RM - on) / dn;
+            const double xs = (o.x + ks * d.x) * f.ex + (o.z + ks * d.z) * f.ez, ys = o.y + ks * d.y;
+            const int ix = int(std::floor((xs - s0) / dx)), iy = int(std::floor((t1 - ys) / dy));
+            if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
+            const std::ptrdiff_t n0 = fv.nonzero(yf, wv);
+            const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
+            for (int j = 0; j <= p; ++j) {
+                const std::ptrdiff_t nn = n0 + j;
+                if (nn < 0 || nn >= gv) continue;
+                const float tr = std::max(float(wu * wv[j]), floor_t);
+                img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
+            }
+        }
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    for (int t = 1; t < threads; ++t)
+        for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];
+
+    Manifest man;
+    man.configuration = "cylindrical";
+    man.radius_s_m = RS;
+    man.radius_m_m = RM;
+    man.filter_projection = s.projection;
+    man.filter_position = s.position;
+    man.filter_degree = p;
+    man.filter_spacing_m = {h, h};
+    man.filter_origin_m = {fu.origin(), fv.origin()};
+    man.filter_grid = {gu, gv};
+    man.screen_size_m = s.screen_size_m;
+    man.screen_center_m = {0, 0};
+    man.screen_pixels = {W, H};
+    man.screen_degree = s.screen_degree;
+    man.screen_spacing_m = {s.screen_spacing_m, s.screen_spacing_m};
+    for (int m = 0; m < gu; ++m)
+        for (int n = 0; n < gv; ++n) {
+            const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
+            detail::write_rig_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
+            man.images.push_back({{m, n}, file, 1.0});
+        }
+    man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) + ",\"seed\":" +
+                         std::to_string(s.seed) + ",\"slide_range\":" + std::to_string(s.slide_range) + ",\"preset\":\"" +
+                         s.preset + "\",\"rig\":\"cylindrical\"}";
+    write_manifest(dir + "/manifest.json", man);
+    SimulationReport rep;
+    rep.rays = rays;
+    rep.seconds = seconds;
+    rep.images = gu * gv;
+    rep.grid = {gu, gv};
+    rep.flux_emitted_w = lum.flux();
+    return rep;
+}
+
+double max_parallax_error(double radius_s, double aperture_rad, int degree, const std::string& projection,
+                          const std::string& position, double source_radius) {
+    // The filter on S: one B-spline of degree p whose support (p+1)h spans the aperture.
+    const double h = aperture_rad * radius_s / (degree + 1);
+    const UniformBSpline f(degree, h, 0.0, 1);
+    const double peak = f.value(0, 0.0);
+    const double plane_r = plane_distance(position, radius_s, aperture_rad);
+    slide_arc(projection, radius_s, plane_r, 0.0);
+    // Rays from source points (polar grid within source_radius) through points of S
+    // within the aperture and a margin (rays through the slide's support whose cylinder
+    // crossing lies just outside the filter count too).
+    const int nr = 40, nb = 96, nc = 400;
+    double worst = 0;
+    for (int ir = 0; ir <= nr; ++ir) {
+        const double r = source_radius * ir / nr * (1 - 1e-9);  // strictly inside S
+        for (int ib = 0; ib < (ir ? nb : 1); ++ib) {
+            const double b = 2 * M_PI * ib / nb;
+            const double x0 = r * std::sin(b), z0 = r * std::cos(b);
+            for (int ic = 0; ic <= nc; ++ic) {
+                const double phi = aperture_rad * (ic / double(nc) - 0.5) * 1.5;
+                const double cx = radius_s * std::sin(phi), cz = radius_s * std::cos(phi);
+                const double dxr = cx - x0, dzr = cz - z0;
+                if (!(dzr > 0) || z0 >= plane_r) continue;  // never reaches the slide's plane
+                const double k = (plane_r - z0) / dzr;
+                const double xp = x0 + k * dxr;
+                const double a_slide = slide_arc(projection, radius_s, plane_r, xp);
+                const double v_true = f.value(0, radius_s * phi);
+                const double v_slide = std::isfinite(a_slide) ? f.value(0, a_slide) : 0.0;
+                worst = std::max(worst, std::fabs(v_true - v_slide) / peak);
+            }
+        }
+    }
+    return worst;
+}
+
+double max_reprojection_error(double radius_s, double distance, double aperture_rad, double source_radius, double pixel_m) {
+    const double RS = radius_s, RM = radius_s + distance;
+    // Horizontal section; the filter centred at φ = 0, the screen the plane z = R_M.
+    // g_plane/g_cyl for the ray from filter point y (on S) to screen point P: the line
+    // meets M at q first; g ∝ cos θ / d² at the receiving surface (the S factor is common).
+    auto ratio = [&](double yx, double yz, double px) {
+        const double dxr = px - yx, dzr = RM - yz;
+        // q: |y + k (P − y)| = R_M, the root in (0, 1].
+        const double a = dxr * dxr + dzr * dzr, b = yx * dxr + yz * dzr, c = yx * yx + yz * yz - RM * RM;
+        const double k = (-b + std::sqrt(b * b - a * c)) / a;
+        const double qx = yx + k * dxr, qz = yz + k * dzr;
+        const double len = std::sqrt(a);
+        const double cos1 = dzr / len, cosm = (dxr * qx + dzr * qz) / (len * RM);
+        const double d1sq = a, dmsq = k * k * a;
+        return (cos1 / d1sq) / (cosm / dmsq);  // g_plane / g_cyl
+    };
+    // The screen's extent: rays from the source (radius source_radius) through the filter.
+    const double half_ap = 0.5 * aperture_rad;
+    double xmax = 0;
+    for (int i = -1; i <= 1; i += 2)
+        for (int j = -1; j <= 1; j += 2) {
+            const double yx = RS * std::sin(i * half_ap), yz = RS * std::cos(i * half_ap);
+            const double sx = j * source_radius;  // source points at the extremes, z = 0
+            const double k = (RM - 0.0) / (yz - 0.0);
+            xmax = std::max(xmax, std::fabs(sx + k * (yx - sx)));
+        }
+    double worst = 0;
+    const int ny = 81, nsub = 5;
+    for (double pc = 0.5 * pixel_m; pc - 0.5 * pixel_m < xmax; pc += pixel_m) {
+        const double lambda = 1.0 / ratio(0.0, RS, pc);  // Eq. 10: exact on the central ray
+        for (int iy = 0; iy < ny; ++iy) {
+            const double phi = aperture_rad * (iy / double(ny - 1) - 0.5);
+            const double yx = RS * std::sin(phi), yz = RS * std::cos(phi);
+            for (int is = 0; is < nsub; ++is) {
+                const double px = pc + pixel_m * (is / double(nsub - 1) - 0.5);
+                worst = std::max(worst, std::fabs(1.0 - lambda * ratio(yx, yz, px)));
+            }
+        }
+    }
+    return worst;
+}
+
+}  // namespace nearfield

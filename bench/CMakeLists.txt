@@ -20,3 +20,7 @@ target_link_libraries(bench_renderer PRIVATE nearfield::renderer nearfield::simu
 target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 nearfield_warnings(bench_renderer)
+
+add_executable(bench_cylinder bench_cylinder.cpp)
+target_link_libraries(bench_cylinder PRIVATE nearfield::simulator)
+nearfield_warnings(bench_cylinder)

@@ -54,7 +54,7 @@ void make_dir(const std::string& d) {
 
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
-                                                   "--full-well", "--read-noise", "--projection", "--position"}),
+                                                   "--full-well", "--read-noise", "--projection", "--position", "--screen"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
     const std::string rig = o.get("--rig", "planar");
@@ -68,13 +68,14 @@ int cmd_simulate(const std::vector<std::string>& args) {
         c.slide_range = o.number("--slide-range", c.slide_range);
         c.projection = o.get("--projection", c.projection);
         c.position = o.get("--position", c.position);
+        c.screen = o.get("--screen", c.screen);
         const std::string out = o.need("--out");
         make_dir(out);
         const auto rep = nearfield::simulate_cylindrical(*lum, c, out);
-        std::printf("simulate: %s, cylindrical rig (R_S %.2f m, R_M %.2f m, %s slide, %s position), preset %s: %d x %d filter "
+        std::printf("simulate: %s, cylindrical rig (R_S %.2f m, R_M %.2f m, %s slide, %s position, %s screen), preset %s: %d x %d filter "
                     "positions (angle x height), %d x %d pixels, %llu rays in %.1f s (%.1f M rays/s)\n",
                     lum->describe_json().c_str(), c.radius_s_m, c.radius_m_m, c.projection.c_str(), c.position.c_str(),
-                    c.preset.c_str(), rep.grid[0], rep.grid[1], c.pixels[0], c.pixels[1], (unsigned long long)rep.rays,
+                    c.screen.c_str(), c.preset.c_str(), rep.grid[0], rep.grid[1], c.pixels[0], c.pixels[1], (unsigned long long)rep.rays,
                     rep.seconds, rep.rays / rep.seconds / 1e6);
         std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
         return 0;

@@ -108,6 +108,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     const UniformBSpline sv(man.filter_degree, man.filter_spacing_m[1], man.filter_origin_m[1], std::size_t(gv));
     const bool cylindrical = man.configuration == "cylindrical";
     const bool resample = cylindrical || man.mapping == "homography";
+    const bool curved_screen = cylindrical && man.screen_shape == "curved";
     // The camera images' size, and where their pixels lie on the screen plane.
     const int CW = man.mapping == "homography" ? man.camera_pixels[0] : man.screen_pixels[0];
     const int CH = man.mapping == "homography" ? man.camera_pixels[1] : man.screen_pixels[1];
@@ -124,8 +125,10 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     Grid grid{man.screen_size_m, man.screen_center_m, man.screen_pixels};
     const double RS = man.radius_s_m, RM = man.radius_m_m;
     if (cylindrical) {
-        const double a_lo = std::atan2(man.screen_center_m[0] - 0.5 * man.screen_size_m[0], RM);
-        const double a_hi = std::atan2(man.screen_center_m[0] + 0.5 * man.screen_size_m[0], RM);
+        const double a_lo = curved_screen ? (man.screen_center_m[0] - 0.5 * man.screen_size_m[0]) / RM
+                                          : std::atan2(man.screen_center_m[0] - 0.5 * man.screen_size_m[0], RM);
+        const double a_hi = curved_screen ? (man.screen_center_m[0] + 0.5 * man.screen_size_m[0]) / RM
+                                          : std::atan2(man.screen_center_m[0] + 0.5 * man.screen_size_m[0], RM);
         const double s_lo = RM * (su.centre(0) / RS + a_lo), s_hi = RM * (su.centre(std::size_t(gu - 1)) / RS + a_hi);
         const int ns = int(std::ceil((s_hi - s_lo) / to_pixel.px));
         grid.pixels = {ns, man.screen_pixels[1]};
@@ -177,7 +180,9 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
             for (int x = 0; x < W; ++x) {
                 const double gs = s_left + (x + 0.5) * px, gt = t_top - (y + 0.5) * py;
                 double ps = gs, pt = gt, lambda = 1.0;
-                if (cylindrical) {
+                if (cylindrical && curved_screen) {
+                    ps = gs - RM * phi;  // the screen is M: arc length from φ_m, height
+                } else if (cylindrical) {
                     const double a = gs / RM;
                     if (std::fabs(a - phi) > 0.5 * M_PI) continue;
                     const double qx = RM * std::sin(a), qz = RM * std::cos(a), qy = gt;

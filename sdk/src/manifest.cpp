@@ -90,8 +90,9 @@ Manifest read_manifest(const std::string& path) {
     if (m.configuration == "cylindrical") {
         if (fl.contains("projection")) m.filter_projection = str(fl["projection"], path, "filter.projection");
         if (fl.contains("position")) m.filter_position = str(fl["position"], path, "filter.position");
-        if (m.filter_projection != "radial" && m.filter_projection != "perpendicular" && m.filter_projection != "unprojected")
-            bad(path, "filter.projection", "'radial', 'perpendicular' or 'unprojected'", "'" + m.filter_projection + "'");
+        if (m.filter_projection != "radial" && m.filter_projection != "perpendicular" && m.filter_projection != "unprojected" &&
+            m.filter_projection != "curved")
+            bad(path, "filter.projection", "'radial', 'perpendicular', 'unprojected' or 'curved'", "'" + m.filter_projection + "'");
         if (m.filter_position != "tangent" && m.filter_position != "inner")
             bad(path, "filter.position", "'tangent' or 'inner'", "'" + m.filter_position + "'");
     }
@@ -99,6 +100,11 @@ Manifest read_manifest(const std::string& path) {
     m.screen_size_m = arr<double, 2>(req(sc, "size_m", path, "screen."), path, "screen.size_m", true);
     m.screen_center_m = arr<double, 2>(req(sc, "center_m", path, "screen."), path, "screen.center_m", false);
     m.screen_pixels = arr<int, 2>(req(sc, "pixels", path, "screen."), path, "screen.pixels", true);
+    if (m.configuration == "cylindrical" && sc.contains("shape")) {
+        m.screen_shape = str(sc["shape"], path, "screen.shape");
+        if (m.screen_shape != "planar" && m.screen_shape != "curved")
+            bad(path, "screen.shape", "'planar' or 'curved'", "'" + m.screen_shape + "'");
+    }
     m.mapping = str(req(sc, "mapping", path, "screen."), path, "screen.mapping");
     if (m.mapping == "homography") {
         m.homography = arr<double, 9>(req(sc, "homography", path, "screen."), path, "screen.homography", false);
@@ -162,6 +168,7 @@ void write_manifest(const std::string& path, const Manifest& m) {
     }
     j["screen"] = {{"size_m", m.screen_size_m}, {"center_m", m.screen_center_m},
                    {"pixels", m.screen_pixels}, {"mapping", m.mapping}};
+    if (m.configuration == "cylindrical") j["screen"]["shape"] = m.screen_shape;
     if (m.mapping == "homography") {
         j["screen"]["homography"] = m.homography;
         j["screen"]["camera_pixels"] = m.camera_pixels;

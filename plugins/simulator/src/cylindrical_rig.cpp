@@ -51,6 +51,10 @@ CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminai
     CylindricalRigSettings s;
     s.preset = name;
     if (name == "small") {
+        // A 90 mm slide (h = 30 mm): with the planar rig's 136.5 mm one the gap S–M of
+        // 0.6 m resolves directions too coarsely for a 3 m wall (disk: 1.19% RMS of the
+        // peak at 3 m with h = 45.5 mm, 0.24% with 30 mm; measured, docs/CYLINDRICAL.md).
+        s.filter_spacing_m = 0.03;
         s.pixels = {160, 160};
         s.rays = 40'000'000;
     } else if (name == "paper") {
@@ -87,7 +91,10 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     const UniformBSpline slide(p, h, 0.0, 1);                              // one slide, centred at 0
     const double aperture = (p + 1) * h / RS;
     const double plane_r = plane_distance(s.position, RS, aperture);
-    slide_arc(s.projection, RS, plane_r, 0.0);  // validates the projection name
+    const bool curved = s.projection == "curved";  // the ideal filter on S itself (Fig. 4)
+    if (s.screen != "planar" && s.screen != "curved") throw InvalidArgument("screen", "'planar' or 'curved'", "'" + s.screen + "'");
+    const bool curved_screen = s.screen == "curved";
+    if (!curved) slide_arc(s.projection, RS, plane_r, 0.0);  // validates the projection name
     std::vector<Frame> fr(static_cast<std::size_t>(gu));
     for (int m = 0; m < gu; ++m) fr[std::size_t(m)] = frame(fu.centre(std::size_t(m)) / RS);
     const double s0 = -0.5 * s.screen_size_m[0], t1 = 0.5 * s.screen_size_m[1];
@@ -111,15 +118,36 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
             const double dn = d.x * f.nx + d.z * f.nz, on = o.x * f.nx + o.z * f.nz;
             if (!(dn > 0) || on >= plane_r) continue;  // not towards this position's slide
             // The slide: its plane at distance plane_r from the axis, transmittance the
-            // cylinder's filter carried by the projection.
-            const double kf = (plane_r - on) / dn;
-            const double xf = (o.x + kf * d.x) * f.ex + (o.z + kf * d.z) * f.ez, yf = o.y + kf * d.y;
-            const double a = slide_arc(s.projection, RS, plane_r, xf);
+            // cylinder's filter carried by the projection; or the curved filter on S, met
+            // where the ray leaves S.
+            double a = 0, yf = 0;
+            if (curved) {
+                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - RS * RS;
+                const double k = (-B + std::sqrt(B * B - A * C)) / A;
+                const double px = o.x + k * d.x, pz = o.z + k * d.z;
+                a = RS * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
+                yf = o.y + k * d.y;
+            } else {
+                const double kf = (plane_r - on) / dn;
+                const double xf = (o.x + kf * d.x) * f.ex + (o.z + kf * d.z) * f.ez;
+                yf = o.y + kf * d.y;
+                a = slide_arc(s.projection, RS, plane_r, xf);
+            }
             if (!(std::fabs(a) < half_support)) continue;
             const double wu = slide.value(0, a);
-            // The screen: the plane tangent to M.
-            const double ks = (RM - on) / dn;
-            const double xs = (o.x + ks * d.x) * f.ex + (o.z + ks * d.z) * f.ez, ys = o.y + ks * d.y;
+            // The screen: the plane tangent to M, or M itself (arc length from φ_m).
+            double xs = 0, ys = 0;
+            if (curved_screen) {
+                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - RM * RM;
+                const double k = (-B + std::sqrt(B * B - A * C)) / A;
+                const double px = o.x + k * d.x, pz = o.z + k * d.z;
+                xs = RM * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
+                ys = o.y + k * d.y;
+            } else {
+                const double ks = (RM - on) / dn;
+                xs = (o.x + ks * d.x) * f.ex + (o.z + ks * d.z) * f.ez;
+                ys = o.y + ks * d.y;
+            }
             const int ix = int(std::floor((xs - s0) / dx)), iy = int(std::floor((t1 - ys) / dy));
             if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
             const std::ptrdiff_t n0 = fv.nonzero(yf, wv);
@@ -146,6 +174,7 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     man.filter_spacing_m = {h, h};
     man.filter_origin_m = {fu.origin(), fv.origin()};
     man.filter_grid = {gu, gv};
+    man.screen_shape = s.screen;
     man.screen_size_m = s.screen_size_m;
     man.screen_center_m = {0, 0};
     man.screen_pixels = {W, H};

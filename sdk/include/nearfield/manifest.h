@@ -30,6 +30,9 @@ struct Manifest {
     double radius_m_m = 0.90;
     std::string filter_projection = "radial";  ///< how the slide maps the cylinder's filter onto its plane
     std::string filter_position = "tangent";   ///< "tangent" or "inner" (report §5.1.3)
+    /// "planar" (tangent to M, reprojected by the converter) or "curved" (the screen is M;
+    /// then size and pixels are in arc length × height around φ_m).
+    std::string screen_shape = "planar";
     /// Filter (primary basis on S): degree, knot spacing, centre of position (0, 0), grid.
     int filter_degree = 2;
     std::array<double, 2> filter_spacing_m{{0.0455, 0.0455}};

@@ -25,12 +25,17 @@ struct CylindricalRigSettings {
     double radius_s_m = 0.30;  ///< S cylinder (the filter)
     double radius_m_m = 0.90;  ///< M cylinder (the screen): D = R_M − R_S = 2 R_S, Table 3's set-up
     int filter_degree = 2;
-    double filter_spacing_m = 0.0455;  ///< arc length and height (support 136.5 mm, as planar)
+    double filter_spacing_m = 0.0455;  ///< arc length and height (support 136.5 mm; "small": 30 mm)
     std::array<int, 2> grid{{0, 0}};   ///< angle × height positions; 0 = cover the footprint
-    /// "radial" (the report's choice), "perpendicular" or "unprojected" (the flat slide).
+    /// "radial" (the report's choice), "perpendicular" or "unprojected" (the flat slide);
+    /// or "curved": the ideal filter on S itself (the report's Fig. 4), no parallax.
     std::string projection = "radial";
     std::string position = "tangent";  ///< or "inner"
-    std::array<double, 2> screen_size_m{{0.8, 0.8}};  ///< planar screen: tangential × height
+    /// "planar": the screen tangent to M (the report's practical set-up, Fig. 5, whose
+    /// images the converter reprojects); "curved": the screen is M itself (Fig. 4), pixels in
+    /// arc length × height, no reprojection needed.
+    std::string screen = "planar";
+    std::array<double, 2> screen_size_m{{0.8, 0.8}};  ///< tangential (or arc) × height
     std::array<int, 2> pixels{{160, 160}};
     int screen_degree = 2;
     double screen_spacing_m = 0.01638;

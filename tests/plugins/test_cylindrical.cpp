@@ -1,0 +1,122 @@
+// The cylindrical rig (report §4.2, §5): its images against the irradiance through the
+// slide computed directly, the error studies' limiting cases, and the whole chain for the
+// Lambertian disk (simulate → reproject and convert → wall quadrature → compare).
+#include <catch2/catch.hpp>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "nearfield/bspline.h"
+#include "nearfield/converter.h"
+#include "nearfield/error.h"
+#include "nearfield/light_field.h"
+#include "nearfield/manifest.h"
+#include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/wall_map.h"
+#include "support/converted.h"
+
+using namespace nearfield;
+
+TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 on the planar screen", "[simulator][cylinder]") {
+    // The isotropic point at the axis: every ray is radial, so the radial slide passes
+    // exactly the cylinder's filter; the irradiance on the screen plane tangent to M at φ_m
+    // is E(P) = I·Φ(R_S·Δφ)·Φ_n(y_slide)·cos θ / |P|², θ to the screen's normal.
+    const auto point = make_point(1.0);
+    CylindricalRigSettings s = cylindrical_preset("small", *point);
+    s.rays = 20'000'000;
+    s.slide_range = 0;
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/cyl-rig-point";
+    const auto rep = simulate_cylindrical(*point, s, dir);
+    REQUIRE(rep.images == s.grid[0] * s.grid[1]);
+    const Manifest man = read_manifest(dir + "/manifest.json");
+    CHECK(man.configuration == "cylindrical");
+    CHECK(man.radius_s_m == 0.30);
+    CHECK(man.radius_m_m == 0.90);
+    const int m = s.grid[0] / 2 + 1, n = s.grid[1] / 2;  // one position off the axis in angle
+    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
+    REQUIRE(in);
+    const int W = in->spec().width, H = in->spec().height;
+    std::vector<float> img(std::size_t(W) * std::size_t(H));
+    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const double h = s.filter_spacing_m, RS = s.radius_s_m, RM = s.radius_m_m;
+    const UniformBSpline fv(2, h, man.filter_origin_m[1], std::size_t(s.grid[1]));
+    const UniformBSpline slide(2, h, 0.0, 1);
+    const double px = s.screen_size_m[0] / W, py = s.screen_size_m[1] / H;
+    int checked = 0;
+    for (auto [bx, by] : {std::pair{80, 80}, std::pair{70, 86}, std::pair{88, 74}, std::pair{76, 76}}) {
+        // Mean over an 8x8 block against the formula at the block's 8x8 pixel centres.
+        double meas = 0, want = 0;
+        for (int y = by; y < by + 8; ++y)
+            for (int x = bx; x < bx + 8; ++x) {
+                meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)];
+                const double xs = -0.5 * s.screen_size_m[0] + (x + 0.5) * px, ys = 0.5 * s.screen_size_m[1] - (y + 0.5) * py;
+                // P in the frame of position m: distance RM along the normal, xs along the tangent.
+                const double r2 = RM * RM + xs * xs + ys * ys, cos_t = RM / std::sqrt(r2);
+                const double dphi = std::atan2(xs, RM);               // the radial line's angle from φ_m
+                const double y_slide = ys * RS / RM;                   // its height where it crosses the slide
+                want += 1.0 * slide.value(0, RS * dphi) * fv.value(n, y_slide) * cos_t / r2;
+            }
+        INFO("block at " << bx << ", " << by << ": simulated " << meas / 64 << ", formula " << want / 64);
+        if (want > 1e-3 * 64) {
+            // 20 M quasi-random rays, ~2,000 per pixel through the slide: 1%; the formula at
+            // pixel centres against pixel means: < 0.1%.
+            CHECK(meas == Approx(want).epsilon(0.02));
+            ++checked;
+        }
+    }
+    CHECK(checked >= 3);
+}
+
+TEST_CASE("cylindrical error studies: limiting cases and the report's orderings", "[simulator][cylinder]") {
+    // A point source on the axis sends radial rays only: the radial slide has no parallax.
+    CHECK(max_parallax_error(0.7, 3 * M_PI / 20, 2, "radial", "tangent", 0.0) < 1e-12);
+    // The flat (un-projected) slide does, even for that source.
+    CHECK(max_parallax_error(0.7, 3 * M_PI / 20, 2, "unprojected", "tangent", 0.0) > 1e-3);
+    // Table 2's orderings (source radius R_S/2): radial < un-projected < perpendicular, the
+    // tangent position better than the inner one; the error falls with the aperture.
+    const double a = 3 * M_PI / 20;
+    const double rad = max_parallax_error(0.7, a, 2, "radial", "tangent", 0.35);
+    const double unp = max_parallax_error(0.7, a, 2, "unprojected", "tangent", 0.35);
+    const double per = max_parallax_error(0.7, a, 2, "perpendicular", "tangent", 0.35);
+    const double inner = max_parallax_error(0.7, a, 2, "radial", "inner", 0.35);
+    CHECK(rad < unp);
+    CHECK(unp < per);
+    CHECK(inner > 2 * rad);
+    CHECK(max_parallax_error(0.7, a / 2, 2, "radial", "tangent", 0.35) < 0.6 * rad);
+    // Measured values (bench_cylinder, docs/CYLINDRICAL.md), kept as regression: a
+    // deterministic grid search, so 1e-6.
+    CHECK(rad == Approx(0.0315328).epsilon(1e-6));
+    // Reprojection: exact on the central ray, so it vanishes with the filter and the pixel;
+    // larger with a wider filter and a shorter throw (Table 3's trends).
+    CHECK(max_reprojection_error(0.7, 1.4, 1e-6, 0.0, 1e-7) < 1e-4);
+    const double orig = max_reprojection_error(0.7, 1.4, M_PI / 20, 0.7 / 8, 0.00125);
+    CHECK(max_reprojection_error(0.7, 0.7, M_PI / 20, 0.7 / 8, 0.00125) > orig);
+    CHECK(max_reprojection_error(0.7, 2.8, M_PI / 20, 0.7 / 8, 0.00125) < orig);
+    CHECK(max_reprojection_error(0.7, 1.4, 3 * M_PI / 20, 0.7 / 8, 0.00125) > 3 * orig);
+    CHECK_THROWS_AS(slide_arc("conical", 0.3, 0.3, 0.0), InvalidArgument);
+}
+
+TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[e2e][cylinder]") {
+    const auto disk = make_disk(0.05, 1.0);
+    ConvertReport rep;
+    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-chain-disk", &rep);
+    REQUIRE_FALSE(lf.planar());
+    // The re-filtered reconstruction reproduces the (reprojected) measurements to round-off.
+    CHECK(rep.roundtrip_residual < 1e-12);
+    for (double D : {1.2, 3.0}) {
+        WallMap w = make_wall(D, 30.0, 41), closed = w;
+        const auto xs = w.xs(), ys = w.ys();
+        w.values = lf.wall_irradiance(D, xs, ys);
+        for (int y = 0; y < w.ny; ++y)
+            for (int x = 0; x < w.nx; ++x)
+                closed.values[std::size_t(y * w.nx + x)] =
+                    disk_irradiance_closed_form(0.05, 1.0, D, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+        const WallError e = compare_walls(w, closed, 14.0);
+        INFO("D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+        // Measured 0.39% and 0.24% (small preset, 30 mm slide); the 1%.
+        CHECK(e.rms_rel_peak < 0.01);
+    }
+}

@@ -169,3 +169,65 @@ TEST_CASE("converter: saturated pixels are counted and reported per image", "[co
     save(dir + "/manifest.json", j);
     CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", dir + "/out2.nfl"), Catch::Contains("field 'units.saturation'"));
 }
+
+TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectified ones", "[converter][homography]") {
+    // The tiny acquisition's rectified images, re-photographed by a tilted camera: camera
+    // pixel (x + ½, y + ½) sees the screen point H·(x + ½, y + ½, 1) (a mild perspective,
+    // 90 x 75 pixels for the 60 x 50 rectified ones). The converter must resample them back.
+    const std::string dir = tiny_acquisition("homography");
+    const std::array<double, 9> H = {0.0135, 0.0006, -0.62, -0.0004, -0.0135, 0.51, 2e-5, -1e-5, 1.0};
+    const int CW = 90, CHh = 75, W = 60, Hh = 50;
+    auto j = load(dir + "/manifest.json");
+    for (auto& im : j["images"]) {
+        const std::string file = im["file"].get<std::string>();
+        auto in = OIIO::ImageInput::open(dir + "/" + file);
+        REQUIRE(in);
+        std::vector<float> rect(std::size_t(W * Hh));
+        REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, rect.data()));
+        in->close();
+        std::vector<float> cam(std::size_t(CW * CHh), 0.0f);
+        for (int y = 0; y < CHh; ++y)
+            for (int x = 0; x < CW; ++x) {
+                const double X = x + 0.5, Y = y + 0.5, w = H[6] * X + H[7] * Y + H[8];
+                const double s = (H[0] * X + H[1] * Y + H[2]) / w, t = (H[3] * X + H[4] * Y + H[5]) / w;
+                // Bilinear in the rectified image (pixel centres; screen 1.2 x 1.0 m centred).
+                const double fx = (s + 0.6) / 0.02 - 0.5, fy = (0.5 - t) / 0.02 - 0.5;
+                const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+                if (x0 < 0 || y0 < 0 || x0 + 1 >= W || y0 + 1 >= Hh) continue;
+                const double ax = fx - x0, ay = fy - y0;
+                auto at = [&](int xx, int yy) { return double(rect[std::size_t(yy * W + xx)]); };
+                cam[std::size_t(y * CW + x)] = float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+                                                     ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1)));
+            }
+        OIIO::ImageSpec spec(CW, CHh, 1, OIIO::TypeDesc::FLOAT);
+        auto out = OIIO::ImageOutput::create(dir + "/cam_" + file);
+        REQUIRE(out);
+        REQUIRE(out->open(dir + "/cam_" + file, spec));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, cam.data()));
+        out->close();
+        im["file"] = "cam_" + file;
+    }
+    j["screen"]["mapping"] = "homography";
+    j["screen"]["homography"] = H;
+    j["screen"]["camera_pixels"] = {CW, CHh};
+    save(dir + "/manifest_cam.json", j);
+    convert_acquisition(dir + "/manifest.json", dir + "/rect.nfl");
+    const auto rep = convert_acquisition(dir + "/manifest_cam.json", dir + "/cam.nfl");
+    CHECK(rep.roundtrip_residual < 1e-12);
+    const LightField a = LightField::load(dir + "/rect.nfl"), b = LightField::load(dir + "/cam.nfl");
+    // Same wall through both: two bilinear resamplings smooth the images by about a pixel
+    // (20 mm here, against a 60 mm M basis), so not round-off: measured 0.47% RMS of the
+    // peak (max 1.7%); tolerance 1.5%.
+    WallMap wa = make_wall(1.5, 14.0, 21), wb = wa;
+    wa.values = a.wall_irradiance(1.5, wa.xs(), wa.ys());
+    wb.values = b.wall_irradiance(1.5, wb.xs(), wb.ys());
+    const WallError e = compare_walls(wb, wa, 12.0);
+    INFO("homography vs rectified: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+    CHECK(e.rms_rel_peak < 0.015);
+    CHECK(b.flux() == Approx(a.flux()).epsilon(0.02));
+    // A singular homography is refused with the field named.
+    j["screen"]["homography"] = {1, 2, 3, 2, 4, 6, 0, 0, 1};
+    save(dir + "/manifest_bad.json", j);
+    CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest_bad.json", dir + "/bad.nfl"),
+                      Catch::Contains("screen.homography") && Catch::Contains("invertible"));
+}

@@ -17,8 +17,10 @@ target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_sdk)
-catch_discover_tests(test_sdk TEST_SPEC "~[large]")
-catch_discover_tests(test_sdk TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+# -w NoTests: a test whose name ctest mangles (a ';' splits it) matches nothing and must
+# fail, not pass silently.
+catch_discover_tests(test_sdk EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
+catch_discover_tests(test_sdk EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
 
 add_executable(test_format
     format/test_nfl_io.cpp
@@ -27,8 +29,8 @@ target_link_libraries(test_format PRIVATE nearfield::format nearfield_test_main)
 target_compile_definitions(test_format PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_format)
-catch_discover_tests(test_format TEST_SPEC "~[large]~[sample]")
-catch_discover_tests(test_format TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+catch_discover_tests(test_format EXTRA_ARGS -w NoTests TEST_SPEC "~[large]~[sample]")
+catch_discover_tests(test_format EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
 
 target_include_directories(nearfield_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(test_plugins plugins/test_simulator.cpp plugins/test_converter.cpp plugins/test_far_field.cpp plugins/test_cylindrical.cpp
@@ -36,7 +38,7 @@ add_executable(test_plugins plugins/test_simulator.cpp plugins/test_converter.cp
 target_link_libraries(test_plugins PRIVATE nearfield::simulator nearfield_test_main OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plugins PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_plugins)
-catch_discover_tests(test_plugins)
+catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests)
 
 # The corrupt corpus generator (scripts/make-corrupt-corpus); not run by ctest.
 add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)
@@ -66,8 +68,8 @@ target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simul
 target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_renderer)
-catch_discover_tests(test_renderer TEST_SPEC "~[large]")
-catch_discover_tests(test_renderer TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
+catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
 
 # render --scene: the light field from the glTF luminaire node; bad scenes give one line.
 add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"

@@ -44,7 +44,7 @@ TEST_CASE("scene: the luminaire node places the light field named in its extras"
     CHECK_FALSE(panel(load_gltf(scene_file("mirror_wall_diffuse.gltf"))).mirror);
 }
 
-TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths", "[renderer][plan][caustic]") {
+TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[renderer][plan][caustic]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-disk");
 
     const Scene with_mirror = load_gltf(scene_file("mirror_wall.gltf"));
@@ -63,10 +63,14 @@ TEST_CASE("plan: a mirror gives a caustic; made diffuse, no specular paths", "[r
     // The caustic: the flux on the wall's strip −0.3 m < x < 0.1 m (where the folded light
     // lands) with the mirror against with the diffuse panel. The mirror sends 80% of what it
     // catches into that strip, the diffuse panel spreads it over its hemisphere.
-    auto strip = [](const std::vector<PhotonRecord>& r) {
+    int wall = -1;
+    for (std::size_t i = 0; i < with_mirror.surfaces.size(); ++i)
+        if (with_mirror.surfaces[i].name.find("wall") != std::string::npos) wall = int(i);
+    REQUIRE(wall >= 0);
+    auto strip = [wall](const std::vector<PhotonRecord>& r) {
         double f = 0;
         for (const auto& p : r)
-            if (p.surface == 0 && p.x > -0.3f && p.x < 0.1f) f += p.power;
+            if (p.surface == wall && p.x > -0.3f && p.x < 0.1f) f += p.power;
         return f;
     };
     const double caustic = strip(r1), spread = strip(r2);

@@ -88,7 +88,7 @@ TEST_CASE("gltf: bad scenes give a clear error", "[renderer][gltf][bad-data]") {
     CHECK_THROWS_WITH(load_gltf(dir + "nan.gltf"), Catch::Contains("mesh 'bad' primitive 0 vertex 2': vertex is not finite"));
 }
 
-TEST_CASE("plan: a lone wall needs direct light only; mirrors bring specular paths; a room interreflects", "[renderer][plan]") {
+TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular paths, a room interreflects", "[renderer][plan]") {
     const RenderPlan wall = analyse_scene(wall_scene(1.2), 6.0);
     CHECK_FALSE(wall.interreflection);
     CHECK_FALSE(wall.specular);

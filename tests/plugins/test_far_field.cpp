@@ -5,10 +5,13 @@
 #include <cmath>
 #include <string>
 
+#include "nearfield/bspline.h"
 #include "nearfield/converter.h"
+#include "nearfield/dual.h"
 #include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
 #include "nearfield/luminance_image.h"
+#include "nearfield/quadrature.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/converted.h"
@@ -31,9 +34,10 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
             const Vec3 d{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
             INFO("theta " << th << " phi " << ph);
             // A point source's light field is a delta on S for every screen point; its B-spline
-            // projection rings, and the intensity at one exact direction is not a quantity
-            // the projection preserves: measured worst 8.3% (the same with 4x the rays, so
-            // not noise). The disk is smoother: measured worst 1.1%.
+            // projection aliases, and the intensity at one exact direction is not a quantity
+            // the projection preserves: measured worst 8.3% at these directions, 13.4% on a
+            // 1° scan (the same with 4x the rays, so not noise; modelled in the next test).
+            // The disk is smoother: measured worst 1.1%.
             CHECK(lp.intensity(d) == Approx(1.0).epsilon(0.10));
             CHECK(ld.intensity(d) == Approx(i0_disk * std::cos(t)).epsilon(0.02));
         }
@@ -71,4 +75,69 @@ TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and conv
     const double d = far_field_distance(lf, 0.02, 0.5, 20.0);
     WARN("far field within 2% RMS of peak beyond " << d << " m");
     CHECK(d > 1.2);
+}
+
+namespace {
+
+// The S projection of a point source behind S, in one dimension: the source's rays cross
+// S at u and M at s = a·u (a = z_M/z_S); with the M axis kept exact, the far-field line
+// integral in the direction of slope c is (1/a)∫ Φ(u)ᵀ G⁻¹ Φ((u + c)/a) du, exactly
+// 1/(a − 1) without the projection. Returns the worst relative deviation over c ∈ [0, 3h]
+// (a full period of the grid's phase), unit spacing.
+double s_projection_aliasing(int p, double a) {
+    const std::size_t N = 60;
+    const UniformBSpline b(p, 1.0, -0.5 * double(N - 1), N);
+    const ExactDual dual(p, 1.0, N);
+    const GaussRule& g = gauss_legendre(p + 3);
+    double worst = 0;
+    for (int ic = 0; ic <= 30; ++ic) {
+        const double c = 0.1 * ic;
+        double I = 0;
+        std::vector<double> phi_y(N);
+        for (int cell = -12; cell < 12; ++cell)
+            for (std::size_t q = 0; q < g.x.size(); ++q) {
+                // Nodes per unit cell of u (the Φ(u) pieces); Φ((u+c)/a) is smooth on them.
+                const double u = cell + 0.5 * (1 + g.x[q]), w = 0.5 * g.w[q];
+                for (std::size_t n = 0; n < N; ++n) phi_y[n] = b.value(std::ptrdiff_t(n), (u + c) / a);
+                dual.apply_blocked(phi_y.data(), 1, 1);  // G⁻¹ Φ(y)
+                double s = 0;
+                for (std::size_t m = 0; m < N; ++m) s += b.value(std::ptrdiff_t(m), u) * phi_y[m];
+                I += w * s / a;
+            }
+        worst = std::max(worst, std::fabs(I * (a - 1) - 1));
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("far field: a point source behind S, its error explained by the S projection", "[far_field][hard]") {
+    // The rig's point source sits 0.30 m behind S, M at 1.05 m: a = 3.5. The projection of its
+    // delta-like light field onto the S basis aliases, scale-free (the same for any h):
+    // modelled per axis 4.4% for p = 2, falling with the degree.
+    const double p2 = s_projection_aliasing(2, 3.5), p3 = s_projection_aliasing(3, 3.5), p5 = s_projection_aliasing(5, 3.5);
+    WARN("S-projection aliasing of a point 0.30 m behind S, per axis: p=2 " << 100 * p2 << "%, p=3 " << 100 * p3
+                                                                            << "%, p=5 " << 100 * p5 << "%");
+    CHECK(p2 == Approx(0.0439).margin(0.003));
+    CHECK(p3 < 0.02);
+    CHECK(p5 < p3);
+    // The converted point source (two axes): its worst intensity error inside 15° lies
+    // between one and two axes' worth of that aliasing — the aliasing accounts for it.
+    const LightField lp = converted(*make_point(1.0), "point");
+    double worst = 0;
+    for (double th = 0; th <= 15.0; th += 1.0)
+        for (double ph : {0.0, 30.0, 45.0, 90.0, 135.0, 200.0, 290.0}) {
+            const double t = th * M_PI / 180, q = ph * M_PI / 180;
+            worst = std::max(worst, std::fabs(lp.intensity({std::sin(t) * std::cos(q), std::sin(t) * std::sin(q), std::cos(t)}) - 1.0));
+        }
+    WARN("converted point source: worst intensity error inside 15 deg (1 deg steps) " << 100 * worst << "%");
+    // Aliasing-dominated: above one axis' worth (all four axes alias the same line-delta;
+    // measured 13.4% at 1° steps, where the 16 directions of the test above see 8.3%).
+    CHECK(worst > p2);
+    CHECK(worst < 0.15);
+    // With the filter closer to the source the model's aliasing vanishes (a = 52.5: S 2 cm
+    // from the source), but then the M axes carry the delta: a rig simulated so gave 4.8%
+    // (7 x 7 positions; 27% with 3 x 3, edge effects). Not kept as a test: it shows the
+    // error moves between the axes, it does not remove it.
+    CHECK(s_projection_aliasing(2, 52.5) < 0.002);
 }

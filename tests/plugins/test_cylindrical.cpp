@@ -120,3 +120,21 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
         CHECK(e.rms_rel_peak < 0.01);
     }
 }
+
+TEST_CASE("chain, cylindrical rig: the headlight converts, its re-filtered reconstruction equals the measurements", "[converter][cylinder]") {
+    // Noise-free round trip (the issue's acceptance): whatever the data, G⁴·L = c to round-off.
+    const auto hl = make_headlight(10.0);
+    CylindricalRigSettings s = cylindrical_preset("small", *hl);
+    s.rays = 4'000'000;
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/cyl-headlight";
+    simulate_cylindrical(*hl, s, dir);
+    const ConvertReport rep = convert_acquisition(dir + "/manifest.json", dir + "/lf.nfl");
+    CHECK(rep.roundtrip_residual < 1e-12);
+    CHECK(rep.images == s.grid[0] * s.grid[1]);
+    // Flux accounted: the converted flux is the part of the 10 W that the screens catch;
+    // the headlight's beam is mostly within ±30°, so most of it.
+    CHECK(rep.flux > 0.3 * 10.0);
+    CHECK(rep.flux < 10.0);
+    const LightField lf = LightField::load(dir + "/lf.nfl");
+    CHECK(lf.flux() == Approx(rep.flux).epsilon(1e-5));  // float32 storage
+}

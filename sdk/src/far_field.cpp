@@ -48,7 +48,10 @@ NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double h
 double far_field_distance(const LightField& lf, double tol, double d_min, double d_max, double half_angle_deg, int channel) {
     if (!(d_min > lf.s_distance()) || !(d_max > d_min))
         throw InvalidArgument("distance range", "z_S < d_min < d_max", std::to_string(d_min) + "…" + std::to_string(d_max));
-    auto bad = [&](double d) { return near_far_discrepancy(lf, d, half_angle_deg, 61, channel).rms_rel_peak > tol; };
+    // 61 x 61 wall pixels (exact formulas, cheap); 31 x 31 for cylindrical files, whose walls
+    // are Gauss–Legendre sums over S (~10^4 radiance evaluations per pixel).
+    const int pixels = lf.planar() ? 61 : 31;
+    auto bad = [&](double d) { return near_far_discrepancy(lf, d, half_angle_deg, pixels, channel).rms_rel_peak > tol; };
     if (!bad(d_min)) return d_min;
     if (bad(d_max)) return d_max;
     double lo = d_min, hi = d_max;

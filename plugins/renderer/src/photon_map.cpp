@@ -143,11 +143,18 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     // Russian roulette with the albedo: survivors keep their power.
                     const double a = m.luminance_albedo();
                     if (rng.uniform() >= a) break;
-                    const double u1 = rng.uniform(), u2 = 2 * M_PI * rng.uniform(), r = std::sqrt(u1);
+                    // Cosine-weighted direction (Malley's method: a uniform point of the unit
+                    // disk lifted to the hemisphere), the disk point by rejection, no trig.
+                    double dx, dy, r2;
+                    do {
+                        dx = 2 * rng.uniform() - 1;
+                        dy = 2 * rng.uniform() - 1;
+                        r2 = dx * dx + dy * dy;
+                    } while (r2 >= 1.0);
                     const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
                     const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
                     const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z, nrm.x * t1.y - nrm.y * t1.x};
-                    d = (r * std::cos(u2)) * t1 + (r * std::sin(u2)) * t2 + std::sqrt(1 - u1) * nrm;
+                    d = dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
                     o = p;
                 }
                 tt += std::chrono::duration<double>(clk::now() - s1).count();

@@ -21,6 +21,9 @@ nearfield_warnings(test_sdk)
 # fail, not pass silently.
 catch_discover_tests(test_sdk EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
 catch_discover_tests(test_sdk EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+# The light field's portable evaluation path (the default one uses AVX2+FMA where present).
+add_test(NAME "light field: the portable (non-AVX2) path passes the same tests" COMMAND test_sdk -w NoTests "[light_field]")
+set_tests_properties("light field: the portable (non-AVX2) path passes the same tests" PROPERTIES ENVIRONMENT NEARFIELD_SCALAR=1)
 
 add_executable(test_format
     format/test_nfl_io.cpp

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
@@ -71,7 +73,8 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
     // so the innermost evaluation loop reads contiguous l.
     const NflCoefficients& co = file.coefficients;
     const std::size_t C = std::size_t(co.channels), W = std::size_t(co.width);
-    m_coef.assign(C, std::vector<float>(m_n[0] * m_n[1] * m_n[2] * m_n[3]));
+    // kPad zero floats after the last coefficient: the AVX2 path reads rows 4 floats wide.
+    m_coef.assign(C, std::vector<float>(m_n[0] * m_n[1] * m_n[2] * m_n[3] + kPad, 0.0f));
     for (std::size_t n = 0; n < m_n[1]; ++n)
         for (std::size_t l = 0; l < m_n[3]; ++l) {
             const std::size_t y = n * m_n[3] + l;
@@ -168,6 +171,49 @@ inline double contract(const float* base, std::size_t sm, std::size_t sn, std::s
     return sum;
 }
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define NEARFIELD_AVX2_CONTRACT 1
+// The same sum on CPUs with AVX2 and FMA (picked at run time): each row of P+1 floats is
+// loaded as 4 (the weights past P are 0; LightField pads its arrays by kPad floats so the
+// last row can be read so), widened to 4 doubles and multiply-added at once, so a row costs
+// two instructions instead of 3(P+1). Double precision throughout, as the scalar path.
+typedef double v4d __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
+typedef int v4i __attribute__((vector_size(16)));
+
+template <int P, bool Abs>
+__attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std::size_t sm, std::size_t sn, std::size_t sk,
+                                                         const double (*w)[P + 1]) noexcept {
+    v4d wl = {0, 0, 0, 0};
+    for (int l = 0; l <= P; ++l) wl[l] = w[3][l];
+    v4d total = {0, 0, 0, 0};
+#pragma GCC unroll 4
+    for (int i = 0; i <= P; ++i)
+#pragma GCC unroll 4
+        for (int j = 0; j <= P; ++j) {
+            const float* rowj = base + std::size_t(i) * sm + std::size_t(j) * sn;
+            v4d acc = {0, 0, 0, 0};
+#pragma GCC unroll 4
+            for (int k = 0; k <= P; ++k) {
+                v4f f;
+                std::memcpy(&f, rowj + std::size_t(k) * sk, sizeof f);
+                if constexpr (Abs) f = (v4f)((v4i)f & 0x7fffffff);
+                acc += w[2][k] * __builtin_convertvector(f, v4d);
+            }
+            total += (w[0][i] * w[1][j]) * acc;
+        }
+    total *= wl;
+    return (total[0] + total[1]) + (total[2] + total[3]);
+}
+
+// NEARFIELD_SCALAR=1 in the environment forces the portable path (the tests run both).
+bool cpu_has_avx2_fma() noexcept {
+    static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+                            !(std::getenv("NEARFIELD_SCALAR") && std::string(std::getenv("NEARFIELD_SCALAR")) == "1");
+    return yes;
+}
+#endif
+
 }  // namespace
 
 template <int P, bool Abs>
@@ -186,7 +232,11 @@ bool LightField::evaluate_interior(const double coord[4], double inv_g, int chan
     const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
     const float* base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm + std::size_t(first[1]) * sn +
                         std::size_t(first[2]) * sk + std::size_t(first[3]);
+#ifdef NEARFIELD_AVX2_CONTRACT
+    const double sum = cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w) : contract<P, Abs>(base, sm, sn, sk, w);
+#else
     const double sum = contract<P, Abs>(base, sm, sn, sk, w);
+#endif
     out = sum * inv_g;
     return true;
 }
@@ -288,12 +338,15 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
 }
 
 void LightField::radiance(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
+    // One call per ray. (Grouping the rays by the S cell they cross, for the cache, was
+    // measured slower: 12.8 against 15.4 M/s at p = 2 for random rays, bench_runtime.)
     for (std::size_t i = 0; i < n; ++i) out[i] = radiance(rays[i], channel);
 }
 
 double LightField::flux(int channel) const noexcept {
     double s = 0.0;
-    for (float v : m_coef[std::size_t(channel)]) s += v;
+    const std::vector<float>& co = m_coef[std::size_t(channel)];
+    for (std::size_t i = 0; i + kPad < co.size(); ++i) s += co[i];
     return s * m_basis[0].spacing() * m_basis[1].spacing() * m_basis[2].spacing() * m_basis[3].spacing();
 }
 

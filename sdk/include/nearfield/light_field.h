@@ -135,7 +135,8 @@ private:
     int m_common_degree = -1;  // the degree of all four axes if equal, else −1
     double m_origin[4] = {0, 0, 0, 0}, m_inv_spacing[4] = {1, 1, 1, 1};
     std::array<std::size_t, 4> m_n{};
-    std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l]
+    static constexpr std::size_t kPad = 4;
+    std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l], then kPad zeros
 };
 
 }  // namespace nearfield

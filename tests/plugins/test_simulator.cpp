@@ -91,6 +91,47 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
     }
 }
 
+TEST_CASE("rig: simulated point-source images equal I * slide * cos / r^2", "[simulator][rig]") {
+    // An isotropic point at the origin: the ray to screen point P = (X, Y, z_M) crosses S at
+    // (X, Y)·z_S/z_M, so E(P) = I·Φ_m(u)Φ_n(v)·cos θ / |P|² with an ideal slide.
+    const auto point = make_point(1.0);
+    PlanarRigSettings s = planar_preset("small", *point);
+    s.rays = 20'000'000;
+    s.slide_range = 0;
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/rig-point";
+    simulate_planar(*point, s, dir);
+    const Manifest man = read_manifest(dir + "/manifest.json");
+    const int m = s.grid[0] / 2 + 1, n = s.grid[1] / 2 - 1;
+    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
+    REQUIRE(in);
+    const int W = in->spec().width, H = in->spec().height;
+    std::vector<float> img(std::size_t(W) * std::size_t(H));
+    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
+    const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
+    const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H, k = s.filter_z_m / s.screen_z_m;
+    int checked = 0;
+    // Blocks of 8x8 pixels across the slide's footprint on the screen.
+    for (int bx = 0; bx + 8 <= W; bx += 8)
+        for (int by = 0; by + 8 <= H; by += 8) {
+            double meas = 0, want = 0;
+            for (int y = by; y < by + 8; ++y)
+                for (int x = bx; x < bx + 8; ++x) {
+                    meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)];
+                    const double X = -0.5 * s.screen_size_m[0] + (x + 0.5) * dx, Y = 0.5 * s.screen_size_m[1] - (y + 0.5) * dy;
+                    const double r2 = X * X + Y * Y + s.screen_z_m * s.screen_z_m;
+                    want += fu.value(m, k * X) * fv.value(n, k * Y) * (s.screen_z_m / std::sqrt(r2)) / r2;
+                }
+            if (want < 0.3 * 64 * 0.75 * 0.75 / (s.screen_z_m * s.screen_z_m)) continue;  // the slide's bright part only
+            INFO("block " << bx << ", " << by << ": simulated " << meas / 64 << ", formula " << want / 64);
+            // ~10^4 quasi-random rays per block: 1%; the formula at pixel centres against
+            // pixel means: < 0.1%. Tolerance 2%.
+            CHECK(meas == Approx(want).epsilon(0.02));
+            ++checked;
+        }
+    CHECK(checked >= 10);
+}
+
 TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the near-field effect)", "[simulator][headlight]") {
     const auto hl = make_headlight(10.0);
     // Two independent traced estimates at 120 cm measure the noise floor of the comparison.

@@ -18,6 +18,8 @@
 #include "nearfield/wall_map.h"
 #include "support/converted.h"
 
+#include "support/rig_image.h"
+
 using namespace nearfield;
 
 TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 on the planar screen", "[simulator][cylinder]") {
@@ -36,11 +38,9 @@ TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 
     CHECK(man.radius_s_m == 0.30);
     CHECK(man.radius_m_m == 0.90);
     const int m = s.grid[0] / 2 + 1, n = s.grid[1] / 2;  // one position off the axis in angle
-    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
-    REQUIRE(in);
-    const int W = in->spec().width, H = in->spec().height;
-    std::vector<float> img(std::size_t(W) * std::size_t(H));
-    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const nearfield_test::RigImage ri = nearfield_test::read_rig_image(dir, m, n);
+    const int W = ri.width, H = ri.height;
+    const std::vector<float>& img = ri.pixels;
     const double h = s.filter_spacing_m, RS = s.radius_s_m, RM = s.radius_m_m;
     const UniformBSpline fv(2, h, man.filter_origin_m[1], std::size_t(s.grid[1]));
     const UniformBSpline slide(2, h, 0.0, 1);

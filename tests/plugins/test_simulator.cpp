@@ -13,6 +13,8 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 
+#include "support/rig_image.h"
+
 using namespace nearfield;
 
 TEST_CASE("disk: direct ground truth matches the closed form of DESIGN §6", "[simulator]") {
@@ -45,11 +47,9 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
     const Manifest man = read_manifest(dir + "/manifest.json");
     // Filter position in the middle, blocks of 8x8 pixels around three screen points.
     const int m = s.grid[0] / 2, n = s.grid[1] / 2;
-    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
-    REQUIRE(in);
-    const int W = in->spec().width, H = in->spec().height;
-    std::vector<float> img(std::size_t(W) * std::size_t(H));
-    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const nearfield_test::RigImage ri = nearfield_test::read_rig_image(dir, m, n);
+    const int W = ri.width, H = ri.height;
+    const std::vector<float>& img = ri.pixels;
     const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
     const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
     const double dx = 1.2 / W, dy = 1.0 / H;
@@ -102,11 +102,9 @@ TEST_CASE("rig: simulated point-source images equal I * slide * cos / r^2", "[si
     simulate_planar(*point, s, dir);
     const Manifest man = read_manifest(dir + "/manifest.json");
     const int m = s.grid[0] / 2 + 1, n = s.grid[1] / 2 - 1;
-    auto in = OIIO::ImageInput::open(dir + "/img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr");
-    REQUIRE(in);
-    const int W = in->spec().width, H = in->spec().height;
-    std::vector<float> img(std::size_t(W) * std::size_t(H));
-    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()));
+    const nearfield_test::RigImage ri = nearfield_test::read_rig_image(dir, m, n);
+    const int W = ri.width, H = ri.height;
+    const std::vector<float>& img = ri.pixels;
     const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
     const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
     const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H, k = s.filter_z_m / s.screen_z_m;

@@ -117,37 +117,37 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
             const Frame& f = fr[std::size_t(m)];
             const double dn = d.x * f.nx + d.z * f.nz, on = o.x * f.nx + o.z * f.nz;
             if (!(dn > 0) || on >= plane_r) continue;  // not towards this position's slide
-            // The slide: its plane at distance plane_r from the axis, transmittance the
-            // cylinder's filter carried by the projection; or the curved filter on S, met
-            // where the ray leaves S.
-            double a = 0, yf = 0;
-            if (curved) {
-                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - RS * RS;
+            // Where the ray meets the plane at distance r from the axis (offset along the
+            // tangent, height), and where it leaves the cylinder of radius R (arc length from
+            // φ_m, height).
+            auto on_plane = [&](double r, double& x, double& y) {
+                const double k = (r - on) / dn;
+                x = (o.x + k * d.x) * f.ex + (o.z + k * d.z) * f.ez;
+                y = o.y + k * d.y;
+            };
+            auto on_cylinder = [&](double R, double& arc, double& y) {
+                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - R * R;
                 const double k = (-B + std::sqrt(B * B - A * C)) / A;
                 const double px = o.x + k * d.x, pz = o.z + k * d.z;
-                a = RS * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
-                yf = o.y + k * d.y;
+                arc = R * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
+                y = o.y + k * d.y;
+            };
+            // The slide: its plane at distance plane_r from the axis, transmittance the
+            // cylinder's filter carried by the projection; or the curved filter on S.
+            double a = 0, yf = 0;
+            if (curved) {
+                on_cylinder(RS, a, yf);
             } else {
-                const double kf = (plane_r - on) / dn;
-                const double xf = (o.x + kf * d.x) * f.ex + (o.z + kf * d.z) * f.ez;
-                yf = o.y + kf * d.y;
+                double xf = 0;
+                on_plane(plane_r, xf, yf);
                 a = slide_arc(s.projection, RS, plane_r, xf);
             }
             if (!(std::fabs(a) < half_support)) continue;
             const double wu = slide.value(0, a);
-            // The screen: the plane tangent to M, or M itself (arc length from φ_m).
+            // The screen: the plane tangent to M, or M itself.
             double xs = 0, ys = 0;
-            if (curved_screen) {
-                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - RM * RM;
-                const double k = (-B + std::sqrt(B * B - A * C)) / A;
-                const double px = o.x + k * d.x, pz = o.z + k * d.z;
-                xs = RM * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
-                ys = o.y + k * d.y;
-            } else {
-                const double ks = (RM - on) / dn;
-                xs = (o.x + ks * d.x) * f.ex + (o.z + ks * d.z) * f.ez;
-                ys = o.y + ks * d.y;
-            }
+            if (curved_screen) on_cylinder(RM, xs, ys);
+            else on_plane(RM, xs, ys);
             const int ix = int(std::floor((xs - s0) / dx)), iy = int(std::floor((t1 - ys) / dy));
             if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
             const std::ptrdiff_t n0 = fv.nonzero(yf, wv);

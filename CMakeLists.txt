@@ -40,6 +40,11 @@ add_subdirectory(format)
 add_subdirectory(sdk)
 add_subdirectory(plugins)
 add_subdirectory(cli)
+# Python bindings (not under the sanitizers: the interpreter is not instrumented).
+option(NEARFIELD_BUILD_PYTHON "Build the Python bindings in python/" ON)
+if(NEARFIELD_BUILD_PYTHON AND NOT NEARFIELD_SANITIZE AND NOT NEARFIELD_FUZZ)
+    add_subdirectory(python)
+endif()
 
 if(NEARFIELD_BUILD_TESTS)
     enable_testing()

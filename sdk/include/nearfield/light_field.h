@@ -41,6 +41,10 @@ public:
     const UniformBSpline& basis(int a) const { return m_basis.at(std::size_t(a)); }
     int channels() const noexcept { return int(m_header.channels.size()); }
 
+    /// The coefficients of channel c, [m][n][k][l] contiguous (count(0)…count(3)), the
+    /// buffer the runtime evaluates from; valid while this LightField lives.
+    const float* coefficient_data(int c = 0) const { return m_coef.at(std::size_t(c)).data(); }
+
     /// Coefficient L_mnkl of channel c (W·m⁻⁴ or lm·m⁻⁴).
     float coefficient(int m, int n, int k, int l, int c = 0) const {
         return m_coef[std::size_t(c)][index(m, n, k, l)];

@@ -1,0 +1,20 @@
+# The Python bindings: the extension module nearfield._nearfield, built into
+# build/python/nearfield/ beside which python/nearfield/ (the package) finds it.
+# Debian's pybind11 needs FindPython told explicitly (BUILD-NOTES.md); the interpreter is
+# the project's venv when scripts/install-deps made one, so the module matches its Python.
+if(NOT Python_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    set(Python_EXECUTABLE ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+endif()
+find_package(Python 3 COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG)
+if(NOT Python_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "nearfield: Python bindings not built (Python development files or pybind11 not found)")
+    return()
+endif()
+pybind11_add_module(nearfield_python MODULE src/module.cpp)
+set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/nearfield)
+target_link_libraries(nearfield_python PRIVATE nearfield::sdk nearfield::simulator)
+target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
+nearfield_warnings(nearfield_python)

@@ -1,0 +1,289 @@
+// The Python bindings: nearfield._nearfield, re-exported by the package nearfield. Each
+// function calls the library (no step is implemented here); arrays are numpy, and the
+// coefficients are a read-only view of the runtime's own buffer, not a copy.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nearfield/converter.h"
+#include "nearfield/emission.h"
+#include "nearfield/error.h"
+#include "nearfield/format/nfl_io.h"
+#include "nearfield/light_field.h"
+#include "nearfield/rng.h"
+#include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/planar_rig.h"
+
+namespace py = pybind11;
+using namespace nearfield;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// An (N, 3) array as Vec3s, with the name of the argument in the error.
+std::vector<Vec3> vectors(const Array& a, const char* name) {
+    if (a.ndim() != 2 || a.shape(1) != 3)
+        throw InvalidArgument(name, "an array of shape (N, 3)", "ndim " + std::to_string(a.ndim()));
+    std::vector<Vec3> v(std::size_t(a.shape(0)));
+    auto r = a.unchecked<2>();
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) v[std::size_t(i)] = {r(i, 0), r(i, 1), r(i, 2)};
+    return v;
+}
+
+// A new C-contiguous double array. (pybind11 2.10's array_t(count) can leave the stride 0,
+// which numpy then reads as one value repeated: measured; shapes and strides are explicit.)
+py::array_t<double> new_array(std::vector<py::ssize_t> shape) {
+    std::vector<py::ssize_t> strides(shape.size(), py::ssize_t(sizeof(double)));
+    for (std::size_t a = shape.size(); a-- > 1;) strides[a - 1] = strides[a] * shape[a];
+    return py::array_t<double>(shape, strides);
+}
+
+std::vector<double> values(const Array& a, const char* name) {
+    if (a.ndim() != 1) throw InvalidArgument(name, "a 1-D array", "ndim " + std::to_string(a.ndim()));
+    return std::vector<double>(a.data(), a.data() + a.shape(0));
+}
+
+py::dict basis_dict(const BasisInfo& b) {
+    py::dict d;
+    d["degree"] = b.degree;
+    d["spacing_m"] = py::make_tuple(b.spacing_m[0], b.spacing_m[1]);
+    d["origin_m"] = py::make_tuple(b.origin_m[0], b.origin_m[1]);
+    d["count"] = py::make_tuple(b.count[0], b.count[1]);
+    return d;
+}
+
+py::dict header_dict(const NflHeader& h) {
+    py::dict d;
+    d["format_version"] = h.version;
+    d["configuration"] = std::string(to_string(h.configuration));
+    d["channels"] = h.channels;
+    d["units"] = std::string(to_string(h.units));
+    d["flux"] = h.flux;
+    d["basis_s"] = basis_dict(h.basis_s);
+    d["basis_m"] = basis_dict(h.basis_m);
+    if (h.configuration == Configuration::Planar) {
+        d["plane_s_z_m"] = h.planar.s_z_m;
+        d["plane_m_z_m"] = h.planar.m_z_m;
+    } else {
+        d["radius_s_m"] = h.cylindrical.radius_s_m;
+        d["radius_m_m"] = h.cylindrical.radius_m_m;
+    }
+    d["dual_method"] = h.provenance.dual_method;
+    d["checksum"] = h.checksum;
+    return d;
+}
+
+std::unique_ptr<Luminaire> luminaire(const std::string& kind, double size, double strength) {
+    if (kind == "disk") return make_disk(size > 0 ? size : 0.05, strength > 0 ? strength : 1.0);
+    if (kind == "point") return make_point(strength > 0 ? strength : 1.0);
+    if (kind == "headlight") return make_headlight(strength > 0 ? strength : 10.0);
+    throw InvalidArgument("luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_nearfield, m) {
+    m.doc() = "nearfield: measured near-field light sources (B-spline light fields, .nfl files)";
+    static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const InvalidArgument& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        } catch (const Error& e) {
+            error(e.what());
+        }
+    });
+
+    py::class_<LightField>(m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
+        .def(py::init([](const std::string& path) {
+                 py::gil_scoped_release release;
+                 return std::make_unique<LightField>(read_nfl(path));
+             }),
+             py::arg("path"), "Read and validate a .nfl file (raises nearfield.Error naming the problem).")
+        .def_property_readonly("header", [](const LightField& lf) { return header_dict(lf.header()); })
+        .def_property_readonly("configuration", [](const LightField& lf) { return std::string(to_string(lf.header().configuration)); })
+        .def_property_readonly("channels", [](const LightField& lf) { return lf.header().channels; })
+        .def_property_readonly("counts", [](const LightField& lf) {
+            return py::make_tuple(lf.basis(0).count(), lf.basis(1).count(), lf.basis(2).count(), lf.basis(3).count());
+        })
+        .def(
+            "coefficients",
+            [](py::object self, int channel) {
+                const LightField& lf = self.cast<const LightField&>();
+                if (channel < 0 || channel >= lf.channels())
+                    throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1), std::to_string(channel));
+                const std::vector<py::ssize_t> shape = {py::ssize_t(lf.basis(0).count()), py::ssize_t(lf.basis(1).count()),
+                                                        py::ssize_t(lf.basis(2).count()), py::ssize_t(lf.basis(3).count())};
+                std::vector<py::ssize_t> strides(4, py::ssize_t(sizeof(float)));
+                for (int a = 2; a >= 0; --a) strides[std::size_t(a)] = strides[std::size_t(a + 1)] * shape[std::size_t(a + 1)];
+                // The runtime's buffer itself; `self` is the array's base, so it lives as
+                // long as the array; read-only, since the runtime's flux tables depend on it.
+                py::array a(py::dtype::of<float>(), shape, strides, lf.coefficient_data(channel), self);
+                a.attr("setflags")(py::arg("write") = false);
+                return a;
+            },
+            py::arg("channel") = 0,
+            "The coefficients L[m, n, k, l] of a channel (float32, W·m⁻⁴ or lm·m⁻⁴): a read-only view, no copy.")
+        .def("flux", &LightField::flux, py::arg("channel") = 0, "Σ coefficients · h⁴ (W or lm).")
+        .def(
+            "radiance",
+            [](const LightField& lf, const Array& origins, const Array& directions, int channel) {
+                const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
+                if (o.size() != d.size())
+                    throw InvalidArgument("directions", std::to_string(o.size()) + " rows, as origins", std::to_string(d.size()));
+                py::array_t<double> out = new_array({py::ssize_t(o.size())});
+                double* p = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    std::vector<Ray> rays(o.size());
+                    for (std::size_t i = 0; i < o.size(); ++i) rays[i] = {o[i], d[i]};
+                    lf.radiance(rays.data(), rays.size(), p, channel);
+                }
+                return out;
+            },
+            py::arg("origins"), py::arg("directions"), py::arg("channel") = 0,
+            "Radiance (W·m⁻²·sr⁻¹ or cd·m⁻²) along N rays given as (N, 3) origins and directions; 0 outside the measured set.")
+        .def(
+            "wall_irradiance",
+            [](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
+                const auto x = values(xs, "xs"), y = values(ys, "ys");
+                std::vector<double> v;
+                {
+                    py::gil_scoped_release release;
+                    v = lf.wall_irradiance(distance, x, y, channel);
+                }
+                py::array_t<double> out = new_array({py::ssize_t(y.size()), py::ssize_t(x.size())});
+                std::copy(v.begin(), v.end(), out.mutable_data());
+                return out;
+            },
+            py::arg("distance"), py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
+            "Irradiance on the wall z = distance at the points (x, y): an array (len(ys), len(xs)).")
+        .def(
+            "far_field_wall",
+            [](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
+                const auto x = values(xs, "xs"), y = values(ys, "ys");
+                std::vector<double> v;
+                {
+                    py::gil_scoped_release release;
+                    v = lf.far_field_wall(distance, x, y, channel);
+                }
+                py::array_t<double> out = new_array({py::ssize_t(y.size()), py::ssize_t(x.size())});
+                std::copy(v.begin(), v.end(), out.mutable_data());
+                return out;
+            },
+            py::arg("distance"), py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
+            "The same wall lit by the file's far-field point source.")
+        .def(
+            "intensity",
+            [](const LightField& lf, const Array& directions, int channel) {
+                const auto d = vectors(directions, "directions");
+                py::array_t<double> out = new_array({py::ssize_t(d.size())});
+                double* p = out.mutable_data();
+                py::gil_scoped_release release;
+                for (std::size_t i = 0; i < d.size(); ++i) p[i] = lf.intensity(d[i], channel);
+                return out;
+            },
+            py::arg("directions"), py::arg("channel") = 0, "Far-field intensity (W/sr or cd) in N directions (N, 3).")
+        .def(
+            "sample_photons",
+            [](const LightField& lf, std::size_t n, std::uint64_t seed) {
+                py::array_t<double> origins = new_array({py::ssize_t(n), 3}), dirs = new_array({py::ssize_t(n), 3});
+                py::array_t<double> power = new_array({py::ssize_t(n)});
+                double *o = origins.mutable_data(), *d = dirs.mutable_data(), *w = power.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    const EmissionSampler es(lf);
+                    Rng rng(seed);
+                    for (std::size_t i = 0; i < n; ++i) {
+                        const Photon ph = es.sample(rng);
+                        o[3 * i] = ph.origin.x, o[3 * i + 1] = ph.origin.y, o[3 * i + 2] = ph.origin.z;
+                        d[3 * i] = ph.direction.x, d[3 * i + 1] = ph.direction.y, d[3 * i + 2] = ph.direction.z;
+                        w[i] = ph.power;
+                    }
+                }
+                return py::make_tuple(origins, dirs, power);
+            },
+            py::arg("n"), py::arg("seed") = 1,
+            "n signed photons (origins (n, 3), unit directions (n, 3), power (n,) in W): their mean power is the flux.");
+
+    m.def(
+        "read_header",
+        [](const std::string& path) { return header_dict(read_nfl_header(path)); }, py::arg("path"),
+        "The header of a .nfl file as a dict (no coefficients read).");
+    m.def(
+        "convert",
+        [](const std::string& manifest, const std::string& out, const std::string& dual, int threads) {
+            ConvertOptions opt;
+            opt.dual = dual;
+            opt.threads = threads;
+            ConvertReport r;
+            {
+                py::gil_scoped_release release;
+                r = convert_acquisition(manifest, out, opt);
+            }
+            py::dict d;
+            d["images"] = r.images;
+            d["counts"] = py::make_tuple(r.counts[0], r.counts[1], r.counts[2], r.counts[3]);
+            d["seconds"] = r.seconds;
+            d["flux"] = r.flux;
+            d["negative_fraction"] = r.negative_fraction;
+            d["border_energy_fraction"] = r.border_energy_fraction;
+            d["roundtrip_residual"] = r.roundtrip_residual;
+            d["warnings"] = r.warnings;
+            return d;
+        },
+        py::arg("manifest"), py::arg("out"), py::arg("dual") = "exact", py::arg("threads") = 0,
+        "Convert an acquisition (manifest.json and its images) to a .nfl file; returns the report.");
+    m.def(
+        "simulate",
+        [](const std::string& kind, const std::string& out, const std::string& rig, const std::string& preset,
+           std::uint64_t rays, std::uint64_t seed, double size, double strength) {
+            const auto lum = luminaire(kind, size, strength);
+            SimulationReport r;
+            if (rig == "planar") {
+                PlanarRigSettings s = planar_preset(preset, *lum);
+                if (rays) s.rays = rays;
+                s.seed = seed;
+                py::gil_scoped_release release;
+                r = simulate_planar(*lum, s, out);
+            } else if (rig == "cylindrical") {
+                CylindricalRigSettings s = cylindrical_preset(preset, *lum);
+                if (rays) s.rays = rays;
+                s.seed = seed;
+                py::gil_scoped_release release;
+                r = simulate_cylindrical(*lum, s, out);
+            } else {
+                throw InvalidArgument("rig", "'planar' or 'cylindrical'", "'" + rig + "'");
+            }
+            py::dict d;
+            d["rays"] = r.rays;
+            d["seconds"] = r.seconds;
+            d["images"] = r.images;
+            d["grid"] = py::make_tuple(r.grid[0], r.grid[1]);
+            d["flux_emitted"] = r.flux_emitted_w;
+            d["manifest"] = out + "/manifest.json";
+            return d;
+        },
+        py::arg("luminaire"), py::arg("out"), py::arg("rig") = "planar", py::arg("preset") = "small", py::arg("rays") = 0,
+        py::arg("seed") = 1, py::arg("size") = 0.0, py::arg("strength") = 0.0,
+        "Simulate the virtual acquisition of a synthetic luminaire ('disk': size = radius m, strength = radiance; "
+        "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/.");
+    m.def(
+        "disk_irradiance",
+        [](double radius, double radiance, double distance, const Array& rho) {
+            const auto r = values(rho, "rho");
+            py::array_t<double> out = new_array({py::ssize_t(r.size())});
+            for (std::size_t i = 0; i < r.size(); ++i) out.mutable_data()[i] = disk_irradiance_closed_form(radius, radiance, distance, r[i]);
+            return out;
+        },
+        py::arg("radius"), py::arg("radiance"), py::arg("distance"), py::arg("rho"),
+        "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial offsets rho (DESIGN §6).");
+    m.attr("__version__") = NEARFIELD_VERSION_STRING;
+}

@@ -1,0 +1,123 @@
+"""The Python bindings: the chain from simulation to walls, numpy views that share the
+runtime's buffer, and errors that name the problem. Each test states its tolerance."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import nearfield as nf
+
+
+@pytest.fixture(scope="module")
+def disk(tmp_path_factory):
+    """The Lambertian disk (r = 5 cm, L = 1) through the small planar rig (4·10^7 rays, as
+    the C++ chain test), converted."""
+    d = tmp_path_factory.mktemp("disk")
+    sim = nf.simulate("disk", str(d / "acq"), rays=40_000_000)
+    rep = nf.convert(sim["manifest"], str(d / "disk.nfl"))
+    return nf.LightField(str(d / "disk.nfl")), rep, d
+
+
+def test_convert_report(disk):
+    lf, rep, _ = disk
+    # Exact dual: the re-filtered reconstruction equals the measurements to round-off.
+    assert rep["roundtrip_residual"] < 1e-12
+    assert rep["counts"] == lf.counts
+    assert lf.configuration == "planar"
+    assert lf.channels == ["Y"]
+
+
+def test_coefficients_are_a_view_of_the_runtime_buffer(disk):
+    lf, rep, _ = disk
+    c = lf.coefficients()
+    assert c.dtype == np.float32
+    assert c.shape == lf.counts
+    assert not c.flags.writeable
+    assert c.base is lf  # the array keeps the light field alive, no copy was made
+    # Two calls give the same memory.
+    assert np.shares_memory(c, lf.coefficients())
+    # Flux = Σ L · hS,u hS,v hM,s hM,t (float32 coefficients summed in double: 1e-6).
+    h = lf.header
+    h4 = h["basis_s"]["spacing_m"][0] * h["basis_s"]["spacing_m"][1] * h["basis_m"]["spacing_m"][0] * h["basis_m"]["spacing_m"][1]
+    assert float(c.astype(np.float64).sum()) * h4 == pytest.approx(lf.flux(), rel=1e-6)
+    assert lf.flux() == pytest.approx(rep["flux"], rel=1e-6)
+
+
+def test_walls_against_the_closed_form(disk):
+    lf, _, _ = disk
+    # DESIGN §6: the disk's wall irradiance at 1.2 m within 1% RMS of the peak inside ±14°
+    # (the issue's figure; the C++ chain test measures 0.55% with the same 4·10^7 rays).
+    D = 1.2
+    half = D * math.tan(math.radians(14))
+    xs = np.linspace(-half / math.sqrt(2), half / math.sqrt(2), 21)
+    E = lf.wall_irradiance(D, xs, xs)
+    assert E.shape == (21, 21)
+    rho = np.hypot(*np.meshgrid(xs, xs))
+    ref = nf.disk_irradiance(0.05, 1.0, D, rho.ravel()).reshape(rho.shape)
+    rms = np.sqrt(np.mean((E - ref) ** 2)) / ref.max()
+    assert rms < 0.01
+
+
+def test_radiance_and_photons(disk):
+    lf, _, _ = disk
+    h = lf.header
+    zs = h["plane_s_z_m"]
+    # Radiance depends on the line only: the same rays from two origins along them.
+    d = np.array([[0.0, 0.0, 1.0], [0.05, 0.0, 1.0], [0.0, -0.08, 1.0]])
+    o1 = np.zeros((3, 3))
+    o2 = o1 + 0.7 * d
+    np.testing.assert_allclose(lf.radiance(o1, d), lf.radiance(o2, d), rtol=1e-12)
+    # Outside the measured set (travelling backwards): exactly 0.
+    assert lf.radiance(np.zeros((1, 3)), np.array([[0, 0, -1.0]]))[0] == 0.0
+    # The wall irradiance is the integral of the radiance arriving at the wall point:
+    # E(x) = ∫_S L(q→x) cos²θ / r² dA_q, here a 240² midpoint rule over the S basis's
+    # support (numpy), against the exact quadrature of wall_irradiance: 1e-3.
+    nu, nv = lf.counts[0], lf.counts[1]
+    (hu, hv), (ou, ov) = h["basis_s"]["spacing_m"], h["basis_s"]["origin_m"]
+    p = h["basis_s"]["degree"]
+    u = np.linspace(ou - (p + 1) * hu / 2, ou + (nu - 1) * hu + (p + 1) * hu / 2, 241)
+    v = np.linspace(ov - (p + 1) * hv / 2, ov + (nv - 1) * hv + (p + 1) * hv / 2, 241)
+    uc, vc = 0.5 * (u[1:] + u[:-1]), 0.5 * (v[1:] + v[:-1])
+    U, V = np.meshgrid(uc, vc)
+    q = np.stack([U.ravel(), V.ravel(), np.full(U.size, zs)], axis=1)
+    for x in ([0.0, 0.0, 1.2], [0.1, -0.05, 1.2]):
+        dirs = np.asarray(x) - q
+        r2 = np.sum(dirs**2, axis=1)
+        cos = dirs[:, 2] / np.sqrt(r2)
+        brute = np.sum(lf.radiance(q, dirs) * cos**2 / r2) * (u[1] - u[0]) * (v[1] - v[0])
+        exact = lf.wall_irradiance(x[2], np.array([x[0]]), np.array([x[1]]))[0, 0]
+        assert brute == pytest.approx(exact, rel=1e-3)
+    # Signed photons: the mean power is the flux (3 sigma).
+    origins, dirs, power = lf.sample_photons(200_000, seed=3)
+    assert origins.shape == (200_000, 3) and dirs.shape == (200_000, 3)
+    np.testing.assert_allclose(np.linalg.norm(dirs, axis=1), 1.0, rtol=1e-12)
+    assert (power < 0).any() and (power > 0).any()  # signed: the disk has negative coefficients
+    sigma = power.std() / math.sqrt(power.size)
+    assert abs(power.mean() - lf.flux()) < 3 * sigma
+
+
+def test_far_field(disk):
+    lf, _, _ = disk
+    # I(θ) = L π r² cos θ for the disk; measured worst 1.1% inside 15° (C++ test): 2%.
+    th = np.radians([0.0, 5.0, 10.0])
+    dirs = np.stack([np.sin(th), np.zeros_like(th), np.cos(th)], axis=1)
+    I = lf.intensity(dirs)
+    np.testing.assert_allclose(I, math.pi * 0.05**2 * np.cos(th), rtol=0.02)
+
+
+def test_header_and_errors(disk, tmp_path):
+    lf, _, d = disk
+    h = nf.read_header(str(d / "disk.nfl"))
+    assert h["configuration"] == "planar" and h["plane_s_z_m"] == pytest.approx(0.30)
+    with pytest.raises(nf.Error, match="missing.nfl"):
+        nf.LightField(str(tmp_path / "missing.nfl"))
+    bad = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "corrupt", "bitflip_last_coefficient.nfl")
+    with pytest.raises(nf.Error, match="checksum"):
+        nf.LightField(bad)
+    with pytest.raises(ValueError, match="shape"):
+        lf.radiance(np.zeros((2, 2)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="channel"):
+        lf.coefficients(5)
+    with pytest.raises(ValueError, match="luminaire"):
+        nf.simulate("laser", str(tmp_path / "x"))

@@ -216,9 +216,8 @@ bool cpu_has_avx2_fma() noexcept {
 
 }  // namespace
 
-template <int P, bool Abs>
-bool LightField::evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept {
-    double w[4][P + 1];
+template <int P>
+bool LightField::locate_interior(const double coord[4], int channel, const float*& base, double (*w)[P + 1]) const noexcept {
     std::ptrdiff_t first[4];
     for (int a = 0; a < 4; ++a) {
         const double z = (coord[a] - m_origin[a]) * m_inv_spacing[a] + 0.5 * (P + 1);
@@ -230,15 +229,59 @@ bool LightField::evaluate_interior(const double coord[4], double inv_g, int chan
         weights<P>(z - double(j), w[a]);
     }
     const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
-    const float* base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm + std::size_t(first[1]) * sn +
-                        std::size_t(first[2]) * sk + std::size_t(first[3]);
-#ifdef NEARFIELD_AVX2_CONTRACT
-    const double sum = cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w) : contract<P, Abs>(base, sm, sn, sk, w);
-#else
-    const double sum = contract<P, Abs>(base, sm, sn, sk, w);
-#endif
-    out = sum * inv_g;
+    base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm + std::size_t(first[1]) * sn +
+           std::size_t(first[2]) * sk + std::size_t(first[3]);
     return true;
+}
+
+template <int P, bool Abs>
+double LightField::contract_interior(const float* base, const double (*w)[P + 1]) const noexcept {
+    const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
+#ifdef NEARFIELD_AVX2_CONTRACT
+    return cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w) : contract<P, Abs>(base, sm, sn, sk, w);
+#else
+    return contract<P, Abs>(base, sm, sn, sk, w);
+#endif
+}
+
+template <int P, bool Abs>
+bool LightField::evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept {
+    double w[4][P + 1];
+    const float* base = nullptr;
+    if (!locate_interior<P>(coord, channel, base, w)) return false;
+    out = contract_interior<P, Abs>(base, w) * inv_g;
+    return true;
+}
+
+template <int P>
+void LightField::radiance_batch(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
+    // Software pipelining for rays in any order: locate a block of rays first (crossing,
+    // weights, the first coefficient row), then contract each while the rows of a ray a
+    // few places ahead are prefetched, so their cache misses overlap the arithmetic.
+    constexpr std::size_t kBlock = 64, kAhead = 4;
+    const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
+    const float* base[kBlock];
+    double w[kBlock][4][P + 1], inv_g[kBlock];
+    for (std::size_t start = 0; start < n; start += kBlock) {
+        const std::size_t m = std::min(kBlock, n - start);
+        for (std::size_t i = 0; i < m; ++i) {
+            PlanarCrossing c;
+            base[i] = nullptr;
+            if (!m_rig.cross(rays[start + i], c)) continue;
+            const double coord[4] = {c.u, c.v, c.s, c.t};
+            if (locate_interior<P>(coord, channel, base[i], w[i])) inv_g[i] = c.inv_g;
+            else base[i] = nullptr, inv_g[i] = -1.0;  // near an edge: the general path
+        }
+        for (std::size_t i = 0; i < m; ++i) {
+            if (i + kAhead < m && base[i + kAhead])
+                for (int a = 0; a <= P; ++a)
+                    for (int b = 0; b <= P; ++b)
+                        for (int k = 0; k <= P; ++k)
+                            __builtin_prefetch(base[i + kAhead] + std::size_t(a) * sm + std::size_t(b) * sn + std::size_t(k) * sk);
+            if (base[i]) out[start + i] = contract_interior<P, false>(base[i], w[i]) * inv_g[i];
+            else out[start + i] = inv_g[i] < 0 ? radiance(rays[start + i], channel) : 0.0;
+        }
+    }
 }
 
 template <bool Abs>
@@ -338,8 +381,11 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
 }
 
 void LightField::radiance(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
-    // One call per ray. (Grouping the rays by the S cell they cross, for the cache, was
-    // measured slower: 12.8 against 15.4 M/s at p = 2 for random rays, bench_runtime.)
+    // (Grouping the rays by the S cell they cross, for the cache, was measured slower: 12.8
+    // against 15.4 M/s at p = 2 for random rays, bench_runtime; prefetching is kept.)
+    if (m_planar && m_common_degree == 1) return radiance_batch<1>(rays, n, out, channel);
+    if (m_planar && m_common_degree == 2) return radiance_batch<2>(rays, n, out, channel);
+    if (m_planar && m_common_degree == 3) return radiance_batch<3>(rays, n, out, channel);
     for (std::size_t i = 0; i < n; ++i) out[i] = radiance(rays[i], channel);
 }
 

@@ -3,9 +3,11 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "nearfield/geometry.h"
 #include "nearfield/light_field.h"
+#include "nearfield/rng.h"
 
 using namespace nearfield;
 
@@ -174,5 +176,37 @@ TEST_CASE("light field: the generic S quadrature equals the exact planar wall an
         // A receiver facing away, or behind S, gets nothing.
         CHECK(lf.irradiance({0, 0, 1.4}, {0, 0, 1}) == 0.0);
         CHECK(lf.irradiance({0, 0, 0.1}, {0, 0, -1}) == 0.0);
+    }
+}
+
+TEST_CASE("light field: the batched call gives each ray's radiance, edges and bad rays included", "[light_field][hard]") {
+    // The batch locates blocks of rays and prefetches ahead; rays near the grid's edge,
+    // outside it, backwards or NaN take the general path. Every value must equal the
+    // one-ray call (the same arithmetic: exactly).
+    for (int p : {1, 2, 3, 4}) {
+        const LightField lf = make_field(p, p, {7, 6, 11, 9}, [](int m, int n, int k, int l) {
+            return std::sin(0.9 * m + 0.3 * n) + 0.5 * std::cos(0.4 * k - 0.7 * l) - 0.2;
+        });
+        std::vector<Ray> rays;
+        Rng rng(11);
+        for (int i = 0; i < 1000; ++i) {
+            // Crossings spread a little beyond the support on every axis.
+            const double u = 0.4 * (rng.uniform() - 0.5), v = 0.36 * (rng.uniform() - 0.5);
+            const double s = 0.4 * (rng.uniform() - 0.5), t = 0.34 * (rng.uniform() - 0.5);
+            rays.push_back(PlanarRig(0.3, 1.05).ray(u, v, s, t));
+        }
+        rays.push_back({{0, 0, 0}, {0, 0, -1}});
+        rays.push_back({{NAN, 0, 0}, {0, 0, 1}});
+        rays.push_back({{0, 0, 0}, {INFINITY, 0, 1}});
+        std::vector<double> batch(rays.size());
+        lf.radiance(rays.data(), rays.size(), batch.data());
+        int inside = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const double one = lf.radiance(rays[i]);
+            INFO("degree " << p << ", ray " << i);
+            CHECK(batch[i] == one);
+            inside += one != 0.0;
+        }
+        CHECK(inside > 300);  // the test covers interior rays, not only misses
     }
 }

@@ -112,6 +112,14 @@ private:
     // the general path takes over.
     template <int P, bool Abs>
     bool evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept;
+    // Its two halves: the first coefficient row and the weights of an interior ray, and the
+    // contraction; and the batched call built on them (prefetching rays ahead).
+    template <int P>
+    bool locate_interior(const double coord[4], int channel, const float*& base, double (*w)[P + 1]) const noexcept;
+    template <int P, bool Abs>
+    double contract_interior(const float* base, const double (*w)[P + 1]) const noexcept;
+    template <int P>
+    void radiance_batch(const Ray* rays, std::size_t n, double* out, int channel) const noexcept;
     struct OverlapTables;
     struct SNode {
         Vec3 point, normal;

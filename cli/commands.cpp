@@ -302,6 +302,28 @@ int cmd_luminance(const std::vector<std::string>& args) {
     return 0;
 }
 
+int cmd_intensity(const std::vector<std::string>& args) {
+    const Options o(args, {"--c-step", "--gamma-step", "--gamma-max", "--out-file"}, {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("intensity", "FILE.nfl -o TABLE.csv", "no file");
+    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    const double cs = o.number("--c-step", 15.0), gs = o.number("--gamma-step", 5.0), gmax = o.number("--gamma-max", 90.0);
+    if (!(cs > 0) || !(gs > 0) || !(gmax >= 0) || !(gmax <= 180))
+        throw nearfield::InvalidArgument("--c-step/--gamma-step/--gamma-max", "steps > 0 and 0 <= gamma-max <= 180", "invalid");
+    std::vector<double> c, g;
+    for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
+    for (double a = 0; a <= gmax + 1e-9; a += gs) g.push_back(a);
+    const auto t = nearfield::intensity_table(lf, c, g);
+    const std::string unit = lf.header().units == nearfield::Units::Photometric ? "cd" : "W/sr";
+    const std::string out = o.need("--out-file");
+    nearfield::write_intensity_csv(out, t, unit);
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < t.values.size(); ++i)
+        if (t.values[i] > t.values[best]) best = i;
+    std::printf("intensity: %s (%zu C planes x %zu gamma angles); peak %.6g %s at C %.1f deg, gamma %.1f deg\n", out.c_str(),
+                c.size(), g.size(), t.values[best], unit.c_str(), c[best / g.size()], g[best % g.size()]);
+    return 0;
+}
+
 int cmd_compare(const std::vector<std::string>& args) {
     const Options o(args, {"--within-deg"}, {"--angular"});
     if (o.positional.size() != 2)

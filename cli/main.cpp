@@ -32,6 +32,8 @@ int usage(std::FILE* to) {
                  "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular on|off]] --out DIR\n"
                  "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when left out\n"
                  "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
+                 "  intensity FILE.nfl [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] -o TABLE.csv\n"
+                 "                           far-field intensity on a (C, gamma) grid, gamma from the optical axis\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
@@ -143,6 +145,7 @@ int main(int argc, char** argv) {
         if (cmd == "render") return cmd_render(args);
         if (cmd == "compare") return cmd_compare(args);
         if (cmd == "luminance") return cmd_luminance(args);
+        if (cmd == "intensity") return cmd_intensity(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
     } catch (const std::exception& e) {

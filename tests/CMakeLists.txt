@@ -80,3 +80,9 @@ add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"
             ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-render-scene)
 set_tests_properties("cli: render a glTF scene, and bad scenes fail clearly" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "^ok")
+
+# intensity: the (C, gamma) table as CSV, 24 C planes x 19 gamma angles, the peak printed.
+add_test(NAME "cli: intensity writes the (C, gamma) table"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> intensity ${sample} -o ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv && head -2 ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv | tail -1 && wc -l < ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv")
+set_tests_properties("cli: intensity writes the (C, gamma) table" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "24 C planes x 19 gamma angles.*gamma_deg.C_deg,0,15,30,[0-9,]*,345[^0-9]*21")

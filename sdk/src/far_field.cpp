@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "nearfield/error.h"
+#include "nearfield/parallel.h"
 #include "nearfield/quadrature.h"
 #include "nearfield/wall_map.h"
 
@@ -33,6 +36,52 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
         sum += w * 0.5 * tmax * std::sin(th) * ring * (2 * M_PI / 48);
     }
     return sum;
+}
+
+IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
+                               int channel) {
+    if (c_deg.empty() || gamma_deg.empty())
+        throw InvalidArgument("intensity grid", "at least one C and one gamma angle", "an empty list");
+    for (double a : c_deg)
+        if (!std::isfinite(a)) throw InvalidArgument("C angle", "finite degrees", std::to_string(a));
+    for (double a : gamma_deg)
+        if (!std::isfinite(a)) throw InvalidArgument("gamma angle", "finite degrees", std::to_string(a));
+    IntensityTable t{c_deg, gamma_deg, std::vector<double>(c_deg.size() * gamma_deg.size())};
+    parallel_chunks(c_deg.size(), 0, [&](int, std::uint64_t ic) {
+        const double c = c_deg[ic] * M_PI / 180;
+        for (std::size_t ig = 0; ig < gamma_deg.size(); ++ig) {
+            const double g = gamma_deg[ig] * M_PI / 180;
+            t.values[ic * gamma_deg.size() + ig] =
+                lf.intensity({std::sin(g) * std::cos(c), std::sin(g) * std::sin(c), std::cos(g)}, channel);
+        }
+    });
+    return t;
+}
+
+void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit) {
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp);
+        if (!f) throw Error("cannot create file", tmp);
+        f << "# far-field intensity in " << unit << "; gamma from the optical axis +z, C from +x towards +y\n";
+        f << "gamma_deg\\C_deg";
+        for (double c : t.c_deg) f << ',' << c;
+        f << '\n';
+        f.precision(9);
+        for (std::size_t ig = 0; ig < t.gamma_deg.size(); ++ig) {
+            f << t.gamma_deg[ig];
+            for (std::size_t ic = 0; ic < t.c_deg.size(); ++ic) f << ',' << t.at(ic, ig);
+            f << '\n';
+        }
+        if (!f) {
+            std::remove(tmp.c_str());
+            throw Error("cannot write file", tmp);
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Error("cannot rename into place", path);
+    }
 }
 
 NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double half_angle_deg, int pixels, int channel) {

@@ -8,6 +8,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/converter.h"
 #include "nearfield/dual.h"
+#include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
 #include "nearfield/luminance_image.h"
@@ -59,6 +60,26 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     const LuminanceImage img = luminance_image(ld, cam);
     CHECK(img.values[20 * 41 + 20] == Approx(1.0).epsilon(0.15));   // centre of the disk
     CHECK(std::fabs(img.values[0]) < 0.05);                          // corner: the line meets z = 0 at 15 cm, outside the disk
+}
+
+TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field]") {
+    const LightField ld = converted(*make_disk(0.05, 1.0), "disk");
+    const std::vector<double> c = {0, 45, 90, 180, 270}, g = {0, 5, 10, 15};
+    const IntensityTable t = intensity_table(ld, c, g);
+    REQUIRE(t.values.size() == c.size() * g.size());
+    const double i0 = M_PI * 0.05 * 0.05;
+    for (std::size_t ic = 0; ic < c.size(); ++ic)
+        for (std::size_t ig = 0; ig < g.size(); ++ig) {
+            const double cr = c[ic] * M_PI / 180, gr = g[ig] * M_PI / 180;
+            // The same number as intensity() in that direction (the table is that loop).
+            CHECK(t.at(ic, ig) == ld.intensity({std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}));
+            // The disk: I0 cos γ within 2% (the worst measured above: 1.1%).
+            CHECK(t.at(ic, ig) == Approx(i0 * std::cos(gr)).epsilon(0.02));
+        }
+    // γ beyond 90° looks backwards: no light (planar files).
+    CHECK(intensity_table(ld, {0}, {120}).values[0] == 0.0);
+    CHECK_THROWS_AS(intensity_table(ld, {}, {0}), InvalidArgument);
+    CHECK_THROWS_AS(intensity_table(ld, {0}, {NAN}), InvalidArgument);
 }
 
 TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight]") {

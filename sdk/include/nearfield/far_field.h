@@ -5,13 +5,31 @@
 /// field is good enough (DESIGN §5: "about five times the luminaire's size", measured here
 /// instead of assumed).
 
+#include <string>
+#include <vector>
+
 #include "nearfield/light_field.h"
 
 namespace nearfield {
 
 /// ∫ I(ω) dω over the directions within half_angle_deg of `axis` (W or lm): Gauss–Legendre
-/// in θ (24 points) and the trapezoid rule in φ (48 points) over the exact intensity.
+/// in θ (12 points) and the midpoint rule in φ (48 points) over the exact intensity.
 double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int channel = 0);
+
+/// Far-field intensity on a (C, γ) grid, W/sr or cd: γ the polar angle from the optical
+/// axis +z (γ = 0 along +z), C the azimuth around it, from +x towards +y. values[ic·nγ + iγ].
+/// Each value is intensity() in that direction (exact for planar files).
+struct IntensityTable {
+    std::vector<double> c_deg, gamma_deg;
+    std::vector<double> values;
+    double at(std::size_t ic, std::size_t ig) const { return values[ic * gamma_deg.size() + ig]; }
+};
+/// Throws InvalidArgument for an empty grid or angles that are not finite.
+IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
+                               int channel = 0);
+/// Write a table as CSV (first row "gamma_deg\C_deg" then the C angles; one row per γ),
+/// atomically (temporary file, then rename). Throws Error.
+void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit);
 
 /// RMS and maximum of (far-field − near-field) wall irradiance at distance D, in units of
 /// the near field's peak, over the pixels within half_angle_deg of the axis.

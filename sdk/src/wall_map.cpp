@@ -145,15 +145,24 @@ std::string write_difference_map(const std::string& dir, const WallMap& a, const
                               std::to_string(a.nx) + "x" + std::to_string(a.ny) + " vs " + std::to_string(b.nx) + "x" +
                                   std::to_string(b.ny));
     WallMap d = a;
-    double big = 0;
+    std::vector<double> mag;
+    mag.reserve(d.values.size());
     for (std::size_t i = 0; i < d.values.size(); ++i) {
         d.values[i] = a.values[i] - b.values[i];
-        big = std::max(big, std::fabs(d.values[i]));
+        if (d.values[i] != 0.0) mag.push_back(std::fabs(d.values[i]));
+    }
+    // The colour scale saturates at the 98th percentile of |a − b| (where they differ), so
+    // one hot spot does not wash out the rest of the pattern.
+    double big = 0;
+    if (!mag.empty()) {
+        const std::size_t k = std::min(mag.size() - 1, std::size_t(0.98 * double(mag.size())));
+        std::nth_element(mag.begin(), mag.begin() + std::ptrdiff_t(k), mag.end());
+        big = mag[k];
     }
     const std::string base = dir + "/" + wall_basename(a.distance_m) + "_difference";
     const std::string exr = write_wall_exr(base, d, title);
-    // Diverging colours: blue where a < b, white where equal, red where a > b, saturating at
-    // ±max|a − b| (the scale is in the EXR, the PNG is for looking).
+    // Diverging colours: blue where a < b, white where equal, red where a > b (the values
+    // are in the EXR, the PNG is for looking).
     std::vector<unsigned char> img(d.values.size() * 3);
     for (std::size_t i = 0; i < d.values.size(); ++i) {
         const double t = big > 0 ? std::clamp(d.values[i] / big, -1.0, 1.0) : 0.0;

@@ -51,7 +51,7 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
 
 /// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
 /// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating
-/// at ±max|a − b|). Returns the EXR path. Throws Error, or InvalidArgument if the grids
+/// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if the grids
 /// differ.
 std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b, const std::string& title = {});
 

@@ -160,6 +160,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     std::mutex lock;
     ConvertReport rep;
     std::atomic<std::uint64_t> negative{0};
+    std::vector<std::string> negative_images;
     std::uint64_t saturated = 0;
     std::vector<std::string> saturated_images;
 
@@ -230,13 +231,14 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
             }
         }
         std::uint64_t nonfinite = 0, neg = 0, sat = 0;
-        std::size_t first_bad = img.size();
+        std::size_t first_bad = img.size(), first_neg = img.size();
         const int IW = CW;  // the camera image's width, for naming pixels
         for (std::size_t i = 0; i < img.size(); ++i) {
             if (!std::isfinite(img[i])) {
                 if (first_bad == img.size()) first_bad = i;
                 ++nonfinite;
             } else if (img[i] < 0) {
+                if (first_neg == img.size()) first_neg = i;
                 ++neg;
             } else if (man.saturation > 0 && img[i] >= man.saturation) {
                 ++sat;
@@ -247,6 +249,12 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                         std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(IW)) +
                             ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(IW)) + ")");
         negative += neg;
+        if (neg) {
+            std::lock_guard<std::mutex> g(lock);
+            negative_images.push_back(im.file + " (" + std::to_string(neg) + ", first at (" +
+                                      std::to_string((first_neg / std::size_t(nc)) % std::size_t(IW)) + ", " +
+                                      std::to_string((first_neg / std::size_t(nc)) / std::size_t(IW)) + "))");
+        }
         if (sat) {
             std::lock_guard<std::mutex> g(lock);
             saturated += sat;
@@ -359,7 +367,14 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     if (rep.border_energy_fraction > 0.01)
         rep.warnings.push_back("coverage: " + std::to_string(100 * rep.border_energy_fraction) +
                                "% of |L| sits in border basis functions; the source's footprint reaches a grid edge");
-    if (negative) rep.warnings.push_back(std::to_string(negative.load()) + " negative pixels (noise?) were kept as measured");
+    if (negative) {
+        std::sort(negative_images.begin(), negative_images.end());
+        std::string list;
+        for (std::size_t i = 0; i < negative_images.size() && i < 5; ++i) list += (i ? ", " : "") + negative_images[i];
+        if (negative_images.size() > 5) list += ", …";
+        rep.warnings.push_back(std::to_string(negative.load()) + " negative pixels (noise?) in " +
+                               std::to_string(negative_images.size()) + " images were kept as measured: " + list);
+    }
     rep.saturated_pixels = saturated;
     if (saturated) {
         std::sort(saturated_images.begin(), saturated_images.end());

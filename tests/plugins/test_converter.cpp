@@ -170,6 +170,27 @@ TEST_CASE("converter: saturated pixels are counted and reported per image", "[co
     CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", dir + "/out2.nfl"), Catch::Contains("field 'units.saturation'"));
 }
 
+TEST_CASE("converter: negative pixels are kept, counted and located per image", "[converter][bad-data]") {
+    // Camera noise makes dark pixels negative; a lab wants to continue, and to know where.
+    const std::string dir = tiny_acquisition("negative");
+    std::vector<float> px(60 * 50, 0.01f);
+    px[7 * 60 + 10] = -0.002f;  // (x, y) = (10, 7)
+    px[30 * 60 + 40] = -0.001f;
+    OIIO::ImageSpec spec(60, 50, 1, OIIO::TypeDesc::FLOAT);
+    auto o = OIIO::ImageOutput::create(dir + "/img_1_3.exr");
+    REQUIRE(o);
+    REQUIRE(o->open(dir + "/img_1_3.exr", spec));
+    REQUIRE(o->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    o->close();
+    const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
+    CHECK(r.negative_pixels == 2u);
+    bool warned = false;
+    for (const auto& w : r.warnings)
+        warned |= w.find("2 negative pixels (noise?) in 1 images were kept as measured: img_1_3.exr (2, first at (10, 7))") !=
+                  std::string::npos;
+    CHECK(warned);
+}
+
 TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectified ones", "[converter][homography]") {
     // The tiny acquisition's rectified images, re-photographed by a tilted camera: camera
     // pixel (x + ½, y + ½) sees the screen point H·(x + ½, y + ½, 1) (a mild perspective,

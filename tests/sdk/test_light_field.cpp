@@ -210,3 +210,43 @@ TEST_CASE("light field: the batched call gives each ray's radiance, edges and ba
         CHECK(inside > 300);  // the test covers interior rays, not only misses
     }
 }
+
+TEST_CASE("light field: radiance is C^(p-1) across knots and its p-th derivative jumps, p = 1..5", "[light_field][hard]") {
+    // Along a family of rays whose S crossing u passes a knot (v, s, t fixed), one-sided
+    // finite differences of order j at the knot must agree for j ≤ p − 1 (the spline is
+    // C^(p−1) there; g is smooth) and differ for j = p (the p-th derivative of a degree-p
+    // spline jumps at its knots). Step δ = h/1000: truncation ~δ/h, round-off ~1e-16·(h/δ)^j,
+    // both well below the 1% of the scale |L|/h^j used as tolerance.
+    for (int p = 1; p <= 5; ++p) {
+        const LightField lf = make_field(p, p, {9, 8, 11, 10}, [](int m, int n, int k, int l) {
+            return 1.0 + 0.8 * std::sin(1.7 * m + 0.4 * n) - 0.6 * std::cos(0.9 * k + 1.3 * l);
+        });
+        PlanarRig rig(0.3, 1.05);
+        const double h = lf.basis(0).spacing();
+        // A knot of the u basis: Φ_i's knots are c_i + (j − (p+1)/2)·h, so on the centres for
+        // odd p and halfway between them for even p.
+        const double knot = lf.basis(0).centre(4) + ((p % 2) ? 0.0 : 0.5 * h);
+        auto f = [&](double x) { return lf.radiance(rig.ray(knot + x, 0.013, 0.021, -0.017)); };
+        const double scale0 = std::fabs(f(0.0));
+        REQUIRE(scale0 > 0);
+        const double d = h / 1000;
+        auto binom = [](int n, int k) {
+            double c = 1;
+            for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
+            return c;
+        };
+        for (int j = 0; j <= p; ++j) {
+            double right = 0, left = 0;
+            for (int k = 0; k <= j; ++k) {
+                right += ((j - k) % 2 ? -1.0 : 1.0) * binom(j, k) * f(k * d);
+                left += (k % 2 ? -1.0 : 1.0) * binom(j, k) * f(-k * d);
+            }
+            right /= std::pow(d, j);
+            left /= std::pow(d, j);
+            const double scale = scale0 / std::pow(h, j);
+            INFO("degree " << p << ", derivative " << j << ": left " << left << ", right " << right << ", scale " << scale);
+            if (j < p) CHECK(std::fabs(right - left) < 1e-2 * scale);
+            else CHECK(std::fabs(right - left) > 1e-2 * scale);  // the test sees a jump where there is one
+        }
+    }
+}

@@ -1,6 +1,7 @@
 add_executable(nearfield_cli main.cpp commands.cpp)
 set_target_properties(nearfield_cli PROPERTIES OUTPUT_NAME nearfield)
-target_link_libraries(nearfield_cli PRIVATE nearfield::sdk nearfield::simulator nearfield::renderer nlohmann_json::nlohmann_json)
+target_link_libraries(nearfield_cli PRIVATE nearfield::sdk nearfield::simulator nearfield::renderer nearfield::interchange
+    nlohmann_json::nlohmann_json)
 nearfield_warnings(nearfield_cli)
 target_compile_definitions(nearfield_cli PRIVATE NEARFIELD_VERSION="${PROJECT_VERSION}")
 install(TARGETS nearfield_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

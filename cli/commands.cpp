@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
+#include "nearfield/interchange/ies.h"
 #include "nearfield/luminance_image.h"
 #include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
@@ -321,6 +322,24 @@ int cmd_intensity(const std::vector<std::string>& args) {
         if (t.values[i] > t.values[best]) best = i;
     std::printf("intensity: %s (%zu C planes x %zu gamma angles); peak %.6g %s at C %.1f deg, gamma %.1f deg\n", out.c_str(),
                 c.size(), g.size(), t.values[best], unit.c_str(), c[best / g.size()], g[best % g.size()]);
+    return 0;
+}
+
+int cmd_export(const std::vector<std::string>& args) {
+    const Options o(args, {"--ies", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"}, {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies", "no file");
+    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    nearfield::IesExportOptions opt;
+    opt.c_step_deg = o.number("--c-step", opt.c_step_deg);
+    opt.gamma_step_deg = o.number("--gamma-step", opt.gamma_step_deg);
+    opt.gamma_max_deg = o.number("--gamma-max", opt.gamma_max_deg);
+    opt.efficacy_lm_per_w = o.number("--efficacy", 0.0);
+    opt.luminaire = o.get("--name", o.positional[0]);
+    const std::string out = o.need("--ies");
+    const nearfield::IesFile f = nearfield::export_ies(lf, out, opt);
+    const double peak = *std::max_element(f.candela.begin(), f.candela.end());
+    std::printf("export: %s (IES LM-63-2002, type C, %zu vertical x %zu horizontal angles, peak %.6g cd; optical axis = nadir)\n",
+                out.c_str(), f.vertical_deg.size(), f.horizontal_deg.size(), peak);
     return 0;
 }
 

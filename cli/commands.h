@@ -9,3 +9,4 @@ int cmd_render(const std::vector<std::string>& args);
 int cmd_compare(const std::vector<std::string>& args);
 int cmd_luminance(const std::vector<std::string>& args);
 int cmd_intensity(const std::vector<std::string>& args);
+int cmd_export(const std::vector<std::string>& args);

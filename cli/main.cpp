@@ -34,6 +34,8 @@ int usage(std::FILE* to) {
                  "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
                  "  intensity FILE.nfl [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] -o TABLE.csv\n"
                  "                           far-field intensity on a (C, gamma) grid, gamma from the optical axis\n"
+                 "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] [--efficacy LM_PER_W]\n"
+                 "                           the far field as IES LM-63-2002 type C photometry (optical axis = nadir)\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
@@ -146,6 +148,7 @@ int main(int argc, char** argv) {
         if (cmd == "compare") return cmd_compare(args);
         if (cmd == "luminance") return cmd_luminance(args);
         if (cmd == "intensity") return cmd_intensity(args);
+        if (cmd == "export") return cmd_export(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
     } catch (const std::exception& e) {

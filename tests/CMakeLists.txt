@@ -66,6 +66,12 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
 
 
+add_executable(test_interchange interchange/test_ies.cpp)
+target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield::simulator nearfield_test_main)
+target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+nearfield_warnings(test_interchange)
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests)
+
 add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp)
 target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main)
 target_compile_definitions(test_renderer PRIVATE
@@ -86,3 +92,13 @@ add_test(NAME "cli: intensity writes the (C, gamma) table"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> intensity ${sample} -o ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv && head -2 ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv | tail -1 && wc -l < ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv")
 set_tests_properties("cli: intensity writes the (C, gamma) table" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "24 C planes x 19 gamma angles.*gamma_deg.C_deg,0,15,30,[0-9,]*,345[^0-9]*21")
+
+# export: the far field as an IES file; a radiometric file needs --efficacy.
+add_test(NAME "cli: export writes an IES LM-63 file"
+    COMMAND nearfield_cli export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/sample.ies --efficacy 683 --c-step 30 --gamma-step 10)
+set_tests_properties("cli: export writes an IES LM-63 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "IES LM-63-2002, type C, 10 vertical x 13 horizontal angles")
+add_test(NAME "cli: export refuses a radiometric file without an efficacy"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/no.ies; test $? -eq 1")
+set_tests_properties("cli: export refuses a radiometric file without an efficacy" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "field 'efficacy'.*lm/W > 0 for a radiometric light field")

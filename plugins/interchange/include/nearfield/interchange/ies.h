@@ -1,0 +1,50 @@
+#pragma once
+/// \file ies.h
+/// IES LM-63-2002 far-field files: export a light field's far field as Type C photometry,
+/// and read such files back (names the file, line and field on bad input).
+///
+/// Frames: LM-63 Type C measures vertical angles from nadir and horizontal angles
+/// counterclockwise seen from above. The luminaire frame's optical axis +z is taken as
+/// nadir and +x as the 0° plane, so the IES axes are X = +x, Y = −y, Z (up) = −z (a half
+/// turn about x): IES direction (C, γ) = (sin γ cos C, −sin γ sin C, cos γ) here.
+
+#include <string>
+#include <vector>
+
+#include "nearfield/light_field.h"
+
+namespace nearfield {
+
+struct IesFile {
+    std::vector<std::pair<std::string, std::string>> keywords;  ///< [KEYWORD] text, in order
+    int lamps = 1;
+    double lumens_per_lamp = -1;  ///< −1: absolute photometry
+    double multiplier = 1;
+    int photometric_type = 1;     ///< 1 = C, 2 = B, 3 = A
+    int units_type = 2;           ///< 1 = feet, 2 = metres
+    double width = 0, length = 0, height = 0;  ///< luminous dimensions (Y, X, Z)
+    double ballast_factor = 1, input_watts = 0;
+    std::vector<double> vertical_deg, horizontal_deg;
+    std::vector<double> candela;  ///< [horizontal][vertical], already times the multiplier
+    double at(std::size_t ih, std::size_t iv) const { return candela[ih * vertical_deg.size() + iv]; }
+};
+
+struct IesExportOptions {
+    double c_step_deg = 5;      ///< horizontal angles 0, step, …, < 360 (and 360 closing the circle)
+    double gamma_step_deg = 1;  ///< vertical angles 0, step, …, gamma_max
+    double gamma_max_deg = 90;
+    /// For radiometric files: lm per W to turn W/sr into cd (0: refuse, the file has no
+    /// photometric meaning without it). Photometric files ignore it.
+    double efficacy_lm_per_w = 0;
+    std::string test = "nearfield far-field export";
+    std::string luminaire;
+};
+
+/// The far field of `lf` as an IES file (candela on the grid of `opt`), written atomically.
+/// Throws InvalidArgument for bad options or a radiometric file without efficacy, Error on I/O.
+IesFile export_ies(const LightField& lf, const std::string& path, const IesExportOptions& opt = {});
+
+/// Read an LM-63 file (1995 or 2002; TILT=NONE). Throws Error naming file, line and field.
+IesFile read_ies(const std::string& path);
+
+}  // namespace nearfield

@@ -56,6 +56,14 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
 /// Irradiance on the wall plane z = w.distance_m (luminaire frame = world for the built-in
 /// wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neighbour
 /// density estimation with a square kernel, O(log) per pixel through summed-area tables.
+///
+/// The kernel: the smallest axis-aligned square around the pixel centre (half-width r, on
+/// a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area (clipped
+/// at the map's edge). Its bias is that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴),
+/// so it flattens peaks and fills valleys where the irradiance curves, and r grows where
+/// photons are sparse (r² ∝ k/E). The noise falls as 1/√k (signed photons: times
+/// Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
+/// give 0.66% RMS of the peak; the bias term is below that there.
 void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w);
 
 }  // namespace nearfield

@@ -9,6 +9,7 @@ nearfield_library(sdk SOURCES
     src/light_field.cpp
     src/manifest.cpp
     src/wall_map.cpp
+    src/text_file.cpp
     src/progress.cpp
     src/converter.cpp
     src/emission.cpp

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
 #include "nearfield/quadrature.h"
+#include "nearfield/text_file.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
@@ -59,10 +58,7 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
 }
 
 void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp);
-        if (!f) throw Error("cannot create file", tmp);
+    write_text_file(path, [&](std::ostream& f) {
         f << "# far-field intensity in " << unit << "; gamma from the optical axis +z, C from +x towards +y\n";
         f << "gamma_deg\\C_deg";
         for (double c : t.c_deg) f << ',' << c;
@@ -73,15 +69,7 @@ void write_intensity_csv(const std::string& path, const IntensityTable& t, const
             for (std::size_t ic = 0; ic < t.c_deg.size(); ++ic) f << ',' << t.at(ic, ig);
             f << '\n';
         }
-        if (!f) {
-            std::remove(tmp.c_str());
-            throw Error("cannot write file", tmp);
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw Error("cannot rename into place", path);
-    }
+    });
 }
 
 NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double half_angle_deg, int pixels, int channel) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "nearfield/error.h"
+#include "nearfield/text_file.h"
 
 namespace nearfield {
 
@@ -181,13 +182,7 @@ void write_manifest(const std::string& path, const Manifest& m) {
     for (const auto& e : m.images) im.push_back({{"index", e.index}, {"file", e.file}, {"exposure_s", e.exposure_s}});
     j["images"] = im;
     if (!m.luminaire_json.empty()) j["luminaire"] = json::parse(m.luminaire_json);
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp);
-        f << j.dump(2) << "\n";
-        if (!f) throw Error("cannot write manifest", tmp);
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename manifest into place", path);
+    write_text_file(path, [&](std::ostream& f) { f << j.dump(2) << "\n"; });
 }
 
 std::string manifest_hash(const std::string& path) {

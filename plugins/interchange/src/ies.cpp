@@ -9,6 +9,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
+#include "nearfield/text_file.h"
 
 namespace nearfield {
 
@@ -74,10 +75,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     if (!photometric)
         f.keywords.push_back({"_NEARFIELD_EFFICACY", std::to_string(opt.efficacy_lm_per_w) + " lm/W applied to W/sr"});
 
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream o(tmp);
-        if (!o) throw Error("cannot create file", tmp);
+    write_text_file(path, [&](std::ostream& o) {
         o << "IESNA:LM-63-2002\r\n";
         for (const auto& [k, v] : f.keywords) o << '[' << k << "] " << v << "\r\n";
         o << "TILT=NONE\r\n";
@@ -98,15 +96,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
         write_list(f.horizontal_deg.data(), f.horizontal_deg.size(), "%.6g");
         for (std::size_t h = 0; h < f.horizontal_deg.size(); ++h)
             write_list(f.candela.data() + h * f.vertical_deg.size(), f.vertical_deg.size(), "%.7g");
-        if (!o) {
-            std::remove(tmp.c_str());
-            throw Error("cannot write file", tmp);
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw Error("cannot rename into place", path);
-    }
+    });
     return f;
 }
 

@@ -49,6 +49,23 @@ std::vector<double> values(const Array& a, const char* name) {
     return std::vector<double>(a.data(), a.data() + a.shape(0));
 }
 
+// A wall method of LightField as a Python function of (distance, xs, ys, channel) returning
+// a (len(ys), len(xs)) array, computed without the GIL.
+using WallMethod = std::vector<double> (LightField::*)(double, const std::vector<double>&, const std::vector<double>&, int) const;
+auto wall(WallMethod method) {
+    return [method](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
+        const auto x = values(xs, "xs"), y = values(ys, "ys");
+        std::vector<double> v;
+        {
+            py::gil_scoped_release release;
+            v = (lf.*method)(distance, x, y, channel);
+        }
+        py::array_t<double> out = new_array({py::ssize_t(y.size()), py::ssize_t(x.size())});
+        std::copy(v.begin(), v.end(), out.mutable_data());
+        return out;
+    };
+}
+
 py::dict basis_dict(const BasisInfo& b) {
     py::dict d;
     d["degree"] = b.degree;
@@ -150,36 +167,10 @@ PYBIND11_MODULE(_nearfield, m) {
             },
             py::arg("origins"), py::arg("directions"), py::arg("channel") = 0,
             "Radiance (W·m⁻²·sr⁻¹ or cd·m⁻²) along N rays given as (N, 3) origins and directions; 0 outside the measured set.")
-        .def(
-            "wall_irradiance",
-            [](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
-                const auto x = values(xs, "xs"), y = values(ys, "ys");
-                std::vector<double> v;
-                {
-                    py::gil_scoped_release release;
-                    v = lf.wall_irradiance(distance, x, y, channel);
-                }
-                py::array_t<double> out = new_array({py::ssize_t(y.size()), py::ssize_t(x.size())});
-                std::copy(v.begin(), v.end(), out.mutable_data());
-                return out;
-            },
-            py::arg("distance"), py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
-            "Irradiance on the wall z = distance at the points (x, y): an array (len(ys), len(xs)).")
-        .def(
-            "far_field_wall",
-            [](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
-                const auto x = values(xs, "xs"), y = values(ys, "ys");
-                std::vector<double> v;
-                {
-                    py::gil_scoped_release release;
-                    v = lf.far_field_wall(distance, x, y, channel);
-                }
-                py::array_t<double> out = new_array({py::ssize_t(y.size()), py::ssize_t(x.size())});
-                std::copy(v.begin(), v.end(), out.mutable_data());
-                return out;
-            },
-            py::arg("distance"), py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
-            "The same wall lit by the file's far-field point source.")
+        .def("wall_irradiance", wall(&LightField::wall_irradiance), py::arg("distance"), py::arg("xs"), py::arg("ys"),
+             py::arg("channel") = 0, "Irradiance on the wall z = distance at the points (x, y): an array (len(ys), len(xs)).")
+        .def("far_field_wall", wall(&LightField::far_field_wall), py::arg("distance"), py::arg("xs"), py::arg("ys"),
+             py::arg("channel") = 0, "The same wall lit by the file's far-field point source.")
         .def(
             "intensity",
             [](const LightField& lf, const Array& directions, int channel) {

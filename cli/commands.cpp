@@ -11,6 +11,7 @@
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
 #include "nearfield/interchange/ies.h"
+#include "nearfield/interchange/tm25.h"
 #include "nearfield/luminance_image.h"
 #include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
@@ -29,10 +30,15 @@ std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
     if (kind == "disk") return nearfield::make_disk(o.number("--disk-radius", 0.05), o.number("--radiance", 1.0));
     if (kind == "point") return nearfield::make_point(o.number("--intensity", 1.0));
     if (kind == "headlight") return nearfield::make_headlight(o.number("--flux", 10.0));
-    throw nearfield::InvalidArgument("--luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+    // A measured ray set: the rig "measures" its rays, the converter puts them in the basis.
+    if (kind == "tm25") {
+        const std::string file = o.need("--ray-file");
+        return nearfield::make_ray_file_luminaire(nearfield::read_tm25(file), file);
+    }
+    throw nearfield::InvalidArgument("--luminaire", "'disk', 'point', 'headlight' or 'tm25' (with --ray-file)", "'" + kind + "'");
 }
 
-const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity", "--flux"};
+const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity", "--flux", "--ray-file"};
 
 std::set<std::string> with(std::set<std::string> a, const std::set<std::string>& b) {
     a.insert(b.begin(), b.end());
@@ -326,9 +332,20 @@ int cmd_intensity(const std::vector<std::string>& args) {
 }
 
 int cmd_export(const std::vector<std::string>& args) {
-    const Options o(args, {"--ies", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"}, {});
-    if (o.positional.size() != 1) throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies", "no file");
+    const Options o(args, {"--ies", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"}, {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --tm25 OUT.tm25ray", "no file");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    if (o.values.count("--tm25")) {
+        const std::string out = o.get("--tm25");
+        const double n = o.number("--rays", 1e6);
+        if (!(n >= 1) || n != std::floor(n) || n > 1e10) throw nearfield::InvalidArgument("--rays", "a whole number >= 1", o.get("--rays"));
+        const auto r = nearfield::export_tm25(lf, out, std::uint64_t(n), std::uint64_t(o.number("--seed", 1)), o.get("--name", o.positional[0]));
+        double sum = 0;
+        for (std::size_t i = 0; i < r.n_rays; ++i) sum += r.flux(i);
+        std::printf("export: %s (IES TM-25, %llu rays drawn as max(L, 0), %.6g %s in all, positions in mm on S)\n", out.c_str(),
+                    (unsigned long long)r.n_rays, sum, r.photometric() ? "lm" : "W");
+        if (!o.values.count("--ies")) return 0;
+    }
     nearfield::IesExportOptions opt;
     opt.c_step_deg = o.number("--c-step", opt.c_step_deg);
     opt.gamma_step_deg = o.number("--gamma-step", opt.gamma_step_deg);

@@ -20,7 +20,7 @@ int usage(std::FILE* to) {
                  "commands:\n"
                  "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
                  "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
-                 "  simulate --luminaire point|disk|headlight --rig planar|cylindrical [--preset small|paper]\n"
+                 "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig planar|cylindrical [--preset small|paper]\n"
                  "           [--projection radial|perpendicular|unprojected|curved] [--position tangent|inner]\n"
                  "           [--screen planar|curved]   (cylindrical rig)\n"
                  "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
@@ -36,6 +36,7 @@ int usage(std::FILE* to) {
                  "                           far-field intensity on a (C, gamma) grid, gamma from the optical axis\n"
                  "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] [--efficacy LM_PER_W]\n"
                  "                           the far field as IES LM-63-2002 type C photometry (optical axis = nadir)\n"
+                 "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light field\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;

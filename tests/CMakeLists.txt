@@ -66,9 +66,10 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
 
 
-add_executable(test_interchange interchange/test_ies.cpp)
+add_executable(test_interchange interchange/test_ies.cpp interchange/test_tm25.cpp)
 target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield::simulator nearfield_test_main)
-target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+    NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 nearfield_warnings(test_interchange)
 catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests)
 
@@ -102,3 +103,16 @@ add_test(NAME "cli: export refuses a radiometric file without an efficacy"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/no.ies; test $? -eq 1")
 set_tests_properties("cli: export refuses a radiometric file without an efficacy" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "field 'efficacy'.*lm/W > 0 for a radiometric light field")
+
+# TM-25: a measured ray file "measured" by the rig (then `convert` puts it in the basis), and
+# rays exported from a light field.
+add_test(NAME "cli: simulate a TM-25 ray file through the rig"
+    COMMAND nearfield_cli simulate --luminaire tm25
+            --ray-file ${PROJECT_SOURCE_DIR}/../shared/data/tm25/rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY
+            --rig planar --rays 2000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-tm25)
+set_tests_properties("cli: simulate a TM-25 ray file through the rig" PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"type\":\"ray file\".*\"rays\":100000.*\"unit\":\"lm\".*2000000 rays in")
+add_test(NAME "cli: export rays as a TM-25 file"
+    COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000)
+set_tests_properties("cli: export rays as a TM-25 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "IES TM-25, 1000 rays drawn as max\\(L, 0\\)")

@@ -180,6 +180,7 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     man.screen_pixels = {W, H};
     man.screen_degree = s.screen_degree;
     man.screen_spacing_m = {s.screen_spacing_m, s.screen_spacing_m};
+    man.units = lum.photometric() ? "photometric" : "radiometric";
     for (int m = 0; m < gu; ++m)
         for (int n = 0; n < gv; ++n) {
             const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";

@@ -140,7 +140,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     man.screen_pixels = {W, H};
     man.screen_degree = s.screen_degree;
     man.screen_spacing_m = {s.screen_spacing_m, s.screen_spacing_m};
-    man.units = "radiometric";
+    man.units = lum.photometric() ? "photometric" : "radiometric";
     man.calibration = 1.0;
     if (s.camera_noise) {
         if (s.exposures_s.empty()) throw InvalidArgument("exposures", "at least one exposure", "none");

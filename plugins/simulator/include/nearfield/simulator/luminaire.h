@@ -34,6 +34,9 @@ public:
     /// Irradiance (W/m²) at point `p` on a surface facing −z (a wall z = const), computed
     /// directly from the emitter by quadrature.
     virtual double wall_irradiance(Vec3 p) const = 0;
+    /// Whether the flux is luminous (lm, so the acquisition's units are photometric) rather
+    /// than radiant (W). The synthetic luminaires are radiometric.
+    virtual bool photometric() const { return false; }
     /// Largest distance of any emitting point from the origin (m).
     virtual double radius() const = 0;
     /// JSON object describing the luminaire and its parameters.

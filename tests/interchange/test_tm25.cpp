@@ -1,0 +1,125 @@
+// TM-25 ray files: the two real files in ../shared/data/tm25 read with their quirks, a light
+// field exported to rays and read back, and a measured ray set imported into the basis
+// through the virtual rig, its far field checked against the rays themselves.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <sys/stat.h>
+
+#include "nearfield/converter.h"
+#include "nearfield/emission.h"
+#include "nearfield/error.h"
+#include "nearfield/far_field.h"
+#include "nearfield/interchange/tm25.h"
+#include "nearfield/rng.h"
+#include "nearfield/simulator/planar_rig.h"
+#include "support/converted.h"
+
+using namespace nearfield;
+
+namespace {
+const std::string kData = std::string(NEARFIELD_SHARED_DIR) + "/data/tm25/";
+const std::string kLed = kData + "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+std::string tmp(const char* name) { return std::string(NEARFIELD_BINARY_DIR) + "/" + name; }
+bool exists(const std::string& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0;
+}
+}  // namespace
+
+TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, quirks included", "[interchange][tm25]") {
+    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData << " (see ../shared/data/tm25/README.md)");
+    const Tm25RaySet led = read_tm25(kLed);
+    CHECK(led.n_rays == 100000u);
+    CHECK(led.creation_method == 1);               // measured
+    CHECK(led.spectrum_type == 3);                 // spectral table
+    CHECK(led.data_offset == 36992u);              // the spectral block is padded to 32 bytes
+    CHECK(led.date == "2016-10-13 14:07:45");     // not ISO 8601, kept as written
+    CHECK(led.has_luminous);
+    CHECK_FALSE(led.has_radiant);
+    CHECK((std::isnan(led.wavelength_nm) || led.wavelength_nm == 0));  // unused: a signalling NaN
+    double sum = 0;
+    std::size_t backwards = 0;
+    for (std::size_t i = 0; i < led.n_rays; ++i) {
+        sum += led.flux(i);
+        backwards += led.ray(i)[5] < 0;
+        // Directions are unit vectors (float32: 1e-6).
+        const float* v = led.ray(i);
+        REQUIRE(std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) == Approx(1.0).epsilon(1e-5));
+    }
+    CHECK(backwards > 0);  // some rays have k_z < 0
+    // Equal flux per ray, summing to the header's 337 lm (float32 sums: 1e-4).
+    CHECK(sum == Approx(337.0).epsilon(1e-4));
+    CHECK(led.flux(0) == Approx(led.flux(99999)).epsilon(1e-6));
+    const Tm25RaySet cyl = read_tm25(kData + "Cyl10k.1.tm25ray");
+    CHECK(cyl.n_rays == 10000u);
+    CHECK(cyl.data_offset == 36288u);  // no spectral tables
+    // Bad files: named, with the TM-25 clause.
+    CHECK_THROWS_WITH(read_tm25(kData + "README.md"), Catch::Contains("4.7.1.1 file type") && Catch::Contains("'TM25'"));
+    {
+        std::ifstream in(kLed, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::ofstream(tmp("truncated.tm25ray"), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
+    }
+    CHECK_THROWS_WITH(read_tm25(tmp("truncated.tm25ray")), Catch::Contains("4.7.1.6 number of rays") && Catch::Contains("100000 rays"));
+}
+
+TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25]") {
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "tm25-disk");
+    const std::uint64_t n = 50'000;
+    const Tm25RaySet w = export_tm25(lf, tmp("disk.tm25ray"), n, 7);
+    const Tm25RaySet r = read_tm25(tmp("disk.tm25ray"));
+    REQUIRE(r.n_rays == n);
+    CHECK(r.has_radiant);
+    CHECK(r.items == 7);
+    double sum = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        sum += r.flux(i);
+        CHECK(r.ray(i)[2] == Approx(300.0).epsilon(1e-6));  // every ray starts on S, 0.30 m = 300 mm
+        CHECK(r.ray(i)[0] == w.ray(i)[0]);
+        CHECK(r.flux(i) == r.flux(0));                       // equal flux per ray
+    }
+    // The rays carry the positive part of the light field: more than its signed flux, less
+    // than the |L| flux; and the same as an independent estimate of it (another seed, 10^6
+    // draws: the acceptance rates differ by binomial noise, ~0.3%; 1.5%).
+    const EmissionSampler es(lf);
+    CHECK(sum > lf.flux());
+    CHECK(sum < es.abs_flux());
+    const PositiveSampler ps(lf);
+    Rng rng(99);
+    Photon ph;
+    for (int i = 0; i < 1'000'000; ++i) ps.sample(rng, ph);
+    CHECK(sum == Approx(ps.positive_flux()).epsilon(0.015));
+    CHECK(r.name == "nearfield light field");
+}
+
+TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux in cones", "[interchange][tm25][e2e]") {
+    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
+    const Tm25RaySet led = read_tm25(kLed);
+    const auto lum = make_ray_file_luminaire(led, kLed);
+    CHECK(lum->photometric());
+    CHECK(lum->radius() < 0.005);  // a 4 mm chip
+    const std::string dir = tmp("tm25-led");
+    simulate_planar(*lum, planar_preset("small", *lum), dir);
+    const ConvertReport rep = convert_acquisition(dir + "/manifest.json", dir + "/led.nfl");
+    CHECK(rep.roundtrip_residual < 1e-12);
+    const LightField lf = LightField::load(dir + "/led.nfl");
+    CHECK(lf.header().units == Units::Photometric);
+    // Flux within cones around the axis: from the imported light field's far field against
+    // the sum over the file's rays by direction. The cone of 15° holds ~6,000 of the 10^5
+    // rays (1.3% Poisson noise); the basis' aliasing of a near-point source adds ~1% after
+    // integration over the cone (the point-source tests): 4%.
+    for (double deg : {10.0, 15.0}) {
+        double rays = 0;
+        const double c = std::cos(deg * M_PI / 180);
+        for (std::size_t i = 0; i < led.n_rays; ++i) {
+            const float* v = led.ray(i);
+            if (v[5] / std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) > c) rays += led.flux(i);
+        }
+        const double field = flux_in_cone(lf, {0, 0, 1}, deg);
+        WARN("cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
+        CHECK(field == Approx(rays).epsilon(0.04));
+    }
+}

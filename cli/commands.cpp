@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
+#include "nearfield/interchange/eulumdat.h"
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/luminance_image.h"
@@ -332,9 +333,22 @@ int cmd_intensity(const std::vector<std::string>& args) {
 }
 
 int cmd_export(const std::vector<std::string>& args) {
-    const Options o(args, {"--ies", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"}, {});
-    if (o.positional.size() != 1) throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --tm25 OUT.tm25ray", "no file");
+    const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"},
+                    {});
+    if (o.positional.size() != 1)
+        throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --ldt OUT.ldt | --tm25 OUT.tm25ray", "no file");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
+    if (o.values.count("--ldt")) {
+        nearfield::EulumdatExportOptions e;
+        e.c_step_deg = o.number("--c-step", e.c_step_deg);
+        e.gamma_step_deg = o.number("--gamma-step", e.gamma_step_deg);
+        e.efficacy_lm_per_w = o.number("--efficacy", 0.0);
+        e.luminaire = o.get("--name", o.positional[0]);
+        const auto f = nearfield::export_eulumdat(lf, o.get("--ldt"), e);
+        std::printf("export: %s (EULUMDAT, %zu C-planes x %zu gamma angles in cd/klm of %.6g lm; optical axis = nadir)\n",
+                    o.get("--ldt").c_str(), f.c_deg.size(), f.gamma_deg.size(), f.lamp_flux_lm);
+        if (!o.values.count("--ies") && !o.values.count("--tm25")) return 0;
+    }
     if (o.values.count("--tm25")) {
         const std::string out = o.get("--tm25");
         const double n = o.number("--rays", 1e6);

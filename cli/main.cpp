@@ -36,6 +36,7 @@ int usage(std::FILE* to) {
                  "                           far-field intensity on a (C, gamma) grid, gamma from the optical axis\n"
                  "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] [--efficacy LM_PER_W]\n"
                  "                           the far field as IES LM-63-2002 type C photometry (optical axis = nadir)\n"
+                 "  export FILE.nfl --ldt OUT.ldt [--c-step DEG] [--gamma-step DEG] [--efficacy LM_PER_W]   EULUMDAT\n"
                  "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light field\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");

@@ -66,7 +66,7 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
 
 
-add_executable(test_interchange interchange/test_ies.cpp interchange/test_tm25.cpp)
+add_executable(test_interchange interchange/test_ies.cpp interchange/test_eulumdat.cpp interchange/test_tm25.cpp)
 target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield::simulator nearfield_test_main)
 target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
@@ -116,3 +116,7 @@ add_test(NAME "cli: export rays as a TM-25 file"
     COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000)
 set_tests_properties("cli: export rays as a TM-25 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "IES TM-25, 1000 rays drawn as max\\(L, 0\\)")
+add_test(NAME "cli: export writes an EULUMDAT file"
+    COMMAND nearfield_cli export ${sample} --ldt ${CMAKE_CURRENT_BINARY_DIR}/sample.ldt --efficacy 683 --c-step 30 --gamma-step 10)
+set_tests_properties("cli: export writes an EULUMDAT file" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "EULUMDAT, 12 C-planes x 19 gamma angles in cd/klm")

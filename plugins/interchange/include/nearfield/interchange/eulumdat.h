@@ -1,0 +1,44 @@
+#pragma once
+/// \file eulumdat.h
+/// EULUMDAT (.ldt) far-field files: the far field of a light field as luminous intensity
+/// in cd per 1000 lm on C-planes (no symmetry), and a reader. Angles as the IES export
+/// (ies.h): γ from the optical axis +z taken as nadir, C = 0 along +x, C = 90 along −y.
+/// Lines 1–29 are the format's fixed header (Stockmar 1990/1998); line 27's ten direct
+/// ratios, which depend on room photometry this project does not model, are written as 0.
+
+#include <string>
+#include <vector>
+
+#include "nearfield/light_field.h"
+
+namespace nearfield {
+
+struct EulumdatFile {
+    std::string company, report, luminaire, luminaire_number, file_name, date;
+    int type = 3;      ///< Ityp: 3 = point source with any other symmetry
+    int symmetry = 0;  ///< Isym: 0 = none (all C-planes given)
+    double length_mm = 0, width_mm = 0, height_mm = 0;  ///< luminaire
+    double lum_length_mm = 0, lum_width_mm = 0;         ///< luminous area
+    double downward_flux_percent = 100, lor_percent = 100, conversion_factor = 1, tilt_deg = 0;
+    double lamp_flux_lm = 0;  ///< total luminous flux of the lamps (line 26c), the cd/klm base
+    std::vector<double> c_deg, gamma_deg;
+    std::vector<double> cd_per_klm;  ///< [C][γ]
+    double at(std::size_t ic, std::size_t ig) const { return cd_per_klm[ic * gamma_deg.size() + ig]; }
+};
+
+struct EulumdatExportOptions {
+    double c_step_deg = 15;     ///< Mc = 360 / step C-planes (0 … 360 − step)
+    double gamma_step_deg = 5;  ///< Ng = 180 / step + 1 angles (0 … 180)
+    double efficacy_lm_per_w = 0;  ///< for radiometric files, as IesExportOptions
+    std::string luminaire = "near-field light source";
+};
+
+/// Write the far field of `lf` as EULUMDAT, atomically. The cd/klm base is the light
+/// field's flux. Throws InvalidArgument (bad options, radiometric without efficacy) or Error.
+EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, const EulumdatExportOptions& opt = {});
+
+/// Read a .ldt file (any symmetry indicator; the stored C-planes are returned as given).
+/// Throws Error naming the file, line and field.
+EulumdatFile read_eulumdat(const std::string& path);
+
+}  // namespace nearfield

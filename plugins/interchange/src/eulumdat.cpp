@@ -3,12 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <fstream>
 
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/text_file.h"
+#include "nearfield/utc_time.h"
 
 namespace nearfield {
 
@@ -42,12 +42,7 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     f.luminaire_number = "-";
     const auto slash = path.find_last_of('/');
     f.file_name = path.substr(slash == std::string::npos ? 0 : slash + 1);
-    char date[32];
-    const std::time_t now = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&now, &tm);
-    std::strftime(date, sizeof date, "%Y-%m-%d", &tm);
-    f.date = date;
+    f.date = utc_now("%Y-%m-%d");
     write_text_file(path, [&](std::ostream& o) {
         auto line = [&](const std::string& s) { o << s.substr(0, 78) << "\r\n"; };
         auto num = [&](double v) {

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <sstream>
 
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/text_file.h"
+#include "nearfield/utc_time.h"
 
 namespace nearfield {
 
@@ -21,15 +21,6 @@ std::vector<double> steps(double step, double last, bool inclusive_last) {
     for (long i = 0; i <= n; ++i) v.push_back(std::min(last, double(i) * step));
     if (inclusive_last && std::fabs(v.back() - last) > 1e-9) v.push_back(last);
     return v;
-}
-
-std::string today_utc() {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char b[32];
-    std::strftime(b, sizeof b, "%d-%b-%Y", &tm);
-    return b;
 }
 
 }  // namespace
@@ -64,7 +55,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     f.height = 0;
     f.keywords = {{"TEST", opt.test},
                   {"TESTLAB", "nearfield (computed from a measured light field)"},
-                  {"ISSUEDATE", today_utc()},
+                  {"ISSUEDATE", utc_now("%d-%b-%Y")},
                   {"MANUFAC", "nearfield"},
                   {"LUMINAIRE", opt.luminaire.empty() ? "near-field light source" : opt.luminaire},
                   {"_NEARFIELD", std::string("far-field intensity of the light field (") +

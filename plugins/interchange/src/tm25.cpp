@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <ctime>
 #include <fstream>
 #include <limits>
 
@@ -11,6 +10,7 @@
 #include "nearfield/error.h"
 #include "nearfield/rng.h"
 #include "nearfield/text_file.h"
+#include "nearfield/utc_time.h"
 
 namespace nearfield {
 
@@ -168,12 +168,7 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
     const float total = float(ps.positive_flux()), none = std::numeric_limits<float>::signaling_NaN();
     r.radiant_flux = photometric ? none : total;
     r.luminous_flux = photometric ? total : none;
-    char date[32];
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    r.date = date;
+    r.date = utc_now("%Y-%m-%dT%H:%M:%SZ");
     write_text_file(path, [&](std::ostream& o) {
         std::vector<char> h(kFixedHeader + kFlags + kDescriptions, 0);
         auto put = [&](std::size_t at, const void* v, std::size_t bytes) { std::memcpy(h.data() + at, v, bytes); };

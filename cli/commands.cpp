@@ -20,6 +20,7 @@
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/transform.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"
 #include "options.h"
@@ -155,11 +156,7 @@ int render_scene(const Options& o) {
         // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
         const auto p = o.triple("--luminaire-at");
         const auto a = o.values.count("--luminaire-aim") ? o.triple("--luminaire-aim") : std::array<double, 3>{{0, 0, 1}};
-        const nearfield::Vec3 z = nearfield::normalize({a[0], a[1], a[2]});
-        const nearfield::Vec3 h = std::fabs(z.y) < 0.9 ? nearfield::Vec3{0, 1, 0} : nearfield::Vec3{1, 0, 0};
-        const nearfield::Vec3 x = nearfield::normalize({h.y * z.z - h.z * z.y, h.z * z.x - h.x * z.z, h.x * z.y - h.y * z.x});
-        const nearfield::Vec3 y{z.y * x.z - z.z * x.y, z.z * x.x - z.x * x.z, z.x * x.y - z.y * x.x};
-        scene.luminaire_to_world = {x.x, y.x, z.x, p[0], x.y, y.y, z.y, p[1], x.z, y.z, z.z, p[2], 0, 0, 0, 1};
+        scene.luminaire_to_world = nearfield::LuminaireTransform::look_at({p[0], p[1], p[2]}, {a[0], a[1], a[2]}).matrix();
         scene.has_luminaire = true;
     }
     if (!scene.has_luminaire)

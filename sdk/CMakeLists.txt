@@ -11,6 +11,7 @@ nearfield_library(sdk SOURCES
     src/wall_map.cpp
     src/text_file.cpp
     src/utc_time.cpp
+    src/transform.cpp
     src/progress.cpp
     src/converter.cpp
     src/emission.cpp

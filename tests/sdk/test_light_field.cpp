@@ -5,9 +5,11 @@
 #include <random>
 #include <vector>
 
+#include "nearfield/error.h"
 #include "nearfield/geometry.h"
 #include "nearfield/light_field.h"
 #include "nearfield/rng.h"
+#include "nearfield/transform.h"
 
 using namespace nearfield;
 
@@ -249,4 +251,38 @@ TEST_CASE("light field: radiance is C^(p-1) across knots and its p-th derivative
             else CHECK(std::fabs(right - left) > 1e-2 * scale);  // the test sees a jump where there is one
         }
     }
+}
+
+TEST_CASE("luminaire transform: placing the luminaire in a world frame", "[geometry][transform]") {
+    // 90° about world y (the luminaire's +z along world +x), then moved to (1, 2, 3).
+    const LuminaireTransform t = LuminaireTransform::from_matrix({0, 0, 1, 1, 0, 1, 0, 2, -1, 0, 0, 3, 0, 0, 0, 1});
+    const Vec3 axis = t.to_world_dir({0, 0, 1});
+    CHECK(axis.x == Approx(1.0).margin(1e-15));
+    CHECK(std::fabs(axis.y) + std::fabs(axis.z) < 1e-15);
+    const Vec3 p = t.to_world_point({0.1, 0.2, 0.3});
+    CHECK(p.x == Approx(1.3));
+    CHECK(p.y == Approx(2.2));
+    CHECK(p.z == Approx(2.9));
+    const Vec3 back = t.to_luminaire_point(p);
+    CHECK(back.x == Approx(0.1).margin(1e-14));
+    CHECK(back.y == Approx(0.2).margin(1e-14));
+    CHECK(back.z == Approx(0.3).margin(1e-14));
+    // Radiance is frame-independent: a world ray carried into the luminaire frame sees the
+    // same light field value as the luminaire-frame ray it came from.
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+    const Ray local = PlanarRig(0.3, 1.05).ray(0.02, -0.01, 0.05, 0.03);
+    CHECK(lf.radiance(t.to_luminaire(t.to_world(local))) == Approx(lf.radiance(local)).epsilon(1e-12));
+    // look_at puts +z along the aim; the matrix round-trips.
+    const LuminaireTransform a = LuminaireTransform::look_at({0, 1, 0}, {0, -0.25, -1});
+    const Vec3 z = a.to_world_dir({0, 0, 1});
+    CHECK(z.y == Approx(-0.25 / std::sqrt(1.0625)).epsilon(1e-12));
+    CHECK(z.z == Approx(-1 / std::sqrt(1.0625)).epsilon(1e-12));
+    const auto m = a.matrix();
+    CHECK(LuminaireTransform::from_matrix(m).matrix() == m);
+    // Not a placement: a scale, a mirror, a projective row, NaN.
+    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1}), Catch::Contains("no scale or mirror"));
+    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), Catch::Contains("det -1"));
+    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}), Catch::Contains("last row"));
+    CHECK_THROWS_AS(LuminaireTransform::from_matrix({NAN, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), InvalidArgument);
+    CHECK_THROWS_AS(LuminaireTransform::look_at({0, 0, 0}, {0, 0, 0}), InvalidArgument);
 }

@@ -12,6 +12,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/qmc.h"
+#include "nearfield/transform.h"
 
 namespace nearfield {
 
@@ -29,15 +30,6 @@ Vec3 normal_of(const Triangle& t) {
     const Vec3 e1 = t.b - t.a, e2 = t.c - t.a;
     return normalize(Vec3{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x});
 }
-
-Vec3 transform_point(const std::array<double, 16>& m, Vec3 p) {
-    return {m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
-            m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]};
-}
-Vec3 transform_dir(const std::array<double, 16>& m, Vec3 d) {
-    return {m[0] * d.x + m[1] * d.y + m[2] * d.z, m[4] * d.x + m[5] * d.y + m[6] * d.z, m[8] * d.x + m[9] * d.y + m[10] * d.z};
-}
-
 
 }  // namespace
 
@@ -66,7 +58,7 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
         }
     }
     double nearest = HUGE_VAL;
-    const Vec3 o = transform_point(scene.luminaire_to_world, {0, 0, 0});
+    const Vec3 o = LuminaireTransform::from_matrix(scene.luminaire_to_world).to_world_point({0, 0, 0});
     for (const Triangle& t : scene.triangles)
         for (const Vec3& v : {t.a, t.b, t.c}) nearest = std::min(nearest, length(v - o));
     p.near_field = nearest < far_distance_m;
@@ -76,6 +68,7 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
 std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
                                         std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
     const detail::EmbreeScene rs(scene);
+    const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
 
     const EmissionSampler es(lf);
     const PositiveSampler pos(lf);
@@ -114,8 +107,8 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     qmc.point(c * chunk + i, u);
                     ph = es.sample(u);
                 }
-                Vec3 o = transform_point(scene.luminaire_to_world, ph.origin);
-                Vec3 d = normalize(transform_dir(scene.luminaire_to_world, ph.direction));
+                Vec3 o = place.to_world_point(ph.origin);
+                Vec3 d = normalize(place.to_world_dir(ph.direction));
                 double power = ph.power;
                 const auto s1 = clk::now();
                 ts += std::chrono::duration<double>(s1 - s0).count();

@@ -86,7 +86,8 @@ int main(int argc, char** argv) {
     // with the mirror made diffuse (tests/data/scenes), each with the plan analyse_scene
     // makes, and each with one effect forced off.
     std::printf("\n# effects and their cost: 4e6 photons each (2 threads)\n");
-    std::printf("%-44s %10s %12s %12s   %s\n", "scene, plan", "seconds", "M rays", "rays/photon", "plan");
+    std::printf("%-44s %10s %10s %12s %12s   %s\n", "scene, plan", "seconds", "x first", "M rays", "rays/photon", "plan");
+    double first = 0;
     const std::string scenes = std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/";
     const Scene mirror = load_gltf(scenes + "mirror_wall.gltf"), matte = load_gltf(scenes + "mirror_wall_diffuse.gltf");
     RenderPlan pm = analyse_scene(mirror, 100.0), pd = analyse_scene(matte, 100.0);
@@ -102,7 +103,9 @@ int main(int argc, char** argv) {
         const auto t0 = clk::now();
         trace_photons(lf, *scene, *plan, 4'000'000, 1, &st);
         const double sec = std::chrono::duration<double>(clk::now() - t0).count();
-        std::printf("%-44s %10.2f %12.2f %12.2f   %s\n", name, sec, st.rays / 1e6, double(st.rays) / 4e6, plan->describe().c_str());
+        if (first == 0) first = sec;
+        std::printf("%-44s %10.2f %10.2f %12.2f %12.2f   %s\n", name, sec, sec / first, st.rays / 1e6, double(st.rays) / 4e6,
+                    plan->describe().c_str());
     }
     return 0;
 }

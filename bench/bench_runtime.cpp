@@ -1,5 +1,7 @@
 // Runtime throughput on one core: radiance evaluations per second (scalar calls and the
-// batched call) for p = 1, 2, 3, and photons sampled per second (signed and positive).
+// batched call) for p = 1, 2, 3, and photons sampled per second (signed and positive), with
+// the coherent and batched rates as ratios to the random one-at-a-time rate of the same run.
+// NEARFIELD_SCALAR=1 runs the portable (non-AVX2) path for comparison.
 // Usage: bench_runtime [--seconds S]
 #include <chrono>
 #include <cstdio>
@@ -46,8 +48,8 @@ int main(int argc, char** argv) {
         }
     }
     std::printf("# runtime, one core: a 16x14x73x61 light field (the small-preset headlight's size)\n");
-    std::printf("%-3s %20s %20s %20s %18s %20s\n", "p", "radiance random M/s", "radiance coherent", "radiance batched",
-                "signed photons M/s", "positive photons M/s");
+    std::printf("%-3s %20s %20s %20s %18s %20s %12s %12s\n", "p", "radiance random M/s", "radiance coherent", "radiance batched",
+                "signed photons M/s", "positive photons M/s", "coh/random", "batch/random");
     for (int p = 1; p <= 3; ++p) {
         const LightField lf = field(p);
         // Rays through the measured region (random crossings of S and M).
@@ -99,8 +101,9 @@ int main(int argc, char** argv) {
             n += 16384;
         } while (seconds_since(t0) < secs);
         const double pos = double(n) / seconds_since(t0);
-        std::printf("%-3d %20.2f %20.2f %20.2f %18.2f %20.2f   (acceptance %.2f)%s\n", p, scalar / 1e6, coherent / 1e6,
-                    batched / 1e6, sig / 1e6, pos / 1e6, ps.acceptance_rate(), sink == 42 ? " " : "");
+        std::printf("%-3d %20.2f %20.2f %20.2f %18.2f %20.2f %12.2f %12.2f   (acceptance %.2f)%s\n", p, scalar / 1e6,
+                    coherent / 1e6, batched / 1e6, sig / 1e6, pos / 1e6, coherent / scalar, batched / scalar, ps.acceptance_rate(),
+                    sink == 42 ? " " : "");
         std::fflush(stdout);
     }
     return 0;

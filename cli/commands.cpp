@@ -42,6 +42,22 @@ std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
 
 const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity", "--flux", "--ray-file"};
 
+// A camera (the renderer's view or the luminance image's pinhole) from --camera,
+// --look-at, --fov and --pixels.
+template <class Camera>
+Camera camera(const Options& o, double default_fov_deg) {
+    Camera cam;
+    const auto c = o.triple("--camera");
+    cam.position = {c[0], c[1], c[2]};
+    if (o.values.count("--look-at")) {
+        const auto l = o.triple("--look-at");
+        cam.look_at = {l[0], l[1], l[2]};
+    }
+    cam.fov_deg = o.number("--fov", default_fov_deg);
+    cam.width = cam.height = int(o.number("--pixels", 256));
+    return cam;
+}
+
 std::set<std::string> with(std::set<std::string> a, const std::set<std::string>& b) {
     a.insert(b.begin(), b.end());
     return a;
@@ -187,15 +203,7 @@ int render_scene(const Options& o) {
                 sec, st.emitted / sec / 1e6, (unsigned long long)st.rays, (unsigned long long)st.stored);
     for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
     if (o.values.count("--camera")) {
-        nearfield::ViewCamera cam;
-        const auto c = o.triple("--camera");
-        cam.position = {c[0], c[1], c[2]};
-        if (o.values.count("--look-at")) {
-            const auto l = o.triple("--look-at");
-            cam.look_at = {l[0], l[1], l[2]};
-        }
-        cam.fov_deg = o.number("--fov", 40.0);
-        cam.width = cam.height = int(o.number("--pixels", 256));
+        const auto cam = camera<nearfield::ViewCamera>(o, 40.0);
         const auto img = nearfield::render_view(scene, rec, cam, int(o.number("--k", 200)));
         const std::string out = o.need("--out");
         make_dir(out);
@@ -292,15 +300,7 @@ int cmd_luminance(const std::vector<std::string>& args) {
     const Options o(args, {"--camera", "--look-at", "--fov", "--pixels", "--out-file"}, {});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("luminance", "FILE.nfl --camera X,Y,Z -o OUT", "no file");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    nearfield::PinholeCamera cam;
-    const auto c = o.triple("--camera");
-    cam.position = {c[0], c[1], c[2]};
-    if (o.values.count("--look-at")) {
-        const auto l = o.triple("--look-at");
-        cam.look_at = {l[0], l[1], l[2]};
-    }
-    cam.fov_deg = o.number("--fov", 10.0);
-    cam.width = cam.height = int(o.number("--pixels", 256));
+    const auto cam = camera<nearfield::PinholeCamera>(o, 10.0);
     const std::string out = o.need("--out-file");
     nearfield::write_luminance_image(out, nearfield::luminance_image(lf, cam));
     std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(), out.c_str(), cam.width, cam.height);

@@ -15,6 +15,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "emit_rays.h"
+#include "rig_grid.h"
 #include "rig_images.h"
 
 namespace nearfield {
@@ -37,8 +38,7 @@ PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
         const double R = lum.radius(), h = s.filter_spacing_m;
         for (int a = 0; a < 2; ++a) {
             const double U = R + (0.5 * s.screen_size_m[std::size_t(a)] + R) * s.filter_z_m / s.screen_z_m;
-            // The basis is complete on [c_0 + (p−1)h/2, c_(N−1) − (p−1)h/2]; make that hold ±U.
-            s.grid[std::size_t(a)] = int(std::ceil((2 * U + (s.filter_degree - 1) * h) / h)) + 1;
+            s.grid[std::size_t(a)] = detail::positions_covering(U, h, s.filter_degree);
         }
     }
     return s;

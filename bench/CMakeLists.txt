@@ -24,3 +24,7 @@ nearfield_warnings(bench_renderer)
 add_executable(bench_cylinder bench_cylinder.cpp)
 target_link_libraries(bench_cylinder PRIVATE nearfield::simulator)
 nearfield_warnings(bench_cylinder)
+
+add_executable(bench_far_field bench_far_field.cpp)
+target_link_libraries(bench_far_field PRIVATE nearfield::simulator)
+nearfield_warnings(bench_far_field)

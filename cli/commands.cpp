@@ -79,7 +79,8 @@ void make_dir(const std::string& d) {
 
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
-                                                   "--full-well", "--read-noise", "--projection", "--position", "--screen"}),
+                                                   "--full-well", "--read-noise", "--projection", "--position", "--screen",
+                                                   "--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
     const std::string rig = o.get("--rig", "planar");
@@ -114,6 +115,17 @@ int cmd_simulate(const std::vector<std::string>& args) {
     s.camera_noise = o.flag("--camera-noise");
     s.full_well_e = o.number("--full-well", s.full_well_e);
     s.read_noise_e = o.number("--read-noise", s.read_noise_e);
+    // The rig's geometry knobs: any of them re-sizes the filter grid to the footprint.
+    bool geometry = false;
+    for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin"}) geometry |= o.values.count(k) > 0;
+    if (geometry) {
+        s.filter_z_m = o.number("--filter-distance", s.filter_z_m);
+        s.filter_spacing_m = o.number("--filter-spacing", s.filter_spacing_m);
+        s.filter_degree = s.screen_degree = int(o.number("--degree", s.filter_degree));
+        s.screen_spacing_m = o.number("--screen-spacing", s.screen_spacing_m);
+        s.filter_margin = int(o.number("--margin", s.filter_margin));
+        s.grid = nearfield::planar_grid(s, *lum);
+    }
     const std::string out = o.need("--out");
     make_dir(out);
     const auto rep = nearfield::simulate_planar(*lum, s, out);

@@ -23,6 +23,7 @@ int usage(std::FILE* to) {
                  "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig planar|cylindrical [--preset small|paper]\n"
                  "           [--projection radial|perpendicular|unprojected|curved] [--position tangent|inner]\n"
                  "           [--screen planar|curved]   (cylindrical rig)\n"
+                 "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] [--margin N]   (planar rig)\n"
                  "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
                  "           [--camera-noise [--full-well E] [--read-noise E]] --out DIR\n"
                  "  ground-truth --luminaire ... --wall-distance D[,D...] --out DIR\n"

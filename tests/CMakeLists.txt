@@ -104,6 +104,18 @@ add_test(NAME "cli: export refuses a radiometric file without an efficacy"
 set_tests_properties("cli: export refuses a radiometric file without an efficacy" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "field 'efficacy'.*lm/W > 0 for a radiometric light field")
 
+# The planar rig's geometry knobs (the far-field rig of test_far_field.cpp): the grid is
+# re-sized to the footprint (6 positions at 5 cm, 15 mm spacing) plus 6 of margin per side.
+add_test(NAME "cli: simulate with the rig's geometry knobs re-sizes the filter grid"
+    COMMAND nearfield_cli simulate --luminaire point --filter-distance 0.05 --filter-spacing 0.015 --margin 6
+            --screen-spacing 0.03276 --rays 1000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-farfield-rig)
+set_tests_properties("cli: simulate with the rig's geometry knobs re-sizes the filter grid" PROPERTIES
+    PASS_REGULAR_EXPRESSION "18 x 18 filter positions")
+add_test(NAME "cli: simulate refuses a negative margin"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> simulate --luminaire point --margin -1 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-bad-margin; test $? -eq 1")
+set_tests_properties("cli: simulate refuses a negative margin" PROPERTIES
+    PASS_REGULAR_EXPRESSION "filter_margin.*a number of positions >= 0")
+
 # TM-25: a measured ray file "measured" by the rig (then `convert` puts it in the basis), and
 # rays exported from a light field.
 add_test(NAME "cli: simulate a TM-25 ray file through the rig"

@@ -21,31 +21,55 @@ using namespace nearfield;
 
 using nearfield_test::converted;
 
+namespace {
+
+// Worst |I/I_expected − 1| over θ ≤ 15° in 0.5° steps and every 15° of azimuth (744
+// directions): "inside the covered cone" — the small preset's screen spans ±29.7° x ±25.5°.
+double worst_intensity_error(const LightField& lf, double i0, bool lambertian) {
+    double worst = 0;
+    for (double th = 0; th <= 15.0; th += 0.5)
+        for (double ph = 0; ph < 360; ph += 15) {
+            const double t = th * M_PI / 180, p = ph * M_PI / 180;
+            const double I = lf.intensity({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
+            worst = std::max(worst, std::fabs(I / (i0 * (lambertian ? std::cos(t) : 1.0)) - 1));
+        }
+    return worst;
+}
+
+}  // namespace
+
 TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(theta)", "[far_field][e2e]") {
-    const auto point = make_point(1.0);
-    const LightField lp = converted(*point, "point");
+    // The disk through the default small preset (filter 30 cm from the source, two filter
+    // positions of margin beyond the footprint): measured worst 0.41% (1.38% without the
+    // margin, where the finite dual's edge distortion reaches the footprint).
     const auto disk = make_disk(0.05, 1.0);
     const LightField ld = converted(*disk, "disk");
     const double i0_disk = 1.0 * M_PI * 0.05 * 0.05;  // L · π r²
-    // Inside the covered cone: the screen spans ±29.7° x ±25.5°; the S basis is complete up
-    // to ~±20°, so directions up to 15° off axis in every azimuth.
-    for (double th : {0.0, 5.0, 10.0, 15.0})
-        for (double ph : {0.0, 60.0, 135.0, 250.0}) {
-            const double t = th * M_PI / 180, p = ph * M_PI / 180;
-            const Vec3 d{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
-            INFO("theta " << th << " phi " << ph);
-            // A point source's light field is a delta on S for every screen point; its B-spline
-            // projection aliases, and the intensity at one exact direction is not a quantity
-            // the projection preserves: measured worst 8.3% at these directions, 13.4% on a
-            // 1° scan (the same with 4x the rays, so not noise; modelled in the next test).
-            // The disk is smoother: measured worst 1.1%.
-            CHECK(lp.intensity(d) == Approx(1.0).epsilon(0.10));
-            CHECK(ld.intensity(d) == Approx(i0_disk * std::cos(t)).epsilon(0.02));
-        }
-    // Flux in a 15° cone: 2π I0 (1 − cos 15°) for the point, π I0 sin² 15° for the disk.
-    // Integrated over directions the ringing averages out: 1%.
-    // (Point: measured 1.3% high, the ringing of its delta-like light field not fully averaged.)
-    CHECK(flux_in_cone(lp, {0, 0, 1}, 15.0) == Approx(2 * M_PI * (1 - std::cos(15 * M_PI / 180))).epsilon(0.02));
+    const double disk_worst = worst_intensity_error(ld, i0_disk, true);
+    WARN("disk, small preset: worst far-field error inside 15 deg " << 100 * disk_worst << "%");
+    CHECK(disk_worst < 0.01);
+    // A point source is smaller than any filter cell: behind S its light field is a line
+    // delta whose S projection aliases scale-free (4.4% per axis for p = 2 at the small
+    // preset's z_M/z_S = 3.5, the next test). The rig that resolves it puts the filter
+    // close to the source (z_M/z_S = 21, aliasing < 0.3%), with six positions of margin
+    // (the footprint is only six positions wide) and a 33 mm M basis; 1.6e8 rays. Measured
+    // worst 0.54% (0.80% with 4e7 rays). With the 16 mm M basis it is 1.9%, and 2.1% with
+    // 4x the rays: not noise, not explained (bench_far_field has the table).
+    const auto point = make_point(1.0);
+    PlanarRigSettings rig = planar_preset("small", *point);
+    rig.filter_z_m = 0.05;
+    rig.filter_spacing_m = 0.015;
+    rig.filter_margin = 6;
+    rig.screen_spacing_m = 2 * 0.01638;
+    rig.rays = 160'000'000;
+    rig.grid = planar_grid(rig, *point);
+    const LightField lp = converted(*point, "point-far", rig);
+    const double point_worst = worst_intensity_error(lp, 1.0, false);
+    WARN("point, filter 5 cm from the source: worst far-field error inside 15 deg " << 100 * point_worst << "%");
+    CHECK(point_worst < 0.01);
+    // Flux in a 15° cone: 2π I0 (1 − cos 15°) for the point, π I0 sin² 15° for the disk:
+    // within 1%, as each direction is.
+    CHECK(flux_in_cone(lp, {0, 0, 1}, 15.0) == Approx(2 * M_PI * (1 - std::cos(15 * M_PI / 180))).epsilon(0.01));
     CHECK(flux_in_cone(ld, {0, 0, 1}, 15.0) == Approx(M_PI * i0_disk * std::pow(std::sin(15 * M_PI / 180), 2)).epsilon(0.01));
     // A 10 cm disk: the far field is faithful at 1.2 m (12 sizes away, DESIGN §2: beyond ~5).
     const NearFarDiscrepancy nf = near_far_discrepancy(ld, 1.2);
@@ -73,7 +97,7 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
             const double cr = c[ic] * M_PI / 180, gr = g[ig] * M_PI / 180;
             // The same number as intensity() in that direction (the table is that loop).
             CHECK(t.at(ic, ig) == ld.intensity({std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}));
-            // The disk: I0 cos γ within 2% (the worst measured above: 1.1%).
+            // The disk: I0 cos γ within 2% (the worst measured above: 0.41%).
             CHECK(t.at(ic, ig) == Approx(i0 * std::cos(gr)).epsilon(0.02));
         }
     // γ beyond 90° looks backwards: no light (planar files).
@@ -142,8 +166,10 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
     CHECK(p2 == Approx(0.0439).margin(0.003));
     CHECK(p3 < 0.02);
     CHECK(p5 < p3);
-    // The converted point source (two axes): its worst intensity error inside 15° lies
-    // between one and two axes' worth of that aliasing — the aliasing accounts for it.
+    // The converted point source through the small preset (two axes): its worst intensity
+    // error inside 15° lies between one and two axes' worth of that aliasing — the aliasing
+    // accounts for it (measured 10.1% at 1° steps; 8.96% with a screen twice as large, so
+    // the rest is the finite basis's edges).
     const LightField lp = converted(*make_point(1.0), "point");
     double worst = 0;
     for (double th = 0; th <= 15.0; th += 1.0)
@@ -151,14 +177,12 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
             const double t = th * M_PI / 180, q = ph * M_PI / 180;
             worst = std::max(worst, std::fabs(lp.intensity({std::sin(t) * std::cos(q), std::sin(t) * std::sin(q), std::cos(t)}) - 1.0));
         }
-    WARN("converted point source: worst intensity error inside 15 deg (1 deg steps) " << 100 * worst << "%");
-    // Aliasing-dominated: above one axis' worth (all four axes alias the same line-delta;
-    // measured 13.4% at 1° steps, where the 16 directions of the test above see 8.3%).
+    WARN("converted point source, small preset: worst intensity error inside 15 deg (1 deg steps) " << 100 * worst << "%");
     CHECK(worst > p2);
-    CHECK(worst < 0.15);
-    // With the filter closer to the source the model's aliasing vanishes (a = 52.5: S 2 cm
-    // from the source), but then the M axes carry the delta: a rig simulated so gave 4.8%
-    // (7 x 7 positions; 27% with 3 x 3, edge effects). Not kept as a test: it shows the
-    // error moves between the axes, it does not remove it.
-    CHECK(s_projection_aliasing(2, 52.5) < 0.002);
+    CHECK(worst < 2 * p2 + 0.02);
+    // With the filter close to the source the aliasing vanishes: a = 21 (S 5 cm from the
+    // source, M at 1.05 m), the rig of the first test, whose point is within 1%.
+    const double close = s_projection_aliasing(2, 21.0);
+    WARN("S-projection aliasing of a point 5 cm behind S, per axis, p=2: " << 100 * close << "%");
+    CHECK(close < 0.003);
 }

@@ -12,11 +12,16 @@
 
 namespace nearfield_test {
 
-inline nearfield::LightField converted(const nearfield::Luminaire& lum, const std::string& name) {
+inline nearfield::LightField converted(const nearfield::Luminaire& lum, const std::string& name,
+                                      const nearfield::PlanarRigSettings& rig) {
     const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/" + name;
-    nearfield::simulate_planar(lum, nearfield::planar_preset("small", lum), dir);
+    nearfield::simulate_planar(lum, rig, dir);
     nearfield::convert_acquisition(dir + "/manifest.json", dir + "/lf.nfl");
     return nearfield::LightField::load(dir + "/lf.nfl");
+}
+
+inline nearfield::LightField converted(const nearfield::Luminaire& lum, const std::string& name) {
+    return converted(lum, name, nearfield::planar_preset("small", lum));
 }
 
 /// The same through the cylindrical rig's small preset.

@@ -71,10 +71,10 @@ CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminai
         // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
         // axis' arc origin; the basis must be complete there (as the planar rig's grid).
         const double U = s.radius_s_m * s.half_angle_deg * M_PI / 180 + R;
-        s.grid[0] = detail::positions_covering(U, h, s.filter_degree);
+        s.grid[0] = detail::positions_covering(U, h, s.filter_degree) + 2 * s.filter_margin;
         // Heights: the planar rig's footprint rule with the screen at R_M.
         const double V = R + (0.5 * s.screen_size_m[1] + R) * s.radius_s_m / s.radius_m_m;
-        s.grid[1] = detail::positions_covering(V, h, s.filter_degree);
+        s.grid[1] = detail::positions_covering(V, h, s.filter_degree) + 2 * s.filter_margin;
     }
     return s;
 }

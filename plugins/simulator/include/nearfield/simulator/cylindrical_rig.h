@@ -27,6 +27,7 @@ struct CylindricalRigSettings {
     int filter_degree = 2;
     double filter_spacing_m = 0.0455;  ///< arc length and height (support 136.5 mm; "small": 30 mm)
     std::array<int, 2> grid{{0, 0}};   ///< angle × height positions; 0 = cover the footprint
+    int filter_margin = 2;             ///< positions added on each side (PlanarRigSettings::filter_margin)
     /// "radial" (the report's choice), "perpendicular" or "unprojected" (the flat slide);
     /// or "curved": the ideal filter on S itself (the report's Fig. 4), no parallax.
     std::string projection = "radial";

@@ -21,6 +21,12 @@ struct PlanarRigSettings {
     int filter_degree = 2;
     double filter_spacing_m = 0.0455;   ///< knot spacing (support 136.5 mm for p = 2)
     std::array<int, 2> grid{{0, 0}};    ///< filter positions; 0 = cover the ray footprint
+    /// Filter positions added on each side beyond the ray footprint (planar_grid()). The
+    /// exact dual of a finite basis is distorted over its last few functions (the inverse
+    /// Gram matrix decays by ~0.43 per function for p = 2); a margin keeps that distortion
+    /// off the footprint. The positions beyond the footprint see no light: their images are
+    /// black, and cost only their share of the conversion.
+    int filter_margin = 2;
     std::array<double, 2> screen_size_m{{1.2, 1.0}};
     std::array<int, 2> pixels{{960, 840}};
     int screen_degree = 2;
@@ -41,6 +47,10 @@ struct PlanarRigSettings {
     std::uint64_t seed = 1;
     int threads = 0;         ///< 0 = hardware concurrency
 };
+
+/// Filter positions covering the luminaire's ray footprint on S (every ray from the source
+/// that reaches the screen), plus `filter_margin` on each side.
+std::array<int, 2> planar_grid(const PlanarRigSettings& s, const Luminaire& lum);
 
 /// Settings of a preset ("small": seconds, for tests; "paper": Table 4, 23×15 × 960×840),
 /// with the filter grid sized to cover the luminaire's footprint when the preset has none.

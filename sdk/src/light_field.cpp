@@ -186,9 +186,12 @@ __attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std:
                                                          const double (*w)[P + 1]) noexcept {
     v4d wl = {0, 0, 0, 0};
     for (int l = 0; l <= P; ++l) wl[l] = w[3][l];
-    v4d total = {0, 0, 0, 0};
+    // One accumulator per i: the (P+1)² row sums then form P+1 independent chains of
+    // multiply-adds instead of one (the chain's latency, not the loads, bounded coherent rays).
+    v4d part[P + 1];
 #pragma GCC unroll 4
-    for (int i = 0; i <= P; ++i)
+    for (int i = 0; i <= P; ++i) {
+        part[i] = v4d{0, 0, 0, 0};
 #pragma GCC unroll 4
         for (int j = 0; j <= P; ++j) {
             const float* rowj = base + std::size_t(i) * sm + std::size_t(j) * sn;
@@ -200,8 +203,12 @@ __attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std:
                 if constexpr (Abs) f = (v4f)((v4i)f & 0x7fffffff);
                 acc += w[2][k] * __builtin_convertvector(f, v4d);
             }
-            total += (w[0][i] * w[1][j]) * acc;
+            part[i] += w[1][j] * acc;
         }
+    }
+    v4d total = w[0][0] * part[0];
+#pragma GCC unroll 4
+    for (int i = 1; i <= P; ++i) total += w[0][i] * part[i];
     total *= wl;
     return (total[0] + total[1]) + (total[2] + total[3]);
 }

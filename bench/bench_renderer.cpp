@@ -91,21 +91,26 @@ int main(int argc, char** argv) {
     const std::string scenes = std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/";
     const Scene mirror = load_gltf(scenes + "mirror_wall.gltf"), matte = load_gltf(scenes + "mirror_wall_diffuse.gltf");
     RenderPlan pm = analyse_scene(mirror, 100.0), pd = analyse_scene(matte, 100.0);
-    RenderPlan pm_nospec = pm, pd_direct = pd;
+    pm.caustic_photons = 4'000'000;  // as `render` plans it: a caustic map from as many photons
+    RenderPlan pm_global = pm, pm_nospec = pm, pd_direct = pd;
+    pm_global.caustic_photons = 0;
     pm_nospec.specular = false;
     pd_direct.interreflection = false;
     for (const auto& [name, scene, plan] :
          {std::tuple<const char*, const Scene*, const RenderPlan*>{"mirror, as planned", &mirror, &pm},
           {"mirror made diffuse, as planned", &matte, &pd},
+          {"mirror, --caustic-photons 0", &mirror, &pm_global},
           {"mirror, --specular off", &mirror, &pm_nospec},
           {"mirror made diffuse, --interreflection off", &matte, &pd_direct}}) {
-        PhotonStats st;
+        PhotonStats st, cs;
         const auto t0 = clk::now();
         trace_photons(lf, *scene, *plan, 4'000'000, 1, &st);
+        trace_caustic_photons(lf, *scene, *plan, 1, &cs);
         const double sec = std::chrono::duration<double>(clk::now() - t0).count();
         if (first == 0) first = sec;
-        std::printf("%-44s %10.2f %10.2f %12.2f %12.2f   %s\n", name, sec, sec / first, st.rays / 1e6, double(st.rays) / 4e6,
-                    plan->describe().c_str());
+        std::printf("%-44s %10.2f %10.2f %12.2f %12.2f   %s\n", name, sec, sec / first, (st.rays + cs.rays) / 1e6,
+                    double(st.rays + cs.rays) / 4e6, plan->describe().c_str());
     }
+    std::printf("(rays/photon: per global photon, the caustic pass's rays included)\n");
     return 0;
 }

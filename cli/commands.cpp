@@ -204,19 +204,30 @@ int render_scene(const Options& o) {
     if (o.flag("--far-field")) plan.near_field = false;
     if (o.flag("--near-field")) plan.near_field = true;
     plan.positive_photons = o.flag("--positive");
+    const std::uint64_t photons = std::uint64_t(o.number("--photons", 2e7));
+    // Specular paths get their own caustic map, from as many photons as the global one.
+    if (plan.specular) plan.caustic_photons = std::uint64_t(o.number("--caustic-photons", double(photons)));
     std::printf("render: plan: %s\n", plan.describe().c_str());
-    nearfield::PhotonStats st;
+    nearfield::PhotonStats st, cs;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto rec = nearfield::trace_photons(lf, scene, plan, std::uint64_t(o.number("--photons", 2e7)), std::uint64_t(o.number("--seed", 1)), &st);
+    const std::uint64_t seed = std::uint64_t(o.number("--seed", 1));
+    const auto rec = nearfield::trace_photons(lf, scene, plan, photons, seed, &st);
+    const auto caustic = nearfield::trace_caustic_photons(lf, scene, plan, seed, &cs);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<double> per(scene.surfaces.size(), 0.0);
-    for (const auto& r : rec) per[std::size_t(r.surface)] += r.power;
-    std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu rays traced, %llu stored\n", (unsigned long long)st.emitted,
-                sec, st.emitted / sec / 1e6, (unsigned long long)st.rays, (unsigned long long)st.stored);
+    for (const auto* map : {&rec, &caustic})
+        for (const auto& r : *map) per[std::size_t(r.surface)] += r.power;
+    std::printf("render: %llu photons in %.2f s (%.2f M photons/s), %llu rays traced, %llu stored\n",
+                (unsigned long long)(st.emitted + cs.emitted), sec, (st.emitted + cs.emitted) / sec / 1e6,
+                (unsigned long long)(st.rays + cs.rays), (unsigned long long)(st.stored + cs.stored));
+    if (cs.emitted)
+        std::printf("render: caustic map: %llu of %llu photons reached a diffuse surface through mirrors only\n",
+                    (unsigned long long)cs.stored, (unsigned long long)cs.emitted);
     for (std::size_t i = 0; i < per.size(); ++i) std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
     if (o.values.count("--camera")) {
         const auto cam = camera<nearfield::ViewCamera>(o, 40.0);
-        const auto img = nearfield::render_view(scene, rec, cam, int(o.number("--k", 200)));
+        const int k = int(o.number("--k", 200));
+        const auto img = nearfield::render_view(scene, rec, caustic, cam, k, int(o.number("--k-caustic", std::max(1, k / 4))));
         const std::string out = o.need("--out");
         make_dir(out);
         nearfield::LuminanceImage li{cam.width, cam.height, img};
@@ -231,7 +242,7 @@ int render_scene(const Options& o) {
 int cmd_render(const std::vector<std::string>& args) {
     const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
-                           "--luminaire-at", "--luminaire-aim"},
+                           "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic"},
                     {"--far-field", "--near-field", "--positive"});
     const std::string method = o.get("--method", "photons");
     if (method != "quadrature" && method != "photons")

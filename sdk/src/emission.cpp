@@ -7,27 +7,55 @@
 namespace nearfield {
 
 EmissionSampler::EmissionSampler(const LightField& lf, int channel) : m_lf(lf), m_channel(channel) {
-    if (channel < 0 || channel >= lf.channels())
-        throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1), std::to_string(channel));
+    build(nullptr);
+    if (!(m_abs_sum > 0)) throw Error("the light field emits nothing (all coefficients are zero)", {}, "coefficients");
+}
+
+EmissionSampler::EmissionSampler(const LightField& lf, int channel, const std::function<bool(const SupportBox&)>& keep)
+    : m_lf(lf), m_channel(channel), m_restricted(true) {
+    if (!lf.planar()) throw InvalidArgument("light field", "a planar light field (a restricted sampler)", "a cylindrical one");
+    build(&keep);
+}
+
+void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) {
+    const LightField& lf = m_lf;
+    if (m_channel < 0 || m_channel >= lf.channels())
+        throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1), std::to_string(m_channel));
     for (int a = 0; a < 4; ++a) m_n[a] = lf.basis(a).count();
     m_dims = 2 + 2 * (lf.basis(0).degree() + 1) + 2 * (lf.basis(2).degree() + 1);
     const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
     m_abs.resize(n);
-    double sum = 0;
+    double sum = 0, all = 0;
     std::size_t i = 0;
-    for (std::size_t m = 0; m < m_n[0]; ++m)
-        for (std::size_t nn = 0; nn < m_n[1]; ++nn)
-            for (std::size_t k = 0; k < m_n[2]; ++k)
+    SupportBox box;
+    for (std::size_t m = 0; m < m_n[0]; ++m) {
+        box[0] = lf.basis(0).support(std::ptrdiff_t(m));
+        for (std::size_t nn = 0; nn < m_n[1]; ++nn) {
+            box[1] = lf.basis(1).support(std::ptrdiff_t(nn));
+            for (std::size_t k = 0; k < m_n[2]; ++k) {
+                box[2] = lf.basis(2).support(std::ptrdiff_t(k));
                 for (std::size_t l = 0; l < m_n[3]; ++l, ++i) {
-                    const double c = lf.coefficient(int(m), int(nn), int(k), int(l), channel);
+                    const double c = lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
+                    all += std::fabs(c);
+                    if (keep && c != 0) {
+                        box[3] = lf.basis(3).support(std::ptrdiff_t(l));
+                        if (!(*keep)(box)) {
+                            m_abs[i] = 0.0f;
+                            continue;
+                        }
+                    }
                     m_abs[i] = float(std::fabs(c));
                     m_abs_sum += std::fabs(c);
                     sum += c;
                 }
+            }
+        }
+    }
     const double h4 = lf.basis(0).spacing() * lf.basis(1).spacing() * lf.basis(2).spacing() * lf.basis(3).spacing();
     m_abs_flux = m_abs_sum * h4;
     m_flux = sum * h4;
-    if (!(m_abs_sum > 0)) throw Error("the light field emits nothing (all coefficients are zero)", {}, "coefficients");
+    m_kept_fraction = all > 0 ? m_abs_sum / all : 0.0;
+    if (!(m_abs_sum > 0)) return;
     // Vose's alias method: O(1) draws.
     m_prob.assign(n, 0.0f);
     m_alias.assign(n, 0);
@@ -83,6 +111,28 @@ double EmissionSampler::index_pdf(std::size_t i) const noexcept { return double(
 
 double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
     const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() * m_lf.basis(3).spacing();
+    if (m_restricted) {
+        // Σ over the kept coefficients only (|L_i| = 0 for the others): the (p+1)⁴ functions
+        // non-zero at the point.
+        if (!(m_abs_sum > 0)) return 0.0;
+        const double x[4] = {u, v, s, t};
+        double w[4][kMaxDegree + 1];
+        std::ptrdiff_t first[4];
+        for (int a = 0; a < 4; ++a) first[a] = m_lf.basis(a).nonzero(x[a], w[a]);
+        const int p[4] = {m_lf.basis(0).degree(), m_lf.basis(1).degree(), m_lf.basis(2).degree(), m_lf.basis(3).degree()};
+        double sum = 0;
+        for (int a = 0; a <= p[0]; ++a)
+            for (int b = 0; b <= p[1]; ++b)
+                for (int c = 0; c <= p[2]; ++c)
+                    for (int d = 0; d <= p[3]; ++d) {
+                        const double wt = w[0][a] * w[1][b] * w[2][c] * w[3][d];
+                        if (wt == 0) continue;  // also every index outside the basis
+                        const std::size_t i = ((std::size_t(first[0] + a) * m_n[1] + std::size_t(first[1] + b)) * m_n[2] +
+                                               std::size_t(first[2] + c)) * m_n[3] + std::size_t(first[3] + d);
+                        sum += double(m_abs[i]) * wt;
+                    }
+        return sum / (m_abs_sum * h4);
+    }
     const Ray r = m_lf.ray(u, v, s, t);
     double x[4], g;
     if (!m_lf.crossing(r, x, g)) return 0.0;

@@ -13,7 +13,14 @@ mv "$work/$(basename "$sample")" "$work/lamp.nfl"
 out=$("$nf" render --scene "$work/mirror_wall.gltf" --photons 2e5 --out "$work/out" 2>&1) || fail "render: $out"
 echo "$out" | grep -q "light field $work/lamp.nfl (named by the scene's luminaire node)" || fail "luminaire file: $out"
 echo "$out" | grep -q "plan: .*specular paths" || fail "plan: $out"
-echo "$out" | grep -q "200000 photons in" || fail "photon count: $out"
+# Specular paths bring a caustic map from as many photons again (--caustic-photons).
+echo "$out" | grep -q "plan: .*specular paths (caustic map from 200000 photons)" || fail "caustic plan: $out"
+echo "$out" | grep -q "400000 photons in" || fail "photon count: $out"
+echo "$out" | grep -q "caustic map: [0-9]* of 200000 photons reached a diffuse surface through mirrors only" || fail "caustic map: $out"
+# --caustic-photons 0: the caustic stays in the global map.
+out=$("$nf" render --scene "$work/mirror_wall.gltf" --photons 2e5 --caustic-photons 0 --out "$work/out" 2>&1) || fail "render: $out"
+echo "$out" | grep -q "200000 photons in" || fail "photon count without caustic map: $out"
+echo "$out" | grep -q "caustic map" && fail "no caustic map expected: $out"
 
 # 2. Bad scenes and files: exit 1 and one line on stderr naming the file and the problem.
 expect_error() {  # expect_error PATTERN ARGS...

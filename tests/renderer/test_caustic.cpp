@@ -106,3 +106,52 @@ TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi",
     // Every pixel sees the lit wall.
     for (double v : img) CHECK(v > 0);
 }
+
+TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[renderer][caustic]") {
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-map-disk");
+    const Scene mirror = load_gltf(scene_file("mirror_wall.gltf"));
+    int wall = -1;
+    for (std::size_t i = 0; i < mirror.surfaces.size(); ++i)
+        if (mirror.surfaces[i].name.find("wall") != std::string::npos) wall = int(i);
+    REQUIRE(wall >= 0);
+    auto strip = [wall](const std::vector<PhotonRecord>& r, std::size_t* count = nullptr) {
+        double f = 0;
+        std::size_t c = 0;
+        for (const auto& p : r)
+            if (p.surface == wall && p.x > -0.3f && p.x < 0.1f) f += p.power, ++c;
+        if (count) *count = c;
+        return f;
+    };
+    const std::uint64_t n = 1'000'000;
+    RenderPlan one = analyse_scene(mirror, 100.0);  // the caustic in the global map
+    REQUIRE(one.specular);
+    RenderPlan two = one;
+    two.caustic_photons = n;
+    PhotonStats s1, s2, sc;
+    const auto all = trace_photons(lf, mirror, one, n, 1, &s1);
+    const auto global = trace_photons(lf, mirror, two, n, 1, &s2);
+    const auto caustic = trace_caustic_photons(lf, mirror, two, 1, &sc);
+    std::size_t n_all = 0, n_global = 0, n_caustic = 0;
+    const double f_all = strip(all, &n_all), f_global = strip(global, &n_global), f_caustic = strip(caustic, &n_caustic);
+    WARN("strip flux: one map " << f_all << " W (" << n_all << " photons); global " << f_global << " W (" << n_global
+                                << ") + caustic " << f_caustic << " W (" << n_caustic << " photons of " << sc.stored << " stored)");
+    // Only L S+ D paths are in the caustic map: every one of its photons lies on a diffuse
+    // surface, and the global map lost exactly the caustic photons of the same stream.
+    CHECK(sc.emitted == n);
+    CHECK(sc.stored == caustic.size());
+    CHECK(s2.stored < s1.stored);
+    // Drawn only from coefficients that can reach the mirror, the caustic map holds more
+    // than twice the L S+ D photons the one-map render had for the same photon count
+    // (n_all − n_global of them in the strip; measured 2.27x: the panel catches the rays
+    // leaving at 8°…35° on one side, a large part of this wide beam's coefficients).
+    CHECK(double(n_caustic) > 2.0 * double(n_all - n_global));
+    // The same light: the two maps together carry the one map's flux into the strip. Signed
+    // photons: the strip's relative noise at 10^6 photons is ~1% (measured across seeds), so 3%.
+    CHECK(f_global + f_caustic == Approx(f_all).epsilon(0.03));
+    // Without specular paths there is no caustic map.
+    RenderPlan none = two;
+    none.specular = false;
+    PhotonStats s0;
+    CHECK(trace_caustic_photons(lf, mirror, none, 1, &s0).empty());
+    CHECK(s0.emitted == 0);
+}

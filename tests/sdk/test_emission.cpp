@@ -176,3 +176,52 @@ TEST_CASE("emission: an all-zero light field is refused, not divided by zero", "
     const LightField lf(std::move(file));
     CHECK_THROWS_WITH(EmissionSampler(lf), Catch::Contains("emits nothing"));
 }
+
+TEST_CASE("emission: a sampler restricted to some coefficients draws only from them, unbiased for them", "[emission][sampling]") {
+    const LightField lf = field(2, 5);
+    // Keep the coefficients whose S support lies in u > -0.05 m and whose M support reaches t > 0.
+    const auto keep = [](const EmissionSampler::SupportBox& b) { return b[0].lo > -0.05 && b[3].hi > 0.0; };
+    const EmissionSampler all(lf), part(lf, 0, keep);
+    REQUIRE_FALSE(part.empty());
+    // Its |L| share and its mean power: the sums over the kept coefficients, computed here.
+    double kept_abs = 0, kept = 0, total_abs = 0;
+    for (int m = 0; m < 6; ++m)
+        for (int n = 0; n < 5; ++n)
+            for (int k = 0; k < 7; ++k)
+                for (int l = 0; l < 6; ++l) {
+                    const double c = lf.coefficient(m, n, k, l);
+                    total_abs += std::fabs(c);
+                    const EmissionSampler::SupportBox b{lf.basis(0).support(m), lf.basis(1).support(n), lf.basis(2).support(k),
+                                                        lf.basis(3).support(l)};
+                    if (keep(b)) kept_abs += std::fabs(c), kept += c;
+                }
+    const double h4 = 0.05 * 0.05 * 0.04 * 0.04;
+    CHECK(part.kept_fraction() == Approx(kept_abs / total_abs).epsilon(1e-6));
+    CHECK(part.abs_flux() == Approx(kept_abs * h4).epsilon(1e-6));
+    CHECK(part.flux() == Approx(kept * h4).epsilon(1e-6));
+    CHECK(all.kept_fraction() == 1.0);
+    // Every draw comes from a kept coefficient, and its S coordinate from that support:
+    // u > -0.05 m always (the dropped coefficients' supports start below).
+    Rng rng(3);
+    double sum = 0, sum2 = 0;
+    const int N = 400'000;
+    for (int i = 0; i < N; ++i) {
+        const Photon ph = part.sample(rng);
+        const double u = ph.origin.x;
+        REQUIRE(u > -0.05 - 1e-12);
+        sum += ph.power, sum2 += ph.power * ph.power;
+    }
+    // Mean power = the kept coefficients' flux within 3 sigma.
+    const double mean = sum / N, sigma = std::sqrt((sum2 / N - mean * mean) / N);
+    CHECK(std::fabs(mean - part.flux()) < 3 * sigma);
+    // The density: the kept mixture, 0 where only dropped functions are non-zero.
+    // u = -0.12: S functions 0…2 (all dropped) are the non-zero ones there.
+    CHECK(all.pdf(-0.12, 0.0, 0.0, 0.05) > 0.0);
+    CHECK(part.pdf(-0.12, 0.0, 0.0, 0.05) == 0.0);
+    const double pa = part.pdf(0.05, 0.0, 0.0, 0.05), pf = all.pdf(0.05, 0.0, 0.0, 0.05);
+    CHECK(pa > pf);  // the same mass spread over fewer coefficients
+    // Nothing kept: empty, never a division by zero.
+    const EmissionSampler none(lf, 0, [](const EmissionSampler::SupportBox&) { return false; });
+    CHECK(none.empty());
+    CHECK(none.kept_fraction() == 0.0);
+}

@@ -47,9 +47,13 @@ public:
         if (cand.empty()) return 0.0;
         const std::size_t m = std::min(cand.size(), std::size_t(k));
         std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(m - 1), cand.end());
+        // Fewer than k photons within max_r: the disc of radius max_r and the photons in it
+        // (counting the farther ones in a disc clipped to max_r would overestimate).
         double r2 = 0, sum = 0;
-        for (std::size_t i = 0; i < m; ++i) r2 = std::max(r2, cand[i].first), sum += cand[i].second;
-        r2 = std::min(r2, max_r * max_r);
+        const double max_r2 = max_r * max_r;
+        for (std::size_t i = 0; i < m; ++i)
+            if (cand[i].first <= max_r2) r2 = std::max(r2, cand[i].first), sum += cand[i].second;
+        if (m < std::size_t(k) || r2 < cand[m - 1].first) r2 = max_r2;
         return r2 > 0 ? sum / (M_PI * r2) : 0.0;
     }
 
@@ -68,13 +72,19 @@ private:
 }  // namespace
 
 std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons, const ViewCamera& cam, int k) {
+    return render_view(scene, photons, {}, cam, k, 1);
+}
+
+std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
+                                const std::vector<PhotonRecord>& caustic, const ViewCamera& cam, int k, int k_caustic) {
+    if (k < 1 || k_caustic < 1) throw InvalidArgument("k", ">= 1", std::to_string(std::min(k, k_caustic)));
     if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
         throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
     const detail::EmbreeScene rs(scene);
     // Grid cell and the kernel's largest radius from the scene's size.
     const auto b = scene.bounds();
     const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
-    const PhotonGrid grid(photons, size / 64);
+    const PhotonGrid grid(photons, size / 64), caustic_grid(caustic, size / 64);
     const Vec3 f = normalize(cam.look_at - cam.position);
     const Vec3 r = normalize(cross3(f, cam.up)), u = cross3(r, f);
     const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
@@ -97,7 +107,9 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                     o = p;
                     continue;
                 }
-                value = m.luminance_albedo() / M_PI * grid.irradiance(p, tr.surface, k, size / 8);
+                double e = grid.irradiance(p, tr.surface, k, size / 8);
+                if (!caustic.empty()) e += caustic_grid.irradiance(p, tr.surface, k_caustic, size / 8);
+                value = m.luminance_albedo() / M_PI * e;
                 break;
             }
             img[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = value;

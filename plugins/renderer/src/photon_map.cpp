@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 
 #include "embree_scene.h"
 #include "nearfield/emission.h"
@@ -20,6 +22,7 @@ std::string RenderPlan::describe() const {
     std::string s = near_field ? "near-field emission from the light field" : "far-field point source";
     s += interreflection ? ", diffuse interreflection" : ", direct light only";
     s += specular ? ", specular paths" : ", no specular paths";
+    if (specular && caustic_photons > 0) s += " (caustic map from " + std::to_string(caustic_photons) + " photons)";
     s += positive_photons ? ", positive photons" : ", signed photons";
     return s;
 }
@@ -65,13 +68,80 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
     return p;
 }
 
-std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
+namespace {
+
+// The caustic pass's emission: only coefficients whose rays may hit a mirror. A planar
+// coefficient's rays run from the rectangle box[0]×box[1] on S through box[2]×box[3] on M;
+// at height z each coordinate is u(1−τ) + sτ, τ = (z − z_S)/Δ, linear in τ for every
+// corner, so over a mirror's z-range the rays lie within the corners' extremes at its two
+// ends (conservative: a kept coefficient may still miss, a dropped one cannot hit).
+std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(const LightField& lf, const Scene& scene,
+                                                                         const LuminaireTransform& place) {
+    std::vector<std::array<double, 6>> boxes;  // per mirror surface, luminaire frame: lo xyz, hi xyz
+    std::vector<int> box_of(scene.surfaces.size(), -1);
+    for (const Triangle& t : scene.triangles) {
+        if (!scene.materials.at(std::size_t(t.material)).mirror) continue;
+        int& b = box_of[std::size_t(t.surface)];
+        if (b < 0) {
+            b = int(boxes.size());
+            boxes.push_back({HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL});
+        }
+        auto& bx = boxes[std::size_t(b)];
+        for (const Vec3& v : {t.a, t.b, t.c}) {
+            const Vec3 q = place.to_luminaire_point(v);
+            const double c[3] = {q.x, q.y, q.z};
+            for (int a = 0; a < 3; ++a) bx[std::size_t(a)] = std::min(bx[std::size_t(a)], c[a]), bx[std::size_t(a) + 3] = std::max(bx[std::size_t(a) + 3], c[a]);
+        }
+    }
+    const double zs = lf.rig().z_s(), gap = lf.rig().gap();
+    return [boxes, zs, gap](const EmissionSampler::SupportBox& sb) {
+        for (const auto& bx : boxes) {
+            if (bx[5] < zs) continue;  // behind S: the emitted rays start on S going +z
+            const double tau[2] = {std::max(0.0, (bx[2] - zs) / gap), (bx[5] - zs) / gap};
+            bool overlap = true;
+            for (int a = 0; a < 2 && overlap; ++a) {  // a = 0: x from (u, s); 1: y from (v, t)
+                const Interval S = sb[std::size_t(a)], M = sb[std::size_t(a) + 2];
+                double lo = HUGE_VAL, hi = -HUGE_VAL;
+                for (double t : tau)
+                    for (double us : {S.lo, S.hi})
+                        for (double ms : {M.lo, M.hi}) {
+                            const double x = us * (1 - t) + ms * t;
+                            lo = std::min(lo, x), hi = std::max(hi, x);
+                        }
+                overlap = hi >= bx[std::size_t(a)] && lo <= bx[std::size_t(a) + 3];
+            }
+            if (overlap) return true;
+        }
+        return false;
+    };
+}
+
+// Which photons a pass keeps: the global map (every diffuse hit, less the L S+ D ones when
+// a caustic map holds them) or the caustic map (only those).
+enum class Pass { global, caustic };
+
+std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                     std::uint64_t photons, std::uint64_t seed, Pass pass, PhotonStats* stats) {
+    const bool caustic_map = plan.specular && plan.caustic_photons > 0;
     const detail::EmbreeScene rs(scene);
     const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
 
     const EmissionSampler es(lf);
     const PositiveSampler pos(lf);
+    // The caustic pass draws (signed photons) only from the coefficients that may reach a
+    // mirror; the far-field point source and cylindrical files draw from all and reject.
+    std::unique_ptr<EmissionSampler> toward_mirrors;
+    if (pass == Pass::caustic && plan.near_field && lf.planar()) {
+        toward_mirrors = std::make_unique<EmissionSampler>(lf, 0, may_hit_mirror(lf, scene, place));
+        if (toward_mirrors->empty()) {
+            if (stats) {
+                *stats = PhotonStats{};
+                stats->emitted = photons;  // drawn from nothing: no coefficient's rays reach a mirror
+            }
+            return {};
+        }
+    }
+    const EmissionSampler& signed_sampler = toward_mirrors ? *toward_mirrors : es;
     const int threads = thread_count();
     // Quasi-random uniforms for the signed sampler (measured: several times less noise in
     // the wall estimate than independent samples for the same photon count).
@@ -80,7 +150,7 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
     std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(threads));
     std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
     std::vector<std::uint64_t> n_rays(static_cast<std::size_t>(threads), 0);
-    Progress bar("photons", photons, "photons");
+    Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
     for (auto& o : out) o.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
     parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
         auto& mine = out[std::size_t(ti)];
@@ -99,19 +169,22 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                     // directions (the same angular distribution integrated over S).
                     ph = es.sample(rng);
                     ph.origin = {0, 0, 0};
-                } else if (plan.positive_photons) {
+                } else if (plan.positive_photons && pass == Pass::global) {
                     if (!pos.sample(rng, ph)) continue;
                     ph.power = 1.0;  // rescaled below to the positive flux per photon
                 } else {
                     double u[32];
                     qmc.point(c * chunk + i, u);
-                    ph = es.sample(u);
+                    ph = signed_sampler.sample(u);
                 }
                 Vec3 o = place.to_world_point(ph.origin);
                 Vec3 d = normalize(place.to_world_dir(ph.direction));
                 double power = ph.power;
                 const auto s1 = clk::now();
                 ts += std::chrono::duration<double>(s1 - s0).count();
+                // The path so far: from the luminaire through mirrors only (L S*).
+                bool specular_only = true;
+                int mirrors = 0;
                 for (int bounce = 0; bounce <= plan.max_bounces; ++bounce) {
                     unsigned hit = 0;
                     double th = 0;
@@ -129,9 +202,16 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
                         if (rng.uniform() >= m.luminance_albedo()) break;
                         d = d - (2 * dot(d, nrm)) * nrm;
                         o = p;
+                        ++mirrors;
                         continue;
                     }
-                    mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
+                    const bool caustic = specular_only && mirrors > 0;  // an L S+ D path
+                    specular_only = false;
+                    if (pass == Pass::caustic) {
+                        if (caustic) mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
+                        break;  // the caustic map ends at the first diffuse surface
+                    }
+                    if (!(caustic && caustic_map)) mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
                     if (!plan.interreflection) break;
                     // Russian roulette with the albedo: survivors keep their power.
                     const double a = m.luminance_albedo();
@@ -168,7 +248,8 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
         std::vector<PhotonRecord>().swap(o);
     }
     // Photon power: each of the N emitted photons carries its sample's power / N.
-    const double scale = plan.positive_photons && plan.near_field ? pos.positive_flux() / double(photons) : 1.0 / double(photons);
+    const double scale = plan.positive_photons && plan.near_field && pass == Pass::global ? pos.positive_flux() / double(photons)
+                                                                                           : 1.0 / double(photons);
     for (auto& p : all) p.power = float(p.power * scale);
     if (stats) {
         stats->emitted = photons;
@@ -180,6 +261,23 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
         }
     }
     return all;
+}
+
+}  // namespace
+
+std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
+    return trace_pass(lf, scene, plan, photons, seed, Pass::global, stats);
+}
+
+std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                                std::uint64_t seed, PhotonStats* stats) {
+    if (!plan.specular || plan.caustic_photons == 0) {
+        if (stats) *stats = PhotonStats{};
+        return {};
+    }
+    // Another stream of the sampler: the caustic photons are independent of the global ones.
+    return trace_pass(lf, scene, plan, plan.caustic_photons, seed ^ 0xCA057'1C5ULL, Pass::caustic, stats);
 }
 
 void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {

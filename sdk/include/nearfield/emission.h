@@ -8,7 +8,9 @@
 /// - PositiveSampler: rays distributed exactly as max(L̃, 0), equal weights, by accepting
 ///   draws of the |L| mixture with probability max(L̃,0)/Σ|L_i|Ψ_i ≤ 1 (for ray files).
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "nearfield/light_field.h"
@@ -28,6 +30,20 @@ class EmissionSampler {
 public:
     /// Builds an alias table over |L| of one channel, O(count). Keeps a reference to `lf`.
     explicit EmissionSampler(const LightField& lf, int channel = 0);
+
+    /// Support of one coefficient's basis function: [lo, hi] on u, v, s and t (m).
+    using SupportBox = std::array<Interval, 4>;
+    /// The same sampler restricted to the coefficients whose support `keep` accepts (the
+    /// others get probability 0): it draws only rays that may reach some region — the
+    /// renderer's caustic pass keeps those that can hit a mirror. Photons carry
+    /// sign·Σ_kept|L|h⁴, so any quantity the left-out coefficients cannot reach is estimated
+    /// without bias. Planar files only (InvalidArgument otherwise). Nothing kept: empty().
+    EmissionSampler(const LightField& lf, int channel, const std::function<bool(const SupportBox&)>& keep);
+
+    /// True when no coefficient is kept (a restricted sampler that must not be sampled).
+    bool empty() const noexcept { return !(m_abs_sum > 0); }
+    /// Fraction of Σ|L| the sampler draws from (1 unless restricted).
+    double kept_fraction() const noexcept { return m_kept_fraction; }
 
     /// Uniforms one sample consumes: 2 (alias table) + 2·(pS+1) + 2·(pM+1).
     int dimensions() const noexcept { return m_dims; }
@@ -53,7 +69,9 @@ private:
     std::vector<float> m_prob;          // alias table: acceptance probability
     std::vector<std::uint32_t> m_alias; // alias table: alternative index
     std::vector<float> m_abs;           // |L_i| in [m][n][k][l] order
-    double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0;
+    void build(const std::function<bool(const SupportBox&)>* keep);
+    double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0, m_kept_fraction = 1;
+    bool m_restricted = false;
     std::size_t m_n[4] = {0, 0, 0, 0};
 };
 

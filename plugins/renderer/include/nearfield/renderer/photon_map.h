@@ -24,6 +24,12 @@ struct RenderPlan {
     bool near_field = true;        ///< emission from the light field (else its far-field point source)
     bool interreflection = false;  ///< diffuse bounces between surfaces that see each other
     bool specular = false;         ///< mirror reflections (caustics)
+    /// Photons emitted for the caustic map (Jensen 1996): with specular paths, the light
+    /// that reaches a diffuse surface through mirrors only (L S+ D) is estimated from its
+    /// own map, denser and with a smaller kernel than the global one, so a caustic's edge
+    /// stays sharp; the global map then leaves those photons out. 0: no caustic map, the
+    /// caustic is in the global map. Ignored without specular paths.
+    std::uint64_t caustic_photons = 0;
     bool positive_photons = false; ///< the positive sampler instead of signed photons
     int max_bounces = 8;
     std::string describe() const;
@@ -52,6 +58,15 @@ struct PhotonStats {
 /// keep those that land on diffuse surfaces, with their power (W or lm, signed).
 std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
                                         std::uint64_t photons, std::uint64_t seed, PhotonStats* stats = nullptr);
+
+/// The caustic map of a plan with specular paths: `plan.caustic_photons` photons emitted
+/// (another stream of the same sampler), traced only where their first hit is a mirror,
+/// stored where they first reach a diffuse surface after one or more mirrors, and ended
+/// there (their further diffuse bounces are the global map's). Each carries its sample's
+/// power / caustic_photons, so the map is unbiased on its own and adds to the global map
+/// of trace_photons() under the same plan. Empty without specular paths.
+std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
+                                                std::uint64_t seed, PhotonStats* stats = nullptr);
 
 /// Irradiance on the wall plane z = w.distance_m (luminaire frame = world for the built-in
 /// wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neighbour

@@ -115,8 +115,9 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
                 closed.values[std::size_t(y * w.nx + x)] =
                     disk_irradiance_closed_form(0.05, 1.0, D, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
         const WallError e = compare_walls(w, closed, 14.0);
-        INFO("D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
-        // Measured 0.39% and 0.24% (small preset, 30 mm slide); the issue's 1%.
+        WARN("cylindrical disk chain, D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+        // Measured 0.34% and 0.23% (small preset, 30 mm slide, margin 2; 0.39% and 0.24%
+        // without the margin); the issue's 1%.
         CHECK(e.rms_rel_peak < 0.01);
     }
 }

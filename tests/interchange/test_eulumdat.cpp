@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "nearfield/error.h"
 #include "nearfield/interchange/eulumdat.h"
@@ -15,6 +16,29 @@ using namespace nearfield;
 
 namespace {
 std::string tmp(const char* name) { return std::string(NEARFIELD_BINARY_DIR) + "/" + name; }
+
+// A EULUMDAT file (the line order of the format) with Mc planes Dc apart, γ = 0…180 in 10°
+// steps, and I = 100 + C + γ cd/klm on the planes symmetry `isym` stores.
+std::string symmetric_ldt(const char* name, int isym, int mc) {
+    const double dc = 360.0 / mc;
+    std::ofstream f(tmp(name));
+    f << "nearfield test\n3\n" << isym << "\n" << mc << "\n" << dc << "\n19\n10\nreport\nluminaire\nnumber\n" << name
+      << "\n2026-12-13\n100\n100\n50\n80\n80\n0\n0\n0\n0\n100\n100\n1\n0\n1\n1\nLED\n1000\n3000K\n80\n10\n";
+    for (int i = 0; i < 10; ++i) f << "0\n";
+    for (int i = 0; i < mc; ++i) f << i * dc << "\n";
+    for (int g = 0; g <= 18; ++g) f << 10 * g << "\n";
+    std::vector<double> planes;
+    for (int i = 0; i < mc; ++i) {
+        const double c = i * dc;
+        if (isym == 0 || (isym == 1 && i == 0) || (isym == 2 && c <= 180) || (isym == 4 && c <= 90)) planes.push_back(c);
+    }
+    if (isym == 3)
+        for (int i = 0; i < mc; ++i)
+            if (i * dc >= 90 && i * dc <= 270) planes.push_back(i * dc);
+    for (double c : planes)
+        for (int g = 0; g <= 18; ++g) f << 100 + c + 10 * g << "\n";
+    return tmp(name);
+}
 }  // namespace
 
 TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][eulumdat]") {
@@ -48,8 +72,50 @@ TEST_CASE("eulumdat: bad files are named with line and field", "[interchange][eu
     CHECK_THROWS_WITH(read_eulumdat(tmp("none.ldt")), Catch::Contains("none.ldt"));
     std::ofstream(tmp("short.ldt")) << "company\n3\n0\n";
     CHECK_THROWS_WITH(read_eulumdat(tmp("short.ldt")), Catch::Contains("file ends early") && Catch::Contains("line 4: Mc"));
-    std::ofstream(tmp("sym.ldt")) << "company\n3\n2\n";
-    CHECK_THROWS_WITH(read_eulumdat(tmp("sym.ldt")), Catch::Contains("line 3: Isym") && Catch::Contains("found 2"));
+    std::ofstream(tmp("sym.ldt")) << "company\n3\n5\n";
+    CHECK_THROWS_WITH(read_eulumdat(tmp("sym.ldt")), Catch::Contains("line 3: Isym") && Catch::Contains("found 5"));
+    std::ofstream(tmp("odd.ldt")) << "company\n3\n2\n7\n";
+    CHECK_THROWS_WITH(read_eulumdat(tmp("odd.ldt")), Catch::Contains("line 4: Mc") && Catch::Contains("even number"));
     std::ofstream(tmp("word.ldt")) << "company\n3\n0\ntwelve\n";
     CHECK_THROWS_WITH(read_eulumdat(tmp("word.ldt")), Catch::Contains("line 4: Mc") && Catch::Contains("'twelve'"));
+}
+
+TEST_CASE("eulumdat: symmetry indicators 1-4, the stored planes and any direction from them", "[interchange][eulumdat]") {
+    // I = 100 + C + γ on the stored planes; value() folds C by the symmetry, then interpolates
+    // linearly — exact for this linear table, so to round-off.
+    {
+        const EulumdatFile f = read_eulumdat(symmetric_ldt("sym1.ldt", 1, 8));
+        REQUIRE(f.c_deg.size() == 1);
+        CHECK(f.value(123, 40) == Approx(140));  // any C: the one plane
+    }
+    {
+        const EulumdatFile f = read_eulumdat(symmetric_ldt("sym2.ldt", 2, 8));  // C0…C180
+        REQUIRE(f.c_deg.size() == 5);
+        CHECK(f.c_deg.back() == 180);
+        CHECK(f.value(22.5, 5) == Approx(127.5));
+        CHECK(f.value(270, 10) == Approx(200));  // mirrored: C90
+        CHECK(f.value(315, 10) == Approx(155));  // C45
+    }
+    {
+        const EulumdatFile f = read_eulumdat(symmetric_ldt("sym3.ldt", 3, 8));  // C90…C270
+        REQUIRE(f.c_deg.size() == 5);
+        CHECK(f.c_deg.front() == 90);
+        CHECK(f.c_deg.back() == 270);
+        CHECK(f.value(0, 0) == Approx(280));    // C0 mirrors to C180
+        CHECK(f.value(45, 20) == Approx(255));  // C135
+        CHECK(f.value(315, 0) == Approx(325));  // −45° mirrors to C225
+    }
+    {
+        const EulumdatFile f = read_eulumdat(symmetric_ldt("sym4.ldt", 4, 8));  // C0…C90
+        REQUIRE(f.c_deg.size() == 3);
+        CHECK(f.value(135, 0) == Approx(145));  // C45
+        CHECK(f.value(200, 0) == Approx(120));  // 360 − 200 = 160, 180 − 160 = 20
+    }
+    {
+        const EulumdatFile f = read_eulumdat(symmetric_ldt("sym0.ldt", 0, 8));
+        REQUIRE(f.c_deg.size() == 8);
+        CHECK(f.value(337.5, 0) == Approx(100 + 0.5 * 315));  // between C315 and C360 = C0: 0.5·415 + 0.5·100
+        CHECK(f.value(0, 190) == 0.0);                         // beyond the γ range
+    }
+    CHECK_THROWS_WITH(read_eulumdat(symmetric_ldt("sym4bad.ldt", 4, 6)), Catch::Contains("multiple of 4"));
 }

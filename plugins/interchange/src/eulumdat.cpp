@@ -1,5 +1,6 @@
 #include "nearfield/interchange/eulumdat.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -81,6 +82,47 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     return f;
 }
 
+double EulumdatFile::value(double c_deg_in, double gamma) const {
+    if (gamma_deg.empty() || c_deg.empty() || !std::isfinite(c_deg_in) || !std::isfinite(gamma)) return 0.0;
+    // Fold C into the stored range (Isym: 1 any plane; 2 mirror about C0–C180; 3 about
+    // C90–C270; 4 both), then interpolate linearly in C and γ.
+    double c = std::fmod(c_deg_in, 360.0);
+    if (c < 0) c += 360.0;
+    if (symmetry == 1) c = c_deg.front();
+    if (symmetry == 2 || symmetry == 4) c = c <= 180.0 ? c : 360.0 - c;
+    if (symmetry == 4) c = c <= 90.0 ? c : 180.0 - c;
+    if (symmetry == 3) c = (c >= 90.0 && c <= 270.0) ? c : std::fmod(540.0 - c, 360.0);
+    auto bracket = [](const std::vector<double>& a, double x, std::size_t& i, double& t, bool periodic) {
+        if (a.size() == 1) {
+            i = 0;
+            t = 0;
+            return true;
+        }
+        if (!periodic && (x < a.front() || x > a.back())) return false;
+        std::size_t k = std::size_t(std::upper_bound(a.begin(), a.end(), x) - a.begin());
+        if (k == 0) k = 1;
+        if (k >= a.size()) {
+            if (!periodic || x <= a.back()) k = a.size() - 1;
+            else {  // between the last plane and 360 = the first
+                i = a.size() - 1;
+                t = (x - a.back()) / (a.front() + 360.0 - a.back());
+                return true;
+            }
+        }
+        i = k - 1;
+        t = (x - a[i]) / (a[k] - a[i]);
+        return true;
+    };
+    std::size_t ic = 0, ig = 0;
+    double tc = 0, tg = 0;
+    if (!bracket(gamma_deg, gamma, ig, tg, false)) return 0.0;
+    if (!bracket(c_deg, c, ic, tc, symmetry == 0)) return 0.0;
+    const std::size_t ic1 = ic + 1 < c_deg.size() ? ic + 1 : 0, ig1 = std::min(ig + 1, gamma_deg.size() - 1);
+    const double a = at(ic, ig) * (1 - tg) + at(ic, ig1) * tg;
+    const double b = c_deg.size() > 1 ? at(ic1, ig) * (1 - tg) + at(ic1, ig1) * tg : a;
+    return a * (1 - tc) + b * tc;
+}
+
 EulumdatFile read_eulumdat(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot open EULUMDAT file", path);
@@ -118,10 +160,12 @@ EulumdatFile read_eulumdat(const std::string& path) {
     f.company = text("company");
     f.type = count("Ityp", 0, 3);
     f.symmetry = count("Isym", 0, 4);
-    if (f.symmetry > 1)
-        throw Error("symmetry indicators 2-4 are not read yet", path, "line 3: Isym", "0 (none) or 1 (about the vertical axis)",
-                    std::to_string(f.symmetry));
     const int mc = count("Mc", 1, 3600);
+    // Isym 2 and 3 store half the planes, 4 a quarter: Mc must divide.
+    if ((f.symmetry == 2 || f.symmetry == 3) && mc % 2 != 0)
+        throw Error("bad value", path, "line 4: Mc", "an even number of C-planes for symmetry " + std::to_string(f.symmetry), std::to_string(mc));
+    if (f.symmetry == 4 && mc % 4 != 0)
+        throw Error("bad value", path, "line 4: Mc", "a multiple of 4 C-planes for symmetry 4", std::to_string(mc));
     number("Dc");
     const int ng = count("Ng", 1, 1801);
     number("Dg");
@@ -148,8 +192,18 @@ EulumdatFile read_eulumdat(const std::string& path) {
     for (int i = 0; i < 10; ++i) number("direct ratio");
     for (int i = 0; i < mc; ++i) f.c_deg.push_back(number("C angle"));
     for (int i = 0; i < ng; ++i) f.gamma_deg.push_back(number("gamma angle"));
-    const int stored = f.symmetry == 1 ? 1 : mc;
-    if (f.symmetry == 1) f.c_deg.resize(1);
+    // The stored planes (EULUMDAT: all Mc angles listed, intensities for a range of them):
+    // Isym 1 one plane; 2 C0…C180; 3 C90…C270; 4 C0…C90; 0 all.
+    int first = 0, stored = mc;
+    if (f.symmetry == 1) stored = 1;
+    if (f.symmetry == 2 || f.symmetry == 3) stored = mc / 2 + 1;
+    if (f.symmetry == 4) stored = mc / 4 + 1;
+    if (f.symmetry == 3) {
+        while (first < mc && f.c_deg[std::size_t(first)] < 90.0 - 1e-9) ++first;
+        if (first + stored > mc)
+            throw Error("bad value", path, "C angles", "C-planes from 90 to 270 degrees for symmetry 3", "too few angles from 90");
+    }
+    f.c_deg = std::vector<double>(f.c_deg.begin() + first, f.c_deg.begin() + first + stored);
     for (int i = 0; i < stored * ng; ++i) {
         const double v = number("luminous intensity");
         if (v < 0) throw Error("negative intensity", path, "line " + std::to_string(at) + ": luminous intensity", ">= 0", std::to_string(v));

@@ -24,6 +24,9 @@ struct EulumdatFile {
     std::vector<double> c_deg, gamma_deg;
     std::vector<double> cd_per_klm;  ///< [C][γ]
     double at(std::size_t ic, std::size_t ig) const { return cd_per_klm[ic * gamma_deg.size() + ig]; }
+    /// cd/klm in any direction (C, γ in degrees): C folded by the symmetry into the stored
+    /// planes, then linear interpolation in C and γ; 0 outside the γ range.
+    double value(double c_deg, double gamma_deg) const;
 };
 
 struct EulumdatExportOptions {
@@ -37,7 +40,8 @@ struct EulumdatExportOptions {
 /// field's flux. Throws InvalidArgument (bad options, radiometric without efficacy) or Error.
 EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, const EulumdatExportOptions& opt = {});
 
-/// Read a .ldt file (any symmetry indicator; the stored C-planes are returned as given).
+/// Read a .ldt file, any symmetry indicator: c_deg holds the angles of the stored planes
+/// (Isym 1: one; 2: C0…C180; 3: C90…C270; 4: C0…C90; 0: all), cd_per_klm their values.
 /// Throws Error naming the file, line and field.
 EulumdatFile read_eulumdat(const std::string& path);
 

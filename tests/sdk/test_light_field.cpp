@@ -5,9 +5,11 @@
 #include <random>
 #include <vector>
 
+#include "nearfield/dual.h"
 #include "nearfield/error.h"
 #include "nearfield/geometry.h"
 #include "nearfield/light_field.h"
+#include "nearfield/quadrature.h"
 #include "nearfield/rng.h"
 #include "nearfield/transform.h"
 
@@ -35,7 +37,80 @@ LightField make_field(int pS, int pM, std::array<int, 4> n, F f, double hs = 0.0
     return LightField(std::move(file));
 }
 
+// The L² projection of a Gaussian exp(−x²/2σ²) onto a centred degree-p basis (spacing h,
+// N functions): inner products by Gauss–Legendre (12 nodes per knot interval: exact to
+// round-off for this smooth function), then the exact dual. Returns the coefficients.
+std::vector<double> project_gaussian(int p, double h, std::size_t N, double sigma) {
+    const UniformBSpline b(p, h, -0.5 * double(N - 1) * h, N);
+    const GaussRule& g = gauss_legendre(12);
+    std::vector<double> c(N, 0.0);
+    for (std::size_t i = 0; i < N; ++i) {
+        const Interval sup = b.support(std::ptrdiff_t(i));
+        for (int cell = 0; cell <= p; ++cell)
+            for (std::size_t q = 0; q < g.x.size(); ++q) {
+                const double x = sup.lo + h * (cell + 0.5 * (1 + g.x[q]));
+                c[i] += 0.5 * h * g.w[q] * b.value(std::ptrdiff_t(i), x) * std::exp(-0.5 * x * x / (sigma * sigma));
+            }
+    }
+    ExactDual(p, h, N).apply_blocked(c.data(), 1, 1);
+    return c;
+}
+
+// max |P f − f| / max f over the axis (1001 points across the basis's support).
+double projection_error(int p, double h, std::size_t N, double sigma) {
+    const std::vector<double> c = project_gaussian(p, h, N, sigma);
+    const UniformBSpline b(p, h, -0.5 * double(N - 1) * h, N);
+    const Interval d = b.domain();
+    double worst = 0;
+    for (int k = 0; k <= 1000; ++k) {
+        const double x = d.lo + (d.hi - d.lo) * k / 1000.0;
+        double pf = 0;
+        for (std::size_t i = 0; i < N; ++i) pf += c[i] * b.value(std::ptrdiff_t(i), x);
+        worst = std::max(worst, std::fabs(pf - std::exp(-0.5 * x * x / (sigma * sigma))));
+    }
+    return worst;
+}
+
 }  // namespace
+
+TEST_CASE("light field: an analytic light field projected into the basis evaluates back within the projection's error",
+          "[light_field][projection]") {
+    // L̃·g = G(u)G(v)G(s)G(t), Gaussians of σ_S = 8 cm on S and σ_M = 5 cm on M, each well
+    // inside its axis. Its projection onto the tensor basis is the product of the four 1-D
+    // projections, so the radiance must equal f/g within the product of their errors (plus
+    // the float32 storage of the coefficients, ~1e-7 relative).
+    const double sS = 0.08, sM = 0.05, hs = 0.05, hm = 0.03;
+    const std::array<int, 4> n{{16, 16, 20, 20}};
+    for (int p : {1, 2, 3, 5}) {
+        const auto cu = project_gaussian(p, hs, std::size_t(n[0]), sS), cs = project_gaussian(p, hm, std::size_t(n[2]), sM);
+        const LightField lf = make_field(p, p, n, [&](int m, int nn, int k, int l) { return cu[std::size_t(m)] * cu[std::size_t(nn)] * cs[std::size_t(k)] * cs[std::size_t(l)]; },
+                                         hs, hm);
+        const double eS = projection_error(p, hs, std::size_t(n[0]), sS), eM = projection_error(p, hm, std::size_t(n[2]), sM);
+        const double bound = (1 + eS) * (1 + eS) * (1 + eM) * (1 + eM) - 1 + 1e-6;
+        PlanarRig rig(0.3, 1.05);
+        std::mt19937_64 rng{std::uint64_t(p)};
+        std::uniform_real_distribution<double> us(-0.3, 0.3), um(-0.25, 0.25);
+        double worst = 0;
+        for (int i = 0; i < 20000; ++i) {
+            const double uu = us(rng), vv = us(rng), ss = um(rng), tt = um(rng);
+            const Ray r = rig.ray(uu, vv, ss, tt);
+            PlanarCrossing c;
+            REQUIRE(rig.cross(r, c));
+            const double f = std::exp(-0.5 * (uu * uu + vv * vv) / (sS * sS) - 0.5 * (ss * ss + tt * tt) / (sM * sM));
+            worst = std::max(worst, std::fabs(lf.radiance(r) * c.g - f));
+        }
+        WARN("p = " << p << ": worst |L g - f| " << worst << " (1-D projection errors: S " << eS << ", M " << eM << ")");
+        CHECK(worst <= bound);
+        CHECK(worst > 0.2 * (eS + eM));  // it is the projection's error that shows, not zero
+    }
+    // And that error is the projection's: halving the spacing divides it by about 2^(p+1)
+    // (measured ratios in the WARN; at least 0.6 of the asymptotic factor).
+    for (int p : {1, 2, 3}) {
+        const double e1 = projection_error(p, 0.05, 16, 0.08), e2 = projection_error(p, 0.025, 32, 0.08);
+        WARN("p = " << p << ": projection error " << e1 << " -> " << e2 << " with half the spacing (x" << e1 / e2 << ")");
+        CHECK(e1 / e2 > 0.6 * std::pow(2.0, p + 1));
+    }
+}
 
 TEST_CASE("light field: a single basis function evaluates to PhiPhiPhiPhi/g exactly", "[light_field]") {
     for (int p = 1; p <= 5; ++p) {

@@ -62,6 +62,31 @@ public:
         return true;
     }
 
+    /// Eight rays at once (rtcIntersect8, SoA packet aligned to 32 bytes as Embree asks):
+    /// for each active lane, hit[k] and if so its triangle and t; inactive lanes untouched
+    /// but hit[k] = false.
+    void intersect8(const Vec3* o, const Vec3* d, const float* tnear, const bool* active, unsigned* triangle, double* t,
+                    bool* hit) const noexcept {
+        alignas(32) RTCRayHit8 rh;
+        alignas(32) int valid[8];
+        for (int k = 0; k < 8; ++k) {
+            valid[k] = active[k] ? -1 : 0;
+            rh.ray.org_x[k] = float(o[k].x), rh.ray.org_y[k] = float(o[k].y), rh.ray.org_z[k] = float(o[k].z);
+            rh.ray.dir_x[k] = float(d[k].x), rh.ray.dir_y[k] = float(d[k].y), rh.ray.dir_z[k] = float(d[k].z);
+            rh.ray.tnear[k] = tnear[k], rh.ray.tfar[k] = 1e30f, rh.ray.mask[k] = 0xFFFFFFFFu, rh.ray.flags[k] = 0, rh.ray.time[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+        rtcIntersect8(valid, m_scene, &ctx, &rh);
+        for (int k = 0; k < 8; ++k) {
+            hit[k] = active[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            if (hit[k]) triangle[k] = rh.hit.primID[k], t[k] = double(rh.ray.tfar[k]);
+        }
+    }
+
 private:
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;

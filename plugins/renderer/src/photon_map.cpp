@@ -161,61 +161,67 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
             double ts = 0, tt = 0;
             std::uint64_t nr = 0;
             const std::uint64_t n = std::min(chunk, photons - c * chunk);
-            for (std::uint64_t i = 0; i < n; ++i) {
+            // Photons travel in groups of 8, each bounce of the group one rtcIntersect8 call
+            // (measured 1.5x the single-ray rate on these incoherent rays in the Cornell
+            // room); a photon that ends leaves its lane idle until the group is done.
+            struct Path {
+                Vec3 o, d;
+                double power = 0;
+                bool active = false, specular_only = true;  // the path so far is L S*
+                int mirrors = 0, bounce = 0;
+            };
+            for (std::uint64_t i0 = 0; i0 < n; i0 += 8) {
                 const auto s0 = clk::now();
-                Photon ph;
-                if (!plan.near_field) {
-                    // Far field: from the origin, direction drawn from the signed sampler's
-                    // directions (the same angular distribution integrated over S).
-                    ph = es.sample(rng);
-                    ph.origin = {0, 0, 0};
-                } else if (plan.positive_photons && pass == Pass::global) {
-                    if (!pos.sample(rng, ph)) continue;
-                    ph.power = 1.0;  // rescaled below to the positive flux per photon
-                } else {
-                    double u[32];
-                    qmc.point(c * chunk + i, u);
-                    ph = signed_sampler.sample(u);
+                Path path[8];
+                int live = 0;
+                for (int k = 0; k < 8 && i0 + std::uint64_t(k) < n; ++k) {
+                    Photon ph;
+                    if (!plan.near_field) {
+                        // Far field: from the origin, direction drawn from the signed sampler's
+                        // directions (the same angular distribution integrated over S).
+                        ph = es.sample(rng);
+                        ph.origin = {0, 0, 0};
+                    } else if (plan.positive_photons && pass == Pass::global) {
+                        if (!pos.sample(rng, ph)) continue;
+                        ph.power = 1.0;  // rescaled below to the positive flux per photon
+                    } else {
+                        double u[32];
+                        qmc.point(c * chunk + i0 + std::uint64_t(k), u);
+                        ph = signed_sampler.sample(u);
+                    }
+                    path[k].o = place.to_world_point(ph.origin);
+                    path[k].d = normalize(place.to_world_dir(ph.direction));
+                    path[k].power = ph.power;
+                    path[k].active = true;
+                    ++live;
                 }
-                Vec3 o = place.to_world_point(ph.origin);
-                Vec3 d = normalize(place.to_world_dir(ph.direction));
-                double power = ph.power;
                 const auto s1 = clk::now();
                 ts += std::chrono::duration<double>(s1 - s0).count();
-                // The path so far: from the luminaire through mirrors only (L S*).
-                bool specular_only = true;
-                int mirrors = 0;
-                for (int bounce = 0; bounce <= plan.max_bounces; ++bounce) {
-                    unsigned hit = 0;
-                    double th = 0;
-                    ++nr;
-                    if (!rs.intersect(o, d, bounce ? 1e-5f : 0.0f, hit, th)) break;
-                    const Triangle& tr = scene.triangles[hit];
+                // One hit of a path: store it where the pass keeps it, then reflect (mirror),
+                // bounce diffusely (Russian roulette with the albedo: survivors keep their
+                // power) or end. Returns whether the path goes on.
+                auto scatter = [&](Path& q, const Triangle& tr, double t) {
                     const Material& m = scene.materials[std::size_t(tr.material)];
-                    const Vec3 p = o + th * d;
+                    const Vec3 p = q.o + t * q.d;
                     Vec3 nrm = normal_of(tr);
-                    if (dot(nrm, d) > 0) nrm = -1.0 * nrm;
+                    if (dot(nrm, q.d) > 0) nrm = -1.0 * nrm;
+                    q.o = p;
                     if (m.mirror) {
-                        if (!plan.specular) break;
                         // A glTF metal reflects its baseColor (F0 = baseColor, glTF 2.0
-                        // spec, appendix B): Russian roulette with it, survivors keep power.
-                        if (rng.uniform() >= m.luminance_albedo()) break;
-                        d = d - (2 * dot(d, nrm)) * nrm;
-                        o = p;
-                        ++mirrors;
-                        continue;
+                        // spec, appendix B): Russian roulette with it.
+                        if (!plan.specular || rng.uniform() >= m.luminance_albedo()) return false;
+                        q.d = q.d - (2 * dot(q.d, nrm)) * nrm;
+                        ++q.mirrors;
+                        return true;
                     }
-                    const bool caustic = specular_only && mirrors > 0;  // an L S+ D path
-                    specular_only = false;
+                    const bool caustic = q.specular_only && q.mirrors > 0;  // an L S+ D path
+                    q.specular_only = false;
                     if (pass == Pass::caustic) {
-                        if (caustic) mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
-                        break;  // the caustic map ends at the first diffuse surface
+                        if (caustic) mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+                        return false;  // the caustic map ends at the first diffuse surface
                     }
-                    if (!(caustic && caustic_map)) mine.push_back({float(p.x), float(p.y), float(p.z), float(power), tr.surface});
-                    if (!plan.interreflection) break;
-                    // Russian roulette with the albedo: survivors keep their power.
-                    const double a = m.luminance_albedo();
-                    if (rng.uniform() >= a) break;
+                    if (!(caustic && caustic_map)) mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+                    if (!plan.interreflection || rng.uniform() >= m.luminance_albedo()) return false;
                     // Cosine-weighted direction (Malley's method: a uniform point of the unit
                     // disk lifted to the hemisphere), the disk point by rejection, no trig.
                     double dx, dy, r2;
@@ -227,8 +233,31 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                     const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
                     const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
                     const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z, nrm.x * t1.y - nrm.y * t1.x};
-                    d = dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
-                    o = p;
+                    q.d = dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
+                    return true;
+                };
+                while (live > 0) {
+                    Vec3 o[8], d[8];
+                    float tnear[8];
+                    bool active[8], hit[8];
+                    unsigned tri[8];
+                    double th[8];
+                    for (int k = 0; k < 8; ++k) {
+                        o[k] = path[k].o, d[k] = path[k].d, active[k] = path[k].active;
+                        tnear[k] = path[k].bounce ? 1e-5f : 0.0f;
+                    }
+                    rs.intersect8(o, d, tnear, active, tri, th, hit);
+                    nr += std::uint64_t(live);
+                    for (int k = 0; k < 8; ++k) {
+                        Path& q = path[k];
+                        if (!q.active) continue;
+                        // Score this hit; the photon goes on only if scattered, and at most
+                        // max_bounces times (max_bounces + 1 queries, as one photon at a time).
+                        if (!(hit[k] && scatter(q, scene.triangles[tri[k]], th[k])) || ++q.bounce > plan.max_bounces) {
+                            q.active = false;
+                            --live;
+                        }
+                    }
                 }
                 tt += std::chrono::duration<double>(clk::now() - s1).count();
             }

@@ -235,16 +235,32 @@ PYBIND11_MODULE(_nearfield, m) {
     m.def(
         "simulate",
         [](const std::string& kind, const std::string& out, const std::string& rig, const std::string& preset,
-           std::uint64_t rays, std::uint64_t seed, double size, double strength) {
+           std::uint64_t rays, std::uint64_t seed, double size, double strength, const py::object& filter_distance,
+           const py::object& filter_spacing, const py::object& degree, const py::object& screen_spacing, const py::object& margin) {
             const auto lum = luminaire(kind, size, strength);
             SimulationReport r;
+            const bool geometry = !filter_distance.is_none() || !filter_spacing.is_none() || !degree.is_none() ||
+                                  !screen_spacing.is_none() || !margin.is_none();
             if (rig == "planar") {
                 PlanarRigSettings s = planar_preset(preset, *lum);
                 if (rays) s.rays = rays;
                 s.seed = seed;
+                // The rig's geometry knobs, as `nearfield simulate` has them: any of them
+                // re-sizes the filter grid to the footprint.
+                if (geometry) {
+                    if (!filter_distance.is_none()) s.filter_z_m = filter_distance.cast<double>();
+                    if (!filter_spacing.is_none()) s.filter_spacing_m = filter_spacing.cast<double>();
+                    if (!degree.is_none()) s.filter_degree = s.screen_degree = degree.cast<int>();
+                    if (!screen_spacing.is_none()) s.screen_spacing_m = screen_spacing.cast<double>();
+                    if (!margin.is_none()) s.filter_margin = margin.cast<int>();
+                    s.grid = planar_grid(s, *lum);
+                }
                 py::gil_scoped_release release;
                 r = simulate_planar(*lum, s, out);
             } else if (rig == "cylindrical") {
+                if (geometry)
+                    throw InvalidArgument("rig", "the planar rig for filter_distance, filter_spacing, degree, screen_spacing, margin",
+                                          "'cylindrical'");
                 CylindricalRigSettings s = cylindrical_preset(preset, *lum);
                 if (rays) s.rays = rays;
                 s.seed = seed;
@@ -263,9 +279,12 @@ PYBIND11_MODULE(_nearfield, m) {
             return d;
         },
         py::arg("luminaire"), py::arg("out"), py::arg("rig") = "planar", py::arg("preset") = "small", py::arg("rays") = 0,
-        py::arg("seed") = 1, py::arg("size") = 0.0, py::arg("strength") = 0.0,
+        py::arg("seed") = 1, py::arg("size") = 0.0, py::arg("strength") = 0.0, py::arg("filter_distance") = py::none(),
+        py::arg("filter_spacing") = py::none(), py::arg("degree") = py::none(), py::arg("screen_spacing") = py::none(),
+        py::arg("margin") = py::none(),
         "Simulate the virtual acquisition of a synthetic luminaire ('disk': size = radius m, strength = radiance; "
-        "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/.");
+        "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/. The planar rig's geometry "
+        "(filter_distance m, filter_spacing m, degree, screen_spacing m, margin positions) overrides the preset's.");
     m.def(
         "disk_irradiance",
         [](double radius, double radiance, double distance, const Array& rho) {

@@ -99,11 +99,23 @@ def test_radiance_and_photons(disk):
 
 def test_far_field(disk):
     lf, _, _ = disk
-    # I(θ) = L π r² cos θ for the disk; measured worst 1.1% inside 15° (C++ test): 2%.
+    # I(θ) = L π r² cos θ for the disk; measured worst 0.41% inside 15° (C++ test): 1%.
     th = np.radians([0.0, 5.0, 10.0])
     dirs = np.stack([np.sin(th), np.zeros_like(th), np.cos(th)], axis=1)
     I = lf.intensity(dirs)
-    np.testing.assert_allclose(I, math.pi * 0.05**2 * np.cos(th), rtol=0.02)
+    np.testing.assert_allclose(I, math.pi * 0.05**2 * np.cos(th), rtol=0.01)
+
+
+def test_rig_knobs_resize_the_grid(tmp_path):
+    # The far-field rig of the C++ test (filter 5 cm from the source, 15 mm spacing, six
+    # positions of margin): a footprint of 6 positions + 2 x 6 = 18 x 18 images.
+    sim = nf.simulate("point", str(tmp_path / "acq"), rays=1_000_000, filter_distance=0.05, filter_spacing=0.015,
+                      margin=6, screen_spacing=0.03276)
+    assert sim["grid"] == (18, 18) and sim["images"] == 324
+    with pytest.raises(ValueError, match="filter_margin"):
+        nf.simulate("point", str(tmp_path / "bad"), margin=-1)
+    with pytest.raises(ValueError, match="planar rig"):
+        nf.simulate("point", str(tmp_path / "cyl"), rig="cylindrical", margin=1)
 
 
 def test_header_and_errors(disk, tmp_path):

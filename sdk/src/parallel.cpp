@@ -35,4 +35,27 @@ void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void
     if (error) std::rethrow_exception(error);
 }
 
+void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
+    const int n = thread_count(threads);
+    std::atomic<bool> stop{false};
+    std::exception_ptr error;
+    std::mutex lock;
+    auto work = [&](int t) {
+        for (std::uint64_t c = std::uint64_t(t); c < chunks && !stop; c += std::uint64_t(n)) {
+            try {
+                fn(t, c);
+            } catch (...) {
+                std::lock_guard<std::mutex> g(lock);
+                if (!error) error = std::current_exception();
+                stop = true;
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < n; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    if (error) std::rethrow_exception(error);
+}
+
 }  // namespace nearfield

@@ -87,7 +87,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
 }
 
 TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field]") {
-    const LightField ld = converted(*make_disk(0.05, 1.0), "disk");
+    const LightField ld = converted(*make_disk(0.05, 1.0), "table-disk");
     const std::vector<double> c = {0, 45, 90, 180, 270}, g = {0, 5, 10, 15};
     const IntensityTable t = intensity_table(ld, c, g);
     REQUIRE(t.values.size() == c.size() * g.size());

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "nearfield/bspline.h"
+#include "nearfield/converter.h"
+#include "nearfield/light_field.h"
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
 #include "nearfield/simulator/luminaire.h"
@@ -210,4 +212,25 @@ TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expec
     CHECK(rel_rms > 0.007);
     CHECK(rel_rms < 0.05);
     CHECK(negative > 0);  // read noise in the dark: kept, never clamped
+}
+
+TEST_CASE("rig: the same seed and thread count give the same acquisition, bit for bit", "[simulator][rig][hard]") {
+    // Per-thread image sums see their chunks by a fixed stride, in order (float addition is
+    // not associative: with chunks handed out first come, first served the last bits of the
+    // images, and so the coefficients, changed between runs).
+    const auto disk = make_disk(0.05, 1.0);
+    PlanarRigSettings s = planar_preset("small", *disk);
+    s.rays = 4'000'000;
+    s.threads = 2;
+    const std::string a = std::string(NEARFIELD_BINARY_DIR) + "/det-a", b = std::string(NEARFIELD_BINARY_DIR) + "/det-b";
+    simulate_planar(*disk, s, a);
+    simulate_planar(*disk, s, b);
+    convert_acquisition(a + "/manifest.json", a + "/lf.nfl");
+    convert_acquisition(b + "/manifest.json", b + "/lf.nfl");
+    const LightField la = LightField::load(a + "/lf.nfl"), lb = LightField::load(b + "/lf.nfl");
+    const std::size_t n = la.basis(0).count() * la.basis(1).count() * la.basis(2).count() * la.basis(3).count();
+    REQUIRE(n == lb.basis(0).count() * lb.basis(1).count() * lb.basis(2).count() * lb.basis(3).count());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < n; ++i) differ += la.coefficient_data()[i] != lb.coefficient_data()[i];
+    CHECK(differ == 0);
 }

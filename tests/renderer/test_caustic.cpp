@@ -155,3 +155,26 @@ TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[
     CHECK(trace_caustic_photons(lf, mirror, none, 1, &s0).empty());
     CHECK(s0.emitted == 0);
 }
+
+TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in the same order", "[renderer][hard]") {
+    // Chunks run on whichever thread is free; each chunk's photons go to its own list, joined
+    // in chunk order, so scheduling cannot change the map (a first version collected them per
+    // thread: the Cornell room's photon count changed between runs, 3249845 vs 3249851).
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "determinism-disk");
+    const Scene scene = load_gltf(scene_file("mirror_wall.gltf"));
+    RenderPlan plan = analyse_scene(scene, 100.0);
+    plan.caustic_photons = 200'000;
+    for (int run = 0; run < 2; ++run) {
+        const auto a = trace_photons(lf, scene, plan, 300'000, 7), b = trace_photons(lf, scene, plan, 300'000, 7);
+        const auto ca = trace_caustic_photons(lf, scene, plan, 7), cb = trace_caustic_photons(lf, scene, plan, 7);
+        REQUIRE(a.size() == b.size());
+        REQUIRE(ca.size() == cb.size());
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            differ += a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z || a[i].power != b[i].power || a[i].surface != b[i].surface;
+        for (std::size_t i = 0; i < ca.size(); ++i) differ += ca[i].x != cb[i].x || ca[i].power != cb[i].power;
+        CHECK(differ == 0);
+    }
+    // Another seed, other photons.
+    CHECK(trace_photons(lf, scene, plan, 300'000, 8).size() != trace_photons(lf, scene, plan, 300'000, 7).size());
+}

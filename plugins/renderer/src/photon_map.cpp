@@ -147,13 +147,15 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
     // the wall estimate than independent samples for the same photon count).
     const KroneckerSequence qmc(seed, es.dimensions());
     const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
-    std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(threads));
+    // One output per chunk, joined in chunk order: the map's photon order (and so every sum
+    // over it) is the same whichever thread ran a chunk.
+    std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(chunks));
     std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
     std::vector<std::uint64_t> n_rays(static_cast<std::size_t>(threads), 0);
     Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
-    for (auto& o : out) o.reserve(std::size_t(photons / std::uint64_t(threads) + 1024));
     parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
-        auto& mine = out[std::size_t(ti)];
+        auto& mine = out[std::size_t(c)];
+        mine.reserve(std::size_t(std::min(chunk, photons - c * chunk)) * 2);
         using clk = std::chrono::steady_clock;
         {
             Rng rng(seed, c);

@@ -1,7 +1,8 @@
 #pragma once
 // Private: the rig's and the ground truth's one emission loop. `rays` quasi-random draws
 // from the luminaire, in chunks of 2^16 over the threads, each ray that leaves the
-// luminaire towards +z handed to fn(thread, ray); deterministic for a seed.
+// luminaire towards +z handed to fn(thread, ray). Chunks go to threads by a fixed stride,
+// so the callers' per-thread sums are bitwise reproducible for a seed and a thread count.
 #include <cstdint>
 #include <string>
 
@@ -18,7 +19,7 @@ void for_each_emitted_ray(const Luminaire& lum, std::uint64_t rays, std::uint64_
     const KroneckerSequence qmc(seed, lum.dimensions());
     const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
     Progress bar(what, rays, "rays");
-    parallel_chunks(chunks, threads, [&](int t, std::uint64_t c) {
+    parallel_chunks_strided(chunks, threads, [&](int t, std::uint64_t c) {
         double x[32];
         const std::uint64_t n = std::min(chunk, rays - c * chunk);
         for (std::uint64_t r = 0; r < n; ++r) {

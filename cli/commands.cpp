@@ -352,6 +352,31 @@ int cmd_intensity(const std::vector<std::string>& args) {
     return 0;
 }
 
+int cmd_import(const std::vector<std::string>& args) {
+    const Options o(args, {"--out-file", "--filter-distance", "--screen-distance", "--filter-spacing", "--screen-spacing", "--degree",
+                           "--margin", "--half-angle", "--threads"},
+                    {});
+    if (o.positional.size() != 1) throw nearfield::InvalidArgument("import", "RAYS.tm25ray -o OUT.nfl", "no ray file");
+    nearfield::RayProjectionSettings s;
+    s.s_z_m = o.number("--filter-distance", s.s_z_m);
+    s.m_z_m = o.number("--screen-distance", s.m_z_m);
+    s.s_spacing_m = o.number("--filter-spacing", s.s_spacing_m);
+    s.m_spacing_m = o.number("--screen-spacing", s.m_spacing_m);
+    s.degree = int(o.number("--degree", s.degree));
+    s.margin = int(o.number("--margin", s.margin));
+    s.half_angle_deg = o.number("--half-angle", s.half_angle_deg);
+    s.threads = int(o.number("--threads", 0));
+    const std::string out = o.need("--out-file");
+    const auto r = nearfield::import_tm25(o.positional[0], out, s);
+    const char* unit = r.photometric ? "lm" : "W";
+    std::printf("import: %s -> %s: %llu of %llu rays projected (%.4g of %.4g %s; the rest beyond %.0f deg of +z), "
+                "%lld x %lld x %lld x %lld coefficients, flux %.6g %s, in %.2f s\n",
+                o.positional[0].c_str(), out.c_str(), (unsigned long long)r.used, (unsigned long long)r.rays, r.flux_used, r.flux_in,
+                unit, s.half_angle_deg, (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3],
+                r.flux, unit, r.seconds);
+    return 0;
+}
+
 int cmd_export(const std::vector<std::string>& args) {
     const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"},
                     {});

@@ -10,3 +10,4 @@ int cmd_compare(const std::vector<std::string>& args);
 int cmd_luminance(const std::vector<std::string>& args);
 int cmd_intensity(const std::vector<std::string>& args);
 int cmd_export(const std::vector<std::string>& args);
+int cmd_import(const std::vector<std::string>& args);

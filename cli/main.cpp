@@ -40,6 +40,9 @@ int usage(std::FILE* to) {
                  "                           the far field as IES LM-63-2002 type C photometry (optical axis = nadir)\n"
                  "  export FILE.nfl --ldt OUT.ldt [--c-step DEG] [--gamma-step DEG] [--efficacy LM_PER_W]   EULUMDAT\n"
                  "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light field\n"
+                 "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] [--filter-spacing M]\n"
+                 "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
+                 "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
                  "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
@@ -153,6 +156,7 @@ int main(int argc, char** argv) {
         if (cmd == "luminance") return cmd_luminance(args);
         if (cmd == "intensity") return cmd_intensity(args);
         if (cmd == "export") return cmd_export(args);
+        if (cmd == "import") return cmd_import(args);
         std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
         return usage(stderr);
     } catch (const std::exception& e) {

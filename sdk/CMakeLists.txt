@@ -14,6 +14,7 @@ nearfield_library(sdk SOURCES
     src/transform.cpp
     src/progress.cpp
     src/converter.cpp
+    src/ray_projection.cpp
     src/emission.cpp
     src/far_field.cpp
     src/luminance_image.cpp

@@ -124,6 +124,15 @@ add_test(NAME "cli: simulate a TM-25 ray file through the rig"
             --rig planar --rays 2000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-tm25)
 set_tests_properties("cli: simulate a TM-25 ray file through the rig" PROPERTIES
     PASS_REGULAR_EXPRESSION "\"type\":\"ray file\".*\"rays\":100000.*\"unit\":\"lm\".*2000000 rays in")
+add_test(NAME "cli: import a TM-25 ray file into the basis directly"
+    COMMAND nearfield_cli import
+            ${PROJECT_SOURCE_DIR}/../shared/data/tm25/rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY
+            -o ${CMAKE_CURRENT_BINARY_DIR}/cli-led-direct.nfl)
+set_tests_properties("cli: import a TM-25 ray file into the basis directly" PROPERTIES
+    PASS_REGULAR_EXPRESSION "53404 of 100000 rays projected \\(180 of 337 lm; the rest beyond 45 deg of \\+z\\), 20 x 20 x 135 x 135 coefficients, flux 179.9")
+add_test(NAME "cli: import names a missing ray file"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> import ${CMAKE_CURRENT_BINARY_DIR}/no.tm25ray -o ${CMAKE_CURRENT_BINARY_DIR}/no.nfl; test $? -eq 1")
+set_tests_properties("cli: import names a missing ray file" PROPERTIES PASS_REGULAR_EXPRESSION "no.tm25ray")
 add_test(NAME "cli: export rays as a TM-25 file"
     COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000)
 set_tests_properties("cli: export rays as a TM-25 file" PROPERTIES FIXTURES_REQUIRED sample_nfl

@@ -7,13 +7,17 @@
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
+#include <vector>
 
 #include "nearfield/converter.h"
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/interchange/tm25.h"
+#include "nearfield/qmc.h"
+#include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
+#include "nearfield/wall_map.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/converted.h"
 
@@ -121,5 +125,83 @@ TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux i
         const double field = flux_in_cone(lf, {0, 0, 1}, deg);
         WARN("cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
         CHECK(field == Approx(rays).epsilon(0.04));
+    }
+}
+
+TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), the LED keeps its flux in cones", "[interchange][tm25][e2e]") {
+    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
+    const Tm25RaySet led = read_tm25(kLed);
+    // 45° around +z (the default): the rays there, no more, are in the file.
+    const RayProjectionReport rep = import_tm25(kLed, tmp("led-direct.nfl"));
+    CHECK(rep.rays == 100000);
+    CHECK(rep.photometric);
+    double inside = 0;
+    std::uint64_t n_inside = 0;
+    for (std::size_t i = 0; i < led.n_rays; ++i) {
+        const float* v = led.ray(i);
+        if (v[5] > std::cos(M_PI / 4) * std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]))
+            inside += led.flux(i), ++n_inside;
+    }
+    CHECK(rep.used == n_inside);
+    CHECK(rep.flux_used == Approx(inside).epsilon(1e-9));
+    // The projection keeps the flux: Σ L h⁴ = Σ flux·(G⁻¹ applied to the functions' integrals),
+    // equal to the rays' flux where the basis is complete around them (two functions of
+    // margin): measured 179.935 of 180.0 lm, 0.04%: 0.2%.
+    CHECK(rep.flux == Approx(rep.flux_used).epsilon(0.002));
+    const LightField lf = LightField::load(tmp("led-direct.nfl"));
+    CHECK(lf.header().units == Units::Photometric);
+    // Flux in cones, as the rig import above (same tolerance and reasons).
+    for (double deg : {10.0, 15.0, 30.0}) {
+        double rays = 0;
+        const double c = std::cos(deg * M_PI / 180);
+        for (std::size_t i = 0; i < led.n_rays; ++i) {
+            const float* v = led.ray(i);
+            if (v[5] / std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) > c) rays += led.flux(i);
+        }
+        const double field = flux_in_cone(lf, {0, 0, 1}, deg);
+        WARN("direct import, cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
+        CHECK(field == Approx(rays).epsilon(0.04));
+    }
+    // Bad settings are named.
+    RayProjectionSettings bad;
+    bad.half_angle_deg = 95;
+    CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("half_angle_deg"));
+    bad = {};
+    bad.m_z_m = 0.1;
+    CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("s_z_m"));
+}
+
+TEST_CASE("ray projection: the disk's rays put into the basis directly give its walls within 1% of the closed form", "[interchange][e2e]") {
+    // 4·10^7 quasi-random rays of the Lambertian disk (as the rig simulates), made on demand
+    // and projected with the small preset's planes and spacings: the same L² projection as
+    // the rig's conversion, of the rays themselves (no filter sums, no pixels).
+    const auto disk = make_disk(0.05, 1.0);
+    const std::uint64_t N = 40'000'000;
+    const KroneckerSequence qmc(1, disk->dimensions());
+    RayProjectionSettings s;
+    s.half_angle_deg = 40;
+    const RayProjectionReport rep = project_rays(
+        N,
+        [&](std::uint64_t i, FluxRay& f) {
+            double x[32];
+            qmc.point(i, x);
+            Ray r;
+            if (!disk->emit(x, r)) return false;
+            f = {r.origin, r.direction, disk->flux() / double(N)};
+            return true;
+        },
+        tmp("disk-direct.nfl"), s);
+    const LightField lf = LightField::load(tmp("disk-direct.nfl"));
+    for (double D : {1.2, 3.0}) {
+        WallMap w = make_wall(D, 30.0, 61), closed = w;
+        const auto xs = w.xs(), ys = w.ys();
+        w.values = lf.wall_irradiance(D, xs, ys);
+        for (int y = 0; y < w.ny; ++y)
+            for (int xx = 0; xx < w.nx; ++xx)
+                closed.values[std::size_t(y * w.nx + xx)] = disk_irradiance_closed_form(0.05, 1.0, D, std::hypot(xs[std::size_t(xx)], ys[std::size_t(y)]));
+        const WallError e = compare_walls(w, closed, 14.0);
+        WARN("disk, direct ray projection (" << rep.counts[0] << " x " << rep.counts[1] << " x " << rep.counts[2] << " x " << rep.counts[3]
+                                             << "): D = " << D << " m: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+        CHECK(e.rms_rel_peak < 0.01);
     }
 }

@@ -247,6 +247,21 @@ private:
 
 }  // namespace
 
+std::vector<FluxRay> flux_rays(const Tm25RaySet& rays) {
+    std::vector<FluxRay> out(std::size_t(rays.n_rays));
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const float* v = rays.ray(i);
+        out[i] = {{1e-3 * v[0], 1e-3 * v[1], 1e-3 * v[2]}, {v[3], v[4], v[5]}, rays.flux(i)};
+    }
+    return out;
+}
+
+RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl, RayProjectionSettings settings) {
+    const Tm25RaySet set = read_tm25(path);
+    settings.photometric = set.photometric();
+    return project_rays(flux_rays(set), out_nfl, settings, path);
+}
+
 std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays, const std::string& source) {
     return std::make_unique<RayFileLuminaire>(rays, source);
 }

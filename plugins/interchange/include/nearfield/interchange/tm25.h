@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "nearfield/light_field.h"
+#include "nearfield/ray_projection.h"
 #include "nearfield/simulator/luminaire.h"
 
 namespace nearfield {
@@ -53,6 +54,15 @@ Tm25RaySet read_tm25(const std::string& path);
 /// radiant or luminous flux per the file's units), atomically. Returns the set written.
 Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed = 1,
                        const std::string& name = "nearfield light field");
+
+/// The rays of a set in the luminaire frame: origins from mm to m, directions as stored,
+/// each with its flux in the file's primary quantity.
+std::vector<FluxRay> flux_rays(const Tm25RaySet& rays);
+
+/// Import a TM-25 file into the basis directly (project_rays(): the rays' own inner
+/// products with the basis, then the exact dual; no rig in between), written to
+/// `out_nfl` in the file's units (lm for luminous rays).
+RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl, RayProjectionSettings settings = {});
 
 /// A luminaire that emits the rays of a ray set (picked in proportion to their flux; origins
 /// converted from mm to m), so that the virtual rig can "measure" it and the converter put

@@ -1,0 +1,62 @@
+#pragma once
+/// \file ray_projection.h
+/// A ray set (a TM-25 file, a ray tracer's output) put into the B-spline basis directly,
+/// without images: the rays sample the measure L̃·g du dv ds dt, so the inner product of
+/// L̃·g with a basis function is the sum over the rays of flux · Φ_m(u)Φ_n(v)Φ_k(s)Φ_l(t)
+/// at the ray's crossings of S and M, exact for the ray set (no filter, pixel or screen in
+/// between). The exact dual on each axis then gives the coefficients, as the converter's
+/// last step does for a rig's images: the same L² projection, of the rays themselves.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "nearfield/vec3.h"
+
+namespace nearfield {
+
+/// One ray of a set: origin and direction in the luminaire frame (m; direction any length),
+/// and the flux it carries (W, or lm for a photometric set).
+struct FluxRay {
+    Vec3 origin, direction;
+    double flux = 0;
+};
+
+struct RayProjectionSettings {
+    double s_z_m = 0.30;             ///< the S plane (as the rig's filter)
+    double m_z_m = 1.05;             ///< the M plane (as the rig's screen)
+    int degree = 2;                  ///< on all four axes
+    double s_spacing_m = 0.0455;     ///< knot spacing on S
+    double m_spacing_m = 0.01638;    ///< knot spacing on M
+    int margin = 2;                  ///< functions beyond the rays' footprint on each side of each axis
+    double half_angle_deg = 45;      ///< rays farther than this from +z are left out (reported)
+    bool photometric = false;        ///< the fluxes are lm (the file's units)
+    int threads = 0;                 ///< 0 = hardware concurrency
+};
+
+struct RayProjectionReport {
+    std::uint64_t rays = 0, used = 0;  ///< in the set; inside the half-angle and travelling towards +z
+    double flux_in = 0;                ///< Σ flux of all rays
+    double flux_used = 0;              ///< Σ flux of the rays used
+    double flux = 0;                   ///< the written light field's flux (Σ L h⁴)
+    std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};
+    bool photometric = false;          ///< the file's units: lm (else W)
+    double seconds = 0;
+};
+
+/// Project `rays` onto a planar basis covering their crossings of S and M (plus the margin)
+/// and write the .nfl file `out_nfl` atomically. Throws InvalidArgument for bad settings
+/// (naming the field) and Error when no ray is usable.
+RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::string& out_nfl,
+                                 const RayProjectionSettings& settings = {}, const std::string& source = "");
+
+/// The same for `n` rays made on demand: ray_at(i, ray) fills ray i (false: no ray). It is
+/// called twice per ray, from several threads, and must give the same ray each time — a
+/// generator instead of a stored set (10^8 rays would take 5.6 GB as FluxRay).
+RayProjectionReport project_rays(std::uint64_t n, const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
+                                 const std::string& out_nfl, const RayProjectionSettings& settings = {},
+                                 const std::string& source = "");
+
+}  // namespace nearfield

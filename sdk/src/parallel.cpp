@@ -12,36 +12,18 @@ int thread_count(int requested) {
     return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
-    const int n = thread_count(threads);
-    std::atomic<std::uint64_t> next{0};
-    std::exception_ptr error;
-    std::mutex lock;
-    auto work = [&](int t) {
-        for (std::uint64_t c; (c = next++) < chunks;) {
-            try {
-                fn(t, c);
-            } catch (...) {
-                std::lock_guard<std::mutex> g(lock);
-                if (!error) error = std::current_exception();
-                next = chunks;
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < n; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
-    if (error) std::rethrow_exception(error);
-}
+namespace {
 
-void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
-    const int n = thread_count(threads);
+// Threads 0…n−1 (0 = the caller) each run fn(t, c) for the chunks next(t, c) hands them,
+// starting from first(t); the first exception stops every thread's hand-out and is
+// rethrown after all have joined.
+template <typename First, typename Next>
+void run(std::uint64_t chunks, int n, const std::function<void(int, std::uint64_t)>& fn, First first, Next next) {
     std::atomic<bool> stop{false};
     std::exception_ptr error;
     std::mutex lock;
     auto work = [&](int t) {
-        for (std::uint64_t c = std::uint64_t(t); c < chunks && !stop; c += std::uint64_t(n)) {
+        for (std::uint64_t c = first(t); c < chunks && !stop; c = next(t, c)) {
             try {
                 fn(t, c);
             } catch (...) {
@@ -56,6 +38,18 @@ void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::funct
     work(0);
     for (auto& th : pool) th.join();
     if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
+    std::atomic<std::uint64_t> counter{0};
+    run(chunks, thread_count(threads), fn, [&](int) { return counter++; }, [&](int, std::uint64_t) { return counter++; });
+}
+
+void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
+    const int n = thread_count(threads);
+    run(chunks, n, fn, [](int t) { return std::uint64_t(t); }, [n](int, std::uint64_t c) { return c + std::uint64_t(n); });
 }
 
 }  // namespace nearfield

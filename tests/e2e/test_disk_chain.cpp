@@ -31,13 +31,7 @@ TEST_CASE("chain: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside
         WallMap w = gt;
         w.values = lf.wall_irradiance(gt.distance_m, gt.xs(), gt.ys());
         const WallError e = compare_walls(w, gt, 14.0);
-        WallMap closed = gt;
-        const auto xs = gt.xs(), ys = gt.ys();
-        for (int y = 0; y < gt.ny; ++y)
-            for (int x = 0; x < gt.nx; ++x)
-                closed.values[std::size_t(y) * std::size_t(gt.nx) + std::size_t(x)] =
-                    disk_irradiance_closed_form(0.05, 1.0, gt.distance_m, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
-        const WallError ec = compare_walls(w, closed, 14.0);
+        const WallError ec = compare_walls(w, disk_closed_form_wall(gt, 0.05, 1.0), 14.0);
         WARN("D = " << gt.distance_m << " m: RMS " << 100 * e.rms_rel_peak << "% (ground truth), " << 100 * ec.rms_rel_peak
                     << "% (closed form) of the peak; max " << 100 * e.max_rel_peak << "%");
         // Acceptance of the converter issue: 1% RMS of the peak inside ±14°.

@@ -31,6 +31,19 @@ bool exists(const std::string& p) {
     struct stat st {};
     return ::stat(p.c_str(), &st) == 0;
 }
+// Σ flux of the rays within `deg` of +z (and how many), straight from the file.
+double flux_within(const Tm25RaySet& set, double deg, std::uint64_t* count = nullptr) {
+    const double c = std::cos(deg * M_PI / 180);
+    double f = 0;
+    std::uint64_t n = 0;
+    for (std::size_t i = 0; i < set.n_rays; ++i) {
+        const float* v = set.ray(i);
+        if (v[5] > c * std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5])) f += set.flux(i), ++n;
+    }
+    if (count) *count = n;
+    return f;
+}
+
 }  // namespace
 
 TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, quirks included", "[interchange][tm25]") {
@@ -116,12 +129,7 @@ TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux i
     // rays (1.3% Poisson noise); the basis' aliasing of a near-point source adds ~1% after
     // integration over the cone (the point-source tests): 4%.
     for (double deg : {10.0, 15.0}) {
-        double rays = 0;
-        const double c = std::cos(deg * M_PI / 180);
-        for (std::size_t i = 0; i < led.n_rays; ++i) {
-            const float* v = led.ray(i);
-            if (v[5] / std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) > c) rays += led.flux(i);
-        }
+        const double rays = flux_within(led, deg);
         const double field = flux_in_cone(lf, {0, 0, 1}, deg);
         WARN("cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
         CHECK(field == Approx(rays).epsilon(0.04));
@@ -135,13 +143,8 @@ TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), 
     const RayProjectionReport rep = import_tm25(kLed, tmp("led-direct.nfl"));
     CHECK(rep.rays == 100000);
     CHECK(rep.photometric);
-    double inside = 0;
     std::uint64_t n_inside = 0;
-    for (std::size_t i = 0; i < led.n_rays; ++i) {
-        const float* v = led.ray(i);
-        if (v[5] > std::cos(M_PI / 4) * std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]))
-            inside += led.flux(i), ++n_inside;
-    }
+    const double inside = flux_within(led, 45.0, &n_inside);
     CHECK(rep.used == n_inside);
     CHECK(rep.flux_used == Approx(inside).epsilon(1e-9));
     // The projection keeps the flux: Σ L h⁴ = Σ flux·(G⁻¹ applied to the functions' integrals),
@@ -152,12 +155,7 @@ TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), 
     CHECK(lf.header().units == Units::Photometric);
     // Flux in cones, as the rig import above (same tolerance and reasons).
     for (double deg : {10.0, 15.0, 30.0}) {
-        double rays = 0;
-        const double c = std::cos(deg * M_PI / 180);
-        for (std::size_t i = 0; i < led.n_rays; ++i) {
-            const float* v = led.ray(i);
-            if (v[5] / std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) > c) rays += led.flux(i);
-        }
+        const double rays = flux_within(led, deg);
         const double field = flux_in_cone(lf, {0, 0, 1}, deg);
         WARN("direct import, cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
         CHECK(field == Approx(rays).epsilon(0.04));
@@ -193,13 +191,9 @@ TEST_CASE("ray projection: the disk's rays put into the basis directly give its 
         tmp("disk-direct.nfl"), s);
     const LightField lf = LightField::load(tmp("disk-direct.nfl"));
     for (double D : {1.2, 3.0}) {
-        WallMap w = make_wall(D, 30.0, 61), closed = w;
-        const auto xs = w.xs(), ys = w.ys();
-        w.values = lf.wall_irradiance(D, xs, ys);
-        for (int y = 0; y < w.ny; ++y)
-            for (int xx = 0; xx < w.nx; ++xx)
-                closed.values[std::size_t(y * w.nx + xx)] = disk_irradiance_closed_form(0.05, 1.0, D, std::hypot(xs[std::size_t(xx)], ys[std::size_t(y)]));
-        const WallError e = compare_walls(w, closed, 14.0);
+        WallMap w = make_wall(D, 30.0, 61);
+        w.values = lf.wall_irradiance(D, w.xs(), w.ys());
+        const WallError e = compare_walls(w, disk_closed_form_wall(w, 0.05, 1.0), 14.0);
         WARN("disk, direct ray projection (" << rep.counts[0] << " x " << rep.counts[1] << " x " << rep.counts[2] << " x " << rep.counts[3]
                                              << "): D = " << D << " m: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
         CHECK(e.rms_rel_peak < 0.01);

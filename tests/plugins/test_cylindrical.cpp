@@ -107,14 +107,9 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
     // The re-filtered reconstruction reproduces the (reprojected) measurements to round-off.
     CHECK(rep.roundtrip_residual < 1e-12);
     for (double D : {1.2, 3.0}) {
-        WallMap w = make_wall(D, 30.0, 41), closed = w;
-        const auto xs = w.xs(), ys = w.ys();
-        w.values = lf.wall_irradiance(D, xs, ys);
-        for (int y = 0; y < w.ny; ++y)
-            for (int x = 0; x < w.nx; ++x)
-                closed.values[std::size_t(y * w.nx + x)] =
-                    disk_irradiance_closed_form(0.05, 1.0, D, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
-        const WallError e = compare_walls(w, closed, 14.0);
+        WallMap w = make_wall(D, 30.0, 41);
+        w.values = lf.wall_irradiance(D, w.xs(), w.ys());
+        const WallError e = compare_walls(w, disk_closed_form_wall(w, 0.05, 1.0), 14.0);
         WARN("cylindrical disk chain, D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
         // Measured 0.34% and 0.23% (small preset, 30 mm slide, margin 2; 0.39% and 0.24%
         // without the margin); the issue's 1%.

@@ -22,13 +22,9 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
         const auto rec = trace_photons(lf, wall_scene(d), plan, 100'000'000, 1, &st);
         WallMap w = make_wall(d);
         estimate_wall(rec, 0, 100000, w);
-        WallMap closed = w, quad = w;
-        const auto xs = w.xs(), ys = w.ys();
-        for (int y = 0; y < w.ny; ++y)
-            for (int x = 0; x < w.nx; ++x)
-                closed.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
-                    disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
-        quad.values = lf.wall_irradiance(d, xs, ys);
+        const WallMap closed = disk_closed_form_wall(w, 0.05, 1.0);
+        WallMap quad = w;
+        quad.values = lf.wall_irradiance(d, w.xs(), w.ys());
         const WallError e = compare_walls(w, closed, 14.0), eq = compare_walls(w, quad, 14.0);
         WARN("D = " << d << " m: photon map vs closed form RMS " << 100 * e.rms_rel_peak << "%, vs quadrature " << 100 * eq.rms_rel_peak
                     << "%; sampling " << st.seconds_sampling << " s, tracing " << st.seconds_tracing << " s (thread time)");

@@ -151,4 +151,14 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
     return out;
 }
 
+WallMap disk_closed_form_wall(const WallMap& wall, double radius_m, double radiance) {
+    WallMap out = wall;
+    const auto xs = wall.xs(), ys = wall.ys();
+    for (int y = 0; y < wall.ny; ++y)
+        for (int x = 0; x < wall.nx; ++x)
+            out.values[std::size_t(y) * std::size_t(wall.nx) + std::size_t(x)] =
+                disk_irradiance_closed_form(radius_m, radiance, wall.distance_m, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+    return out;
+}
+
 }  // namespace nearfield

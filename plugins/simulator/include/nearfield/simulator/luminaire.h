@@ -78,4 +78,8 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
                                         int pixels = 241, double half_angle_deg = 30.0,
                                         std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
 
+/// A map like `wall` (its distance, extent and pixels) holding that closed form at every
+/// pixel centre: the reference the disk's walls are compared with.
+WallMap disk_closed_form_wall(const WallMap& wall, double radius_m, double radiance);
+
 }  // namespace nearfield

@@ -54,8 +54,11 @@ struct PhotonStats {
     double seconds_tracing = 0, seconds_sampling = 0;
 };
 
-/// Trace `photons` photons through the scene (multi-threaded, deterministic for a seed) and
-/// keep those that land on diffuse surfaces, with their power (W or lm, signed).
+/// Trace `photons` photons through the scene (multi-threaded, deterministic for a seed: the
+/// same photons in the same order on every run) and keep those that land on diffuse
+/// surfaces, with their power (W or lm, signed). Photons travel in groups of 8, each bounce
+/// one Embree packet query (rtcIntersect8: 1.5× the single-ray rate on these incoherent
+/// rays, measured in the Cornell room).
 std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
                                         std::uint64_t photons, std::uint64_t seed, PhotonStats* stats = nullptr);
 

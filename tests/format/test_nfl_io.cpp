@@ -207,10 +207,12 @@ TEST_CASE("nfl: a writer process killed mid-write leaves the previous file intac
 }
 
 TEST_CASE("nfl: writes the CLI sample file", "[format][sample]") {
-    // Fixture for the CLI tests (tests/CMakeLists.txt): a small valid file.
+    // Fixture for the CLI tests (tests/CMakeLists.txt: "cli: write sample"): a small valid
+    // file. Rewritten atomically whenever this case runs (only its creation time changes),
+    // so a CLI test reading it meanwhile sees a whole file.
     NflHeader h = nt::planar_header();
-    write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/nfl-io-sample.nfl", h, nt::coefficients_for(h));
-    CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/nfl-io-sample.nfl").coefficients.data.size() == 72);
+    write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl", h, nt::coefficients_for(h));
+    CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl").coefficients.data.size() == 72);
 }
 
 TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][large]") {

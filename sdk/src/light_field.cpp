@@ -392,7 +392,8 @@ void LightField::radiance(const Ray* rays, std::size_t n, double* out, int chann
     // against 15.4 M/s at p = 2 for random rays, bench_runtime; prefetching is kept.)
     if (m_planar && m_common_degree == 1) return radiance_batch<1>(rays, n, out, channel);
     if (m_planar && m_common_degree == 2) return radiance_batch<2>(rays, n, out, channel);
-    if (m_planar && m_common_degree == 3) return radiance_batch<3>(rays, n, out, channel);
+    // p = 3: its 64 rows a ray outrun the prefetch (measured slower batched than one at a
+    // time, 6.9 against 7.6 M/s), so the rays go one at a time.
     for (std::size_t i = 0; i < n; ++i) out[i] = radiance(rays[i], channel);
 }
 

@@ -22,8 +22,11 @@ from ._nearfield import (  # noqa: E402
     __version__,
     convert,
     disk_irradiance,
+    import_tm25,
+    project_rays,
     read_header,
     simulate,
 )
 
-__all__ = ["Error", "LightField", "convert", "disk_irradiance", "read_header", "simulate", "__version__"]
+__all__ = ["Error", "LightField", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "simulate",
+           "__version__"]

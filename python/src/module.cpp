@@ -13,7 +13,9 @@
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
+#include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
+#include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
 #include "nearfield/simulator/cylindrical_rig.h"
 #include "nearfield/simulator/luminaire.h"
@@ -285,6 +287,66 @@ PYBIND11_MODULE(_nearfield, m) {
         "Simulate the virtual acquisition of a synthetic luminaire ('disk': size = radius m, strength = radiance; "
         "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/. The planar rig's geometry "
         "(filter_distance m, filter_spacing m, degree, screen_spacing m, margin positions) overrides the preset's.");
+    // Ray sets into the basis (sdk/ray_projection.h): settings as keyword arguments.
+    auto projection_settings = [](double s_z, double m_z, int degree, double s_spacing, double m_spacing, int margin,
+                                  double half_angle, bool photometric) {
+        RayProjectionSettings st;
+        st.s_z_m = s_z, st.m_z_m = m_z, st.degree = degree, st.s_spacing_m = s_spacing, st.m_spacing_m = m_spacing;
+        st.margin = margin, st.half_angle_deg = half_angle, st.photometric = photometric;
+        return st;
+    };
+    auto projection_report = [](const RayProjectionReport& r) {
+        py::dict d;
+        d["rays"] = r.rays;
+        d["used"] = r.used;
+        d["flux_in"] = r.flux_in;
+        d["flux_used"] = r.flux_used;
+        d["flux"] = r.flux;
+        d["counts"] = py::make_tuple(r.counts[0], r.counts[1], r.counts[2], r.counts[3]);
+        d["photometric"] = r.photometric;
+        d["seconds"] = r.seconds;
+        return d;
+    };
+    m.def(
+        "project_rays",
+        [=](const Array& origins, const Array& directions, const Array& flux, const std::string& out, double s_z, double m_z,
+            int degree, double s_spacing, double m_spacing, int margin, double half_angle, bool photometric) {
+            const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
+            const auto f = values(flux, "flux");
+            if (o.size() != d.size() || o.size() != f.size())
+                throw InvalidArgument("origins, directions, flux", "the same number of rays", std::to_string(o.size()) + ", " +
+                                                                                                   std::to_string(d.size()) + ", " + std::to_string(f.size()));
+            std::vector<FluxRay> rays(o.size());
+            for (std::size_t i = 0; i < rays.size(); ++i) rays[i] = {o[i], d[i], f[i]};
+            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin, half_angle, photometric);
+            RayProjectionReport r;
+            {
+                py::gil_scoped_release release;
+                r = project_rays(rays, out, st);
+            }
+            return projection_report(r);
+        },
+        py::arg("origins"), py::arg("directions"), py::arg("flux"), py::arg("out"), py::arg("s_z") = 0.30, py::arg("m_z") = 1.05,
+        py::arg("degree") = 2, py::arg("s_spacing") = 0.0455, py::arg("m_spacing") = 0.01638, py::arg("margin") = 2,
+        py::arg("half_angle") = 45.0, py::arg("photometric") = false,
+        "Project a ray set ((N, 3) origins in m, (N, 3) directions, (N,) flux in W or lm) onto the planar basis and write "
+        "the .nfl file `out`: each ray's flux times the four B-splines at its crossings of S (z = s_z) and M (z = m_z), "
+        "then the exact dual. Returns the report.");
+    m.def(
+        "import_tm25",
+        [=](const std::string& path, const std::string& out, double s_z, double m_z, int degree, double s_spacing, double m_spacing,
+            int margin, double half_angle) {
+            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin, half_angle, false);
+            RayProjectionReport r;
+            {
+                py::gil_scoped_release release;
+                r = import_tm25(path, out, st);
+            }
+            return projection_report(r);
+        },
+        py::arg("path"), py::arg("out"), py::arg("s_z") = 0.30, py::arg("m_z") = 1.05, py::arg("degree") = 2,
+        py::arg("s_spacing") = 0.0455, py::arg("m_spacing") = 0.01638, py::arg("margin") = 2, py::arg("half_angle") = 45.0,
+        "Import a TM-25 ray file into the basis directly (as `nearfield import`); the file's units. Returns the report.");
     m.def(
         "disk_irradiance",
         [](double radius, double radiance, double distance, const Array& rho) {

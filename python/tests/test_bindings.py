@@ -133,3 +133,34 @@ def test_header_and_errors(disk, tmp_path):
         lf.coefficients(5)
     with pytest.raises(ValueError, match="luminaire"):
         nf.simulate("laser", str(tmp_path / "x"))
+
+
+def test_ray_sets_into_the_basis(tmp_path):
+    # The disk's rays made in numpy (uniform on the disk, cosine-weighted directions), so
+    # their light field is L = flux / (π · π r²) = 1 for these numbers. Projected, its mean
+    # irradiance over a 0.4 m square of the wall at 1.2 m equals the closed form's: the
+    # ~7·10^4 rays through the square carry 0.4% noise (measured 1.0029): 1.5%. (Pixel by
+    # pixel, 2·10^6 random rays are far too few: 7% RMS, the basis functions being narrow.)
+    rng = np.random.default_rng(1)
+    n, r = 2_000_000, 0.05
+    rho, phi = r * np.sqrt(rng.random(n)), 2 * math.pi * rng.random(n)
+    origins = np.stack([rho * np.cos(phi), rho * np.sin(phi), np.zeros(n)], axis=1)
+    s2, a = rng.random(n), 2 * math.pi * rng.random(n)
+    sin_t = np.sqrt(s2)
+    dirs = np.stack([sin_t * np.cos(a), sin_t * np.sin(a), np.sqrt(1 - s2)], axis=1)
+    flux = np.full(n, math.pi * math.pi * r * r / n)  # total π · (π r²) · L with L = 1
+    rep = nf.project_rays(origins, dirs, flux, str(tmp_path / "rays.nfl"), half_angle=40)
+    assert rep["rays"] == n and rep["used"] < n and not rep["photometric"]
+    assert rep["flux"] == pytest.approx(rep["flux_used"], rel=2e-3)
+    lf = nf.LightField(str(tmp_path / "rays.nfl"))
+    xs = np.linspace(-0.2, 0.2, 41)
+    X, Y = np.meshgrid(xs, xs)
+    E = lf.wall_irradiance(1.2, xs, xs)
+    ref = nf.disk_irradiance(r, 1.0, 1.2, np.hypot(X, Y).ravel()).reshape(E.shape)
+    assert E.mean() == pytest.approx(ref.mean(), rel=0.015)
+    with pytest.raises(ValueError, match="same number of rays"):
+        nf.project_rays(origins[:5], dirs[:4], flux[:5], str(tmp_path / "bad.nfl"))
+    led = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "tm25",
+                       "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
+    rep = nf.import_tm25(led, str(tmp_path / "led.nfl"))
+    assert rep["photometric"] and rep["used"] == 53404  # the rays within 45° (the CLI test's count)

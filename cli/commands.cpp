@@ -95,6 +95,12 @@ int cmd_simulate(const std::vector<std::string>& args) {
         c.projection = o.get("--projection", c.projection);
         c.position = o.get("--position", c.position);
         c.screen = o.get("--screen", c.screen);
+        for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing"})
+            if (o.values.count(k)) throw nearfield::InvalidArgument(k, "the planar rig (the cylindrical rig takes --margin)", "--rig cylindrical");
+        if (o.values.count("--margin")) {
+            c.filter_margin = int(o.number("--margin", c.filter_margin));
+            c.grid = nearfield::cylindrical_grid(c, *lum);
+        }
         const std::string out = o.need("--out");
         make_dir(out);
         const auto rep = nearfield::simulate_cylindrical(*lum, c, out);

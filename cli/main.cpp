@@ -22,7 +22,7 @@ int usage(std::FILE* to) {
                  "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
                  "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig planar|cylindrical [--preset small|paper]\n"
                  "           [--projection radial|perpendicular|unprojected|curved] [--position tangent|inner]\n"
-                 "           [--screen planar|curved]   (cylindrical rig)\n"
+                 "           [--screen planar|curved] [--margin N]   (cylindrical rig)\n"
                  "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] [--margin N]   (planar rig)\n"
                  "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
                  "           [--camera-noise [--full-well E] [--read-noise E]] --out DIR\n"

@@ -111,6 +111,9 @@ add_test(NAME "cli: simulate with the rig's geometry knobs re-sizes the filter g
             --screen-spacing 0.03276 --rays 1000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-farfield-rig)
 set_tests_properties("cli: simulate with the rig's geometry knobs re-sizes the filter grid" PROPERTIES
     PASS_REGULAR_EXPRESSION "18 x 18 filter positions")
+add_test(NAME "cli: the cylindrical rig takes a margin too"
+    COMMAND nearfield_cli simulate --luminaire disk --rig cylindrical --margin 0 --rays 100000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-cyl-margin)
+set_tests_properties("cli: the cylindrical rig takes a margin too" PROPERTIES PASS_REGULAR_EXPRESSION "16 x 16 filter positions")
 add_test(NAME "cli: simulate refuses a negative margin"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> simulate --luminaire point --margin -1 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-bad-margin; test $? -eq 1")
 set_tests_properties("cli: simulate refuses a negative margin" PROPERTIES

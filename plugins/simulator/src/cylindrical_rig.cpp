@@ -48,13 +48,27 @@ double plane_distance(const std::string& position, double radius_s, double apert
 
 }  // namespace
 
+std::array<int, 2> cylindrical_grid(const CylindricalRigSettings& s, const Luminaire& lum) {
+    if (!(s.filter_spacing_m > 0)) throw InvalidArgument("filter_spacing_m", "a spacing > 0", std::to_string(s.filter_spacing_m));
+    if (s.filter_margin < 0) throw InvalidArgument("filter_margin", "a number of positions >= 0", std::to_string(s.filter_margin));
+    const double h = s.filter_spacing_m, R = lum.radius();
+    // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
+    // axis' arc origin; the basis must be complete there (as the planar rig's grid).
+    const double U = s.radius_s_m * s.half_angle_deg * M_PI / 180 + R;
+    // Heights: the planar rig's footprint rule with the screen at R_M.
+    const double V = R + (0.5 * s.screen_size_m[1] + R) * s.radius_s_m / s.radius_m_m;
+    return {detail::positions_covering(U, h, s.filter_degree) + 2 * s.filter_margin,
+            detail::positions_covering(V, h, s.filter_degree) + 2 * s.filter_margin};
+}
+
 CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminaire& lum) {
     CylindricalRigSettings s;
     s.preset = name;
     if (name == "small") {
-        // A 90 mm slide (h = 30 mm): with the planar rig's 136.5 mm one the gap S–M of
-        // 0.6 m resolves directions too coarsely for a 3 m wall (disk: 1.19% RMS of the
-        // peak at 3 m with h = 45.5 mm, 0.24% with 30 mm; measured, docs/CYLINDRICAL.md).
+        // A 90 mm slide (h = 30 mm). Without a filter margin the planar rig's 136.5 mm one
+        // gave the disk 1.19% RMS of the peak at 3 m (the finite basis's edge, not the
+        // resolution: 0.30% with the margin); 30 mm with the margin gives 0.23%
+        // (docs/CYLINDRICAL.md).
         s.filter_spacing_m = 0.03;
         s.pixels = {160, 160};
         s.rays = 40'000'000;
@@ -66,16 +80,7 @@ CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminai
     } else {
         throw InvalidArgument("preset", "'small' or 'paper'", "'" + name + "'");
     }
-    const double h = s.filter_spacing_m, R = lum.radius();
-    if (s.grid[0] == 0) {
-        // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
-        // axis' arc origin; the basis must be complete there (as the planar rig's grid).
-        const double U = s.radius_s_m * s.half_angle_deg * M_PI / 180 + R;
-        s.grid[0] = detail::positions_covering(U, h, s.filter_degree) + 2 * s.filter_margin;
-        // Heights: the planar rig's footprint rule with the screen at R_M.
-        const double V = R + (0.5 * s.screen_size_m[1] + R) * s.radius_s_m / s.radius_m_m;
-        s.grid[1] = detail::positions_covering(V, h, s.filter_degree) + 2 * s.filter_margin;
-    }
+    if (s.grid[0] == 0) s.grid = cylindrical_grid(s, lum);
     return s;
 }
 

@@ -47,6 +47,10 @@ struct CylindricalRigSettings {
     int threads = 0;
 };
 
+/// Filter positions (angle × height) covering the luminaire's rays within half_angle_deg,
+/// plus `filter_margin` on each side (the planar rig's rule, planar_grid()).
+std::array<int, 2> cylindrical_grid(const CylindricalRigSettings& s, const Luminaire& lum);
+
 /// "small" (seconds) or "paper" (the report's 9 × 7 positions of §6, 960 × 840 pixels).
 CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminaire& lum);
 

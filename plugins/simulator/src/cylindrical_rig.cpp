@@ -50,15 +50,14 @@ double plane_distance(const std::string& position, double radius_s, double apert
 
 std::array<int, 2> cylindrical_grid(const CylindricalRigSettings& s, const Luminaire& lum) {
     if (!(s.filter_spacing_m > 0)) throw InvalidArgument("filter_spacing_m", "a spacing > 0", std::to_string(s.filter_spacing_m));
-    if (s.filter_margin < 0) throw InvalidArgument("filter_margin", "a number of positions >= 0", std::to_string(s.filter_margin));
     const double h = s.filter_spacing_m, R = lum.radius();
     // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
     // axis' arc origin; the basis must be complete there (as the planar rig's grid).
     const double U = s.radius_s_m * s.half_angle_deg * M_PI / 180 + R;
     // Heights: the planar rig's footprint rule with the screen at R_M.
     const double V = R + (0.5 * s.screen_size_m[1] + R) * s.radius_s_m / s.radius_m_m;
-    return {detail::positions_covering(U, h, s.filter_degree) + 2 * s.filter_margin,
-            detail::positions_covering(V, h, s.filter_degree) + 2 * s.filter_margin};
+    return {detail::positions_covering(U, h, s.filter_degree, s.filter_margin),
+            detail::positions_covering(V, h, s.filter_degree, s.filter_margin)};
 }
 
 CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminaire& lum) {

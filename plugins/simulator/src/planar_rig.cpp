@@ -24,13 +24,12 @@ std::array<int, 2> planar_grid(const PlanarRigSettings& s, const Luminaire& lum)
     if (!(s.filter_spacing_m > 0) || !(s.filter_z_m > 0) || !(s.screen_z_m > s.filter_z_m))
         throw InvalidArgument("rig", "filter spacing > 0 and 0 < filter distance < screen distance",
                               std::to_string(s.filter_spacing_m) + ", " + std::to_string(s.filter_z_m) + ", " + std::to_string(s.screen_z_m));
-    if (s.filter_margin < 0) throw InvalidArgument("filter_margin", "a number of positions >= 0", std::to_string(s.filter_margin));
     // Footprint on S of every ray from the source to the screen: |u| ≤ R + (W/2 + R)·z_S/z_M.
     const double R = lum.radius(), h = s.filter_spacing_m;
     std::array<int, 2> g{};
     for (std::size_t a = 0; a < 2; ++a) {
         const double U = R + (0.5 * s.screen_size_m[a] + R) * s.filter_z_m / s.screen_z_m;
-        g[a] = detail::positions_covering(U, h, s.filter_degree) + 2 * s.filter_margin;
+        g[a] = detail::positions_covering(U, h, s.filter_degree, s.filter_margin);
     }
     return g;
 }

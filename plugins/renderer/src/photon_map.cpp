@@ -155,7 +155,7 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
     Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
     parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
         auto& mine = out[std::size_t(c)];
-        mine.reserve(std::size_t(std::min(chunk, photons - c * chunk)) * 2);
+        mine.reserve(std::size_t(std::min(chunk, photons - c * chunk)));  // one per photon; bounces grow it
         using clk = std::chrono::steady_clock;
         {
             Rng rng(seed, c);

@@ -123,9 +123,12 @@ Interval UniformBSpline::domain() const noexcept {
 std::ptrdiff_t UniformBSpline::nonzero(double x, double* values) const noexcept {
     const int p = m_degree;
     const double z = (x - m_origin) * m_inv_spacing + 0.5 * (p + 1);
-    if (!std::isfinite(z)) {
+    // Non-finite or huge coordinates (a near-grazing ray crosses a plane at 1e9 m and more)
+    // lie outside every grid: no non-zero value, and a first index entirely below the grid,
+    // so that no caller converts an out-of-range double to an integer.
+    if (!(std::fabs(z) < 4e15)) {
         for (int q = 0; q <= p; ++q) values[q] = 0.0;
-        return 0;
+        return -std::ptrdiff_t(p) - 1;
     }
     const double jf = std::floor(z);
     const std::ptrdiff_t j = std::ptrdiff_t(jf);

@@ -293,6 +293,7 @@ void LightField::radiance_batch(const Ray* rays, std::size_t n, double* out, int
 
 template <bool Abs>
 double LightField::evaluate(const Ray& ray, int channel) const noexcept {
+    if (channel < 0 || channel >= channels()) return 0.0;
     if (m_planar && m_common_degree >= 1 && m_common_degree <= 3) {
         PlanarCrossing c;
         if (!m_rig.cross(ray, c)) return 0.0;
@@ -322,6 +323,7 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
                 xa -= m_period[a] * std::round((xa - mid) / m_period[a]);
             }
             const double z = (xa - b.origin()) / b.spacing() + 0.5 * (p + 1);
+            if (!(std::fabs(z) < 4e15)) return 0.0;  // far outside the grid, or NaN
             const double jf = std::floor(z);
             double v[kMaxDegree + 1];
             cardinal_bspline_local(p, z - jf, v);
@@ -358,7 +360,10 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
         const UniformBSpline& b = m_basis[std::size_t(a)];
         first[a] = b.nonzero(coord[a], w[a]);
         // Only the terms inside the grid; none at all outside it (and then g, computed
-        // outside the measured set, is never divided by).
+        // outside the measured set, is never divided by). Compared as 64-bit indices before
+        // any narrowing: a near-grazing ray puts first at -6.6e9, which as an int wrapped
+        // into a read far outside the coefficients.
+        if (first[a] + b.degree() < 0 || first[a] >= std::ptrdiff_t(m_n[std::size_t(a)])) return 0.0;
         lo[a] = int(std::max<std::ptrdiff_t>(0, -first[a]));
         hi[a] = int(std::min<std::ptrdiff_t>(b.degree(), std::ptrdiff_t(m_n[std::size_t(a)]) - 1 - first[a]));
         if (lo[a] > hi[a]) return 0.0;
@@ -388,6 +393,10 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
 }
 
 void LightField::radiance(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
+    if (channel < 0 || channel >= channels()) {
+        std::fill(out, out + n, 0.0);
+        return;
+    }
     // (Grouping the rays by the S cell they cross, for the cache, was measured slower: 12.8
     // against 15.4 M/s at p = 2 for random rays, bench_runtime; prefetching is kept.)
     if (m_planar && m_common_degree == 1) return radiance_batch<1>(rays, n, out, channel);
@@ -397,7 +406,13 @@ void LightField::radiance(const Ray* rays, std::size_t n, double* out, int chann
     for (std::size_t i = 0; i < n; ++i) out[i] = radiance(rays[i], channel);
 }
 
+void LightField::check_channel(int channel) const {
+    if (channel < 0 || channel >= channels())
+        throw InvalidArgument("channel", "0 … " + std::to_string(channels() - 1), std::to_string(channel));
+}
+
 double LightField::flux(int channel) const noexcept {
+    if (channel < 0 || channel >= channels()) return 0.0;
     double s = 0.0;
     const std::vector<float>& co = m_coef[std::size_t(channel)];
     for (std::size_t i = 0; i + kPad < co.size(); ++i) s += co[i];
@@ -447,6 +462,7 @@ std::vector<double> per_point(const std::vector<double>& xs, const std::vector<d
 }  // namespace
 
 double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
+    check_channel(channel);
     double e = 0.0;
     for (const SNode& n : m_s_nodes) {
         const Vec3 d = x - n.point;
@@ -459,6 +475,7 @@ double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
 }
 
 double LightField::intensity_quadrature(Vec3 dir, int channel) const {
+    check_channel(channel);
     const double len = length(dir);
     if (!(len > 0) || !std::isfinite(len)) return 0.0;
     const Vec3 w = (1.0 / len) * dir;
@@ -479,6 +496,7 @@ double LightField::radiance_through(Vec3 p, Vec3 dir, int channel) const noexcep
 
 std::vector<double> LightField::wall_irradiance(double D, const std::vector<double>& xs,
                                                 const std::vector<double>& ys, int channel) const {
+    check_channel(channel);
     if (!m_planar) {
         if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
         return per_point(xs, ys, [&](double X, double Y) { return irradiance({X, Y, D}, {0, 0, -1}, channel); });
@@ -503,6 +521,7 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
 
 std::vector<double> LightField::far_field_wall(double D, const std::vector<double>& xs,
                                                const std::vector<double>& ys, int channel) const {
+    check_channel(channel);
     if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
     if (!m_planar)
         return per_point(xs, ys, [&](double X, double Y) {
@@ -526,6 +545,7 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
 }
 
 double LightField::intensity(Vec3 dir, int channel) const {
+    check_channel(channel);
     if (!m_planar) return intensity_quadrature(dir, channel);
     const double gap = rig().gap();
     if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y)) return 0.0;

@@ -155,6 +155,52 @@ TEST_CASE("light field: rays outside the measured set carry no radiance, never N
     CHECK(a == Approx(c).epsilon(1e-6));
 }
 
+TEST_CASE("light field: near-grazing, huge and NaN rays give 0 in every evaluation path, p = 0..9", "[light_field][hard]") {
+    // Regression: direction (1, 0, 1e-9) from the origin crosses S at u = 3e8 m; the general
+    // path's index window (first = -6.6e9) was narrowed to int and read far outside the
+    // coefficients (SIGSEGV). Degrees 1-3 also take the unrolled path, 0 and 4-9 the general
+    // one; the batched call takes the pipelined path for p = 1, 2.
+    const std::vector<Ray> hostile = {
+        {{0, 0, 0}, {1, 0, 1e-9}},      {{0, 0, 0}, {-1, 1, 1e-12}},   {{0, 0, 0}, {1e300, 0, 1}},
+        {{1e300, 0, 0}, {0, 0, 1}},     {{-1e300, -1e300, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 1, 4.9e-324}},
+        {{0, 0, 0}, {NAN, 0, 1}},       {{0, NAN, 0}, {0, 0, 1}},     {{0, 0, 0}, {0, 0, INFINITY}},
+        {{0, 0, 0}, {0, 0, 0}},         {{0, 0, 1e308}, {1, 1, 1}},   {{0, 0, -1e308}, {1e-300, 0, 1}}};
+    for (int p = 0; p <= 9; ++p) {
+        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+        std::vector<double> out(hostile.size(), -1.0);
+        lf.radiance(hostile.data(), hostile.size(), out.data());
+        for (std::size_t i = 0; i < hostile.size(); ++i) {
+            INFO("p = " << p << ", ray " << i);
+            CHECK(lf.radiance(hostile[i]) == 0.0);
+            CHECK(lf.mixture_radiance(hostile[i]) == 0.0);
+            CHECK(lf.radiance_through(hostile[i].origin, hostile[i].direction) == 0.0);
+            CHECK(out[i] == 0.0);
+        }
+        // A ray through the middle still sees the light field.
+        CHECK(lf.radiance({{0, 0, 0}, {0.001, 0.002, 1}}) > 0.0);
+    }
+}
+
+TEST_CASE("light field: a channel or index the file lacks gives 0 or InvalidArgument, never a read outside", "[light_field][hard]") {
+    const LightField lf = make_field(2, 2, {5, 5, 6, 6}, [](int, int, int, int) { return 1.0; });
+    const Ray r{{0, 0, 0}, {0, 0, 1}};
+    REQUIRE(lf.radiance(r) > 0.0);
+    CHECK(lf.radiance(r, 7) == 0.0);
+    CHECK(lf.radiance(r, -1) == 0.0);
+    CHECK(lf.flux(7) == 0.0);
+    double out = -1;
+    lf.radiance(&r, 1, &out, 3);
+    CHECK(out == 0.0);
+    CHECK_THROWS_AS(lf.intensity({0, 0, 1}, 1), InvalidArgument);
+    CHECK_THROWS_AS(lf.irradiance({0, 0, 2}, {0, 0, -1}, 1), InvalidArgument);
+    CHECK_THROWS_AS(lf.wall_irradiance(1.2, {0.0}, {0.0}, 1), InvalidArgument);
+    CHECK_THROWS_AS(lf.far_field_wall(1.2, {0.0}, {0.0}, -2), InvalidArgument);
+    CHECK_THROWS_AS(lf.coefficient(5, 0, 0, 0), InvalidArgument);
+    CHECK_THROWS_AS(lf.coefficient(0, 0, -1, 0), InvalidArgument);
+    CHECK_THROWS_AS(lf.coefficient(0, 0, 0, 0, 1), InvalidArgument);
+    CHECK(lf.coefficient(4, 4, 5, 5) == 1.0f);
+}
+
 TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative coefficients", "[light_field]") {
     const LightField lf = make_field(2, 3, {4, 3, 5, 6}, [](int m, int n, int k, int l) { return (m + 2 * n - k + l) % 3 - 0.7; });
     double sum = 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "nearfield/bspline.h"
+#include "nearfield/error.h"
 #include "nearfield/format/header.h"
 #include "nearfield/geometry.h"
 #include "nearfield/vec3.h"
@@ -46,13 +47,21 @@ public:
     const float* coefficient_data(int c = 0) const { return m_coef.at(std::size_t(c)).data(); }
 
     /// Coefficient L_mnkl of channel c (W·m⁻⁴ or lm·m⁻⁴).
+    /// Throws InvalidArgument for an index or channel outside the file.
     float coefficient(int m, int n, int k, int l, int c = 0) const {
+        check_channel(c);
+        const int idx[4] = {m, n, k, l};
+        for (int a = 0; a < 4; ++a)
+            if (idx[a] < 0 || std::size_t(idx[a]) >= m_n[std::size_t(a)])
+                throw InvalidArgument("index", "0 … " + std::to_string(m_n[std::size_t(a)] - 1) + " on axis " + std::to_string(a),
+                                      std::to_string(idx[a]));
         return m_coef[std::size_t(c)][index(m, n, k, l)];
     }
 
     /// Radiance along a ray of the luminaire frame (W·m⁻²·sr⁻¹, or cd·m⁻²): Σ over the
     /// (p+1)⁴ non-zero terms of L·Φ·Φ·Φ·Φ / g. Zero for rays outside the measured set
-    /// (not travelling towards +z, or crossing S or M outside the bases' support).
+    /// (not travelling towards +z, or crossing S or M outside the bases' support), for
+    /// non-finite or near-grazing rays, and for a channel the file lacks.
     double radiance(const Ray& ray, int channel = 0) const noexcept;
 
     /// The |L| mixture: Σ |L_mnkl|·Φ·Φ·Φ·Φ / g, the density (up to Σ|L|h⁴) that the
@@ -62,7 +71,7 @@ public:
     /// Radiance of `n` rays into out[0…n−1].
     void radiance(const Ray* rays, std::size_t n, double* out, int channel = 0) const noexcept;
 
-    /// Σ coefficients · hS,u hS,v hM,s hM,t (W or lm).
+    /// Σ coefficients · hS,u hS,v hM,s hM,t (W or lm); 0 for a channel the file lacks.
     double flux(int channel = 0) const noexcept;
 
     /// Irradiance (W/m² or lx) on the wall plane z = distance_m at points (x, y): the exact
@@ -105,6 +114,7 @@ public:
     std::array<double, 4> extent_on_s() const noexcept;
 
 private:
+    void check_channel(int channel) const;  // InvalidArgument unless 0 <= channel < channels()
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
     // The planar fast path for equal degrees P = 1…3 on all axes, fully unrolled; returns

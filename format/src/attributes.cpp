@@ -9,6 +9,7 @@
 #include <OpenEXR/ImfVecAttribute.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -29,7 +30,8 @@ std::set<std::string> known_names(const std::vector<std::string>& channels) {
         "nearfield.channels.wavelengths_nm", "nearfield.units", "nearfield.scale",
         "nearfield.provenance.software", "nearfield.provenance.manifest_hash",
         "nearfield.provenance.dual_method", "nearfield.provenance.dual_taps",
-        "nearfield.provenance.created_utc", "nearfield.checksum"};
+        "nearfield.provenance.created_utc", "nearfield.checksum", "nearfield.provenance.nonnegative",
+        "nearfield.min_coefficient", "nearfield.abs_flux_ratio"};
     for (const char* b : {"basis_s", "basis_m"})
         for (const char* f : {"degree", "spacing_m", "origin_m", "count"})
             s.insert(std::string(kPrefix) + b + "." + f);
@@ -101,6 +103,9 @@ void to_imf(const NflHeader& h, Imf::Header& out) {
     out.insert("nearfield.provenance.dual_method", Imf::StringAttribute(pv.dual_method));
     out.insert("nearfield.provenance.dual_taps", Imf::IntAttribute(pv.dual_taps));
     out.insert("nearfield.provenance.created_utc", Imf::StringAttribute(pv.created_utc));
+    out.insert("nearfield.provenance.nonnegative", Imf::IntAttribute(pv.nonnegative ? 1 : 0));
+    if (!std::isnan(h.min_coefficient)) out.insert("nearfield.min_coefficient", Imf::DoubleAttribute(h.min_coefficient));
+    if (!std::isnan(h.abs_flux_ratio)) out.insert("nearfield.abs_flux_ratio", Imf::DoubleAttribute(h.abs_flux_ratio));
     out.insert("nearfield.checksum", Imf::StringAttribute(h.checksum));
 
     const Imf::PixelType type = h.sample_type == SampleType::Half ? Imf::HALF : Imf::FLOAT;
@@ -194,6 +199,15 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
     pv.dual_method = find<Imf::StringAttribute>(in, "nearfield.provenance.dual_method", file)->value();
     pv.dual_taps = find<Imf::IntAttribute>(in, "nearfield.provenance.dual_taps", file)->value();
     pv.created_utc = find<Imf::StringAttribute>(in, "nearfield.provenance.created_utc", file)->value();
+    // Optional (added after the first files of version 1 were written).
+    if (const auto* a = find<Imf::IntAttribute>(in, "nearfield.provenance.nonnegative", file, false)) {
+        if (a->value() != 0 && a->value() != 1)
+            throw FormatError(FormatErrorCode::BadValue, "must be 0 or 1", file, "nearfield.provenance.nonnegative",
+                              "0 or 1", std::to_string(a->value()));
+        pv.nonnegative = a->value() == 1;
+    }
+    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.min_coefficient", file, false)) h.min_coefficient = a->value();
+    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.abs_flux_ratio", file, false)) h.abs_flux_ratio = a->value();
     h.checksum = find<Imf::StringAttribute>(in, "nearfield.checksum", file)->value();
 
     h.compression = in.compression() == Imf::NO_COMPRESSION ? Compression::None : Compression::Zip;

@@ -178,6 +178,15 @@ void validate_header(const NflHeader& h, const std::string& file, const ReadLimi
             throw FormatError(E::BadValue, "flux must be finite", file,
                               "nearfield.flux." + (c < h.channels.size() ? h.channels[c] : "?"),
                               "finite value", num(h.flux[c]));
+    if (!std::isnan(h.min_coefficient) && !std::isfinite(h.min_coefficient))
+        throw FormatError(E::BadValue, "smallest coefficient must be finite", file, "nearfield.min_coefficient",
+                          "finite value", num(h.min_coefficient));
+    if (!std::isnan(h.abs_flux_ratio) && (!std::isfinite(h.abs_flux_ratio) || !(h.abs_flux_ratio == 0 || h.abs_flux_ratio >= 1 - 1e-9)))
+        throw FormatError(E::BadValue, "abs flux ratio must be 0 or >= 1", file, "nearfield.abs_flux_ratio",
+                          "sum|c| / sum c >= 1, or 0 when sum c <= 0", num(h.abs_flux_ratio));
+    if (h.provenance.nonnegative && !std::isnan(h.min_coefficient) && h.min_coefficient < 0)
+        throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", file,
+                          "nearfield.min_coefficient", ">= 0 (nearfield.provenance.nonnegative = 1)", num(h.min_coefficient));
     const auto& pv = h.provenance;
     if (pv.dual_method != "exact" && pv.dual_method != "taps" && pv.dual_method != "none")
         throw FormatError(E::BadValue, "unknown dual method", file, "nearfield.provenance.dual_method",
@@ -439,6 +448,14 @@ std::uint32_t stored_checksum(const float* v, std::size_t n, SampleType type) {
 struct ValueScan {
     std::vector<double> flux, abs_flux;
     std::size_t first_non_finite;
+    double min_value = 0;  // the smallest coefficient (stored value times the scale)
+
+    // Σ|c| / Σc over all channels, 0 when Σc ≤ 0 (SPEC §3, nearfield.abs_flux_ratio).
+    double abs_flux_ratio() const {
+        double f = 0, a = 0;
+        for (std::size_t c = 0; c < flux.size(); ++c) f += flux[c], a += abs_flux[c];
+        return f > 0 ? a / f : 0.0;
+    }
 };
 
 ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
@@ -448,12 +465,15 @@ ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
     for (std::size_t k = 0; k < c; ++k) {
         // Four partial sums keep the loop vectorisable without -ffast-math.
         double s[4] = {0, 0, 0, 0}, a[4] = {0, 0, 0, 0};
+        float lo = k < n ? v[k] : 0.0f;
         std::size_t i = k, lane = 0;
         for (; i < n; i += c, lane = (lane + 1) & 3) {
             const double x = v[i];
             s[lane] += x;
             a[lane] += std::fabs(x);
+            lo = std::min(lo, v[i]);
         }
+        if (k == 0 || double(lo) < r.min_value) r.min_value = double(lo);
         const double sum = (s[0] + s[1]) + (s[2] + s[3]), asum = (a[0] + a[1]) + (a[2] + a[3]);
         // A NaN or Inf anywhere makes the absolute sum non-finite: only then search for it.
         if (!std::isfinite(asum))
@@ -471,6 +491,7 @@ ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
         r.flux[k] *= w;
         r.abs_flux[k] *= w;
     }
+    r.min_value *= h.scale;
     r.first_non_finite = bad;
     return r;
 }
@@ -546,6 +567,18 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
         if (std::fabs(scan.flux[c] - h.flux[c]) > 1e-9 * scan.abs_flux[c] + 1e-300)
             throw FormatError(E::BadValue, "flux disagrees with the coefficients", file,
                               "nearfield.flux." + h.channels[c], num(scan.flux[c]), num(h.flux[c]));
+    // Phase: the smallest coefficient and the abs flux ratio, where the file states them.
+    if (!std::isnan(h.min_coefficient) && h.min_coefficient != scan.min_value)
+        throw FormatError(E::BadValue, "smallest coefficient disagrees with the coefficients", file,
+                          "nearfield.min_coefficient", num(scan.min_value), num(h.min_coefficient));
+    if (!std::isnan(h.abs_flux_ratio) && std::fabs(h.abs_flux_ratio - scan.abs_flux_ratio()) > 1e-9 * std::max(1.0, scan.abs_flux_ratio()))
+        throw FormatError(E::BadValue, "abs flux ratio disagrees with the coefficients", file, "nearfield.abs_flux_ratio",
+                          num(scan.abs_flux_ratio()), num(h.abs_flux_ratio));
+    if (h.provenance.nonnegative && scan.min_value < 0)
+        throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", file, "pixels",
+                          ">= 0 (nearfield.provenance.nonnegative = 1)", num(scan.min_value));
+    h.min_coefficient = scan.min_value;
+    h.abs_flux_ratio = scan.abs_flux_ratio();
     // Stored values to coefficients.
     if (h.scale != 1.0)
         for (float& v : co.data) v = float(double(v) * h.scale);
@@ -626,6 +659,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
                     const WriteOptions& options) {
     NflHeader h = header_in;
     h.flux.clear();  // computed below; the caller's values are not trusted
+    h.min_coefficient = h.abs_flux_ratio = std::numeric_limits<double>::quiet_NaN();
     validate_header(h, path);
     if (co.width != h.mosaic_width() || co.height != h.mosaic_height() ||
         co.channels != std::int64_t(h.channels.size()) ||
@@ -659,7 +693,13 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
         }
         stored = scaled.data();
     }
-    h.flux = h.sample_type == SampleType::Half ? scan_values(h, stored, n).flux : scan.flux;
+    const ValueScan final_scan = h.sample_type == SampleType::Half ? scan_values(h, stored, n) : scan;
+    h.flux = final_scan.flux;
+    h.min_coefficient = final_scan.min_value;
+    h.abs_flux_ratio = final_scan.abs_flux_ratio();
+    if (h.provenance.nonnegative && h.min_coefficient < 0)
+        throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", path, "coefficients",
+                          ">= 0 (provenance.nonnegative)", num(h.min_coefficient));
     h.checksum = format_checksum(stored_checksum(stored, n, h.sample_type));
     if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now();
     if (h.provenance.dual_method.empty()) h.provenance.dual_method = "none";

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ struct Provenance {
     std::string manifest_hash;  ///< hash of the acquisition manifest ("" if none)
     std::string dual_method;    ///< "exact", "taps" or "none"
     int dual_taps = 0;          ///< K for "taps", else 0
+    /// The coefficients were constrained to c ≥ 0 (the non-negative projection): the
+    /// light field is non-negative everywhere. Absent in a file means false.
+    bool nonnegative = false;
     std::string created_utc;    ///< ISO 8601, filled by the writer when empty
 };
 
@@ -72,6 +76,11 @@ struct NflHeader {
     std::vector<double> flux;
     /// Stored value = coefficient / scale (a power of two; ≠ 1 only for half storage).
     double scale = 1.0;
+    /// The smallest coefficient over all channels (W·m⁻⁴ or lm·m⁻⁴) and Σ|c| / Σc over all
+    /// channels (1 for a non-negative file; 0 when Σc ≤ 0). The writer computes both and
+    /// the reader checks them; NaN in a header read from a file that lacks them.
+    double min_coefficient = std::numeric_limits<double>::quiet_NaN();
+    double abs_flux_ratio = std::numeric_limits<double>::quiet_NaN();
     Provenance provenance;
     SampleType sample_type = SampleType::Float32;
     Compression compression = Compression::Zip;

@@ -1,0 +1,219 @@
+#include "nearfield/nonnegative.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "nearfield/error.h"
+#include "nearfield/parallel.h"
+
+namespace nearfield {
+
+namespace {
+
+// y = G·x along the middle axis of a [outer][n][inner] array (G symmetric banded), the
+// outer blocks and runs of inner columns shared out to the threads.
+void band_multiply_blocked(const SymmetricBandMatrix<double>& g, const double* x, double* y, std::size_t outer,
+                           std::size_t inner, int threads) {
+    const std::size_t n = g.n;
+    const int p = g.bandwidth;
+    constexpr std::size_t kRun = 2048;
+    const std::size_t runs = (inner + kRun - 1) / kRun;
+    parallel_chunks(outer * runs, threads, [&](int, std::uint64_t task) {
+        const std::size_t o = std::size_t(task) / runs, c0 = (std::size_t(task) % runs) * kRun;
+        const std::size_t c1 = std::min(inner, c0 + kRun);
+        const double* xb = x + o * n * inner;
+        double* yb = y + o * n * inner;
+        for (std::size_t i = 0; i < n; ++i) {
+            double* row = yb + i * inner;
+            const double d = g.at(i, 0);
+            const double* xi = xb + i * inner;
+            for (std::size_t c = c0; c < c1; ++c) row[c] = d * xi[c];
+            for (int k = 1; k <= p; ++k) {
+                if (i >= std::size_t(k)) {
+                    const double w = g.at(i, k);
+                    const double* xp = xb + (i - std::size_t(k)) * inner;
+                    for (std::size_t c = c0; c < c1; ++c) row[c] += w * xp[c];
+                }
+                if (i + std::size_t(k) < n) {
+                    const double w = g.at(i + std::size_t(k), k);
+                    const double* xn = xb + (i + std::size_t(k)) * inner;
+                    for (std::size_t c = c0; c < c1; ++c) row[c] += w * xn[c];
+                }
+            }
+        }
+    });
+}
+
+// Contiguous lines (the last axis): one band multiply per line.
+void band_multiply_lines(const SymmetricBandMatrix<double>& g, const double* x, double* y, std::size_t lines,
+                         int threads) {
+    const std::size_t n = g.n;
+    constexpr std::size_t kLines = 256;
+    parallel_chunks((lines + kLines - 1) / kLines, threads, [&](int, std::uint64_t task) {
+        const std::size_t l1 = std::min(lines, (std::size_t(task) + 1) * kLines);
+        for (std::size_t l = std::size_t(task) * kLines; l < l1; ++l) g.multiply(x + l * n, y + l * n);
+    });
+}
+
+double dot(const double* a, const double* b, std::size_t n) {
+    double s[4] = {0, 0, 0, 0};
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4)
+        for (int k = 0; k < 4; ++k) s[k] += a[i + std::size_t(k)] * b[i + std::size_t(k)];
+    for (; i < n; ++i) s[0] += a[i] * b[i];
+    return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+}  // namespace
+
+KroneckerGram::KroneckerGram(std::array<SymmetricBandMatrix<double>, 4> factors, std::array<std::size_t, 4> shape,
+                             int threads)
+    : m_factors(std::move(factors)), m_shape(shape), m_size(1), m_threads(threads) {
+    for (int a = 0; a < 4; ++a) {
+        if (m_factors[std::size_t(a)].n != shape[std::size_t(a)] || shape[std::size_t(a)] == 0)
+            throw InvalidArgument("gram factor " + std::to_string(a), "order " + std::to_string(shape[std::size_t(a)]),
+                                  std::to_string(m_factors[std::size_t(a)].n));
+        m_size *= shape[std::size_t(a)];
+    }
+}
+
+void KroneckerGram::multiply(const double* x, double* y, std::vector<double>& scratch) const {
+    scratch.resize(m_size);
+    const std::size_t n0 = m_shape[0], n1 = m_shape[1], n2 = m_shape[2], n3 = m_shape[3];
+    // x →(axis 3) y →(axis 2) scratch →(axis 1) y →(axis 0) scratch, then scratch → y.
+    band_multiply_lines(m_factors[3], x, y, n0 * n1 * n2, m_threads);
+    band_multiply_blocked(m_factors[2], y, scratch.data(), n0 * n1, n3, m_threads);
+    band_multiply_blocked(m_factors[1], scratch.data(), y, n0, n2 * n3, m_threads);
+    band_multiply_blocked(m_factors[0], y, scratch.data(), 1, n1 * n2 * n3, m_threads);
+    std::copy(scratch.begin(), scratch.end(), y);
+}
+
+double KroneckerGram::largest_eigenvalue() const {
+    double product = 1.0;
+    for (const auto& g : m_factors) {
+        std::vector<double> v(g.n, 1.0), w(g.n);
+        double lambda = 0.0;
+        for (int it = 0; it < 10000; ++it) {
+            g.multiply(v.data(), w.data());
+            const double norm = std::sqrt(dot(w.data(), w.data(), g.n));
+            const double next = norm / std::sqrt(dot(v.data(), v.data(), g.n));
+            for (std::size_t i = 0; i < g.n; ++i) v[i] = w[i] / norm;
+            const bool done = std::fabs(next - lambda) <= 1e-12 * next;
+            lambda = next;
+            if (done) break;
+        }
+        // The Rayleigh quotient of the last iterate never exceeds λ_max; 1e-9 above it
+        // keeps the step 1/λ safe against the iteration's last digits.
+        product *= lambda * (1.0 + 1e-9);
+    }
+    return product;
+}
+
+double project_nonnegative_sum(double* y, std::size_t n, double total) {
+    if (!(total > 0) || !std::isfinite(total))
+        throw InvalidArgument("total", "a finite sum > 0", std::to_string(total));
+    // τ with Σ max(y_i − τ, 0) = total: start left of the root (τ₀ = (Σy − total)/n gives
+    // Σ max(y − τ₀, 0) ≥ Σ(y − τ₀) = total), then Newton steps on the convex, decreasing,
+    // piecewise-linear left side, τ ← (Σ_{y>τ} y − total)/#{y > τ}: τ grows monotonically
+    // and stops when the set {y > τ} no longer changes (Michelot 1986).
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += y[i];
+    double tau = (sum - total) / double(n);
+    for (int pass = 0; pass < 200; ++pass) {
+        double s = 0.0;
+        std::size_t k = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            if (y[i] > tau) s += y[i], ++k;
+        const double next = (s - total) / double(k);
+        if (!(next > tau)) break;
+        tau = next;
+    }
+    for (std::size_t i = 0; i < n; ++i) y[i] = std::max(y[i] - tau, 0.0);
+    return tau;
+}
+
+NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b, double* c,
+                                         const NonnegativeSettings& s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
+        throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
+    if (s.max_iterations < 0) throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.max_iterations));
+    const std::size_t n = g.size();
+    NonnegativeReport rep;
+    double flux = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        flux += c[i];
+        rep.min_exact = i ? std::min(rep.min_exact, c[i]) : c[i];
+        rep.negative_exact += c[i] < 0;
+    }
+    if (s.keep_flux && !(flux > 0))
+        throw InvalidArgument("flux", "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
+                              std::to_string(flux));
+    const std::vector<double> exact(c, c + n);
+    rep.objective_exact = -0.5 * dot(b, exact.data(), n);  // ½cᵀGc − bᵀc with Gc = b
+    auto project = [&](double* v) {
+        if (s.keep_flux) project_nonnegative_sum(v, n, flux);
+        else
+            for (std::size_t i = 0; i < n; ++i) v[i] = std::max(v[i], 0.0);
+    };
+    const double step = 1.0 / g.largest_eigenvalue();
+    std::vector<double> x(exact), y, grad(n), next(n), scratch;
+    project(x.data());
+    y = x;
+    double t = 1.0, residual = 0.0;
+    int it = 0;
+    // The residual at y, ‖P(y − step·∇f(y)) − y‖ / ‖y‖, costs nothing extra: next is that point.
+    for (; it < s.max_iterations; ++it) {
+        g.multiply(y.data(), grad.data(), scratch);
+        for (std::size_t i = 0; i < n; ++i) next[i] = y[i] - step * (grad[i] - b[i]);
+        project(next.data());
+        double moved = 0.0, restart = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double d = next[i] - y[i];
+            moved += d * d;
+            restart += (y[i] - next[i]) * (next[i] - x[i]);
+        }
+        residual = std::sqrt(moved / std::max(dot(next.data(), next.data(), n), 1e-300));
+        // Adaptive restart: when the momentum points against the gradient step, drop it.
+        if (restart > 0) t = 1.0;
+        const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+        const double beta = restart > 0 ? 0.0 : (t - 1.0) / t_next;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double xi = next[i];
+            y[i] = xi + beta * (xi - x[i]);
+            x[i] = xi;
+        }
+        // The extrapolated y may leave the feasible set; the gradient step projects again.
+        t = t_next;
+        if (s.on_progress && (it % 10 == 0)) s.on_progress(it, residual);
+        if (residual <= s.tolerance) {
+            ++it;
+            break;
+        }
+    }
+    // The residual of the returned point x itself, and the figures of the report.
+    g.multiply(x.data(), grad.data(), scratch);
+    for (std::size_t i = 0; i < n; ++i) next[i] = x[i] - step * (grad[i] - b[i]);
+    project(next.data());
+    double moved = 0.0;
+    for (std::size_t i = 0; i < n; ++i) moved += (next[i] - x[i]) * (next[i] - x[i]);
+    rep.residual = std::sqrt(moved / std::max(dot(x.data(), x.data(), n), 1e-300));
+    rep.converged = rep.residual <= s.tolerance;
+    rep.iterations = it;
+    rep.objective = 0.5 * dot(x.data(), grad.data(), n) - dot(b, x.data(), n);
+    for (std::size_t i = 0; i < n; ++i) next[i] = x[i] - exact[i];
+    g.multiply(next.data(), grad.data(), scratch);
+    const double norm_exact = dot(b, exact.data(), n);
+    rep.distance_l2 = norm_exact > 0 ? std::sqrt(std::max(dot(next.data(), grad.data(), n), 0.0) / norm_exact) : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        c[i] = x[i];
+        rep.zero += x[i] == 0.0;
+    }
+    if (s.on_progress) s.on_progress(it, rep.residual);
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+}
+
+}  // namespace nearfield

@@ -158,19 +158,52 @@ int cmd_ground_truth(const std::vector<std::string>& args) {
     return 0;
 }
 
+namespace {
+
+// --nonnegative / --signed, --tolerance, --max-iterations into the solver's settings, with
+// its progress on stderr; returns whether the non-negative projection is chosen.
+bool nonnegative_from(const Options& o, bool default_choice, nearfield::NonnegativeSettings& s) {
+    if (o.flag("--nonnegative") && o.flag("--signed"))
+        throw nearfield::InvalidArgument("--nonnegative", "either --nonnegative or --signed", "both");
+    s.tolerance = o.number("--tolerance", s.tolerance);
+    const double cap = o.number("--max-iterations", s.max_iterations);
+    if (!(cap >= 0) || cap != std::floor(cap) || cap > 1e7)
+        throw nearfield::InvalidArgument("--max-iterations", "a whole number >= 0", o.get("--max-iterations"));
+    s.max_iterations = int(cap);
+    s.on_progress = [](int it, double residual) {
+        std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.2e", it, residual);
+        std::fflush(stderr);
+    };
+    return o.flag("--nonnegative") ? true : o.flag("--signed") ? false : default_choice;
+}
+
+void print_solve(const char* what, const nearfield::NonnegativeReport& r, const nearfield::NonnegativeSettings& s) {
+    std::fprintf(stderr, "\n");
+    std::printf("%s: non-negative projection: %d iterations in %.2f s, residual %.2e (tolerance %.1e%s), %zu of the exact dual's "
+                "coefficients were negative (min %.4g), %zu now 0; L2 distance to the exact projection %.3f%%\n",
+                what, r.iterations, r.seconds, r.residual, s.tolerance, r.converged ? "" : ", NOT reached: raise --max-iterations",
+                r.negative_exact, r.min_exact, r.zero, 100 * r.distance_l2);
+}
+
+}  // namespace
+
 int cmd_convert(const std::vector<std::string>& args) {
-    const Options o(args, {"--out-file", "--dual", "--threads"}, {});
+    const Options o(args, {"--out-file", "--dual", "--threads", "--tolerance", "--max-iterations"}, {"--nonnegative", "--signed"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("convert", "MANIFEST.json -o OUT.nfl", "no manifest");
     nearfield::ConvertOptions opt;
     opt.dual = o.get("--dual", "exact");
     opt.threads = int(o.number("--threads", 0));
+    opt.nonnegative = nonnegative_from(o, opt.nonnegative, opt.nonnegative_settings);
     const std::string out = o.need("--out-file");
     const auto r = nearfield::convert_acquisition(o.positional[0], out, opt);
-    std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s) in %.2f s\n", r.images,
+    std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n", r.images,
                 out.c_str(), (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3],
-                opt.dual.c_str(), r.seconds);
-    std::printf("convert: flux %.6g, negative coefficients %.1f%%, energy in border functions %.3f%%, round-trip residual %.2e\n",
-                r.flux, 100 * r.negative_fraction, 100 * r.border_energy_fraction, r.roundtrip_residual);
+                opt.dual.c_str(), r.nonnegative ? ", non-negative" : "", r.seconds);
+    if (r.nonnegative) print_solve("convert", r.solve, opt.nonnegative_settings);
+    std::printf("convert: flux %.6g, negative coefficients %.1f%%, min coefficient %.4g, abs flux ratio %.4f, energy in border functions "
+                "%.3f%%, round-trip residual %.2e\n",
+                r.flux, 100 * r.negative_fraction, r.min_coefficient, r.abs_flux_ratio, 100 * r.border_energy_fraction,
+                r.roundtrip_residual);
     for (const auto& w : r.warnings) std::printf("convert: warning: %s\n", w.c_str());
     return 0;
 }
@@ -426,7 +459,7 @@ int cmd_export(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg"}, {"--angular"});
+    const Options o(args, {"--within-deg", "--lit-threshold"}, {"--angular"});
     if (o.positional.size() != 2)
         throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular]", "wrong arguments");
     auto a = nearfield::read_wall_map(o.positional[0]);
@@ -439,9 +472,10 @@ int cmd_compare(const std::vector<std::string>& args) {
         a.distance_m = b.distance_m;
     }
     const double deg = o.number("--within-deg", 14.0);
-    const auto e = nearfield::compare_walls(a, b, deg);
-    std::printf("compare: %s vs %s within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
-                o.positional[0].c_str(), o.positional[1].c_str(), deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak,
-                e.pixels);
+    const auto e = nearfield::compare_walls(a, b, deg, o.number("--lit-threshold", 0.05));
+    std::printf("compare: %s vs %s: lit region (reference > %g%% of its peak, %d pixels): RMS %.4f%% of peak, max %.4f%% of peak, "
+                "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
+                o.positional[0].c_str(), o.positional[1].c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
+                100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak, e.pixels);
     return 0;
 }

@@ -318,6 +318,20 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
             apply_along_axis(*d0, base, shape, 0);
         }
     }
+    if (opt.nonnegative) {
+        if (opt.dual != "exact")
+            throw InvalidArgument("dual", "'exact' with the non-negative projection (it starts from the exact dual)", opt.dual);
+        const KroneckerGram g({gram_matrix(man.filter_degree, man.filter_spacing_m[0], std::size_t(gu)),
+                               gram_matrix(man.filter_degree, man.filter_spacing_m[1], std::size_t(gv)),
+                               gram_matrix(pm, man.screen_spacing_m[0], NK), gram_matrix(pm, man.screen_spacing_m[1], NL)},
+                              {std::size_t(gu), std::size_t(gv), NK, NL}, opt.threads);
+        for (int ch = 0; ch < channels; ++ch) {
+            const NonnegativeReport r =
+                nonnegative_projection(g, c.data() + std::size_t(ch) * per, L.data() + std::size_t(ch) * per, opt.nonnegative_settings);
+            if (ch == 0) rep.solve = r;
+        }
+        rep.nonnegative = true;
+    }
     // Round trip: re-filter with the primary basis (G along every axis) against c.
     {
         std::vector<double> r(L.begin(), L.begin() + std::ptrdiff_t(per)), tmp;
@@ -402,6 +416,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     hd.provenance.manifest_hash = manifest_hash(manifest_path);
     hd.provenance.dual_method = opt.dual == "exact" ? "exact" : "taps";
     hd.provenance.dual_taps = opt.dual == "exact" ? 0 : std::atoi(opt.dual.c_str() + 5);
+    hd.provenance.nonnegative = opt.nonnegative;
     NflCoefficients co;
     co.width = hd.mosaic_width();
     co.height = hd.mosaic_height();
@@ -416,7 +431,9 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                         co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) + std::size_t(ch)] =
                             float(L[std::size_t(ch) * per + ((m * std::size_t(gv) + n) * NK + k) * NL + l]);
                     }
-    write_nfl(out_nfl, hd, co);
+    const NflHeader written = write_nfl(out_nfl, hd, co);
+    rep.min_coefficient = written.min_coefficient;
+    rep.abs_flux_ratio = written.abs_flux_ratio;
     rep.seconds = bar.seconds();
     return rep;
 }

@@ -159,8 +159,15 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
             for (std::size_t i = 0; i < n; ++i) v[i] = std::max(v[i], 0.0);
     };
     const double step = 1.0 / g.largest_eigenvalue();
+    // The start: the exact dual clipped at 0 and, with keep_flux, scaled to the flux. (Its
+    // Euclidean projection onto the feasible set is a poor start for a signed field: the
+    // threshold τ that removes the negative lobes' share of the flux zeroes nearly every
+    // coefficient, measured 1,602,791 of 1,603,080 for the headlight.)
     std::vector<double> x(exact), y, grad(n), next(n), scratch;
-    project(x.data());
+    double positive = 0.0;
+    for (double& v : x) positive += (v = std::max(v, 0.0));
+    if (s.keep_flux)
+        for (double& v : x) v *= flux / positive;
     y = x;
     double t = 1.0, residual = 0.0;
     int it = 0;

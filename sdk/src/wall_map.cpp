@@ -194,8 +194,10 @@ WallMap read_wall_map(const std::string& path) {
     return w;
 }
 
-WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg) {
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold) {
     if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+    if (!(lit_threshold > 0 && lit_threshold < 1))
+        throw InvalidArgument("lit threshold", "a share of the peak in (0, 1)", std::to_string(lit_threshold));
     const auto xs = b.xs(), ys = b.ys();
     const double t = std::tan(half_angle_deg * M_PI / 180.0);
     WallError r;
@@ -215,6 +217,22 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
             ++r.pixels;
         }
     r.rms_rel_peak = r.pixels ? std::sqrt(sum2 / r.pixels) : 0.0;
+    // The lit region, over the whole wall: the reference above its threshold.
+    double peak_b = 0, peak_a = 0, lit2 = 0;
+    for (double v : b.values) peak_b = std::max(peak_b, v);
+    r.lit_threshold = lit_threshold;
+    if (peak_b > 0) {
+        for (std::size_t i = 0; i < b.values.size(); ++i) {
+            if (!(b.values[i] > lit_threshold * peak_b)) continue;
+            const double d = (a.values[i] - b.values[i]) / peak_b;
+            lit2 += d * d;
+            r.max_lit = std::max(r.max_lit, std::fabs(d));
+            peak_a = std::max(peak_a, a.values[i]);
+            ++r.lit_pixels;
+        }
+        r.rms_lit = r.lit_pixels ? std::sqrt(lit2 / r.lit_pixels) : 0.0;
+        r.peak_ratio = peak_a / peak_b;
+    }
     return r;
 }
 

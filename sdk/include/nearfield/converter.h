@@ -11,12 +11,17 @@
 #include <vector>
 
 #include "nearfield/manifest.h"
+#include "nearfield/nonnegative.h"
 
 namespace nearfield {
 
 struct ConvertOptions {
     std::string dual = "exact";  ///< "exact", "taps=K" or "taps=K,renormalised"
     int threads = 0;             ///< 0 = hardware concurrency
+    /// The non-negative projection (nonnegative.h): c ≥ 0 with the exact dual's flux,
+    /// started from the exact dual (requires dual = "exact").
+    bool nonnegative = false;
+    NonnegativeSettings nonnegative_settings;  ///< tolerance, iteration cap, progress
 };
 
 struct ConvertReport {
@@ -26,7 +31,11 @@ struct ConvertReport {
     double flux = 0;                    ///< channel 0, W or lm
     double negative_fraction = 0;       ///< of coefficients < 0
     double border_energy_fraction = 0;  ///< Σ|L| on border functions / Σ|L|
-    double roundtrip_residual = 0;      ///< max |G⁴·L − c| / max |c|
+    double roundtrip_residual = 0;      ///< max |G⁴·L − c| / max |c| (≈ 1e-16 for the exact dual)
+    double min_coefficient = 0;         ///< the written file's smallest coefficient (all channels)
+    double abs_flux_ratio = 0;          ///< the written file's Σ|c| / Σc (1 when non-negative)
+    bool nonnegative = false;           ///< the non-negative projection was used
+    NonnegativeReport solve;            ///< its iterations, residual, time (channel 0)
     std::uint64_t negative_pixels = 0;
     std::uint64_t saturated_pixels = 0;
     std::vector<std::string> warnings;

@@ -41,13 +41,20 @@ WallMap read_wall_map(const std::string& exr_path);
 void write_false_colour_png(const std::string& path, const WallMap& w, double decades = 3.0,
                             int isolines = 15);
 
-/// RMS and maximum of (a − b) over pixels whose centre lies within `half_angle_deg` of the
-/// axis as seen from the origin, both divided by the peak of b in that region.
+/// How a wall `a` differs from a reference `b`, where users look (DESIGN §7): over the lit
+/// region — pixels whose reference exceeds `lit_threshold` × the reference's peak — the RMS
+/// and maximum of (a − b) and the ratio of the peaks, each relative to the reference's peak;
+/// and, as an extra column, RMS and maximum over every pixel within `half_angle_deg` of
+/// the axis as seen from the origin (mostly dark on a headlight wall: not a headline).
 struct WallError {
-    double rms_rel_peak = 0, max_rel_peak = 0, peak = 0;
+    double rms_rel_peak = 0, max_rel_peak = 0, peak = 0;  ///< within half_angle_deg
     int pixels = 0;
+    double rms_lit = 0, max_lit = 0;  ///< over the lit region, relative to the peak of b
+    double peak_ratio = 0;            ///< max a / max b over the lit region
+    double lit_threshold = 0.05;      ///< the share of b's peak that defines the lit region
+    int lit_pixels = 0;
 };
-WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg);
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold = 0.05);
 
 /// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
 /// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating

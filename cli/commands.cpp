@@ -160,46 +160,60 @@ int cmd_ground_truth(const std::vector<std::string>& args) {
 
 namespace {
 
-// --nonnegative / --signed, --tolerance, --max-iterations into the solver's settings, with
-// its progress on stderr; returns whether the non-negative projection is chosen.
+// --nonnegative / --signed and the solver's knobs (--nonnegative-method, --iterations,
+// --tolerance, --refine), with its progress on stderr; returns whether the non-negative
+// projection is chosen.
 bool nonnegative_from(const Options& o, bool default_choice, nearfield::NonnegativeSettings& s) {
     if (o.flag("--nonnegative") && o.flag("--signed"))
         throw nearfield::InvalidArgument("--nonnegative", "either --nonnegative or --signed", "both");
+    s.method = nearfield::nonnegative_method(o.get("--nonnegative-method", nearfield::to_string(s.method)));
     s.tolerance = o.number("--tolerance", s.tolerance);
-    const double cap = o.number("--max-iterations", s.max_iterations);
+    const double cap = o.number("--iterations", s.iterations);
     if (!(cap >= 0) || cap != std::floor(cap) || cap > 1e7)
-        throw nearfield::InvalidArgument("--max-iterations", "a whole number >= 0", o.get("--max-iterations"));
-    s.max_iterations = int(cap);
+        throw nearfield::InvalidArgument("--iterations", "a whole number >= 0", o.get("--iterations"));
+    s.iterations = int(cap);
+    const std::string refine = o.get("--refine", s.refine_s ? (s.refine_m ? "all" : "s") : (s.refine_m ? "m" : "none"));
+    if (refine != "all" && refine != "s" && refine != "m" && refine != "none")
+        throw nearfield::InvalidArgument("--refine", "all, s, m or none", "'" + refine + "'");
+    s.refine_s = refine == "all" || refine == "s";
+    s.refine_m = refine == "all" || refine == "m";
     s.on_progress = [](int it, double residual) {
-        std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.2e", it, residual);
+        std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.3e", it, residual);
         std::fflush(stderr);
     };
     return o.flag("--nonnegative") ? true : o.flag("--signed") ? false : default_choice;
 }
 
-void print_solve(const char* what, const nearfield::NonnegativeReport& r, const nearfield::NonnegativeSettings& s) {
+void print_solve(const char* what, const nearfield::NonnegativeReport& r) {
     std::fprintf(stderr, "\n");
-    std::printf("%s: non-negative projection: %d iterations in %.2f s, residual %.2e (tolerance %.1e%s), %zu of the exact dual's "
-                "coefficients were negative (min %.4g), %zu now 0; L2 distance to the exact projection %.3f%%\n",
-                what, r.iterations, r.seconds, r.residual, s.tolerance, r.converged ? "" : ", NOT reached: raise --max-iterations",
-                r.negative_exact, r.min_exact, r.zero, 100 * r.distance_l2);
+    if (r.method == nearfield::NonnegativeMethod::RichardsonLucy)
+        std::printf("%s: non-negative projection (Richardson-Lucy): %d iterations in %.2f s, measurement residual %.3e, "
+                    "flux scale %.6f; the exact dual had %zu negative coefficients (min %.4g)\n",
+                    what, r.iterations, r.seconds, r.residual, r.flux_scale, r.negative_exact, r.min_exact);
+    else
+        std::printf("%s: non-negative projection (least squares): %d iterations in %.2f s, residual %.2e%s; the exact dual had "
+                    "%zu negative coefficients (min %.4g), %zu now 0; L2 distance to the exact projection %.3f%%\n",
+                    what, r.iterations, r.seconds, r.residual, r.converged ? "" : " (tolerance NOT reached: raise --iterations)",
+                    r.negative_exact, r.min_exact, r.zero, 100 * r.distance_l2);
 }
 
 }  // namespace
 
 int cmd_convert(const std::vector<std::string>& args) {
-    const Options o(args, {"--out-file", "--dual", "--threads", "--tolerance", "--max-iterations"}, {"--nonnegative", "--signed"});
+    const Options o(args, {"--out-file", "--dual", "--threads", "--tolerance", "--iterations", "--nonnegative-method", "--refine"},
+                    {"--nonnegative", "--signed"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("convert", "MANIFEST.json -o OUT.nfl", "no manifest");
     nearfield::ConvertOptions opt;
     opt.dual = o.get("--dual", "exact");
     opt.threads = int(o.number("--threads", 0));
     opt.nonnegative = nonnegative_from(o, opt.nonnegative, opt.nonnegative_settings);
+    opt.nonnegative_settings.threads = opt.threads;
     const std::string out = o.need("--out-file");
     const auto r = nearfield::convert_acquisition(o.positional[0], out, opt);
     std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n", r.images,
                 out.c_str(), (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3],
                 opt.dual.c_str(), r.nonnegative ? ", non-negative" : "", r.seconds);
-    if (r.nonnegative) print_solve("convert", r.solve, opt.nonnegative_settings);
+    if (r.nonnegative) print_solve("convert", r.solve);
     std::printf("convert: flux %.6g, negative coefficients %.1f%%, min coefficient %.4g, abs flux ratio %.4f, energy in border functions "
                 "%.3f%%, round-trip residual %.2e\n",
                 r.flux, 100 * r.negative_fraction, r.min_coefficient, r.abs_flux_ratio, 100 * r.border_energy_fraction,
@@ -418,7 +432,7 @@ int cmd_import(const std::vector<std::string>& args) {
 
 int cmd_export(const std::vector<std::string>& args) {
     const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"},
-                    {});
+                    {"--clamp"});
     if (o.positional.size() != 1)
         throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --ldt OUT.ldt | --tm25 OUT.tm25ray", "no file");
     const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
@@ -437,11 +451,13 @@ int cmd_export(const std::vector<std::string>& args) {
         const std::string out = o.get("--tm25");
         const double n = o.number("--rays", 1e6);
         if (!(n >= 1) || n != std::floor(n) || n > 1e10) throw nearfield::InvalidArgument("--rays", "a whole number >= 1", o.get("--rays"));
-        const auto r = nearfield::export_tm25(lf, out, std::uint64_t(n), std::uint64_t(o.number("--seed", 1)), o.get("--name", o.positional[0]));
+        const auto r = nearfield::export_tm25(lf, out, std::uint64_t(n), std::uint64_t(o.number("--seed", 1)), o.get("--name", o.positional[0]),
+                                              o.flag("--clamp"));
         double sum = 0;
         for (std::size_t i = 0; i < r.n_rays; ++i) sum += r.flux(i);
-        std::printf("export: %s (IES TM-25, %llu rays drawn as max(L, 0), %.6g %s in all, positions in mm on S)\n", out.c_str(),
-                    (unsigned long long)r.n_rays, sum, r.photometric() ? "lm" : "W");
+        std::printf("export: %s (IES TM-25, %llu rays drawn as %s, %.6g %s in all against the file's %.6g (%+.2f%%), positions in mm on S)\n",
+                    out.c_str(), (unsigned long long)r.n_rays, lf.nonnegative() ? "L" : "max(L, 0) of a signed file", sum,
+                    r.photometric() ? "lm" : "W", lf.flux(), 100 * (sum / lf.flux() - 1));
         if (!o.values.count("--ies")) return 0;
     }
     nearfield::IesExportOptions opt;

@@ -13,6 +13,7 @@ nearfield_library(sdk SOURCES
     src/utc_time.cpp
     src/transform.cpp
     src/progress.cpp
+    src/refinement.cpp
     src/nonnegative.cpp
     src/converter.cpp
     src/ray_projection.cpp

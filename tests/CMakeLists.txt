@@ -137,9 +137,13 @@ add_test(NAME "cli: import names a missing ray file"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> import ${CMAKE_CURRENT_BINARY_DIR}/no.tm25ray -o ${CMAKE_CURRENT_BINARY_DIR}/no.nfl; test $? -eq 1")
 set_tests_properties("cli: import names a missing ray file" PROPERTIES PASS_REGULAR_EXPRESSION "no.tm25ray")
 add_test(NAME "cli: export rays as a TM-25 file"
-    COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000)
+    COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000 --clamp)
 set_tests_properties("cli: export rays as a TM-25 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
-    PASS_REGULAR_EXPRESSION "IES TM-25, 1000 rays drawn as max\\(L, 0\\)")
+    PASS_REGULAR_EXPRESSION "IES TM-25, 1000 rays drawn as max\\(L, 0\\) of a signed file")
+add_test(NAME "cli: export refuses a signed file as a TM-25 ray file"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/refused.tm25ray --rays 1000; test $? -eq 1 && test ! -e ${CMAKE_CURRENT_BINARY_DIR}/refused.tm25ray")
+set_tests_properties("cli: export refuses a signed file as a TM-25 ray file" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "signed light field is not a ray file.*--nonnegative")
 add_test(NAME "cli: export writes an EULUMDAT file"
     COMMAND nearfield_cli export ${sample} --ldt ${CMAKE_CURRENT_BINARY_DIR}/sample.ldt --efficacy 683 --c-step 30 --gamma-step 10)
 set_tests_properties("cli: export writes an EULUMDAT file" PROPERTIES FIXTURES_REQUIRED sample_nfl

@@ -318,20 +318,6 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
             apply_along_axis(*d0, base, shape, 0);
         }
     }
-    if (opt.nonnegative) {
-        if (opt.dual != "exact")
-            throw InvalidArgument("dual", "'exact' with the non-negative projection (it starts from the exact dual)", opt.dual);
-        const KroneckerGram g({gram_matrix(man.filter_degree, man.filter_spacing_m[0], std::size_t(gu)),
-                               gram_matrix(man.filter_degree, man.filter_spacing_m[1], std::size_t(gv)),
-                               gram_matrix(pm, man.screen_spacing_m[0], NK), gram_matrix(pm, man.screen_spacing_m[1], NL)},
-                              {std::size_t(gu), std::size_t(gv), NK, NL}, opt.threads);
-        for (int ch = 0; ch < channels; ++ch) {
-            const NonnegativeReport r =
-                nonnegative_projection(g, c.data() + std::size_t(ch) * per, L.data() + std::size_t(ch) * per, opt.nonnegative_settings);
-            if (ch == 0) rep.solve = r;
-        }
-        rep.nonnegative = true;
-    }
     // Round trip: re-filter with the primary basis (G along every axis) against c.
     {
         std::vector<double> r(L.begin(), L.begin() + std::ptrdiff_t(per)), tmp;
@@ -357,25 +343,58 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         rep.roundtrip_residual = den > 0 ? num / den : 0.0;
     }
 
+    // The non-negative projection: per channel, from the measurements c and the exact L,
+    // onto the (refined) bases it chooses; the statistics and the file follow its shape.
+    std::vector<UniformBSpline> B = {su, sv, ms, mt};
+    std::array<std::size_t, 4> N = {std::size_t(gu), std::size_t(gv), NK, NL};
+    std::size_t per_out = per;
+    if (opt.nonnegative) {
+        if (opt.dual != "exact")
+            throw InvalidArgument("dual", "'exact' with the non-negative projection (it starts from the exact dual)", opt.dual);
+        const std::array<UniformBSpline, 4> bases = {su, sv, ms, mt};
+        // A basis around the whole circle wraps (its functions straddle the seam); its
+        // refinement would not. Refused by name rather than written wrong.
+        if (cylindrical && (std::fabs(su.count() * su.spacing() - 2 * M_PI * RS) <= 1e-9 * RS ||
+                            std::fabs(ms.count() * ms.spacing() - 2 * M_PI * RM) <= 1e-9 * RM))
+            throw InvalidArgument("nonnegative", "a cylindrical acquisition that does not cover the whole circle",
+                                  "a basis around the whole circle (its refinement would not wrap)");
+        std::vector<double> out;
+        for (int ch = 0; ch < channels; ++ch) {
+            NonnegativeField f = nonnegative_field(bases, c.data() + std::size_t(ch) * per, L.data() + std::size_t(ch) * per,
+                                                   opt.nonnegative_settings);
+            if (ch == 0) {
+                rep.solve = f.report;
+                B.assign(f.bases.begin(), f.bases.end());
+                for (int a = 0; a < 4; ++a) N[std::size_t(a)] = f.bases[std::size_t(a)].count();
+                per_out = f.coefficients.size();
+                out.reserve(per_out * std::size_t(channels));
+            }
+            out.insert(out.end(), f.coefficients.begin(), f.coefficients.end());
+        }
+        L = std::move(out);
+        rep.nonnegative = true;
+    }
+
     // Statistics on channel 0, and the file.
-    const double h4 = man.filter_spacing_m[0] * man.filter_spacing_m[1] * man.screen_spacing_m[0] * man.screen_spacing_m[1];
+    const double h4 = B[0].spacing() * B[1].spacing() * B[2].spacing() * B[3].spacing();
+    const std::size_t NU = N[0], NV = N[1], NS = N[2], NT = N[3];
     std::size_t negc = 0;
     double abs_all = 0, abs_border = 0, flux = 0;
-    for (std::size_t m = 0; m < std::size_t(gu); ++m)
-        for (std::size_t n = 0; n < std::size_t(gv); ++n)
-            for (std::size_t k = 0; k < NK; ++k)
-                for (std::size_t l = 0; l < NL; ++l) {
-                    const double v = L[((m * std::size_t(gv) + n) * NK + k) * NL + l];
+    for (std::size_t m = 0; m < NU; ++m)
+        for (std::size_t n = 0; n < NV; ++n)
+            for (std::size_t k = 0; k < NS; ++k)
+                for (std::size_t l = 0; l < NT; ++l) {
+                    const double v = L[((m * NV + n) * NS + k) * NT + l];
                     negc += v < 0;
                     flux += v;
                     abs_all += std::fabs(v);
-                    if (m == 0 || n == 0 || k == 0 || l == 0 || m + 1 == std::size_t(gu) || n + 1 == std::size_t(gv) || k + 1 == NK || l + 1 == NL)
+                    if (m == 0 || n == 0 || k == 0 || l == 0 || m + 1 == NU || n + 1 == NV || k + 1 == NS || l + 1 == NT)
                         abs_border += std::fabs(v);
                 }
     rep.images = int(man.images.size());
-    rep.counts = {gu, gv, std::int64_t(NK), std::int64_t(NL)};
+    rep.counts = {std::int64_t(NU), std::int64_t(NV), std::int64_t(NS), std::int64_t(NT)};
     rep.flux = flux * h4;
-    rep.negative_fraction = double(negc) / double(per);
+    rep.negative_fraction = double(negc) / double(per_out);
     rep.border_energy_fraction = abs_all > 0 ? abs_border / abs_all : 0.0;
     rep.negative_pixels = negative;
     if (rep.border_energy_fraction > 0.01)
@@ -408,8 +427,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         hd.configuration = Configuration::Planar;
         hd.planar = {man.filter_z_m, man.screen_z_m};
     }
-    hd.basis_s = {man.filter_degree, man.filter_spacing_m, {{su.origin(), sv.origin()}}, {{gu, gv}}};
-    hd.basis_m = {pm, man.screen_spacing_m, {{ms.origin(), mt.origin()}}, {{std::int64_t(NK), std::int64_t(NL)}}};
+    hd.basis_s = {B[0].degree(), {{B[0].spacing(), B[1].spacing()}}, {{B[0].origin(), B[1].origin()}}, {{std::int64_t(NU), std::int64_t(NV)}}};
+    hd.basis_m = {B[2].degree(), {{B[2].spacing(), B[3].spacing()}}, {{B[2].origin(), B[3].origin()}}, {{std::int64_t(NS), std::int64_t(NT)}}};
     hd.channels = channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};
     hd.units = man.units == "photometric" ? Units::Photometric : Units::Radiometric;
     hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING;
@@ -423,13 +442,13 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     co.channels = channels;
     co.data.resize(std::size_t(co.width) * std::size_t(co.height) * std::size_t(channels));
     for (int ch = 0; ch < channels; ++ch)
-        for (std::size_t m = 0; m < std::size_t(gu); ++m)
-            for (std::size_t n = 0; n < std::size_t(gv); ++n)
-                for (std::size_t k = 0; k < NK; ++k)
-                    for (std::size_t l = 0; l < NL; ++l) {
-                        const std::size_t x = m * NK + k, y = n * NL + l;
+        for (std::size_t m = 0; m < NU; ++m)
+            for (std::size_t n = 0; n < NV; ++n)
+                for (std::size_t k = 0; k < NS; ++k)
+                    for (std::size_t l = 0; l < NT; ++l) {
+                        const std::size_t x = m * NS + k, y = n * NT + l;
                         co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) + std::size_t(ch)] =
-                            float(L[std::size_t(ch) * per + ((m * std::size_t(gv) + n) * NK + k) * NL + l]);
+                            float(L[std::size_t(ch) * per_out + ((m * NV + n) * NS + k) * NT + l]);
                     }
     const NflHeader written = write_nfl(out_nfl, hd, co);
     rep.min_coefficient = written.min_coefficient;

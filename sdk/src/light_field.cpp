@@ -85,6 +85,16 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                         m_coef[c][index(int(mm), int(n), int(k), int(l))] = co.data[(y * W + x) * C + c];
                 }
         }
+    // The sign figures of the header (SPEC §3), from the coefficients themselves: a header
+    // made in memory may lack them.
+    double sum = 0, abs_sum = 0;
+    m_min_coefficient = co.data.empty() ? 0.0 : double(co.data[0]);
+    for (float v : co.data) {
+        sum += v;
+        abs_sum += std::fabs(v);
+        m_min_coefficient = std::min(m_min_coefficient, double(v));
+    }
+    m_abs_flux_ratio = sum > 0 ? abs_sum / sum : 0.0;
 }
 
 LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }

@@ -6,7 +6,9 @@
 #include <string>
 
 #include "nearfield/error.h"
+#include "nearfield/gram.h"
 #include "nearfield/parallel.h"
+#include "nearfield/refinement.h"
 
 namespace nearfield {
 
@@ -139,9 +141,10 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     const auto t0 = std::chrono::steady_clock::now();
     if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
         throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
-    if (s.max_iterations < 0) throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.max_iterations));
+    if (s.iterations < 0) throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.iterations));
     const std::size_t n = g.size();
     NonnegativeReport rep;
+    rep.method = NonnegativeMethod::LeastSquares;
     double flux = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         flux += c[i];
@@ -172,7 +175,7 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     double t = 1.0, residual = 0.0;
     int it = 0;
     // The residual at y, ‖P(y − step·∇f(y)) − y‖ / ‖y‖, costs nothing extra: next is that point.
-    for (; it < s.max_iterations; ++it) {
+    for (; it < s.iterations; ++it) {
         g.multiply(y.data(), grad.data(), scratch);
         for (std::size_t i = 0; i < n; ++i) next[i] = y[i] - step * (grad[i] - b[i]);
         project(next.data());
@@ -221,6 +224,164 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     if (s.on_progress) s.on_progress(it, rep.residual);
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
+}
+
+NonnegativeMethod nonnegative_method(const std::string& name) {
+    if (name == "rl") return NonnegativeMethod::RichardsonLucy;
+    if (name == "l2") return NonnegativeMethod::LeastSquares;
+    throw InvalidArgument("method", "'rl' (Richardson-Lucy) or 'l2' (least squares)", "'" + name + "'");
+}
+
+const char* to_string(NonnegativeMethod m) noexcept { return m == NonnegativeMethod::RichardsonLucy ? "rl" : "l2"; }
+
+namespace {
+
+KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b, int threads) {
+    std::array<std::size_t, 4> shape{};
+    for (int a = 0; a < 4; ++a) shape[std::size_t(a)] = b[std::size_t(a)].count();
+    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()), gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
+                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()), gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
+                         shape, threads);
+}
+
+double h4(const std::array<UniformBSpline, 4>& b) { return b[0].spacing() * b[1].spacing() * b[2].spacing() * b[3].spacing(); }
+
+// The refinement of the chosen axes: which, the fine bases, and R / Rᵀ over all of them.
+struct Refinement {
+    std::array<bool, 4> axis{};
+    std::array<UniformBSpline, 4> fine;
+    std::array<std::size_t, 4> coarse_shape{}, fine_shape{};
+
+    std::vector<double> up(std::vector<double> v) const {  // Rᵀ: coarse coefficients → fine
+        std::array<std::size_t, 4> shape = coarse_shape;
+        for (int a = 0; a < 4; ++a)
+            if (axis[std::size_t(a)]) v = refine_axis(v, shape, a, fine[std::size_t(a)].degree());
+        return v;
+    }
+    std::vector<double> down(std::vector<double> v) const {  // R: fine inner products → coarse
+        std::array<std::size_t, 4> shape = fine_shape;
+        for (int a = 3; a >= 0; --a)
+            if (axis[std::size_t(a)]) v = restrict_axis(v, shape, a, fine[std::size_t(a)].degree());
+        return v;
+    }
+};
+
+Refinement make_refinement(const std::array<UniformBSpline, 4>& bases, const NonnegativeSettings& s) {
+    Refinement r{{{s.refine_s, s.refine_s, s.refine_m, s.refine_m}}, bases, {{}}, {{}}};
+    for (int a = 0; a < 4; ++a) {
+        const std::size_t i = std::size_t(a);
+        if (r.axis[i]) r.fine[i] = refined_basis(bases[i]);
+        r.coarse_shape[i] = bases[i].count();
+        r.fine_shape[i] = r.fine[i].count();
+    }
+    return r;
+}
+
+// Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
+NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in, double flux,
+                                 const NonnegativeSettings& s) {
+    const Refinement ref = make_refinement(bases, s);
+    const KroneckerGram coarse = gram_of(bases, s.threads), fine = gram_of(ref.fine, s.threads);
+    const std::size_t n = coarse.size(), nf = fine.size();
+    std::vector<double> scratch, g1(n), ones(n, 1.0), b(b_in, b_in + n);
+    // Negative measurements (camera noise) are no light: RL models b as non-negative.
+    for (double& v : b) v = std::max(v, 0.0);
+    double b2 = 0.0;
+    for (double v : b) b2 += v * v;
+    // The start: b / G·1, the measurements as coefficients (positive, blurred; exact for a
+    // constant field), put on the fine basis.
+    coarse.multiply(ones.data(), g1.data(), scratch);
+    std::vector<double> start(n);
+    for (std::size_t i = 0; i < n; ++i) start[i] = g1[i] > 0 ? b[i] / g1[i] : 0.0;
+    auto A = [&](const std::vector<double>& x) {
+        std::vector<double> t(nf);
+        fine.multiply(x.data(), t.data(), scratch);
+        return ref.down(std::move(t));
+    };
+    auto At = [&](std::vector<double> y) {
+        y = ref.up(std::move(y));
+        std::vector<double> t(nf);
+        fine.multiply(y.data(), t.data(), scratch);
+        return t;
+    };
+    NonnegativeField out{ref.fine, ref.up(std::move(start)), {}};
+    const std::vector<double> at1 = At(ones);
+    std::vector<double>& x = out.coefficients;
+    NonnegativeReport& rep = out.report;
+    rep.method = NonnegativeMethod::RichardsonLucy;
+    double residual = 1.0;
+    for (int it = 0; it < s.iterations; ++it) {
+        std::vector<double> t = A(x);
+        double r2 = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            r2 += (t[i] - b[i]) * (t[i] - b[i]);
+            t[i] = t[i] > 0 ? b[i] / t[i] : 0.0;
+        }
+        residual = b2 > 0 ? std::sqrt(r2 / b2) : 0.0;
+        const std::vector<double> q = At(std::move(t));
+        for (std::size_t i = 0; i < nf; ++i) x[i] = at1[i] > 0 ? x[i] * q[i] / at1[i] : 0.0;
+        rep.iterations = it + 1;
+        if (s.on_progress && it % 5 == 0) s.on_progress(it, residual);
+    }
+    {
+        const std::vector<double> t = A(x);
+        double r2 = 0.0;
+        for (std::size_t i = 0; i < n; ++i) r2 += (t[i] - b[i]) * (t[i] - b[i]);
+        rep.residual = b2 > 0 ? std::sqrt(r2 / b2) : 0.0;
+    }
+    // RL keeps Σ (Aᵀ1)·c = Σ b, which is the flux only where A·1 is uniform; one factor sets
+    // the exact projection's flux.
+    double sum = 0.0;
+    for (double v : x) sum += v;
+    rep.flux_scale = sum > 0 ? flux / (sum * h4(ref.fine)) : 0.0;
+    for (double& v : x) {
+        v *= rep.flux_scale;
+        rep.zero += v == 0.0;
+    }
+    rep.converged = true;
+    return out;
+}
+
+// Least squares on the (refined) basis: the exact field is Rᵀ·c there too, and its inner
+// products with the fine basis are G_f·Rᵀ·c.
+NonnegativeField least_squares(const std::array<UniformBSpline, 4>& bases, const double* exact, const NonnegativeSettings& s) {
+    const Refinement ref = make_refinement(bases, s);
+    const KroneckerGram fine = gram_of(ref.fine, s.threads);
+    std::size_t n = 1;
+    for (const auto& basis : bases) n *= basis.count();
+    NonnegativeField out{ref.fine, ref.up(std::vector<double>(exact, exact + n)), {}};
+    std::vector<double> bf(out.coefficients.size()), scratch;
+    fine.multiply(out.coefficients.data(), bf.data(), scratch);
+    out.report = nonnegative_projection(fine, bf.data(), out.coefficients.data(), s);
+    return out;
+}
+
+}  // namespace
+
+NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b, const double* exact,
+                                   const NonnegativeSettings& s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (s.iterations < 0) throw InvalidArgument("iterations", ">= 0", std::to_string(s.iterations));
+    std::size_t n = 1;
+    for (const auto& basis : bases) n *= basis.count();
+    double sum = 0.0, lo = n ? exact[0] : 0.0;
+    std::size_t negative = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        sum += exact[i];
+        lo = std::min(lo, exact[i]);
+        negative += exact[i] < 0;
+    }
+    const double flux = sum * h4(bases);
+    if (!(flux > 0))
+        throw InvalidArgument("flux", "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
+                              std::to_string(flux));
+    NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy ? richardson_lucy(bases, b, flux, s)
+                                                                          : least_squares(bases, exact, s);
+    out.report.min_exact = lo;
+    out.report.negative_exact = negative;
+    if (s.on_progress) s.on_progress(out.report.iterations, out.report.residual);
+    out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
 }
 
 }  // namespace nearfield

@@ -86,7 +86,12 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
 TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "tm25-disk");
     const std::uint64_t n = 50'000;
-    const Tm25RaySet w = export_tm25(lf, tmp("disk.tm25ray"), n, 7);
+    // The exact dual is signed: refused by name, written only when asked for.
+    REQUIRE(lf.min_coefficient() < 0);
+    CHECK_THROWS_WITH(export_tm25(lf, tmp("disk-refused.tm25ray"), n, 7),
+                      Catch::Contains("signed light field") && Catch::Contains("--nonnegative") && Catch::Contains("min coefficient"));
+    CHECK_FALSE(exists(tmp("disk-refused.tm25ray")));
+    const Tm25RaySet w = export_tm25(lf, tmp("disk.tm25ray"), n, 7, "nearfield light field", true);
     const Tm25RaySet r = read_tm25(tmp("disk.tm25ray"));
     REQUIRE(r.n_rays == n);
     CHECK(r.has_radiant);

@@ -138,8 +138,16 @@ Tm25RaySet read_tm25(const std::string& path) {
     return r;
 }
 
-Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed, const std::string& name) {
+Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed, const std::string& name,
+                       bool allow_signed) {
     if (n == 0) throw InvalidArgument("rays", ">= 1", "0");
+    if (!lf.nonnegative() && !allow_signed) {
+        char why[160];
+        std::snprintf(why, sizeof why, "min coefficient %.4g, sum|c|/sum c = %.3f", lf.min_coefficient(), lf.abs_flux_ratio());
+        throw Error("a signed light field is not a ray file: its positive rays would carry more flux than the file; convert with "
+                    "--nonnegative (or allow the clamped rays explicitly)",
+                    path, "coefficients", ">= 0", why);
+    }
     const PositiveSampler ps(lf);
     Tm25RaySet r;
     const bool photometric = lf.header().units == Units::Photometric;
@@ -190,7 +198,8 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
         };
         text(0, r.name);
         text(1, r.manufacturer);
-        text(3, "nearfield export_tm25 (positive sampler of the light field)");
+        text(3, lf.nonnegative() ? "nearfield export_tm25 (non-negative light field, exact flux)"
+                                 : "nearfield export_tm25 (positive part max(L,0) of a signed light field: more flux than the file)");
         text(4, "nearfield");
         text(7, "rays start on the light field's S surface; equal flux per ray");
         o.write(h.data(), std::streamsize(h.size()));

@@ -41,6 +41,13 @@ public:
     /// Basis of axis a: 0 = u, 1 = v (on S), 2 = s, 3 = t (on M).
     const UniformBSpline& basis(int a) const { return m_basis.at(std::size_t(a)); }
     int channels() const noexcept { return int(m_header.channels.size()); }
+    /// The smallest coefficient over all channels: ≥ 0 means L̃ ≥ 0 everywhere (the
+    /// B-splines are non-negative), as the non-negative projection guarantees.
+    double min_coefficient() const noexcept { return m_min_coefficient; }
+    /// Σ|c| / Σc over all channels: 1 for a non-negative file; what a consumer that draws
+    /// from |L| carries in excess (0 when Σc ≤ 0).
+    double abs_flux_ratio() const noexcept { return m_abs_flux_ratio; }
+    bool nonnegative() const noexcept { return m_min_coefficient >= 0; }
 
     /// The coefficients of channel c, [m][n][k][l] contiguous (count(0)…count(3)), the
     /// buffer the runtime evaluates from; valid while this LightField lives.
@@ -154,7 +161,8 @@ private:
     double m_period[4] = {0, 0, 0, 0};
     bool m_wrap[4] = {false, false, false, false};
     std::vector<UniformBSpline> m_basis;
-    int m_common_degree = -1;  // the degree of all four axes if equal, else −1
+    int m_common_degree = -1;
+    double m_min_coefficient = 0, m_abs_flux_ratio = 0;  // the degree of all four axes if equal, else −1
     double m_origin[4] = {0, 0, 0, 0}, m_inv_spacing[4] = {1, 1, 1, 1};
     std::array<std::size_t, 4> m_n{};
     static constexpr std::size_t kPad = 4;

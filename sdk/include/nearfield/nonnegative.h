@@ -1,30 +1,39 @@
 #pragma once
 /// \file nonnegative.h
-/// The non-negative projection (docs/NONNEGATIVE.md): coefficients c ≥ 0 of the tensor
-/// B-spline basis that are as close to the measured light field as the constraint allows,
+/// The non-negative projection (docs/NONNEGATIVE.md): coefficients c ≥ 0 of a tensor
+/// B-spline basis, so that the light field is ≥ 0 everywhere (the B-splines are), with the
+/// flux of the exact projection. Two methods, chosen between by measurement:
 ///
-///     minimise  ½·cᵀGc − bᵀc   subject to  c ≥ 0  and  Σc = Σ G⁻¹b,
+/// - Richardson–Lucy (the default): the measurements b (inner products of the light field
+///   with the primary basis, what the converter and the ray projection compute before the
+///   dual) are modelled as b = A·c, A = R·G_f, for coefficients c on the basis refined
+///   once on each chosen axis (refinement.h: R maps fine to coarse inner products, G_f is
+///   the fine Gram matrix). The multiplicative update c ← c · Aᵀ(b / A·c) / Aᵀ1
+///   (Richardson 1972, Lucy 1974) keeps c ≥ 0 and Σ(Aᵀ1)·c = Σb; it starts from the
+///   blurred, positive b / G·1 and its iteration count is the regularisation: each
+///   iteration sharpens. A positive combination of B-splines cannot be sharper than one
+///   of them, and the measured light fields are slanted sheets in (u, s) one or two
+///   spacings wide: on the measurement basis itself positivity blurs the headlight's
+///   cut-off; the refined basis holds it (docs/NONNEGATIVE.md has the numbers).
+/// - Least squares: minimise ½·cᵀGc − bᵀc subject to c ≥ 0 and Σc = Σ G⁻¹b, the closest
+///   non-negative field in L² to the exact projection, by accelerated projected gradient
+///   (FISTA, Beck & Teboulle 2009) with the adaptive restart of O'Donoghue & Candès (2015),
+///   step 1/λ_max(G). The projection onto {c ≥ 0, Σc = F} is c_i = max(y_i − τ, 0) with τ
+///   by Newton's method on Σ max(y_i − τ, 0) = F (Michelot 1986). Measured: its optimum
+///   concentrates the flux (1.6·10⁶ → 289 non-zero coefficients for the headlight) and
+///   misses walls by 5–9% — the L² distance in 4-D is not what a wall sees.
 ///
-/// with b the inner products of the measurements with the primary basis (what the
-/// converter and the ray projection compute before the dual) and G = G_u ⊗ G_v ⊗ G_s ⊗ G_t
-/// the Kronecker product of the banded 1-D Gram matrices. Without constraints the minimum
-/// is the exact dual G⁻¹b (the L² projection); with c ≥ 0 the light field is non-negative
-/// everywhere, since the B-splines are. The equality keeps the flux (Σc·h⁴) equal to the
-/// exact projection's: without it the constrained optimum gains flux, because clipping the
-/// negative lobes leaves G·c ≥ b on the active set.
-///
-/// Solved by accelerated projected gradient (FISTA, Beck & Teboulle 2009) with the
-/// gradient-based adaptive restart of O'Donoghue & Candès (2015), step 1/λ_max(G),
-/// started from the exact dual projected onto the feasible set. The projection onto
-/// {c ≥ 0, Σc = F} is c_i = max(y_i − τ, 0) with τ found by Newton's method on the
-/// piecewise-linear Σ max(y_i − τ, 0) = F (monotone from the left, exact in a few passes).
+/// Both end with the flux equal to the exact projection's, Σ c·h⁴ = Σ G⁻¹b·h⁴ (LS by its
+/// constraint, RL by one final scale factor, measured within 1e-4 of 1).
 
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "nearfield/banded_cholesky.h"
+#include "nearfield/bspline.h"
 
 namespace nearfield {
 
@@ -51,31 +60,62 @@ private:
     int m_threads;
 };
 
+enum class NonnegativeMethod { RichardsonLucy, LeastSquares };
+
+/// "rl" or "l2" (InvalidArgument otherwise), and back.
+NonnegativeMethod nonnegative_method(const std::string& name);
+const char* to_string(NonnegativeMethod m) noexcept;
+
 struct NonnegativeSettings {
-    /// Stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
-    /// falls to this (the size of one full gradient step, relative to the solution).
+    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
+    /// Refine the S axes (u, v) and the M axes (s, t) once (half the spacing) for the
+    /// non-negative field: 4× the coefficients per refined surface.
+    bool refine_s = true;
+    bool refine_m = true;
+    /// RL: the number of iterations (the regularisation: each sharpens). LS: the cap.
+    int iterations = 30;
+    /// LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
+    /// falls to this (one full gradient step, relative to the solution).
     double tolerance = 1e-4;
-    int max_iterations = 1000;  ///< stop here even if the tolerance is not reached
-    bool keep_flux = true;      ///< the equality Σc = Σ G⁻¹b (else c ≥ 0 alone)
-    /// Called every few iterations and at the end with (iteration, residual); may throw
-    /// to stop the solve (the exception propagates, nothing is written).
+    bool keep_flux = true;  ///< LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone)
+    int threads = 0;        ///< 0 = hardware concurrency
+    /// Called every few iterations and at the end with (iteration, residual: LS its
+    /// optimality residual, RL the relative measurement residual ‖A·c − b‖ / ‖b‖); may
+    /// throw to stop (the exception propagates, nothing is written).
     std::function<void(int, double)> on_progress;
 };
 
 struct NonnegativeReport {
+    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
     int iterations = 0;
-    double residual = 0;          ///< the relative residual of the returned solution
-    bool converged = false;       ///< residual ≤ tolerance
-    double objective = 0;         ///< ½cᵀGc − bᵀc at the solution
-    double objective_exact = 0;   ///< the same at the exact dual (the unconstrained minimum)
-    double distance_l2 = 0;       ///< ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
+    double residual = 0;          ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
+    bool converged = false;       ///< LS: residual ≤ tolerance; RL: true
+    double objective = 0;         ///< LS: ½cᵀGc − bᵀc at the solution
+    double objective_exact = 0;   ///< LS: the same at the exact dual (the unconstrained minimum)
+    double distance_l2 = 0;       ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
     double min_exact = 0;         ///< the exact dual's smallest coefficient
     std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
-    std::size_t zero = 0;         ///< coefficients of the solution that are 0 (the active set)
+    std::size_t zero = 0;         ///< coefficients of the solution that are 0
+    double flux_scale = 1;        ///< RL: the final factor that sets the exact flux
     double seconds = 0;
 };
 
-/// Solve the problem above for one channel. `b`: the inner products (size g.size());
+/// A non-negative light field for one channel: its bases (refined where asked) and its
+/// coefficients, row-major [u][v][s][t].
+struct NonnegativeField {
+    std::array<UniformBSpline, 4> bases;
+    std::vector<double> coefficients;
+    NonnegativeReport report;
+};
+
+/// The non-negative field of one channel from its measurements `b` (inner products with
+/// the tensor basis `bases`, row-major [u][v][s][t]) and its exact dual `exact` = G⁻¹b.
+/// Throws InvalidArgument when Σ exact ≤ 0 (no non-negative field has that flux) or the
+/// settings are out of range.
+NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b, const double* exact,
+                                   const NonnegativeSettings& settings = {});
+
+/// The least-squares problem on one basis. `b`: the inner products (size g.size());
 /// `c`: on entry the exact dual G⁻¹b, on return the non-negative solution. Throws
 /// InvalidArgument when keep_flux is set and Σ G⁻¹b ≤ 0 (no non-negative field has that
 /// flux) or the settings are out of range.

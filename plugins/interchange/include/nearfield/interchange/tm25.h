@@ -52,8 +52,13 @@ Tm25RaySet read_tm25(const std::string& path);
 /// Write `n` rays drawn from `lf` by the positive sampler (rays distributed as max(L̃, 0),
 /// equal flux each, summing to its positive flux) as a TM-25 file (creation method 0,
 /// radiant or luminous flux per the file's units), atomically. Returns the set written.
+/// A ray file holds positive rays only: for a non-negative light field (the non-negative
+/// projection) they carry exactly its flux. A signed one is refused (Error naming the
+/// smallest coefficient and Σ|c|/Σc, and `convert --nonnegative`) unless `allow_signed`,
+/// when the rays carry max(L̃, 0) — more flux than the file (+27% for the disk, +62% for
+/// the headlight on the small preset).
 Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed = 1,
-                       const std::string& name = "nearfield light field");
+                       const std::string& name = "nearfield light field", bool allow_signed = false);
 
 /// The rays of a set in the luminaire frame: origins from mm to m, directions as stored,
 /// each with its flux in the file's primary quantity.

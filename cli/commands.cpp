@@ -445,6 +445,10 @@ int cmd_export(const std::vector<std::string>& args) {
         const auto f = nearfield::export_eulumdat(lf, o.get("--ldt"), e);
         std::printf("export: %s (EULUMDAT, %zu C-planes x %zu gamma angles in cd/klm of %.6g lm; optical axis = nadir)\n",
                     o.get("--ldt").c_str(), f.c_deg.size(), f.gamma_deg.size(), f.lamp_flux_lm);
+        if (f.clamped_values)
+            std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
+                        "convert with --nonnegative for a table without clamping\n",
+                        f.clamped_values, 100 * f.clamped_flux_fraction);
         if (!o.values.count("--ies") && !o.values.count("--tm25")) return 0;
     }
     if (o.values.count("--tm25")) {
@@ -471,6 +475,10 @@ int cmd_export(const std::vector<std::string>& args) {
     const double peak = *std::max_element(f.candela.begin(), f.candela.end());
     std::printf("export: %s (IES LM-63-2002, type C, %zu vertical x %zu horizontal angles, peak %.6g cd; optical axis = nadir)\n",
                 out.c_str(), f.vertical_deg.size(), f.horizontal_deg.size(), peak);
+    if (f.clamped_values)
+        std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
+                    "convert with --nonnegative for a table without clamping\n",
+                    f.clamped_values, 100 * f.clamped_flux_fraction);
     return 0;
 }
 

@@ -12,7 +12,8 @@ add_executable(test_sdk
     sdk/test_dual.cpp
     sdk/test_light_field.cpp
     sdk/test_emission.cpp
-    sdk/test_cylinder.cpp)
+    sdk/test_cylinder.cpp
+    sdk/test_nonnegative.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
@@ -66,7 +67,8 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")
 
 
-add_executable(test_interchange interchange/test_ies.cpp interchange/test_eulumdat.cpp interchange/test_tm25.cpp)
+add_executable(test_interchange interchange/test_ies.cpp interchange/test_eulumdat.cpp interchange/test_tm25.cpp
+    interchange/test_nonnegative_exports.cpp)
 target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield::simulator nearfield_test_main)
 target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -99,4 +99,22 @@ double far_field_distance(const LightField& lf, double tol, double d_min, double
     return hi;
 }
 
+ClampCost negative_intensity(const IntensityTable& t) {
+    ClampCost r;
+    const std::size_t nc = t.c_deg.size(), ng = t.gamma_deg.size();
+    double negative = 0, positive = 0;
+    for (std::size_t ig = 0; ig < ng; ++ig) {
+        // The trapezoid rule's weight of node ig in γ, times sin γ (the solid angle).
+        const double lo = ig > 0 ? t.gamma_deg[ig - 1] : t.gamma_deg[ig], hi = ig + 1 < ng ? t.gamma_deg[ig + 1] : t.gamma_deg[ig];
+        const double w = 0.5 * (hi - lo) * M_PI / 180.0 * std::sin(t.gamma_deg[ig] * M_PI / 180.0);
+        for (std::size_t ic = 0; ic < nc; ++ic) {
+            const double v = t.at(ic, ig);
+            if (v < 0) ++r.values, negative -= v * w;
+            else positive += v * w;
+        }
+    }
+    r.flux_fraction = positive > 0 ? negative / positive : 0.0;
+    return r;
+}
+
 }  // namespace nearfield

@@ -277,12 +277,94 @@ Refinement make_refinement(const std::array<UniformBSpline, 4>& bases, const Non
     return r;
 }
 
+// A matrix applied along one axis of a 4-D array, by rows of consecutive non-zeros.
+struct AxisOperator {
+    struct Row {
+        std::size_t first = 0;
+        std::vector<double> values;
+    };
+    std::vector<Row> rows;  // output index → the input indices first … first + size − 1
+    std::size_t in = 0;
+
+    AxisOperator transposed() const {
+        std::vector<std::vector<double>> dense(in, std::vector<double>(rows.size(), 0.0));
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            for (std::size_t k = 0; k < rows[i].values.size(); ++k) dense[rows[i].first + k][i] = rows[i].values[k];
+        return from_dense(dense, rows.size());
+    }
+    static AxisOperator from_dense(const std::vector<std::vector<double>>& dense, std::size_t in) {
+        AxisOperator op;
+        op.in = in;
+        for (const auto& r : dense) {
+            std::size_t lo = 0, hi = r.size();
+            while (lo < hi && r[lo] == 0.0) ++lo;
+            while (hi > lo && r[hi - 1] == 0.0) --hi;
+            op.rows.push_back({lo, std::vector<double>(r.begin() + std::ptrdiff_t(lo), r.begin() + std::ptrdiff_t(hi))});
+        }
+        return op;
+    }
+    // out = M·x along `axis` of `shape` (updated to the output extent).
+    std::vector<double> apply(const std::vector<double>& x, std::array<std::size_t, 4>& shape, int axis, int threads) const {
+        std::size_t outer = 1, inner = 1;
+        for (int a = 0; a < axis; ++a) outer *= shape[std::size_t(a)];
+        for (int a = axis + 1; a < 4; ++a) inner *= shape[std::size_t(a)];
+        const std::size_t n_out = rows.size();
+        std::vector<double> out(outer * n_out * inner, 0.0);
+        // Tasks of consecutive (outer, row) pairs, about 2^16 multiply-adds of output each.
+        const std::size_t pairs = outer * n_out, group = std::max<std::size_t>(1, (std::size_t(1) << 16) / inner);
+        parallel_chunks((pairs + group - 1) / group, threads, [&](int, std::uint64_t task) {
+            const std::size_t end = std::min(pairs, (std::size_t(task) + 1) * group);
+            for (std::size_t pr = std::size_t(task) * group; pr < end; ++pr) {
+                const std::size_t o = pr / n_out, i = pr % n_out;
+                const Row& r = rows[i];
+                double* dst = out.data() + (o * n_out + i) * inner;
+                for (std::size_t k = 0; k < r.values.size(); ++k) {
+                    const double w = r.values[k];
+                    const double* src = x.data() + (o * in + r.first + k) * inner;
+                    for (std::size_t c = 0; c < inner; ++c) dst[c] += w * src[c];
+                }
+            }
+        });
+        shape[std::size_t(axis)] = n_out;
+        return out;
+    }
+};
+
+// ⟨Φ_coarse,i, Φ_fine,j⟩ = Σ_k w_k·G_f[2i + k][j] on a refined axis, the Gram matrix on
+// another: the measurement operator A = R·G_f, one axis at a time.
+AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline& fine, bool refined) {
+    const SymmetricBandMatrix<double> g = gram_matrix(fine.degree(), fine.spacing(), fine.count());
+    const std::size_t nf = fine.count(), nc = coarse.count();
+    auto gram = [&](std::size_t a, std::size_t b) {
+        const std::size_t hi = std::max(a, b), d = hi - std::min(a, b);
+        return d <= std::size_t(g.bandwidth) ? g.at(hi, int(d)) : 0.0;
+    };
+    const std::vector<double> w = refinement_weights(fine.degree());
+    std::vector<std::vector<double>> dense(nc, std::vector<double>(nf, 0.0));
+    for (std::size_t i = 0; i < nc; ++i)
+        for (std::size_t j = 0; j < nf; ++j) {
+            if (!refined) {
+                dense[i][j] = gram(i, j);
+                continue;
+            }
+            for (std::size_t k = 0; k < w.size(); ++k) dense[i][j] += w[k] * gram(2 * i + k, j);
+        }
+    return AxisOperator::from_dense(dense, nf);
+}
+
 // Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
 NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in, double flux,
                                  const NonnegativeSettings& s) {
     const Refinement ref = make_refinement(bases, s);
-    const KroneckerGram coarse = gram_of(bases, s.threads), fine = gram_of(ref.fine, s.threads);
-    const std::size_t n = coarse.size(), nf = fine.size();
+    const KroneckerGram coarse = gram_of(bases, s.threads);
+    std::array<AxisOperator, 4> down, up;  // A = ⊗ down_a (fine → coarse), Aᵀ = ⊗ up_a
+    for (int a = 0; a < 4; ++a) {
+        down[std::size_t(a)] = measurement_axis(bases[std::size_t(a)], ref.fine[std::size_t(a)], ref.axis[std::size_t(a)]);
+        up[std::size_t(a)] = down[std::size_t(a)].transposed();
+    }
+    const std::size_t n = coarse.size();
+    std::size_t nf = 1;
+    for (std::size_t e : ref.fine_shape) nf *= e;
     std::vector<double> scratch, g1(n), ones(n, 1.0), b(b_in, b_in + n);
     // Negative measurements (camera noise) are no light: RL models b as non-negative.
     for (double& v : b) v = std::max(v, 0.0);
@@ -293,15 +375,18 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     coarse.multiply(ones.data(), g1.data(), scratch);
     std::vector<double> start(n);
     for (std::size_t i = 0; i < n; ++i) start[i] = g1[i] > 0 ? b[i] / g1[i] : 0.0;
+    // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
+    // first (each step grows it last).
     auto A = [&](const std::vector<double>& x) {
-        std::vector<double> t(nf);
-        fine.multiply(x.data(), t.data(), scratch);
-        return ref.down(std::move(t));
+        std::array<std::size_t, 4> shape = ref.fine_shape;
+        std::vector<double> t = down[3].apply(x, shape, 3, s.threads);
+        for (int a = 2; a >= 0; --a) t = down[std::size_t(a)].apply(t, shape, a, s.threads);
+        return t;
     };
-    auto At = [&](std::vector<double> y) {
-        y = ref.up(std::move(y));
-        std::vector<double> t(nf);
-        fine.multiply(y.data(), t.data(), scratch);
+    auto At = [&](const std::vector<double>& y) {
+        std::array<std::size_t, 4> shape = ref.coarse_shape;
+        std::vector<double> t = up[0].apply(y, shape, 0, s.threads);
+        for (int a = 1; a < 4; ++a) t = up[std::size_t(a)].apply(t, shape, a, s.threads);
         return t;
     };
     NonnegativeField out{ref.fine, ref.up(std::move(start)), {}};

@@ -33,6 +33,9 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     for (std::size_t i = 0; i < c_ours.size(); ++i) c_ours[i] = -f.c_deg[i];
     const IntensityTable t = intensity_table(lf, c_ours, f.gamma_deg);
     f.cd_per_klm.resize(t.values.size());
+    const ClampCost clamp = negative_intensity(t);  // EULUMDAT holds no negative intensity either
+    f.clamped_values = clamp.values;
+    f.clamped_flux_fraction = clamp.flux_fraction;
     for (std::size_t i = 0; i < t.values.size(); ++i) f.cd_per_klm[i] = std::max(0.0, t.values[i] * to_lm) * 1000.0 / f.lamp_flux_lm;
     const auto e = lf.extent_on_s();
     f.length_mm = f.lum_length_mm = 1000 * (e[2] - e[0]);

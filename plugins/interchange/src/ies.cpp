@@ -42,13 +42,11 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     for (std::size_t i = 0; i < c_ours.size(); ++i) c_ours[i] = -f.horizontal_deg[i];
     const IntensityTable t = intensity_table(lf, c_ours, f.vertical_deg);
     f.candela.resize(t.values.size());
-    std::size_t clamped = 0;
-    for (std::size_t i = 0; i < t.values.size(); ++i) {
-        // Candela cannot be negative; the signed basis rings slightly below 0 outside the beam.
-        const double cd = t.values[i] * to_cd;
-        if (cd < 0) ++clamped;
-        f.candela[i] = std::max(0.0, cd);
-    }
+    // Candela cannot be negative; a signed light field rings below 0 outside its beam.
+    const ClampCost clamp = negative_intensity(t);
+    f.clamped_values = clamp.values;
+    f.clamped_flux_fraction = clamp.flux_fraction;
+    for (std::size_t i = 0; i < t.values.size(); ++i) f.candela[i] = std::max(0.0, t.values[i] * to_cd);
     const auto e = lf.extent_on_s();
     f.length = e[2] - e[0];  // X = +x
     f.width = e[3] - e[1];   // Y = −y
@@ -62,7 +60,8 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
                                      (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S") +
                                      "); optical axis +z = nadir, +x = C 0, IES Y = -y"},
                   {"_NEARFIELD_FILE_CHECKSUM", lf.header().checksum},
-                  {"_NEARFIELD_CLAMPED", std::to_string(clamped) + " negative values (basis ringing) written as 0"}};
+                  {"_NEARFIELD_CLAMPED", std::to_string(clamp.values) + " negative values (basis ringing) written as 0, holding " +
+                                             std::to_string(100 * clamp.flux_fraction) + "% of the table's flux"}};
     if (!photometric)
         f.keywords.push_back({"_NEARFIELD_EFFICACY", std::to_string(opt.efficacy_lm_per_w) + " lm/W applied to W/sr"});
 

@@ -24,6 +24,16 @@ struct IntensityTable {
     std::vector<double> values;
     double at(std::size_t ic, std::size_t ig) const { return values[ic * gamma_deg.size() + ig]; }
 };
+/// What clamping a table's negative values to 0 costs (a candela table cannot hold them;
+/// a signed light field rings below 0 outside its beam): how many, and the flux they hold
+/// relative to the flux of the positive values, both integrated over the grid's solid
+/// angle (trapezoids in γ, uniform C cells). 0 for a non-negative light field.
+struct ClampCost {
+    std::size_t values = 0;
+    double flux_fraction = 0;
+};
+ClampCost negative_intensity(const IntensityTable& t);
+
 /// Throws InvalidArgument for an empty grid or angles that are not finite.
 IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
                                int channel = 0);

@@ -73,7 +73,7 @@ struct NonnegativeSettings {
     bool refine_s = true;
     bool refine_m = true;
     /// RL: the number of iterations (the regularisation: each sharpens). LS: the cap.
-    int iterations = 30;
+    int iterations = 20;
     /// LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
     /// falls to this (one full gradient step, relative to the solution).
     double tolerance = 1e-4;

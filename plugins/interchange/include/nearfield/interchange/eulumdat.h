@@ -17,6 +17,10 @@ struct EulumdatFile {
     std::string company, report, luminaire, luminaire_number, file_name, date;
     int type = 3;      ///< Ityp: 3 = point source with any other symmetry
     int symmetry = 0;  ///< Isym: 0 = none (all C-planes given)
+    /// Export only (not in the file's data): negative values of the far field written as 0,
+    /// and the flux they held relative to the positive values' (far_field.h, ClampCost).
+    std::size_t clamped_values = 0;
+    double clamped_flux_fraction = 0;
     double length_mm = 0, width_mm = 0, height_mm = 0;  ///< luminaire
     double lum_length_mm = 0, lum_width_mm = 0;         ///< luminous area
     double downward_flux_percent = 100, lor_percent = 100, conversion_factor = 1, tilt_deg = 0;

@@ -26,6 +26,10 @@ struct IesFile {
     double ballast_factor = 1, input_watts = 0;
     std::vector<double> vertical_deg, horizontal_deg;
     std::vector<double> candela;  ///< [horizontal][vertical], already times the multiplier
+    /// Export only (not in the file's data): negative values of the far field written as 0,
+    /// and the flux they held relative to the positive values' (far_field.h, ClampCost).
+    std::size_t clamped_values = 0;
+    double clamped_flux_fraction = 0;
     double at(std::size_t ih, std::size_t iv) const { return candela[ih * vertical_deg.size() + iv]; }
 };
 

@@ -1,0 +1,274 @@
+// Tests for nearfield/nonnegative.h and nearfield/refinement.h: the projection onto the
+// flux simplex, the least-squares solver's optimality (KKT), the refinement's exactness,
+// and Richardson–Lucy on a sharp edge, degrees 0–9.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "nearfield/dual.h"
+#include "nearfield/error.h"
+#include "nearfield/gram.h"
+#include "nearfield/nonnegative.h"
+#include "nearfield/refinement.h"
+
+using namespace nearfield;
+
+namespace {
+
+std::array<UniformBSpline, 4> bases_of(int p, std::array<std::size_t, 4> n, double hs = 0.05, double hm = 0.02) {
+    auto axis = [&](double h, std::size_t c) { return UniformBSpline(p, h, -0.5 * double(c - 1) * h, c); };
+    return {axis(hs, n[0]), axis(hs, n[1]), axis(hm, n[2]), axis(hm, n[3])};
+}
+
+KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b) {
+    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()), gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
+                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()), gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
+                         {b[0].count(), b[1].count(), b[2].count(), b[3].count()}, 1);
+}
+
+std::vector<double> exact_dual(const std::array<UniformBSpline, 4>& b, std::vector<double> c) {
+    const std::vector<std::size_t> shape = {b[0].count(), b[1].count(), b[2].count(), b[3].count()};
+    for (int a = 3; a >= 0; --a)
+        apply_along_axis(*make_dual("exact", b[std::size_t(a)].degree(), b[std::size_t(a)].spacing(), b[std::size_t(a)].count()),
+                         c.data(), shape, a);
+    return c;
+}
+
+// The inner products of a separable field f(u)g(v)g(s)g(t), f a box [lo, hi] (the sharp
+// edge) and g a Gaussian of width 2.5 spacings, with the tensor basis: exact for the box
+// (B-spline integrals), 12-point Gauss per knot interval for the Gaussian.
+std::vector<double> box_measurements(const std::array<UniformBSpline, 4>& b, double lo, double hi) {
+    std::array<std::vector<double>, 4> one;
+    for (int a = 0; a < 4; ++a) {
+        const UniformBSpline& B = b[std::size_t(a)];
+        for (std::size_t i = 0; i < B.count(); ++i) {
+            if (a == 0) {
+                one[0].push_back(B.integral(std::ptrdiff_t(i), lo, hi));
+                continue;
+            }
+            const Interval sup = B.support(std::ptrdiff_t(i));
+            const double sigma = 2.5 * B.spacing();
+            double s = 0;
+            const int m = 400;
+            for (int q = 0; q < m; ++q) {  // midpoint rule over the support: smooth integrand
+                const double x = sup.lo + (q + 0.5) * (sup.hi - sup.lo) / m;
+                s += B.value(std::ptrdiff_t(i), x) * std::exp(-0.5 * x * x / (sigma * sigma));
+            }
+            one[std::size_t(a)].push_back(s * (sup.hi - sup.lo) / m);
+        }
+    }
+    std::vector<double> out;
+    for (double a : one[0])
+        for (double c : one[1])
+            for (double d : one[2])
+                for (double e : one[3]) out.push_back(a * c * d * e);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("nonnegative: the projection onto {x >= 0, sum x = F} equals the sorting algorithm's", "[nonnegative]") {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> N(0.0, 1.0);
+    for (int trial = 0; trial < 50; ++trial) {
+        const std::size_t n = 1 + std::size_t(trial) * 7;
+        std::vector<double> y(n);
+        for (double& v : y) v = N(rng) * (trial % 2 ? 1e5 : 1.0);
+        const double total = 0.1 + std::fabs(N(rng)) * double(n);
+        // Reference (Held, Wolfe & Crowder 1974): sort descending, the largest k with
+        // y_k > (Σ_{i≤k} y_i − F)/k sets τ.
+        std::vector<double> s(y);
+        std::sort(s.rbegin(), s.rend());
+        double cum = 0, tau = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            cum += s[k];
+            const double t = (cum - total) / double(k + 1);
+            if (s[k] > t) tau = t;
+        }
+        std::vector<double> x(y);
+        const double got = project_nonnegative_sum(x.data(), n, total);
+        CHECK(got == Approx(tau).epsilon(1e-12).margin(1e-12 * (1 + std::fabs(tau))));
+        double sum = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            REQUIRE(x[i] >= 0.0);
+            CHECK(x[i] == Approx(std::max(y[i] - tau, 0.0)).margin(1e-9 * (1 + std::fabs(tau))));
+            sum += x[i];
+        }
+        // Each x_i = y_i − τ carries a rounding of |y|·ε: the sum's tolerance follows Σ|y|.
+        double scale = 0;
+        for (double v : y) scale += std::fabs(v);
+        CHECK(sum == Approx(total).margin(1e-14 * scale + 1e-14 * total));
+    }
+    std::vector<double> y = {1.0, 2.0};
+    CHECK_THROWS_AS(project_nonnegative_sum(y.data(), 2, 0.0), InvalidArgument);
+    CHECK_THROWS_AS(project_nonnegative_sum(y.data(), 2, NAN), InvalidArgument);
+}
+
+TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small problem", "[nonnegative]") {
+    // A signed random field: about half the optimum's coefficients are active (0). KKT of
+    // min ½cᵀGc − bᵀc, c ≥ 0, Σc = F: with g = Gc − b there is ν such that g_i = ν where
+    // c_i > 0 and g_i ≥ ν where c_i = 0. FISTA with restart, 1e-12 tolerance: the
+    // conditions hold to 1e-8 of max|b| (the float64 residual left after convergence).
+    const auto b4 = bases_of(2, {5, 4, 7, 6});
+    const KroneckerGram G = gram_of(b4);
+    std::mt19937 rng(1);
+    std::normal_distribution<double> N(0.3, 1.0);
+    std::vector<double> truth(G.size()), b(G.size()), scratch;
+    for (double& v : truth) v = N(rng);
+    G.multiply(truth.data(), b.data(), scratch);
+    std::vector<double> c = exact_dual(b4, b);
+    for (std::size_t i = 0; i < c.size(); ++i) REQUIRE(c[i] == Approx(truth[i]).margin(1e-9));
+    const double F = std::accumulate(c.begin(), c.end(), 0.0);
+    REQUIRE(F > 0);
+    NonnegativeSettings s;
+    s.tolerance = 1e-12;
+    s.iterations = 100000;
+    const NonnegativeReport r = nonnegative_projection(G, b.data(), c.data(), s);
+    CHECK(r.converged);
+    WARN("least squares: " << r.iterations << " iterations, residual " << r.residual << ", " << r.zero << " of " << c.size() << " zero");
+    std::vector<double> g(c.size());
+    G.multiply(c.data(), g.data(), scratch);
+    double bmax = 0, nu = 0, sum = 0;
+    std::size_t support = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        bmax = std::max(bmax, std::fabs(b[i]));
+        g[i] -= b[i];
+        if (c[i] > 0) nu += g[i], ++support;
+        sum += c[i];
+        REQUIRE(c[i] >= 0.0);
+    }
+    nu /= double(support);
+    double stationarity = 0, dual_feasibility = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        if (c[i] > 0) stationarity = std::max(stationarity, std::fabs(g[i] - nu));
+        else dual_feasibility = std::max(dual_feasibility, nu - g[i]);
+    }
+    CHECK(r.zero > c.size() / 5);
+    CHECK(support > c.size() / 5);
+    CHECK(stationarity / bmax < 1e-8);
+    CHECK(dual_feasibility / bmax < 1e-8);
+    CHECK(sum == Approx(F).epsilon(1e-12));
+    // The objective can only rise above the unconstrained minimum.
+    CHECK(r.objective >= r.objective_exact);
+}
+
+TEST_CASE("refinement: the refined basis holds the same function, and restriction is its transpose, p = 0..9", "[nonnegative][refinement][hard]") {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (int p = 0; p <= 9; ++p) {
+        const UniformBSpline coarse(p, 0.037, -0.11, 9);
+        const UniformBSpline fine = refined_basis(coarse);
+        REQUIRE(fine.count() == 18u + std::size_t(p));
+        CHECK(fine.domain().lo == Approx(coarse.domain().lo).margin(1e-15));  // the same support
+        CHECK(fine.domain().hi == Approx(coarse.domain().hi).margin(1e-15));
+        std::vector<double> c(9);
+        for (double& v : c) v = U(rng);
+        std::array<std::size_t, 4> shape = {1, 1, 9, 1};
+        const std::vector<double> f = refine_axis(c, shape, 2, p);
+        REQUIRE(shape[2] == fine.count());
+        const Interval d = coarse.support(0);
+        for (int q = 0; q < 200; ++q) {
+            const double x = d.lo + (coarse.domain().hi - d.lo) * (q + 0.37) / 200.0;
+            double a = 0, b = 0;
+            for (std::size_t i = 0; i < 9; ++i) a += c[i] * coarse.value(std::ptrdiff_t(i), x);
+            for (std::size_t j = 0; j < fine.count(); ++j) b += f[j] * fine.value(std::ptrdiff_t(j), x);
+            INFO("p = " << p << ", x = " << x);
+            REQUIRE(b == Approx(a).margin(1e-12));
+        }
+        // ⟨Rᵀx, y⟩ = ⟨x, R y⟩ on a 4-D array along each axis.
+        for (int axis = 0; axis < 4; ++axis) {
+            std::array<std::size_t, 4> cs = {3, 4, 2, 5};
+            const std::size_t nc = 3 * 4 * 2 * 5;
+            std::vector<double> x(nc);
+            for (double& v : x) v = U(rng);
+            std::array<std::size_t, 4> fs = cs;
+            const std::vector<double> up = refine_axis(x, fs, axis, p);
+            std::vector<double> y(up.size());
+            for (double& v : y) v = U(rng);
+            std::array<std::size_t, 4> back = fs;
+            const std::vector<double> down = restrict_axis(y, back, axis, p);
+            REQUIRE(back == cs);
+            double lhs = 0, rhs = 0;
+            for (std::size_t i = 0; i < up.size(); ++i) lhs += up[i] * y[i];
+            for (std::size_t i = 0; i < nc; ++i) rhs += x[i] * down[i];
+            CHECK(lhs == Approx(rhs).epsilon(1e-12));
+        }
+    }
+}
+
+TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the exact flux, the measurements approached", "[nonnegative][hard]") {
+    // A box 1.3 spacings wide in u (the disk's slanted sheet is 1.6 wide): its exact dual
+    // rings, a third of the coefficients negative. RL on the once-refined basis: every
+    // coefficient ≥ 0, the exact projection's flux (one final factor), and the measurement
+    // residual ‖A·c − b‖/‖b‖ falls with the iterations (the sharpening that regularises).
+    const auto b4 = bases_of(3, {10, 6, 8, 6});
+    const std::vector<double> b = box_measurements(b4, -0.01, 0.055);
+    const std::vector<double> exact = exact_dual(b4, b);
+    std::size_t negative = 0;
+    double flux = 0;
+    for (double v : exact) negative += v < 0, flux += v;
+    flux *= 0.05 * 0.05 * 0.02 * 0.02;
+    CHECK(negative > exact.size() / 5);
+    double previous = 1.0;
+    for (int iterations : {0, 5, 40}) {
+        NonnegativeSettings s;
+        s.iterations = iterations;
+        const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
+        double sum = 0;
+        for (double v : f.coefficients) {
+            REQUIRE(v >= 0.0);
+            sum += v;
+        }
+        REQUIRE(f.bases[0].count() == 2 * 10 + 3);
+        REQUIRE(f.bases[2].count() == 2 * 8 + 3);
+        const double h4 = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() * f.bases[3].spacing();
+        CHECK(sum * h4 == Approx(flux).epsilon(1e-12));
+        CHECK(f.report.negative_exact == negative);
+        WARN("RL, " << iterations << " iterations: measurement residual " << f.report.residual << ", flux scale " << f.report.flux_scale);
+        if (iterations > 0) CHECK(f.report.residual < 0.8 * previous);
+        previous = f.report.residual;
+        // The flux scale stays near 1: RL itself keeps Σ(Aᵀ1)·c = Σb.
+        CHECK(f.report.flux_scale == Approx(1.0).epsilon(0.05));
+    }
+    CHECK(previous < 0.05);
+}
+
+TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative field with the flux", "[nonnegative][hard]") {
+    for (int p = 0; p <= 9; ++p)
+        for (NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+            const auto b4 = bases_of(p, {p + 3, 3, p + 4, 3});
+            const std::vector<double> b = box_measurements(b4, -0.02, 0.04);
+            const std::vector<double> exact = exact_dual(b4, b);
+            double flux = 0;
+            for (double v : exact) flux += v;
+            NonnegativeSettings s;
+            s.method = m;
+            s.iterations = 50;
+            s.refine_m = (p % 2) == 0;  // both refinements and none on the M axes
+            const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
+            double sum = 0;
+            for (double v : f.coefficients) {
+                INFO("p = " << p << ", method " << to_string(m));
+                REQUIRE(std::isfinite(v));
+                REQUIRE(v >= 0.0);
+                sum += v;
+            }
+            const double ratio = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() * f.bases[3].spacing() /
+                                 (b4[0].spacing() * b4[1].spacing() * b4[2].spacing() * b4[3].spacing());
+            INFO("p = " << p << ", method " << to_string(m));
+            CHECK(sum * ratio == Approx(flux).epsilon(1e-9));
+        }
+    // Refused by name: a field without positive flux, bad settings, unknown method names.
+    const auto b4 = bases_of(2, {4, 3, 4, 3});
+    std::vector<double> b(b4[0].count() * 3 * 4 * 3, -1.0), exact(b.size(), -1.0);
+    CHECK_THROWS_AS(nonnegative_field(b4, b.data(), exact.data()), InvalidArgument);
+    NonnegativeSettings bad;
+    bad.iterations = -1;
+    std::fill(exact.begin(), exact.end(), 1.0);
+    CHECK_THROWS_AS(nonnegative_field(b4, b.data(), exact.data(), bad), InvalidArgument);
+    CHECK_THROWS_WITH(nonnegative_method("fista"), Catch::Contains("'rl'") && Catch::Contains("'fista'"));
+}

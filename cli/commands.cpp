@@ -172,11 +172,7 @@ bool nonnegative_from(const Options& o, bool default_choice, nearfield::Nonnegat
     if (!(cap >= 0) || cap != std::floor(cap) || cap > 1e7)
         throw nearfield::InvalidArgument("--iterations", "a whole number >= 0", o.get("--iterations"));
     s.iterations = int(cap);
-    const std::string refine = o.get("--refine", s.refine_s ? (s.refine_m ? "all" : "s") : (s.refine_m ? "m" : "none"));
-    if (refine != "all" && refine != "s" && refine != "m" && refine != "none")
-        throw nearfield::InvalidArgument("--refine", "all, s, m or none", "'" + refine + "'");
-    s.refine_s = refine == "all" || refine == "s";
-    s.refine_m = refine == "all" || refine == "m";
+    nearfield::set_refinement(s, o.get("--refine", nearfield::refinement_name(s)));
     s.on_progress = [](int it, double residual) {
         std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.3e", it, residual);
         std::fflush(stderr);
@@ -184,8 +180,12 @@ bool nonnegative_from(const Options& o, bool default_choice, nearfield::Nonnegat
     return o.flag("--nonnegative") ? true : o.flag("--signed") ? false : default_choice;
 }
 
-void print_solve(const char* what, const nearfield::NonnegativeReport& r) {
+void print_solve(const char* what, const nearfield::NonnegativeReport& r, const nearfield::NonnegativeSettings& s) {
     std::fprintf(stderr, "\n");
+    const bool capped = (s.refine_s && !r.refined_s) || (s.refine_m && !r.refined_m);
+    std::printf("%s: non-negative basis refined on %s%s\n", what,
+                r.refined_s ? (r.refined_m ? "S and M (half the spacings)" : "S (half its spacing)") : (r.refined_m ? "M" : "no axis"),
+                capped ? " (a refinement left out: it would exceed the coefficient cap)" : "");
     if (r.method == nearfield::NonnegativeMethod::RichardsonLucy)
         std::printf("%s: non-negative projection (Richardson-Lucy): %d iterations in %.2f s, measurement residual %.3e, "
                     "flux scale %.6f; the exact dual had %zu negative coefficients (min %.4g)\n",
@@ -213,7 +213,7 @@ int cmd_convert(const std::vector<std::string>& args) {
     std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n", r.images,
                 out.c_str(), (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3],
                 opt.dual.c_str(), r.nonnegative ? ", non-negative" : "", r.seconds);
-    if (r.nonnegative) print_solve("convert", r.solve);
+    if (r.nonnegative) print_solve("convert", r.solve, opt.nonnegative_settings);
     std::printf("convert: flux %.6g, negative coefficients %.1f%%, min coefficient %.4g, abs flux ratio %.4f, energy in border functions "
                 "%.3f%%, round-trip residual %.2e\n",
                 r.flux, 100 * r.negative_fraction, r.min_coefficient, r.abs_flux_ratio, 100 * r.border_energy_fraction,
@@ -407,8 +407,8 @@ int cmd_intensity(const std::vector<std::string>& args) {
 
 int cmd_import(const std::vector<std::string>& args) {
     const Options o(args, {"--out-file", "--filter-distance", "--screen-distance", "--filter-spacing", "--screen-spacing", "--degree",
-                           "--margin", "--half-angle", "--threads"},
-                    {});
+                           "--margin", "--half-angle", "--threads", "--tolerance", "--iterations", "--nonnegative-method", "--refine"},
+                    {"--nonnegative", "--signed"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("import", "RAYS.tm25ray -o OUT.nfl", "no ray file");
     nearfield::RayProjectionSettings s;
     s.s_z_m = o.number("--filter-distance", s.s_z_m);
@@ -419,8 +419,11 @@ int cmd_import(const std::vector<std::string>& args) {
     s.margin = int(o.number("--margin", s.margin));
     s.half_angle_deg = o.number("--half-angle", s.half_angle_deg);
     s.threads = int(o.number("--threads", 0));
+    s.nonnegative = nonnegative_from(o, s.nonnegative, s.nonnegative_settings);
+    s.nonnegative_settings.threads = s.threads;
     const std::string out = o.need("--out-file");
     const auto r = nearfield::import_tm25(o.positional[0], out, s);
+    if (r.nonnegative) print_solve("import", r.solve, s.nonnegative_settings);
     const char* unit = r.photometric ? "lm" : "W";
     std::printf("import: %s -> %s: %llu of %llu rays projected (%.4g of %.4g %s; the rest beyond %.0f deg of +z), "
                 "%lld x %lld x %lld x %lld coefficients, flux %.6g %s, in %.2f s\n",

@@ -1,5 +1,6 @@
 // nearfield: the one command-line tool. Each subcommand parses its options and calls the
 // library; errors thrown by the library become one line on stderr and exit code 1.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -64,7 +65,9 @@ int cmd_info(const std::vector<std::string>& args) {
         else throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", a);
     }
     if (file.empty()) throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", "no file");
-    const nearfield::NflHeader h = nearfield::read_nfl_header(file);
+    nearfield::NflHeader h = nearfield::read_nfl_header(file);
+    // Files written before the sign attributes existed: the figures from the data itself.
+    if (std::isnan(h.min_coefficient) || std::isnan(h.abs_flux_ratio)) h = nearfield::read_nfl(file).header;
     nlohmann::json j;
     j["file"] = file;
     j["format_version"] = h.version;
@@ -95,6 +98,11 @@ int cmd_info(const std::vector<std::string>& args) {
                        {"dual_taps", h.provenance.dual_taps},
                        {"created_utc", h.provenance.created_utc}};
     j["checksum"] = h.checksum;
+    // The sign of the light field (SPEC §3): declared non-negative by its projection, the
+    // smallest coefficient, and Σ|c|/Σc (how much flux an |L| consumer carries in excess).
+    j["nonnegative"] = h.provenance.nonnegative;
+    j["min_coefficient"] = h.min_coefficient;
+    j["abs_flux_ratio"] = h.abs_flux_ratio;
     if (json) {
         std::cout << j.dump(2) << "\n";
         return 0;
@@ -118,6 +126,9 @@ int cmd_info(const std::vector<std::string>& args) {
                 h.provenance.dual_method.c_str(),
                 h.provenance.dual_taps ? (" K=" + std::to_string(h.provenance.dual_taps)).c_str() : "",
                 h.provenance.created_utc.c_str());
+    std::printf("  sign: %s, min coefficient %.6g, sum|c|/sum c %.4f\n",
+                h.provenance.nonnegative ? "non-negative projection" : (h.min_coefficient < 0 ? "signed" : "non-negative values"),
+                h.min_coefficient, h.abs_flux_ratio);
     return 0;
 }
 

@@ -142,6 +142,11 @@ add_test(NAME "cli: export rays as a TM-25 file"
     COMMAND nearfield_cli export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/sample.tm25ray --rays 1000 --clamp)
 set_tests_properties("cli: export rays as a TM-25 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "IES TM-25, 1000 rays drawn as max\\(L, 0\\) of a signed file")
+# convert --nonnegative: the solver's report, check, info's sign fields, TM-25 export.
+add_test(NAME "cli: convert --nonnegative writes a non-negative file that check, info and export take"
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/nonnegative.sh $<TARGET_FILE:nearfield_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli-nonnegative)
+set_tests_properties("cli: convert --nonnegative writes a non-negative file that check, info and export take" PROPERTIES
+    PASS_REGULAR_EXPRESSION "nonnegative cli: ok")
 add_test(NAME "cli: export refuses a signed file as a TM-25 ray file"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --tm25 ${CMAKE_CURRENT_BINARY_DIR}/refused.tm25ray --rays 1000; test $? -eq 1 && test ! -e ${CMAKE_CURRENT_BINARY_DIR}/refused.tm25ray")
 set_tests_properties("cli: export refuses a signed file as a TM-25 ray file" PROPERTIES FIXTURES_REQUIRED sample_nfl

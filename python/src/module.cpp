@@ -95,6 +95,9 @@ py::dict header_dict(const NflHeader& h) {
     }
     d["dual_method"] = h.provenance.dual_method;
     d["checksum"] = h.checksum;
+    d["nonnegative"] = h.provenance.nonnegative;
+    d["min_coefficient"] = h.min_coefficient;  // NaN for files written before the attribute
+    d["abs_flux_ratio"] = h.abs_flux_ratio;
     return d;
 }
 
@@ -150,7 +153,16 @@ PYBIND11_MODULE(_nearfield, m) {
             },
             py::arg("channel") = 0,
             "The coefficients L[m, n, k, l] of a channel (float32, W·m⁻⁴ or lm·m⁻⁴): a read-only view, no copy.")
-        .def("flux", &LightField::flux, py::arg("channel") = 0, "Σ coefficients · h⁴ (W or lm).")
+        .def(
+            "flux",
+            [](const LightField& lf, int channel) {
+                if (channel < 0 || channel >= lf.channels())
+                    throw InvalidArgument("channel", "0 … " + std::to_string(lf.channels() - 1), std::to_string(channel));
+                return lf.flux(channel);
+            },
+            py::arg("channel") = 0, "Σ coefficients · h⁴ (W or lm).")
+        .def("min_coefficient", &LightField::min_coefficient, "The smallest coefficient: >= 0 means L >= 0 everywhere.")
+        .def("abs_flux_ratio", &LightField::abs_flux_ratio, "Σ|c| / Σc: 1 for a non-negative light field.")
         .def(
             "radiance",
             [](const LightField& lf, const Array& origins, const Array& directions, int channel) {
@@ -212,10 +224,19 @@ PYBIND11_MODULE(_nearfield, m) {
         "The header of a .nfl file as a dict (no coefficients read).");
     m.def(
         "convert",
-        [](const std::string& manifest, const std::string& out, const std::string& dual, int threads) {
+        [](const std::string& manifest, const std::string& out, const std::string& dual, int threads, bool nonnegative,
+           const py::object& method, const py::object& iterations, const py::object& refine, const py::object& tolerance) {
             ConvertOptions opt;
             opt.dual = dual;
             opt.threads = threads;
+            opt.nonnegative = nonnegative;
+            // None keeps the library's default (nonnegative.h), declared there only.
+            NonnegativeSettings& s = opt.nonnegative_settings;
+            s.threads = threads;
+            if (!method.is_none()) s.method = nonnegative_method(method.cast<std::string>());
+            if (!iterations.is_none()) s.iterations = iterations.cast<int>();
+            if (!refine.is_none()) set_refinement(s, refine.cast<std::string>());
+            if (!tolerance.is_none()) s.tolerance = tolerance.cast<double>();
             ConvertReport r;
             {
                 py::gil_scoped_release release;
@@ -229,11 +250,28 @@ PYBIND11_MODULE(_nearfield, m) {
             d["negative_fraction"] = r.negative_fraction;
             d["border_energy_fraction"] = r.border_energy_fraction;
             d["roundtrip_residual"] = r.roundtrip_residual;
+            d["min_coefficient"] = r.min_coefficient;
+            d["abs_flux_ratio"] = r.abs_flux_ratio;
+            d["nonnegative"] = r.nonnegative;
+            if (r.nonnegative) {
+                py::dict solve;
+                solve["method"] = std::string(to_string(r.solve.method));
+                solve["iterations"] = r.solve.iterations;
+                solve["residual"] = r.solve.residual;
+                solve["seconds"] = r.solve.seconds;
+                solve["refined_s"] = r.solve.refined_s;
+                solve["refined_m"] = r.solve.refined_m;
+                d["solve"] = solve;
+            }
             d["warnings"] = r.warnings;
             return d;
         },
-        py::arg("manifest"), py::arg("out"), py::arg("dual") = "exact", py::arg("threads") = 0,
-        "Convert an acquisition (manifest.json and its images) to a .nfl file; returns the report.");
+        py::arg("manifest"), py::arg("out"), py::arg("dual") = "exact", py::arg("threads") = 0, py::arg("nonnegative") = false,
+        py::arg("method") = py::none(), py::arg("iterations") = py::none(), py::arg("refine") = py::none(),
+        py::arg("tolerance") = py::none(),
+        "Convert an acquisition (manifest.json and its images) to a .nfl file; returns the report. nonnegative=True: the "
+        "non-negative projection (method 'rl' or 'l2', iterations, refine 'all'|'s'|'m'|'none', tolerance; None keeps "
+        "the library's defaults).");
     m.def(
         "simulate",
         [](const std::string& kind, const std::string& out, const std::string& rig, const std::string& preset,

@@ -164,3 +164,42 @@ def test_ray_sets_into_the_basis(tmp_path):
                        "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
     rep = nf.import_tm25(led, str(tmp_path / "led.nfl"))
     assert rep["photometric"] and rep["used"] == 53404  # the rays within 45° (the CLI test's count)
+
+
+def test_nonnegative_conversion(disk, tmp_path):
+    """convert(..., nonnegative=True): the same acquisition, c >= 0 everywhere, the exact
+    conversion's flux (float32 sums: 1e-4), the header's sign fields, and the disk's wall
+    at 1.2 m within 0.5% RMS of the peak of the closed form inside 14 deg (the issue's
+    acceptance; measured 0.34%). Few iterations keep the test short: iterations and refine
+    are passed through to the library and reported back."""
+    exact, _, d = disk
+    manifest = str(d / "acq" / "manifest.json")
+    rep = nf.convert(manifest, str(tmp_path / "nn.nfl"), nonnegative=True, iterations=20, refine="all")
+    assert rep["nonnegative"] and rep["solve"]["method"] == "rl" and rep["solve"]["iterations"] == 20
+    assert rep["solve"]["refined_s"] and rep["solve"]["refined_m"]
+    assert rep["min_coefficient"] >= 0.0
+    assert rep["abs_flux_ratio"] == pytest.approx(1.0, abs=1e-12)
+    lf = nf.LightField(str(tmp_path / "nn.nfl"))
+    assert lf.min_coefficient() >= 0.0 and exact.min_coefficient() < 0.0
+    assert lf.flux() == pytest.approx(exact.flux(), rel=1e-4)
+    h = nf.read_header(str(tmp_path / "nn.nfl"))
+    assert h["nonnegative"] is True and h["min_coefficient"] >= 0.0
+    assert nf.read_header(str(d / "disk.nfl"))["nonnegative"] is False
+    # The refined basis: 2N + p functions per axis.
+    assert lf.counts == tuple(2 * n + 2 for n in exact.counts)
+    xs = np.linspace(-0.3, 0.3, 61)
+    w = lf.wall_irradiance(1.2, xs, xs)
+    X, Y = np.meshgrid(xs, xs)
+    rho = np.hypot(X, Y)
+    closed = nf.disk_irradiance(0.05, 1.0, 1.2, rho.ravel()).reshape(rho.shape)
+    inside = rho <= math.tan(math.radians(14)) * 1.2
+    rms = np.sqrt(np.mean((w - closed)[inside] ** 2)) / closed[inside].max()
+    assert rms < 0.005
+    # Bad arguments are named by the library.
+    with pytest.raises(ValueError, match="refine"):
+        nf.convert(manifest, str(tmp_path / "bad.nfl"), nonnegative=True, refine="sideways")
+    with pytest.raises(ValueError, match="method"):
+        nf.convert(manifest, str(tmp_path / "bad.nfl"), nonnegative=True, method="fista")
+    assert not (tmp_path / "bad.nfl").exists()
+    with pytest.raises(ValueError, match="channel"):
+        lf.flux(7)

@@ -234,6 +234,17 @@ NonnegativeMethod nonnegative_method(const std::string& name) {
 
 const char* to_string(NonnegativeMethod m) noexcept { return m == NonnegativeMethod::RichardsonLucy ? "rl" : "l2"; }
 
+void set_refinement(NonnegativeSettings& s, const std::string& which) {
+    if (which != "all" && which != "s" && which != "m" && which != "none")
+        throw InvalidArgument("refine", "'all', 's', 'm' or 'none'", "'" + which + "'");
+    s.refine_s = which == "all" || which == "s";
+    s.refine_m = which == "all" || which == "m";
+}
+
+std::string refinement_name(const NonnegativeSettings& s) {
+    return s.refine_s ? (s.refine_m ? "all" : "s") : (s.refine_m ? "m" : "none");
+}
+
 namespace {
 
 KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b, int threads) {
@@ -267,7 +278,19 @@ struct Refinement {
 };
 
 Refinement make_refinement(const std::array<UniformBSpline, 4>& bases, const NonnegativeSettings& s) {
-    Refinement r{{{s.refine_s, s.refine_s, s.refine_m, s.refine_m}}, bases, {{}}, {{}}};
+    auto count = [&](bool rs, bool rm) {
+        std::size_t n = 1;
+        for (int a = 0; a < 4; ++a) {
+            const bool r = a < 2 ? rs : rm;
+            const std::size_t c = bases[std::size_t(a)].count();
+            n *= r ? 2 * c + std::size_t(bases[std::size_t(a)].degree()) : c;
+        }
+        return n;
+    };
+    bool rs = s.refine_s, rm = s.refine_m;
+    if (rm && count(rs, rm) > s.max_coefficients) rm = false;
+    if (rs && count(rs, rm) > s.max_coefficients) rs = false;
+    Refinement r{{{rs, rs, rm, rm}}, bases, {{}}, {{}}};
     for (int a = 0; a < 4; ++a) {
         const std::size_t i = std::size_t(a);
         if (r.axis[i]) r.fine[i] = refined_basis(bases[i]);
@@ -462,6 +485,8 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
                               std::to_string(flux));
     NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy ? richardson_lucy(bases, b, flux, s)
                                                                           : least_squares(bases, exact, s);
+    out.report.refined_s = out.bases[0].count() != bases[0].count();
+    out.report.refined_m = out.bases[2].count() != bases[2].count();
     out.report.min_exact = lo;
     out.report.negative_exact = negative;
     if (s.on_progress) s.on_progress(out.report.iterations, out.report.residual);

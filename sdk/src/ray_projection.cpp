@@ -122,15 +122,29 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     acc.clear();
     // The exact dual along each axis: the L² projection's coefficients.
     const std::vector<std::size_t> shape = {n[0], n[1], n[2], n[3]};
+    const std::vector<double> inner = s.nonnegative ? L : std::vector<double>{};
     for (int a = 3; a >= 0; --a) apply_along_axis(*make_dual("exact", s.degree, b[a].spacing(), n[a]), L.data(), shape, a);
-    const double h4 = s.s_spacing_m * s.s_spacing_m * s.m_spacing_m * s.m_spacing_m;
+    std::vector<UniformBSpline> out_b(b, b + 4);
+    std::size_t out_n[4] = {n[0], n[1], n[2], n[3]};
+    if (s.nonnegative) {
+        NonnegativeField f = nonnegative_field({b[0], b[1], b[2], b[3]}, inner.data(), L.data(), s.nonnegative_settings);
+        L = std::move(f.coefficients);
+        out_b.assign(f.bases.begin(), f.bases.end());
+        for (int a = 0; a < 4; ++a) out_n[a] = f.bases[std::size_t(a)].count();
+        rep.solve = f.report;
+        rep.nonnegative = true;
+    }
+    const double h4 = out_b[0].spacing() * out_b[1].spacing() * out_b[2].spacing() * out_b[3].spacing();
     for (double v : L) rep.flux += v * h4;
 
     NflHeader hd;
     hd.configuration = Configuration::Planar;
     hd.planar = {s.s_z_m, s.m_z_m};
-    hd.basis_s = {s.degree, {{s.s_spacing_m, s.s_spacing_m}}, {{b[0].origin(), b[1].origin()}}, {{std::int64_t(n[0]), std::int64_t(n[1])}}};
-    hd.basis_m = {s.degree, {{s.m_spacing_m, s.m_spacing_m}}, {{b[2].origin(), b[3].origin()}}, {{std::int64_t(n[2]), std::int64_t(n[3])}}};
+    hd.basis_s = {s.degree, {{out_b[0].spacing(), out_b[1].spacing()}}, {{out_b[0].origin(), out_b[1].origin()}},
+                  {{std::int64_t(out_n[0]), std::int64_t(out_n[1])}}};
+    hd.basis_m = {s.degree, {{out_b[2].spacing(), out_b[3].spacing()}}, {{out_b[2].origin(), out_b[3].origin()}},
+                  {{std::int64_t(out_n[2]), std::int64_t(out_n[3])}}};
+    hd.provenance.nonnegative = s.nonnegative;
     hd.channels = {"Y"};
     hd.units = s.photometric ? Units::Photometric : Units::Radiometric;
     hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING " (ray projection)";
@@ -140,15 +154,15 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     co.height = hd.mosaic_height();
     co.channels = 1;
     co.data.resize(std::size_t(co.width) * std::size_t(co.height));
-    for (std::size_t m = 0; m < n[0]; ++m)
-        for (std::size_t nn = 0; nn < n[1]; ++nn)
-            for (std::size_t k = 0; k < n[2]; ++k)
-                for (std::size_t l = 0; l < n[3]; ++l)
-                    co.data[co.index(int(m), int(nn), int(k), int(l), 0, int(n[2]), int(n[3]))] =
-                        float(L[((m * n[1] + nn) * n[2] + k) * n[3] + l]);
+    for (std::size_t m = 0; m < out_n[0]; ++m)
+        for (std::size_t nn = 0; nn < out_n[1]; ++nn)
+            for (std::size_t k = 0; k < out_n[2]; ++k)
+                for (std::size_t l = 0; l < out_n[3]; ++l)
+                    co.data[co.index(int(m), int(nn), int(k), int(l), 0, int(out_n[2]), int(out_n[3]))] =
+                        float(L[((m * out_n[1] + nn) * out_n[2] + k) * out_n[3] + l]);
     write_nfl(out_nfl, hd, co);
     rep.photometric = s.photometric;
-    rep.counts = {std::int64_t(n[0]), std::int64_t(n[1]), std::int64_t(n[2]), std::int64_t(n[3])};
+    rep.counts = {std::int64_t(out_n[0]), std::int64_t(out_n[1]), std::int64_t(out_n[2]), std::int64_t(out_n[3])};
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
 }

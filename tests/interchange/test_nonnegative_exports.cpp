@@ -115,7 +115,7 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
     }
 }
 
-TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as the exact dual does; IES and LDT without clamping",
+TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as the exact dual does, IES and LDT without clamping",
           "[interchange][nonnegative][e2e]") {
     const auto lamp = make_headlight(10.0);
     const Pair p = convert_both(*lamp, "nonneg-headlight");

@@ -66,12 +66,22 @@ enum class NonnegativeMethod { RichardsonLucy, LeastSquares };
 NonnegativeMethod nonnegative_method(const std::string& name);
 const char* to_string(NonnegativeMethod m) noexcept;
 
+struct NonnegativeSettings;
+/// The refinement by name — "all", "s", "m" or "none" (InvalidArgument otherwise) — into
+/// refine_s / refine_m, and back.
+void set_refinement(NonnegativeSettings& s, const std::string& which);
+std::string refinement_name(const NonnegativeSettings& s);
+
 struct NonnegativeSettings {
     NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
     /// Refine the S axes (u, v) and the M axes (s, t) once (half the spacing) for the
     /// non-negative field: 4× the coefficients per refined surface.
     bool refine_s = true;
     bool refine_m = true;
+    /// A refinement that would make more coefficients than this is left out (M first, then
+    /// S), and the report says so: 2^25 (134 MB of float32) holds the small and paper
+    /// presets refined on all axes (2.9·10⁷); a TM-25 import's wider basis is refined on S.
+    std::size_t max_coefficients = std::size_t(1) << 25;
     /// RL: the number of iterations (the regularisation: each sharpens). LS: the cap.
     int iterations = 20;
     /// LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
@@ -97,6 +107,7 @@ struct NonnegativeReport {
     std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
     std::size_t zero = 0;         ///< coefficients of the solution that are 0
     double flux_scale = 1;        ///< RL: the final factor that sets the exact flux
+    bool refined_s = false, refined_m = false;  ///< the refinements made
     double seconds = 0;
 };
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "nearfield/nonnegative.h"
 #include "nearfield/vec3.h"
 
 namespace nearfield {
@@ -34,6 +35,10 @@ struct RayProjectionSettings {
     double half_angle_deg = 45;      ///< rays farther than this from +z are left out (reported)
     bool photometric = false;        ///< the fluxes are lm (the file's units)
     int threads = 0;                 ///< 0 = hardware concurrency
+    /// The non-negative projection (nonnegative.h) after the exact dual, from the same
+    /// inner products; the file's bases are then the refined ones it chooses.
+    bool nonnegative = false;
+    NonnegativeSettings nonnegative_settings;
 };
 
 struct RayProjectionReport {
@@ -44,6 +49,8 @@ struct RayProjectionReport {
     std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};
     bool photometric = false;          ///< the file's units: lm (else W)
     double seconds = 0;
+    bool nonnegative = false;          ///< the non-negative projection was used
+    NonnegativeReport solve;           ///< its iterations, residual, time
 };
 
 /// Project `rays` onto a planar basis covering their crossings of S and M (plus the margin)

@@ -54,14 +54,17 @@ double read_all(const Manifest& m, int threads) {
 // Run the CLI (`nearfield convert`, the tool users run) in a child process: its wall time
 // and peak RSS (MB). fork+exec, since forking a process that holds thread pools is unsafe.
 std::pair<double, double> run_convert(const std::string& cli, const std::string& manifest, const std::string& out,
-                                      const std::string& dual, int threads) {
+                                      const std::vector<std::string>& options, int threads) {
+    std::vector<std::string> args = {cli, "convert", manifest, "-o", out, "--threads", std::to_string(threads)};
+    args.insert(args.end(), options.begin(), options.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
     const auto t0 = clk::now();
     const pid_t pid = fork();
     if (pid == 0) {
-        const std::string th = std::to_string(threads);
-        if (!freopen("/dev/null", "w", stdout)) _exit(127);
-        execl(cli.c_str(), cli.c_str(), "convert", manifest.c_str(), "-o", out.c_str(), "--dual", dual.c_str(), "--threads",
-              th.c_str(), (char*)nullptr);
+        if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(127);
+        execv(cli.c_str(), argv.data());
         _exit(127);
     }
     int status = 0;
@@ -142,14 +145,28 @@ int main(int argc, char** argv) {
     std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB", "wall err 1.2m", "wall err 3.0m");
     std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-", "-", "-");
     std::fflush(stdout);
-    for (const std::string dual : {"exact", "taps=5", "taps=9", "taps=14", "taps=21"}) {
+    // The duals, then the non-negative projections (docs/NONNEGATIVE.md): Richardson-Lucy
+    // with its default refinement and iterations, its knobs, and least squares.
+    const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+        {"dual exact", {"--dual", "exact"}},
+        {"dual taps=5", {"--dual", "taps=5"}},
+        {"dual taps=9", {"--dual", "taps=9"}},
+        {"dual taps=14", {"--dual", "taps=14"}},
+        {"dual taps=21", {"--dual", "taps=21"}},
+        {"nonneg rl (default)", {"--nonnegative"}},
+        {"nonneg rl, 40 it", {"--nonnegative", "--iterations", "40"}},
+        {"nonneg rl, refine s", {"--nonnegative", "--refine", "s"}},
+        {"nonneg rl, refine none", {"--nonnegative", "--refine", "none"}},
+        {"nonneg l2, refine none", {"--nonnegative", "--nonnegative-method", "l2", "--refine", "none"}},
+    };
+    for (const auto& [name, options] : runs) {
         double best = 1e30, mem = 0;
         for (int r = 0; r < repeat; ++r) {
-            const auto [t, rss] = run_convert(cli, dir + "/manifest.json", dir + "/bench.nfl", dual, threads);
+            const auto [t, rss] = run_convert(cli, dir + "/manifest.json", dir + "/bench.nfl", options, threads);
             best = std::min(best, t);
             mem = std::max(mem, rss);
         }
-        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, dual " + dual).c_str(), best, best / t_read, mem,
+        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, " + name).c_str(), best, best / t_read, mem,
                     100 * wall_error(dir + "/bench.nfl", 1.2), 100 * wall_error(dir + "/bench.nfl", 3.0));
         std::fflush(stdout);
     }

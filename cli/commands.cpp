@@ -35,7 +35,9 @@ std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
     // A measured ray set: the rig "measures" its rays, the converter puts them in the basis.
     if (kind == "tm25") {
         const std::string file = o.need("--ray-file");
-        return nearfield::make_ray_file_luminaire(nearfield::read_tm25(file), file);
+        const nearfield::Tm25RaySet set = nearfield::read_tm25(file);
+        for (const auto& w : set.warnings) std::fprintf(stderr, "simulate: warning: %s\n", w.c_str());
+        return nearfield::make_ray_file_luminaire(set, file);
     }
     throw nearfield::InvalidArgument("--luminaire", "'disk', 'point', 'headlight' or 'tm25' (with --ray-file)", "'" + kind + "'");
 }
@@ -424,6 +426,7 @@ int cmd_import(const std::vector<std::string>& args) {
     const std::string out = o.need("--out-file");
     const auto r = nearfield::import_tm25(o.positional[0], out, s);
     if (r.nonnegative) print_solve("import", r.solve, s.nonnegative_settings);
+    for (const auto& w : r.warnings) std::printf("import: warning: %s\n", w.c_str());
     const char* unit = r.photometric ? "lm" : "W";
     std::printf("import: %s -> %s: %llu of %llu rays projected (%.4g of %.4g %s; the rest beyond %.0f deg of +z), "
                 "%lld x %lld x %lld x %lld coefficients, flux %.6g %s, in %.2f s\n",

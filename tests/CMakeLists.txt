@@ -135,6 +135,10 @@ add_test(NAME "cli: import a TM-25 ray file into the basis directly"
             -o ${CMAKE_CURRENT_BINARY_DIR}/cli-led-direct.nfl)
 set_tests_properties("cli: import a TM-25 ray file into the basis directly" PROPERTIES
     PASS_REGULAR_EXPRESSION "53404 of 100000 rays projected \\(180 of 337 lm; the rest beyond 45 deg of \\+z\\), 20 x 20 x 135 x 135 coefficients, flux 179.9")
+add_test(NAME "cli: an absurd thread count is refused by name, not aborted"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> import ${PROJECT_SOURCE_DIR}/../shared/data/tm25/rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY -o ${CMAKE_CURRENT_BINARY_DIR}/threads.nfl --threads 40000; test $? -eq 1")
+set_tests_properties("cli: an absurd thread count is refused by name, not aborted" PROPERTIES
+    PASS_REGULAR_EXPRESSION "field 'threads'.*1024.*40000")
 add_test(NAME "cli: import names a missing ray file"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> import ${CMAKE_CURRENT_BINARY_DIR}/no.tm25ray -o ${CMAKE_CURRENT_BINARY_DIR}/no.nfl; test $? -eq 1")
 set_tests_properties("cli: import names a missing ray file" PROPERTIES PASS_REGULAR_EXPRESSION "no.tm25ray")

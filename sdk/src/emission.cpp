@@ -145,13 +145,13 @@ PositiveSampler::PositiveSampler(const LightField& lf, int channel) : m_lf(lf), 
 bool PositiveSampler::sample(Rng& rng, Photon& out, int max_tries) const noexcept {
     for (int t = 0; t < max_tries; ++t) {
         const Photon p = m_signed.sample(rng);
-        ++m_drawn;
+        m_drawn.fetch_add(1, std::memory_order_relaxed);
         const Ray r{p.origin, p.direction};
         const double mix = m_lf.mixture_radiance(r, m_channel);
         if (!(mix > 0)) continue;
         const double l = m_lf.radiance(r, m_channel);
         if (l > 0 && rng.uniform() * mix < l) {
-            ++m_accepted;
+            m_accepted.fetch_add(1, std::memory_order_relaxed);
             out = p;
             out.power = 0;
             return true;

@@ -3,12 +3,18 @@
 #include <atomic>
 #include <exception>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
+
+#include "nearfield/error.h"
 
 namespace nearfield {
 
 int thread_count(int requested) {
+    if (requested < 0 || requested > kMaxThreads)
+        throw InvalidArgument("threads", "0 (all cores) … " + std::to_string(kMaxThreads), std::to_string(requested));
     return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
@@ -34,8 +40,14 @@ void run(std::uint64_t chunks, int n, const std::function<void(int, std::uint64_
         }
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < n; ++t) pool.emplace_back(work, t);
+    int started = 1;
+    try {
+        for (; started < n; ++started) pool.emplace_back(work, started);
+    } catch (const std::system_error&) {
+        // No more threads to be had (a process limit, memory): the caller takes the rest.
+    }
     work(0);
+    for (int t = started; t < n; ++t) work(t);
     for (auto& th : pool) th.join();
     if (error) std::rethrow_exception(error);
 }

@@ -81,6 +81,18 @@ TEST_CASE("ies: bad files are named with line and field", "[interchange][ies][ba
     CHECK_THROWS_WITH(read_ies(tmp("order.ies")), Catch::Contains("angles not ascending"));
     write_text(tmp("word.ies"), "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 fifty\n");
     CHECK_THROWS_WITH(read_ies(tmp("word.ies")), Catch::Contains("line 7") && Catch::Contains("'fifty'"));
+    // Hostile counts: 10^6 x 10^6 declared in a few bytes is refused before the table is
+    // allocated (it asked for 3.25 GB once), naming both counts and what is left.
+    write_text(tmp("bomb.ies"), "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 1000000 1000000 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n");
+    CHECK_THROWS_WITH(read_ies(tmp("bomb.ies")), Catch::Contains("file ends early") && Catch::Contains("1000000 x 1000000 values") &&
+                                                     Catch::Contains("13 numbers left"));
+    // Multipliers that make no candela: negative, zero, 1e308 (overflow).
+    for (const char* m : {"-1", "0", "1e308"}) {
+        write_text(tmp("mult.ies"), std::string("IESNA:LM-63-2002\nTILT=NONE\n1 -1 ") + m + " 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n");
+        CHECK_THROWS_WITH(read_ies(tmp("mult.ies")), Catch::Contains("candela multiplier") && Catch::Contains("(0, 1e12]"));
+    }
+    write_text(tmp("overflow.ies"), "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1e12 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n1e300 50\n");
+    CHECK_THROWS_WITH(read_ies(tmp("overflow.ies")), Catch::Contains("overflows"));
     // A well-formed minimal file reads, multiplier applied.
     write_text(tmp("ok.ies"), "IESNA:LM-63-2002\n[TEST] minimal\nTILT=NONE\n1 -1 2 2 1 1 2 0.1 0.2 0\n1 1 0\n0 90\n0\n100 50\n");
     const IesFile f = read_ies(tmp("ok.ies"));

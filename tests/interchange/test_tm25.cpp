@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
@@ -81,6 +82,31 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
         std::ofstream(tmp("truncated.tm25ray"), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
     }
     CHECK_THROWS_WITH(read_tm25(tmp("truncated.tm25ray")), Catch::Contains("4.7.1.6 number of rays") && Catch::Contains("100000 rays"));
+    // Hostile headers, each a copy of the LED file with one field changed.
+    std::string bytes;
+    {
+        std::ifstream in(kLed, std::ios::binary);
+        bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    }
+    auto patched = [&](const char* name, std::size_t at, const void* v, std::size_t n) {
+        std::string b = bytes;
+        std::memcpy(&b[at], v, n);
+        std::ofstream(tmp(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));
+        return tmp(name);
+    };
+    // n_rays·items·4 wraps modulo 2^64 for n_rays = 2^62 + 1 (with 7 items, 4·7·(2^62+1) ≡ 28):
+    // the old check passed and the read overran. Refused by division, naming the count.
+    const std::uint64_t wrap = (std::uint64_t(1) << 62) + 1;
+    CHECK_THROWS_WITH(read_tm25(patched("wrap.tm25ray", 20, &wrap, 8)),
+                      Catch::Contains("shorter than the header says") && Catch::Contains(std::to_string(wrap) + " rays"));
+    // The header's total flux against the rays': 1 lm declared over 337 lm of rays is
+    // reported by name (the rays' sum is what the set carries); the original is silent.
+    const float one = 1.0f;
+    const Tm25RaySet lied = read_tm25(patched("flux.tm25ray", 12, &one, 4));
+    REQUIRE(lied.warnings.size() == 1);
+    CHECK_THAT(lied.warnings[0], Catch::Contains("4.7.1.4") && Catch::Contains("is 1 lm") && Catch::Contains("sum to 337"));
+    CHECK(lied.rays_flux == Approx(337.0).epsilon(1e-4));
+    CHECK(read_tm25(kLed).warnings.empty());
 }
 
 TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25]") {

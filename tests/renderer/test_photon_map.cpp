@@ -33,3 +33,40 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
         CHECK(st.stored > 95'000'000u);  // a lone wall: every photon towards it lands
     }
 }
+
+TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that reaches the wall", "[renderer][photons][hard]") {
+    // Regression: the emission sampler draws 2 + 2(pS+1) + 2(pM+1) quasi-random numbers
+    // (42 at p = 9); the sequence held 32, and degrees >= 7 wrote past its arrays. A
+    // constant light field on a small planar basis; every degree traces, and the photons
+    // landing on a wall at 1.2 m carry its quadrature's flux within 3% (10^5 photons of
+    // equal power, the wall catching most of them: binomial noise ~0.3%, the wall's
+    // pixel-sum quadrature ~1%).
+    for (int p = 0; p <= 9; ++p) {
+        NflFile file;
+        NflHeader& h = file.header;
+        h.planar = {0.3, 1.05};
+        const int n[4] = {8, 8, 10, 10};
+        h.basis_s = {p, {{0.02, 0.02}}, {{-0.07, -0.07}}, {{n[0], n[1]}}};
+        h.basis_m = {p, {{0.03, 0.03}}, {{-0.135, -0.135}}, {{n[2], n[3]}}};
+        NflCoefficients& c = file.coefficients;
+        c.width = h.mosaic_width();
+        c.height = h.mosaic_height();
+        c.channels = 1;
+        c.data.assign(std::size_t(c.width * c.height), 1.0f);
+        const LightField lf(std::move(file));
+        const RenderPlan plan = analyse_scene(wall_scene(1.2), 100.0);
+        PhotonStats st;
+        const auto rec = trace_photons(lf, wall_scene(1.2), plan, 100'000, 3, &st);
+        double power = 0;
+        for (const PhotonRecord& r : rec) power += r.power;
+        WallMap w = make_wall(1.2, 30.0, 121);
+        w.values = lf.wall_irradiance(1.2, w.xs(), w.ys());
+        double quad = 0;
+        for (double v : w.values) quad += v;
+        const double px = (w.extent_m[2] - w.extent_m[0]) / w.nx;
+        quad *= px * px;
+        INFO("p = " << p << ": photons " << power << " W, quadrature " << quad << " W");
+        CHECK(std::isfinite(power));
+        CHECK(power == Approx(quad).epsilon(0.03));
+    }
+}

@@ -1,10 +1,13 @@
 // Tests for nearfield/emission.h: the signed and the positive photon samplers.
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <vector>
 
 #include "nearfield/emission.h"
+#include "nearfield/error.h"
+#include "nearfield/parallel.h"
 
 using namespace nearfield;
 
@@ -224,4 +227,39 @@ TEST_CASE("emission: a sampler restricted to some coefficients draws only from t
     const EmissionSampler none(lf, 0, [](const EmissionSampler::SupportBox&) { return false; });
     CHECK(none.empty());
     CHECK(none.kept_fraction() == 0.0);
+}
+
+TEST_CASE("emission: the positive sampler's counts are the same from many threads as from one", "[emission][threads]") {
+    // Regression: sample() is const but counted draws in plain members, a data race
+    // (ThreadSanitizer) that made positive_flux() — the weight of every exported ray —
+    // differ from run to run. The same 16 chunks of draws (one Rng stream per chunk) on one
+    // thread and on four: the totals, hence the acceptance rate, must agree exactly.
+    const LightField lf = field(2, 21);
+    auto run = [&](int threads) {
+        const PositiveSampler ps(lf);
+        parallel_chunks(16, threads, [&](int, std::uint64_t c) {
+            Rng rng(99, c);
+            Photon p;
+            for (int i = 0; i < 2000; ++i) ps.sample(rng, p);
+        });
+        return std::make_pair(ps.acceptance_rate(), ps.positive_flux());
+    };
+    const auto one = run(1), four = run(4);
+    CHECK(one.first > 0.2);
+    CHECK(one.first == four.first);
+    CHECK(one.second == four.second);
+}
+
+TEST_CASE("parallel: a thread count beyond the limit is refused by name; every chunk runs", "[parallel][hard]") {
+    CHECK_THROWS_WITH(thread_count(40000), Catch::Contains("threads") && Catch::Contains("1024") && Catch::Contains("40000"));
+    CHECK_THROWS_AS(thread_count(-1), InvalidArgument);
+    CHECK(thread_count(kMaxThreads) == kMaxThreads);
+    // The most threads allowed: each of 5000 chunks runs exactly once, strided or not.
+    for (bool strided : {false, true}) {
+        std::vector<std::atomic<int>> hits(5000);
+        auto fn = [&](int, std::uint64_t c) { hits[std::size_t(c)].fetch_add(1); };
+        if (strided) parallel_chunks_strided(5000, 64, fn);
+        else parallel_chunks(5000, 64, fn);
+        for (const auto& h : hits) REQUIRE(h.load() == 1);
+    }
 }

@@ -150,8 +150,25 @@ IesFile read_ies(const std::string& path) {
     };
     f.lamps = int(count("number of lamps"));
     f.lumens_per_lamp = next("lumens per lamp").first;
-    f.multiplier = next("candela multiplier").first;
+    {
+        const auto [m, ml] = next("candela multiplier");
+        // A multiplier makes candela of the values; 0, negative or overflowing ones do not.
+        if (!(m > 0) || !(m <= 1e12))
+            throw Error("bad candela multiplier", path, "line " + std::to_string(ml) + ": candela multiplier", "a value in (0, 1e12]",
+                        std::to_string(m));
+        f.multiplier = m;
+    }
     const std::size_t nv = count("number of vertical angles"), nh = count("number of horizontal angles");
+    // The declared table against the numbers the file holds, before anything is allocated
+    // for it (a 412 KB file declaring 10^6 x 10^6 angles asked for 3.25 GB): 13 fields of
+    // the header's lines remain (8 numbers), then nv + nh angles and nv·nh values (nv, nh
+    // ≤ 10^6: the product fits in 64 bits).
+    const std::size_t left = nums.size() - at, needed = nv * nh + nv + nh + 8;
+    if (needed > left)
+        throw Error("file ends early", path, "candela values",
+                    std::to_string(nv) + " x " + std::to_string(nh) + " values, their angles and the header (" + std::to_string(needed) +
+                        " numbers)",
+                    std::to_string(left) + " numbers left");
     const auto [pt, ptl] = next("photometric type");
     if (pt != 1 && pt != 2 && pt != 3)
         throw Error("bad photometric type", path, "line " + std::to_string(ptl) + ": photometric type", "1 (C), 2 (B) or 3 (A)",
@@ -185,6 +202,9 @@ IesFile read_ies(const std::string& path) {
         const auto [v, ln] = next("candela values");
         if (v < 0) throw Error("negative candela", path, "line " + std::to_string(ln) + ": candela values", ">= 0", std::to_string(v));
         f.candela[i] = v * f.multiplier;
+        if (!std::isfinite(f.candela[i]))
+            throw Error("candela value overflows with the multiplier", path, "line " + std::to_string(ln) + ": candela values",
+                        "a finite product", std::to_string(v) + " x " + std::to_string(f.multiplier));
     }
     if (at != nums.size())
         throw Error("numbers after the candela values", path, "line " + std::to_string(nums[at].second), "end of file",

@@ -115,10 +115,12 @@ Tm25RaySet read_tm25(const std::string& path) {
     r.data_offset = offset;
     in.seekg(0, std::ios::end);
     const std::uint64_t size = std::uint64_t(in.tellg());
-    const std::uint64_t need = offset + r.n_rays * std::uint64_t(r.items) * 4;
-    if (r.n_rays == 0 || need > size)
+    // By division, not n_rays·items·4: a declared count near 2^62 wrapped that product
+    // into a small number and passed the check (then the read ran past a 20-byte buffer).
+    const std::uint64_t row = std::uint64_t(r.items) * 4;
+    if (r.n_rays == 0 || offset > size || r.n_rays > (size - offset) / row)
         throw Error("the ray data is shorter than the header says", path, "4.7.1.6 number of rays",
-                    std::to_string(r.n_rays) + " rays of " + std::to_string(r.items) + " floats (" + std::to_string(need) + " bytes)",
+                    std::to_string(r.n_rays) + " rays of " + std::to_string(r.items) + " floats after byte " + std::to_string(offset),
                     std::to_string(size) + " bytes in the file");
     r.rays.resize(std::size_t(r.n_rays) * std::size_t(r.items));
     in.seekg(std::streamoff(offset));
@@ -134,6 +136,22 @@ Tm25RaySet read_tm25(const std::string& path) {
         const double f = r.flux(i);
         if (!std::isfinite(f) || f < 0)
             throw Error("a ray has a negative or non-finite flux", path, "ray " + std::to_string(i), ">= 0", std::to_string(f));
+    }
+    // The header's total (4.7.1.4/4.7.1.5) against the rays. Real writers get it wrong
+    // (TM25RaySetTools' own Cyl10k file: 1 lm over 10,000 rays of 1 lm), so the rays are
+    // what counts and a disagreement beyond 1% (float32 sums, rounded totals) is reported,
+    // naming both: a file whose rays sum to 31,350 W under a header of 1 W no longer passes
+    // silently. 0 or NaN: not stated.
+    double sum = 0;
+    for (std::size_t i = 0; i < r.n_rays; ++i) sum += r.flux(i);
+    r.rays_flux = sum;
+    const double stated = r.has_radiant ? double(r.radiant_flux) : double(r.luminous_flux);
+    if (stated > 0 && std::isfinite(stated) && std::fabs(sum - stated) > 0.01 * stated) {
+        char w[320];
+        std::snprintf(w, sizeof w, "%s: the header's %s (%s) is %.6g %s but the %llu rays sum to %.6g %s; the rays' sum is used",
+                      path.c_str(), r.has_radiant ? "radiant flux" : "luminous flux", r.has_radiant ? "4.7.1.5" : "4.7.1.4", stated,
+                      r.has_radiant ? "W" : "lm", (unsigned long long)r.n_rays, sum, r.has_radiant ? "W" : "lm");
+        r.warnings.push_back(w);
     }
     return r;
 }
@@ -268,7 +286,9 @@ std::vector<FluxRay> flux_rays(const Tm25RaySet& rays) {
 RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl, RayProjectionSettings settings) {
     const Tm25RaySet set = read_tm25(path);
     settings.photometric = set.photometric();
-    return project_rays(flux_rays(set), out_nfl, settings, path);
+    RayProjectionReport r = project_rays(flux_rays(set), out_nfl, settings, path);
+    r.warnings = set.warnings;
+    return r;
 }
 
 std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays, const std::string& source) {

@@ -187,7 +187,7 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                         if (!pos.sample(rng, ph)) continue;
                         ph.power = 1.0;  // rescaled below to the positive flux per photon
                     } else {
-                        double u[32];
+                        double u[KroneckerSequence::kMaxDims];
                         qmc.point(c * chunk + i0 + std::uint64_t(k), u);
                         ph = signed_sampler.sample(u);
                     }

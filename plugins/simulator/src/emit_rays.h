@@ -20,7 +20,7 @@ void for_each_emitted_ray(const Luminaire& lum, std::uint64_t rays, std::uint64_
     const std::uint64_t chunk = 1 << 16, chunks = (rays + chunk - 1) / chunk;
     Progress bar(what, rays, "rays");
     parallel_chunks_strided(chunks, threads, [&](int t, std::uint64_t c) {
-        double x[32];
+        double x[KroneckerSequence::kMaxDims];
         const std::uint64_t n = std::min(chunk, rays - c * chunk);
         for (std::uint64_t r = 0; r < n; ++r) {
             qmc.point(c * chunk + r, x);

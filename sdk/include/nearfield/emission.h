@@ -9,6 +9,7 @@
 ///   draws of the |L| mixture with probability max(L̃,0)/Σ|L_i|Ψ_i ≤ 1 (for ray files).
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -81,8 +82,13 @@ public:
     /// Draw until a ray is accepted (at most max_tries draws; returns false if none was).
     /// The photon's power is left 0: every accepted ray has the same weight, positive_flux()/N.
     bool sample(Rng& rng, Photon& out, int max_tries = 1000) const noexcept;
-    /// Accepted / drawn so far, over all calls (thread-unsafe statistics).
-    double acceptance_rate() const noexcept { return m_drawn ? double(m_accepted) / double(m_drawn) : 0.0; }
+    /// Accepted / drawn so far, over all calls from all threads. The counts are atomic:
+    /// sample() may be called from many threads at once, and the totals (hence
+    /// positive_flux()) depend only on the draws made, not on their interleaving.
+    double acceptance_rate() const noexcept {
+        const std::uint64_t drawn = m_drawn.load(std::memory_order_relaxed);
+        return drawn ? double(m_accepted.load(std::memory_order_relaxed)) / double(drawn) : 0.0;
+    }
     /// ∫max(L̃,0)·g = Σ|L|h⁴ · acceptance probability, estimated from the draws so far.
     double positive_flux() const noexcept { return m_signed.abs_flux() * acceptance_rate(); }
 
@@ -90,7 +96,7 @@ private:
     const LightField& m_lf;
     EmissionSampler m_signed;
     int m_channel;
-    mutable std::uint64_t m_drawn = 0, m_accepted = 0;
+    mutable std::atomic<std::uint64_t> m_drawn{0}, m_accepted{0};
 };
 
 }  // namespace nearfield

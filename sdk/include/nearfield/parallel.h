@@ -10,12 +10,19 @@
 
 namespace nearfield {
 
-/// `requested` if > 0, else the hardware concurrency (at least 1).
+/// The most threads a call may ask for: far above any machine's cores, low enough that
+/// per-thread buffers and stacks cannot exhaust memory (`--threads 40000` aborted once).
+constexpr int kMaxThreads = 1024;
+
+/// `requested` if > 0, else the hardware concurrency (at least 1). Throws InvalidArgument
+/// for a request above kMaxThreads or below 0.
 int thread_count(int requested = 0);
 
 /// Run fn(thread, chunk) for every chunk in [0, chunks) on thread_count(threads) threads,
 /// thread 0 being the caller. The first exception thrown by any call stops the hand-out of
-/// further chunks and is rethrown here after all threads have joined.
+/// further chunks and is rethrown here after all threads have joined. A thread the system
+/// cannot start is not an error: the caller runs its share after its own (the results are
+/// the same, only later).
 void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn);
 
 /// The same with a fixed hand-out: thread t runs chunks t, t + T, t + 2T, … in increasing

@@ -51,6 +51,7 @@ struct RayProjectionReport {
     double seconds = 0;
     bool nonnegative = false;          ///< the non-negative projection was used
     NonnegativeReport solve;           ///< its iterations, residual, time
+    std::vector<std::string> warnings;  ///< from the ray set's reader (a header that disagrees with its rays)
 };
 
 /// Project `rays` onto a planar basis covering their crossings of S and M (plus the margin)

@@ -42,6 +42,8 @@ struct Tm25RaySet {
 
     const float* ray(std::size_t i) const { return rays.data() + i * std::size_t(items); }
     /// The flux of ray i in the file's primary quantity (radiant if present, else luminous).
+    double rays_flux = 0;               ///< Σ flux over the rays (read_tm25), what the set carries
+    std::vector<std::string> warnings;  ///< e.g. a header total that disagrees with the rays
     double flux(std::size_t i) const;
     bool photometric() const { return !has_radiant; }
 };

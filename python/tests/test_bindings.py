@@ -203,3 +203,17 @@ def test_nonnegative_conversion(disk, tmp_path):
     assert not (tmp_path / "bad.nfl").exists()
     with pytest.raises(ValueError, match="channel"):
         lf.flux(7)
+
+
+def test_bad_channels_raise_not_crash(disk):
+    """A channel the file lacks raises ValueError in every call that takes one (it killed
+    the interpreter with SIGSEGV in radiance, and flux(7) returned 0.0)."""
+    lf, _, _ = disk
+    o = np.zeros((2, 3))
+    d = np.tile([0.0, 0.0, 1.0], (2, 1))
+    for call in (lambda: lf.radiance(o, d, 7), lambda: lf.radiance(o, d, -1), lambda: lf.flux(7),
+                 lambda: lf.coefficients(3), lambda: lf.wall_irradiance(1.2, [0.0], [0.0], 1),
+                 lambda: lf.intensity(d, 2)):
+        with pytest.raises(ValueError, match="channel"):
+            call()
+    assert lf.radiance(o, d, 0).shape == (2,)

@@ -67,6 +67,10 @@ bool mul(std::uint64_t a, std::uint64_t b, std::uint64_t& out) {
 
 constexpr std::int64_t kMaxCountPerAxis = 1 << 24;
 
+// Geometry limits (metres): a luminaire frame of ±1000 km and knots of at least 1 nm hold
+// every light source while keeping h⁴, g and 1/g finite in double.
+constexpr double kMaxLength_m = 1e6, kMinSpacing_m = 1e-9;
+
 void validate_basis(const BasisInfo& b, const std::string& prefix, const std::string& file) {
     if (b.degree < 0 || b.degree > 9)
         throw FormatError(E::BadValue, "degree out of range", file, prefix + ".degree", "0…9",
@@ -82,6 +86,17 @@ void validate_basis(const BasisInfo& b, const std::string& prefix, const std::st
             throw FormatError(E::BadValue, "count out of range", file, prefix + ".count",
                               "1…" + std::to_string(kMaxCountPerAxis) + " per axis",
                               "(" + std::to_string(b.count[0]) + ", " + std::to_string(b.count[1]) + ")");
+    // Finite is not enough to render: a spacing of 1e300 makes h⁴ and the flux infinite
+    // (and the flux check vacuous). A luminaire frame of ±kMaxLength_m holds any lamp.
+    for (int a = 0; a < 2; ++a) {
+        const double h = b.spacing_m[std::size_t(a)], o = b.origin_m[std::size_t(a)];
+        if (!(h >= kMinSpacing_m) || !(h * double(b.count[std::size_t(a)]) <= kMaxLength_m))
+            throw FormatError(E::BadValue, "spacing out of range", file, prefix + ".spacing_m",
+                              num(kMinSpacing_m) + " m … a basis no longer than " + num(kMaxLength_m) + " m", pair(b.spacing_m));
+        if (!(std::fabs(o) <= kMaxLength_m))
+            throw FormatError(E::BadValue, "origin out of range", file, prefix + ".origin_m",
+                              "within ±" + num(kMaxLength_m) + " m", pair(b.origin_m));
+    }
 }
 
 void validate_geometry(const NflHeader& h, const std::string& file) {
@@ -103,6 +118,11 @@ void validate_geometry(const NflHeader& h, const std::string& file) {
         if (!(p.m_z_m > p.s_z_m))
             throw FormatError(E::BadValue, "the M plane must lie beyond the S plane", file,
                               "nearfield.planar.m_z_m", "z_M > z_S = " + num(p.s_z_m), num(p.m_z_m));
+        // Planes at ±1e308 are finite but their gap is not (all-NaN walls).
+        if (!(std::fabs(p.s_z_m) <= kMaxLength_m) || !(std::fabs(p.m_z_m) <= kMaxLength_m) || !(p.m_z_m - p.s_z_m >= kMinSpacing_m))
+            throw FormatError(E::BadValue, "plane positions out of range", file, "nearfield.planar",
+                              "within ±" + num(kMaxLength_m) + " m, at least " + num(kMinSpacing_m) + " m apart",
+                              "z_S = " + num(p.s_z_m) + ", z_M = " + num(p.m_z_m));
         return;
     }
     const auto& c = h.cylindrical;
@@ -126,6 +146,10 @@ void validate_geometry(const NflHeader& h, const std::string& file) {
     if (!std::isfinite(c.radius_s_m) || !(c.radius_s_m > 0))
         throw FormatError(E::BadValue, "radius must be positive", file,
                           "nearfield.cylinder.radius_s_m", "finite value > 0", num(c.radius_s_m));
+    if (!(c.radius_m_m <= kMaxLength_m) || !(std::fabs(c.axis_origin_m[0]) <= kMaxLength_m) ||
+        !(std::fabs(c.axis_origin_m[1]) <= kMaxLength_m) || !(std::fabs(c.axis_origin_m[2]) <= kMaxLength_m))
+        throw FormatError(E::BadValue, "cylinder out of range", file, "nearfield.cylinder",
+                          "radii and axis origin within " + num(kMaxLength_m) + " m", "R_M = " + num(c.radius_m_m));
     if (!std::isfinite(c.radius_m_m) || !(c.radius_m_m > c.radius_s_m))
         throw FormatError(E::BadValue, "the M cylinder must lie beyond the S cylinder", file,
                           "nearfield.cylinder.radius_m_m", "finite R_M > R_S = " + num(c.radius_s_m),
@@ -173,6 +197,11 @@ void validate_header(const NflHeader& h, const std::string& file, const ReadLimi
     if (!std::isfinite(h.scale) || !(h.scale > 0))
         throw FormatError(E::BadValue, "scale must be positive", file, "nearfield.scale",
                           "finite value > 0", num(h.scale));
+    // Stored values (at most 65504 for half, 3.4e38 for float) times the scale must stay a
+    // float32 coefficient: scale 1e300 gave all-NaN walls. The writer uses 1 for float32
+    // and 2^(e − 14) for half, far inside these bounds.
+    if (!(h.scale >= 0x1p-100) || !(h.scale <= 0x1p100))
+        throw FormatError(E::BadValue, "scale out of range", file, "nearfield.scale", "2^-100 … 2^100", num(h.scale));
     for (std::size_t c = 0; c < h.flux.size(); ++c)
         if (!std::isfinite(h.flux[c]))
             throw FormatError(E::BadValue, "flux must be finite", file,
@@ -581,7 +610,12 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
     h.abs_flux_ratio = scan.abs_flux_ratio();
     // Stored values to coefficients.
     if (h.scale != 1.0)
-        for (float& v : co.data) v = float(double(v) * h.scale);
+        for (float& v : co.data) {
+            v = float(double(v) * h.scale);
+            if (!std::isfinite(v))
+                throw FormatError(E::BadValue, "a coefficient overflows float32 with the scale", file, "nearfield.scale",
+                                  "stored values x scale within float32", num(h.scale));
+        }
     return out;
 }
 

@@ -53,6 +53,44 @@ std::array<T, N> arr(const json& j, const std::string& file, const std::string& 
 
 }  // namespace
 
+namespace {
+
+// What the converter allocates from a manifest, bounded before it opens an image: a 30 KB
+// manifest once asked for 7.7 GB of pixel integrals. Lengths within ±1000 km (finite but
+// 1e308 made NaN walls), knots of at least 1 nm, images of at most 65536 pixels a side,
+// at most 2^31 coefficients per channel.
+void check_limits(const Manifest& m, const std::string& path) {
+    constexpr double kMaxLength = 1e6, kMinSpacing = 1e-9;
+    auto length = [&](double v, const std::string& field) {
+        if (!(std::fabs(v) <= kMaxLength)) bad(path, field, "within ±1e6 m", std::to_string(v));
+    };
+    length(m.filter_z_m, "geometry.filter_z_m");
+    length(m.screen_z_m, "geometry.screen_z_m");
+    length(m.radius_s_m, "geometry.radius_s_m");
+    length(m.radius_m_m, "geometry.radius_m_m");
+    for (int a = 0; a < 2; ++a) {
+        const std::size_t i = std::size_t(a);
+        const std::string ax = "[" + std::to_string(a) + "]";
+        length(m.filter_origin_m[i], "filter.origin_m" + ax);
+        length(m.screen_size_m[i], "screen.size_m" + ax);
+        length(m.screen_center_m[i], "screen.center_m" + ax);
+        for (const auto& [v, field] : {std::pair{m.filter_spacing_m[i], "filter.spacing_m"}, std::pair{m.screen_spacing_m[i], "reconstruction.spacing_m"}})
+            if (!(v >= kMinSpacing) || !(v <= kMaxLength)) bad(path, field + ax, "1e-9 … 1e6 m", std::to_string(v));
+        if (m.screen_pixels[i] > 65536) bad(path, "screen.pixels" + ax, "at most 65536", std::to_string(m.screen_pixels[i]));
+        if (m.mapping == "homography" && m.camera_pixels[i] > 65536)
+            bad(path, "screen.camera_pixels" + ax, "at most 65536", std::to_string(m.camera_pixels[i]));
+        if (m.filter_grid[i] > 65536) bad(path, "filter.grid" + ax, "at most 65536", std::to_string(m.filter_grid[i]));
+    }
+    // The M basis the converter will fit on the screen: about size / spacing functions.
+    double coefficients = double(m.filter_grid[0]) * double(m.filter_grid[1]);
+    for (int a = 0; a < 2; ++a) coefficients *= m.screen_size_m[std::size_t(a)] / m.screen_spacing_m[std::size_t(a)] + 1;
+    if (coefficients > 2147483648.0)
+        bad(path, "reconstruction.spacing_m", "at most 2^31 coefficients (filter grid x screen / spacing on each axis)",
+            std::to_string(coefficients));
+}
+
+}  // namespace
+
 Manifest read_manifest(const std::string& path) {
     std::ifstream f(path);
     if (!f) throw Error("cannot open manifest", path);
@@ -151,6 +189,7 @@ Manifest read_manifest(const std::string& path) {
             std::to_string(m.images.size()) + (missing.empty() ? "" : ", missing " + missing));
     }
     if (j.contains("luminaire")) m.luminaire_json = j["luminaire"].dump();
+    check_limits(m, path);
     return m;
 }
 

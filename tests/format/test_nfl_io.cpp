@@ -163,6 +163,37 @@ TEST_CASE("nfl: the writer rejects bad input and writes nothing", "[format][writ
     CHECK_THROWS_WITH(write_nfl("/nonexistent-dir/x.nfl", h, nt::coefficients_for(h)), Catch::Contains("cannot create temporary file"));
 }
 
+TEST_CASE("nfl: finite but unusable geometry is refused, so a file that passes check renders finite values", "[format][hard]") {
+    // Each once passed validation and gave infinite flux (a vacuous flux check) or all-NaN
+    // walls. The writer and the reader share validate_header: the writer's refusal is the
+    // reader's. Each message names the field and the range.
+    const NflHeader h = nt::planar_header();
+    auto refused = [&](NflHeader bad, const char* field) {
+        INFO(field);
+        CHECK_THROWS_WITH(write_nfl(temp_dir() + "/unusable.nfl", bad, nt::coefficients_for(h)),
+                          Catch::Contains(field) && Catch::Contains("out of range"));
+    };
+    NflHeader b = h;
+    b.basis_s.spacing_m[0] = 1e300;
+    refused(b, "nearfield.basis_s.spacing_m");
+    b = h;
+    b.basis_m.spacing_m[1] = 1e-12;
+    refused(b, "nearfield.basis_m.spacing_m");
+    b = h;
+    b.basis_m.origin_m[0] = -1e200;
+    refused(b, "nearfield.basis_m.origin_m");
+    b = h;
+    b.planar = {-1e308, 1e308};
+    refused(b, "nearfield.planar");
+    b = h;
+    b.planar = {0.3, 0.3 + 1e-12};
+    refused(b, "nearfield.planar");
+    // The largest values still accepted render finite radiance (here: the spacing limit).
+    b = h;
+    b.basis_s.spacing_m = {1e6 / double(h.basis_s.count[0]), 1e6 / double(h.basis_s.count[1])};
+    CHECK_NOTHROW(write_nfl(temp_dir() + "/large.nfl", b, nt::coefficients_for(h)));
+}
+
 TEST_CASE("nfl: a failure mid-write leaves the previous file intact", "[format][atomic]") {
     const std::string dir = temp_dir() + "/atomic";
     REQUIRE(std::system(("mkdir -p " + dir).c_str()) == 0);

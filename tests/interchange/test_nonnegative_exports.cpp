@@ -137,6 +137,12 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     CHECK(e.rms_lit <= 1.1 * ee.rms_lit);
     CHECK(e.max_lit <= 1.2 * ee.max_lit);
     CHECK(e.peak_ratio == Approx(1.0).epsilon(0.05));
+    // TM-25: 10^6 rays of the non-negative headlight carry its flux (0.5%; the exact dual's
+    // positive part carried +62%).
+    const Tm25RaySet rays = export_tm25(lf, dir_of("nonneg-headlight") + "/lamp.tm25ray", 1'000'000, 5);
+    double ray_sum = 0;
+    for (std::size_t i = 0; i < rays.n_rays; ++i) ray_sum += rays.flux(i);
+    CHECK(ray_sum == Approx(lf.flux()).epsilon(0.005));
     // IES and EULUMDAT: nothing clamped, and the table's flux is the file's (0.5%; the
     // table covers γ ≤ 90°, the rig's screen ±30°: all of the file's directions).
     IesExportOptions io;

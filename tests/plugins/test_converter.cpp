@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -252,3 +253,23 @@ TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectifi
     CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest_bad.json", dir + "/bad.nfl"),
                       Catch::Contains("screen.homography") && Catch::Contains("invertible"));
 }
+
+TEST_CASE("converter: a manifest that would allocate without bound or render NaN is refused before any image is read", "[converter][bad-data][hard]") {
+    // Each once passed: screen_z_m 1e308 (NaN walls), 10^8 screen pixels (7.7 GB of pixel
+    // integrals for a 30 KB manifest), a 1 nm reconstruction spacing (a tensor of 10^18).
+    const std::string dir = tiny_acquisition("limits");
+    const nlohmann::json good = load(dir + "/manifest.json");
+    auto with = [&](const std::function<void(nlohmann::json&)>& edit, const std::string& message) {
+        nlohmann::json j = good;
+        edit(j);
+        save(dir + "/manifest.json", j);
+        expect_failure(dir, message);
+    };
+    with([](nlohmann::json& j) { j["geometry"]["screen_z_m"] = 1e308; }, "field 'geometry.screen_z_m'");
+    with([](nlohmann::json& j) { j["screen"]["pixels"] = {100000000, 4}; }, "field 'screen.pixels[0]'");
+    with([](nlohmann::json& j) { j["reconstruction"]["spacing_m"] = {1e-9, 1e-9}; }, "at most 2^31 coefficients");
+    with([](nlohmann::json& j) { j["filter"]["spacing_m"] = {1e-12, 0.05}; }, "field 'filter.spacing_m[0]'");
+    save(dir + "/manifest.json", good);
+    CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
+}
+

@@ -73,7 +73,10 @@ target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield:
 target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 nearfield_warnings(test_interchange)
-catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests)
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
+# The headlight's non-negative chain measures accuracy (4 min under ASan, 1 min without):
+# labelled large, left out of the sanitizer run as the other accuracy-at-scale tests are.
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
 
 add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp)
 target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main)

@@ -116,7 +116,7 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
 }
 
 TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as the exact dual does, IES and LDT without clamping",
-          "[interchange][nonnegative][e2e]") {
+          "[interchange][nonnegative][e2e][large]") {
     const auto lamp = make_headlight(10.0);
     const Pair p = convert_both(*lamp, "nonneg-headlight");
     const LightField exact = LightField::load(p.exact), lf = LightField::load(p.nonneg);

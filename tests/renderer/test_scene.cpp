@@ -88,6 +88,43 @@ TEST_CASE("gltf: bad scenes give a clear error", "[renderer][gltf][bad-data]") {
     CHECK_THROWS_WITH(load_gltf(dir + "nan.gltf"), Catch::Contains("mesh 'bad' primitive 0 vertex 2': vertex is not finite"));
 }
 
+TEST_CASE("gltf: hostile accessors, views and materials are refused by name, never read past a buffer", "[renderer][gltf][bad-data][hard]") {
+    // One valid triangle (36 bytes of positions, 12 of uint32 indices) and, per case, one
+    // field made hostile. Each once crashed: counts and offsets near 2^64 wrapped the bound
+    // check (SIGSEGV), a MAT4 accessor as indices or positions wrote 16 doubles into one
+    // (stack overflow), a material index past the end was used unchecked.
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/";
+    // positions (0,0,0) (1,0,0) (0,1,0) and indices 0 1 2, base64 of the 48 bytes.
+    const std::string b64 = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAEAAAACAAAA";
+    auto scene = [&](const std::string& name, const std::string& pos_acc, const std::string& idx_acc, const std::string& prim_extra,
+                     const std::string& views) {
+        std::ofstream(dir + name) << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[{"mesh":0,"name":"tri"}],)"
+                                  << R"("meshes":[{"name":"m","primitives":[{"attributes":{"POSITION":0},"indices":1)" << prim_extra << "}]}],"
+                                  << R"("accessors":[)" << pos_acc << "," << idx_acc << "],"
+                                  << R"("bufferViews":)" << views << ","
+                                  << R"("buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,)" << b64 << R"("}]})";
+        return dir + name;
+    };
+    const std::string pos = R"({"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"})";
+    const std::string idx = R"({"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"})";
+    const std::string views = R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}])";
+    const Scene ok = load_gltf(scene("ok.gltf", pos, idx, "", views));
+    CHECK(ok.triangles.size() == 1u);
+    CHECK_THROWS_WITH(load_gltf(scene("count.gltf", R"({"bufferView":0,"componentType":5126,"count":4611686018427387904,"type":"VEC3"})", idx, "", views)),
+                      Catch::Contains("past the end of its buffer") && Catch::Contains("4611686018427387904 elements"));
+    CHECK_THROWS_WITH(load_gltf(scene("offset.gltf", R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})",
+                                      idx, "", views)),
+                      Catch::Contains("past the end of its buffer") && Catch::Contains("offset 18446744073709551600"));
+    CHECK_THROWS_WITH(load_gltf(scene("mat4idx.gltf", pos, R"({"bufferView":1,"componentType":5125,"count":1,"type":"MAT4"})", "", views)),
+                      Catch::Contains("accessor has the wrong type") && Catch::Contains("16 components"));
+    CHECK_THROWS_WITH(load_gltf(scene("mat4pos.gltf", R"({"bufferView":0,"componentType":5126,"count":1,"type":"MAT4"})", idx, "", views)),
+                      Catch::Contains("accessor has the wrong type") && Catch::Contains("3 components"));
+    CHECK_THROWS_WITH(load_gltf(scene("material.gltf", pos, idx, R"(,"material":5)", views)),
+                      Catch::Contains("material index out of range") && Catch::Contains("found 5"));
+    CHECK_THROWS_WITH(load_gltf(scene("view.gltf", pos, idx, "", R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":40,"byteLength":12}])")),
+                      Catch::Contains("past the end of its buffer") && Catch::Contains("3 elements of 4 bytes"));
+}
+
 TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular paths, a room interreflects", "[renderer][plan]") {
     const RenderPlan wall = analyse_scene(wall_scene(1.2), 6.0);
     CHECK_FALSE(wall.interreflection);

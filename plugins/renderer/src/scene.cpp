@@ -35,11 +35,27 @@ namespace {
 // normalisation of integer types, and sparse substitution.
 class AccessorReader {
 public:
-    AccessorReader(const tinygltf::Model& m, int index, const std::string& file) : m_model(m), m_file(file) {
+    /// `components`: what the caller reads per element (3 for POSITION, 1 for indices); an
+    /// accessor of another type (a MAT4 as indices wrote 16 doubles into one) is refused.
+    AccessorReader(const tinygltf::Model& m, int index, const std::string& file, int components)
+        : m_model(m), m_file(file) {
         if (index < 0 || index >= int(m.accessors.size()))
             throw Error("accessor index out of range", file, "accessors", "< " + std::to_string(m.accessors.size()), std::to_string(index));
         m_acc = &m.accessors[std::size_t(index)];
         m_components = tinygltf::GetNumComponentsInType(std::uint32_t(m_acc->type));
+        if (m_components != components)
+            throw Error("accessor has the wrong type", file, "accessor '" + m_acc->name + "'",
+                        std::to_string(components) + " component" + (components == 1 ? " (SCALAR)" : "s (VEC3)"),
+                        std::to_string(m_components) + " components");
+        if (tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->componentType)) <= 0)
+            throw Error("unsupported accessor component type", file, "accessor '" + m_acc->name + "'", "float or integer",
+                        std::to_string(m_acc->componentType));
+        if (m_acc->sparse.isSparse && tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->sparse.indices.componentType)) <= 0)
+            throw Error("unsupported sparse index type", file, "accessor '" + m_acc->name + "'", "an unsigned integer type",
+                        std::to_string(m_acc->sparse.indices.componentType));
+        if (m_acc->sparse.isSparse && (m_acc->sparse.count < 0 || std::size_t(m_acc->sparse.count) > m_acc->count))
+            throw Error("sparse count out of range", file, "accessor '" + m_acc->name + "'", "0 … count = " + std::to_string(m_acc->count),
+                        std::to_string(m_acc->sparse.count));
         const int comp = tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->componentType));
         if (m_acc->bufferView >= 0) m_base = view(m_acc->bufferView, m_acc->byteOffset, comp * m_components, m_acc->count, m_stride);
         if (m_acc->sparse.isSparse) {
@@ -81,16 +97,26 @@ public:
 private:
     // Pointer to `count` elements of `elem` bytes at `offset` in buffer view `bv`, checked
     // against the buffer's size.
+    // Every step is compared against what is left, never summed first: a count or offset
+    // near 2^64 wrapped the sum into a small number and passed (heap overflow).
     const unsigned char* view(int bv, std::size_t offset, int elem, std::size_t count, int& stride) const {
         if (bv < 0 || bv >= int(m_model.bufferViews.size()))
             throw Error("buffer view out of range", m_file, "bufferViews", "< " + std::to_string(m_model.bufferViews.size()), std::to_string(bv));
         const tinygltf::BufferView& v = m_model.bufferViews[std::size_t(bv)];
-        const tinygltf::Buffer& b = m_model.buffers.at(std::size_t(v.buffer));
+        if (v.buffer < 0 || std::size_t(v.buffer) >= m_model.buffers.size())
+            throw Error("buffer out of range", m_file, "bufferViews[" + std::to_string(bv) + "].buffer",
+                        "< " + std::to_string(m_model.buffers.size()), std::to_string(v.buffer));
+        const tinygltf::Buffer& b = m_model.buffers[std::size_t(v.buffer)];
         stride = v.byteStride ? int(v.byteStride) : elem;
-        const std::size_t need = v.byteOffset + offset + (count ? (count - 1) * std::size_t(stride) + std::size_t(elem) : 0);
-        if (need > b.data.size())
-            throw Error("accessor reads past the end of its buffer", m_file, "accessor '" + m_acc->name + "'",
-                        std::to_string(b.data.size()) + " bytes", std::to_string(need));
+        const std::size_t size = b.data.size();
+        auto past_end = [&](const std::string& what) {
+            return Error("accessor reads past the end of its buffer", m_file, "accessor '" + m_acc->name + "'",
+                         std::to_string(size) + " bytes", what);
+        };
+        if (stride < elem || v.byteOffset > size || offset > size - v.byteOffset) throw past_end("offset " + std::to_string(offset));
+        const std::size_t left = size - v.byteOffset - offset;
+        if (count && (std::size_t(elem) > left || count - 1 > (left - std::size_t(elem)) / std::size_t(stride)))
+            throw past_end(std::to_string(count) + " elements of " + std::to_string(elem) + " bytes, stride " + std::to_string(stride));
         return b.data.data() + v.byteOffset + offset;
     }
     static double read_int(const unsigned char* p, int type) {
@@ -213,7 +239,7 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                     throw Error("only triangle primitives are supported", path, where, "mode 4 (TRIANGLES)", std::to_string(prim.mode));
                 auto pos_it = prim.attributes.find("POSITION");
                 if (pos_it == prim.attributes.end()) throw Error("primitive has no POSITION", path, where);
-                const AccessorReader pos(model, pos_it->second, path);
+                const AccessorReader pos(model, pos_it->second, path, 3);
                 std::vector<Vec3> v(pos.count());
                 for (std::size_t i = 0; i < v.size(); ++i) {
                     double p[4] = {0, 0, 0, 0};
@@ -226,12 +252,15 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                 }
                 std::vector<std::uint32_t> idx;
                 if (prim.indices >= 0) {
-                    const AccessorReader ir(model, prim.indices, path);
+                    const AccessorReader ir(model, prim.indices, path, 1);
                     for (std::size_t i = 0; i < ir.count(); ++i) idx.push_back(ir.get_index(i));
                 } else {
                     for (std::size_t i = 0; i < v.size(); ++i) idx.push_back(std::uint32_t(i));
                 }
                 const int surface = int(scene.surfaces.size());
+                if (prim.material >= int(model.materials.size()))
+                    throw Error("material index out of range", path, where + " material", "< " + std::to_string(model.materials.size()),
+                                std::to_string(prim.material));
                 const int mat = prim.material >= 0 ? prim.material + 1 : 0;
                 scene.surfaces.push_back({node.name.empty() ? mesh.name : node.name, mat});
                 for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <mutex>
+#include <sys/stat.h>
 
 #include "nearfield/bspline.h"
 #include "nearfield/dual.h"
@@ -209,6 +212,10 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     };
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(man, im.file);
+        // Only regular files: an image path to /dev/zero or a FIFO hung the converter.
+        struct stat st;
+        if (::stat(path.c_str(), &st) != 0) throw Error(std::string("cannot read image: ") + std::strerror(errno), path);
+        if (!S_ISREG(st.st_mode)) throw Error("the image is not a regular file", path, "images", "a regular file", "a device, FIFO or folder");
         auto in = OIIO::ImageInput::open(path);
         if (!in) throw Error("cannot read image: " + OIIO::geterror(), path);
         const OIIO::ImageSpec& spec = in->spec();
@@ -224,8 +231,10 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         {
             std::lock_guard<std::mutex> g(lock);
             if (channels == 0) {
-                channels = nc;
+                // The tensor first, then the channel count: if the allocation fails, no other
+                // thread may find channels set and write into an empty buffer.
                 c.assign(std::size_t(nc) * std::size_t(gu) * std::size_t(gv) * block, 0.0);
+                channels = nc;
             } else if (channels != nc) {
                 throw Error("images mix channel counts", path, "channels", std::to_string(channels), std::to_string(nc));
             }

@@ -1,12 +1,15 @@
 #include "nearfield/manifest.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <sys/stat.h>
+#include <nlohmann/json.hpp>
 
 #include "nearfield/error.h"
 #include "nearfield/text_file.h"
@@ -92,11 +95,38 @@ void check_limits(const Manifest& m, const std::string& path) {
 }  // namespace
 
 Manifest read_manifest(const std::string& path) {
-    std::ifstream f(path);
+    // A regular file of bounded size (a FIFO or /dev/zero would block or never end), read
+    // whole, its nesting checked before parsing (10^6 nested arrays overflowed the stack).
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) throw Error(std::string("cannot open manifest: ") + std::strerror(errno), path);
+    if (!S_ISREG(st.st_mode)) throw Error("the manifest is not a regular file", path, "manifest", "a regular file", "a device, FIFO or folder");
+    constexpr std::int64_t kMaxBytes = 64 << 20;
+    if (st.st_size > kMaxBytes)
+        throw Error("the manifest is too large", path, "manifest", "at most 64 MB", std::to_string(st.st_size) + " bytes");
+    std::ifstream f(path, std::ios::binary);
     if (!f) throw Error("cannot open manifest", path);
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    {
+        int depth = 0, deepest = 0;
+        bool in_string = false, escaped = false;
+        for (char ch : text) {
+            if (in_string) {
+                if (escaped) escaped = false;
+                else if (ch == '\\') escaped = true;
+                else if (ch == '"') in_string = false;
+            } else if (ch == '"') {
+                in_string = true;
+            } else if (ch == '[' || ch == '{') {
+                deepest = std::max(deepest, ++depth);
+            } else if (ch == ']' || ch == '}') {
+                --depth;
+            }
+        }
+        if (deepest > 64) bad(path, "manifest", "JSON nested at most 64 levels deep", std::to_string(deepest) + " levels");
+    }
     json j;
     try {
-        f >> j;
+        j = json::parse(text);
     } catch (const std::exception& e) {
         throw Error(std::string("manifest is not valid JSON: ") + e.what(), path);
     }

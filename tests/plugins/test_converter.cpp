@@ -273,3 +273,34 @@ TEST_CASE("converter: a manifest that would allocate without bound or render NaN
     CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
 }
 
+
+TEST_CASE("converter: a manifest nested 10^5 deep, a device or a FIFO as an image are refused, never a hang or a crash", "[converter][bad-data][hard]") {
+    const std::string dir = tiny_acquisition("hostile-paths");
+    const nlohmann::json good = load(dir + "/manifest.json");
+    // 10^5 nested arrays (10^6 overflowed the stack in the parser's recursion): refused
+    // from the text before parsing, naming the depth.
+    {
+        std::string text = good.dump();
+        text.pop_back();
+        text += ",\"luminaire\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+        std::ofstream(dir + "/manifest.json") << text;
+        expect_failure(dir, "JSON nested at most 64 levels deep");
+    }
+    // /dev/zero and a FIFO as the first image: OpenImageIO would read forever or block.
+    nlohmann::json j = good;
+    j["images"][0]["file"] = "/dev/zero";
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "not a regular file");
+    const std::string fifo = dir + "/fifo.exr";
+    std::remove(fifo.c_str());
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    j["images"][0]["file"] = "fifo.exr";
+    save(dir + "/manifest.json", j);
+    expect_failure(dir, "not a regular file");
+    // The manifest itself as a FIFO.
+    const std::string mfifo = dir + "/manifest-fifo.json";
+    std::remove(mfifo.c_str());
+    REQUIRE(::mkfifo(mfifo.c_str(), 0600) == 0);
+    CHECK_THROWS_WITH(convert_acquisition(mfifo, dir + "/out.nfl"), Catch::Contains("not a regular file"));
+    save(dir + "/manifest.json", good);
+}

@@ -354,9 +354,17 @@ void prescan_attributes(Imf::IStream& is, std::uint64_t file_size, int version, 
     };
     try {
         is.seekg(8);
-        for (int count = 0; count < 100000; ++count) {
+        // A .nfl header has about 40 attributes, none larger than a provenance string:
+        // 100,001 attributes once got past the walk (it stopped counting at 10^5), and a
+        // 2 GB string cost 2.2 GB even for `info`.
+        constexpr int kMaxAttributes = 1024;
+        constexpr std::uint64_t kMaxAttributeBytes = 1 << 20;
+        for (int count = 0;; ++count) {
             const std::string name = read_name("name");
             if (name.empty()) return;
+            if (count >= kMaxAttributes)
+                throw FormatError(E::HeaderParse, "too many attributes", file, name, "at most " + std::to_string(kMaxAttributes),
+                                  "more");
             const std::string type = read_name("type");
             if (file_size - is.tellg() < 4)
                 throw FormatError(E::HeaderParse, "OpenEXR header could not be parsed (truncated or corrupt)",
@@ -369,6 +377,8 @@ void prescan_attributes(Imf::IStream& is, std::uint64_t file_size, int version, 
             if (size > left)
                 throw FormatError(E::HeaderParse, "attribute size runs past the end of the file", file, name,
                                   "at most " + std::to_string(left) + " bytes", std::to_string(size) + " bytes");
+            if (size > kMaxAttributeBytes)
+                throw FormatError(E::HeaderParse, "attribute too large", file, name, "at most 1 MiB", std::to_string(size) + " bytes");
             check_attribute_shape(is, name, type, size, max_name, file);
             is.seekg(is.tellg() + size);
         }

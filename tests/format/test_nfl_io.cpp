@@ -270,3 +270,31 @@ TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][lar
     CHECK(peak_mb < 950.0);
     std::remove(path.c_str());
 }
+
+TEST_CASE("nfl: too many attributes or a huge one are refused in the pre-scan, before OpenEXR reads them", "[format][hard]") {
+    // A valid file with attributes spliced in after the magic and version (the pre-scan
+    // walks them before anything else: the shifted offsets behind never matter). Each once
+    // passed: 100,001 attributes (the walk stopped counting), a 2 MB string (read whole).
+    const std::string path = temp_dir() + "/attributes.nfl";
+    const NflHeader h = nt::planar_header();
+    write_nfl(path, h, nt::coefficients_for(h));
+    std::ifstream in(path, std::ios::binary);
+    const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE_NOTHROW(check_nfl_bytes(good.data(), good.size(), "good"));
+    auto spliced = [&](const std::string& attributes) { return good.substr(0, 8) + attributes + good.substr(8); };
+    auto attribute = [](const std::string& name, const std::string& value) {
+        const std::uint32_t n = std::uint32_t(value.size());
+        const char size[4] = {char(n & 255), char((n >> 8) & 255), char((n >> 16) & 255), char((n >> 24) & 255)};
+        return name + '\0' + "string" + '\0' + std::string(size, 4) + value;
+    };
+    std::string many;
+    for (int i = 0; i < 1100; ++i) many += attribute("x" + std::to_string(i), "v");
+    const std::string a = spliced(many);
+    CHECK_THROWS_WITH(check_nfl_bytes(a.data(), a.size(), "many"), Catch::Contains("too many attributes") && Catch::Contains("at most 1024"));
+    const std::string b = spliced(attribute("comments", std::string(2 << 20, 'x')));
+    CHECK_THROWS_WITH(check_nfl_bytes(b.data(), b.size(), "huge"), Catch::Contains("attribute too large") && Catch::Contains("2097152 bytes"));
+    // A few extra attributes of ordinary size stay legal (SPEC §3: other attributes allowed).
+    const std::string c = spliced(attribute("owner", "a lab"));
+    // (Its shifted offsets get it rejected later, by the structure check, not by these limits.)
+    CHECK_THROWS_WITH(check_nfl_bytes(c.data(), c.size(), "owner"), !Catch::Contains("too many") && !Catch::Contains("too large"));
+}

@@ -104,7 +104,9 @@ int cmd_info(const std::vector<std::string>& args) {
     j["min_coefficient"] = h.min_coefficient;
     j["abs_flux_ratio"] = h.abs_flux_ratio;
     if (json) {
-        std::cout << j.dump(2) << "\n";
+        // Strings from the file may be any bytes (provenance): invalid UTF-8 is replaced
+        // (U+FFFD) rather than failing the whole command.
+        std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return 0;
     }
     std::printf("%s: nearfield format v%d, %s, units %s\n", file.c_str(), h.version,

@@ -62,6 +62,10 @@ add_test(NAME "cli: check message names the problem"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> check ${PROJECT_SOURCE_DIR}/tests/data/corrupt/degree_12.nfl; test $? -eq 1")
 set_tests_properties("cli: check message names the problem" PROPERTIES
     PASS_REGULAR_EXPRESSION "invalid: BadValue: file .*degree_12.nfl': field 'nearfield.basis_s.degree': degree out of range: expected 0…9, found 12")
+add_test(NAME "cli: info --json replaces bytes that are not UTF-8 instead of failing"
+    COMMAND nearfield_cli info ${CMAKE_CURRENT_BINARY_DIR}/sample_latin1.nfl --json)
+set_tests_properties("cli: info --json replaces bytes that are not UTF-8 instead of failing" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "\"software\": \"Mesures .+clair.+es .+ lab\"")
 add_test(NAME "cli: info --json has the contract fields" COMMAND nearfield_cli info ${sample} --json)
 set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "\"basis_m\": {[^}]*\"count\": \\[[^]]*4,[^]]*3[^]]*\\],[^}]*\"degree\": 2.*\"channels\": \\[[^]]*\"Y\".*\"configuration\": \"planar\".*\"flux\": [-0-9.e]+.*\"plane_m_z_m\": 1.05.*\"plane_s_z_m\": 0.3.*\"units\": \"radiometric\"")

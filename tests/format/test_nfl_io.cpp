@@ -244,6 +244,10 @@ TEST_CASE("nfl: writes the CLI sample file", "[format][sample]") {
     NflHeader h = nt::planar_header();
     write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl", h, nt::coefficients_for(h));
     CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl").coefficients.data.size() == 72);
+    // The same with provenance bytes that are not UTF-8 (Latin-1 'é' and a stray 0xff): a
+    // legal string attribute, on which `info --json` once failed.
+    h.provenance.software = "Mesures \xe9" "clair\xe9" "es \xff lab";
+    write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample_latin1.nfl", h, nt::coefficients_for(h));
 }
 
 TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][large]") {

@@ -10,6 +10,7 @@ nearfield_library(sdk SOURCES
     src/manifest.cpp
     src/wall_map.cpp
     src/text_file.cpp
+    src/atomic_file.cpp
     src/utc_time.cpp
     src/transform.cpp
     src/progress.cpp

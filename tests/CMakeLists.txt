@@ -14,7 +14,7 @@ add_executable(test_sdk
     sdk/test_emission.cpp
     sdk/test_cylinder.cpp
     sdk/test_nonnegative.cpp)
-target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main)
+target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_sdk)

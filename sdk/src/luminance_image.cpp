@@ -1,5 +1,7 @@
 #include "nearfield/luminance_image.h"
 
+#include "atomic_file.h"
+
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
@@ -38,9 +40,7 @@ void write_luminance_image(const std::string& path, const LuminanceImage& img, i
     OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
     spec.attribute("nearfield.quantity", "radiance along camera rays");
-    auto out = OIIO::ImageOutput::create(path + ".exr");
-    if (!out || !out->open(path + ".exr", spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close())
-        throw Error("cannot write image", path + ".exr");
+    detail::write_image_file(path + ".exr", spec, OIIO::TypeDesc::FLOAT, px.data());
     WallMap w;
     w.nx = img.width;
     w.ny = img.height;

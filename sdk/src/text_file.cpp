@@ -1,5 +1,7 @@
 #include "nearfield/text_file.h"
 
+#include "atomic_file.h"
+
 #include <cstdio>
 #include <fstream>
 
@@ -8,7 +10,7 @@
 namespace nearfield {
 
 void write_text_file(const std::string& path, const std::function<void(std::ostream&)>& body) {
-    const std::string tmp = path + ".tmp";
+    const std::string tmp = detail::unique_temp_name(path);
     {
         std::ofstream o(tmp, std::ios::binary);
         if (!o) throw Error("cannot create file", tmp);
@@ -26,10 +28,7 @@ void write_text_file(const std::string& path, const std::function<void(std::ostr
             throw Error("cannot write file", tmp);
         }
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw Error("cannot rename into place", path);
-    }
+    detail::commit_file(tmp, path);
 }
 
 }  // namespace nearfield

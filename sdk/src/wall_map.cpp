@@ -1,5 +1,7 @@
 #include "nearfield/wall_map.h"
 
+#include "atomic_file.h"
+
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
@@ -57,11 +59,7 @@ void palette(double t, unsigned char rgb[3]) {
 }
 
 void write_png(const std::string& path, int nx, int ny, const std::vector<unsigned char>& img) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error("cannot create PNG writer", path);
-    OIIO::ImageSpec spec(nx, ny, 3, OIIO::TypeDesc::UINT8);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.data()) || !out->close())
-        throw Error("cannot write PNG: " + out->geterror(), path);
+    detail::write_image_file(path, OIIO::ImageSpec(nx, ny, 3, OIIO::TypeDesc::UINT8), OIIO::TypeDesc::UINT8, img.data());
 }
 
 }  // namespace
@@ -107,7 +105,7 @@ namespace {
 
 // The EXR of a wall map at `base`.exr, written to a temporary name and renamed into place.
 std::string write_wall_exr(const std::string& base, const WallMap& w, const std::string& title) {
-    const std::string exr = base + ".exr", tmp = base + ".tmp.exr";
+    const std::string exr = base + ".exr";
     std::vector<float> px(w.values.begin(), w.values.end());
     OIIO::ImageSpec spec(w.nx, w.ny, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
@@ -117,16 +115,7 @@ std::string write_wall_exr(const std::string& base, const WallMap& w, const std:
     spec.attribute("nearfield.wall.extent_m", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 4), ext);
     spec.attribute("nearfield.wall.units", w.units == "photometric" ? "lx" : "W/m^2");
     if (!title.empty()) spec.attribute("ImageDescription", title);
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw Error("cannot create EXR writer", tmp);
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close()) {
-        std::remove(tmp.c_str());
-        throw Error("cannot write EXR: " + out->geterror(), tmp);
-    }
-    if (std::rename(tmp.c_str(), exr.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw Error("cannot rename into place", exr);
-    }
+    detail::write_image_file(exr, spec, OIIO::TypeDesc::FLOAT, px.data());
     return exr;
 }
 

@@ -2,12 +2,21 @@
 // measure, and clear errors.
 #include <catch2/catch.hpp>
 
-#include <cmath>
-#include <cstdio>
-#include <string>
+#include <OpenImageIO/imageio.h>
+#include <dirent.h>
 #include <sys/stat.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+#include <vector>
+
 #include "nearfield/error.h"
+#include "nearfield/text_file.h"
 #include "nearfield/wall_map.h"
 
 using namespace nearfield;
@@ -80,4 +89,36 @@ TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
     // Writing into a folder that does not exist: an error, nothing left behind.
     WallMap w = make_wall(1.0, 30.0, 4);
     CHECK_THROWS_WITH(write_wall_map("/nonexistent-nearfield-dir", w), Catch::Contains("nonexistent-nearfield-dir"));
+}
+
+TEST_CASE("output files: concurrent writers of one path leave one whole file and no temporaries", "[wall_map][atomic][threads]") {
+    // Regression: a fixed ".tmp" name let two concurrent `export --tm25` runs to one path
+    // report success for data that was not what landed. Eight writers of 200 kB each: the
+    // file is exactly one of them, and the folder holds nothing else.
+    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/atomic-writers";
+    REQUIRE(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()) == 0);
+    const std::string path = dir + "/out.csv";
+    std::vector<std::thread> pool;
+    for (int t = 0; t < 8; ++t)
+        pool.emplace_back([&, t] {
+            write_text_file(path, [&](std::ostream& o) { o << std::string(200000, char('a' + t)); });
+        });
+    for (auto& th : pool) th.join();
+    std::ifstream in(path);
+    const std::string got((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE(got.size() == 200000u);
+    CHECK(got == std::string(200000, got[0]));
+    std::size_t entries = 0;
+    if (DIR* d = ::opendir(dir.c_str())) {
+        while (const dirent* e = ::readdir(d)) entries += e->d_name[0] != '.';
+        ::closedir(d);
+    }
+    CHECK(entries == 1u);
+    // An image the same way: the wall map's PNG lands whole (OpenImageIO reads it back).
+    WallMap w = make_wall(1.0, 10.0, 9);
+    for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = 1.0 + double(i);
+    write_false_colour_png(dir + "/w.png", w);
+    auto png = OIIO::ImageInput::open(dir + "/w.png");
+    REQUIRE(png);
+    CHECK(png->spec().width == 9);
 }

@@ -576,4 +576,33 @@ std::array<double, 4> LightField::extent_on_s() const noexcept {
     return {u.lo, v.lo, u.hi, v.hi};
 }
 
+std::array<double, 4> LightField::support_on_s(double share_left_out) const {
+    if (!(share_left_out >= 0 && share_left_out < 1))
+        throw InvalidArgument("share_left_out", "a share in [0, 1)", std::to_string(share_left_out));
+    // |L| summed per m and per n, then the narrowest central range on each axis that leaves
+    // out at most half the share on each side.
+    std::vector<double> mass_m(m_n[0], 0.0), mass_n(m_n[1], 0.0);
+    const std::vector<float>& L = m_coef[0];
+    const std::size_t block = m_n[2] * m_n[3];
+    double total = 0;
+    for (std::size_t m = 0; m < m_n[0]; ++m)
+        for (std::size_t n = 0; n < m_n[1]; ++n) {
+            double s = 0;
+            const float* b = L.data() + (m * m_n[1] + n) * block;
+            for (std::size_t i = 0; i < block; ++i) s += std::fabs(double(b[i]));
+            mass_m[m] += s, mass_n[n] += s, total += s;
+        }
+    auto range = [&](const std::vector<double>& mass, const UniformBSpline& b) {
+        std::size_t lo = 0, hi = mass.size() - 1;
+        double left = 0, right = 0;
+        const double limit = 0.5 * share_left_out * total;
+        while (lo < hi && left + mass[lo] <= limit) left += mass[lo++];
+        while (hi > lo && right + mass[hi] <= limit) right += mass[hi--];
+        return std::make_pair(b.support(std::ptrdiff_t(lo)).lo, b.support(std::ptrdiff_t(hi)).hi);
+    };
+    if (!(total > 0)) return extent_on_s();
+    const auto u = range(mass_m, m_basis[0]), v = range(mass_n, m_basis[1]);
+    return {u.first, v.first, u.second, v.second};
+}
+
 }  // namespace nearfield

@@ -407,3 +407,24 @@ TEST_CASE("luminaire transform: placing the luminaire in a world frame", "[geome
     CHECK_THROWS_AS(LuminaireTransform::from_matrix({NAN, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), InvalidArgument);
     CHECK_THROWS_AS(LuminaireTransform::look_at({0, 0, 0}, {0, 0, 0}), InvalidArgument);
 }
+
+TEST_CASE("light field: the luminous area on S is where the light is, not the basis's extent", "[light_field]") {
+    // Light only in filter positions m = 3..5, n = 2 of a 12 x 8 grid (spacing 0.05): the
+    // support is those functions' supports (p = 2: ±1.5 spacings around their centres).
+    const LightField lf = make_field(2, 2, {12, 8, 6, 6}, [](int m, int n, int, int) { return (m >= 3 && m <= 5 && n == 2) ? 1.0 : 0.0; });
+    const auto s = lf.support_on_s(0.0), e = lf.extent_on_s();
+    const UniformBSpline& u = lf.basis(0);
+    const UniformBSpline& v = lf.basis(1);
+    CHECK(s[0] == Approx(u.centre(3) - 1.5 * 0.05));
+    CHECK(s[2] == Approx(u.centre(5) + 1.5 * 0.05));
+    CHECK(s[1] == Approx(v.centre(2) - 1.5 * 0.05));
+    CHECK(s[3] == Approx(v.centre(2) + 1.5 * 0.05));
+    CHECK(s[2] - s[0] < 0.5 * (e[2] - e[0]));
+    // A share left out trims the faint edges: 1% of the light in m = 6 goes with 2% allowed.
+    const LightField faint = make_field(2, 2, {12, 8, 6, 6}, [](int m, int n, int, int) {
+        return n != 2 ? 0.0 : (m >= 3 && m <= 5) ? 1.0 : m == 6 ? 0.03 : 0.0;
+    });
+    CHECK(faint.support_on_s(0.0)[2] == Approx(u.centre(6) + 1.5 * 0.05));
+    CHECK(faint.support_on_s(0.02)[2] == Approx(u.centre(5) + 1.5 * 0.05));
+    CHECK_THROWS_AS(lf.support_on_s(1.0), InvalidArgument);
+}

@@ -37,9 +37,11 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     f.clamped_values = clamp.values;
     f.clamped_flux_fraction = clamp.flux_fraction;
     for (std::size_t i = 0; i < t.values.size(); ++i) f.cd_per_klm[i] = std::max(0.0, t.values[i] * to_lm) * 1000.0 / f.lamp_flux_lm;
-    const auto e = lf.extent_on_s();
-    f.length_mm = f.lum_length_mm = 1000 * (e[2] - e[0]);
-    f.width_mm = f.lum_width_mm = 1000 * (e[3] - e[1]);
+    // The luminous area: where the light field's light crosses S (99.9% of Σ|L|), not the
+    // rig's basis extent. EULUMDAT's fields hold whole millimetres, 4 digits.
+    const auto e = lf.support_on_s();
+    f.length_mm = f.lum_length_mm = std::min(9999.0, std::round(1000 * (e[2] - e[0])));
+    f.width_mm = f.lum_width_mm = std::min(9999.0, std::round(1000 * (e[3] - e[1])));
     f.company = "nearfield (computed from a measured light field)";
     f.report = "far-field intensity of " + lf.header().checksum;
     f.luminaire = opt.luminaire;
@@ -72,7 +74,7 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
         num(f.downward_flux_percent), num(f.lor_percent), num(f.conversion_factor), num(f.tilt_deg);
         num(1);           // one set of lamps
         num(1);           // number of lamps
-        line("near-field light field (absolute photometry)");
+        line("near-field light field");  // lamp type: EULUMDAT allows 24 characters
         num(f.lamp_flux_lm);
         line("-");        // colour temperature
         line("-");        // colour rendering

@@ -47,7 +47,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     f.clamped_values = clamp.values;
     f.clamped_flux_fraction = clamp.flux_fraction;
     for (std::size_t i = 0; i < t.values.size(); ++i) f.candela[i] = std::max(0.0, t.values[i] * to_cd);
-    const auto e = lf.extent_on_s();
+    const auto e = lf.support_on_s();  // the luminous area, not the rig's basis extent
     f.length = e[2] - e[0];  // X = +x
     f.width = e[3] - e[1];   // Y = −y
     f.height = 0;

@@ -120,6 +120,12 @@ public:
     /// the luminaire as the file sees it (metres, on S).
     std::array<double, 4> extent_on_s() const noexcept;
 
+    /// Axis-aligned box on S (u_lo, v_lo, u_hi, v_hi, metres) of the filter positions that
+    /// carry the light: the smallest range of m and of n holding all but `share_left_out`
+    /// of Σ|L| (channel 0), widened by each function's support. The luminous area an
+    /// exporter states (the basis's extent is the rig's, not the lamp's).
+    std::array<double, 4> support_on_s(double share_left_out = 1e-3) const;
+
 private:
     void check_channel(int channel) const;  // InvalidArgument unless 0 <= channel < channels()
     template <bool Abs>

@@ -138,4 +138,15 @@ TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular pat
     mirrored.materials[0].mirror = true;
     CHECK(analyse_scene(mirrored, 6.0).specular);
     CHECK(wall.describe().find("direct light only") != std::string::npos);
+    // The distance to a surface is to its nearest point, not its nearest vertex: a wall of
+    // two triangles 20 m wide at 0.52 m has its corners 10 m away (once planned as far
+    // field beyond 6 m).
+    Scene big;
+    big.materials = wall_scene(1.0).materials;
+    const Vec3 A{-10, -10, 0.52}, B{10, -10, 0.52}, C{10, 10, 0.52}, D{-10, 10, 0.52};
+    big.triangles = {{A, B, C, 0, 0}, {A, C, D, 0, 0}};
+    big.surfaces = {{"big wall", 0}};
+    CHECK(analyse_scene(big, 6.0).near_field);
+    big.triangles = {{A + Vec3{0, 0, 20}, B + Vec3{0, 0, 20}, C + Vec3{0, 0, 20}, 0, 0}};
+    CHECK_FALSE(analyse_scene(big, 6.0).near_field);
 }

@@ -34,6 +34,28 @@ Vec3 normal_of(const Triangle& t) {
     return normalize(Vec3{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x});
 }
 
+// The point of triangle (a, b, c) closest to p, by the Voronoi regions of its vertices,
+// edges and face (the method of Ericson, Real-Time Collision Detection, 2005, §5.1.5).
+Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    const Vec3 bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+    const Vec3 cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+    const double denom = 1.0 / (va + vb + vc);
+    return a + (vb * denom) * ab + (vc * denom) * ac;
+}
+
 }  // namespace
 
 RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
@@ -62,8 +84,9 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
     }
     double nearest = HUGE_VAL;
     const Vec3 o = LuminaireTransform::from_matrix(scene.luminaire_to_world).to_world_point({0, 0, 0});
-    for (const Triangle& t : scene.triangles)
-        for (const Vec3& v : {t.a, t.b, t.c}) nearest = std::min(nearest, length(v - o));
+    // The true distance to each surface, not to its nearest vertex: a large wall 0.52 m in
+    // front of the lamp has its vertices metres away and once counted as far field.
+    for (const Triangle& t : scene.triangles) nearest = std::min(nearest, length(closest_on_triangle(o, t.a, t.b, t.c) - o));
     p.near_field = nearest < far_distance_m;
     return p;
 }

@@ -104,6 +104,11 @@ set_tests_properties("cli: intensity writes the (C, gamma) table" PROPERTIES FIX
     PASS_REGULAR_EXPRESSION "24 C planes x 19 gamma angles.*gamma_deg.C_deg,0,15,30,[0-9,]*,345[^0-9]*21")
 
 # export: the far field as an IES file; a radiometric file needs --efficacy.
+# luminance: what a camera sees of the luminaire, an EXR and a PNG written whole.
+add_test(NAME "cli: luminance writes the camera's EXR and PNG"
+    COMMAND sh -c "rm -f ${CMAKE_CURRENT_BINARY_DIR}/sample_luminance.* && $<TARGET_FILE:nearfield_cli> luminance ${sample} --camera 0,0,3 --fov 10 -o ${CMAKE_CURRENT_BINARY_DIR}/sample_luminance && ls ${CMAKE_CURRENT_BINARY_DIR} | grep -c 'sample_luminance'")
+set_tests_properties("cli: luminance writes the camera's EXR and PNG" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "sample_luminance.exr and .*sample_luminance.png.*\n2\n")
 add_test(NAME "cli: export writes an IES LM-63 file"
     COMMAND nearfield_cli export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/sample.ies --efficacy 683 --c-step 30 --gamma-step 10)
 set_tests_properties("cli: export writes an IES LM-63 file" PROPERTIES FIXTURES_REQUIRED sample_nfl

@@ -77,12 +77,6 @@ py::dict basis_dict(const BasisInfo& b) {
     return d;
 }
 
-// ValueError (InvalidArgument) for a channel the light field lacks.
-void check_channel(const LightField& lf, int channel) {
-    if (channel < 0 || channel >= lf.channels())
-        throw InvalidArgument("channel", "0 … " + std::to_string(lf.channels() - 1), std::to_string(channel));
-}
-
 py::dict header_dict(const NflHeader& h) {
     py::dict d;
     d["format_version"] = h.version;
@@ -145,7 +139,7 @@ PYBIND11_MODULE(_nearfield, m) {
             "coefficients",
             [](py::object self, int channel) {
                 const LightField& lf = self.cast<const LightField&>();
-                check_channel(lf, channel);
+                lf.check_channel(channel);
                 const std::vector<py::ssize_t> shape = {py::ssize_t(lf.basis(0).count()), py::ssize_t(lf.basis(1).count()),
                                                         py::ssize_t(lf.basis(2).count()), py::ssize_t(lf.basis(3).count())};
                 std::vector<py::ssize_t> strides(4, py::ssize_t(sizeof(float)));
@@ -161,7 +155,7 @@ PYBIND11_MODULE(_nearfield, m) {
         .def(
             "flux",
             [](const LightField& lf, int channel) {
-                check_channel(lf, channel);
+                lf.check_channel(channel);
                 return lf.flux(channel);
             },
             py::arg("channel") = 0, "Σ coefficients · h⁴ (W or lm).")
@@ -170,7 +164,7 @@ PYBIND11_MODULE(_nearfield, m) {
         .def(
             "radiance",
             [](const LightField& lf, const Array& origins, const Array& directions, int channel) {
-                check_channel(lf, channel);  // the C++ call gives 0 for a channel the file lacks; Python raises
+                lf.check_channel(channel);  // the C++ call gives 0 for a channel the file lacks; Python raises
                 const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
                 if (o.size() != d.size())
                     throw InvalidArgument("directions", std::to_string(o.size()) + " rows, as origins", std::to_string(d.size()));

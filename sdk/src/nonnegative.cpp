@@ -257,7 +257,7 @@ KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b, int threads) {
 
 double h4(const std::array<UniformBSpline, 4>& b) { return b[0].spacing() * b[1].spacing() * b[2].spacing() * b[3].spacing(); }
 
-// The refinement of the chosen axes: which, the fine bases, and R / Rᵀ over all of them.
+// The refinement of the chosen axes: which, the fine bases, and Rᵀ over all of them.
 struct Refinement {
     std::array<bool, 4> axis{};
     std::array<UniformBSpline, 4> fine;
@@ -267,12 +267,6 @@ struct Refinement {
         std::array<std::size_t, 4> shape = coarse_shape;
         for (int a = 0; a < 4; ++a)
             if (axis[std::size_t(a)]) v = refine_axis(v, shape, a, fine[std::size_t(a)].degree());
-        return v;
-    }
-    std::vector<double> down(std::vector<double> v) const {  // R: fine inner products → coarse
-        std::array<std::size_t, 4> shape = fine_shape;
-        for (int a = 3; a >= 0; --a)
-            if (axis[std::size_t(a)]) v = restrict_axis(v, shape, a, fine[std::size_t(a)].degree());
         return v;
     }
 };

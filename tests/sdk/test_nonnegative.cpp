@@ -192,6 +192,15 @@ TEST_CASE("refinement: the refined basis holds the same function, and restrictio
             std::array<std::size_t, 4> back = fs;
             const std::vector<double> down = restrict_axis(y, back, axis, p);
             REQUIRE(back == cs);
+            if (p == 2 && axis == 0) {
+                // Bad input is named, never read outside: wrong array size, axis, fine extent.
+                std::array<std::size_t, 4> sh = cs;
+                CHECK_THROWS_AS(refine_axis(std::vector<double>(nc - 1), sh, 0, p), InvalidArgument);
+                CHECK_THROWS_AS(refine_axis(x, sh, 4, p), InvalidArgument);
+                std::array<std::size_t, 4> odd = {3, 4, 2, 5};  // 2N + p cannot be 3
+                CHECK_THROWS_AS(restrict_axis(std::vector<double>(nc), odd, 0, p), InvalidArgument);
+                CHECK(sh == cs);  // untouched by a refused call
+            }
             double lhs = 0, rhs = 0;
             for (std::size_t i = 0; i < up.size(); ++i) lhs += up[i] * y[i];
             for (std::size_t i = 0; i < nc; ++i) rhs += x[i] * down[i];

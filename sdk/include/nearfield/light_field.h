@@ -48,6 +48,9 @@ public:
     /// from |L| carries in excess (0 when Σc ≤ 0).
     double abs_flux_ratio() const noexcept { return m_abs_flux_ratio; }
     bool nonnegative() const noexcept { return m_min_coefficient >= 0; }
+    /// Throws InvalidArgument unless 0 ≤ channel < channels(): the one rule for every call
+    /// (and binding) that takes a channel.
+    void check_channel(int channel) const;
 
     /// The coefficients of channel c, [m][n][k][l] contiguous (count(0)…count(3)), the
     /// buffer the runtime evaluates from; valid while this LightField lives.
@@ -127,7 +130,6 @@ public:
     std::array<double, 4> support_on_s(double share_left_out = 1e-3) const;
 
 private:
-    void check_channel(int channel) const;  // InvalidArgument unless 0 <= channel < channels()
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
     // The planar fast path for equal degrees P = 1…3 on all axes, fully unrolled; returns

@@ -11,6 +11,7 @@ nearfield_library(sdk SOURCES
     src/wall_map.cpp
     src/text_file.cpp
     src/atomic_file.cpp
+    src/input_file.cpp
     src/utc_time.cpp
     src/transform.cpp
     src/progress.cpp

@@ -72,9 +72,9 @@ set_tests_properties("cli: info --json has the contract fields" PROPERTIES FIXTU
 
 
 add_executable(test_interchange interchange/test_ies.cpp interchange/test_eulumdat.cpp interchange/test_tm25.cpp
-    interchange/test_nonnegative_exports.cpp)
+    interchange/test_nonnegative_exports.cpp interchange/test_reader_corpus.cpp)
 target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield::simulator nearfield_test_main)
-target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 nearfield_warnings(test_interchange)
 catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")

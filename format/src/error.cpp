@@ -1,5 +1,9 @@
 #include "nearfield/error.h"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
 namespace nearfield {
 
 std::string Error::compose(const std::string& message, const std::string& file,
@@ -29,5 +33,14 @@ Error::Error(const std::string& kind, const std::string& message, std::string fi
       m_field(std::move(field)),
       m_expected(std::move(expected)),
       m_found(std::move(found)) {}
+
+std::string message_number(double v) {
+    char buf[40];
+    for (int prec = 6; prec <= 17; ++prec) {
+        std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (!std::isfinite(v) || std::strtod(buf, nullptr) == v) break;
+    }
+    return buf;
+}
 
 }  // namespace nearfield

@@ -45,15 +45,7 @@ namespace {
 
 using E = FormatErrorCode;
 
-// Shortest decimal that reads back as the same double (0.0455, not 0.045499999999999999).
-std::string num(double v) {
-    char buf[40];
-    for (int prec = 6; prec <= 17; ++prec) {
-        std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-        if (std::strtod(buf, nullptr) == v || !std::isfinite(v)) break;
-    }
-    return buf;
-}
+std::string num(double v) { return message_number(v); }
 std::string pair(const std::array<double, 2>& a) { return "(" + num(a[0]) + ", " + num(a[1]) + ")"; }
 
 bool finite_all(std::initializer_list<double> v) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nearfield/error.h"
+#include "nearfield/input_file.h"
 #include "nearfield/text_file.h"
 
 namespace nearfield {
@@ -65,7 +66,7 @@ namespace {
 void check_limits(const Manifest& m, const std::string& path) {
     constexpr double kMaxLength = 1e6, kMinSpacing = 1e-9;
     auto length = [&](double v, const std::string& field) {
-        if (!(std::fabs(v) <= kMaxLength)) bad(path, field, "within ±1e6 m", std::to_string(v));
+        if (!(std::fabs(v) <= kMaxLength)) bad(path, field, "within ±1e6 m", message_number(v));
     };
     length(m.filter_z_m, "geometry.filter_z_m");
     length(m.screen_z_m, "geometry.screen_z_m");
@@ -78,7 +79,7 @@ void check_limits(const Manifest& m, const std::string& path) {
         length(m.screen_size_m[i], "screen.size_m" + ax);
         length(m.screen_center_m[i], "screen.center_m" + ax);
         for (const auto& [v, field] : {std::pair{m.filter_spacing_m[i], "filter.spacing_m"}, std::pair{m.screen_spacing_m[i], "reconstruction.spacing_m"}})
-            if (!(v >= kMinSpacing) || !(v <= kMaxLength)) bad(path, field + ax, "1e-9 … 1e6 m", std::to_string(v));
+            if (!(v >= kMinSpacing) || !(v <= kMaxLength)) bad(path, field + ax, "1e-9 … 1e6 m", message_number(v));
         if (m.screen_pixels[i] > 65536) bad(path, "screen.pixels" + ax, "at most 65536", std::to_string(m.screen_pixels[i]));
         if (m.mapping == "homography" && m.camera_pixels[i] > 65536)
             bad(path, "screen.camera_pixels" + ax, "at most 65536", std::to_string(m.camera_pixels[i]));
@@ -89,25 +90,23 @@ void check_limits(const Manifest& m, const std::string& path) {
     for (int a = 0; a < 2; ++a) coefficients *= m.screen_size_m[std::size_t(a)] / m.screen_spacing_m[std::size_t(a)] + 1;
     if (coefficients > 2147483648.0)
         bad(path, "reconstruction.spacing_m", "at most 2^31 coefficients (filter grid x screen / spacing on each axis)",
-            std::to_string(coefficients));
+            message_number(coefficients));
 }
 
 }  // namespace
 
 Manifest read_manifest(const std::string& path) {
     // A regular file of bounded size (a FIFO or /dev/zero would block or never end), read
-    // whole, its nesting checked before parsing (10^6 nested arrays overflowed the stack).
-    struct stat st;
-    if (::stat(path.c_str(), &st) != 0) throw Error(std::string("cannot open manifest: ") + std::strerror(errno), path);
-    if (!S_ISREG(st.st_mode)) throw Error("the manifest is not a regular file", path, "manifest", "a regular file", "a device, FIFO or folder");
-    constexpr std::int64_t kMaxBytes = 64 << 20;
-    if (st.st_size > kMaxBytes)
-        throw Error("the manifest is too large", path, "manifest", "at most 64 MB", std::to_string(st.st_size) + " bytes");
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw Error("cannot open manifest", path);
-    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    // whole, its nesting and its number of values checked before parsing: 10^6 nested
+    // arrays overflowed the stack, and a parsed value costs 16 to 100 bytes where its text
+    // may take 2, so a 30 MB array of zeros would have become 240 MB of JSON nodes. A
+    // manifest of 65,536 images holds about 400,000 values.
+    constexpr std::uint64_t kMaxBytes = 64u << 20;
+    constexpr std::uint64_t kMaxValues = 1u << 19;
+    const std::string text = read_input_file(path, "manifest", kMaxBytes);
     {
         int depth = 0, deepest = 0;
+        std::uint64_t values = 0;  // containers and scalars: every ',' ends one, every container opens one
         bool in_string = false, escaped = false;
         for (char ch : text) {
             if (in_string) {
@@ -118,11 +117,17 @@ Manifest read_manifest(const std::string& path) {
                 in_string = true;
             } else if (ch == '[' || ch == '{') {
                 deepest = std::max(deepest, ++depth);
+                ++values;
             } else if (ch == ']' || ch == '}') {
                 --depth;
+            } else if (ch == ',') {
+                ++values;
             }
         }
         if (deepest > 64) bad(path, "manifest", "JSON nested at most 64 levels deep", std::to_string(deepest) + " levels");
+        if (values > kMaxValues)
+            bad(path, "manifest", "at most " + std::to_string(kMaxValues) + " JSON values",
+                "about " + std::to_string(values));
     }
     json j;
     try {
@@ -141,12 +146,12 @@ Manifest read_manifest(const std::string& path) {
         m.filter_z_m = num(req(g, "filter_z_m", path, "geometry."), path, "geometry.filter_z_m", false);
         m.screen_z_m = num(req(g, "screen_z_m", path, "geometry."), path, "geometry.screen_z_m", false);
         if (!(m.screen_z_m > m.filter_z_m))
-            bad(path, "geometry.screen_z_m", "beyond filter_z_m = " + std::to_string(m.filter_z_m), std::to_string(m.screen_z_m));
+            bad(path, "geometry.screen_z_m", "beyond filter_z_m = " + message_number(m.filter_z_m), message_number(m.screen_z_m));
     } else if (m.configuration == "cylindrical") {
         m.radius_s_m = num(req(g, "radius_s_m", path, "geometry."), path, "geometry.radius_s_m", true);
         m.radius_m_m = num(req(g, "radius_m_m", path, "geometry."), path, "geometry.radius_m_m", true);
         if (!(m.radius_m_m > m.radius_s_m))
-            bad(path, "geometry.radius_m_m", "larger than radius_s_m = " + std::to_string(m.radius_s_m), std::to_string(m.radius_m_m));
+            bad(path, "geometry.radius_m_m", "larger than radius_s_m = " + message_number(m.radius_s_m), message_number(m.radius_m_m));
     } else {
         bad(path, "geometry.configuration", "'planar' or 'cylindrical'", "'" + m.configuration + "'");
     }
@@ -180,7 +185,7 @@ Manifest read_manifest(const std::string& path) {
         m.camera_pixels = arr<int, 2>(req(sc, "camera_pixels", path, "screen."), path, "screen.camera_pixels", true);
         const auto& H = m.homography;
         const double det = H[0] * (H[4] * H[8] - H[5] * H[7]) - H[1] * (H[3] * H[8] - H[5] * H[6]) + H[2] * (H[3] * H[7] - H[4] * H[6]);
-        if (!(std::fabs(det) > 1e-300)) bad(path, "screen.homography", "an invertible 3x3 matrix", "determinant " + std::to_string(det));
+        if (!(std::fabs(det) > 1e-300)) bad(path, "screen.homography", "an invertible 3x3 matrix", "determinant " + message_number(det));
     } else if (m.mapping != "rectified") {
         bad(path, "screen.mapping", "'rectified' or 'homography'", "'" + m.mapping + "'");
     }

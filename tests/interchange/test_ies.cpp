@@ -85,7 +85,7 @@ TEST_CASE("ies: bad files are named with line and field", "[interchange][ies][ba
     // allocated (it asked for 3.25 GB once), naming both counts and what is left.
     write_text(tmp("bomb.ies"), "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 1000000 1000000 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n");
     CHECK_THROWS_WITH(read_ies(tmp("bomb.ies")), Catch::Contains("file ends early") && Catch::Contains("1000000 x 1000000 values") &&
-                                                     Catch::Contains("13 numbers left"));
+                                                     Catch::Contains("80 bytes in the file"));
     // Multipliers that make no candela: negative, zero, 1e308 (overflow).
     for (const char* m : {"-1", "0", "1e308"}) {
         write_text(tmp("mult.ies"), std::string("IESNA:LM-63-2002\nTILT=NONE\n1 -1 ") + m + " 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n");

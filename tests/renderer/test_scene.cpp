@@ -8,6 +8,7 @@
 #include "nearfield/error.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
+#include "support/reader_corpus.h"
 
 using namespace nearfield;
 
@@ -82,10 +83,10 @@ TEST_CASE("gltf: bad scenes give a clear error", "[renderer][gltf][bad-data]") {
     };
     const float degenerate[9] = {0, 0, 0, 1, 0, 0, 1, 0, 0};
     write("degenerate.gltf", degenerate);
-    CHECK_THROWS_WITH(load_gltf(dir + "degenerate.gltf"), Catch::Contains("field 'mesh 'bad' primitive 0 triangle 0': degenerate triangle"));
+    CHECK_THROWS_WITH(load_gltf(dir + "degenerate.gltf"), Catch::Contains("field 'meshes[0] 'bad' primitive 0 triangle 0': degenerate triangle"));
     const float nan[9] = {0, 0, 0, 1, 0, 0, NAN, 1, 0};
     write("nan.gltf", nan);
-    CHECK_THROWS_WITH(load_gltf(dir + "nan.gltf"), Catch::Contains("mesh 'bad' primitive 0 vertex 2': vertex is not finite"));
+    CHECK_THROWS_WITH(load_gltf(dir + "nan.gltf"), Catch::Contains("meshes[0] 'bad' primitive 0 vertex 2': vertex is not finite"));
 }
 
 TEST_CASE("gltf: hostile accessors, views and materials are refused by name, never read past a buffer", "[renderer][gltf][bad-data][hard]") {
@@ -149,4 +150,10 @@ TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular pat
     CHECK(analyse_scene(big, 6.0).near_field);
     big.triangles = {{A + Vec3{0, 0, 20}, B + Vec3{0, 0, 20}, C + Vec3{0, 0, 20}, 0, 0}};
     CHECK_FALSE(analyse_scene(big, 6.0).near_field);
+}
+
+TEST_CASE("corpus: every corrupt glTF scene is refused by name", "[corpus]") {
+    // tests/data/corrupt/gltf/: counts and offsets near 2^64, MAT4 positions and indices,
+    // indices past the end, a buffer naming /dev/zero, truncated GLB (issue 15).
+    nearfield_test::check_reader_corpus("gltf", [](const std::string& p) { nearfield::load_gltf(p); });
 }

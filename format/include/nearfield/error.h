@@ -35,6 +35,10 @@ private:
     std::string m_file, m_field, m_expected, m_found;
 };
 
+/// A number as messages show it: the shortest decimal that reads back as the same double
+/// (0.0455, not 0.045499999999999999; 1e+308, not 309 digits; 2.5, not 2.500000).
+std::string message_number(double v);
+
 /// A caller passed a value outside a function's documented domain.
 class InvalidArgument : public Error {
 public:

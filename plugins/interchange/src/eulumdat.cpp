@@ -8,6 +8,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
+#include "nearfield/input_file.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
 
@@ -129,18 +130,22 @@ double EulumdatFile::value(double c_deg_in, double gamma) const {
 }
 
 EulumdatFile read_eulumdat(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open EULUMDAT file", path);
-    std::vector<std::string> lines;
-    for (std::string s; std::getline(in, s);) {
-        while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.pop_back();
-        lines.push_back(s);
-    }
-    std::size_t at = 0;
+    // EULUMDAT has at most 3600 x 1801 intensities of a line each: 64 MB holds any real
+    // file. Its lines are read in place, one at a time, from the file's text.
+    constexpr std::uint64_t kMaxBytes = 64u << 20;
+    const std::string buf = read_input_file(path, "EULUMDAT file", kMaxBytes);
+    std::size_t pos = 0, at = 0;  // the next byte; lines read so far
     auto text = [&](const char* field) {
-        if (at >= lines.size()) throw Error("file ends early", path, "line " + std::to_string(at + 1) + ": " + field, "a line", "end of file");
-        return lines[at++];
+        if (pos >= buf.size()) throw Error("file ends early", path, "line " + std::to_string(at + 1) + ": " + field, "a line", "end of file");
+        const std::size_t eol = std::min(buf.find('\n', pos), buf.size());
+        std::string s = buf.substr(pos, std::min<std::size_t>(eol - pos, 4096));
+        pos = std::min(eol + 1, buf.size());
+        ++at;
+        while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.pop_back();
+        return s;
     };
+    // Lines left, at most: every line takes at least its line break (the last may have none).
+    auto lines_left = [&] { return std::size_t(std::count(buf.begin() + std::ptrdiff_t(pos), buf.end(), '\n')) + 1; };
     auto number = [&](const char* field) {
         const std::string s = text(field);
         // EULUMDAT files from some tools use a decimal comma.
@@ -158,7 +163,7 @@ EulumdatFile read_eulumdat(const std::string& path) {
         const double v = number(field);
         if (v != std::floor(v) || v < lo || v > hi)
             throw Error("bad value", path, "line " + std::to_string(at) + ": " + field,
-                        "an integer " + std::to_string(int(lo)) + "…" + std::to_string(int(hi)), std::to_string(v));
+                        "an integer " + std::to_string(int(lo)) + "…" + std::to_string(int(hi)), message_number(v));
         return int(v);
     };
     EulumdatFile f;
@@ -209,9 +214,14 @@ EulumdatFile read_eulumdat(const std::string& path) {
             throw Error("bad value", path, "C angles", "C-planes from 90 to 270 degrees for symmetry 3", "too few angles from 90");
     }
     f.c_deg = std::vector<double>(f.c_deg.begin() + first, f.c_deg.begin() + first + stored);
-    for (int i = 0; i < stored * ng; ++i) {
+    const std::size_t values = std::size_t(stored) * std::size_t(ng);
+    if (values > lines_left())
+        throw Error("file ends early", path, "luminous intensity",
+                    std::to_string(stored) + " x " + std::to_string(ng) + " values, one per line", std::to_string(lines_left()) + " lines left");
+    f.cd_per_klm.reserve(values);
+    for (std::size_t i = 0; i < values; ++i) {
         const double v = number("luminous intensity");
-        if (v < 0) throw Error("negative intensity", path, "line " + std::to_string(at) + ": luminous intensity", ">= 0", std::to_string(v));
+        if (v < 0) throw Error("negative intensity", path, "line " + std::to_string(at) + ": luminous intensity", ">= 0", message_number(v));
         f.cd_per_klm.push_back(v * f.conversion_factor);
     }
     return f;

@@ -8,6 +8,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
+#include "nearfield/input_file.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
 
@@ -90,12 +91,69 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     return f;
 }
 
+namespace {
+
+// The numbers after an IES file's TILT line, read in place from the file's text: separated
+// by blanks, commas or line breaks, each a finite number, with its line for messages.
+class IesNumbers {
+public:
+    IesNumbers(const std::string& text, std::size_t pos, int line, const std::string& path)
+        : m_text(text), m_pos(pos), m_line(line), m_path(path) {}
+
+    // The next number; "file ends early" naming `field` when there is none.
+    std::pair<double, int> next(const char* field) {
+        if (!skip()) throw Error("file ends early", m_path, field, "more numbers", "end of file");
+        const std::size_t a = m_pos;
+        while (m_pos < m_text.size() && !separator(m_text[m_pos])) ++m_pos;
+        const std::string tok = m_text.substr(a, std::min<std::size_t>(m_pos - a, 64));
+        char* end = nullptr;
+        const double v = std::strtod(tok.c_str(), &end);
+        if (m_pos - a > 64 || end == tok.c_str() || *end != '\0' || !std::isfinite(v))
+            throw Error("not a number", m_path, "line " + std::to_string(m_line), "a finite number", "'" + tok + "'");
+        return {v, m_line};
+    }
+
+    // Whether anything but separators is left (and where it starts, for the message).
+    bool more() { return skip(); }
+    int line() const { return m_line; }
+
+    struct Mark {
+        std::size_t pos;
+        int line;
+    };
+    Mark mark() const { return {m_pos, m_line}; }
+    void rewind(Mark m) { m_pos = m.pos, m_line = m.line; }
+
+private:
+    static bool separator(char c) { return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\n'; }
+    bool skip() {
+        while (m_pos < m_text.size() && separator(m_text[m_pos])) {
+            if (m_text[m_pos] == '\n') ++m_line;
+            ++m_pos;
+        }
+        return m_pos < m_text.size();
+    }
+
+    const std::string& m_text;
+    std::size_t m_pos;
+    int m_line;
+    const std::string& m_path;
+};
+
+// LM-63 sets no limit on either; real tables are at most 181 x 361 angles, and these bound
+// what a hostile file can make the reader hold before it is rejected.
+constexpr std::uint64_t kMaxIesBytes = 64u << 20;
+constexpr std::size_t kMaxIesKeywords = 1000;
+
+}  // namespace
+
 IesFile read_ies(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open IES file", path);
+    // The file's text is the only thing held until the whole table has been checked; the
+    // arrays are allocated once, at their size, for a file that is known to be valid.
+    const std::string text = read_input_file(path, "IES file", kMaxIesBytes);
     IesFile f;
-    std::string line;
     int lineno = 0;
+    std::size_t pos = 0;
     bool tilt = false;
     auto trim = [](std::string s) {
         while (!s.empty() && (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
@@ -103,112 +161,113 @@ IesFile read_ies(const std::string& path) {
         while (a < s.size() && (s[a] == ' ' || s[a] == '\t')) ++a;
         return s.substr(a);
     };
-    while (std::getline(in, line)) {
+    while (pos < text.size()) {
+        const std::size_t eol = std::min(text.find('\n', pos), text.size());
+        const std::string line = trim(text.substr(pos, eol - pos));
+        pos = std::min(eol + 1, text.size());
         ++lineno;
-        line = trim(line);
         if (lineno == 1 && line.rfind("IESNA", 0) == 0) continue;  // format line (LM-63-1986 files have none)
         if (line.rfind("TILT=", 0) == 0) {
             if (line != "TILT=NONE")
-                throw Error("unsupported tilt data", path, "line " + std::to_string(lineno) + ": TILT", "TILT=NONE", line);
+                throw Error("unsupported tilt data", path, "line " + std::to_string(lineno) + ": TILT", "TILT=NONE",
+                            line.substr(0, 80));
             tilt = true;
             break;
         }
         if (!line.empty() && line[0] == '[') {
             const auto close = line.find(']');
             if (close == std::string::npos)
-                throw Error("keyword without closing bracket", path, "line " + std::to_string(lineno), "[KEYWORD] text", line);
+                throw Error("keyword without closing bracket", path, "line " + std::to_string(lineno), "[KEYWORD] text",
+                            line.substr(0, 80));
+            if (f.keywords.size() == kMaxIesKeywords)
+                throw Error("too many keyword lines", path, "line " + std::to_string(lineno),
+                            "at most " + std::to_string(kMaxIesKeywords), "more");
             f.keywords.push_back({line.substr(1, close - 1), trim(line.substr(close + 1))});
         }
     }
     if (!tilt) throw Error("no TILT= line: not an IES LM-63 file", path, "TILT", "a line TILT=NONE", "end of file");
-    // The rest is numbers separated by blanks, commas or line breaks.
-    std::vector<std::pair<double, int>> nums;  // value, line
-    while (std::getline(in, line)) {
-        ++lineno;
-        for (char& c : line)
-            if (c == ',') c = ' ';
-        std::istringstream ss(line);
-        std::string tok;
-        while (ss >> tok) {
-            char* end = nullptr;
-            const double v = std::strtod(tok.c_str(), &end);
-            if (end == tok.c_str() || *end != '\0' || !std::isfinite(v))
-                throw Error("not a number", path, "line " + std::to_string(lineno), "a finite number", "'" + tok + "'");
-            nums.push_back({v, lineno});
-        }
-    }
-    std::size_t at = 0;
-    auto next = [&](const char* field) {
-        if (at >= nums.size()) throw Error("file ends early", path, field, "more numbers", "end of file");
-        return nums[at++];
-    };
+    IesNumbers in(text, pos, lineno + 1, path);
     auto count = [&](const char* field) {
-        const auto [v, ln] = next(field);
+        const auto [v, ln] = in.next(field);
         if (!(v >= 1) || v != std::floor(v) || v > 1e6)
-            throw Error("bad count", path, "line " + std::to_string(ln) + ": " + field, "an integer >= 1", std::to_string(v));
+            throw Error("bad count", path, "line " + std::to_string(ln) + ": " + field, "an integer >= 1", message_number(v));
         return std::size_t(v);
     };
     f.lamps = int(count("number of lamps"));
-    f.lumens_per_lamp = next("lumens per lamp").first;
+    f.lumens_per_lamp = in.next("lumens per lamp").first;
     {
-        const auto [m, ml] = next("candela multiplier");
+        const auto [m, ml] = in.next("candela multiplier");
         // A multiplier makes candela of the values; 0, negative or overflowing ones do not.
         if (!(m > 0) || !(m <= 1e12))
             throw Error("bad candela multiplier", path, "line " + std::to_string(ml) + ": candela multiplier", "a value in (0, 1e12]",
-                        std::to_string(m));
+                        message_number(m));
         f.multiplier = m;
     }
     const std::size_t nv = count("number of vertical angles"), nh = count("number of horizontal angles");
-    // The declared table against the numbers the file holds, before anything is allocated
-    // for it (a 412 KB file declaring 10^6 x 10^6 angles asked for 3.25 GB): 13 fields of
-    // the header's lines remain (8 numbers), then nv + nh angles and nv·nh values (nv, nh
-    // ≤ 10^6: the product fits in 64 bits).
-    const std::size_t left = nums.size() - at, needed = nv * nh + nv + nh + 8;
-    if (needed > left)
+    // Each number takes at least two bytes (a digit and a separator): a table larger than
+    // the file's text can hold is refused before anything is read for it (a 412 KB file
+    // declaring 10^6 x 10^6 angles once asked for 3.25 GB). nv, nh ≤ 10^6: no overflow.
+    const std::size_t needed = nv * nh + nv + nh;
+    if (needed > text.size() / 2)
         throw Error("file ends early", path, "candela values",
-                    std::to_string(nv) + " x " + std::to_string(nh) + " values, their angles and the header (" + std::to_string(needed) +
-                        " numbers)",
-                    std::to_string(left) + " numbers left");
-    const auto [pt, ptl] = next("photometric type");
+                    std::to_string(nv) + " x " + std::to_string(nh) + " values and their angles (" + std::to_string(needed) +
+                        " numbers, at least " + std::to_string(2 * needed) + " bytes)",
+                    std::to_string(text.size()) + " bytes in the file");
+    const auto [pt, ptl] = in.next("photometric type");
     if (pt != 1 && pt != 2 && pt != 3)
         throw Error("bad photometric type", path, "line " + std::to_string(ptl) + ": photometric type", "1 (C), 2 (B) or 3 (A)",
-                    std::to_string(pt));
+                    message_number(pt));
     f.photometric_type = int(pt);
-    const auto [ut, utl] = next("units type");
+    const auto [ut, utl] = in.next("units type");
     if (ut != 1 && ut != 2)
-        throw Error("bad units type", path, "line " + std::to_string(utl) + ": units type", "1 (feet) or 2 (metres)", std::to_string(ut));
+        throw Error("bad units type", path, "line " + std::to_string(utl) + ": units type", "1 (feet) or 2 (metres)", message_number(ut));
     f.units_type = int(ut);
-    f.width = next("width").first;
-    f.length = next("length").first;
-    f.height = next("height").first;
-    f.ballast_factor = next("ballast factor").first;
-    next("future use");
-    f.input_watts = next("input watts").first;
-    auto angles = [&](std::size_t n, const char* field) {
-        std::vector<double> a;
-        for (std::size_t i = 0; i < n; ++i) {
-            const auto [v, ln] = next(field);
-            if (!a.empty() && !(v > a.back()))
-                throw Error("angles not ascending", path, "line " + std::to_string(ln) + ": " + field, "> " + std::to_string(a.back()),
-                            std::to_string(v));
-            a.push_back(v);
+    f.width = in.next("width").first;
+    f.length = in.next("length").first;
+    f.height = in.next("height").first;
+    f.ballast_factor = in.next("ballast factor").first;
+    in.next("future use");
+    f.input_watts = in.next("input watts").first;
+    // Two passes over the table: the first checks every number without storing any, the
+    // second (only for a valid table) stores them.
+    const IesNumbers::Mark table = in.mark();
+    for (int store = 0; store < 2; ++store) {
+        in.rewind(table);
+        if (store) {
+            f.vertical_deg.reserve(nv);
+            f.horizontal_deg.reserve(nh);
+            f.candela.reserve(nv * nh);
         }
-        return a;
-    };
-    f.vertical_deg = angles(nv, "vertical angles");
-    f.horizontal_deg = angles(nh, "horizontal angles");
-    f.candela.resize(nv * nh);
-    for (std::size_t i = 0; i < nv * nh; ++i) {
-        const auto [v, ln] = next("candela values");
-        if (v < 0) throw Error("negative candela", path, "line " + std::to_string(ln) + ": candela values", ">= 0", std::to_string(v));
-        f.candela[i] = v * f.multiplier;
-        if (!std::isfinite(f.candela[i]))
-            throw Error("candela value overflows with the multiplier", path, "line " + std::to_string(ln) + ": candela values",
-                        "a finite product", std::to_string(v) + " x " + std::to_string(f.multiplier));
+        auto angles = [&](std::size_t n, const char* field, std::vector<double>& out) {
+            double last = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                const auto [v, ln] = in.next(field);
+                if (i > 0 && !(v > last))
+                    throw Error("angles not ascending", path, "line " + std::to_string(ln) + ": " + field, "> " + message_number(last),
+                                message_number(v));
+                last = v;
+                if (store) out.push_back(v);
+            }
+        };
+        angles(nv, "vertical angles", f.vertical_deg);
+        angles(nh, "horizontal angles", f.horizontal_deg);
+        for (std::size_t i = 0; i < nv * nh; ++i) {
+            const auto [v, ln] = in.next("candela values");
+            if (v < 0) throw Error("negative candela", path, "line " + std::to_string(ln) + ": candela values", ">= 0", message_number(v));
+            const double cd = v * f.multiplier;
+            if (!std::isfinite(cd))
+                throw Error("candela value overflows with the multiplier", path, "line " + std::to_string(ln) + ": candela values",
+                            "a finite product", message_number(v) + " x " + message_number(f.multiplier));
+            if (store) f.candela.push_back(cd);
+        }
+        if (in.more()) {
+            std::size_t extra = 0;
+            const int ln = in.line();
+            while (in.more() && extra < 1000000) in.next("numbers after the candela values"), ++extra;
+            throw Error("numbers after the candela values", path, "line " + std::to_string(ln), "end of file",
+                        std::to_string(extra) + (in.more() ? " or more" : "") + " more");
+        }
     }
-    if (at != nums.size())
-        throw Error("numbers after the candela values", path, "line " + std::to_string(nums[at].second), "end of file",
-                    std::to_string(nums.size() - at) + " more");
     return f;
 }
 

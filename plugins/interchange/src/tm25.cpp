@@ -8,6 +8,7 @@
 
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
+#include "nearfield/input_file.h"
 #include "nearfield/rng.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
@@ -44,6 +45,8 @@ double Tm25RaySet::flux(std::size_t i) const {
 }
 
 Tm25RaySet read_tm25(const std::string& path) {
+    // Any size (ray files of 10^8 rays are real): the rays are counted against it below.
+    input_file_size(path, "TM-25 file", UINT64_MAX);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot open TM-25 file", path);
     std::vector<char> head(kFixedHeader + kFlags + kDescriptions);
@@ -118,7 +121,9 @@ Tm25RaySet read_tm25(const std::string& path) {
     // By division, not n_rays·items·4: a declared count near 2^62 wrapped that product
     // into a small number and passed the check (then the read ran past a 20-byte buffer).
     const std::uint64_t row = std::uint64_t(r.items) * 4;
-    if (r.n_rays == 0 || offset > size || r.n_rays > (size - offset) / row)
+    if (r.n_rays == 0)
+        throw Error("the file declares no rays", path, "4.7.1.6 number of rays", "at least 1", "0");
+    if (offset > size || r.n_rays > (size - offset) / row)
         throw Error("the ray data is shorter than the header says", path, "4.7.1.6 number of rays",
                     std::to_string(r.n_rays) + " rays of " + std::to_string(r.items) + " floats after byte " + std::to_string(offset),
                     std::to_string(size) + " bytes in the file");

@@ -11,9 +11,13 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 
 #include "nearfield/error.h"
 
@@ -42,19 +46,20 @@ public:
         if (index < 0 || index >= int(m.accessors.size()))
             throw Error("accessor index out of range", file, "accessors", "< " + std::to_string(m.accessors.size()), std::to_string(index));
         m_acc = &m.accessors[std::size_t(index)];
+        m_label = "accessors[" + std::to_string(index) + "]" + (m_acc->name.empty() ? "" : " '" + m_acc->name + "'");
         m_components = tinygltf::GetNumComponentsInType(std::uint32_t(m_acc->type));
         if (m_components != components)
-            throw Error("accessor has the wrong type", file, "accessor '" + m_acc->name + "'",
+            throw Error("accessor has the wrong type", file, m_label,
                         std::to_string(components) + " component" + (components == 1 ? " (SCALAR)" : "s (VEC3)"),
                         std::to_string(m_components) + " components");
         if (tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->componentType)) <= 0)
-            throw Error("unsupported accessor component type", file, "accessor '" + m_acc->name + "'", "float or integer",
+            throw Error("unsupported accessor component type", file, m_label, "float or integer",
                         std::to_string(m_acc->componentType));
         if (m_acc->sparse.isSparse && tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->sparse.indices.componentType)) <= 0)
-            throw Error("unsupported sparse index type", file, "accessor '" + m_acc->name + "'", "an unsigned integer type",
+            throw Error("unsupported sparse index type", file, m_label, "an unsigned integer type",
                         std::to_string(m_acc->sparse.indices.componentType));
         if (m_acc->sparse.isSparse && (m_acc->sparse.count < 0 || std::size_t(m_acc->sparse.count) > m_acc->count))
-            throw Error("sparse count out of range", file, "accessor '" + m_acc->name + "'", "0 … count = " + std::to_string(m_acc->count),
+            throw Error("sparse count out of range", file, m_label, "0 … count = " + std::to_string(m_acc->count),
                         std::to_string(m_acc->sparse.count));
         const int comp = tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->componentType));
         if (m_acc->bufferView >= 0) m_base = view(m_acc->bufferView, m_acc->byteOffset, comp * m_components, m_acc->count, m_stride);
@@ -110,10 +115,14 @@ private:
         stride = v.byteStride ? int(v.byteStride) : elem;
         const std::size_t size = b.data.size();
         auto past_end = [&](const std::string& what) {
-            return Error("accessor reads past the end of its buffer", m_file, "accessor '" + m_acc->name + "'",
+            return Error("accessor reads past the end of its buffer", m_file, m_label,
                          std::to_string(size) + " bytes", what);
         };
-        if (stride < elem || v.byteOffset > size || offset > size - v.byteOffset) throw past_end("offset " + std::to_string(offset));
+        if (stride < elem)
+            throw Error("buffer view stride shorter than an element", m_file, "bufferViews[" + std::to_string(bv) + "].byteStride",
+                        "at least " + std::to_string(elem) + " bytes", std::to_string(stride));
+        if (v.byteOffset > size || offset > size - v.byteOffset)
+            throw past_end("view offset " + std::to_string(v.byteOffset) + " + accessor offset " + std::to_string(offset));
         const std::size_t left = size - v.byteOffset - offset;
         if (count && (std::size_t(elem) > left || count - 1 > (left - std::size_t(elem)) / std::size_t(stride)))
             throw past_end(std::to_string(count) + " elements of " + std::to_string(elem) + " bytes, stride " + std::to_string(stride));
@@ -135,12 +144,13 @@ private:
             case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
             case TINYGLTF_COMPONENT_TYPE_BYTE: { std::int8_t v; std::memcpy(&v, p, 1); return m_acc->normalized ? std::max(v / 127.0, -1.0) : v; }
             case TINYGLTF_COMPONENT_TYPE_SHORT: { std::int16_t v; std::memcpy(&v, p, 2); return m_acc->normalized ? std::max(v / 32767.0, -1.0) : v; }
-            default: throw Error("unsupported accessor component type", m_file, "accessor '" + m_acc->name + "'", "float or integer", std::to_string(m_acc->componentType));
+            default: throw Error("unsupported accessor component type", m_file, m_label, "float or integer", std::to_string(m_acc->componentType));
         }
     }
     const tinygltf::Model& m_model;
     std::string m_file;
     const tinygltf::Accessor* m_acc = nullptr;
+    std::string m_label;  // "accessors[3] 'name'", for messages
     const unsigned char* m_base = nullptr;
     int m_stride = 0, m_components = 0;
     std::vector<std::pair<std::size_t, std::vector<double>>> m_sparse;
@@ -155,15 +165,68 @@ glm::dmat4 local_transform(const tinygltf::Node& n) {
     return t;
 }
 
+// The files a glTF scene may pull in (itself, its .bin buffers): regular files only (a FIFO
+// or /dev/stdin named by a buffer's uri would block, /dev/zero never end) and at most this
+// many bytes, checked on the file's size before anything is read or allocated.
+constexpr std::uint64_t kMaxGltfFileBytes = 1ull << 30;
+
+// Why a path cannot be read as one of a scene's files, or empty when it can.
+std::string gltf_file_problem(const std::string& path, std::uint64_t* size) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) return std::string("cannot open: ") + std::strerror(errno);
+    if (!S_ISREG(st.st_mode)) return "not a regular file (a device, FIFO or folder)";
+    if (std::uint64_t(st.st_size) > kMaxGltfFileBytes)
+        return "larger than " + std::to_string(kMaxGltfFileBytes) + " bytes (" + std::to_string(st.st_size) + ")";
+    if (size) *size = std::uint64_t(st.st_size);
+    return {};
+}
+
+// tinygltf's file-system callbacks, replaced: its defaults open a file to test that it exists
+// (blocking on a FIFO), expand paths with wordexp and read a file of any size.
+bool gltf_file_exists(const std::string& path, void*) { return gltf_file_problem(path, nullptr).empty(); }
+
+std::string gltf_expand_path(const std::string& path, void*) { return path; }
+
+bool gltf_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+    std::uint64_t size = 0;
+    const std::string problem = gltf_file_problem(path, &size);
+    if (!problem.empty()) {
+        if (err) *err += path + ": " + problem;
+        return false;
+    }
+    std::ifstream f(path, std::ios::binary);
+    out->assign(std::size_t(size), 0);
+    if (!f || (size && !f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size)))) {
+        if (err) *err += path + ": read failed";
+        return false;
+    }
+    return true;
+}
+
+bool gltf_no_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "the scene loader writes no files";
+    return false;
+}
+
 }  // namespace
 
 Scene load_gltf(const std::string& path, double unit_scale) {
+    if (const std::string problem = gltf_file_problem(path, nullptr); !problem.empty())
+        throw Error("cannot load glTF scene: " + problem, path, "file", "a regular file of at most " +
+                    std::to_string(kMaxGltfFileBytes) + " bytes");
     tinygltf::TinyGLTF loader;
+    loader.SetFsCallbacks({&gltf_file_exists, &gltf_expand_path, &gltf_read_file, &gltf_no_write, nullptr});
     tinygltf::Model model;
     std::string err, warn;
     const bool binary = path.size() > 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
     const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    if (!ok) throw Error("cannot load glTF scene: " + (err.empty() ? std::string("unknown error") : err), path);
+    if (!ok) {
+        // tinygltf ends each of its messages with a line break: one line, parts joined.
+        while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+        for (char& c : err)
+            if (c == '\n') c = ';';
+        throw Error("cannot load glTF scene: " + (err.empty() ? std::string("unknown error") : err), path);
+    }
     Scene scene;
     // Materials: glTF's default material is used when a primitive names none.
     Material def;
@@ -187,18 +250,26 @@ Scene load_gltf(const std::string& path, double unit_scale) {
         // No scenes at all: every node that is nobody's child.
         std::vector<bool> child(model.nodes.size(), false);
         for (const auto& n : model.nodes)
-            for (int c : n.children) child.at(std::size_t(c)) = true;
+            for (int c : n.children) {
+                if (c < 0 || c >= int(model.nodes.size()))
+                    throw Error("node index out of range", path, "nodes[].children", "< " + std::to_string(model.nodes.size()), std::to_string(c));
+                child[std::size_t(c)] = true;
+            }
         for (std::size_t i = 0; i < model.nodes.size(); ++i)
             if (!child[i]) roots.push_back(int(i));
     }
     std::vector<std::pair<int, glm::dmat4>> stack;
     for (int r : roots) stack.emplace_back(r, glm::dmat4(1.0));
-    int depth_guard = 0;
+    // glTF's nodes form a forest (glTF 2.0 §3.5.3: no cycles, one parent per node): a node
+    // reached twice is refused (a cycle once looped a million times, copying its mesh).
+    std::vector<char> visited(model.nodes.size(), 0);
     while (!stack.empty()) {
-        if (++depth_guard > 1000000) throw Error("node hierarchy too deep or cyclic", path, "nodes");
         const auto [ni, parent] = stack.back();
         stack.pop_back();
         if (ni < 0 || ni >= int(model.nodes.size())) throw Error("node index out of range", path, "nodes", "< " + std::to_string(model.nodes.size()), std::to_string(ni));
+        if (visited[std::size_t(ni)]++)
+            throw Error("the node hierarchy is not a tree", path, "nodes[" + std::to_string(ni) + "]",
+                        "each node reached once (no cycles, one parent)", "reached twice");
         const tinygltf::Node& node = model.nodes[std::size_t(ni)];
         const glm::dmat4 world = parent * local_transform(node);
         if (node.extras.Has("nearfield")) {
@@ -231,10 +302,14 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                 for (int c = 0; c < 4; ++c) scene.luminaire_to_world[std::size_t(r * 4 + c)] = w[c][r];
         }
         if (node.mesh >= 0) {
-            const tinygltf::Mesh& mesh = model.meshes.at(std::size_t(node.mesh));
+            if (node.mesh >= int(model.meshes.size()))
+                throw Error("mesh index out of range", path, "nodes[" + std::to_string(ni) + "].mesh",
+                            "< " + std::to_string(model.meshes.size()), std::to_string(node.mesh));
+            const tinygltf::Mesh& mesh = model.meshes[std::size_t(node.mesh)];
             for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
                 const tinygltf::Primitive& prim = mesh.primitives[pi];
-                const std::string where = "mesh '" + mesh.name + "' primitive " + std::to_string(pi);
+                const std::string where = "meshes[" + std::to_string(node.mesh) + "]" + (mesh.name.empty() ? "" : " '" + mesh.name + "'") +
+                                          " primitive " + std::to_string(pi);
                 if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1)
                     throw Error("only triangle primitives are supported", path, where, "mode 4 (TRIANGLES)", std::to_string(prim.mode));
                 auto pos_it = prim.attributes.find("POSITION");
@@ -248,7 +323,7 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                     v[i] = {w.x * unit_scale, w.y * unit_scale, w.z * unit_scale};
                     if (!std::isfinite(v[i].x) || !std::isfinite(v[i].y) || !std::isfinite(v[i].z))
                         throw Error("vertex is not finite", path, where + " vertex " + std::to_string(i), "finite coordinates",
-                                    std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]));
+                                    message_number(p[0]) + ", " + message_number(p[1]) + ", " + message_number(p[2]));
                 }
                 std::vector<std::uint32_t> idx;
                 if (prim.indices >= 0) {
@@ -259,7 +334,8 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                 }
                 const int surface = int(scene.surfaces.size());
                 if (prim.material >= int(model.materials.size()))
-                    throw Error("material index out of range", path, where + " material", "< " + std::to_string(model.materials.size()),
+                    throw Error("material index out of range", path, where + " material",
+                                std::to_string(model.materials.size()) + " materials in the file (indices from 0)",
                                 std::to_string(prim.material));
                 const int mat = prim.material >= 0 ? prim.material + 1 : 0;
                 scene.surfaces.push_back({node.name.empty() ? mesh.name : node.name, mat});

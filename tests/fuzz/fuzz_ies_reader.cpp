@@ -1,0 +1,13 @@
+// libFuzzer harness for the IES LM-63 reader (see fuzz_tm25_reader.cpp for the contract).
+#include "fuzz_file.h"
+#include "nearfield/error.h"
+#include "nearfield/interchange/ies.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string path = nearfield_fuzz::write_input(data, size, ".ies");
+    try {
+        (void)nearfield::read_ies(path);
+    } catch (const nearfield::Error&) {
+    }
+    return 0;
+}

@@ -16,6 +16,7 @@ option(NEARFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(NEARFIELD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(NEARFIELD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(NEARFIELD_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+option(NEARFIELD_TSAN "Build with ThreadSanitizer (scripts/test --tsan runs the [threads] tests)" OFF)
 
 include(cmake/NearfieldHelpers.cmake)
 
@@ -23,6 +24,11 @@ if(NEARFIELD_FUZZ)
     # Instrument every library for coverage; only the harness links libFuzzer's main.
     add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(NEARFIELD_TSAN)
+    add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=thread)
 endif()
 
 if(NEARFIELD_SANITIZE)

@@ -437,7 +437,8 @@ int cmd_import(const std::vector<std::string>& args) {
 }
 
 int cmd_export(const std::vector<std::string>& args) {
-    const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name"},
+    const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name",
+                           "--flux-tolerance"},
                     {"--clamp"});
     if (o.positional.size() != 1)
         throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --ldt OUT.ldt | --tm25 OUT.tm25ray", "no file");
@@ -447,10 +448,13 @@ int cmd_export(const std::vector<std::string>& args) {
         e.c_step_deg = o.number("--c-step", e.c_step_deg);
         e.gamma_step_deg = o.number("--gamma-step", e.gamma_step_deg);
         e.efficacy_lm_per_w = o.number("--efficacy", 0.0);
+        e.flux_tolerance = o.number("--flux-tolerance", e.flux_tolerance);
         e.luminaire = o.get("--name", o.positional[0]);
         const auto f = nearfield::export_eulumdat(lf, o.get("--ldt"), e);
-        std::printf("export: %s (EULUMDAT, %zu C-planes x %zu gamma angles in cd/klm of %.6g lm; optical axis = nadir)\n",
-                    o.get("--ldt").c_str(), f.c_deg.size(), f.gamma_deg.size(), f.lamp_flux_lm);
+        std::printf("export: %s (EULUMDAT, %zu C-planes x %zu gamma angles%s in cd/klm of %.6g lm, the table holding %.2f%% of it; "
+                    "optical axis = nadir)\n",
+                    o.get("--ldt").c_str(), f.c_deg.size(), f.gamma_deg.size(),
+                    e.c_step_deg > 0 && e.gamma_step_deg > 0 ? "" : ", steps chosen for the beam", f.lamp_flux_lm, 100 * f.flux_ratio);
         if (f.clamped_values)
             std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
                         "convert with --nonnegative for a table without clamping\n",
@@ -475,12 +479,15 @@ int cmd_export(const std::vector<std::string>& args) {
     opt.gamma_step_deg = o.number("--gamma-step", opt.gamma_step_deg);
     opt.gamma_max_deg = o.number("--gamma-max", opt.gamma_max_deg);
     opt.efficacy_lm_per_w = o.number("--efficacy", 0.0);
+    opt.flux_tolerance = o.number("--flux-tolerance", opt.flux_tolerance);
     opt.luminaire = o.get("--name", o.positional[0]);
     const std::string out = o.need("--ies");
     const nearfield::IesFile f = nearfield::export_ies(lf, out, opt);
     const double peak = *std::max_element(f.candela.begin(), f.candela.end());
-    std::printf("export: %s (IES LM-63-2002, type C, %zu vertical x %zu horizontal angles, peak %.6g cd; optical axis = nadir)\n",
-                out.c_str(), f.vertical_deg.size(), f.horizontal_deg.size(), peak);
+    std::printf("export: %s (IES LM-63-2002, type C, %zu vertical x %zu horizontal angles%s, peak %.6g cd, the table holding %.2f%% "
+                "of the file's flux; optical axis = nadir)\n",
+                out.c_str(), f.vertical_deg.size(), f.horizontal_deg.size(),
+                opt.c_step_deg > 0 && opt.gamma_step_deg > 0 ? "" : ", steps chosen for the beam", peak, 100 * f.flux_ratio);
     if (f.clamped_values)
         std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
                     "convert with --nonnegative for a table without clamping\n",

@@ -110,9 +110,15 @@ add_test(NAME "cli: luminance writes the camera's EXR and PNG"
 set_tests_properties("cli: luminance writes the camera's EXR and PNG" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "sample_luminance.exr and .*sample_luminance.png.*\n2\n")
 add_test(NAME "cli: export writes an IES LM-63 file"
-    COMMAND nearfield_cli export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/sample.ies --efficacy 683 --c-step 30 --gamma-step 10)
+    COMMAND nearfield_cli export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/sample.ies --efficacy 683 --c-step 2.5 --gamma-step 0.5)
 set_tests_properties("cli: export writes an IES LM-63 file" PROPERTIES FIXTURES_REQUIRED sample_nfl
-    PASS_REGULAR_EXPRESSION "IES LM-63-2002, type C, 10 vertical x 13 horizontal angles")
+    PASS_REGULAR_EXPRESSION "IES LM-63-2002, type C, 181 vertical x 145 horizontal angles, peak .* the table holding 100.0.% of the file's flux")
+# The sample's beam is narrow: 30 x 10 degrees misses it (issue 15: a grid too coarse for the
+# beam is refused, naming the flux it holds); left out, the steps are chosen.
+add_test(NAME "cli: export refuses an IES grid too coarse for the beam, and chooses one"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683 --c-step 30 --gamma-step 10; echo status $?; test ! -e ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies && $<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683")
+set_tests_properties("cli: export refuses an IES grid too coarse for the beam, and chooses one" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "grid 30 x 10 deg .C x gamma.': the IES grid is too coarse for this beam: expected a table within 0.5% of the light field's flux .*status 1.*steps chosen for the beam.*holding (99.[5-9]|100.[0-4]).%")
 add_test(NAME "cli: export refuses a radiometric file without an efficacy"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/no.ies; test $? -eq 1")
 set_tests_properties("cli: export refuses a radiometric file without an efficacy" PROPERTIES FIXTURES_REQUIRED sample_nfl
@@ -168,6 +174,15 @@ add_test(NAME "cli: export refuses a signed file as a TM-25 ray file"
 set_tests_properties("cli: export refuses a signed file as a TM-25 ray file" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "signed light field is not a ray file.*--nonnegative")
 add_test(NAME "cli: export writes an EULUMDAT file"
-    COMMAND nearfield_cli export ${sample} --ldt ${CMAKE_CURRENT_BINARY_DIR}/sample.ldt --efficacy 683 --c-step 30 --gamma-step 10)
+    COMMAND nearfield_cli export ${sample} --ldt ${CMAKE_CURRENT_BINARY_DIR}/sample.ldt --efficacy 683)
 set_tests_properties("cli: export writes an EULUMDAT file" PROPERTIES FIXTURES_REQUIRED sample_nfl
-    PASS_REGULAR_EXPRESSION "EULUMDAT, 12 C-planes x 19 gamma angles in cd/klm")
+    PASS_REGULAR_EXPRESSION "EULUMDAT, [0-9]+ C-planes x [0-9]+ gamma angles, steps chosen for the beam in cd/klm of .* holding (99.[5-9]|100.[0-4]).% of it")
+
+# ThreadSanitizer (scripts/test --tsan): every test tagged [threads], each of which runs the
+# library's parallel paths (conversion, the solver, quadrature, photon tracing, samplers,
+# concurrent writers) with several threads and checks a result.
+if(NEARFIELD_TSAN)
+    foreach(t test_sdk test_plugins test_renderer test_interchange)
+        catch_discover_tests(${t} EXTRA_ARGS -w NoTests TEST_SPEC "[threads]" TEST_PREFIX "tsan: " PROPERTIES LABELS tsan)
+    endforeach()
+endif()

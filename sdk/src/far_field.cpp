@@ -57,6 +57,100 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
     return t;
 }
 
+double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg, const std::vector<double>& values) {
+    const std::size_t nc = c_deg.size(), ng = g_deg.size();
+    if (nc == 0 || ng == 0 || values.size() != nc * ng)
+        throw InvalidArgument("intensity table", "values for every (C, gamma) of the grid",
+                              std::to_string(values.size()) + " values for " + std::to_string(nc) + " x " + std::to_string(ng));
+    const double rad = M_PI / 180;
+    // γ: on [a, b] the interpolant is I_a (1 − τ) + I_b τ, τ = (γ − a)/(b − a); its weights
+    // against sin γ dγ are ∫(1 − τ) sin γ dγ and ∫τ sin γ dγ, in closed form:
+    // ∫τ sin γ = (sin b − sin a)/(b − a) − cos b.
+    std::vector<double> wg(ng, 0.0);
+    for (std::size_t j = 0; j + 1 < ng; ++j) {
+        const double a = g_deg[j] * rad, b = g_deg[j + 1] * rad, h = b - a;
+        if (!(h > 0)) continue;
+        const double whole = std::cos(a) - std::cos(b);
+        const double upper = (std::sin(b) - std::sin(a)) / h - std::cos(b);
+        wg[j] += whole - upper;
+        wg[j + 1] += upper;
+    }
+    // C: linear between planes, each plane weighted by half its two neighbouring gaps; a
+    // table whose last plane is below 360° wraps to the first (EULUMDAT), one listing 360°
+    // closes the circle itself (IES). A single plane stands for the whole circle.
+    std::vector<double> wc(nc, 0.0);
+    if (nc == 1) wc[0] = 2 * M_PI;
+    for (std::size_t i = 0; i + 1 < nc; ++i) {
+        const double h = (c_deg[i + 1] - c_deg[i]) * rad;
+        wc[i] += 0.5 * h, wc[i + 1] += 0.5 * h;
+    }
+    if (nc > 1 && c_deg.back() < 360 - 1e-9) {
+        const double h = (c_deg.front() + 360 - c_deg.back()) * rad;
+        wc[nc - 1] += 0.5 * h, wc[0] += 0.5 * h;
+    }
+    double sum = 0;
+    for (std::size_t i = 0; i < nc; ++i)
+        for (std::size_t j = 0; j < ng; ++j) sum += wc[i] * wg[j] * values[i * ng + j];
+    return sum;
+}
+
+const std::vector<std::pair<double, double>>& far_field_step_ladder() {
+    static const std::vector<std::pair<double, double>> ladder = {
+        {15, 5}, {10, 2.5}, {5, 1}, {5, 0.5}, {2.5, 0.5}, {2.5, 0.25}, {1, 0.1}};
+    return ladder;
+}
+
+FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) {
+    auto bad_step = [](double s, double whole) { return !(s >= 0) || !(s <= whole); };
+    if (bad_step(q.c_step_deg, 360) || bad_step(q.gamma_step_deg, 180) || !(q.gamma_max_deg > 0) || !(q.gamma_max_deg <= 180))
+        throw InvalidArgument(q.format + " grid", "0 <= C step <= 360, 0 <= gamma step <= 180 (0: chosen), 0 < gamma max <= 180",
+                              message_number(q.c_step_deg) + ", " + message_number(q.gamma_step_deg) + ", " +
+                                  message_number(q.gamma_max_deg));
+    if (!(q.flux_tolerance > 0)) throw InvalidArgument("flux tolerance", "a fraction > 0", message_number(q.flux_tolerance));
+    const double flux = lf.flux(q.channel);
+    if (!(flux > 0)) throw InvalidArgument("light field", "a positive flux", message_number(flux));
+    auto angles = [](double step, double last, bool include_last) {
+        std::vector<double> v;
+        const long n = std::lround(std::floor(last / step + 1e-9));
+        for (long i = 0; i <= n; ++i) v.push_back(std::min(last, double(i) * step));
+        if (include_last && std::fabs(v.back() - last) > 1e-9) v.push_back(last);
+        if (!include_last && std::fabs(v.back() - last) <= 1e-9) v.pop_back();
+        return v;
+    };
+    auto make = [&](double cs, double gs) {
+        FarFieldGrid g;
+        g.c_step_deg = cs, g.gamma_step_deg = gs;
+        const std::vector<double> c = angles(cs, 360.0, q.close_circle), gamma = angles(gs, q.gamma_max_deg, true);
+        // (C, γ) of the file is the direction (sin γ cos C, −sin γ sin C, cos γ): azimuth −C.
+        std::vector<double> c_ours(c.size());
+        for (std::size_t i = 0; i < c.size(); ++i) c_ours[i] = -c[i];
+        g.table = intensity_table(lf, c_ours, gamma, q.channel);
+        g.table.c_deg = c;
+        g.flux_ratio = table_flux(c, gamma, g.table.values) / flux;
+        return g;
+    };
+    auto holds = [&](const FarFieldGrid& g) { return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance; };
+    auto percent = [](double r) { return message_number(std::round(1e4 * r) / 100) + "%"; };
+    if (q.c_step_deg > 0 && q.gamma_step_deg > 0) {
+        FarFieldGrid g = make(q.c_step_deg, q.gamma_step_deg);
+        if (!holds(g))
+            throw Error("the " + q.format + " grid is too coarse for this beam", {}, "grid " + message_number(q.c_step_deg) + " x " +
+                            message_number(q.gamma_step_deg) + " deg (C x gamma)",
+                        "a table within " + percent(q.flux_tolerance) + " of the light field's flux (leave the steps out to have them chosen)",
+                        percent(g.flux_ratio) + " of it");
+        return g;
+    }
+    FarFieldGrid g;
+    for (const auto& [cs, gs] : far_field_step_ladder()) {
+        g = make(q.c_step_deg > 0 ? q.c_step_deg : cs, q.gamma_step_deg > 0 ? q.gamma_step_deg : gs);
+        g.chosen = true;
+        if (holds(g)) return g;
+    }
+    throw Error("no " + q.format + " grid of the ladder holds this beam's flux", {}, "grid",
+                "a table within " + percent(q.flux_tolerance) + " of the light field's flux",
+                percent(g.flux_ratio) + " at " + message_number(g.c_step_deg) + " x " + message_number(g.gamma_step_deg) + " deg");
+}
+
 void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit) {
     write_text_file(path, [&](std::ostream& f) {
         f << "# far-field intensity in " << unit << "; gamma from the optical axis +z, C from +x towards +y\n";

@@ -48,6 +48,10 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
     opt.efficacy_lm_per_w = 683;
     opt.c_step_deg = 30;
     opt.gamma_step_deg = 2.5;
+    // 2.5 deg in gamma interpolates the edge of the file's cone of directions linearly: the
+    // table holds 98.7% of the flux, refused at the default 0.5%, accepted at 2%.
+    CHECK_THROWS_WITH(export_eulumdat(lf, tmp("disk.ldt"), opt), Catch::Contains("too coarse for this beam") && Catch::Contains("98.71%"));
+    opt.flux_tolerance = 0.02;
     const EulumdatFile w = export_eulumdat(lf, tmp("disk.ldt"), opt);
     const EulumdatFile r = read_eulumdat(tmp("disk.ldt"));
     REQUIRE(r.c_deg.size() == 12);
@@ -65,7 +69,9 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
             CHECK(r.at(c, g) == Approx(i0 * std::cos(r.gamma_deg[g] * M_PI / 180)).epsilon(0.02));
     // Backwards (γ > 90°) nothing.
     CHECK(r.at(0, 72) == 0.0);
-    CHECK_THROWS_AS(export_eulumdat(lf, tmp("bad.ldt"), EulumdatExportOptions{7, 5, 683, "x"}), InvalidArgument);
+    EulumdatExportOptions seven;  // 7 deg does not divide 360
+    seven.c_step_deg = 7, seven.gamma_step_deg = 5, seven.efficacy_lm_per_w = 683;
+    CHECK_THROWS_AS(export_eulumdat(lf, tmp("bad.ldt"), seven), InvalidArgument);
 }
 
 TEST_CASE("eulumdat: bad files are named with line and field", "[interchange][eulumdat][bad-data]") {

@@ -53,7 +53,7 @@ double ray_flux_in_cone(const Tm25RaySet& r, double deg) {
 
 // The far-field table's flux by trapezoids in γ and the C average (full circle, the last
 // C plane repeating the first), in the table's units × sr.
-double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg, const std::function<double(std::size_t, std::size_t)>& at,
+double trapezoid_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg, const std::function<double(std::size_t, std::size_t)>& at,
                   std::size_t planes) {
     double flux = 0;
     for (std::size_t v = 0; v + 1 < g_deg.size(); ++v) {
@@ -145,13 +145,16 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     CHECK(ray_sum == Approx(lf.flux()).epsilon(0.005));
     // IES and EULUMDAT: nothing clamped, and the table's flux is the file's (0.5%; the
     // table covers γ ≤ 90°, the rig's screen ±30°: all of the file's directions).
+    // The grids are chosen for the beam (far_field_grid); the old default EULUMDAT grid,
+    // 15 x 5 deg, missed it (-8% to +37% of the flux by reader) and is refused.
     IesExportOptions io;
     io.efficacy_lm_per_w = 683;
-    io.c_step_deg = 2.5;
-    io.gamma_step_deg = 0.25;
     const IesFile ies = export_ies(lf, dir_of("nonneg-headlight") + "/lamp.ies", io);
+    WARN("headlight IES grid chosen: " << ies.horizontal_deg.size() << " x " << ies.vertical_deg.size() << " angles, table flux ratio "
+                                       << ies.flux_ratio);
+    CHECK(ies.flux_ratio == Approx(1).epsilon(0.005));
     CHECK(ies.clamped_values == 0u);
-    const double ies_flux = table_flux(ies.horizontal_deg, ies.vertical_deg, [&](std::size_t h, std::size_t v) { return ies.at(h, v); },
+    const double ies_flux = trapezoid_flux(ies.horizontal_deg, ies.vertical_deg, [&](std::size_t h, std::size_t v) { return ies.at(h, v); },
                                        ies.horizontal_deg.size() - 1);
     WARN("headlight IES flux " << ies_flux / 683 << " W against the file's " << lf.flux() << " W");
     CHECK(ies_flux / 683 == Approx(lf.flux()).epsilon(0.005));
@@ -160,12 +163,14 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     CHECK(signed_ies.clamped_flux_fraction > 0.0);
     EulumdatExportOptions eo;
     eo.efficacy_lm_per_w = 683;
-    eo.c_step_deg = 2.5;
-    eo.gamma_step_deg = 0.25;
+    eo.c_step_deg = 15;
+    eo.gamma_step_deg = 5;
+    CHECK_THROWS_WITH(export_eulumdat(lf, dir_of("nonneg-headlight") + "/coarse.ldt", eo), Catch::Contains("too coarse for this beam"));
+    eo.c_step_deg = eo.gamma_step_deg = 0;
     const EulumdatFile ldt = export_eulumdat(lf, dir_of("nonneg-headlight") + "/lamp.ldt", eo);
     CHECK(ldt.clamped_values == 0u);
     const std::size_t ng = ldt.gamma_deg.size();
-    const double ldt_flux = table_flux(ldt.c_deg, ldt.gamma_deg, [&](std::size_t h, std::size_t v) { return ldt.cd_per_klm[h * ng + v]; },
+    const double ldt_flux = trapezoid_flux(ldt.c_deg, ldt.gamma_deg, [&](std::size_t h, std::size_t v) { return ldt.cd_per_klm[h * ng + v]; },
                                        ldt.c_deg.size()) * ldt.lamp_flux_lm / 1000;
     WARN("headlight LDT flux " << ldt_flux << " lm against " << ldt.lamp_flux_lm << " lm");
     CHECK(ldt_flux == Approx(ldt.lamp_flux_lm).epsilon(0.005));

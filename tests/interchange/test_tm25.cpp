@@ -109,7 +109,7 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
     CHECK(read_tm25(kLed).warnings.empty());
 }
 
-TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25]") {
+TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25][threads]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "tm25-disk");
     const std::uint64_t n = 50'000;
     // The exact dual is signed: refused by name, written only when asked for.

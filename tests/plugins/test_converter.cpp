@@ -65,7 +65,7 @@ void write_float_image(const std::string& path, int w, int h, float value, int n
 
 }  // namespace
 
-TEST_CASE("converter: a point source converts, round trip to round-off, flux accounted", "[converter]") {
+TEST_CASE("converter: a point source converts, round trip to round-off, flux accounted", "[converter][threads]") {
     const std::string dir = tiny_acquisition("ok");
     const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
     CHECK(r.roundtrip_residual < 1e-12);

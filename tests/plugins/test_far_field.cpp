@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nearfield/bspline.h"
 #include "nearfield/converter.h"
@@ -86,7 +88,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     CHECK(std::fabs(img.values[0]) < 0.05);                          // corner: the line meets z = 0 at 15 cm, outside the disk
 }
 
-TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field]") {
+TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field][threads]") {
     const LightField ld = converted(*make_disk(0.05, 1.0), "table-disk");
     const std::vector<double> c = {0, 45, 90, 180, 270}, g = {0, 5, 10, 15};
     const IntensityTable t = intensity_table(ld, c, g);
@@ -185,4 +187,59 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
     const double close = s_projection_aliasing(2, 21.0);
     WARN("S-projection aliasing of a point 5 cm behind S, per axis, p=2: " << 100 * close << "%");
     CHECK(close < 0.003);
+}
+
+TEST_CASE("far field: a table's flux is the exact integral of its interpolant, on any grid", "[far_field]") {
+    // Closed forms the interpolant reproduces exactly: a constant over the sphere (4 pi), over
+    // the lower hemisphere (2 pi), and I = gamma in radians (linear, so interpolated without
+    // error): 2 pi * integral of gamma sin gamma over [0, pi] = 2 pi^2.
+    for (const auto& [cs, gs] : std::vector<std::pair<double, double>>{{15, 5}, {7, 3}, {90, 45}, {2.5, 0.25}}) {
+        std::vector<double> c, g, h;
+        for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
+        for (double a = 0; a <= 180 + 1e-9; a += gs) g.push_back(std::min(a, 180.0));
+        if (g.back() < 180) g.push_back(180);
+        for (double a : g)
+            if (a <= 90) h.push_back(a);
+        INFO("steps " << cs << " x " << gs);
+        CHECK(nearfield::table_flux(c, g, std::vector<double>(c.size() * g.size(), 1.0)) == Approx(4 * M_PI).epsilon(1e-12));
+        CHECK(nearfield::table_flux(c, h, std::vector<double>(c.size() * h.size(), 1.0)) ==
+              Approx(2 * M_PI * (1 - std::cos(h.back() * M_PI / 180))).epsilon(1e-12));
+        std::vector<double> lin;
+        for (std::size_t i = 0; i < c.size(); ++i)
+            for (double a : g) lin.push_back(a * M_PI / 180);
+        CHECK(nearfield::table_flux(c, g, lin) == Approx(2 * M_PI * M_PI).epsilon(1e-12));
+        // A table closing the circle at 360 (IES) weighs the same as one that wraps (EULUMDAT).
+        std::vector<double> closed = c;
+        closed.push_back(360);
+        CHECK(nearfield::table_flux(closed, g, std::vector<double>(closed.size() * g.size(), 1.0)) == Approx(4 * M_PI).epsilon(1e-12));
+    }
+}
+
+TEST_CASE("far field: the export grid is chosen for the beam, a coarse one refused by the flux it holds", "[far_field]") {
+    // The disk's file covers a cone of directions with a sharp edge: coarse steps in gamma
+    // interpolate the edge and miss flux. The chosen grid is the first rung of the ladder
+    // within the tolerance, and every coarser rung is outside it.
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "grid-disk");
+    nearfield::FarFieldGridRequest q;
+    q.format = "EULUMDAT";
+    const nearfield::FarFieldGrid g = nearfield::far_field_grid(lf, q);
+    CHECK(g.chosen);
+    CHECK(std::fabs(g.flux_ratio - 1) <= 0.005);
+    const auto& ladder = nearfield::far_field_step_ladder();
+    bool before = true;
+    for (const auto& [cs, gs] : ladder) {
+        if (cs == g.c_step_deg && gs == g.gamma_step_deg) {
+            before = false;
+            continue;
+        }
+        if (!before) break;
+        nearfield::FarFieldGridRequest r = q;
+        r.c_step_deg = cs, r.gamma_step_deg = gs;
+        INFO("coarser rung " << cs << " x " << gs);
+        CHECK_THROWS_WITH(nearfield::far_field_grid(lf, r), Catch::Contains("too coarse for this beam"));
+    }
+    CHECK_FALSE(before);  // the chosen steps are a rung of the ladder
+    nearfield::FarFieldGridRequest bad = q;
+    bad.c_step_deg = -1;
+    CHECK_THROWS_AS(nearfield::far_field_grid(lf, bad), nearfield::InvalidArgument);
 }

@@ -214,7 +214,7 @@ TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expec
     CHECK(negative > 0);  // read noise in the dark: kept, never clamped
 }
 
-TEST_CASE("rig: the same seed and thread count give the same acquisition, bit for bit", "[simulator][rig][hard]") {
+TEST_CASE("rig: the same seed and thread count give the same acquisition, bit for bit", "[simulator][rig][hard][threads]") {
     // Per-thread image sums see their chunks by a fixed stride, in order (float addition is
     // not associative: with chunks handed out first come, first served the last bits of the
     // images, and so the coefficients, changed between runs).

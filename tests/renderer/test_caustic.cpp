@@ -89,7 +89,7 @@ TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[re
     CHECK(strip(r3) < 0.8 * caustic);
 }
 
-TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view]") {
+TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view][threads]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "view-disk");
     const Scene wall = wall_scene(1.2);
     const auto rec = trace_photons(lf, wall, analyse_scene(wall, 100.0), 4'000'000, 1);
@@ -156,7 +156,7 @@ TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[
     CHECK(s0.emitted == 0);
 }
 
-TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in the same order", "[renderer][hard]") {
+TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in the same order", "[renderer][hard][threads]") {
     // Chunks run on whichever thread is free; each chunk's photons go to its own list, joined
     // in chunk order, so scheduling cannot change the map (a first version collected them per
     // thread: the Cornell room's photon count changed between runs, 3249845 vs 3249851).

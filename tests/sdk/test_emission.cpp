@@ -250,7 +250,7 @@ TEST_CASE("emission: the positive sampler's counts are the same from many thread
     CHECK(one.second == four.second);
 }
 
-TEST_CASE("parallel: a thread count beyond the limit is refused by name, and every chunk runs", "[parallel][hard]") {
+TEST_CASE("parallel: a thread count beyond the limit is refused by name, and every chunk runs", "[parallel][hard][threads]") {
     CHECK_THROWS_WITH(thread_count(40000), Catch::Contains("threads") && Catch::Contains("1024") && Catch::Contains("40000"));
     CHECK_THROWS_AS(thread_count(-1), InvalidArgument);
     CHECK(thread_count(kMaxThreads) == kMaxThreads);

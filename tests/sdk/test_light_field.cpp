@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "nearfield/dual.h"
@@ -211,7 +212,7 @@ TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative
     CHECK(lf.flux() == Approx(sum * 0.05 * 0.05 * 0.03 * 0.03).epsilon(1e-12));
 }
 
-TEST_CASE("light field: exact wall quadrature equals brute-force integration of radiance", "[light_field][quadrature]") {
+TEST_CASE("light field: exact wall quadrature equals brute-force integration of radiance", "[light_field][quadrature][threads]") {
     // E(X) = ∫_S L̃(Q→X) cos θ_S cos θ_X / |X−Q|² dA_Q, integrated here with a fine midpoint
     // rule over S; the separable overlap formula must agree to the midpoint rule's error.
     const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
@@ -427,4 +428,30 @@ TEST_CASE("light field: the luminous area on S is where the light is, not the ba
     CHECK(faint.support_on_s(0.0)[2] == Approx(u.centre(6) + 1.5 * 0.05));
     CHECK(faint.support_on_s(0.02)[2] == Approx(u.centre(5) + 1.5 * 0.05));
     CHECK_THROWS_AS(lf.support_on_s(1.0), InvalidArgument);
+}
+
+TEST_CASE("light field: radiance from 4 threads at once equals the one-thread values", "[light_field][threads]") {
+    // Evaluation is const and shares no scratch state: renderers call it from every worker.
+    // Under scripts/test --tsan this is also the race check of the evaluation paths.
+    const LightField lf = make_field(2, 2, {7, 6, 11, 9}, [](int m, int n, int k, int l) {
+        return std::sin(0.9 * m + 0.3 * n) + 0.5 * std::cos(0.4 * k - 0.7 * l) - 0.2;
+    });
+    std::vector<Ray> rays;
+    Rng rng(5);
+    for (int i = 0; i < 4000; ++i)
+        rays.push_back(PlanarRig(0.3, 1.05).ray(0.4 * (rng.uniform() - 0.5), 0.36 * (rng.uniform() - 0.5),
+                                                0.4 * (rng.uniform() - 0.5), 0.34 * (rng.uniform() - 0.5)));
+    std::vector<double> serial(rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i) serial[i] = lf.radiance(rays[i]);
+    std::vector<std::vector<double>> got(4, std::vector<double>(rays.size()));
+    std::vector<std::thread> workers;
+    for (int w = 0; w < 4; ++w)
+        workers.emplace_back([&, w] {
+            // Half the workers use the one-ray call, half the batched one.
+            if (w % 2) lf.radiance(rays.data(), rays.size(), got[std::size_t(w)].data());
+            else
+                for (std::size_t i = 0; i < rays.size(); ++i) got[std::size_t(w)][i] = lf.radiance(rays[i]);
+        });
+    for (auto& t : workers) t.join();
+    for (int w = 0; w < 4; ++w) CHECK(got[std::size_t(w)] == serial);
 }

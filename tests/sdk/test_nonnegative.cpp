@@ -209,7 +209,7 @@ TEST_CASE("refinement: the refined basis holds the same function, and restrictio
     }
 }
 
-TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the exact flux, the measurements approached", "[nonnegative][hard]") {
+TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the exact flux, the measurements approached", "[nonnegative][hard][threads]") {
     // A box 1.3 spacings wide in u (the disk's slanted sheet is 1.6 wide): its exact dual
     // rings, a third of the coefficients negative. RL on the once-refined basis: every
     // coefficient ≥ 0, the exact projection's flux (one final factor), and the measurement

@@ -15,24 +15,27 @@
 namespace nearfield {
 
 EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, const EulumdatExportOptions& opt) {
-    const double mc = 360.0 / opt.c_step_deg, ng = 180.0 / opt.gamma_step_deg;
-    if (!(opt.c_step_deg > 0) || std::fabs(mc - std::round(mc)) > 1e-9 || !(opt.gamma_step_deg > 0) ||
-        std::fabs(ng - std::round(ng)) > 1e-9)
-        throw InvalidArgument("EULUMDAT grid", "steps dividing 360° (C) and 180° (γ)",
-                              std::to_string(opt.c_step_deg) + ", " + std::to_string(opt.gamma_step_deg));
+    auto divides = [](double step, double whole) { return step == 0 || (step > 0 && std::fabs(whole / step - std::round(whole / step)) <= 1e-9); };
+    if (!divides(opt.c_step_deg, 360) || !divides(opt.gamma_step_deg, 180))
+        throw InvalidArgument("EULUMDAT grid", "steps dividing 360° (C) and 180° (γ), or 0 to have them chosen",
+                              message_number(opt.c_step_deg) + ", " + message_number(opt.gamma_step_deg));
     const bool photometric = lf.header().units == Units::Photometric;
     if (!photometric && !(opt.efficacy_lm_per_w > 0))
         throw InvalidArgument("efficacy", "lm/W > 0 for a radiometric light field (EULUMDAT holds cd/klm)", "none given");
     const double to_lm = photometric ? 1.0 : opt.efficacy_lm_per_w;
     EulumdatFile f;
-    for (long i = 0; i < std::lround(mc); ++i) f.c_deg.push_back(double(i) * opt.c_step_deg);
-    for (long i = 0; i <= std::lround(ng); ++i) f.gamma_deg.push_back(double(i) * opt.gamma_step_deg);
     f.lamp_flux_lm = lf.flux() * to_lm;
-    if (!(f.lamp_flux_lm > 0)) throw InvalidArgument("light field", "a positive flux", std::to_string(f.lamp_flux_lm));
-    // The same frame as the IES export: EULUMDAT (C, γ) is (sin γ cos C, −sin γ sin C, cos γ).
-    std::vector<double> c_ours(f.c_deg.size());
-    for (std::size_t i = 0; i < c_ours.size(); ++i) c_ours[i] = -f.c_deg[i];
-    const IntensityTable t = intensity_table(lf, c_ours, f.gamma_deg);
+    if (!(f.lamp_flux_lm > 0)) throw InvalidArgument("light field", "a positive flux", message_number(f.lamp_flux_lm));
+    FarFieldGridRequest q;
+    q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg, q.gamma_max_deg = 180;
+    q.close_circle = false;
+    q.flux_tolerance = opt.flux_tolerance;
+    q.format = "EULUMDAT";
+    const FarFieldGrid grid = far_field_grid(lf, q);
+    const IntensityTable& t = grid.table;
+    f.c_deg = t.c_deg;
+    f.gamma_deg = t.gamma_deg;
+    f.flux_ratio = grid.flux_ratio;
     f.cd_per_klm.resize(t.values.size());
     const ClampCost clamp = negative_intensity(t);  // EULUMDAT holds no negative intensity either
     f.clamped_values = clamp.values;
@@ -61,9 +64,9 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
         num(f.type);
         num(f.symmetry);
         num(double(f.c_deg.size()));
-        num(opt.c_step_deg);
+        num(grid.c_step_deg);
         num(double(f.gamma_deg.size()));
-        num(opt.gamma_step_deg);
+        num(grid.gamma_step_deg);
         line(f.report);
         line(f.luminaire);
         line(f.luminaire_number);

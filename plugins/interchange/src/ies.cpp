@@ -14,34 +14,22 @@
 
 namespace nearfield {
 
-namespace {
-
-std::vector<double> steps(double step, double last, bool inclusive_last) {
-    std::vector<double> v;
-    const long n = std::lround(std::floor(last / step + 1e-9));
-    for (long i = 0; i <= n; ++i) v.push_back(std::min(last, double(i) * step));
-    if (inclusive_last && std::fabs(v.back() - last) > 1e-9) v.push_back(last);
-    return v;
-}
-
-}  // namespace
-
 IesFile export_ies(const LightField& lf, const std::string& path, const IesExportOptions& opt) {
-    if (!(opt.c_step_deg > 0) || !(opt.c_step_deg <= 360) || !(opt.gamma_step_deg > 0) || !(opt.gamma_max_deg > 0) ||
-        !(opt.gamma_max_deg <= 180))
-        throw InvalidArgument("IES grid", "0 < C step <= 360, gamma step > 0, 0 < gamma max <= 180", "invalid");
     const bool photometric = lf.header().units == Units::Photometric;
     if (!photometric && !(opt.efficacy_lm_per_w > 0))
         throw InvalidArgument("efficacy", "lm/W > 0 for a radiometric light field (IES files hold candela)", "none given");
     const double to_cd = photometric ? 1.0 : opt.efficacy_lm_per_w;
+    FarFieldGridRequest q;
+    q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg, q.gamma_max_deg = opt.gamma_max_deg;
+    q.close_circle = true;
+    q.flux_tolerance = opt.flux_tolerance;
+    q.format = "IES";
+    const FarFieldGrid grid = far_field_grid(lf, q);
+    const IntensityTable& t = grid.table;
     IesFile f;
-    f.vertical_deg = steps(opt.gamma_step_deg, opt.gamma_max_deg, true);
-    f.horizontal_deg = steps(opt.c_step_deg, 360.0, true);
-    // IES (C, γ) is the direction (sin γ cos C, −sin γ sin C, cos γ) of the luminaire frame:
-    // intensity_table's azimuth −C.
-    std::vector<double> c_ours(f.horizontal_deg.size());
-    for (std::size_t i = 0; i < c_ours.size(); ++i) c_ours[i] = -f.horizontal_deg[i];
-    const IntensityTable t = intensity_table(lf, c_ours, f.vertical_deg);
+    f.vertical_deg = t.gamma_deg;
+    f.horizontal_deg = t.c_deg;
+    f.flux_ratio = grid.flux_ratio;
     f.candela.resize(t.values.size());
     // Candela cannot be negative; a signed light field rings below 0 outside its beam.
     const ClampCost clamp = negative_intensity(t);

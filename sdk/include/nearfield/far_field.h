@@ -6,6 +6,7 @@
 /// instead of assumed).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nearfield/light_field.h"
@@ -37,6 +38,46 @@ ClampCost negative_intensity(const IntensityTable& t);
 /// Throws InvalidArgument for an empty grid or angles that are not finite.
 IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
                                int channel = 0);
+/// The flux of a (C, γ) table as a reader of IES or EULUMDAT files sees it: values
+/// interpolated linearly in C around the full circle (a last plane below 360° wraps to the
+/// first) and linearly in γ, 0 outside the γ range, integrated exactly over solid angle.
+/// `c_deg` ascending in [0, 360], `gamma_deg` ascending in [0, 180]; values[ic·nγ + iγ].
+double table_flux(const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
+                  const std::vector<double>& values);
+
+/// How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
+/// (from +x towards −y); γ from the optical axis +z, taken as nadir.
+struct FarFieldGridRequest {
+    double c_step_deg = 0;      ///< 0: choose from the ladder (far_field_grid)
+    double gamma_step_deg = 0;  ///< 0: choose from the ladder
+    double gamma_max_deg = 180;
+    bool close_circle = false;  ///< list C = 360° too (IES); EULUMDAT stops one step before
+    /// The table's flux (the interpolated table_flux of the signed values) must be within
+    /// this fraction of the light field's: a grid too coarse for a narrow beam misses it or
+    /// counts it too often (the default 15° x 5° EULUMDAT grid held −8% to +37% of the
+    /// headlight's flux, depending on the reader).
+    double flux_tolerance = 0.005;
+    int channel = 0;
+    std::string format = "far-field";  ///< for messages: "IES", "EULUMDAT"
+};
+
+/// The grid and its table. `table.c_deg` holds C as the request counts it.
+struct FarFieldGrid {
+    double c_step_deg = 0, gamma_step_deg = 0;
+    IntensityTable table;
+    double flux_ratio = 0;  ///< table_flux / the light field's flux
+    bool chosen = false;    ///< the steps came from the ladder
+};
+
+/// Steps the export tries, coarsest first, when none are given: each divides 360° and 180°.
+const std::vector<std::pair<double, double>>& far_field_step_ladder();
+
+/// The table a far-field export writes. With both steps given: that grid, refused (Error
+/// naming the flux it holds and the tolerance) when it misses the flux. With a step left 0:
+/// the first rung of the ladder (the given step kept) that holds the flux; Error when even
+/// the finest does not. Throws InvalidArgument for steps or γ max out of range.
+FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& request);
+
 /// Write a table as CSV (first row "gamma_deg\C_deg" then the C angles; one row per γ),
 /// atomically (temporary file, then rename). Throws Error.
 void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit);

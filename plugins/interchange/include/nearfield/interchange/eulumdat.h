@@ -21,6 +21,7 @@ struct EulumdatFile {
     /// and the flux they held relative to the positive values' (far_field.h, ClampCost).
     std::size_t clamped_values = 0;
     double clamped_flux_fraction = 0;
+    double flux_ratio = 0;  ///< export only: the table's flux / the light field's (FarFieldGrid)
     double length_mm = 0, width_mm = 0, height_mm = 0;  ///< luminaire
     double lum_length_mm = 0, lum_width_mm = 0;         ///< luminous area
     double downward_flux_percent = 100, lor_percent = 100, conversion_factor = 1, tilt_deg = 0;
@@ -34,8 +35,11 @@ struct EulumdatFile {
 };
 
 struct EulumdatExportOptions {
-    double c_step_deg = 15;     ///< Mc = 360 / step C-planes (0 … 360 − step)
-    double gamma_step_deg = 5;  ///< Ng = 180 / step + 1 angles (0 … 180)
+    /// Mc = 360 / step C-planes (0 … 360 − step); 0: chosen for the beam (far_field.h,
+    /// far_field_grid). A given step must divide 360.
+    double c_step_deg = 0;
+    double gamma_step_deg = 0;  ///< Ng = 180 / step + 1 angles (0 … 180); 0: chosen
+    double flux_tolerance = 0.005;  ///< as IesExportOptions
     double efficacy_lm_per_w = 0;  ///< for radiometric files, as IesExportOptions
     std::string luminaire = "near-field light source";
 };

@@ -30,13 +30,18 @@ struct IesFile {
     /// and the flux they held relative to the positive values' (far_field.h, ClampCost).
     std::size_t clamped_values = 0;
     double clamped_flux_fraction = 0;
+    double flux_ratio = 0;  ///< export only: the table's flux / the light field's (FarFieldGrid)
     double at(std::size_t ih, std::size_t iv) const { return candela[ih * vertical_deg.size() + iv]; }
 };
 
 struct IesExportOptions {
-    double c_step_deg = 5;      ///< horizontal angles 0, step, …, < 360 (and 360 closing the circle)
-    double gamma_step_deg = 1;  ///< vertical angles 0, step, …, gamma_max
+    /// Horizontal angles 0, step, …, 360 (closing the circle); 0: chosen for the beam
+    /// (far_field.h, far_field_grid: the coarsest rung of its ladder that holds the flux).
+    double c_step_deg = 0;
+    double gamma_step_deg = 0;  ///< vertical angles 0, step, …, gamma_max; 0: chosen
     double gamma_max_deg = 90;
+    /// The table must hold the light field's flux within this fraction (FarFieldGridRequest).
+    double flux_tolerance = 0.005;
     /// For radiometric files: lm per W to turn W/sr into cd (0: refuse, the file has no
     /// photometric meaning without it). Photometric files ignore it.
     double efficacy_lm_per_w = 0;

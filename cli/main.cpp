@@ -67,7 +67,7 @@ int cmd_info(const std::vector<std::string>& args) {
     if (file.empty()) throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", "no file");
     nearfield::NflHeader h = nearfield::read_nfl_header(file);
     // Files written before the sign attributes existed: the figures from the data itself.
-    if (std::isnan(h.min_coefficient) || std::isnan(h.abs_flux_ratio)) h = nearfield::read_nfl(file).header;
+    if (std::isnan(h.min_coefficient) || std::isnan(h.abs_flux_ratio)) h = nearfield::verify_nfl(file);
     nlohmann::json j;
     j["file"] = file;
     j["format_version"] = h.version;
@@ -137,9 +137,10 @@ int cmd_info(const std::vector<std::string>& args) {
 int cmd_check(const std::vector<std::string>& args) {
     if (args.size() != 1) throw nearfield::InvalidArgument("check", "exactly one FILE.nfl", std::to_string(args.size()) + " arguments");
     try {
-        const nearfield::NflFile f = nearfield::read_nfl(args[0]);
+        // In bands of rows: memory stays bounded whatever the file declares.
+        const nearfield::NflHeader h = nearfield::verify_nfl(args[0]);
         std::printf("ok: %s (%lld coefficients, %s)\n", args[0].c_str(),
-                    (long long)f.coefficients.data.size(), f.header.checksum.c_str());
+                    (long long)(h.mosaic_width() * h.mosaic_height() * std::int64_t(h.channels.size())), h.checksum.c_str());
         return 0;
     } catch (const nearfield::Error& e) {
         std::printf("invalid: %s\n", e.what());

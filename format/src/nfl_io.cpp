@@ -461,10 +461,10 @@ std::string format_checksum(std::uint32_t crc) {
     return s;
 }
 
-// CRC-32C of the stored samples (float32 bits, or half bits) in mosaic order.
-std::uint32_t stored_checksum(const float* v, std::size_t n, SampleType type) {
-    if (type == SampleType::Float32) return crc32c(0, v, n * sizeof(float));
-    std::uint32_t crc = 0;
+// CRC-32C of the stored samples (float32 bits, or half bits) in mosaic order, continued
+// from `crc` (so a file read in bands of rows gives the checksum of the whole).
+std::uint32_t stored_checksum(std::uint32_t crc, const float* v, std::size_t n, SampleType type) {
+    if (type == SampleType::Float32) return crc32c(crc, v, n * sizeof(float));
     std::vector<std::uint16_t> buf(std::min<std::size_t>(n, 1 << 16));
     for (std::size_t i = 0; i < n; i += buf.size()) {
         const std::size_t m = std::min(buf.size(), n - i);
@@ -474,12 +474,51 @@ std::uint32_t stored_checksum(const float* v, std::size_t n, SampleType type) {
     return crc;
 }
 
-// One pass over the stored values: per-channel sums and absolute sums (times the scale and
-// the spacings: the flux, DESIGN §2), and the index of the first non-finite value (or n).
-struct ValueScan {
-    std::vector<double> flux, abs_flux;
-    std::size_t first_non_finite;
-    double min_value = 0;  // the smallest coefficient (stored value times the scale)
+// The stored values, scanned once in any number of consecutive pieces (whole pixels): the
+// checksum, per-channel sums and absolute sums (times the scale and the spacings: the flux,
+// DESIGN §2), the smallest value, and the index of the first non-finite value.
+class ValueScan {
+public:
+    explicit ValueScan(const NflHeader& h)
+        : m_h(h), m_channels(h.channels.size()), flux(m_channels, 0.0), abs_flux(m_channels, 0.0) {}
+
+    void add(const float* v, std::size_t n) {
+        crc = stored_checksum(crc, v, n, m_h.sample_type);
+        for (std::size_t k = 0; k < m_channels && k < n; ++k) {
+            // Four partial sums keep the loop vectorisable without -ffast-math.
+            double s[4] = {0, 0, 0, 0}, a[4] = {0, 0, 0, 0};
+            float lo = v[k];
+            std::size_t lane = 0;
+            for (std::size_t i = k; i < n; i += m_channels, lane = (lane + 1) & 3) {
+                const double x = v[i];
+                s[lane] += x;
+                a[lane] += std::fabs(x);
+                lo = std::min(lo, v[i]);
+            }
+            if (!m_any || double(lo) < m_min) m_min = double(lo);
+            const double sum = (s[0] + s[1]) + (s[2] + s[3]), asum = (a[0] + a[1]) + (a[2] + a[3]);
+            // A NaN or Inf anywhere makes the absolute sum non-finite: only then search for it.
+            if (!std::isfinite(asum) && first_non_finite == kNone)
+                for (std::size_t j = k; j < n; j += m_channels)
+                    if (!std::isfinite(v[j])) {
+                        first_non_finite = m_seen + j;
+                        bad_value = v[j];
+                        break;
+                    }
+            m_sum[k] += sum;
+            m_asum[k] += asum;
+        }
+        m_any = m_any || n > 0;
+        m_seen += n;
+    }
+
+    // Totals in coefficient units; call once, after the last piece.
+    void finish() {
+        const double w = m_h.scale * m_h.basis_s.spacing_m[0] * m_h.basis_s.spacing_m[1] * m_h.basis_m.spacing_m[0] *
+                         m_h.basis_m.spacing_m[1];
+        for (std::size_t k = 0; k < m_channels; ++k) flux[k] = m_sum[k] * w, abs_flux[k] = m_asum[k] * w;
+        min_value = m_min * m_h.scale;
+    }
 
     // Σ|c| / Σc over all channels, 0 when Σc ≤ 0 (SPEC §3, nearfield.abs_flux_ratio).
     double abs_flux_ratio() const {
@@ -487,44 +526,66 @@ struct ValueScan {
         for (std::size_t c = 0; c < flux.size(); ++c) f += flux[c], a += abs_flux[c];
         return f > 0 ? a / f : 0.0;
     }
+
+    static constexpr std::size_t kNone = ~std::size_t(0);
+
+private:
+    const NflHeader& m_h;
+    std::size_t m_channels;
+    std::vector<double> m_sum = std::vector<double>(m_channels, 0.0), m_asum = std::vector<double>(m_channels, 0.0);
+    double m_min = 0;
+    bool m_any = false;
+    std::size_t m_seen = 0;
+
+public:
+    std::vector<double> flux, abs_flux;
+    std::uint32_t crc = 0;
+    std::size_t first_non_finite = kNone;
+    float bad_value = 0;
+    double min_value = 0;  // the smallest coefficient (stored value times the scale)
 };
 
 ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
-    const std::size_t c = h.channels.size();
-    ValueScan r{std::vector<double>(c, 0.0), std::vector<double>(c, 0.0), n};
-    std::size_t bad = n;
-    for (std::size_t k = 0; k < c; ++k) {
-        // Four partial sums keep the loop vectorisable without -ffast-math.
-        double s[4] = {0, 0, 0, 0}, a[4] = {0, 0, 0, 0};
-        float lo = k < n ? v[k] : 0.0f;
-        std::size_t i = k, lane = 0;
-        for (; i < n; i += c, lane = (lane + 1) & 3) {
-            const double x = v[i];
-            s[lane] += x;
-            a[lane] += std::fabs(x);
-            lo = std::min(lo, v[i]);
-        }
-        if (k == 0 || double(lo) < r.min_value) r.min_value = double(lo);
-        const double sum = (s[0] + s[1]) + (s[2] + s[3]), asum = (a[0] + a[1]) + (a[2] + a[3]);
-        // A NaN or Inf anywhere makes the absolute sum non-finite: only then search for it.
-        if (!std::isfinite(asum))
-            for (std::size_t j = k; j < n; j += c)
-                if (!std::isfinite(v[j])) {
-                    bad = std::min(bad, j);
-                    break;
-                }
-        r.flux[k] = sum;
-        r.abs_flux[k] = asum;
+    ValueScan scan(h);
+    scan.add(v, n);
+    scan.finish();
+    return scan;
+}
+
+// Every check of the values against the header, in the order the corrupt corpus names
+// them: finite values (located), checksum, flux, the stated minimum and abs flux ratio, the
+// non-negative declaration. Then the scan's minimum and ratio go into the header.
+void check_values(NflHeader& h, const ValueScan& scan, const std::string& file) {
+    if (scan.first_non_finite != ValueScan::kNone) {
+        const std::size_t i = scan.first_non_finite, nc = h.channels.size();
+        const std::size_t px = i / nc, c = i % nc;
+        const std::int64_t w = h.mosaic_width();
+        const std::int64_t x = std::int64_t(px % std::size_t(w)), y = std::int64_t(px / std::size_t(w));
+        const std::int64_t nk = h.basis_m.count[0], nl = h.basis_m.count[1];
+        throw FormatError(E::BadValue, "coefficient is not finite", file, "pixels", "finite values",
+                          num(scan.bad_value) + " at (m,n,k,l) = (" + std::to_string(x / nk) + "," + std::to_string(y / nl) + "," +
+                              std::to_string(x % nk) + "," + std::to_string(y % nl) + "), channel " + h.channels[c]);
     }
-    const double w = h.scale * h.basis_s.spacing_m[0] * h.basis_s.spacing_m[1] * h.basis_m.spacing_m[0] *
-                     h.basis_m.spacing_m[1];
-    for (std::size_t k = 0; k < c; ++k) {
-        r.flux[k] *= w;
-        r.abs_flux[k] *= w;
-    }
-    r.min_value *= h.scale;
-    r.first_non_finite = bad;
-    return r;
+    const std::string got = format_checksum(scan.crc);
+    if (got != h.checksum)
+        throw FormatError(E::ChecksumMismatch, "coefficient data does not match its checksum", file, "nearfield.checksum",
+                          h.checksum, got);
+    for (std::size_t c = 0; c < scan.flux.size(); ++c)
+        if (std::fabs(scan.flux[c] - h.flux[c]) > 1e-9 * scan.abs_flux[c] + 1e-300)
+            throw FormatError(E::BadValue, "flux disagrees with the coefficients", file, "nearfield.flux." + h.channels[c],
+                              num(scan.flux[c]), num(h.flux[c]));
+    if (!std::isnan(h.min_coefficient) && h.min_coefficient != scan.min_value)
+        throw FormatError(E::BadValue, "smallest coefficient disagrees with the coefficients", file, "nearfield.min_coefficient",
+                          num(scan.min_value), num(h.min_coefficient));
+    if (!std::isnan(h.abs_flux_ratio) &&
+        std::fabs(h.abs_flux_ratio - scan.abs_flux_ratio()) > 1e-9 * std::max(1.0, scan.abs_flux_ratio()))
+        throw FormatError(E::BadValue, "abs flux ratio disagrees with the coefficients", file, "nearfield.abs_flux_ratio",
+                          num(scan.abs_flux_ratio()), num(h.abs_flux_ratio));
+    if (h.provenance.nonnegative && scan.min_value < 0)
+        throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", file, "pixels",
+                          ">= 0 (nearfield.provenance.nonnegative = 1)", num(scan.min_value));
+    h.min_coefficient = scan.min_value;
+    h.abs_flux_ratio = scan.abs_flux_ratio();
 }
 
 int thread_count(int requested) {
@@ -532,8 +593,12 @@ int thread_count(int requested) {
     return int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+// What a read takes from the file: the header only, every value checked without keeping
+// them (check), or the coefficients.
+enum class Pixels { HeaderOnly, Verify, Read };
+
 NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t size,
-                    const std::string& file, const ReadLimits& limits, bool pixels) {
+                    const std::string& file, const ReadLimits& limits, Pixels mode) {
     check_magic(first8, size, file);
     // The same version field (with its long-names flag) drives both walks of the header.
     const int version = int(first8[4]) | int(first8[5]) << 8 | int(first8[6]) << 16 | int(first8[7]) << 24;
@@ -553,63 +618,67 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
         throw FormatError(E::BadValue, "malformed checksum", file, "nearfield.checksum",
                           "'crc32c:' and 8 lowercase hex digits", "'" + cs + "'");
     check_structure(exr, out.header, size, file);
-    if (!pixels) return out;
+    if (mode == Pixels::HeaderOnly) return out;
 
     NflHeader& h = out.header;
     NflCoefficients& co = out.coefficients;
+    const std::size_t width = std::size_t(h.mosaic_width()), height = std::size_t(h.mosaic_height()), nc = h.channels.size();
+    const std::size_t n = width * height * nc;
+    const std::uint64_t bytes_per = h.sample_type == SampleType::Half ? 2 : 4;
+    // Decode rows [y0, y1) of the mosaic into `dst` (float, channels interleaved).
+    auto decode = [&](Imf::InputFile& in, float* dst, int y0, int y1) {
+        Imf::FrameBuffer fb;
+        const std::size_t xs = sizeof(float) * nc, ys = xs * width;
+        // OpenEXR addresses a slice by absolute row: the base is where row 0 would be.
+        char* base = reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(dst) - std::uintptr_t(y0) * ys);
+        for (std::size_t c = 0; c < nc; ++c) fb.insert(h.channels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
+        in.setFrameBuffer(fb);
+        in.readPixels(y0, y1 - 1);
+    };
+    auto corrupt = [&](const std::exception& e) {
+        return FormatError(E::CorruptData, "pixel data could not be decoded (truncated or corrupt)", file, "pixels", {}, e.what());
+    };
+    // A file that decodes to far more than its own size (ZIP holds zeros about 1000:1) is
+    // validated in bands of rows first, in bounded memory: only a file whose every value,
+    // checksum and flux are right gets its whole array allocated. `check` (verify) never
+    // allocates it at all. A 4.8 MB file declaring 3.1 GB of zeros cost 3.1 GB before.
+    const std::uint64_t raw = std::uint64_t(n) * bytes_per;
+    const bool stream_first = mode == Pixels::Verify || (raw > (64u << 20) && raw / 16 > size);
+    if (stream_first) {
+        ValueScan scan(h);
+        try {
+            is.seekg(0);
+            Imf::InputFile in(is, 0);
+            const std::size_t row_values = width * nc;
+            const std::size_t band_rows = std::max<std::size_t>(1, (std::size_t(16) << 20) / (row_values * sizeof(float)));
+            std::vector<float> band(std::min(height, band_rows) * row_values);
+            for (std::size_t y = 0; y < height; y += band_rows) {
+                const std::size_t rows = std::min(band_rows, height - y);
+                decode(in, band.data(), int(y), int(y + rows));
+                scan.add(band.data(), rows * row_values);
+            }
+        } catch (const FormatError&) {
+            throw;
+        } catch (const std::exception& e) {
+            throw corrupt(e);
+        }
+        scan.finish();
+        check_values(h, scan, file);
+        if (mode == Pixels::Verify) return out;
+    }
     co.width = h.mosaic_width();
     co.height = h.mosaic_height();
-    co.channels = std::int64_t(h.channels.size());
-    const std::size_t n = std::size_t(co.width) * std::size_t(co.height) * std::size_t(co.channels);
+    co.channels = std::int64_t(nc);
     co.data.assign(n, 0.0f);
     try {
         is.seekg(0);
         // Threads pay only for large files; a pool per small file costs more than it saves.
         Imf::InputFile in(is, n * 4 > (8u << 20) ? thread_count(0) : 0);
-        Imf::FrameBuffer fb;
-        const std::size_t xs = sizeof(float) * std::size_t(co.channels), ys = xs * std::size_t(co.width);
-        for (std::size_t c = 0; c < h.channels.size(); ++c)
-            fb.insert(h.channels[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(co.data.data() + c), xs, ys));
-        in.setFrameBuffer(fb);
-        in.readPixels(0, int(co.height) - 1);
+        decode(in, co.data.data(), 0, int(height));
     } catch (const std::exception& e) {
-        throw FormatError(E::CorruptData, "pixel data could not be decoded (truncated or corrupt)", file,
-                          "pixels", {}, e.what());
+        throw corrupt(e);
     }
-    // Phase: values (finite), in the same pass that sums the flux.
-    const ValueScan scan = scan_values(h, co.data.data(), n);
-    if (scan.first_non_finite < n) {
-        const std::size_t i = scan.first_non_finite;
-        const std::size_t px = i / std::size_t(co.channels), c = i % std::size_t(co.channels);
-        const std::int64_t x = std::int64_t(px % std::size_t(co.width)), y = std::int64_t(px / std::size_t(co.width));
-        const std::int64_t nk = h.basis_m.count[0], nl = h.basis_m.count[1];
-        throw FormatError(E::BadValue, "coefficient is not finite", file, "pixels", "finite values",
-                          num(co.data[i]) + " at (m,n,k,l) = (" + std::to_string(x / nk) + "," +
-                              std::to_string(y / nl) + "," + std::to_string(x % nk) + "," +
-                              std::to_string(y % nl) + "), channel " + h.channels[c]);
-    }
-    // Phase: checksum.
-    const std::string got = format_checksum(stored_checksum(co.data.data(), n, h.sample_type));
-    if (got != h.checksum)
-        throw FormatError(E::ChecksumMismatch, "coefficient data does not match its checksum", file,
-                          "nearfield.checksum", h.checksum, got);
-    // Phase: flux.
-    for (std::size_t c = 0; c < scan.flux.size(); ++c)
-        if (std::fabs(scan.flux[c] - h.flux[c]) > 1e-9 * scan.abs_flux[c] + 1e-300)
-            throw FormatError(E::BadValue, "flux disagrees with the coefficients", file,
-                              "nearfield.flux." + h.channels[c], num(scan.flux[c]), num(h.flux[c]));
-    // Phase: the smallest coefficient and the abs flux ratio, where the file states them.
-    if (!std::isnan(h.min_coefficient) && h.min_coefficient != scan.min_value)
-        throw FormatError(E::BadValue, "smallest coefficient disagrees with the coefficients", file,
-                          "nearfield.min_coefficient", num(scan.min_value), num(h.min_coefficient));
-    if (!std::isnan(h.abs_flux_ratio) && std::fabs(h.abs_flux_ratio - scan.abs_flux_ratio()) > 1e-9 * std::max(1.0, scan.abs_flux_ratio()))
-        throw FormatError(E::BadValue, "abs flux ratio disagrees with the coefficients", file, "nearfield.abs_flux_ratio",
-                          num(scan.abs_flux_ratio()), num(h.abs_flux_ratio));
-    if (h.provenance.nonnegative && scan.min_value < 0)
-        throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", file, "pixels",
-                          ">= 0 (nearfield.provenance.nonnegative = 1)", num(scan.min_value));
-    h.min_coefficient = scan.min_value;
-    h.abs_flux_ratio = scan.abs_flux_ratio();
+    check_values(h, scan_values(h, co.data.data(), n), file);
     // Stored values to coefficients.
     if (h.scale != 1.0)
         for (float& v : co.data) {
@@ -629,7 +698,7 @@ std::uint64_t file_size_of(const std::string& path) {
     return std::uint64_t(st.st_size);
 }
 
-NflFile read_path(const std::string& path, const ReadLimits& limits, bool pixels) {
+NflFile read_path(const std::string& path, const ReadLimits& limits, Pixels pixels) {
     const std::uint64_t size = file_size_of(path);
     unsigned char first8[8] = {0};
     {
@@ -648,17 +717,21 @@ NflFile read_path(const std::string& path, const ReadLimits& limits, bool pixels
 
 }  // namespace
 
-NflFile read_nfl(const std::string& path, const ReadLimits& limits) { return read_path(path, limits, true); }
+NflFile read_nfl(const std::string& path, const ReadLimits& limits) { return read_path(path, limits, Pixels::Read); }
+
+NflHeader verify_nfl(const std::string& path, const ReadLimits& limits) {
+    return read_path(path, limits, Pixels::Verify).header;
+}
 
 NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits) {
-    return read_path(path, limits, false).header;
+    return read_path(path, limits, Pixels::HeaderOnly).header;
 }
 
 NflFile check_nfl_bytes(const void* data, std::size_t size, const std::string& name, const ReadLimits& limits) {
     detail::MemoryIStream is(data, size, name);
     unsigned char first8[8] = {0};
     if (size > 0) std::memcpy(first8, data, std::min<std::size_t>(size, 8));
-    return read_stream(is, first8, size, name, limits, true);
+    return read_stream(is, first8, size, name, limits, Pixels::Read);
 }
 
 // ---- writing -------------------------------------------------------------------------
@@ -708,7 +781,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
     const std::size_t n = co.data.size();
     h.scale = 1.0;
     const ValueScan scan = scan_values(h, co.data.data(), n);
-    if (scan.first_non_finite < n)
+    if (scan.first_non_finite != ValueScan::kNone)
         throw FormatError(E::BadValue, "coefficient is not finite", path, "coefficients", "finite values",
                           num(co.data[scan.first_non_finite]) + " at index " + std::to_string(scan.first_non_finite));
 
@@ -736,7 +809,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
     if (h.provenance.nonnegative && h.min_coefficient < 0)
         throw FormatError(E::BadValue, "a file declared non-negative has a negative coefficient", path, "coefficients",
                           ">= 0 (provenance.nonnegative)", num(h.min_coefficient));
-    h.checksum = format_checksum(stored_checksum(stored, n, h.sample_type));
+    h.checksum = format_checksum(final_scan.crc);
     if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now();
     if (h.provenance.dual_method.empty()) h.provenance.dual_method = "none";
 

@@ -109,6 +109,14 @@ TEST_CASE("corrupt corpus: each file is rejected with its code and message", "[f
             CHECK_THAT(e.what(), Catch::Contains(c.file));  // the message names the file
         }
         CHECK(threw);
+        // The streaming validation of `nearfield check` (bands of rows) gives the same one.
+        try {
+            nearfield::verify_nfl(path);
+            FAIL("verify_nfl accepted " << c.file);
+        } catch (const nearfield::FormatError& e) {
+            CHECK(std::string(nearfield::to_string(e.code())) == nearfield::to_string(c.code));
+            CHECK_THAT(e.what(), Catch::Contains(c.message));
+        }
         // The in-memory checker (fuzzer entry point) gives the same verdict.
         std::ifstream f(path, std::ios::binary);
         std::vector<char> bytes{std::istreambuf_iterator<char>(f), {}};

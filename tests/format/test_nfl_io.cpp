@@ -6,17 +6,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <dirent.h>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "nearfield/format/checksum.h"
 #include "nearfield/format/nfl_io.h"
 #include "nfl_samples.h"
+#include "support/peak_memory.h"
 
 using namespace nearfield;
 namespace nt = nearfield_test;
@@ -301,4 +304,52 @@ TEST_CASE("nfl: too many attributes or a huge one are refused in the pre-scan, b
     const std::string c = spliced(attribute("owner", "a lab"));
     // (Its shifted offsets get it rejected later, by the structure check, not by these limits.)
     CHECK_THROWS_WITH(check_nfl_bytes(c.data(), c.size(), "owner"), !Catch::Contains("too many") && !Catch::Contains("too large"));
+}
+
+TEST_CASE("nfl: a small file declaring a huge mosaic is validated in bounded memory before it is allocated", "[format][hard]") {
+    // Issue 15: a 4.8 MB file of ZIP-compressed zeros made check, render and LightField
+    // allocate 3.1 GB. Here 17.8 million coefficients (71 MB) of zeros but one compress to
+    // about 70 kB; with a wrong checksum the file is refused after a validation in bands of
+    // rows (16 MB), before the 71 MB array exists; `check` (verify_nfl) never allocates it.
+    NflHeader h = nt::planar_header(17, 16, 256, 256);
+    NflCoefficients c;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 1;
+    c.data.assign(std::size_t(c.width * c.height), 0.0f);
+    c.data[12345] = 1.0f;
+    const std::string path = temp_dir() + "/bomb.nfl";
+    write_nfl(path, h, c);
+    c.data = {};
+    std::vector<char> bytes;
+    {
+        std::ifstream f(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    const long long size = (long long)bytes.size();
+    REQUIRE(size * 256 < 71ll << 20);  // compressed far beyond 16:1
+    {
+        const nearfield_test::PeakMemory peak;
+        const NflHeader v = verify_nfl(path);
+        CHECK(v.min_coefficient == 0.0);
+        if (peak.ok()) CHECK(peak.growth_bytes() < 40ll << 20);  // bands of 16 MB, not 71 MB
+    }
+    // The same file with one hex digit of its checksum changed.
+    const std::string key = "crc32c:";
+    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    REQUIRE(at != bytes.end());
+    char& digit = *(at + std::ptrdiff_t(key.size()));
+    digit = digit == '0' ? '1' : '0';
+    const std::string bad = temp_dir() + "/bomb_bad_checksum.nfl";
+    {
+        std::ofstream f(bad, std::ios::binary);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    for (int verify = 0; verify < 2; ++verify) {
+        const nearfield_test::PeakMemory peak;
+        CHECK_THROWS_WITH(verify ? (void)verify_nfl(bad) : (void)read_nfl(bad), Catch::Contains("does not match its checksum"));
+        if (peak.ok()) CHECK(peak.growth_bytes() < 40ll << 20);  // issue 15's bound is 2 x size + 64 MB
+    }
+    std::remove(path.c_str());
+    std::remove(bad.c_str());
 }

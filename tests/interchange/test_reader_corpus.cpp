@@ -13,6 +13,7 @@
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/manifest.h"
+#include "support/peak_memory.h"
 #include "support/reader_corpus.h"
 
 using nearfield_test::check_reader_corpus;
@@ -35,31 +36,14 @@ TEST_CASE("corpus: every corrupt manifest is refused by name and field", "[corpu
 
 namespace {
 
-// Peak resident memory (kB) of this process since the last reset: Linux's VmHWM, reset by
-// writing 5 to /proc/self/clear_refs. Resident pages are what the machine pays for; a
-// reader that only reserved memory it never touched is not charged (nor does it need to be).
-long status_kb(const char* key) {
-    std::ifstream in("/proc/self/status");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind(key, 0) == 0) return std::stol(line.substr(std::strlen(key)));
-    return -1;
-}
-
-bool reset_peak() {
-    std::ofstream f("/proc/self/clear_refs");
-    f << "5";
-    f.flush();
-    return bool(f);
-}
-
 // Refuses `path` with `read` and returns the growth of the peak resident memory over the
 // memory resident before, in bytes; -1 where the kernel cannot reset the peak.
 template <class Read>
 long long rejected_peak_growth(const std::string& path, Read read, const std::string& message) {
-    if (!reset_peak()) return -1;
-    const long before = status_kb("VmRSS:");
+    const nearfield_test::PeakMemory peak;
+    if (!peak.ok()) return -1;
     CHECK_THROWS_WITH(read(path), Catch::Contains(message));
-    return (status_kb("VmHWM:") - before) * 1024ll;
+    return peak.growth_bytes();
 }
 
 std::string scratch(const std::string& name) { return std::string(NEARFIELD_BINARY_DIR) + "/" + name; }

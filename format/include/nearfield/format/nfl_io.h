@@ -24,6 +24,12 @@ struct ReadLimits {
 /// Read and fully validate a file. Throws FormatError naming file, field and values.
 NflFile read_nfl(const std::string& path, const ReadLimits& limits = {});
 
+/// Validate a file completely (every value, the checksum, the flux) without keeping its
+/// coefficients: rows are decoded in bands of at most 16 MB, so memory stays bounded
+/// whatever size the file declares (`nearfield check`). Returns the header with the
+/// smallest coefficient and the abs flux ratio filled in. Throws FormatError.
+NflHeader verify_nfl(const std::string& path, const ReadLimits& limits = {});
+
 /// Read and validate only the header (no pixel data, no checksum).
 NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits = {});
 

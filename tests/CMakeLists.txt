@@ -116,7 +116,7 @@ set_tests_properties("cli: export writes an IES LM-63 file" PROPERTIES FIXTURES_
 # The sample's beam is narrow: 30 x 10 degrees misses it (issue 15: a grid too coarse for the
 # beam is refused, naming the flux it holds); left out, the steps are chosen.
 add_test(NAME "cli: export refuses an IES grid too coarse for the beam, and chooses one"
-    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683 --c-step 30 --gamma-step 10; echo status $?; test ! -e ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies && $<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683")
+    COMMAND sh -c "rm -f ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies; $<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683 --c-step 30 --gamma-step 10; echo status $?; test ! -e ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies && $<TARGET_FILE:nearfield_cli> export ${sample} --ies ${CMAKE_CURRENT_BINARY_DIR}/coarse.ies --efficacy 683")
 set_tests_properties("cli: export refuses an IES grid too coarse for the beam, and chooses one" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "grid 30 x 10 deg .C x gamma.': the IES grid is too coarse for this beam: expected a table within 0.5% of the light field's flux .*status 1.*steps chosen for the beam.*holding (99.[5-9]|100.[0-4]).%")
 add_test(NAME "cli: export refuses a radiometric file without an efficacy"

@@ -80,13 +80,27 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
     for (std::uint32_t j : small) m_prob[j] = 1.0f, m_alias[j] = j;
 }
 
-std::size_t EmissionSampler::pick(const double* u) const noexcept {
-    const std::size_t n = m_prob.size();
-    std::size_t i = std::min(n - 1, std::size_t(u[0] * double(n)));
-    return u[1] < double(m_prob[i]) ? i : m_alias[i];
+namespace {
+
+// A uniform as the samplers use it: in [0, 1). Renderers pass 0, values that round to 1 and,
+// by mistake, NaN or numbers outside: those are taken to the nearest end (NaN to 0), never
+// converted to an index out of range (undefined behaviour) or carried into the photon.
+double unit(double x) noexcept {
+    if (!(x > 0)) return 0.0;
+    return x < 1 ? x : std::nextafter(1.0, 0.0);
 }
 
-Photon EmissionSampler::sample(const double* u) const noexcept {
+}  // namespace
+
+std::size_t EmissionSampler::pick(const double* u) const noexcept {
+    const std::size_t n = m_prob.size();
+    std::size_t i = std::min(n - 1, std::size_t(unit(u[0]) * double(n)));
+    return unit(u[1]) < double(m_prob[i]) ? i : m_alias[i];
+}
+
+Photon EmissionSampler::sample(const double* u_in) const noexcept {
+    double u[2 + 4 * (kMaxDegree + 1)];
+    for (int d = 0; d < m_dims; ++d) u[d] = unit(u_in[d]);
     const std::size_t i = pick(u);
     const std::size_t l = i % m_n[3], k = (i / m_n[3]) % m_n[2], nn = (i / (m_n[3] * m_n[2])) % m_n[1],
                       m = i / (m_n[3] * m_n[2] * m_n[1]);
@@ -107,7 +121,9 @@ Photon EmissionSampler::sample(Rng& rng) const noexcept {
     return sample(u);
 }
 
-double EmissionSampler::index_pdf(std::size_t i) const noexcept { return double(m_abs[i]) / m_abs_sum; }
+double EmissionSampler::index_pdf(std::size_t i) const noexcept {
+    return i < m_abs.size() && m_abs_sum > 0 ? double(m_abs[i]) / m_abs_sum : 0.0;
+}
 
 double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
     const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() * m_lf.basis(3).spacing();

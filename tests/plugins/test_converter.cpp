@@ -77,6 +77,30 @@ TEST_CASE("converter: a point source converts, round trip to round-off, flux acc
     CHECK(lf.header().provenance.manifest_hash.rfind("fnv1a64:", 0) == 0);
 }
 
+TEST_CASE("converter: degrees 0..9 of the filter and the screen basis convert, the round trip to round-off", "[converter][hard]") {
+    // The images are the rig's (degree 2 filters); read as inner products with degree-p
+    // filters they are still measurements the dual must reproduce exactly: re-filtering
+    // the reconstruction gives them back. Degree 9 with 5 functions per axis is the
+    // narrowest case the manifest allows (support wider than the grid).
+    const std::string dir = tiny_acquisition("degrees");
+    const nlohmann::json good = load(dir + "/manifest.json");
+    for (int p = 0; p <= 9; ++p) {
+        nlohmann::json j = good;
+        j["filter"]["degree"] = p;
+        j["reconstruction"]["degree"] = 9 - p;
+        save(dir + "/manifest.json", j);
+        INFO("filter degree " << p << ", screen degree " << 9 - p);
+        const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
+        CHECK(r.roundtrip_residual < 1e-10);
+        CHECK(std::isfinite(r.flux));
+        const LightField lf = LightField::load(dir + "/out.nfl");
+        CHECK(lf.header().basis_s.degree == p);
+        CHECK(lf.header().basis_m.degree == 9 - p);
+        CHECK(std::isfinite(lf.radiance({{0, 0, 0}, {0.01, 0.02, 1}})));
+    }
+    save(dir + "/manifest.json", good);
+}
+
 TEST_CASE("converter: a missing image is named, nothing is written", "[converter][bad-data]") {
     const std::string dir = tiny_acquisition("missing");
     std::remove((dir + "/img_2_3.exr").c_str());

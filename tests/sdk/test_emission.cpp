@@ -263,3 +263,38 @@ TEST_CASE("parallel: a thread count beyond the limit is refused by name, and eve
         for (const auto& h : hits) REQUIRE(h.load() == 1);
     }
 }
+
+TEST_CASE("emission: any uniforms and any (u, v, s, t) give a finite photon, a valid index and a finite pdf", "[emission][hard]") {
+    // Renderers pass what their samplers produce: 0, values rounding to 1, and by mistake
+    // NaN or out-of-range numbers. None may index outside the tables or return NaN.
+    const double hostile[] = {0.0, -0.0, std::nextafter(1.0, 0.0), 1.0, 1.5, -0.25, 1e300, -1e300, NAN, INFINITY};
+    for (int p = 0; p <= 9; p += 3) {
+        const LightField lf = field(p, 3);
+        const EmissionSampler es(lf);
+        const std::size_t n = 6 * 5 * 7 * 6;  // field()'s counts
+        std::vector<double> u(std::size_t(es.dimensions()), 0.5);
+        for (std::size_t d = 0; d < u.size(); ++d)
+            for (double x : hostile) {
+                u[d] = x;
+                INFO("degree " << p << ", uniform " << d << " = " << x);
+                CHECK(es.pick(u.data()) < n);
+                const Photon ph = es.sample(u.data());
+                CHECK(std::isfinite(ph.origin.x));
+                CHECK(std::isfinite(ph.origin.y));
+                CHECK(std::isfinite(ph.origin.z));
+                CHECK(std::isfinite(ph.direction.x));
+                CHECK(std::isfinite(ph.direction.y));
+                CHECK(std::isfinite(ph.direction.z));
+                CHECK(std::isfinite(ph.power));
+                u[d] = 0.5;
+            }
+        CHECK(es.index_pdf(n) == 0.0);
+        CHECK(es.index_pdf(~std::size_t(0)) == 0.0);
+        for (double x : hostile) {
+            INFO("degree " << p << ", pdf at " << x);
+            CHECK(std::isfinite(es.pdf(x, 0, 0, 0)));
+            CHECK(std::isfinite(es.pdf(0, 0, x, x)));
+            CHECK(es.pdf(x, x, x, x) >= 0.0);
+        }
+    }
+}

@@ -246,6 +246,27 @@ TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the e
     CHECK(previous < 0.05);
 }
 
+TEST_CASE("nonnegative: the solver gives the same coefficients, bit for bit, run after run and for any thread count", "[nonnegative][threads]") {
+    // Every axis operator sums each output in a fixed order whatever the chunking, so a seed-free
+    // solver is deterministic: the same file from every run and every --threads.
+    const auto b4 = bases_of(2, {9, 6, 8, 7});
+    const std::vector<double> b = box_measurements(b4, -0.01, 0.055);
+    const std::vector<double> exact = exact_dual(b4, b);
+    for (const NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+        std::vector<double> first;
+        for (int threads : {1, 2, 3, 2}) {
+            NonnegativeSettings s;
+            s.method = m;
+            s.iterations = 12;
+            s.threads = threads;
+            const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
+            INFO(to_string(m) << ", " << threads << " threads");
+            if (first.empty()) first = f.coefficients;
+            else CHECK(f.coefficients == first);
+        }
+    }
+}
+
 TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative field with the flux", "[nonnegative][hard]") {
     for (int p = 0; p <= 9; ++p)
         for (NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {

@@ -48,7 +48,8 @@ public:
 
     /// Uniforms one sample consumes: 2 (alias table) + 2·(pS+1) + 2·(pM+1).
     int dimensions() const noexcept { return m_dims; }
-    /// A photon from dimensions() uniforms in [0, 1) from any source.
+    /// A photon from dimensions() uniforms in [0, 1) from any source. Values outside (1.0,
+    /// negative, NaN) are taken to the nearest end of [0, 1), NaN to 0.
     Photon sample(const double* u) const noexcept;
     Photon sample(Rng& rng) const noexcept;
 
@@ -56,7 +57,7 @@ public:
     double abs_flux() const noexcept { return m_abs_flux; }
     /// Σ L·h⁴: the mean photon power.
     double flux() const noexcept { return m_flux; }
-    /// Probability of picking coefficient i (index in [m][n][k][l] order).
+    /// Probability of picking coefficient i (index in [m][n][k][l] order); 0 past the end.
     double index_pdf(std::size_t i) const noexcept;
     /// Density of the sampled (u, v, s, t) in 1/m⁴: Σ_i |L_i|/Σ|L| · Φ_mΦ_nΦ_kΦ_l / h⁴.
     double pdf(double u, double v, double s, double t) const noexcept;

@@ -14,6 +14,11 @@
 
 namespace nearfield {
 
+namespace {
+// The nearest wall a wall call accepts, beyond S (near field) or from the origin (far field).
+constexpr double kMinWallGap_m = 1e-6;
+}  // namespace
+
 LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
     m_planar = m_header.configuration == Configuration::Planar;
     if (m_planar) {
@@ -512,9 +517,11 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
         return per_point(xs, ys, [&](double X, double Y) { return irradiance({X, Y, D}, {0, 0, -1}, channel); });
     }
     const double zs = rig().z_s(), gap = rig().gap();
-    if (!std::isfinite(D) || !(D > zs))
-        throw InvalidArgument("distance_m", "a wall beyond the S plane (> " + std::to_string(zs) + " m)",
-                              std::to_string(D));
+    // At least a micrometre beyond S: closer, α = Δ/(D − z_S) overflows (a wall 1e-300 m
+    // past S gave NaN).
+    if (!std::isfinite(D) || !(D - zs >= kMinWallGap_m))
+        throw InvalidArgument("distance_m", "a wall at least 1e-6 m beyond the S plane (z = " + message_number(zs) + " m)",
+                              message_number(D));
     // A ray from (u, v) on S to the wall point (X, Y) crosses M at s = (1−α)u + αX with
     // α = Δ/(D − z_S). The cos⁴θ of g cancels the one of the wall's solid angle, leaving
     // E(X,Y) = α² Σ L_mnkl A_mk(X) B_nl(Y), A_mk(X) = ∫Φ_m(u) Φ_k((1−α)u + αX) du.
@@ -532,7 +539,9 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
 std::vector<double> LightField::far_field_wall(double D, const std::vector<double>& xs,
                                                const std::vector<double>& ys, int channel) const {
     check_channel(channel);
-    if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
+    // E = I/D² overflows for walls nearer than a micrometre (1e-300 m gave inf and NaN).
+    if (!std::isfinite(D) || !(D >= kMinWallGap_m))
+        throw InvalidArgument("distance_m", "a finite distance >= 1e-6 m", message_number(D));
     if (!m_planar)
         return per_point(xs, ys, [&](double X, double Y) {
             const double r2 = X * X + Y * Y + D * D;
@@ -547,9 +556,9 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
     std::vector<double> out = separable_sum(t, channel);
     for (std::size_t iy = 0; iy < ys.size(); ++iy)
         for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-            const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D, cos_t = D / std::sqrt(r2);
-            // I = Δ²/cos³θ · Σ; E = I cos θ / r².
-            out[iy * xs.size() + ix] *= gap * gap / (cos_t * cos_t * cos_t) * cos_t / r2;
+            // I = Δ²/cos³θ · Σ and E = I cos θ / r² = Δ² Σ / (cos²θ r²) = Δ² Σ / D² (cos θ = D/r):
+            // no cos θ to underflow for points far off the axis (where Σ is 0 anyway).
+            out[iy * xs.size() + ix] *= gap * gap / (D * D);
         }
     return out;
 }
@@ -568,7 +577,9 @@ double LightField::intensity(Vec3 dir, int channel) const {
     double sum = 0.0;
     for (const OverlapEntry& a : A)
         for (const OverlapEntry& b : B) sum += a.value * b.value * L[index(a.i, b.i, a.j, b.j)];
-    return gap * gap / (cos_t * cos_t * cos_t) * sum;
+    // No overlap (a direction the file does not hold, grazing ones included) is 0, not
+    // 0 / cos³θ with cos θ underflowed to 0.
+    return sum == 0.0 ? 0.0 : gap * gap / (cos_t * cos_t * cos_t) * sum;
 }
 
 std::array<double, 4> LightField::extent_on_s() const noexcept {

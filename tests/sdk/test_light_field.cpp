@@ -455,3 +455,35 @@ TEST_CASE("light field: radiance from 4 threads at once equals the one-thread va
     for (auto& t : workers) t.join();
     for (int w = 0; w < 4; ++w) CHECK(got[std::size_t(w)] == serial);
 }
+
+TEST_CASE("light field: hostile directions, points and walls give finite values or InvalidArgument, p = 0, 2, 9", "[light_field][hard]") {
+    // The far-field and wall calls after the ray calls: NaN, zero, huge, grazing and backward
+    // directions; NaN and huge points; walls at NaN, negative, zero and huge distances.
+    const double nan = NAN, inf = INFINITY;
+    const std::vector<Vec3> dirs = {{nan, 0, 1}, {0, 0, 0}, {1e300, 0, 1}, {1, 0, 1e-12}, {0, 0, -1}, {0, inf, 1}, {1e-300, 1e-300, 1e-300}};
+    const std::vector<Vec3> points = {{nan, 0, 2}, {0, 0, inf}, {1e300, 1e300, 2}, {0, 0, 0.3}, {0, 0, -5}};
+    for (int p : {0, 2, 9}) {
+        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+        for (std::size_t i = 0; i < dirs.size(); ++i) {
+            INFO("degree " << p << ", direction " << i);
+            CHECK(std::isfinite(lf.intensity(dirs[i])));
+            CHECK(std::isfinite(lf.intensity_quadrature(dirs[i])));
+        }
+        for (std::size_t i = 0; i < points.size(); ++i)
+            for (const Vec3& nrm : {Vec3{0, 0, -1}, Vec3{nan, 0, 0}, Vec3{0, 0, 0}}) {
+                INFO("degree " << p << ", point " << i);
+                CHECK(std::isfinite(lf.irradiance(points[i], nrm)));
+            }
+        const std::vector<double> xs = {-0.1, 0.0, nan, 1e300}, ys = {0.0, inf};
+        for (double d : {nan, -1.0, 0.0, 1e-300, 1e308, inf}) {
+            INFO("degree " << p << ", wall at " << d);
+            for (auto wall : {&LightField::wall_irradiance, &LightField::far_field_wall}) {
+                try {
+                    for (double e : (lf.*wall)(d, xs, ys, 0)) CHECK(std::isfinite(e));
+                } catch (const InvalidArgument&) {
+                    // a documented refusal of the distance
+                }
+            }
+        }
+    }
+}

@@ -217,3 +217,36 @@ def test_bad_channels_raise_not_crash(disk):
         with pytest.raises(ValueError, match="channel"):
             call()
     assert lf.radiance(o, d, 0).shape == (2,)
+
+
+def test_radiance_from_four_threads_at_once(disk):
+    """Issue 15's reproducer: two threads calling radiance at once deadlocked in the bindings
+    (Debian's pybind11 2.10). The calls release the GIL while they evaluate; four threads,
+    200 calls each, must finish (a 120 s bound, about 100x their time) with the one-thread
+    values, bit for bit."""
+    import threading
+
+    lf, _, _ = disk
+    rng = np.random.default_rng(3)
+    o = np.zeros((2000, 3))
+    d = np.column_stack([rng.uniform(-0.3, 0.3, 2000), rng.uniform(-0.3, 0.3, 2000), np.ones(2000)])
+    ref = lf.radiance(o, d)
+    assert np.count_nonzero(ref) > 100  # the rays see the light
+    results, errors = {}, []
+
+    def work(i):
+        try:
+            for _ in range(200):
+                r = lf.radiance(o, d)
+            results[i] = r
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(i,), daemon=True) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads), "a thread is still inside radiance: deadlock"
+    assert not errors
+    assert all(np.array_equal(results[i], ref) for i in range(4))

@@ -641,14 +641,16 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
     // A file that decodes to far more than its own size (ZIP holds zeros about 1000:1) is
     // validated in bands of rows first, in bounded memory: only a file whose every value,
     // checksum and flux are right gets its whole array allocated. `check` (verify) never
-    // allocates it at all. A 4.8 MB file declaring 3.1 GB of zeros cost 3.1 GB before.
+    // allocates it at all. A 4.8 MB file declaring 3.1 GB of zeros cost 3.1 GB before. Real
+    // light fields compress less than 256:1 (the non-negative headlight, mostly zeros, 164:1)
+    // and are decoded once; the threshold is what a hostile file can cost: 256 x its size.
     const std::uint64_t raw = std::uint64_t(n) * bytes_per;
-    const bool stream_first = mode == Pixels::Verify || (raw > (64u << 20) && raw / 16 > size);
+    const bool stream_first = mode == Pixels::Verify || (raw > (64u << 20) && raw / 256 > size);
     if (stream_first) {
         ValueScan scan(h);
         try {
             is.seekg(0);
-            Imf::InputFile in(is, 0);
+            Imf::InputFile in(is, thread_count(0));
             const std::size_t row_values = width * nc;
             const std::size_t band_rows = std::max<std::size_t>(1, (std::size_t(16) << 20) / (row_values * sizeof(float)));
             std::vector<float> band(std::min(height, band_rows) * row_values);

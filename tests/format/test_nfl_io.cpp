@@ -327,7 +327,7 @@ TEST_CASE("nfl: a small file declaring a huge mosaic is validated in bounded mem
         bytes.assign(std::istreambuf_iterator<char>(f), {});
     }
     const long long size = (long long)bytes.size();
-    REQUIRE(size * 256 < 71ll << 20);  // compressed far beyond 16:1
+    REQUIRE(size * 256 < 71ll << 20);  // compressed beyond 256:1, where the reader streams first
     {
         const nearfield_test::PeakMemory peak;
         const NflHeader v = verify_nfl(path);

@@ -370,8 +370,8 @@ AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline
 }
 
 // Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
-NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in, double flux,
-                                 const NonnegativeSettings& s) {
+NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in, const double* exact,
+                                 double flux, const NonnegativeSettings& s) {
     const Refinement ref = make_refinement(bases, s);
     const KroneckerGram coarse = gram_of(bases, s.threads);
     std::array<AxisOperator, 4> down, up;  // A = ⊗ down_a (fine → coarse), Aᵀ = ⊗ up_a
@@ -387,11 +387,23 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     for (double& v : b) v = std::max(v, 0.0);
     double b2 = 0.0;
     for (double v : b) b2 += v * v;
-    // The start: b / G·1, the measurements as coefficients (positive, blurred; exact for a
-    // constant field), put on the fine basis.
-    coarse.multiply(ones.data(), g1.data(), scratch);
-    std::vector<double> start(n);
-    for (std::size_t i = 0; i < n; ++i) start[i] = g1[i] > 0 ? b[i] / g1[i] : 0.0;
+    // The start: the exact dual put on the fine basis (Rᵀ·c, the same function) and clipped
+    // at 0. It keeps the exact dual's sharpness where it is positive, and a coefficient
+    // that starts at 0 stays 0 (RL is multiplicative): the ringing's negative lobes become
+    // zeros, not light. Measured on the headlight (docs/NONNEGATIVE.md) against the earlier
+    // start b / G·1 (the measurements as coefficients, positive and blurred): at 1.2 m the
+    // lit-region maximum 9.17% instead of 10.3% (the exact dual 8.94%), at 3 m 48.9%
+    // instead of 50.2%, from the same 20 iterations. A field whose clipped dual is empty
+    // everywhere (nothing positive) starts from b / G·1 instead.
+    std::vector<double> start = ref.up(std::vector<double>(exact, exact + n));
+    double positive = 0.0;
+    for (double& v : start) v = std::max(v, 0.0), positive += v;
+    if (!(positive > 0)) {
+        coarse.multiply(ones.data(), g1.data(), scratch);
+        start.assign(n, 0.0);
+        for (std::size_t i = 0; i < n; ++i) start[i] = g1[i] > 0 ? b[i] / g1[i] : 0.0;
+        start = ref.up(std::move(start));
+    }
     // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
     // first (each step grows it last).
     auto A = [&](const std::vector<double>& x) {
@@ -406,7 +418,7 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
         for (int a = 1; a < 4; ++a) t = up[std::size_t(a)].apply(t, shape, a, s.threads);
         return t;
     };
-    NonnegativeField out{ref.fine, ref.up(std::move(start)), {}};
+    NonnegativeField out{ref.fine, std::move(start), {}};
     const std::vector<double> at1 = At(ones);
     std::vector<double>& x = out.coefficients;
     NonnegativeReport& rep = out.report;
@@ -477,7 +489,7 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
     if (!(flux > 0))
         throw InvalidArgument("flux", "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
                               std::to_string(flux));
-    NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy ? richardson_lucy(bases, b, flux, s)
+    NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy ? richardson_lucy(bases, b, exact, flux, s)
                                                                           : least_squares(bases, exact, s);
     out.report.refined_s = out.bases[0].count() != bases[0].count();
     out.report.refined_m = out.bases[2].count() != bases[2].count();

@@ -131,11 +131,11 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     WARN("headlight 1.2 m, lit region: non-negative RMS " << 100 * e.rms_lit << "% max " << 100 * e.max_lit << "% peak ratio "
                                                            << e.peak_ratio << "; exact RMS " << 100 * ee.rms_lit << "% max "
                                                            << 100 * ee.max_lit << "% peak ratio " << ee.peak_ratio);
-    // The issue asks 1.1× the exact dual's errors over the lit region: the RMS holds it
-    // (measured 1.31% against 1.24%, 1.05×). The maximum reaches 1.16× (10.3% against
-    // 8.9%, at the cut-off): 1.2× is asserted, the gap stated in docs/NONNEGATIVE.md.
+    // The issue asks 1.1× the exact dual's errors over the lit region, RMS and maximum.
+    // Measured: RMS 1.23% against 1.24% (0.99×), maximum 9.17% against 8.94% (1.03×, at
+    // the cut-off). From the b / G·1 start the maximum was 10.3% (1.16×).
     CHECK(e.rms_lit <= 1.1 * ee.rms_lit);
-    CHECK(e.max_lit <= 1.2 * ee.max_lit);
+    CHECK(e.max_lit <= 1.1 * ee.max_lit);
     CHECK(e.peak_ratio == Approx(1.0).epsilon(0.05));
     // TM-25: 10^6 rays of the non-negative headlight carry its flux (0.5%; the exact dual's
     // positive part carried +62%).

@@ -213,7 +213,7 @@ TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the e
     // A box 1.3 spacings wide in u (the disk's slanted sheet is 1.6 wide): its exact dual
     // rings, a third of the coefficients negative. RL on the once-refined basis: every
     // coefficient ≥ 0, the exact projection's flux (one final factor), and the measurement
-    // residual ‖A·c − b‖/‖b‖ falls with the iterations (the sharpening that regularises).
+    // residual ‖A·c − b‖/‖b‖ falls with the iterations from the clipped exact dual's.
     const auto b4 = bases_of(3, {10, 6, 8, 6});
     const std::vector<double> b = box_measurements(b4, -0.01, 0.055);
     const std::vector<double> exact = exact_dual(b4, b);
@@ -240,8 +240,10 @@ TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the e
         WARN("RL, " << iterations << " iterations: measurement residual " << f.report.residual << ", flux scale " << f.report.flux_scale);
         if (iterations > 0) CHECK(f.report.residual < 0.8 * previous);
         previous = f.report.residual;
-        // The flux scale stays near 1: RL itself keeps Σ(Aᵀ1)·c = Σb.
-        CHECK(f.report.flux_scale == Approx(1.0).epsilon(0.05));
+        // After iterations the flux scale is near 1: RL itself keeps Σ(Aᵀ1)·c = Σb. The start
+        // (the exact dual clipped at 0) carries the ringing's positive lobes: more flux.
+        if (iterations > 0) CHECK(f.report.flux_scale == Approx(1.0).epsilon(0.05));
+        else CHECK(f.report.flux_scale < 1.0);
     }
     CHECK(previous < 0.05);
 }

@@ -9,9 +9,10 @@
 ///   dual) are modelled as b = A·c, A = R·G_f, for coefficients c on the basis refined
 ///   once on each chosen axis (refinement.h: R maps fine to coarse inner products, G_f is
 ///   the fine Gram matrix). The multiplicative update c ← c · Aᵀ(b / A·c) / Aᵀ1
-///   (Richardson 1972, Lucy 1974) keeps c ≥ 0 and Σ(Aᵀ1)·c = Σb; it starts from the
-///   blurred, positive b / G·1 and its iteration count is the regularisation: each
-///   iteration sharpens. A positive combination of B-splines cannot be sharper than one
+///   (Richardson 1972, Lucy 1974) keeps c ≥ 0 and Σ(Aᵀ1)·c = Σb; it starts from the exact
+///   dual on the fine basis clipped at 0 (its negative lobes become zeros, which the
+///   multiplicative update keeps) and its iteration count is the regularisation. A
+///   positive combination of B-splines cannot be sharper than one
 ///   of them, and the measured light fields are slanted sheets in (u, s) one or two
 ///   spacings wide: on the measurement basis itself positivity blurs the headlight's
 ///   cut-off; the refined basis holds it (docs/NONNEGATIVE.md has the numbers).

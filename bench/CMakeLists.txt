@@ -8,7 +8,7 @@ target_link_libraries(bench_format PRIVATE nearfield::format)
 nearfield_warnings(bench_format)
 
 add_executable(bench_convert bench_convert.cpp)
-target_link_libraries(bench_convert PRIVATE nearfield::simulator OpenImageIO::OpenImageIO Threads::Threads)
+target_link_libraries(bench_convert PRIVATE nearfield::simulator OpenImageIO::OpenImageIO OpenEXR::OpenEXR Threads::Threads)
 nearfield_warnings(bench_convert)
 
 add_executable(bench_runtime bench_runtime.cpp)

@@ -4,6 +4,10 @@
 // K-tap conversions, each with its peak memory (measured in a child process) and the disk
 // wall error at 1.2 m and 3.0 m inside ±14° against the closed form.
 // Usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
 #include <OpenImageIO/imageio.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -42,6 +46,35 @@ double read_all(const Manifest& m, int threads) {
             if (!in) continue;
             px.resize(std::size_t(in->spec().width) * std::size_t(in->spec().height) * std::size_t(in->spec().nchannels));
             in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data());
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    return std::chrono::duration<double>(clk::now() - t0).count();
+}
+
+// The same reads through OpenEXR's own API (one FLOAT slice per channel, no OIIO layer):
+// issue 12 found OIIO's read about 0.7x of the read time slower than OpenEXR's.
+double read_all_openexr(const Manifest& m, int threads) {
+    const auto t0 = clk::now();
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        std::vector<float> px;
+        for (std::size_t i; (i = next++) < m.images.size();) {
+            Imf::InputFile in((m.directory + "/" + m.images[i].file).c_str(), 1);
+            const Imath::Box2i dw = in.header().dataWindow();
+            const std::size_t w = std::size_t(dw.max.x - dw.min.x + 1), h = std::size_t(dw.max.y - dw.min.y + 1);
+            std::size_t nc = 0;
+            for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it) ++nc;
+            px.resize(w * h * nc);
+            Imf::FrameBuffer fb;
+            std::size_t c = 0;
+            for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it, ++c)
+                fb.insert(it.name(), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px.data() + c), sizeof(float) * nc, sizeof(float) * nc * w));
+            in.setFrameBuffer(fb);
+            in.readPixels(dw.min.y, dw.max.y);
         }
     };
     std::vector<std::thread> pool;
@@ -141,9 +174,14 @@ int main(int argc, char** argv) {
                 double(sim.rays) / t_sim / 1e6, threads);
     double t_read = 1e30;
     // The OpenImageIO floor runs in this process; afterwards it only forks to exec.
-    for (int r = 0; r < repeat; ++r) t_read = std::min(t_read, read_all(man, threads));
+    double t_exr = 1e30;
+    for (int r = 0; r < repeat; ++r) {
+        t_read = std::min(t_read, read_all(man, threads));
+        t_exr = std::min(t_exr, read_all_openexr(man, threads));
+    }
     std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB", "wall err 1.2m", "wall err 3.0m");
     std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-", "-", "-");
+    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OpenEXR only)", t_exr, t_exr / t_read, "-", "-", "-");
     std::fflush(stdout);
     // The duals, then the non-negative projections (docs/NONNEGATIVE.md): Richardson-Lucy
     // with its default refinement and iterations, its knobs, and least squares.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <memory>
 
 #include "commands.h"
@@ -496,9 +497,10 @@ int cmd_export(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg", "--lit-threshold"}, {"--angular"});
+    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off"}, {"--angular"});
     if (o.positional.size() != 2)
-        throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular]", "wrong arguments");
+        throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
+                                         "wrong arguments");
     auto a = nearfield::read_wall_map(o.positional[0]);
     auto b = nearfield::read_wall_map(o.positional[1]);
     if (o.flag("--angular")) {
@@ -514,5 +516,31 @@ int cmd_compare(const std::vector<std::string>& args) {
                 "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
                 o.positional[0].c_str(), o.positional[1].c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
                 100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak, e.pixels);
+    if (o.values.count("--cut-off")) {
+        // A headlight's cut-off along vertical lines at these horizontal angles (wall_map.h).
+        std::vector<double> lines;
+        std::stringstream ss(o.get("--cut-off"));
+        for (std::string t; std::getline(ss, t, ',');) {
+            char* end = nullptr;
+            const double v = std::strtod(t.c_str(), &end);
+            if (t.empty() || *end != '\0' || !std::isfinite(v))
+                throw nearfield::InvalidArgument("--cut-off", "horizontal angles in degrees, comma separated", o.get("--cut-off"));
+            lines.push_back(v);
+        }
+        const auto c = nearfield::compare_cut_offs(a, b, lines);
+        for (std::size_t i = 0; i < lines.size(); ++i) {
+            const auto &t = c.test[i], &r = c.reference[i];
+            if (!r.found || !t.found) {
+                std::printf("compare: cut-off at %+.2f deg: %s\n", lines[i], r.found ? "none in the test wall" : "none in the reference");
+                continue;
+            }
+            std::printf("compare: cut-off at %+.2f deg: position %+.3f deg (reference %+.3f, error %+.3f), sharpness G %.3f "
+                        "(reference %.3f, ratio %.3f)\n",
+                        lines[i], t.position_deg, r.position_deg, t.position_deg - r.position_deg, t.sharpness, r.sharpness,
+                        t.sharpness / r.sharpness);
+        }
+        std::printf("compare: cut-off over %d lines: position error at most %.3f deg, sharpness ratio %.3f to %.3f\n", c.lines,
+                    c.max_position_error_deg, c.min_sharpness_ratio, c.max_sharpness_ratio);
+    }
     return 0;
 }

@@ -44,7 +44,9 @@ int usage(std::FILE* to) {
                  "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] [--filter-spacing M]\n"
                  "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
                  "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
-                 "  compare TEST.exr REFERENCE.exr [--within-deg A]   wall-map error, %% of the reference peak\n"
+                 "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]\n"
+                 "                           wall-map error over the lit region, %% of the reference peak; --cut-off: a\n"
+                 "                           headlight's cut-off position and sharpness on vertical lines at X deg\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
 }

@@ -225,4 +225,64 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
     return r;
 }
 
+CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
+    if (!std::isfinite(x_deg)) throw InvalidArgument("cut-off line", "a finite horizontal angle", message_number(x_deg));
+    if (!(floor > 0 && floor < 1)) throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)", message_number(floor));
+    CutOff c;
+    c.x_deg = x_deg;
+    if (w.nx == 0 || w.ny < 3 || !(w.distance_m > 0)) return c;
+    const auto xs = w.xs(), ys = w.ys();
+    const double X = w.distance_m * std::tan(x_deg * M_PI / 180.0);
+    int ix = 0;
+    for (int i = 1; i < w.nx; ++i)
+        if (std::fabs(xs[std::size_t(i)] - X) < std::fabs(xs[std::size_t(ix)] - X)) ix = i;
+    double peak = 0;
+    for (double v : w.values) peak = std::max(peak, v);
+    if (!(peak > 0)) return c;
+    const double lo = floor * peak;
+    // The column's brightest pixel, then upwards (rows run top to bottom: decreasing iy).
+    int top = 0;
+    for (int iy = 0; iy < w.ny; ++iy)
+        if (w.at(ix, iy) > w.at(ix, top)) top = iy;
+    if (!(w.at(ix, top) > lo)) return c;
+    auto beta = [&](int iy) { return std::atan2(ys[std::size_t(iy)], w.distance_m) * 180.0 / M_PI; };
+    // Gradients between rows iy and iy − 1 (β increasing), while both are above the floor.
+    std::vector<double> g, at;
+    for (int iy = top; iy > 0; --iy) {
+        const double e0 = w.at(ix, iy), e1 = w.at(ix, iy - 1);
+        if (!(e0 > lo)) break;
+        const double db = beta(iy - 1) - beta(iy);
+        g.push_back(-(std::log10(std::max(e1, lo)) - std::log10(e0)) / db * 0.1);
+        at.push_back(0.5 * (beta(iy - 1) + beta(iy)));
+        if (!(e1 > lo)) break;
+    }
+    if (g.empty()) return c;
+    const std::size_t k = std::size_t(std::max_element(g.begin(), g.end()) - g.begin());
+    c.found = g[k] > 0;
+    c.sharpness = g[k];
+    c.position_deg = at[k];
+    if (k > 0 && k + 1 < g.size()) {
+        const double den = g[k - 1] - 2 * g[k] + g[k + 1];
+        if (den < 0) c.position_deg += 0.5 * (g[k - 1] - g[k + 1]) / den * (at[k + 1] - at[k]);
+    }
+    return c;
+}
+
+CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor) {
+    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+    CutOffComparison r;
+    for (double x : x_deg) {
+        r.test.push_back(find_cut_off(a, x, floor));
+        r.reference.push_back(find_cut_off(b, x, floor));
+        const CutOff &t = r.test.back(), &ref = r.reference.back();
+        if (!ref.found || !t.found) continue;
+        const double ratio = t.sharpness / ref.sharpness;
+        r.max_position_error_deg = std::max(r.max_position_error_deg, std::fabs(t.position_deg - ref.position_deg));
+        r.min_sharpness_ratio = r.lines ? std::min(r.min_sharpness_ratio, ratio) : ratio;
+        r.max_sharpness_ratio = r.lines ? std::max(r.max_sharpness_ratio, ratio) : ratio;
+        ++r.lines;
+    }
+    return r;
+}
+
 }  // namespace nearfield

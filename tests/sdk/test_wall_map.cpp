@@ -122,3 +122,55 @@ TEST_CASE("output files: concurrent writers of one path leave one whole file and
     REQUIRE(png);
     CHECK(png->spec().width == 9);
 }
+
+namespace {
+
+// A low beam on a wall at 25 m: bright below the cut-off at vertical angle b0, falling as
+// a logistic of width w (degrees) above it, a Gaussian across; 0.05° pixels vertically.
+WallMap low_beam(double b0, double w) {
+    WallMap m;
+    m.distance_m = 25;
+    m.nx = 61;
+    m.ny = 201;
+    const double hx = 25 * std::tan(10 * M_PI / 180), hy = 25 * std::tan(5 * M_PI / 180);
+    m.extent_m = {-hx, -hy, hx, hy};
+    m.values.resize(std::size_t(m.nx * m.ny));
+    const auto xs = m.xs(), ys = m.ys();
+    for (int iy = 0; iy < m.ny; ++iy)
+        for (int ix = 0; ix < m.nx; ++ix) {
+            const double a = std::atan2(xs[std::size_t(ix)], 25) * 180 / M_PI, b = std::atan2(ys[std::size_t(iy)], 25) * 180 / M_PI;
+            m.values[std::size_t(iy * m.nx + ix)] = 1000 * std::exp(-a * a / 50) * std::exp(-(b + 1) * (b + 1) / 8) / (1 + std::exp((b - b0) / w));
+        }
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("cut-off: a shifted cut-off moves by the shift, a blurred one is less sharp", "[wall_map][cutoff]") {
+    // Constructed walls (issue 13's acceptance): the position follows a shift of the pattern
+    // within a fifth of a pixel (0.01 deg of 0.05 deg pixels); doubling the logistic's width
+    // halves the steepest log-slope (G ~ 0.1 / (w ln 10) far above the step) within 15%.
+    const WallMap sharp = low_beam(-0.57, 0.08), shifted = low_beam(-0.27, 0.08), blurred = low_beam(-0.57, 0.16);
+    for (double x : {-2.5, 0.0, 2.5}) {
+        INFO("line at " << x << " deg");
+        const CutOff c = find_cut_off(sharp, x), s = find_cut_off(shifted, x), b = find_cut_off(blurred, x);
+        REQUIRE(c.found);
+        REQUIRE(s.found);
+        REQUIRE(b.found);
+        CHECK(c.position_deg > -0.57);  // above the step: where the light reaches the 1% floor
+        CHECK(c.position_deg < 0.0);
+        CHECK(s.position_deg - c.position_deg == Approx(0.30).margin(0.01));
+        CHECK(c.sharpness == Approx(0.1 / (0.08 * std::log(10.0))).epsilon(0.15));
+        CHECK(b.sharpness / c.sharpness == Approx(0.5).epsilon(0.15));
+    }
+    const CutOffComparison cmp = compare_cut_offs(shifted, sharp, {-2.5, 0.0, 2.5});
+    CHECK(cmp.lines == 3);
+    CHECK(cmp.max_position_error_deg == Approx(0.30).margin(0.01));
+    CHECK(cmp.min_sharpness_ratio == Approx(1.0).epsilon(0.02));
+    // A dark column has no cut-off; a bad floor is refused.
+    WallMap dark = sharp;
+    for (double& v : dark.values) v = 0;
+    CHECK_FALSE(find_cut_off(dark, 0).found);
+    CHECK_THROWS_AS(find_cut_off(sharp, 0, 0.0), InvalidArgument);
+    CHECK_THROWS_AS(find_cut_off(sharp, NAN), InvalidArgument);
+}

@@ -56,6 +56,34 @@ struct WallError {
 };
 WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold = 0.05);
 
+/// A headlight's cut-off along one vertical line of a wall: where the light falls and how
+/// sharply, as lighting regulations read it (UN ECE R112/R123: the sharpness G is the fall
+/// of log10 E over 0.1° of vertical angle at the steepest place of a vertical scan, and
+/// that place is the cut-off's position). On the column of pixels nearest the horizontal
+/// angle x_deg (angles seen from the origin, the wall at z = D), scanning upwards from the
+/// column's brightest pixel while E stays above floor × the wall's peak (below it, log E of
+/// stray light and noise has no meaning): the largest −d(log10 E)/dβ between neighbouring
+/// rows, scaled to 0.1°, and the β where it occurs (parabolic interpolation of the three
+/// gradients around the largest).
+struct CutOff {
+    double x_deg = 0;             ///< horizontal angle of the line scanned
+    double position_deg = 0;      ///< vertical angle β of the steepest fall (valid only if found)
+    double sharpness = 0;         ///< G = −Δlog10 E per 0.1° there (R112 asks G ≥ 0.08 to 0.13)
+    bool found = false;           ///< a fall exists: the column holds light above the floor
+};
+CutOff find_cut_off(const WallMap& w, double x_deg, double floor = 0.01);
+
+/// The cut-off of `a` against the reference `b` along each line: the position error in
+/// degrees and the sharpness ratio G_a / G_b; over the lines where b has a cut-off, the
+/// largest |Δposition| and the smallest and largest ratio.
+struct CutOffComparison {
+    std::vector<CutOff> test, reference;
+    double max_position_error_deg = 0;
+    double min_sharpness_ratio = 0, max_sharpness_ratio = 0;
+    int lines = 0;  ///< lines where both walls have a cut-off
+};
+CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor = 0.01);
+
 /// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
 /// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating
 /// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if the grids

@@ -439,7 +439,7 @@ int cmd_import(const std::vector<std::string>& args) {
 
 int cmd_export(const std::vector<std::string>& args) {
     const Options o(args, {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step", "--gamma-max", "--efficacy", "--name",
-                           "--flux-tolerance"},
+                           "--flux-tolerance", "--height"},
                     {"--clamp"});
     if (o.positional.size() != 1)
         throw nearfield::InvalidArgument("export", "FILE.nfl --ies OUT.ies | --ldt OUT.ldt | --tm25 OUT.tm25ray", "no file");
@@ -450,6 +450,7 @@ int cmd_export(const std::vector<std::string>& args) {
         e.gamma_step_deg = o.number("--gamma-step", e.gamma_step_deg);
         e.efficacy_lm_per_w = o.number("--efficacy", 0.0);
         e.flux_tolerance = o.number("--flux-tolerance", e.flux_tolerance);
+        e.height_mm = 1000 * o.number("--height", 0.0);
         e.luminaire = o.get("--name", o.positional[0]);
         const auto f = nearfield::export_eulumdat(lf, o.get("--ldt"), e);
         std::printf("export: %s (EULUMDAT, %zu C-planes x %zu gamma angles%s in cd/klm of %.6g lm, the table holding %.2f%% of it; "
@@ -481,6 +482,7 @@ int cmd_export(const std::vector<std::string>& args) {
     opt.gamma_max_deg = o.number("--gamma-max", opt.gamma_max_deg);
     opt.efficacy_lm_per_w = o.number("--efficacy", 0.0);
     opt.flux_tolerance = o.number("--flux-tolerance", opt.flux_tolerance);
+    opt.height_m = o.number("--height", 0.0);
     opt.luminaire = o.get("--name", o.positional[0]);
     const std::string out = o.need("--ies");
     const nearfield::IesFile f = nearfield::export_ies(lf, out, opt);

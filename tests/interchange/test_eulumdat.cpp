@@ -69,6 +69,14 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
             CHECK(r.at(c, g) == Approx(i0 * std::cos(r.gamma_deg[g] * M_PI / 180)).epsilon(0.02));
     // Backwards (γ > 90°) nothing.
     CHECK(r.at(0, 72) == 0.0);
+    // The luminaire's height is the user's to give (a light field has no depth): written to
+    // line 15 and read back; out of EULUMDAT's 4 digits it is refused.
+    EulumdatExportOptions tall = opt;
+    tall.height_mm = 85;
+    export_eulumdat(lf, tmp("tall.ldt"), tall);
+    CHECK(read_eulumdat(tmp("tall.ldt")).height_mm == 85.0);
+    tall.height_mm = 12000;
+    CHECK_THROWS_WITH(export_eulumdat(lf, tmp("tall.ldt"), tall), Catch::Contains("4 digits"));
     EulumdatExportOptions seven;  // 7 deg does not divide 360
     seven.c_step_deg = 7, seven.gamma_step_deg = 5, seven.efficacy_lm_per_w = 683;
     CHECK_THROWS_AS(export_eulumdat(lf, tmp("bad.ldt"), seven), InvalidArgument);

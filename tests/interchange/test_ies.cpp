@@ -28,8 +28,10 @@ TEST_CASE("ies: the disk's far field exported as type C candela, read back", "[i
     // A radiometric file needs an efficacy: refused without one, naming it.
     CHECK_THROWS_WITH(export_ies(lf, tmp("disk.ies"), opt), Catch::Contains("efficacy"));
     opt.efficacy_lm_per_w = 683.0;  // lm/W at 555 nm: W/sr → cd
+    opt.height_m = 0.085;  // the user's to give: a light field has no depth
     const IesFile w = export_ies(lf, tmp("disk.ies"), opt);
     const IesFile r = read_ies(tmp("disk.ies"));
+    CHECK(r.height == Approx(0.085));
     REQUIRE(r.vertical_deg.size() == 37);   // 0, 2.5, …, 90
     REQUIRE(r.horizontal_deg.size() == 25);  // 0, 15, …, 360
     CHECK(r.photometric_type == 1);

@@ -46,6 +46,9 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     const auto e = lf.support_on_s();
     f.length_mm = f.lum_length_mm = std::min(9999.0, std::round(1000 * (e[2] - e[0])));
     f.width_mm = f.lum_width_mm = std::min(9999.0, std::round(1000 * (e[3] - e[1])));
+    if (!(opt.height_mm >= 0) || !(opt.height_mm <= 9999))
+        throw InvalidArgument("height_mm", "a luminaire height of 0 to 9999 mm (EULUMDAT's 4 digits)", message_number(opt.height_mm));
+    f.height_mm = std::round(opt.height_mm);
     f.company = "nearfield (computed from a measured light field)";
     f.report = "far-field intensity of " + lf.header().checksum;
     f.luminaire = opt.luminaire;

@@ -39,7 +39,9 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     const auto e = lf.support_on_s();  // the luminous area, not the rig's basis extent
     f.length = e[2] - e[0];  // X = +x
     f.width = e[3] - e[1];   // Y = −y
-    f.height = 0;
+    if (!(opt.height_m >= 0) || !(opt.height_m <= 1e3))
+        throw InvalidArgument("height_m", "a height of 0 to 1000 m", message_number(opt.height_m));
+    f.height = opt.height_m;
     f.keywords = {{"TEST", opt.test},
                   {"TESTLAB", "nearfield (computed from a measured light field)"},
                   {"ISSUEDATE", utc_now("%d-%b-%Y")},

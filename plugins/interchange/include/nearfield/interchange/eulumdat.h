@@ -40,6 +40,9 @@ struct EulumdatExportOptions {
     double c_step_deg = 0;
     double gamma_step_deg = 0;  ///< Ng = 180 / step + 1 angles (0 … 180); 0: chosen
     double flux_tolerance = 0.005;  ///< as IesExportOptions
+    /// The luminaire's height (line 15) in mm. A light field records the light crossing S,
+    /// not the depth of the body behind it: 0 (EULUMDAT's flat luminaire) unless given.
+    double height_mm = 0;
     double efficacy_lm_per_w = 0;  ///< for radiometric files, as IesExportOptions
     std::string luminaire = "near-field light source";
 };

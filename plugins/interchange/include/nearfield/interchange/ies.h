@@ -42,6 +42,9 @@ struct IesExportOptions {
     double gamma_max_deg = 90;
     /// The table must hold the light field's flux within this fraction (FarFieldGridRequest).
     double flux_tolerance = 0.005;
+    /// The luminous opening's height (Z) in metres: 0 (flat) unless given; the light field
+    /// records where the light crosses S, not the depth of what emits it.
+    double height_m = 0;
     /// For radiometric files: lm per W to turn W/sr into cd (0: refuse, the file has no
     /// photometric meaning without it). Photometric files ignore it.
     double efficacy_lm_per_w = 0;

@@ -63,6 +63,13 @@ public:
                         std::to_string(m_acc->sparse.count));
         const int comp = tinygltf::GetComponentSizeInBytes(std::uint32_t(m_acc->componentType));
         if (m_acc->bufferView >= 0) m_base = view(m_acc->bufferView, m_acc->byteOffset, comp * m_components, m_acc->count, m_stride);
+        // Without a buffer view the elements are zeros (glTF 2.0 §3.6.2.3) and nothing in the
+        // file bounds their count: 2^64 − 1 of them asked for a vector past max_size()
+        // (found by fuzz_gltf_scene). A zero accessor longer than the file's own sparse
+        // substitutions can only be degenerate: at most 2^20 elements.
+        else if (m_acc->count > (std::size_t(1) << 20))
+            throw Error("an accessor without a buffer view is too long", file, m_label,
+                        "at most 1048576 elements (they are all zeros)", std::to_string(m_acc->count));
         if (m_acc->sparse.isSparse) {
             int s = 0;
             const std::size_t n = std::size_t(std::max(0, m_acc->sparse.count));
@@ -96,6 +103,11 @@ public:
     std::uint32_t get_index(std::size_t i) const {
         double v;
         get(i, &v);
+        // An index is a whole number in [0, 2^32): a float accessor used as indices held
+        // -16640 (found by fuzz_gltf_scene), and converting it was undefined behaviour.
+        if (!(v >= 0 && v < 4294967296.0) || v != std::floor(v))
+            throw Error("an index is not a vertex index", m_file, m_label + " element " + std::to_string(i),
+                        "a whole number in [0, 2^32)", message_number(v));
         return std::uint32_t(v);
     }
 
@@ -328,6 +340,12 @@ Scene load_gltf(const std::string& path, double unit_scale) {
                 std::vector<std::uint32_t> idx;
                 if (prim.indices >= 0) {
                     const AccessorReader ir(model, prim.indices, path, 1);
+                    // glTF 2.0 §3.7.2.1: indices are unsigned bytes, shorts or ints.
+                    const int ct = model.accessors[std::size_t(prim.indices)].componentType;
+                    if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                        ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+                        throw Error("indices must be unsigned integers", path, where + " indices",
+                                    "component type 5121, 5123 or 5125", std::to_string(ct));
                     for (std::size_t i = 0; i < ir.count(); ++i) idx.push_back(ir.get_index(i));
                 } else {
                     for (std::size_t i = 0; i < v.size(); ++i) idx.push_back(std::uint32_t(i));

@@ -190,6 +190,16 @@ def make_gltf():
                                   views=[{"buffer": 0, "byteLength": 36}]))
     w("indices_mat4.gltf", gltf([pos, dict(pos, type="MAT4", count=1)],
                                 meshes=[{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}]))
+    # Found by fuzz_gltf_scene: float indices (-16640 converted to an unsigned index was
+    # undefined behaviour), and a buffer-less accessor of 2^64 - 1 zeros.
+    neg = struct.pack("<3f", 0, -16640, 1)
+    w("indices_float.gltf", gltf([pos, {"bufferView": 1, "componentType": 5126, "count": 3, "type": "SCALAR"}],
+                                 views=[{"buffer": 0, "byteLength": 36}, {"buffer": 1, "byteLength": 12}],
+                                 buffers=[json.loads(gltf([pos]))["buffers"][0],
+                                          {"byteLength": 12, "uri": "data:application/octet-stream;base64," +
+                                           __import__("base64").b64encode(neg).decode()}],
+                                 meshes=[{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}]))
+    w("accessor_without_view_2_64.gltf", gltf([{"componentType": 5126, "count": 18446744073709551615, "type": "VEC3"}]))
     w("material_past_end.gltf", gltf([pos], meshes=[{"primitives": [{"attributes": {"POSITION": 0}, "material": 7}]}]))
     w("mesh_past_end.gltf", gltf([pos], nodes=[{"mesh": 3}]))
     w("node_cycle.gltf", gltf([pos], nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}]))

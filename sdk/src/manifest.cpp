@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <sys/stat.h>
@@ -38,6 +39,14 @@ double num(const json& j, const std::string& file, const std::string& field, boo
     return v;
 }
 
+// A whole number that fits an int, checked before it is converted: 2e23 as an int was
+// undefined behaviour (found by fuzz_manifest_reader). The fields' own ranges come after.
+int whole(const json& j, const std::string& file, const std::string& field, bool positive) {
+    const double v = num(j, file, field, positive);
+    if (v != std::floor(v) || !(std::fabs(v) <= 2147483647.0)) bad(file, field, "a whole number within ±2^31", j.dump());
+    return int(v);
+}
+
 std::string str(const json& j, const std::string& file, const std::string& field) {
     if (!j.is_string()) bad(file, field, "a string", j.dump());
     return j.get<std::string>();
@@ -49,7 +58,9 @@ std::array<T, N> arr(const json& j, const std::string& file, const std::string& 
     std::array<T, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
         const double v = num(j[i], file, field + "[" + std::to_string(i) + "]", positive);
-        if (std::is_integral<T>::value && v != std::floor(v)) bad(file, field, "integers", j.dump());
+        if (std::is_integral<T>::value &&
+            (v != std::floor(v) || !(v >= double(std::numeric_limits<T>::min()) && v <= double(std::numeric_limits<T>::max()))))
+            bad(file, field, "integers within the range of " + std::string(sizeof(T) == 4 ? "32" : "64") + "-bit numbers", j.dump());
         out[i] = T(v);
     }
     return out;
@@ -138,7 +149,7 @@ Manifest read_manifest(const std::string& path) {
     Manifest m;
     const auto slash = path.find_last_of('/');
     m.directory = slash == std::string::npos ? "." : path.substr(0, slash);
-    m.version = int(num(req(j, "version", path, ""), path, "version", true));
+    m.version = whole(req(j, "version", path, ""), path, "version", true);
     if (m.version != 1) bad(path, "version", "1", std::to_string(m.version));
     const json& g = req(j, "geometry", path, "");
     m.configuration = str(req(g, "configuration", path, "geometry."), path, "geometry.configuration");
@@ -156,7 +167,7 @@ Manifest read_manifest(const std::string& path) {
         bad(path, "geometry.configuration", "'planar' or 'cylindrical'", "'" + m.configuration + "'");
     }
     const json& fl = req(j, "filter", path, "");
-    m.filter_degree = int(num(req(fl, "degree", path, "filter."), path, "filter.degree", false));
+    m.filter_degree = whole(req(fl, "degree", path, "filter."), path, "filter.degree", false);
     if (m.filter_degree < 0 || m.filter_degree > 9) bad(path, "filter.degree", "0…9", std::to_string(m.filter_degree));
     m.filter_spacing_m = arr<double, 2>(req(fl, "spacing_m", path, "filter."), path, "filter.spacing_m", true);
     m.filter_origin_m = arr<double, 2>(req(fl, "origin_m", path, "filter."), path, "filter.origin_m", false);
@@ -190,7 +201,7 @@ Manifest read_manifest(const std::string& path) {
         bad(path, "screen.mapping", "'rectified' or 'homography'", "'" + m.mapping + "'");
     }
     const json& rc = req(j, "reconstruction", path, "");
-    m.screen_degree = int(num(req(rc, "degree", path, "reconstruction."), path, "reconstruction.degree", false));
+    m.screen_degree = whole(req(rc, "degree", path, "reconstruction."), path, "reconstruction.degree", false);
     if (m.screen_degree < 0 || m.screen_degree > 9) bad(path, "reconstruction.degree", "0…9", std::to_string(m.screen_degree));
     m.screen_spacing_m = arr<double, 2>(req(rc, "spacing_m", path, "reconstruction."), path, "reconstruction.spacing_m", true);
     const json& un = req(j, "units", path, "");

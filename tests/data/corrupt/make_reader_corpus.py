@@ -155,6 +155,9 @@ def make_manifest():
     edit("image_file_missing_key.json", lambda m: m["images"][0].pop("file"))
     edit("exposure_zero.json", lambda m: m["images"][0].update(exposure_s=0))
     edit("units_unknown.json", lambda m: m["units"].update(quantity="candela"))
+    # Found by fuzz_manifest_reader: numbers past an int converted to one (undefined behaviour).
+    edit("filter_degree_2e23.json", lambda m: m["filter"].update(degree=2e23))
+    edit("filter_grid_2e77.json", lambda m: m["filter"].update(grid=[2.22222e77, 1]))
 
 
 # --- glTF scenes (JSON glTF with data URIs, and binary GLB) -----------------------------------

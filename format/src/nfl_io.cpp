@@ -642,7 +642,7 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
     // validated in bands of rows first, in bounded memory: only a file whose every value,
     // checksum and flux are right gets its whole array allocated. `check` (verify) never
     // allocates it at all. A 4.8 MB file declaring 3.1 GB of zeros cost 3.1 GB before. Real
-    // light fields compress less than 256:1 (the non-negative headlight, mostly zeros, 164:1)
+    // light fields compress less than 256:1 (the non-negative headlight, mostly zeros, 196:1)
     // and are decoded once; the threshold is what a hostile file can cost: 256 x its size.
     const std::uint64_t raw = std::uint64_t(n) * bytes_per;
     const bool stream_first = mode == Pixels::Verify || (raw > (64u << 20) && raw / 256 > size);

@@ -73,33 +73,26 @@ TEST_CASE("readers: a rejected IES or manifest costs at most twice its size plus
         else CHECK(growth <= 2 * size + kSlack);
         std::remove(path.c_str());
     }
-    SECTION("manifest: 15 million values, refused before they are parsed") {
-        const std::string path = scratch("hostile_values.json");
+    // A manifest whose images are `values` zeros: refused before parsing past 2^19 values,
+    // after it (no geometry) below.
+    auto manifest_of_zeros = [&](const std::string& name, long values, const std::string& message) {
+        const std::string path = scratch(name);
         {
             std::ofstream f(path);
             f << "{\"version\": 1, \"images\": [0";
-            for (long i = 1; i < 15'000'000; ++i) f << ",0";
+            for (long i = 1; i < values; ++i) f << ",0";
             f << "]}";
         }
         const long long size = (long long)nearfield::input_file_size(path, "test file", UINT64_MAX);
-        const long long growth =
-            rejected_peak_growth(path, [](const std::string& p) { nearfield::read_manifest(p); }, "at most 524288 JSON values");
+        const long long growth = rejected_peak_growth(path, [](const std::string& p) { nearfield::read_manifest(p); }, message);
         if (growth < 0) WARN("the kernel cannot reset the peak resident memory: not measured");
         else CHECK(growth <= 2 * size + kSlack);
         std::remove(path.c_str());
+    };
+    SECTION("manifest: 15 million values, refused before they are parsed") {
+        manifest_of_zeros("hostile_values.json", 15'000'000, "at most 524288 JSON values");
     }
     SECTION("manifest: 500,000 values (within the limit), refused after parsing") {
-        const std::string path = scratch("hostile_parsed.json");
-        {
-            std::ofstream f(path);
-            f << "{\"version\": 1, \"images\": [0";
-            for (long i = 1; i < 500'000; ++i) f << ",0";
-            f << "]}";
-        }
-        const long long size = (long long)nearfield::input_file_size(path, "test file", UINT64_MAX);
-        const long long growth = rejected_peak_growth(path, [](const std::string& p) { nearfield::read_manifest(p); }, "geometry");
-        if (growth < 0) WARN("the kernel cannot reset the peak resident memory: not measured");
-        else CHECK(growth <= 2 * size + kSlack);
-        std::remove(path.c_str());
+        manifest_of_zeros("hostile_parsed.json", 500'000, "geometry");
     }
 }

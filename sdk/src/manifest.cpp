@@ -96,6 +96,15 @@ void check_limits(const Manifest& m, const std::string& path) {
             bad(path, "screen.camera_pixels" + ax, "at most 65536", std::to_string(m.camera_pixels[i]));
         if (m.filter_grid[i] > 65536) bad(path, "filter.grid" + ax, "at most 65536", std::to_string(m.filter_grid[i]));
     }
+    // Each image is read whole (RGB float): 2^28 pixels (3 GB) is far above any camera
+    // (a 100 MP sensor is 2^26.6), and 65536 x 65536 declared by a few bytes of JSON would
+    // have asked for 51 GB per reading thread.
+    auto image_pixels = [&](const std::array<int, 2>& px, const char* field) {
+        if (double(px[0]) * double(px[1]) > double(1u << 28))
+            bad(path, field, "at most 2^28 pixels per image", std::to_string(px[0]) + " x " + std::to_string(px[1]));
+    };
+    image_pixels(m.screen_pixels, "screen.pixels");
+    if (m.mapping == "homography") image_pixels(m.camera_pixels, "screen.camera_pixels");
     // The M basis the converter will fit on the screen: about size / spacing functions.
     double coefficients = double(m.filter_grid[0]) * double(m.filter_grid[1]);
     for (int a = 0; a < 2; ++a) coefficients *= m.screen_size_m[std::size_t(a)] / m.screen_spacing_m[std::size_t(a)] + 1;

@@ -150,6 +150,7 @@ def make_manifest():
     edit("filter_grid_zero.json", lambda m: m["filter"].update(grid=[0, 1]))
     edit("filter_grid_huge.json", lambda m: m["filter"].update(grid=[70000, 1]))
     edit("pixels_huge.json", lambda m: m["screen"].update(pixels=[100000, 200]))
+    edit("pixels_65536_squared.json", lambda m: m["screen"].update(pixels=[65536, 65536]))
     edit("coefficients_over_2_31.json", lambda m: m["reconstruction"].update(spacing_m=[1e-6, 1e-6]))
     edit("image_index_outside_grid.json", lambda m: m["images"][1].update(index=[5, 0]))
     edit("image_file_missing_key.json", lambda m: m["images"][0].pop("file"))

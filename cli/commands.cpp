@@ -461,6 +461,10 @@ int cmd_export(const std::vector<std::string>& args) {
             std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
                         "convert with --nonnegative for a table without clamping\n",
                         f.clamped_values, 100 * f.clamped_flux_fraction);
+        if (f.uncovered_values)
+            std::printf("export: note: %zu of %zu directions of the table lie outside what the file measured (beyond gamma %.4g deg "
+                        "at most): their 0 is not measured darkness\n",
+                        f.uncovered_values, f.cd_per_klm.size(), f.covered_gamma_max_deg);
         if (!o.values.count("--ies") && !o.values.count("--tm25")) return 0;
     }
     if (o.values.count("--tm25")) {
@@ -495,6 +499,10 @@ int cmd_export(const std::vector<std::string>& args) {
         std::printf("export: warning: %zu negative intensities of the signed light field written as 0 (%.2f%% of the table's flux); "
                     "convert with --nonnegative for a table without clamping\n",
                     f.clamped_values, 100 * f.clamped_flux_fraction);
+    if (f.uncovered_values)
+        std::printf("export: note: %zu of %zu directions of the table lie outside what the file measured (beyond gamma %.4g deg "
+                    "at most): their 0 is not measured darkness\n",
+                    f.uncovered_values, f.candela.size(), f.covered_gamma_max_deg);
     return 0;
 }
 

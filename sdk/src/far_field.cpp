@@ -130,6 +130,18 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
         return g;
     };
     auto holds = [&](const FarFieldGrid& g) { return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance; };
+    auto coverage = [&](FarFieldGrid& g) {
+        const IntensityTable& t = g.table;
+        for (double c : t.c_deg)
+            for (double gd : t.gamma_deg) {
+                const double cr = -c * M_PI / 180, gr = gd * M_PI / 180;
+                if (lf.covers_direction({std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}))
+                    g.covered_gamma_max_deg = std::max(g.covered_gamma_max_deg, gd);
+                else
+                    ++g.uncovered;
+            }
+        return g;
+    };
     auto percent = [](double r) { return message_number(std::round(1e4 * r) / 100) + "%"; };
     if (q.c_step_deg > 0 && q.gamma_step_deg > 0) {
         FarFieldGrid g = make(q.c_step_deg, q.gamma_step_deg);
@@ -138,13 +150,13 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
                             message_number(q.gamma_step_deg) + " deg (C x gamma)",
                         "a table within " + percent(q.flux_tolerance) + " of the light field's flux (leave the steps out to have them chosen)",
                         percent(g.flux_ratio) + " of it");
-        return g;
+        return coverage(g);
     }
     FarFieldGrid g;
     for (const auto& [cs, gs] : far_field_step_ladder()) {
         g = make(q.c_step_deg > 0 ? q.c_step_deg : cs, q.gamma_step_deg > 0 ? q.gamma_step_deg : gs);
         g.chosen = true;
-        if (holds(g)) return g;
+        if (holds(g)) return coverage(g);
     }
     throw Error("no " + q.format + " grid of the ladder holds this beam's flux", {}, "grid",
                 "a table within " + percent(q.flux_tolerance) + " of the light field's flux",

@@ -131,6 +131,42 @@ bool LightField::crossing(const Ray& ray, double x[4], double& g) const noexcept
     return true;
 }
 
+bool LightField::covers(const Ray& ray) const noexcept {
+    double x[4], g = 0;
+    if (!crossing(ray, x, g)) return false;
+    for (int a = 0; a < 4; ++a) {
+        const Interval d = m_basis[std::size_t(a)].domain();
+        if (!(x[a] >= d.lo && x[a] <= d.hi)) return false;
+    }
+    return true;
+}
+
+bool LightField::covers_direction(Vec3 dir) const noexcept {
+    if (!std::isfinite(dir.x) || !std::isfinite(dir.y) || !std::isfinite(dir.z)) return false;
+    if (m_planar) {
+        if (!(dir.z > 0)) return false;
+        const double gap = m_rig.gap();
+        const double t[2] = {gap * dir.x / dir.z, gap * dir.y / dir.z};
+        for (int a = 0; a < 2; ++a) {
+            const Interval s = m_basis[std::size_t(a)].domain(), m = m_basis[std::size_t(a) + 2].domain();
+            if (!(t[a] >= m.lo - s.hi && t[a] <= m.hi - s.lo)) return false;
+        }
+        return true;
+    }
+    const Interval du = m_basis[0].domain(), dv = m_basis[1].domain();
+    constexpr int kSamples = 32;
+    for (int i = 0; i < kSamples; ++i)
+        for (int j = 0; j < kSamples; ++j) {
+            const double u = du.lo + (du.hi - du.lo) * (i + 0.5) / kSamples, v = dv.lo + (dv.hi - dv.lo) * (j + 0.5) / kSamples;
+            // A point on S: the origin of the ray from (u, v) to any M point; step back along
+            // `dir` so the ray starts inside S and crosses it.
+            const Ray r = ray(u, v, m_basis[2].domain().lo, m_basis[3].domain().lo);
+            const Vec3 d = normalize(dir);
+            if (covers({r.origin - 1e-9 * d, d})) return true;
+        }
+    return false;
+}
+
 double LightField::radiance(const Ray& ray, int channel) const noexcept { return evaluate<false>(ray, channel); }
 
 double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }

@@ -225,6 +225,12 @@ TEST_CASE("far field: the export grid is chosen for the beam, a coarse one refus
     const nearfield::FarFieldGrid g = nearfield::far_field_grid(lf, q);
     CHECK(g.chosen);
     CHECK(std::fabs(g.flux_ratio - 1) <= 0.005);
+    // EULUMDAT's γ runs to 180°: the planar file covers a cone in front of it only, and the
+    // table counts the directions it does not (their 0 is "not measured").
+    CHECK(g.uncovered > 0);
+    CHECK(g.uncovered < g.table.values.size());
+    CHECK(g.covered_gamma_max_deg > 20);
+    CHECK(g.covered_gamma_max_deg < 90);
     const auto& ladder = nearfield::far_field_step_ladder();
     bool before = true;
     for (const auto& [cs, gs] : ladder) {

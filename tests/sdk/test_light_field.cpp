@@ -487,3 +487,24 @@ TEST_CASE("light field: hostile directions, points and walls give finite values 
         }
     }
 }
+
+TEST_CASE("light field: coverage — rays and directions inside the bases' domains, none outside", "[light_field][coverage]") {
+    // Planar: a direction is covered when Δ·tan θ lies in [s_lo − u_hi, s_hi − u_lo] on both
+    // axes. Just inside and just outside each bound, and the ray through the middle.
+    const LightField lf = make_field(2, 2, {7, 6, 11, 9}, [](int, int, int, int) { return 1.0; });
+    const double gap = lf.rig().gap();
+    const Interval u = lf.basis(0).domain(), v = lf.basis(1).domain(), s = lf.basis(2).domain(), t = lf.basis(3).domain();
+    const double lo_x = (s.lo - u.hi) / gap, hi_x = (s.hi - u.lo) / gap, mid_y = 0.5 * ((t.lo - v.hi) + (t.hi - v.lo)) / gap;
+    CHECK(lf.covers_direction({lo_x + 1e-6, mid_y, 1}));
+    CHECK(lf.covers_direction({hi_x - 1e-6, mid_y, 1}));
+    CHECK_FALSE(lf.covers_direction({lo_x - 1e-6, mid_y, 1}));
+    CHECK_FALSE(lf.covers_direction({hi_x + 1e-6, mid_y, 1}));
+    CHECK_FALSE(lf.covers_direction({0, 0, -1}));   // backwards
+    CHECK_FALSE(lf.covers_direction({NAN, 0, 1}));  // not a direction
+    const Ray mid = lf.ray(0.5 * (u.lo + u.hi), 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi));
+    CHECK(lf.covers(mid));
+    CHECK(lf.covers_direction(mid.direction));
+    CHECK_FALSE(lf.covers(lf.ray(u.hi + 0.01, 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi))));
+    // What is not covered carries no radiance: the file holds nothing there.
+    CHECK(lf.intensity({hi_x + 1e-3, mid_y, 1}) == 0.0);
+}

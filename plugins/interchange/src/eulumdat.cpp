@@ -36,6 +36,8 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, cons
     f.c_deg = t.c_deg;
     f.gamma_deg = t.gamma_deg;
     f.flux_ratio = grid.flux_ratio;
+    f.uncovered_values = grid.uncovered;
+    f.covered_gamma_max_deg = grid.covered_gamma_max_deg;
     f.cd_per_klm.resize(t.values.size());
     const ClampCost clamp = negative_intensity(t);  // EULUMDAT holds no negative intensity either
     f.clamped_values = clamp.values;

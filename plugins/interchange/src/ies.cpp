@@ -30,6 +30,8 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     f.vertical_deg = t.gamma_deg;
     f.horizontal_deg = t.c_deg;
     f.flux_ratio = grid.flux_ratio;
+    f.uncovered_values = grid.uncovered;
+    f.covered_gamma_max_deg = grid.covered_gamma_max_deg;
     f.candela.resize(t.values.size());
     // Candela cannot be negative; a signed light field rings below 0 outside its beam.
     const ClampCost clamp = negative_intensity(t);

@@ -67,6 +67,10 @@ struct FarFieldGrid {
     IntensityTable table;
     double flux_ratio = 0;  ///< table_flux / the light field's flux
     bool chosen = false;    ///< the steps came from the ladder
+    /// Directions of the table the file does not cover (LightField::covers_direction): their
+    /// 0 is "not measured", not darkness. `covered_gamma_max_deg`: the largest γ covered.
+    std::size_t uncovered = 0;
+    double covered_gamma_max_deg = 0;
 };
 
 /// Steps the export tries, coarsest first, when none are given: each divides 360° and 180°.

@@ -119,6 +119,16 @@ public:
     /// cylindrical ones. Walls and receivers closer than this are not lit by the file.
     double s_distance() const noexcept { return m_planar ? m_rig.z_s() : m_cyl->radius_s(); }
 
+    /// Coverage: whether the file holds the light along a ray — it crosses S and M inside
+    /// the bases' domains. Outside, radiance is 0 because the rig did not measure there, not
+    /// because the lamp is dark: consumers should say so (exports count such directions).
+    bool covers(const Ray& ray) const noexcept;
+    /// Whether some ray of direction `dir` (any length) is covered: the far-field direction
+    /// is measured. Planar files: Δ·tan θ within [s_lo − u_hi, s_hi − u_lo] on each axis
+    /// (exact). Cylindrical files: a ray from one of 32 × 32 points of the S domain is
+    /// covered (sampled).
+    bool covers_direction(Vec3 dir) const noexcept;
+
     /// Axis-aligned box of the rays' origins on S where the basis is complete: the extent of
     /// the luminaire as the file sees it (metres, on S).
     std::array<double, 4> extent_on_s() const noexcept;

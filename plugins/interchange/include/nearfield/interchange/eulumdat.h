@@ -22,6 +22,10 @@ struct EulumdatFile {
     std::size_t clamped_values = 0;
     double clamped_flux_fraction = 0;
     double flux_ratio = 0;  ///< export only: the table's flux / the light field's (FarFieldGrid)
+    /// Export only: table directions the file does not cover (written 0: not measured) and
+    /// the largest γ it covers (FarFieldGrid).
+    std::size_t uncovered_values = 0;
+    double covered_gamma_max_deg = 0;
     double length_mm = 0, width_mm = 0, height_mm = 0;  ///< luminaire
     double lum_length_mm = 0, lum_width_mm = 0;         ///< luminous area
     double downward_flux_percent = 100, lor_percent = 100, conversion_factor = 1, tilt_deg = 0;

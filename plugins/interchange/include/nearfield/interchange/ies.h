@@ -31,6 +31,10 @@ struct IesFile {
     std::size_t clamped_values = 0;
     double clamped_flux_fraction = 0;
     double flux_ratio = 0;  ///< export only: the table's flux / the light field's (FarFieldGrid)
+    /// Export only: table directions the file does not cover (written 0: not measured) and
+    /// the largest γ it covers (FarFieldGrid).
+    std::size_t uncovered_values = 0;
+    double covered_gamma_max_deg = 0;
     double at(std::size_t ih, std::size_t iv) const { return candela[ih * vertical_deg.size() + iv]; }
 };
 

@@ -4,17 +4,16 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <mutex>
-#include <sys/stat.h>
 
 #include "nearfield/bspline.h"
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/gram.h"
+#include "nearfield/input_file.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 
@@ -212,10 +211,9 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     };
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(man, im.file);
-        // Only regular files: an image path to /dev/zero or a FIFO hung the converter.
-        struct stat st;
-        if (::stat(path.c_str(), &st) != 0) throw Error(std::string("cannot read image: ") + std::strerror(errno), path);
-        if (!S_ISREG(st.st_mode)) throw Error("the image is not a regular file", path, "images", "a regular file", "a device, FIFO or folder");
+        // Only regular files: an image path to /dev/zero or a FIFO hung the converter. Any size:
+        // the decoded image is checked against the manifest's pixels before it is read.
+        input_file_size(path, "image", UINT64_MAX);
         auto in = OIIO::ImageInput::open(path);
         if (!in) throw Error("cannot read image: " + OIIO::geterror(), path);
         const OIIO::ImageSpec& spec = in->spec();

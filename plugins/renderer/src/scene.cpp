@@ -11,15 +11,12 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "nearfield/error.h"
+#include "nearfield/input_file.h"
 
 namespace nearfield {
 
@@ -178,41 +175,33 @@ glm::dmat4 local_transform(const tinygltf::Node& n) {
 }
 
 // The files a glTF scene may pull in (itself, its .bin buffers): regular files only (a FIFO
-// or /dev/stdin named by a buffer's uri would block, /dev/zero never end) and at most this
+// or /dev/stdin named by a buffer's uri would block, /dev/zero never end) of at most this
 // many bytes, checked on the file's size before anything is read or allocated.
 constexpr std::uint64_t kMaxGltfFileBytes = 1ull << 30;
 
-// Why a path cannot be read as one of a scene's files, or empty when it can.
-std::string gltf_file_problem(const std::string& path, std::uint64_t* size) {
-    struct stat st;
-    if (::stat(path.c_str(), &st) != 0) return std::string("cannot open: ") + std::strerror(errno);
-    if (!S_ISREG(st.st_mode)) return "not a regular file (a device, FIFO or folder)";
-    if (std::uint64_t(st.st_size) > kMaxGltfFileBytes)
-        return "larger than " + std::to_string(kMaxGltfFileBytes) + " bytes (" + std::to_string(st.st_size) + ")";
-    if (size) *size = std::uint64_t(st.st_size);
-    return {};
-}
-
 // tinygltf's file-system callbacks, replaced: its defaults open a file to test that it exists
-// (blocking on a FIFO), expand paths with wordexp and read a file of any size.
-bool gltf_file_exists(const std::string& path, void*) { return gltf_file_problem(path, nullptr).empty(); }
+// (blocking on a FIFO), expand paths with wordexp and read a file of any size. Both go
+// through the project's one rule for outside files (input_file.h).
+bool gltf_file_exists(const std::string& path, void*) {
+    try {
+        input_file_size(path, "glTF file", kMaxGltfFileBytes);
+        return true;
+    } catch (const Error&) {
+        return false;
+    }
+}
 
 std::string gltf_expand_path(const std::string& path, void*) { return path; }
 
 bool gltf_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
-    std::uint64_t size = 0;
-    const std::string problem = gltf_file_problem(path, &size);
-    if (!problem.empty()) {
-        if (err) *err += path + ": " + problem;
+    try {
+        const std::string text = read_input_file(path, "glTF file", kMaxGltfFileBytes);
+        out->assign(text.begin(), text.end());
+        return true;
+    } catch (const Error& e) {
+        if (err) *err += e.what();
         return false;
     }
-    std::ifstream f(path, std::ios::binary);
-    out->assign(std::size_t(size), 0);
-    if (!f || (size && !f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size)))) {
-        if (err) *err += path + ": read failed";
-        return false;
-    }
-    return true;
 }
 
 bool gltf_no_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
@@ -223,9 +212,15 @@ bool gltf_no_write(std::string* err, const std::string&, const std::vector<unsig
 }  // namespace
 
 Scene load_gltf(const std::string& path, double unit_scale) {
-    if (const std::string problem = gltf_file_problem(path, nullptr); !problem.empty())
-        throw Error("cannot load glTF scene: " + problem, path, "file", "a regular file of at most " +
-                    std::to_string(kMaxGltfFileBytes) + " bytes");
+    try {
+        input_file_size(path, "glTF scene", kMaxGltfFileBytes);
+    } catch (const Error& e) {
+        // The reason without its "file '…': " prefix, under the loader's own heading.
+        std::string why = e.what();
+        const std::string prefix = "file '" + path + "': ";
+        if (why.compare(0, prefix.size(), prefix) == 0) why.erase(0, prefix.size());
+        throw Error("cannot load glTF scene: " + why, path);
+    }
     tinygltf::TinyGLTF loader;
     loader.SetFsCallbacks({&gltf_file_exists, &gltf_expand_path, &gltf_read_file, &gltf_no_write, nullptr});
     tinygltf::Model model;

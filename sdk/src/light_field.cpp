@@ -561,9 +561,8 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
     // A ray from (u, v) on S to the wall point (X, Y) crosses M at s = (1−α)u + αX with
     // α = Δ/(D − z_S). The cos⁴θ of g cancels the one of the wall's solid angle, leaving
     // E(X,Y) = α² Σ L_mnkl A_mk(X) B_nl(Y), A_mk(X) = ∫Φ_m(u) Φ_k((1−α)u + αX) du.
-    const double alpha = gap / (D - zs), beta = 1.0 - alpha;
-    if (std::fabs(beta) < 1e-12)
-        throw InvalidArgument("distance_m", "a wall not on the M plane itself", std::to_string(D));
+    // On the M plane itself (|β| below rounding) the overlaps take their β = 0 form.
+    const double alpha = gap / (D - zs), beta = std::fabs(1.0 - alpha) < 1e-12 ? 0.0 : 1.0 - alpha;
     OverlapTables t;
     for (double X : xs) t.a.push_back(overlap_matrix(m_basis[0], m_basis[2], beta, alpha * X));
     for (double Y : ys) t.b.push_back(overlap_matrix(m_basis[1], m_basis[3], beta, alpha * Y));

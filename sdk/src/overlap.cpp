@@ -11,6 +11,9 @@ double bspline_overlap(const UniformBSpline& phi, std::ptrdiff_t i, const Unifor
                        std::ptrdiff_t j, double beta, double gamma) {
     const Interval a = phi.support(i);
     const Interval b = psi.support(j);
+    // β = 0 (a wall on the M plane itself: every ray from S to the wall point crosses M
+    // there): Ψ_j is the constant Ψ_j(γ) and the integral is Ψ_j(γ)·∫Φ_i.
+    if (beta == 0.0) return psi.value(j, gamma) * phi.integral(i, a.lo, a.hi);
     // Ψ_j(βu + γ) ≠ 0 for u in the preimage of b.
     double lo = (b.lo - gamma) / beta, hi = (b.hi - gamma) / beta;
     if (lo > hi) std::swap(lo, hi);

@@ -241,6 +241,42 @@ TEST_CASE("light field: exact wall quadrature equals brute-force integration of 
         }
 }
 
+TEST_CASE("light field: a wall on the M plane itself is the limit of the walls beside it", "[light_field][quadrature][hard]") {
+    // At D = z_M the overlap's change of variable degenerates (β = 1 − Δ/(D − z_S) = 0):
+    // every ray from S to the wall point crosses M there. The β = 0 form Ψ(γ)·∫Φ must meet
+    // the walls 1e-9 m before and after it to the rounding of the sums (relative 1e-6: β
+    // itself is 1e-9 there), and the brute-force integral of radiance within 1e-4 (the
+    // midpoint rule's error, as in the test above). The rig behind it (issue 13): the
+    // headlight preset puts its screen at a wall distance the demo renders, 3 m.
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
+        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+    });
+    const double D = 1.05;  // make_field's z_M
+    const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
+    const auto at = lf.wall_irradiance(D, xs, ys);
+    const auto before = lf.wall_irradiance(D - 1e-9, xs, ys), after = lf.wall_irradiance(D + 1e-9, xs, ys);
+    const auto ext = lf.extent_on_s();
+    const int n = 600;
+    for (std::size_t i = 0; i < at.size(); ++i) {
+        CHECK(std::isfinite(at[i]));
+        CHECK(at[i] == Approx(before[i]).epsilon(1e-6));
+        CHECK(at[i] == Approx(after[i]).epsilon(1e-6));
+    }
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            double sum = 0;
+            const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const Vec3 q{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3};
+                    const Vec3 d = Vec3{xs[ix], ys[iy], D} - q;
+                    const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
+                    sum += lf.radiance({q, d}) * c * c / r2 * du * dv;
+                }
+            CHECK(at[iy * xs.size() + ix] == Approx(sum).epsilon(1e-4));
+        }
+}
+
 TEST_CASE("light field: far-field intensity equals brute-force projected-area integral", "[light_field][far_field]") {
     const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
     const auto ext = lf.extent_on_s();

@@ -12,7 +12,7 @@
 
 namespace nearfield {
 
-/// ∫ Φ_i(u) Ψ_j(β u + γ) du (units: the length unit of u). β ≠ 0.
+/// ∫ Φ_i(u) Ψ_j(β u + γ) du (units: the length unit of u); β = 0 gives Ψ_j(γ)·∫Φ_i.
 double bspline_overlap(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline& psi,
                        std::ptrdiff_t j, double beta, double gamma);
 

@@ -40,6 +40,37 @@ WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
     return w;
 }
 
+WallMap make_wall(double distance_m, const WallWindow& win) {
+    if (!(distance_m > 0) || !std::isfinite(distance_m))
+        throw InvalidArgument("wall distance", "a finite distance > 0 m", std::to_string(distance_m));
+    const double a[4] = {win.x_min_deg, win.y_min_deg, win.x_max_deg, win.y_max_deg};
+    for (double v : a)
+        if (!(std::fabs(v) <= 80)) throw InvalidArgument("wall window", "angles within ±80 deg", message_number(v));
+    if (!(win.x_max_deg > win.x_min_deg) || !(win.y_max_deg > win.y_min_deg))
+        throw InvalidArgument("wall window", "x_min < x_max and y_min < y_max",
+                              message_number(win.x_min_deg) + "," + message_number(win.y_min_deg) + "," +
+                                  message_number(win.x_max_deg) + "," + message_number(win.y_max_deg));
+    if (!(win.pixel_deg > 0) || !(win.pixel_deg <= 10))
+        throw InvalidArgument("wall pixel", "an angle in (0, 10] deg", message_number(win.pixel_deg));
+    const double rad = M_PI / 180.0, pitch = distance_m * std::tan(win.pixel_deg * rad);
+    double e[4];
+    for (int i = 0; i < 4; ++i) e[i] = distance_m * std::tan(a[i] * rad);
+    // Whole pixels, the window grown symmetrically to fit them.
+    const double wx = e[2] - e[0], wy = e[3] - e[1];
+    const double nx = std::ceil(wx / pitch - 1e-9), ny = std::ceil(wy / pitch - 1e-9);
+    if (nx > 8192 || ny > 8192)
+        throw InvalidArgument("wall window", "at most 8192 pixels on a side",
+                              message_number(nx) + " x " + message_number(ny) + " pixels of " + message_number(win.pixel_deg) + " deg");
+    WallMap w;
+    w.distance_m = distance_m;
+    w.nx = std::max(2, int(nx));
+    w.ny = std::max(2, int(ny));
+    const double gx = 0.5 * (w.nx * pitch - wx), gy = 0.5 * (w.ny * pitch - wy);
+    w.extent_m = {e[0] - gx, e[1] - gy, e[2] + gx, e[3] + gy};
+    w.values.assign(std::size_t(w.nx) * std::size_t(w.ny), 0.0);
+    return w;
+}
+
 std::string wall_basename(double distance_m) {
     return "wall_" + std::to_string(int(std::lround(distance_m * 100.0))) + "cm";
 }
@@ -225,17 +256,51 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
     return r;
 }
 
+namespace {
+
+// The column whose centre is nearest the horizontal angle x_deg.
+int nearest_column(const WallMap& w, double x_deg) {
+    const auto xs = w.xs();
+    const double X = w.distance_m * std::tan(x_deg * M_PI / 180.0);
+    int ix = 0;
+    for (int i = 1; i < w.nx; ++i)
+        if (std::fabs(xs[std::size_t(i)] - X) < std::fabs(xs[std::size_t(ix)] - X)) ix = i;
+    return ix;
+}
+
+double degrees_seen(double coordinate, double distance) { return std::atan2(coordinate, distance) * 180.0 / M_PI; }
+
+}  // namespace
+
+WallProfile vertical_profile(const WallMap& w, double x_deg) {
+    if (!std::isfinite(x_deg)) throw InvalidArgument("profile line", "a finite horizontal angle", message_number(x_deg));
+    if (w.nx < 1 || w.ny < 1 || w.values.size() != std::size_t(w.nx) * std::size_t(w.ny))
+        throw InvalidArgument("wall map", "nx x ny values", std::to_string(w.values.size()));
+    const int ix = nearest_column(w, x_deg);
+    const auto ys = w.ys();
+    WallProfile p;
+    p.x_deg = degrees_seen(w.xs()[std::size_t(ix)], w.distance_m);
+    for (int iy = w.ny - 1; iy >= 0; --iy) {
+        p.beta_deg.push_back(degrees_seen(ys[std::size_t(iy)], w.distance_m));
+        p.values.push_back(w.at(ix, iy));
+    }
+    return p;
+}
+
+double hot_spot_x_deg(const WallMap& w) {
+    if (w.values.empty()) throw InvalidArgument("wall map", "at least one pixel", "none");
+    const std::size_t k = std::size_t(std::max_element(w.values.begin(), w.values.end()) - w.values.begin());
+    return degrees_seen(w.xs()[k % std::size_t(w.nx)], w.distance_m);
+}
+
 CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
     if (!std::isfinite(x_deg)) throw InvalidArgument("cut-off line", "a finite horizontal angle", message_number(x_deg));
     if (!(floor > 0 && floor < 1)) throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)", message_number(floor));
     CutOff c;
     c.x_deg = x_deg;
     if (w.nx == 0 || w.ny < 3 || !(w.distance_m > 0)) return c;
-    const auto xs = w.xs(), ys = w.ys();
-    const double X = w.distance_m * std::tan(x_deg * M_PI / 180.0);
-    int ix = 0;
-    for (int i = 1; i < w.nx; ++i)
-        if (std::fabs(xs[std::size_t(i)] - X) < std::fabs(xs[std::size_t(ix)] - X)) ix = i;
+    const auto ys = w.ys();
+    const int ix = nearest_column(w, x_deg);
     double peak = 0;
     for (double v : w.values) peak = std::max(peak, v);
     if (!(peak > 0)) return c;
@@ -245,16 +310,18 @@ CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
     for (int iy = 0; iy < w.ny; ++iy)
         if (w.at(ix, iy) > w.at(ix, top)) top = iy;
     if (!(w.at(ix, top) > lo)) return c;
-    auto beta = [&](int iy) { return std::atan2(ys[std::size_t(iy)], w.distance_m) * 180.0 / M_PI; };
-    // Gradients between rows iy and iy − 1 (β increasing), while both are above the floor.
+    auto beta = [&](int iy) { return degrees_seen(ys[std::size_t(iy)], w.distance_m); };
+    // Gradients between rows iy and iy − 1 (β increasing), while both are above the floor:
+    // the step that crosses it is left out, since its far end has no meaningful log (a
+    // signed light field rings through zero just above a blurred cut-off, and that step
+    // would read as the steepest).
     std::vector<double> g, at;
     for (int iy = top; iy > 0; --iy) {
         const double e0 = w.at(ix, iy), e1 = w.at(ix, iy - 1);
-        if (!(e0 > lo)) break;
+        if (!(e0 > lo) || !(e1 > lo)) break;
         const double db = beta(iy - 1) - beta(iy);
-        g.push_back(-(std::log10(std::max(e1, lo)) - std::log10(e0)) / db * 0.1);
+        g.push_back(-(std::log10(e1) - std::log10(e0)) / db * 0.1);
         at.push_back(0.5 * (beta(iy - 1) + beta(iy)));
-        if (!(e1 > lo)) break;
     }
     if (g.empty()) return c;
     const std::size_t k = std::size_t(std::max_element(g.begin(), g.end()) - g.begin());

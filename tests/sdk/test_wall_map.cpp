@@ -174,3 +174,44 @@ TEST_CASE("cut-off: a shifted cut-off moves by the shift, a blurred one is less 
     CHECK_THROWS_AS(find_cut_off(sharp, 0, 0.0), InvalidArgument);
     CHECK_THROWS_AS(find_cut_off(sharp, NAN), InvalidArgument);
 }
+
+TEST_CASE("wall map: an angular window has square pixels of the asked angle and covers the window", "[wall_map]") {
+    // At 25 m, -15..15 deg across and -12..5 deg up with 0.1 deg pixels: 25 tan 0.1° = 43.6 mm
+    // pixels, 2 tan 15° / tan 0.1° = 307.05 -> 308 columns; the window is grown
+    // symmetrically by less than one pixel to fit whole pixels.
+    const WallMap w = make_wall(25.0, WallWindow{-15, -12, 15, 5, 0.1});
+    const double pitch = 25 * std::tan(0.1 * M_PI / 180), deg = M_PI / 180;
+    CHECK(w.nx == 308);
+    CHECK(w.ny == int(std::ceil(25 * (std::tan(5 * deg) + std::tan(12 * deg)) / pitch - 1e-9)));
+    CHECK((w.extent_m[2] - w.extent_m[0]) / w.nx == Approx(pitch).epsilon(1e-12));
+    CHECK((w.extent_m[3] - w.extent_m[1]) / w.ny == Approx(pitch).epsilon(1e-12));
+    CHECK(w.extent_m[0] <= 25 * std::tan(-15 * deg));
+    CHECK(w.extent_m[0] > 25 * std::tan(-15 * deg) - pitch);
+    CHECK(w.extent_m[3] >= 25 * std::tan(5 * deg));
+    CHECK(w.extent_m[3] < 25 * std::tan(5 * deg) + pitch);
+    CHECK(w.values.size() == std::size_t(w.nx) * std::size_t(w.ny));
+    // Clear errors: an empty window, a pixel of 0, angles beyond ±80°, too many pixels.
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{5, -12, -5, 5, 0.1}), Catch::Contains("x_min < x_max"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, -12, 15, 5, 0.0}), Catch::Contains("(0, 10] deg"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-85, -12, 15, 5, 0.1}), Catch::Contains("within ±80 deg"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-60, -60, 60, 60, 0.01}), Catch::Contains("at most 8192 pixels"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, NAN, 15, 5, 0.1}), Catch::Contains("within ±80 deg"));
+}
+
+TEST_CASE("wall map: the vertical profile runs bottom to top through the hot spot's column", "[wall_map][cutoff]") {
+    // The constructed low beam: its brightest column is the Gaussian's centre (x = 0 within
+    // half a pixel of 1/3 deg), and the profile holds that column's values, β increasing.
+    const WallMap w = low_beam(-0.57, 0.08);
+    const double x = hot_spot_x_deg(w);
+    CHECK(std::fabs(x) < 0.5 * 20.0 / 61);
+    const WallProfile p = vertical_profile(w, x);
+    REQUIRE(p.beta_deg.size() == std::size_t(w.ny));
+    REQUIRE(p.values.size() == std::size_t(w.ny));
+    for (std::size_t i = 1; i < p.beta_deg.size(); ++i) CHECK(p.beta_deg[i] > p.beta_deg[i - 1]);
+    const int ix = w.nx / 2;
+    CHECK(p.values.front() == w.at(ix, w.ny - 1));
+    CHECK(p.values.back() == w.at(ix, 0));
+    CHECK(p.beta_deg.front() == Approx(-5).margin(0.05));
+    CHECK(p.beta_deg.back() == Approx(5).margin(0.05));
+    CHECK_THROWS_AS(vertical_profile(w, NAN), InvalidArgument);
+}

@@ -28,6 +28,19 @@ struct WallMap {
 /// A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
 WallMap make_wall(double distance_m, double half_angle_deg = 30.0, int pixels = 241);
 
+/// A window of the wall in angles seen from the origin (x right, y up, degrees) and the
+/// angular size of a pixel on the axis: the wall spans D·tan(angle) and its square pixels
+/// are D·tan(pixel_deg) wide (away from the axis a pixel subtends less, by cos² of the
+/// angle). Headlight photometry reads walls this way: at 10 and 25 m a beam of ±12° needs
+/// pixels of 0.1° or less to locate its cut-off.
+struct WallWindow {
+    double x_min_deg = -30, y_min_deg = -30, x_max_deg = 30, y_max_deg = 30;
+    double pixel_deg = 0.25;
+};
+/// Throws InvalidArgument for an empty or non-finite window, angles beyond ±80° or more
+/// than 8192 pixels on a side.
+WallMap make_wall(double distance_m, const WallWindow& window);
+
 /// "wall_120cm" for 1.2 m (rounded to whole centimetres).
 std::string wall_basename(double distance_m);
 
@@ -62,7 +75,7 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
 /// that place is the cut-off's position). On the column of pixels nearest the horizontal
 /// angle x_deg (angles seen from the origin, the wall at z = D), scanning upwards from the
 /// column's brightest pixel while E stays above floor × the wall's peak (below it, log E of
-/// stray light and noise has no meaning): the largest −d(log10 E)/dβ between neighbouring
+/// stray light and noise has no meaning, nor does a step that ends below it): the largest −d(log10 E)/dβ between neighbouring
 /// rows, scaled to 0.1°, and the β where it occurs (parabolic interpolation of the three
 /// gradients around the largest).
 struct CutOff {
@@ -71,7 +84,20 @@ struct CutOff {
     double sharpness = 0;         ///< G = −Δlog10 E per 0.1° there (R112 asks G ≥ 0.08 to 0.13)
     bool found = false;           ///< a fall exists: the column holds light above the floor
 };
-CutOff find_cut_off(const WallMap& w, double x_deg, double floor = 0.01);
+/// The default floor of a cut-off scan, a share of the wall's peak.
+constexpr double kCutOffFloor = 0.01;
+CutOff find_cut_off(const WallMap& w, double x_deg, double floor = kCutOffFloor);
+
+/// E along the column of pixels nearest the horizontal angle x_deg (seen from the origin),
+/// bottom to top: the vertical angle β of each row and its value. A profile through the
+/// hot spot crosses a headlight's cut-off above it.
+struct WallProfile {
+    double x_deg = 0;  ///< the column's own angle (nearest the one asked for)
+    std::vector<double> beta_deg, values;
+};
+WallProfile vertical_profile(const WallMap& w, double x_deg);
+/// The horizontal angle of the column holding the wall's brightest pixel (its hot spot).
+double hot_spot_x_deg(const WallMap& w);
 
 /// The cut-off of `a` against the reference `b` along each line: the position error in
 /// degrees and the sharpness ratio G_a / G_b; over the lines where b has a cut-off, the
@@ -82,7 +108,7 @@ struct CutOffComparison {
     double min_sharpness_ratio = 0, max_sharpness_ratio = 0;
     int lines = 0;  ///< lines where both walls have a cut-off
 };
-CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor = 0.01);
+CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor = kCutOffFloor);
 
 /// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
 /// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating

@@ -23,6 +23,7 @@
 #include "nearfield/simulator/cylindrical_rig.h"
 #include "nearfield/transform.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/text_file.h"
 #include "nearfield/wall_map.h"
 #include "options.h"
 
@@ -41,6 +42,22 @@ std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
         return nearfield::make_ray_file_luminaire(set, file);
     }
     throw nearfield::InvalidArgument("--luminaire", "'disk', 'point', 'headlight' or 'tm25' (with --ray-file)", "'" + kind + "'");
+}
+
+// The wall at distance d: ±30° and --pixels square pixels, or the angular window of
+// --window-deg XMIN,YMIN,XMAX,YMAX with pixels of --pixel-deg (0.25 if not given).
+const std::set<std::string> kWallOptions = {"--pixels", "--window-deg", "--pixel-deg"};
+nearfield::WallMap wall_for(const Options& o, double d) {
+    if (!o.values.count("--window-deg") && !o.values.count("--pixel-deg")) return nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
+    if (o.values.count("--pixels")) throw nearfield::InvalidArgument("--pixels", "not with --window-deg/--pixel-deg (the window sets the pixels)", o.get("--pixels"));
+    nearfield::WallWindow win;
+    if (o.values.count("--window-deg")) {
+        const auto v = o.numbers("--window-deg");
+        if (v.size() != 4) throw nearfield::InvalidArgument("--window-deg", "XMIN,YMIN,XMAX,YMAX (four angles in degrees)", "'" + o.get("--window-deg") + "'");
+        win = {v[0], v[1], v[2], v[3], win.pixel_deg};
+    }
+    win.pixel_deg = o.number("--pixel-deg", win.pixel_deg);
+    return nearfield::make_wall(d, win);
 }
 
 const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance", "--intensity", "--flux", "--ray-file"};
@@ -83,7 +100,7 @@ void make_dir(const std::string& d) {
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
                                                    "--full-well", "--read-noise", "--projection", "--position", "--screen",
-                                                   "--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin"}),
+                                                   "--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin", "--screen-distance", "--screen-size", "--screen-pixels"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
     const std::string rig = o.get("--rig", "planar");
@@ -98,7 +115,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
         c.projection = o.get("--projection", c.projection);
         c.position = o.get("--position", c.position);
         c.screen = o.get("--screen", c.screen);
-        for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing"})
+        for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--screen-distance", "--screen-size", "--screen-pixels"})
             if (o.values.count(k)) throw nearfield::InvalidArgument(k, "the planar rig (the cylindrical rig takes --margin)", "--rig cylindrical");
         if (o.values.count("--margin")) {
             c.filter_margin = int(o.number("--margin", c.filter_margin));
@@ -126,9 +143,24 @@ int cmd_simulate(const std::vector<std::string>& args) {
     s.read_noise_e = o.number("--read-noise", s.read_noise_e);
     // The rig's geometry knobs: any of them re-sizes the filter grid to the footprint.
     bool geometry = false;
-    for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin"}) geometry |= o.values.count(k) > 0;
+    for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin", "--screen-distance", "--screen-size",
+                          "--screen-pixels"})
+        geometry |= o.values.count(k) > 0;
     if (geometry) {
         s.filter_z_m = o.number("--filter-distance", s.filter_z_m);
+        s.screen_z_m = o.number("--screen-distance", s.screen_z_m);
+        if (o.values.count("--screen-size")) {
+            const auto v = o.numbers("--screen-size");
+            if (v.size() != 2 || !(v[0] > 0) || !(v[1] > 0))
+                throw nearfield::InvalidArgument("--screen-size", "W,H (metres, > 0)", "'" + o.get("--screen-size") + "'");
+            s.screen_size_m = {v[0], v[1]};
+        }
+        if (o.values.count("--screen-pixels")) {
+            const auto v = o.numbers("--screen-pixels");
+            if (v.size() != 2 || !(v[0] >= 1 && v[0] <= 16384) || !(v[1] >= 1 && v[1] <= 16384) || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+                throw nearfield::InvalidArgument("--screen-pixels", "NX,NY (whole numbers in 1…16384)", "'" + o.get("--screen-pixels") + "'");
+            s.pixels = {int(v[0]), int(v[1])};
+        }
         s.filter_spacing_m = o.number("--filter-spacing", s.filter_spacing_m);
         s.filter_degree = s.screen_degree = int(o.number("--degree", s.filter_degree));
         s.screen_spacing_m = o.number("--screen-spacing", s.screen_spacing_m);
@@ -146,12 +178,14 @@ int cmd_simulate(const std::vector<std::string>& args) {
 }
 
 int cmd_ground_truth(const std::vector<std::string>& args) {
-    const Options o(args, with(kLuminaireOptions, {"--wall-distance", "--out", "--pixels", "--rays", "--seed"}), {});
+    const Options o(args, with(with(kLuminaireOptions, kWallOptions), {"--wall-distance", "--out", "--rays", "--seed"}), {});
     const auto lum = luminaire(o);
     const std::string out = o.need("--out");
     make_dir(out);
-    const auto walls = nearfield::ground_truth_walls(*lum, o.numbers("--wall-distance"), int(o.number("--pixels", 241)), 30.0,
-                                                     std::uint64_t(o.number("--rays", 1e8)), std::uint64_t(o.number("--seed", 7)));
+    std::vector<nearfield::WallMap> shapes;
+    for (double d : o.numbers("--wall-distance")) shapes.push_back(wall_for(o, d));
+    const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes), std::uint64_t(o.number("--rays", 1e8)),
+                                                     std::uint64_t(o.number("--seed", 7)));
     for (const auto& w : walls) {
         const std::string path = nearfield::write_wall_map(out, w, "ground truth: " + lum->describe_json());
         double peak = 0;
@@ -296,7 +330,7 @@ int render_scene(const Options& o) {
 }  // namespace
 
 int cmd_render(const std::vector<std::string>& args) {
-    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--far-tolerance", "--k", "--within-deg",
+    const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--window-deg", "--pixel-deg", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
                            "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic"},
                     {"--far-field", "--near-field", "--positive"});
@@ -332,7 +366,7 @@ int cmd_render(const std::vector<std::string>& args) {
                     method == "quadrature" ? (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S")
                                            : "photon map (signed photons, k-nearest estimate)",
                     o.flag("--far-field") || o.flag("--near-field") ? " (forced)" : "");
-        nearfield::WallMap w = nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
+        nearfield::WallMap w = wall_for(o, d);
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
         if (method == "quadrature") {
@@ -507,7 +541,7 @@ int cmd_export(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off"}, {"--angular"});
+    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor"}, {"--angular"});
     if (o.positional.size() != 2)
         throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
                                          "wrong arguments");
@@ -537,7 +571,7 @@ int cmd_compare(const std::vector<std::string>& args) {
                 throw nearfield::InvalidArgument("--cut-off", "horizontal angles in degrees, comma separated", o.get("--cut-off"));
             lines.push_back(v);
         }
-        const auto c = nearfield::compare_cut_offs(a, b, lines);
+        const auto c = nearfield::compare_cut_offs(a, b, lines, o.number("--cut-off-floor", nearfield::kCutOffFloor));
         for (std::size_t i = 0; i < lines.size(); ++i) {
             const auto &t = c.test[i], &r = c.reference[i];
             if (!r.found || !t.found) {
@@ -552,5 +586,49 @@ int cmd_compare(const std::vector<std::string>& args) {
         std::printf("compare: cut-off over %d lines: position error at most %.3f deg, sharpness ratio %.3f to %.3f\n", c.lines,
                     c.max_position_error_deg, c.min_sharpness_ratio, c.max_sharpness_ratio);
     }
+    return 0;
+}
+
+int cmd_profile(const std::vector<std::string>& args) {
+    const Options o(args, {"--x-deg", "--labels", "--out-file"}, {});
+    if (o.positional.empty())
+        throw nearfield::InvalidArgument("profile", "REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv", "no wall");
+    std::vector<nearfield::WallMap> walls;
+    for (const auto& p : o.positional) walls.push_back(nearfield::read_wall_map(p));
+    for (std::size_t i = 1; i < walls.size(); ++i)
+        if (walls[i].nx != walls[0].nx || walls[i].ny != walls[0].ny || walls[i].extent_m != walls[0].extent_m)
+            throw nearfield::InvalidArgument(o.positional[i], "the reference's pixel grid and extent", "another grid");
+    std::vector<std::string> labels;
+    if (o.values.count("--labels")) {
+        std::stringstream ss(o.get("--labels"));
+        for (std::string t; std::getline(ss, t, ',');) labels.push_back(t);
+        if (labels.size() != walls.size())
+            throw nearfield::InvalidArgument("--labels", std::to_string(walls.size()) + " comma-separated names", o.get("--labels"));
+    } else {
+        for (const auto& p : o.positional) labels.push_back(p);
+    }
+    // The vertical line through the reference's hot spot unless asked otherwise: it crosses
+    // a headlight's cut-off just above the spot.
+    const double x = o.values.count("--x-deg") ? o.number("--x-deg", 0) : nearfield::hot_spot_x_deg(walls[0]);
+    std::vector<nearfield::WallProfile> prof;
+    for (const auto& w : walls) prof.push_back(nearfield::vertical_profile(w, x));
+    const auto cut = nearfield::find_cut_off(walls[0], prof[0].x_deg);
+    const std::string out = o.need("--out-file");
+    nearfield::write_text_file(out, [&](std::ostream& f) {
+        f << "# vertical profile of wall maps at " << walls[0].distance_m << " m, column at x = " << prof[0].x_deg
+          << " deg; E in the maps' units (W/m^2 or lx); reference cut-off at beta = "
+          << (cut.found ? std::to_string(cut.position_deg) : std::string("none")) << " deg\n";
+        f << "beta_deg";
+        for (const auto& l : labels) f << ',' << l;
+        f << '\n';
+        f.precision(9);
+        for (std::size_t r = 0; r < prof[0].beta_deg.size(); ++r) {
+            f << prof[0].beta_deg[r];
+            for (const auto& p : prof) f << ',' << p.values[r];
+            f << '\n';
+        }
+    });
+    std::printf("profile: %s (x = %.3f deg, %zu rows, %zu walls%s)\n", out.c_str(), prof[0].x_deg, prof[0].beta_deg.size(), walls.size(),
+                cut.found ? (", reference cut-off at " + std::to_string(cut.position_deg) + " deg").c_str() : "");
     return 0;
 }

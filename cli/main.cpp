@@ -21,16 +21,18 @@ int usage(std::FILE* to) {
                  "commands:\n"
                  "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
                  "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
-                 "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig planar|cylindrical [--preset small|paper]\n"
+                 "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig planar|cylindrical [--preset small|paper|headlight]\n"
                  "           [--projection radial|perpendicular|unprojected|curved] [--position tangent|inner]\n"
                  "           [--screen planar|curved] [--margin N]   (cylindrical rig)\n"
-                 "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] [--margin N]   (planar rig)\n"
+                 "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] [--margin N]\n"
+                 "           [--screen-distance M] [--screen-size W,H] [--screen-pixels NX,NY]   (planar rig)\n"
                  "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
                  "           [--camera-noise [--full-well E] [--read-noise E]] --out DIR\n"
-                 "  ground-truth --luminaire ... --wall-distance D[,D...] --out DIR\n"
+                 "  ground-truth --luminaire ... --wall-distance D[,D...] [--rays N] [WALL] --out DIR\n"
+                 "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
                  "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--threads N]\n"
                  "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K]\n"
-                 "         [--far-field|--near-field] [--far-tolerance F] [--positive]\n"
+                 "         [--far-field|--near-field] [--far-tolerance F] [--positive] [WALL]\n"
                  "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular on|off]\n"
                  "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] --out DIR\n"
                  "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when left out\n"
@@ -47,6 +49,9 @@ int usage(std::FILE* to) {
                  "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]\n"
                  "                           wall-map error over the lit region, %% of the reference peak; --cut-off: a\n"
                  "                           headlight's cut-off position and sharpness on vertical lines at X deg\n"
+                 "  profile REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv\n"
+                 "                           E along the vertical line through the reference's hot spot (or at X deg)\n"
+                 "                           on walls of one grid, as CSV: beta_deg then one column per wall\n"
                  "  version                  print the version\n");
     return to == stdout ? 0 : 2;
 }
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
         if (cmd == "convert") return cmd_convert(args);
         if (cmd == "render") return cmd_render(args);
         if (cmd == "compare") return cmd_compare(args);
+        if (cmd == "profile") return cmd_profile(args);
         if (cmd == "luminance") return cmd_luminance(args);
         if (cmd == "intensity") return cmd_intensity(args);
         if (cmd == "export") return cmd_export(args);

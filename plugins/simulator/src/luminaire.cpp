@@ -109,8 +109,12 @@ namespace nearfield {
 
 std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances, int pixels,
                                         double half_angle_deg, std::uint64_t rays, std::uint64_t seed) {
-    std::vector<WallMap> out;
-    for (double d : distances) out.push_back(make_wall(d, half_angle_deg, pixels));
+    std::vector<WallMap> walls;
+    for (double d : distances) walls.push_back(make_wall(d, half_angle_deg, pixels));
+    return ground_truth_on_walls(lum, std::move(walls), rays, seed);
+}
+
+std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> out, std::uint64_t rays, std::uint64_t seed) {
     if (lum.has_direct_irradiance()) {
         for (WallMap& w : out) {
             const auto xs = w.xs(), ys = w.ys();
@@ -123,8 +127,10 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
     }
     // Traced: every ray's crossing of each wall plane, binned; W per ray / pixel area.
     const int threads = thread_count();
+    std::vector<std::size_t> offset(out.size() + 1, 0);
+    for (std::size_t w = 0; w < out.size(); ++w) offset[w + 1] = offset[w] + out[w].values.size();
     std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
-    for (auto& a : acc) a.assign(out.size() * std::size_t(pixels) * std::size_t(pixels), 0.0);
+    for (auto& a : acc) a.assign(offset.back(), 0.0);
     detail::for_each_emitted_ray(lum, rays, seed, threads, "ground truth", [&](int t, const Ray& ray) {
         auto& a = acc[std::size_t(t)];
         for (std::size_t w = 0; w < out.size(); ++w) {
@@ -135,7 +141,7 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
             const int ix = int(std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
             const int iy = int(std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
             if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
-            a[(w * std::size_t(pixels) + std::size_t(iy)) * std::size_t(pixels) + std::size_t(ix)] += 1.0;
+            a[offset[w] + std::size_t(iy) * std::size_t(wm.nx) + std::size_t(ix)] += 1.0;
         }
     });
     for (std::size_t w = 0; w < out.size(); ++w) {
@@ -144,7 +150,7 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<
         const double per_ray = lum.flux() / double(rays) / area;
         for (std::size_t i = 0; i < wm.values.size(); ++i) {
             double s = 0;
-            for (int t = 0; t < threads; ++t) s += acc[std::size_t(t)][w * wm.values.size() + i];
+            for (int t = 0; t < threads; ++t) s += acc[std::size_t(t)][offset[w] + i];
             wm.values[i] = s * per_ray;
         }
     }

@@ -44,8 +44,22 @@ PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
         s.pixels = {960, 840};
         s.grid = {23, 15};
         s.rays = 400'000'000;
+    } else if (name == "headlight") {
+        // The rig that holds a headlight from 0.5 m to 25 m (docs/RIG.md): on a wall at
+        // distance D' beyond S the tensor basis blurs by about h_S·|1 − D'/Δ| + h_M·D'/Δ
+        // (Δ = screen − filter distance), so far walls want the screen far away and both
+        // spacings small, near walls a small filter spacing. Filter 15 cm from the lamp
+        // (just clear of a 6 cm deep reflector), screen at 3 m (2.8 × 1.6 m: ±25° × ±15°),
+        // h_S 15 mm, h_M 10 mm, three camera pixels per M function.
+        s.filter_z_m = 0.15;
+        s.screen_z_m = 3.0;
+        s.screen_size_m = {2.8, 1.6};
+        s.filter_spacing_m = 0.015;
+        s.screen_spacing_m = 0.010;
+        s.pixels = {840, 480};
+        s.rays = 40'000'000;
     } else {
-        throw InvalidArgument("preset", "'small' or 'paper'", "'" + name + "'");
+        throw InvalidArgument("preset", "'small', 'paper' or 'headlight'", "'" + name + "'");
     }
     if (s.grid[0] == 0) s.grid = planar_grid(s, lum);
     return s;

@@ -77,6 +77,10 @@ namespace nearfield {
 std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances_m,
                                         int pixels = 241, double half_angle_deg = 30.0,
                                         std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
+/// The same on walls given by the caller (their distances, extents and pixels, e.g. from a
+/// WallWindow); their values are replaced.
+std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> walls,
+                                        std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
 
 /// A map like `wall` (its distance, extent and pixels) holding that closed form at every
 /// pixel centre: the reference the disk's walls are compared with.

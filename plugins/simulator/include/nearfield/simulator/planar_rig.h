@@ -52,7 +52,8 @@ struct PlanarRigSettings {
 /// that reaches the screen), plus `filter_margin` on each side.
 std::array<int, 2> planar_grid(const PlanarRigSettings& s, const Luminaire& lum);
 
-/// Settings of a preset ("small": seconds, for tests; "paper": Table 4, 23×15 × 960×840),
+/// Settings of a preset ("small": seconds, for tests; "paper": Table 4, 23×15 × 960×840;
+/// "headlight": a screen at 3 m and fine spacings, for walls from 0.5 to 25 m, docs/RIG.md),
 /// with the filter grid sized to cover the luminaire's footprint when the preset has none.
 PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum);
 

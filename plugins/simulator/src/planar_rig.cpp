@@ -41,6 +41,10 @@ PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum) {
         s.pixels = {240, 200};
         s.rays = 40'000'000;
     } else if (name == "paper") {
+        // Table 4 and §6.2 of the report: 30 cm, 75 cm, a 120 × 100 cm screen imaged at
+        // 960 × 840, and 23 × 15 positions of the smaller quadratic filter (support 49.14 mm,
+        // knot spacing 16.38 mm), which cover ±18 × ±11 cm of the filter plane.
+        s.filter_spacing_m = 0.01638;
         s.pixels = {960, 840};
         s.grid = {23, 15};
         s.rays = 400'000'000;

@@ -463,6 +463,11 @@ int cmd_import(const std::vector<std::string>& args) {
     if (r.nonnegative) print_solve("import", r.solve, s.nonnegative_settings);
     for (const auto& w : r.warnings) std::printf("import: warning: %s\n", w.c_str());
     const char* unit = r.photometric ? "lm" : "W";
+    if (r.origin_extent_m > 0 || o.values.count("--filter-distance") == 0 || o.values.count("--filter-spacing") == 0)
+        std::printf("import: S plane at z = %.4g m, spacing %.4g m%s\n", r.s_z_m, r.s_spacing_m,
+                    r.origin_extent_m > 0 ? (" (from the rays: their origins span " + std::to_string(r.origin_extent_m * 1000) +
+                                             " mm across; nearfield::auto_s_plane)").c_str()
+                                          : "");
     std::printf("import: %s -> %s: %llu of %llu rays projected (%.4g of %.4g %s; the rest beyond %.0f deg of +z), "
                 "%lld x %lld x %lld x %lld coefficients, flux %.6g %s, in %.2f s\n",
                 o.positional[0].c_str(), out.c_str(), (unsigned long long)r.used, (unsigned long long)r.rays, r.flux_used, r.flux_in,
@@ -541,12 +546,19 @@ int cmd_export(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor"}, {"--angular"});
+    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin"}, {"--angular"});
     if (o.positional.size() != 2)
         throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
                                          "wrong arguments");
     auto a = nearfield::read_wall_map(o.positional[0]);
     auto b = nearfield::read_wall_map(o.positional[1]);
+    if (o.values.count("--bin")) {
+        // Both walls averaged over the same blocks (a reference splatted from a finite ray set).
+        const double n = o.number("--bin", 1);
+        if (!(n >= 1 && n <= 4096) || n != std::floor(n)) throw nearfield::InvalidArgument("--bin", "a whole number of pixels >= 1", o.get("--bin"));
+        a = nearfield::bin_wall(a, int(n));
+        b = nearfield::bin_wall(b, int(n));
+    }
     if (o.flag("--angular")) {
         // Walls at different distances with the same angular pixel grid: compare E·D², the
         // angular pattern a far-field source would keep at every distance.

@@ -342,6 +342,9 @@ PYBIND11_MODULE(_nearfield, m) {
         d["counts"] = py::make_tuple(r.counts[0], r.counts[1], r.counts[2], r.counts[3]);
         d["photometric"] = r.photometric;
         d["seconds"] = r.seconds;
+        d["s_z_m"] = r.s_z_m;
+        d["s_spacing_m"] = r.s_spacing_m;
+        d["origin_extent_m"] = r.origin_extent_m;
         return d;
     };
     m.def(
@@ -363,12 +366,15 @@ PYBIND11_MODULE(_nearfield, m) {
             }
             return projection_report(r);
         },
-        py::arg("origins"), py::arg("directions"), py::arg("flux"), py::arg("out"), py::arg("s_z") = 0.30, py::arg("m_z") = 1.05,
-        py::arg("degree") = 2, py::arg("s_spacing") = 0.0455, py::arg("m_spacing") = 0.01638, py::arg("margin") = 2,
-        py::arg("half_angle") = 45.0, py::arg("photometric") = false,
+        py::arg("origins"), py::arg("directions"), py::arg("flux"), py::arg("out"), py::arg("s_z") = RayProjectionSettings{}.s_z_m,
+        py::arg("m_z") = RayProjectionSettings{}.m_z_m, py::arg("degree") = RayProjectionSettings{}.degree,
+        py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m, py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m,
+        py::arg("margin") = RayProjectionSettings{}.margin,
+        py::arg("half_angle") = RayProjectionSettings{}.half_angle_deg, py::arg("photometric") = false,
         "Project a ray set ((N, 3) origins in m, (N, 3) directions, (N,) flux in W or lm) onto the planar basis and write "
         "the .nfl file `out`: each ray's flux times the four B-splines at its crossings of S (z = s_z) and M (z = m_z), "
-        "then the exact dual. Returns the report.");
+        "then the exact dual. s_z = 0 and s_spacing = 0 choose S from the rays' origins (just in front of them, a sixth of "
+        "their extent). Returns the report.");
     m.def(
         "import_tm25",
         [=](const std::string& path, const std::string& out, double s_z, double m_z, int degree, double s_spacing, double m_spacing,
@@ -381,8 +387,10 @@ PYBIND11_MODULE(_nearfield, m) {
             }
             return projection_report(r);
         },
-        py::arg("path"), py::arg("out"), py::arg("s_z") = 0.30, py::arg("m_z") = 1.05, py::arg("degree") = 2,
-        py::arg("s_spacing") = 0.0455, py::arg("m_spacing") = 0.01638, py::arg("margin") = 2, py::arg("half_angle") = 45.0,
+        py::arg("path"), py::arg("out"), py::arg("s_z") = RayProjectionSettings{}.s_z_m, py::arg("m_z") = RayProjectionSettings{}.m_z_m,
+        py::arg("degree") = RayProjectionSettings{}.degree, py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m,
+        py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m, py::arg("margin") = RayProjectionSettings{}.margin,
+        py::arg("half_angle") = RayProjectionSettings{}.half_angle_deg,
         "Import a TM-25 ray file into the basis directly (as `nearfield import`); the file's units. Returns the report.");
     m.def(
         "disk_irradiance",

@@ -24,6 +24,12 @@ UniformBSpline covering(int p, double h, double lo, double hi, int margin) {
 
 }  // namespace
 
+AutoSPlane auto_s_plane(double extent, double z_max) {
+    if (!std::isfinite(extent) || !(extent >= 0) || !std::isfinite(z_max))
+        throw InvalidArgument("ray origins", "a finite extent and depth", message_number(extent) + ", " + message_number(z_max));
+    return {z_max + std::max(0.25 * extent, 1e-3), std::max(extent / 6.0, 1e-4)};
+}
+
 RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::string& out_nfl, const RayProjectionSettings& s,
                                  const std::string& source) {
     return project_rays(
@@ -36,24 +42,47 @@ RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::st
 }
 
 RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
-                                 const std::string& out_nfl, const RayProjectionSettings& s, const std::string& source) {
+                                 const std::string& out_nfl, const RayProjectionSettings& asked, const std::string& source) {
     const auto t0 = std::chrono::steady_clock::now();
+    RayProjectionSettings s = asked;
+    RayProjectionReport rep;
+    if (!(s.half_angle_deg > 0 && s.half_angle_deg < 90))
+        throw InvalidArgument("half_angle_deg", "0 < angle < 90", std::to_string(s.half_angle_deg));
+    const double cos_max = std::cos(s.half_angle_deg * M_PI / 180);
+    auto usable = [&](const FluxRay& r) {
+        const double len = length(r.direction);
+        return len > 0 && std::isfinite(len) && std::isfinite(r.flux) && r.direction.z > cos_max * len &&
+               std::isfinite(r.origin.x + r.origin.y + r.origin.z);
+    };
+    if (s.s_z_m == 0 || s.s_spacing_m == 0) {
+        // S from the rays' own origins (auto_s_plane): one more pass over the set.
+        double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL, zmax = -HUGE_VAL;
+        for (std::uint64_t i = 0; i < n_rays; ++i) {
+            FluxRay r;
+            if (!ray_at(i, r) || !usable(r)) continue;
+            x0 = std::min(x0, r.origin.x), x1 = std::max(x1, r.origin.x);
+            y0 = std::min(y0, r.origin.y), y1 = std::max(y1, r.origin.y);
+            zmax = std::max(zmax, r.origin.z);
+        }
+        if (!(zmax > -HUGE_VAL))
+            throw Error("no ray travels towards +z within " + std::to_string(s.half_angle_deg) + " degrees of it", source, "rays");
+        rep.origin_extent_m = std::max(x1 - x0, y1 - y0);
+        const AutoSPlane a = auto_s_plane(rep.origin_extent_m, zmax);
+        if (s.s_z_m == 0) s.s_z_m = a.s_z_m;
+        if (s.s_spacing_m == 0) s.s_spacing_m = a.s_spacing_m;
+    }
+    rep.s_z_m = s.s_z_m, rep.s_spacing_m = s.s_spacing_m;
     if (!(s.s_z_m > 0) || !(s.m_z_m > s.s_z_m) || !std::isfinite(s.m_z_m))
         throw InvalidArgument("s_z_m, m_z_m", "0 < S < M (m)", std::to_string(s.s_z_m) + ", " + std::to_string(s.m_z_m));
     if (s.degree < 1 || s.degree > kMaxDegree) throw InvalidArgument("degree", "1…" + std::to_string(kMaxDegree), std::to_string(s.degree));
     if (!(s.s_spacing_m > 0) || !(s.m_spacing_m > 0) || !std::isfinite(s.s_spacing_m) || !std::isfinite(s.m_spacing_m))
         throw InvalidArgument("spacing", "finite spacings > 0 (m)", std::to_string(s.s_spacing_m) + ", " + std::to_string(s.m_spacing_m));
     if (s.margin < 0) throw InvalidArgument("margin", "a number of functions >= 0", std::to_string(s.margin));
-    if (!(s.half_angle_deg > 0 && s.half_angle_deg < 90))
-        throw InvalidArgument("half_angle_deg", "0 < angle < 90", std::to_string(s.half_angle_deg));
-    RayProjectionReport rep;
     rep.rays = n_rays;
     // The crossings of the rays kept (travelling towards +z within the half-angle, finite),
     // computed on the fly in both passes: bounds first, then the sums; no copy of the set.
-    const double cos_max = std::cos(s.half_angle_deg * M_PI / 180);
     auto crossing = [&](const FluxRay& r, double* c) {
-        const double len = length(r.direction);
-        if (!(len > 0) || !std::isfinite(len) || !std::isfinite(r.flux) || !(r.direction.z > cos_max * len)) return false;
+        if (!usable(r)) return false;
         const double ax = r.direction.x / r.direction.z, ay = r.direction.y / r.direction.z;
         c[0] = r.origin.x + ax * (s.s_z_m - r.origin.z), c[1] = r.origin.y + ay * (s.s_z_m - r.origin.z);
         c[2] = r.origin.x + ax * (s.m_z_m - r.origin.z), c[3] = r.origin.y + ay * (s.m_z_m - r.origin.z);

@@ -272,6 +272,27 @@ double degrees_seen(double coordinate, double distance) { return std::atan2(coor
 
 }  // namespace
 
+WallMap bin_wall(const WallMap& w, int n) {
+    if (n < 1 || n > w.nx || n > w.ny) throw InvalidArgument("bin", "1 to the wall's pixels on a side", std::to_string(n));
+    if (n == 1) return w;
+    WallMap b;
+    b.distance_m = w.distance_m;
+    b.units = w.units;
+    b.nx = w.nx / n, b.ny = w.ny / n;
+    const double dx = (w.extent_m[2] - w.extent_m[0]) / w.nx, dy = (w.extent_m[3] - w.extent_m[1]) / w.ny;
+    // Rows run top to bottom: the blocks start at the top-left corner (xmin, ymax).
+    b.extent_m = {w.extent_m[0], w.extent_m[3] - b.ny * n * dy, w.extent_m[0] + b.nx * n * dx, w.extent_m[3]};
+    b.values.assign(std::size_t(b.nx) * std::size_t(b.ny), 0.0);
+    for (int by = 0; by < b.ny; ++by)
+        for (int bx = 0; bx < b.nx; ++bx) {
+            double sum = 0;
+            for (int y = by * n; y < (by + 1) * n; ++y)
+                for (int x = bx * n; x < (bx + 1) * n; ++x) sum += w.at(x, y);
+            b.values[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = sum / (double(n) * n);
+        }
+    return b;
+}
+
 WallProfile vertical_profile(const WallMap& w, double x_deg) {
     if (!std::isfinite(x_deg)) throw InvalidArgument("profile line", "a finite horizontal angle", message_number(x_deg));
     if (w.nx < 1 || w.ny < 1 || w.values.size() != std::size_t(w.nx) * std::size_t(w.ny))

@@ -196,8 +196,15 @@ TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), 
     bad.half_angle_deg = 95;
     CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("half_angle_deg"));
     bad = {};
+    bad.s_z_m = 0.30;
     bad.m_z_m = 0.1;
     CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("s_z_m"));
+    bad = {};
+    bad.s_z_m = -0.1;  // 0 is "from the rays"; a plane behind the origin is refused
+    CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("0 < S < M"));
+    bad = {};
+    bad.s_spacing_m = NAN;
+    CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("spacing"));
 }
 
 TEST_CASE("ray projection: the disk's rays put into the basis directly give its walls within 1% of the closed form", "[interchange][e2e]") {
@@ -229,4 +236,44 @@ TEST_CASE("ray projection: the disk's rays put into the basis directly give its 
                                              << "): D = " << D << " m: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
         CHECK(e.rms_rel_peak < 0.01);
     }
+}
+
+TEST_CASE("ray projection: a default import chooses S from the rays, and the LED's 0.5 m wall follows its rays", "[interchange][tm25][e2e]") {
+    // Issue 13: the LED (origins within 6.3 mm) imported with S fixed at 0.30 m and 45.5 mm
+    // spacing showed a lattice of blobs on a wall at 0.5 m (+43% peak). The default import
+    // now puts S just in front of the origins with a sixth of their extent as spacing
+    // (auto_s_plane: 1.6 mm, 1.05 mm). Reference: a direct splat of the file's rays (10^7
+    // draws from its 10^5 rays, as the CLI's ground truth does; a second seed differs by
+    // 0.09% RMS), both walls averaged over 3° blocks (12 x 12 pixels of 0.25°): a finer
+    // splat shows the set's own angular lattice of rays, which no smooth basis can follow.
+    // Bounds: lit-region RMS <= 3% of the peak (the issue's acceptance; measured 2.76%) and
+    // the peak within 5% (1.008); the old fixed plane measured 43% and 2.2 and must stay
+    // far outside, so that the test can tell the two apart.
+    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
+    const Tm25RaySet set = read_tm25(kLed);
+    const auto splat = make_ray_file_luminaire(set, kLed);
+    const WallMap grid = make_wall(0.5, WallWindow{-30, -30, 30, 30, 0.25});
+    const WallMap reference = bin_wall(ground_truth_on_walls(*splat, {grid}, 10'000'000)[0], 12);
+    auto wall_of = [&](const RayProjectionSettings& s, const char* name) {
+        const RayProjectionReport rep = import_tm25(kLed, tmp(name), s);
+        const LightField lf = LightField::load(tmp(name));
+        WallMap w = grid;
+        w.values = lf.wall_irradiance(0.5, w.xs(), w.ys());
+        return std::make_pair(rep, compare_walls(bin_wall(w, 12), reference, 30.0));
+    };
+    const auto [rep, e] = wall_of({}, "led-auto.nfl");
+    WARN("LED, default import: S at " << rep.s_z_m << " m, spacing " << rep.s_spacing_m << " m (origins " << rep.origin_extent_m
+                                      << " m across): 0.5 m wall, 3 deg blocks: lit RMS " << 100 * e.rms_lit << "%, peak ratio " << e.peak_ratio);
+    CHECK(rep.origin_extent_m == Approx(0.00632).epsilon(0.01));
+    CHECK(rep.s_spacing_m == Approx(rep.origin_extent_m / 6).epsilon(1e-12));
+    CHECK(e.rms_lit <= 0.03);
+    CHECK(e.peak_ratio == Approx(1.0).margin(0.05));
+    RayProjectionSettings fixed;
+    fixed.s_z_m = 0.30;
+    fixed.s_spacing_m = 0.0455;
+    const auto [rep_fixed, e_fixed] = wall_of(fixed, "led-fixed.nfl");
+    WARN("LED, S fixed at 0.30 m, 45.5 mm: lit RMS " << 100 * e_fixed.rms_lit << "%, peak ratio " << e_fixed.peak_ratio);
+    CHECK(rep_fixed.origin_extent_m == 0);  // nothing was chosen from the rays
+    CHECK(e_fixed.rms_lit > 0.2);
+    CHECK(e_fixed.peak_ratio > 1.5);
 }

@@ -26,10 +26,14 @@ struct FluxRay {
 };
 
 struct RayProjectionSettings {
-    double s_z_m = 0.30;             ///< the S plane (as the rig's filter)
+    /// The S plane; 0 = from the rays (auto_s_plane): just in front of their origins, where a
+    /// small emitter is small. A fixed plane far from a small emitter (0.30 m for a 6 mm LED)
+    /// turns it into a lattice of blobs on a near wall (+43% at 0.5 m, issue 13).
+    double s_z_m = 0;
     double m_z_m = 1.05;             ///< the M plane (as the rig's screen)
     int degree = 2;                  ///< on all four axes
-    double s_spacing_m = 0.0455;     ///< knot spacing on S
+    /// Knot spacing on S; 0 = from the rays: a sixth of their origins' extent across.
+    double s_spacing_m = 0;
     double m_spacing_m = 0.01638;    ///< knot spacing on M
     int margin = 2;                  ///< functions beyond the rays' footprint on each side of each axis
     double half_angle_deg = 45;      ///< rays farther than this from +z are left out (reported)
@@ -43,6 +47,8 @@ struct RayProjectionSettings {
 
 struct RayProjectionReport {
     std::uint64_t rays = 0, used = 0;  ///< in the set; inside the half-angle and travelling towards +z
+    double s_z_m = 0, s_spacing_m = 0;  ///< the S plane and spacing used (chosen from the rays when 0 was asked)
+    double origin_extent_m = 0;         ///< the used rays' origins across (x or y, the larger), when S was chosen from them
     double flux_in = 0;                ///< Σ flux of all rays
     double flux_used = 0;              ///< Σ flux of the rays used
     double flux = 0;                   ///< the written light field's flux (Σ L h⁴)
@@ -53,6 +59,16 @@ struct RayProjectionReport {
     NonnegativeReport solve;           ///< its iterations, residual, time
     std::vector<std::string> warnings;  ///< from the ray set's reader (a header that disagrees with its rays)
 };
+
+/// The S plane and spacing chosen for rays whose used origins span `extent_m` across with
+/// their largest z at `z_max_m`: z_S = z_max + max(extent/4, 1 mm), h_S = max(extent/6,
+/// 0.1 mm). On a wall D' beyond S the basis blurs by about h_S·|1 − D'/Δ| + h_M·D'/Δ
+/// (docs/RIG.md): a small h_S close to the emitter keeps near walls sharp, and a plane just
+/// in front of the origins keeps the S footprint, and the coefficient count, small.
+struct AutoSPlane {
+    double s_z_m = 0, s_spacing_m = 0;
+};
+AutoSPlane auto_s_plane(double extent_m, double z_max_m);
 
 /// Project `rays` onto a planar basis covering their crossings of S and M (plus the margin)
 /// and write the .nfl file `out_nfl` atomically. Throws InvalidArgument for bad settings

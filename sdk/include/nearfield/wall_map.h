@@ -88,6 +88,13 @@ struct CutOff {
 constexpr double kCutOffFloor = 0.01;
 CutOff find_cut_off(const WallMap& w, double x_deg, double floor = kCutOffFloor);
 
+/// The wall averaged over blocks of n×n pixels (the last partial row and column of blocks
+/// dropped, the extent trimmed to match): a reference traced from a finite ray set (10⁵
+/// rays of a TM-25 file) is only a meaningful sample at the scale where each pixel holds
+/// many rays, and a test wall must be averaged over the same pixels to be compared with it.
+/// n = 1 returns the wall. Throws InvalidArgument for n < 1 or n larger than the wall.
+WallMap bin_wall(const WallMap& w, int n);
+
 /// E along the column of pixels nearest the horizontal angle x_deg (seen from the origin),
 /// bottom to top: the vertical angle β of each row and its value. A profile through the
 /// hot spot crosses a headlight's cut-off above it.

@@ -389,13 +389,24 @@ int cmd_render(const std::vector<std::string>& args) {
                         100 * e.rms_rel_peak, 100 * e.max_rel_peak);
         }
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
+        w.covered = lf.wall_coverage(d, xs, ys, far);
+        const auto none = std::count(w.covered.begin(), w.covered.end(), 0.0f);
+        const auto under_half = std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 0.5f; });
+        const auto partly = std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 1.0f; });
         const std::string path = nearfield::write_wall_map(out, w, std::string(far ? "far field" : "near field") + ", " + method);
         std::printf("render: %s in %.2f s\n", path.c_str(), sec);
+        if (partly > 0)
+            std::printf("render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no ray the file measured, "
+                        "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; what they show there is "
+                        "what was measured, not darkness\n",
+                        w.covered.size(), (long long)none, (long long)under_half, (long long)partly);
         if (!far) {
             // Near against far: the same wall under the far-field point source (exact
             // quadrature of the file's intensity) and the difference map, near − far.
             nearfield::WallMap f = w;
             f.values = lf.far_field_wall(d, xs, ys);
+            f.covered = lf.wall_coverage(d, xs, ys, true);
             make_dir(out + "/far-field");
             nearfield::write_wall_map(out + "/far-field", f, "far field, quadrature");
             const std::string dp = nearfield::write_difference_map(out, w, f, "near field - far field");
@@ -439,6 +450,10 @@ int cmd_intensity(const std::vector<std::string>& args) {
         if (t.values[i] > t.values[best]) best = i;
     std::printf("intensity: %s (%zu C planes x %zu gamma angles); peak %.6g %s at C %.1f deg, gamma %.1f deg\n", out.c_str(),
                 c.size(), g.size(), t.values[best], unit.c_str(), c[best / g.size()], g[best % g.size()]);
+    const auto unmeasured = std::count(t.covered.begin(), t.covered.end(), 0);
+    if (unmeasured > 0)
+        std::printf("intensity: note: %lld of %zu directions lie outside what the file measured: written as nan, not 0\n",
+                    (long long)unmeasured, t.values.size());
     return 0;
 }
 

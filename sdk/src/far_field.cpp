@@ -45,13 +45,15 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
         if (!std::isfinite(a)) throw InvalidArgument("C angle", "finite degrees", std::to_string(a));
     for (double a : gamma_deg)
         if (!std::isfinite(a)) throw InvalidArgument("gamma angle", "finite degrees", std::to_string(a));
-    IntensityTable t{c_deg, gamma_deg, std::vector<double>(c_deg.size() * gamma_deg.size())};
+    IntensityTable t{c_deg, gamma_deg, std::vector<double>(c_deg.size() * gamma_deg.size()),
+                     std::vector<unsigned char>(c_deg.size() * gamma_deg.size(), 0)};
     parallel_chunks(c_deg.size(), 0, [&](int, std::uint64_t ic) {
         const double c = c_deg[ic] * M_PI / 180;
         for (std::size_t ig = 0; ig < gamma_deg.size(); ++ig) {
             const double g = gamma_deg[ig] * M_PI / 180;
-            t.values[ic * gamma_deg.size() + ig] =
-                lf.intensity({std::sin(g) * std::cos(c), std::sin(g) * std::sin(c), std::cos(g)}, channel);
+            const Vec3 dir{std::sin(g) * std::cos(c), std::sin(g) * std::sin(c), std::cos(g)};
+            t.values[ic * gamma_deg.size() + ig] = lf.intensity(dir, channel);
+            t.covered[ic * gamma_deg.size() + ig] = lf.covers_direction(dir) ? 1 : 0;
         }
     });
     return t;
@@ -165,14 +167,21 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
 
 void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit) {
     write_text_file(path, [&](std::ostream& f) {
-        f << "# far-field intensity in " << unit << "; gamma from the optical axis +z, C from +x towards +y\n";
+        f << "# far-field intensity in " << unit
+          << "; gamma from the optical axis +z, C from +x towards +y; nan: a direction the file does not measure\n";
         f << "gamma_deg\\C_deg";
         for (double c : t.c_deg) f << ',' << c;
         f << '\n';
         f.precision(9);
         for (std::size_t ig = 0; ig < t.gamma_deg.size(); ++ig) {
             f << t.gamma_deg[ig];
-            for (std::size_t ic = 0; ic < t.c_deg.size(); ++ic) f << ',' << t.at(ic, ig);
+            for (std::size_t ic = 0; ic < t.c_deg.size(); ++ic) {
+                const std::size_t i = ic * t.gamma_deg.size() + ig;
+                if (i < t.covered.size() && !t.covered[i])
+                    f << ",nan";
+                else
+                    f << ',' << t.values[i];
+            }
             f << '\n';
         }
     });

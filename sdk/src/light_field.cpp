@@ -167,6 +167,40 @@ bool LightField::covers_direction(Vec3 dir) const noexcept {
     return false;
 }
 
+std::vector<float> LightField::wall_coverage(double D, const std::vector<double>& xs, const std::vector<double>& ys,
+                                             bool far_field) const {
+    if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", message_number(D));
+    std::vector<float> out(xs.size() * ys.size(), 0.0f);
+    if (far_field) {
+        for (std::size_t iy = 0; iy < ys.size(); ++iy)
+            for (std::size_t ix = 0; ix < xs.size(); ++ix) out[iy * xs.size() + ix] = covers_direction({xs[ix], ys[iy], D}) ? 1.0f : 0.0f;
+        return out;
+    }
+    // Points of S spread over the middle half of where the light leaves it (the support's
+    // box at 1/4, 1/2 and 3/4 on each axis): the rays from its rim that cross back over the
+    // axis at steep angles are outside any rig's screen and, for a lamp that sends its light
+    // forward, carry none; counting them would flag every near wall as unmeasured.
+    const auto box = support_on_s();
+    std::vector<Vec3> from;
+    for (int i = 1; i <= 3; ++i)
+        for (int j = 1; j <= 3; ++j) {
+            const double u = box[0] + 0.25 * i * (box[2] - box[0]), v = box[1] + 0.25 * j * (box[3] - box[1]);
+            from.push_back(ray(u, v, m_basis[2].domain().lo, m_basis[3].domain().lo).origin);
+        }
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+            const Vec3 x{xs[ix], ys[iy], D};
+            int n = 0;
+            for (const Vec3& q : from) {
+                const Vec3 d = x - q;
+                // Step back a hair so the ray starts before S and crosses it.
+                n += covers({q - 1e-9 * d, d}) ? 1 : 0;
+            }
+            out[iy * xs.size() + ix] = float(n) / float(from.size());
+        }
+    return out;
+}
+
 double LightField::radiance(const Ray& ray, int channel) const noexcept { return evaluate<false>(ray, channel); }
 
 double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }

@@ -129,6 +129,14 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
             if (edge)
                 for (int c = 0; c < 3; ++c) img[i * 3 + std::size_t(c)] = level[i] > 0.6 ? 30 : 235;
         }
+    // Not measured is not dark: pixels the file covers less than half of get a grey-blue
+    // diagonal hatch over the colour.
+    if (w.covered.size() == w.values.size())
+        for (int y = 0; y < w.ny; ++y)
+            for (int x = 0; x < w.nx; ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);
+                if (w.covered[i] < 0.5f && (x + y) % 6 < 2) img[i * 3] = 70, img[i * 3 + 1] = 80, img[i * 3 + 2] = 110;
+            }
     write_png(path, w.nx, w.ny, img);
 }
 
@@ -137,9 +145,15 @@ namespace {
 // The EXR of a wall map at `base`.exr, written to a temporary name and renamed into place.
 std::string write_wall_exr(const std::string& base, const WallMap& w, const std::string& title) {
     const std::string exr = base + ".exr";
-    std::vector<float> px(w.values.begin(), w.values.end());
-    OIIO::ImageSpec spec(w.nx, w.ny, 1, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"Y"};
+    const bool cov = w.covered.size() == w.values.size() && !w.covered.empty();
+    const int nc = cov ? 2 : 1;
+    std::vector<float> px(w.values.size() * std::size_t(nc));
+    for (std::size_t i = 0; i < w.values.size(); ++i) {
+        px[i * std::size_t(nc)] = float(w.values[i]);
+        if (cov) px[i * 2 + 1] = w.covered[i];
+    }
+    OIIO::ImageSpec spec(w.nx, w.ny, nc, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = cov ? std::vector<std::string>{"Y", "covered"} : std::vector<std::string>{"Y"};
     spec.attribute("compression", "zip");
     spec.attribute("nearfield.wall.distance_m", float(w.distance_m));
     const float ext[4] = {float(w.extent_m[0]), float(w.extent_m[1]), float(w.extent_m[2]), float(w.extent_m[3])};
@@ -208,9 +222,16 @@ WallMap read_wall_map(const std::string& path) {
         throw Error("not a wall map (missing nearfield.wall.* attributes)", path);
     const float* e = static_cast<const float*>(ext->data());
     w.extent_m = {e[0], e[1], e[2], e[3]};
+    // Channels by name: the file may hold `covered` beside Y, in either order.
+    const int cy = std::max(0, spec.channelindex("Y")), cc = spec.channelindex("covered");
     std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));
-    if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data())) throw Error("cannot read wall map: " + in->geterror(), path);
+    if (!in->read_image(0, 0, cy, cy + 1, OIIO::TypeDesc::FLOAT, px.data())) throw Error("cannot read wall map: " + in->geterror(), path);
     w.values.assign(px.begin(), px.end());
+    if (cc >= 0) {
+        if (!in->read_image(0, 0, cc, cc + 1, OIIO::TypeDesc::FLOAT, px.data()))
+            throw Error("cannot read wall map's covered channel: " + in->geterror(), path);
+        w.covered = px;
+    }
     return w;
 }
 
@@ -290,6 +311,16 @@ WallMap bin_wall(const WallMap& w, int n) {
                 for (int x = bx * n; x < (bx + 1) * n; ++x) sum += w.at(x, y);
             b.values[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = sum / (double(n) * n);
         }
+    if (w.covered.size() == w.values.size()) {
+        b.covered.assign(b.values.size(), 0.0f);
+        for (int by = 0; by < b.ny; ++by)
+            for (int bx = 0; bx < b.nx; ++bx) {
+                double sum = 0;
+                for (int y = by * n; y < (by + 1) * n; ++y)
+                    for (int x = bx * n; x < (bx + 1) * n; ++x) sum += w.covered[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)];
+                b.covered[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = float(sum / (double(n) * n));
+            }
+    }
     return b;
 }
 

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -102,8 +103,20 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
             // The disk: I0 cos γ within 2% (the worst measured above: 0.41%).
             CHECK(t.at(ic, ig) == Approx(i0 * std::cos(gr)).epsilon(0.02));
         }
-    // γ beyond 90° looks backwards: no light (planar files).
-    CHECK(intensity_table(ld, {0}, {120}).values[0] == 0.0);
+    // γ beyond 90° looks backwards: no light (planar files), and not measured either: the
+    // table says so, and its CSV writes nan there (issue 13: coverage is not zero light).
+    const IntensityTable back = intensity_table(ld, {0}, {0, 120});
+    CHECK(back.values[1] == 0.0);
+    REQUIRE(back.covered.size() == 2);
+    CHECK(back.covered[0] == 1);
+    CHECK(back.covered[1] == 0);
+    const std::string csv = std::string(NEARFIELD_BINARY_DIR) + "/table-coverage.csv";
+    write_intensity_csv(csv, back, "W/sr");
+    std::ifstream in(csv);
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    CHECK(last == "120,nan");
+    for (std::size_t i = 0; i < t.covered.size(); ++i) CHECK(t.covered[i] == 1);  // the disk's cone within 15°
     CHECK_THROWS_AS(intensity_table(ld, {}, {0}), InvalidArgument);
     CHECK_THROWS_AS(intensity_table(ld, {0}, {NAN}), InvalidArgument);
 }

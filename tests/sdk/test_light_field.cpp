@@ -277,6 +277,43 @@ TEST_CASE("light field: a wall on the M plane itself is the limit of the walls b
         }
 }
 
+TEST_CASE("light field: wall coverage says where the file measured what reaches a wall", "[light_field][coverage]") {
+    // make_field's planes: S at 0.3 m (5 functions of 0.05 m: domain ±0.175 m, the union of
+    // their supports), M at 1.05 m (8 of 0.03 m: ±0.15 m). On the M plane every ray to a
+    // point crosses M there: points inside M's domain are covered from all of S (1), points
+    // beyond it from none (0). Far field: 1 exactly where covers_direction() holds.
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int, int, int, int) { return 1.0; });
+    const std::vector<double> xs = {0.0, 0.05, 0.2, 1.0}, ys = {0.0};
+    const auto near = lf.wall_coverage(1.05, xs, ys);
+    REQUIRE(near.size() == 4);
+    CHECK(near[0] == 1.0f);
+    CHECK(near[1] == 1.0f);
+    CHECK(near[2] == 0.0f);
+    CHECK(near[3] == 0.0f);
+    // Beyond M a point sees some of S through the domain and some not: strictly between.
+    // The points sampled span the middle half of the lit S, s in [a, b] on each axis: their
+    // rays to X at 3 m cross M at m = (1 − k) s + k X, k = Δ/D' = 0.75/2.7, all inside M's
+    // domain [lo, hi] below X = (hi − (1 − k) b) / k and none beyond (hi − (1 − k) a) / k.
+    const auto box = lf.support_on_s();
+    const double a = box[0] + 0.25 * (box[2] - box[0]), b = box[0] + 0.75 * (box[2] - box[0]);
+    const double k = 0.75 / 2.7, hi = 0.5 * (8 - 1) * 0.03 + 0.5 * (2 + 1) * 0.03;  // domain(): last centre + half a support
+    INFO("S box " << box[0] << " .. " << box[2] << ", M domain up to " << hi);
+    const double all_in = (hi - (1 - k) * b) / k, none_in = (hi - (1 - k) * a) / k;
+    const auto far_wall = lf.wall_coverage(3.0, {0.0, 0.5 * (all_in + none_in), 5.0}, {0.0});
+    CHECK(far_wall[0] == 1.0f);
+    CHECK(far_wall[1] > 0.0f);
+    CHECK(far_wall[1] < 1.0f);
+    CHECK(lf.wall_coverage(3.0, {0.99 * all_in}, {0.0})[0] == 1.0f);
+    CHECK(lf.wall_coverage(3.0, {1.01 * none_in}, {0.0})[0] == 0.0f);
+    CHECK(far_wall[2] == 0.0f);
+    const auto ff = lf.wall_coverage(3.0, {0.0, 0.1, 0.5, 5.0}, {0.0}, true);
+    const double d[4] = {0.0, 0.1, 0.5, 5.0};
+    for (int i = 0; i < 4; ++i) CHECK(ff[std::size_t(i)] == (lf.covers_direction({d[i], 0.0, 3.0}) ? 1.0f : 0.0f));
+    CHECK(ff[0] == 1.0f);
+    CHECK(ff[3] == 0.0f);
+    CHECK_THROWS_AS(lf.wall_coverage(NAN, xs, ys), InvalidArgument);
+}
+
 TEST_CASE("light field: far-field intensity equals brute-force projected-area integral", "[light_field][far_field]") {
     const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
     const auto ext = lf.extent_on_s();

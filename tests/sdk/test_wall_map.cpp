@@ -215,3 +215,27 @@ TEST_CASE("wall map: the vertical profile runs bottom to top through the hot spo
     CHECK(p.beta_deg.back() == Approx(5).margin(0.05));
     CHECK_THROWS_AS(vertical_profile(w, NAN), InvalidArgument);
 }
+
+TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins with the values", "[wall_map][coverage]") {
+    WallMap w = make_wall(2.0, 30.0, 12);
+    for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = double(i);
+    w.covered.assign(w.values.size(), 1.0f);
+    for (std::size_t i = 0; i < 12; ++i) w.covered[i] = 0.0f;  // the top row: not measured
+    w.covered[12] = 0.25f;
+    const std::string dir = tmp_dir("wallmap-covered");
+    const WallMap r = read_wall_map(write_wall_map(dir, w, "coverage"));
+    REQUIRE(r.covered.size() == w.covered.size());
+    for (std::size_t i = 0; i < w.values.size(); ++i) {
+        CHECK(r.values[i] == Approx(w.values[i]).epsilon(1e-7));  // Y still read as Y
+        CHECK(r.covered[i] == w.covered[i]);
+    }
+    const WallMap b = bin_wall(r, 2);
+    REQUIRE(b.covered.size() == b.values.size());
+    CHECK(b.covered[0] == Approx((0 + 0 + 0.25 + 1) / 4.0));  // rows 0-1, columns 0-1
+    CHECK(b.values[0] == Approx((0 + 1 + 12 + 13) / 4.0));
+    CHECK(b.covered[6] == 1.0f);  // rows 2-3: all measured
+    // A map without the channel reads with covered empty (not known).
+    w.covered.clear();
+    const WallMap plain = read_wall_map(write_wall_map(tmp_dir("wallmap-plain"), w, "no coverage"));
+    CHECK(plain.covered.empty());
+}

@@ -23,6 +23,9 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
 struct IntensityTable {
     std::vector<double> c_deg, gamma_deg;
     std::vector<double> values;
+    /// Like values: whether the file measured the direction (LightField::covers_direction);
+    /// a 0 there is "not measured", not darkness. write_intensity_csv writes such values as nan.
+    std::vector<unsigned char> covered;
     double at(std::size_t ic, std::size_t ig) const { return values[ic * gamma_deg.size() + ig]; }
 };
 /// What clamping a table's negative values to 0 costs (a candela table cannot hold them;

@@ -95,6 +95,15 @@ public:
     std::vector<double> far_field_wall(double distance_m, const std::vector<double>& xs,
                                        const std::vector<double>& ys, int channel = 0) const;
 
+    /// How much of what reaches each wall point the file measured, in [0, 1], same layout
+    /// as wall_irradiance(): near field, the share of 3 × 3 points spread over the middle
+    /// half of the lit part of S (support_on_s()) whose ray to the point the file covers
+    /// (covers()); far field
+    /// (`far_field` true), 1 where covers_direction() holds for the direction from the
+    /// origin, else 0. Below 1 a wall's value is partly "not measured", not darkness.
+    std::vector<float> wall_coverage(double distance_m, const std::vector<double>& xs, const std::vector<double>& ys,
+                                     bool far_field = false) const;
+
     /// Far-field intensity (W/sr or cd) in direction `dir` (any length): ∫ L̃ cos θ dA over
     /// S — exact for a planar file (0 unless dir.z > 0), intensity_quadrature() for a
     /// cylindrical one.

@@ -18,6 +18,10 @@ struct WallMap {
     /// Row-major, row 0 at the top (y = ymax), like the image.
     std::vector<double> values;
     std::string units = "radiometric";
+    /// Optional, nx·ny like values: the share of each pixel's light the source file measured
+    /// (LightField::wall_coverage), written as the EXR channel `covered` and hatched in the
+    /// PNG where below 1/2. Empty: not known (a ground truth, or an older map).
+    std::vector<float> covered;
 
     /// Pixel-centre coordinates: x left to right, y top to bottom.
     std::vector<double> xs() const;
@@ -44,7 +48,8 @@ WallMap make_wall(double distance_m, const WallWindow& window);
 /// "wall_120cm" for 1.2 m (rounded to whole centimetres).
 std::string wall_basename(double distance_m);
 
-/// Write DIR/wall_<D>cm.exr and .png. Returns the EXR path. Throws Error.
+/// Write DIR/wall_<D>cm.exr (channel Y, and `covered` when the map has it) and .png.
+/// Returns the EXR path. Throws Error.
 std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title = {});
 /// Read a wall map written by write_wall_map. Throws Error.
 WallMap read_wall_map(const std::string& exr_path);

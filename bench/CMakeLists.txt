@@ -22,7 +22,7 @@ target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJEC
 nearfield_warnings(bench_renderer)
 
 add_executable(bench_cylinder bench_cylinder.cpp)
-target_link_libraries(bench_cylinder PRIVATE nearfield::simulator)
+target_link_libraries(bench_cylinder PRIVATE nearfield::simulator nearfield::sdk)
 nearfield_warnings(bench_cylinder)
 
 add_executable(bench_far_field bench_far_field.cpp)

@@ -1,18 +1,60 @@
 // The report's error study of the cylindrical rig (§5), recomputed: Table 2 (maximum
 // parallax error of the planar slide) and Table 3 (maximum reprojection error of the screen
 // correction, Eq. 10), each printed beside the report's figures, plus the time each takes.
-// docs/CYLINDRICAL.md holds this program's output and explains the differences.
-// Usage: bench_cylinder
+// docs/CYLINDRICAL.md holds this program's output and explains the differences. Then, given
+// a cylindrical .nfl, the time of its wall quadrature: point by point (irradiance() at each
+// pixel, the old path) against the node-outer sum wall_irradiance() uses, same wall, same run.
+// Usage: bench_cylinder [FILE.nfl [PIXELS]]
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 
+#include "nearfield/light_field.h"
 #include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/wall_map.h"
 
 using namespace nearfield;
 
-int main() {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Wall quadrature of a cylindrical file at 1.2 m, ±30°: the point-by-point sum over S nodes
+// (irradiance() per pixel, threads over rows as the old wall_irradiance did) against the
+// node-outer one; the largest difference relative to the peak (the same sum reordered).
+void wall_timing(const std::string& path, int pixels) {
+    const LightField lf = LightField::load(path);
+    const WallMap w = make_wall(1.2, 30.0, pixels);
+    const auto xs = w.xs(), ys = w.ys();
+    auto t = std::chrono::steady_clock::now();
+    const auto fast = lf.wall_irradiance(1.2, xs, ys);
+    const double t_fast = seconds_since(t);
+    t = std::chrono::steady_clock::now();
+    std::vector<double> slow(fast.size());
+    for (std::size_t iy = 0; iy < ys.size(); ++iy)
+        for (std::size_t ix = 0; ix < xs.size(); ++ix) slow[iy * xs.size() + ix] = lf.irradiance({xs[ix], ys[iy], 1.2}, {0, 0, -1});
+    const double t_slow = seconds_since(t);
+    double peak = 0, diff = 0;
+    for (std::size_t i = 0; i < fast.size(); ++i) peak = std::max(peak, std::fabs(slow[i])), diff = std::max(diff, std::fabs(fast[i] - slow[i]));
+    std::printf("# cylindrical wall quadrature, %s, 1.2 m, %d x %d pixels\n", path.c_str(), pixels, pixels);
+    std::printf("%-44s %10s %8s\n", "method", "seconds", "ratio");
+    std::printf("%-44s %10.2f %8.2f\n", "point by point (irradiance() per pixel, 1 thread)", t_slow, 1.0);
+    std::printf("%-44s %10.2f %8.2f\n", "node-outer (wall_irradiance(), all threads)", t_fast, t_fast / t_slow);
+    std::printf("largest difference %.2e of the peak\n", diff / peak);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc > 1) {
+        wall_timing(argv[1], argc > 2 ? std::atoi(argv[2]) : 61);
+        return 0;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     // Table 2: R_S = 70 cm, D = 30 cm, the light source bounded by the inner radius; the
     // filter a degree-2 B-spline whose support is the aperture.

@@ -73,4 +73,26 @@ bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept 
     return c.g > 0 && std::isfinite(c.g);
 }
 
+bool CylindricalRig::cross_across_axis(const Ray& r, AcrossAxis& c) const noexcept {
+    // cross() with the axial parts dropped: k, the arcs and the normals' dot products use
+    // the components perpendicular to the axis only.
+    const Vec3 o = r.origin - m_o, d = r.direction;
+    if (!std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z)) return false;
+    const Vec3 op = o - dot(o, m_a) * m_a, dp = d - dot(d, m_a) * m_a;
+    const double a = dot(dp, dp), b = dot(op, dp), oo = dot(op, op);
+    if (!(a > 1e-300) || oo >= m_rm * m_rm) return false;
+    const double disc_s = b * b - a * (oo - m_rs * m_rs), disc_m = b * b - a * (oo - m_rm * m_rm);
+    if (!(disc_s >= 0) || !(disc_m >= 0)) return false;
+    c.ks = (-b + std::sqrt(disc_s)) / a;
+    c.km = (-b + std::sqrt(disc_m)) / a;
+    if (!(c.km > c.ks)) return false;
+    const Vec3 ps = op + c.ks * dp, pm = op + c.km * dp;
+    double phi = std::atan2(dot(pm, m_e1), dot(pm, m_e0));
+    if (phi < 0) phi += 2 * M_PI;
+    c.s = m_rm * phi;
+    c.ns_d = dot(ps, dp) / m_rs;
+    c.nm_d = dot(pm, dp) / m_rm;
+    return true;
+}
+
 }  // namespace nearfield

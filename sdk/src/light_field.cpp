@@ -70,8 +70,8 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                         const double u = du.lo + hu * (double(i) + 0.5 * (1 + g.x[a]));
                         const double v = dv.lo + hv * (double(j) + 0.5 * (1 + g.x[b]));
                         const double w = 0.25 * hu * hv * g.w[a] * g.w[b];
-                        if (m_planar) m_s_nodes.push_back({{u, v, m_rig.z_s()}, {0, 0, 1}, w});
-                        else m_s_nodes.push_back({m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w});
+                        if (m_planar) m_s_nodes.push_back({{u, v, m_rig.z_s()}, {0, 0, 1}, w, u, v});
+                        else m_s_nodes.push_back({m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w, u, v});
                     }
     }
     // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
@@ -546,6 +546,196 @@ std::vector<double> per_point(const std::vector<double>& xs, const std::vector<d
 
 }  // namespace
 
+int LightField::axis_terms(int a, double x, std::size_t* idx, double* w) const noexcept {
+    const UniformBSpline& b = m_basis[std::size_t(a)];
+    const int p = b.degree();
+    if (m_period[a] > 0 && !m_wrap[a]) {
+        const Interval d = b.domain();
+        const double mid = 0.5 * (d.lo + d.hi);
+        x -= m_period[a] * std::round((x - mid) / m_period[a]);
+    }
+    const double z = (x - b.origin()) / b.spacing() + 0.5 * (p + 1);
+    if (!(std::fabs(z) < 4e15)) return 0;  // far outside the grid, or NaN
+    const double jf = std::floor(z);
+    double v[kMaxDegree + 1];
+    cardinal_bspline_local(p, z - jf, v);
+    int cnt = 0;
+    const std::ptrdiff_t n = std::ptrdiff_t(m_n[std::size_t(a)]);
+    for (int q = 0; q <= p; ++q) {
+        std::ptrdiff_t i = std::ptrdiff_t(jf) - p + q;
+        if (m_wrap[a]) i = ((i % n) + n) % n;
+        if (i < 0 || i >= n) continue;
+        idx[cnt] = std::size_t(i);
+        w[cnt++] = v[p - q];
+    }
+    return cnt;
+}
+
+std::vector<double> LightField::cylindrical_wall(double D, const std::vector<double>& xs, const std::vector<double>& ys,
+                                                 int channel, bool far) const {
+    // E(X) = Σ_nodes w · L(q → X) · cos θ_q cos θ_X / r² with L = Σ ΦΦΨΨ c / g, as
+    // irradiance() sums it point by point; here the S factor Σ_mn Φ_m(u)Φ_n(v) c_mnkl of a
+    // node is formed once (its M slice, skipped when it is all zero: S where no light
+    // leaves), leaving (p+1)² M terms per node and point instead of (p+1)⁴. The same sum
+    // in another order: equal to irradiance() to rounding (tests).
+    const std::size_t nk = m_n[2], nl = m_n[3], npx = xs.size() * ys.size();
+    if (npx == 0) return {};
+    const auto xm = std::minmax_element(xs.begin(), xs.end()), ym = std::minmax_element(ys.begin(), ys.end());
+    const std::pair<double, double> x_range{*xm.first, *xm.second}, y_range{*ym.first, *ym.second};
+    const float* L = m_coef[std::size_t(channel)].data();
+    // The common rig: the cylinders' axis is the luminaire frame's y, the wall's vertical.
+    const Vec3 axis = m_cyl->axis();
+    const bool factored = std::fabs(axis.y - 1.0) < 1e-12 && std::fabs(axis.x) < 1e-12 && std::fabs(axis.z) < 1e-12;
+    const int threads = thread_count(0);
+    std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
+    const std::uint64_t chunk = 64, chunks = (m_s_nodes.size() + chunk - 1) / chunk;
+    parallel_chunks_strided(chunks, threads, [&](int t, std::uint64_t c) {
+        std::vector<double>& e = acc[std::size_t(t)];
+        if (e.empty()) e.assign(npx, 0.0);
+        std::vector<double> slice(nk * nl);
+        std::vector<unsigned char> used_k(nk);
+        struct Column {
+            int ck = 0;
+            std::size_t ik[kMaxDegree + 1];
+            double wk[kMaxDegree + 1];
+            double f = 0, km = 0;
+        };
+        std::vector<Column> cols(factored ? xs.size() : 0);
+        const std::size_t end = std::min<std::size_t>(m_s_nodes.size(), (c + 1) * chunk);
+        for (std::size_t ni = c * chunk; ni < end; ++ni) {
+            const SNode& n = m_s_nodes[ni];
+            // A node facing away from the whole wall adds nothing: cos θ_q is linear over the
+            // wall rectangle (far field: over the directions to it), largest at a corner.
+            bool faces = false;
+            for (double X : {x_range.first, x_range.second})
+                for (double Y : {y_range.first, y_range.second}) {
+                    const Vec3 x{X, Y, D};
+                    faces |= dot(n.normal, far ? normalize(x) : x - n.point) > 0;
+                }
+            if (!faces) continue;
+            std::size_t iu[kMaxDegree + 1], iv[kMaxDegree + 1];
+            double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
+            const int cu = axis_terms(0, n.u, iu, wu), cv = axis_terms(1, n.v, iv, wv);
+            if (cu == 0 || cv == 0) continue;
+            // The node's M slice over the functions its rays to the wall can meet: all of
+            // them in general, only the columns' arcs and the rows' heights when factored.
+            std::fill(used_k.begin(), used_k.end(), 0);
+            std::size_t l0 = 0, l1 = nl - 1;
+            const double qa = factored ? dot(n.point - m_cyl->axis_origin(), axis) : 0.0;
+            if (factored) {
+                // The axis is the wall's vertical: per column, what does not depend on the
+                // height (the arc on M and its functions, k, the cosines); per row only the
+                // height on M and its functions. |d| cancels: L = Σ/g with g ∝ 1/|d|⁴ against
+                // cos θ_X/r² · cos θ_q (near) or the far field's cos θ/r² (far).
+                double t_lo = HUGE_VAL, t_hi = -HUGE_VAL;
+                for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                    Column& col = cols[ix];
+                    col.ck = 0;
+                    const Vec3 across = far ? Vec3{xs[ix], 0.0, D} : Vec3{xs[ix] - n.point.x, 0.0, D - n.point.z};
+                    const double cy = dot(n.normal, across), cx = across.z;
+                    if (!(cy > 0) || !(cx > 0)) continue;
+                    CylindricalRig::AcrossAxis cr;
+                    if (!m_cyl->cross_across_axis(Ray{n.point, across}, cr)) continue;
+                    const double gnum = cr.ns_d * cr.nm_d;
+                    if (!(gnum > 0)) continue;
+                    col.ck = axis_terms(2, cr.s, col.ik, col.wk);
+                    if (col.ck == 0) continue;
+                    const double dk = cr.km - cr.ks;
+                    col.f = n.weight * dk * dk / gnum * (far ? cy * D : cy * cx);
+                    col.km = cr.km;
+                    for (int k = 0; k < col.ck; ++k) used_k[col.ik[k]] = 1;
+                    for (double Y : {y_range.first, y_range.second}) {
+                        const double t = qa + cr.km * (far ? Y : Y - n.point.y);
+                        t_lo = std::min(t_lo, t), t_hi = std::max(t_hi, t);
+                    }
+                }
+                if (!(t_hi >= t_lo)) continue;
+                // The height functions over [t_lo, t_hi], one spacing wider each side (the
+                // ends' own functions; beyond the grid, to its end).
+                std::size_t ia[kMaxDegree + 1], ib[kMaxDegree + 1];
+                double wa[kMaxDegree + 1], wb[kMaxDegree + 1];
+                const double h = m_basis[3].spacing();
+                const int a = axis_terms(3, t_lo - h, ia, wa), b = axis_terms(3, t_hi + h, ib, wb);
+                l0 = a > 0 ? ia[0] : 0;
+                l1 = b > 0 ? ib[b - 1] : nl - 1;
+                if (l0 > l1) continue;
+            } else {
+                std::fill(used_k.begin(), used_k.end(), 1);
+            }
+            bool any = false;
+            for (std::size_t k = 0; k < nk; ++k) {
+                if (!used_k[k]) continue;
+                double* srow = slice.data() + k * nl;
+                std::fill(srow + l0, srow + l1 + 1, 0.0);
+                for (int i = 0; i < cu; ++i)
+                    for (int j = 0; j < cv; ++j) {
+                        const double wij = wu[i] * wv[j];
+                        const float* block = L + index(int(iu[i]), int(iv[j]), int(k), 0);
+                        for (std::size_t l = l0; l <= l1; ++l) {
+                            srow[l] += wij * double(block[l]);
+                            any |= block[l] != 0.0f;
+                        }
+                    }
+            }
+            if (!any) continue;
+            if (factored) {
+                for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                    const Column& col = cols[ix];
+                    if (col.ck == 0) continue;
+                    for (std::size_t iy = 0; iy < ys.size(); ++iy) {
+                        const double da = far ? ys[iy] : ys[iy] - n.point.y;
+                        std::size_t il[kMaxDegree + 1];
+                        double wl[kMaxDegree + 1];
+                        const int cl = axis_terms(3, qa + col.km * da, il, wl);
+                        if (cl == 0) continue;
+                        double sum = 0;
+                        for (int k = 0; k < col.ck; ++k) {
+                            const double* row = slice.data() + col.ik[k] * nl;
+                            double part = 0;
+                            for (int l = 0; l < cl; ++l) part += wl[l] * row[il[l]];
+                            sum += col.wk[k] * part;
+                        }
+                        e[iy * xs.size() + ix] += col.f * sum;
+                    }
+                }
+                continue;
+            }
+            for (std::size_t iy = 0; iy < ys.size(); ++iy)
+                for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                    const Vec3 x{xs[ix], ys[iy], D};
+                    const Vec3 d = far ? normalize(x) : x - n.point;
+                    const double r2 = dot(d, d), cy = dot(n.normal, d), cx = d.z;  // the wall faces −z
+                    if (!(cy > 0) || !(cx > 0)) continue;
+                    CylindricalCrossing cr;
+                    if (!m_cyl->cross(Ray{n.point, d}, cr)) continue;
+                    std::size_t ik[kMaxDegree + 1], il[kMaxDegree + 1];
+                    double wk[kMaxDegree + 1], wl[kMaxDegree + 1];
+                    const int ck = axis_terms(2, cr.s, ik, wk), cl = axis_terms(3, cr.t, il, wl);
+                    if (ck == 0 || cl == 0) continue;
+                    double sum = 0;
+                    for (int k = 0; k < ck; ++k) {
+                        const double* row = slice.data() + ik[k] * nl;
+                        double part = 0;
+                        for (int l = 0; l < cl; ++l) part += wl[l] * row[il[l]];
+                        sum += wk[k] * part;
+                    }
+                    if (sum != 0.0) e[iy * xs.size() + ix] += far ? n.weight * (sum / cr.g) * cy : n.weight * (sum / cr.g) * cy * cx / (r2 * r2);
+                }
+        }
+    });
+    std::vector<double> out(npx, 0.0);
+    for (const auto& e : acc)
+        if (!e.empty())
+            for (std::size_t i = 0; i < npx; ++i) out[i] += e[i];
+    if (far && !factored)  // E = I cos θ / r², as far_field_wall() of a planar file (the factored sum has it)
+        for (std::size_t iy = 0; iy < ys.size(); ++iy)
+            for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D;
+                out[iy * xs.size() + ix] *= (D / std::sqrt(r2)) / r2;
+            }
+    return out;
+}
+
 double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
     check_channel(channel);
     double e = 0.0;
@@ -584,7 +774,7 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
     check_channel(channel);
     if (!m_planar) {
         if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
-        return per_point(xs, ys, [&](double X, double Y) { return irradiance({X, Y, D}, {0, 0, -1}, channel); });
+        return cylindrical_wall(D, xs, ys, channel);
     }
     const double zs = rig().z_s(), gap = rig().gap();
     // At least a micrometre beyond S: closer, α = Δ/(D − z_S) overflows (a wall 1e-300 m
@@ -611,11 +801,7 @@ std::vector<double> LightField::far_field_wall(double D, const std::vector<doubl
     // E = I/D² overflows for walls nearer than a micrometre (1e-300 m gave inf and NaN).
     if (!std::isfinite(D) || !(D >= kMinWallGap_m))
         throw InvalidArgument("distance_m", "a finite distance >= 1e-6 m", message_number(D));
-    if (!m_planar)
-        return per_point(xs, ys, [&](double X, double Y) {
-            const double r2 = X * X + Y * Y + D * D;
-            return intensity_quadrature({X, Y, D}, channel) * (D / std::sqrt(r2)) / r2;
-        });
+    if (!m_planar) return cylindrical_wall(D, xs, ys, channel, true);
     // Direction to (X, Y, D) from the origin has tan θx = X/D, tan θy = Y/D: the intensity's
     // A and B tables depend on the column and the row only (see intensity()).
     const double gap = rig().gap();

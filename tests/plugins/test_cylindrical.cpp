@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -114,6 +115,41 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
         // Measured 0.34% and 0.23% (small preset, 30 mm slide, margin 2; 0.39% and 0.24%
         // without the margin); the issue's 1%.
         CHECK(e.rms_rel_peak < 0.01);
+    }
+}
+
+TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadrature, and a 241^2 wall takes seconds", "[cylinder][quadrature]") {
+    // wall_irradiance() of a cylindrical file contracts each S node's functions into an M
+    // slice once (issue 13: a 241² headlight wall took over 20 minutes point by point).
+    // It is the same sum in another order as irradiance() at each point: equal to 1e-9 of
+    // the peak (rounding of ~10^4 terms per point). Timing is a benchmark's business; the
+    // speed is in bench_cylinder.
+    const auto disk = make_disk(0.05, 1.0);
+    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-chain-disk");
+    for (double D : {0.6, 1.2, 3.0}) {
+        WallMap w = make_wall(D, 30.0, 13);
+        const auto xs = w.xs(), ys = w.ys();
+        const auto fast = lf.wall_irradiance(D, xs, ys);
+        double peak = 0;
+        for (double v : fast) peak = std::max(peak, v);
+        REQUIRE(peak > 0);
+        for (std::size_t iy = 0; iy < ys.size(); ++iy)
+            for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                const double slow = lf.irradiance({xs[ix], ys[iy], D}, {0, 0, -1});
+                INFO("D " << D << " x " << xs[ix] << " y " << ys[iy]);
+                CHECK(std::fabs(fast[iy * xs.size() + ix] - slow) <= 1e-9 * peak);
+            }
+        // The far-field wall the same way: intensity_quadrature() per direction, · cos θ / r².
+        const auto far = lf.far_field_wall(D, xs, ys);
+        double far_peak = 0;
+        for (double v : far) far_peak = std::max(far_peak, v);
+        REQUIRE(far_peak > 0);
+        for (std::size_t iy = 0; iy < ys.size(); ++iy)
+            for (std::size_t ix = 0; ix < xs.size(); ++ix) {
+                const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D;
+                const double slow = lf.intensity({xs[ix], ys[iy], D}) * (D / std::sqrt(r2)) / r2;
+                CHECK(std::fabs(far[iy * xs.size() + ix] - slow) <= 1e-9 * far_peak);
+            }
     }
 }
 

@@ -79,6 +79,18 @@ public:
     /// ray runs parallel to the axis, starts outside M, or is not finite.
     bool cross(const Ray& ray, CylindricalCrossing& out) const noexcept;
 
+    /// The part of cross() that does not depend on the ray's component along the axis,
+    /// for rays that differ only in it (a column of a wall parallel to the axis): where the
+    /// line leaves S and M as multiples ks < km of the direction, the arc s on M, and the
+    /// numerators of cos θ_S and cos θ_M (n_S·d, n_M·d; both normals ⟂ the axis). Then
+    /// t = (o − axis origin)·axis + km·(d·axis) and g = n_S·d · n_M·d / ((km − ks)² |d|⁴).
+    struct AcrossAxis {
+        double ks = 0, km = 0, s = 0, ns_d = 0, nm_d = 0;
+    };
+    bool cross_across_axis(const Ray& ray, AcrossAxis& out) const noexcept;
+    Vec3 axis() const noexcept { return m_a; }
+    Vec3 axis_origin() const noexcept { return m_o; }
+
     /// The ray from (u, v) on S to (s, t) on M (origin on S, direction unnormalised).
     Ray ray(double u, double v, double s, double t) const noexcept;
 

@@ -168,7 +168,17 @@ private:
     struct SNode {
         Vec3 point, normal;
         double weight;
+        double u = 0, v = 0;  // the node's coordinates on S
     };
+    // The basis functions of axis a non-zero at x (wrapping or folding periodic axes as
+    // evaluate() does): their indices and values; returns how many (0: outside the grid).
+    int axis_terms(int a, double x, std::size_t* idx, double* w) const noexcept;
+    // wall_irradiance() of a cylindrical file: S nodes outer, each contracting its S
+    // functions once into an M slice, then every wall point through that slice.
+    // far: the far-field wall instead (each point's direction from the origin, the same for
+    // every node: Σ w L cos θ_q, times cos θ / r² at the end).
+    std::vector<double> cylindrical_wall(double distance_m, const std::vector<double>& xs,
+                                         const std::vector<double>& ys, int channel, bool far = false) const;
     // Quadrature nodes over the S basis's cells, built by the constructor.
     std::vector<SNode> m_s_nodes;
     // Σ_mnkl L_mnkl A[ix]_mk B[iy]_nl for every (ix, iy), the contraction shared by the

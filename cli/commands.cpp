@@ -587,6 +587,14 @@ int cmd_compare(const std::vector<std::string>& args) {
                 "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
                 o.positional[0].c_str(), o.positional[1].c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
                 100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak, e.pixels);
+    if (!a.covered.empty()) {
+        // The test wall says what its file measured: the same over that part alone.
+        int left = 0;
+        const auto c = nearfield::compare_walls_covered(a, b, deg, o.number("--lit-threshold", 0.05), &left);
+        std::printf("compare: measured part (the test's covered = 1; %d lit pixels of the reference outside it): lit region "
+                    "%d pixels: RMS %.4f%% of peak, max %.4f%% of peak, peak ratio %.4f\n",
+                    left, c.lit_pixels, 100 * c.rms_lit, 100 * c.max_lit, c.peak_ratio);
+    }
     if (o.values.count("--cut-off")) {
         // A headlight's cut-off along vertical lines at these horizontal angles (wall_map.h).
         std::vector<double> lines;

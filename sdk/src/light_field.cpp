@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -176,15 +175,17 @@ std::vector<float> LightField::wall_coverage(double D, const std::vector<double>
             for (std::size_t ix = 0; ix < xs.size(); ++ix) out[iy * xs.size() + ix] = covers_direction({xs[ix], ys[iy], D}) ? 1.0f : 0.0f;
         return out;
     }
-    // Points of S spread over the middle half of where the light leaves it (the support's
-    // box at 1/4, 1/2 and 3/4 on each axis): the rays from its rim that cross back over the
-    // axis at steep angles are outside any rig's screen and, for a lamp that sends its light
-    // forward, carry none; counting them would flag every near wall as unmeasured.
-    const auto box = support_on_s();
+    // Points of S spread over where the light leaves it: the ends and the middle of each
+    // axis of the box holding 95% of Σ|L| (support_on_s(0.05)). The basis's own domain holds
+    // the rig's dark margins, and the last 5% is the exact dual's ringing: with either, the
+    // steep rays from the rim of S that no screen catches and a forward lamp does not send
+    // would flag every near wall of the headlight as unmeasured (measured: the whole 0.5 m
+    // wall), while a Lambertian disk, which does send them, would be flagged too little.
+    const auto box = support_on_s(0.05);
     std::vector<Vec3> from;
-    for (int i = 1; i <= 3; ++i)
-        for (int j = 1; j <= 3; ++j) {
-            const double u = box[0] + 0.25 * i * (box[2] - box[0]), v = box[1] + 0.25 * j * (box[3] - box[1]);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            const double u = box[0] + 0.5 * i * (box[2] - box[0]), v = box[1] + 0.5 * j * (box[3] - box[1]);
             from.push_back(ray(u, v, m_basis[2].domain().lo, m_basis[3].domain().lo).origin);
         }
     for (std::size_t iy = 0; iy < ys.size(); ++iy)

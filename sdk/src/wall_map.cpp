@@ -345,6 +345,23 @@ double hot_spot_x_deg(const WallMap& w) {
     return degrees_seen(w.xs()[k % std::size_t(w.nx)], w.distance_m);
 }
 
+WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold, int* uncovered_lit) {
+    if (a.covered.size() != a.values.size() || a.covered.empty())
+        throw InvalidArgument("wall coverage", "a test wall with a covered channel", "none");
+    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+    double peak = 0;
+    for (double v : b.values) peak = std::max(peak, v);
+    WallMap ta = a, tb = b;
+    int left = 0;
+    for (std::size_t i = 0; i < a.values.size(); ++i)
+        if (a.covered[i] < 1.0f) {
+            if (b.values[i] > lit_threshold * peak) ++left;
+            ta.values[i] = tb.values[i] = 0.0;  // out of the lit region and of both peaks
+        }
+    if (uncovered_lit) *uncovered_lit = left;
+    return compare_walls(ta, tb, half_angle_deg, lit_threshold);
+}
+
 CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
     if (!std::isfinite(x_deg)) throw InvalidArgument("cut-off line", "a finite horizontal angle", message_number(x_deg));
     if (!(floor > 0 && floor < 1)) throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)", message_number(floor));

@@ -291,11 +291,11 @@ TEST_CASE("light field: wall coverage says where the file measured what reaches 
     CHECK(near[2] == 0.0f);
     CHECK(near[3] == 0.0f);
     // Beyond M a point sees some of S through the domain and some not: strictly between.
-    // The points sampled span the middle half of the lit S, s in [a, b] on each axis: their
+    // The points sampled span the lit S (support_on_s(0.05)), s in [a, b] on each axis: their
     // rays to X at 3 m cross M at m = (1 − k) s + k X, k = Δ/D' = 0.75/2.7, all inside M's
     // domain [lo, hi] below X = (hi − (1 − k) b) / k and none beyond (hi − (1 − k) a) / k.
-    const auto box = lf.support_on_s();
-    const double a = box[0] + 0.25 * (box[2] - box[0]), b = box[0] + 0.75 * (box[2] - box[0]);
+    const auto box = lf.support_on_s(0.05);
+    const double a = box[0], b = box[2];
     const double k = 0.75 / 2.7, hi = 0.5 * (8 - 1) * 0.03 + 0.5 * (2 + 1) * 0.03;  // domain(): last centre + half a support
     INFO("S box " << box[0] << " .. " << box[2] << ", M domain up to " << hi);
     const double all_in = (hi - (1 - k) * b) / k, none_in = (hi - (1 - k) * a) / k;

@@ -239,3 +239,30 @@ TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins
     const WallMap plain = read_wall_map(write_wall_map(tmp_dir("wallmap-plain"), w, "no coverage"));
     CHECK(plain.covered.empty());
 }
+
+TEST_CASE("wall map: compare_walls_covered leaves out what the test's file did not measure", "[wall_map][coverage]") {
+    // A reference lit everywhere; the test equal to it where covered and 0 on a band it did
+    // not measure (a screen too small for the wall). The full comparison counts the band as
+    // error (RMS over the lit region well above 0); over the measured part it is exact, and
+    // the band's lit pixels are counted.
+    WallMap b = make_wall(2.0, 30.0, 20);
+    for (std::size_t i = 0; i < b.values.size(); ++i) b.values[i] = 1.0 + 0.01 * double(i % 7);
+    WallMap a = b;
+    a.covered.assign(a.values.size(), 1.0f);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < a.nx; ++x) {
+            const std::size_t i = std::size_t(y * a.nx + x);
+            a.values[i] = 0.0;
+            a.covered[i] = y < 2 ? 0.0f : 0.5f;
+        }
+    const WallError full = compare_walls(a, b, 30.0);
+    CHECK(full.rms_lit > 0.3);
+    int left = -1;
+    const WallError part = compare_walls_covered(a, b, 30.0, 0.05, &left);
+    CHECK(left == 4 * 20);
+    CHECK(part.lit_pixels == 16 * 20);
+    CHECK(part.rms_lit == 0.0);
+    CHECK(part.peak_ratio == 1.0);
+    WallMap none = b;
+    CHECK_THROWS_WITH(compare_walls_covered(none, b, 30.0, 0.05), Catch::Contains("covered channel"));
+}

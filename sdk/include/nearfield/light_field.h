@@ -96,9 +96,9 @@ public:
                                        const std::vector<double>& ys, int channel = 0) const;
 
     /// How much of what reaches each wall point the file measured, in [0, 1], same layout
-    /// as wall_irradiance(): near field, the share of 3 × 3 points spread over the middle
-    /// half of the lit part of S (support_on_s()) whose ray to the point the file covers
-    /// (covers()); far field
+    /// as wall_irradiance(): near field, the share of 3 × 3 points spread over the lit part
+    /// of S (corners, edge midpoints and centre of support_on_s(0.05)) whose ray to the point
+    /// the file covers (covers()); far field
     /// (`far_field` true), 1 where covers_direction() holds for the direction from the
     /// origin, else 0. Below 1 a wall's value is partly "not measured", not darkness.
     std::vector<float> wall_coverage(double distance_m, const std::vector<double>& xs, const std::vector<double>& ys,

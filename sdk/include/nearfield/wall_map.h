@@ -73,6 +73,14 @@ struct WallError {
     int lit_pixels = 0;
 };
 WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold = 0.05);
+/// The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):
+/// the reference's other pixels are left out of every sum, its lit region and its peak. A
+/// lit pixel the file did not measure is a miss of the rig, not of the light field: the
+/// full comparison counts it, this one separates it. `uncovered_lit` counts the reference's
+/// lit pixels (by the full comparison's threshold) left out. Throws InvalidArgument when
+/// `a` has no coverage.
+WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold,
+                                int* uncovered_lit = nullptr);
 
 /// A headlight's cut-off along one vertical line of a wall: where the light falls and how
 /// sharply, as lighting regulations read it (UN ECE R112/R123: the sharpness G is the fall

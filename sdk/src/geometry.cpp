@@ -39,22 +39,29 @@ Ray CylindricalRig::ray(double u, double v, double s, double t) const noexcept {
     return {p, q - p};
 }
 
-bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept {
-    const Vec3 o = r.origin - m_o, d = r.direction;
+bool CylindricalRig::leave(const Ray& r, Vec3& o, Vec3& op, Vec3& dp, double& ks, double& km) const noexcept {
+    o = r.origin - m_o;
+    const Vec3 d = r.direction;
     if (!std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z)) return false;
     // Components perpendicular to the axis: |o⊥ + k d⊥|² = R² has the outgoing root
     // k = (−b + √(b² − a(|o⊥|² − R²)))/a with a = |d⊥|², b = o⊥·d⊥.
-    const Vec3 op = o - dot(o, m_a) * m_a, dp = d - dot(d, m_a) * m_a;
+    op = o - dot(o, m_a) * m_a, dp = d - dot(d, m_a) * m_a;
     const double a = dot(dp, dp), b = dot(op, dp), oo = dot(op, op);
     if (!(a > 1e-300) || oo >= m_rm * m_rm) return false;
-    auto leave = [&](double R, double& k) {
+    auto root = [&](double R, double& k) {
         const double disc = b * b - a * (oo - R * R);
         if (!(disc >= 0)) return false;
         k = (-b + std::sqrt(disc)) / a;
         return true;
     };
+    return root(m_rs, ks) && root(m_rm, km) && km > ks;
+}
+
+bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept {
+    Vec3 o, op, dp;
     double ks = 0, km = 0;
-    if (!leave(m_rs, ks) || !leave(m_rm, km) || !(km > ks)) return false;
+    if (!leave(r, o, op, dp, ks, km)) return false;
+    const Vec3 d = r.direction;
     const Vec3 ps = o + ks * d, pm = o + km * d;
     auto coords = [&](Vec3 p, double R, double& arc, double& h) {
         double phi = std::atan2(dot(p, m_e1), dot(p, m_e0));
@@ -76,16 +83,8 @@ bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept 
 bool CylindricalRig::cross_across_axis(const Ray& r, AcrossAxis& c) const noexcept {
     // cross() with the axial parts dropped: k, the arcs and the normals' dot products use
     // the components perpendicular to the axis only.
-    const Vec3 o = r.origin - m_o, d = r.direction;
-    if (!std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z)) return false;
-    const Vec3 op = o - dot(o, m_a) * m_a, dp = d - dot(d, m_a) * m_a;
-    const double a = dot(dp, dp), b = dot(op, dp), oo = dot(op, op);
-    if (!(a > 1e-300) || oo >= m_rm * m_rm) return false;
-    const double disc_s = b * b - a * (oo - m_rs * m_rs), disc_m = b * b - a * (oo - m_rm * m_rm);
-    if (!(disc_s >= 0) || !(disc_m >= 0)) return false;
-    c.ks = (-b + std::sqrt(disc_s)) / a;
-    c.km = (-b + std::sqrt(disc_m)) / a;
-    if (!(c.km > c.ks)) return false;
+    Vec3 o, op, dp;
+    if (!leave(r, o, op, dp, c.ks, c.km)) return false;
     const Vec3 ps = op + c.ks * dp, pm = op + c.km * dp;
     double phi = std::atan2(dot(pm, m_e1), dot(pm, m_e0));
     if (phi < 0) phi += 2 * M_PI;

@@ -400,28 +400,7 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
         double w[4][kMaxDegree + 1];
         int cnt[4];
         for (int a = 0; a < 4; ++a) {
-            const UniformBSpline& b = m_basis[std::size_t(a)];
-            const int p = b.degree();
-            double xa = x[a];
-            if (m_period[a] > 0 && !m_wrap[a]) {
-                const Interval d = b.domain();
-                const double mid = 0.5 * (d.lo + d.hi);
-                xa -= m_period[a] * std::round((xa - mid) / m_period[a]);
-            }
-            const double z = (xa - b.origin()) / b.spacing() + 0.5 * (p + 1);
-            if (!(std::fabs(z) < 4e15)) return 0.0;  // far outside the grid, or NaN
-            const double jf = std::floor(z);
-            double v[kMaxDegree + 1];
-            cardinal_bspline_local(p, z - jf, v);
-            cnt[a] = 0;
-            const std::ptrdiff_t n = std::ptrdiff_t(m_n[std::size_t(a)]);
-            for (int q = 0; q <= p; ++q) {
-                std::ptrdiff_t i = std::ptrdiff_t(jf) - p + q;
-                if (m_wrap[a]) i = ((i % n) + n) % n;
-                if (i < 0 || i >= n) continue;
-                idx[a][cnt[a]] = std::size_t(i);
-                w[a][cnt[a]++] = v[p - q];
-            }
+            cnt[a] = axis_terms(a, x[a], idx[a], w[a]);
             if (cnt[a] == 0) return 0.0;
         }
         const float* L = m_coef[std::size_t(channel)].data();

@@ -72,6 +72,22 @@ double projection_error(int p, double h, std::size_t N, double sigma) {
     return worst;
 }
 
+// E at (x, y, D) by a midpoint rule on n² cells over S of L̃·cos θ_S cos θ_X / |X − Q|²:
+// the reference the exact wall formulas are checked against.
+double brute_force_wall(const LightField& lf, double x, double y, double D, int n = 600) {
+    const auto ext = lf.extent_on_s();
+    const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
+    double sum = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3 q{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3};
+            const Vec3 d = Vec3{x, y, D} - q;
+            const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
+            sum += lf.radiance({q, d}) * c * c / r2 * du * dv;
+        }
+    return sum;
+}
+
 }  // namespace
 
 TEST_CASE("light field: an analytic light field projected into the basis evaluates back within the projection's error",
@@ -221,23 +237,11 @@ TEST_CASE("light field: exact wall quadrature equals brute-force integration of 
     const double D = 1.4;
     const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
     const auto fast = lf.wall_irradiance(D, xs, ys);
-    const auto ext = lf.extent_on_s();
-    const int n = 600;
     for (std::size_t iy = 0; iy < ys.size(); ++iy)
         for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-            double sum = 0;
-            const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
-            for (int i = 0; i < n; ++i)
-                for (int j = 0; j < n; ++j) {
-                    const Vec3 q{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3};
-                    const Vec3 x{xs[ix], ys[iy], D};
-                    const Vec3 d = x - q;
-                    const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
-                    sum += lf.radiance({q, d}) * c * c / r2 * du * dv;
-                }
             INFO("x = " << xs[ix] << " y = " << ys[iy]);
             // Midpoint rule on 600² cells of a C¹ integrand: relative error ~1e-5.
-            CHECK(fast[iy * xs.size() + ix] == Approx(sum).epsilon(1e-4));
+            CHECK(fast[iy * xs.size() + ix] == Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
         }
 }
 
@@ -255,26 +259,14 @@ TEST_CASE("light field: a wall on the M plane itself is the limit of the walls b
     const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
     const auto at = lf.wall_irradiance(D, xs, ys);
     const auto before = lf.wall_irradiance(D - 1e-9, xs, ys), after = lf.wall_irradiance(D + 1e-9, xs, ys);
-    const auto ext = lf.extent_on_s();
-    const int n = 600;
     for (std::size_t i = 0; i < at.size(); ++i) {
         CHECK(std::isfinite(at[i]));
         CHECK(at[i] == Approx(before[i]).epsilon(1e-6));
         CHECK(at[i] == Approx(after[i]).epsilon(1e-6));
     }
     for (std::size_t iy = 0; iy < ys.size(); ++iy)
-        for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-            double sum = 0;
-            const double du = (ext[2] - ext[0]) / n, dv = (ext[3] - ext[1]) / n;
-            for (int i = 0; i < n; ++i)
-                for (int j = 0; j < n; ++j) {
-                    const Vec3 q{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3};
-                    const Vec3 d = Vec3{xs[ix], ys[iy], D} - q;
-                    const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
-                    sum += lf.radiance({q, d}) * c * c / r2 * du * dv;
-                }
-            CHECK(at[iy * xs.size() + ix] == Approx(sum).epsilon(1e-4));
-        }
+        for (std::size_t ix = 0; ix < xs.size(); ++ix)
+            CHECK(at[iy * xs.size() + ix] == Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
 }
 
 TEST_CASE("light field: wall coverage says where the file measured what reaches a wall", "[light_field][coverage]") {

@@ -110,6 +110,9 @@ public:
 
 private:
     Vec3 point(double r, double arc, double height) const noexcept;
+    // Where the line of `r` leaves S and M as multiples ks < km of its direction, with the
+    // origin relative to the axis (o) and both vectors' parts perpendicular to it.
+    bool leave(const Ray& r, Vec3& o, Vec3& op, Vec3& dp, double& ks, double& km) const noexcept;
     Vec3 m_o, m_a, m_e0, m_e1;
     double m_rs, m_rm;
 };

@@ -125,7 +125,9 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
     // the peak (rounding of ~10^4 terms per point). Timing is a benchmark's business; the
     // speed is in bench_cylinder.
     const auto disk = make_disk(0.05, 1.0);
-    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-chain-disk");
+    // Its own acquisition folder: ctest runs the chain test beside this one, and two
+    // simulations writing one folder read each other's half-written images.
+    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-wall-disk");
     for (double D : {0.6, 1.2, 3.0}) {
         WallMap w = make_wall(D, 30.0, 13);
         const auto xs = w.xs(), ys = w.ys();

@@ -560,8 +560,8 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
     // in another order: equal to irradiance() to rounding (tests).
     const std::size_t nk = m_n[2], nl = m_n[3], npx = xs.size() * ys.size();
     if (npx == 0) return {};
-    const auto xm = std::minmax_element(xs.begin(), xs.end()), ym = std::minmax_element(ys.begin(), ys.end());
-    const std::pair<double, double> x_range{*xm.first, *xm.second}, y_range{*ym.first, *ym.second};
+    const auto ym = std::minmax_element(ys.begin(), ys.end());
+    const std::pair<double, double> y_range{*ym.first, *ym.second};
     const float* L = m_coef[std::size_t(channel)].data();
     // The common rig: the cylinders' axis is the luminaire frame's y, the wall's vertical.
     const Vec3 axis = m_cyl->axis();
@@ -584,15 +584,6 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
         const std::size_t end = std::min<std::size_t>(m_s_nodes.size(), (c + 1) * chunk);
         for (std::size_t ni = c * chunk; ni < end; ++ni) {
             const SNode& n = m_s_nodes[ni];
-            // A node facing away from the whole wall adds nothing: cos θ_q is linear over the
-            // wall rectangle (far field: over the directions to it), largest at a corner.
-            bool faces = false;
-            for (double X : {x_range.first, x_range.second})
-                for (double Y : {y_range.first, y_range.second}) {
-                    const Vec3 x{X, Y, D};
-                    faces |= dot(n.normal, far ? normalize(x) : x - n.point) > 0;
-                }
-            if (!faces) continue;
             std::size_t iu[kMaxDegree + 1], iv[kMaxDegree + 1];
             double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
             const int cu = axis_terms(0, n.u, iu, wu), cv = axis_terms(1, n.v, iv, wv);

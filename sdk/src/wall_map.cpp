@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include "nearfield/error.h"
 
@@ -303,24 +304,19 @@ WallMap bin_wall(const WallMap& w, int n) {
     const double dx = (w.extent_m[2] - w.extent_m[0]) / w.nx, dy = (w.extent_m[3] - w.extent_m[1]) / w.ny;
     // Rows run top to bottom: the blocks start at the top-left corner (xmin, ymax).
     b.extent_m = {w.extent_m[0], w.extent_m[3] - b.ny * n * dy, w.extent_m[0] + b.nx * n * dx, w.extent_m[3]};
-    b.values.assign(std::size_t(b.nx) * std::size_t(b.ny), 0.0);
-    for (int by = 0; by < b.ny; ++by)
-        for (int bx = 0; bx < b.nx; ++bx) {
-            double sum = 0;
-            for (int y = by * n; y < (by + 1) * n; ++y)
-                for (int x = bx * n; x < (bx + 1) * n; ++x) sum += w.at(x, y);
-            b.values[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = sum / (double(n) * n);
-        }
-    if (w.covered.size() == w.values.size()) {
-        b.covered.assign(b.values.size(), 0.0f);
+    // The mean of each n × n block of a per-pixel array (values, and covered when present).
+    auto blocks = [&](auto&& at, auto& out) {
+        out.assign(std::size_t(b.nx) * std::size_t(b.ny), 0);
         for (int by = 0; by < b.ny; ++by)
             for (int bx = 0; bx < b.nx; ++bx) {
                 double sum = 0;
                 for (int y = by * n; y < (by + 1) * n; ++y)
-                    for (int x = bx * n; x < (bx + 1) * n; ++x) sum += w.covered[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)];
-                b.covered[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = float(sum / (double(n) * n));
+                    for (int x = bx * n; x < (bx + 1) * n; ++x) sum += at(std::size_t(y) * std::size_t(w.nx) + std::size_t(x));
+                out[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = typename std::decay_t<decltype(out)>::value_type(sum / (double(n) * n));
             }
-    }
+    };
+    blocks([&](std::size_t i) { return w.values[i]; }, b.values);
+    if (w.covered.size() == w.values.size()) blocks([&](std::size_t i) { return double(w.covered[i]); }, b.covered);
     return b;
 }
 

@@ -277,3 +277,29 @@ TEST_CASE("ray projection: a default import chooses S from the rays, and the LED
     CHECK(e_fixed.rms_lit > 0.2);
     CHECK(e_fixed.peak_ratio > 1.5);
 }
+
+TEST_CASE("ray projection: S chosen from rays ignores non-finite and unusable rays, and refuses a non-finite extent", "[interchange][hard]") {
+    // Rays with a NaN or infinite origin, a NaN flux, a zero or backward direction must not
+    // move the chosen plane (they are not projected either); the rest, within 2 mm of the
+    // axis at z <= 1 mm, give S at 1 mm + max(4 mm / 4, 1 mm) = 2 mm and a 4/6 mm spacing.
+    std::vector<FluxRay> rays;
+    for (int i = 0; i < 2000; ++i) {
+        const double a = 2 * M_PI * i / 2000.0;
+        rays.push_back({{0.002 * std::cos(a), 0.002 * std::sin(a), 0.001 * (i % 2)}, {0.1 * std::cos(3 * a), 0.1 * std::sin(3 * a), 1}, 1e-3});
+    }
+    rays.push_back({{NAN, 0, 0}, {0, 0, 1}, 1e-3});
+    rays.push_back({{INFINITY, 0, 0}, {0, 0, 1}, 1e-3});
+    rays.push_back({{5, 5, 9}, {0, 0, 1}, NAN});
+    rays.push_back({{5, 5, 9}, {0, 0, 0}, 1e-3});
+    rays.push_back({{5, 5, 9}, {0, 0, -1}, 1e-3});
+    const RayProjectionReport rep = project_rays(rays, tmp("hostile-rays.nfl"));
+    CHECK(rep.used == 2000u);
+    CHECK(rep.origin_extent_m == Approx(0.004).epsilon(1e-6));
+    CHECK(rep.s_z_m == Approx(0.002).epsilon(1e-9));
+    CHECK(rep.s_spacing_m == Approx(0.004 / 6).epsilon(1e-9));
+    CHECK_THROWS_AS(auto_s_plane(NAN, 0.0), InvalidArgument);
+    CHECK_THROWS_AS(auto_s_plane(0.01, INFINITY), InvalidArgument);
+    CHECK_THROWS_AS(auto_s_plane(-1.0, 0.0), InvalidArgument);
+    std::vector<FluxRay> none = {{{NAN, 0, 0}, {0, 0, 1}, 1.0}};
+    CHECK_THROWS_WITH(project_rays(none, tmp("hostile-none.nfl")), Catch::Contains("no ray travels towards +z"));
+}

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -128,31 +129,35 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
     // Its own acquisition folder: ctest runs the chain test beside this one, and two
     // simulations writing one folder read each other's half-written images.
     const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-wall-disk");
-    for (double D : {0.6, 1.2, 3.0}) {
-        WallMap w = make_wall(D, 30.0, 13);
-        const auto xs = w.xs(), ys = w.ys();
-        const auto fast = lf.wall_irradiance(D, xs, ys);
+    // Each wall against its point-by-point reference: equal to 1e-9 of its peak.
+    auto same = [](const std::vector<double>& fast, const std::vector<double>& xs, const std::vector<double>& ys,
+                   const std::function<double(double, double)>& slow) {
         double peak = 0;
         for (double v : fast) peak = std::max(peak, v);
         REQUIRE(peak > 0);
         for (std::size_t iy = 0; iy < ys.size(); ++iy)
             for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-                const double slow = lf.irradiance({xs[ix], ys[iy], D}, {0, 0, -1});
-                INFO("D " << D << " x " << xs[ix] << " y " << ys[iy]);
-                CHECK(std::fabs(fast[iy * xs.size() + ix] - slow) <= 1e-9 * peak);
+                INFO("x " << xs[ix] << " y " << ys[iy]);
+                CHECK(std::fabs(fast[iy * xs.size() + ix] - slow(xs[ix], ys[iy])) <= 1e-9 * peak);
             }
+    };
+    for (double D : {0.6, 1.2, 3.0}) {
+        INFO("D " << D);
+        const WallMap w = make_wall(D, 30.0, 13);
+        const auto xs = w.xs(), ys = w.ys();
+        same(lf.wall_irradiance(D, xs, ys), xs, ys, [&](double x, double y) { return lf.irradiance({x, y, D}, {0, 0, -1}); });
         // The far-field wall the same way: intensity_quadrature() per direction, · cos θ / r².
-        const auto far = lf.far_field_wall(D, xs, ys);
-        double far_peak = 0;
-        for (double v : far) far_peak = std::max(far_peak, v);
-        REQUIRE(far_peak > 0);
-        for (std::size_t iy = 0; iy < ys.size(); ++iy)
-            for (std::size_t ix = 0; ix < xs.size(); ++ix) {
-                const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D;
-                const double slow = lf.intensity({xs[ix], ys[iy], D}) * (D / std::sqrt(r2)) / r2;
-                CHECK(std::fabs(far[iy * xs.size() + ix] - slow) <= 1e-9 * far_peak);
-            }
+        same(lf.far_field_wall(D, xs, ys), xs, ys, [&](double x, double y) {
+            const double r2 = x * x + y * y + D * D;
+            return lf.intensity({x, y, D}) * (D / std::sqrt(r2)) / r2;
+        });
     }
+    // Hostile calls: no points gives no values; a NaN point gives 0 there, never NaN.
+    CHECK(lf.wall_irradiance(1.2, {}, {0.0}).empty());
+    const auto nan_wall = lf.wall_irradiance(1.2, {NAN, 0.0}, {0.0});
+    REQUIRE(nan_wall.size() == 2);
+    CHECK(nan_wall[0] == 0.0);
+    CHECK(nan_wall[1] > 0.0);
 }
 
 TEST_CASE("chain, cylindrical rig: the headlight converts, its re-filtered reconstruction equals the measurements", "[converter][cylinder]") {

@@ -234,6 +234,10 @@ TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins
     CHECK(b.covered[0] == Approx((0 + 0 + 0.25 + 1) / 4.0));  // rows 0-1, columns 0-1
     CHECK(b.values[0] == Approx((0 + 1 + 12 + 13) / 4.0));
     CHECK(b.covered[6] == 1.0f);  // rows 2-3: all measured
+    // Hostile block sizes are refused, not read past the wall.
+    CHECK_THROWS_AS(bin_wall(r, 0), InvalidArgument);
+    CHECK_THROWS_AS(bin_wall(r, 13), InvalidArgument);
+    CHECK(bin_wall(r, 12).values.size() == 1);
     // A map without the channel reads with covered empty (not known).
     w.covered.clear();
     const WallMap plain = read_wall_map(write_wall_map(tmp_dir("wallmap-plain"), w, "no coverage"));

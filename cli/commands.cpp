@@ -8,6 +8,8 @@
 #include <sstream>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
@@ -95,12 +97,39 @@ void make_dir(const std::string& d) {
     if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw nearfield::Error("cannot create output directory", d);
 }
 
+// --json FILE: the command's measured record (what it did, its times and results) as one
+// JSON object, written atomically, for scripts such as scripts/report that tabulate runs.
+void write_json_record(const Options& o, const nlohmann::json& j) {
+    if (!o.values.count("--json")) return;
+    nearfield::write_text_file(o.get("--json"), [&](std::ostream& os) {
+        os << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    });
+}
+
+void print_cost(const nearfield::SimulationReport& rep) {
+    std::printf("simulate: lab time by the model of lab_time.h: %d images x (%.0f s stage + %.3f s exposures) = %.1f min, "
+                "%lld camera pixels an image\n",
+                rep.cost.images, nearfield::kStageSettleSeconds, rep.cost.seconds_per_image - nearfield::kStageSettleSeconds,
+                rep.cost.lab_seconds / 60, (long long)rep.cost.camera_pixels);
+}
+
+nlohmann::json cost_json(const nearfield::SimulationReport& rep) {
+    return {{"images", rep.cost.images},
+            {"grid", {rep.grid[0], rep.grid[1]}},
+            {"camera_pixels", rep.cost.camera_pixels},
+            {"seconds_per_image", rep.cost.seconds_per_image},
+            {"stage_settle_s", nearfield::kStageSettleSeconds},
+            {"lab_seconds", rep.cost.lab_seconds},
+            {"rays", rep.rays},
+            {"simulation_s", rep.seconds}};
+}
+
 }  // namespace
 
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args, with(kLuminaireOptions, {"--rig", "--preset", "--seed", "--out", "--rays", "--threads", "--slide-range",
                                                    "--full-well", "--read-noise", "--projection", "--position", "--screen",
-                                                   "--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin", "--screen-distance", "--screen-size", "--screen-pixels"}),
+                                                   "--filter-distance", "--filter-spacing", "--degree", "--screen-spacing", "--margin", "--screen-distance", "--screen-size", "--screen-pixels", "--json"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
     const std::string rig = o.get("--rig", "planar");
@@ -130,6 +159,10 @@ int cmd_simulate(const std::vector<std::string>& args) {
                     c.screen.c_str(), c.preset.c_str(), rep.grid[0], rep.grid[1], c.pixels[0], c.pixels[1], (unsigned long long)rep.rays,
                     rep.seconds, rep.rays / rep.seconds / 1e6);
         std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
+        print_cost(rep);
+        auto j = cost_json(rep);
+        j["rig"] = "cylindrical";
+        write_json_record(o, j);
         return 0;
     }
     if (rig != "planar") throw nearfield::InvalidArgument("--rig", "'planar' or 'cylindrical'", "'" + rig + "'");
@@ -174,6 +207,10 @@ int cmd_simulate(const std::vector<std::string>& args) {
                 lum->describe_json().c_str(), s.preset.c_str(), rep.grid[0], rep.grid[1], s.pixels[0], s.pixels[1],
                 (unsigned long long)rep.rays, rep.seconds, rep.rays / rep.seconds / 1e6);
     std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
+    print_cost(rep);
+    auto j = cost_json(rep);
+    j["rig"] = "planar";
+    write_json_record(o, j);
     return 0;
 }
 
@@ -237,7 +274,8 @@ void print_solve(const char* what, const nearfield::NonnegativeReport& r, const 
 }  // namespace
 
 int cmd_convert(const std::vector<std::string>& args) {
-    const Options o(args, {"--out-file", "--dual", "--threads", "--tolerance", "--iterations", "--nonnegative-method", "--refine"},
+    const Options o(args, {"--out-file", "--dual", "--threads", "--tolerance", "--iterations", "--nonnegative-method", "--refine",
+                           "--storage", "--json"},
                     {"--nonnegative", "--signed"});
     if (o.positional.size() != 1) throw nearfield::InvalidArgument("convert", "MANIFEST.json -o OUT.nfl", "no manifest");
     nearfield::ConvertOptions opt;
@@ -245,6 +283,9 @@ int cmd_convert(const std::vector<std::string>& args) {
     opt.threads = int(o.number("--threads", 0));
     opt.nonnegative = nonnegative_from(o, opt.nonnegative, opt.nonnegative_settings);
     opt.nonnegative_settings.threads = opt.threads;
+    const std::string storage = o.get("--storage", "float32");
+    if (storage != "float32" && storage != "half") throw nearfield::InvalidArgument("--storage", "'float32' or 'half'", "'" + storage + "'");
+    opt.sample_type = storage == "half" ? nearfield::SampleType::Half : nearfield::SampleType::Float32;
     const std::string out = o.need("--out-file");
     const auto r = nearfield::convert_acquisition(o.positional[0], out, opt);
     std::printf("convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n", r.images,
@@ -256,6 +297,18 @@ int cmd_convert(const std::vector<std::string>& args) {
                 r.flux, 100 * r.negative_fraction, r.min_coefficient, r.abs_flux_ratio, 100 * r.border_energy_fraction,
                 r.roundtrip_residual);
     for (const auto& w : r.warnings) std::printf("convert: warning: %s\n", w.c_str());
+    write_json_record(o, {{"images", r.images},
+                          {"counts", {r.counts[0], r.counts[1], r.counts[2], r.counts[3]}},
+                          {"dual", opt.dual},
+                          {"nonnegative", r.nonnegative},
+                          {"storage", storage},
+                          {"convert_s", r.seconds},
+                          {"nonnegative_iterations", r.solve.iterations},
+                          {"nonnegative_converged", r.solve.converged},
+                          {"flux", r.flux},
+                          {"negative_fraction", r.negative_fraction},
+                          {"abs_flux_ratio", r.abs_flux_ratio},
+                          {"file", out}});
     return 0;
 }
 
@@ -332,7 +385,7 @@ int render_scene(const Options& o) {
 int cmd_render(const std::vector<std::string>& args) {
     const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--window-deg", "--pixel-deg", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
-                           "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic"},
+                           "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic", "--json"},
                     {"--far-field", "--near-field", "--positive"});
     const std::string method = o.get("--method", "photons");
     if (method != "quadrature" && method != "photons")
@@ -345,6 +398,7 @@ int cmd_render(const std::vector<std::string>& args) {
     const std::string out = o.need("--out");
     make_dir(out);
     const auto distances = o.numbers("--wall-distance");
+    nlohmann::json record = {{"file", o.positional[0]}, {"method", method}, {"walls", nlohmann::json::array()}};
     // The plan: near-field emission inside the distance where the far field's error exceeds
     // the tolerance, the far-field point source beyond it, unless forced either way.
     const double tol = o.number("--far-tolerance", 0.01);
@@ -369,6 +423,7 @@ int cmd_render(const std::vector<std::string>& args) {
         nearfield::WallMap w = wall_for(o, d);
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
+        double sec = 0;
         if (method == "quadrature") {
             w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
         } else {
@@ -379,6 +434,7 @@ int cmd_render(const std::vector<std::string>& args) {
             nearfield::PhotonStats st;
             const auto rec = nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, std::uint64_t(o.number("--seed", 1)), &st);
             nearfield::estimate_wall(rec, 0, int(o.number("--k", 100000)), w);
+            sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
             nearfield::WallMap q = w;
             q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
@@ -388,7 +444,13 @@ int cmd_render(const std::vector<std::string>& args) {
                         (unsigned long long)st.emitted, (unsigned long long)st.stored, st.seconds_sampling, st.seconds_tracing,
                         100 * e.rms_rel_peak, 100 * e.max_rel_peak);
         }
-        const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // The render's own time (a photon map's cross-check against the quadrature is not in it).
+        if (method == "quadrature") sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        nlohmann::json wall = {{"distance_m", d}, {"far_field", far}, {"render_s", sec}, {"pixels", {w.nx, w.ny}}};
+        if (method == "photons") {
+            wall["photons"] = o.number("--photons", 1e8);
+            wall["k"] = o.number("--k", 100000);
+        }
         // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
         w.covered = lf.wall_coverage(d, xs, ys, far);
         const auto none = std::count(w.covered.begin(), w.covered.end(), 0.0f);
@@ -396,6 +458,8 @@ int cmd_render(const std::vector<std::string>& args) {
         const auto partly = std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 1.0f; });
         const std::string path = nearfield::write_wall_map(out, w, std::string(far ? "far field" : "near field") + ", " + method);
         std::printf("render: %s in %.2f s\n", path.c_str(), sec);
+        wall["path"] = path;
+        record["walls"].push_back(wall);
         if (partly > 0)
             std::printf("render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no ray the file measured, "
                         "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; what they show there is "
@@ -417,6 +481,7 @@ int cmd_render(const std::vector<std::string>& args) {
                         d, half, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, dp.c_str(), out.c_str());
         }
     }
+    write_json_record(o, record);
     return 0;
 }
 
@@ -561,7 +626,7 @@ int cmd_export(const std::vector<std::string>& args) {
 }
 
 int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin"}, {"--angular"});
+    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin", "--json"}, {"--angular"});
     if (o.positional.size() != 2)
         throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
                                          "wrong arguments");
@@ -587,6 +652,13 @@ int cmd_compare(const std::vector<std::string>& args) {
                 "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
                 o.positional[0].c_str(), o.positional[1].c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
                 100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak, e.pixels);
+    auto errors = [](const nearfield::WallError& x) {
+        return nlohmann::json{{"lit_pixels", x.lit_pixels}, {"rms_lit_pct", 100 * x.rms_lit}, {"max_lit_pct", 100 * x.max_lit},
+                              {"peak_ratio", x.peak_ratio}, {"rms_within_pct", 100 * x.rms_rel_peak},
+                              {"max_within_pct", 100 * x.max_rel_peak}, {"peak", x.peak}};
+    };
+    nlohmann::json record = {{"test", o.positional[0]}, {"reference", o.positional[1]}, {"lit_threshold", e.lit_threshold},
+                             {"within_deg", deg}, {"distance_m", b.distance_m}, {"lit", errors(e)}};
     if (!a.covered.empty()) {
         // The test wall says what its file measured: the same over that part alone.
         int left = 0;
@@ -594,6 +666,8 @@ int cmd_compare(const std::vector<std::string>& args) {
         std::printf("compare: measured part (the test's covered = 1; %d lit pixels of the reference outside it): lit region "
                     "%d pixels: RMS %.4f%% of peak, max %.4f%% of peak, peak ratio %.4f\n",
                     left, c.lit_pixels, 100 * c.rms_lit, 100 * c.max_lit, c.peak_ratio);
+        record["measured_part"] = errors(c);
+        record["measured_part"]["uncovered_lit_pixels"] = left;
     }
     if (o.values.count("--cut-off")) {
         // A headlight's cut-off along vertical lines at these horizontal angles (wall_map.h).
@@ -620,7 +694,10 @@ int cmd_compare(const std::vector<std::string>& args) {
         }
         std::printf("compare: cut-off over %d lines: position error at most %.3f deg, sharpness ratio %.3f to %.3f\n", c.lines,
                     c.max_position_error_deg, c.min_sharpness_ratio, c.max_sharpness_ratio);
+        record["cut_off"] = {{"lines", c.lines}, {"max_position_error_deg", c.max_position_error_deg},
+                             {"min_sharpness_ratio", c.min_sharpness_ratio}, {"max_sharpness_ratio", c.max_sharpness_ratio}};
     }
+    write_json_record(o, record);
     return 0;
 }
 

@@ -27,12 +27,12 @@ int usage(std::FILE* to) {
                  "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] [--margin N]\n"
                  "           [--screen-distance M] [--screen-size W,H] [--screen-pixels NX,NY]   (planar rig)\n"
                  "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
-                 "           [--camera-noise [--full-well E] [--read-noise E]] --out DIR\n"
+                 "           [--camera-noise [--full-well E] [--read-noise E]] [--json FILE] --out DIR\n"
                  "  ground-truth --luminaire ... --wall-distance D[,D...] [--rays N] [WALL] --out DIR\n"
                  "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
-                 "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--threads N]\n"
+                 "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--storage float32|half] [--threads N] [--json FILE]\n"
                  "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K]\n"
-                 "         [--far-field|--near-field] [--far-tolerance F] [--positive] [WALL]\n"
+                 "         [--far-field|--near-field] [--far-tolerance F] [--positive] [WALL] [--json FILE]\n"
                  "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular on|off]\n"
                  "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] --out DIR\n"
                  "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when left out\n"
@@ -46,13 +46,15 @@ int usage(std::FILE* to) {
                  "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] [--filter-spacing M]   (S: from the rays when not given)\n"
                  "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
                  "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
-                 "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...] [--cut-off-floor F] [--bin N]\n"
+                 "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...] [--cut-off-floor F] [--bin N] [--json FILE]\n"
                  "                           wall-map error over the lit region, %% of the reference peak; --cut-off: a\n"
                  "                           headlight's cut-off position and sharpness on vertical lines at X deg\n"
                  "  profile REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv\n"
                  "                           E along the vertical line through the reference's hot spot (or at X deg)\n"
                  "                           on walls of one grid, as CSV: beta_deg then one column per wall\n"
-                 "  version                  print the version\n");
+                 "  version                  print the version\n"
+                 "--json FILE (simulate, convert, render, compare): the command's record (settings, times, results)\n"
+                 "as one JSON object, for scripts that tabulate runs (scripts/report)\n");
     return to == stdout ? 0 : 2;
 }
 

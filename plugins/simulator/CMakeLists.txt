@@ -1,3 +1,3 @@
 # The virtual acquisition rig: synthetic luminaires, the planar and the cylindrical rig.
-nearfield_library(simulator SOURCES src/luminaire.cpp src/headlight.cpp src/planar_rig.cpp src/cylindrical_rig.cpp)
+nearfield_library(simulator SOURCES src/luminaire.cpp src/headlight.cpp src/planar_rig.cpp src/cylindrical_rig.cpp src/lab_time.cpp)
 target_link_libraries(nearfield_simulator PUBLIC nearfield::sdk PRIVATE OpenImageIO::OpenImageIO embree Threads::Threads)

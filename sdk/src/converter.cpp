@@ -443,6 +443,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     hd.provenance.dual_method = opt.dual == "exact" ? "exact" : "taps";
     hd.provenance.dual_taps = opt.dual == "exact" ? 0 : std::atoi(opt.dual.c_str() + 5);
     hd.provenance.nonnegative = opt.nonnegative;
+    hd.sample_type = opt.sample_type;
     NflCoefficients co;
     co.width = hd.mosaic_width();
     co.height = hd.mosaic_height();

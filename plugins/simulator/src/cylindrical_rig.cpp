@@ -202,6 +202,9 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     rep.images = gu * gv;
     rep.grid = {gu, gv};
     rep.flux_emitted_w = lum.flux();
+    // The same camera bracket as the planar rig (this rig's images are noise-free, but a
+    // lab's would be taken the same way); plus the rotation stage's step.
+    rep.cost = acquisition_cost(rep.images, s.pixels, PlanarRigSettings{}.exposures_s);
     return rep;
 }
 

@@ -193,6 +193,7 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     rep.images = gu * gv;
     rep.grid = {gu, gv};
     rep.flux_emitted_w = lum.flux();
+    rep.cost = acquisition_cost(rep.images, s.pixels, s.exposures_s);
     return rep;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nearfield/format/header.h"
 #include "nearfield/manifest.h"
 #include "nearfield/nonnegative.h"
 
@@ -22,6 +23,9 @@ struct ConvertOptions {
     /// started from the exact dual (requires dual = "exact").
     bool nonnegative = false;
     NonnegativeSettings nonnegative_settings;  ///< tolerance, iteration cap, progress
+    /// How the file stores coefficients: float32, or half (2 bytes, 11-bit significand: a
+    /// relative rounding of at most 2⁻¹¹ per coefficient, scaled into half's normal range).
+    SampleType sample_type = SampleType::Float32;
 };
 
 struct ConvertReport {

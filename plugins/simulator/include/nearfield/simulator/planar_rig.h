@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nearfield/simulator/lab_time.h"
 #include "nearfield/simulator/luminaire.h"
 
 namespace nearfield {
@@ -63,6 +64,7 @@ struct SimulationReport {
     int images = 0;
     std::array<int, 2> grid{{0, 0}};
     double flux_emitted_w = 0;
+    AcquisitionCost cost;  ///< what the acquisition would cost a lab (lab_time.h)
 };
 
 /// Simulate and write DIR/manifest.json and DIR/img_<m>_<n>.exr (irradiance in W/m²).

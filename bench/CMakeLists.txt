@@ -28,3 +28,7 @@ nearfield_warnings(bench_cylinder)
 add_executable(bench_far_field bench_far_field.cpp)
 target_link_libraries(bench_far_field PRIVATE nearfield::simulator)
 nearfield_warnings(bench_far_field)
+
+add_executable(bench_light_source bench_light_source.cpp)
+target_link_libraries(bench_light_source PRIVATE nearfield::simulator nearfield::sdk)
+nearfield_warnings(bench_light_source)

@@ -17,7 +17,7 @@ Same seeds give the same errors on every run (times drift with the machine).
 
 `full` (scripts/bench report, < 30 min on 2 cores), `small` (scripts/demo, < 2 min), `tiny`
 (the test's two rows, seconds). --readme copies the headlight's trade-off picture to
-docs/img/tradeoff.png (the README shows it).
+docs/images/tradeoff.png (the README shows it) and the report to docs/report/.
 """
 import argparse
 import csv
@@ -572,7 +572,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", choices=sorted(CONFIGS), default="full", help="which sweep (default: full)")
     ap.add_argument("--out", required=True, type=Path, help="output folder")
-    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture to docs/img/tradeoff.png")
+    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture to docs/images/tradeoff.png, the report to docs/report/")
     ap.add_argument("--ground-truth", action="append", default=[], metavar="CASE=DIR",
                     help="take CASE's ground-truth walls from DIR (same lamp, same walls: scripts/demo passes its own)")
     a = ap.parse_args()
@@ -588,9 +588,13 @@ def main():
     write_csv(a.out / "accuracy.csv", rows)
     (a.out / "details.json").write_text(json.dumps(details, indent=1))
     write_report(a.out, a.config, rows, details, seconds)
-    if a.readme and (a.out / "pareto_headlight.png").exists():
-        (ROOT / "docs" / "img").mkdir(parents=True, exist_ok=True)
-        shutil.copy(a.out / "pareto_headlight.png", ROOT / "docs" / "img" / "tradeoff.png")
+    if a.readme:
+        # The README's trade-off picture, and the report itself under docs/report/.
+        shutil.copy(a.out / "pareto_headlight.png", ROOT / "docs" / "images" / "tradeoff.png")
+        dst = ROOT / "docs" / "report"
+        dst.mkdir(parents=True, exist_ok=True)
+        for p in ["report.md", "accuracy.csv", *(q.name for q in a.out.glob("*.png"))]:
+            shutil.copy(a.out / p, dst / p)
     print(f"report: {a.out}/report.md, accuracy.csv ({len(rows)} rows) and plots in {seconds / 60:.1f} min")
 
 

@@ -20,6 +20,7 @@ nearfield_library(sdk SOURCES
     src/converter.cpp
     src/ray_projection.cpp
     src/emission.cpp
+    src/light_source.cpp
     src/far_field.cpp
     src/luminance_image.cpp
     src/quadrature.cpp

@@ -12,6 +12,7 @@ add_executable(test_sdk
     sdk/test_dual.cpp
     sdk/test_light_field.cpp
     sdk/test_emission.cpp
+    sdk/test_light_source.cpp
     sdk/test_cylinder.cpp
     sdk/test_nonnegative.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main OpenImageIO::OpenImageIO)

@@ -14,7 +14,6 @@ PlanarRig::PlanarRig(double z_s_m, double z_m_m) : m_zs(z_s_m), m_zm(z_m_m) {
 
 namespace {
 
-Vec3 cross3(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
 }  // namespace
 
@@ -26,7 +25,7 @@ CylindricalRig::CylindricalRig(Vec3 o, Vec3 a, Vec3 e0, double rs, double rm) : 
         throw InvalidArgument("cylinder angular origin", "a unit vector perpendicular to the axis", "not");
     if (!std::isfinite(rs) || !std::isfinite(rm) || !(rs > 0) || !(rm > rs))
         throw InvalidArgument("cylinder radii", "0 < R_S < R_M", std::to_string(rs) + ", " + std::to_string(rm));
-    m_e1 = cross3(a, e0);
+    m_e1 = nearfield::cross(a, e0);
 }
 
 Vec3 CylindricalRig::point(double r, double arc, double height) const noexcept {

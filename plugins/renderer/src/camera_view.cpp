@@ -13,7 +13,6 @@ namespace nearfield {
 
 namespace {
 
-Vec3 cross3(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
 // Photons of every surface in a uniform 3D hash grid for k-nearest queries.
 class PhotonGrid {
@@ -86,7 +85,7 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
     const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
     const PhotonGrid grid(photons, size / 64), caustic_grid(caustic, size / 64);
     const Vec3 f = normalize(cam.look_at - cam.position);
-    const Vec3 r = normalize(cross3(f, cam.up)), u = cross3(r, f);
+    const Vec3 r = normalize(cross(f, cam.up)), u = cross(r, f);
     const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
     std::vector<double> img(std::size_t(cam.width) * std::size_t(cam.height), 0.0);
     parallel_chunks(std::uint64_t(cam.height), 0, [&](int, std::uint64_t y) {
@@ -102,7 +101,7 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                 const Material& m = scene.materials[std::size_t(tr.material)];
                 const Vec3 p = o + th * d;
                 if (m.mirror) {
-                    Vec3 n = normalize(cross3(tr.b - tr.a, tr.c - tr.a));
+                    Vec3 n = normalize(cross(tr.b - tr.a, tr.c - tr.a));
                     d = d - (2 * dot(d, n)) * n;
                     o = p;
                     continue;

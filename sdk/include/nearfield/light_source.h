@@ -1,0 +1,147 @@
+#pragma once
+/// \file light_source.h
+/// A light field as a path tracer's light source, in the shape renderers already use
+/// (pbrt-v4's Light: SampleLi / PDF_Li / L / SampleLe / PDF_Le / Phi / Bounds; Mitsuba 3's
+/// Emitter: sample_direction / pdf_direction / eval / sample_ray / bbox).
+///
+/// Next-event estimation follows the light arriving at the shading point x. For a planar
+/// file, the irradiance on a plane through x facing the luminaire is exactly
+///     E(x) = α² Σ_mnkl L_mnkl A_mk(x) B_nl(y),  A_mk = ∫Φ_m(u) Φ_k((1−α)u + αx) du,
+/// α = Δ/(z − z_S) (light_field.h, the wall quadrature). sample_li draws a term (m, n, k, l)
+/// with probability |L_mnkl|·A_mk·B_nl / Z(x) (Z the sum over all terms), then u from the
+/// density Φ_m(u)Φ_k((1−α)u + αx)/A_mk and v likewise, each by inverting its exact CDF. The
+/// density of the point y = (u, v, z_S) on S is then
+///     p_A(y) = Σ_terms |L|·Φ_m Φ_n Φ_k Φ_l / Z(x) = g · L̃_|L|(y → x) / Z(x),
+/// the |L| mixture's radiance along y → x times the geometric term g = cos⁴θ/Δ². So the
+/// estimator L̃ cos θ_x / p_ω is constant — zero variance — for a non-negative file and a
+/// receiver facing +z, and stays unbiased for signed files (p > 0 wherever L̃ ≠ 0: a term
+/// non-zero at y has a positive overlap). Lu, Pacanowski and Granier (2015) and Atanasov and
+/// Koylazov (2025) importance-sample measured luminaires by the radiance reaching x in the
+/// same spirit; here the distribution is the light field's own basis, built per point in
+/// O(N_S · b_M²) (b_M: the M functions one S function's rays reach through x, ~3 at the
+/// screen's distance, more near S).
+///
+/// Measures: sample_li's pdf and pdf_li are per unit solid angle at x (1/sr); sample_le's
+/// pdf_pos per unit area of S (1/m²) and pdf_dir per unit solid angle of the direction given
+/// the origin (1/sr). Positions and directions are in the world frame of `to_world`
+/// (identity: the luminaire frame, origin at the source, optical axis +z, metres).
+///
+/// Planar files only for now: a cylindrical file is refused by the constructor.
+///
+/// Thread safety: every member function is const and touches no shared mutable state; one
+/// LightSource may be used from any number of threads at once. It holds the LightField by
+/// shared ownership, so copies and moves of either never dangle.
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "nearfield/emission.h"
+#include "nearfield/light_field.h"
+#include "nearfield/transform.h"
+#include "nearfield/vec3.h"
+
+namespace nearfield {
+
+/// A point of the luminaire sampled as seen from x (next-event estimation).
+struct LiSample {
+    Vec3 point;            ///< y on S (world, m)
+    Vec3 wi;               ///< unit direction from x towards y (world)
+    double distance = 0;   ///< |y − x| (m): the shadow ray's length
+    double radiance = 0;   ///< L̃ of the light travelling y → x (signed for a signed file)
+    double pdf = 0;        ///< per unit solid angle at x (1/sr); 0 when the file sends no light to x
+};
+
+/// An emitted ray (light tracing, photon mapping, BDPT, VCM).
+struct LeSample {
+    Ray ray;               ///< origin on S, unit direction (world)
+    double radiance = 0;   ///< L̃ along the ray (signed)
+    double pdf_pos = 0;    ///< of the origin, per unit area of S (1/m²)
+    double pdf_dir = 0;    ///< of the direction given the origin, per unit solid angle (1/sr)
+    /// radiance·cos θ / (pdf_pos·pdf_dir): the ray's power (W or lm); its mean over samples is
+    /// power(). Equals Σ|L|h⁴ times L̃/L̃_|L| (its magnitude is Σ|L|h⁴ on a non-negative file).
+    double weight = 0;
+};
+
+/// The emitting surface: the part of the S plane where the file's basis is complete, a
+/// rectangle with `corner` and edges `edge_u`, `edge_v` (world), emitting towards `normal`.
+struct EmittingSurface {
+    Vec3 corner, edge_u, edge_v, normal;
+    double area() const noexcept { return length(cross(edge_u, edge_v)); }
+};
+
+class LightSource {
+public:
+    /// Uniforms consumed by sample_li and sample_le.
+    static constexpr int kLiDimensions = 2;
+    static constexpr int kLeDimensions = 5;
+
+    /// Throws InvalidArgument for a null or cylindrical light field or a channel it lacks.
+    explicit LightSource(std::shared_ptr<const LightField> lf, int channel = 0, LuminaireTransform to_world = {});
+
+    const LightField& light_field() const noexcept { return *m_lf; }
+    const LuminaireTransform& to_world() const noexcept { return m_to_world; }
+    int channel() const noexcept { return m_channel; }
+
+    /// A point y of the luminaire as seen from `x` (world) from two uniforms in [0, 1) (values
+    /// outside, NaN included, are taken to the nearest end). pdf = 0 (and the rest zero) when
+    /// no light of the file reaches x: x not beyond S, outside every measured ray, non-finite.
+    LiSample sample_li(Vec3 x, const double u[2]) const noexcept;
+    /// sample_li's density of the direction `wi` (world, any length > 0, from x towards the
+    /// light) at x, per unit solid angle; 0 where it cannot sample wi.
+    double pdf_li(Vec3 x, Vec3 wi) const noexcept;
+    /// The radiance arriving at x from direction wi (the light travelling along −wi through
+    /// x), 0 for light the file does not hold or for x not beyond S.
+    double li(Vec3 x, Vec3 wi) const noexcept;
+
+    /// An emitted ray from five uniforms: one picks the basis function (alias table, its
+    /// fraction the coin), four invert the CDFs of Φ_m, Φ_n, Φ_k, Φ_l.
+    LeSample sample_le(const double u[5]) const noexcept;
+    /// sample_le's densities of `ray` (world; any point of its line): {pdf_pos, pdf_dir};
+    /// {0, 0} for a ray the file does not hold.
+    std::array<double, 2> pdf_le(const Ray& ray) const noexcept;
+
+    /// The file's flux in this channel (W or lm): Σ L·h⁴.
+    double power() const noexcept { return m_lf->flux(m_channel); }
+    /// World axis-aligned box {xmin, ymin, zmin, xmax, ymax, zmax} of the emitting surface.
+    std::array<double, 6> bounds() const noexcept;
+    /// The emitting surface in the world (a BSDF-sampled ray that hits it from its front
+    /// sees li()).
+    EmittingSurface surface() const noexcept;
+    /// Whether the file measured some light leaving in direction `dir` (world).
+    bool covers(Vec3 dir) const noexcept { return m_lf->covers_direction(m_to_world.to_luminaire_dir(dir)); }
+
+    /// Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.
+    void sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept;
+    /// n samples at one point (2n uniforms): the point's distribution, the costly part
+    /// (O(N_S·b_M²)), is built once for all of them — several shadow rays per shading point.
+    void sample_li(Vec3 x, const double* u, std::size_t n, LiSample* out) const noexcept;
+    void pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
+    void li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
+    void sample_le(const double* u, std::size_t n, LeSample* out) const noexcept;
+
+private:
+    struct Terms;  // the per-point distribution of sample_li (light_source.cpp)
+    bool terms(Vec3 x_lum, Terms& t) const noexcept;
+    LiSample sample_from(const Terms& t, Vec3 x_lum, const double u[2]) const noexcept;
+    double pdf_area(const Terms& t, Vec3 y_lum, Vec3 x_lum, double& radiance) const noexcept;
+    double pdf_pos_lum(double u, double v) const noexcept;
+
+    std::shared_ptr<const LightField> m_lf;
+    int m_channel;
+    LuminaireTransform m_to_world;
+    std::shared_ptr<const EmissionSampler> m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
+    std::vector<double> m_marginal_s;    // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
+};
+
+/// Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting
+/// its CDF at xi ∈ [0, 1): the product is a polynomial between the knots of Φ_i and the
+/// preimages of Ψ_j's knots, integrated exactly piece by piece (Gauss–Legendre), the piece's
+/// partial integral inverted by bisection to a relative 1e-13 of the support. Returns the
+/// centre of Φ_i's support if the product vanishes. Also gives ∫Φ_iΨ_j (the normaliser) in
+/// `integral` when non-null.
+double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline* psi, std::ptrdiff_t j,
+                              double beta, double gamma, double xi, double* integral = nullptr) noexcept;
+
+}  // namespace nearfield

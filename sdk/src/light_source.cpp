@@ -1,0 +1,381 @@
+#include "nearfield/light_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "nearfield/error.h"
+#include "nearfield/overlap.h"
+#include "nearfield/quadrature.h"
+
+namespace nearfield {
+
+namespace {
+
+// [0, 1), NaN to 0 (the samplers' rule for uniforms from any source).
+double unit(double x) noexcept {
+    if (!(x > 0)) return 0.0;
+    return x < 1 ? x : std::nextafter(1.0, 0.0);
+}
+
+bool finite(Vec3 v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// A wall closer to S than this has α = Δ/(z − z_S) beyond what the overlaps resolve
+// (light_field.cpp's wall limit).
+constexpr double kMinGap_m = 1e-6;
+
+}  // namespace
+
+double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline* psi, std::ptrdiff_t j,
+                              double beta, double gamma, double xi, double* integral) noexcept {
+    const Interval sp = phi.support(i);
+    double lo = sp.lo, hi = sp.hi;
+    // Where Ψ_j(βx + γ) is non-zero.
+    if (psi) {
+        const Interval sq = psi->support(j);
+        if (beta == 0.0) {
+            if (!(gamma > sq.lo && gamma < sq.hi)) lo = hi;
+        } else {
+            double a = (sq.lo - gamma) / beta, b = (sq.hi - gamma) / beta;
+            if (a > b) std::swap(a, b);
+            lo = std::max(lo, a);
+            hi = std::min(hi, b);
+        }
+    }
+    if (integral) *integral = 0.0;
+    const double centre = 0.5 * (sp.lo + sp.hi);
+    if (!(hi > lo)) return centre;
+    // Breakpoints: Φ_i's knots and the preimages of Ψ_j's, inside [lo, hi].
+    double cut[2 * (kMaxDegree + 2) + 2];
+    int nc = 0;
+    cut[nc++] = lo;
+    cut[nc++] = hi;
+    const int p = phi.degree();
+    for (int r = 0; r <= p + 1; ++r) {
+        const double k = sp.lo + r * phi.spacing();
+        if (k > lo && k < hi) cut[nc++] = k;
+    }
+    int q = 0;
+    if (psi) {
+        q = psi->degree();
+        if (beta != 0.0) {
+            const Interval sq = psi->support(j);
+            for (int r = 0; r <= q + 1; ++r) {
+                const double k = (sq.lo + r * psi->spacing() - gamma) / beta;
+                if (k > lo && k < hi) cut[nc++] = k;
+            }
+        }
+    }
+    std::sort(cut, cut + nc);
+    // Exact on each piece: the product has degree p + q, the rule 2n − 1 ≥ p + q.
+    const GaussRule& rule = gauss_legendre((p + q) / 2 + 1);
+    auto f = [&](double x) { return phi.value(i, x) * (psi ? psi->value(j, beta * x + gamma) : 1.0); };
+    auto piece = [&](double a, double b) {
+        const double h = 0.5 * (b - a), m = 0.5 * (a + b);
+        double s = 0;
+        for (std::size_t g = 0; g < rule.x.size(); ++g) s += rule.w[g] * f(m + h * rule.x[g]);
+        return s * h;
+    };
+    double part[2 * (kMaxDegree + 2) + 2];
+    double total = 0;
+    for (int c = 0; c + 1 < nc; ++c) total += part[c] = cut[c + 1] > cut[c] ? piece(cut[c], cut[c + 1]) : 0.0;
+    if (integral) *integral = total;
+    if (!(total > 0)) return centre;
+    // The piece holding the target, then bisection on its partial integral (monotone: f ≥ 0).
+    double target = unit(xi) * total;
+    int c = 0;
+    while (c + 2 < nc && target >= part[c]) target -= part[c++];
+    double a = cut[c], b = cut[c + 1];
+    const double a0 = a, tol = 1e-13 * (sp.hi - sp.lo);
+    for (int it = 0; it < 60 && b - a > tol; ++it) {
+        const double mid = 0.5 * (a + b);
+        if (piece(a0, mid) < target) a = mid;
+        else b = mid;
+    }
+    return 0.5 * (a + b);
+}
+
+// The distribution of sample_li at one point: the overlaps of the S functions with the M
+// functions the rays to x cross, grouped by S function, and the |L|-weighted term sums.
+struct LightSource::Terms {
+    double alpha = 0, beta = 0, x = 0, y = 0;
+    // Per S function m (resp. n): its overlaps, entries [first[m], first[m + 1]) of a (b).
+    std::vector<std::size_t> first_a, first_b;
+    std::vector<OverlapEntry> a, b;
+    std::vector<double> w;  // W_mn = Σ_kl |L_mnkl| A_mk B_nl, [m][n]
+    double z = 0;           // Σ W_mn
+};
+
+namespace {
+
+// Overlap entries grouped by their first index i (0…count−1): CSR offsets.
+void group(std::vector<OverlapEntry> e, std::size_t count, std::vector<std::size_t>& first, std::vector<OverlapEntry>& out) {
+    std::stable_sort(e.begin(), e.end(), [](const OverlapEntry& p, const OverlapEntry& q) { return p.i < q.i; });
+    first.assign(count + 1, 0);
+    for (const OverlapEntry& x : e) ++first[std::size_t(x.i) + 1];
+    for (std::size_t m = 0; m < count; ++m) first[m + 1] += first[m];
+    out = std::move(e);
+}
+
+}  // namespace
+
+LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel, LuminaireTransform to_world)
+    : m_lf(std::move(lf)), m_channel(channel), m_to_world(to_world) {
+    if (!m_lf) throw InvalidArgument("light field", "a light field", "none (null)");
+    if (!m_lf->planar())
+        throw InvalidArgument("light field", "a planar file (the light-source interface does not sample cylindrical files yet)",
+                              "cylindrical");
+    m_lf->check_channel(channel);
+    m_emission = std::make_shared<const EmissionSampler>(*m_lf, channel);
+    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
+                      nl = m_lf->basis(3).count();
+    const float* c = m_lf->coefficient_data(channel);
+    m_marginal_s.assign(nm * nn, 0.0);
+    double sum = 0;
+    for (std::size_t mn = 0; mn < nm * nn; ++mn) {
+        double s = 0;
+        for (std::size_t kl = 0; kl < nk * nl; ++kl) s += std::fabs(double(c[mn * nk * nl + kl]));
+        m_marginal_s[mn] = s;
+        sum += s;
+    }
+    for (double& v : m_marginal_s) v = sum > 0 ? v / sum : 0.0;
+}
+
+bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
+    const PlanarRig& rig = m_lf->rig();
+    const double gap = x.z - rig.z_s();
+    if (!finite(x) || !(gap >= kMinGap_m)) return false;
+    t.alpha = rig.gap() / gap;
+    t.beta = std::fabs(1.0 - t.alpha) < 1e-12 ? 0.0 : 1.0 - t.alpha;
+    t.x = x.x;
+    t.y = x.y;
+    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
+                      nl = m_lf->basis(3).count();
+    try {
+        group(overlap_matrix(m_lf->basis(0), m_lf->basis(2), t.beta, t.alpha * x.x), nm, t.first_a, t.a);
+        group(overlap_matrix(m_lf->basis(1), m_lf->basis(3), t.beta, t.alpha * x.y), nn, t.first_b, t.b);
+        t.w.assign(nm * nn, 0.0);
+    } catch (...) {  // out of memory: no sample rather than an exception through noexcept
+        return false;
+    }
+    const float* c = m_lf->coefficient_data(m_channel);
+    t.z = 0;
+    for (std::size_t m = 0; m < nm; ++m) {
+        if (t.first_a[m] == t.first_a[m + 1]) continue;
+        for (std::size_t n = 0; n < nn; ++n) {
+            double w = 0;
+            for (std::size_t ia = t.first_a[m]; ia < t.first_a[m + 1]; ++ia) {
+                const float* row = c + ((m * nn + n) * nk + std::size_t(t.a[ia].j)) * nl;
+                double s = 0;
+                for (std::size_t ib = t.first_b[n]; ib < t.first_b[n + 1]; ++ib) s += t.b[ib].value * std::fabs(double(row[t.b[ib].j]));
+                w += t.a[ia].value * s;
+            }
+            t.w[m * nn + n] = w;
+            t.z += w;
+        }
+    }
+    return t.z > 0 && std::isfinite(t.z);
+}
+
+// p_A(y) on S (1/m²) of the point y for the distribution `t` of x: Σ|L|ΦΦΦΦ / Z, that is
+// the |L| mixture's radiance along y → x times g, over Z. Also the signed radiance.
+double LightSource::pdf_area(const Terms& t, Vec3 y, Vec3 x, double& radiance) const noexcept {
+    const Ray r{y, x - y};
+    double coords[4], g = 0;
+    radiance = 0;
+    if (!m_lf->crossing(r, coords, g)) return 0.0;
+    radiance = m_lf->radiance(r, m_channel);
+    return m_lf->mixture_radiance(r, m_channel) * g / t.z;
+}
+
+LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexcept {
+    const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    Terms t;
+    if (!terms(x, t)) return {};
+    return sample_from(t, x, u_in);
+}
+
+void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n, LiSample* out) const noexcept {
+    const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    Terms t;
+    const bool lit = terms(x, t);
+    for (std::size_t i = 0; i < n; ++i) out[i] = lit ? sample_from(t, x, u + 2 * i) : LiSample{};
+}
+
+LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) const noexcept {
+    LiSample out;
+    const std::size_t nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(), nl = m_lf->basis(3).count();
+    // The S pair (m, n) by W_mn / Z, then (k, l) by |L|·A·B within it; the uniform's
+    // remainder at each step is the next choice's uniform (53 bits leave ~30 after both).
+    double target = unit(u_in[0]) * t.z;
+    std::size_t mn = 0, last = 0;
+    for (; mn < t.w.size(); ++mn) {
+        if (t.w[mn] > 0) last = mn;
+        if (t.w[mn] > 0 && target < t.w[mn]) break;
+        target -= t.w[mn];
+    }
+    if (mn == t.w.size()) {  // rounding past the end: the last non-empty pair
+        mn = last;
+        target = t.w[mn] * 0.5;
+    }
+    const std::size_t m = mn / nn, n = mn % nn;
+    const float* c = m_lf->coefficient_data(m_channel);
+    std::size_t ka = t.first_a[m], lb = t.first_b[n];
+    bool found = false;
+    double wsel = 0;
+    for (std::size_t ia = t.first_a[m]; ia < t.first_a[m + 1] && !found; ++ia) {
+        const float* row = c + ((m * nn + n) * nk + std::size_t(t.a[ia].j)) * nl;
+        for (std::size_t ib = t.first_b[n]; ib < t.first_b[n + 1]; ++ib) {
+            const double w = t.a[ia].value * t.b[ib].value * std::fabs(double(row[t.b[ib].j]));
+            if (w > 0) {
+                ka = ia;
+                lb = ib;
+                wsel = w;
+            }
+            if (w > 0 && target < w) {
+                found = true;
+                break;
+            }
+            target -= w;
+        }
+    }
+    const double frac = wsel > 0 ? std::min(std::max(target / wsel, 0.0), 1.0) : 0.5;
+    const double u = sample_bspline_product(m_lf->basis(0), std::ptrdiff_t(m), &m_lf->basis(2), t.a[ka].j, t.beta,
+                                            t.alpha * x.x, frac);
+    const double v = sample_bspline_product(m_lf->basis(1), std::ptrdiff_t(n), &m_lf->basis(3), t.b[lb].j, t.beta,
+                                            t.alpha * x.y, unit(u_in[1]));
+    const Vec3 y{u, v, m_lf->rig().z_s()};
+    const Vec3 d = y - x;
+    const double r = length(d);
+    if (!(r > 0)) return out;
+    double radiance = 0;
+    const double pa = pdf_area(t, y, x, radiance);
+    const double cos_y = (x.z - y.z) / r;  // S's normal is +z
+    if (!(pa > 0) || !(cos_y > 0)) return out;
+    out.point = m_to_world.to_world_point(y);
+    out.wi = m_to_world.to_world_dir((1.0 / r) * d);
+    out.distance = r;
+    out.radiance = radiance;
+    out.pdf = pa * r * r / cos_y;
+    return out;
+}
+
+double LightSource::pdf_li(Vec3 x_world, Vec3 wi_world) const noexcept {
+    const Vec3 x = m_to_world.to_luminaire_point(x_world), wi = m_to_world.to_luminaire_dir(wi_world);
+    if (!finite(wi) || !(wi.z < 0)) return 0.0;
+    const double zs = m_lf->rig().z_s();
+    const double s = (zs - x.z) / wi.z;  // along wi from x to S
+    if (!(s > 0) || !std::isfinite(s)) return 0.0;
+    Terms t;
+    if (!terms(x, t)) return 0.0;
+    const Vec3 y = x + s * wi;
+    const double r = length(y - x);
+    const double cos_y = (x.z - zs) / r;
+    double radiance = 0;
+    const double pa = pdf_area(t, y, x, radiance);
+    return pa > 0 && cos_y > 0 ? pa * r * r / cos_y : 0.0;
+}
+
+double LightSource::li(Vec3 x_world, Vec3 wi_world) const noexcept {
+    const Vec3 x = m_to_world.to_luminaire_point(x_world), wi = m_to_world.to_luminaire_dir(wi_world);
+    if (!finite(x) || !finite(wi) || !(x.z - m_lf->rig().z_s() > 0)) return 0.0;
+    return m_lf->radiance_through(x, -1.0 * wi, m_channel);
+}
+
+double LightSource::pdf_pos_lum(double u, double v) const noexcept {
+    const UniformBSpline &bu = m_lf->basis(0), &bv = m_lf->basis(1);
+    double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
+    const std::ptrdiff_t fu = bu.nonzero(u, wu), fv = bv.nonzero(v, wv);
+    const std::ptrdiff_t nm = std::ptrdiff_t(bu.count()), nn = std::ptrdiff_t(bv.count());
+    double s = 0;
+    for (int a = 0; a <= bu.degree(); ++a)
+        for (int b = 0; b <= bv.degree(); ++b) {
+            const std::ptrdiff_t m = fu + a, n = fv + b;
+            if (m < 0 || n < 0 || m >= nm || n >= nn || wu[a] * wv[b] == 0) continue;
+            s += m_marginal_s[std::size_t(m * nn + n)] * wu[a] * wv[b];
+        }
+    return s / (bu.spacing() * bv.spacing());
+}
+
+LeSample LightSource::sample_le(const double u_in[5]) const noexcept {
+    LeSample out;
+    if (m_emission->empty()) return out;
+    double u[5];
+    for (int d = 0; d < 5; ++d) u[d] = unit(u_in[d]);
+    // One uniform for the alias table: its index part and, given the index, its fraction.
+    const double n = double(m_lf->basis(0).count() * m_lf->basis(1).count() * m_lf->basis(2).count() * m_lf->basis(3).count());
+    const double scaled = u[0] * n;
+    const double pick[2] = {u[0], scaled - std::floor(scaled)};
+    const std::size_t i = m_emission->pick(pick);
+    const std::size_t nl = m_lf->basis(3).count(), nk = m_lf->basis(2).count(), nn = m_lf->basis(1).count();
+    const std::size_t l = i % nl, k = (i / nl) % nk, nv = (i / (nl * nk)) % nn, m = i / (nl * nk * nn);
+    const std::ptrdiff_t idx[4] = {std::ptrdiff_t(m), std::ptrdiff_t(nv), std::ptrdiff_t(k), std::ptrdiff_t(l)};
+    double c[4];
+    for (int a = 0; a < 4; ++a) c[a] = sample_bspline_product(m_lf->basis(a), idx[a], nullptr, 0, 0.0, 0.0, u[1 + a]);
+    const Ray r = m_lf->ray(c[0], c[1], c[2], c[3]);
+    const Ray world = m_to_world.to_world({r.origin, normalize(r.direction)});
+    const auto pd = pdf_le(world);
+    out.ray = world;
+    out.radiance = m_lf->radiance(r, m_channel);
+    out.pdf_pos = pd[0];
+    out.pdf_dir = pd[1];
+    const double cos = std::fabs(normalize(r.direction).z);
+    out.weight = pd[0] > 0 && pd[1] > 0 ? out.radiance * cos / (pd[0] * pd[1]) : 0.0;
+    return out;
+}
+
+std::array<double, 2> LightSource::pdf_le(const Ray& world) const noexcept {
+    const Ray r = m_to_world.to_luminaire(world);
+    double c[4], g = 0;
+    if (!finite(r.origin) || !finite(r.direction) || !m_lf->crossing(r, c, g)) return {0.0, 0.0};
+    const double pos = pdf_pos_lum(c[0], c[1]);
+    const double p4 = m_emission->pdf(c[0], c[1], c[2], c[3]);  // per m⁴ of (u, v, s, t)
+    if (!(pos > 0) || !(p4 > 0)) return {0.0, 0.0};
+    // dA_M = (r²/cos θ) dω with r = Δ/cos θ: per unit solid angle, p4/pos · Δ²/cos³θ.
+    const double cos = std::fabs(normalize(r.direction).z), gap = m_lf->rig().gap();
+    return {pos, p4 / pos * gap * gap / (cos * cos * cos)};
+}
+
+std::array<double, 6> LightSource::bounds() const noexcept {
+    const EmittingSurface s = surface();
+    std::array<double, 6> b{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}};
+    for (const Vec3 p : {s.corner, s.corner + s.edge_u, s.corner + s.edge_v, s.corner + s.edge_u + s.edge_v}) {
+        const double v[3] = {p.x, p.y, p.z};
+        for (int a = 0; a < 3; ++a) {
+            b[std::size_t(a)] = std::min(b[std::size_t(a)], v[a]);
+            b[std::size_t(a) + 3] = std::max(b[std::size_t(a) + 3], v[a]);
+        }
+    }
+    return b;
+}
+
+EmittingSurface LightSource::surface() const noexcept {
+    const Interval du = m_lf->basis(0).domain(), dv = m_lf->basis(1).domain();
+    const double z = m_lf->rig().z_s();
+    EmittingSurface s;
+    s.corner = m_to_world.to_world_point({du.lo, dv.lo, z});
+    s.edge_u = m_to_world.to_world_dir({du.hi - du.lo, 0, 0});
+    s.edge_v = m_to_world.to_world_dir({0, dv.hi - dv.lo, 0});
+    s.normal = m_to_world.to_world_dir({0, 0, 1});
+    return s;
+}
+
+void LightSource::sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = sample_li(x[i], u + 2 * i);
+}
+
+void LightSource::pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = pdf_li(x[i], wi[i]);
+}
+
+void LightSource::li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = li(x[i], wi[i]);
+}
+
+void LightSource::sample_le(const double* u, std::size_t n, LeSample* out) const noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = sample_le(u + 5 * i);
+}
+
+}  // namespace nearfield

@@ -1,0 +1,310 @@
+// Tests for nearfield/light_source.h: next-event estimation and emitted rays of a light
+// field, against the exact wall quadrature (light_field.h) and against the densities' own
+// definitions. Each check states its tolerance and why.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "nearfield/error.h"
+#include "nearfield/light_source.h"
+#include "nearfield/rng.h"
+
+using namespace nearfield;
+
+namespace {
+
+// A small planar file (S at 0.3 m, M at 1.05 m) of degree p; coefficients uniform in
+// [lo, 1): lo ≥ 0 gives a non-negative file, lo < 0 negative lobes.
+std::shared_ptr<const LightField> field(int p, unsigned seed, double lo) {
+    NflFile file;
+    NflHeader& h = file.header;
+    h.planar = {0.3, 1.05};
+    const int n[4] = {6, 5, 7, 6};
+    h.basis_s = {p, {{0.05, 0.05}}, {{-0.125, -0.1}}, {{n[0], n[1]}}};
+    h.basis_m = {p, {{0.06, 0.06}}, {{-0.18, -0.15}}, {{n[2], n[3]}}};
+    NflCoefficients& c = file.coefficients;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 1;
+    c.data.resize(std::size_t(c.width * c.height));
+    Rng rng(seed);
+    for (float& v : c.data) v = float(lo + rng.uniform() * (1.0 - lo));
+    return std::make_shared<const LightField>(std::move(file));
+}
+
+// Mean and standard error of the NEE estimate of the irradiance at x on a surface with
+// unit normal nrm: L cos θ_x / pdf over N samples.
+struct Estimate {
+    double mean = 0, stderr_ = 0, rel_std = 0;
+};
+Estimate nee(const LightSource& ls, Vec3 x, Vec3 nrm, int N, unsigned seed) {
+    Rng rng(seed);
+    double s = 0, s2 = 0;
+    for (int i = 0; i < N; ++i) {
+        const double u[2] = {rng.uniform(), rng.uniform()};
+        const LiSample q = ls.sample_li(x, u);
+        double f = 0;
+        if (q.pdf > 0) f = q.radiance * std::max(0.0, dot(nrm, q.wi)) / q.pdf;
+        s += f;
+        s2 += f * f;
+    }
+    Estimate e;
+    e.mean = s / N;
+    const double var = std::max(0.0, s2 / N - e.mean * e.mean);
+    e.stderr_ = std::sqrt(var / N);
+    e.rel_std = e.mean != 0 ? std::sqrt(var) / std::fabs(e.mean) : 0;
+    return e;
+}
+
+double wall(const LightField& lf, Vec3 x) { return lf.wall_irradiance(x.z, {x.x}, {x.y})[0]; }
+
+}  // namespace
+
+TEST_CASE("light source: non-negative file, receiver facing +z: every NEE sample is the exact irradiance", "[light_source]") {
+    // The pdf is the |L| term sum of the wall quadrature itself, so for L ≥ 0 and a receiver
+    // parallel to S (normal −z, towards the luminaire) each sample's L cos θ_x / p_ω equals
+    // α² Σ L A B, the exact irradiance: to rounding (1e-9 relative; the inverse CDFs are
+    // exact to 1e-13 of a support, the overlaps to Gauss–Legendre rounding). Degrees 0–5, at
+    // 0.5 m (α = 3.75: many M functions per S function), on M itself (β = 0), and beyond.
+    for (int p : {0, 1, 2, 3, 5}) {
+        const auto lf = field(p, 7 + unsigned(p), 0.0);
+        const LightSource ls(lf);
+        for (const Vec3 x : {Vec3{0.01, -0.02, 1.2}, Vec3{0.15, 0.1, 3.0}, Vec3{-0.05, 0.03, 0.5}, Vec3{0.0, 0.0, 1.05}}) {
+            const double e = wall(*lf, x);
+            REQUIRE(e > 0);
+            Rng rng(3);
+            for (int i = 0; i < 200; ++i) {
+                const double u[2] = {rng.uniform(), rng.uniform()};
+                const LiSample q = ls.sample_li(x, u);
+                REQUIRE(q.pdf > 0);
+                const double f = q.radiance * dot(Vec3{0, 0, -1}, q.wi) / q.pdf;
+                INFO("p = " << p << ", x.z = " << x.z << ", sample " << i);
+                REQUIRE(f == Approx(e).epsilon(1e-9));
+            }
+        }
+    }
+}
+
+TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receivers", "[light_source]") {
+    // Negative lobes (a third of the coefficients < 0): the estimate is no longer constant but
+    // its mean must match the exact irradiance within 4 standard errors (a false alarm once in
+    // ~16,000 checks), for the wall quadrature (receiver facing the luminaire) and the
+    // Gauss–Legendre quadrature irradiance(x, n) for tilted normals.
+    const auto lf = field(2, 21, -0.5);
+    const LightSource ls(lf);
+    const int N = 40000;
+    for (const Vec3 x : {Vec3{0.02, 0.01, 1.5}, Vec3{-0.1, 0.05, 0.6}}) {
+        const Estimate w = nee(ls, x, {0, 0, -1}, N, 5);
+        CHECK(std::fabs(w.mean - wall(*lf, x)) < 4 * w.stderr_);
+        for (const Vec3 n : {normalize(Vec3{0.4, 0, -1}), normalize(Vec3{0, -0.7, -0.5}), normalize(Vec3{1, 1, -0.2})}) {
+            const Estimate e = nee(ls, x, n, N, 9);
+            const double ref = lf->irradiance(x, n);
+            INFO("x = " << x.x << "," << x.y << "," << x.z << " normal " << n.x << "," << n.y << "," << n.z << ": " << e.mean
+                        << " +- " << e.stderr_ << " vs " << ref);
+            CHECK(std::fabs(e.mean - ref) < 4 * e.stderr_ + 1e-6 * std::fabs(ref));
+        }
+    }
+}
+
+TEST_CASE("light source: sample_li's pdf is pdf_li's, and pdf_li integrates to 1", "[light_source]") {
+    const auto lf = field(2, 5, -0.3);
+    const LightSource ls(lf);
+    const Vec3 x{0.03, -0.01, 1.4};
+    Rng rng(11);
+    for (int i = 0; i < 500; ++i) {
+        const double u[2] = {rng.uniform(), rng.uniform()};
+        const LiSample q = ls.sample_li(x, u);
+        REQUIRE(q.pdf > 0);
+        // The same density evaluated from the direction alone (MIS needs this), to rounding.
+        REQUIRE(ls.pdf_li(x, q.wi) == Approx(q.pdf).epsilon(1e-9));
+        REQUIRE(ls.pdf_li(x, 3.7 * q.wi) == Approx(q.pdf).epsilon(1e-9));  // any length
+        REQUIRE(q.distance == Approx(length(q.point - x)).epsilon(1e-12));
+        REQUIRE(q.point.z == Approx(0.3));
+    }
+    // ∫ p_ω dω = ∫ p_ω cos θ_y / r² dA_y over S: midpoint rule on a 600² grid over the S
+    // domain, 1e-3 (the density is C¹ for p = 2; the grid resolves each function by ~50 cells).
+    const Interval du = lf->basis(0).domain(), dv = lf->basis(1).domain();
+    const int G = 600;
+    double sum = 0;
+    for (int i = 0; i < G; ++i)
+        for (int j = 0; j < G; ++j) {
+            const Vec3 y{du.lo + (i + 0.5) * (du.hi - du.lo) / G, dv.lo + (j + 0.5) * (dv.hi - dv.lo) / G, 0.3};
+            const Vec3 d = y - x;
+            const double r = length(d), cos_y = (x.z - y.z) / r;
+            sum += ls.pdf_li(x, d) * cos_y / (r * r) * (du.hi - du.lo) * (dv.hi - dv.lo) / (double(G) * G);
+        }
+    CHECK(sum == Approx(1.0).epsilon(1e-3));
+    // Directions it cannot sample: away from S, parallel to it, NaN.
+    CHECK(ls.pdf_li(x, {0, 0, 1}) == 0.0);
+    CHECK(ls.pdf_li(x, {1, 0, 0}) == 0.0);
+    CHECK(ls.pdf_li(x, {std::nan(""), 0, -1}) == 0.0);
+}
+
+TEST_CASE("light source: n samples at one point are the single samples", "[light_source]") {
+    const auto lf = field(2, 5, -0.3);
+    const LightSource ls(lf);
+    const Vec3 x{0.03, -0.01, 1.4};
+    std::vector<double> u(64);
+    Rng rng(8);
+    for (double& v : u) v = rng.uniform();
+    std::vector<LiSample> q(32);
+    ls.sample_li(x, u.data(), q.size(), q.data());
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        const LiSample one = ls.sample_li(x, u.data() + 2 * i);
+        REQUIRE(q[i].pdf == one.pdf);
+        REQUIRE(q[i].radiance == one.radiance);
+        REQUIRE(q[i].point.x == one.point.x);
+    }
+    // A point the file does not light: every sample empty.
+    ls.sample_li(Vec3{0, 0, 0.1}, u.data(), q.size(), q.data());
+    for (const LiSample& e : q) REQUIRE(e.pdf == 0.0);
+}
+
+TEST_CASE("light source: li is the radiance arriving along the sampled direction", "[light_source]") {
+    const auto lf = field(3, 2, -0.2);
+    const LightSource ls(lf);
+    const Vec3 x{-0.02, 0.04, 2.0};
+    Rng rng(4);
+    for (int i = 0; i < 100; ++i) {
+        const double u[2] = {rng.uniform(), rng.uniform()};
+        const LiSample q = ls.sample_li(x, u);
+        REQUIRE(q.pdf > 0);
+        REQUIRE(ls.li(x, q.wi) == Approx(q.radiance).epsilon(1e-9).margin(1e-12));
+        REQUIRE(lf->radiance({q.point, x - q.point}) == Approx(q.radiance).epsilon(1e-12).margin(1e-15));
+    }
+}
+
+TEST_CASE("light source: points the file does not light and hostile uniforms", "[light_source]") {
+    const auto lf = field(2, 5, 0.0);
+    const LightSource ls(lf);
+    const double u[2] = {0.3, 0.6};
+    // Behind S, on S, at NaN or infinity: no sample, no crash.
+    for (const Vec3 x : {Vec3{0, 0, 0.1}, Vec3{0, 0, 0.3}, Vec3{std::nan(""), 0, 1}, Vec3{0, 0, INFINITY}}) {
+        const LiSample q = ls.sample_li(x, u);
+        CHECK(q.pdf == 0.0);
+        CHECK(ls.li(x, {0, 0, -1}) == 0.0);
+        CHECK(ls.pdf_li(x, {0, 0, -1}) == 0.0);
+    }
+    // Far off to the side: no term reaches it.
+    CHECK(ls.sample_li({50, 0, 1.2}, u).pdf == 0.0);
+    // Uniforms outside [0, 1) (NaN, 1, negative, huge) are taken to its ends: a valid sample.
+    for (const double bad : {std::nan(""), 1.0, -3.0, 1e300}) {
+        const double v[2] = {bad, bad};
+        const LiSample q = ls.sample_li({0, 0, 1.2}, v);
+        CHECK(q.pdf > 0);
+        CHECK(std::isfinite(q.point.x));
+        const double w[5] = {bad, bad, bad, bad, bad};
+        const LeSample e = ls.sample_le(w);
+        CHECK(std::isfinite(e.ray.origin.x));
+        CHECK(std::isfinite(e.weight));
+    }
+    CHECK_THROWS_AS(LightSource(lf, 1), InvalidArgument);
+    CHECK_THROWS_AS(LightSource(nullptr), InvalidArgument);
+}
+
+TEST_CASE("light source: sample_le from five uniforms, its densities and power", "[light_source]") {
+    const auto lf = field(2, 21, -0.5);
+    const LightSource ls(lf);
+    Rng rng(17);
+    const int N = 200000;
+    double s = 0, s2 = 0;
+    for (int i = 0; i < N; ++i) {
+        double u[LightSource::kLeDimensions];
+        for (double& x : u) x = rng.uniform();
+        const LeSample e = ls.sample_le(u);
+        REQUIRE(e.pdf_pos > 0);
+        REQUIRE(e.pdf_dir > 0);
+        REQUIRE(length(e.ray.direction) == Approx(1.0).epsilon(1e-12));
+        REQUIRE(e.ray.origin.z == Approx(0.3));
+        if (i < 300) {
+            // pdf_le of the ray (from any point of its line) is what the sample says.
+            const auto p = ls.pdf_le(e.ray);
+            REQUIRE(p[0] == Approx(e.pdf_pos).epsilon(1e-12));
+            REQUIRE(p[1] == Approx(e.pdf_dir).epsilon(1e-12));
+            const auto q = ls.pdf_le({e.ray.origin + 0.4 * e.ray.direction, e.ray.direction});
+            REQUIRE(q[1] == Approx(e.pdf_dir).epsilon(1e-9));
+        }
+        s += e.weight;
+        s2 += e.weight * e.weight;
+    }
+    // Unbiased: the mean weight is the flux, within 4 standard errors.
+    const double mean = s / N, se = std::sqrt((s2 / N - mean * mean) / N);
+    CHECK(std::fabs(mean - ls.power()) < 4 * se);
+    // The weight's magnitude never exceeds Σ|L|h⁴ (the mixture bounds |L̃|).
+    const EmissionSampler es(*lf);
+    CHECK(ls.power() == Approx(es.flux()));
+}
+
+TEST_CASE("light source: non-negative file, every emitted ray carries the same power", "[light_source]") {
+    const auto lf = field(3, 8, 0.0);
+    const LightSource ls(lf);
+    const EmissionSampler es(*lf);
+    Rng rng(2);
+    for (int i = 0; i < 2000; ++i) {
+        double u[5];
+        for (double& x : u) x = rng.uniform();
+        // L̃ equals the |L| mixture: weight = Σ|L|h⁴ = the flux, to rounding.
+        REQUIRE(ls.sample_le(u).weight == Approx(es.abs_flux()).epsilon(1e-9));
+    }
+}
+
+TEST_CASE("light source: world placement, surface and bounds", "[light_source]") {
+    const auto lf = field(2, 5, 0.0);
+    const LuminaireTransform t = LuminaireTransform::look_at({1, 2, 3}, {1, 0, 0});
+    const LightSource placed(lf, 0, t), local(lf);
+    const Vec3 x_lum{0.02, 0.01, 1.3};
+    const double u[2] = {0.4, 0.7};
+    const LiSample a = local.sample_li(x_lum, u), b = placed.sample_li(t.to_world_point(x_lum), u);
+    CHECK(b.pdf == Approx(a.pdf).epsilon(1e-12));
+    CHECK(b.radiance == Approx(a.radiance).epsilon(1e-12));
+    const Vec3 pw = t.to_world_point(a.point);
+    CHECK(length(b.point - pw) < 1e-12);
+    CHECK(placed.pdf_li(t.to_world_point(x_lum), b.wi) == Approx(a.pdf).epsilon(1e-9));
+    const EmittingSurface s = placed.surface();
+    CHECK(length(s.normal - Vec3{1, 0, 0}) < 1e-12);
+    const Interval du = lf->basis(0).domain(), dv = lf->basis(1).domain();
+    CHECK(s.area() == Approx((du.hi - du.lo) * (dv.hi - dv.lo)));
+    const auto box = placed.bounds();
+    CHECK(box[0] == Approx(1.3));  // S lies 0.3 m along the axis, +x in the world
+    CHECK(box[3] == Approx(1.3));
+    CHECK(placed.covers({1, 0, 0}));
+    CHECK_FALSE(placed.covers({-1, 0, 0}));
+}
+
+TEST_CASE("light source: shared ownership and copies do not dangle", "[light_source]") {
+    auto lf = field(2, 5, 0.0);
+    LightSource a(lf);
+    const double u[2] = {0.25, 0.5};
+    const LiSample before = a.sample_li({0, 0, 1.2}, u);
+    lf.reset();  // the caller's handle gone: the source keeps the file alive
+    LightSource b = a;
+    a = LightSource(field(1, 3, 0.0));
+    const LiSample after = b.sample_li({0, 0, 1.2}, u);
+    CHECK(after.pdf == before.pdf);
+    CHECK(after.radiance == before.radiance);
+}
+
+TEST_CASE("light source: one source from four threads gives the serial results", "[light_source][threads]") {
+    const auto lf = field(2, 21, -0.5);
+    const LightSource ls(lf);
+    const int N = 400;
+    std::vector<double> u(2 * N);
+    Rng rng(1);
+    for (double& x : u) x = rng.uniform();
+    std::vector<Vec3> xs(N);
+    for (int i = 0; i < N; ++i) xs[std::size_t(i)] = {0.001 * i - 0.2, 0.0005 * i - 0.1, 0.8 + 0.004 * i};
+    std::vector<LiSample> serial(N);
+    ls.sample_li(xs.data(), u.data(), N, serial.data());
+    std::vector<std::vector<LiSample>> par(4, std::vector<LiSample>(N));
+    std::vector<std::thread> th;
+    for (int t = 0; t < 4; ++t) th.emplace_back([&, t] { ls.sample_li(xs.data(), u.data(), N, par[std::size_t(t)].data()); });
+    for (auto& t : th) t.join();
+    for (int t = 0; t < 4; ++t)
+        for (int i = 0; i < N; ++i) {
+            REQUIRE(par[std::size_t(t)][std::size_t(i)].pdf == serial[std::size_t(i)].pdf);
+            REQUIRE(par[std::size_t(t)][std::size_t(i)].radiance == serial[std::size_t(i)].radiance);
+        }
+}

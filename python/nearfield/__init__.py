@@ -19,6 +19,7 @@ __path__ = _pkgutil.extend_path(__path__, __name__)
 from ._nearfield import (  # noqa: E402
     Error,
     LightField,
+    LightSource,
     __version__,
     convert,
     disk_irradiance,
@@ -28,5 +29,5 @@ from ._nearfield import (  # noqa: E402
     simulate,
 )
 
-__all__ = ["Error", "LightField", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "simulate",
+__all__ = ["Error", "LightField", "LightSource", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "simulate",
            "__version__"]

@@ -15,6 +15,7 @@
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
+#include "nearfield/light_source.h"
 #include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
 #include "nearfield/simulator/cylindrical_rig.h"
@@ -110,6 +111,159 @@ std::unique_ptr<Luminaire> luminaire(const std::string& kind, double size, doubl
 
 }  // namespace
 
+namespace {
+
+// Rows of an (N, k) array, checked: the name of the argument in the error.
+py::array_t<double> rows(const Array& a, py::ssize_t k, const char* name) {
+    if (a.ndim() != 2 || a.shape(1) != k)
+        throw InvalidArgument(name, "an array of shape (N, " + std::to_string(k) + ")", "ndim " + std::to_string(a.ndim()) +
+                                                                                     (a.ndim() == 2 ? ", " + std::to_string(a.shape(1)) + " columns" : ""));
+    return a;
+}
+
+void put(double* p, std::size_t i, Vec3 v) { p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z; }
+
+void bind_light_source(py::module_& m) {
+    py::class_<LightSource>(m, "LightSource", R"(A light field as a path tracer's light source (light_source.h).
+
+Next-event estimation whose density follows the light arriving at each point (zero variance
+on a non-negative file for a receiver facing the lamp, unbiased on signed files), emitted
+rays with their densities, power and bounds. Positions and directions in the world frame of
+`to_world` (a 4x4 rigid matrix; None: the luminaire frame). Thread-safe; planar files only.
+pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
+        .def(py::init([](std::shared_ptr<LightField> lf, int channel, py::object to_world) {
+                 LuminaireTransform t;
+                 if (!to_world.is_none()) {
+                     const Array a = py::cast<Array>(to_world);
+                     if (a.size() != 16) throw InvalidArgument("to_world", "a 4x4 matrix", std::to_string(a.size()) + " values");
+                     std::array<double, 16> mtx;
+                     for (std::size_t i = 0; i < 16; ++i) mtx[i] = a.data()[i];
+                     t = LuminaireTransform::from_matrix(mtx);
+                 }
+                 return LightSource(std::move(lf), channel, t);
+             }),
+             py::arg("light_field"), py::arg("channel") = 0, py::arg("to_world") = py::none())
+        .def(
+            "sample_li",
+            [](const LightSource& ls, const Array& x_in, const Array& u_in) {
+                const auto x = vectors(x_in, "x");
+                const auto u = rows(u_in, 2, "u");
+                const std::size_t n = std::size_t(u.shape(0));
+                if (x.size() != 1 && x.size() != n)
+                    throw InvalidArgument("x", "1 row or as many rows as u (" + std::to_string(n) + ")", std::to_string(x.size()));
+                std::vector<LiSample> q(n);
+                {
+                    py::gil_scoped_release release;
+                    if (x.size() == 1) ls.sample_li(x[0], u.data(), n, q.data());
+                    else ls.sample_li(x.data(), u.data(), n, q.data());
+                }
+                py::array_t<double> point = new_array({py::ssize_t(n), 3}), wi = new_array({py::ssize_t(n), 3});
+                py::array_t<double> dist = new_array({py::ssize_t(n)}), rad = new_array({py::ssize_t(n)}), pdf = new_array({py::ssize_t(n)});
+                for (std::size_t i = 0; i < n; ++i) {
+                    put(point.mutable_data(), i, q[i].point);
+                    put(wi.mutable_data(), i, q[i].wi);
+                    dist.mutable_data()[i] = q[i].distance;
+                    rad.mutable_data()[i] = q[i].radiance;
+                    pdf.mutable_data()[i] = q[i].pdf;
+                }
+                py::dict d;
+                d["point"] = point, d["wi"] = wi, d["distance"] = dist, d["radiance"] = rad, d["pdf"] = pdf;
+                return d;
+            },
+            py::arg("x"), py::arg("u"),
+            "Points of the luminaire seen from x ((N, 3), or (1, 3) for N samples at one point) from uniforms u (N, 2): "
+            "dict of point, wi, distance, radiance, pdf (1/sr; 0: no light reaches x).")
+        .def(
+            "pdf_li",
+            [](const LightSource& ls, const Array& x_in, const Array& wi_in) {
+                const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
+                if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
+                py::array_t<double> out = new_array({py::ssize_t(x.size())});
+                double* p = out.mutable_data();
+                py::gil_scoped_release release;
+                ls.pdf_li(x.data(), wi.data(), x.size(), p);
+                return out;
+            },
+            py::arg("x"), py::arg("wi"), "sample_li's density (1/sr) of directions wi (N, 3) at points x (N, 3).")
+        .def(
+            "li",
+            [](const LightSource& ls, const Array& x_in, const Array& wi_in) {
+                const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
+                if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
+                py::array_t<double> out = new_array({py::ssize_t(x.size())});
+                double* p = out.mutable_data();
+                py::gil_scoped_release release;
+                ls.li(x.data(), wi.data(), x.size(), p);
+                return out;
+            },
+            py::arg("x"), py::arg("wi"), "Radiance arriving at x (N, 3) from directions wi (N, 3).")
+        .def(
+            "sample_le",
+            [](const LightSource& ls, const Array& u_in) {
+                const auto u = rows(u_in, LightSource::kLeDimensions, "u");
+                const std::size_t n = std::size_t(u.shape(0));
+                std::vector<LeSample> q(n);
+                {
+                    py::gil_scoped_release release;
+                    ls.sample_le(u.data(), n, q.data());
+                }
+                py::array_t<double> o = new_array({py::ssize_t(n), 3}), dir = new_array({py::ssize_t(n), 3});
+                py::array_t<double> rad = new_array({py::ssize_t(n)}), pp = new_array({py::ssize_t(n)}), pd = new_array({py::ssize_t(n)}),
+                                    w = new_array({py::ssize_t(n)});
+                for (std::size_t i = 0; i < n; ++i) {
+                    put(o.mutable_data(), i, q[i].ray.origin);
+                    put(dir.mutable_data(), i, q[i].ray.direction);
+                    rad.mutable_data()[i] = q[i].radiance;
+                    pp.mutable_data()[i] = q[i].pdf_pos;
+                    pd.mutable_data()[i] = q[i].pdf_dir;
+                    w.mutable_data()[i] = q[i].weight;
+                }
+                py::dict d;
+                d["origin"] = o, d["direction"] = dir, d["radiance"] = rad, d["pdf_pos"] = pp, d["pdf_dir"] = pd, d["weight"] = w;
+                return d;
+            },
+            py::arg("u"), "Emitted rays from uniforms u (N, 5): dict of origin, direction, radiance, pdf_pos (1/m^2), pdf_dir (1/sr), weight (W).")
+        .def(
+            "pdf_le",
+            [](const LightSource& ls, const Array& o_in, const Array& d_in) {
+                const auto o = vectors(o_in, "origins"), d = vectors(d_in, "directions");
+                if (o.size() != d.size()) throw InvalidArgument("directions", std::to_string(o.size()) + " rows, as origins", std::to_string(d.size()));
+                py::array_t<double> out = new_array({py::ssize_t(o.size()), 2});
+                for (std::size_t i = 0; i < o.size(); ++i) {
+                    const auto p = ls.pdf_le({o[i], d[i]});
+                    out.mutable_data()[2 * i] = p[0], out.mutable_data()[2 * i + 1] = p[1];
+                }
+                return out;
+            },
+            py::arg("origins"), py::arg("directions"), "sample_le's densities (N, 2): pdf_pos (1/m^2), pdf_dir (1/sr).")
+        .def("power", &LightSource::power, "The file's flux in this channel (W or lm).")
+        .def("bounds", &LightSource::bounds, "World box (xmin, ymin, zmin, xmax, ymax, zmax) of the emitting surface.")
+        .def(
+            "surface",
+            [](const LightSource& ls) {
+                const EmittingSurface s = ls.surface();
+                py::dict d;
+                d["corner"] = std::array<double, 3>{{s.corner.x, s.corner.y, s.corner.z}};
+                d["edge_u"] = std::array<double, 3>{{s.edge_u.x, s.edge_u.y, s.edge_u.z}};
+                d["edge_v"] = std::array<double, 3>{{s.edge_v.x, s.edge_v.y, s.edge_v.z}};
+                d["normal"] = std::array<double, 3>{{s.normal.x, s.normal.y, s.normal.z}};
+                d["area"] = s.area();
+                return d;
+            },
+            "The emitting rectangle (world): corner, edge_u, edge_v, normal, area.")
+        .def(
+            "covers",
+            [](const LightSource& ls, const Array& dirs) {
+                const auto d = vectors(dirs, "directions");
+                py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
+                for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = ls.covers(d[i]);
+                return out;
+            },
+            py::arg("directions"), "Whether the file measured light leaving in each direction (N, 3).");
+}
+
+}  // namespace
+
 PYBIND11_MODULE(_nearfield, m) {
     m.doc() = "nearfield: measured near-field light sources (B-spline light fields, .nfl files)";
     static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
@@ -123,10 +277,11 @@ PYBIND11_MODULE(_nearfield, m) {
         }
     });
 
-    py::class_<LightField>(m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
+    // Held by shared_ptr: a LightSource shares the file with the Python object (light_source.h).
+    py::class_<LightField, std::shared_ptr<LightField>>(m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
         .def(py::init([](const std::string& path) {
                  py::gil_scoped_release release;
-                 return std::make_unique<LightField>(read_nfl(path));
+                 return std::make_shared<LightField>(read_nfl(path));
              }),
              py::arg("path"), "Read and validate a .nfl file (raises nearfield.Error naming the problem).")
         .def_property_readonly("header", [](const LightField& lf) { return header_dict(lf.header()); })
@@ -216,6 +371,8 @@ PYBIND11_MODULE(_nearfield, m) {
             },
             py::arg("n"), py::arg("seed") = 1,
             "n signed photons (origins (n, 3), unit directions (n, 3), power (n,) in W): their mean power is the flux.");
+
+    bind_light_source(m);
 
     m.def(
         "read_header",

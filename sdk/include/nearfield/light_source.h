@@ -64,8 +64,8 @@ struct LeSample {
     double weight = 0;
 };
 
-/// The emitting surface: the part of the S plane where the file's basis is complete, a
-/// rectangle with `corner` and edges `edge_u`, `edge_v` (world), emitting towards `normal`.
+/// The emitting surface: the S rectangle of the file's basis domain (every ray the file holds
+/// leaves it), with `corner` and edges `edge_u`, `edge_v` (world), emitting towards `normal`.
 struct EmittingSurface {
     Vec3 corner, edge_u, edge_v, normal;
     double area() const noexcept { return length(cross(edge_u, edge_v)); }

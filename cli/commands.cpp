@@ -386,7 +386,7 @@ int cmd_render(const std::vector<std::string>& args) {
     const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--window-deg", "--pixel-deg", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
                            "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic", "--json"},
-                    {"--far-field", "--near-field", "--positive"});
+                    {"--far-field", "--near-field", "--positive", "--no-difference"});
     const std::string method = o.get("--method", "photons");
     if (method != "quadrature" && method != "photons")
         throw nearfield::InvalidArgument("--method", "'photons' or 'quadrature'", "'" + method + "'");
@@ -465,7 +465,7 @@ int cmd_render(const std::vector<std::string>& args) {
                         "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; what they show there is "
                         "what was measured, not darkness\n",
                         w.covered.size(), (long long)none, (long long)under_half, (long long)partly);
-        if (!far) {
+        if (!far && !o.flag("--no-difference")) {
             // Near against far: the same wall under the far-field point source (exact
             // quadrature of the file's intensity) and the difference map, near − far.
             nearfield::WallMap f = w;

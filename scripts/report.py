@@ -47,11 +47,12 @@ DISK_WALL = ["--window-deg", "-14,-14,14,14", "--pixel-deg", "0.25"]
 CUT_LINES = "-5,-2.5,0,2.5,5"
 
 
-def knob(name, value, sim=(), conv=(), render=None):
+def knob(name, value, sim=(), conv=(), render=None, only=None):
     """One run: `sim` simulate arguments beyond the case's base (a new acquisition), `conv`
     convert arguments (the base acquisition, another file), `render` a render variant of the
-    base file: (method label, extra render arguments)."""
-    return dict(knob=name, value=str(value), sim=list(sim), conv=list(conv), render=render)
+    base file: (method label, extra render arguments); `only` the wall distances it renders
+    (default: all the case's)."""
+    return dict(knob=name, value=str(value), sim=list(sim), conv=list(conv), render=render, only=only)
 
 
 def photons(n, k):
@@ -71,26 +72,25 @@ CONFIGS = {
             knobs=[
                 knob("filter_spacing_mm", 10, sim=["--filter-spacing", "0.010"]),
                 knob("filter_spacing_mm", 22.5, sim=["--filter-spacing", "0.0225"]),
-                knob("filter_spacing_mm", 30, sim=["--filter-spacing", "0.030"]),
                 knob("screen_distance_m", 1.5, sim=["--screen-distance", "1.5", "--screen-size", "1.4,0.8", "--screen-pixels", "420,240"]),
                 knob("screen_distance_m", 5, sim=["--screen-distance", "5", "--screen-size", "4.667,2.667", "--screen-pixels", "1400,800"]),
                 knob("screen_spacing_mm", 6.67, sim=["--screen-spacing", "0.00667"]),
                 knob("screen_spacing_mm", 20, sim=["--screen-spacing", "0.020"]),
-                knob("screen_pixels", "420x240", sim=["--screen-pixels", "420,240"]),
                 knob("degree", 1, sim=["--degree", "1"]),
                 knob("degree", 3, sim=["--degree", "3"]),
                 knob("degree", 4, sim=["--degree", "4"]),
                 knob("degree", 5, sim=["--degree", "5"]),
                 knob("margin", 0, sim=["--margin", "0"]),
-                knob("margin", 4, sim=["--margin", "4"]),
                 knob("rays", "1e7", sim=["--rays", "1e7"]),
-                knob("rays", "1.6e8", sim=["--rays", "1.6e8"]),
-                knob("rig", "cylindrical", sim=["--rig", "cylindrical", "--preset", "small"]),
+                knob("rays", "1e8", sim=["--rays", "1e8"]),
+                # The cylindrical quadrature of a headlight wall takes about a minute (Gauss-Legendre
+                # over every S node): the near walls only, to keep the sweep under 30 minutes.
+                knob("rig", "cylindrical", sim=["--rig", "cylindrical", "--preset", "small"], only=[1.2]),
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("dual", "taps=4", conv=["--dual", "taps=4"]),
                 knob("dual", "nonnegative", conv=["--nonnegative"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(1e7, 1e4), photons(3e7, 3e4), photons(1e8, 1e5), photons(1e8, 2.5e4),
+                photons(1e7, 1e4), photons(3e7, 3e4), photons(1e8, 1e5),
                 FARFIELD,
             ],
         ),
@@ -240,13 +240,16 @@ def luminous_size_m(manifest):
     return float("nan")
 
 
-def render_and_compare(run, case, spec, nfl, method_args, label, outdir: Path, gt: Path, log: Path, headlight: bool):
-    """Render every wall of the case with one method and compare each with the ground truth;
-    returns [(distance, render_s, compare record)]."""
+def render_and_compare(run, case, spec, nfl, method_args, label, outdir: Path, gt: Path, log: Path, headlight: bool, only=None):
+    """Render the case's walls (those in `only`, if given) with one method and compare each
+    with the ground truth; returns [(distance, render_s, compare record)]."""
     rows = []
-    for ds, w in wall_args_by_group(spec["walls"]):
+    walls = [(d, w) for d, w in spec["walls"] if only is None or d in only]
+    for ds, w in wall_args_by_group(walls):
         rec = outdir / f"render-{ds[0]:g}.json"
-        method = method_args if "--far-field" in method_args else [*method_args, "--near-field"]
+        # The near-field renders without their far-field difference maps (the far field is a
+        # run of its own here): half the work of a cylindrical wall.
+        method = method_args if "--far-field" in method_args else [*method_args, "--near-field", "--no-difference"]
         run(f"{case}: render {label} at {', '.join(f'{d:g}' for d in ds)} m",
             ["render", nfl, "--wall-distance", ",".join(f"{d:g}" for d in ds), *w, *method, "--out", outdir, "--json", rec], log)
         walls = {round(x["distance_m"], 6): x for x in json.loads(rec.read_text())["walls"]}
@@ -301,7 +304,8 @@ def sweep(config, out: Path, reuse_gt=None, verbose=False):
                 if i == 0:
                     base_file = (nfl, conv, conv_s, conv_mb)
             method, margs = kb["render"] or ("quadrature", ["--method", "quadrature"])
-            results = render_and_compare(run, case, spec, nfl, margs, f"{kb['knob']} {kb['value']}", d, gt, log, headlight)
+            results = render_and_compare(run, case, spec, nfl, margs, f"{kb['knob']} {kb['value']}", d, gt, log, headlight,
+                                         kb["only"])
             file_mb = nfl.stat().st_size / 1e6
             for dist, render_s, c in results:
                 lit = c["lit"]

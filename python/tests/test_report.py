@@ -100,3 +100,15 @@ def test_row_recomputed(report, method, folder, wall):
     # The tiny rig's quadrature is ~2 % at 1.2 m (4e6 rays of noise), its far field ~0.3 %: each
     # row is a real error, not zero.
     assert rms > 0.05
+
+
+def test_reproducible(report, tmp_path):
+    # Same seeds, same numbers: a second run gives the same errors and costs to the digit
+    # (times drift with the machine and are left out).
+    out, rows = report
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "report.py"), "--config", "tiny", "--out", str(tmp_path)], check=True)
+    with open(tmp_path / "accuracy.csv") as f:
+        again = list(csv.DictReader(f))
+    keep = ["case", "knob", "value", "images", "lab_hours", "file_mb", "render_method", "distance_m", "rms_lit_pct", "max_pct",
+            "peak_ratio"]
+    assert [{k: r[k] for k in keep} for r in again] == [{k: r[k] for k in keep} for r in rows]

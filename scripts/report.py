@@ -45,6 +45,8 @@ NEAR = []
 FAR = ["--window-deg", "-15,-12,15,5", "--pixel-deg", "0.1"]
 DISK_WALL = ["--window-deg", "-14,-14,14,14", "--pixel-deg", "0.25"]
 CUT_LINES = "-5,-2.5,0,2.5,5"
+HEADLIGHT = ["--luminaire", "headlight", "--flux", "10"]
+DISK = ["--luminaire", "disk", "--disk-radius", "0.05", "--radiance", "1"]
 
 
 def knob(name, value, sim=(), conv=(), render=None, only=None):
@@ -61,11 +63,16 @@ def photons(n, k):
 
 FARFIELD = knob("render", "far field", render=("farfield", ["--method", "quadrature", "--far-field"]))
 
+
+def degrees(*ps):
+    """The degree knob: filter and screen bases of degree p (each a new acquisition)."""
+    return [knob("degree", p, sim=["--degree", str(p)]) for p in ps]
+
 CONFIGS = {
     # The full sweep: every knob of issue 17 around each case's base rig, one at a time.
     "full": {
         "headlight": dict(
-            lum=["--luminaire", "headlight", "--flux", "10"],
+            lum=HEADLIGHT,
             base=["--rig", "planar", "--preset", "headlight"],
             walls=[(1.2, NEAR), (3.0, FAR), (10.0, FAR), (25.0, FAR)],
             gt_rays={1.2: "1e8", 3.0: "3e8", 10.0: "3e8", 25.0: "3e8"},
@@ -76,10 +83,7 @@ CONFIGS = {
                 knob("screen_distance_m", 5, sim=["--screen-distance", "5", "--screen-size", "4.667,2.667", "--screen-pixels", "1400,800"]),
                 knob("screen_spacing_mm", 6.67, sim=["--screen-spacing", "0.00667"]),
                 knob("screen_spacing_mm", 20, sim=["--screen-spacing", "0.020"]),
-                knob("degree", 1, sim=["--degree", "1"]),
-                knob("degree", 3, sim=["--degree", "3"]),
-                knob("degree", 4, sim=["--degree", "4"]),
-                knob("degree", 5, sim=["--degree", "5"]),
+                *degrees(1, 3, 4, 5),
                 knob("margin", 0, sim=["--margin", "0"]),
                 knob("rays", "1e7", sim=["--rays", "1e7"]),
                 knob("rays", "1e8", sim=["--rays", "1e8"]),
@@ -95,7 +99,7 @@ CONFIGS = {
             ],
         ),
         "disk": dict(
-            lum=["--luminaire", "disk", "--disk-radius", "0.05", "--radiance", "1"],
+            lum=DISK,
             base=["--rig", "planar", "--preset", "small"],
             walls=[(1.2, DISK_WALL), (3.0, DISK_WALL), (10.0, DISK_WALL), (25.0, DISK_WALL)],
             gt_rays={},  # the closed form
@@ -104,10 +108,7 @@ CONFIGS = {
                 knob("filter_spacing_mm", 91, sim=["--filter-spacing", "0.091"]),
                 knob("screen_spacing_mm", 8.19, sim=["--screen-spacing", "0.00819"]),
                 knob("screen_spacing_mm", 32.8, sim=["--screen-spacing", "0.0328"]),
-                knob("degree", 1, sim=["--degree", "1"]),
-                knob("degree", 3, sim=["--degree", "3"]),
-                knob("degree", 4, sim=["--degree", "4"]),
-                knob("degree", 5, sim=["--degree", "5"]),
+                *degrees(1, 3, 4, 5),
                 knob("margin", 0, sim=["--margin", "0"]),
                 knob("margin", 4, sim=["--margin", "4"]),
                 knob("rays", "1e7", sim=["--rays", "1e7"]),
@@ -124,7 +125,7 @@ CONFIGS = {
     # The demo's version: both cases, four distances, six knobs, on small rigs (< 2 min).
     "small": {
         "headlight": dict(
-            lum=["--luminaire", "headlight", "--flux", "10"],
+            lum=HEADLIGHT,
             base=["--rig", "planar", "--preset", "small", "--rays", "1e7"],
             # The demo's walls, so that it can pass its own ground truth (--ground-truth).
             walls=[(1.2, NEAR), (3.0, FAR), (10.0, FAR), (25.0, FAR)],
@@ -140,7 +141,7 @@ CONFIGS = {
             ],
         ),
         "disk": dict(
-            lum=["--luminaire", "disk", "--disk-radius", "0.05", "--radiance", "1"],
+            lum=DISK,
             base=["--rig", "planar", "--preset", "small", "--rays", "1e7"],
             walls=[(d, ["--window-deg", "-14,-14,14,14", "--pixel-deg", "0.5"]) for d in (1.2, 3.0, 10.0, 25.0)],
             gt_rays={},
@@ -158,7 +159,7 @@ CONFIGS = {
     # The test's: the disk's base and its far field at one distance (python/tests/test_report.py).
     "tiny": {
         "disk": dict(
-            lum=["--luminaire", "disk", "--disk-radius", "0.05", "--radiance", "1"],
+            lum=DISK,
             base=["--rig", "planar", "--preset", "small", "--rays", "4e6"],
             walls=[(1.2, ["--window-deg", "-14,-14,14,14", "--pixel-deg", "0.5"])],
             gt_rays={},

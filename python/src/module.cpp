@@ -123,6 +123,20 @@ py::array_t<double> rows(const Array& a, py::ssize_t k, const char* name) {
 
 void put(double* p, std::size_t i, Vec3 v) { p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z; }
 
+// A batched LightSource call over points x and directions wi, both (N, 3): (N,) out.
+using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_t, double*) const noexcept;
+auto per_direction(DirectionCall f) {
+    return [f](const LightSource& ls, const Array& x_in, const Array& wi_in) {
+        const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
+        if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
+        py::array_t<double> out = new_array({py::ssize_t(x.size())});
+        double* p = out.mutable_data();
+        py::gil_scoped_release release;
+        (ls.*f)(x.data(), wi.data(), x.size(), p);
+        return out;
+    };
+}
+
 void bind_light_source(py::module_& m) {
     py::class_<LightSource>(m, "LightSource", R"(A light field as a path tracer's light source (light_source.h).
 
@@ -173,30 +187,10 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
             py::arg("x"), py::arg("u"),
             "Points of the luminaire seen from x ((N, 3), or (1, 3) for N samples at one point) from uniforms u (N, 2): "
             "dict of point, wi, distance, radiance, pdf (1/sr; 0: no light reaches x).")
-        .def(
-            "pdf_li",
-            [](const LightSource& ls, const Array& x_in, const Array& wi_in) {
-                const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
-                if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
-                py::array_t<double> out = new_array({py::ssize_t(x.size())});
-                double* p = out.mutable_data();
-                py::gil_scoped_release release;
-                ls.pdf_li(x.data(), wi.data(), x.size(), p);
-                return out;
-            },
-            py::arg("x"), py::arg("wi"), "sample_li's density (1/sr) of directions wi (N, 3) at points x (N, 3).")
-        .def(
-            "li",
-            [](const LightSource& ls, const Array& x_in, const Array& wi_in) {
-                const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
-                if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
-                py::array_t<double> out = new_array({py::ssize_t(x.size())});
-                double* p = out.mutable_data();
-                py::gil_scoped_release release;
-                ls.li(x.data(), wi.data(), x.size(), p);
-                return out;
-            },
-            py::arg("x"), py::arg("wi"), "Radiance arriving at x (N, 3) from directions wi (N, 3).")
+        .def("pdf_li", per_direction(&LightSource::pdf_li), py::arg("x"), py::arg("wi"),
+             "sample_li's density (1/sr) of directions wi (N, 3) at points x (N, 3).")
+        .def("li", per_direction(&LightSource::li), py::arg("x"), py::arg("wi"),
+             "Radiance arriving at x (N, 3) from directions wi (N, 3).")
         .def(
             "sample_le",
             [](const LightSource& ls, const Array& u_in) {

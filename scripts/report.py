@@ -100,6 +100,7 @@ CONFIGS = {
         ),
         "disk": dict(
             lum=DISK,
+            intensity=(0.05, 1.0),  # radius, radiance of DISK: the closed-form intensity
             base=["--rig", "planar", "--preset", "small"],
             walls=[(1.2, DISK_WALL), (3.0, DISK_WALL), (10.0, DISK_WALL), (25.0, DISK_WALL)],
             gt_rays={},  # the closed form
@@ -108,6 +109,8 @@ CONFIGS = {
                 knob("filter_spacing_mm", 91, sim=["--filter-spacing", "0.091"]),
                 knob("screen_spacing_mm", 8.19, sim=["--screen-spacing", "0.00819"]),
                 knob("screen_spacing_mm", 32.8, sim=["--screen-spacing", "0.0328"]),
+                knob("screen_pixels", "120x100", sim=["--screen-pixels", "120,100"]),
+                knob("screen_pixels", "480x400", sim=["--screen-pixels", "480,400"]),
                 *degrees(1, 3, 4, 5),
                 knob("margin", 0, sim=["--margin", "0"]),
                 knob("margin", 4, sim=["--margin", "4"]),
@@ -117,7 +120,7 @@ CONFIGS = {
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("dual", "nonnegative", conv=["--nonnegative"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(1e7, 1e4), photons(1e8, 1e5),
+                photons(1e7, 1e4), photons(3e7, 3e3), photons(3e7, 3e4), photons(1e8, 1e5),
                 FARFIELD,
             ],
         ),
@@ -142,6 +145,7 @@ CONFIGS = {
         ),
         "disk": dict(
             lum=DISK,
+            intensity=(0.05, 1.0),
             base=["--rig", "planar", "--preset", "small", "--rays", "1e7"],
             walls=[(d, ["--window-deg", "-14,-14,14,14", "--pixel-deg", "0.5"]) for d in (1.2, 3.0, 10.0, 25.0)],
             gt_rays={},
@@ -263,6 +267,29 @@ def render_and_compare(run, case, spec, nfl, method_args, label, outdir: Path, g
     return rows
 
 
+def intensity_error(run, case, spec, nfl, d: Path, log: Path):
+    """`nearfield intensity` of the file on 1° × 15° (γ ≤ 14°, where the disk's rigs measure)
+    against the Lambertian disk's I(γ) = L·πr²·cos γ: RMS and max of the difference and the
+    peak ratio, in the shape of a compare record; directions the file did not measure (nan)
+    are left out."""
+    radius, radiance = spec["intensity"]
+    table = d / "intensity.csv"
+    seconds, _ = run(f"{case}: intensity", ["intensity", nfl, "--c-step", "15", "--gamma-step", "1", "--gamma-max", "14", "-o", table], log)
+    with open(table) as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    i0 = radiance * math.pi * radius * radius
+    diffs, peak = [], 0.0
+    for r in rows[1:]:
+        g = math.radians(float(r[0]))
+        for v in map(float, r[1:]):
+            if v == v:
+                diffs.append((v - i0 * math.cos(g)) / i0)
+                peak = max(peak, v)
+    rms = 100 * math.sqrt(sum(x * x for x in diffs) / len(diffs)) if diffs else float("nan")
+    mx = 100 * max(map(abs, diffs)) if diffs else float("nan")
+    return math.inf, seconds, {"lit": {"rms_lit_pct": rms, "max_lit_pct": mx, "peak_ratio": peak / i0}}
+
+
 def sweep(config, out: Path, reuse_gt=None, verbose=False):
     out.mkdir(parents=True, exist_ok=True)
     run = Runner(out, verbose)
@@ -308,11 +335,14 @@ def sweep(config, out: Path, reuse_gt=None, verbose=False):
             results = render_and_compare(run, case, spec, nfl, margs, f"{kb['knob']} {kb['value']}", d, gt, log, headlight,
                                          kb["only"])
             file_mb = nfl.stat().st_size / 1e6
+            if spec.get("intensity") and not kb["render"]:
+                # The far-field intensity against the disk's closed form (distance: infinity).
+                results.append(intensity_error(run, case, spec, nfl, d, log))
             for dist, render_s, c in results:
                 lit = c["lit"]
                 row = dict(case=case, knob=kb["knob"], value=kb["value"], images=sim["images"],
                            lab_hours=sim["lab_seconds"] / 3600, convert_s=conv["convert_s"], convert_mb=conv_mb, file_mb=file_mb,
-                           render_method=method, render_s=render_s, distance_m=dist, rms_lit_pct=lit["rms_lit_pct"],
+                           render_method="intensity" if math.isinf(dist) else method, render_s=render_s, distance_m=dist, rms_lit_pct=lit["rms_lit_pct"],
                            max_pct=lit["max_lit_pct"], peak_ratio=lit["peak_ratio"])
                 rows.append(row)
                 details.append(dict(row, camera_pixels=sim["camera_pixels"], run=str(d.relative_to(out)),
@@ -362,7 +392,7 @@ KNOB_COLORS = {"base": "black", "filter_spacing_mm": "tab:blue", "screen_distanc
 
 
 def plot_pareto(plt, rows, case, path):
-    dists = sorted({r["distance_m"] for r in rows if r["case"] == case})
+    dists = sorted({r["distance_m"] for r in rows if r["case"] == case and math.isfinite(r["distance_m"])})
     cols = min(2, len(dists))
     nrow = (len(dists) + cols - 1) // cols
     fig, axes = plt.subplots(nrow, cols, figsize=(6.2 * cols, 4.6 * nrow), squeeze=False)
@@ -432,7 +462,8 @@ def plot_render(plt, rows, path):
     fig, axes = plt.subplots(1, len(cases), figsize=(6.2 * len(cases), 4.4), squeeze=False)
     markers = {"quadrature": "o", "photons": "^", "farfield": "s"}
     for ax, case in zip(axes.flat, cases):
-        sel = [r for r in rows if r["case"] == case and (r["knob"] == "render" or r["knob"] == "base")]
+        sel = [r for r in rows if r["case"] == case and (r["knob"] == "render" or r["knob"] == "base")
+               and r["render_method"] != "intensity"]
         dists = sorted({r["distance_m"] for r in sel})
         colors = dict(zip(dists, ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]))
         for r in sel:
@@ -469,7 +500,7 @@ def recommendations(rows, details):
     for case in sorted({r["case"] for r in rows}):
         out.append(f"### {case}")
         out.append("")
-        for dist in sorted({r["distance_m"] for r in rows if r["case"] == case}):
+        for dist in sorted({r["distance_m"] for r in rows if r["case"] == case and math.isfinite(r["distance_m"])}):
             rig = [r for r in rows if r["case"] == case and r["distance_m"] == dist and is_rig_row(r)]
             for target in (2.0, 1.0, 0.5):
                 ok = [r for r in rig if r["rms_lit_pct"] <= target and abs(r["peak_ratio"] - 1) <= 0.03]
@@ -498,6 +529,14 @@ def recommendations(rows, details):
                 line += (f"; the best photon map tried ({best_ph['value']}) reaches {best_ph['rms_lit_pct']:.2f} % in "
                          f"{best_ph['render_s']:.1f} s ({best_ph['rms_lit_pct'] / max(base['rms_lit_pct'], 1e-9):.1f}× the quadrature's error)")
             out.append(line)
+        inten = [r for r in rows if r["case"] == case and r["render_method"] == "intensity"]
+        if inten:
+            base = next((r for r in inten if r["knob"] == "base"), inten[0])
+            best = min(inten, key=lambda r: (r["rms_lit_pct"], r["lab_hours"]))
+            what = "the base rig" if best["knob"] == "base" else f"{best['knob']} = {best['value']}"
+            out.append(f"- far-field intensity against the closed form (γ ≤ 14°): the base rig {base['rms_lit_pct']:.2f} % RMS of "
+                       f"I₀ (peak ratio {base['peak_ratio']:.4f}); the best run, {what}, {best['rms_lit_pct']:.2f} % — "
+                       f"{fmt_cost(best)}")
         far = sorted((r for r in rows if r["case"] == case and r["render_method"] == "farfield"), key=lambda r: r["distance_m"])
         size = next((d["luminous_size_m"] for d in details if d["case"] == case and d["knob"] == "base"), float("nan"))
         for target in (2.0, 1.0):

@@ -39,6 +39,7 @@ catch_discover_tests(test_format EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_
 
 target_include_directories(nearfield_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(test_plugins plugins/test_simulator.cpp plugins/test_converter.cpp plugins/test_far_field.cpp plugins/test_cylindrical.cpp
+    plugins/test_light_source_files.cpp
     e2e/test_disk_chain.cpp)
 target_link_libraries(test_plugins PRIVATE nearfield::simulator nearfield_test_main OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plugins PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -14,25 +14,37 @@ import nearfield.mitsuba  # noqa: E402,F401  (registers the plugin)
 
 
 @pytest.fixture(scope="module")
-def disk(tmp_path_factory):
+def disk_files(tmp_path_factory):
     d = tmp_path_factory.mktemp("mi")
     sim = nf.simulate("disk", str(d / "acq"), rays=20_000_000)
     nf.convert(sim["manifest"], str(d / "disk.nfl"), nonnegative=True)
-    return str(d / "disk.nfl")
+    nf.convert(sim["manifest"], str(d / "disk-signed.nfl"))
+    return str(d / "disk.nfl"), str(d / "disk-signed.nfl")
 
 
-def scene(path, half, pixels, spp, to_world=None):
+@pytest.fixture(scope="module")
+def disk(disk_files):
+    return disk_files[0]
+
+
+def scene(path, half, pixels, spp, to_world=None, centre=(0.0, 0.0), seed=0):
+    """A diffuse wall at 1.2 m under the lamp, seen by an orthographic camera over the square
+    of half-width `half` around `centre`; path None: Mitsuba's own area disk (r = 5 cm, L = 1)."""
     T = mi.ScalarTransform4f
-    lamp = {"type": "nearfield", "filename": path}
+    if path is None:
+        lamp = {"type": "disk", "to_world": T().scale(0.05), "emitter": {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}}
+    else:
+        lamp = {"type": "nearfield", "filename": path}
     if to_world is not None:
         lamp["to_world"] = to_world
+    cx, cy = centre
     return mi.load_dict({
         "type": "scene",
         "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
         "sensor": {"type": "orthographic",
-                   "to_world": T().look_at(origin=[0, 0, 0.5], target=[0, 0, 1.2], up=[0, 1, 0]) @ T().scale([half, half, 1]),
+                   "to_world": T().look_at(origin=[cx, cy, 0.5], target=[cx, cy, 1.2], up=[0, 1, 0]) @ T().scale([half, half, 1]),
                    "film": {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}},
-                   "sampler": {"type": "independent", "sample_count": spp}},
+                   "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
         # A diffuse wall (reflectance 1) at 1.2 m facing the lamp: radiance E/π.
         "wall": {"type": "rectangle", "to_world": T().translate([0, 0, 1.2]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
                  "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}},
@@ -77,3 +89,49 @@ def test_emitter_reports_bounds_and_refuses_bad_files(tmp_path):
     bad.write_bytes(b"not a light field")
     with pytest.raises(Exception, match="bad.nfl"):
         mi.load_dict({"type": "scene", "lamp": {"type": "nearfield", "filename": str(bad)}})
+
+
+def per_sample_variance(path, centre):
+    """Variance of one sample's pixel value over a 1 cm patch of the wall (E constant there to
+    1e-4): one sample a pixel, 48 × 48 pixels."""
+    img = np.array(mi.render(scene(path, 0.005, 48, 1, centre=centre, seed=3)))[..., 0]
+    return img.var(), img.mean()
+
+
+def test_variance_against_mitsubas_area_disk(disk_files):
+    # Per-sample variance of the wall's radiance at 1.2 m, 10 cm off axis, against Mitsuba's
+    # own disk area light (area sampling of the disk) on the same pixels.
+    nonneg, signed = disk_files
+    ref_var, ref_mean = per_sample_variance(None, (0.1, 0.0))
+    nn_var, nn_mean = per_sample_variance(nonneg, (0.1, 0.0))
+    sg_var, sg_mean = per_sample_variance(signed, (0.1, 0.0))
+    ratio_nn, ratio_sg = nn_var / ref_var, sg_var / ref_var
+    print(f"per-sample variance / Mitsuba area disk: non-negative file {ratio_nn:.3g}, signed exact dual {ratio_sg:.3g}")
+    # The non-negative file's NEE is exact per sample: far below the area light's variance
+    # (the issue's bound: at most 10x). The signed file pays for its sign (measured ~1e4).
+    assert ratio_nn < 10
+    assert ratio_nn < 0.1
+    assert ratio_sg > 10
+    # The same radiance: the area disk is the closed form, the files its measurement (0.5 %).
+    assert nn_mean == pytest.approx(ref_mean, rel=5e-3)
+
+
+def test_headlight_wall_at_256_spp(tmp_path):
+    # The headlight (small preset, non-negative file) at 1.2 m through Mitsuba at 256 samples a
+    # pixel, over the beam's part of the wall: within 0.5 % RMS of the peak of the quadrature.
+    sim = nf.simulate("headlight", str(tmp_path / "acq"), rays=8_000_000)
+    nf.convert(sim["manifest"], str(tmp_path / "h.nfl"), nonnegative=True)
+    path = str(tmp_path / "h.nfl")
+    half, px, centre = 0.3, 16, (0.0, -0.1)
+    img = np.array(mi.render(scene(path, half, px, 256, centre=centre)))[..., 0]
+    lf = nf.LightField(path)
+    sub = 4
+    cx = centre[0] - half + (np.arange(px * sub) + 0.5) * 2 * half / (px * sub)
+    cy = centre[1] - half + (np.arange(px * sub) + 0.5) * 2 * half / (px * sub)
+    e = (lf.wall_irradiance(1.2, cx, cy) / math.pi).reshape(px, sub, px, sub).mean(axis=(1, 3))
+    # Mitsuba's look_at camera: +z forward, +y up, +x to the left (x = up × forward); its image
+    # rows run top to bottom and columns left to right, so both axes reverse the wall's order.
+    img = img[::-1, ::-1]
+    rms = np.sqrt(np.mean((img - e) ** 2)) / e.max()
+    print(f"headlight at 1.2 m, 256 spp: RMS {100 * rms:.3f} % of the peak")
+    assert rms < 5e-3

@@ -170,6 +170,28 @@ int main(int argc, char** argv) {
                 r.rel_var /= double(xs.size());
                 row(name, d, "ls, per point", r, floor, false);
             }
+            {
+                // The runtime's radiance() and the source's li() on the sampled directions, per
+                // call (the baseline a sample_li is measured against).
+                std::vector<LiSample> q;
+                Rng rng(9);
+                for (const Vec3& x : xs)
+                    for (int k = 0; k < 200; ++k) {
+                        const double u[2] = {rng.uniform(), rng.uniform()};
+                        q.push_back(ls.sample_li(x, u));
+                    }
+                double sink = 0;
+                auto t0 = clk::now();
+                for (int rep = 0; rep < 20; ++rep)
+                    for (std::size_t i = 0; i < q.size(); ++i) sink += lf->radiance({q[i].point, -1.0 * q[i].wi});
+                const double ns_rad = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (20.0 * double(q.size()));
+                t0 = clk::now();
+                for (int rep = 0; rep < 20; ++rep)
+                    for (std::size_t i = 0; i < q.size(); ++i) sink += ls.li(xs[i / 200], q[i].wi);
+                const double ns_li = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (20.0 * double(q.size()));
+                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f\n", name, d, "radiance()", "", "", "", ns_rad);
+                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f   (checksum %.3g)\n", name, d, "li()", "", "", "", ns_li, sink);
+            }
             const EmittingSurface s = ls.surface();
             row(name, d, "uniform on S", measure(xs, exact, samples, [&](Vec3 x, const double* u) {
                     const Vec3 y = s.corner + u[0] * s.edge_u + u[1] * s.edge_v;

@@ -17,7 +17,7 @@ Same seeds give the same errors on every run (times drift with the machine).
 
 `full` (scripts/bench report, < 30 min on 2 cores), `small` (scripts/demo, < 2 min), `tiny`
 (the test's two rows, seconds). --readme copies the headlight's trade-off picture to
-docs/images/tradeoff.png (the README shows it) and the report to docs/report/.
+docs/images/tradeoff.png and its near-vs-far plot to tradeoff_distance.png (the README shows them).
 """
 import argparse
 import csv
@@ -81,7 +81,6 @@ CONFIGS = {
                 knob("filter_spacing_mm", 22.5, sim=["--filter-spacing", "0.0225"]),
                 knob("screen_distance_m", 1.5, sim=["--screen-distance", "1.5", "--screen-size", "1.4,0.8", "--screen-pixels", "420,240"]),
                 knob("screen_distance_m", 5, sim=["--screen-distance", "5", "--screen-size", "4.667,2.667", "--screen-pixels", "1400,800"]),
-                knob("screen_spacing_mm", 6.67, sim=["--screen-spacing", "0.00667"]),
                 knob("screen_spacing_mm", 20, sim=["--screen-spacing", "0.020"]),
                 *degrees(1, 3, 4, 5),
                 knob("margin", 0, sim=["--margin", "0"]),
@@ -112,12 +111,12 @@ CONFIGS = {
                 *degrees(1, 3, 4, 5),
                 knob("margin", 0, sim=["--margin", "0"]),
                 knob("rays", "1e7", sim=["--rays", "1e7"]),
-                knob("rays", "1e8", sim=["--rays", "1e8"]),
-                knob("rig", "cylindrical", sim=["--rig", "cylindrical", "--preset", "small"]),
+                # The cylindrical quadrature costs ~20 s a disk wall: the near wall only (30 minutes).
+                knob("rig", "cylindrical", sim=["--rig", "cylindrical", "--preset", "small"], only=[1.2]),
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("dual", "nonnegative", conv=["--nonnegative"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(1e7, 1e4), photons(3e7, 3e3), photons(3e7, 3e4),
+                photons(1e7, 1e4), photons(3e7, 3e4),
                 FARFIELD,
             ],
         ),
@@ -613,7 +612,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", choices=sorted(CONFIGS), default="full", help="which sweep (default: full)")
     ap.add_argument("--out", required=True, type=Path, help="output folder")
-    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture to docs/images/tradeoff.png, the report to docs/report/")
+    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture and the near-vs-far plot to docs/images/ (the README's)")
     ap.add_argument("--ground-truth", action="append", default=[], metavar="CASE=DIR",
                     help="take CASE's ground-truth walls from DIR (same lamp, same walls: scripts/demo passes its own)")
     a = ap.parse_args()
@@ -630,12 +629,9 @@ def main():
     (a.out / "details.json").write_text(json.dumps(details, indent=1))
     write_report(a.out, a.config, rows, details, seconds)
     if a.readme:
-        # The README's trade-off picture, and the report itself under docs/report/.
+        # The README's pictures (the report itself stays in --out: it is generated).
         shutil.copy(a.out / "pareto_headlight.png", ROOT / "docs" / "images" / "tradeoff.png")
-        dst = ROOT / "docs" / "report"
-        dst.mkdir(parents=True, exist_ok=True)
-        for p in ["report.md", "accuracy.csv", *(q.name for q in a.out.glob("*.png"))]:
-            shutil.copy(a.out / p, dst / p)
+        shutil.copy(a.out / "distance.png", ROOT / "docs" / "images" / "tradeoff_distance.png")
     print(f"report: {a.out}/report.md, accuracy.csv ({len(rows)} rows) and plots in {seconds / 60:.1f} min")
 
 

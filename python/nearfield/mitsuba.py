@@ -7,6 +7,14 @@ plugin ``nearfield`` (parameters ``filename``, ``to_world``) with the variant al
     scene = mi.load_dict({..., "lamp": {"type": "nearfield", "filename": "lamp.nfl",
                                         "to_world": mi.ScalarTransform4f().translate([0, 1, 0])}})
 
+Parameters:
+
+    ==========  ==========================================================================
+    filename    the .nfl file (single channel; planar)
+    to_world    rigid luminaire-to-world transform (default: identity; origin at the
+                source, optical axis +z, metres)
+    ==========  ==========================================================================
+
 Everything is the SDK's ``LightSource`` (light_source.h): ``sample_direction`` is its
 next-event estimation (the density of the light arriving at the shading point: zero variance
 on a non-negative file for surfaces facing the lamp), ``pdf_direction`` its pdf_li,

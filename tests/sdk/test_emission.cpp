@@ -8,28 +8,14 @@
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
+#include "support/synthetic_field.h"
 
 using namespace nearfield;
 
 namespace {
 
-LightField field(int p, unsigned seed) {
-    NflFile file;
-    NflHeader& h = file.header;
-    h.planar = {0.3, 1.05};
-    const int n[4] = {6, 5, 7, 6};
-    h.basis_s = {p, {{0.05, 0.05}}, {{-0.125, -0.1}}, {{n[0], n[1]}}};
-    h.basis_m = {p, {{0.04, 0.04}}, {{-0.12, -0.1}}, {{n[2], n[3]}}};
-    NflCoefficients& c = file.coefficients;
-    c.width = h.mosaic_width();
-    c.height = h.mosaic_height();
-    c.channels = 1;
-    c.data.resize(std::size_t(c.width * c.height));
-    Rng rng(seed);
-    // Heavy negative lobes: about a third of the coefficients negative.
-    for (float& v : c.data) v = float(rng.uniform() * 3.0 - 1.0);
-    return LightField(std::move(file));
-}
+// Heavy negative lobes: about a third of the coefficients negative.
+LightField field(int p, unsigned seed) { return nearfield_test::synthetic_field(p, seed, -1.0, 2.0, 0.04, -0.12, -0.1); }
 
 // Upper critical value of chi-square with k degrees of freedom at significance 1e-3
 // (Wilson–Hilferty approximation, z = 3.0902).

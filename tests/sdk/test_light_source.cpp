@@ -11,28 +11,16 @@
 #include "nearfield/error.h"
 #include "nearfield/light_source.h"
 #include "nearfield/rng.h"
+#include "support/synthetic_field.h"
 
 using namespace nearfield;
 
 namespace {
 
-// A small planar file (S at 0.3 m, M at 1.05 m) of degree p; coefficients uniform in
-// [lo, 1): lo ≥ 0 gives a non-negative file, lo < 0 negative lobes.
+// A small planar file (tests/support/synthetic_field.h); coefficients uniform in [lo, 1):
+// lo ≥ 0 gives a non-negative file, lo < 0 negative lobes.
 std::shared_ptr<const LightField> field(int p, unsigned seed, double lo) {
-    NflFile file;
-    NflHeader& h = file.header;
-    h.planar = {0.3, 1.05};
-    const int n[4] = {6, 5, 7, 6};
-    h.basis_s = {p, {{0.05, 0.05}}, {{-0.125, -0.1}}, {{n[0], n[1]}}};
-    h.basis_m = {p, {{0.06, 0.06}}, {{-0.18, -0.15}}, {{n[2], n[3]}}};
-    NflCoefficients& c = file.coefficients;
-    c.width = h.mosaic_width();
-    c.height = h.mosaic_height();
-    c.channels = 1;
-    c.data.resize(std::size_t(c.width * c.height));
-    Rng rng(seed);
-    for (float& v : c.data) v = float(lo + rng.uniform() * (1.0 - lo));
-    return std::make_shared<const LightField>(std::move(file));
+    return std::make_shared<const LightField>(nearfield_test::synthetic_field(p, seed, lo, 1.0, 0.06, -0.18, -0.15));
 }
 
 // Mean and standard error of the NEE estimate of the irradiance at x on a surface with

@@ -1,7 +1,7 @@
 #!/bin/sh
 # convert --nonnegative from the command line: a small disk acquisition, the solver's
 # report, a file that passes check, info --json's sign fields, and the TM-25 export that a
-# signed file is refused but a non-negative one passes. Prints "ok" at the end.
+# signed file is refused but a non-negative one passes; --storage half and a bad --storage. Prints "ok" at the end.
 #   nonnegative.sh NEARFIELD_CLI WORK_DIR
 set -e
 nf=$1
@@ -23,6 +23,15 @@ grep -q "negative coefficients 0.0%, min coefficient 0," "$dir/convert.log"
 if "$nf" convert "$dir/acq/manifest.json" -o "$dir/bad.nfl" --nonnegative --refine sideways 2> "$dir/bad.log"; then exit 1; fi
 grep -q "refine" "$dir/bad.log"
 test ! -e "$dir/bad.nfl"
+# --storage: half files are written and checked, a bad value is named and writes nothing;
+# --json records the conversion.
+"$nf" convert "$dir/acq/manifest.json" -o "$dir/half.nfl" --storage half --json "$dir/half.json" > /dev/null
+"$nf" check "$dir/half.nfl"
+"$nf" info "$dir/half.nfl" --json | grep -q '"sample_type": "half"'
+grep -q '"storage": "half"' "$dir/half.json"
+if "$nf" convert "$dir/acq/manifest.json" -o "$dir/bad2.nfl" --storage float16 2> "$dir/bad2.log"; then exit 1; fi
+grep -q "storage" "$dir/bad2.log"
+test ! -e "$dir/bad2.nfl"
 # The signed file is refused as a ray file; the non-negative one carries its flux.
 if "$nf" export "$dir/exact.nfl" --tm25 "$dir/exact.tm25ray" --rays 1000 2> /dev/null; then exit 1; fi
 "$nf" export "$dir/nn.nfl" --tm25 "$dir/nn.tm25ray" --rays 100000 | tee "$dir/export.log"

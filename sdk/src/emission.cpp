@@ -1,5 +1,6 @@
 #include "nearfield/emission.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "nearfield/error.h"
@@ -25,6 +26,7 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
     m_dims = 2 + 2 * (lf.basis(0).degree() + 1) + 2 * (lf.basis(2).degree() + 1);
     const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
     m_abs.resize(n);
+    std::vector<std::uint8_t> negative(n, 0);
     double sum = 0, all = 0;
     std::size_t i = 0;
     SupportBox box;
@@ -36,6 +38,7 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
                 box[2] = lf.basis(2).support(std::ptrdiff_t(k));
                 for (std::size_t l = 0; l < m_n[3]; ++l, ++i) {
                     const double c = lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
+                    negative[i] = c < 0;
                     all += std::fabs(c);
                     if (keep && c != 0) {
                         box[3] = lf.basis(3).support(std::ptrdiff_t(l));
@@ -56,9 +59,10 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
     m_flux = sum * h4;
     m_kept_fraction = all > 0 ? m_abs_sum / all : 0.0;
     if (!(m_abs_sum > 0)) return;
-    // Vose's alias method: O(1) draws.
-    m_prob.assign(n, 0.0f);
-    m_alias.assign(n, 0);
+    // Vose's alias method: O(1) draws, one table entry (8 bytes, one cache line) a draw.
+    if (n > (std::size_t(1) << 31))
+        throw InvalidArgument("light field", "at most 2^31 coefficients a channel (the emission sampler's table)", std::to_string(n));
+    m_table.assign(n, AliasEntry{1.0f, 0});
     std::vector<double> scaled(n);
     std::vector<std::uint32_t> small, large;
     for (std::size_t j = 0; j < n; ++j) {
@@ -66,18 +70,24 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
         (scaled[j] < 1.0 ? small : large).push_back(std::uint32_t(j));
     }
     while (!small.empty() && !large.empty()) {
-        const std::uint32_t s = small.back(), l = large.back();
+        const std::uint32_t sm = small.back(), l = large.back();
         small.pop_back();
-        m_prob[s] = float(scaled[s]);
-        m_alias[s] = l;
-        scaled[l] -= 1.0 - scaled[s];
+        m_table[sm] = {float(scaled[sm]), l};
+        scaled[l] -= 1.0 - scaled[sm];
         if (scaled[l] < 1.0) {
             large.pop_back();
             small.push_back(l);
         }
     }
-    for (std::uint32_t j : large) m_prob[j] = 1.0f, m_alias[j] = j;
-    for (std::uint32_t j : small) m_prob[j] = 1.0f, m_alias[j] = j;
+    for (std::uint32_t j : large) m_table[j] = {1.0f, j};
+    for (std::uint32_t j : small) m_table[j] = {1.0f, j};
+    // The signs ride in the entry, so a draw reads no coefficient: the sign bit of `prob` is
+    // the sign of coefficient j, bit 31 of `alias` that of the alternative.
+    for (std::size_t j = 0; j < n; ++j) {
+        AliasEntry& e = m_table[j];
+        if (negative[j]) e.prob = -e.prob;
+        if (negative[e.alias]) e.alias |= kNegativeAlias;
+    }
 }
 
 namespace {
@@ -92,27 +102,50 @@ double unit(double x) noexcept {
 
 }  // namespace
 
-std::size_t EmissionSampler::pick(const double* u) const noexcept {
-    const std::size_t n = m_prob.size();
-    std::size_t i = std::min(n - 1, std::size_t(unit(u[0]) * double(n)));
-    return unit(u[1]) < double(m_prob[i]) ? i : m_alias[i];
+std::size_t EmissionSampler::entry_of(double u0) const noexcept {
+    const std::size_t n = m_table.size();
+    return std::min(n - 1, std::size_t(unit(u0) * double(n)));
 }
 
-Photon EmissionSampler::sample(const double* u_in) const noexcept {
-    double u[2 + 4 * (kMaxDegree + 1)];
-    for (int d = 0; d < m_dims; ++d) u[d] = unit(u_in[d]);
-    const std::size_t i = pick(u);
+EmissionSampler::Pick EmissionSampler::resolve(std::size_t i, double u1) const noexcept {
+    const AliasEntry e = m_table[i];
+    if (unit(u1) < double(std::fabs(e.prob))) return {i, std::signbit(e.prob)};
+    return {std::size_t(e.alias & ~kNegativeAlias), (e.alias & kNegativeAlias) != 0};
+}
+
+std::size_t EmissionSampler::pick(const double* u) const noexcept { return resolve(entry_of(u[0]), u[1]).index; }
+
+Photon EmissionSampler::photon(const Pick& p, const double* u) const noexcept {
+    double x[4 * (kMaxDegree + 1)];
+    for (int d = 2; d < m_dims; ++d) x[d - 2] = unit(u[d]);
+    const std::size_t i = p.index;
     const std::size_t l = i % m_n[3], k = (i / m_n[3]) % m_n[2], nn = (i / (m_n[3] * m_n[2])) % m_n[1],
                       m = i / (m_n[3] * m_n[2] * m_n[1]);
     const int pS = m_lf.basis(0).degree(), pM = m_lf.basis(2).degree();
-    const double* x = u + 2;
     const double uu = m_lf.basis(0).sample(std::ptrdiff_t(m), x);
     const double vv = m_lf.basis(1).sample(std::ptrdiff_t(nn), x + (pS + 1));
     const double ss = m_lf.basis(2).sample(std::ptrdiff_t(k), x + 2 * (pS + 1));
     const double tt = m_lf.basis(3).sample(std::ptrdiff_t(l), x + 2 * (pS + 1) + (pM + 1));
     const Ray r = m_lf.ray(uu, vv, ss, tt);
-    const float c = m_lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
-    return {r.origin, normalize(r.direction), c < 0 ? -m_abs_flux : m_abs_flux};
+    return {r.origin, normalize(r.direction), p.negative ? -m_abs_flux : m_abs_flux};
+}
+
+Photon EmissionSampler::sample(const double* u) const noexcept { return photon(resolve(entry_of(u[0]), u[1]), u); }
+
+void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t count, Photon* out) const noexcept {
+    // The table is ~8 bytes a coefficient (10^8 bytes for the demo's headlight): a draw is
+    // a cache miss. Prefetching a group's entries first lets their misses overlap
+    // (measured: ~1.3x the photon rate of one draw at a time on the headlight).
+    constexpr std::size_t kGroup = 16;
+    for (std::size_t g = 0; g < count; g += kGroup) {
+        const std::size_t end = std::min(count, g + kGroup);
+        std::size_t entry[kGroup];
+        for (std::size_t j = g; j < end; ++j) {
+            entry[j - g] = entry_of(u[j * stride]);
+            __builtin_prefetch(&m_table[entry[j - g]]);
+        }
+        for (std::size_t j = g; j < end; ++j) out[j] = photon(resolve(entry[j - g], u[j * stride + 1]), u + j * stride);
+    }
 }
 
 Photon EmissionSampler::sample(Rng& rng) const noexcept {

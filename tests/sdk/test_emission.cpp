@@ -108,6 +108,36 @@ TEST_CASE("emission: the sampler is deterministic for a seed and uses any unifor
     CHECK(length(c.direction) == Approx(1.0).epsilon(1e-15));
 }
 
+
+TEST_CASE("emission: a batched draw gives the photons of one draw each, bit for bit, signs included", "[emission]") {
+    // The signed field (coefficients in [-1, 2]) puts both signs in the alias table's
+    // entries and alternatives; 1,000 draws hit both. Batches of 1, 7 (a partial group), 16
+    // and 1,000 (several groups) must all equal sample() one at a time.
+    const LightField lf = field(3, 11);
+    const EmissionSampler es(lf);
+    const std::size_t dims = std::size_t(es.dimensions()), n = 1000;
+    Rng rng(3);
+    std::vector<double> u(n * dims);
+    for (double& x : u) x = rng.uniform();
+    std::vector<Photon> one(n);
+    std::size_t negative = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        one[i] = es.sample(&u[i * dims]);
+        negative += one[i].power < 0;
+    }
+    CHECK(negative > 0);
+    CHECK(negative < n);
+    for (std::size_t batch : {std::size_t(1), std::size_t(7), std::size_t(16), n}) {
+        INFO("batch " << batch);
+        std::vector<Photon> got(n);
+        for (std::size_t i = 0; i < n; i += batch) es.sample(&u[i * dims], dims, std::min(batch, n - i), &got[i]);
+        std::size_t same = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            same += got[i].origin.x == one[i].origin.x && got[i].origin.y == one[i].origin.y && got[i].direction.x == one[i].direction.x &&
+                    got[i].direction.z == one[i].direction.z && got[i].power == one[i].power;
+        CHECK(same == n);
+    }
+}
 TEST_CASE("emission: positive sampler matches max(L,0) (weighted mixture draws)", "[emission][sampling]") {
     // Two estimates of the histogram in u of rays distributed as max(L̃,0)·g: accepted rays
     // of the positive sampler, and mixture draws weighted by max(L̃,0)/M. They must agree

@@ -150,7 +150,10 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
     const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
 
     const EmissionSampler es(lf);
-    const PositiveSampler pos(lf);
+    // The positive sampler holds a table of its own (as large as the file): built only when
+    // its photons are asked for.
+    const bool positive = plan.positive_photons && plan.near_field && pass == Pass::global;
+    const std::unique_ptr<const PositiveSampler> pos = positive ? std::make_unique<const PositiveSampler>(lf) : nullptr;
     // The caustic pass draws (signed photons) only from the coefficients that may reach a
     // mirror; the far-field point source and cylindrical files draw from all and reject.
     std::unique_ptr<EmissionSampler> toward_mirrors;
@@ -199,20 +202,28 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                 const auto s0 = clk::now();
                 Path path[8];
                 int live = 0;
+                // Signed photons of the near field: the group's uniforms first, then one
+                // batched draw (its alias-table reads overlap).
+                const bool batched = plan.near_field && !positive;
+                Photon drawn[8];
+                if (batched) {
+                    const int group = int(std::min<std::uint64_t>(8, n - i0));
+                    double u[8][KroneckerSequence::kMaxDims];
+                    for (int k = 0; k < group; ++k) qmc.point(c * chunk + i0 + std::uint64_t(k), u[k]);
+                    signed_sampler.sample(&u[0][0], KroneckerSequence::kMaxDims, std::size_t(group), drawn);
+                }
                 for (int k = 0; k < 8 && i0 + std::uint64_t(k) < n; ++k) {
                     Photon ph;
-                    if (!plan.near_field) {
+                    if (batched) {
+                        ph = drawn[k];
+                    } else if (!plan.near_field) {
                         // Far field: from the origin, direction drawn from the signed sampler's
                         // directions (the same angular distribution integrated over S).
                         ph = es.sample(rng);
                         ph.origin = {0, 0, 0};
-                    } else if (plan.positive_photons && pass == Pass::global) {
-                        if (!pos.sample(rng, ph)) continue;
-                        ph.power = 1.0;  // rescaled below to the positive flux per photon
                     } else {
-                        double u[KroneckerSequence::kMaxDims];
-                        qmc.point(c * chunk + i0 + std::uint64_t(k), u);
-                        ph = signed_sampler.sample(u);
+                        if (!pos->sample(rng, ph)) continue;
+                        ph.power = 1.0;  // rescaled below to the positive flux per photon
                     }
                     path[k].o = place.to_world_point(ph.origin);
                     path[k].d = normalize(place.to_world_dir(ph.direction));
@@ -302,7 +313,7 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
         std::vector<PhotonRecord>().swap(o);
     }
     // Photon power: each of the N emitted photons carries its sample's power / N.
-    const double scale = plan.positive_photons && plan.near_field && pass == Pass::global ? pos.positive_flux() / double(photons)
+    const double scale = positive ? pos->positive_flux() / double(photons)
                                                                                            : 1.0 / double(photons);
     for (auto& p : all) p.power = float(p.power * scale);
     if (stats) {

@@ -52,6 +52,9 @@ public:
     /// negative, NaN) are taken to the nearest end of [0, 1), NaN to 0.
     Photon sample(const double* u) const noexcept;
     Photon sample(Rng& rng) const noexcept;
+    /// count photons at once, photon j from the dimensions() uniforms at u + j·stride (the
+    /// same photons as one sample() each, drawn faster: the table reads overlap).
+    void sample(const double* u, std::size_t stride, std::size_t count, Photon* out) const noexcept;
 
     /// Σ|L|·h⁴: the magnitude of every photon's power.
     double abs_flux() const noexcept { return m_abs_flux; }
@@ -68,8 +71,21 @@ public:
 private:
     const LightField& m_lf;
     int m_channel, m_dims;
-    std::vector<float> m_prob;          // alias table: acceptance probability
-    std::vector<std::uint32_t> m_alias; // alias table: alternative index
+    // Alias table entry j: draw j with probability |prob|, else alias & ~kNegativeAlias.
+    // The sign bit of prob is coefficient j's sign, bit 31 of alias the alternative's.
+    struct AliasEntry {
+        float prob;
+        std::uint32_t alias;
+    };
+    static constexpr std::uint32_t kNegativeAlias = 0x80000000u;
+    struct Pick {
+        std::size_t index;
+        bool negative;
+    };
+    std::size_t entry_of(double u0) const noexcept;
+    Pick resolve(std::size_t entry, double u1) const noexcept;
+    Photon photon(const Pick& p, const double* u) const noexcept;
+    std::vector<AliasEntry> m_table;
     std::vector<float> m_abs;           // |L_i| in [m][n][k][l] order
     void build(const std::function<bool(const SupportBox&)>* keep);
     double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0, m_kept_fraction = 1;

@@ -490,24 +490,65 @@ struct LightField::OverlapTables {
 };
 
 std::vector<double> LightField::separable_sum(const OverlapTables& t, int channel) const {
+    // E(row, column) = Σ_mk A_mk(column) T_mk(row), T_mk(row) = Σ_nl B_nl(row) L_mnkl.
+    // A row's (n, l) overlaps come in runs of consecutive l for one n: each run is a short
+    // dot product along l, contiguous in memory. T is formed for a block of rows at a time,
+    // one S index m at a time: L's m-slab ([n][k][l], a few MB) then stays in cache while
+    // every row of the block reads it, instead of coming from memory once per row
+    // (measured on the demo's headlight, 35M coefficients, 2 threads: its 25 m wall of
+    // 300 x 170 pixels in 0.49 s instead of 1.07 s, `render` with the far-field distance
+    // search 7.6 s instead of 12.9 s). Each T and E value is one thread's sum in one order:
+    // the same for any thread count.
+    struct Run {
+        int n, l;
+        std::size_t first, len;
+    };
     const float* L = m_coef[std::size_t(channel)].data();
-    const std::size_t nx = t.a.size(), ny = t.b.size();
-    std::vector<double> out(nx * ny, 0.0);
-    std::vector<double> T(m_n[0] * m_n[2]);
+    const std::size_t nx = t.a.size(), ny = t.b.size(), n0 = m_n[0], n2 = m_n[2], n3 = m_n[3];
+    std::vector<std::vector<Run>> runs(ny);
     for (std::size_t iy = 0; iy < ny; ++iy) {
-        // T_mk = Σ_nl B_nl L_mnkl for this row, then each column contracts with A.
-        std::fill(T.begin(), T.end(), 0.0);
-        for (const OverlapEntry& b : t.b[iy])
-            for (std::size_t m = 0; m < m_n[0]; ++m) {
-                const float* base = L + index(int(m), b.i, 0, b.j);
-                double* trow = T.data() + m * m_n[2];
-                for (std::size_t k = 0; k < m_n[2]; ++k) trow[k] += b.value * base[k * m_n[3]];
-            }
-        for (std::size_t ix = 0; ix < nx; ++ix) {
-            double e = 0.0;
-            for (const OverlapEntry& a : t.a[ix]) e += a.value * T[std::size_t(a.i) * m_n[2] + std::size_t(a.j)];
-            out[iy * nx + ix] = e;
+        const std::vector<OverlapEntry>& bs = t.b[iy];
+        for (std::size_t r0 = 0; r0 < bs.size();) {
+            std::size_t r1 = r0 + 1;
+            while (r1 < bs.size() && bs[r1].i == bs[r0].i && bs[r1].j == bs[r1 - 1].j + 1) ++r1;
+            runs[iy].push_back({bs[r0].i, bs[r0].j, r0, r1 - r0});
+            r0 = r1;
         }
+    }
+    std::vector<double> out(nx * ny, 0.0);
+    const int threads = thread_count();
+    // Rows a block: T of the block at most ~16 MB.
+    const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(ny, (std::size_t(1) << 21) / std::max<std::size_t>(1, n0 * n2)));
+    std::vector<double> T;
+    for (std::size_t y0 = 0; y0 < ny; y0 += block) {
+        const std::size_t y1 = std::min(ny, y0 + block);
+        T.assign((y1 - y0) * n0 * n2, 0.0);  // [row][m][k]
+        parallel_chunks(n0, threads, [&](int, std::uint64_t mm) {
+            const std::size_t m = std::size_t(mm);
+            for (std::size_t iy = y0; iy < y1; ++iy) {
+                const std::vector<OverlapEntry>& bs = t.b[iy];
+                double* trow = T.data() + ((iy - y0) * n0 + m) * n2;
+                for (const Run& r : runs[iy]) {
+                    const float* base = L + index(int(m), r.n, 0, r.l);
+                    const OverlapEntry* w = bs.data() + r.first;
+                    for (std::size_t k = 0; k < n2; ++k) {
+                        const float* line = base + k * n3;
+                        double sum = 0.0;
+                        for (std::size_t q = 0; q < r.len; ++q) sum += w[q].value * line[q];
+                        trow[k] += sum;
+                    }
+                }
+            }
+        });
+        parallel_chunks(y1 - y0, threads, [&](int, std::uint64_t row) {
+            const std::size_t iy = y0 + std::size_t(row);
+            const double* Ty = T.data() + std::size_t(row) * n0 * n2;
+            for (std::size_t ix = 0; ix < nx; ++ix) {
+                double e = 0.0;
+                for (const OverlapEntry& a : t.a[ix]) e += a.value * Ty[std::size_t(a.i) * n2 + std::size_t(a.j)];
+                out[iy * nx + ix] = e;
+            }
+        });
     }
     return out;
 }

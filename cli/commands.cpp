@@ -215,12 +215,18 @@ int cmd_simulate(const std::vector<std::string>& args) {
 }
 
 int cmd_ground_truth(const std::vector<std::string>& args) {
-    const Options o(args, with(with(kLuminaireOptions, kWallOptions), {"--wall-distance", "--out", "--rays", "--seed"}), {});
+    const Options o(args, with(with(kLuminaireOptions, kWallOptions), {"--wall-distance", "--wide-wall-distance", "--out", "--rays", "--seed"}), {});
     const auto lum = luminaire(o);
     const std::string out = o.need("--out");
-    make_dir(out);
     std::vector<nearfield::WallMap> shapes;
-    for (double d : o.numbers("--wall-distance")) shapes.push_back(wall_for(o, d));
+    if (o.values.count("--wall-distance"))
+        for (double d : o.numbers("--wall-distance")) shapes.push_back(wall_for(o, d));
+    // Walls of the default shape (±30°, 241 x 241) traced by the same rays as the windowed
+    // ones: near and far walls from one pass instead of two (the demo's ground truth).
+    if (o.values.count("--wide-wall-distance"))
+        for (double d : o.numbers("--wide-wall-distance")) shapes.push_back(nearfield::make_wall(d, 30.0, 241));
+    if (shapes.empty()) throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
+    make_dir(out);
     const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes), std::uint64_t(o.number("--rays", 1e8)),
                                                      std::uint64_t(o.number("--seed", 7)));
     for (const auto& w : walls) {

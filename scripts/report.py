@@ -121,7 +121,8 @@ CONFIGS = {
             ],
         ),
     },
-    # The demo's version: both cases, four distances, six knobs, on small rigs (< 2 min).
+    # The demo's version: both cases, four distances, five knobs on the headlight (filter
+    # spacing, degree, dual, storage, rendering), on small rigs (< 2 min).
     "small": {
         "headlight": dict(
             lum=HEADLIGHT,
@@ -132,13 +133,14 @@ CONFIGS = {
             knobs=[
                 knob("filter_spacing_mm", 22.75, sim=["--filter-spacing", "0.02275"]),
                 knob("degree", 3, sim=["--degree", "3"]),
-                knob("rays", "3e6", sim=["--rays", "3e6"]),
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("storage", "half", conv=["--storage", "half"]),
                 photons(3e6, 3e3),
                 FARFIELD,
             ],
         ),
+        # The disk's closed form checks the chain on two knobs and the rendering (rays,
+        # storage and the rest are the full sweep's).
         "disk": dict(
             lum=DISK,
             intensity=(0.05, 1.0),
@@ -147,10 +149,7 @@ CONFIGS = {
             gt_rays={},
             knobs=[
                 knob("filter_spacing_mm", 91, sim=["--filter-spacing", "0.091"]),
-                knob("degree", 3, sim=["--degree", "3"]),
-                knob("rays", "3e6", sim=["--rays", "3e6"]),
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
-                knob("storage", "half", conv=["--storage", "half"]),
                 photons(3e6, 3e3),
                 FARFIELD,
             ],

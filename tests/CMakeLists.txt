@@ -141,6 +141,16 @@ add_test(NAME "cli: simulate refuses a negative margin"
 set_tests_properties("cli: simulate refuses a negative margin" PROPERTIES
     PASS_REGULAR_EXPRESSION "filter_margin.*a number of positions >= 0")
 
+# Ground truth: a windowed wall and a wide (±30°) one from the same rays, and none refused.
+add_test(NAME "cli: ground-truth traces windowed and wide walls in one pass"
+    COMMAND nearfield_cli ground-truth --luminaire disk --wall-distance 3 --window-deg -5,-5,5,5 --pixel-deg 1
+            --wide-wall-distance 1.2 --rays 1000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-two)
+set_tests_properties("cli: ground-truth traces windowed and wide walls in one pass" PROPERTIES
+    PASS_REGULAR_EXPRESSION "wall_300cm.exr \\(peak [0-9.e-]+ W/m.2\\)\nground-truth: [^\n]*wall_120cm.exr")
+add_test(NAME "cli: ground-truth without a wall is refused"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> ground-truth --luminaire disk --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-none; test $? -eq 1")
+set_tests_properties("cli: ground-truth without a wall is refused" PROPERTIES PASS_REGULAR_EXPRESSION "at least one wall distance")
+
 # TM-25: a measured ray file "measured" by the rig (then `convert` puts it in the basis), and
 # rays exported from a light field.
 add_test(NAME "cli: simulate a TM-25 ray file through the rig"

@@ -139,8 +139,8 @@ CONFIGS = {
                 FARFIELD,
             ],
         ),
-        # The disk's closed form checks the chain on two knobs and the rendering (rays,
-        # storage and the rest are the full sweep's).
+        # The disk's closed form checks the chain on one knob and the rendering (the rest
+        # are the full sweep's).
         "disk": dict(
             lum=DISK,
             intensity=(0.05, 1.0),
@@ -149,7 +149,6 @@ CONFIGS = {
             gt_rays={},
             knobs=[
                 knob("filter_spacing_mm", 91, sim=["--filter-spacing", "0.091"]),
-                knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 photons(3e6, 3e3),
                 FARFIELD,
             ],

@@ -3,6 +3,10 @@ include(Catch)
 
 add_library(nearfield_test_main STATIC test_main.cpp)
 target_link_libraries(nearfield_test_main PUBLIC Catch2::Catch2)
+# The libraries that make a light field from a luminaire (tests/support/converted.h keys
+# its shared acquisitions on their builds), '|'-separated.
+target_compile_definitions(nearfield_test_main PUBLIC
+    NEARFIELD_CHAIN_LIBRARIES="$<TARGET_FILE:nearfield_simulator>|$<TARGET_FILE:nearfield_sdk>|$<TARGET_FILE:nearfield_format>")
 
 # One executable per library, its tests mirroring the library's headers.
 add_executable(test_sdk
@@ -44,7 +48,8 @@ add_executable(test_plugins plugins/test_simulator.cpp plugins/test_converter.cp
 target_link_libraries(test_plugins PRIVATE nearfield::simulator nearfield_test_main OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plugins PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_plugins)
-catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests)
+catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "~[e2e]")
+catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "[e2e]" PROPERTIES LABELS e2e)
 
 # The corrupt corpus generator (scripts/make-corrupt-corpus); not run by ctest.
 add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)
@@ -79,7 +84,8 @@ target_link_libraries(test_interchange PRIVATE nearfield::interchange nearfield:
 target_compile_definitions(test_interchange PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     NEARFIELD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 nearfield_warnings(test_interchange)
-catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "~[large]~[e2e]")
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[e2e]~[large]" PROPERTIES LABELS e2e)
 # The headlight's non-negative chain measures accuracy (4 min under ASan, 1 min without):
 # labelled large, left out of the sanitizer run as the other accuracy-at-scale tests are.
 catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
@@ -89,7 +95,7 @@ target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simul
 target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_renderer)
-catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "~[large]")
+catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "~[large]~[e2e]")
 catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
 
 # render --scene: the light field from the glTF luminaire node; bad scenes give one line.

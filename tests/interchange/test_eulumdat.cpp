@@ -42,7 +42,7 @@ std::string symmetric_ldt(const char* name, int isym, int mc) {
 }  // namespace
 
 TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][eulumdat]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "ldt-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     EulumdatExportOptions opt;
     CHECK_THROWS_WITH(export_eulumdat(lf, tmp("disk.ldt"), opt), Catch::Contains("efficacy"));
     opt.efficacy_lm_per_w = 683;

@@ -20,7 +20,7 @@ void write_text(const std::string& path, const std::string& text) { std::ofstrea
 }  // namespace
 
 TEST_CASE("ies: the disk's far field exported as type C candela, read back", "[interchange][ies]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "ies-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     IesExportOptions opt;
     opt.c_step_deg = 15;
     opt.gamma_step_deg = 2.5;

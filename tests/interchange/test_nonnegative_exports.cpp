@@ -15,6 +15,7 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"
+#include "support/converted.h"
 
 using namespace nearfield;
 
@@ -24,18 +25,17 @@ std::string dir_of(const std::string& name) { return std::string(NEARFIELD_BINAR
 
 // Simulate once, convert exactly and non-negatively (the defaults of --nonnegative).
 struct Pair {
-    ConvertReport exact_report, nonneg_report;
+    ConvertReport nonneg_report;
     std::string exact, nonneg;
 };
 
+// The exact one is the shared small-preset conversion (tests/support/converted.h).
 Pair convert_both(const Luminaire& lum, const std::string& name) {
-    const std::string dir = dir_of(name);
-    simulate_planar(lum, planar_preset("small", lum), dir);
-    Pair p{{}, {}, dir + "/exact.nfl", dir + "/nonneg.nfl"};
-    p.exact_report = convert_acquisition(dir + "/manifest.json", p.exact);
+    const std::string shared = nearfield_test::shared_acquisition(lum), dir = dir_of(name);
+    Pair p{{}, shared + "/lf.nfl", dir + "/nonneg.nfl"};
     ConvertOptions o;
     o.nonnegative = true;
-    p.nonneg_report = convert_acquisition(dir + "/manifest.json", p.nonneg, o);
+    p.nonneg_report = convert_acquisition(shared + "/manifest.json", p.nonneg, o);
     return p;
 }
 
@@ -75,7 +75,9 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
     const Pair p = convert_both(*disk, "nonneg-disk");
     const LightField exact = LightField::load(p.exact), lf = LightField::load(p.nonneg);
     CHECK(exact.min_coefficient() < 0);  // the exact dual is signed (50% negative)
-    CHECK(p.exact_report.negative_fraction > 0.3);
+    std::size_t n = 1;  // the exact dual's negative coefficients, as the solver counted them
+    for (int a = 0; a < 4; ++a) n *= exact.basis(a).count();
+    CHECK(double(p.nonneg_report.solve.negative_exact) / double(n) > 0.3);
     // Non-negative, declared so in the file, and the exact projection's flux: RL's final
     // scale (float32 storage: 1e-6).
     CHECK(lf.min_coefficient() >= 0.0);

@@ -110,7 +110,7 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
 }
 
 TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25][threads]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "tm25-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const std::uint64_t n = 50'000;
     // The exact dual is signed: refused by name, written only when asked for.
     REQUIRE(lf.min_coefficient() < 0);

@@ -104,7 +104,7 @@ TEST_CASE("cylindrical error studies: limiting cases and the report's orderings"
 TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[e2e][cylinder]") {
     const auto disk = make_disk(0.05, 1.0);
     ConvertReport rep;
-    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-chain-disk", &rep);
+    const LightField lf = nearfield_test::converted_cylindrical(*disk, &rep);
     REQUIRE_FALSE(lf.planar());
     // The re-filtered reconstruction reproduces the (reprojected) measurements to round-off.
     CHECK(rep.roundtrip_residual < 1e-12);
@@ -126,9 +126,8 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
     // the peak (rounding of ~10^4 terms per point). Timing is a benchmark's business; the
     // speed is in bench_cylinder.
     const auto disk = make_disk(0.05, 1.0);
-    // Its own acquisition folder: ctest runs the chain test beside this one, and two
-    // simulations writing one folder read each other's half-written images.
-    const LightField lf = nearfield_test::converted_cylindrical(*disk, "cyl-wall-disk");
+    // The chain test's acquisition, shared (tests/support/converted.h: made once, under a lock).
+    const LightField lf = nearfield_test::converted_cylindrical(*disk);
     // Each wall against its point-by-point reference: equal to 1e-9 of its peak.
     auto same = [](const std::vector<double>& fast, const std::vector<double>& xs, const std::vector<double>& ys,
                    const std::function<double(double, double)>& slow) {

@@ -46,7 +46,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     // positions of margin beyond the footprint): measured worst 0.41% (1.38% without the
     // margin, where the finite dual's edge distortion reaches the footprint).
     const auto disk = make_disk(0.05, 1.0);
-    const LightField ld = converted(*disk, "disk");
+    const LightField ld = converted(*disk);
     const double i0_disk = 1.0 * M_PI * 0.05 * 0.05;  // L · π r²
     const double disk_worst = worst_intensity_error(ld, i0_disk, true);
     WARN("disk, small preset: worst far-field error inside 15 deg " << 100 * disk_worst << "%");
@@ -90,7 +90,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
 }
 
 TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field][threads]") {
-    const LightField ld = converted(*make_disk(0.05, 1.0), "table-disk");
+    const LightField ld = converted(*make_disk(0.05, 1.0));
     const std::vector<double> c = {0, 45, 90, 180, 270}, g = {0, 5, 10, 15};
     const IntensityTable t = intensity_table(ld, c, g);
     REQUIRE(t.values.size() == c.size() * g.size());
@@ -123,7 +123,7 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
 
 TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight]") {
     const auto hl = make_headlight(10.0);
-    const LightField lf = converted(*hl, "headlight");
+    const LightField lf = converted(*hl);
     const NearFarDiscrepancy at120 = near_far_discrepancy(lf, 1.2), at300 = near_far_discrepancy(lf, 3.0);
     const NearFarDiscrepancy at20 = near_far_discrepancy(lf, 20.0);
     WARN("headlight near/far discrepancy (RMS of peak within 14 deg): " << 100 * at120.rms_rel_peak << "% at 1.2 m, "
@@ -185,7 +185,7 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
     // error inside 15° lies between one and two axes' worth of that aliasing — the aliasing
     // accounts for it (measured 10.1% at 1° steps; 8.96% with a screen twice as large, so
     // the rest is the finite basis's edges).
-    const LightField lp = converted(*make_point(1.0), "point");
+    const LightField lp = converted(*make_point(1.0));
     double worst = 0;
     for (double th = 0; th <= 15.0; th += 1.0)
         for (double ph : {0.0, 30.0, 45.0, 90.0, 135.0, 200.0, 290.0}) {
@@ -232,7 +232,7 @@ TEST_CASE("far field: the export grid is chosen for the beam, a coarse one refus
     // The disk's file covers a cone of directions with a sharp edge: coarse steps in gamma
     // interpolate the edge and miss flux. The chosen grid is the first rung of the ladder
     // within the tolerance, and every coarser rung is outside it.
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "grid-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     nearfield::FarFieldGridRequest q;
     q.format = "EULUMDAT";
     const nearfield::FarFieldGrid g = nearfield::far_field_grid(lf, q);

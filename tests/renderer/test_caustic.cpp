@@ -45,7 +45,7 @@ TEST_CASE("scene: the luminaire node places the light field named in its extras"
 }
 
 TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[renderer][plan][caustic]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
 
     const Scene with_mirror = load_gltf(scene_file("mirror_wall.gltf"));
     const RenderPlan p1 = analyse_scene(with_mirror, 100.0);
@@ -90,7 +90,7 @@ TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[re
 }
 
 TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view][threads]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "view-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const Scene wall = wall_scene(1.2);
     const auto rec = trace_photons(lf, wall, analyse_scene(wall, 100.0), 4'000'000, 1);
     ViewCamera cam;
@@ -108,7 +108,7 @@ TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi",
 }
 
 TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[renderer][caustic]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "caustic-map-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const Scene mirror = load_gltf(scene_file("mirror_wall.gltf"));
     int wall = -1;
     for (std::size_t i = 0; i < mirror.surfaces.size(); ++i)
@@ -160,7 +160,7 @@ TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in
     // Chunks run on whichever thread is free; each chunk's photons go to its own list, joined
     // in chunk order, so scheduling cannot change the map (a first version collected them per
     // thread: the Cornell room's photon count changed between runs, 3249845 vs 3249851).
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "determinism-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const Scene scene = load_gltf(scene_file("mirror_wall.gltf"));
     RenderPlan plan = analyse_scene(scene, 100.0);
     plan.caustic_photons = 200'000;

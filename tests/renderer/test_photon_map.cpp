@@ -14,7 +14,7 @@
 using namespace nearfield;
 
 TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e][large]") {
-    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0), "photons-disk");
+    const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     for (double d : {1.2, 3.0}) {
         RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
         PhotonStats st;

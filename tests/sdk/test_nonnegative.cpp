@@ -272,7 +272,7 @@ TEST_CASE("nonnegative: the solver gives the same coefficients, bit for bit, run
 TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative field with the flux", "[nonnegative][hard]") {
     for (int p = 0; p <= 9; ++p)
         for (NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
-            const auto b4 = bases_of(p, {p + 3, 3, p + 4, 3});
+            const auto b4 = bases_of(p, {std::size_t(p) + 3, 3, std::size_t(p) + 4, 3});
             const std::vector<double> b = box_measurements(b4, -0.02, 0.04);
             const std::vector<double> exact = exact_dual(b4, b);
             double flux = 0;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "nearfield/converter.h"
@@ -32,6 +33,7 @@ struct Pair {
 // The exact one is the shared small-preset conversion (tests/support/converted.h).
 Pair convert_both(const Luminaire& lum, const std::string& name) {
     const std::string shared = nearfield_test::shared_acquisition(lum), dir = dir_of(name);
+    std::filesystem::create_directories(dir);  // the outputs' folder (no simulation makes it)
     Pair p{{}, shared + "/lf.nfl", dir + "/nonneg.nfl"};
     ConvertOptions o;
     o.nonnegative = true;

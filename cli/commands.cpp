@@ -124,6 +124,9 @@ nlohmann::json cost_json(const nearfield::SimulationReport& rep) {
             {"simulation_s", rep.seconds}};
 }
 
+nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b, const std::string& test_name,
+                              const std::string& reference_name, const Options& o, double deg);
+
 }  // namespace
 
 int cmd_simulate(const std::vector<std::string>& args) {
@@ -391,7 +394,8 @@ int render_scene(const Options& o) {
 int cmd_render(const std::vector<std::string>& args) {
     const Options o(args, {"--wall-distance", "--out", "--method", "--photons", "--scene", "--pixels", "--window-deg", "--pixel-deg", "--far-tolerance", "--k", "--within-deg",
                            "--seed", "--interreflection", "--specular", "--unit-scale", "--camera", "--look-at", "--fov",
-                           "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic", "--json"},
+                           "--luminaire-at", "--luminaire-aim", "--caustic-photons", "--k-caustic", "--json", "--compare-to",
+                           "--lit-threshold", "--cut-off", "--cut-off-floor"},
                     {"--far-field", "--near-field", "--positive", "--no-difference"});
     const std::string method = o.get("--method", "photons");
     if (method != "quadrature" && method != "photons")
@@ -465,6 +469,14 @@ int cmd_render(const std::vector<std::string>& args) {
         const std::string path = nearfield::write_wall_map(out, w, std::string(far ? "far field" : "near field") + ", " + method);
         std::printf("render: %s in %.2f s\n", path.c_str(), sec);
         wall["path"] = path;
+        if (o.values.count("--compare-to")) {
+            // The wall as written (float32) against the reference of the same name in DIR:
+            // the numbers `compare` gives for these two files.
+            const std::string name = path.substr(path.find_last_of('/') + 1);
+            const std::string ref = o.get("--compare-to") + "/" + name;
+            wall["compare"] = compare_record(nearfield::read_wall_map(path), nearfield::read_wall_map(ref), path, ref, o,
+                                             o.number("--within-deg", 30.0));
+        }
         record["walls"].push_back(wall);
         if (partly > 0)
             std::printf("render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no ray the file measured, "
@@ -631,39 +643,24 @@ int cmd_export(const std::vector<std::string>& args) {
     return 0;
 }
 
-int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin", "--json"}, {"--angular"});
-    if (o.positional.size() != 2)
-        throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
-                                         "wrong arguments");
-    auto a = nearfield::read_wall_map(o.positional[0]);
-    auto b = nearfield::read_wall_map(o.positional[1]);
-    if (o.values.count("--bin")) {
-        // Both walls averaged over the same blocks (a reference splatted from a finite ray set).
-        const double n = o.number("--bin", 1);
-        if (!(n >= 1 && n <= 4096) || n != std::floor(n)) throw nearfield::InvalidArgument("--bin", "a whole number of pixels >= 1", o.get("--bin"));
-        a = nearfield::bin_wall(a, int(n));
-        b = nearfield::bin_wall(b, int(n));
-    }
-    if (o.flag("--angular")) {
-        // Walls at different distances with the same angular pixel grid: compare E·D², the
-        // angular pattern a far-field source would keep at every distance.
-        for (double& v : a.values) v *= a.distance_m * a.distance_m;
-        for (double& v : b.values) v *= b.distance_m * b.distance_m;
-        a.distance_m = b.distance_m;
-    }
-    const double deg = o.number("--within-deg", 14.0);
+namespace {
+
+// TEST against REFERENCE where users look: the lit region, the part the test's file measured
+// (when it says), the cut-off on the lines of --cut-off; printed, and returned as the JSON
+// record. `compare` and `render --compare-to` both call it.
+nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b, const std::string& test_name,
+                              const std::string& reference_name, const Options& o, double deg) {
     const auto e = nearfield::compare_walls(a, b, deg, o.number("--lit-threshold", 0.05));
     std::printf("compare: %s vs %s: lit region (reference > %g%% of its peak, %d pixels): RMS %.4f%% of peak, max %.4f%% of peak, "
                 "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d pixels)\n",
-                o.positional[0].c_str(), o.positional[1].c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
+                test_name.c_str(), reference_name.c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
                 100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, e.peak, e.pixels);
     auto errors = [](const nearfield::WallError& x) {
         return nlohmann::json{{"lit_pixels", x.lit_pixels}, {"rms_lit_pct", 100 * x.rms_lit}, {"max_lit_pct", 100 * x.max_lit},
                               {"peak_ratio", x.peak_ratio}, {"rms_within_pct", 100 * x.rms_rel_peak},
                               {"max_within_pct", 100 * x.max_rel_peak}, {"peak", x.peak}};
     };
-    nlohmann::json record = {{"test", o.positional[0]}, {"reference", o.positional[1]}, {"lit_threshold", e.lit_threshold},
+    nlohmann::json record = {{"test", test_name}, {"reference", reference_name}, {"lit_threshold", e.lit_threshold},
                              {"within_deg", deg}, {"distance_m", b.distance_m}, {"lit", errors(e)}};
     if (!a.covered.empty()) {
         // The test wall says what its file measured: the same over that part alone.
@@ -703,7 +700,34 @@ int cmd_compare(const std::vector<std::string>& args) {
         record["cut_off"] = {{"lines", c.lines}, {"max_position_error_deg", c.max_position_error_deg},
                              {"min_sharpness_ratio", c.min_sharpness_ratio}, {"max_sharpness_ratio", c.max_sharpness_ratio}};
     }
-    write_json_record(o, record);
+    return record;
+}
+
+}  // namespace
+
+int cmd_compare(const std::vector<std::string>& args) {
+    const Options o(args, {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin", "--json"}, {"--angular"});
+    if (o.positional.size() != 2)
+        throw nearfield::InvalidArgument("compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
+                                         "wrong arguments");
+    auto a = nearfield::read_wall_map(o.positional[0]);
+    auto b = nearfield::read_wall_map(o.positional[1]);
+    if (o.values.count("--bin")) {
+        // Both walls averaged over the same blocks (a reference splatted from a finite ray set).
+        const double n = o.number("--bin", 1);
+        if (!(n >= 1 && n <= 4096) || n != std::floor(n)) throw nearfield::InvalidArgument("--bin", "a whole number of pixels >= 1", o.get("--bin"));
+        a = nearfield::bin_wall(a, int(n));
+        b = nearfield::bin_wall(b, int(n));
+    }
+    if (o.flag("--angular")) {
+        // Walls at different distances with the same angular pixel grid: compare E·D², the
+        // angular pattern a far-field source would keep at every distance.
+        for (double& v : a.values) v *= a.distance_m * a.distance_m;
+        for (double& v : b.values) v *= b.distance_m * b.distance_m;
+        a.distance_m = b.distance_m;
+    }
+    const double deg = o.number("--within-deg", 14.0);
+    write_json_record(o, compare_record(a, b, o.positional[0], o.positional[1], o, deg));
     return 0;
 }
 

@@ -35,6 +35,8 @@ int usage(std::FILE* to) {
                  "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K]\n"
                  "         [--far-field|--near-field] [--far-tolerance F] [--positive] [--no-difference] [WALL] [--json FILE]\n"
                  "           --no-difference: no far-field wall and near - far map beside a near-field one\n"
+                 "         [--compare-to DIR [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]]\n"
+                 "           each wall against DIR's of the same name, as `compare` does (printed, and in --json)\n"
                  "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular on|off]\n"
                  "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] --out DIR\n"
                  "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when left out\n"

@@ -249,15 +249,16 @@ def render_and_compare(run, case, spec, nfl, method_args, label, outdir: Path, g
         # The near-field renders without their far-field difference maps (the far field is a
         # run of its own here): half the work of a cylindrical wall.
         method = method_args if "--far-field" in method_args else [*method_args, "--near-field", "--no-difference"]
-        run(f"{case}: render {label} at {', '.join(f'{d:g}' for d in ds)} m",
-            ["render", nfl, "--wall-distance", ",".join(f"{d:g}" for d in ds), *w, *method, "--out", outdir, "--json", rec], log)
+        # Each wall compared with the ground truth's of the same name by render itself
+        # (`--compare-to`: the record `compare` would write, without a process a wall).
+        extra = ["--cut-off", CUT_LINES] if headlight and min(ds) >= 3 else []
+        run(f"{case}: render and compare {label} at {', '.join(f'{d:g}' for d in ds)} m",
+            ["render", nfl, "--wall-distance", ",".join(f"{d:g}" for d in ds), *w, *method, "--compare-to", gt,
+             "--within-deg", "30", *extra, "--out", outdir, "--json", rec], log)
         walls = {round(x["distance_m"], 6): x for x in json.loads(rec.read_text())["walls"]}
         for d in ds:
-            cmp_rec = outdir / f"compare-{d:g}.json"
-            extra = ["--cut-off", CUT_LINES] if headlight and d >= 3 else []
-            run(f"{case}: compare {label} at {d:g} m", ["compare", outdir / cm(d), gt / cm(d), "--within-deg", "30", *extra,
-                                                         "--json", cmp_rec], log)
-            rows.append((d, walls[round(d, 6)]["render_s"], json.loads(cmp_rec.read_text())))
+            wall = walls[round(d, 6)]
+            rows.append((d, wall["render_s"], wall["compare"]))
     return rows
 
 

@@ -48,8 +48,11 @@ add_executable(test_plugins plugins/test_simulator.cpp plugins/test_converter.cp
 target_link_libraries(test_plugins PRIVATE nearfield::simulator nearfield_test_main OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plugins PRIVATE NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_plugins)
-catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "~[e2e]")
+# Labels: e2e (whole chains checked for accuracy) and slow (unit tests on a full simulated
+# acquisition, minutes under ASan); the sanitizer run leaves both out (scripts/test).
+catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "~[e2e]~[slow]")
 catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "[e2e]" PROPERTIES LABELS e2e)
+catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "[slow]~[e2e]" PROPERTIES LABELS slow)
 
 # The corrupt corpus generator (scripts/make-corrupt-corpus); not run by ctest.
 add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)
@@ -147,10 +150,23 @@ add_test(NAME "cli: simulate refuses a negative margin"
 set_tests_properties("cli: simulate refuses a negative margin" PROPERTIES
     PASS_REGULAR_EXPRESSION "filter_margin.*a number of positions >= 0")
 
-# Ground truth: a windowed wall and a wide (±30°) one from the same rays, and none refused.
+# render --compare-to: a wall against the same wall rendered before gives exactly zero and a
+# peak ratio of 1 (the plumbing; compare's metrics have their own tests), and a folder
+# without the wall is named.
+add_test(NAME "cli: render --compare-to measures each wall against the folder's"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> render ${sample} --wall-distance 1.2 --method quadrature --near-field --no-difference --pixels 31 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-cmp-a >/dev/null && $<TARGET_FILE:nearfield_cli> render ${sample} --wall-distance 1.2 --method quadrature --near-field --no-difference --pixels 31 --compare-to ${CMAKE_CURRENT_BINARY_DIR}/cli-cmp-a --out ${CMAKE_CURRENT_BINARY_DIR}/cli-cmp-b")
+set_tests_properties("cli: render --compare-to measures each wall against the folder's" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "cli-cmp-a/wall_120cm.exr: lit region [^\n]*RMS 0.0000% of peak, max 0.0000% of peak, peak ratio 1.0000")
+add_test(NAME "cli: render --compare-to names a missing reference"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> render ${sample} --wall-distance 1.2 --method quadrature --near-field --no-difference --pixels 31 --compare-to ${CMAKE_CURRENT_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/cli-cmp-c; test $? -eq 1")
+set_tests_properties("cli: render --compare-to names a missing reference" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "wall_120cm.exr")
+
+# Ground truth: a windowed wall and a wide (±30°) one from the same rays (the headlight: the
+# disk's walls are exact integrals, 241² of them slow), and none refused.
 add_test(NAME "cli: ground-truth traces windowed and wide walls in one pass"
-    COMMAND nearfield_cli ground-truth --luminaire disk --wall-distance 3 --window-deg -5,-5,5,5 --pixel-deg 1
-            --wide-wall-distance 1.2 --rays 1000000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-two)
+    COMMAND nearfield_cli ground-truth --luminaire headlight --wall-distance 3 --window-deg -5,-5,5,5 --pixel-deg 1
+            --wide-wall-distance 1.2 --rays 100000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-two)
 set_tests_properties("cli: ground-truth traces windowed and wide walls in one pass" PROPERTIES
     PASS_REGULAR_EXPRESSION "wall_300cm.exr \\(peak [0-9.e-]+ W/m.2\\)\nground-truth: [^\n]*wall_120cm.exr")
 add_test(NAME "cli: ground-truth without a wall is refused"

@@ -119,7 +119,7 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
     }
 }
 
-TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadrature, and a 241^2 wall takes seconds", "[cylinder][quadrature]") {
+TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadrature, and a 241^2 wall takes seconds", "[cylinder][quadrature][slow]") {
     // wall_irradiance() of a cylindrical file contracts each S node's functions into an M
     // slice once (issue 13: a 241² headlight wall took over 20 minutes point by point).
     // It is the same sum in another order as irradiance() at each point: equal to 1e-9 of

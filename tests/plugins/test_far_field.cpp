@@ -121,7 +121,7 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
     CHECK_THROWS_AS(intensity_table(ld, {0}, {NAN}), InvalidArgument);
 }
 
-TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight]") {
+TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight][slow]") {
     const auto hl = make_headlight(10.0);
     const LightField lf = converted(*hl);
     const NearFarDiscrepancy at120 = near_far_discrepancy(lf, 1.2), at300 = near_far_discrepancy(lf, 3.0);

@@ -164,7 +164,7 @@ void chi_square_le(const LightSource& ls) {
 
 }  // namespace
 
-TEST_CASE("light source files: the disk, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source]") {
+TEST_CASE("light source files: the disk, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source][slow]") {
     const auto disk = make_disk(0.05, 1.0);
     const LightSource ls(file(*disk, "light-source-disk"));
     // On axis, off axis, oblique (35° from S's normal), and close to S.
@@ -175,7 +175,7 @@ TEST_CASE("light source files: the disk, chi-square of sample_li and sample_le, 
         nee_matches(ls, {0.1, 0.05, 1.2}, n);
 }
 
-TEST_CASE("light source files: the headlight, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source]") {
+TEST_CASE("light source files: the headlight, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source][slow]") {
     const auto lamp = make_headlight(10.0);
     const LightSource ls(file(*lamp, "light-source-headlight"));
     for (const Vec3 x : {Vec3{0, -0.02, 1.2}, Vec3{0.25, -0.05, 1.2}, Vec3{-0.3, -0.1, 0.9}}) chi_square_li(ls, x);

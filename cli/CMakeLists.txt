@@ -5,3 +5,7 @@ target_link_libraries(nearfield_cli PRIVATE nearfield::sdk nearfield::simulator 
 nearfield_warnings(nearfield_cli)
 target_compile_definitions(nearfield_cli PRIVATE NEARFIELD_VERSION="${PROJECT_VERSION}")
 install(TARGETS nearfield_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# `pip install .`: the tool into the environment's bin/ (scikit-build-core's scripts folder).
+if(SKBUILD)
+    install(TARGETS nearfield_cli RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR} COMPONENT python)
+endif()

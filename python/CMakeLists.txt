@@ -18,3 +18,7 @@ set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
 target_link_libraries(nearfield_python PRIVATE nearfield::sdk nearfield::simulator nearfield::interchange)
 target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 nearfield_warnings(nearfield_python)
+# `pip install .` (scikit-build-core, pyproject.toml): the extension into the package.
+if(SKBUILD)
+    install(TARGETS nearfield_python LIBRARY DESTINATION nearfield COMPONENT python)
+endif()

@@ -62,8 +62,12 @@ std::vector<OverlapEntry> overlap_matrix(const UniformBSpline& phi, const Unifor
         // Ψ_j overlaps [y0, y1] when its centre lies within half its support of it.
         const double j0 = std::ceil((y0 - psi.origin()) / psi.spacing() - half_psi);
         const double j1 = std::floor((y1 - psi.origin()) / psi.spacing() + half_psi);
-        const std::ptrdiff_t jlo = std::max<std::ptrdiff_t>(0, std::ptrdiff_t(j0));
-        const std::ptrdiff_t jhi = std::min<std::ptrdiff_t>(std::ptrdiff_t(psi.count()) - 1, std::ptrdiff_t(j1));
+        // Clamped in double before the cast: a grazing direction puts [y0, y1] ~1e301 away,
+        // and converting that to an integer is undefined (clang's UBSan found it).
+        const double last = double(psi.count()) - 1;
+        if (!(j1 >= 0) || !(j0 <= last)) continue;  // no Ψ overlaps (NaN included)
+        const std::ptrdiff_t jlo = j0 > 0 ? std::ptrdiff_t(j0) : 0;
+        const std::ptrdiff_t jhi = j1 < last ? std::ptrdiff_t(j1) : std::ptrdiff_t(psi.count()) - 1;
         for (std::ptrdiff_t j = jlo; j <= jhi; ++j) {
             const double v = bspline_overlap(phi, std::ptrdiff_t(i), psi, j, beta, gamma);
             if (v != 0.0) out.push_back({int(i), int(j), v});

@@ -135,7 +135,7 @@ Photon EmissionSampler::sample(const double* u) const noexcept { return photon(r
 void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t count, Photon* out) const noexcept {
     // The table is ~8 bytes a coefficient (10^8 bytes for the demo's headlight): a draw is
     // a cache miss. Prefetching a group's entries first lets their misses overlap
-    // (measured: ~1.3x the photon rate of one draw at a time on the headlight).
+    // (measured on the demo's headlight, one thread: 360 ns a photon instead of 570).
     constexpr std::size_t kGroup = 16;
     for (std::size_t g = 0; g < count; g += kGroup) {
         const std::size_t end = std::min(count, g + kGroup);

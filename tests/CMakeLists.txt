@@ -173,6 +173,11 @@ add_test(NAME "cli: ground-truth without a wall is refused"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> ground-truth --luminaire disk --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-none; test $? -eq 1")
 set_tests_properties("cli: ground-truth without a wall is refused" PROPERTIES PASS_REGULAR_EXPRESSION "at least one wall distance")
 
+add_test(NAME "cli: ground-truth refuses a NaN wide wall distance"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> ground-truth --luminaire headlight --wide-wall-distance nan --rays 1000 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-gt-nan; test $? -eq 1")
+set_tests_properties("cli: ground-truth refuses a NaN wide wall distance" PROPERTIES
+    PASS_REGULAR_EXPRESSION "field 'wall distance'.*a finite distance > 0 m, found nan")
+
 # TM-25: a measured ray file "measured" by the rig (then `convert` puts it in the basis), and
 # rays exported from a light field.
 add_test(NAME "cli: simulate a TM-25 ray file through the rig"

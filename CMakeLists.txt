@@ -21,8 +21,12 @@ option(NEARFIELD_TSAN "Build with ThreadSanitizer (scripts/test --tsan runs the 
 include(cmake/NearfieldHelpers.cmake)
 
 if(NEARFIELD_FUZZ)
-    # Instrument every library for coverage; only the harness links libFuzzer's main.
-    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+    # ASan+UBSan everywhere; libFuzzer's coverage instrumentation only on the readers of
+    # outside data (below, after the targets exist) and the harnesses, whose main libFuzzer
+    # gives. Coverage on every library (counters and comparison traces in every loop) made
+    # the test suite in this build 1.6x slower (ctest 455 s against the numbers in
+    # scripts/test's note) for no coverage the harnesses use.
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -58,6 +62,16 @@ if(NEARFIELD_BUILD_TESTS)
 endif()
 if(NEARFIELD_FUZZ)
     add_subdirectory(tests/fuzz)
+    # The sources the harnesses fuzz: the .nfl reader (all of format/), the manifest and
+    # its file checks, the interchange readers, the glTF scene reader.
+    set(fuzz_coverage COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+    file(GLOB format_sources ${PROJECT_SOURCE_DIR}/format/src/*.cpp)
+    set_source_files_properties(${format_sources} TARGET_DIRECTORY nearfield_format PROPERTIES ${fuzz_coverage})
+    set_source_files_properties(sdk/src/manifest.cpp sdk/src/input_file.cpp sdk/src/text_file.cpp
+        TARGET_DIRECTORY nearfield_sdk PROPERTIES ${fuzz_coverage})
+    set_source_files_properties(plugins/interchange/src/ies.cpp plugins/interchange/src/eulumdat.cpp plugins/interchange/src/tm25.cpp
+        TARGET_DIRECTORY nearfield_interchange PROPERTIES ${fuzz_coverage})
+    set_source_files_properties(plugins/renderer/src/scene.cpp TARGET_DIRECTORY nearfield_renderer PROPERTIES ${fuzz_coverage})
 endif()
 if(NEARFIELD_BUILD_BENCH)
     add_subdirectory(bench)

@@ -128,8 +128,11 @@ TEST_CASE("dual: K-tap with K >= N equals the exact dual", "[dual][taps]") {
 
 TEST_CASE("dual: windowed tap rows equal the full inverse row, even for p = 9", "[dual][taps][stability]") {
     // p = 9 has the slowest decay of G⁻¹ (root ≈ 0.83); the window must still hold it.
+    // The row's window ends ~720 functions from either border: the borders' effect there is
+    // ~0.83^720 ≈ 1e-58 of the peak, far below the 1e-13 asked (6000 functions cost 6x
+    // the time, 44 s under ASan, for the same check).
     for (int p : {2, 9}) {
-        const std::size_t n = 6000, mid = 3000;
+        const std::size_t n = 1500, mid = 750;
         const std::vector<double> full = exact_inverse_row(p, 1.0, n, mid);
         TapDual d(p, 1.0, n, 60, false);
         double peak = 0;

@@ -75,6 +75,23 @@ private:
     int m_fd;
 };
 
+// Under ThreadSanitizer (scripts/test --tsan) the [threads] tests need a light field, not
+// the small preset's accuracy: a tenth of its rays (4·10⁶) — the instrumented simulation of
+// 4·10⁷ took ~100 s of the TSan run, with three tests waiting on its lock. The accuracy
+// those tests check against closed forms holds with margin at this noise (the far-field
+// table's 2% on I0 cos γ: 0.41% measured at 4·10⁷ rays, ~1.3% expected at 4·10⁶).
+#if defined(__SANITIZE_THREAD__)
+constexpr std::uint64_t tsan_ray_divisor = 10;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+constexpr std::uint64_t tsan_ray_divisor = 10;
+#else
+constexpr std::uint64_t tsan_ray_divisor = 1;
+#endif
+#else
+constexpr std::uint64_t tsan_ray_divisor = 1;
+#endif
+
 inline bool exists(const std::string& path) {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0;
@@ -93,8 +110,15 @@ inline std::string shared_acquisition(const nearfield::Luminaire& lum, bool cyli
     const detail::FileLock lock(dir + ".lock");
     const std::string nfl = dir + "/lf.nfl", facts = dir + "/report.txt";
     if (!detail::exists(nfl) || !detail::exists(facts)) {
-        if (cylindrical) nearfield::simulate_cylindrical(lum, nearfield::cylindrical_preset("small", lum), dir);
-        else nearfield::simulate_planar(lum, nearfield::planar_preset("small", lum), dir);
+        if (cylindrical) {
+            auto rig = nearfield::cylindrical_preset("small", lum);
+            rig.rays /= detail::tsan_ray_divisor;
+            nearfield::simulate_cylindrical(lum, rig, dir);
+        } else {
+            auto rig = nearfield::planar_preset("small", lum);
+            rig.rays /= detail::tsan_ray_divisor;
+            nearfield::simulate_planar(lum, rig, dir);
+        }
         const nearfield::ConvertReport r = nearfield::convert_acquisition(dir + "/manifest.json", nfl);
         // Written last, under the lock: its presence says the folder is complete.
         std::ofstream(facts + ".tmp") << r.images << ' ' << std::hexfloat << r.flux << ' ' << r.roundtrip_residual << '\n';

@@ -434,6 +434,7 @@ int cmd_render(const std::vector<std::string>& args) {
         const auto t0 = std::chrono::steady_clock::now();
         const auto xs = w.xs(), ys = w.ys();
         double sec = 0;
+        int k_used = 0;
         if (method == "quadrature") {
             w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
         } else {
@@ -443,23 +444,26 @@ int cmd_render(const std::vector<std::string>& args) {
             const auto photons = std::uint64_t(o.number("--photons", 1e8));
             nearfield::PhotonStats st;
             const auto rec = nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, std::uint64_t(o.number("--seed", 1)), &st);
-            nearfield::estimate_wall(rec, 0, int(o.number("--k", 100000)), w);
+            // --k: the kernel's photon count; 0 (the default) lets the estimate choose it.
+            const double k_arg = o.number("--k", 0);
+            if (!(k_arg >= 0 && k_arg <= 1e9)) throw nearfield::InvalidArgument("--k", "0 (chosen from the photons) or 1..1e9", o.get("--k"));
+            k_used = nearfield::estimate_wall(rec, 0, int(k_arg), w);
             sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
             nearfield::WallMap q = w;
             q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
             const auto e = nearfield::compare_walls(w, q, 14.0);
-            std::printf("render: %llu photons (%llu on the wall), sampling %.1f s, Embree tracing %.1f s (thread time); photon map vs "
-                        "quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
-                        (unsigned long long)st.emitted, (unsigned long long)st.stored, st.seconds_sampling, st.seconds_tracing,
-                        100 * e.rms_rel_peak, 100 * e.max_rel_peak);
+            std::printf("render: %llu photons (%llu on the wall), k = %d%s, sampling %.1f s, Embree tracing %.1f s (thread time); "
+                        "photon map vs quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
+                        (unsigned long long)st.emitted, (unsigned long long)st.stored, k_used, k_arg == 0 ? " (chosen from the photons)" : "",
+                        st.seconds_sampling, st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
         }
         // The render's own time (a photon map's cross-check against the quadrature is not in it).
         if (method == "quadrature") sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         nlohmann::json wall = {{"distance_m", d}, {"far_field", far}, {"render_s", sec}, {"pixels", {w.nx, w.ny}}};
         if (method == "photons") {
             wall["photons"] = o.number("--photons", 1e8);
-            wall["k"] = o.number("--k", 100000);
+            wall["k"] = k_used;
         }
         // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
         w.covered = lf.wall_coverage(d, xs, ys, far);

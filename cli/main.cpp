@@ -32,7 +32,7 @@ int usage(std::FILE* to) {
                  "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
                  "                           --wide-wall-distance: also walls of ±30 deg, 241 x 241, traced by the same rays\n"
                  "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--storage float32|half] [--threads N] [--json FILE]\n"
-                 "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K]\n"
+                 "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] [--k K (default 0: chosen from the photons)]\n"
                  "         [--far-field|--near-field] [--far-tolerance F] [--positive] [--no-difference] [WALL] [--json FILE]\n"
                  "           --no-difference: no far-field wall and near - far map beside a near-field one\n"
                  "         [--compare-to DIR [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]]\n"

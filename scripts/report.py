@@ -57,8 +57,10 @@ def knob(name, value, sim=(), conv=(), render=None, only=None):
     return dict(knob=name, value=str(value), sim=list(sim), conv=list(conv), render=render, only=only)
 
 
-def photons(n, k):
-    return knob("render", f"photons {n:.0e} k {k:.0e}", render=("photons", ["--method", "photons", "--photons", f"{n:g}", "--k", f"{k:g}"]))
+def photons(n, k=0):
+    """A photon-map knob: n photons a wall, k nearest (0: chosen from the photons, render's default)."""
+    label = f"photons {n:.0e} k " + (f"{k:.0e}" if k else "auto")
+    return knob("render", label, render=("photons", ["--method", "photons", "--photons", f"{n:g}", "--k", f"{k:g}"]))
 
 
 FARFIELD = knob("render", "far field", render=("farfield", ["--method", "quadrature", "--far-field"]))
@@ -91,7 +93,7 @@ CONFIGS = {
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("dual", "nonnegative", conv=["--nonnegative"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(3e7, 3e4), photons(1e8, 1e5),
+                photons(3e7), photons(1e8),
                 FARFIELD,
             ],
         ),
@@ -116,13 +118,13 @@ CONFIGS = {
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("dual", "nonnegative", conv=["--nonnegative"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(1e7, 1e4), photons(3e7, 3e4),
+                photons(1e7), photons(3e7, 3e4),
                 FARFIELD,
             ],
         ),
     },
     # The demo's version: both cases, four distances, five knobs on the headlight (filter
-    # spacing, degree, dual, storage, rendering), on small rigs (< 2 min).
+    # spacing, dual, storage, photon map, far field), on small rigs (< 2 min).
     "small": {
         "headlight": dict(
             lum=HEADLIGHT,
@@ -132,10 +134,9 @@ CONFIGS = {
             gt_rays={1.2: "2e7", 3.0: "3e7", 10.0: "3e7", 25.0: "3e7"},
             knobs=[
                 knob("filter_spacing_mm", 22.75, sim=["--filter-spacing", "0.02275"]),
-                knob("degree", 3, sim=["--degree", "3"]),
                 knob("dual", "taps=2", conv=["--dual", "taps=2"]),
                 knob("storage", "half", conv=["--storage", "half"]),
-                photons(3e6, 3e3),
+                photons(3e6),
                 FARFIELD,
             ],
         ),
@@ -149,7 +150,7 @@ CONFIGS = {
             gt_rays={},
             knobs=[
                 knob("filter_spacing_mm", 91, sim=["--filter-spacing", "0.091"]),
-                photons(3e6, 3e3),
+                photons(3e6),
                 FARFIELD,
             ],
         ),

@@ -70,3 +70,35 @@ TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that
         CHECK(power == Approx(quad).epsilon(0.03));
     }
 }
+
+TEST_CASE("photons: the automatic kernel follows k = 0.12 (rho n)^(2/3) and a constant field comes out flat", "[renderer][photons]") {
+    // The formula at its calibration points (docs/PHOTONS.md): 2.5·10⁷ positive photons give
+    // 10,260 — the measured optimum was 10⁴ — and ρ = 3.4 gives 2.26 times that.
+    CHECK(auto_wall_k(25'000'000, 1.0) == 10260);
+    CHECK(double(auto_wall_k(25'000'000, 3.4)) / auto_wall_k(25'000'000, 1.0) == Approx(std::pow(3.4, 2.0 / 3.0)).epsilon(1e-3));
+    // Clamped to [1, n], and a ρ below 1 (impossible) or not finite (0/0) read as 1.
+    CHECK(auto_wall_k(0, 1.0) == 1);
+    CHECK(auto_wall_k(1, 1.0) == 1);
+    CHECK(auto_wall_k(1000, 1e12) == 1000);
+    CHECK(auto_wall_k(1'000'000, 0.5) == auto_wall_k(1'000'000, 1.0));
+    CHECK(auto_wall_k(1'000'000, std::nan("")) == auto_wall_k(1'000'000, 1.0));
+
+    // A uniform field on the map: photons on a regular lattice, 4 per cell of the estimate's
+    // 4x finer grid, each of 1/4 W: E = 1 W per cell area. k = 0 picks auto_wall_k of the
+    // photons in the map, and every pixel reads the exact irradiance (a box of whole cells
+    // over a uniform field has no bias, a lattice no noise), up to float rounding.
+    WallMap w = make_wall(1.0, 10.0, 20);
+    const int f = 4, gx = w.nx * f, gy = w.ny * f;
+    const double cx = (w.extent_m[2] - w.extent_m[0]) / gx, cy = (w.extent_m[3] - w.extent_m[1]) / gy;
+    std::vector<PhotonRecord> ph;
+    for (int y = 0; y < 2 * gy; ++y)
+        for (int x = 0; x < 2 * gx; ++x)
+            ph.push_back({float(w.extent_m[0] + (x + 0.5) * cx / 2), float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
+    ph.push_back({0.0f, 0.0f, 1.0f, 5.0f, 1});  // another surface: not counted
+    const int k = estimate_wall(ph, 0, 0, w);
+    CHECK(k == auto_wall_k(std::size_t(4) * gx * gy, 1.0));
+    for (double v : w.values) REQUIRE(v * cx * cy == Approx(1.0).epsilon(1e-6));
+    // A fixed k is used as given; a negative one is refused by name.
+    CHECK(estimate_wall(ph, 0, 16, w) == 16);
+    CHECK_THROWS_WITH(estimate_wall(ph, 0, -1, w), Catch::Contains("k"));
+}

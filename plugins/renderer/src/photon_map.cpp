@@ -345,9 +345,16 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
     return trace_pass(lf, scene, plan, plan.caustic_photons, seed ^ 0xCA057'1C5ULL, Pass::caustic, stats);
 }
 
-void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
+int auto_wall_k(std::size_t n, double rho) {
+    if (n == 0) return 1;
+    if (!(rho >= 1.0) || !std::isfinite(rho)) rho = 1.0;  // Σ|p| ≥ |Σp| always; guard a 0/0
+    const double k = 0.12 * std::pow(double(n) * rho, 2.0 / 3.0);
+    return int(std::clamp(std::round(k), 1.0, double(std::min<std::size_t>(n, std::size_t(1) << 30))));
+}
+
+int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
     std::fill(w.values.begin(), w.values.end(), 0.0);
-    if (k < 1) throw InvalidArgument("k", ">= 1", std::to_string(k));
+    if (k < 0) throw InvalidArgument("k", ">= 1, or 0 to choose it from the photons", std::to_string(k));
     // Summed-area tables of photon counts and powers on a grid 4x finer than the map: for
     // each pixel the smallest square (half-width in cells, by bisection) holding at least k
     // photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, in O(log) per pixel.
@@ -357,15 +364,19 @@ void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k,
     std::vector<double> cnt(std::size_t(gx + 1) * std::size_t(gy + 1), 0.0), pow_(cnt.size(), 0.0);
     auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(gx + 1) + std::size_t(x); };
     std::size_t total = 0;
+    double abs_sum = 0, sum = 0;
     for (const auto& p : photons) {
         if (p.surface != surface) continue;
         const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
         if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
         cnt[at(ix + 1, iy + 1)] += 1;
         pow_[at(ix + 1, iy + 1)] += p.power;
+        abs_sum += std::fabs(double(p.power));
+        sum += double(p.power);
         ++total;
     }
-    if (total == 0) return;
+    if (k == 0) k = auto_wall_k(total, abs_sum / std::fabs(sum));
+    if (total == 0) return k;
     for (int y = 1; y <= gy; ++y)
         for (int x = 1; x <= gx; ++x) {
             cnt[at(x, y)] += cnt[at(x - 1, y)] + cnt[at(x, y - 1)] - cnt[at(x - 1, y - 1)];
@@ -393,6 +404,7 @@ void estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k,
             const double area = double(xb - xa) * cx * double(yb - ya) * cy;
             w.values[std::size_t(py) * std::size_t(w.nx) + std::size_t(px)] = box(pow_, xa, ya, xb, yb) / area;
         }
+    return k;
 }
 
 }  // namespace nearfield

@@ -208,6 +208,6 @@ int main(int argc, char** argv) {
                     100 * wall_error(dir + "/bench.nfl", 1.2), 100 * wall_error(dir + "/bench.nfl", 3.0));
         std::fflush(stdout);
     }
-    std::printf("# wall err: RMS of (converted - closed form) within 14 deg, in %% of the peak (DESIGN §6)\n");
+    std::printf("# wall err: RMS of (converted - closed form) within 14 deg, in %% of the peak (docs/DESIGN.md §6)\n");
     return 0;
 }

@@ -58,7 +58,7 @@ catch_discover_tests(test_plugins EXTRA_ARGS -w NoTests TEST_SPEC "[slow]~[e2e]"
 add_executable(make_corrupt_corpus format/make_corrupt_corpus.cpp)
 target_link_libraries(make_corrupt_corpus PRIVATE nearfield::format)
 
-# Command-line contract (DESIGN §7) on a sample file written by a fixture.
+# Command-line contract (docs/DESIGN.md §7) on a sample file written by a fixture.
 add_test(NAME "cli: write sample" COMMAND test_format "[sample]")
 set_tests_properties("cli: write sample" PROPERTIES FIXTURES_SETUP sample_nfl)
 set(sample ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl)

@@ -476,7 +476,7 @@ std::uint32_t stored_checksum(std::uint32_t crc, const float* v, std::size_t n, 
 
 // The stored values, scanned once in any number of consecutive pieces (whole pixels): the
 // checksum, per-channel sums and absolute sums (times the scale and the spacings: the flux,
-// DESIGN §2), the smallest value, and the index of the first non-finite value.
+// docs/DESIGN.md §2), the smallest value, and the index of the first non-finite value.
 class ValueScan {
 public:
     explicit ValueScan(const NflHeader& h)
@@ -788,7 +788,7 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
                           num(co.data[scan.first_non_finite]) + " at index " + std::to_string(scan.first_non_finite));
 
     // Half: scale by a power of two so the largest magnitude sits at 2^14, keeping a
-    // 1:50,000 range out of half's denormals (smallest normal 6.1e-5, DESIGN §8).
+    // 1:50,000 range out of half's denormals (smallest normal 6.1e-5, docs/DESIGN.md §8).
     const float* stored = co.data.data();
     std::vector<float> scaled;   // quantised values, for flux and checksum
     std::vector<half> halves;    // what OpenEXR writes for half channels

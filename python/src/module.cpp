@@ -552,6 +552,6 @@ PYBIND11_MODULE(_nearfield, m) {
             return out;
         },
         py::arg("radius"), py::arg("radiance"), py::arg("distance"), py::arg("rho"),
-        "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial offsets rho (DESIGN §6).");
+        "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial offsets rho (docs/DESIGN.md §6).");
     m.attr("__version__") = NEARFIELD_VERSION_STRING;
 }

@@ -46,7 +46,7 @@ def test_coefficients_are_a_view_of_the_runtime_buffer(disk):
 
 def test_walls_against_the_closed_form(disk):
     lf, _, _ = disk
-    # DESIGN §6: the disk's wall irradiance at 1.2 m within 1% RMS of the peak inside ±14°
+    # docs/DESIGN.md §6: the disk's wall irradiance at 1.2 m within 1% RMS of the peak inside ±14°
     # (the figure; the C++ chain test measures 0.55% with the same 4·10^7 rays).
     D = 1.2
     half = D * math.tan(math.radians(14))

@@ -1,6 +1,6 @@
 // The Lambertian disk through the whole chain: simulate (small preset) → convert → wall
 // irradiance by exact quadrature → compare with the direct ground truth and with the closed
-// form of DESIGN §6 at 1.2 m and 3.0 m. Every layer's mistake shows in these numbers.
+// form of docs/DESIGN.md §6 at 1.2 m and 3.0 m. Every layer's mistake shows in these numbers.
 #include <catch2/catch.hpp>
 
 #include <cmath>

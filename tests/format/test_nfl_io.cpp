@@ -74,7 +74,7 @@ TEST_CASE("nfl: float32 write then read is bit-exact, planar and cylindrical, 1/
             CHECK(f.header.checksum == written.checksum);
             CHECK(f.header.flux == written.flux);
             if (conf == 1) CHECK(f.header.cylindrical.radius_m_m == 1.0);
-            // flux = Σ coefficients · hS² hM² (DESIGN §2), in double from the float values.
+            // flux = Σ coefficients · hS² hM² (docs/DESIGN.md §2), in double from the float values.
             double sum = 0;
             for (std::size_t i = 0; i < c.data.size(); i += std::size_t(chans)) sum += c.data[i];
             const double w = 0.0455 * 0.0455 * 0.01638 * 0.01638;

@@ -74,7 +74,7 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     // within 1%, as each direction is.
     CHECK(flux_in_cone(lp, {0, 0, 1}, 15.0) == Approx(2 * M_PI * (1 - std::cos(15 * M_PI / 180))).epsilon(0.01));
     CHECK(flux_in_cone(ld, {0, 0, 1}, 15.0) == Approx(M_PI * i0_disk * std::pow(std::sin(15 * M_PI / 180), 2)).epsilon(0.01));
-    // A 10 cm disk: the far field is faithful at 1.2 m (12 sizes away, DESIGN §2: beyond ~5).
+    // A 10 cm disk: the far field is faithful at 1.2 m (12 sizes away, docs/DESIGN.md §2: beyond ~5).
     const NearFarDiscrepancy nf = near_far_discrepancy(ld, 1.2);
     CHECK(nf.rms_rel_peak < 0.01);
     // The source luminance: a camera at 3 m on the axis sees the disk's radiance L = 1

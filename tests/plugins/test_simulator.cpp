@@ -19,7 +19,7 @@
 
 using namespace nearfield;
 
-TEST_CASE("disk: direct ground truth matches the closed form of DESIGN §6", "[simulator]") {
+TEST_CASE("disk: direct ground truth matches the closed form of docs/DESIGN.md §6", "[simulator]") {
     const auto disk = make_disk(0.05, 1.0);
     for (double D : {0.3, 1.2, 3.0})
         for (double rho : {0.0, 0.02, 0.1, 0.5, 1.3}) {

@@ -92,7 +92,7 @@ TEST_CASE("dual: the report's K-tap figures for a constant source, p = 2", "[dua
         for (double w : d.row(mid).weight) s += w * h;
         return std::fabs(1.0 - s);
     };
-    // Independent computation quoted in DESIGN §2 / the issue: 1.19%, 0.34%, 0.51%,
+    // Independent computation quoted in docs/DESIGN.md §2 / the issue: 1.19%, 0.34%, 0.51%,
     // given to 2-3 digits: tolerance ±0.005 percentage points.
     CHECK(err(13, false) * 100 == Approx(1.19).margin(0.005));
     CHECK(err(14, false) * 100 == Approx(0.34).margin(0.005));

@@ -38,8 +38,8 @@ TEST_CASE("gram: entries equal Gauss-Legendre inner products for p = 0..9", "[gr
     }
 }
 
-TEST_CASE("gram: condition number grows about 2.5x per degree, as DESIGN §8 states", "[gram][stability]") {
-    // Published growth (DESIGN §8): 1, 3, 7.5, 18.5, 45.7, 113, 278, 687, 1695, 4182 for
+TEST_CASE("gram: condition number grows about 2.5x per degree, as docs/DESIGN.md §8 states", "[gram][stability]") {
+    // Published growth (docs/DESIGN.md §8): 1, 3, 7.5, 18.5, 45.7, 113, 278, 687, 1695, 4182 for
     // p = 0..9, given to 3-4 significant digits, hence the 0.3% tolerance.
     const double known[10] = {1, 3, 7.5, 18.5, 45.7, 113, 278, 687, 1695, 4182};
     for (int p = 0; p <= 9; ++p) {

@@ -98,7 +98,7 @@ std::unique_ptr<Luminaire> make_disk(double r, double l) {
 }
 
 double disk_irradiance_closed_form(double r, double L, double D, double rho) {
-    // DESIGN §6: E(ρ) = (πL/2)(1 − (D² + ρ² − r²) / √((D² + ρ² + r²)² − 4r²ρ²)).
+    // docs/DESIGN.md §6: E(ρ) = (πL/2)(1 − (D² + ρ² − r²) / √((D² + ρ² + r²)² − 4r²ρ²)).
     const double a = D * D + rho * rho;
     return 0.5 * M_PI * L * (1 - (a - r * r) / std::sqrt((a + r * r) * (a + r * r) - 4 * r * r * rho * rho));
 }

@@ -2,7 +2,7 @@
 /// \file banded_cholesky.h
 /// Cholesky factorisation G = L·Lᵀ of a symmetric positive-definite band matrix and the
 /// solve G·x = b, O(N·p) for bandwidth p. Used for the exact dual of a B-spline basis:
-/// its Gram matrix is banded and SPD (DESIGN §2).
+/// its Gram matrix is banded and SPD (docs/DESIGN.md §2).
 
 #include <cstddef>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file bspline.h
-/// Uniform B-spline bases of degree p = 0…9 (the reference report, section 3; DESIGN §2).
+/// Uniform B-spline bases of degree p = 0…9 (the reference report, section 3; docs/DESIGN.md §2).
 ///
 /// Basis function i of a UniformBSpline is Φ_i(x) = B_p((x − origin)/h − i), where B_p is
 /// the centred cardinal B-spline of degree p (support [−(p+1)/2, (p+1)/2], C^(p−1)). The
@@ -12,7 +12,7 @@
 
 namespace nearfield {
 
-/// Highest degree offered. The Gram matrix stays well conditioned up to it (DESIGN §8).
+/// Highest degree offered. The Gram matrix stays well conditioned up to it (docs/DESIGN.md §8).
 constexpr int kMaxDegree = 9;
 
 /// A closed interval [lo, hi].

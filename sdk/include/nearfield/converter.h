@@ -1,6 +1,6 @@
 #pragma once
 /// \file converter.h
-/// From filtered HDR acquisitions to a .nfl file (DESIGN §2–3; the report's numerical half
+/// From filtered HDR acquisitions to a .nfl file (docs/DESIGN.md §2–3; the report's numerical half
 /// of the projection): for each image, exact inner products with the M basis (each pixel
 /// is the average irradiance over its footprint, so ∫_pixel Φ_k Φ_l is integrated
 /// exactly), then the dual along s, t and u, v, then the file with its provenance.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file emission.h
-/// Photon emission from a light field (DESIGN §2). Because 1/g cancels the étendue, the
+/// Photon emission from a light field (docs/DESIGN.md §2). Because 1/g cancels the étendue, the
 /// flux of basis function i is exactly L_i·h⁴, so emission is exact:
 /// - EmissionSampler (signed): pick i with probability |L_i|/Σ|L|, draw u ~ Φ_m, v ~ Φ_n,
 ///   s ~ Φ_k, t ~ Φ_l (each a sum of p+1 uniforms); the photon is the ray from (u,v) on S

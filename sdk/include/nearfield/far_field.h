@@ -2,7 +2,7 @@
 /// \file far_field.h
 /// Far-field views of a light field: flux inside a cone of directions, the near/far
 /// discrepancy of wall irradiance at a distance, and the distance beyond which the far
-/// field is good enough (DESIGN §5: "about five times the luminaire's size", measured here
+/// field is good enough (docs/DESIGN.md §5: "about five times the luminaire's size", measured here
 /// instead of assumed).
 
 #include <string>

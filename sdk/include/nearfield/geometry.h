@@ -1,6 +1,6 @@
 #pragma once
 /// \file geometry.h
-/// Two-plane parametrisation of rays (DESIGN §2): S is the plane z = z_S (coordinates
+/// Two-plane parametrisation of rays (docs/DESIGN.md §2): S is the plane z = z_S (coordinates
 /// u, v), M the plane z = z_M (s, t), z_S < z_M, in the luminaire frame, metres.
 
 #include <cmath>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file light_field.h
 /// The runtime view of a .nfl file: radiance along rays, flux, and the exact separable
-/// integrals that give wall irradiance and far-field intensity (DESIGN §2, §5).
+/// integrals that give wall irradiance and far-field intensity (docs/DESIGN.md §2, §5).
 /// Planar and cylindrical configurations throughout: the wall and far-field integrals are
 /// exact (B-spline overlap integrals) for planar files and Gauss–Legendre quadrature over S
 /// for cylindrical ones.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file wall_map.h
-/// Wall maps (DESIGN §7): irradiance (W/m²) or illuminance (lx) on the wall plane z = D of
+/// Wall maps (docs/DESIGN.md §7): irradiance (W/m²) or illuminance (lx) on the wall plane z = D of
 /// the luminaire frame, square pixels, written as `wall_<D cm>cm.exr` (channel Y, attributes
 /// nearfield.wall.distance_m and nearfield.wall.extent_m = [xmin, ymin, xmax, ymax], pixel
 /// edges, metres) with a PNG beside it: log false colour and 15 isolines.
@@ -59,7 +59,7 @@ WallMap read_wall_map(const std::string& exr_path);
 void write_false_colour_png(const std::string& path, const WallMap& w, double decades = 3.0,
                             int isolines = 15);
 
-/// How a wall `a` differs from a reference `b`, where users look (DESIGN §7): over the lit
+/// How a wall `a` differs from a reference `b`, where users look (docs/DESIGN.md §7): over the lit
 /// region — pixels whose reference exceeds `lit_threshold` × the reference's peak — the RMS
 /// and maximum of (a − b) and the ratio of the peaks, each relative to the reference's peak;
 /// and, as an extra column, RMS and maximum over every pixel within `half_angle_deg` of

@@ -47,7 +47,7 @@ public:
 std::unique_ptr<Luminaire> make_point(double intensity_w_sr = 1.0);
 
 /// Lambertian disk of radius r (m) and radiance L (W·m⁻²·sr⁻¹) centred at the origin,
-/// facing +z: flux π r² · π L (DESIGN §6 for its wall irradiance).
+/// facing +z: flux π r² · π L (docs/DESIGN.md §6 for its wall irradiance).
 std::unique_ptr<Luminaire> make_disk(double radius_m = 0.05, double radiance = 1.0);
 
 /// A procedural low-beam car headlight: an axial cylindrical filament (Lambertian surface)
@@ -58,7 +58,7 @@ std::unique_ptr<Luminaire> make_disk(double radius_m = 0.05, double radiance = 1
 /// is ray traced with Embree. `flux_w` is the filament's emitted flux.
 std::unique_ptr<Luminaire> make_headlight(double flux_w = 10.0);
 
-/// The closed form of DESIGN §6: on-axis-offset ρ irradiance of the disk on a parallel wall.
+/// The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel wall.
 double disk_irradiance_closed_form(double radius_m, double radiance, double distance_m, double rho_m);
 
 }  // namespace nearfield

@@ -44,7 +44,8 @@ double read_all(const Manifest& m, int threads) {
         for (std::size_t i; (i = next++) < m.images.size();) {
             auto in = OIIO::ImageInput::open(m.directory + "/" + m.images[i].file);
             if (!in) continue;
-            px.resize(std::size_t(in->spec().width) * std::size_t(in->spec().height) * std::size_t(in->spec().nchannels));
+            px.resize(std::size_t(in->spec().width) * std::size_t(in->spec().height) *
+                      std::size_t(in->spec().nchannels));
             in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data());
         }
     };
@@ -65,14 +66,18 @@ double read_all_openexr(const Manifest& m, int threads) {
         for (std::size_t i; (i = next++) < m.images.size();) {
             Imf::InputFile in((m.directory + "/" + m.images[i].file).c_str(), 1);
             const Imath::Box2i dw = in.header().dataWindow();
-            const std::size_t w = std::size_t(dw.max.x - dw.min.x + 1), h = std::size_t(dw.max.y - dw.min.y + 1);
+            const std::size_t w = std::size_t(dw.max.x - dw.min.x + 1),
+                              h = std::size_t(dw.max.y - dw.min.y + 1);
             std::size_t nc = 0;
-            for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it) ++nc;
+            for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it)
+                ++nc;
             px.resize(w * h * nc);
             Imf::FrameBuffer fb;
             std::size_t c = 0;
-            for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it, ++c)
-                fb.insert(it.name(), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px.data() + c), sizeof(float) * nc, sizeof(float) * nc * w));
+            for (auto it = in.header().channels().begin(); it != in.header().channels().end();
+                 ++it, ++c)
+                fb.insert(it.name(), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px.data() + c),
+                                                sizeof(float) * nc, sizeof(float) * nc * w));
             in.setFrameBuffer(fb);
             in.readPixels(dw.min.y, dw.max.y);
         }
@@ -86,9 +91,11 @@ double read_all_openexr(const Manifest& m, int threads) {
 
 // Run the CLI (`nearfield convert`, the tool users run) in a child process: its wall time
 // and peak RSS (MB). fork+exec, since forking a process that holds thread pools is unsafe.
-std::pair<double, double> run_convert(const std::string& cli, const std::string& manifest, const std::string& out,
+std::pair<double, double> run_convert(const std::string& cli, const std::string& manifest,
+                                      const std::string& out,
                                       const std::vector<std::string>& options, int threads) {
-    std::vector<std::string> args = {cli, "convert", manifest, "-o", out, "--threads", std::to_string(threads)};
+    std::vector<std::string> args = {
+        cli, "convert", manifest, "-o", out, "--threads", std::to_string(threads)};
     args.insert(args.end(), options.begin(), options.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -120,7 +127,8 @@ double wall_error(const std::string& nfl, double d) {
     for (int y = 0; y < w.ny; ++y)
         for (int x = 0; x < w.nx; ++x)
             ref.values[std::size_t(y) * std::size_t(w.nx) + std::size_t(x)] =
-                disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+                disk_irradiance_closed_form(0.05, 1.0, d,
+                                            std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
     return compare_walls(w, ref, 14.0).rms_rel_peak;
 }
 
@@ -131,12 +139,18 @@ int main(int argc, char** argv) {
     std::uint64_t rays = 0;
     int repeat = 2;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--preset") && i + 1 < argc) preset = argv[++i];
-        else if (!std::strcmp(argv[i], "--rays") && i + 1 < argc) rays = std::strtoull(argv[++i], nullptr, 10);
-        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc) dir = argv[++i];
-        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--preset") && i + 1 < argc)
+            preset = argv[++i];
+        else if (!std::strcmp(argv[i], "--rays") && i + 1 < argc)
+            rays = std::strtoull(argv[++i], nullptr, 10);
+        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc)
+            dir = argv[++i];
+        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+            repeat = std::atoi(argv[++i]);
         else {
-            std::fprintf(stderr, "usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]\n");
+            std::fprintf(
+                stderr,
+                "usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]\n");
             return 2;
         }
     }
@@ -153,8 +167,9 @@ int main(int argc, char** argv) {
         if (pid == 0) {
             if (!freopen("/dev/null", "w", stdout)) _exit(127);
             const std::string r = std::to_string(s.rays);
-            execl(cli.c_str(), cli.c_str(), "simulate", "--luminaire", "disk", "--rig", "planar", "--preset", preset.c_str(),
-                  "--rays", r.c_str(), "--out", dir.c_str(), (char*)nullptr);
+            execl(cli.c_str(), cli.c_str(), "simulate", "--luminaire", "disk", "--rig", "planar",
+                  "--preset", preset.c_str(), "--rays", r.c_str(), "--out", dir.c_str(),
+                  (char*)nullptr);
             _exit(127);
         }
         int status = 0;
@@ -169,9 +184,11 @@ int main(int argc, char** argv) {
     sim.rays = s.rays;
     sim.grid = s.grid;
     const Manifest man = read_manifest(dir + "/manifest.json");
-    std::printf("# conversion of the '%s' preset: %d x %d images of %d x %d floats (disk, %.2g rays simulated in %.1f s, %.1f M rays/s), %d threads\n",
-                preset.c_str(), sim.grid[0], sim.grid[1], s.pixels[0], s.pixels[1], double(sim.rays), t_sim,
-                double(sim.rays) / t_sim / 1e6, threads);
+    std::printf(
+        "# conversion of the '%s' preset: %d x %d images of %d x %d floats (disk, %.2g rays "
+        "simulated in %.1f s, %.1f M rays/s), %d threads\n",
+        preset.c_str(), sim.grid[0], sim.grid[1], s.pixels[0], s.pixels[1], double(sim.rays), t_sim,
+        double(sim.rays) / t_sim / 1e6, threads);
     double t_read = 1e30;
     // The OpenImageIO floor runs in this process; afterwards it only forks to exec.
     double t_exr = 1e30;
@@ -179,9 +196,12 @@ int main(int argc, char** argv) {
         t_read = std::min(t_read, read_all(man, threads));
         t_exr = std::min(t_exr, read_all_openexr(man, threads));
     }
-    std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB", "wall err 1.2m", "wall err 3.0m");
-    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-", "-", "-");
-    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OpenEXR only)", t_exr, t_exr / t_read, "-", "-", "-");
+    std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB",
+                "wall err 1.2m", "wall err 3.0m");
+    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-",
+                "-", "-");
+    std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OpenEXR only)", t_exr,
+                t_exr / t_read, "-", "-", "-");
     std::fflush(stdout);
     // The duals, then the non-negative projections (docs/NONNEGATIVE.md): Richardson-Lucy
     // with its default refinement and iterations, its knobs, and least squares.
@@ -195,19 +215,24 @@ int main(int argc, char** argv) {
         {"nonneg rl, 40 it", {"--nonnegative", "--iterations", "40"}},
         {"nonneg rl, refine s", {"--nonnegative", "--refine", "s"}},
         {"nonneg rl, refine none", {"--nonnegative", "--refine", "none"}},
-        {"nonneg l2, refine none", {"--nonnegative", "--nonnegative-method", "l2", "--refine", "none"}},
+        {"nonneg l2, refine none",
+         {"--nonnegative", "--nonnegative-method", "l2", "--refine", "none"}},
     };
     for (const auto& [name, options] : runs) {
         double best = 1e30, mem = 0;
         for (int r = 0; r < repeat; ++r) {
-            const auto [t, rss] = run_convert(cli, dir + "/manifest.json", dir + "/bench.nfl", options, threads);
+            const auto [t, rss] =
+                run_convert(cli, dir + "/manifest.json", dir + "/bench.nfl", options, threads);
             best = std::min(best, t);
             mem = std::max(mem, rss);
         }
-        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, " + name).c_str(), best, best / t_read, mem,
-                    100 * wall_error(dir + "/bench.nfl", 1.2), 100 * wall_error(dir + "/bench.nfl", 3.0));
+        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, " + name).c_str(),
+                    best, best / t_read, mem, 100 * wall_error(dir + "/bench.nfl", 1.2),
+                    100 * wall_error(dir + "/bench.nfl", 3.0));
         std::fflush(stdout);
     }
-    std::printf("# wall err: RMS of (converted - closed form) within 14 deg, in %% of the peak (docs/DESIGN.md §6)\n");
+    std::printf(
+        "# wall err: RMS of (converted - closed form) within 14 deg, in %% of the peak "
+        "(docs/DESIGN.md §6)\n");
     return 0;
 }

@@ -61,8 +61,10 @@ int main(int argc, char** argv) {
     double min_seconds = 0.3;
     int degree = 2;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--min-seconds") && i + 1 < argc) min_seconds = std::atof(argv[++i]);
-        else if (!std::strcmp(argv[i], "--degree") && i + 1 < argc) degree = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--min-seconds") && i + 1 < argc)
+            min_seconds = std::atof(argv[++i]);
+        else if (!std::strcmp(argv[i], "--degree") && i + 1 < argc)
+            degree = std::atoi(argv[++i]);
         else {
             std::fprintf(stderr, "usage: bench_dual [--min-seconds S] [--degree P]\n");
             return 2;

@@ -54,7 +54,8 @@ Result measure(const Luminaire& lum, bool point, const Knobs& k, std::uint64_t r
     for (double th = 0; th <= 15.0; th += 0.5)
         for (double ph = 0; ph < 360; ph += 15) {
             const double t = th * M_PI / 180, p = ph * M_PI / 180;
-            const double I = lf.intensity({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
+            const double I =
+                lf.intensity({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
             const double e = I / (i0 * (point ? 1.0 : std::cos(t))) - 1;
             r.worst = std::max(r.worst, std::fabs(e));
             sum2 += e * e;
@@ -82,8 +83,12 @@ int main(int argc, char** argv) {
     };
     const auto point = make_point(1.0);
     const auto disk = make_disk(0.05, 1.0);
-    std::printf("# far field inside 15 deg: worst / RMS of |I/I_exact - 1|, %% (%.3g rays per acquisition, one run)\n", double(rays));
-    std::printf("%-46s %16s %8s %7s %16s %8s %7s\n", "rig", "point worst/rms", "s", "x first", "disk worst/rms", "s", "x first");
+    std::printf(
+        "# far field inside 15 deg: worst / RMS of |I/I_exact - 1|, %% (%.3g rays per acquisition, "
+        "one run)\n",
+        double(rays));
+    std::printf("%-46s %16s %8s %7s %16s %8s %7s\n", "rig", "point worst/rms", "s", "x first",
+                "disk worst/rms", "s", "x first");
     double first_p = 0, first_d = 0;
     for (const Knobs& k : rows) {
         const Result p = measure(*point, true, k, rays), d = measure(*disk, false, k, rays);
@@ -91,8 +96,9 @@ int main(int argc, char** argv) {
         char pc[32], dc[32];
         std::snprintf(pc, sizeof pc, "%.2f / %.2f", 100 * p.worst, 100 * p.rms);
         std::snprintf(dc, sizeof dc, "%.2f / %.2f", 100 * d.worst, 100 * d.rms);
-        std::printf("%-46s %16s %8.2f %7.2f %16s %8.2f %7.2f   (%d / %d images)\n", k.label, pc, p.seconds, p.seconds / first_p, dc,
-                    d.seconds, d.seconds / first_d, p.images, d.images);
+        std::printf("%-46s %16s %8.2f %7.2f %16s %8.2f %7.2f   (%d / %d images)\n", k.label, pc,
+                    p.seconds, p.seconds / first_p, dc, d.seconds, d.seconds / first_d, p.images,
+                    d.images);
         std::fflush(stdout);
     }
     std::printf("(s: simulate + convert, 2 threads; x first: ratio to the first row's time)\n");

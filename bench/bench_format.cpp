@@ -24,7 +24,9 @@ using clk = std::chrono::steady_clock;
 
 namespace {
 
-double seconds_since(clk::time_point t0) { return std::chrono::duration<double>(clk::now() - t0).count(); }
+double seconds_since(clk::time_point t0) {
+    return std::chrono::duration<double>(clk::now() - t0).count();
+}
 
 void plain_write(const std::string& path, const std::vector<float>& px, int w, int h, int threads) {
     Imf::Header hd(w, h);
@@ -54,9 +56,12 @@ int main(int argc, char** argv) {
     int side = 100, repeat = 3;
     std::string dir = "/tmp";
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--side") && i + 1 < argc) side = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc) dir = argv[++i];
+        if (!std::strcmp(argv[i], "--side") && i + 1 < argc)
+            side = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+            repeat = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc)
+            dir = argv[++i];
         else {
             std::fprintf(stderr, "usage: bench_format [--side N] [--repeat R] [--dir D]\n");
             return 2;
@@ -74,8 +79,11 @@ int main(int argc, char** argv) {
     c.data.resize(std::size_t(c.width * c.height));
     // A smooth light field with negative lobes and a wide range: compresses like real data.
     for (std::size_t i = 0; i < c.data.size(); ++i) {
-        const double x = double(i % std::size_t(c.width)) / double(c.width), y = double(i / std::size_t(c.width)) / double(c.height);
-        c.data[i] = float(1e3 * std::exp(-20 * ((x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5))) * std::cos(60 * x) + 0.01 * std::sin(i * 0.37));
+        const double x = double(i % std::size_t(c.width)) / double(c.width),
+                     y = double(i / std::size_t(c.width)) / double(c.height);
+        c.data[i] = float(1e3 * std::exp(-20 * ((x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5))) *
+                              std::cos(60 * x) +
+                          0.01 * std::sin(i * 0.37));
     }
     const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
     const std::string nfl = dir + "/bench_format.nfl", exr = dir + "/bench_format_plain.exr";
@@ -105,13 +113,19 @@ int main(int argc, char** argv) {
         }
     }
     const double mb = double(c.data.size()) * 4 / 1e6;
-    std::printf("# .nfl vs plain OpenEXR (ZIP, float32, %d threads), %zu coefficients (%.0f MB), best of %d\n",
-                threads, c.data.size(), mb, repeat);
+    std::printf(
+        "# .nfl vs plain OpenEXR (ZIP, float32, %d threads), %zu coefficients (%.0f MB), best of "
+        "%d\n",
+        threads, c.data.size(), mb, repeat);
     std::printf("%-8s %14s %14s %10s\n", "op", "plain EXR", ".nfl", "ratio");
-    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f\n", "write", tw_plain, mb / tw_plain, tw_nfl, mb / tw_nfl, tw_nfl / tw_plain);
-    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f   (durable = false: no fsync)\n", "write", tw_plain, mb / tw_plain, tw_fast, mb / tw_fast, tw_fast / tw_plain);
-    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f\n", "read", tr_plain, mb / tr_plain, tr_nfl, mb / tr_nfl, tr_nfl / tr_plain);
-    std::printf("# (MB/s after each time; .nfl adds validation, CRC-32C, flux, fsync and rename)\n");
+    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f\n", "write", tw_plain, mb / tw_plain,
+                tw_nfl, mb / tw_nfl, tw_nfl / tw_plain);
+    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f   (durable = false: no fsync)\n", "write",
+                tw_plain, mb / tw_plain, tw_fast, mb / tw_fast, tw_fast / tw_plain);
+    std::printf("%-8s %9.3f s %5.0f %9.3f s %5.0f %9.3f\n", "read", tr_plain, mb / tr_plain, tr_nfl,
+                mb / tr_nfl, tr_nfl / tr_plain);
+    std::printf(
+        "# (MB/s after each time; .nfl adds validation, CRC-32C, flux, fsync and rename)\n");
     std::remove(nfl.c_str());
     std::remove(exr.c_str());
     return 0;

@@ -59,7 +59,8 @@ Result measure(const std::vector<Vec3>& xs, const std::vector<double>& exact, in
         const double se = std::sqrt(var / n);
         if (se > 0) r.bias = std::max(r.bias, std::fabs(mean - exact[i]) / se);
     }
-    r.ns = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (double(xs.size()) * n);
+    r.ns =
+        std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (double(xs.size()) * n);
     r.rel_var /= double(xs.size());
     return r;
 }
@@ -72,7 +73,8 @@ void row(const char* file, double d, const char* method, const Result& r, double
     if (bias) std::snprintf(b, sizeof b, "%.1f", r.bias);
     char v[32] = "-";
     if (floor > 0) std::snprintf(v, sizeof v, "%.4g", r.rel_var / floor);
-    std::printf("%-22s %5.1f %-14s %14.4g %12s %10s %10.0f\n", file, d, method, std::sqrt(r.rel_var), v, b, r.ns);
+    std::printf("%-22s %5.1f %-14s %14.4g %12s %10s %10.0f\n", file, d, method,
+                std::sqrt(r.rel_var), v, b, r.ns);
 }
 
 }  // namespace
@@ -81,8 +83,10 @@ int main(int argc, char** argv) {
     int samples = 2000;
     std::string dir = "/tmp/nearfield-bench-light-source";
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc) dir = argv[++i];
+        if (!std::strcmp(argv[i], "--samples") && i + 1 < argc)
+            samples = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc)
+            dir = argv[++i];
         else {
             std::fprintf(stderr, "usage: bench_light_source [--samples N] [--dir D]\n");
             return 2;
@@ -99,15 +103,21 @@ int main(int argc, char** argv) {
     convert_acquisition(dir + "/disk/manifest.json", dir + "/disk.nfl");
     convert_acquisition(dir + "/disk/manifest.json", dir + "/disk-nonnegative.nfl", nonneg);
     convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight.nfl");
-    convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight-nonnegative.nfl", nonneg);
+    convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight-nonnegative.nfl",
+                        nonneg);
 
-    std::printf("# NEE of wall irradiance: per-sample relative std (mean over lit points), variance ratio to the ideal\n"
-                "# disk area light on the same points, max |bias| in standard errors, ns per sample (one thread);\n"
-                "# %d samples per point\n", samples);
-    std::printf("%-22s %5s %-14s %14s %12s %10s %10s\n", "file", "wall", "method", "rel. std", "var / disk", "bias (se)",
-                "ns/sample");
+    std::printf(
+        "# NEE of wall irradiance: per-sample relative std (mean over lit points), variance ratio "
+        "to the ideal\n"
+        "# disk area light on the same points, max |bias| in standard errors, ns per sample (one "
+        "thread);\n"
+        "# %d samples per point\n",
+        samples);
+    std::printf("%-22s %5s %-14s %14s %12s %10s %10s\n", "file", "wall", "method", "rel. std",
+                "var / disk", "bias (se)", "ns/sample");
     for (const char* name : {"disk", "disk-nonnegative", "headlight", "headlight-nonnegative"}) {
-        const auto lf = std::make_shared<const LightField>(LightField::load(dir + "/" + name + ".nfl"));
+        const auto lf =
+            std::make_shared<const LightField>(LightField::load(dir + "/" + name + ".nfl"));
         const LightSource ls(lf);
         const bool is_disk = std::strncmp(name, "disk", 4) == 0;
         for (const double d : {1.2, 3.0}) {
@@ -115,7 +125,8 @@ int main(int argc, char** argv) {
             std::vector<double> all, exact;
             for (int i = 0; i < 15; ++i)
                 for (int j = 0; j < 15; ++j)
-                    grid.push_back({d * std::tan((-12 + 24.0 * i / 14) * M_PI / 180), d * std::tan((-12 + 24.0 * j / 14) * M_PI / 180), d});
+                    grid.push_back({d * std::tan((-12 + 24.0 * i / 14) * M_PI / 180),
+                                    d * std::tan((-12 + 24.0 * j / 14) * M_PI / 180), d});
             double peak = 0;
             for (const Vec3& x : grid) {
                 all.push_back(lf->wall_irradiance(d, {x.x}, {x.y})[0]);
@@ -131,7 +142,9 @@ int main(int argc, char** argv) {
             double floor = 0;
             if (is_disk) {
                 std::vector<double> closed;
-                for (const Vec3& x : xs) closed.push_back(disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(x.x, x.y)));
+                for (const Vec3& x : xs)
+                    closed.push_back(
+                        disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(x.x, x.y)));
                 const Result r = measure(xs, closed, samples, [&](Vec3 x, const double* u) {
                     const double rr = 0.05 * std::sqrt(u[0]), ph = 2 * M_PI * u[1];
                     const Vec3 y{rr * std::cos(ph), rr * std::sin(ph), 0};
@@ -142,10 +155,13 @@ int main(int argc, char** argv) {
                 floor = r.rel_var;
                 row(name, d, "ideal disk", r, floor, false);
             }
-            row(name, d, "light source", measure(xs, exact, samples, [&](Vec3 x, const double* u) {
-                    const LiSample q = ls.sample_li(x, u);
-                    return q.pdf > 0 ? q.radiance * dot(n, q.wi) / q.pdf : 0.0;
-                }), floor, true);
+            row(name, d, "light source",
+                measure(xs, exact, samples,
+                        [&](Vec3 x, const double* u) {
+                            const LiSample q = ls.sample_li(x, u);
+                            return q.pdf > 0 ? q.radiance * dot(n, q.wi) / q.pdf : 0.0;
+                        }),
+                floor, true);
             {
                 // The same estimator with all samples of a point drawn by one call: the point's
                 // distribution built once (several shadow rays per shading point).
@@ -164,9 +180,11 @@ int main(int argc, char** argv) {
                         sum2 += v * v;
                     }
                     const double mean = sum / samples;
-                    r.rel_var += std::max(0.0, sum2 / samples - mean * mean) / (exact[i] * exact[i]);
+                    r.rel_var +=
+                        std::max(0.0, sum2 / samples - mean * mean) / (exact[i] * exact[i]);
                 }
-                r.ns = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (double(xs.size()) * samples);
+                r.ns = std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
+                       (double(xs.size()) * samples);
                 r.rel_var /= double(xs.size());
                 row(name, d, "ls, per point", r, floor, false);
             }
@@ -183,22 +201,32 @@ int main(int argc, char** argv) {
                 double sink = 0;
                 auto t0 = clk::now();
                 for (int rep = 0; rep < 20; ++rep)
-                    for (std::size_t i = 0; i < q.size(); ++i) sink += lf->radiance({q[i].point, -1.0 * q[i].wi});
-                const double ns_rad = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (20.0 * double(q.size()));
+                    for (std::size_t i = 0; i < q.size(); ++i)
+                        sink += lf->radiance({q[i].point, -1.0 * q[i].wi});
+                const double ns_rad =
+                    std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
+                    (20.0 * double(q.size()));
                 t0 = clk::now();
                 for (int rep = 0; rep < 20; ++rep)
                     for (std::size_t i = 0; i < q.size(); ++i) sink += ls.li(xs[i / 200], q[i].wi);
-                const double ns_li = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (20.0 * double(q.size()));
-                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f\n", name, d, "radiance()", "", "", "", ns_rad);
-                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f   (checksum %.3g)\n", name, d, "li()", "", "", "", ns_li, sink);
+                const double ns_li =
+                    std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
+                    (20.0 * double(q.size()));
+                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f\n", name, d, "radiance()", "",
+                            "", "", ns_rad);
+                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f   (checksum %.3g)\n", name, d,
+                            "li()", "", "", "", ns_li, sink);
             }
             const EmittingSurface s = ls.surface();
-            row(name, d, "uniform on S", measure(xs, exact, samples, [&](Vec3 x, const double* u) {
-                    const Vec3 y = s.corner + u[0] * s.edge_u + u[1] * s.edge_v;
-                    const Vec3 dd = x - y;
-                    const double r2 = dot(dd, dd), c = dd.z / std::sqrt(r2);
-                    return lf->radiance({y, dd}) * c * c / r2 * s.area();
-                }), floor, false);
+            row(name, d, "uniform on S",
+                measure(xs, exact, samples,
+                        [&](Vec3 x, const double* u) {
+                            const Vec3 y = s.corner + u[0] * s.edge_u + u[1] * s.edge_v;
+                            const Vec3 dd = x - y;
+                            const double r2 = dot(dd, dd), c = dd.z / std::sqrt(r2);
+                            return lf->radiance({y, dd}) * c * c / r2 * s.area();
+                        }),
+                floor, false);
         }
     }
     return 0;

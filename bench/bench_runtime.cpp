@@ -34,28 +34,35 @@ LightField field(int p) {
     return LightField(std::move(file));
 }
 
-double seconds_since(clk::time_point t) { return std::chrono::duration<double>(clk::now() - t).count(); }
+double seconds_since(clk::time_point t) {
+    return std::chrono::duration<double>(clk::now() - t).count();
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
     double secs = 0.5;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) secs = std::atof(argv[++i]);
+        if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
+            secs = std::atof(argv[++i]);
         else {
             std::fprintf(stderr, "usage: bench_runtime [--seconds S]\n");
             return 2;
         }
     }
-    std::printf("# runtime, one core: a 16x14x73x61 light field (the small-preset headlight's size)\n");
-    std::printf("%-3s %20s %20s %20s %18s %20s %12s %12s\n", "p", "radiance random M/s", "radiance coherent", "radiance batched",
-                "signed photons M/s", "positive photons M/s", "coh/random", "batch/random");
+    std::printf(
+        "# runtime, one core: a 16x14x73x61 light field (the small-preset headlight's size)\n");
+    std::printf("%-3s %20s %20s %20s %18s %20s %12s %12s\n", "p", "radiance random M/s",
+                "radiance coherent", "radiance batched", "signed photons M/s",
+                "positive photons M/s", "coh/random", "batch/random");
     for (int p = 1; p <= 3; ++p) {
         const LightField lf = field(p);
         // Rays through the measured region (random crossings of S and M).
         std::vector<Ray> rays(1 << 16);
         Rng rng(2);
-        for (auto& r : rays) r = lf.rig().ray(-0.25 + 0.5 * rng.uniform(), -0.2 + 0.4 * rng.uniform(), -0.5 + rng.uniform(), -0.4 + 0.8 * rng.uniform());
+        for (auto& r : rays)
+            r = lf.rig().ray(-0.25 + 0.5 * rng.uniform(), -0.2 + 0.4 * rng.uniform(),
+                             -0.5 + rng.uniform(), -0.4 + 0.8 * rng.uniform());
         double sink = 0;
         std::uint64_t n = 0;
         auto t0 = clk::now();
@@ -67,7 +74,9 @@ int main(int argc, char** argv) {
         // Coherent rays (a pencil through a 2 cm square on S towards a 2 cm square on M, as
         // neighbouring camera or photon rays are): the same arithmetic, cache-resident data.
         std::vector<Ray> pencil(rays.size());
-        for (auto& r : pencil) r = lf.rig().ray(0.01 + 0.02 * rng.uniform(), 0.02 * rng.uniform(), 0.1 + 0.02 * rng.uniform(), 0.02 * rng.uniform());
+        for (auto& r : pencil)
+            r = lf.rig().ray(0.01 + 0.02 * rng.uniform(), 0.02 * rng.uniform(),
+                             0.1 + 0.02 * rng.uniform(), 0.02 * rng.uniform());
         n = 0;
         t0 = clk::now();
         do {
@@ -101,8 +110,9 @@ int main(int argc, char** argv) {
             n += 16384;
         } while (seconds_since(t0) < secs);
         const double pos = double(n) / seconds_since(t0);
-        std::printf("%-3d %20.2f %20.2f %20.2f %18.2f %20.2f %12.2f %12.2f   (acceptance %.2f)%s\n", p, scalar / 1e6,
-                    coherent / 1e6, batched / 1e6, sig / 1e6, pos / 1e6, coherent / scalar, batched / scalar, ps.acceptance_rate(),
+        std::printf("%-3d %20.2f %20.2f %20.2f %18.2f %20.2f %12.2f %12.2f   (acceptance %.2f)%s\n",
+                    p, scalar / 1e6, coherent / 1e6, batched / 1e6, sig / 1e6, pos / 1e6,
+                    coherent / scalar, batched / scalar, ps.acceptance_rate(),
                     sink == 42 ? " " : "");
         std::fflush(stdout);
     }

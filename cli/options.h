@@ -20,12 +20,14 @@ struct Options {
             if (a.rfind("--", 0) == 0 || (a.size() == 2 && a[0] == '-' && a[1] == 'o')) {
                 const std::string name = a == "-o" ? "--out-file" : a;
                 if (with_value.count(name)) {
-                    if (i + 1 >= args.size()) throw nearfield::InvalidArgument(name, "a value", "nothing");
+                    if (i + 1 >= args.size())
+                        throw nearfield::InvalidArgument(name, "a value", "nothing");
                     values[name] = args[++i];
                 } else if (flag_names.count(name)) {
                     flags.insert(name);
                 } else {
-                    throw nearfield::InvalidArgument("option", "one of the documented options", "'" + a + "'");
+                    throw nearfield::InvalidArgument("option", "one of the documented options",
+                                                     "'" + a + "'");
                 }
             } else {
                 positional.push_back(a);
@@ -38,7 +40,8 @@ struct Options {
     }
     std::string need(const std::string& k) const {
         auto it = values.find(k);
-        if (it == values.end()) throw nearfield::InvalidArgument(k, "a value (required)", "missing");
+        if (it == values.end())
+            throw nearfield::InvalidArgument(k, "a value (required)", "missing");
         return it->second;
     }
     double number(const std::string& k, double def) const {
@@ -57,7 +60,9 @@ struct Options {
             if (c == ',') {
                 char* end = nullptr;
                 const double v = std::strtod(cur.c_str(), &end);
-                if (cur.empty() || !end || *end) throw nearfield::InvalidArgument(k, "comma-separated numbers", "'" + need(k) + "'");
+                if (cur.empty() || !end || *end)
+                    throw nearfield::InvalidArgument(k, "comma-separated numbers",
+                                                     "'" + need(k) + "'");
                 out.push_back(v);
                 cur.clear();
             } else {
@@ -70,7 +75,9 @@ struct Options {
     /// A point or direction given as X,Y,Z.
     std::array<double, 3> triple(const std::string& k) const {
         const auto v = numbers(k);
-        if (v.size() != 3) throw nearfield::InvalidArgument(k, "X,Y,Z (three comma-separated numbers)", "'" + get(k) + "'");
+        if (v.size() != 3)
+            throw nearfield::InvalidArgument(k, "X,Y,Z (three comma-separated numbers)",
+                                             "'" + get(k) + "'");
         return {v[0], v[1], v[2]};
     }
 };

@@ -22,16 +22,29 @@ namespace {
 const char* const kPrefix = "nearfield.";
 
 std::set<std::string> known_names(const std::vector<std::string>& channels) {
-    std::set<std::string> s = {
-        "nearfield.version", "nearfield.configuration", "nearfield.frame.luminaire_to_world",
-        "nearfield.planar.s_z_m", "nearfield.planar.m_z_m", "nearfield.cylinder.axis_origin_m",
-        "nearfield.cylinder.axis_direction", "nearfield.cylinder.angular_origin",
-        "nearfield.cylinder.radius_s_m", "nearfield.cylinder.radius_m_m", "nearfield.channels",
-        "nearfield.channels.wavelengths_nm", "nearfield.units", "nearfield.scale",
-        "nearfield.provenance.software", "nearfield.provenance.manifest_hash",
-        "nearfield.provenance.dual_method", "nearfield.provenance.dual_taps",
-        "nearfield.provenance.created_utc", "nearfield.checksum", "nearfield.provenance.nonnegative",
-        "nearfield.min_coefficient", "nearfield.abs_flux_ratio"};
+    std::set<std::string> s = {"nearfield.version",
+                               "nearfield.configuration",
+                               "nearfield.frame.luminaire_to_world",
+                               "nearfield.planar.s_z_m",
+                               "nearfield.planar.m_z_m",
+                               "nearfield.cylinder.axis_origin_m",
+                               "nearfield.cylinder.axis_direction",
+                               "nearfield.cylinder.angular_origin",
+                               "nearfield.cylinder.radius_s_m",
+                               "nearfield.cylinder.radius_m_m",
+                               "nearfield.channels",
+                               "nearfield.channels.wavelengths_nm",
+                               "nearfield.units",
+                               "nearfield.scale",
+                               "nearfield.provenance.software",
+                               "nearfield.provenance.manifest_hash",
+                               "nearfield.provenance.dual_method",
+                               "nearfield.provenance.dual_taps",
+                               "nearfield.provenance.created_utc",
+                               "nearfield.checksum",
+                               "nearfield.provenance.nonnegative",
+                               "nearfield.min_coefficient",
+                               "nearfield.abs_flux_ratio"};
     for (const char* b : {"basis_s", "basis_m"})
         for (const char* f : {"degree", "spacing_m", "origin_m", "count"})
             s.insert(std::string(kPrefix) + b + "." + f);
@@ -81,10 +94,12 @@ void to_imf(const NflHeader& h, Imf::Header& out) {
         out.insert("nearfield.cylinder.radius_s_m", Imf::DoubleAttribute(c.radius_s_m));
         out.insert("nearfield.cylinder.radius_m_m", Imf::DoubleAttribute(c.radius_m_m));
     }
-    for (const auto& [name, b] : {std::pair{"basis_s", &h.basis_s}, std::pair{"basis_m", &h.basis_m}}) {
+    for (const auto& [name, b] :
+         {std::pair{"basis_s", &h.basis_s}, std::pair{"basis_m", &h.basis_m}}) {
         const std::string p = std::string(kPrefix) + name + ".";
         out.insert(p + "degree", Imf::IntAttribute(b->degree));
-        out.insert(p + "spacing_m", Imf::V2dAttribute(Imath::V2d(b->spacing_m[0], b->spacing_m[1])));
+        out.insert(p + "spacing_m",
+                   Imf::V2dAttribute(Imath::V2d(b->spacing_m[0], b->spacing_m[1])));
         out.insert(p + "origin_m", Imf::V2dAttribute(Imath::V2d(b->origin_m[0], b->origin_m[1])));
         out.insert(p + "count", Imf::V2iAttribute(Imath::V2i(int(b->count[0]), int(b->count[1]))));
     }
@@ -104,8 +119,10 @@ void to_imf(const NflHeader& h, Imf::Header& out) {
     out.insert("nearfield.provenance.dual_taps", Imf::IntAttribute(pv.dual_taps));
     out.insert("nearfield.provenance.created_utc", Imf::StringAttribute(pv.created_utc));
     out.insert("nearfield.provenance.nonnegative", Imf::IntAttribute(pv.nonnegative ? 1 : 0));
-    if (!std::isnan(h.min_coefficient)) out.insert("nearfield.min_coefficient", Imf::DoubleAttribute(h.min_coefficient));
-    if (!std::isnan(h.abs_flux_ratio)) out.insert("nearfield.abs_flux_ratio", Imf::DoubleAttribute(h.abs_flux_ratio));
+    if (!std::isnan(h.min_coefficient))
+        out.insert("nearfield.min_coefficient", Imf::DoubleAttribute(h.min_coefficient));
+    if (!std::isnan(h.abs_flux_ratio))
+        out.insert("nearfield.abs_flux_ratio", Imf::DoubleAttribute(h.abs_flux_ratio));
     out.insert("nearfield.checksum", Imf::StringAttribute(h.checksum));
 
     const Imf::PixelType type = h.sample_type == SampleType::Half ? Imf::HALF : Imf::FLOAT;
@@ -124,13 +141,15 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
                           "nearfield.version", std::to_string(kNflVersion),
                           std::to_string(h.version));
 
-    const std::string channels = find<Imf::StringAttribute>(in, "nearfield.channels", file)->value();
+    const std::string channels =
+        find<Imf::StringAttribute>(in, "nearfield.channels", file)->value();
     if (channels == "Y") {
         h.channels = {"Y"};
     } else if (channels == "R,G,B") {
         h.channels = {"R", "G", "B"};
     } else if (channels == "spectral") {
-        const auto* w = find<Imf::FloatVectorAttribute>(in, "nearfield.channels.wavelengths_nm", file);
+        const auto* w =
+            find<Imf::FloatVectorAttribute>(in, "nearfield.channels.wavelengths_nm", file);
         h.wavelengths_nm.assign(w->value().begin(), w->value().end());
         h.channels.clear();
         for (std::size_t i = 0; i < h.wavelengths_nm.size() && i < 1000; ++i) {
@@ -152,7 +171,8 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
                               "attribute not defined by format version 1", file, name);
     }
 
-    const std::string conf = find<Imf::StringAttribute>(in, "nearfield.configuration", file)->value();
+    const std::string conf =
+        find<Imf::StringAttribute>(in, "nearfield.configuration", file)->value();
     if (conf == "planar") {
         h.configuration = Configuration::Planar;
         h.planar.s_z_m = find<Imf::DoubleAttribute>(in, "nearfield.planar.s_z_m", file)->value();
@@ -160,20 +180,27 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
     } else if (conf == "cylindrical") {
         h.configuration = Configuration::Cylindrical;
         auto& c = h.cylindrical;
-        c.axis_origin_m = v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.axis_origin_m", file)->value());
-        c.axis_direction = v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.axis_direction", file)->value());
-        c.angular_origin = v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.angular_origin", file)->value());
-        c.radius_s_m = find<Imf::DoubleAttribute>(in, "nearfield.cylinder.radius_s_m", file)->value();
-        c.radius_m_m = find<Imf::DoubleAttribute>(in, "nearfield.cylinder.radius_m_m", file)->value();
+        c.axis_origin_m =
+            v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.axis_origin_m", file)->value());
+        c.axis_direction =
+            v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.axis_direction", file)->value());
+        c.angular_origin =
+            v3(find<Imf::V3dAttribute>(in, "nearfield.cylinder.angular_origin", file)->value());
+        c.radius_s_m =
+            find<Imf::DoubleAttribute>(in, "nearfield.cylinder.radius_s_m", file)->value();
+        c.radius_m_m =
+            find<Imf::DoubleAttribute>(in, "nearfield.cylinder.radius_m_m", file)->value();
     } else {
         throw FormatError(FormatErrorCode::BadValue, "unknown configuration", file,
                           "nearfield.configuration", "'planar' or 'cylindrical'", "'" + conf + "'");
     }
-    const Imath::M44d m = find<Imf::M44dAttribute>(in, "nearfield.frame.luminaire_to_world", file)->value();
+    const Imath::M44d m =
+        find<Imf::M44dAttribute>(in, "nearfield.frame.luminaire_to_world", file)->value();
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) h.luminaire_to_world[std::size_t(r * 4 + c)] = m[r][c];
 
-    for (const auto& [name, b] : {std::pair{"basis_s", &h.basis_s}, std::pair{"basis_m", &h.basis_m}}) {
+    for (const auto& [name, b] :
+         {std::pair{"basis_s", &h.basis_s}, std::pair{"basis_m", &h.basis_m}}) {
         const std::string p = std::string(kPrefix) + name + ".";
         b->degree = find<Imf::IntAttribute>(in, p + "degree", file)->value();
         b->spacing_m = v2(find<Imf::V2dAttribute>(in, p + "spacing_m", file)->value());
@@ -183,8 +210,10 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
     }
 
     const std::string units = find<Imf::StringAttribute>(in, "nearfield.units", file)->value();
-    if (units == "radiometric") h.units = Units::Radiometric;
-    else if (units == "photometric") h.units = Units::Photometric;
+    if (units == "radiometric")
+        h.units = Units::Radiometric;
+    else if (units == "photometric")
+        h.units = Units::Photometric;
     else
         throw FormatError(FormatErrorCode::BadValue, "unknown units", file, "nearfield.units",
                           "'radiometric' or 'photometric'", "'" + units + "'");
@@ -195,19 +224,26 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
     h.scale = find<Imf::DoubleAttribute>(in, "nearfield.scale", file)->value();
     auto& pv = h.provenance;
     pv.software = find<Imf::StringAttribute>(in, "nearfield.provenance.software", file)->value();
-    pv.manifest_hash = find<Imf::StringAttribute>(in, "nearfield.provenance.manifest_hash", file)->value();
-    pv.dual_method = find<Imf::StringAttribute>(in, "nearfield.provenance.dual_method", file)->value();
+    pv.manifest_hash =
+        find<Imf::StringAttribute>(in, "nearfield.provenance.manifest_hash", file)->value();
+    pv.dual_method =
+        find<Imf::StringAttribute>(in, "nearfield.provenance.dual_method", file)->value();
     pv.dual_taps = find<Imf::IntAttribute>(in, "nearfield.provenance.dual_taps", file)->value();
-    pv.created_utc = find<Imf::StringAttribute>(in, "nearfield.provenance.created_utc", file)->value();
+    pv.created_utc =
+        find<Imf::StringAttribute>(in, "nearfield.provenance.created_utc", file)->value();
     // Optional (added after the first files of version 1 were written).
-    if (const auto* a = find<Imf::IntAttribute>(in, "nearfield.provenance.nonnegative", file, false)) {
+    if (const auto* a =
+            find<Imf::IntAttribute>(in, "nearfield.provenance.nonnegative", file, false)) {
         if (a->value() != 0 && a->value() != 1)
-            throw FormatError(FormatErrorCode::BadValue, "must be 0 or 1", file, "nearfield.provenance.nonnegative",
-                              "0 or 1", std::to_string(a->value()));
+            throw FormatError(FormatErrorCode::BadValue, "must be 0 or 1", file,
+                              "nearfield.provenance.nonnegative", "0 or 1",
+                              std::to_string(a->value()));
         pv.nonnegative = a->value() == 1;
     }
-    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.min_coefficient", file, false)) h.min_coefficient = a->value();
-    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.abs_flux_ratio", file, false)) h.abs_flux_ratio = a->value();
+    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.min_coefficient", file, false))
+        h.min_coefficient = a->value();
+    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.abs_flux_ratio", file, false))
+        h.abs_flux_ratio = a->value();
     h.checksum = find<Imf::StringAttribute>(in, "nearfield.checksum", file)->value();
 
     h.compression = in.compression() == Imf::NO_COMPRESSION ? Compression::None : Compression::Zip;

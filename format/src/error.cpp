@@ -18,8 +18,8 @@ std::string Error::compose(const std::string& message, const std::string& file,
     return out;
 }
 
-Error::Error(const std::string& message, std::string file, std::string field,
-             std::string expected, std::string found)
+Error::Error(const std::string& message, std::string file, std::string field, std::string expected,
+             std::string found)
     : std::runtime_error(compose(message, file, field, expected, found)),
       m_file(std::move(file)),
       m_field(std::move(field)),

@@ -10,13 +10,13 @@
 namespace nearfield::detail {
 
 class MemoryIStream : public Imf::IStream {
-public:
+  public:
     MemoryIStream(const void* data, std::size_t size, const std::string& name);
     bool read(char c[], int n) override;
     uint64_t tellg() override { return m_pos; }
     void seekg(uint64_t pos) override { m_pos = pos; }
 
-private:
+  private:
     const char* m_data;
     std::size_t m_size;
     uint64_t m_pos = 0;
@@ -25,7 +25,7 @@ private:
 /// Writes to a file descriptor; records any failure so a failure inside OpenEXR's
 /// destructor (which swallows exceptions) is still seen.
 class FdOStream : public Imf::OStream {
-public:
+  public:
     FdOStream(int fd, const std::string& name, std::function<void(std::uint64_t)> on_write);
     void write(const char c[], int n) override;
     uint64_t tellp() override { return m_pos; }
@@ -33,7 +33,7 @@ public:
     bool failed() const noexcept { return m_failed; }
     const std::string& failure() const noexcept { return m_failure; }
 
-private:
+  private:
     int m_fd;
     uint64_t m_pos = 0;
     uint64_t m_written = 0;

@@ -48,15 +48,18 @@ py::array_t<double> new_array(std::vector<py::ssize_t> shape) {
 }
 
 std::vector<double> values(const Array& a, const char* name) {
-    if (a.ndim() != 1) throw InvalidArgument(name, "a 1-D array", "ndim " + std::to_string(a.ndim()));
+    if (a.ndim() != 1)
+        throw InvalidArgument(name, "a 1-D array", "ndim " + std::to_string(a.ndim()));
     return std::vector<double>(a.data(), a.data() + a.shape(0));
 }
 
 // A wall method of LightField as a Python function of (distance, xs, ys, channel) returning
 // a (len(ys), len(xs)) array, computed without the GIL.
-using WallMethod = std::vector<double> (LightField::*)(double, const std::vector<double>&, const std::vector<double>&, int) const;
+using WallMethod = std::vector<double> (LightField::*)(double, const std::vector<double>&,
+                                                       const std::vector<double>&, int) const;
 auto wall(WallMethod method) {
-    return [method](const LightField& lf, double distance, const Array& xs, const Array& ys, int channel) {
+    return [method](const LightField& lf, double distance, const Array& xs, const Array& ys,
+                    int channel) {
         const auto x = values(xs, "xs"), y = values(ys, "ys");
         std::vector<double> v;
         {
@@ -116,19 +119,26 @@ namespace {
 // Rows of an (N, k) array, checked: the name of the argument in the error.
 py::array_t<double> rows(const Array& a, py::ssize_t k, const char* name) {
     if (a.ndim() != 2 || a.shape(1) != k)
-        throw InvalidArgument(name, "an array of shape (N, " + std::to_string(k) + ")", "ndim " + std::to_string(a.ndim()) +
-                                                                                     (a.ndim() == 2 ? ", " + std::to_string(a.shape(1)) + " columns" : ""));
+        throw InvalidArgument(
+            name, "an array of shape (N, " + std::to_string(k) + ")",
+            "ndim " + std::to_string(a.ndim()) +
+                (a.ndim() == 2 ? ", " + std::to_string(a.shape(1)) + " columns" : ""));
     return a;
 }
 
-void put(double* p, std::size_t i, Vec3 v) { p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z; }
+void put(double* p, std::size_t i, Vec3 v) {
+    p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z;
+}
 
 // A batched LightSource call over points x and directions wi, both (N, 3): (N,) out.
-using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_t, double*) const noexcept;
+using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_t,
+                                            double*) const noexcept;
 auto per_direction(DirectionCall f) {
     return [f](const LightSource& ls, const Array& x_in, const Array& wi_in) {
         const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
-        if (x.size() != wi.size()) throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x", std::to_string(wi.size()));
+        if (x.size() != wi.size())
+            throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x",
+                                  std::to_string(wi.size()));
         py::array_t<double> out = new_array({py::ssize_t(x.size())});
         double* p = out.mutable_data();
         py::gil_scoped_release release;
@@ -138,7 +148,8 @@ auto per_direction(DirectionCall f) {
 }
 
 void bind_light_source(py::module_& m) {
-    py::class_<LightSource>(m, "LightSource", R"(A light field as a path tracer's light source (light_source.h).
+    py::class_<LightSource>(m, "LightSource",
+                            R"(A light field as a path tracer's light source (light_source.h).
 
 Next-event estimation whose density follows the light arriving at each point (zero variance
 on a non-negative file for a receiver facing the lamp, unbiased on signed files), emitted
@@ -149,7 +160,9 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                  LuminaireTransform t;
                  if (!to_world.is_none()) {
                      const Array a = py::cast<Array>(to_world);
-                     if (a.size() != 16) throw InvalidArgument("to_world", "a 4x4 matrix", std::to_string(a.size()) + " values");
+                     if (a.size() != 16)
+                         throw InvalidArgument("to_world", "a 4x4 matrix",
+                                               std::to_string(a.size()) + " values");
                      std::array<double, 16> mtx;
                      for (std::size_t i = 0; i < 16; ++i) mtx[i] = a.data()[i];
                      t = LuminaireTransform::from_matrix(mtx);
@@ -164,15 +177,22 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                 const auto u = rows(u_in, 2, "u");
                 const std::size_t n = std::size_t(u.shape(0));
                 if (x.size() != 1 && x.size() != n)
-                    throw InvalidArgument("x", "1 row or as many rows as u (" + std::to_string(n) + ")", std::to_string(x.size()));
+                    throw InvalidArgument("x",
+                                          "1 row or as many rows as u (" + std::to_string(n) + ")",
+                                          std::to_string(x.size()));
                 std::vector<LiSample> q(n);
                 {
                     py::gil_scoped_release release;
-                    if (x.size() == 1) ls.sample_li(x[0], u.data(), n, q.data());
-                    else ls.sample_li(x.data(), u.data(), n, q.data());
+                    if (x.size() == 1)
+                        ls.sample_li(x[0], u.data(), n, q.data());
+                    else
+                        ls.sample_li(x.data(), u.data(), n, q.data());
                 }
-                py::array_t<double> point = new_array({py::ssize_t(n), 3}), wi = new_array({py::ssize_t(n), 3});
-                py::array_t<double> dist = new_array({py::ssize_t(n)}), rad = new_array({py::ssize_t(n)}), pdf = new_array({py::ssize_t(n)});
+                py::array_t<double> point = new_array({py::ssize_t(n), 3}),
+                                    wi = new_array({py::ssize_t(n), 3});
+                py::array_t<double> dist = new_array({py::ssize_t(n)}),
+                                    rad = new_array({py::ssize_t(n)}),
+                                    pdf = new_array({py::ssize_t(n)});
                 for (std::size_t i = 0; i < n; ++i) {
                     put(point.mutable_data(), i, q[i].point);
                     put(wi.mutable_data(), i, q[i].wi);
@@ -181,11 +201,13 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                     pdf.mutable_data()[i] = q[i].pdf;
                 }
                 py::dict d;
-                d["point"] = point, d["wi"] = wi, d["distance"] = dist, d["radiance"] = rad, d["pdf"] = pdf;
+                d["point"] = point, d["wi"] = wi, d["distance"] = dist, d["radiance"] = rad,
+                d["pdf"] = pdf;
                 return d;
             },
             py::arg("x"), py::arg("u"),
-            "Points of the luminaire seen from x ((N, 3), or (1, 3) for N samples at one point) from uniforms u (N, 2): "
+            "Points of the luminaire seen from x ((N, 3), or (1, 3) for N samples at one point) "
+            "from uniforms u (N, 2): "
             "dict of point, wi, distance, radiance, pdf (1/sr; 0: no light reaches x).")
         .def("pdf_li", per_direction(&LightSource::pdf_li), py::arg("x"), py::arg("wi"),
              "sample_li's density (1/sr) of directions wi (N, 3) at points x (N, 3).")
@@ -201,8 +223,11 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                     py::gil_scoped_release release;
                     ls.sample_le(u.data(), n, q.data());
                 }
-                py::array_t<double> o = new_array({py::ssize_t(n), 3}), dir = new_array({py::ssize_t(n), 3});
-                py::array_t<double> rad = new_array({py::ssize_t(n)}), pp = new_array({py::ssize_t(n)}), pd = new_array({py::ssize_t(n)}),
+                py::array_t<double> o = new_array({py::ssize_t(n), 3}),
+                                    dir = new_array({py::ssize_t(n), 3});
+                py::array_t<double> rad = new_array({py::ssize_t(n)}),
+                                    pp = new_array({py::ssize_t(n)}),
+                                    pd = new_array({py::ssize_t(n)}),
                                     w = new_array({py::ssize_t(n)});
                 for (std::size_t i = 0; i < n; ++i) {
                     put(o.mutable_data(), i, q[i].ray.origin);
@@ -213,15 +238,21 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                     w.mutable_data()[i] = q[i].weight;
                 }
                 py::dict d;
-                d["origin"] = o, d["direction"] = dir, d["radiance"] = rad, d["pdf_pos"] = pp, d["pdf_dir"] = pd, d["weight"] = w;
+                d["origin"] = o, d["direction"] = dir, d["radiance"] = rad, d["pdf_pos"] = pp,
+                d["pdf_dir"] = pd, d["weight"] = w;
                 return d;
             },
-            py::arg("u"), "Emitted rays from uniforms u (N, 5): dict of origin, direction, radiance, pdf_pos (1/m^2), pdf_dir (1/sr), weight (W).")
+            py::arg("u"),
+            "Emitted rays from uniforms u (N, 5): dict of origin, direction, radiance, pdf_pos "
+            "(1/m^2), pdf_dir (1/sr), weight (W).")
         .def(
             "pdf_le",
             [](const LightSource& ls, const Array& o_in, const Array& d_in) {
                 const auto o = vectors(o_in, "origins"), d = vectors(d_in, "directions");
-                if (o.size() != d.size()) throw InvalidArgument("directions", std::to_string(o.size()) + " rows, as origins", std::to_string(d.size()));
+                if (o.size() != d.size())
+                    throw InvalidArgument("directions",
+                                          std::to_string(o.size()) + " rows, as origins",
+                                          std::to_string(d.size()));
                 py::array_t<double> out = new_array({py::ssize_t(o.size()), 2});
                 for (std::size_t i = 0; i < o.size(); ++i) {
                     const auto p = ls.pdf_le({o[i], d[i]});
@@ -229,9 +260,11 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                 }
                 return out;
             },
-            py::arg("origins"), py::arg("directions"), "sample_le's densities (N, 2): pdf_pos (1/m^2), pdf_dir (1/sr).")
+            py::arg("origins"), py::arg("directions"),
+            "sample_le's densities (N, 2): pdf_pos (1/m^2), pdf_dir (1/sr).")
         .def("power", &LightSource::power, "The file's flux in this channel (W or lm).")
-        .def("bounds", &LightSource::bounds, "World box (xmin, ymin, zmin, xmax, ymax, zmax) of the emitting surface.")
+        .def("bounds", &LightSource::bounds,
+             "World box (xmin, ymin, zmin, xmax, ymax, zmax) of the emitting surface.")
         .def(
             "surface",
             [](const LightSource& ls) {
@@ -253,7 +286,8 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
                 for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = ls.covers(d[i]);
                 return out;
             },
-            py::arg("directions"), "Whether the file measured light leaving in each direction (N, 3).");
+            py::arg("directions"),
+            "Whether the file measured light leaving in each direction (N, 3).");
 }
 
 }  // namespace
@@ -272,35 +306,48 @@ PYBIND11_MODULE(_nearfield, m) {
     });
 
     // Held by shared_ptr: a LightSource shares the file with the Python object (light_source.h).
-    py::class_<LightField, std::shared_ptr<LightField>>(m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
+    py::class_<LightField, std::shared_ptr<LightField>>(
+        m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
         .def(py::init([](const std::string& path) {
                  py::gil_scoped_release release;
                  return std::make_shared<LightField>(read_nfl(path));
              }),
-             py::arg("path"), "Read and validate a .nfl file (raises nearfield.Error naming the problem).")
-        .def_property_readonly("header", [](const LightField& lf) { return header_dict(lf.header()); })
-        .def_property_readonly("configuration", [](const LightField& lf) { return std::string(to_string(lf.header().configuration)); })
-        .def_property_readonly("channels", [](const LightField& lf) { return lf.header().channels; })
-        .def_property_readonly("counts", [](const LightField& lf) {
-            return py::make_tuple(lf.basis(0).count(), lf.basis(1).count(), lf.basis(2).count(), lf.basis(3).count());
-        })
+             py::arg("path"),
+             "Read and validate a .nfl file (raises nearfield.Error naming the problem).")
+        .def_property_readonly("header",
+                               [](const LightField& lf) { return header_dict(lf.header()); })
+        .def_property_readonly(
+            "configuration",
+            [](const LightField& lf) { return std::string(to_string(lf.header().configuration)); })
+        .def_property_readonly("channels",
+                               [](const LightField& lf) { return lf.header().channels; })
+        .def_property_readonly("counts",
+                               [](const LightField& lf) {
+                                   return py::make_tuple(lf.basis(0).count(), lf.basis(1).count(),
+                                                         lf.basis(2).count(), lf.basis(3).count());
+                               })
         .def(
             "coefficients",
             [](py::object self, int channel) {
                 const LightField& lf = self.cast<const LightField&>();
                 lf.check_channel(channel);
-                const std::vector<py::ssize_t> shape = {py::ssize_t(lf.basis(0).count()), py::ssize_t(lf.basis(1).count()),
-                                                        py::ssize_t(lf.basis(2).count()), py::ssize_t(lf.basis(3).count())};
+                const std::vector<py::ssize_t> shape = {
+                    py::ssize_t(lf.basis(0).count()), py::ssize_t(lf.basis(1).count()),
+                    py::ssize_t(lf.basis(2).count()), py::ssize_t(lf.basis(3).count())};
                 std::vector<py::ssize_t> strides(4, py::ssize_t(sizeof(float)));
-                for (int a = 2; a >= 0; --a) strides[std::size_t(a)] = strides[std::size_t(a + 1)] * shape[std::size_t(a + 1)];
+                for (int a = 2; a >= 0; --a)
+                    strides[std::size_t(a)] =
+                        strides[std::size_t(a + 1)] * shape[std::size_t(a + 1)];
                 // The runtime's buffer itself; `self` is the array's base, so it lives as
                 // long as the array; read-only, since the runtime's flux tables depend on it.
-                py::array a(py::dtype::of<float>(), shape, strides, lf.coefficient_data(channel), self);
+                py::array a(py::dtype::of<float>(), shape, strides, lf.coefficient_data(channel),
+                            self);
                 a.attr("setflags")(py::arg("write") = false);
                 return a;
             },
             py::arg("channel") = 0,
-            "The coefficients L[m, n, k, l] of a channel (float32, W·m⁻⁴ or lm·m⁻⁴): a read-only view, no copy.")
+            "The coefficients L[m, n, k, l] of a channel (float32, W·m⁻⁴ or lm·m⁻⁴): a read-only "
+            "view, no copy.")
         .def(
             "flux",
             [](const LightField& lf, int channel) {
@@ -308,15 +355,20 @@ PYBIND11_MODULE(_nearfield, m) {
                 return lf.flux(channel);
             },
             py::arg("channel") = 0, "Σ coefficients · h⁴ (W or lm).")
-        .def("min_coefficient", &LightField::min_coefficient, "The smallest coefficient: >= 0 means L >= 0 everywhere.")
-        .def("abs_flux_ratio", &LightField::abs_flux_ratio, "Σ|c| / Σc: 1 for a non-negative light field.")
+        .def("min_coefficient", &LightField::min_coefficient,
+             "The smallest coefficient: >= 0 means L >= 0 everywhere.")
+        .def("abs_flux_ratio", &LightField::abs_flux_ratio,
+             "Σ|c| / Σc: 1 for a non-negative light field.")
         .def(
             "radiance",
             [](const LightField& lf, const Array& origins, const Array& directions, int channel) {
-                lf.check_channel(channel);  // the C++ call gives 0 for a channel the file lacks; Python raises
+                lf.check_channel(
+                    channel);  // the C++ call gives 0 for a channel the file lacks; Python raises
                 const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
                 if (o.size() != d.size())
-                    throw InvalidArgument("directions", std::to_string(o.size()) + " rows, as origins", std::to_string(d.size()));
+                    throw InvalidArgument("directions",
+                                          std::to_string(o.size()) + " rows, as origins",
+                                          std::to_string(d.size()));
                 py::array_t<double> out = new_array({py::ssize_t(o.size())});
                 double* p = out.mutable_data();
                 {
@@ -328,11 +380,15 @@ PYBIND11_MODULE(_nearfield, m) {
                 return out;
             },
             py::arg("origins"), py::arg("directions"), py::arg("channel") = 0,
-            "Radiance (W·m⁻²·sr⁻¹ or cd·m⁻²) along N rays given as (N, 3) origins and directions; 0 outside the measured set.")
-        .def("wall_irradiance", wall(&LightField::wall_irradiance), py::arg("distance"), py::arg("xs"), py::arg("ys"),
-             py::arg("channel") = 0, "Irradiance on the wall z = distance at the points (x, y): an array (len(ys), len(xs)).")
-        .def("far_field_wall", wall(&LightField::far_field_wall), py::arg("distance"), py::arg("xs"), py::arg("ys"),
-             py::arg("channel") = 0, "The same wall lit by the file's far-field point source.")
+            "Radiance (W·m⁻²·sr⁻¹ or cd·m⁻²) along N rays given as (N, 3) origins and directions; "
+            "0 outside the measured set.")
+        .def("wall_irradiance", wall(&LightField::wall_irradiance), py::arg("distance"),
+             py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
+             "Irradiance on the wall z = distance at the points (x, y): an array (len(ys), "
+             "len(xs)).")
+        .def("far_field_wall", wall(&LightField::far_field_wall), py::arg("distance"),
+             py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
+             "The same wall lit by the file's far-field point source.")
         .def(
             "intensity",
             [](const LightField& lf, const Array& directions, int channel) {
@@ -343,39 +399,45 @@ PYBIND11_MODULE(_nearfield, m) {
                 for (std::size_t i = 0; i < d.size(); ++i) p[i] = lf.intensity(d[i], channel);
                 return out;
             },
-            py::arg("directions"), py::arg("channel") = 0, "Far-field intensity (W/sr or cd) in N directions (N, 3).")
+            py::arg("directions"), py::arg("channel") = 0,
+            "Far-field intensity (W/sr or cd) in N directions (N, 3).")
         .def(
             "sample_photons",
             [](const LightField& lf, std::size_t n, std::uint64_t seed) {
-                py::array_t<double> origins = new_array({py::ssize_t(n), 3}), dirs = new_array({py::ssize_t(n), 3});
+                py::array_t<double> origins = new_array({py::ssize_t(n), 3}),
+                                    dirs = new_array({py::ssize_t(n), 3});
                 py::array_t<double> power = new_array({py::ssize_t(n)});
-                double *o = origins.mutable_data(), *d = dirs.mutable_data(), *w = power.mutable_data();
+                double *o = origins.mutable_data(), *d = dirs.mutable_data(),
+                       *w = power.mutable_data();
                 {
                     py::gil_scoped_release release;
                     const EmissionSampler es(lf);
                     Rng rng(seed);
                     for (std::size_t i = 0; i < n; ++i) {
                         const Photon ph = es.sample(rng);
-                        o[3 * i] = ph.origin.x, o[3 * i + 1] = ph.origin.y, o[3 * i + 2] = ph.origin.z;
-                        d[3 * i] = ph.direction.x, d[3 * i + 1] = ph.direction.y, d[3 * i + 2] = ph.direction.z;
+                        o[3 * i] = ph.origin.x, o[3 * i + 1] = ph.origin.y,
+                              o[3 * i + 2] = ph.origin.z;
+                        d[3 * i] = ph.direction.x, d[3 * i + 1] = ph.direction.y,
+                              d[3 * i + 2] = ph.direction.z;
                         w[i] = ph.power;
                     }
                 }
                 return py::make_tuple(origins, dirs, power);
             },
             py::arg("n"), py::arg("seed") = 1,
-            "n signed photons (origins (n, 3), unit directions (n, 3), power (n,) in W): their mean power is the flux.");
+            "n signed photons (origins (n, 3), unit directions (n, 3), power (n,) in W): their "
+            "mean power is the flux.");
 
     bind_light_source(m);
 
     m.def(
-        "read_header",
-        [](const std::string& path) { return header_dict(read_nfl_header(path)); }, py::arg("path"),
-        "The header of a .nfl file as a dict (no coefficients read).");
+        "read_header", [](const std::string& path) { return header_dict(read_nfl_header(path)); },
+        py::arg("path"), "The header of a .nfl file as a dict (no coefficients read).");
     m.def(
         "convert",
-        [](const std::string& manifest, const std::string& out, const std::string& dual, int threads, bool nonnegative,
-           const py::object& method, const py::object& iterations, const py::object& refine, const py::object& tolerance) {
+        [](const std::string& manifest, const std::string& out, const std::string& dual,
+           int threads, bool nonnegative, const py::object& method, const py::object& iterations,
+           const py::object& refine, const py::object& tolerance) {
             ConvertOptions opt;
             opt.dual = dual;
             opt.threads = threads;
@@ -416,21 +478,26 @@ PYBIND11_MODULE(_nearfield, m) {
             d["warnings"] = r.warnings;
             return d;
         },
-        py::arg("manifest"), py::arg("out"), py::arg("dual") = "exact", py::arg("threads") = 0, py::arg("nonnegative") = false,
-        py::arg("method") = py::none(), py::arg("iterations") = py::none(), py::arg("refine") = py::none(),
+        py::arg("manifest"), py::arg("out"), py::arg("dual") = "exact", py::arg("threads") = 0,
+        py::arg("nonnegative") = false, py::arg("method") = py::none(),
+        py::arg("iterations") = py::none(), py::arg("refine") = py::none(),
         py::arg("tolerance") = py::none(),
-        "Convert an acquisition (manifest.json and its images) to a .nfl file; returns the report. nonnegative=True: the "
-        "non-negative projection (method 'rl' or 'l2', iterations, refine 'all'|'s'|'m'|'none', tolerance; None keeps "
+        "Convert an acquisition (manifest.json and its images) to a .nfl file; returns the report. "
+        "nonnegative=True: the "
+        "non-negative projection (method 'rl' or 'l2', iterations, refine 'all'|'s'|'m'|'none', "
+        "tolerance; None keeps "
         "the library's defaults).");
     m.def(
         "simulate",
-        [](const std::string& kind, const std::string& out, const std::string& rig, const std::string& preset,
-           std::uint64_t rays, std::uint64_t seed, double size, double strength, const py::object& filter_distance,
-           const py::object& filter_spacing, const py::object& degree, const py::object& screen_spacing, const py::object& margin) {
+        [](const std::string& kind, const std::string& out, const std::string& rig,
+           const std::string& preset, std::uint64_t rays, std::uint64_t seed, double size,
+           double strength, const py::object& filter_distance, const py::object& filter_spacing,
+           const py::object& degree, const py::object& screen_spacing, const py::object& margin) {
             const auto lum = luminaire(kind, size, strength);
             SimulationReport r;
-            const bool geometry = !filter_distance.is_none() || !filter_spacing.is_none() || !degree.is_none() ||
-                                  !screen_spacing.is_none() || !margin.is_none();
+            const bool geometry = !filter_distance.is_none() || !filter_spacing.is_none() ||
+                                  !degree.is_none() || !screen_spacing.is_none() ||
+                                  !margin.is_none();
             if (rig == "planar") {
                 PlanarRigSettings s = planar_preset(preset, *lum);
                 if (rays) s.rays = rays;
@@ -439,9 +506,11 @@ PYBIND11_MODULE(_nearfield, m) {
                 // re-sizes the filter grid to the footprint.
                 if (geometry) {
                     if (!filter_distance.is_none()) s.filter_z_m = filter_distance.cast<double>();
-                    if (!filter_spacing.is_none()) s.filter_spacing_m = filter_spacing.cast<double>();
+                    if (!filter_spacing.is_none())
+                        s.filter_spacing_m = filter_spacing.cast<double>();
                     if (!degree.is_none()) s.filter_degree = s.screen_degree = degree.cast<int>();
-                    if (!screen_spacing.is_none()) s.screen_spacing_m = screen_spacing.cast<double>();
+                    if (!screen_spacing.is_none())
+                        s.screen_spacing_m = screen_spacing.cast<double>();
                     if (!margin.is_none()) s.filter_margin = margin.cast<int>();
                     s.grid = planar_grid(s, *lum);
                 }
@@ -449,7 +518,9 @@ PYBIND11_MODULE(_nearfield, m) {
                 r = simulate_planar(*lum, s, out);
             } else if (rig == "cylindrical") {
                 if (geometry)
-                    throw InvalidArgument("rig", "the planar rig for filter_distance, filter_spacing, degree, screen_spacing, margin",
+                    throw InvalidArgument("rig",
+                                          "the planar rig for filter_distance, filter_spacing, "
+                                          "degree, screen_spacing, margin",
                                           "'cylindrical'");
                 CylindricalRigSettings s = cylindrical_preset(preset, *lum);
                 if (rays) s.rays = rays;
@@ -468,18 +539,24 @@ PYBIND11_MODULE(_nearfield, m) {
             d["manifest"] = out + "/manifest.json";
             return d;
         },
-        py::arg("luminaire"), py::arg("out"), py::arg("rig") = "planar", py::arg("preset") = "small", py::arg("rays") = 0,
-        py::arg("seed") = 1, py::arg("size") = 0.0, py::arg("strength") = 0.0, py::arg("filter_distance") = py::none(),
-        py::arg("filter_spacing") = py::none(), py::arg("degree") = py::none(), py::arg("screen_spacing") = py::none(),
-        py::arg("margin") = py::none(),
-        "Simulate the virtual acquisition of a synthetic luminaire ('disk': size = radius m, strength = radiance; "
-        "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/. The planar rig's geometry "
-        "(filter_distance m, filter_spacing m, degree, screen_spacing m, margin positions) overrides the preset's.");
+        py::arg("luminaire"), py::arg("out"), py::arg("rig") = "planar",
+        py::arg("preset") = "small", py::arg("rays") = 0, py::arg("seed") = 1,
+        py::arg("size") = 0.0, py::arg("strength") = 0.0, py::arg("filter_distance") = py::none(),
+        py::arg("filter_spacing") = py::none(), py::arg("degree") = py::none(),
+        py::arg("screen_spacing") = py::none(), py::arg("margin") = py::none(),
+        "Simulate the virtual acquisition of a synthetic luminaire ('disk': size = radius m, "
+        "strength = radiance; "
+        "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/. The planar "
+        "rig's geometry "
+        "(filter_distance m, filter_spacing m, degree, screen_spacing m, margin positions) "
+        "overrides the preset's.");
     // Ray sets into the basis (sdk/ray_projection.h): settings as keyword arguments.
-    auto projection_settings = [](double s_z, double m_z, int degree, double s_spacing, double m_spacing, int margin,
-                                  double half_angle, bool photometric) {
+    auto projection_settings = [](double s_z, double m_z, int degree, double s_spacing,
+                                  double m_spacing, int margin, double half_angle,
+                                  bool photometric) {
         RayProjectionSettings st;
-        st.s_z_m = s_z, st.m_z_m = m_z, st.degree = degree, st.s_spacing_m = s_spacing, st.m_spacing_m = m_spacing;
+        st.s_z_m = s_z, st.m_z_m = m_z, st.degree = degree, st.s_spacing_m = s_spacing,
+        st.m_spacing_m = m_spacing;
         st.margin = margin, st.half_angle_deg = half_angle, st.photometric = photometric;
         return st;
     };
@@ -500,16 +577,19 @@ PYBIND11_MODULE(_nearfield, m) {
     };
     m.def(
         "project_rays",
-        [=](const Array& origins, const Array& directions, const Array& flux, const std::string& out, double s_z, double m_z,
-            int degree, double s_spacing, double m_spacing, int margin, double half_angle, bool photometric) {
+        [=](const Array& origins, const Array& directions, const Array& flux,
+            const std::string& out, double s_z, double m_z, int degree, double s_spacing,
+            double m_spacing, int margin, double half_angle, bool photometric) {
             const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
             const auto f = values(flux, "flux");
             if (o.size() != d.size() || o.size() != f.size())
-                throw InvalidArgument("origins, directions, flux", "the same number of rays", std::to_string(o.size()) + ", " +
-                                                                                                   std::to_string(d.size()) + ", " + std::to_string(f.size()));
+                throw InvalidArgument("origins, directions, flux", "the same number of rays",
+                                      std::to_string(o.size()) + ", " + std::to_string(d.size()) +
+                                          ", " + std::to_string(f.size()));
             std::vector<FluxRay> rays(o.size());
             for (std::size_t i = 0; i < rays.size(); ++i) rays[i] = {o[i], d[i], f[i]};
-            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin, half_angle, photometric);
+            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin,
+                                                half_angle, photometric);
             RayProjectionReport r;
             {
                 py::gil_scoped_release release;
@@ -517,20 +597,28 @@ PYBIND11_MODULE(_nearfield, m) {
             }
             return projection_report(r);
         },
-        py::arg("origins"), py::arg("directions"), py::arg("flux"), py::arg("out"), py::arg("s_z") = RayProjectionSettings{}.s_z_m,
-        py::arg("m_z") = RayProjectionSettings{}.m_z_m, py::arg("degree") = RayProjectionSettings{}.degree,
-        py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m, py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m,
+        py::arg("origins"), py::arg("directions"), py::arg("flux"), py::arg("out"),
+        py::arg("s_z") = RayProjectionSettings{}.s_z_m,
+        py::arg("m_z") = RayProjectionSettings{}.m_z_m,
+        py::arg("degree") = RayProjectionSettings{}.degree,
+        py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m,
+        py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m,
         py::arg("margin") = RayProjectionSettings{}.margin,
-        py::arg("half_angle") = RayProjectionSettings{}.half_angle_deg, py::arg("photometric") = false,
-        "Project a ray set ((N, 3) origins in m, (N, 3) directions, (N,) flux in W or lm) onto the planar basis and write "
-        "the .nfl file `out`: each ray's flux times the four B-splines at its crossings of S (z = s_z) and M (z = m_z), "
-        "then the exact dual. s_z = 0 and s_spacing = 0 choose S from the rays' origins (just in front of them, a sixth of "
+        py::arg("half_angle") = RayProjectionSettings{}.half_angle_deg,
+        py::arg("photometric") = false,
+        "Project a ray set ((N, 3) origins in m, (N, 3) directions, (N,) flux in W or lm) onto the "
+        "planar basis and write "
+        "the .nfl file `out`: each ray's flux times the four B-splines at its crossings of S (z = "
+        "s_z) and M (z = m_z), "
+        "then the exact dual. s_z = 0 and s_spacing = 0 choose S from the rays' origins (just in "
+        "front of them, a sixth of "
         "their extent). Returns the report.");
     m.def(
         "import_tm25",
-        [=](const std::string& path, const std::string& out, double s_z, double m_z, int degree, double s_spacing, double m_spacing,
-            int margin, double half_angle) {
-            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin, half_angle, false);
+        [=](const std::string& path, const std::string& out, double s_z, double m_z, int degree,
+            double s_spacing, double m_spacing, int margin, double half_angle) {
+            const auto st = projection_settings(s_z, m_z, degree, s_spacing, m_spacing, margin,
+                                                half_angle, false);
             RayProjectionReport r;
             {
                 py::gil_scoped_release release;
@@ -538,20 +626,27 @@ PYBIND11_MODULE(_nearfield, m) {
             }
             return projection_report(r);
         },
-        py::arg("path"), py::arg("out"), py::arg("s_z") = RayProjectionSettings{}.s_z_m, py::arg("m_z") = RayProjectionSettings{}.m_z_m,
-        py::arg("degree") = RayProjectionSettings{}.degree, py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m,
-        py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m, py::arg("margin") = RayProjectionSettings{}.margin,
+        py::arg("path"), py::arg("out"), py::arg("s_z") = RayProjectionSettings{}.s_z_m,
+        py::arg("m_z") = RayProjectionSettings{}.m_z_m,
+        py::arg("degree") = RayProjectionSettings{}.degree,
+        py::arg("s_spacing") = RayProjectionSettings{}.s_spacing_m,
+        py::arg("m_spacing") = RayProjectionSettings{}.m_spacing_m,
+        py::arg("margin") = RayProjectionSettings{}.margin,
         py::arg("half_angle") = RayProjectionSettings{}.half_angle_deg,
-        "Import a TM-25 ray file into the basis directly (as `nearfield import`); the file's units. Returns the report.");
+        "Import a TM-25 ray file into the basis directly (as `nearfield import`); the file's "
+        "units. Returns the report.");
     m.def(
         "disk_irradiance",
         [](double radius, double radiance, double distance, const Array& rho) {
             const auto r = values(rho, "rho");
             py::array_t<double> out = new_array({py::ssize_t(r.size())});
-            for (std::size_t i = 0; i < r.size(); ++i) out.mutable_data()[i] = disk_irradiance_closed_form(radius, radiance, distance, r[i]);
+            for (std::size_t i = 0; i < r.size(); ++i)
+                out.mutable_data()[i] =
+                    disk_irradiance_closed_form(radius, radiance, distance, r[i]);
             return out;
         },
         py::arg("radius"), py::arg("radiance"), py::arg("distance"), py::arg("rho"),
-        "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial offsets rho (docs/DESIGN.md §6).");
+        "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial "
+        "offsets rho (docs/DESIGN.md §6).");
     m.attr("__version__") = NEARFIELD_VERSION_STRING;
 }

@@ -15,7 +15,9 @@ namespace nearfield::detail {
 std::string unique_temp_name(const std::string& path) {
     static std::atomic<unsigned> counter{0};
     const auto slash = path.find_last_of('/'), dot = path.find_last_of('.');
-    const std::string ext = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? path.substr(dot) : "";
+    const std::string ext = dot != std::string::npos && (slash == std::string::npos || dot > slash)
+                                ? path.substr(dot)
+                                : "";
     return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext;
 }
 
@@ -30,9 +32,11 @@ void commit_file(const std::string& tmp, const std::string& path) {
     const int err = errno;
     ::close(fd);
     if (!synced) fail(std::string("fsync failed: ") + std::strerror(err));
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::string("cannot rename into place: ") + std::strerror(errno));
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        fail(std::string("cannot rename into place: ") + std::strerror(errno));
     const auto slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    const std::string dir =
+        slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
     const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd >= 0) {
         ::fsync(dfd);
@@ -40,7 +44,8 @@ void commit_file(const std::string& tmp, const std::string& path) {
     }
 }
 
-void write_image_file(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, const void* pixels) {
+void write_image_file(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+                      const void* pixels) {
     const std::string tmp = unique_temp_name(path);
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw Error("cannot create an image writer for this file type", path);

@@ -4,9 +4,9 @@
 // fixed ".tmp" name and both reported success for data that was not what landed), in the
 // same folder so the rename is atomic; fsync before the rename, the folder after it. The
 // .nfl writer (format/) follows the same rules with its own streams.
-#include <string>
-
 #include <OpenImageIO/imageio.h>
+
+#include <string>
 
 namespace nearfield::detail {
 
@@ -19,6 +19,7 @@ std::string unique_temp_name(const std::string& path);
 void commit_file(const std::string& tmp, const std::string& path);
 
 /// An image through OpenImageIO, written to a unique temporary and committed.
-void write_image_file(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, const void* pixels);
+void write_image_file(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+                      const void* pixels);
 
 }  // namespace nearfield::detail

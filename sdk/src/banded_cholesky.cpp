@@ -41,8 +41,8 @@ BandedCholesky<T>::BandedCholesky(const SymmetricBandMatrix<T>& g) : m_l(g) {
         T d = m_l.at(i, 0);
         for (int k = 1; k <= kmax; ++k) d -= m_l.at(i, k) * m_l.at(i, k);
         if (!(d > T(0)) || !std::isfinite(double(d)))
-            throw Error("matrix is not positive definite", {}, "pivot " + std::to_string(i),
-                        "> 0", std::to_string(double(d)));
+            throw Error("matrix is not positive definite", {}, "pivot " + std::to_string(i), "> 0",
+                        std::to_string(double(d)));
         m_l.at(i, 0) = std::sqrt(d);
         m_inv_diag[i] = T(1) / m_l.at(i, 0);
     }

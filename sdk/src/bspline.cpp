@@ -76,7 +76,11 @@ double cardinal_bspline_cdf(int p, double x) {
 }
 
 UniformBSpline::UniformBSpline(int degree, double spacing, double origin, std::size_t count)
-    : m_degree(degree), m_spacing(spacing), m_inv_spacing(1.0 / spacing), m_origin(origin), m_count(count) {
+    : m_degree(degree),
+      m_spacing(spacing),
+      m_inv_spacing(1.0 / spacing),
+      m_origin(origin),
+      m_count(count) {
     if (degree < 0 || degree > kMaxDegree)
         throw InvalidArgument("degree", "0…9", std::to_string(degree));
     if (!std::isfinite(spacing) || !(spacing > 0.0))

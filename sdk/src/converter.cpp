@@ -29,7 +29,8 @@ struct PixelIntegrals {
     int width = 0;
 };
 
-PixelIntegrals pixel_integrals(const UniformBSpline& b, double lo, double pixel, int n, bool reversed) {
+PixelIntegrals pixel_integrals(const UniformBSpline& b, double lo, double pixel, int n,
+                               bool reversed) {
     PixelIntegrals r;
     r.width = b.degree() + 2;
     r.first.resize(std::size_t(n));
@@ -43,7 +44,8 @@ PixelIntegrals pixel_integrals(const UniformBSpline& b, double lo, double pixel,
         for (int q = 0; q < r.width; ++q) {
             const std::ptrdiff_t k = k0 + 1 + q;
             if (k >= 0 && k < std::ptrdiff_t(b.count()))
-                r.values[std::size_t(i) * std::size_t(r.width) + std::size_t(q)] = b.integral(k, a, c);
+                r.values[std::size_t(i) * std::size_t(r.width) + std::size_t(q)] =
+                    b.integral(k, a, c);
         }
     }
     return r;
@@ -63,14 +65,20 @@ struct Grid {
 
 // Bilinear sample of a camera image at continuous pixel coordinates (x, y) (pixel centres
 // at i + ½), channel ch; false outside the image.
-bool bilinear(const std::vector<float>& img, int W, int H, int nc, double x, double y, int ch, double& out) {
+bool bilinear(const std::vector<float>& img, int W, int H, int nc, double x, double y, int ch,
+              double& out) {
     const double fx = x - 0.5, fy = y - 0.5;
     if (!(fx >= -0.5) || !(fy >= -0.5) || !(fx <= W - 0.5) || !(fy <= H - 0.5)) return false;
-    const int x0 = std::clamp(int(std::floor(fx)), 0, W - 1), y0 = std::clamp(int(std::floor(fy)), 0, H - 1);
+    const int x0 = std::clamp(int(std::floor(fx)), 0, W - 1),
+              y0 = std::clamp(int(std::floor(fy)), 0, H - 1);
     const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
     const double ax = std::clamp(fx - x0, 0.0, 1.0), ay = std::clamp(fy - y0, 0.0, 1.0);
-    auto at = [&](int xx, int yy) { return double(img[(std::size_t(yy) * std::size_t(W) + std::size_t(xx)) * std::size_t(nc) + std::size_t(ch)]); };
-    out = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1));
+    auto at = [&](int xx, int yy) {
+        return double(img[(std::size_t(yy) * std::size_t(W) + std::size_t(xx)) * std::size_t(nc) +
+                          std::size_t(ch)]);
+    };
+    out = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) +
+          ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1));
     return true;
 }
 
@@ -92,10 +100,12 @@ struct PlaneToPixel {
 };
 
 std::array<double, 9> inverse3(const std::array<double, 9>& m) {
-    const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5], g = m[6], h = m[7], i = m[8];
+    const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5], g = m[6], h = m[7],
+                 i = m[8];
     const double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
     const double det = a * A + b * B + c * C;
-    return {A / det, -(b * i - c * h) / det, (b * f - c * e) / det, B / det, (a * i - c * g) / det, -(a * f - c * d) / det,
+    return {A / det, -(b * i - c * h) / det, (b * f - c * e) / det,
+            B / det, (a * i - c * g) / det,  -(a * f - c * d) / det,
             C / det, -(a * h - b * g) / det, (a * e - b * d) / det};
 }
 
@@ -106,8 +116,10 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     const Manifest man = read_manifest(manifest_path);
     Progress bar("convert", man.images.size(), "images");
     const int gu = man.filter_grid[0], gv = man.filter_grid[1];
-    const UniformBSpline su(man.filter_degree, man.filter_spacing_m[0], man.filter_origin_m[0], std::size_t(gu));
-    const UniformBSpline sv(man.filter_degree, man.filter_spacing_m[1], man.filter_origin_m[1], std::size_t(gv));
+    const UniformBSpline su(man.filter_degree, man.filter_spacing_m[0], man.filter_origin_m[0],
+                            std::size_t(gu));
+    const UniformBSpline sv(man.filter_degree, man.filter_spacing_m[1], man.filter_origin_m[1],
+                            std::size_t(gv));
     const bool cylindrical = man.configuration == "cylindrical";
     const bool resample = cylindrical || man.mapping == "homography";
     const bool curved_screen = cylindrical && man.screen_shape == "curved";
@@ -127,11 +139,14 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     Grid grid{man.screen_size_m, man.screen_center_m, man.screen_pixels};
     const double RS = man.radius_s_m, RM = man.radius_m_m;
     if (cylindrical) {
-        const double a_lo = curved_screen ? (man.screen_center_m[0] - 0.5 * man.screen_size_m[0]) / RM
-                                          : std::atan2(man.screen_center_m[0] - 0.5 * man.screen_size_m[0], RM);
-        const double a_hi = curved_screen ? (man.screen_center_m[0] + 0.5 * man.screen_size_m[0]) / RM
-                                          : std::atan2(man.screen_center_m[0] + 0.5 * man.screen_size_m[0], RM);
-        const double s_lo = RM * (su.centre(0) / RS + a_lo), s_hi = RM * (su.centre(std::size_t(gu - 1)) / RS + a_hi);
+        const double a_lo =
+            curved_screen ? (man.screen_center_m[0] - 0.5 * man.screen_size_m[0]) / RM
+                          : std::atan2(man.screen_center_m[0] - 0.5 * man.screen_size_m[0], RM);
+        const double a_hi =
+            curved_screen ? (man.screen_center_m[0] + 0.5 * man.screen_size_m[0]) / RM
+                          : std::atan2(man.screen_center_m[0] + 0.5 * man.screen_size_m[0], RM);
+        const double s_lo = RM * (su.centre(0) / RS + a_lo),
+                     s_hi = RM * (su.centre(std::size_t(gu - 1)) / RS + a_hi);
         const int ns = int(std::ceil((s_hi - s_lo) / to_pixel.px));
         grid.pixels = {ns, man.screen_pixels[1]};
         grid.size = {ns * to_pixel.px, man.screen_size_m[1]};
@@ -144,7 +159,9 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     for (int a = 0; a < 2; ++a) {
         const double h = man.screen_spacing_m[std::size_t(a)], w = grid.size[std::size_t(a)];
         const double n = std::floor((w - (pm - 1) * h) / h) + 1;
-        if (!(n >= 1)) throw Error("reconstruction spacing larger than the screen", manifest_path, "reconstruction.spacing_m");
+        if (!(n >= 1))
+            throw Error("reconstruction spacing larger than the screen", manifest_path,
+                        "reconstruction.spacing_m");
         nm[std::size_t(a)] = std::size_t(n);
         om[std::size_t(a)] = grid.center[std::size_t(a)] - 0.5 * (n - 1) * h;
     }
@@ -152,9 +169,13 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     const UniformBSpline mt(pm, man.screen_spacing_m[1], om[1], nm[1]);
     const int W = grid.pixels[0], H = grid.pixels[1];
     const double px = grid.size[0] / W, py = grid.size[1] / H;
-    const PixelIntegrals ax = pixel_integrals(ms, grid.center[0] - 0.5 * grid.size[0], px, W, false);
+    const PixelIntegrals ax =
+        pixel_integrals(ms, grid.center[0] - 0.5 * grid.size[0], px, W, false);
     const PixelIntegrals ay = pixel_integrals(mt, grid.center[1] + 0.5 * grid.size[1], py, H, true);
-    const double filter_plane_r = man.filter_position == "inner" ? RS * std::cos(0.5 * (man.filter_degree + 1) * man.filter_spacing_m[0] / RS) : RS;
+    const double filter_plane_r =
+        man.filter_position == "inner"
+            ? RS * std::cos(0.5 * (man.filter_degree + 1) * man.filter_spacing_m[0] / RS)
+            : RS;
 
     const std::size_t NK = nm[0], NL = nm[1], block = NK * NL;
     int channels = 0;
@@ -175,10 +196,13 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     // the filter's centre; see docs/CYLINDRICAL.md for its direction).
     auto resampled = [&](const std::vector<float>& cam, int nc, const ManifestImage& im) {
         std::vector<float> out(std::size_t(W) * std::size_t(H) * std::size_t(nc), 0.0f);
-        const double s_left = grid.center[0] - 0.5 * grid.size[0], t_top = grid.center[1] + 0.5 * grid.size[1];
+        const double s_left = grid.center[0] - 0.5 * grid.size[0],
+                     t_top = grid.center[1] + 0.5 * grid.size[1];
         const double phi = cylindrical ? su.centre(std::size_t(im.index[0])) / RS : 0.0;
-        const double nx = std::sin(phi), nz = std::cos(phi), ex = std::cos(phi), ez = -std::sin(phi);
-        const double cx = filter_plane_r * nx, cz = filter_plane_r * nz, cy = cylindrical ? sv.centre(std::size_t(im.index[1])) : 0.0;
+        const double nx = std::sin(phi), nz = std::cos(phi), ex = std::cos(phi),
+                     ez = -std::sin(phi);
+        const double cx = filter_plane_r * nx, cz = filter_plane_r * nz,
+                     cy = cylindrical ? sv.centre(std::size_t(im.index[1])) : 0.0;
         for (int y = 0; y < H; ++y)
             for (int x = 0; x < W; ++x) {
                 const double gs = s_left + (x + 0.5) * px, gt = t_top - (y + 0.5) * py;
@@ -192,9 +216,11 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                     const double dxr = qx - cx, dyr = qy - cy, dzr = qz - cz;
                     const double dn = dxr * nx + dzr * nz;
                     if (!(dn > 0)) continue;
-                    const double k = (RM - (cx * nx + cz * nz)) / dn;  // c + k (q − c) lies on the screen plane
+                    const double k =
+                        (RM - (cx * nx + cz * nz)) / dn;  // c + k (q − c) lies on the screen plane
                     const double len = std::sqrt(dxr * dxr + dyr * dyr + dzr * dzr);
-                    const double cos1 = dn / len, cosm = (dxr * std::sin(a) + dzr * std::cos(a)) / len;
+                    const double cos1 = dn / len,
+                                 cosm = (dxr * std::sin(a) + dzr * std::cos(a)) / len;
                     lambda = k * k * cosm / cos1;
                     ps = (cx + k * dxr) * ex + (cz + k * dzr) * ez;
                     pt = cy + k * dyr;
@@ -204,7 +230,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 for (int ch = 0; ch < nc; ++ch) {
                     double v = 0;
                     if (!bilinear(cam, CW, CH, nc, ix, iy, ch, v)) break;
-                    out[(std::size_t(y) * std::size_t(W) + std::size_t(x)) * std::size_t(nc) + std::size_t(ch)] = float(lambda * v);
+                    out[(std::size_t(y) * std::size_t(W) + std::size_t(x)) * std::size_t(nc) +
+                        std::size_t(ch)] = float(lambda * v);
                 }
             }
         return out;
@@ -219,10 +246,12 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         const OIIO::ImageSpec& spec = in->spec();
         if (spec.width != CW || spec.height != CH)
             throw Error("image size differs from the manifest", path, "pixels",
-                        std::to_string(CW) + "x" + std::to_string(CH), std::to_string(spec.width) + "x" + std::to_string(spec.height));
+                        std::to_string(CW) + "x" + std::to_string(CH),
+                        std::to_string(spec.width) + "x" + std::to_string(spec.height));
         const int nc = spec.nchannels >= 3 ? 3 : 1;
         if (spec.nchannels != 1 && spec.nchannels != 3 && spec.nchannels != 4)
-            throw Error("images must have 1 (Y) or 3 (RGB) channels", path, "channels", "1 or 3", std::to_string(spec.nchannels));
+            throw Error("images must have 1 (Y) or 3 (RGB) channels", path, "channels", "1 or 3",
+                        std::to_string(spec.nchannels));
         std::vector<float> img(std::size_t(CW) * std::size_t(CH) * std::size_t(nc));
         if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.data()))
             throw Error("cannot decode image: " + in->geterror(), path);
@@ -234,7 +263,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 c.assign(std::size_t(nc) * std::size_t(gu) * std::size_t(gv) * block, 0.0);
                 channels = nc;
             } else if (channels != nc) {
-                throw Error("images mix channel counts", path, "channels", std::to_string(channels), std::to_string(nc));
+                throw Error("images mix channel counts", path, "channels", std::to_string(channels),
+                            std::to_string(nc));
             }
         }
         std::uint64_t nonfinite = 0, neg = 0, sat = 0;
@@ -253,14 +283,16 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         }
         if (nonfinite)
             throw Error("image has non-finite pixels", path, "pixels", "finite values",
-                        std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" + std::to_string((first_bad / std::size_t(nc)) % std::size_t(IW)) +
-                            ", " + std::to_string((first_bad / std::size_t(nc)) / std::size_t(IW)) + ")");
+                        std::to_string(nonfinite) + " NaN/Inf, first at (x, y) = (" +
+                            std::to_string((first_bad / std::size_t(nc)) % std::size_t(IW)) + ", " +
+                            std::to_string((first_bad / std::size_t(nc)) / std::size_t(IW)) + ")");
         negative += neg;
         if (neg) {
             std::lock_guard<std::mutex> g(lock);
-            negative_images.push_back(im.file + " (" + std::to_string(neg) + ", first at (" +
-                                      std::to_string((first_neg / std::size_t(nc)) % std::size_t(IW)) + ", " +
-                                      std::to_string((first_neg / std::size_t(nc)) / std::size_t(IW)) + "))");
+            negative_images.push_back(
+                im.file + " (" + std::to_string(neg) + ", first at (" +
+                std::to_string((first_neg / std::size_t(nc)) % std::size_t(IW)) + ", " +
+                std::to_string((first_neg / std::size_t(nc)) / std::size_t(IW)) + "))");
         }
         if (sat) {
             std::lock_guard<std::mutex> g(lock);
@@ -269,12 +301,14 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         }
         if (resample) img = resampled(img, nc, im);
         const double scale = man.calibration / im.exposure_s;
-        // Separable exact inner products: T[y][k] = Σ_x E·a_k(x), then C[k][l] = Σ_y T[y][k]·b_l(y).
+        // Separable exact inner products: T[y][k] = Σ_x E·a_k(x), then C[k][l] = Σ_y
+        // T[y][k]·b_l(y).
         std::vector<double> T(std::size_t(H) * NK);
         for (int ch = 0; ch < nc; ++ch) {
             std::fill(T.begin(), T.end(), 0.0);
             for (int y = 0; y < H; ++y) {
-                const float* row = img.data() + std::size_t(y) * std::size_t(W) * std::size_t(nc) + std::size_t(ch);
+                const float* row = img.data() + std::size_t(y) * std::size_t(W) * std::size_t(nc) +
+                                   std::size_t(ch);
                 double* t = T.data() + std::size_t(y) * NK;
                 for (int x = 0; x < W; ++x) {
                     const double e = row[std::size_t(x) * std::size_t(nc)];
@@ -287,7 +321,11 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                     }
                 }
             }
-            double* out = c.data() + ((std::size_t(ch) * std::size_t(gu) + std::size_t(im.index[0])) * std::size_t(gv) + std::size_t(im.index[1])) * block;
+            double* out =
+                c.data() +
+                ((std::size_t(ch) * std::size_t(gu) + std::size_t(im.index[0])) * std::size_t(gv) +
+                 std::size_t(im.index[1])) *
+                    block;
             for (int y = 0; y < H; ++y) {
                 const double* t = T.data() + std::size_t(y) * NK;
                 const std::ptrdiff_t l0 = ay.first[std::size_t(y)];
@@ -295,14 +333,16 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 for (int q = 0; q < ay.width; ++q) {
                     const std::ptrdiff_t l = l0 + q;
                     if (l < 0 || l >= std::ptrdiff_t(NL) || v[q] == 0.0) continue;
-                    for (std::size_t k = 0; k < NK; ++k) out[k * NL + std::size_t(l)] += scale * v[q] * t[k];
+                    for (std::size_t k = 0; k < NK; ++k)
+                        out[k * NL + std::size_t(l)] += scale * v[q] * t[k];
                 }
             }
         }
         bar.add(1);
     };
     try {
-        parallel_chunks(man.images.size(), opt.threads, [&](int, std::uint64_t i) { process(man.images[std::size_t(i)]); });
+        parallel_chunks(man.images.size(), opt.threads,
+                        [&](int, std::uint64_t i) { process(man.images[std::size_t(i)]); });
     } catch (const std::exception& e) {
         throw Error(std::string("conversion stopped, nothing written: ") + e.what(), manifest_path);
     }
@@ -313,8 +353,10 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     const std::size_t per = std::size_t(gu) * std::size_t(gv) * block;
     std::vector<double> L = c;
     {
-        const auto d0 = make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[0], std::size_t(gu));
-        const auto d1 = make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[1], std::size_t(gv));
+        const auto d0 =
+            make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[0], std::size_t(gu));
+        const auto d1 =
+            make_dual(opt.dual, man.filter_degree, man.filter_spacing_m[1], std::size_t(gv));
         const auto d2 = make_dual(opt.dual, pm, man.screen_spacing_m[0], NK);
         const auto d3 = make_dual(opt.dual, pm, man.screen_spacing_m[1], NL);
         for (int ch = 0; ch < channels; ++ch) {
@@ -328,9 +370,11 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     // Round trip: re-filter with the primary basis (G along every axis) against c.
     {
         std::vector<double> r(L.begin(), L.begin() + std::ptrdiff_t(per)), tmp;
-        const SymmetricBandMatrix<double> g[4] = {gram_matrix(man.filter_degree, man.filter_spacing_m[0], std::size_t(gu)),
-                                                  gram_matrix(man.filter_degree, man.filter_spacing_m[1], std::size_t(gv)),
-                                                  gram_matrix(pm, man.screen_spacing_m[0], NK), gram_matrix(pm, man.screen_spacing_m[1], NL)};
+        const SymmetricBandMatrix<double> g[4] = {
+            gram_matrix(man.filter_degree, man.filter_spacing_m[0], std::size_t(gu)),
+            gram_matrix(man.filter_degree, man.filter_spacing_m[1], std::size_t(gv)),
+            gram_matrix(pm, man.screen_spacing_m[0], NK),
+            gram_matrix(pm, man.screen_spacing_m[1], NL)};
         for (int a = 0; a < 4; ++a) {
             const AxisLayout lay = axis_layout(shape, a);
             std::vector<double> line(lay.n), out(lay.n);
@@ -357,18 +401,22 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     std::size_t per_out = per;
     if (opt.nonnegative) {
         if (opt.dual != "exact")
-            throw InvalidArgument("dual", "'exact' with the non-negative projection (it starts from the exact dual)", opt.dual);
+            throw InvalidArgument(
+                "dual", "'exact' with the non-negative projection (it starts from the exact dual)",
+                opt.dual);
         const std::array<UniformBSpline, 4> bases = {su, sv, ms, mt};
         // A basis around the whole circle wraps (its functions straddle the seam); its
         // refinement would not. Refused by name rather than written wrong.
         if (cylindrical && (std::fabs(su.count() * su.spacing() - 2 * M_PI * RS) <= 1e-9 * RS ||
                             std::fabs(ms.count() * ms.spacing() - 2 * M_PI * RM) <= 1e-9 * RM))
-            throw InvalidArgument("nonnegative", "a cylindrical acquisition that does not cover the whole circle",
-                                  "a basis around the whole circle (its refinement would not wrap)");
+            throw InvalidArgument(
+                "nonnegative", "a cylindrical acquisition that does not cover the whole circle",
+                "a basis around the whole circle (its refinement would not wrap)");
         std::vector<double> out;
         for (int ch = 0; ch < channels; ++ch) {
-            NonnegativeField f = nonnegative_field(bases, c.data() + std::size_t(ch) * per, L.data() + std::size_t(ch) * per,
-                                                   opt.nonnegative_settings);
+            NonnegativeField f =
+                nonnegative_field(bases, c.data() + std::size_t(ch) * per,
+                                  L.data() + std::size_t(ch) * per, opt.nonnegative_settings);
             if (ch == 0) {
                 rep.solve = f.report;
                 B.assign(f.bases.begin(), f.bases.end());
@@ -395,7 +443,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                     negc += v < 0;
                     flux += v;
                     abs_all += std::fabs(v);
-                    if (m == 0 || n == 0 || k == 0 || l == 0 || m + 1 == NU || n + 1 == NV || k + 1 == NS || l + 1 == NT)
+                    if (m == 0 || n == 0 || k == 0 || l == 0 || m + 1 == NU || n + 1 == NV ||
+                        k + 1 == NS || l + 1 == NT)
                         abs_border += std::fabs(v);
                 }
     rep.images = int(man.images.size());
@@ -405,25 +454,30 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     rep.border_energy_fraction = abs_all > 0 ? abs_border / abs_all : 0.0;
     rep.negative_pixels = negative;
     if (rep.border_energy_fraction > 0.01)
-        rep.warnings.push_back("coverage: " + std::to_string(100 * rep.border_energy_fraction) +
-                               "% of |L| sits in border basis functions; the source's footprint reaches a grid edge");
+        rep.warnings.push_back(
+            "coverage: " + std::to_string(100 * rep.border_energy_fraction) +
+            "% of |L| sits in border basis functions; the source's footprint reaches a grid edge");
     if (negative) {
         std::sort(negative_images.begin(), negative_images.end());
         std::string list;
-        for (std::size_t i = 0; i < negative_images.size() && i < 5; ++i) list += (i ? ", " : "") + negative_images[i];
+        for (std::size_t i = 0; i < negative_images.size() && i < 5; ++i)
+            list += (i ? ", " : "") + negative_images[i];
         if (negative_images.size() > 5) list += ", …";
         rep.warnings.push_back(std::to_string(negative.load()) + " negative pixels (noise?) in " +
-                               std::to_string(negative_images.size()) + " images were kept as measured: " + list);
+                               std::to_string(negative_images.size()) +
+                               " images were kept as measured: " + list);
     }
     rep.saturated_pixels = saturated;
     if (saturated) {
         std::sort(saturated_images.begin(), saturated_images.end());
         std::string list;
-        for (std::size_t i = 0; i < saturated_images.size() && i < 5; ++i) list += (i ? ", " : "") + saturated_images[i];
+        for (std::size_t i = 0; i < saturated_images.size() && i < 5; ++i)
+            list += (i ? ", " : "") + saturated_images[i];
         if (saturated_images.size() > 5) list += ", …";
-        rep.warnings.push_back(std::to_string(saturated) + " saturated pixels (>= " + std::to_string(man.saturation) + ") in " +
-                               std::to_string(saturated_images.size()) + " images: " + list +
-                               "; their irradiance is a lower bound, so the coefficients there are too");
+        rep.warnings.push_back(
+            std::to_string(saturated) + " saturated pixels (>= " + std::to_string(man.saturation) +
+            ") in " + std::to_string(saturated_images.size()) + " images: " + list +
+            "; their irradiance is a lower bound, so the coefficients there are too");
     }
 
     NflHeader hd;
@@ -434,9 +488,16 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
         hd.configuration = Configuration::Planar;
         hd.planar = {man.filter_z_m, man.screen_z_m};
     }
-    hd.basis_s = {B[0].degree(), {{B[0].spacing(), B[1].spacing()}}, {{B[0].origin(), B[1].origin()}}, {{std::int64_t(NU), std::int64_t(NV)}}};
-    hd.basis_m = {B[2].degree(), {{B[2].spacing(), B[3].spacing()}}, {{B[2].origin(), B[3].origin()}}, {{std::int64_t(NS), std::int64_t(NT)}}};
-    hd.channels = channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};
+    hd.basis_s = {B[0].degree(),
+                  {{B[0].spacing(), B[1].spacing()}},
+                  {{B[0].origin(), B[1].origin()}},
+                  {{std::int64_t(NU), std::int64_t(NV)}}};
+    hd.basis_m = {B[2].degree(),
+                  {{B[2].spacing(), B[3].spacing()}},
+                  {{B[2].origin(), B[3].origin()}},
+                  {{std::int64_t(NS), std::int64_t(NT)}}};
+    hd.channels =
+        channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};
     hd.units = man.units == "photometric" ? Units::Photometric : Units::Radiometric;
     hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING;
     hd.provenance.manifest_hash = manifest_hash(manifest_path);
@@ -455,7 +516,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
                 for (std::size_t k = 0; k < NS; ++k)
                     for (std::size_t l = 0; l < NT; ++l) {
                         const std::size_t x = m * NS + k, y = n * NT + l;
-                        co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) + std::size_t(ch)] =
+                        co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) +
+                                std::size_t(ch)] =
                             float(L[std::size_t(ch) * per_out + ((m * NV + n) * NS + k) * NT + l]);
                     }
     const NflHeader written = write_nfl(out_nfl, hd, co);

@@ -9,19 +9,25 @@ namespace nearfield {
 
 EmissionSampler::EmissionSampler(const LightField& lf, int channel) : m_lf(lf), m_channel(channel) {
     build(nullptr);
-    if (!(m_abs_sum > 0)) throw Error("the light field emits nothing (all coefficients are zero)", {}, "coefficients");
+    if (!(m_abs_sum > 0))
+        throw Error("the light field emits nothing (all coefficients are zero)", {},
+                    "coefficients");
 }
 
-EmissionSampler::EmissionSampler(const LightField& lf, int channel, const std::function<bool(const SupportBox&)>& keep)
+EmissionSampler::EmissionSampler(const LightField& lf, int channel,
+                                 const std::function<bool(const SupportBox&)>& keep)
     : m_lf(lf), m_channel(channel), m_restricted(true) {
-    if (!lf.planar()) throw InvalidArgument("light field", "a planar light field (a restricted sampler)", "a cylindrical one");
+    if (!lf.planar())
+        throw InvalidArgument("light field", "a planar light field (a restricted sampler)",
+                              "a cylindrical one");
     build(&keep);
 }
 
 void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) {
     const LightField& lf = m_lf;
     if (m_channel < 0 || m_channel >= lf.channels())
-        throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1), std::to_string(m_channel));
+        throw InvalidArgument("channel", "0…" + std::to_string(lf.channels() - 1),
+                              std::to_string(m_channel));
     for (int a = 0; a < 4; ++a) m_n[a] = lf.basis(a).count();
     m_dims = 2 + 2 * (lf.basis(0).degree() + 1) + 2 * (lf.basis(2).degree() + 1);
     const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
@@ -54,14 +60,17 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
             }
         }
     }
-    const double h4 = lf.basis(0).spacing() * lf.basis(1).spacing() * lf.basis(2).spacing() * lf.basis(3).spacing();
+    const double h4 = lf.basis(0).spacing() * lf.basis(1).spacing() * lf.basis(2).spacing() *
+                      lf.basis(3).spacing();
     m_abs_flux = m_abs_sum * h4;
     m_flux = sum * h4;
     m_kept_fraction = all > 0 ? m_abs_sum / all : 0.0;
     if (!(m_abs_sum > 0)) return;
     // Vose's alias method: O(1) draws, one table entry (8 bytes, one cache line) a draw.
     if (n > (std::size_t(1) << 31))
-        throw InvalidArgument("light field", "at most 2^31 coefficients a channel (the emission sampler's table)", std::to_string(n));
+        throw InvalidArgument("light field",
+                              "at most 2^31 coefficients a channel (the emission sampler's table)",
+                              std::to_string(n));
     m_table.assign(n, AliasEntry{1.0f, 0});
     std::vector<double> scaled(n);
     std::vector<std::uint32_t> small, large;
@@ -113,14 +122,16 @@ EmissionSampler::Pick EmissionSampler::resolve(std::size_t i, double u1) const n
     return {std::size_t(e.alias & ~kNegativeAlias), (e.alias & kNegativeAlias) != 0};
 }
 
-std::size_t EmissionSampler::pick(const double* u) const noexcept { return resolve(entry_of(u[0]), u[1]).index; }
+std::size_t EmissionSampler::pick(const double* u) const noexcept {
+    return resolve(entry_of(u[0]), u[1]).index;
+}
 
 Photon EmissionSampler::photon(const Pick& p, const double* u) const noexcept {
     double x[4 * (kMaxDegree + 1)];
     for (int d = 2; d < m_dims; ++d) x[d - 2] = unit(u[d]);
     const std::size_t i = p.index;
-    const std::size_t l = i % m_n[3], k = (i / m_n[3]) % m_n[2], nn = (i / (m_n[3] * m_n[2])) % m_n[1],
-                      m = i / (m_n[3] * m_n[2] * m_n[1]);
+    const std::size_t l = i % m_n[3], k = (i / m_n[3]) % m_n[2],
+                      nn = (i / (m_n[3] * m_n[2])) % m_n[1], m = i / (m_n[3] * m_n[2] * m_n[1]);
     const int pS = m_lf.basis(0).degree(), pM = m_lf.basis(2).degree();
     const double uu = m_lf.basis(0).sample(std::ptrdiff_t(m), x);
     const double vv = m_lf.basis(1).sample(std::ptrdiff_t(nn), x + (pS + 1));
@@ -130,9 +141,12 @@ Photon EmissionSampler::photon(const Pick& p, const double* u) const noexcept {
     return {r.origin, normalize(r.direction), p.negative ? -m_abs_flux : m_abs_flux};
 }
 
-Photon EmissionSampler::sample(const double* u) const noexcept { return photon(resolve(entry_of(u[0]), u[1]), u); }
+Photon EmissionSampler::sample(const double* u) const noexcept {
+    return photon(resolve(entry_of(u[0]), u[1]), u);
+}
 
-void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t count, Photon* out) const noexcept {
+void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t count,
+                             Photon* out) const noexcept {
     // The table is ~8 bytes a coefficient (10^8 bytes for the demo's headlight): a draw is
     // a cache miss. Prefetching a group's entries first lets their misses overlap
     // (measured on the demo's headlight, one thread: 360 ns a photon instead of 570).
@@ -144,7 +158,8 @@ void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t co
             entry[j - g] = entry_of(u[j * stride]);
             __builtin_prefetch(&m_table[entry[j - g]]);
         }
-        for (std::size_t j = g; j < end; ++j) out[j] = photon(resolve(entry[j - g], u[j * stride + 1]), u + j * stride);
+        for (std::size_t j = g; j < end; ++j)
+            out[j] = photon(resolve(entry[j - g], u[j * stride + 1]), u + j * stride);
     }
 }
 
@@ -159,7 +174,8 @@ double EmissionSampler::index_pdf(std::size_t i) const noexcept {
 }
 
 double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
-    const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() * m_lf.basis(3).spacing();
+    const double h4 = m_lf.basis(0).spacing() * m_lf.basis(1).spacing() * m_lf.basis(2).spacing() *
+                      m_lf.basis(3).spacing();
     if (m_restricted) {
         // Σ over the kept coefficients only (|L_i| = 0 for the others): the (p+1)⁴ functions
         // non-zero at the point.
@@ -168,7 +184,8 @@ double EmissionSampler::pdf(double u, double v, double s, double t) const noexce
         double w[4][kMaxDegree + 1];
         std::ptrdiff_t first[4];
         for (int a = 0; a < 4; ++a) first[a] = m_lf.basis(a).nonzero(x[a], w[a]);
-        const int p[4] = {m_lf.basis(0).degree(), m_lf.basis(1).degree(), m_lf.basis(2).degree(), m_lf.basis(3).degree()};
+        const int p[4] = {m_lf.basis(0).degree(), m_lf.basis(1).degree(), m_lf.basis(2).degree(),
+                          m_lf.basis(3).degree()};
         double sum = 0;
         for (int a = 0; a <= p[0]; ++a)
             for (int b = 0; b <= p[1]; ++b)
@@ -176,8 +193,12 @@ double EmissionSampler::pdf(double u, double v, double s, double t) const noexce
                     for (int d = 0; d <= p[3]; ++d) {
                         const double wt = w[0][a] * w[1][b] * w[2][c] * w[3][d];
                         if (wt == 0) continue;  // also every index outside the basis
-                        const std::size_t i = ((std::size_t(first[0] + a) * m_n[1] + std::size_t(first[1] + b)) * m_n[2] +
-                                               std::size_t(first[2] + c)) * m_n[3] + std::size_t(first[3] + d);
+                        const std::size_t i =
+                            ((std::size_t(first[0] + a) * m_n[1] + std::size_t(first[1] + b)) *
+                                 m_n[2] +
+                             std::size_t(first[2] + c)) *
+                                m_n[3] +
+                            std::size_t(first[3] + d);
                         sum += double(m_abs[i]) * wt;
                     }
         return sum / (m_abs_sum * h4);
@@ -189,7 +210,8 @@ double EmissionSampler::pdf(double u, double v, double s, double t) const noexce
     return m_lf.mixture_radiance(r, m_channel) * g / (m_abs_sum * h4);
 }
 
-PositiveSampler::PositiveSampler(const LightField& lf, int channel) : m_lf(lf), m_signed(lf, channel), m_channel(channel) {}
+PositiveSampler::PositiveSampler(const LightField& lf, int channel)
+    : m_lf(lf), m_signed(lf, channel), m_channel(channel) {}
 
 bool PositiveSampler::sample(Rng& rng, Photon& out, int max_tries) const noexcept {
     for (int t = 0; t < max_tries; ++t) {

@@ -29,7 +29,8 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
         double ring = 0;
         for (int j = 0; j < 48; ++j) {
             const double ph = 2 * M_PI * (j + 0.5) / 48;
-            const Vec3 d = std::cos(th) * a + (std::sin(th) * std::cos(ph)) * e1 + (std::sin(th) * std::sin(ph)) * e2;
+            const Vec3 d = std::cos(th) * a + (std::sin(th) * std::cos(ph)) * e1 +
+                           (std::sin(th) * std::sin(ph)) * e2;
             ring += lf.intensity(d, channel);
         }
         sum += w * 0.5 * tmax * std::sin(th) * ring * (2 * M_PI / 48);
@@ -37,14 +38,17 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
     return sum;
 }
 
-IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
-                               int channel) {
+IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg,
+                               const std::vector<double>& gamma_deg, int channel) {
     if (c_deg.empty() || gamma_deg.empty())
-        throw InvalidArgument("intensity grid", "at least one C and one gamma angle", "an empty list");
+        throw InvalidArgument("intensity grid", "at least one C and one gamma angle",
+                              "an empty list");
     for (double a : c_deg)
-        if (!std::isfinite(a)) throw InvalidArgument("C angle", "finite degrees", std::to_string(a));
+        if (!std::isfinite(a))
+            throw InvalidArgument("C angle", "finite degrees", std::to_string(a));
     for (double a : gamma_deg)
-        if (!std::isfinite(a)) throw InvalidArgument("gamma angle", "finite degrees", std::to_string(a));
+        if (!std::isfinite(a))
+            throw InvalidArgument("gamma angle", "finite degrees", std::to_string(a));
     IntensityTable t{c_deg, gamma_deg, std::vector<double>(c_deg.size() * gamma_deg.size()),
                      std::vector<unsigned char>(c_deg.size() * gamma_deg.size(), 0)};
     parallel_chunks(c_deg.size(), 0, [&](int, std::uint64_t ic) {
@@ -59,11 +63,13 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
     return t;
 }
 
-double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg, const std::vector<double>& values) {
+double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
+                  const std::vector<double>& values) {
     const std::size_t nc = c_deg.size(), ng = g_deg.size();
     if (nc == 0 || ng == 0 || values.size() != nc * ng)
         throw InvalidArgument("intensity table", "values for every (C, gamma) of the grid",
-                              std::to_string(values.size()) + " values for " + std::to_string(nc) + " x " + std::to_string(ng));
+                              std::to_string(values.size()) + " values for " + std::to_string(nc) +
+                                  " x " + std::to_string(ng));
     const double rad = M_PI / 180;
     // γ: on [a, b] the interpolant is I_a (1 − τ) + I_b τ, τ = (γ − a)/(b − a); its weights
     // against sin γ dγ are ∫(1 − τ) sin γ dγ and ∫τ sin γ dγ, in closed form:
@@ -104,11 +110,15 @@ const std::vector<std::pair<double, double>>& far_field_step_ladder() {
 
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) {
     auto bad_step = [](double s, double whole) { return !(s >= 0) || !(s <= whole); };
-    if (bad_step(q.c_step_deg, 360) || bad_step(q.gamma_step_deg, 180) || !(q.gamma_max_deg > 0) || !(q.gamma_max_deg <= 180))
-        throw InvalidArgument(q.format + " grid", "0 <= C step <= 360, 0 <= gamma step <= 180 (0: chosen), 0 < gamma max <= 180",
-                              message_number(q.c_step_deg) + ", " + message_number(q.gamma_step_deg) + ", " +
-                                  message_number(q.gamma_max_deg));
-    if (!(q.flux_tolerance > 0)) throw InvalidArgument("flux tolerance", "a fraction > 0", message_number(q.flux_tolerance));
+    if (bad_step(q.c_step_deg, 360) || bad_step(q.gamma_step_deg, 180) || !(q.gamma_max_deg > 0) ||
+        !(q.gamma_max_deg <= 180))
+        throw InvalidArgument(
+            q.format + " grid",
+            "0 <= C step <= 360, 0 <= gamma step <= 180 (0: chosen), 0 < gamma max <= 180",
+            message_number(q.c_step_deg) + ", " + message_number(q.gamma_step_deg) + ", " +
+                message_number(q.gamma_max_deg));
+    if (!(q.flux_tolerance > 0))
+        throw InvalidArgument("flux tolerance", "a fraction > 0", message_number(q.flux_tolerance));
     const double flux = lf.flux(q.channel);
     if (!(flux > 0)) throw InvalidArgument("light field", "a positive flux", message_number(flux));
     auto angles = [](double step, double last, bool include_last) {
@@ -122,7 +132,8 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
     auto make = [&](double cs, double gs) {
         FarFieldGrid g;
         g.c_step_deg = cs, g.gamma_step_deg = gs;
-        const std::vector<double> c = angles(cs, 360.0, q.close_circle), gamma = angles(gs, q.gamma_max_deg, true);
+        const std::vector<double> c = angles(cs, 360.0, q.close_circle),
+                                  gamma = angles(gs, q.gamma_max_deg, true);
         // (C, γ) of the file is the direction (sin γ cos C, −sin γ sin C, cos γ): azimuth −C.
         std::vector<double> c_ours(c.size());
         for (std::size_t i = 0; i < c.size(); ++i) c_ours[i] = -c[i];
@@ -131,13 +142,16 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
         g.flux_ratio = table_flux(c, gamma, g.table.values) / flux;
         return g;
     };
-    auto holds = [&](const FarFieldGrid& g) { return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance; };
+    auto holds = [&](const FarFieldGrid& g) {
+        return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance;
+    };
     auto coverage = [&](FarFieldGrid& g) {
         const IntensityTable& t = g.table;
         for (double c : t.c_deg)
             for (double gd : t.gamma_deg) {
                 const double cr = -c * M_PI / 180, gr = gd * M_PI / 180;
-                if (lf.covers_direction({std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}))
+                if (lf.covers_direction(
+                        {std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}))
                     g.covered_gamma_max_deg = std::max(g.covered_gamma_max_deg, gd);
                 else
                     ++g.uncovered;
@@ -148,27 +162,33 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
     if (q.c_step_deg > 0 && q.gamma_step_deg > 0) {
         FarFieldGrid g = make(q.c_step_deg, q.gamma_step_deg);
         if (!holds(g))
-            throw Error("the " + q.format + " grid is too coarse for this beam", {}, "grid " + message_number(q.c_step_deg) + " x " +
+            throw Error("the " + q.format + " grid is too coarse for this beam", {},
+                        "grid " + message_number(q.c_step_deg) + " x " +
                             message_number(q.gamma_step_deg) + " deg (C x gamma)",
-                        "a table within " + percent(q.flux_tolerance) + " of the light field's flux (leave the steps out to have them chosen)",
+                        "a table within " + percent(q.flux_tolerance) +
+                            " of the light field's flux (leave the steps out to have them chosen)",
                         percent(g.flux_ratio) + " of it");
         return coverage(g);
     }
     FarFieldGrid g;
     for (const auto& [cs, gs] : far_field_step_ladder()) {
-        g = make(q.c_step_deg > 0 ? q.c_step_deg : cs, q.gamma_step_deg > 0 ? q.gamma_step_deg : gs);
+        g = make(q.c_step_deg > 0 ? q.c_step_deg : cs,
+                 q.gamma_step_deg > 0 ? q.gamma_step_deg : gs);
         g.chosen = true;
         if (holds(g)) return coverage(g);
     }
     throw Error("no " + q.format + " grid of the ladder holds this beam's flux", {}, "grid",
                 "a table within " + percent(q.flux_tolerance) + " of the light field's flux",
-                percent(g.flux_ratio) + " at " + message_number(g.c_step_deg) + " x " + message_number(g.gamma_step_deg) + " deg");
+                percent(g.flux_ratio) + " at " + message_number(g.c_step_deg) + " x " +
+                    message_number(g.gamma_step_deg) + " deg");
 }
 
-void write_intensity_csv(const std::string& path, const IntensityTable& t, const std::string& unit) {
+void write_intensity_csv(const std::string& path, const IntensityTable& t,
+                         const std::string& unit) {
     write_text_file(path, [&](std::ostream& f) {
         f << "# far-field intensity in " << unit
-          << "; gamma from the optical axis +z, C from +x towards +y; nan: a direction the file does not measure\n";
+          << "; gamma from the optical axis +z, C from +x towards +y; nan: a direction the file "
+             "does not measure\n";
         f << "gamma_deg\\C_deg";
         for (double c : t.c_deg) f << ',' << c;
         f << '\n';
@@ -187,7 +207,8 @@ void write_intensity_csv(const std::string& path, const IntensityTable& t, const
     });
 }
 
-NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double half_angle_deg, int pixels, int channel) {
+NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double half_angle_deg,
+                                        int pixels, int channel) {
     WallMap w = make_wall(d, half_angle_deg, pixels);
     const auto xs = w.xs(), ys = w.ys();
     WallMap nearw = w, farw = w;
@@ -197,13 +218,17 @@ NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double h
     return {d, e.rms_rel_peak, e.max_rel_peak};
 }
 
-double far_field_distance(const LightField& lf, double tol, double d_min, double d_max, double half_angle_deg, int channel) {
+double far_field_distance(const LightField& lf, double tol, double d_min, double d_max,
+                          double half_angle_deg, int channel) {
     if (!(d_min > lf.s_distance()) || !(d_max > d_min))
-        throw InvalidArgument("distance range", "z_S < d_min < d_max", std::to_string(d_min) + "…" + std::to_string(d_max));
+        throw InvalidArgument("distance range", "z_S < d_min < d_max",
+                              std::to_string(d_min) + "…" + std::to_string(d_max));
     // 61 x 61 wall pixels (exact formulas, cheap); 31 x 31 for cylindrical files, whose walls
     // are Gauss–Legendre sums over S (~10^4 radiance evaluations per pixel).
     const int pixels = lf.planar() ? 61 : 31;
-    auto bad = [&](double d) { return near_far_discrepancy(lf, d, half_angle_deg, pixels, channel).rms_rel_peak > tol; };
+    auto bad = [&](double d) {
+        return near_far_discrepancy(lf, d, half_angle_deg, pixels, channel).rms_rel_peak > tol;
+    };
     if (!bad(d_min)) return d_min;
     if (bad(d_max)) return d_max;
     double lo = d_min, hi = d_max;
@@ -220,12 +245,15 @@ ClampCost negative_intensity(const IntensityTable& t) {
     double negative = 0, positive = 0;
     for (std::size_t ig = 0; ig < ng; ++ig) {
         // The trapezoid rule's weight of node ig in γ, times sin γ (the solid angle).
-        const double lo = ig > 0 ? t.gamma_deg[ig - 1] : t.gamma_deg[ig], hi = ig + 1 < ng ? t.gamma_deg[ig + 1] : t.gamma_deg[ig];
+        const double lo = ig > 0 ? t.gamma_deg[ig - 1] : t.gamma_deg[ig],
+                     hi = ig + 1 < ng ? t.gamma_deg[ig + 1] : t.gamma_deg[ig];
         const double w = 0.5 * (hi - lo) * M_PI / 180.0 * std::sin(t.gamma_deg[ig] * M_PI / 180.0);
         for (std::size_t ic = 0; ic < nc; ++ic) {
             const double v = t.at(ic, ig);
-            if (v < 0) ++r.values, negative -= v * w;
-            else positive += v * w;
+            if (v < 0)
+                ++r.values, negative -= v * w;
+            else
+                positive += v * w;
         }
     }
     r.flux_fraction = positive > 0 ? negative / positive : 0.0;

@@ -8,23 +8,28 @@ namespace nearfield {
 
 PlanarRig::PlanarRig(double z_s_m, double z_m_m) : m_zs(z_s_m), m_zm(z_m_m) {
     if (!std::isfinite(z_s_m) || !std::isfinite(z_m_m) || !(z_m_m > z_s_m))
-        throw InvalidArgument("planes", "finite z_S < z_M",
-                              "z_S = " + std::to_string(z_s_m) + ", z_M = " + std::to_string(z_m_m));
+        throw InvalidArgument(
+            "planes", "finite z_S < z_M",
+            "z_S = " + std::to_string(z_s_m) + ", z_M = " + std::to_string(z_m_m));
 }
 
-namespace {
+namespace {}  // namespace
 
-
-}  // namespace
-
-CylindricalRig::CylindricalRig(Vec3 o, Vec3 a, Vec3 e0, double rs, double rm) : m_o(o), m_a(a), m_e0(e0), m_rs(rs), m_rm(rm) {
-    auto finite = [](Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
-    if (!finite(o) || !finite(a) || !finite(e0)) throw InvalidArgument("cylinder", "finite vectors", "non-finite");
-    if (std::fabs(length(a) - 1) > 1e-9) throw InvalidArgument("cylinder axis", "a unit vector", std::to_string(length(a)));
+CylindricalRig::CylindricalRig(Vec3 o, Vec3 a, Vec3 e0, double rs, double rm)
+    : m_o(o), m_a(a), m_e0(e0), m_rs(rs), m_rm(rm) {
+    auto finite = [](Vec3 v) {
+        return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+    };
+    if (!finite(o) || !finite(a) || !finite(e0))
+        throw InvalidArgument("cylinder", "finite vectors", "non-finite");
+    if (std::fabs(length(a) - 1) > 1e-9)
+        throw InvalidArgument("cylinder axis", "a unit vector", std::to_string(length(a)));
     if (std::fabs(length(e0) - 1) > 1e-9 || std::fabs(dot(a, e0)) > 1e-9)
-        throw InvalidArgument("cylinder angular origin", "a unit vector perpendicular to the axis", "not");
+        throw InvalidArgument("cylinder angular origin", "a unit vector perpendicular to the axis",
+                              "not");
     if (!std::isfinite(rs) || !std::isfinite(rm) || !(rs > 0) || !(rm > rs))
-        throw InvalidArgument("cylinder radii", "0 < R_S < R_M", std::to_string(rs) + ", " + std::to_string(rm));
+        throw InvalidArgument("cylinder radii", "0 < R_S < R_M",
+                              std::to_string(rs) + ", " + std::to_string(rm));
     m_e1 = nearfield::cross(a, e0);
 }
 
@@ -38,7 +43,8 @@ Ray CylindricalRig::ray(double u, double v, double s, double t) const noexcept {
     return {p, q - p};
 }
 
-bool CylindricalRig::leave(const Ray& r, Vec3& o, Vec3& op, Vec3& dp, double& ks, double& km) const noexcept {
+bool CylindricalRig::leave(const Ray& r, Vec3& o, Vec3& op, Vec3& dp, double& ks,
+                           double& km) const noexcept {
     o = r.origin - m_o;
     const Vec3 d = r.direction;
     if (!std::isfinite(o.x + o.y + o.z + d.x + d.y + d.z)) return false;
@@ -72,7 +78,8 @@ bool CylindricalRig::cross(const Ray& r, CylindricalCrossing& c) const noexcept 
     coords(pm, m_rm, c.s, c.t);
     // θ between the ray and each cylinder's outward normal (the radial direction there).
     const double dl = length(d);
-    const Vec3 ns = (1.0 / m_rs) * (ps - dot(ps, m_a) * m_a), nm = (1.0 / m_rm) * (pm - dot(pm, m_a) * m_a);
+    const Vec3 ns = (1.0 / m_rs) * (ps - dot(ps, m_a) * m_a),
+               nm = (1.0 / m_rm) * (pm - dot(pm, m_a) * m_a);
     const double cs = dot(ns, d) / dl, cm = dot(nm, d) / dl;
     const double dist2 = (km - ks) * (km - ks) * dl * dl;
     c.g = cs * cm / dist2;

@@ -11,7 +11,8 @@ std::vector<double> gram_entries(int degree, double spacing) {
     if (degree < 0 || degree > kMaxDegree)
         throw InvalidArgument("degree", "0…9", std::to_string(degree));
     std::vector<double> e(std::size_t(degree) + 1);
-    for (int k = 0; k <= degree; ++k) e[std::size_t(k)] = spacing * cardinal_bspline(2 * degree + 1, k);
+    for (int k = 0; k <= degree; ++k)
+        e[std::size_t(k)] = spacing * cardinal_bspline(2 * degree + 1, k);
     return e;
 }
 

@@ -10,19 +10,24 @@
 
 namespace nearfield {
 
-std::uint64_t input_file_size(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+std::uint64_t input_file_size(const std::string& path, const std::string& what,
+                              std::uint64_t max_bytes) {
     struct stat st;
-    if (::stat(path.c_str(), &st) != 0) throw Error("cannot open " + what + ": " + std::strerror(errno), path);
+    if (::stat(path.c_str(), &st) != 0)
+        throw Error("cannot open " + what + ": " + std::strerror(errno), path);
     if (!S_ISREG(st.st_mode))
-        throw Error("the " + what + " is not a regular file", path, "file", "a regular file", "a device, FIFO or folder");
+        throw Error("the " + what + " is not a regular file", path, "file", "a regular file",
+                    "a device, FIFO or folder");
     const std::uint64_t size = std::uint64_t(st.st_size);
     if (size > max_bytes)
-        throw Error("the " + what + " is too large", path, "file", "at most " + std::to_string(max_bytes) + " bytes",
+        throw Error("the " + what + " is too large", path, "file",
+                    "at most " + std::to_string(max_bytes) + " bytes",
                     std::to_string(size) + " bytes");
     return size;
 }
 
-std::string read_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+std::string read_input_file(const std::string& path, const std::string& what,
+                            std::uint64_t max_bytes) {
     const std::uint64_t size = input_file_size(path, what, max_bytes);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot open " + what + ": " + std::strerror(errno), path);

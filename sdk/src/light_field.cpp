@@ -25,14 +25,17 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
     } else {
         const auto& c = m_header.cylindrical;
         auto v = [](const std::array<double, 3>& a) { return Vec3{a[0], a[1], a[2]}; };
-        m_cyl = std::make_unique<CylindricalRig>(v(c.axis_origin_m), v(c.axis_direction), v(c.angular_origin), c.radius_s_m, c.radius_m_m);
+        m_cyl = std::make_unique<CylindricalRig>(v(c.axis_origin_m), v(c.axis_direction),
+                                                 v(c.angular_origin), c.radius_s_m, c.radius_m_m);
     }
     const BasisInfo& s = m_header.basis_s;
     const BasisInfo& m = m_header.basis_m;
     for (int a = 0; a < 2; ++a)
-        m_basis.emplace_back(s.degree, s.spacing_m[std::size_t(a)], s.origin_m[std::size_t(a)], std::size_t(s.count[std::size_t(a)]));
+        m_basis.emplace_back(s.degree, s.spacing_m[std::size_t(a)], s.origin_m[std::size_t(a)],
+                             std::size_t(s.count[std::size_t(a)]));
     for (int a = 0; a < 2; ++a)
-        m_basis.emplace_back(m.degree, m.spacing_m[std::size_t(a)], m.origin_m[std::size_t(a)], std::size_t(m.count[std::size_t(a)]));
+        m_basis.emplace_back(m.degree, m.spacing_m[std::size_t(a)], m.origin_m[std::size_t(a)],
+                             std::size_t(m.count[std::size_t(a)]));
     for (int a = 0; a < 4; ++a) {
         m_n[std::size_t(a)] = m_basis[std::size_t(a)].count();
         m_origin[a] = m_basis[std::size_t(a)].origin();
@@ -69,8 +72,11 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                         const double u = du.lo + hu * (double(i) + 0.5 * (1 + g.x[a]));
                         const double v = dv.lo + hv * (double(j) + 0.5 * (1 + g.x[b]));
                         const double w = 0.25 * hu * hv * g.w[a] * g.w[b];
-                        if (m_planar) m_s_nodes.push_back({{u, v, m_rig.z_s()}, {0, 0, 1}, w, u, v});
-                        else m_s_nodes.push_back({m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w, u, v});
+                        if (m_planar)
+                            m_s_nodes.push_back({{u, v, m_rig.z_s()}, {0, 0, 1}, w, u, v});
+                        else
+                            m_s_nodes.push_back(
+                                {m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w, u, v});
                     }
     }
     // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
@@ -86,7 +92,8 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                 for (std::size_t k = 0; k < m_n[2]; ++k) {
                     const std::size_t x = mm * m_n[2] + k;
                     for (std::size_t c = 0; c < C; ++c)
-                        m_coef[c][index(int(mm), int(n), int(k), int(l))] = co.data[(y * W + x) * C + c];
+                        m_coef[c][index(int(mm), int(n), int(k), int(l))] =
+                            co.data[(y * W + x) * C + c];
                 }
         }
     // The sign figures of the header (SPEC §3), from the coefficients themselves: a header
@@ -104,12 +111,16 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
 LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }
 
 const PlanarRig& LightField::rig() const {
-    if (!m_planar) throw Error("a cylindrical light field has no two-plane geometry", {}, "nearfield.configuration", "planar", "cylindrical");
+    if (!m_planar)
+        throw Error("a cylindrical light field has no two-plane geometry", {},
+                    "nearfield.configuration", "planar", "cylindrical");
     return m_rig;
 }
 
 const CylindricalRig& LightField::cylinders() const {
-    if (m_planar) throw Error("a planar light field has no cylinders", {}, "nearfield.configuration", "cylindrical", "planar");
+    if (m_planar)
+        throw Error("a planar light field has no cylinders", {}, "nearfield.configuration",
+                    "cylindrical", "planar");
     return *m_cyl;
 }
 
@@ -147,7 +158,8 @@ bool LightField::covers_direction(Vec3 dir) const noexcept {
         const double gap = m_rig.gap();
         const double t[2] = {gap * dir.x / dir.z, gap * dir.y / dir.z};
         for (int a = 0; a < 2; ++a) {
-            const Interval s = m_basis[std::size_t(a)].domain(), m = m_basis[std::size_t(a) + 2].domain();
+            const Interval s = m_basis[std::size_t(a)].domain(),
+                           m = m_basis[std::size_t(a) + 2].domain();
             if (!(t[a] >= m.lo - s.hi && t[a] <= m.hi - s.lo)) return false;
         }
         return true;
@@ -156,7 +168,8 @@ bool LightField::covers_direction(Vec3 dir) const noexcept {
     constexpr int kSamples = 32;
     for (int i = 0; i < kSamples; ++i)
         for (int j = 0; j < kSamples; ++j) {
-            const double u = du.lo + (du.hi - du.lo) * (i + 0.5) / kSamples, v = dv.lo + (dv.hi - dv.lo) * (j + 0.5) / kSamples;
+            const double u = du.lo + (du.hi - du.lo) * (i + 0.5) / kSamples,
+                         v = dv.lo + (dv.hi - dv.lo) * (j + 0.5) / kSamples;
             // A point on S: the origin of the ray from (u, v) to any M point; step back along
             // `dir` so the ray starts inside S and crosses it.
             const Ray r = ray(u, v, m_basis[2].domain().lo, m_basis[3].domain().lo);
@@ -166,13 +179,15 @@ bool LightField::covers_direction(Vec3 dir) const noexcept {
     return false;
 }
 
-std::vector<float> LightField::wall_coverage(double D, const std::vector<double>& xs, const std::vector<double>& ys,
-                                             bool far_field) const {
-    if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", message_number(D));
+std::vector<float> LightField::wall_coverage(double D, const std::vector<double>& xs,
+                                             const std::vector<double>& ys, bool far_field) const {
+    if (!std::isfinite(D) || !(D > 0))
+        throw InvalidArgument("distance_m", "a finite distance > 0", message_number(D));
     std::vector<float> out(xs.size() * ys.size(), 0.0f);
     if (far_field) {
         for (std::size_t iy = 0; iy < ys.size(); ++iy)
-            for (std::size_t ix = 0; ix < xs.size(); ++ix) out[iy * xs.size() + ix] = covers_direction({xs[ix], ys[iy], D}) ? 1.0f : 0.0f;
+            for (std::size_t ix = 0; ix < xs.size(); ++ix)
+                out[iy * xs.size() + ix] = covers_direction({xs[ix], ys[iy], D}) ? 1.0f : 0.0f;
         return out;
     }
     // Points of S spread over where the light leaves it: the ends and the middle of each
@@ -185,7 +200,8 @@ std::vector<float> LightField::wall_coverage(double D, const std::vector<double>
     std::vector<Vec3> from;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
-            const double u = box[0] + 0.5 * i * (box[2] - box[0]), v = box[1] + 0.5 * j * (box[3] - box[1]);
+            const double u = box[0] + 0.5 * i * (box[2] - box[0]),
+                         v = box[1] + 0.5 * j * (box[3] - box[1]);
             from.push_back(ray(u, v, m_basis[2].domain().lo, m_basis[3].domain().lo).origin);
         }
     for (std::size_t iy = 0; iy < ys.size(); ++iy)
@@ -202,9 +218,13 @@ std::vector<float> LightField::wall_coverage(double D, const std::vector<double>
     return out;
 }
 
-double LightField::radiance(const Ray& ray, int channel) const noexcept { return evaluate<false>(ray, channel); }
+double LightField::radiance(const Ray& ray, int channel) const noexcept {
+    return evaluate<false>(ray, channel);
+}
 
-double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept { return evaluate<true>(ray, channel); }
+double LightField::mixture_radiance(const Ray& ray, int channel) const noexcept {
+    return evaluate<true>(ray, channel);
+}
 
 namespace {
 
@@ -233,7 +253,8 @@ inline void weights(double t, double* w) noexcept {
 // unrolled ((P+1)⁴ terms; GCC at -O2 would otherwise keep the inner loops). Measured faster
 // than 4-wide vector loads of each row, with or without AVX2 (bench_runtime).
 template <int P, bool Abs>
-inline double contract(const float* base, std::size_t sm, std::size_t sn, std::size_t sk, const double (*w)[P + 1]) noexcept {
+inline double contract(const float* base, std::size_t sm, std::size_t sn, std::size_t sk,
+                       const double (*w)[P + 1]) noexcept {
     double sum = 0.0;
 #pragma GCC unroll 4
     for (int i = 0; i <= P; ++i) {
@@ -247,7 +268,8 @@ inline double contract(const float* base, std::size_t sm, std::size_t sn, std::s
                 const float* row = rowj + std::size_t(k) * sk;
                 double sl = 0.0;
 #pragma GCC unroll 4
-                for (int l = 0; l <= P; ++l) sl += w[3][l] * double(Abs ? std::fabs(row[l]) : row[l]);
+                for (int l = 0; l <= P; ++l)
+                    sl += w[3][l] * double(Abs ? std::fabs(row[l]) : row[l]);
                 sj += w[2][k] * sl;
             }
             si += w[1][j] * sj;
@@ -268,7 +290,8 @@ typedef float v4f __attribute__((vector_size(16)));
 typedef int v4i __attribute__((vector_size(16)));
 
 template <int P, bool Abs>
-__attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std::size_t sm, std::size_t sn, std::size_t sk,
+__attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std::size_t sm,
+                                                         std::size_t sn, std::size_t sk,
                                                          const double (*w)[P + 1]) noexcept {
     v4d wl = {0, 0, 0, 0};
     for (int l = 0; l <= P; ++l) wl[l] = w[3][l];
@@ -301,8 +324,9 @@ __attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std:
 
 // NEARFIELD_SCALAR=1 in the environment forces the portable path (the tests run both).
 bool cpu_has_avx2_fma() noexcept {
-    static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-                            !(std::getenv("NEARFIELD_SCALAR") && std::string(std::getenv("NEARFIELD_SCALAR")) == "1");
+    static const bool yes =
+        __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+        !(std::getenv("NEARFIELD_SCALAR") && std::string(std::getenv("NEARFIELD_SCALAR")) == "1");
     return yes;
 }
 #endif
@@ -310,11 +334,13 @@ bool cpu_has_avx2_fma() noexcept {
 }  // namespace
 
 template <int P>
-bool LightField::locate_interior(const double coord[4], int channel, const float*& base, double (*w)[P + 1]) const noexcept {
+bool LightField::locate_interior(const double coord[4], int channel, const float*& base,
+                                 double (*w)[P + 1]) const noexcept {
     std::ptrdiff_t first[4];
     for (int a = 0; a < 4; ++a) {
         const double z = (coord[a] - m_origin[a]) * m_inv_spacing[a] + 0.5 * (P + 1);
-        if (!(z >= double(P)) || !(z < double(m_n[std::size_t(a)]))) return false;  // near an edge, or NaN
+        if (!(z >= double(P)) || !(z < double(m_n[std::size_t(a)])))
+            return false;  // near an edge, or NaN
         // z > 0 here, so truncation is floor (std::floor is a library call on baseline x86-64,
         // without SSE4.1's roundsd: measured 25% of the time at p = 2).
         const std::ptrdiff_t j = std::ptrdiff_t(z);
@@ -322,8 +348,8 @@ bool LightField::locate_interior(const double coord[4], int channel, const float
         weights<P>(z - double(j), w[a]);
     }
     const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
-    base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm + std::size_t(first[1]) * sn +
-           std::size_t(first[2]) * sk + std::size_t(first[3]);
+    base = m_coef[std::size_t(channel)].data() + std::size_t(first[0]) * sm +
+           std::size_t(first[1]) * sn + std::size_t(first[2]) * sk + std::size_t(first[3]);
     return true;
 }
 
@@ -331,14 +357,16 @@ template <int P, bool Abs>
 double LightField::contract_interior(const float* base, const double (*w)[P + 1]) const noexcept {
     const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
 #ifdef NEARFIELD_AVX2_CONTRACT
-    return cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w) : contract<P, Abs>(base, sm, sn, sk, w);
+    return cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w)
+                              : contract<P, Abs>(base, sm, sn, sk, w);
 #else
     return contract<P, Abs>(base, sm, sn, sk, w);
 #endif
 }
 
 template <int P, bool Abs>
-bool LightField::evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept {
+bool LightField::evaluate_interior(const double coord[4], double inv_g, int channel,
+                                   double& out) const noexcept {
     double w[4][P + 1];
     const float* base = nullptr;
     if (!locate_interior<P>(coord, channel, base, w)) return false;
@@ -347,7 +375,8 @@ bool LightField::evaluate_interior(const double coord[4], double inv_g, int chan
 }
 
 template <int P>
-void LightField::radiance_batch(const Ray* rays, std::size_t n, double* out, int channel) const noexcept {
+void LightField::radiance_batch(const Ray* rays, std::size_t n, double* out,
+                                int channel) const noexcept {
     // Software pipelining for rays in any order: locate a block of rays first (crossing,
     // weights, the first coefficient row), then contract each while the rows of a ray a
     // few places ahead are prefetched, so their cache misses overlap the arithmetic.
@@ -362,17 +391,22 @@ void LightField::radiance_batch(const Ray* rays, std::size_t n, double* out, int
             base[i] = nullptr;
             if (!m_rig.cross(rays[start + i], c)) continue;
             const double coord[4] = {c.u, c.v, c.s, c.t};
-            if (locate_interior<P>(coord, channel, base[i], w[i])) inv_g[i] = c.inv_g;
-            else base[i] = nullptr, inv_g[i] = -1.0;  // near an edge: the general path
+            if (locate_interior<P>(coord, channel, base[i], w[i]))
+                inv_g[i] = c.inv_g;
+            else
+                base[i] = nullptr, inv_g[i] = -1.0;  // near an edge: the general path
         }
         for (std::size_t i = 0; i < m; ++i) {
             if (i + kAhead < m && base[i + kAhead])
                 for (int a = 0; a <= P; ++a)
                     for (int b = 0; b <= P; ++b)
                         for (int k = 0; k <= P; ++k)
-                            __builtin_prefetch(base[i + kAhead] + std::size_t(a) * sm + std::size_t(b) * sn + std::size_t(k) * sk);
-            if (base[i]) out[start + i] = contract_interior<P, false>(base[i], w[i]) * inv_g[i];
-            else out[start + i] = inv_g[i] < 0 ? radiance(rays[start + i], channel) : 0.0;
+                            __builtin_prefetch(base[i + kAhead] + std::size_t(a) * sm +
+                                               std::size_t(b) * sn + std::size_t(k) * sk);
+            if (base[i])
+                out[start + i] = contract_interior<P, false>(base[i], w[i]) * inv_g[i];
+            else
+                out[start + i] = inv_g[i] < 0 ? radiance(rays[start + i], channel) : 0.0;
         }
     }
 }
@@ -385,9 +419,10 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
         if (!m_rig.cross(ray, c)) return 0.0;
         const double coord[4] = {c.u, c.v, c.s, c.t};
         double out = 0.0;
-        const bool done = m_common_degree == 1   ? evaluate_interior<1, Abs>(coord, c.inv_g, channel, out)
-                          : m_common_degree == 2 ? evaluate_interior<2, Abs>(coord, c.inv_g, channel, out)
-                                                 : evaluate_interior<3, Abs>(coord, c.inv_g, channel, out);
+        const bool done =
+            m_common_degree == 1   ? evaluate_interior<1, Abs>(coord, c.inv_g, channel, out)
+            : m_common_degree == 2 ? evaluate_interior<2, Abs>(coord, c.inv_g, channel, out)
+                                   : evaluate_interior<3, Abs>(coord, c.inv_g, channel, out);
         if (done) return out;
     }
     if (!m_planar) {
@@ -410,7 +445,8 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
                 for (int k = 0; k < cnt[2]; ++k) {
                     const float* row = L + index(int(idx[0][i]), int(idx[1][j]), int(idx[2][k]), 0);
                     double part = 0.0;
-                    for (int l = 0; l < cnt[3]; ++l) part += w[3][l] * (Abs ? std::fabs(row[idx[3][l]]) : row[idx[3][l]]);
+                    for (int l = 0; l < cnt[3]; ++l)
+                        part += w[3][l] * (Abs ? std::fabs(row[idx[3][l]]) : row[idx[3][l]]);
                     sum += w[0][i] * w[1][j] * w[2][k] * part;
                 }
         return sum / g;
@@ -428,9 +464,11 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
         // outside the measured set, is never divided by). Compared as 64-bit indices before
         // any narrowing: a near-grazing ray puts first at -6.6e9, which as an int wrapped
         // into a read far outside the coefficients.
-        if (first[a] + b.degree() < 0 || first[a] >= std::ptrdiff_t(m_n[std::size_t(a)])) return 0.0;
+        if (first[a] + b.degree() < 0 || first[a] >= std::ptrdiff_t(m_n[std::size_t(a)]))
+            return 0.0;
         lo[a] = int(std::max<std::ptrdiff_t>(0, -first[a]));
-        hi[a] = int(std::min<std::ptrdiff_t>(b.degree(), std::ptrdiff_t(m_n[std::size_t(a)]) - 1 - first[a]));
+        hi[a] = int(std::min<std::ptrdiff_t>(b.degree(),
+                                             std::ptrdiff_t(m_n[std::size_t(a)]) - 1 - first[a]));
         if (lo[a] > hi[a]) return 0.0;
     }
     const float* L = m_coef[std::size_t(channel)].data();
@@ -445,9 +483,12 @@ double LightField::evaluate(const Ray& ray, int channel) const noexcept {
         for (int j = lo[1]; j <= hi[1]; ++j) {
             double sj = 0.0;
             for (int k = lo[2]; k <= hi[2]; ++k) {
-                const float* row = L + (origin + std::ptrdiff_t(std::size_t(i) * sm + std::size_t(j) * sn + std::size_t(k) * sk));
+                const float* row =
+                    L + (origin + std::ptrdiff_t(std::size_t(i) * sm + std::size_t(j) * sn +
+                                                 std::size_t(k) * sk));
                 double sk_ = 0.0;
-                for (int l = lo[3]; l <= hi[3]; ++l) sk_ += w[3][l] * (Abs ? std::fabs(row[l]) : row[l]);
+                for (int l = lo[3]; l <= hi[3]; ++l)
+                    sk_ += w[3][l] * (Abs ? std::fabs(row[l]) : row[l]);
                 sj += w[2][k] * sk_;
             }
             si += w[1][j] * sj;
@@ -473,7 +514,8 @@ void LightField::radiance(const Ray* rays, std::size_t n, double* out, int chann
 
 void LightField::check_channel(int channel) const {
     if (channel < 0 || channel >= channels())
-        throw InvalidArgument("channel", "0 … " + std::to_string(channels() - 1), std::to_string(channel));
+        throw InvalidArgument("channel", "0 … " + std::to_string(channels() - 1),
+                              std::to_string(channel));
 }
 
 double LightField::flux(int channel) const noexcept {
@@ -481,7 +523,8 @@ double LightField::flux(int channel) const noexcept {
     double s = 0.0;
     const std::vector<float>& co = m_coef[std::size_t(channel)];
     for (std::size_t i = 0; i + kPad < co.size(); ++i) s += co[i];
-    return s * m_basis[0].spacing() * m_basis[1].spacing() * m_basis[2].spacing() * m_basis[3].spacing();
+    return s * m_basis[0].spacing() * m_basis[1].spacing() * m_basis[2].spacing() *
+           m_basis[3].spacing();
 }
 
 struct LightField::OverlapTables {
@@ -518,7 +561,8 @@ std::vector<double> LightField::separable_sum(const OverlapTables& t, int channe
     std::vector<double> out(nx * ny, 0.0);
     const int threads = thread_count();
     // Rows a block: T of the block at most ~16 MB.
-    const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(ny, (std::size_t(1) << 21) / std::max<std::size_t>(1, n0 * n2)));
+    const std::size_t block = std::max<std::size_t>(
+        1, std::min<std::size_t>(ny, (std::size_t(1) << 21) / std::max<std::size_t>(1, n0 * n2)));
     std::vector<double> T;
     for (std::size_t y0 = 0; y0 < ny; y0 += block) {
         const std::size_t y1 = std::min(ny, y0 + block);
@@ -545,7 +589,8 @@ std::vector<double> LightField::separable_sum(const OverlapTables& t, int channe
             const double* Ty = T.data() + std::size_t(row) * n0 * n2;
             for (std::size_t ix = 0; ix < nx; ++ix) {
                 double e = 0.0;
-                for (const OverlapEntry& a : t.a[ix]) e += a.value * Ty[std::size_t(a.i) * n2 + std::size_t(a.j)];
+                for (const OverlapEntry& a : t.a[ix])
+                    e += a.value * Ty[std::size_t(a.i) * n2 + std::size_t(a.j)];
                 out[iy * nx + ix] = e;
             }
         });
@@ -592,8 +637,9 @@ int LightField::axis_terms(int a, double x, std::size_t* idx, double* w) const n
     return cnt;
 }
 
-std::vector<double> LightField::cylindrical_wall(double D, const std::vector<double>& xs, const std::vector<double>& ys,
-                                                 int channel, bool far) const {
+std::vector<double> LightField::cylindrical_wall(double D, const std::vector<double>& xs,
+                                                 const std::vector<double>& ys, int channel,
+                                                 bool far) const {
     // E(X) = Σ_nodes w · L(q → X) · cos θ_q cos θ_X / r² with L = Σ ΦΦΨΨ c / g, as
     // irradiance() sums it point by point; here the S factor Σ_mn Φ_m(u)Φ_n(v) c_mnkl of a
     // node is formed once (its M slice, skipped when it is all zero: S where no light
@@ -606,7 +652,8 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
     const float* L = m_coef[std::size_t(channel)].data();
     // The common rig: the cylinders' axis is the luminaire frame's y, the wall's vertical.
     const Vec3 axis = m_cyl->axis();
-    const bool factored = std::fabs(axis.y - 1.0) < 1e-12 && std::fabs(axis.x) < 1e-12 && std::fabs(axis.z) < 1e-12;
+    const bool factored =
+        std::fabs(axis.y - 1.0) < 1e-12 && std::fabs(axis.x) < 1e-12 && std::fabs(axis.z) < 1e-12;
     const int threads = thread_count(0);
     std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
     const std::uint64_t chunk = 64, chunks = (m_s_nodes.size() + chunk - 1) / chunk;
@@ -643,7 +690,8 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
                 for (std::size_t ix = 0; ix < xs.size(); ++ix) {
                     Column& col = cols[ix];
                     col.ck = 0;
-                    const Vec3 across = far ? Vec3{xs[ix], 0.0, D} : Vec3{xs[ix] - n.point.x, 0.0, D - n.point.z};
+                    const Vec3 across =
+                        far ? Vec3{xs[ix], 0.0, D} : Vec3{xs[ix] - n.point.x, 0.0, D - n.point.z};
                     const double cy = dot(n.normal, across), cx = across.z;
                     if (!(cy > 0) || !(cx > 0)) continue;
                     CylindricalRig::AcrossAxis cr;
@@ -716,7 +764,8 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
                 for (std::size_t ix = 0; ix < xs.size(); ++ix) {
                     const Vec3 x{xs[ix], ys[iy], D};
                     const Vec3 d = far ? normalize(x) : x - n.point;
-                    const double r2 = dot(d, d), cy = dot(n.normal, d), cx = d.z;  // the wall faces −z
+                    const double r2 = dot(d, d), cy = dot(n.normal, d),
+                                 cx = d.z;  // the wall faces −z
                     if (!(cy > 0) || !(cx > 0)) continue;
                     CylindricalCrossing cr;
                     if (!m_cyl->cross(Ray{n.point, d}, cr)) continue;
@@ -731,7 +780,10 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
                         for (int l = 0; l < cl; ++l) part += wl[l] * row[il[l]];
                         sum += wk[k] * part;
                     }
-                    if (sum != 0.0) e[iy * xs.size() + ix] += far ? n.weight * (sum / cr.g) * cy : n.weight * (sum / cr.g) * cy * cx / (r2 * r2);
+                    if (sum != 0.0)
+                        e[iy * xs.size() + ix] +=
+                            far ? n.weight * (sum / cr.g) * cy
+                                : n.weight * (sum / cr.g) * cy * cx / (r2 * r2);
                 }
         }
     });
@@ -739,7 +791,8 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
     for (const auto& e : acc)
         if (!e.empty())
             for (std::size_t i = 0; i < npx; ++i) out[i] += e[i];
-    if (far && !factored)  // E = I cos θ / r², as far_field_wall() of a planar file (the factored sum has it)
+    if (far && !factored)  // E = I cos θ / r², as far_field_wall() of a planar file (the factored
+                           // sum has it)
         for (std::size_t iy = 0; iy < ys.size(); ++iy)
             for (std::size_t ix = 0; ix < xs.size(); ++ix) {
                 const double r2 = xs[ix] * xs[ix] + ys[iy] * ys[iy] + D * D;
@@ -777,7 +830,8 @@ double LightField::intensity_quadrature(Vec3 dir, int channel) const {
 }
 
 double LightField::radiance_through(Vec3 p, Vec3 dir, int channel) const noexcept {
-    if (m_planar) return radiance(Ray{p, dir}, channel);  // the planar crossings depend on the line only
+    if (m_planar)
+        return radiance(Ray{p, dir}, channel);  // the planar crossings depend on the line only
     return radiance(Ray{m_cyl->closest_to_axis(p, dir), dir}, channel);
 }
 
@@ -785,15 +839,18 @@ std::vector<double> LightField::wall_irradiance(double D, const std::vector<doub
                                                 const std::vector<double>& ys, int channel) const {
     check_channel(channel);
     if (!m_planar) {
-        if (!std::isfinite(D) || !(D > 0)) throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
+        if (!std::isfinite(D) || !(D > 0))
+            throw InvalidArgument("distance_m", "a finite distance > 0", std::to_string(D));
         return cylindrical_wall(D, xs, ys, channel);
     }
     const double zs = rig().z_s(), gap = rig().gap();
     // At least a micrometre beyond S: closer, α = Δ/(D − z_S) overflows (a wall 1e-300 m
     // past S gave NaN).
     if (!std::isfinite(D) || !(D - zs >= kMinWallGap_m))
-        throw InvalidArgument("distance_m", "a wall at least 1e-6 m beyond the S plane (z = " + message_number(zs) + " m)",
-                              message_number(D));
+        throw InvalidArgument(
+            "distance_m",
+            "a wall at least 1e-6 m beyond the S plane (z = " + message_number(zs) + " m)",
+            message_number(D));
     // A ray from (u, v) on S to the wall point (X, Y) crosses M at s = (1−α)u + αX with
     // α = Δ/(D − z_S). The cos⁴θ of g cancels the one of the wall's solid angle, leaving
     // E(X,Y) = α² Σ L_mnkl A_mk(X) B_nl(Y), A_mk(X) = ∫Φ_m(u) Φ_k((1−α)u + αX) du.
@@ -856,7 +913,8 @@ std::array<double, 4> LightField::extent_on_s() const noexcept {
 
 std::array<double, 4> LightField::support_on_s(double share_left_out) const {
     if (!(share_left_out >= 0 && share_left_out < 1))
-        throw InvalidArgument("share_left_out", "a share in [0, 1)", std::to_string(share_left_out));
+        throw InvalidArgument("share_left_out", "a share in [0, 1)",
+                              std::to_string(share_left_out));
     // |L| summed per m and per n, then the narrowest central range on each axis that leaves
     // out at most half the share on each side.
     std::vector<double> mass_m(m_n[0], 0.0), mass_n(m_n[1], 0.0);

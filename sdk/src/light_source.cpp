@@ -18,7 +18,9 @@ double unit(double x) noexcept {
     return x < 1 ? x : std::nextafter(1.0, 0.0);
 }
 
-bool finite(Vec3 v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(Vec3 v) noexcept {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // A wall closer to S than this has α = Δ/(z − z_S) beyond what the overlaps resolve
 // (light_field.cpp's wall limit).
@@ -26,8 +28,9 @@ constexpr double kMinGap_m = 1e-6;
 
 }  // namespace
 
-double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline* psi, std::ptrdiff_t j,
-                              double beta, double gamma, double xi, double* integral) noexcept {
+double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
+                              const UniformBSpline* psi, std::ptrdiff_t j, double beta,
+                              double gamma, double xi, double* integral) noexcept {
     const Interval sp = phi.support(i);
     double lo = sp.lo, hi = sp.hi;
     // Where Ψ_j(βx + γ) is non-zero.
@@ -69,7 +72,9 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const
     std::sort(cut, cut + nc);
     // Exact on each piece: the product has degree p + q, the rule 2n − 1 ≥ p + q.
     const GaussRule& rule = gauss_legendre((p + q) / 2 + 1);
-    auto f = [&](double x) { return phi.value(i, x) * (psi ? psi->value(j, beta * x + gamma) : 1.0); };
+    auto f = [&](double x) {
+        return phi.value(i, x) * (psi ? psi->value(j, beta * x + gamma) : 1.0);
+    };
     auto piece = [&](double a, double b) {
         const double h = 0.5 * (b - a), m = 0.5 * (a + b);
         double s = 0;
@@ -78,7 +83,8 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const
     };
     double part[2 * (kMaxDegree + 2) + 2];
     double total = 0;
-    for (int c = 0; c + 1 < nc; ++c) total += part[c] = cut[c + 1] > cut[c] ? piece(cut[c], cut[c + 1]) : 0.0;
+    for (int c = 0; c + 1 < nc; ++c)
+        total += part[c] = cut[c + 1] > cut[c] ? piece(cut[c], cut[c + 1]) : 0.0;
     if (integral) *integral = total;
     if (!(total > 0)) return centre;
     // The piece holding the target, then bisection on its partial integral (monotone: f ≥ 0).
@@ -89,8 +95,10 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const
     const double a0 = a, tol = 1e-13 * (sp.hi - sp.lo);
     for (int it = 0; it < 60 && b - a > tol; ++it) {
         const double mid = 0.5 * (a + b);
-        if (piece(a0, mid) < target) a = mid;
-        else b = mid;
+        if (piece(a0, mid) < target)
+            a = mid;
+        else
+            b = mid;
     }
     return 0.5 * (a + b);
 }
@@ -109,8 +117,10 @@ struct LightSource::Terms {
 namespace {
 
 // Overlap entries grouped by their first index i (0…count−1): CSR offsets.
-void group(std::vector<OverlapEntry> e, std::size_t count, std::vector<std::size_t>& first, std::vector<OverlapEntry>& out) {
-    std::stable_sort(e.begin(), e.end(), [](const OverlapEntry& p, const OverlapEntry& q) { return p.i < q.i; });
+void group(std::vector<OverlapEntry> e, std::size_t count, std::vector<std::size_t>& first,
+           std::vector<OverlapEntry>& out) {
+    std::stable_sort(e.begin(), e.end(),
+                     [](const OverlapEntry& p, const OverlapEntry& q) { return p.i < q.i; });
     first.assign(count + 1, 0);
     for (const OverlapEntry& x : e) ++first[std::size_t(x.i) + 1];
     for (std::size_t m = 0; m < count; ++m) first[m + 1] += first[m];
@@ -119,16 +129,19 @@ void group(std::vector<OverlapEntry> e, std::size_t count, std::vector<std::size
 
 }  // namespace
 
-LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel, LuminaireTransform to_world)
+LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
+                         LuminaireTransform to_world)
     : m_lf(std::move(lf)), m_channel(channel), m_to_world(to_world) {
     if (!m_lf) throw InvalidArgument("light field", "a light field", "none (null)");
     if (!m_lf->planar())
-        throw InvalidArgument("light field", "a planar file (the light-source interface does not sample cylindrical files yet)",
-                              "cylindrical");
+        throw InvalidArgument(
+            "light field",
+            "a planar file (the light-source interface does not sample cylindrical files yet)",
+            "cylindrical");
     m_lf->check_channel(channel);
     m_emission = std::make_shared<const EmissionSampler>(*m_lf, channel);
-    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
-                      nl = m_lf->basis(3).count();
+    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(),
+                      nk = m_lf->basis(2).count(), nl = m_lf->basis(3).count();
     const float* c = m_lf->coefficient_data(channel);
     m_marginal_s.assign(nm * nn, 0.0);
     double sum = 0;
@@ -149,11 +162,13 @@ bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
     t.beta = std::fabs(1.0 - t.alpha) < 1e-12 ? 0.0 : 1.0 - t.alpha;
     t.x = x.x;
     t.y = x.y;
-    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
-                      nl = m_lf->basis(3).count();
+    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(),
+                      nk = m_lf->basis(2).count(), nl = m_lf->basis(3).count();
     try {
-        group(overlap_matrix(m_lf->basis(0), m_lf->basis(2), t.beta, t.alpha * x.x), nm, t.first_a, t.a);
-        group(overlap_matrix(m_lf->basis(1), m_lf->basis(3), t.beta, t.alpha * x.y), nn, t.first_b, t.b);
+        group(overlap_matrix(m_lf->basis(0), m_lf->basis(2), t.beta, t.alpha * x.x), nm, t.first_a,
+              t.a);
+        group(overlap_matrix(m_lf->basis(1), m_lf->basis(3), t.beta, t.alpha * x.y), nn, t.first_b,
+              t.b);
         t.w.assign(nm * nn, 0.0);
     } catch (...) {  // out of memory: no sample rather than an exception through noexcept
         return false;
@@ -167,7 +182,8 @@ bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
             for (std::size_t ia = t.first_a[m]; ia < t.first_a[m + 1]; ++ia) {
                 const float* row = c + ((m * nn + n) * nk + std::size_t(t.a[ia].j)) * nl;
                 double s = 0;
-                for (std::size_t ib = t.first_b[n]; ib < t.first_b[n + 1]; ++ib) s += t.b[ib].value * std::fabs(double(row[t.b[ib].j]));
+                for (std::size_t ib = t.first_b[n]; ib < t.first_b[n + 1]; ++ib)
+                    s += t.b[ib].value * std::fabs(double(row[t.b[ib].j]));
                 w += t.a[ia].value * s;
             }
             t.w[m * nn + n] = w;
@@ -195,7 +211,8 @@ LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexce
     return sample_from(t, x, u_in);
 }
 
-void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n, LiSample* out) const noexcept {
+void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n,
+                            LiSample* out) const noexcept {
     const Vec3 x = m_to_world.to_luminaire_point(x_world);
     Terms t;
     const bool lit = terms(x, t);
@@ -204,7 +221,8 @@ void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n, LiSamp
 
 LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) const noexcept {
     LiSample out;
-    const std::size_t nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(), nl = m_lf->basis(3).count();
+    const std::size_t nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
+                      nl = m_lf->basis(3).count();
     // The S pair (m, n) by W_mn / Z, then (k, l) by |L|·A·B within it; the uniform's
     // remainder at each step is the next choice's uniform (53 bits leave ~30 after both).
     double target = unit(u_in[0]) * t.z;
@@ -240,10 +258,10 @@ LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) 
         }
     }
     const double frac = wsel > 0 ? std::min(std::max(target / wsel, 0.0), 1.0) : 0.5;
-    const double u = sample_bspline_product(m_lf->basis(0), std::ptrdiff_t(m), &m_lf->basis(2), t.a[ka].j, t.beta,
-                                            t.alpha * x.x, frac);
-    const double v = sample_bspline_product(m_lf->basis(1), std::ptrdiff_t(n), &m_lf->basis(3), t.b[lb].j, t.beta,
-                                            t.alpha * x.y, unit(u_in[1]));
+    const double u = sample_bspline_product(m_lf->basis(0), std::ptrdiff_t(m), &m_lf->basis(2),
+                                            t.a[ka].j, t.beta, t.alpha * x.x, frac);
+    const double v = sample_bspline_product(m_lf->basis(1), std::ptrdiff_t(n), &m_lf->basis(3),
+                                            t.b[lb].j, t.beta, t.alpha * x.y, unit(u_in[1]));
     const Vec3 y{u, v, m_lf->rig().z_s()};
     const Vec3 d = y - x;
     const double r = length(d);
@@ -261,7 +279,8 @@ LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) 
 }
 
 double LightSource::pdf_li(Vec3 x_world, Vec3 wi_world) const noexcept {
-    const Vec3 x = m_to_world.to_luminaire_point(x_world), wi = m_to_world.to_luminaire_dir(wi_world);
+    const Vec3 x = m_to_world.to_luminaire_point(x_world),
+               wi = m_to_world.to_luminaire_dir(wi_world);
     if (!finite(wi) || !(wi.z < 0)) return 0.0;
     const double zs = m_lf->rig().z_s();
     const double s = (zs - x.z) / wi.z;  // along wi from x to S
@@ -277,7 +296,8 @@ double LightSource::pdf_li(Vec3 x_world, Vec3 wi_world) const noexcept {
 }
 
 double LightSource::li(Vec3 x_world, Vec3 wi_world) const noexcept {
-    const Vec3 x = m_to_world.to_luminaire_point(x_world), wi = m_to_world.to_luminaire_dir(wi_world);
+    const Vec3 x = m_to_world.to_luminaire_point(x_world),
+               wi = m_to_world.to_luminaire_dir(wi_world);
     if (!finite(x) || !finite(wi) || !(x.z - m_lf->rig().z_s() > 0)) return 0.0;
     return m_lf->radiance_through(x, -1.0 * wi, m_channel);
 }
@@ -303,15 +323,20 @@ LeSample LightSource::sample_le(const double u_in[5]) const noexcept {
     double u[5];
     for (int d = 0; d < 5; ++d) u[d] = unit(u_in[d]);
     // One uniform for the alias table: its index part and, given the index, its fraction.
-    const double n = double(m_lf->basis(0).count() * m_lf->basis(1).count() * m_lf->basis(2).count() * m_lf->basis(3).count());
+    const double n = double(m_lf->basis(0).count() * m_lf->basis(1).count() *
+                            m_lf->basis(2).count() * m_lf->basis(3).count());
     const double scaled = u[0] * n;
     const double pick[2] = {u[0], scaled - std::floor(scaled)};
     const std::size_t i = m_emission->pick(pick);
-    const std::size_t nl = m_lf->basis(3).count(), nk = m_lf->basis(2).count(), nn = m_lf->basis(1).count();
-    const std::size_t l = i % nl, k = (i / nl) % nk, nv = (i / (nl * nk)) % nn, m = i / (nl * nk * nn);
-    const std::ptrdiff_t idx[4] = {std::ptrdiff_t(m), std::ptrdiff_t(nv), std::ptrdiff_t(k), std::ptrdiff_t(l)};
+    const std::size_t nl = m_lf->basis(3).count(), nk = m_lf->basis(2).count(),
+                      nn = m_lf->basis(1).count();
+    const std::size_t l = i % nl, k = (i / nl) % nk, nv = (i / (nl * nk)) % nn,
+                      m = i / (nl * nk * nn);
+    const std::ptrdiff_t idx[4] = {std::ptrdiff_t(m), std::ptrdiff_t(nv), std::ptrdiff_t(k),
+                                   std::ptrdiff_t(l)};
     double c[4];
-    for (int a = 0; a < 4; ++a) c[a] = sample_bspline_product(m_lf->basis(a), idx[a], nullptr, 0, 0.0, 0.0, u[1 + a]);
+    for (int a = 0; a < 4; ++a)
+        c[a] = sample_bspline_product(m_lf->basis(a), idx[a], nullptr, 0, 0.0, 0.0, u[1 + a]);
     const Ray r = m_lf->ray(c[0], c[1], c[2], c[3]);
     const Ray world = m_to_world.to_world({r.origin, normalize(r.direction)});
     const auto pd = pdf_le(world);
@@ -338,10 +363,12 @@ std::array<double, 2> LightSource::pdf_le(const Ray& world) const noexcept {
 
 std::array<double, 6> LightSource::bounds() const noexcept {
     const EmittingSurface s = surface();
-    std::array<double, 6> b{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                             -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}};
-    for (const Vec3 p : {s.corner, s.corner + s.edge_u, s.corner + s.edge_v, s.corner + s.edge_u + s.edge_v}) {
+    std::array<double, 6> b{
+        {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+         std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+         -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}};
+    for (const Vec3 p :
+         {s.corner, s.corner + s.edge_u, s.corner + s.edge_v, s.corner + s.edge_u + s.edge_v}) {
         const double v[3] = {p.x, p.y, p.z};
         for (int a = 0; a < 3; ++a) {
             b[std::size_t(a)] = std::min(b[std::size_t(a)], v[a]);
@@ -362,7 +389,8 @@ EmittingSurface LightSource::surface() const noexcept {
     return s;
 }
 
-void LightSource::sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept {
+void LightSource::sample_li(const Vec3* x, const double* u, std::size_t n,
+                            LiSample* out) const noexcept {
     for (std::size_t i = 0; i < n; ++i) out[i] = sample_li(x[i], u + 2 * i);
 }
 

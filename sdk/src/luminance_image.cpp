@@ -1,11 +1,10 @@
 #include "nearfield/luminance_image.h"
 
-#include "atomic_file.h"
-
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
 
+#include "atomic_file.h"
 #include "nearfield/error.h"
 #include "nearfield/wall_map.h"
 
@@ -15,8 +14,10 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
     if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0) || !(cam.fov_deg < 180))
         throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
     const Vec3 f = normalize(cam.look_at - cam.position);
-    Vec3 r{f.y * cam.up.z - f.z * cam.up.y, f.z * cam.up.x - f.x * cam.up.z, f.x * cam.up.y - f.y * cam.up.x};
-    if (!(length(r) > 0)) throw InvalidArgument("camera.up", "not parallel to the view direction", "parallel");
+    Vec3 r{f.y * cam.up.z - f.z * cam.up.y, f.z * cam.up.x - f.x * cam.up.z,
+           f.x * cam.up.y - f.y * cam.up.x};
+    if (!(length(r) > 0))
+        throw InvalidArgument("camera.up", "not parallel to the view direction", "parallel");
     r = normalize(r);
     const Vec3 u{r.y * f.z - r.z * f.y, r.z * f.x - r.x * f.z, r.x * f.y - r.y * f.x};
     const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
@@ -26,7 +27,8 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
     img.values.resize(std::size_t(cam.width) * std::size_t(cam.height));
     for (int y = 0; y < cam.height; ++y)
         for (int x = 0; x < cam.width; ++x) {
-            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx, sy = (1 - 2 * (y + 0.5) / cam.height) * ty;
+            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx,
+                         sy = (1 - 2 * (y + 0.5) / cam.height) * ty;
             const Vec3 d = f + sx * r + sy * u;  // from the camera into the scene
             // The light travels towards the camera: the line through the camera, direction −d.
             img.values[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] =

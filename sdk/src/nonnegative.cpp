@@ -16,8 +16,8 @@ namespace {
 
 // y = G·x along the middle axis of a [outer][n][inner] array (G symmetric banded), the
 // outer blocks and runs of inner columns shared out to the threads.
-void band_multiply_blocked(const SymmetricBandMatrix<double>& g, const double* x, double* y, std::size_t outer,
-                           std::size_t inner, int threads) {
+void band_multiply_blocked(const SymmetricBandMatrix<double>& g, const double* x, double* y,
+                           std::size_t outer, std::size_t inner, int threads) {
     const std::size_t n = g.n;
     const int p = g.bandwidth;
     constexpr std::size_t kRun = 2048;
@@ -49,13 +49,14 @@ void band_multiply_blocked(const SymmetricBandMatrix<double>& g, const double* x
 }
 
 // Contiguous lines (the last axis): one band multiply per line.
-void band_multiply_lines(const SymmetricBandMatrix<double>& g, const double* x, double* y, std::size_t lines,
-                         int threads) {
+void band_multiply_lines(const SymmetricBandMatrix<double>& g, const double* x, double* y,
+                         std::size_t lines, int threads) {
     const std::size_t n = g.n;
     constexpr std::size_t kLines = 256;
     parallel_chunks((lines + kLines - 1) / kLines, threads, [&](int, std::uint64_t task) {
         const std::size_t l1 = std::min(lines, (std::size_t(task) + 1) * kLines);
-        for (std::size_t l = std::size_t(task) * kLines; l < l1; ++l) g.multiply(x + l * n, y + l * n);
+        for (std::size_t l = std::size_t(task) * kLines; l < l1; ++l)
+            g.multiply(x + l * n, y + l * n);
     });
 }
 
@@ -70,12 +71,13 @@ double dot(const double* a, const double* b, std::size_t n) {
 
 }  // namespace
 
-KroneckerGram::KroneckerGram(std::array<SymmetricBandMatrix<double>, 4> factors, std::array<std::size_t, 4> shape,
-                             int threads)
+KroneckerGram::KroneckerGram(std::array<SymmetricBandMatrix<double>, 4> factors,
+                             std::array<std::size_t, 4> shape, int threads)
     : m_factors(std::move(factors)), m_shape(shape), m_size(1), m_threads(threads) {
     for (int a = 0; a < 4; ++a) {
         if (m_factors[std::size_t(a)].n != shape[std::size_t(a)] || shape[std::size_t(a)] == 0)
-            throw InvalidArgument("gram factor " + std::to_string(a), "order " + std::to_string(shape[std::size_t(a)]),
+            throw InvalidArgument("gram factor " + std::to_string(a),
+                                  "order " + std::to_string(shape[std::size_t(a)]),
                                   std::to_string(m_factors[std::size_t(a)].n));
         m_size *= shape[std::size_t(a)];
     }
@@ -141,7 +143,8 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     const auto t0 = std::chrono::steady_clock::now();
     if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
         throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
-    if (s.iterations < 0) throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.iterations));
+    if (s.iterations < 0)
+        throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.iterations));
     const std::size_t n = g.size();
     NonnegativeReport rep;
     rep.method = NonnegativeMethod::LeastSquares;
@@ -152,12 +155,15 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
         rep.negative_exact += c[i] < 0;
     }
     if (s.keep_flux && !(flux > 0))
-        throw InvalidArgument("flux", "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
-                              std::to_string(flux));
+        throw InvalidArgument(
+            "flux",
+            "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
+            std::to_string(flux));
     const std::vector<double> exact(c, c + n);
     rep.objective_exact = -0.5 * dot(b, exact.data(), n);  // ½cᵀGc − bᵀc with Gc = b
     auto project = [&](double* v) {
-        if (s.keep_flux) project_nonnegative_sum(v, n, flux);
+        if (s.keep_flux)
+            project_nonnegative_sum(v, n, flux);
         else
             for (std::size_t i = 0; i < n; ++i) v[i] = std::max(v[i], 0.0);
     };
@@ -216,7 +222,9 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     for (std::size_t i = 0; i < n; ++i) next[i] = x[i] - exact[i];
     g.multiply(next.data(), grad.data(), scratch);
     const double norm_exact = dot(b, exact.data(), n);
-    rep.distance_l2 = norm_exact > 0 ? std::sqrt(std::max(dot(next.data(), grad.data(), n), 0.0) / norm_exact) : 0.0;
+    rep.distance_l2 = norm_exact > 0
+                          ? std::sqrt(std::max(dot(next.data(), grad.data(), n), 0.0) / norm_exact)
+                          : 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         c[i] = x[i];
         rep.zero += x[i] == 0.0;
@@ -229,10 +237,13 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
 NonnegativeMethod nonnegative_method(const std::string& name) {
     if (name == "rl") return NonnegativeMethod::RichardsonLucy;
     if (name == "l2") return NonnegativeMethod::LeastSquares;
-    throw InvalidArgument("method", "'rl' (Richardson-Lucy) or 'l2' (least squares)", "'" + name + "'");
+    throw InvalidArgument("method", "'rl' (Richardson-Lucy) or 'l2' (least squares)",
+                          "'" + name + "'");
 }
 
-const char* to_string(NonnegativeMethod m) noexcept { return m == NonnegativeMethod::RichardsonLucy ? "rl" : "l2"; }
+const char* to_string(NonnegativeMethod m) noexcept {
+    return m == NonnegativeMethod::RichardsonLucy ? "rl" : "l2";
+}
 
 void set_refinement(NonnegativeSettings& s, const std::string& which) {
     if (which != "all" && which != "s" && which != "m" && which != "none")
@@ -250,12 +261,16 @@ namespace {
 KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b, int threads) {
     std::array<std::size_t, 4> shape{};
     for (int a = 0; a < 4; ++a) shape[std::size_t(a)] = b[std::size_t(a)].count();
-    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()), gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
-                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()), gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
+    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()),
+                          gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
+                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()),
+                          gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
                          shape, threads);
 }
 
-double h4(const std::array<UniformBSpline, 4>& b) { return b[0].spacing() * b[1].spacing() * b[2].spacing() * b[3].spacing(); }
+double h4(const std::array<UniformBSpline, 4>& b) {
+    return b[0].spacing() * b[1].spacing() * b[2].spacing() * b[3].spacing();
+}
 
 // The refinement of the chosen axes: which, the fine bases, and Rᵀ over all of them.
 struct Refinement {
@@ -271,7 +286,8 @@ struct Refinement {
     }
 };
 
-Refinement make_refinement(const std::array<UniformBSpline, 4>& bases, const NonnegativeSettings& s) {
+Refinement make_refinement(const std::array<UniformBSpline, 4>& bases,
+                           const NonnegativeSettings& s) {
     auto count = [&](bool rs, bool rm) {
         std::size_t n = 1;
         for (int a = 0; a < 4; ++a) {
@@ -306,7 +322,8 @@ struct AxisOperator {
     AxisOperator transposed() const {
         std::vector<std::vector<double>> dense(in, std::vector<double>(rows.size(), 0.0));
         for (std::size_t i = 0; i < rows.size(); ++i)
-            for (std::size_t k = 0; k < rows[i].values.size(); ++k) dense[rows[i].first + k][i] = rows[i].values[k];
+            for (std::size_t k = 0; k < rows[i].values.size(); ++k)
+                dense[rows[i].first + k][i] = rows[i].values[k];
         return from_dense(dense, rows.size());
     }
     static AxisOperator from_dense(const std::vector<std::vector<double>>& dense, std::size_t in) {
@@ -316,7 +333,8 @@ struct AxisOperator {
             std::size_t lo = 0, hi = r.size();
             while (lo < hi && r[lo] == 0.0) ++lo;
             while (hi > lo && r[hi - 1] == 0.0) --hi;
-            op.rows.push_back({lo, std::vector<double>(r.begin() + std::ptrdiff_t(lo), r.begin() + std::ptrdiff_t(hi))});
+            op.rows.push_back({lo, std::vector<double>(r.begin() + std::ptrdiff_t(lo),
+                                                       r.begin() + std::ptrdiff_t(hi))});
         }
         return op;
     }
@@ -326,18 +344,21 @@ struct AxisOperator {
     // rows (~in × 2 KB) stay in cache while the row's taps read them (issue 13's demo: the
     // unblocked loop read each input row once per tap from memory, 5× slower on 35M
     // coefficients). Each output element is written once, by assignment: no zeroing pass.
-    void apply(const double* x, double* out, std::array<std::size_t, 4>& shape, int axis, int threads) const {
+    void apply(const double* x, double* out, std::array<std::size_t, 4>& shape, int axis,
+               int threads) const {
         std::size_t outer = 1, inner = 1;
         for (int a = 0; a < axis; ++a) outer *= shape[std::size_t(a)];
         for (int a = axis + 1; a < 4; ++a) inner *= shape[std::size_t(a)];
         const std::size_t n_out = rows.size(), block = std::min<std::size_t>(inner, 256);
         const std::size_t blocks = (inner + block - 1) / block, tasks = outer * blocks;
         // About 2^16 multiply-adds of output per chunk of tasks.
-        const std::size_t group = std::max<std::size_t>(1, (std::size_t(1) << 16) / std::max<std::size_t>(1, n_out * block));
+        const std::size_t group = std::max<std::size_t>(
+            1, (std::size_t(1) << 16) / std::max<std::size_t>(1, n_out * block));
         parallel_chunks((tasks + group - 1) / group, threads, [&](int, std::uint64_t chunk) {
             const std::size_t end = std::min(tasks, (std::size_t(chunk) + 1) * group);
             for (std::size_t task = std::size_t(chunk) * group; task < end; ++task) {
-                const std::size_t o = task / blocks, c0 = (task % blocks) * block, c1 = std::min(inner, c0 + block);
+                const std::size_t o = task / blocks, c0 = (task % blocks) * block,
+                                  c1 = std::min(inner, c0 + block);
                 const double* src = x + o * in * inner;
                 for (std::size_t i = 0; i < n_out; ++i) {
                     const Row& r = rows[i];
@@ -363,7 +384,8 @@ struct AxisOperator {
 
 // ⟨Φ_coarse,i, Φ_fine,j⟩ = Σ_k w_k·G_f[2i + k][j] on a refined axis, the Gram matrix on
 // another: the measurement operator A = R·G_f, one axis at a time.
-AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline& fine, bool refined) {
+AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline& fine,
+                              bool refined) {
     const SymmetricBandMatrix<double> g = gram_matrix(fine.degree(), fine.spacing(), fine.count());
     const std::size_t nf = fine.count(), nc = coarse.count();
     auto gram = [&](std::size_t a, std::size_t b) {
@@ -384,13 +406,14 @@ AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline
 }
 
 // Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
-NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in, const double* exact,
-                                 double flux, const NonnegativeSettings& s) {
+NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in,
+                                 const double* exact, double flux, const NonnegativeSettings& s) {
     const Refinement ref = make_refinement(bases, s);
     const KroneckerGram coarse = gram_of(bases, s.threads);
     std::array<AxisOperator, 4> down, up;  // A = ⊗ down_a (fine → coarse), Aᵀ = ⊗ up_a
     for (int a = 0; a < 4; ++a) {
-        down[std::size_t(a)] = measurement_axis(bases[std::size_t(a)], ref.fine[std::size_t(a)], ref.axis[std::size_t(a)]);
+        down[std::size_t(a)] = measurement_axis(bases[std::size_t(a)], ref.fine[std::size_t(a)],
+                                                ref.axis[std::size_t(a)]);
         up[std::size_t(a)] = down[std::size_t(a)].transposed();
     }
     const std::size_t n = coarse.size();
@@ -421,8 +444,8 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
     // first (each step grows it last), ping-ponging between two buffers sized for the
     // largest intermediate (allocated once: fresh 10^8-byte arrays each step cost as much
-    // in page faults as the arithmetic). Measured on the demo's headlight (35M coefficients, 2 cores):
-    // 20 iterations in 50 s before, 27 s after, the same coefficients bit for bit.
+    // in page faults as the arithmetic). Measured on the demo's headlight (35M coefficients, 2
+    // cores): 20 iterations in 50 s before, 27 s after, the same coefficients bit for bit.
     std::size_t largest = std::max(n, nf);
     {
         std::array<std::size_t, 4> shape = ref.fine_shape;
@@ -499,7 +522,8 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
 
 // Least squares on the (refined) basis: the exact field is Rᵀ·c there too, and its inner
 // products with the fine basis are G_f·Rᵀ·c.
-NonnegativeField least_squares(const std::array<UniformBSpline, 4>& bases, const double* exact, const NonnegativeSettings& s) {
+NonnegativeField least_squares(const std::array<UniformBSpline, 4>& bases, const double* exact,
+                               const NonnegativeSettings& s) {
     const Refinement ref = make_refinement(bases, s);
     const KroneckerGram fine = gram_of(ref.fine, s.threads);
     std::size_t n = 1;
@@ -513,8 +537,8 @@ NonnegativeField least_squares(const std::array<UniformBSpline, 4>& bases, const
 
 }  // namespace
 
-NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b, const double* exact,
-                                   const NonnegativeSettings& s) {
+NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b,
+                                   const double* exact, const NonnegativeSettings& s) {
     const auto t0 = std::chrono::steady_clock::now();
     if (s.iterations < 0) throw InvalidArgument("iterations", ">= 0", std::to_string(s.iterations));
     std::size_t n = 1;
@@ -528,16 +552,20 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
     }
     const double flux = sum * h4(bases);
     if (!(flux > 0))
-        throw InvalidArgument("flux", "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
-                              std::to_string(flux));
-    NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy ? richardson_lucy(bases, b, exact, flux, s)
-                                                                          : least_squares(bases, exact, s);
+        throw InvalidArgument(
+            "flux",
+            "a light field whose exact projection has a positive flux (sum of coefficients > 0)",
+            std::to_string(flux));
+    NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy
+                               ? richardson_lucy(bases, b, exact, flux, s)
+                               : least_squares(bases, exact, s);
     out.report.refined_s = out.bases[0].count() != bases[0].count();
     out.report.refined_m = out.bases[2].count() != bases[2].count();
     out.report.min_exact = lo;
     out.report.negative_exact = negative;
     if (s.on_progress) s.on_progress(out.report.iterations, out.report.residual);
-    out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }
 

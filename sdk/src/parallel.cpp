@@ -14,7 +14,8 @@ namespace nearfield {
 
 int thread_count(int requested) {
     if (requested < 0 || requested > kMaxThreads)
-        throw InvalidArgument("threads", "0 (all cores) … " + std::to_string(kMaxThreads), std::to_string(requested));
+        throw InvalidArgument("threads", "0 (all cores) … " + std::to_string(kMaxThreads),
+                              std::to_string(requested));
     return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
@@ -24,7 +25,8 @@ namespace {
 // starting from first(t); the first exception stops every thread's hand-out and is
 // rethrown after all have joined.
 template <typename First, typename Next>
-void run(std::uint64_t chunks, int n, const std::function<void(int, std::uint64_t)>& fn, First first, Next next) {
+void run(std::uint64_t chunks, int n, const std::function<void(int, std::uint64_t)>& fn,
+         First first, Next next) {
     std::atomic<bool> stop{false};
     std::exception_ptr error;
     std::mutex lock;
@@ -54,14 +56,20 @@ void run(std::uint64_t chunks, int n, const std::function<void(int, std::uint64_
 
 }  // namespace
 
-void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
+void parallel_chunks(std::uint64_t chunks, int threads,
+                     const std::function<void(int, std::uint64_t)>& fn) {
     std::atomic<std::uint64_t> counter{0};
-    run(chunks, thread_count(threads), fn, [&](int) { return counter++; }, [&](int, std::uint64_t) { return counter++; });
+    run(
+        chunks, thread_count(threads), fn, [&](int) { return counter++; },
+        [&](int, std::uint64_t) { return counter++; });
 }
 
-void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn) {
+void parallel_chunks_strided(std::uint64_t chunks, int threads,
+                             const std::function<void(int, std::uint64_t)>& fn) {
     const int n = thread_count(threads);
-    run(chunks, n, fn, [](int t) { return std::uint64_t(t); }, [n](int, std::uint64_t c) { return c + std::uint64_t(n); });
+    run(
+        chunks, n, fn, [](int t) { return std::uint64_t(t); },
+        [n](int, std::uint64_t c) { return c + std::uint64_t(n); });
 }
 
 }  // namespace nearfield

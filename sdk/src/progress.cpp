@@ -9,7 +9,10 @@
 namespace nearfield {
 
 Progress::Progress(std::string what, std::uint64_t total, std::string unit)
-    : m_what(std::move(what)), m_unit(std::move(unit)), m_total(total), m_start(std::chrono::steady_clock::now()) {
+    : m_what(std::move(what)),
+      m_unit(std::move(unit)),
+      m_total(total),
+      m_start(std::chrono::steady_clock::now()) {
     const char* env = std::getenv("NEARFIELD_PROGRESS");
     m_enabled = env ? std::strcmp(env, "0") != 0 : isatty(STDERR_FILENO) == 1;
 }
@@ -46,15 +49,25 @@ void Progress::draw(bool final) {
     bar[30] = 0;
     auto human = [](double v, char* out, std::size_t n) {
         const char* suf = "";
-        if (v >= 1e9) { v /= 1e9; suf = "G"; } else if (v >= 1e6) { v /= 1e6; suf = "M"; } else if (v >= 1e3) { v /= 1e3; suf = "k"; }
+        if (v >= 1e9) {
+            v /= 1e9;
+            suf = "G";
+        } else if (v >= 1e6) {
+            v /= 1e6;
+            suf = "M";
+        } else if (v >= 1e3) {
+            v /= 1e3;
+            suf = "k";
+        }
         std::snprintf(out, n, "%.1f%s", v, suf);
     };
     char d[16], tot[16], r[16];
     human(double(done), d, sizeof d);
     human(double(m_total), tot, sizeof tot);
     human(rate, r, sizeof r);
-    std::fprintf(stderr, "\r%-12s [%s] %5.1f%% %s/%s %s, %s %s/s, %s %.0fs   %s", m_what.c_str(), bar, 100 * frac, d,
-                 tot, m_unit.c_str(), r, m_unit.c_str(), final ? "took" : "left", final ? t : left, final ? "\n" : "");
+    std::fprintf(stderr, "\r%-12s [%s] %5.1f%% %s/%s %s, %s %s/s, %s %.0fs   %s", m_what.c_str(),
+                 bar, 100 * frac, d, tot, m_unit.c_str(), r, m_unit.c_str(),
+                 final ? "took" : "left", final ? t : left, final ? "\n" : "");
     std::fflush(stderr);
 }
 

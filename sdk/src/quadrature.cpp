@@ -54,7 +54,8 @@ GaussRule compute(int n) {
 }  // namespace
 
 const GaussRule& gauss_legendre(int n) {
-    if (n < 1 || n > 128) throw InvalidArgument("Gauss-Legendre points", "1…128", std::to_string(n));
+    if (n < 1 || n > 128)
+        throw InvalidArgument("Gauss-Legendre points", "1…128", std::to_string(n));
     // Each rule is computed once, on first use; later calls cost an atomic load.
     static std::unique_ptr<GaussRule> cache[129];
     static std::once_flag once[129];

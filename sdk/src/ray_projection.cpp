@@ -26,12 +26,13 @@ UniformBSpline covering(int p, double h, double lo, double hi, int margin) {
 
 AutoSPlane auto_s_plane(double extent, double z_max) {
     if (!std::isfinite(extent) || !(extent >= 0) || !std::isfinite(z_max))
-        throw InvalidArgument("ray origins", "a finite extent and depth", message_number(extent) + ", " + message_number(z_max));
+        throw InvalidArgument("ray origins", "a finite extent and depth",
+                              message_number(extent) + ", " + message_number(z_max));
     return {z_max + std::max(0.25 * extent, 1e-3), std::max(extent / 6.0, 1e-4)};
 }
 
-RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::string& out_nfl, const RayProjectionSettings& s,
-                                 const std::string& source) {
+RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::string& out_nfl,
+                                 const RayProjectionSettings& s, const std::string& source) {
     return project_rays(
         rays.size(),
         [&](std::uint64_t i, FluxRay& r) {
@@ -41,8 +42,10 @@ RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::st
         out_nfl, s, source);
 }
 
-RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
-                                 const std::string& out_nfl, const RayProjectionSettings& asked, const std::string& source) {
+RayProjectionReport project_rays(std::uint64_t n_rays,
+                                 const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
+                                 const std::string& out_nfl, const RayProjectionSettings& asked,
+                                 const std::string& source) {
     const auto t0 = std::chrono::steady_clock::now();
     RayProjectionSettings s = asked;
     RayProjectionReport rep;
@@ -51,8 +54,8 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     const double cos_max = std::cos(s.half_angle_deg * M_PI / 180);
     auto usable = [&](const FluxRay& r) {
         const double len = length(r.direction);
-        return len > 0 && std::isfinite(len) && std::isfinite(r.flux) && r.direction.z > cos_max * len &&
-               std::isfinite(r.origin.x + r.origin.y + r.origin.z);
+        return len > 0 && std::isfinite(len) && std::isfinite(r.flux) &&
+               r.direction.z > cos_max * len && std::isfinite(r.origin.x + r.origin.y + r.origin.z);
     };
     if (s.s_z_m == 0 || s.s_spacing_m == 0) {
         // S from the rays' own origins (auto_s_plane): one more pass over the set.
@@ -65,7 +68,9 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
             zmax = std::max(zmax, r.origin.z);
         }
         if (!(zmax > -HUGE_VAL))
-            throw Error("no ray travels towards +z within " + std::to_string(s.half_angle_deg) + " degrees of it", source, "rays");
+            throw Error("no ray travels towards +z within " + std::to_string(s.half_angle_deg) +
+                            " degrees of it",
+                        source, "rays");
         rep.origin_extent_m = std::max(x1 - x0, y1 - y0);
         const AutoSPlane a = auto_s_plane(rep.origin_extent_m, zmax);
         if (s.s_z_m == 0) s.s_z_m = a.s_z_m;
@@ -73,22 +78,31 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     }
     rep.s_z_m = s.s_z_m, rep.s_spacing_m = s.s_spacing_m;
     if (!(s.s_z_m > 0) || !(s.m_z_m > s.s_z_m) || !std::isfinite(s.m_z_m))
-        throw InvalidArgument("s_z_m, m_z_m", "0 < S < M (m)", std::to_string(s.s_z_m) + ", " + std::to_string(s.m_z_m));
-    if (s.degree < 1 || s.degree > kMaxDegree) throw InvalidArgument("degree", "1…" + std::to_string(kMaxDegree), std::to_string(s.degree));
-    if (!(s.s_spacing_m > 0) || !(s.m_spacing_m > 0) || !std::isfinite(s.s_spacing_m) || !std::isfinite(s.m_spacing_m))
-        throw InvalidArgument("spacing", "finite spacings > 0 (m)", std::to_string(s.s_spacing_m) + ", " + std::to_string(s.m_spacing_m));
-    if (s.margin < 0) throw InvalidArgument("margin", "a number of functions >= 0", std::to_string(s.margin));
+        throw InvalidArgument("s_z_m, m_z_m", "0 < S < M (m)",
+                              std::to_string(s.s_z_m) + ", " + std::to_string(s.m_z_m));
+    if (s.degree < 1 || s.degree > kMaxDegree)
+        throw InvalidArgument("degree", "1…" + std::to_string(kMaxDegree),
+                              std::to_string(s.degree));
+    if (!(s.s_spacing_m > 0) || !(s.m_spacing_m > 0) || !std::isfinite(s.s_spacing_m) ||
+        !std::isfinite(s.m_spacing_m))
+        throw InvalidArgument("spacing", "finite spacings > 0 (m)",
+                              std::to_string(s.s_spacing_m) + ", " + std::to_string(s.m_spacing_m));
+    if (s.margin < 0)
+        throw InvalidArgument("margin", "a number of functions >= 0", std::to_string(s.margin));
     rep.rays = n_rays;
     // The crossings of the rays kept (travelling towards +z within the half-angle, finite),
     // computed on the fly in both passes: bounds first, then the sums; no copy of the set.
     auto crossing = [&](const FluxRay& r, double* c) {
         if (!usable(r)) return false;
         const double ax = r.direction.x / r.direction.z, ay = r.direction.y / r.direction.z;
-        c[0] = r.origin.x + ax * (s.s_z_m - r.origin.z), c[1] = r.origin.y + ay * (s.s_z_m - r.origin.z);
-        c[2] = r.origin.x + ax * (s.m_z_m - r.origin.z), c[3] = r.origin.y + ay * (s.m_z_m - r.origin.z);
+        c[0] = r.origin.x + ax * (s.s_z_m - r.origin.z),
+        c[1] = r.origin.y + ay * (s.s_z_m - r.origin.z);
+        c[2] = r.origin.x + ax * (s.m_z_m - r.origin.z),
+        c[3] = r.origin.y + ay * (s.m_z_m - r.origin.z);
         return std::isfinite(c[0] + c[1] + c[2] + c[3]);
     };
-    double lo[4] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[4] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double lo[4] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL},
+           hi[4] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (std::uint64_t i = 0; i < n_rays; ++i) {
         FluxRay r;
         if (!ray_at(i, r)) continue;
@@ -100,7 +114,9 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
         rep.flux_used += r.flux;
     }
     if (rep.used == 0)
-        throw Error("no ray travels towards +z within " + std::to_string(s.half_angle_deg) + " degrees of it", source, "rays");
+        throw Error("no ray travels towards +z within " + std::to_string(s.half_angle_deg) +
+                        " degrees of it",
+                    source, "rays");
     const UniformBSpline b[4] = {covering(s.degree, s.s_spacing_m, lo[0], hi[0], s.margin),
                                  covering(s.degree, s.s_spacing_m, lo[1], hi[1], s.margin),
                                  covering(s.degree, s.m_spacing_m, lo[2], hi[2], s.margin),
@@ -108,8 +124,10 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     const std::size_t n[4] = {b[0].count(), b[1].count(), b[2].count(), b[3].count()};
     const std::size_t total = n[0] * n[1] * n[2] * n[3];
     if (total > (std::size_t(1) << 31))
-        throw InvalidArgument("spacing", "a basis of at most 2^31 functions for these rays' footprint",
-                              std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) + " x " + std::to_string(n[3]));
+        throw InvalidArgument("spacing",
+                              "a basis of at most 2^31 functions for these rays' footprint",
+                              std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " +
+                                  std::to_string(n[2]) + " x " + std::to_string(n[3]));
     // Inner products Σ flux·ΦΦΦΦ, per thread (chunks by a fixed stride: bitwise reproducible
     // for a thread count), then summed.
     const int threads = thread_count(s.threads);
@@ -133,10 +151,12 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
                 for (int j = 0; j <= p; ++j) {
                     const double wij = f * w[0][i] * w[1][j];
                     if (wij == 0) continue;
-                    const std::size_t row = (std::size_t(first[0] + i) * n[1] + std::size_t(first[1] + j)) * n[2];
+                    const std::size_t row =
+                        (std::size_t(first[0] + i) * n[1] + std::size_t(first[1] + j)) * n[2];
                     for (int k = 0; k <= p; ++k) {
                         if (w[2][k] == 0) continue;
-                        double* line = a.data() + (row + std::size_t(first[2] + k)) * n[3] + std::size_t(first[3]);
+                        double* line = a.data() + (row + std::size_t(first[2] + k)) * n[3] +
+                                       std::size_t(first[3]);
                         const double wijk = wij * w[2][k];
                         for (int l = 0; l <= p; ++l) line[l] += wijk * w[3][l];
                     }
@@ -152,26 +172,33 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
     // The exact dual along each axis: the L² projection's coefficients.
     const std::vector<std::size_t> shape = {n[0], n[1], n[2], n[3]};
     const std::vector<double> inner = s.nonnegative ? L : std::vector<double>{};
-    for (int a = 3; a >= 0; --a) apply_along_axis(*make_dual("exact", s.degree, b[a].spacing(), n[a]), L.data(), shape, a);
+    for (int a = 3; a >= 0; --a)
+        apply_along_axis(*make_dual("exact", s.degree, b[a].spacing(), n[a]), L.data(), shape, a);
     std::vector<UniformBSpline> out_b(b, b + 4);
     std::size_t out_n[4] = {n[0], n[1], n[2], n[3]};
     if (s.nonnegative) {
-        NonnegativeField f = nonnegative_field({b[0], b[1], b[2], b[3]}, inner.data(), L.data(), s.nonnegative_settings);
+        NonnegativeField f = nonnegative_field({b[0], b[1], b[2], b[3]}, inner.data(), L.data(),
+                                               s.nonnegative_settings);
         L = std::move(f.coefficients);
         out_b.assign(f.bases.begin(), f.bases.end());
         for (int a = 0; a < 4; ++a) out_n[a] = f.bases[std::size_t(a)].count();
         rep.solve = f.report;
         rep.nonnegative = true;
     }
-    const double h4 = out_b[0].spacing() * out_b[1].spacing() * out_b[2].spacing() * out_b[3].spacing();
+    const double h4 =
+        out_b[0].spacing() * out_b[1].spacing() * out_b[2].spacing() * out_b[3].spacing();
     for (double v : L) rep.flux += v * h4;
 
     NflHeader hd;
     hd.configuration = Configuration::Planar;
     hd.planar = {s.s_z_m, s.m_z_m};
-    hd.basis_s = {s.degree, {{out_b[0].spacing(), out_b[1].spacing()}}, {{out_b[0].origin(), out_b[1].origin()}},
+    hd.basis_s = {s.degree,
+                  {{out_b[0].spacing(), out_b[1].spacing()}},
+                  {{out_b[0].origin(), out_b[1].origin()}},
                   {{std::int64_t(out_n[0]), std::int64_t(out_n[1])}}};
-    hd.basis_m = {s.degree, {{out_b[2].spacing(), out_b[3].spacing()}}, {{out_b[2].origin(), out_b[3].origin()}},
+    hd.basis_m = {s.degree,
+                  {{out_b[2].spacing(), out_b[3].spacing()}},
+                  {{out_b[2].origin(), out_b[3].origin()}},
                   {{std::int64_t(out_n[2]), std::int64_t(out_n[3])}}};
     hd.provenance.nonnegative = s.nonnegative;
     hd.channels = {"Y"};
@@ -187,11 +214,13 @@ RayProjectionReport project_rays(std::uint64_t n_rays, const std::function<bool(
         for (std::size_t nn = 0; nn < out_n[1]; ++nn)
             for (std::size_t k = 0; k < out_n[2]; ++k)
                 for (std::size_t l = 0; l < out_n[3]; ++l)
-                    co.data[co.index(int(m), int(nn), int(k), int(l), 0, int(out_n[2]), int(out_n[3]))] =
+                    co.data[co.index(int(m), int(nn), int(k), int(l), 0, int(out_n[2]),
+                                     int(out_n[3]))] =
                         float(L[((m * out_n[1] + nn) * out_n[2] + k) * out_n[3] + l]);
     write_nfl(out_nfl, hd, co);
     rep.photometric = s.photometric;
-    rep.counts = {std::int64_t(out_n[0]), std::int64_t(out_n[1]), std::int64_t(out_n[2]), std::int64_t(out_n[3])};
+    rep.counts = {std::int64_t(out_n[0]), std::int64_t(out_n[1]), std::int64_t(out_n[2]),
+                  std::int64_t(out_n[3])};
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
 }

@@ -25,7 +25,8 @@ Split split(const std::array<std::size_t, 4>& shape, int axis) {
 
 UniformBSpline refined_basis(const UniformBSpline& c) {
     const int p = c.degree();
-    return UniformBSpline(p, 0.5 * c.spacing(), c.origin() - 0.25 * (p + 1) * c.spacing(), 2 * c.count() + std::size_t(p));
+    return UniformBSpline(p, 0.5 * c.spacing(), c.origin() - 0.25 * (p + 1) * c.spacing(),
+                          2 * c.count() + std::size_t(p));
 }
 
 std::vector<double> refinement_weights(int degree) {
@@ -38,10 +39,12 @@ std::vector<double> refinement_weights(int degree) {
     return w;
 }
 
-std::vector<double> refine_axis(const std::vector<double>& coarse, std::array<std::size_t, 4>& shape, int axis, int degree) {
+std::vector<double> refine_axis(const std::vector<double>& coarse,
+                                std::array<std::size_t, 4>& shape, int axis, int degree) {
     const Split s = split(shape, axis);
     const std::size_t n = shape[std::size_t(axis)], nf = 2 * n + std::size_t(degree);
-    if (coarse.size() != s.outer * n * s.inner) throw InvalidArgument("coarse", "an array of the shape", std::to_string(coarse.size()));
+    if (coarse.size() != s.outer * n * s.inner)
+        throw InvalidArgument("coarse", "an array of the shape", std::to_string(coarse.size()));
     const std::vector<double> w = refinement_weights(degree);
     std::vector<double> fine(s.outer * nf * s.inner, 0.0);
     for (std::size_t o = 0; o < s.outer; ++o)
@@ -56,13 +59,15 @@ std::vector<double> refine_axis(const std::vector<double>& coarse, std::array<st
     return fine;
 }
 
-std::vector<double> restrict_axis(const std::vector<double>& fine, std::array<std::size_t, 4>& shape, int axis, int degree) {
+std::vector<double> restrict_axis(const std::vector<double>& fine,
+                                  std::array<std::size_t, 4>& shape, int axis, int degree) {
     const Split s = split(shape, axis);
     const std::size_t nf = shape[std::size_t(axis)];
     if (nf < std::size_t(degree) + 2 || (nf - std::size_t(degree)) % 2 != 0)
         throw InvalidArgument("fine axis", "2N + degree functions", std::to_string(nf));
     const std::size_t n = (nf - std::size_t(degree)) / 2;
-    if (fine.size() != s.outer * nf * s.inner) throw InvalidArgument("fine", "an array of the shape", std::to_string(fine.size()));
+    if (fine.size() != s.outer * nf * s.inner)
+        throw InvalidArgument("fine", "an array of the shape", std::to_string(fine.size()));
     const std::vector<double> w = refinement_weights(degree);
     std::vector<double> coarse(s.outer * n * s.inner, 0.0);
     for (std::size_t o = 0; o < s.outer; ++o)

@@ -1,10 +1,9 @@
 #include "nearfield/text_file.h"
 
-#include "atomic_file.h"
-
 #include <cstdio>
 #include <fstream>
 
+#include "atomic_file.h"
 #include "nearfield/error.h"
 
 namespace nearfield {

@@ -1,7 +1,5 @@
 #include "nearfield/wall_map.h"
 
-#include "atomic_file.h"
-
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
@@ -10,6 +8,7 @@
 #include <cstdio>
 #include <type_traits>
 
+#include "atomic_file.h"
 #include "nearfield/error.h"
 
 namespace nearfield {
@@ -30,8 +29,10 @@ std::vector<double> WallMap::ys() const {
 
 WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
     if (!(distance_m > 0) || !std::isfinite(distance_m))
-        throw InvalidArgument("wall distance", "a finite distance > 0 m", std::to_string(distance_m));
-    if (pixels < 2 || pixels > 8192) throw InvalidArgument("wall pixels", "2…8192", std::to_string(pixels));
+        throw InvalidArgument("wall distance", "a finite distance > 0 m",
+                              std::to_string(distance_m));
+    if (pixels < 2 || pixels > 8192)
+        throw InvalidArgument("wall pixels", "2…8192", std::to_string(pixels));
     WallMap w;
     w.distance_m = distance_m;
     const double half = distance_m * std::tan(half_angle_deg * M_PI / 180.0);
@@ -43,16 +44,20 @@ WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
 
 WallMap make_wall(double distance_m, const WallWindow& win) {
     if (!(distance_m > 0) || !std::isfinite(distance_m))
-        throw InvalidArgument("wall distance", "a finite distance > 0 m", std::to_string(distance_m));
+        throw InvalidArgument("wall distance", "a finite distance > 0 m",
+                              std::to_string(distance_m));
     const double a[4] = {win.x_min_deg, win.y_min_deg, win.x_max_deg, win.y_max_deg};
     for (double v : a)
-        if (!(std::fabs(v) <= 80)) throw InvalidArgument("wall window", "angles within ±80 deg", message_number(v));
+        if (!(std::fabs(v) <= 80))
+            throw InvalidArgument("wall window", "angles within ±80 deg", message_number(v));
     if (!(win.x_max_deg > win.x_min_deg) || !(win.y_max_deg > win.y_min_deg))
         throw InvalidArgument("wall window", "x_min < x_max and y_min < y_max",
-                              message_number(win.x_min_deg) + "," + message_number(win.y_min_deg) + "," +
-                                  message_number(win.x_max_deg) + "," + message_number(win.y_max_deg));
+                              message_number(win.x_min_deg) + "," + message_number(win.y_min_deg) +
+                                  "," + message_number(win.x_max_deg) + "," +
+                                  message_number(win.y_max_deg));
     if (!(win.pixel_deg > 0) || !(win.pixel_deg <= 10))
-        throw InvalidArgument("wall pixel", "an angle in (0, 10] deg", message_number(win.pixel_deg));
+        throw InvalidArgument("wall pixel", "an angle in (0, 10] deg",
+                              message_number(win.pixel_deg));
     const double rad = M_PI / 180.0, pitch = distance_m * std::tan(win.pixel_deg * rad);
     double e[4];
     for (int i = 0; i < 4; ++i) e[i] = distance_m * std::tan(a[i] * rad);
@@ -61,7 +66,8 @@ WallMap make_wall(double distance_m, const WallWindow& win) {
     const double nx = std::ceil(wx / pitch - 1e-9), ny = std::ceil(wy / pitch - 1e-9);
     if (nx > 8192 || ny > 8192)
         throw InvalidArgument("wall window", "at most 8192 pixels on a side",
-                              message_number(nx) + " x " + message_number(ny) + " pixels of " + message_number(win.pixel_deg) + " deg");
+                              message_number(nx) + " x " + message_number(ny) + " pixels of " +
+                                  message_number(win.pixel_deg) + " deg");
     WallMap w;
     w.distance_m = distance_m;
     w.nx = std::max(2, int(nx));
@@ -81,7 +87,7 @@ namespace {
 // A perceptually ordered dark-to-bright palette (black, purple, red, orange, yellow,
 // white), linear between stops.
 void palette(double t, unsigned char rgb[3]) {
-    static const double stops[6][3] = {{0, 0, 0.02}, {0.32, 0.05, 0.45}, {0.75, 0.15, 0.3},
+    static const double stops[6][3] = {{0, 0, 0.02},      {0.32, 0.05, 0.45}, {0.75, 0.15, 0.3},
                                        {0.97, 0.5, 0.05}, {0.99, 0.85, 0.25}, {1, 1, 0.95}};
     t = std::clamp(t, 0.0, 1.0) * 5.0;
     const int i = std::min(4, int(t));
@@ -91,12 +97,14 @@ void palette(double t, unsigned char rgb[3]) {
 }
 
 void write_png(const std::string& path, int nx, int ny, const std::vector<unsigned char>& img) {
-    detail::write_image_file(path, OIIO::ImageSpec(nx, ny, 3, OIIO::TypeDesc::UINT8), OIIO::TypeDesc::UINT8, img.data());
+    detail::write_image_file(path, OIIO::ImageSpec(nx, ny, 3, OIIO::TypeDesc::UINT8),
+                             OIIO::TypeDesc::UINT8, img.data());
 }
 
 }  // namespace
 
-void write_false_colour_png(const std::string& path, const WallMap& w, double decades, int isolines) {
+void write_false_colour_png(const std::string& path, const WallMap& w, double decades,
+                            int isolines) {
     double peak = 0;
     for (double v : w.values) peak = std::max(peak, v);
     std::vector<double> lit;
@@ -121,22 +129,24 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
     // Isolines: where the quantised log level changes between neighbours.
     auto band = [&](std::size_t i) { return int(std::floor(level[i] * isolines)); };
     if (isolines > 0)
-    for (int y = 0; y < w.ny; ++y)
-        for (int x = 0; x < w.nx; ++x) {
-            const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);
-            if (level[i] <= 0.0) continue;
-            const bool edge = (x + 1 < w.nx && band(i) != band(i + 1)) ||
-                              (y + 1 < w.ny && band(i) != band(i + std::size_t(w.nx)));
-            if (edge)
-                for (int c = 0; c < 3; ++c) img[i * 3 + std::size_t(c)] = level[i] > 0.6 ? 30 : 235;
-        }
+        for (int y = 0; y < w.ny; ++y)
+            for (int x = 0; x < w.nx; ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);
+                if (level[i] <= 0.0) continue;
+                const bool edge = (x + 1 < w.nx && band(i) != band(i + 1)) ||
+                                  (y + 1 < w.ny && band(i) != band(i + std::size_t(w.nx)));
+                if (edge)
+                    for (int c = 0; c < 3; ++c)
+                        img[i * 3 + std::size_t(c)] = level[i] > 0.6 ? 30 : 235;
+            }
     // Not measured is not dark: pixels the file covers less than half of get a grey-blue
     // diagonal hatch over the colour.
     if (w.covered.size() == w.values.size())
         for (int y = 0; y < w.ny; ++y)
             for (int x = 0; x < w.nx; ++x) {
                 const std::size_t i = std::size_t(y) * std::size_t(w.nx) + std::size_t(x);
-                if (w.covered[i] < 0.5f && (x + y) % 6 < 2) img[i * 3] = 70, img[i * 3 + 1] = 80, img[i * 3 + 2] = 110;
+                if (w.covered[i] < 0.5f && (x + y) % 6 < 2)
+                    img[i * 3] = 70, img[i * 3 + 1] = 80, img[i * 3 + 2] = 110;
             }
     write_png(path, w.nx, w.ny, img);
 }
@@ -154,10 +164,12 @@ std::string write_wall_exr(const std::string& base, const WallMap& w, const std:
         if (cov) px[i * 2 + 1] = w.covered[i];
     }
     OIIO::ImageSpec spec(w.nx, w.ny, nc, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = cov ? std::vector<std::string>{"Y", "covered"} : std::vector<std::string>{"Y"};
+    spec.channelnames =
+        cov ? std::vector<std::string>{"Y", "covered"} : std::vector<std::string>{"Y"};
     spec.attribute("compression", "zip");
     spec.attribute("nearfield.wall.distance_m", float(w.distance_m));
-    const float ext[4] = {float(w.extent_m[0]), float(w.extent_m[1]), float(w.extent_m[2]), float(w.extent_m[3])};
+    const float ext[4] = {float(w.extent_m[0]), float(w.extent_m[1]), float(w.extent_m[2]),
+                          float(w.extent_m[3])};
     spec.attribute("nearfield.wall.extent_m", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 4), ext);
     spec.attribute("nearfield.wall.units", w.units == "photometric" ? "lx" : "W/m^2");
     if (!title.empty()) spec.attribute("ImageDescription", title);
@@ -174,11 +186,12 @@ std::string write_wall_map(const std::string& dir, const WallMap& w, const std::
     return exr;
 }
 
-std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b, const std::string& title) {
+std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
+                                 const std::string& title) {
     if (a.nx != b.nx || a.ny != b.ny || a.extent_m != b.extent_m)
         throw InvalidArgument("difference map", "two walls on the same pixel grid",
-                              std::to_string(a.nx) + "x" + std::to_string(a.ny) + " vs " + std::to_string(b.nx) + "x" +
-                                  std::to_string(b.ny));
+                              std::to_string(a.nx) + "x" + std::to_string(a.ny) + " vs " +
+                                  std::to_string(b.nx) + "x" + std::to_string(b.ny));
     WallMap d = a;
     std::vector<double> mag;
     mag.reserve(d.values.size());
@@ -219,14 +232,16 @@ WallMap read_wall_map(const std::string& path) {
     w.ny = spec.height;
     w.distance_m = spec.get_float_attribute("nearfield.wall.distance_m", -1.0f);
     const OIIO::ParamValue* ext = spec.find_attribute("nearfield.wall.extent_m");
-    if (w.distance_m <= 0 || !ext || ext->nvalues() * int(ext->type().aggregate) * std::max(1, ext->type().arraylen) < 4)
+    if (w.distance_m <= 0 || !ext ||
+        ext->nvalues() * int(ext->type().aggregate) * std::max(1, ext->type().arraylen) < 4)
         throw Error("not a wall map (missing nearfield.wall.* attributes)", path);
     const float* e = static_cast<const float*>(ext->data());
     w.extent_m = {e[0], e[1], e[2], e[3]};
     // Channels by name: the file may hold `covered` beside Y, in either order.
     const int cy = std::max(0, spec.channelindex("Y")), cc = spec.channelindex("covered");
     std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));
-    if (!in->read_image(0, 0, cy, cy + 1, OIIO::TypeDesc::FLOAT, px.data())) throw Error("cannot read wall map: " + in->geterror(), path);
+    if (!in->read_image(0, 0, cy, cy + 1, OIIO::TypeDesc::FLOAT, px.data()))
+        throw Error("cannot read wall map: " + in->geterror(), path);
     w.values.assign(px.begin(), px.end());
     if (cc >= 0) {
         if (!in->read_image(0, 0, cc, cc + 1, OIIO::TypeDesc::FLOAT, px.data()))
@@ -236,10 +251,13 @@ WallMap read_wall_map(const std::string& path) {
     return w;
 }
 
-WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold) {
-    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg,
+                        double lit_threshold) {
+    if (a.nx != b.nx || a.ny != b.ny)
+        throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
     if (!(lit_threshold > 0 && lit_threshold < 1))
-        throw InvalidArgument("lit threshold", "a share of the peak in (0, 1)", std::to_string(lit_threshold));
+        throw InvalidArgument("lit threshold", "a share of the peak in (0, 1)",
+                              std::to_string(lit_threshold));
     const auto xs = b.xs(), ys = b.ys();
     const double t = std::tan(half_angle_deg * M_PI / 180.0);
     WallError r;
@@ -290,20 +308,25 @@ int nearest_column(const WallMap& w, double x_deg) {
     return ix;
 }
 
-double degrees_seen(double coordinate, double distance) { return std::atan2(coordinate, distance) * 180.0 / M_PI; }
+double degrees_seen(double coordinate, double distance) {
+    return std::atan2(coordinate, distance) * 180.0 / M_PI;
+}
 
 }  // namespace
 
 WallMap bin_wall(const WallMap& w, int n) {
-    if (n < 1 || n > w.nx || n > w.ny) throw InvalidArgument("bin", "1 to the wall's pixels on a side", std::to_string(n));
+    if (n < 1 || n > w.nx || n > w.ny)
+        throw InvalidArgument("bin", "1 to the wall's pixels on a side", std::to_string(n));
     if (n == 1) return w;
     WallMap b;
     b.distance_m = w.distance_m;
     b.units = w.units;
     b.nx = w.nx / n, b.ny = w.ny / n;
-    const double dx = (w.extent_m[2] - w.extent_m[0]) / w.nx, dy = (w.extent_m[3] - w.extent_m[1]) / w.ny;
+    const double dx = (w.extent_m[2] - w.extent_m[0]) / w.nx,
+                 dy = (w.extent_m[3] - w.extent_m[1]) / w.ny;
     // Rows run top to bottom: the blocks start at the top-left corner (xmin, ymax).
-    b.extent_m = {w.extent_m[0], w.extent_m[3] - b.ny * n * dy, w.extent_m[0] + b.nx * n * dx, w.extent_m[3]};
+    b.extent_m = {w.extent_m[0], w.extent_m[3] - b.ny * n * dy, w.extent_m[0] + b.nx * n * dx,
+                  w.extent_m[3]};
     // The mean of each n × n block of a per-pixel array (values, and covered when present).
     auto blocks = [&](auto&& at, auto& out) {
         out.assign(std::size_t(b.nx) * std::size_t(b.ny), 0);
@@ -311,17 +334,21 @@ WallMap bin_wall(const WallMap& w, int n) {
             for (int bx = 0; bx < b.nx; ++bx) {
                 double sum = 0;
                 for (int y = by * n; y < (by + 1) * n; ++y)
-                    for (int x = bx * n; x < (bx + 1) * n; ++x) sum += at(std::size_t(y) * std::size_t(w.nx) + std::size_t(x));
-                out[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] = typename std::decay_t<decltype(out)>::value_type(sum / (double(n) * n));
+                    for (int x = bx * n; x < (bx + 1) * n; ++x)
+                        sum += at(std::size_t(y) * std::size_t(w.nx) + std::size_t(x));
+                out[std::size_t(by) * std::size_t(b.nx) + std::size_t(bx)] =
+                    typename std::decay_t<decltype(out)>::value_type(sum / (double(n) * n));
             }
     };
     blocks([&](std::size_t i) { return w.values[i]; }, b.values);
-    if (w.covered.size() == w.values.size()) blocks([&](std::size_t i) { return double(w.covered[i]); }, b.covered);
+    if (w.covered.size() == w.values.size())
+        blocks([&](std::size_t i) { return double(w.covered[i]); }, b.covered);
     return b;
 }
 
 WallProfile vertical_profile(const WallMap& w, double x_deg) {
-    if (!std::isfinite(x_deg)) throw InvalidArgument("profile line", "a finite horizontal angle", message_number(x_deg));
+    if (!std::isfinite(x_deg))
+        throw InvalidArgument("profile line", "a finite horizontal angle", message_number(x_deg));
     if (w.nx < 1 || w.ny < 1 || w.values.size() != std::size_t(w.nx) * std::size_t(w.ny))
         throw InvalidArgument("wall map", "nx x ny values", std::to_string(w.values.size()));
     const int ix = nearest_column(w, x_deg);
@@ -337,14 +364,17 @@ WallProfile vertical_profile(const WallMap& w, double x_deg) {
 
 double hot_spot_x_deg(const WallMap& w) {
     if (w.values.empty()) throw InvalidArgument("wall map", "at least one pixel", "none");
-    const std::size_t k = std::size_t(std::max_element(w.values.begin(), w.values.end()) - w.values.begin());
+    const std::size_t k =
+        std::size_t(std::max_element(w.values.begin(), w.values.end()) - w.values.begin());
     return degrees_seen(w.xs()[k % std::size_t(w.nx)], w.distance_m);
 }
 
-WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold, int* uncovered_lit) {
+WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg,
+                                double lit_threshold, int* uncovered_lit) {
     if (a.covered.size() != a.values.size() || a.covered.empty())
         throw InvalidArgument("wall coverage", "a test wall with a covered channel", "none");
-    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+    if (a.nx != b.nx || a.ny != b.ny)
+        throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
     double peak = 0;
     for (double v : b.values) peak = std::max(peak, v);
     WallMap ta = a, tb = b;
@@ -359,8 +389,11 @@ WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_
 }
 
 CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
-    if (!std::isfinite(x_deg)) throw InvalidArgument("cut-off line", "a finite horizontal angle", message_number(x_deg));
-    if (!(floor > 0 && floor < 1)) throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)", message_number(floor));
+    if (!std::isfinite(x_deg))
+        throw InvalidArgument("cut-off line", "a finite horizontal angle", message_number(x_deg));
+    if (!(floor > 0 && floor < 1))
+        throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)",
+                              message_number(floor));
     CutOff c;
     c.x_deg = x_deg;
     if (w.nx == 0 || w.ny < 3 || !(w.distance_m > 0)) return c;
@@ -400,8 +433,10 @@ CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
     return c;
 }
 
-CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor) {
-    if (a.nx != b.nx || a.ny != b.ny) throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
+CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b,
+                                  const std::vector<double>& x_deg, double floor) {
+    if (a.nx != b.nx || a.ny != b.ny)
+        throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
     CutOffComparison r;
     for (double x : x_deg) {
         r.test.push_back(find_cut_off(a, x, floor));
@@ -409,7 +444,8 @@ CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std:
         const CutOff &t = r.test.back(), &ref = r.reference.back();
         if (!ref.found || !t.found) continue;
         const double ratio = t.sharpness / ref.sharpness;
-        r.max_position_error_deg = std::max(r.max_position_error_deg, std::fabs(t.position_deg - ref.position_deg));
+        r.max_position_error_deg =
+            std::max(r.max_position_error_deg, std::fabs(t.position_deg - ref.position_deg));
         r.min_sharpness_ratio = r.lines ? std::min(r.min_sharpness_ratio, ratio) : ratio;
         r.max_sharpness_ratio = r.lines ? std::max(r.max_sharpness_ratio, ratio) : ratio;
         ++r.lines;

@@ -2,15 +2,15 @@
 // exact dual (the interior coefficients must come back as 1), then does next-event
 // estimation at a shading point through the public light-source API and checks it against
 // the SDK's own irradiance quadrature within 3 standard errors.
-#include <cmath>
-#include <cstdio>
-#include <memory>
-#include <vector>
-
 #include <nearfield/bspline.h>
 #include <nearfield/dual.h>
 #include <nearfield/light_source.h>
 #include <nearfield/rng.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
 
 namespace {
 
@@ -38,7 +38,8 @@ int main() {
     std::vector<double> c(n, h);  // ⟨1, Φ_j⟩ = h
     nearfield::ExactDual(2, h, n).apply_blocked(c.data(), 1, 1);
     const double err = std::fabs(c[n / 2] - 1.0);
-    std::printf("consumer: nearfield::sdk linked; constant through the exact dual: error %.2e\n", err);
+    std::printf("consumer: nearfield::sdk linked; constant through the exact dual: error %.2e\n",
+                err);
 
     // NEE at x on a tilted surface: mean of L cos θ / pdf over N samples.
     const auto lf = small_field();
@@ -50,13 +51,15 @@ int main() {
     for (int i = 0; i < N; ++i) {
         const double u[2] = {rng.uniform(), rng.uniform()};
         const nearfield::LiSample q = light.sample_li(x, u);
-        const double f = q.pdf > 0 ? q.radiance * std::max(0.0, nearfield::dot(normal, q.wi)) / q.pdf : 0.0;
+        const double f =
+            q.pdf > 0 ? q.radiance * std::max(0.0, nearfield::dot(normal, q.wi)) / q.pdf : 0.0;
         s += f;
         s2 += f * f;
     }
-    const double mean = s / N, se = std::sqrt((s2 / N - mean * mean) / N), ref = lf->irradiance(x, normal);
+    const double mean = s / N, se = std::sqrt((s2 / N - mean * mean) / N),
+                 ref = lf->irradiance(x, normal);
     const bool nee_ok = std::fabs(mean - ref) < 3 * se;
-    std::printf("consumer: NEE at a shading point: %.6g +- %.2g (1 s.e.), quadrature %.6g: %s\n", mean, se, ref,
-                nee_ok ? "within 3 s.e." : "OUTSIDE 3 s.e.");
+    std::printf("consumer: NEE at a shading point: %.6g +- %.2g (1 s.e.), quadrature %.6g: %s\n",
+                mean, se, ref, nee_ok ? "within 3 s.e." : "OUTSIDE 3 s.e.");
     return err < 1e-12 && nee_ok ? 0 : 1;
 }

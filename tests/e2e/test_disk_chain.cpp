@@ -2,7 +2,6 @@
 // irradiance by exact quadrature → compare with the direct ground truth and with the closed
 // form of docs/DESIGN.md §6 at 1.2 m and 3.0 m. Every layer's mistake shows in these numbers.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
@@ -32,8 +31,9 @@ TEST_CASE("chain: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside
         w.values = lf.wall_irradiance(gt.distance_m, gt.xs(), gt.ys());
         const WallError e = compare_walls(w, gt, 14.0);
         const WallError ec = compare_walls(w, disk_closed_form_wall(gt, 0.05, 1.0), 14.0);
-        WARN("D = " << gt.distance_m << " m: RMS " << 100 * e.rms_rel_peak << "% (ground truth), " << 100 * ec.rms_rel_peak
-                    << "% (closed form) of the peak; max " << 100 * e.max_rel_peak << "%");
+        WARN("D = " << gt.distance_m << " m: RMS " << 100 * e.rms_rel_peak << "% (ground truth), "
+                    << 100 * ec.rms_rel_peak << "% (closed form) of the peak; max "
+                    << 100 * e.max_rel_peak << "%");
         // Acceptance of the converter issue: 1% RMS of the peak inside ±14°.
         CHECK(e.rms_rel_peak < 0.01);
         CHECK(ec.rms_rel_peak < 0.01);

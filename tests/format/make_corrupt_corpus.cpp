@@ -3,10 +3,10 @@
 // message each must produce is asserted in test_corrupt_corpus.cpp.
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfDoubleAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfOutputFile.h>
@@ -15,12 +15,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -45,7 +45,8 @@ void save(const std::string& name, const std::vector<char>& b) {
 }
 
 // Rewrite a valid file through OpenEXR with its header and/or pixels edited.
-void rewrite(const std::string& src, const std::string& name, const std::function<void(Imf::Header&)>& edit,
+void rewrite(const std::string& src, const std::string& name,
+             const std::function<void(Imf::Header&)>& edit,
              const std::function<void(std::vector<float>&, Imf::Header&)>& edit_pixels = {}) {
     Imf::InputFile in(src.c_str());
     Imf::Header h = in.header();
@@ -74,8 +75,10 @@ void rewrite(const std::string& src, const std::string& name, const std::functio
         if (!ch) continue;
         if (ch->type == Imf::HALF) {  // OpenEXR wants a half slice for a half channel
             auto& hv = halves[c];
-            for (std::size_t i = c; i < out_px.size(); i += chans.size()) hv.push_back(half(out_px[i]));
-            ofb.insert(chans[c], Imf::Slice(Imf::HALF, (char*)hv.data(), 2, 2 * std::size_t(ndw.max.x + 1)));
+            for (std::size_t i = c; i < out_px.size(); i += chans.size())
+                hv.push_back(half(out_px[i]));
+            ofb.insert(chans[c],
+                       Imf::Slice(Imf::HALF, (char*)hv.data(), 2, 2 * std::size_t(ndw.max.x + 1)));
         } else {
             ofb.insert(chans[c], Imf::Slice(Imf::FLOAT, (char*)(out_px.data() + c), xs, oys));
         }
@@ -85,7 +88,8 @@ void rewrite(const std::string& src, const std::string& name, const std::functio
 }
 
 // Offset of the 4-byte size field of attribute `name` of type `type` in a file's bytes.
-std::size_t size_field(const std::vector<char>& b, const std::string& name, const std::string& type) {
+std::size_t size_field(const std::vector<char>& b, const std::string& name,
+                       const std::string& type) {
     std::string key = name;
     key += '\0';
     key += type;
@@ -103,7 +107,9 @@ std::uint32_t get_u32(const std::vector<char>& b, std::size_t at) {
     return v;
 }
 
-void set_string(Imf::Header& h, const char* n, const std::string& v) { h.insert(n, Imf::StringAttribute(v)); }
+void set_string(Imf::Header& h, const char* n, const std::string& v) {
+    h.insert(n, Imf::StringAttribute(v));
+}
 void set_double(Imf::Header& h, const char* n, double v) { h.insert(n, Imf::DoubleAttribute(v)); }
 
 }  // namespace
@@ -114,8 +120,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     dir = argv[1];
-    const std::string good = dir + "/.good.nfl", raw = dir + "/.good_raw.nfl", cyl = dir + "/.good_cyl.nfl",
-                      rgb = dir + "/.good_rgb.nfl", spec = dir + "/.good_spectral.nfl";
+    const std::string good = dir + "/.good.nfl", raw = dir + "/.good_raw.nfl",
+                      cyl = dir + "/.good_cyl.nfl", rgb = dir + "/.good_rgb.nfl",
+                      spec = dir + "/.good_spectral.nfl";
     NflHeader h = nt::planar_header();
     write_nfl(good, h, nt::coefficients_for(h));
     NflHeader hr = h;
@@ -147,7 +154,8 @@ int main(int argc, char** argv) {
         b[b.size() - 3] ^= 0x04;  // a mantissa bit of the last coefficient
         save("bitflip_last_coefficient.nfl", b);
         auto c = r;
-        c[c.size() - 4 * std::size_t(h.mosaic_width()) * std::size_t(h.mosaic_height()) + 1] ^= 0x10;
+        c[c.size() - 4 * std::size_t(h.mosaic_width()) * std::size_t(h.mosaic_height()) + 1] ^=
+            0x10;
         save("bitflip_first_coefficient.nfl", c);
     }
     {
@@ -178,28 +186,47 @@ int main(int argc, char** argv) {
     }
     // Attribute-level damage.
     rewrite(good, "missing_version.nfl", [](Imf::Header& x) { x.erase("nearfield.version"); });
-    rewrite(good, "version_2.nfl", [](Imf::Header& x) { x.insert("nearfield.version", Imf::IntAttribute(2)); });
+    rewrite(good, "version_2.nfl",
+            [](Imf::Header& x) { x.insert("nearfield.version", Imf::IntAttribute(2)); });
     rewrite(good, "version_as_string.nfl", [](Imf::Header& x) {
         x.erase("nearfield.version");
         set_string(x, "nearfield.version", "1");
     });
-    rewrite(good, "missing_configuration.nfl", [](Imf::Header& x) { x.erase("nearfield.configuration"); });
-    rewrite(good, "configuration_spherical.nfl", [](Imf::Header& x) { set_string(x, "nearfield.configuration", "spherical"); });
-    rewrite(good, "extra_attribute.nfl", [](Imf::Header& x) { set_string(x, "nearfield.colour", "blue"); });
-    rewrite(good, "missing_basis_m_degree.nfl", [](Imf::Header& x) { x.erase("nearfield.basis_m.degree"); });
-    rewrite(good, "degree_12.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_s.degree", Imf::IntAttribute(12)); });
-    rewrite(good, "spacing_zero.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_s.spacing_m", Imf::V2dAttribute({0.0, 0.0455})); });
-    rewrite(good, "spacing_negative.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_m.spacing_m", Imf::V2dAttribute({0.01638, -0.01638})); });
-    rewrite(good, "spacing_nan.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_m.spacing_m", Imf::V2dAttribute({NAN, 0.01638})); });
-    rewrite(good, "origin_inf.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_s.origin_m", Imf::V2dAttribute({INFINITY, 0.0})); });
-    rewrite(good, "plane_m_before_s.nfl", [](Imf::Header& x) { set_double(x, "nearfield.planar.m_z_m", 0.2); });
-    rewrite(good, "plane_z_nan.nfl", [](Imf::Header& x) { set_double(x, "nearfield.planar.s_z_m", NAN); });
-    rewrite(cyl, "cylinder_radius_zero.nfl", [](Imf::Header& x) { set_double(x, "nearfield.cylinder.radius_s_m", 0.0); });
+    rewrite(good, "missing_configuration.nfl",
+            [](Imf::Header& x) { x.erase("nearfield.configuration"); });
+    rewrite(good, "configuration_spherical.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.configuration", "spherical"); });
+    rewrite(good, "extra_attribute.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.colour", "blue"); });
+    rewrite(good, "missing_basis_m_degree.nfl",
+            [](Imf::Header& x) { x.erase("nearfield.basis_m.degree"); });
+    rewrite(good, "degree_12.nfl",
+            [](Imf::Header& x) { x.insert("nearfield.basis_s.degree", Imf::IntAttribute(12)); });
+    rewrite(good, "spacing_zero.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_s.spacing_m", Imf::V2dAttribute({0.0, 0.0455}));
+    });
+    rewrite(good, "spacing_negative.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_m.spacing_m", Imf::V2dAttribute({0.01638, -0.01638}));
+    });
+    rewrite(good, "spacing_nan.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_m.spacing_m", Imf::V2dAttribute({NAN, 0.01638}));
+    });
+    rewrite(good, "origin_inf.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_s.origin_m", Imf::V2dAttribute({INFINITY, 0.0}));
+    });
+    rewrite(good, "plane_m_before_s.nfl",
+            [](Imf::Header& x) { set_double(x, "nearfield.planar.m_z_m", 0.2); });
+    rewrite(good, "plane_z_nan.nfl",
+            [](Imf::Header& x) { set_double(x, "nearfield.planar.s_z_m", NAN); });
+    rewrite(cyl, "cylinder_radius_zero.nfl",
+            [](Imf::Header& x) { set_double(x, "nearfield.cylinder.radius_s_m", 0.0); });
     rewrite(cyl, "cylinder_radii_swapped.nfl", [](Imf::Header& x) {
         set_double(x, "nearfield.cylinder.radius_s_m", 1.0);
         set_double(x, "nearfield.cylinder.radius_m_m", 0.7);
     });
-    rewrite(good, "count_zero.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_m.count", Imf::V2iAttribute({0, 3})); });
+    rewrite(good, "count_zero.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_m.count", Imf::V2iAttribute({0, 3}));
+    });
     rewrite(good, "count_overflow_64bit.nfl", [](Imf::Header& x) {
         x.insert("nearfield.basis_s.count", Imf::V2iAttribute({1 << 24, 1 << 24}));
         x.insert("nearfield.basis_m.count", Imf::V2iAttribute({1 << 24, 1 << 24}));
@@ -208,14 +235,19 @@ int main(int argc, char** argv) {
         x.insert("nearfield.basis_s.count", Imf::V2iAttribute({1000, 1000}));
         x.insert("nearfield.basis_m.count", Imf::V2iAttribute({1000, 1000}));
     });
-    rewrite(good, "mosaic_size_mismatch.nfl", [](Imf::Header& x) { x.insert("nearfield.basis_m.count", Imf::V2iAttribute({5, 3})); });
+    rewrite(good, "mosaic_size_mismatch.nfl", [](Imf::Header& x) {
+        x.insert("nearfield.basis_m.count", Imf::V2iAttribute({5, 3}));
+    });
     rewrite(good, "channels_declared_rgb_stored_y.nfl", [](Imf::Header& x) {
         set_string(x, "nearfield.channels", "R,G,B");
         x.erase("nearfield.flux.Y");
-        for (const char* c : {"nearfield.flux.R", "nearfield.flux.G", "nearfield.flux.B"}) set_double(x, c, 0.0);
+        for (const char* c : {"nearfield.flux.R", "nearfield.flux.G", "nearfield.flux.B"})
+            set_double(x, c, 0.0);
     });
-    rewrite(rgb, "channels_mixed_types.nfl", [](Imf::Header& x) { x.channels()["G"].type = Imf::HALF; });
-    rewrite(good, "units_candela.nfl", [](Imf::Header& x) { set_string(x, "nearfield.units", "candela"); });
+    rewrite(rgb, "channels_mixed_types.nfl",
+            [](Imf::Header& x) { x.channels()["G"].type = Imf::HALF; });
+    rewrite(good, "units_candela.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.units", "candela"); });
     rewrite(good, "flux_missing.nfl", [](Imf::Header& x) { x.erase("nearfield.flux.Y"); });
     rewrite(good, "flux_nan.nfl", [](Imf::Header& x) { set_double(x, "nearfield.flux.Y", NAN); });
     rewrite(good, "flux_inconsistent.nfl", [](Imf::Header& x) {
@@ -223,18 +255,25 @@ int main(int argc, char** argv) {
         a = a * 1.01 + 1.0;
     });
     // A NaN whose checksum matches, so only the value pass can catch it.
-    rewrite(good, "nan_coefficient.nfl", [](Imf::Header&) {}, [](std::vector<float>& px, Imf::Header& x) {
-        px[5] = NAN;
-        char cs[24];
-        std::snprintf(cs, sizeof cs, "crc32c:%08x", crc32c(0, px.data(), px.size() * 4));
-        set_string(x, "nearfield.checksum", cs);
-    });
-    rewrite(spec, "spectral_without_wavelengths.nfl", [](Imf::Header& x) { x.erase("nearfield.channels.wavelengths_nm"); });
-    rewrite(good, "checksum_malformed.nfl", [](Imf::Header& x) { set_string(x, "nearfield.checksum", "md5:0123"); });
-    rewrite(good, "checksum_wrong.nfl", [](Imf::Header& x) { set_string(x, "nearfield.checksum", "crc32c:00000000"); });
-    rewrite(good, "lossy_compression.nfl", [](Imf::Header& x) { x.compression() = Imf::PXR24_COMPRESSION; });
+    rewrite(
+        good, "nan_coefficient.nfl", [](Imf::Header&) {},
+        [](std::vector<float>& px, Imf::Header& x) {
+            px[5] = NAN;
+            char cs[24];
+            std::snprintf(cs, sizeof cs, "crc32c:%08x", crc32c(0, px.data(), px.size() * 4));
+            set_string(x, "nearfield.checksum", cs);
+        });
+    rewrite(spec, "spectral_without_wavelengths.nfl",
+            [](Imf::Header& x) { x.erase("nearfield.channels.wavelengths_nm"); });
+    rewrite(good, "checksum_malformed.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.checksum", "md5:0123"); });
+    rewrite(good, "checksum_wrong.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.checksum", "crc32c:00000000"); });
+    rewrite(good, "lossy_compression.nfl",
+            [](Imf::Header& x) { x.compression() = Imf::PXR24_COMPRESSION; });
     rewrite(good, "scale_zero.nfl", [](Imf::Header& x) { set_double(x, "nearfield.scale", 0.0); });
-    rewrite(good, "dual_method_unknown.nfl", [](Imf::Header& x) { set_string(x, "nearfield.provenance.dual_method", "magic"); });
+    rewrite(good, "dual_method_unknown.nfl",
+            [](Imf::Header& x) { set_string(x, "nearfield.provenance.dual_method", "magic"); });
     rewrite(good, "data_window_offset.nfl", [](Imf::Header& x) {
         x.dataWindow() = Imath::Box2i({1, 0}, {12, 5});
         x.displayWindow() = x.dataWindow();

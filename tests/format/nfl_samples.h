@@ -32,7 +32,8 @@ inline nearfield::NflHeader cylindrical_header() {
 }
 
 /// Coefficients with a 1:50,000 range, negative lobes and distinct values.
-inline nearfield::NflCoefficients coefficients_for(const nearfield::NflHeader& h, unsigned seed = 1) {
+inline nearfield::NflCoefficients coefficients_for(const nearfield::NflHeader& h,
+                                                   unsigned seed = 1) {
     nearfield::NflCoefficients c;
     c.width = h.mosaic_width();
     c.height = h.mosaic_height();

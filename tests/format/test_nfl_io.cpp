@@ -1,17 +1,16 @@
 // Tests for nearfield/format/nfl_io.h: round trips, limits, atomic writes.
-#include <catch2/catch.hpp>
-
 #include <Imath/half.h>
+#include <dirent.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -83,7 +82,8 @@ TEST_CASE("nfl: float32 write then read is bit-exact, planar and cylindrical, 1/
 }
 
 TEST_CASE("nfl: 1x1x1x1 and odd sizes round-trip", "[format][roundtrip]") {
-    for (auto dims : {std::array<int, 4>{1, 1, 1, 1}, std::array<int, 4>{1, 7, 3, 1}, std::array<int, 4>{13, 1, 1, 17}}) {
+    for (auto dims : {std::array<int, 4>{1, 1, 1, 1}, std::array<int, 4>{1, 7, 3, 1},
+                      std::array<int, 4>{13, 1, 1, 17}}) {
         NflHeader h = nt::planar_header(dims[0], dims[1], dims[2], dims[3]);
         const NflCoefficients c = nt::coefficients_for(h, 3);
         const std::string path = temp_dir() + "/odd.nfl";
@@ -92,7 +92,8 @@ TEST_CASE("nfl: 1x1x1x1 and odd sizes round-trip", "[format][roundtrip]") {
     }
 }
 
-TEST_CASE("nfl: half storage is within half precision across a 1:50,000 range", "[format][roundtrip][hard]") {
+TEST_CASE("nfl: half storage is within half precision across a 1:50,000 range",
+          "[format][roundtrip][hard]") {
     NflHeader h = nt::planar_header(4, 3, 5, 6);
     h.sample_type = SampleType::Half;
     const NflCoefficients c = nt::coefficients_for(h, 9);  // values 0.2 … 3.7e4, negatives too
@@ -106,7 +107,8 @@ TEST_CASE("nfl: half storage is within half precision across a 1:50,000 range", 
     // of it, i.e. ≈ 0.09 after scaling to 2^14) well inside the normal range (≥ 6.1e-5).
     double worst = 0;
     for (std::size_t i = 0; i < c.data.size(); ++i)
-        worst = std::max(worst, std::fabs(double(f.coefficients.data[i]) - c.data[i]) / std::fabs(c.data[i]));
+        worst = std::max(
+            worst, std::fabs(double(f.coefficients.data[i]) - c.data[i]) / std::fabs(c.data[i]));
     CHECK(worst <= std::ldexp(1.0, -11));
     CHECK(worst > 0.0);  // half really was used
 }
@@ -119,7 +121,8 @@ TEST_CASE("nfl: attributes are readable as plain OpenEXR", "[format]") {
     write_nfl(path, h, c);
     const NflHeader r = read_nfl_header(path);
     char expect[24];
-    std::snprintf(expect, sizeof expect, "crc32c:%08x", crc32c(0, c.data.data(), c.data.size() * 4));
+    std::snprintf(expect, sizeof expect, "crc32c:%08x",
+                  crc32c(0, c.data.data(), c.data.size() * 4));
     CHECK(r.checksum == expect);
     CHECK(r.provenance.dual_method == "exact");
     CHECK(r.provenance.created_utc.size() == 20);
@@ -141,7 +144,8 @@ TEST_CASE("nfl: limits are checked before allocation", "[format][limits]") {
     write_nfl(path, h, nt::coefficients_for(h));
     ReadLimits small;
     small.max_coefficients = 10;
-    CHECK_THROWS_WITH(read_nfl(path, small), Catch::Contains("too many coefficients: expected at most 10, found 72"));
+    CHECK_THROWS_WITH(read_nfl(path, small),
+                      Catch::Contains("too many coefficients: expected at most 10, found 72"));
     ReadLimits bytes;
     bytes.max_bytes = 100;
     CHECK_THROWS_WITH(read_nfl(path, bytes), Catch::Contains("coefficient data too large"));
@@ -155,18 +159,24 @@ TEST_CASE("nfl: the writer rejects bad input and writes nothing", "[format][writ
     NflHeader h = nt::planar_header();
     NflCoefficients c = nt::coefficients_for(h);
     c.data[3] = NAN;
-    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", h, c), Catch::Contains("coefficient is not finite"));
+    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", h, c),
+                      Catch::Contains("coefficient is not finite"));
     c = nt::coefficients_for(h);
     c.data.pop_back();
     CHECK_THROWS_AS(write_nfl(dir + "/x.nfl", h, c), FormatError);
     NflHeader bad = h;
     bad.basis_s.spacing_m[0] = -1;
-    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", bad, nt::coefficients_for(h)), Catch::Contains("spacing must be positive"));
+    CHECK_THROWS_WITH(write_nfl(dir + "/x.nfl", bad, nt::coefficients_for(h)),
+                      Catch::Contains("spacing must be positive"));
     CHECK(files_in(dir) == 0);
-    CHECK_THROWS_WITH(write_nfl("/nonexistent-dir/x.nfl", h, nt::coefficients_for(h)), Catch::Contains("cannot create temporary file"));
+    CHECK_THROWS_WITH(write_nfl("/nonexistent-dir/x.nfl", h, nt::coefficients_for(h)),
+                      Catch::Contains("cannot create temporary file"));
 }
 
-TEST_CASE("nfl: finite but unusable geometry is refused, so a file that passes check renders finite values", "[format][hard]") {
+TEST_CASE(
+    "nfl: finite but unusable geometry is refused, so a file that passes check renders finite "
+    "values",
+    "[format][hard]") {
     // Each once passed validation and gave infinite flux (a vacuous flux check) or all-NaN
     // walls. The writer and the reader share validate_header: the writer's refusal is the
     // reader's. Each message names the field and the range.
@@ -215,7 +225,8 @@ TEST_CASE("nfl: a failure mid-write leaves the previous file intact", "[format][
     CHECK(bit_equal(read_nfl(path).coefficients.data, second.data));
 }
 
-TEST_CASE("nfl: a writer process killed mid-write leaves the previous file intact", "[format][atomic]") {
+TEST_CASE("nfl: a writer process killed mid-write leaves the previous file intact",
+          "[format][atomic]") {
     const std::string dir = temp_dir() + "/killed";
     REQUIRE(std::system(("mkdir -p " + dir).c_str()) == 0);
     const std::string path = dir + "/light.nfl";
@@ -246,10 +257,14 @@ TEST_CASE("nfl: writes the CLI sample file", "[format][sample]") {
     // so a CLI test reading it meanwhile sees a whole file.
     NflHeader h = nt::planar_header();
     write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl", h, nt::coefficients_for(h));
-    CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl").coefficients.data.size() == 72);
+    CHECK(read_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample.nfl").coefficients.data.size() ==
+          72);
     // The same with provenance bytes that are not UTF-8 (Latin-1 'é' and a stray 0xff): a
     // legal string attribute, on which `info --json` once failed.
-    h.provenance.software = "Mesures \xe9" "clair\xe9" "es \xff lab";
+    h.provenance.software =
+        "Mesures \xe9"
+        "clair\xe9"
+        "es \xff lab";
     write_nfl(std::string(NEARFIELD_BINARY_DIR) + "/sample_latin1.nfl", h, nt::coefficients_for(h));
 }
 
@@ -261,7 +276,8 @@ TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][lar
     c.height = h.mosaic_height();
     c.channels = 1;
     c.data.resize(std::size_t(c.width * c.height));
-    for (std::size_t i = 0; i < c.data.size(); ++i) c.data[i] = float(std::sin(double(i % 9973) * 0.01)) * 100.0f;
+    for (std::size_t i = 0; i < c.data.size(); ++i)
+        c.data[i] = float(std::sin(double(i % 9973) * 0.01)) * 100.0f;
     const std::string path = temp_dir() + "/large.nfl";
     write_nfl(path, h, c);
     {
@@ -278,7 +294,9 @@ TEST_CASE("nfl: 10^8 coefficients round-trip with bounded memory", "[format][lar
     std::remove(path.c_str());
 }
 
-TEST_CASE("nfl: too many attributes or a huge one are refused in the pre-scan, before OpenEXR reads them", "[format][hard]") {
+TEST_CASE(
+    "nfl: too many attributes or a huge one are refused in the pre-scan, before OpenEXR reads them",
+    "[format][hard]") {
     // A valid file with attributes spliced in after the magic and version (the pre-scan
     // walks them before anything else: the shifted offsets behind never matter). Each once
     // passed: 100,001 attributes (the walk stopped counting), a 2 MB string (read whole).
@@ -288,25 +306,34 @@ TEST_CASE("nfl: too many attributes or a huge one are refused in the pre-scan, b
     std::ifstream in(path, std::ios::binary);
     const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     REQUIRE_NOTHROW(check_nfl_bytes(good.data(), good.size(), "good"));
-    auto spliced = [&](const std::string& attributes) { return good.substr(0, 8) + attributes + good.substr(8); };
+    auto spliced = [&](const std::string& attributes) {
+        return good.substr(0, 8) + attributes + good.substr(8);
+    };
     auto attribute = [](const std::string& name, const std::string& value) {
         const std::uint32_t n = std::uint32_t(value.size());
-        const char size[4] = {char(n & 255), char((n >> 8) & 255), char((n >> 16) & 255), char((n >> 24) & 255)};
+        const char size[4] = {char(n & 255), char((n >> 8) & 255), char((n >> 16) & 255),
+                              char((n >> 24) & 255)};
         return name + '\0' + "string" + '\0' + std::string(size, 4) + value;
     };
     std::string many;
     for (int i = 0; i < 1100; ++i) many += attribute("x" + std::to_string(i), "v");
     const std::string a = spliced(many);
-    CHECK_THROWS_WITH(check_nfl_bytes(a.data(), a.size(), "many"), Catch::Contains("too many attributes") && Catch::Contains("at most 1024"));
+    CHECK_THROWS_WITH(check_nfl_bytes(a.data(), a.size(), "many"),
+                      Catch::Contains("too many attributes") && Catch::Contains("at most 1024"));
     const std::string b = spliced(attribute("comments", std::string(2 << 20, 'x')));
-    CHECK_THROWS_WITH(check_nfl_bytes(b.data(), b.size(), "huge"), Catch::Contains("attribute too large") && Catch::Contains("2097152 bytes"));
+    CHECK_THROWS_WITH(check_nfl_bytes(b.data(), b.size(), "huge"),
+                      Catch::Contains("attribute too large") && Catch::Contains("2097152 bytes"));
     // A few extra attributes of ordinary size stay legal (SPEC §3: other attributes allowed).
     const std::string c = spliced(attribute("owner", "a lab"));
     // (Its shifted offsets get it rejected later, by the structure check, not by these limits.)
-    CHECK_THROWS_WITH(check_nfl_bytes(c.data(), c.size(), "owner"), !Catch::Contains("too many") && !Catch::Contains("too large"));
+    CHECK_THROWS_WITH(check_nfl_bytes(c.data(), c.size(), "owner"),
+                      !Catch::Contains("too many") && !Catch::Contains("too large"));
 }
 
-TEST_CASE("nfl: a small file declaring a huge mosaic is validated in bounded memory before it is allocated", "[format][hard]") {
+TEST_CASE(
+    "nfl: a small file declaring a huge mosaic is validated in bounded memory before it is "
+    "allocated",
+    "[format][hard]") {
     // Issue 15: a 4.8 MB file of ZIP-compressed zeros made check, render and LightField
     // allocate 3.1 GB. Here 17.8 million coefficients (71 MB) of zeros but one compress to
     // about 70 kB; with a wrong checksum the file is refused after a validation in bands of
@@ -347,8 +374,10 @@ TEST_CASE("nfl: a small file declaring a huge mosaic is validated in bounded mem
     }
     for (int verify = 0; verify < 2; ++verify) {
         const nearfield_test::PeakMemory peak;
-        CHECK_THROWS_WITH(verify ? (void)verify_nfl(bad) : (void)read_nfl(bad), Catch::Contains("does not match its checksum"));
-        if (peak.ok()) CHECK(peak.growth_bytes() < 40ll << 20);  // issue 15's bound is 2 x size + 64 MB
+        CHECK_THROWS_WITH(verify ? (void)verify_nfl(bad) : (void)read_nfl(bad),
+                          Catch::Contains("does not match its checksum"));
+        if (peak.ok())
+            CHECK(peak.growth_bytes() < 40ll << 20);  // issue 15's bound is 2 x size + 64 MB
     }
     std::remove(path.c_str());
     std::remove(bad.c_str());

@@ -1,7 +1,6 @@
 // EULUMDAT export of a light field's far field and the reader: a round trip, the disk's
 // I0 cos γ in cd/klm against the file's own flux base, and bad files named.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -22,15 +21,21 @@ std::string tmp(const char* name) { return std::string(NEARFIELD_BINARY_DIR) + "
 std::string symmetric_ldt(const char* name, int isym, int mc) {
     const double dc = 360.0 / mc;
     std::ofstream f(tmp(name));
-    f << "nearfield test\n3\n" << isym << "\n" << mc << "\n" << dc << "\n19\n10\nreport\nluminaire\nnumber\n" << name
-      << "\n2026-12-13\n100\n100\n50\n80\n80\n0\n0\n0\n0\n100\n100\n1\n0\n1\n1\nLED\n1000\n3000K\n80\n10\n";
+    f << "nearfield test\n3\n"
+      << isym << "\n"
+      << mc << "\n"
+      << dc << "\n19\n10\nreport\nluminaire\nnumber\n"
+      << name
+      << "\n2026-12-"
+         "13\n100\n100\n50\n80\n80\n0\n0\n0\n0\n100\n100\n1\n0\n1\n1\nLED\n1000\n3000K\n80\n10\n";
     for (int i = 0; i < 10; ++i) f << "0\n";
     for (int i = 0; i < mc; ++i) f << i * dc << "\n";
     for (int g = 0; g <= 18; ++g) f << 10 * g << "\n";
     std::vector<double> planes;
     for (int i = 0; i < mc; ++i) {
         const double c = i * dc;
-        if (isym == 0 || (isym == 1 && i == 0) || (isym == 2 && c <= 180) || (isym == 4 && c <= 90)) planes.push_back(c);
+        if (isym == 0 || (isym == 1 && i == 0) || (isym == 2 && c <= 180) || (isym == 4 && c <= 90))
+            planes.push_back(c);
     }
     if (isym == 3)
         for (int i = 0; i < mc; ++i)
@@ -50,7 +55,8 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
     opt.gamma_step_deg = 2.5;
     // 2.5 deg in gamma interpolates the edge of the file's cone of directions linearly: the
     // table holds 98.7% of the flux, refused at the default 0.5%, accepted at 2%.
-    CHECK_THROWS_WITH(export_eulumdat(lf, tmp("disk.ldt"), opt), Catch::Contains("too coarse for this beam") && Catch::Contains("98.71%"));
+    CHECK_THROWS_WITH(export_eulumdat(lf, tmp("disk.ldt"), opt),
+                      Catch::Contains("too coarse for this beam") && Catch::Contains("98.71%"));
     opt.flux_tolerance = 0.02;
     const EulumdatFile w = export_eulumdat(lf, tmp("disk.ldt"), opt);
     const EulumdatFile r = read_eulumdat(tmp("disk.ldt"));
@@ -60,7 +66,8 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
     // The cd/klm base is the light field's flux (lm): 683 × its W.
     CHECK(r.lamp_flux_lm == Approx(683 * lf.flux()).epsilon(1e-6));
     // Six significant digits written: at most 5e-6 relative.
-    for (std::size_t i = 0; i < w.cd_per_klm.size(); ++i) CHECK(r.cd_per_klm[i] == Approx(w.cd_per_klm[i]).epsilon(5e-6).margin(1e-9));
+    for (std::size_t i = 0; i < w.cd_per_klm.size(); ++i)
+        CHECK(r.cd_per_klm[i] == Approx(w.cd_per_klm[i]).epsilon(5e-6).margin(1e-9));
     // The disk: I(γ) = L π r² cos γ (W/sr) → 1000·I/flux cd/klm, within 2% inside 15°
     // (the far field's measured worst 1.4%).
     const double i0 = M_PI * 0.05 * 0.05 * 1000.0 / lf.flux();
@@ -82,19 +89,25 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
     CHECK_THROWS_AS(export_eulumdat(lf, tmp("bad.ldt"), seven), InvalidArgument);
 }
 
-TEST_CASE("eulumdat: bad files are named with line and field", "[interchange][eulumdat][bad-data]") {
+TEST_CASE("eulumdat: bad files are named with line and field",
+          "[interchange][eulumdat][bad-data]") {
     CHECK_THROWS_WITH(read_eulumdat(tmp("none.ldt")), Catch::Contains("none.ldt"));
     std::ofstream(tmp("short.ldt")) << "company\n3\n0\n";
-    CHECK_THROWS_WITH(read_eulumdat(tmp("short.ldt")), Catch::Contains("file ends early") && Catch::Contains("line 4: Mc"));
+    CHECK_THROWS_WITH(read_eulumdat(tmp("short.ldt")),
+                      Catch::Contains("file ends early") && Catch::Contains("line 4: Mc"));
     std::ofstream(tmp("sym.ldt")) << "company\n3\n5\n";
-    CHECK_THROWS_WITH(read_eulumdat(tmp("sym.ldt")), Catch::Contains("line 3: Isym") && Catch::Contains("found 5"));
+    CHECK_THROWS_WITH(read_eulumdat(tmp("sym.ldt")),
+                      Catch::Contains("line 3: Isym") && Catch::Contains("found 5"));
     std::ofstream(tmp("odd.ldt")) << "company\n3\n2\n7\n";
-    CHECK_THROWS_WITH(read_eulumdat(tmp("odd.ldt")), Catch::Contains("line 4: Mc") && Catch::Contains("even number"));
+    CHECK_THROWS_WITH(read_eulumdat(tmp("odd.ldt")),
+                      Catch::Contains("line 4: Mc") && Catch::Contains("even number"));
     std::ofstream(tmp("word.ldt")) << "company\n3\n0\ntwelve\n";
-    CHECK_THROWS_WITH(read_eulumdat(tmp("word.ldt")), Catch::Contains("line 4: Mc") && Catch::Contains("'twelve'"));
+    CHECK_THROWS_WITH(read_eulumdat(tmp("word.ldt")),
+                      Catch::Contains("line 4: Mc") && Catch::Contains("'twelve'"));
 }
 
-TEST_CASE("eulumdat: symmetry indicators 1-4, the stored planes and any direction from them", "[interchange][eulumdat]") {
+TEST_CASE("eulumdat: symmetry indicators 1-4, the stored planes and any direction from them",
+          "[interchange][eulumdat]") {
     // I = 100 + C + γ on the stored planes; value() folds C by the symmetry, then interpolates
     // linearly — exact for this linear table, so to round-off.
     {
@@ -128,8 +141,10 @@ TEST_CASE("eulumdat: symmetry indicators 1-4, the stored planes and any directio
     {
         const EulumdatFile f = read_eulumdat(symmetric_ldt("sym0.ldt", 0, 8));
         REQUIRE(f.c_deg.size() == 8);
-        CHECK(f.value(337.5, 0) == Approx(100 + 0.5 * 315));  // between C315 and C360 = C0: 0.5·415 + 0.5·100
-        CHECK(f.value(0, 190) == 0.0);                         // beyond the γ range
+        CHECK(f.value(337.5, 0) ==
+              Approx(100 + 0.5 * 315));  // between C315 and C360 = C0: 0.5·415 + 0.5·100
+        CHECK(f.value(0, 190) == 0.0);   // beyond the γ range
     }
-    CHECK_THROWS_WITH(read_eulumdat(symmetric_ldt("sym4bad.ldt", 4, 6)), Catch::Contains("multiple of 4"));
+    CHECK_THROWS_WITH(read_eulumdat(symmetric_ldt("sym4bad.ldt", 4, 6)),
+                      Catch::Contains("multiple of 4"));
 }

@@ -2,7 +2,6 @@
 // that every consumer can use). Small preset, measured against the closed form (disk) and
 // the direct ground truth (headlight), and against the exact dual of the same acquisition.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -22,7 +21,9 @@ using namespace nearfield;
 
 namespace {
 
-std::string dir_of(const std::string& name) { return std::string(NEARFIELD_BINARY_DIR) + "/" + name; }
+std::string dir_of(const std::string& name) {
+    return std::string(NEARFIELD_BINARY_DIR) + "/" + name;
+}
 
 // Simulate once, convert exactly and non-negatively (the defaults of --nonnegative).
 struct Pair {
@@ -55,8 +56,9 @@ double ray_flux_in_cone(const Tm25RaySet& r, double deg) {
 
 // The far-field table's flux by trapezoids in γ and the C average (full circle, the last
 // C plane repeating the first), in the table's units × sr.
-double trapezoid_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg, const std::function<double(std::size_t, std::size_t)>& at,
-                  std::size_t planes) {
+double trapezoid_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
+                      const std::function<double(std::size_t, std::size_t)>& at,
+                      std::size_t planes) {
     double flux = 0;
     for (std::size_t v = 0; v + 1 < g_deg.size(); ++v) {
         double r0 = 0, r1 = 0;
@@ -71,8 +73,10 @@ double trapezoid_flux(const std::vector<double>& c_deg, const std::vector<double
 
 }  // namespace
 
-TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux, walls within 0.5% of the closed form, TM-25 rays with its flux",
-          "[interchange][nonnegative][e2e]") {
+TEST_CASE(
+    "nonnegative: the disk converted with --nonnegative: c >= 0, its flux, walls within 0.5% of "
+    "the closed form, TM-25 rays with its flux",
+    "[interchange][nonnegative][e2e]") {
     const auto disk = make_disk(0.05, 1.0);
     const Pair p = convert_both(*disk, "nonneg-disk");
     const LightField exact = LightField::load(p.exact), lf = LightField::load(p.nonneg);
@@ -87,8 +91,9 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
     CHECK(lf.abs_flux_ratio() == Approx(1.0).epsilon(1e-12));
     CHECK(p.nonneg_report.negative_fraction == 0.0);
     CHECK(lf.flux() == Approx(exact.flux()).epsilon(1e-3));
-    WARN("disk, non-negative: " << p.nonneg_report.solve.iterations << " RL iterations, " << p.nonneg_report.solve.seconds
-                                << " s; flux " << lf.flux() << " vs exact " << exact.flux());
+    WARN("disk, non-negative: " << p.nonneg_report.solve.iterations << " RL iterations, "
+                                << p.nonneg_report.solve.seconds << " s; flux " << lf.flux()
+                                << " vs exact " << exact.flux());
     // Walls against the closed form inside ±14° (the disk's covered cone): 0.5% RMS of the
     // peak, the issue's acceptance (measured 0.38% at 1.2 m, 0.20% at 3.0 m with 30
     // iterations; the exact dual gives 0.48% and 0.20%).
@@ -98,8 +103,9 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
         we.values = exact.wall_irradiance(gt.distance_m, gt.xs(), gt.ys());
         const WallMap closed = disk_closed_form_wall(gt, 0.05, 1.0);
         const WallError e = compare_walls(w, closed, 14.0), ee = compare_walls(we, closed, 14.0);
-        WARN("disk wall " << gt.distance_m << " m: non-negative RMS " << 100 * e.rms_rel_peak << "% max " << 100 * e.max_rel_peak
-                          << "%; exact RMS " << 100 * ee.rms_rel_peak << "% max " << 100 * ee.max_rel_peak << "%");
+        WARN("disk wall " << gt.distance_m << " m: non-negative RMS " << 100 * e.rms_rel_peak
+                          << "% max " << 100 * e.max_rel_peak << "%; exact RMS "
+                          << 100 * ee.rms_rel_peak << "% max " << 100 * ee.max_rel_peak << "%");
         CHECK(e.rms_rel_peak < 0.005);
     }
     // TM-25: a non-negative file's rays carry its flux (10^6 equal rays; the positive
@@ -119,8 +125,10 @@ TEST_CASE("nonnegative: the disk converted with --nonnegative: c >= 0, its flux,
     }
 }
 
-TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as the exact dual does, IES and LDT without clamping",
-          "[interchange][nonnegative][e2e][large]") {
+TEST_CASE(
+    "nonnegative: the headlight with --nonnegative holds its 1.2 m wall as the exact dual does, "
+    "IES and LDT without clamping",
+    "[interchange][nonnegative][e2e][large]") {
     const auto lamp = make_headlight(10.0);
     const Pair p = convert_both(*lamp, "nonneg-headlight");
     const LightField exact = LightField::load(p.exact), lf = LightField::load(p.nonneg);
@@ -132,9 +140,10 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     w.values = lf.wall_irradiance(1.2, gt.xs(), gt.ys());
     we.values = exact.wall_irradiance(1.2, gt.xs(), gt.ys());
     const WallError e = compare_walls(w, gt, 30.0), ee = compare_walls(we, gt, 30.0);
-    WARN("headlight 1.2 m, lit region: non-negative RMS " << 100 * e.rms_lit << "% max " << 100 * e.max_lit << "% peak ratio "
-                                                           << e.peak_ratio << "; exact RMS " << 100 * ee.rms_lit << "% max "
-                                                           << 100 * ee.max_lit << "% peak ratio " << ee.peak_ratio);
+    WARN("headlight 1.2 m, lit region: non-negative RMS "
+         << 100 * e.rms_lit << "% max " << 100 * e.max_lit << "% peak ratio " << e.peak_ratio
+         << "; exact RMS " << 100 * ee.rms_lit << "% max " << 100 * ee.max_lit << "% peak ratio "
+         << ee.peak_ratio);
     // The issue asks 1.1× the exact dual's errors over the lit region, RMS and maximum.
     // Measured: RMS 1.23% against 1.24% (0.99×), maximum 9.17% against 8.94% (1.03×, at
     // the cut-off). From the b / G·1 start the maximum was 10.3% (1.16×).
@@ -143,7 +152,8 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     CHECK(e.peak_ratio == Approx(1.0).epsilon(0.05));
     // TM-25: 10^6 rays of the non-negative headlight carry its flux (0.5%; the exact dual's
     // positive part carried +62%).
-    const Tm25RaySet rays = export_tm25(lf, dir_of("nonneg-headlight") + "/lamp.tm25ray", 1'000'000, 5);
+    const Tm25RaySet rays =
+        export_tm25(lf, dir_of("nonneg-headlight") + "/lamp.tm25ray", 1'000'000, 5);
     double ray_sum = 0;
     for (std::size_t i = 0; i < rays.n_rays; ++i) ray_sum += rays.flux(i);
     CHECK(ray_sum == Approx(lf.flux()).epsilon(0.005));
@@ -154,12 +164,14 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     IesExportOptions io;
     io.efficacy_lm_per_w = 683;
     const IesFile ies = export_ies(lf, dir_of("nonneg-headlight") + "/lamp.ies", io);
-    WARN("headlight IES grid chosen: " << ies.horizontal_deg.size() << " x " << ies.vertical_deg.size() << " angles, table flux ratio "
+    WARN("headlight IES grid chosen: " << ies.horizontal_deg.size() << " x "
+                                       << ies.vertical_deg.size() << " angles, table flux ratio "
                                        << ies.flux_ratio);
     CHECK(ies.flux_ratio == Approx(1).epsilon(0.005));
     CHECK(ies.clamped_values == 0u);
-    const double ies_flux = trapezoid_flux(ies.horizontal_deg, ies.vertical_deg, [&](std::size_t h, std::size_t v) { return ies.at(h, v); },
-                                       ies.horizontal_deg.size() - 1);
+    const double ies_flux = trapezoid_flux(
+        ies.horizontal_deg, ies.vertical_deg,
+        [&](std::size_t h, std::size_t v) { return ies.at(h, v); }, ies.horizontal_deg.size() - 1);
     WARN("headlight IES flux " << ies_flux / 683 << " W against the file's " << lf.flux() << " W");
     CHECK(ies_flux / 683 == Approx(lf.flux()).epsilon(0.005));
     const IesFile signed_ies = export_ies(exact, dir_of("nonneg-headlight") + "/exact.ies", io);
@@ -169,13 +181,18 @@ TEST_CASE("nonnegative: the headlight with --nonnegative holds its 1.2 m wall as
     eo.efficacy_lm_per_w = 683;
     eo.c_step_deg = 15;
     eo.gamma_step_deg = 5;
-    CHECK_THROWS_WITH(export_eulumdat(lf, dir_of("nonneg-headlight") + "/coarse.ldt", eo), Catch::Contains("too coarse for this beam"));
+    CHECK_THROWS_WITH(export_eulumdat(lf, dir_of("nonneg-headlight") + "/coarse.ldt", eo),
+                      Catch::Contains("too coarse for this beam"));
     eo.c_step_deg = eo.gamma_step_deg = 0;
     const EulumdatFile ldt = export_eulumdat(lf, dir_of("nonneg-headlight") + "/lamp.ldt", eo);
     CHECK(ldt.clamped_values == 0u);
     const std::size_t ng = ldt.gamma_deg.size();
-    const double ldt_flux = trapezoid_flux(ldt.c_deg, ldt.gamma_deg, [&](std::size_t h, std::size_t v) { return ldt.cd_per_klm[h * ng + v]; },
-                                       ldt.c_deg.size()) * ldt.lamp_flux_lm / 1000;
+    const double ldt_flux =
+        trapezoid_flux(
+            ldt.c_deg, ldt.gamma_deg,
+            [&](std::size_t h, std::size_t v) { return ldt.cd_per_klm[h * ng + v]; },
+            ldt.c_deg.size()) *
+        ldt.lamp_flux_lm / 1000;
     WARN("headlight LDT flux " << ldt_flux << " lm against " << ldt.lamp_flux_lm << " lm");
     CHECK(ldt_flux == Approx(ldt.lamp_flux_lm).epsilon(0.005));
 }

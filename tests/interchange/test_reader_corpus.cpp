@@ -2,7 +2,6 @@
 // each file refused with its message, none crashing (also under ASan/UBSan: scripts/test
 // --sanitize). The files and what each one breaks: tests/data/corrupt/make_reader_corpus.py.
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -46,11 +45,14 @@ long long rejected_peak_growth(const std::string& path, Read read, const std::st
     return peak.growth_bytes();
 }
 
-std::string scratch(const std::string& name) { return std::string(NEARFIELD_BINARY_DIR) + "/" + name; }
+std::string scratch(const std::string& name) {
+    return std::string(NEARFIELD_BINARY_DIR) + "/" + name;
+}
 
 }  // namespace
 
-TEST_CASE("readers: a rejected IES or manifest costs at most twice its size plus 64 MB", "[corpus]") {
+TEST_CASE("readers: a rejected IES or manifest costs at most twice its size plus 64 MB",
+          "[corpus]") {
     // Issue 15's bound for hostile inputs. Each file is tens of MB and costs far more than
     // the bound in a reader that parses before it checks: the IES table as (value, line)
     // pairs took 16 bytes per 2-byte number, a manifest's JSON nodes 16 bytes and more per
@@ -68,9 +70,12 @@ TEST_CASE("readers: a rejected IES or manifest costs at most twice its size plus
         }
         const long long size = (long long)nearfield::input_file_size(path, "test file", UINT64_MAX);
         REQUIRE(size > (16ll << 20));
-        const long long growth = rejected_peak_growth(path, [](const std::string& p) { nearfield::read_ies(p); }, "negative candela");
-        if (growth < 0) WARN("the kernel cannot reset the peak resident memory: not measured");
-        else CHECK(growth <= 2 * size + kSlack);
+        const long long growth = rejected_peak_growth(
+            path, [](const std::string& p) { nearfield::read_ies(p); }, "negative candela");
+        if (growth < 0)
+            WARN("the kernel cannot reset the peak resident memory: not measured");
+        else
+            CHECK(growth <= 2 * size + kSlack);
         std::remove(path.c_str());
     }
     // A manifest whose images are `values` zeros: refused before parsing past 2^19 values,
@@ -84,9 +89,12 @@ TEST_CASE("readers: a rejected IES or manifest costs at most twice its size plus
             f << "]}";
         }
         const long long size = (long long)nearfield::input_file_size(path, "test file", UINT64_MAX);
-        const long long growth = rejected_peak_growth(path, [](const std::string& p) { nearfield::read_manifest(p); }, message);
-        if (growth < 0) WARN("the kernel cannot reset the peak resident memory: not measured");
-        else CHECK(growth <= 2 * size + kSlack);
+        const long long growth = rejected_peak_growth(
+            path, [](const std::string& p) { nearfield::read_manifest(p); }, message);
+        if (growth < 0)
+            WARN("the kernel cannot reset the peak resident memory: not measured");
+        else
+            CHECK(growth <= 2 * size + kSlack);
         std::remove(path.c_str());
     };
     SECTION("manifest: 15 million values, refused before they are parsed") {

@@ -1,13 +1,13 @@
 // TM-25 ray files: the two real files in ../shared/data/tm25 read with their quirks, a light
 // field exported to rays and read back, and a measured ray set imported into the basis
 // through the virtual rig, its far field checked against the rays themselves.
-#include <catch2/catch.hpp>
+#include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <string>
-#include <sys/stat.h>
 #include <vector>
 
 #include "nearfield/converter.h"
@@ -18,8 +18,8 @@
 #include "nearfield/qmc.h"
 #include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
-#include "nearfield/wall_map.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/wall_map.h"
 #include "support/converted.h"
 
 using namespace nearfield;
@@ -39,7 +39,8 @@ double flux_within(const Tm25RaySet& set, double deg, std::uint64_t* count = nul
     std::uint64_t n = 0;
     for (std::size_t i = 0; i < set.n_rays; ++i) {
         const float* v = set.ray(i);
-        if (v[5] > c * std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5])) f += set.flux(i), ++n;
+        if (v[5] > c * std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]))
+            f += set.flux(i), ++n;
     }
     if (count) *count = n;
     return f;
@@ -47,14 +48,17 @@ double flux_within(const Tm25RaySet& set, double deg, std::uint64_t* count = nul
 
 }  // namespace
 
-TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, quirks included", "[interchange][tm25]") {
-    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData << " (see ../shared/data/tm25/README.md)");
+TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, quirks included",
+          "[interchange][tm25]") {
+    if (!exists(kLed))
+        FAIL("the shared TM-25 files are missing: " << kData
+                                                    << " (see ../shared/data/tm25/README.md)");
     const Tm25RaySet led = read_tm25(kLed);
     CHECK(led.n_rays == 100000u);
-    CHECK(led.creation_method == 1);               // measured
-    CHECK(led.spectrum_type == 3);                 // spectral table
-    CHECK(led.data_offset == 36992u);              // the spectral block is padded to 32 bytes
-    CHECK(led.date == "2016-10-13 14:07:45");     // not ISO 8601, kept as written
+    CHECK(led.creation_method == 1);           // measured
+    CHECK(led.spectrum_type == 3);             // spectral table
+    CHECK(led.data_offset == 36992u);          // the spectral block is padded to 32 bytes
+    CHECK(led.date == "2016-10-13 14:07:45");  // not ISO 8601, kept as written
     CHECK(led.has_luminous);
     CHECK_FALSE(led.has_radiant);
     CHECK((std::isnan(led.wavelength_nm) || led.wavelength_nm == 0));  // unused: a signalling NaN
@@ -65,7 +69,8 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
         backwards += led.ray(i)[5] < 0;
         // Directions are unit vectors (float32: 1e-6).
         const float* v = led.ray(i);
-        REQUIRE(std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) == Approx(1.0).epsilon(1e-5));
+        REQUIRE(std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]) ==
+                Approx(1.0).epsilon(1e-5));
     }
     CHECK(backwards > 0);  // some rays have k_z < 0
     // Equal flux per ray, summing to the header's 337 lm (float32 sums: 1e-4).
@@ -75,13 +80,16 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
     CHECK(cyl.n_rays == 10000u);
     CHECK(cyl.data_offset == 36288u);  // no spectral tables
     // Bad files: named, with the TM-25 clause.
-    CHECK_THROWS_WITH(read_tm25(kData + "README.md"), Catch::Contains("4.7.1.1 file type") && Catch::Contains("'TM25'"));
+    CHECK_THROWS_WITH(read_tm25(kData + "README.md"),
+                      Catch::Contains("4.7.1.1 file type") && Catch::Contains("'TM25'"));
     {
         std::ifstream in(kLed, std::ios::binary);
         std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        std::ofstream(tmp("truncated.tm25ray"), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
+        std::ofstream(tmp("truncated.tm25ray"), std::ios::binary)
+            .write(bytes.data(), std::streamsize(bytes.size() / 2));
     }
-    CHECK_THROWS_WITH(read_tm25(tmp("truncated.tm25ray")), Catch::Contains("4.7.1.6 number of rays") && Catch::Contains("100000 rays"));
+    CHECK_THROWS_WITH(read_tm25(tmp("truncated.tm25ray")),
+                      Catch::Contains("4.7.1.6 number of rays") && Catch::Contains("100000 rays"));
     // Hostile headers, each a copy of the LED file with one field changed.
     std::string bytes;
     {
@@ -98,24 +106,28 @@ TEST_CASE("tm25: the vendor's LED ray file and the tool-written cylinder read, q
     // the old check passed and the read overran. Refused by division, naming the count.
     const std::uint64_t wrap = (std::uint64_t(1) << 62) + 1;
     CHECK_THROWS_WITH(read_tm25(patched("wrap.tm25ray", 20, &wrap, 8)),
-                      Catch::Contains("shorter than the header says") && Catch::Contains(std::to_string(wrap) + " rays"));
+                      Catch::Contains("shorter than the header says") &&
+                          Catch::Contains(std::to_string(wrap) + " rays"));
     // The header's total flux against the rays': 1 lm declared over 337 lm of rays is
     // reported by name (the rays' sum is what the set carries); the original is silent.
     const float one = 1.0f;
     const Tm25RaySet lied = read_tm25(patched("flux.tm25ray", 12, &one, 4));
     REQUIRE(lied.warnings.size() == 1);
-    CHECK_THAT(lied.warnings[0], Catch::Contains("4.7.1.4") && Catch::Contains("is 1 lm") && Catch::Contains("sum to 337"));
+    CHECK_THAT(lied.warnings[0], Catch::Contains("4.7.1.4") && Catch::Contains("is 1 lm") &&
+                                     Catch::Contains("sum to 337"));
     CHECK(lied.rays_flux == Approx(337.0).epsilon(1e-4));
     CHECK(read_tm25(kLed).warnings.empty());
 }
 
-TEST_CASE("tm25: any number of rays exported from a light field, read back", "[interchange][tm25][threads]") {
+TEST_CASE("tm25: any number of rays exported from a light field, read back",
+          "[interchange][tm25][threads]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const std::uint64_t n = 50'000;
     // The exact dual is signed: refused by name, written only when asked for.
     REQUIRE(lf.min_coefficient() < 0);
     CHECK_THROWS_WITH(export_tm25(lf, tmp("disk-refused.tm25ray"), n, 7),
-                      Catch::Contains("signed light field") && Catch::Contains("--nonnegative") && Catch::Contains("min coefficient"));
+                      Catch::Contains("signed light field") && Catch::Contains("--nonnegative") &&
+                          Catch::Contains("min coefficient"));
     CHECK_FALSE(exists(tmp("disk-refused.tm25ray")));
     const Tm25RaySet w = export_tm25(lf, tmp("disk.tm25ray"), n, 7, "nearfield light field", true);
     const Tm25RaySet r = read_tm25(tmp("disk.tm25ray"));
@@ -125,9 +137,10 @@ TEST_CASE("tm25: any number of rays exported from a light field, read back", "[i
     double sum = 0;
     for (std::size_t i = 0; i < n; ++i) {
         sum += r.flux(i);
-        CHECK(r.ray(i)[2] == Approx(300.0).epsilon(1e-6));  // every ray starts on S, 0.30 m = 300 mm
+        CHECK(r.ray(i)[2] ==
+              Approx(300.0).epsilon(1e-6));  // every ray starts on S, 0.30 m = 300 mm
         CHECK(r.ray(i)[0] == w.ray(i)[0]);
-        CHECK(r.flux(i) == r.flux(0));                       // equal flux per ray
+        CHECK(r.flux(i) == r.flux(0));  // equal flux per ray
     }
     // The rays carry the positive part of the light field: more than its signed flux, less
     // than the |L| flux; and the same as an independent estimate of it (another seed, 10^6
@@ -143,7 +156,8 @@ TEST_CASE("tm25: any number of rays exported from a light field, read back", "[i
     CHECK(r.name == "nearfield light field");
 }
 
-TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux in cones", "[interchange][tm25][e2e]") {
+TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux in cones",
+          "[interchange][tm25][e2e]") {
     if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
     const Tm25RaySet led = read_tm25(kLed);
     const auto lum = make_ray_file_luminaire(led, kLed);
@@ -167,7 +181,10 @@ TEST_CASE("tm25: the measured LED imported into the basis keeps the rays' flux i
     }
 }
 
-TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), the LED keeps its flux in cones", "[interchange][tm25][e2e]") {
+TEST_CASE(
+    "tm25: imported directly (the rays projected onto the basis, no rig), the LED keeps its flux "
+    "in cones",
+    "[interchange][tm25][e2e]") {
     if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
     const Tm25RaySet led = read_tm25(kLed);
     // 45° around +z (the default): the rays there, no more, are in the file.
@@ -188,7 +205,8 @@ TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), 
     for (double deg : {10.0, 15.0, 30.0}) {
         const double rays = flux_within(led, deg);
         const double field = flux_in_cone(lf, {0, 0, 1}, deg);
-        WARN("direct import, cone " << deg << " deg: light field " << field << " lm, rays " << rays << " lm");
+        WARN("direct import, cone " << deg << " deg: light field " << field << " lm, rays " << rays
+                                    << " lm");
         CHECK(field == Approx(rays).epsilon(0.04));
     }
     // Bad settings are named.
@@ -207,7 +225,10 @@ TEST_CASE("tm25: imported directly (the rays projected onto the basis, no rig), 
     CHECK_THROWS_WITH(import_tm25(kLed, tmp("bad.nfl"), bad), Catch::Contains("spacing"));
 }
 
-TEST_CASE("ray projection: the disk's rays put into the basis directly give its walls within 1% of the closed form", "[interchange][e2e]") {
+TEST_CASE(
+    "ray projection: the disk's rays put into the basis directly give its walls within 1% of the "
+    "closed form",
+    "[interchange][e2e]") {
     // 4·10^7 quasi-random rays of the Lambertian disk (as the rig simulates), made on demand
     // and projected with the small preset's planes and spacings: the same L² projection as
     // the rig's conversion, of the rays themselves (no filter sums, no pixels).
@@ -232,13 +253,18 @@ TEST_CASE("ray projection: the disk's rays put into the basis directly give its 
         WallMap w = make_wall(D, 30.0, 61);
         w.values = lf.wall_irradiance(D, w.xs(), w.ys());
         const WallError e = compare_walls(w, disk_closed_form_wall(w, 0.05, 1.0), 14.0);
-        WARN("disk, direct ray projection (" << rep.counts[0] << " x " << rep.counts[1] << " x " << rep.counts[2] << " x " << rep.counts[3]
-                                             << "): D = " << D << " m: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+        WARN("disk, direct ray projection ("
+             << rep.counts[0] << " x " << rep.counts[1] << " x " << rep.counts[2] << " x "
+             << rep.counts[3] << "): D = " << D << " m: RMS " << 100 * e.rms_rel_peak << "%, max "
+             << 100 * e.max_rel_peak << "% of the peak");
         CHECK(e.rms_rel_peak < 0.01);
     }
 }
 
-TEST_CASE("ray projection: a default import chooses S from the rays, and the LED's 0.5 m wall follows its rays", "[interchange][tm25][e2e]") {
+TEST_CASE(
+    "ray projection: a default import chooses S from the rays, and the LED's 0.5 m wall follows "
+    "its rays",
+    "[interchange][tm25][e2e]") {
     // Issue 13: the LED (origins within 6.3 mm) imported with S fixed at 0.30 m and 45.5 mm
     // spacing showed a lattice of blobs on a wall at 0.5 m (+43% peak). The default import
     // now puts S just in front of the origins with a sixth of their extent as spacing
@@ -262,8 +288,10 @@ TEST_CASE("ray projection: a default import chooses S from the rays, and the LED
         return std::make_pair(rep, compare_walls(bin_wall(w, 12), reference, 30.0));
     };
     const auto [rep, e] = wall_of({}, "led-auto.nfl");
-    WARN("LED, default import: S at " << rep.s_z_m << " m, spacing " << rep.s_spacing_m << " m (origins " << rep.origin_extent_m
-                                      << " m across): 0.5 m wall, 3 deg blocks: lit RMS " << 100 * e.rms_lit << "%, peak ratio " << e.peak_ratio);
+    WARN("LED, default import: S at "
+         << rep.s_z_m << " m, spacing " << rep.s_spacing_m << " m (origins " << rep.origin_extent_m
+         << " m across): 0.5 m wall, 3 deg blocks: lit RMS " << 100 * e.rms_lit << "%, peak ratio "
+         << e.peak_ratio);
     CHECK(rep.origin_extent_m == Approx(0.00632).epsilon(0.01));
     CHECK(rep.s_spacing_m == Approx(rep.origin_extent_m / 6).epsilon(1e-12));
     CHECK(e.rms_lit <= 0.03);
@@ -272,20 +300,26 @@ TEST_CASE("ray projection: a default import chooses S from the rays, and the LED
     fixed.s_z_m = 0.30;
     fixed.s_spacing_m = 0.0455;
     const auto [rep_fixed, e_fixed] = wall_of(fixed, "led-fixed.nfl");
-    WARN("LED, S fixed at 0.30 m, 45.5 mm: lit RMS " << 100 * e_fixed.rms_lit << "%, peak ratio " << e_fixed.peak_ratio);
+    WARN("LED, S fixed at 0.30 m, 45.5 mm: lit RMS " << 100 * e_fixed.rms_lit << "%, peak ratio "
+                                                     << e_fixed.peak_ratio);
     CHECK(rep_fixed.origin_extent_m == 0);  // nothing was chosen from the rays
     CHECK(e_fixed.rms_lit > 0.2);
     CHECK(e_fixed.peak_ratio > 1.5);
 }
 
-TEST_CASE("ray projection: S chosen from rays ignores non-finite and unusable rays, and refuses a non-finite extent", "[interchange][hard]") {
+TEST_CASE(
+    "ray projection: S chosen from rays ignores non-finite and unusable rays, and refuses a "
+    "non-finite extent",
+    "[interchange][hard]") {
     // Rays with a NaN or infinite origin, a NaN flux, a zero or backward direction must not
     // move the chosen plane (they are not projected either); the rest, within 2 mm of the
     // axis at z <= 1 mm, give S at 1 mm + max(4 mm / 4, 1 mm) = 2 mm and a 4/6 mm spacing.
     std::vector<FluxRay> rays;
     for (int i = 0; i < 2000; ++i) {
         const double a = 2 * M_PI * i / 2000.0;
-        rays.push_back({{0.002 * std::cos(a), 0.002 * std::sin(a), 0.001 * (i % 2)}, {0.1 * std::cos(3 * a), 0.1 * std::sin(3 * a), 1}, 1e-3});
+        rays.push_back({{0.002 * std::cos(a), 0.002 * std::sin(a), 0.001 * (i % 2)},
+                        {0.1 * std::cos(3 * a), 0.1 * std::sin(3 * a), 1},
+                        1e-3});
     }
     rays.push_back({{NAN, 0, 0}, {0, 0, 1}, 1e-3});
     rays.push_back({{INFINITY, 0, 0}, {0, 0, 1}, 1e-3});
@@ -301,5 +335,6 @@ TEST_CASE("ray projection: S chosen from rays ignores non-finite and unusable ra
     CHECK_THROWS_AS(auto_s_plane(0.01, INFINITY), InvalidArgument);
     CHECK_THROWS_AS(auto_s_plane(-1.0, 0.0), InvalidArgument);
     std::vector<FluxRay> none = {{{NAN, 0, 0}, {0, 0, 1}, 1.0}};
-    CHECK_THROWS_WITH(project_rays(none, tmp("hostile-none.nfl")), Catch::Contains("no ray travels towards +z"));
+    CHECK_THROWS_WITH(project_rays(none, tmp("hostile-none.nfl")),
+                      Catch::Contains("no ray travels towards +z"));
 }

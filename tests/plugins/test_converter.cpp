@@ -1,9 +1,8 @@
 // Converter: bad data gets a clear error naming file and place, and never a partial output.
-#include <catch2/catch.hpp>
-
 #include <OpenImageIO/imageio.h>
 #include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -65,7 +64,8 @@ void write_float_image(const std::string& path, int w, int h, float value, int n
 
 }  // namespace
 
-TEST_CASE("converter: a point source converts, round trip to round-off, flux accounted", "[converter][threads]") {
+TEST_CASE("converter: a point source converts, round trip to round-off, flux accounted",
+          "[converter][threads]") {
     const std::string dir = tiny_acquisition("ok");
     const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
     CHECK(r.roundtrip_residual < 1e-12);
@@ -77,7 +77,10 @@ TEST_CASE("converter: a point source converts, round trip to round-off, flux acc
     CHECK(lf.header().provenance.manifest_hash.rfind("fnv1a64:", 0) == 0);
 }
 
-TEST_CASE("converter: degrees 0..9 of the filter and the screen basis convert, the round trip to round-off", "[converter][hard]") {
+TEST_CASE(
+    "converter: degrees 0..9 of the filter and the screen basis convert, the round trip to "
+    "round-off",
+    "[converter][hard]") {
     // The images are the rig's (degree 2 filters); read as inner products with degree-p
     // filters they are still measurements the dual must reproduce exactly: re-filtering
     // the reconstruction gives them back. Degree 9 with 5 functions per axis is the
@@ -110,13 +113,17 @@ TEST_CASE("converter: a missing image is named, nothing is written", "[converter
 TEST_CASE("converter: a wrong image size is named with both sizes", "[converter][bad-data]") {
     const std::string dir = tiny_acquisition("size");
     write_float_image(dir + "/img_1_1.exr", 30, 50, 1.0f);
-    expect_failure(dir, "img_1_1.exr': field 'pixels': image size differs from the manifest: expected 60x50, found 30x50");
+    expect_failure(dir,
+                   "img_1_1.exr': field 'pixels': image size differs from the manifest: expected "
+                   "60x50, found 30x50");
 }
 
 TEST_CASE("converter: NaN pixels are counted and located", "[converter][bad-data][hard]") {
     const std::string dir = tiny_acquisition("nan");
     write_float_image(dir + "/img_0_4.exr", 60, 50, 1.0f, 61);
-    expect_failure(dir, "image has non-finite pixels: expected finite values, found 1 NaN/Inf, first at (x, y) = (1, 1)");
+    expect_failure(dir,
+                   "image has non-finite pixels: expected finite values, found 1 NaN/Inf, first at "
+                   "(x, y) = (1, 1)");
 }
 
 TEST_CASE("converter: an empty (all-zero) image is data, not an error", "[converter][hard]") {
@@ -125,13 +132,16 @@ TEST_CASE("converter: an empty (all-zero) image is data, not an error", "[conver
     CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
 }
 
-TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest", "[converter][bad-data]") {
+TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest",
+          "[converter][bad-data]") {
     const std::string dir = tiny_acquisition("manifest");
     const nlohmann::json good = load(dir + "/manifest.json");
     nlohmann::json j = good;
     j["images"][3]["index"] = j["images"][4]["index"];
     save(dir + "/manifest.json", j);
-    expect_failure(dir, "field 'images[4].index': invalid manifest: expected each grid index once, found a duplicate [0,4]");
+    expect_failure(dir,
+                   "field 'images[4].index': invalid manifest: expected each grid index once, "
+                   "found a duplicate [0,4]");
     j = good;
     j["images"].erase(7);
     save(dir + "/manifest.json", j);
@@ -139,7 +149,8 @@ TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest
     j = good;
     j["images"][0]["index"] = {9, 0};
     save(dir + "/manifest.json", j);
-    expect_failure(dir, "field 'images[0].index': invalid manifest: expected inside the filter grid 5x5");
+    expect_failure(
+        dir, "field 'images[0].index': invalid manifest: expected inside the filter grid 5x5");
     j = good;
     j["geometry"]["screen_z_m"] = 0.1;
     save(dir + "/manifest.json", j);
@@ -147,7 +158,9 @@ TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest
     j = good;
     j["images"][2]["exposure_s"] = -1;
     save(dir + "/manifest.json", j);
-    expect_failure(dir, "field 'images[2].exposure_s': invalid manifest: expected a finite number > 0, found -1");
+    expect_failure(
+        dir,
+        "field 'images[2].exposure_s': invalid manifest: expected a finite number > 0, found -1");
     std::ofstream(dir + "/manifest.json") << "{ not json";
     expect_failure(dir, "manifest is not valid JSON");
 }
@@ -167,19 +180,23 @@ TEST_CASE("converter: K-tap duals approach the exact conversion as K grows", "[c
         CHECK(lf.header().provenance.dual_taps == k);
         const auto w = lf.wall_irradiance(1.2, {0.0, 0.1, 0.2}, {0.0, -0.1});
         double err = 0;
-        for (std::size_t i = 0; i < w.size(); ++i) err = std::max(err, std::fabs(w[i] - ref[i]) / ref[0]);
+        for (std::size_t i = 0; i < w.size(); ++i)
+            err = std::max(err, std::fabs(w[i] - ref[i]) / ref[0]);
         INFO("K = " << k << " error " << err);
         CHECK(err <= prev);
         prev = err;
         // Truncation shows in the round trip while K is below the grid's count (5 on S).
         // (M has 19 functions per axis, so K = 21 is exact everywhere.)
-        if (k < 19) CHECK(r.roundtrip_residual > 1e-6);
-        else CHECK(r.roundtrip_residual < 1e-12);
+        if (k < 19)
+            CHECK(r.roundtrip_residual > 1e-6);
+        else
+            CHECK(r.roundtrip_residual < 1e-12);
     }
     CHECK(prev < 1e-6);  // K = 21 spans every axis of this small grid: exact
 }
 
-TEST_CASE("converter: saturated pixels are counted and reported per image", "[converter][bad-data]") {
+TEST_CASE("converter: saturated pixels are counted and reported per image",
+          "[converter][bad-data]") {
     const std::string dir = tiny_acquisition("saturated");
     nlohmann::json j = load(dir + "/manifest.json");
     j["units"]["saturation"] = 5.0;
@@ -188,14 +205,18 @@ TEST_CASE("converter: saturated pixels are counted and reported per image", "[co
     const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/out.nfl");
     CHECK(r.saturated_pixels == 3000u);
     bool warned = false;
-    for (const auto& w : r.warnings) warned |= w.find("3000 saturated pixels (>= 5.000000) in 1 images: img_2_2.exr (3000)") != std::string::npos;
+    for (const auto& w : r.warnings)
+        warned |= w.find("3000 saturated pixels (>= 5.000000) in 1 images: img_2_2.exr (3000)") !=
+                  std::string::npos;
     CHECK(warned);
     j["units"]["saturation"] = -1;
     save(dir + "/manifest.json", j);
-    CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", dir + "/out2.nfl"), Catch::Contains("field 'units.saturation'"));
+    CHECK_THROWS_WITH(convert_acquisition(dir + "/manifest.json", dir + "/out2.nfl"),
+                      Catch::Contains("field 'units.saturation'"));
 }
 
-TEST_CASE("converter: negative pixels are kept, counted and located per image", "[converter][bad-data]") {
+TEST_CASE("converter: negative pixels are kept, counted and located per image",
+          "[converter][bad-data]") {
     // Camera noise makes dark pixels negative; a lab wants to continue, and to know where.
     const std::string dir = tiny_acquisition("negative");
     std::vector<float> px(60 * 50, 0.01f);
@@ -211,17 +232,20 @@ TEST_CASE("converter: negative pixels are kept, counted and located per image", 
     CHECK(r.negative_pixels == 2u);
     bool warned = false;
     for (const auto& w : r.warnings)
-        warned |= w.find("2 negative pixels (noise?) in 1 images were kept as measured: img_1_3.exr (2, first at (10, 7))") !=
-                  std::string::npos;
+        warned |= w.find(
+                      "2 negative pixels (noise?) in 1 images were kept as measured: img_1_3.exr "
+                      "(2, first at (10, 7))") != std::string::npos;
     CHECK(warned);
 }
 
-TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectified ones", "[converter][homography]") {
+TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectified ones",
+          "[converter][homography]") {
     // The tiny acquisition's rectified images, re-photographed by a tilted camera: camera
     // pixel (x + ½, y + ½) sees the screen point H·(x + ½, y + ½, 1) (a mild perspective,
     // 90 x 75 pixels for the 60 x 50 rectified ones). The converter must resample them back.
     const std::string dir = tiny_acquisition("homography");
-    const std::array<double, 9> H = {0.0135, 0.0006, -0.62, -0.0004, -0.0135, 0.51, 2e-5, -1e-5, 1.0};
+    const std::array<double, 9> H = {0.0135, 0.0006, -0.62, -0.0004, -0.0135,
+                                     0.51,   2e-5,   -1e-5, 1.0};
     const int CW = 90, CHh = 75, W = 60, Hh = 50;
     auto j = load(dir + "/manifest.json");
     for (auto& im : j["images"]) {
@@ -235,15 +259,17 @@ TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectifi
         for (int y = 0; y < CHh; ++y)
             for (int x = 0; x < CW; ++x) {
                 const double X = x + 0.5, Y = y + 0.5, w = H[6] * X + H[7] * Y + H[8];
-                const double s = (H[0] * X + H[1] * Y + H[2]) / w, t = (H[3] * X + H[4] * Y + H[5]) / w;
+                const double s = (H[0] * X + H[1] * Y + H[2]) / w,
+                             t = (H[3] * X + H[4] * Y + H[5]) / w;
                 // Bilinear in the rectified image (pixel centres; screen 1.2 x 1.0 m centred).
                 const double fx = (s + 0.6) / 0.02 - 0.5, fy = (0.5 - t) / 0.02 - 0.5;
                 const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
                 if (x0 < 0 || y0 < 0 || x0 + 1 >= W || y0 + 1 >= Hh) continue;
                 const double ax = fx - x0, ay = fy - y0;
                 auto at = [&](int xx, int yy) { return double(rect[std::size_t(yy * W + xx)]); };
-                cam[std::size_t(y * CW + x)] = float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
-                                                     ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1)));
+                cam[std::size_t(y * CW + x)] =
+                    float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+                          ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1)));
             }
         OIIO::ImageSpec spec(CW, CHh, 1, OIIO::TypeDesc::FLOAT);
         auto out = OIIO::ImageOutput::create(dir + "/cam_" + file);
@@ -260,7 +286,8 @@ TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectifi
     convert_acquisition(dir + "/manifest.json", dir + "/rect.nfl");
     const auto rep = convert_acquisition(dir + "/manifest_cam.json", dir + "/cam.nfl");
     CHECK(rep.roundtrip_residual < 1e-12);
-    const LightField a = LightField::load(dir + "/rect.nfl"), b = LightField::load(dir + "/cam.nfl");
+    const LightField a = LightField::load(dir + "/rect.nfl"),
+                     b = LightField::load(dir + "/cam.nfl");
     // Same wall through both: two bilinear resamplings smooth the images by about a pixel
     // (20 mm here, against a 60 mm M basis), so not round-off: measured 0.47% RMS of the
     // peak (max 1.7%); tolerance 1.5%.
@@ -268,7 +295,8 @@ TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectifi
     wa.values = a.wall_irradiance(1.5, wa.xs(), wa.ys());
     wb.values = b.wall_irradiance(1.5, wb.xs(), wb.ys());
     const WallError e = compare_walls(wb, wa, 12.0);
-    INFO("homography vs rectified: RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+    INFO("homography vs rectified: RMS " << 100 * e.rms_rel_peak << "%, max "
+                                         << 100 * e.max_rel_peak << "% of the peak");
     CHECK(e.rms_rel_peak < 0.015);
     CHECK(b.flux() == Approx(a.flux()).epsilon(0.02));
     // A singular homography is refused with the field named.
@@ -278,7 +306,10 @@ TEST_CASE("converter: images mapped by a 3x3 homography convert like the rectifi
                       Catch::Contains("screen.homography") && Catch::Contains("invertible"));
 }
 
-TEST_CASE("converter: a manifest that would allocate without bound or render NaN is refused before any image is read", "[converter][bad-data][hard]") {
+TEST_CASE(
+    "converter: a manifest that would allocate without bound or render NaN is refused before any "
+    "image is read",
+    "[converter][bad-data][hard]") {
     // Each once passed: screen_z_m 1e308 (NaN walls), 10^8 screen pixels (7.7 GB of pixel
     // integrals for a 30 KB manifest), a 1 nm reconstruction spacing (a tensor of 10^18).
     const std::string dir = tiny_acquisition("limits");
@@ -289,16 +320,31 @@ TEST_CASE("converter: a manifest that would allocate without bound or render NaN
         save(dir + "/manifest.json", j);
         expect_failure(dir, message);
     };
-    with([](nlohmann::json& j) { j["geometry"]["screen_z_m"] = 1e308; }, "field 'geometry.screen_z_m'");
-    with([](nlohmann::json& j) { j["screen"]["pixels"] = {100000000, 4}; }, "field 'screen.pixels[0]'");
-    with([](nlohmann::json& j) { j["reconstruction"]["spacing_m"] = {1e-9, 1e-9}; }, "at most 2^31 coefficients");
-    with([](nlohmann::json& j) { j["filter"]["spacing_m"] = {1e-12, 0.05}; }, "field 'filter.spacing_m[0]'");
+    with([](nlohmann::json& j) { j["geometry"]["screen_z_m"] = 1e308; },
+         "field 'geometry.screen_z_m'");
+    with(
+        [](nlohmann::json& j) {
+            j["screen"]["pixels"] = {100000000, 4};
+        },
+        "field 'screen.pixels[0]'");
+    with(
+        [](nlohmann::json& j) {
+            j["reconstruction"]["spacing_m"] = {1e-9, 1e-9};
+        },
+        "at most 2^31 coefficients");
+    with(
+        [](nlohmann::json& j) {
+            j["filter"]["spacing_m"] = {1e-12, 0.05};
+        },
+        "field 'filter.spacing_m[0]'");
     save(dir + "/manifest.json", good);
     CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
 }
 
-
-TEST_CASE("converter: a manifest nested 10^5 deep, a device or a FIFO as an image are refused, never a hang or a crash", "[converter][bad-data][hard]") {
+TEST_CASE(
+    "converter: a manifest nested 10^5 deep, a device or a FIFO as an image are refused, never a "
+    "hang or a crash",
+    "[converter][bad-data][hard]") {
     const std::string dir = tiny_acquisition("hostile-paths");
     const nlohmann::json good = load(dir + "/manifest.json");
     // 10^5 nested arrays (10^6 overflowed the stack in the parser's recursion): refused
@@ -325,6 +371,7 @@ TEST_CASE("converter: a manifest nested 10^5 deep, a device or a FIFO as an imag
     const std::string mfifo = dir + "/manifest-fifo.json";
     std::remove(mfifo.c_str());
     REQUIRE(::mkfifo(mfifo.c_str(), 0600) == 0);
-    CHECK_THROWS_WITH(convert_acquisition(mfifo, dir + "/out.nfl"), Catch::Contains("not a regular file"));
+    CHECK_THROWS_WITH(convert_acquisition(mfifo, dir + "/out.nfl"),
+                      Catch::Contains("not a regular file"));
     save(dir + "/manifest.json", good);
 }

@@ -1,11 +1,10 @@
 // The cylindrical rig (report §4.2, §5): its images against the irradiance through the
 // slide computed directly, the error studies' limiting cases, and the whole chain for the
 // Lambertian disk (simulate → reproject and convert → wall quadrature → compare).
-#include <catch2/catch.hpp>
-
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -19,12 +18,13 @@
 #include "nearfield/simulator/cylindrical_rig.h"
 #include "nearfield/wall_map.h"
 #include "support/converted.h"
-
 #include "support/rig_image.h"
 
 using namespace nearfield;
 
-TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 on the planar screen", "[simulator][cylinder]") {
+TEST_CASE(
+    "cylindrical rig: a point source's images equal I * slide * cos / r^2 on the planar screen",
+    "[simulator][cylinder]") {
     // The isotropic point at the axis: every ray is radial, so the radial slide passes
     // exactly the cylinder's filter; the irradiance on the screen plane tangent to M at φ_m
     // is E(P) = I·Φ(R_S·Δφ)·Φ_n(y_slide)·cos θ / |P|², θ to the screen's normal.
@@ -48,20 +48,23 @@ TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 
     const UniformBSpline slide(2, h, 0.0, 1);
     const double px = s.screen_size_m[0] / W, py = s.screen_size_m[1] / H;
     int checked = 0;
-    for (auto [bx, by] : {std::pair{80, 80}, std::pair{70, 86}, std::pair{88, 74}, std::pair{76, 76}}) {
+    for (auto [bx, by] :
+         {std::pair{80, 80}, std::pair{70, 86}, std::pair{88, 74}, std::pair{76, 76}}) {
         // Mean over an 8x8 block against the formula at the block's 8x8 pixel centres.
         double meas = 0, want = 0;
         for (int y = by; y < by + 8; ++y)
             for (int x = bx; x < bx + 8; ++x) {
                 meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)];
-                const double xs = -0.5 * s.screen_size_m[0] + (x + 0.5) * px, ys = 0.5 * s.screen_size_m[1] - (y + 0.5) * py;
+                const double xs = -0.5 * s.screen_size_m[0] + (x + 0.5) * px,
+                             ys = 0.5 * s.screen_size_m[1] - (y + 0.5) * py;
                 // P in the frame of position m: distance RM along the normal, xs along the tangent.
                 const double r2 = RM * RM + xs * xs + ys * ys, cos_t = RM / std::sqrt(r2);
-                const double dphi = std::atan2(xs, RM);               // the radial line's angle from φ_m
-                const double y_slide = ys * RS / RM;                   // its height where it crosses the slide
+                const double dphi = std::atan2(xs, RM);  // the radial line's angle from φ_m
+                const double y_slide = ys * RS / RM;     // its height where it crosses the slide
                 want += 1.0 * slide.value(0, RS * dphi) * fv.value(n, y_slide) * cos_t / r2;
             }
-        INFO("block at " << bx << ", " << by << ": simulated " << meas / 64 << ", formula " << want / 64);
+        INFO("block at " << bx << ", " << by << ": simulated " << meas / 64 << ", formula "
+                         << want / 64);
         if (want > 1e-3 * 64) {
             // 20 M quasi-random rays, ~2,000 per pixel through the slide: 1%; the formula at
             // pixel centres against pixel means: < 0.1%.
@@ -72,7 +75,8 @@ TEST_CASE("cylindrical rig: a point source's images equal I * slide * cos / r^2 
     CHECK(checked >= 3);
 }
 
-TEST_CASE("cylindrical error studies: limiting cases and the report's orderings", "[simulator][cylinder]") {
+TEST_CASE("cylindrical error studies: limiting cases and the report's orderings",
+          "[simulator][cylinder]") {
     // A point source on the axis sends radial rays only: the radial slide has no parallax.
     CHECK(max_parallax_error(0.7, 3 * M_PI / 20, 2, "radial", "tangent", 0.0) < 1e-12);
     // The flat (un-projected) slide does, even for that source.
@@ -101,7 +105,9 @@ TEST_CASE("cylindrical error studies: limiting cases and the report's orderings"
     CHECK_THROWS_AS(slide_arc("conical", 0.3, 0.3, 0.0), InvalidArgument);
 }
 
-TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[e2e][cylinder]") {
+TEST_CASE(
+    "chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg",
+    "[e2e][cylinder]") {
     const auto disk = make_disk(0.05, 1.0);
     ConvertReport rep;
     const LightField lf = nearfield_test::converted_cylindrical(*disk, &rep);
@@ -112,14 +118,18 @@ TEST_CASE("chain, cylindrical rig: disk walls at 1.2 m and 3.0 m within 1% RMS o
         WallMap w = make_wall(D, 30.0, 41);
         w.values = lf.wall_irradiance(D, w.xs(), w.ys());
         const WallError e = compare_walls(w, disk_closed_form_wall(w, 0.05, 1.0), 14.0);
-        WARN("cylindrical disk chain, D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max " << 100 * e.max_rel_peak << "% of the peak");
+        WARN("cylindrical disk chain, D = " << D << ": RMS " << 100 * e.rms_rel_peak << "%, max "
+                                            << 100 * e.max_rel_peak << "% of the peak");
         // Measured 0.34% and 0.23% (small preset, 30 mm slide, margin 2; 0.39% and 0.24%
         // without the margin); the issue's 1%.
         CHECK(e.rms_rel_peak < 0.01);
     }
 }
 
-TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadrature, and a 241^2 wall takes seconds", "[cylinder][quadrature][slow]") {
+TEST_CASE(
+    "cylindrical wall: the node-outer sum equals the point-by-point quadrature, and a 241^2 wall "
+    "takes seconds",
+    "[cylinder][quadrature][slow]") {
     // wall_irradiance() of a cylindrical file contracts each S node's functions into an M
     // slice once (issue 13: a 241² headlight wall took over 20 minutes point by point).
     // It is the same sum in another order as irradiance() at each point: equal to 1e-9 of
@@ -129,7 +139,8 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
     // The chain test's acquisition, shared (tests/support/converted.h: made once, under a lock).
     const LightField lf = nearfield_test::converted_cylindrical(*disk);
     // Each wall against its point-by-point reference: equal to 1e-9 of its peak.
-    auto same = [](const std::vector<double>& fast, const std::vector<double>& xs, const std::vector<double>& ys,
+    auto same = [](const std::vector<double>& fast, const std::vector<double>& xs,
+                   const std::vector<double>& ys,
                    const std::function<double(double, double)>& slow) {
         double peak = 0;
         for (double v : fast) peak = std::max(peak, v);
@@ -144,7 +155,9 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
         INFO("D " << D);
         const WallMap w = make_wall(D, 30.0, 13);
         const auto xs = w.xs(), ys = w.ys();
-        same(lf.wall_irradiance(D, xs, ys), xs, ys, [&](double x, double y) { return lf.irradiance({x, y, D}, {0, 0, -1}); });
+        same(lf.wall_irradiance(D, xs, ys), xs, ys, [&](double x, double y) {
+            return lf.irradiance({x, y, D}, {0, 0, -1});
+        });
         // The far-field wall the same way: intensity_quadrature() per direction, · cos θ / r².
         same(lf.far_field_wall(D, xs, ys), xs, ys, [&](double x, double y) {
             const double r2 = x * x + y * y + D * D;
@@ -159,7 +172,10 @@ TEST_CASE("cylindrical wall: the node-outer sum equals the point-by-point quadra
     CHECK(nan_wall[1] > 0.0);
 }
 
-TEST_CASE("chain, cylindrical rig: the headlight converts, its re-filtered reconstruction equals the measurements", "[converter][cylinder]") {
+TEST_CASE(
+    "chain, cylindrical rig: the headlight converts, its re-filtered reconstruction equals the "
+    "measurements",
+    "[converter][cylinder]") {
     // Noise-free round trip (the issue's acceptance): whatever the data, G⁴·L = c to round-off.
     const auto hl = make_headlight(10.0);
     CylindricalRigSettings s = cylindrical_preset("small", *hl);

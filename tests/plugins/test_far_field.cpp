@@ -1,7 +1,6 @@
 // Far field of converted light fields (isotropic point, Lambertian disk), flux in a cone,
 // the near/far discrepancy, and the source luminance image.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -33,7 +32,8 @@ double worst_intensity_error(const LightField& lf, double i0, bool lambertian) {
     for (double th = 0; th <= 15.0; th += 0.5)
         for (double ph = 0; ph < 360; ph += 15) {
             const double t = th * M_PI / 180, p = ph * M_PI / 180;
-            const double I = lf.intensity({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
+            const double I =
+                lf.intensity({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
             worst = std::max(worst, std::fabs(I / (i0 * (lambertian ? std::cos(t) : 1.0)) - 1));
         }
     return worst;
@@ -41,7 +41,8 @@ double worst_intensity_error(const LightField& lf, double i0, bool lambertian) {
 
 }  // namespace
 
-TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(theta)", "[far_field][e2e]") {
+TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(theta)",
+          "[far_field][e2e]") {
     // The disk through the default small preset (filter 30 cm from the source, two filter
     // positions of margin beyond the footprint): measured worst 0.41% (1.38% without the
     // margin, where the finite dual's edge distortion reaches the footprint).
@@ -68,13 +69,17 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     rig.grid = planar_grid(rig, *point);
     const LightField lp = converted(*point, "point-far", rig);
     const double point_worst = worst_intensity_error(lp, 1.0, false);
-    WARN("point, filter 5 cm from the source: worst far-field error inside 15 deg " << 100 * point_worst << "%");
+    WARN("point, filter 5 cm from the source: worst far-field error inside 15 deg "
+         << 100 * point_worst << "%");
     CHECK(point_worst < 0.01);
     // Flux in a 15° cone: 2π I0 (1 − cos 15°) for the point, π I0 sin² 15° for the disk:
     // within 1%, as each direction is.
-    CHECK(flux_in_cone(lp, {0, 0, 1}, 15.0) == Approx(2 * M_PI * (1 - std::cos(15 * M_PI / 180))).epsilon(0.01));
-    CHECK(flux_in_cone(ld, {0, 0, 1}, 15.0) == Approx(M_PI * i0_disk * std::pow(std::sin(15 * M_PI / 180), 2)).epsilon(0.01));
-    // A 10 cm disk: the far field is faithful at 1.2 m (12 sizes away, docs/DESIGN.md §2: beyond ~5).
+    CHECK(flux_in_cone(lp, {0, 0, 1}, 15.0) ==
+          Approx(2 * M_PI * (1 - std::cos(15 * M_PI / 180))).epsilon(0.01));
+    CHECK(flux_in_cone(ld, {0, 0, 1}, 15.0) ==
+          Approx(M_PI * i0_disk * std::pow(std::sin(15 * M_PI / 180), 2)).epsilon(0.01));
+    // A 10 cm disk: the far field is faithful at 1.2 m (12 sizes away, docs/DESIGN.md §2: beyond
+    // ~5).
     const NearFarDiscrepancy nf = near_far_discrepancy(ld, 1.2);
     CHECK(nf.rms_rel_peak < 0.01);
     // The source luminance: a camera at 3 m on the axis sees the disk's radiance L = 1
@@ -85,11 +90,14 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     cam.fov_deg = 4;
     cam.width = cam.height = 41;
     const LuminanceImage img = luminance_image(ld, cam);
-    CHECK(img.values[20 * 41 + 20] == Approx(1.0).epsilon(0.15));   // centre of the disk
-    CHECK(std::fabs(img.values[0]) < 0.05);                          // corner: the line meets z = 0 at 15 cm, outside the disk
+    CHECK(img.values[20 * 41 + 20] == Approx(1.0).epsilon(0.15));  // centre of the disk
+    CHECK(std::fabs(img.values[0]) <
+          0.05);  // corner: the line meets z = 0 at 15 cm, outside the disk
 }
 
-TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)", "[far_field][threads]") {
+TEST_CASE(
+    "far field: the (C, gamma) table holds intensity() on its grid and the disk's I0 cos(gamma)",
+    "[far_field][threads]") {
     const LightField ld = converted(*make_disk(0.05, 1.0));
     const std::vector<double> c = {0, 45, 90, 180, 270}, g = {0, 5, 10, 15};
     const IntensityTable t = intensity_table(ld, c, g);
@@ -99,7 +107,8 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
         for (std::size_t ig = 0; ig < g.size(); ++ig) {
             const double cr = c[ic] * M_PI / 180, gr = g[ig] * M_PI / 180;
             // The same number as intensity() in that direction (the table is that loop).
-            CHECK(t.at(ic, ig) == ld.intensity({std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}));
+            CHECK(t.at(ic, ig) == ld.intensity({std::sin(gr) * std::cos(cr),
+                                                std::sin(gr) * std::sin(cr), std::cos(gr)}));
             // The disk: I0 cos γ within 2% (the worst measured above: 0.41%).
             CHECK(t.at(ic, ig) == Approx(i0 * std::cos(gr)).epsilon(0.02));
         }
@@ -116,18 +125,22 @@ TEST_CASE("far field: the (C, gamma) table holds intensity() on its grid and the
     std::string line, last;
     while (std::getline(in, line)) last = line;
     CHECK(last == "120,nan");
-    for (std::size_t i = 0; i < t.covered.size(); ++i) CHECK(t.covered[i] == 1);  // the disk's cone within 15°
+    for (std::size_t i = 0; i < t.covered.size(); ++i)
+        CHECK(t.covered[i] == 1);  // the disk's cone within 15°
     CHECK_THROWS_AS(intensity_table(ld, {}, {0}), InvalidArgument);
     CHECK_THROWS_AS(intensity_table(ld, {0}, {NAN}), InvalidArgument);
 }
 
-TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m", "[far_field][headlight][slow]") {
+TEST_CASE("far field: the headlight's far field is wrong at 1.2 and 3 m and converges by 20 m",
+          "[far_field][headlight][slow]") {
     const auto hl = make_headlight(10.0);
     const LightField lf = converted(*hl);
-    const NearFarDiscrepancy at120 = near_far_discrepancy(lf, 1.2), at300 = near_far_discrepancy(lf, 3.0);
+    const NearFarDiscrepancy at120 = near_far_discrepancy(lf, 1.2),
+                             at300 = near_far_discrepancy(lf, 3.0);
     const NearFarDiscrepancy at20 = near_far_discrepancy(lf, 20.0);
-    WARN("headlight near/far discrepancy (RMS of peak within 14 deg): " << 100 * at120.rms_rel_peak << "% at 1.2 m, "
-         << 100 * at300.rms_rel_peak << "% at 3.0 m, " << 100 * at20.rms_rel_peak << "% at 20 m");
+    WARN("headlight near/far discrepancy (RMS of peak within 14 deg): "
+         << 100 * at120.rms_rel_peak << "% at 1.2 m, " << 100 * at300.rms_rel_peak << "% at 3.0 m, "
+         << 100 * at20.rms_rel_peak << "% at 20 m");
     // The far field is wrong at lamp-test distances and converges far away.
     CHECK(at120.max_rel_peak > 0.2);
     CHECK(at300.max_rel_peak > 0.2);
@@ -158,7 +171,8 @@ double s_projection_aliasing(int p, double a) {
             for (std::size_t q = 0; q < g.x.size(); ++q) {
                 // Nodes per unit cell of u (the Φ(u) pieces); Φ((u+c)/a) is smooth on them.
                 const double u = cell + 0.5 * (1 + g.x[q]), w = 0.5 * g.w[q];
-                for (std::size_t n = 0; n < N; ++n) phi_y[n] = b.value(std::ptrdiff_t(n), (u + c) / a);
+                for (std::size_t n = 0; n < N; ++n)
+                    phi_y[n] = b.value(std::ptrdiff_t(n), (u + c) / a);
                 dual.apply_blocked(phi_y.data(), 1, 1);  // G⁻¹ Φ(y)
                 double s = 0;
                 for (std::size_t m = 0; m < N; ++m) s += b.value(std::ptrdiff_t(m), u) * phi_y[m];
@@ -171,13 +185,15 @@ double s_projection_aliasing(int p, double a) {
 
 }  // namespace
 
-TEST_CASE("far field: a point source behind S, its error explained by the S projection", "[far_field][hard]") {
+TEST_CASE("far field: a point source behind S, its error explained by the S projection",
+          "[far_field][hard]") {
     // The rig's point source sits 0.30 m behind S, M at 1.05 m: a = 3.5. The projection of its
     // delta-like light field onto the S basis aliases, scale-free (the same for any h):
     // modelled per axis 4.4% for p = 2, falling with the degree.
-    const double p2 = s_projection_aliasing(2, 3.5), p3 = s_projection_aliasing(3, 3.5), p5 = s_projection_aliasing(5, 3.5);
-    WARN("S-projection aliasing of a point 0.30 m behind S, per axis: p=2 " << 100 * p2 << "%, p=3 " << 100 * p3
-                                                                            << "%, p=5 " << 100 * p5 << "%");
+    const double p2 = s_projection_aliasing(2, 3.5), p3 = s_projection_aliasing(3, 3.5),
+                 p5 = s_projection_aliasing(5, 3.5);
+    WARN("S-projection aliasing of a point 0.30 m behind S, per axis: p=2 "
+         << 100 * p2 << "%, p=3 " << 100 * p3 << "%, p=5 " << 100 * p5 << "%");
     CHECK(p2 == Approx(0.0439).margin(0.003));
     CHECK(p3 < 0.02);
     CHECK(p5 < p3);
@@ -190,9 +206,13 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
     for (double th = 0; th <= 15.0; th += 1.0)
         for (double ph : {0.0, 30.0, 45.0, 90.0, 135.0, 200.0, 290.0}) {
             const double t = th * M_PI / 180, q = ph * M_PI / 180;
-            worst = std::max(worst, std::fabs(lp.intensity({std::sin(t) * std::cos(q), std::sin(t) * std::sin(q), std::cos(t)}) - 1.0));
+            worst =
+                std::max(worst, std::fabs(lp.intensity({std::sin(t) * std::cos(q),
+                                                        std::sin(t) * std::sin(q), std::cos(t)}) -
+                                          1.0));
         }
-    WARN("converted point source, small preset: worst intensity error inside 15 deg (1 deg steps) " << 100 * worst << "%");
+    WARN("converted point source, small preset: worst intensity error inside 15 deg (1 deg steps) "
+         << 100 * worst << "%");
     CHECK(worst > p2);
     CHECK(worst < 2 * p2 + 0.02);
     // With the filter close to the source the aliasing vanishes: a = 21 (S 5 cm from the
@@ -202,11 +222,13 @@ TEST_CASE("far field: a point source behind S, its error explained by the S proj
     CHECK(close < 0.003);
 }
 
-TEST_CASE("far field: a table's flux is the exact integral of its interpolant, on any grid", "[far_field]") {
+TEST_CASE("far field: a table's flux is the exact integral of its interpolant, on any grid",
+          "[far_field]") {
     // Closed forms the interpolant reproduces exactly: a constant over the sphere (4 pi), over
     // the lower hemisphere (2 pi), and I = gamma in radians (linear, so interpolated without
     // error): 2 pi * integral of gamma sin gamma over [0, pi] = 2 pi^2.
-    for (const auto& [cs, gs] : std::vector<std::pair<double, double>>{{15, 5}, {7, 3}, {90, 45}, {2.5, 0.25}}) {
+    for (const auto& [cs, gs] :
+         std::vector<std::pair<double, double>>{{15, 5}, {7, 3}, {90, 45}, {2.5, 0.25}}) {
         std::vector<double> c, g, h;
         for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
         for (double a = 0; a <= 180 + 1e-9; a += gs) g.push_back(std::min(a, 180.0));
@@ -214,7 +236,8 @@ TEST_CASE("far field: a table's flux is the exact integral of its interpolant, o
         for (double a : g)
             if (a <= 90) h.push_back(a);
         INFO("steps " << cs << " x " << gs);
-        CHECK(nearfield::table_flux(c, g, std::vector<double>(c.size() * g.size(), 1.0)) == Approx(4 * M_PI).epsilon(1e-12));
+        CHECK(nearfield::table_flux(c, g, std::vector<double>(c.size() * g.size(), 1.0)) ==
+              Approx(4 * M_PI).epsilon(1e-12));
         CHECK(nearfield::table_flux(c, h, std::vector<double>(c.size() * h.size(), 1.0)) ==
               Approx(2 * M_PI * (1 - std::cos(h.back() * M_PI / 180))).epsilon(1e-12));
         std::vector<double> lin;
@@ -224,11 +247,15 @@ TEST_CASE("far field: a table's flux is the exact integral of its interpolant, o
         // A table closing the circle at 360 (IES) weighs the same as one that wraps (EULUMDAT).
         std::vector<double> closed = c;
         closed.push_back(360);
-        CHECK(nearfield::table_flux(closed, g, std::vector<double>(closed.size() * g.size(), 1.0)) == Approx(4 * M_PI).epsilon(1e-12));
+        CHECK(
+            nearfield::table_flux(closed, g, std::vector<double>(closed.size() * g.size(), 1.0)) ==
+            Approx(4 * M_PI).epsilon(1e-12));
     }
 }
 
-TEST_CASE("far field: the export grid is chosen for the beam, a coarse one refused by the flux it holds", "[far_field]") {
+TEST_CASE(
+    "far field: the export grid is chosen for the beam, a coarse one refused by the flux it holds",
+    "[far_field]") {
     // The disk's file covers a cone of directions with a sharp edge: coarse steps in gamma
     // interpolate the edge and miss flux. The chosen grid is the first rung of the ladder
     // within the tolerance, and every coarser rung is outside it.
@@ -255,7 +282,8 @@ TEST_CASE("far field: the export grid is chosen for the beam, a coarse one refus
         nearfield::FarFieldGridRequest r = q;
         r.c_step_deg = cs, r.gamma_step_deg = gs;
         INFO("coarser rung " << cs << " x " << gs);
-        CHECK_THROWS_WITH(nearfield::far_field_grid(lf, r), Catch::Contains("too coarse for this beam"));
+        CHECK_THROWS_WITH(nearfield::far_field_grid(lf, r),
+                          Catch::Contains("too coarse for this beam"));
     }
     CHECK_FALSE(before);  // the chosen steps are a rung of the ladder
     nearfield::FarFieldGridRequest bad = q;

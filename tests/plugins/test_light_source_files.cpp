@@ -3,7 +3,6 @@
 // origins against pdf_le, at several shading points including oblique and grazing ones, and
 // L cos θ / pdf against the irradiance quadrature. Significance 1e-3 per test (fixed seeds).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -83,7 +82,8 @@ void chi_square_li(const LightSource& ls, Vec3 x) {
         const int j = std::min(G - 1, int((s.point.y - dv.lo) / (dv.hi - dv.lo) * G));
         obs[std::size_t(i * G + j)] += 1;
     }
-    REQUIRE(drawn >= N - 5);  // a lit point: every sample valid (a few may land where the density is 0 to rounding)
+    REQUIRE(drawn >= N - 5);  // a lit point: every sample valid (a few may land where the density
+                              // is 0 to rounding)
     const double cu = (du.hi - du.lo) / (G * S), cv = (dv.hi - dv.lo) / (G * S);
     double total = 0;
     for (int i = 0; i < G * S; ++i)
@@ -99,8 +99,8 @@ void chi_square_li(const LightSource& ls, Vec3 x) {
     CHECK(total == Approx(1.0).epsilon(3e-3));
     for (double& e : ex) e *= N / total;
     const auto [chi, dof] = pearson(obs, ex);
-    INFO("x = " << x.x << "," << x.y << "," << x.z << ": chi-square " << chi << " with " << dof << " dof, critical "
-                << chi2_critical(dof));
+    INFO("x = " << x.x << "," << x.y << "," << x.z << ": chi-square " << chi << " with " << dof
+                << " dof, critical " << chi2_critical(dof));
     REQUIRE(dof >= 3);
     CHECK(chi < chi2_critical(dof));
 }
@@ -121,8 +121,8 @@ void nee_matches(const LightSource& ls, Vec3 x, Vec3 n) {
     }
     const double mean = s / N, se = std::sqrt(std::max(0.0, s2 / N - mean * mean) / N);
     const double ref = ls.light_field().irradiance(x, n);
-    INFO("x = " << x.x << "," << x.y << "," << x.z << ", n = " << n.x << "," << n.y << "," << n.z << ": NEE " << mean << " +- "
-                << se << ", quadrature " << ref);
+    INFO("x = " << x.x << "," << x.y << "," << x.z << ", n = " << n.x << "," << n.y << "," << n.z
+                << ": NEE " << mean << " +- " << se << ", quadrature " << ref);
     CHECK(std::fabs(mean - ref) < 3 * se + 1e-9 * std::fabs(ref));
 }
 
@@ -157,29 +157,41 @@ void chi_square_le(const LightSource& ls) {
     CHECK(total == Approx(1.0).epsilon(2e-3));
     for (double& e : ex) e *= N / total;
     const auto [chi, dof] = pearson(obs, ex);
-    INFO("sample_le origins: chi-square " << chi << " with " << dof << " dof, critical " << chi2_critical(dof));
+    INFO("sample_le origins: chi-square " << chi << " with " << dof << " dof, critical "
+                                          << chi2_critical(dof));
     REQUIRE(dof >= 3);
     CHECK(chi < chi2_critical(dof));
 }
 
 }  // namespace
 
-TEST_CASE("light source files: the disk, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source][slow]") {
+TEST_CASE(
+    "light source files: the disk, chi-square of sample_li and sample_le, NEE against the "
+    "quadrature",
+    "[light_source][slow]") {
     const auto disk = make_disk(0.05, 1.0);
     const LightSource ls(file(*disk, "light-source-disk"));
     // On axis, off axis, oblique (35° from S's normal), and close to S.
-    for (const Vec3 x : {Vec3{0, 0, 1.2}, Vec3{0.2, -0.1, 1.2}, Vec3{0.35, 0.0, 0.8}, Vec3{0.05, 0.02, 0.45}}) chi_square_li(ls, x);
+    for (const Vec3 x :
+         {Vec3{0, 0, 1.2}, Vec3{0.2, -0.1, 1.2}, Vec3{0.35, 0.0, 0.8}, Vec3{0.05, 0.02, 0.45}})
+        chi_square_li(ls, x);
     chi_square_le(ls);
     // Facing the lamp, tilted, and grazing (the receiver's normal 84° from the light).
-    for (const Vec3 n : {Vec3{0, 0, -1}, normalize(Vec3{0.5, 0.2, -1}), normalize(Vec3{1, 0, -0.1})})
+    for (const Vec3 n :
+         {Vec3{0, 0, -1}, normalize(Vec3{0.5, 0.2, -1}), normalize(Vec3{1, 0, -0.1})})
         nee_matches(ls, {0.1, 0.05, 1.2}, n);
 }
 
-TEST_CASE("light source files: the headlight, chi-square of sample_li and sample_le, NEE against the quadrature", "[light_source][slow]") {
+TEST_CASE(
+    "light source files: the headlight, chi-square of sample_li and sample_le, NEE against the "
+    "quadrature",
+    "[light_source][slow]") {
     const auto lamp = make_headlight(10.0);
     const LightSource ls(file(*lamp, "light-source-headlight"));
-    for (const Vec3 x : {Vec3{0, -0.02, 1.2}, Vec3{0.25, -0.05, 1.2}, Vec3{-0.3, -0.1, 0.9}}) chi_square_li(ls, x);
+    for (const Vec3 x : {Vec3{0, -0.02, 1.2}, Vec3{0.25, -0.05, 1.2}, Vec3{-0.3, -0.1, 0.9}})
+        chi_square_li(ls, x);
     chi_square_le(ls);
-    for (const Vec3 n : {Vec3{0, 0, -1}, normalize(Vec3{-0.4, 0.3, -1}), normalize(Vec3{0, 1, -0.12})})
+    for (const Vec3 n :
+         {Vec3{0, 0, -1}, normalize(Vec3{-0.4, 0.3, -1}), normalize(Vec3{0, 1, -0.12})})
         nee_matches(ls, {0.05, -0.03, 1.2}, n);
 }

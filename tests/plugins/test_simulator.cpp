@@ -1,20 +1,18 @@
 // Tests for the virtual rig: luminaires against closed forms, images against quadrature.
-#include <catch2/catch.hpp>
-
 #include <OpenImageIO/imageio.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <string>
 
 #include "nearfield/bspline.h"
 #include "nearfield/converter.h"
-#include "nearfield/light_field.h"
 #include "nearfield/error.h"
+#include "nearfield/light_field.h"
 #include "nearfield/manifest.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
-
 #include "support/rig_image.h"
 
 using namespace nearfield;
@@ -38,7 +36,8 @@ TEST_CASE("point: E = I cos(theta) / d^2", "[simulator]") {
     CHECK(p->flux() == Approx(4 * M_PI * 2.5).epsilon(1e-15));
 }
 
-TEST_CASE("rig: simulated disk images agree with irradiance through the filter by quadrature", "[simulator][rig]") {
+TEST_CASE("rig: simulated disk images agree with irradiance through the filter by quadrature",
+          "[simulator][rig]") {
     const auto disk = make_disk(0.05, 1.0);
     PlanarRigSettings s = planar_preset("small", *disk);
     s.rays = 20'000'000;
@@ -55,13 +54,15 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
     const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
     const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
     const double dx = 1.2 / W, dy = 1.0 / H;
-    for (auto [px, py] : {std::pair{112, 92}, std::pair{140, 70}, std::pair{90, 110}, std::pair{128, 84}}) {
+    for (auto [px, py] :
+         {std::pair{112, 92}, std::pair{140, 70}, std::pair{90, 110}, std::pair{128, 84}}) {
         // Measured: mean over a 16x16 block. Expected: E'(P) = ∫ L·g·Φ_m(u)Φ_n(v) du dv with
         // L = 1 where the line from P through Q meets the disk, on a 300² grid over the
         // filter support, at the block's 4x4 sub-points.
         double meas = 0;
         for (int y = py; y < py + 16; ++y)
-            for (int x = px; x < px + 16; ++x) meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)] / 256.0;
+            for (int x = px; x < px + 16; ++x)
+                meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)] / 256.0;
         double quad = 0;
         const auto su = fu.support(m), sv = fv.support(n);
         const int g = 300;
@@ -71,7 +72,8 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
                 double e = 0;
                 for (int i = 0; i < g; ++i)
                     for (int j = 0; j < g; ++j) {
-                        const double u = su.lo + (i + 0.5) * (su.hi - su.lo) / g, v = sv.lo + (j + 0.5) * (sv.hi - sv.lo) / g;
+                        const double u = su.lo + (i + 0.5) * (su.hi - su.lo) / g,
+                                     v = sv.lo + (j + 0.5) * (sv.hi - sv.lo) / g;
                         const Vec3 d = P - Vec3{u, v, 0.3};
                         const double t = -0.3 / d.z;  // back to z = 0
                         const double hx = u + t * d.x, hy = v + t * d.y;
@@ -87,7 +89,8 @@ TEST_CASE("rig: simulated disk images agree with irradiance through the filter b
         // midpoint rule across the disk's sharp edge.
         const double per_ray = disk->flux() / double(s.rays) / (dx * dy);
         const double sigma = 1.0 / std::sqrt(256.0 * meas / per_ray);
-        INFO("block at " << px << "," << py << ": measured " << meas << ", quadrature " << quad << ", sigma " << sigma);
+        INFO("block at " << px << "," << py << ": measured " << meas << ", quadrature " << quad
+                         << ", sigma " << sigma);
         CHECK(quad > 0.0);
         CHECK(meas == Approx(quad).epsilon(3 * sigma + 0.005));
     }
@@ -109,7 +112,8 @@ TEST_CASE("rig: simulated point-source images equal I * slide * cos / r^2", "[si
     const std::vector<float>& img = ri.pixels;
     const UniformBSpline fu(2, s.filter_spacing_m, man.filter_origin_m[0], std::size_t(s.grid[0]));
     const UniformBSpline fv(2, s.filter_spacing_m, man.filter_origin_m[1], std::size_t(s.grid[1]));
-    const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H, k = s.filter_z_m / s.screen_z_m;
+    const double dx = s.screen_size_m[0] / W, dy = s.screen_size_m[1] / H,
+                 k = s.filter_z_m / s.screen_z_m;
     int checked = 0;
     // Blocks of 8x8 pixels across the slide's footprint on the screen.
     for (int bx = 0; bx + 8 <= W; bx += 8)
@@ -118,12 +122,16 @@ TEST_CASE("rig: simulated point-source images equal I * slide * cos / r^2", "[si
             for (int y = by; y < by + 8; ++y)
                 for (int x = bx; x < bx + 8; ++x) {
                     meas += img[std::size_t(y) * std::size_t(W) + std::size_t(x)];
-                    const double X = -0.5 * s.screen_size_m[0] + (x + 0.5) * dx, Y = 0.5 * s.screen_size_m[1] - (y + 0.5) * dy;
+                    const double X = -0.5 * s.screen_size_m[0] + (x + 0.5) * dx,
+                                 Y = 0.5 * s.screen_size_m[1] - (y + 0.5) * dy;
                     const double r2 = X * X + Y * Y + s.screen_z_m * s.screen_z_m;
-                    want += fu.value(m, k * X) * fv.value(n, k * Y) * (s.screen_z_m / std::sqrt(r2)) / r2;
+                    want += fu.value(m, k * X) * fv.value(n, k * Y) *
+                            (s.screen_z_m / std::sqrt(r2)) / r2;
                 }
-            if (want < 0.3 * 64 * 0.75 * 0.75 / (s.screen_z_m * s.screen_z_m)) continue;  // the slide's bright part only
-            INFO("block " << bx << ", " << by << ": simulated " << meas / 64 << ", formula " << want / 64);
+            if (want < 0.3 * 64 * 0.75 * 0.75 / (s.screen_z_m * s.screen_z_m))
+                continue;  // the slide's bright part only
+            INFO("block " << bx << ", " << by << ": simulated " << meas / 64 << ", formula "
+                          << want / 64);
             // ~10^4 quasi-random rays per block: 1%; the formula at pixel centres against
             // pixel means: < 0.1%. Tolerance 2%.
             CHECK(meas == Approx(want).epsilon(0.02));
@@ -132,7 +140,8 @@ TEST_CASE("rig: simulated point-source images equal I * slide * cos / r^2", "[si
     CHECK(checked >= 10);
 }
 
-TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the near-field effect)", "[simulator][headlight]") {
+TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the near-field effect)",
+          "[simulator][headlight]") {
     const auto hl = make_headlight(10.0);
     // Two independent traced estimates at 120 cm measure the noise floor of the comparison.
     auto a = ground_truth_walls(*hl, {1.2, 3.0}, 121, 30.0, 8'000'000, 1);
@@ -144,8 +153,10 @@ TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the ne
     far.distance_m = 1.2;
     const WallError effect = compare_walls(a[0], far, 30.0);
     const WallError noise = compare_walls(b[0], a[0], 30.0);
-    WARN("near-field effect: RMS " << 100 * effect.rms_rel_peak << "%, max " << 100 * effect.max_rel_peak
-                                   << "% of peak; noise floor RMS " << 100 * noise.rms_rel_peak << "%, max " << 100 * noise.max_rel_peak << "%");
+    WARN("near-field effect: RMS " << 100 * effect.rms_rel_peak << "%, max "
+                                   << 100 * effect.max_rel_peak << "% of peak; noise floor RMS "
+                                   << 100 * noise.rms_rel_peak << "%, max "
+                                   << 100 * noise.max_rel_peak << "%");
     // The cut-off moves: the difference is well above the estimate's own noise.
     CHECK(effect.max_rel_peak > 0.15);
     CHECK(effect.rms_rel_peak > 3 * noise.rms_rel_peak);
@@ -161,7 +172,8 @@ TEST_CASE("headlight: its angular pattern changes between 120 and 300 cm (the ne
         above3 += ty > std::tan(3.0 * M_PI / 180.0);
         below += ty < 0;
     }
-    INFO("rays leaving " << leaving << ", more than 3 deg up " << above3 << ", below the horizon " << below);
+    INFO("rays leaving " << leaving << ", more than 3 deg up " << above3 << ", below the horizon "
+                         << below);
     CHECK(double(above3) < 0.01 * leaving);
     CHECK(double(below) > 0.85 * leaving);
     // The mirror and the shield pass a real share of the filament's flux (a real lamp ~40%).
@@ -173,11 +185,13 @@ TEST_CASE("headlight: invalid flux is rejected", "[simulator][headlight]") {
     CHECK_THROWS_AS(make_headlight(NAN), InvalidArgument);
 }
 
-TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expected shot noise", "[simulator][rig][noise]") {
+TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expected shot noise",
+          "[simulator][rig][noise]") {
     const auto disk = make_disk(0.05, 1.0);
     PlanarRigSettings s = planar_preset("small", *disk);
     s.rays = 5'000'000;
-    const std::string clean = std::string(NEARFIELD_BINARY_DIR) + "/rig-clean", noisy = std::string(NEARFIELD_BINARY_DIR) + "/rig-noisy";
+    const std::string clean = std::string(NEARFIELD_BINARY_DIR) + "/rig-clean",
+                      noisy = std::string(NEARFIELD_BINARY_DIR) + "/rig-noisy";
     simulate_planar(*disk, s, clean);
     s.camera_noise = true;
     simulate_planar(*disk, s, noisy);
@@ -187,7 +201,8 @@ TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expec
         in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, v.data());
         return v;
     };
-    const std::string img = "/img_" + std::to_string(s.grid[0] / 2) + "_" + std::to_string(s.grid[1] / 2) + ".exr";
+    const std::string img =
+        "/img_" + std::to_string(s.grid[0] / 2) + "_" + std::to_string(s.grid[1] / 2) + ".exr";
     const auto a = load(clean + img), b = load(noisy + img);
     double peak = 0;
     for (float v : a) peak = std::max(peak, double(v));
@@ -205,7 +220,8 @@ TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expec
     }
     REQUIRE(n > 100);
     const double rel_rms = std::sqrt(sq / n);
-    INFO("bright pixels " << n << ": mean ratio " << sb / sa << ", relative RMS noise " << rel_rms << ", negative pixels " << negative);
+    INFO("bright pixels " << n << ": mean ratio " << sb / sa << ", relative RMS noise " << rel_rms
+                          << ", negative pixels " << negative);
     CHECK(sb / sa == Approx(1.0).epsilon(3 * rel_rms / std::sqrt(double(n)) + 1e-4));  // unbiased
     // At most a few electrons' worth of 1/sqrt(20000·4·0.3/16) ≈ 5% between exposures;
     // at least the shot noise of a full well, 1/sqrt(20000) = 0.7%.
@@ -214,7 +230,8 @@ TEST_CASE("rig: camera noise and exposure bracketing are unbiased with the expec
     CHECK(negative > 0);  // read noise in the dark: kept, never clamped
 }
 
-TEST_CASE("rig: the same seed and thread count give the same acquisition, bit for bit", "[simulator][rig][hard][threads]") {
+TEST_CASE("rig: the same seed and thread count give the same acquisition, bit for bit",
+          "[simulator][rig][hard][threads]") {
     // Per-thread image sums see their chunks by a fixed stride, in order (float addition is
     // not associative: with chunks handed out first come, first served the last bits of the
     // images, and so the coefficients, changed between runs).
@@ -222,15 +239,19 @@ TEST_CASE("rig: the same seed and thread count give the same acquisition, bit fo
     PlanarRigSettings s = planar_preset("small", *disk);
     s.rays = 4'000'000;
     s.threads = 2;
-    const std::string a = std::string(NEARFIELD_BINARY_DIR) + "/det-a", b = std::string(NEARFIELD_BINARY_DIR) + "/det-b";
+    const std::string a = std::string(NEARFIELD_BINARY_DIR) + "/det-a",
+                      b = std::string(NEARFIELD_BINARY_DIR) + "/det-b";
     simulate_planar(*disk, s, a);
     simulate_planar(*disk, s, b);
     convert_acquisition(a + "/manifest.json", a + "/lf.nfl");
     convert_acquisition(b + "/manifest.json", b + "/lf.nfl");
     const LightField la = LightField::load(a + "/lf.nfl"), lb = LightField::load(b + "/lf.nfl");
-    const std::size_t n = la.basis(0).count() * la.basis(1).count() * la.basis(2).count() * la.basis(3).count();
-    REQUIRE(n == lb.basis(0).count() * lb.basis(1).count() * lb.basis(2).count() * lb.basis(3).count());
+    const std::size_t n =
+        la.basis(0).count() * la.basis(1).count() * la.basis(2).count() * la.basis(3).count();
+    REQUIRE(n ==
+            lb.basis(0).count() * lb.basis(1).count() * lb.basis(2).count() * lb.basis(3).count());
     std::size_t differ = 0;
-    for (std::size_t i = 0; i < n; ++i) differ += la.coefficient_data()[i] != lb.coefficient_data()[i];
+    for (std::size_t i = 0; i < n; ++i)
+        differ += la.coefficient_data()[i] != lb.coefficient_data()[i];
     CHECK(differ == 0);
 }

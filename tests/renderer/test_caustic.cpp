@@ -2,7 +2,6 @@
 // wall); the same scene with the mirror made diffuse plans no specular paths. Both scenes
 // are glTF files whose luminaire node names its light field.
 #include <catch2/catch.hpp>
-
 #include <string>
 
 #include "nearfield/converter.h"
@@ -22,20 +21,25 @@ namespace {
 // light leaving at 8°…35° back across the axis onto the wall: a bright band there (a
 // caustic) that direct light does not put there. mirror_wall_diffuse.gltf: the same panel
 // made diffuse (metallic 0).
-std::string scene_file(const char* name) { return std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/" + name; }
+std::string scene_file(const char* name) {
+    return std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/scenes/" + name;
+}
 
 }  // namespace
 
-TEST_CASE("scene: the luminaire node places the light field named in its extras", "[renderer][scene]") {
+TEST_CASE("scene: the luminaire node places the light field named in its extras",
+          "[renderer][scene]") {
     const Scene s = load_gltf(scene_file("mirror_wall.gltf"));
     CHECK(s.has_luminaire);
     // Relative to the glTF file, as glTF URIs are.
     CHECK(s.luminaire_file == scene_file("lamp.nfl"));
-    for (int i = 0; i < 16; ++i) CHECK(s.luminaire_to_world[std::size_t(i)] == (i % 5 == 0 ? 1.0 : 0.0));
+    for (int i = 0; i < 16; ++i)
+        CHECK(s.luminaire_to_world[std::size_t(i)] == (i % 5 == 0 ? 1.0 : 0.0));
     // The panel's material: metallic 1, roughness 0, baseColor 0.8 -> a mirror reflecting 0.8.
     auto panel = [](const Scene& sc) {
         for (const Surface& f : sc.surfaces)
-            if (f.name.find("panel") != std::string::npos) return sc.materials.at(std::size_t(f.material));
+            if (f.name.find("panel") != std::string::npos)
+                return sc.materials.at(std::size_t(f.material));
         FAIL("no panel surface");
         return Material{};
     };
@@ -44,7 +48,8 @@ TEST_CASE("scene: the luminaire node places the light field named in its extras"
     CHECK_FALSE(panel(load_gltf(scene_file("mirror_wall_diffuse.gltf"))).mirror);
 }
 
-TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[renderer][plan][caustic]") {
+TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths",
+          "[renderer][plan][caustic]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
 
     const Scene with_mirror = load_gltf(scene_file("mirror_wall.gltf"));
@@ -74,7 +79,8 @@ TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[re
         return f;
     };
     const double caustic = strip(r1), spread = strip(r2);
-    INFO("wall flux in the strip: with mirror " << caustic << " W, diffuse panel " << spread << " W");
+    INFO("wall flux in the strip: with mirror " << caustic << " W, diffuse panel " << spread
+                                                << " W");
     CHECK(caustic > 1.3 * spread);
     // Both account for the same light: emitted flux reaches the wall directly or via the panel.
     // Work: the rays traced (deterministic for the seed; the time is in bench_renderer).
@@ -89,7 +95,8 @@ TEST_CASE("plan: a mirror gives a caustic, made diffuse no specular paths", "[re
     CHECK(strip(r3) < 0.8 * caustic);
 }
 
-TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi", "[renderer][view][threads]") {
+TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi",
+          "[renderer][view][threads]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const Scene wall = wall_scene(1.2);
     const auto rec = trace_photons(lf, wall, analyse_scene(wall, 100.0), 4'000'000, 1);
@@ -107,7 +114,8 @@ TEST_CASE("camera view: the photon map seen on the wall equals albedo * E / pi",
     for (double v : img) CHECK(v > 0);
 }
 
-TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[renderer][caustic]") {
+TEST_CASE("caustic map: the light through the mirror, denser, the same flux",
+          "[renderer][caustic]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     const Scene mirror = load_gltf(scene_file("mirror_wall.gltf"));
     int wall = -1;
@@ -132,9 +140,11 @@ TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[
     const auto global = trace_photons(lf, mirror, two, n, 1, &s2);
     const auto caustic = trace_caustic_photons(lf, mirror, two, 1, &sc);
     std::size_t n_all = 0, n_global = 0, n_caustic = 0;
-    const double f_all = strip(all, &n_all), f_global = strip(global, &n_global), f_caustic = strip(caustic, &n_caustic);
-    WARN("strip flux: one map " << f_all << " W (" << n_all << " photons); global " << f_global << " W (" << n_global
-                                << ") + caustic " << f_caustic << " W (" << n_caustic << " photons of " << sc.stored << " stored)");
+    const double f_all = strip(all, &n_all), f_global = strip(global, &n_global),
+                 f_caustic = strip(caustic, &n_caustic);
+    WARN("strip flux: one map " << f_all << " W (" << n_all << " photons); global " << f_global
+                                << " W (" << n_global << ") + caustic " << f_caustic << " W ("
+                                << n_caustic << " photons of " << sc.stored << " stored)");
     // Only L S+ D paths are in the caustic map: every one of its photons lies on a diffuse
     // surface, and the global map lost exactly the caustic photons of the same stream.
     CHECK(sc.emitted == n);
@@ -156,7 +166,8 @@ TEST_CASE("caustic map: the light through the mirror, denser, the same flux", "[
     CHECK(s0.emitted == 0);
 }
 
-TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in the same order", "[renderer][hard][threads]") {
+TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in the same order",
+          "[renderer][hard][threads]") {
     // Chunks run on whichever thread is free; each chunk's photons go to its own list, joined
     // in chunk order, so scheduling cannot change the map (a first version collected them per
     // thread: the Cornell room's photon count changed between runs, 3249845 vs 3249851).
@@ -165,16 +176,21 @@ TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in
     RenderPlan plan = analyse_scene(scene, 100.0);
     plan.caustic_photons = 200'000;
     for (int run = 0; run < 2; ++run) {
-        const auto a = trace_photons(lf, scene, plan, 300'000, 7), b = trace_photons(lf, scene, plan, 300'000, 7);
-        const auto ca = trace_caustic_photons(lf, scene, plan, 7), cb = trace_caustic_photons(lf, scene, plan, 7);
+        const auto a = trace_photons(lf, scene, plan, 300'000, 7),
+                   b = trace_photons(lf, scene, plan, 300'000, 7);
+        const auto ca = trace_caustic_photons(lf, scene, plan, 7),
+                   cb = trace_caustic_photons(lf, scene, plan, 7);
         REQUIRE(a.size() == b.size());
         REQUIRE(ca.size() == cb.size());
         std::size_t differ = 0;
         for (std::size_t i = 0; i < a.size(); ++i)
-            differ += a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z || a[i].power != b[i].power || a[i].surface != b[i].surface;
-        for (std::size_t i = 0; i < ca.size(); ++i) differ += ca[i].x != cb[i].x || ca[i].power != cb[i].power;
+            differ += a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z ||
+                      a[i].power != b[i].power || a[i].surface != b[i].surface;
+        for (std::size_t i = 0; i < ca.size(); ++i)
+            differ += ca[i].x != cb[i].x || ca[i].power != cb[i].power;
         CHECK(differ == 0);
     }
     // Another seed, other photons.
-    CHECK(trace_photons(lf, scene, plan, 300'000, 8).size() != trace_photons(lf, scene, plan, 300'000, 7).size());
+    CHECK(trace_photons(lf, scene, plan, 300'000, 8).size() !=
+          trace_photons(lf, scene, plan, 300'000, 7).size());
 }

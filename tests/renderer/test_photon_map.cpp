@@ -1,6 +1,5 @@
 // The photon-mapped walls of the converted Lambertian disk against the closed form.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
@@ -13,7 +12,8 @@
 
 using namespace nearfield;
 
-TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[renderer][photons][e2e][large]") {
+TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg",
+          "[renderer][photons][e2e][large]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     for (double d : {1.2, 3.0}) {
         RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
@@ -26,15 +26,18 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
         WallMap quad = w;
         quad.values = lf.wall_irradiance(d, w.xs(), w.ys());
         const WallError e = compare_walls(w, closed, 14.0), eq = compare_walls(w, quad, 14.0);
-        WARN("D = " << d << " m: photon map vs closed form RMS " << 100 * e.rms_rel_peak << "%, vs quadrature " << 100 * eq.rms_rel_peak
-                    << "%; sampling " << st.seconds_sampling << " s, tracing " << st.seconds_tracing << " s (thread time)");
+        WARN("D = " << d << " m: photon map vs closed form RMS " << 100 * e.rms_rel_peak
+                    << "%, vs quadrature " << 100 * eq.rms_rel_peak << "%; sampling "
+                    << st.seconds_sampling << " s, tracing " << st.seconds_tracing
+                    << " s (thread time)");
         CHECK(e.rms_rel_peak < 0.01);
-        CHECK(eq.rms_rel_peak < 0.01);  // the quadrature cross-check agrees
+        CHECK(eq.rms_rel_peak < 0.01);   // the quadrature cross-check agrees
         CHECK(st.stored > 95'000'000u);  // a lone wall: every photon towards it lands
     }
 }
 
-TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that reaches the wall", "[renderer][photons][hard]") {
+TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that reaches the wall",
+          "[renderer][photons][hard]") {
     // Regression: the emission sampler draws 2 + 2(pS+1) + 2(pM+1) quasi-random numbers
     // (42 at p = 9); the sequence held 32, and degrees >= 7 wrote past its arrays. A
     // constant light field on a small planar basis; every degree traces, and the photons
@@ -71,11 +74,15 @@ TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that
     }
 }
 
-TEST_CASE("photons: the automatic kernel follows k = 0.12 (rho n)^(2/3) and a constant field comes out flat", "[renderer][photons]") {
+TEST_CASE(
+    "photons: the automatic kernel follows k = 0.12 (rho n)^(2/3) and a constant field comes out "
+    "flat",
+    "[renderer][photons]") {
     // The formula at its calibration points (docs/PHOTONS.md): 2.5·10⁷ positive photons give
     // 10,260 — the measured optimum was 10⁴ — and ρ = 3.4 gives 2.26 times that.
     CHECK(auto_wall_k(25'000'000, 1.0) == 10260);
-    CHECK(double(auto_wall_k(25'000'000, 3.4)) / auto_wall_k(25'000'000, 1.0) == Approx(std::pow(3.4, 2.0 / 3.0)).epsilon(1e-3));
+    CHECK(double(auto_wall_k(25'000'000, 3.4)) / auto_wall_k(25'000'000, 1.0) ==
+          Approx(std::pow(3.4, 2.0 / 3.0)).epsilon(1e-3));
     // Clamped to [1, n], and a ρ below 1 (impossible) or not finite (0/0) read as 1.
     CHECK(auto_wall_k(0, 1.0) == 1);
     CHECK(auto_wall_k(1, 1.0) == 1);
@@ -89,11 +96,13 @@ TEST_CASE("photons: the automatic kernel follows k = 0.12 (rho n)^(2/3) and a co
     // over a uniform field has no bias, a lattice no noise), up to float rounding.
     WallMap w = make_wall(1.0, 10.0, 20);
     const int f = 4, gx = w.nx * f, gy = w.ny * f;
-    const double cx = (w.extent_m[2] - w.extent_m[0]) / gx, cy = (w.extent_m[3] - w.extent_m[1]) / gy;
+    const double cx = (w.extent_m[2] - w.extent_m[0]) / gx,
+                 cy = (w.extent_m[3] - w.extent_m[1]) / gy;
     std::vector<PhotonRecord> ph;
     for (int y = 0; y < 2 * gy; ++y)
         for (int x = 0; x < 2 * gx; ++x)
-            ph.push_back({float(w.extent_m[0] + (x + 0.5) * cx / 2), float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
+            ph.push_back({float(w.extent_m[0] + (x + 0.5) * cx / 2),
+                          float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
     ph.push_back({0.0f, 0.0f, 1.0f, 5.0f, 1});  // another surface: not counted
     const int k = estimate_wall(ph, 0, 0, w);
     CHECK(k == auto_wall_k(std::size_t(4) * gx * gy, 1.0));

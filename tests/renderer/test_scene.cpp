@@ -1,6 +1,5 @@
 // Scene loading (every glTF sample of ../shared/data/gltf), scene analysis, bad scenes.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -18,7 +17,8 @@ const std::string kData = std::string(NEARFIELD_SOURCE_DIR) + "/../shared/data/g
 
 void check_bounds(const Scene& s, std::array<double, 6> expect, double tol) {
     const auto b = s.bounds();
-    for (int i = 0; i < 6; ++i) CHECK(b[std::size_t(i)] == Approx(expect[std::size_t(i)]).margin(tol));
+    for (int i = 0; i < 6; ++i)
+        CHECK(b[std::size_t(i)] == Approx(expect[std::size_t(i)]).margin(tol));
 }
 
 }  // namespace
@@ -32,15 +32,27 @@ TEST_CASE("gltf: every sample scene loads with its world-space bounds", "[render
         std::array<double, 6> bounds;
     };
     const Case cases[] = {
-        {"Box/glTF/Box.gltf", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},          // matrix node (y↔z) on a unit cube
+        {"Box/glTF/Box.gltf",
+         12,
+         {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},  // matrix node (y↔z) on a unit cube
         {"Box/glTF-Binary/Box.glb", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},
-        {"BoxInterleaved/glTF/BoxInterleaved.gltf", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},  // stride 24
+        {"BoxInterleaved/glTF/BoxInterleaved.gltf",
+         12,
+         {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},  // stride 24
         {"BoxInterleaved/glTF-Binary/BoxInterleaved.glb", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},
-        {"BoxVertexColors/glTF/BoxVertexColors.gltf", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},  // identity TRS chain
-        {"BoxVertexColors/glTF-Binary/BoxVertexColors.glb", 12, {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},
+        {"BoxVertexColors/glTF/BoxVertexColors.gltf",
+         12,
+         {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},  // identity TRS chain
+        {"BoxVertexColors/glTF-Binary/BoxVertexColors.glb",
+         12,
+         {{-0.5, -0.5, -0.5, 0.5, 0.5, 0.5}}},
         {"Triangle/glTF/Triangle.gltf", 1, {{0, 0, 0, 1, 1, 0}}},
-        {"TriangleWithoutIndices/glTF/TriangleWithoutIndices.gltf", 1, {{0, 0, 0, 1, 1, 0}}},  // no indices, no scene
-        {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2, {{0, 0, 0, 2, 1, 0}}},  // one mesh, two nodes, one moved by +1 in x
+        {"TriangleWithoutIndices/glTF/TriangleWithoutIndices.gltf",
+         1,
+         {{0, 0, 0, 1, 1, 0}}},  // no indices, no scene
+        {"SimpleMeshes/glTF/SimpleMeshes.gltf",
+         2,
+         {{0, 0, 0, 2, 1, 0}}},  // one mesh, two nodes, one moved by +1 in x
         // The unit quad rotated by −45° about x (quaternion (−0.383, 0, 0, 0.924)).
         {"Cameras/glTF/Cameras.gltf", 2, {{0, 0, -std::sin(M_PI / 4), 1, std::cos(M_PI / 4), 0}}},
         // 3 of 14 positions replaced by the sparse accessor: the accessor's max is (6, 4, 0).
@@ -59,12 +71,14 @@ TEST_CASE("gltf: every sample scene loads with its world-space bounds", "[render
     CHECK(cornell.surfaces.size() == 6);
     // Materials: Box's "Red" is (0.8, 0, 0) diffuse; the default material is white.
     const Scene box = load_gltf(kData + "Box/glTF/Box.gltf");
-    CHECK(box.materials[std::size_t(box.triangles[0].material)].albedo[0] == Approx(0.8).epsilon(1e-6));
+    CHECK(box.materials[std::size_t(box.triangles[0].material)].albedo[0] ==
+          Approx(0.8).epsilon(1e-6));
     CHECK_FALSE(box.materials[std::size_t(box.triangles[0].material)].mirror);
 }
 
 TEST_CASE("gltf: bad scenes give a clear error", "[renderer][gltf][bad-data]") {
-    CHECK_THROWS_WITH(load_gltf("/nonexistent/scene.gltf"), Catch::Contains("cannot load glTF scene"));
+    CHECK_THROWS_WITH(load_gltf("/nonexistent/scene.gltf"),
+                      Catch::Contains("cannot load glTF scene"));
     const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/";
     // A triangle with a repeated corner, and one with a NaN vertex, as data URIs.
     auto write = [&](const std::string& name, const float* pos) {
@@ -72,24 +86,34 @@ TEST_CASE("gltf: bad scenes give a clear error", "[renderer][gltf][bad-data]") {
         const unsigned char* bytes = reinterpret_cast<const unsigned char*>(pos);
         static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         for (int i = 0; i < 36; i += 3) {
-            const unsigned v = unsigned(bytes[i]) << 16 | unsigned(bytes[i + 1]) << 8 | bytes[i + 2];
-            b64 += tbl[(v >> 18) & 63], b64 += tbl[(v >> 12) & 63], b64 += tbl[(v >> 6) & 63], b64 += tbl[v & 63];
+            const unsigned v =
+                unsigned(bytes[i]) << 16 | unsigned(bytes[i + 1]) << 8 | bytes[i + 2];
+            b64 += tbl[(v >> 18) & 63], b64 += tbl[(v >> 12) & 63], b64 += tbl[(v >> 6) & 63],
+                b64 += tbl[v & 63];
         }
-        std::ofstream(dir + name) << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[{"mesh":0,"name":"tri"}],)"
-                                  << R"("meshes":[{"name":"bad","primitives":[{"attributes":{"POSITION":0}}]}],)"
-                                  << R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
-                                  << R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
-                                  << R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" << b64 << R"("}]})";
+        std::ofstream(dir + name)
+            << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[{"mesh":0,"name":"tri"}],)"
+            << R"("meshes":[{"name":"bad","primitives":[{"attributes":{"POSITION":0}}]}],)"
+            << R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+            << R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+            << R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" << b64
+            << R"("}]})";
     };
     const float degenerate[9] = {0, 0, 0, 1, 0, 0, 1, 0, 0};
     write("degenerate.gltf", degenerate);
-    CHECK_THROWS_WITH(load_gltf(dir + "degenerate.gltf"), Catch::Contains("field 'meshes[0] 'bad' primitive 0 triangle 0': degenerate triangle"));
+    CHECK_THROWS_WITH(
+        load_gltf(dir + "degenerate.gltf"),
+        Catch::Contains("field 'meshes[0] 'bad' primitive 0 triangle 0': degenerate triangle"));
     const float nan[9] = {0, 0, 0, 1, 0, 0, NAN, 1, 0};
     write("nan.gltf", nan);
-    CHECK_THROWS_WITH(load_gltf(dir + "nan.gltf"), Catch::Contains("meshes[0] 'bad' primitive 0 vertex 2': vertex is not finite"));
+    CHECK_THROWS_WITH(
+        load_gltf(dir + "nan.gltf"),
+        Catch::Contains("meshes[0] 'bad' primitive 0 vertex 2': vertex is not finite"));
 }
 
-TEST_CASE("gltf: hostile accessors, views and materials are refused by name, never read past a buffer", "[renderer][gltf][bad-data][hard]") {
+TEST_CASE(
+    "gltf: hostile accessors, views and materials are refused by name, never read past a buffer",
+    "[renderer][gltf][bad-data][hard]") {
     // One valid triangle (36 bytes of positions, 12 of uint32 indices) and, per case, one
     // field made hostile. Each once crashed: counts and offsets near 2^64 wrapped the bound
     // check (SIGSEGV), a MAT4 accessor as indices or positions wrote 16 doubles into one
@@ -97,36 +121,61 @@ TEST_CASE("gltf: hostile accessors, views and materials are refused by name, nev
     const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/";
     // positions (0,0,0) (1,0,0) (0,1,0) and indices 0 1 2, base64 of the 48 bytes.
     const std::string b64 = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAEAAAACAAAA";
-    auto scene = [&](const std::string& name, const std::string& pos_acc, const std::string& idx_acc, const std::string& prim_extra,
+    auto scene = [&](const std::string& name, const std::string& pos_acc,
+                     const std::string& idx_acc, const std::string& prim_extra,
                      const std::string& views) {
-        std::ofstream(dir + name) << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[{"mesh":0,"name":"tri"}],)"
-                                  << R"("meshes":[{"name":"m","primitives":[{"attributes":{"POSITION":0},"indices":1)" << prim_extra << "}]}],"
-                                  << R"("accessors":[)" << pos_acc << "," << idx_acc << "],"
-                                  << R"("bufferViews":)" << views << ","
-                                  << R"("buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,)" << b64 << R"("}]})";
+        std::ofstream(dir + name)
+            << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[{"mesh":0,"name":"tri"}],)"
+            << R"("meshes":[{"name":"m","primitives":[{"attributes":{"POSITION":0},"indices":1)"
+            << prim_extra << "}]}],"
+            << R"("accessors":[)" << pos_acc << "," << idx_acc << "],"
+            << R"("bufferViews":)" << views << ","
+            << R"("buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,)" << b64
+            << R"("}]})";
         return dir + name;
     };
     const std::string pos = R"({"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"})";
     const std::string idx = R"({"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"})";
-    const std::string views = R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}])";
+    const std::string views =
+        R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}])";
     const Scene ok = load_gltf(scene("ok.gltf", pos, idx, "", views));
     CHECK(ok.triangles.size() == 1u);
-    CHECK_THROWS_WITH(load_gltf(scene("count.gltf", R"({"bufferView":0,"componentType":5126,"count":4611686018427387904,"type":"VEC3"})", idx, "", views)),
-                      Catch::Contains("past the end of its buffer") && Catch::Contains("4611686018427387904 elements"));
-    CHECK_THROWS_WITH(load_gltf(scene("offset.gltf", R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})",
-                                      idx, "", views)),
-                      Catch::Contains("past the end of its buffer") && Catch::Contains("offset 18446744073709551600"));
-    CHECK_THROWS_WITH(load_gltf(scene("mat4idx.gltf", pos, R"({"bufferView":1,"componentType":5125,"count":1,"type":"MAT4"})", "", views)),
-                      Catch::Contains("accessor has the wrong type") && Catch::Contains("16 components"));
-    CHECK_THROWS_WITH(load_gltf(scene("mat4pos.gltf", R"({"bufferView":0,"componentType":5126,"count":1,"type":"MAT4"})", idx, "", views)),
-                      Catch::Contains("accessor has the wrong type") && Catch::Contains("3 components"));
+    CHECK_THROWS_WITH(
+        load_gltf(scene(
+            "count.gltf",
+            R"({"bufferView":0,"componentType":5126,"count":4611686018427387904,"type":"VEC3"})",
+            idx, "", views)),
+        Catch::Contains("past the end of its buffer") &&
+            Catch::Contains("4611686018427387904 elements"));
+    CHECK_THROWS_WITH(
+        load_gltf(scene(
+            "offset.gltf",
+            R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})",
+            idx, "", views)),
+        Catch::Contains("past the end of its buffer") &&
+            Catch::Contains("offset 18446744073709551600"));
+    CHECK_THROWS_WITH(
+        load_gltf(scene("mat4idx.gltf", pos,
+                        R"({"bufferView":1,"componentType":5125,"count":1,"type":"MAT4"})", "",
+                        views)),
+        Catch::Contains("accessor has the wrong type") && Catch::Contains("16 components"));
+    CHECK_THROWS_WITH(
+        load_gltf(scene("mat4pos.gltf",
+                        R"({"bufferView":0,"componentType":5126,"count":1,"type":"MAT4"})", idx, "",
+                        views)),
+        Catch::Contains("accessor has the wrong type") && Catch::Contains("3 components"));
     CHECK_THROWS_WITH(load_gltf(scene("material.gltf", pos, idx, R"(,"material":5)", views)),
                       Catch::Contains("material index out of range") && Catch::Contains("found 5"));
-    CHECK_THROWS_WITH(load_gltf(scene("view.gltf", pos, idx, "", R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":40,"byteLength":12}])")),
-                      Catch::Contains("past the end of its buffer") && Catch::Contains("3 elements of 4 bytes"));
+    CHECK_THROWS_WITH(
+        load_gltf(scene(
+            "view.gltf", pos, idx, "",
+            R"([{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":40,"byteLength":12}])")),
+        Catch::Contains("past the end of its buffer") && Catch::Contains("3 elements of 4 bytes"));
 }
 
-TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular paths, a room interreflects", "[renderer][plan]") {
+TEST_CASE(
+    "plan: a lone wall needs direct light only, mirrors bring specular paths, a room interreflects",
+    "[renderer][plan]") {
     const RenderPlan wall = analyse_scene(wall_scene(1.2), 6.0);
     CHECK_FALSE(wall.interreflection);
     CHECK_FALSE(wall.specular);
@@ -155,5 +204,6 @@ TEST_CASE("plan: a lone wall needs direct light only, mirrors bring specular pat
 TEST_CASE("corpus: every corrupt glTF scene is refused by name", "[corpus]") {
     // tests/data/corrupt/gltf/: counts and offsets near 2^64, MAT4 positions and indices,
     // indices past the end, a buffer naming /dev/zero, truncated GLB (issue 15).
-    nearfield_test::check_reader_corpus("gltf", [](const std::string& p) { nearfield::load_gltf(p); });
+    nearfield_test::check_reader_corpus("gltf",
+                                        [](const std::string& p) { nearfield::load_gltf(p); });
 }

@@ -1,7 +1,6 @@
 // Tests for nearfield/bspline.h: the uniform B-spline basis of degree 0…9.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -173,7 +172,8 @@ double ks_statistic(std::vector<double> xs, Cdf cdf) {
 
 }  // namespace
 
-TEST_CASE("bspline: sampler passes Kolmogorov-Smirnov at 1e-3 for p = 1..5", "[bspline][sampling]") {
+TEST_CASE("bspline: sampler passes Kolmogorov-Smirnov at 1e-3 for p = 1..5",
+          "[bspline][sampling]") {
     // Critical value of the KS statistic at significance α = 1e-3: sqrt(-ln(α/2)/2)/sqrt(n)
     // = 1.9495/sqrt(n) (asymptotic Kolmogorov distribution).
     const std::size_t n = 200000;
@@ -196,7 +196,8 @@ TEST_CASE("bspline: sampler passes Kolmogorov-Smirnov at 1e-3 for p = 1..5", "[b
     }
 }
 
-TEST_CASE("bspline: the KS test rejects a wrong sampler (the test can fail)", "[bspline][sampling]") {
+TEST_CASE("bspline: the KS test rejects a wrong sampler (the test can fail)",
+          "[bspline][sampling]") {
     // Samples of degree 2 tested against the degree-3 cdf must be rejected.
     const std::size_t n = 200000;
     const double critical = std::sqrt(-std::log(0.5e-3) / 2.0) / std::sqrt(double(n));

@@ -1,6 +1,5 @@
 // The cylindrical configuration: crossings, the geometric term, the seam at φ = 0.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "nearfield/emission.h"
@@ -34,15 +33,19 @@ LightField cyl_field(bool full, int only_m = -1, int only_k = -1) {
         for (int n = 0; n < 5; ++n)
             for (int k = 0; k < ns; ++k)
                 for (int l = 0; l < 5; ++l) {
-                    if ((only_m >= 0 && m != only_m) || (only_k >= 0 && k != only_k) || (only_m >= 0 && (n != 2 || l != 2))) continue;
-                    c.data[c.index(m, n, k, l, 0, ns, 5)] = float(0.3 + 0.6 * std::sin(0.7 * m + n) - 0.2 * std::cos(0.3 * k - l));
+                    if ((only_m >= 0 && m != only_m) || (only_k >= 0 && k != only_k) ||
+                        (only_m >= 0 && (n != 2 || l != 2)))
+                        continue;
+                    c.data[c.index(m, n, k, l, 0, ns, 5)] =
+                        float(0.3 + 0.6 * std::sin(0.7 * m + n) - 0.2 * std::cos(0.3 * k - l));
                 }
     return LightField(std::move(file));
 }
 
 }  // namespace
 
-TEST_CASE("cylinder: ray(u,v,s,t) crosses back at (u,v,s,t), across the seam too", "[geometry][cylinder]") {
+TEST_CASE("cylinder: ray(u,v,s,t) crosses back at (u,v,s,t), across the seam too",
+          "[geometry][cylinder]") {
     const CylindricalRig rig(kO, kAxis, kE0, 0.7, 1.0);
     const double cs = rig.circumference_s(), cm = rig.circumference_m();
     for (double u : {0.01, 1.0, cs / 2, cs - 0.01})
@@ -74,7 +77,8 @@ TEST_CASE("cylinder: ray(u,v,s,t) crosses back at (u,v,s,t), across the seam too
     CHECK_THROWS_AS(CylindricalRig(kO, kAxis, Vec3{0, 1, 0}, 0.7, 1.0), InvalidArgument);
 }
 
-TEST_CASE("cylinder: a basis function straddling the seam is whole and continuous", "[light_field][cylinder][hard]") {
+TEST_CASE("cylinder: a basis function straddling the seam is whole and continuous",
+          "[light_field][cylinder][hard]") {
     // Function m = 0 of a full-circle basis is centred at φ = 0: half of it lies at φ just
     // below 2π. Its radiance just either side of the seam must agree.
     const LightField lf = cyl_field(true, 0, 0);
@@ -93,11 +97,13 @@ TEST_CASE("cylinder: a basis function straddling the seam is whole and continuou
     double x[4], g;
     REQUIRE(lf.crossing(on, x, g));
     const double L = lf.coefficient(0, 2, 0, 2);
-    const double expect = L * 0.75 * lf.basis(1).value(2, x[1]) * 0.75 * lf.basis(3).value(2, x[3]) / g;
+    const double expect =
+        L * 0.75 * lf.basis(1).value(2, x[1]) * 0.75 * lf.basis(3).value(2, x[3]) / g;
     CHECK(lf.radiance(on) == Approx(expect).epsilon(1e-9));
 }
 
-TEST_CASE("cylinder: a partial basis takes the angle nearest its domain, and emission is unbiased", "[light_field][cylinder][emission]") {
+TEST_CASE("cylinder: a partial basis takes the angle nearest its domain, and emission is unbiased",
+          "[light_field][cylinder][emission]") {
     const LightField lf = cyl_field(false);
     const CylindricalRig& rig = lf.cylinders();
     // u = −0.1 (just before the seam) is the same line as u = 2πR − 0.1.
@@ -121,12 +127,14 @@ TEST_CASE("cylinder: a partial basis takes the angle nearest its domain, and emi
         }
     }
     const double sigma = std::sqrt((es.abs_flux() * es.abs_flux() - es.flux() * es.flux()) / N);
-    INFO("mean " << sum / N << " flux " << es.flux() << " abs " << es.abs_flux() << " sigma " << sigma);
+    INFO("mean " << sum / N << " flux " << es.flux() << " abs " << es.abs_flux() << " sigma "
+                 << sigma);
     CHECK(es.flux() < 0.9 * es.abs_flux());  // negative coefficients present
     CHECK(std::fabs(sum / N - es.flux()) < 3 * sigma);
 }
 
-TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-force integrals", "[light_field][cylinder][quadrature]") {
+TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-force integrals",
+          "[light_field][cylinder][quadrature]") {
     // One basis function on each cylinder, straddling the seam (m = 0, k = 0 at φ = 0,
     // which faces +z): its light leaves the front of the cylinders towards a wall at z = D.
     const LightField lf = cyl_field(true, 0, 0);
@@ -152,7 +160,8 @@ TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-f
                     const double r2 = dot(d, d);
                     sum += lf.radiance_through(x, d) * D * D / (r2 * r2) * dx * dy;
                 }
-            INFO("x " << xs[ix] << " y " << ys[iy] << ": quadrature " << w[iy * xs.size() + ix] << ", brute force " << sum);
+            INFO("x " << xs[ix] << " y " << ys[iy] << ": quadrature " << w[iy * xs.size() + ix]
+                      << ", brute force " << sum);
             // Midpoint rule on 500² cells of a C¹ integrand, Gauss on S: both ~1e-4 of the
             // peak; tolerance 1e-3 of the peak.
             CHECK(w[iy * xs.size() + ix] == Approx(sum).margin(1e-3 * peak));
@@ -161,7 +170,8 @@ TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-f
     for (const Vec3 dir : {Vec3{0, 0, 1}, Vec3{0.1, 0.02, 1}, Vec3{-0.15, -0.05, 1}}) {
         const Vec3 wdir = normalize(dir);
         const Vec3 e1 = normalize(Vec3{wdir.z, 0, -wdir.x});
-        const Vec3 e2{wdir.y * e1.z - wdir.z * e1.y, wdir.z * e1.x - wdir.x * e1.z, wdir.x * e1.y - wdir.y * e1.x};
+        const Vec3 e2{wdir.y * e1.z - wdir.z * e1.y, wdir.z * e1.x - wdir.x * e1.z,
+                      wdir.x * e1.y - wdir.y * e1.x};
         const int n = 500;
         const double a = 1.05, da = 2 * a / n;
         double sum = 0;
@@ -177,10 +187,12 @@ TEST_CASE("cylinder: wall irradiance and intensity by S quadrature equal brute-f
     // The far-field wall is I cos θ / r² pixel by pixel, as for planar files.
     const auto f = lf.far_field_wall(D, xs, ys);
     const Vec3 p{xs[2], ys[1], D};
-    CHECK(f[1 * xs.size() + 2] == Approx(lf.intensity(p) * (D / length(p)) / dot(p, p)).epsilon(1e-12));
+    CHECK(f[1 * xs.size() + 2] ==
+          Approx(lf.intensity(p) * (D / length(p)) / dot(p, p)).epsilon(1e-12));
 }
 
-TEST_CASE("cylinder: the luminance image sees the light leaving the cylinders", "[light_field][cylinder]") {
+TEST_CASE("cylinder: the luminance image sees the light leaving the cylinders",
+          "[light_field][cylinder]") {
     const LightField lf = cyl_field(true, 0, 0);
     // A camera on the +z side looking at the axis: the centre pixel's line passes through
     // the basis functions' overlap near φ = 0; radiance_through must equal the radiance of

@@ -1,7 +1,6 @@
 // Tests for nearfield/dual.h: exact and K-tap duals, biorthogonality, separable application.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -44,14 +43,16 @@ double dual_inner_product(int p, double h, const std::vector<double>& a, std::pt
 
 }  // namespace
 
-TEST_CASE("dual: exact dual is biorthogonal to 1e-12 for p = 1..7, N = 1..10000", "[dual][stability]") {
+TEST_CASE("dual: exact dual is biorthogonal to 1e-12 for p = 1..7, N = 1..10000",
+          "[dual][stability]") {
     for (int p = 1; p <= 7; ++p) {
         for (std::size_t n : {1u, 2u, 3u, 8u, 23u, 345u, 10000u}) {
             const double h = 0.0455;
             for (std::size_t i : {std::size_t(0), n / 3, n / 2, n - 1}) {
                 const std::vector<double> a = exact_inverse_row(p, h, n, i);
                 const std::ptrdiff_t lo = std::max<std::ptrdiff_t>(0, std::ptrdiff_t(i) - 3 * p);
-                const std::ptrdiff_t hi = std::min<std::ptrdiff_t>(std::ptrdiff_t(n) - 1, std::ptrdiff_t(i) + 3 * p);
+                const std::ptrdiff_t hi =
+                    std::min<std::ptrdiff_t>(std::ptrdiff_t(n) - 1, std::ptrdiff_t(i) + 3 * p);
                 for (std::ptrdiff_t j = lo; j <= hi; ++j) {
                     const double ip = dual_inner_product(p, h, a, j);
                     const double expect = (std::size_t(j) == i) ? 1.0 : 0.0;
@@ -122,11 +123,13 @@ TEST_CASE("dual: K-tap with K >= N equals the exact dual", "[dual][taps]") {
         y = x;
         ExactDual(p, 0.1, n).apply_blocked(x.data(), 1, 1);
         TapDual(p, 0.1, n, int(n), false).apply_blocked(y.data(), 1, 1);
-        for (std::size_t i = 0; i < n; ++i) CHECK(y[i] == Approx(x[i]).epsilon(1e-12).margin(1e-12));
+        for (std::size_t i = 0; i < n; ++i)
+            CHECK(y[i] == Approx(x[i]).epsilon(1e-12).margin(1e-12));
     }
 }
 
-TEST_CASE("dual: windowed tap rows equal the full inverse row, even for p = 9", "[dual][taps][stability]") {
+TEST_CASE("dual: windowed tap rows equal the full inverse row, even for p = 9",
+          "[dual][taps][stability]") {
     // p = 9 has the slowest decay of G⁻¹ (root ≈ 0.83); the window must still hold it.
     // The row's window ends ~720 functions from either border: the borders' effect there is
     // ~0.83^720 ≈ 1e-58 of the peak, far below the 1e-13 asked (6000 functions cost 6x
@@ -192,7 +195,8 @@ TEST_CASE("dual: separable application along every axis of a 4D array", "[dual][
         std::vector<double> line(23);
         for (std::size_t r = 0; r < 23; ++r) line[r] = b2[r * 15 + col];
         t.apply_blocked(line.data(), 1, 1);
-        for (std::size_t r = 0; r < 23; ++r) CHECK(a2[r * 15 + col] == Approx(line[r]).epsilon(1e-14));
+        for (std::size_t r = 0; r < 23; ++r)
+            CHECK(a2[r * 15 + col] == Approx(line[r]).epsilon(1e-14));
     }
 }
 

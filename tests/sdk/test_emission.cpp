@@ -1,7 +1,6 @@
 // Tests for nearfield/emission.h: the signed and the positive photon samplers.
-#include <catch2/catch.hpp>
-
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
@@ -15,7 +14,9 @@ using namespace nearfield;
 namespace {
 
 // Heavy negative lobes: about a third of the coefficients negative.
-LightField field(int p, unsigned seed) { return nearfield_test::synthetic_field(p, seed, -1.0, 2.0, 0.04, -0.12, -0.1); }
+LightField field(int p, unsigned seed) {
+    return nearfield_test::synthetic_field(p, seed, -1.0, 2.0, 0.04, -0.12, -0.1);
+}
 
 // Upper critical value of chi-square with k degrees of freedom at significance 1e-3
 // (Wilson–Hilferty approximation, z = 3.0902).
@@ -26,7 +27,8 @@ double chi2_critical(int k) {
 
 }  // namespace
 
-TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1..3", "[emission][sampling]") {
+TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1..3",
+          "[emission][sampling]") {
     for (int p = 1; p <= 3; ++p) {
         const LightField lf = field(p, 11 + unsigned(p));
         const EmissionSampler es(lf);
@@ -45,7 +47,8 @@ TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1
             counts[std::size_t(iu * bs + is)] += 1;
         }
         // Expected: Σ_i |L_i|/Σ|L| · P(u ∈ bin | m) · P(s ∈ bin | k), exact B-spline integrals.
-        const std::size_t nm = lf.basis(0).count(), nn = lf.basis(1).count(), nk = lf.basis(2).count(), nl = lf.basis(3).count();
+        const std::size_t nm = lf.basis(0).count(), nn = lf.basis(1).count(),
+                          nk = lf.basis(2).count(), nl = lf.basis(3).count();
         std::size_t idx = 0;
         for (std::size_t m = 0; m < nm; ++m)
             for (std::size_t n = 0; n < nn; ++n)
@@ -54,12 +57,18 @@ TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1
                         const double w = es.index_pdf(idx);
                         if (w == 0) continue;
                         for (int a = 0; a < bu; ++a) {
-                            const double pu = lf.basis(0).integral(std::ptrdiff_t(m), du.lo + a * (du.hi - du.lo) / bu,
-                                                                   du.lo + (a + 1) * (du.hi - du.lo) / bu) / lf.basis(0).spacing();
+                            const double pu =
+                                lf.basis(0).integral(std::ptrdiff_t(m),
+                                                     du.lo + a * (du.hi - du.lo) / bu,
+                                                     du.lo + (a + 1) * (du.hi - du.lo) / bu) /
+                                lf.basis(0).spacing();
                             if (pu == 0) continue;
                             for (int b = 0; b < bs; ++b) {
-                                const double ps = lf.basis(2).integral(std::ptrdiff_t(k), ds.lo + b * (ds.hi - ds.lo) / bs,
-                                                                       ds.lo + (b + 1) * (ds.hi - ds.lo) / bs) / lf.basis(2).spacing();
+                                const double ps =
+                                    lf.basis(2).integral(std::ptrdiff_t(k),
+                                                         ds.lo + b * (ds.hi - ds.lo) / bs,
+                                                         ds.lo + (b + 1) * (ds.hi - ds.lo) / bs) /
+                                    lf.basis(2).spacing();
                                 expect[std::size_t(a * bs + b)] += N * w * pu * ps;
                             }
                         }
@@ -71,12 +80,14 @@ TEST_CASE("emission: chi-square of sampled (u, s) against the |L| mixture, p = 1
                 chi2 += (counts[b] - expect[b]) * (counts[b] - expect[b]) / expect[b];
                 ++dof;
             }
-        INFO("p = " << p << " chi2 = " << chi2 << " dof " << dof << " critical " << chi2_critical(dof));
+        INFO("p = " << p << " chi2 = " << chi2 << " dof " << dof << " critical "
+                    << chi2_critical(dof));
         CHECK(chi2 < chi2_critical(dof));
     }
 }
 
-TEST_CASE("emission: mean signed photon power over 10^7 samples equals the flux within 3 sigma", "[emission][sampling]") {
+TEST_CASE("emission: mean signed photon power over 10^7 samples equals the flux within 3 sigma",
+          "[emission][sampling]") {
     const LightField lf = field(2, 5);
     const EmissionSampler es(lf);
     REQUIRE(es.flux() == Approx(lf.flux()).epsilon(1e-9));
@@ -92,7 +103,8 @@ TEST_CASE("emission: mean signed photon power over 10^7 samples equals the flux 
     CHECK(es.flux() < es.abs_flux());  // negative lobes are really there
 }
 
-TEST_CASE("emission: the sampler is deterministic for a seed and uses any uniform source", "[emission]") {
+TEST_CASE("emission: the sampler is deterministic for a seed and uses any uniform source",
+          "[emission]") {
     const LightField lf = field(2, 5);
     const EmissionSampler es(lf);
     Rng a(7), b(7);
@@ -108,8 +120,9 @@ TEST_CASE("emission: the sampler is deterministic for a seed and uses any unifor
     CHECK(length(c.direction) == Approx(1.0).epsilon(1e-15));
 }
 
-
-TEST_CASE("emission: a batched draw gives the photons of one draw each, bit for bit, signs included", "[emission]") {
+TEST_CASE(
+    "emission: a batched draw gives the photons of one draw each, bit for bit, signs included",
+    "[emission]") {
     // The signed field (coefficients in [-1, 2]) puts both signs in the alias table's
     // entries and alternatives; 1,000 draws hit both. Batches of 1, 7 (a partial group), 16
     // and 1,000 (several groups) must all equal sample() one at a time.
@@ -130,15 +143,18 @@ TEST_CASE("emission: a batched draw gives the photons of one draw each, bit for 
     for (std::size_t batch : {std::size_t(1), std::size_t(7), std::size_t(16), n}) {
         INFO("batch " << batch);
         std::vector<Photon> got(n);
-        for (std::size_t i = 0; i < n; i += batch) es.sample(&u[i * dims], dims, std::min(batch, n - i), &got[i]);
+        for (std::size_t i = 0; i < n; i += batch)
+            es.sample(&u[i * dims], dims, std::min(batch, n - i), &got[i]);
         std::size_t same = 0;
         for (std::size_t i = 0; i < n; ++i)
-            same += got[i].origin.x == one[i].origin.x && got[i].origin.y == one[i].origin.y && got[i].direction.x == one[i].direction.x &&
+            same += got[i].origin.x == one[i].origin.x && got[i].origin.y == one[i].origin.y &&
+                    got[i].direction.x == one[i].direction.x &&
                     got[i].direction.z == one[i].direction.z && got[i].power == one[i].power;
         CHECK(same == n);
     }
 }
-TEST_CASE("emission: positive sampler matches max(L,0) (weighted mixture draws)", "[emission][sampling]") {
+TEST_CASE("emission: positive sampler matches max(L,0) (weighted mixture draws)",
+          "[emission][sampling]") {
     // Two estimates of the histogram in u of rays distributed as max(L̃,0)·g: accepted rays
     // of the positive sampler, and mixture draws weighted by max(L̃,0)/M. They must agree
     // within their combined statistical error (chi-square two-sample, significance 1e-3).
@@ -196,10 +212,14 @@ TEST_CASE("emission: an all-zero light field is refused, not divided by zero", "
     CHECK_THROWS_WITH(EmissionSampler(lf), Catch::Contains("emits nothing"));
 }
 
-TEST_CASE("emission: a sampler restricted to some coefficients draws only from them, unbiased for them", "[emission][sampling]") {
+TEST_CASE(
+    "emission: a sampler restricted to some coefficients draws only from them, unbiased for them",
+    "[emission][sampling]") {
     const LightField lf = field(2, 5);
     // Keep the coefficients whose S support lies in u > -0.05 m and whose M support reaches t > 0.
-    const auto keep = [](const EmissionSampler::SupportBox& b) { return b[0].lo > -0.05 && b[3].hi > 0.0; };
+    const auto keep = [](const EmissionSampler::SupportBox& b) {
+        return b[0].lo > -0.05 && b[3].hi > 0.0;
+    };
     const EmissionSampler all(lf), part(lf, 0, keep);
     REQUIRE_FALSE(part.empty());
     // Its |L| share and its mean power: the sums over the kept coefficients, computed here.
@@ -210,8 +230,9 @@ TEST_CASE("emission: a sampler restricted to some coefficients draws only from t
                 for (int l = 0; l < 6; ++l) {
                     const double c = lf.coefficient(m, n, k, l);
                     total_abs += std::fabs(c);
-                    const EmissionSampler::SupportBox b{lf.basis(0).support(m), lf.basis(1).support(n), lf.basis(2).support(k),
-                                                        lf.basis(3).support(l)};
+                    const EmissionSampler::SupportBox b{
+                        lf.basis(0).support(m), lf.basis(1).support(n), lf.basis(2).support(k),
+                        lf.basis(3).support(l)};
                     if (keep(b)) kept_abs += std::fabs(c), kept += c;
                 }
     const double h4 = 0.05 * 0.05 * 0.04 * 0.04;
@@ -245,7 +266,8 @@ TEST_CASE("emission: a sampler restricted to some coefficients draws only from t
     CHECK(none.kept_fraction() == 0.0);
 }
 
-TEST_CASE("emission: the positive sampler's counts are the same from many threads as from one", "[emission][threads]") {
+TEST_CASE("emission: the positive sampler's counts are the same from many threads as from one",
+          "[emission][threads]") {
     // Regression: sample() is const but counted draws in plain members, a data race
     // (ThreadSanitizer) that made positive_flux() — the weight of every exported ray —
     // differ from run to run. The same 16 chunks of draws (one Rng stream per chunk) on one
@@ -266,24 +288,32 @@ TEST_CASE("emission: the positive sampler's counts are the same from many thread
     CHECK(one.second == four.second);
 }
 
-TEST_CASE("parallel: a thread count beyond the limit is refused by name, and every chunk runs", "[parallel][hard][threads]") {
-    CHECK_THROWS_WITH(thread_count(40000), Catch::Contains("threads") && Catch::Contains("1024") && Catch::Contains("40000"));
+TEST_CASE("parallel: a thread count beyond the limit is refused by name, and every chunk runs",
+          "[parallel][hard][threads]") {
+    CHECK_THROWS_WITH(thread_count(40000), Catch::Contains("threads") && Catch::Contains("1024") &&
+                                               Catch::Contains("40000"));
     CHECK_THROWS_AS(thread_count(-1), InvalidArgument);
     CHECK(thread_count(kMaxThreads) == kMaxThreads);
     // The most threads allowed: each of 5000 chunks runs exactly once, strided or not.
     for (bool strided : {false, true}) {
         std::vector<std::atomic<int>> hits(5000);
         auto fn = [&](int, std::uint64_t c) { hits[std::size_t(c)].fetch_add(1); };
-        if (strided) parallel_chunks_strided(5000, 64, fn);
-        else parallel_chunks(5000, 64, fn);
+        if (strided)
+            parallel_chunks_strided(5000, 64, fn);
+        else
+            parallel_chunks(5000, 64, fn);
         for (const auto& h : hits) REQUIRE(h.load() == 1);
     }
 }
 
-TEST_CASE("emission: any uniforms and any (u, v, s, t) give a finite photon, a valid index and a finite pdf", "[emission][hard]") {
+TEST_CASE(
+    "emission: any uniforms and any (u, v, s, t) give a finite photon, a valid index and a finite "
+    "pdf",
+    "[emission][hard]") {
     // Renderers pass what their samplers produce: 0, values rounding to 1, and by mistake
     // NaN or out-of-range numbers. None may index outside the tables or return NaN.
-    const double hostile[] = {0.0, -0.0, std::nextafter(1.0, 0.0), 1.0, 1.5, -0.25, 1e300, -1e300, NAN, INFINITY};
+    const double hostile[] = {
+        0.0, -0.0, std::nextafter(1.0, 0.0), 1.0, 1.5, -0.25, 1e300, -1e300, NAN, INFINITY};
     for (int p = 0; p <= 9; p += 3) {
         const LightField lf = field(p, 3);
         const EmissionSampler es(lf);

@@ -1,6 +1,5 @@
 // Tests for nearfield/gram.h and nearfield/banded_cholesky.h.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 #include <vector>
@@ -38,7 +37,8 @@ TEST_CASE("gram: entries equal Gauss-Legendre inner products for p = 0..9", "[gr
     }
 }
 
-TEST_CASE("gram: condition number grows about 2.5x per degree, as docs/DESIGN.md §8 states", "[gram][stability]") {
+TEST_CASE("gram: condition number grows about 2.5x per degree, as docs/DESIGN.md §8 states",
+          "[gram][stability]") {
     // Published growth (docs/DESIGN.md §8): 1, 3, 7.5, 18.5, 45.7, 113, 278, 687, 1695, 4182 for
     // p = 0..9, given to 3-4 significant digits, hence the 0.3% tolerance.
     const double known[10] = {1, 3, 7.5, 18.5, 45.7, 113, 278, 687, 1695, 4182};
@@ -53,7 +53,8 @@ TEST_CASE("gram: condition number grows about 2.5x per degree, as docs/DESIGN.md
     }
 }
 
-TEST_CASE("gram: a finite matrix's condition number approaches the limit from below", "[gram][stability]") {
+TEST_CASE("gram: a finite matrix's condition number approaches the limit from below",
+          "[gram][stability]") {
     // Power iteration on G and on G⁻¹ (through the Cholesky solve) for N = 400.
     for (int p = 1; p <= 9; ++p) {
         const std::size_t n = 400;
@@ -128,7 +129,8 @@ TEST_CASE("banded cholesky: strided and blocked solves equal the contiguous one"
     for (std::size_t o = 0; o < 2; ++o)
         for (std::size_t c = 0; c < inner; ++c)
             chol.solve(strided.data() + o * n * inner + c, std::ptrdiff_t(inner));
-    for (std::size_t i = 0; i < data.size(); ++i) CHECK(blocked[i] == Approx(strided[i]).epsilon(1e-14));
+    for (std::size_t i = 0; i < data.size(); ++i)
+        CHECK(blocked[i] == Approx(strided[i]).epsilon(1e-14));
 }
 
 TEST_CASE("banded cholesky: an indefinite matrix is rejected, not factored", "[gram]") {
@@ -141,7 +143,8 @@ TEST_CASE("banded cholesky: an indefinite matrix is rejected, not factored", "[g
     CHECK_THROWS_AS(BandedCholesky<double>(g), nearfield::Error);
 }
 
-TEST_CASE("quadrature: Gauss-Legendre rules integrate polynomials of degree 2n-1 exactly", "[quadrature]") {
+TEST_CASE("quadrature: Gauss-Legendre rules integrate polynomials of degree 2n-1 exactly",
+          "[quadrature]") {
     for (int n : {1, 2, 3, 6, 24, 96}) {
         const auto& r = nearfield::gauss_legendre(n);
         REQUIRE(r.x.size() == std::size_t(n));

@@ -1,6 +1,5 @@
 // Tests for nearfield/light_field.h: evaluation, flux, wall quadrature and far field.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 #include <thread>
@@ -20,12 +19,15 @@ namespace {
 
 // A planar light field with the given coefficients function f(m, n, k, l).
 template <typename F>
-LightField make_field(int pS, int pM, std::array<int, 4> n, F f, double hs = 0.05, double hm = 0.03) {
+LightField make_field(int pS, int pM, std::array<int, 4> n, F f, double hs = 0.05,
+                      double hm = 0.03) {
     NflFile file;
     NflHeader& h = file.header;
     h.planar = {0.3, 1.05};
-    h.basis_s = {pS, {{hs, hs}}, {{-0.5 * (n[0] - 1) * hs, -0.5 * (n[1] - 1) * hs}}, {{n[0], n[1]}}};
-    h.basis_m = {pM, {{hm, hm}}, {{-0.5 * (n[2] - 1) * hm, -0.5 * (n[3] - 1) * hm}}, {{n[2], n[3]}}};
+    h.basis_s = {
+        pS, {{hs, hs}}, {{-0.5 * (n[0] - 1) * hs, -0.5 * (n[1] - 1) * hs}}, {{n[0], n[1]}}};
+    h.basis_m = {
+        pM, {{hm, hm}}, {{-0.5 * (n[2] - 1) * hm, -0.5 * (n[3] - 1) * hm}}, {{n[2], n[3]}}};
     NflCoefficients& c = file.coefficients;
     c.width = h.mosaic_width();
     c.height = h.mosaic_height();
@@ -34,7 +36,8 @@ LightField make_field(int pS, int pM, std::array<int, 4> n, F f, double hs = 0.0
     for (int m = 0; m < n[0]; ++m)
         for (int nn = 0; nn < n[1]; ++nn)
             for (int k = 0; k < n[2]; ++k)
-                for (int l = 0; l < n[3]; ++l) c.data[c.index(m, nn, k, l, 0, n[2], n[3])] = float(f(m, nn, k, l));
+                for (int l = 0; l < n[3]; ++l)
+                    c.data[c.index(m, nn, k, l, 0, n[2], n[3])] = float(f(m, nn, k, l));
     return LightField(std::move(file));
 }
 
@@ -50,7 +53,8 @@ std::vector<double> project_gaussian(int p, double h, std::size_t N, double sigm
         for (int cell = 0; cell <= p; ++cell)
             for (std::size_t q = 0; q < g.x.size(); ++q) {
                 const double x = sup.lo + h * (cell + 0.5 * (1 + g.x[q]));
-                c[i] += 0.5 * h * g.w[q] * b.value(std::ptrdiff_t(i), x) * std::exp(-0.5 * x * x / (sigma * sigma));
+                c[i] += 0.5 * h * g.w[q] * b.value(std::ptrdiff_t(i), x) *
+                        std::exp(-0.5 * x * x / (sigma * sigma));
             }
     }
     ExactDual(p, h, N).apply_blocked(c.data(), 1, 1);
@@ -90,8 +94,10 @@ double brute_force_wall(const LightField& lf, double x, double y, double D, int 
 
 }  // namespace
 
-TEST_CASE("light field: an analytic light field projected into the basis evaluates back within the projection's error",
-          "[light_field][projection]") {
+TEST_CASE(
+    "light field: an analytic light field projected into the basis evaluates back within the "
+    "projection's error",
+    "[light_field][projection]") {
     // L̃·g = G(u)G(v)G(s)G(t), Gaussians of σ_S = 8 cm on S and σ_M = 5 cm on M, each well
     // inside its axis. Its projection onto the tensor basis is the product of the four 1-D
     // projections, so the radiance must equal f/g within the product of their errors (plus
@@ -99,10 +105,17 @@ TEST_CASE("light field: an analytic light field projected into the basis evaluat
     const double sS = 0.08, sM = 0.05, hs = 0.05, hm = 0.03;
     const std::array<int, 4> n{{16, 16, 20, 20}};
     for (int p : {1, 2, 3, 5}) {
-        const auto cu = project_gaussian(p, hs, std::size_t(n[0]), sS), cs = project_gaussian(p, hm, std::size_t(n[2]), sM);
-        const LightField lf = make_field(p, p, n, [&](int m, int nn, int k, int l) { return cu[std::size_t(m)] * cu[std::size_t(nn)] * cs[std::size_t(k)] * cs[std::size_t(l)]; },
-                                         hs, hm);
-        const double eS = projection_error(p, hs, std::size_t(n[0]), sS), eM = projection_error(p, hm, std::size_t(n[2]), sM);
+        const auto cu = project_gaussian(p, hs, std::size_t(n[0]), sS),
+                   cs = project_gaussian(p, hm, std::size_t(n[2]), sM);
+        const LightField lf = make_field(
+            p, p, n,
+            [&](int m, int nn, int k, int l) {
+                return cu[std::size_t(m)] * cu[std::size_t(nn)] * cs[std::size_t(k)] *
+                       cs[std::size_t(l)];
+            },
+            hs, hm);
+        const double eS = projection_error(p, hs, std::size_t(n[0]), sS),
+                     eM = projection_error(p, hm, std::size_t(n[2]), sM);
         const double bound = (1 + eS) * (1 + eS) * (1 + eM) * (1 + eM) - 1 + 1e-6;
         PlanarRig rig(0.3, 1.05);
         std::mt19937_64 rng{std::uint64_t(p)};
@@ -113,23 +126,28 @@ TEST_CASE("light field: an analytic light field projected into the basis evaluat
             const Ray r = rig.ray(uu, vv, ss, tt);
             PlanarCrossing c;
             REQUIRE(rig.cross(r, c));
-            const double f = std::exp(-0.5 * (uu * uu + vv * vv) / (sS * sS) - 0.5 * (ss * ss + tt * tt) / (sM * sM));
+            const double f = std::exp(-0.5 * (uu * uu + vv * vv) / (sS * sS) -
+                                      0.5 * (ss * ss + tt * tt) / (sM * sM));
             worst = std::max(worst, std::fabs(lf.radiance(r) * c.g - f));
         }
-        WARN("p = " << p << ": worst |L g - f| " << worst << " (1-D projection errors: S " << eS << ", M " << eM << ")");
+        WARN("p = " << p << ": worst |L g - f| " << worst << " (1-D projection errors: S " << eS
+                    << ", M " << eM << ")");
         CHECK(worst <= bound);
         CHECK(worst > 0.2 * (eS + eM));  // it is the projection's error that shows, not zero
     }
     // And that error is the projection's: halving the spacing divides it by about 2^(p+1)
     // (measured ratios in the WARN; at least 0.6 of the asymptotic factor).
     for (int p : {1, 2, 3}) {
-        const double e1 = projection_error(p, 0.05, 16, 0.08), e2 = projection_error(p, 0.025, 32, 0.08);
-        WARN("p = " << p << ": projection error " << e1 << " -> " << e2 << " with half the spacing (x" << e1 / e2 << ")");
+        const double e1 = projection_error(p, 0.05, 16, 0.08),
+                     e2 = projection_error(p, 0.025, 32, 0.08);
+        WARN("p = " << p << ": projection error " << e1 << " -> " << e2
+                    << " with half the spacing (x" << e1 / e2 << ")");
         CHECK(e1 / e2 > 0.6 * std::pow(2.0, p + 1));
     }
 }
 
-TEST_CASE("light field: a single basis function evaluates to PhiPhiPhiPhi/g exactly", "[light_field]") {
+TEST_CASE("light field: a single basis function evaluates to PhiPhiPhiPhi/g exactly",
+          "[light_field]") {
     for (int p = 1; p <= 5; ++p) {
         const LightField lf = make_field(p, p, {5, 4, 7, 6}, [](int m, int n, int k, int l) {
             return (m == 2 && n == 1 && k == 3 && l == 2) ? 1.0 : 0.0;
@@ -142,19 +160,20 @@ TEST_CASE("light field: a single basis function evaluates to PhiPhiPhiPhi/g exac
             const Ray r = rig.ray(uu, vv, ss, tt);
             PlanarCrossing c;
             REQUIRE(rig.cross(r, c));
-            const double expect = lf.basis(0).value(2, uu) * lf.basis(1).value(1, vv) * lf.basis(2).value(3, ss) *
-                                  lf.basis(3).value(2, tt) / c.g;
+            const double expect = lf.basis(0).value(2, uu) * lf.basis(1).value(1, vv) *
+                                  lf.basis(2).value(3, ss) * lf.basis(3).value(2, tt) / c.g;
             INFO("p = " << p);
             CHECK(lf.radiance(r) == Approx(expect).epsilon(1e-12).margin(1e-300));
         }
     }
 }
 
-TEST_CASE("light field: rays outside the measured set carry no radiance, never NaN", "[light_field][hard]") {
+TEST_CASE("light field: rays outside the measured set carry no radiance, never NaN",
+          "[light_field][hard]") {
     const LightField lf = make_field(2, 2, {5, 5, 6, 6}, [](int, int, int, int) { return 1.0; });
-    CHECK(lf.radiance({{0, 0, 0}, {0, 0, -1}}) == 0.0);                 // away from the planes
-    CHECK(lf.radiance({{0, 0, 0}, {1, 0, 0}}) == 0.0);                  // parallel to them
-    CHECK(lf.radiance({{5, 5, 0}, {0, 0, 1}}) == 0.0);                  // far outside the grid
+    CHECK(lf.radiance({{0, 0, 0}, {0, 0, -1}}) == 0.0);  // away from the planes
+    CHECK(lf.radiance({{0, 0, 0}, {1, 0, 0}}) == 0.0);   // parallel to them
+    CHECK(lf.radiance({{5, 5, 0}, {0, 0, 1}}) == 0.0);   // far outside the grid
     CHECK(lf.radiance({{NAN, 0, 0}, {0, 0, 1}}) == 0.0);
     CHECK(lf.radiance({{0, 0, 0}, {INFINITY, 0, 1}}) == 0.0);
     // Grazing: cos θ → 0 makes 1/g huge, but the basis is then zero on M: finite, 0.
@@ -172,18 +191,23 @@ TEST_CASE("light field: rays outside the measured set carry no radiance, never N
     CHECK(a == Approx(c).epsilon(1e-6));
 }
 
-TEST_CASE("light field: near-grazing, huge and NaN rays give 0 in every evaluation path, p = 0..9", "[light_field][hard]") {
+TEST_CASE("light field: near-grazing, huge and NaN rays give 0 in every evaluation path, p = 0..9",
+          "[light_field][hard]") {
     // Regression: direction (1, 0, 1e-9) from the origin crosses S at u = 3e8 m; the general
     // path's index window (first = -6.6e9) was narrowed to int and read far outside the
     // coefficients (SIGSEGV). Degrees 1-3 also take the unrolled path, 0 and 4-9 the general
     // one; the batched call takes the pipelined path for p = 1, 2.
     const std::vector<Ray> hostile = {
-        {{0, 0, 0}, {1, 0, 1e-9}},      {{0, 0, 0}, {-1, 1, 1e-12}},   {{0, 0, 0}, {1e300, 0, 1}},
-        {{1e300, 0, 0}, {0, 0, 1}},     {{-1e300, -1e300, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 1, 4.9e-324}},
-        {{0, 0, 0}, {NAN, 0, 1}},       {{0, NAN, 0}, {0, 0, 1}},     {{0, 0, 0}, {0, 0, INFINITY}},
-        {{0, 0, 0}, {0, 0, 0}},         {{0, 0, 1e308}, {1, 1, 1}},   {{0, 0, -1e308}, {1e-300, 0, 1}}};
+        {{0, 0, 0}, {1, 0, 1e-9}},        {{0, 0, 0}, {-1, 1, 1e-12}},
+        {{0, 0, 0}, {1e300, 0, 1}},       {{1e300, 0, 0}, {0, 0, 1}},
+        {{-1e300, -1e300, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 1, 4.9e-324}},
+        {{0, 0, 0}, {NAN, 0, 1}},         {{0, NAN, 0}, {0, 0, 1}},
+        {{0, 0, 0}, {0, 0, INFINITY}},    {{0, 0, 0}, {0, 0, 0}},
+        {{0, 0, 1e308}, {1, 1, 1}},       {{0, 0, -1e308}, {1e-300, 0, 1}}};
     for (int p = 0; p <= 9; ++p) {
-        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) {
+            return 1.0 + 0.1 * (m - n + k - l);
+        });
         std::vector<double> out(hostile.size(), -1.0);
         lf.radiance(hostile.data(), hostile.size(), out.data());
         for (std::size_t i = 0; i < hostile.size(); ++i) {
@@ -198,7 +222,10 @@ TEST_CASE("light field: near-grazing, huge and NaN rays give 0 in every evaluati
     }
 }
 
-TEST_CASE("light field: a channel or index the file lacks gives 0 or InvalidArgument, never a read outside", "[light_field][hard]") {
+TEST_CASE(
+    "light field: a channel or index the file lacks gives 0 or InvalidArgument, never a read "
+    "outside",
+    "[light_field][hard]") {
     const LightField lf = make_field(2, 2, {5, 5, 6, 6}, [](int, int, int, int) { return 1.0; });
     const Ray r{{0, 0, 0}, {0, 0, 1}};
     REQUIRE(lf.radiance(r) > 0.0);
@@ -218,8 +245,11 @@ TEST_CASE("light field: a channel or index the file lacks gives 0 or InvalidArgu
     CHECK(lf.coefficient(4, 4, 5, 5) == 1.0f);
 }
 
-TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative coefficients", "[light_field]") {
-    const LightField lf = make_field(2, 3, {4, 3, 5, 6}, [](int m, int n, int k, int l) { return (m + 2 * n - k + l) % 3 - 0.7; });
+TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative coefficients",
+          "[light_field]") {
+    const LightField lf = make_field(2, 3, {4, 3, 5, 6}, [](int m, int n, int k, int l) {
+        return (m + 2 * n - k + l) % 3 - 0.7;
+    });
     double sum = 0;
     for (int m = 0; m < 4; ++m)
         for (int n = 0; n < 3; ++n)
@@ -228,11 +258,13 @@ TEST_CASE("light field: flux is the sum of coefficients times h^4, with negative
     CHECK(lf.flux() == Approx(sum * 0.05 * 0.05 * 0.03 * 0.03).epsilon(1e-12));
 }
 
-TEST_CASE("light field: exact wall quadrature equals brute-force integration of radiance", "[light_field][quadrature][threads]") {
+TEST_CASE("light field: exact wall quadrature equals brute-force integration of radiance",
+          "[light_field][quadrature][threads]") {
     // E(X) = ∫_S L̃(Q→X) cos θ_S cos θ_X / |X−Q|² dA_Q, integrated here with a fine midpoint
     // rule over S; the separable overlap formula must agree to the midpoint rule's error.
     const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
-        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) -
+               0.4 * ((m + k) % 2);
     });
     const double D = 1.4;
     const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
@@ -241,11 +273,13 @@ TEST_CASE("light field: exact wall quadrature equals brute-force integration of 
         for (std::size_t ix = 0; ix < xs.size(); ++ix) {
             INFO("x = " << xs[ix] << " y = " << ys[iy]);
             // Midpoint rule on 600² cells of a C¹ integrand: relative error ~1e-5.
-            CHECK(fast[iy * xs.size() + ix] == Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
+            CHECK(fast[iy * xs.size() + ix] ==
+                  Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
         }
 }
 
-TEST_CASE("light field: a wall on the M plane itself is the limit of the walls beside it", "[light_field][quadrature][hard]") {
+TEST_CASE("light field: a wall on the M plane itself is the limit of the walls beside it",
+          "[light_field][quadrature][hard]") {
     // At D = z_M the overlap's change of variable degenerates (β = 1 − Δ/(D − z_S) = 0):
     // every ray from S to the wall point crosses M there. The β = 0 form Ψ(γ)·∫Φ must meet
     // the walls 1e-9 m before and after it to the rounding of the sums (relative 1e-6: β
@@ -253,12 +287,14 @@ TEST_CASE("light field: a wall on the M plane itself is the limit of the walls b
     // midpoint rule's error, as in the test above). The rig behind it (issue 13): the
     // headlight preset puts its screen at a wall distance the demo renders, 3 m.
     const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
-        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+        return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) -
+               0.4 * ((m + k) % 2);
     });
     const double D = 1.05;  // make_field's z_M
     const std::vector<double> xs = {0.0, 0.05, -0.11}, ys = {0.02, -0.07};
     const auto at = lf.wall_irradiance(D, xs, ys);
-    const auto before = lf.wall_irradiance(D - 1e-9, xs, ys), after = lf.wall_irradiance(D + 1e-9, xs, ys);
+    const auto before = lf.wall_irradiance(D - 1e-9, xs, ys),
+               after = lf.wall_irradiance(D + 1e-9, xs, ys);
     for (std::size_t i = 0; i < at.size(); ++i) {
         CHECK(std::isfinite(at[i]));
         CHECK(at[i] == Approx(before[i]).epsilon(1e-6));
@@ -266,10 +302,12 @@ TEST_CASE("light field: a wall on the M plane itself is the limit of the walls b
     }
     for (std::size_t iy = 0; iy < ys.size(); ++iy)
         for (std::size_t ix = 0; ix < xs.size(); ++ix)
-            CHECK(at[iy * xs.size() + ix] == Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
+            CHECK(at[iy * xs.size() + ix] ==
+                  Approx(brute_force_wall(lf, xs[ix], ys[iy], D)).epsilon(1e-4));
 }
 
-TEST_CASE("light field: wall coverage says where the file measured what reaches a wall", "[light_field][coverage]") {
+TEST_CASE("light field: wall coverage says where the file measured what reaches a wall",
+          "[light_field][coverage]") {
     // make_field's planes: S at 0.3 m (5 functions of 0.05 m: domain ±0.175 m, the union of
     // their supports), M at 1.05 m (8 of 0.03 m: ±0.15 m). On the M plane every ray to a
     // point crosses M there: points inside M's domain are covered from all of S (1), points
@@ -288,7 +326,9 @@ TEST_CASE("light field: wall coverage says where the file measured what reaches 
     // domain [lo, hi] below X = (hi − (1 − k) b) / k and none beyond (hi − (1 − k) a) / k.
     const auto box = lf.support_on_s(0.05);
     const double a = box[0], b = box[2];
-    const double k = 0.75 / 2.7, hi = 0.5 * (8 - 1) * 0.03 + 0.5 * (2 + 1) * 0.03;  // domain(): last centre + half a support
+    const double k = 0.75 / 2.7,
+                 hi = 0.5 * (8 - 1) * 0.03 +
+                      0.5 * (2 + 1) * 0.03;  // domain(): last centre + half a support
     INFO("S box " << box[0] << " .. " << box[2] << ", M domain up to " << hi);
     const double all_in = (hi - (1 - k) * b) / k, none_in = (hi - (1 - k) * a) / k;
     const auto far_wall = lf.wall_coverage(3.0, {0.0, 0.5 * (all_in + none_in), 5.0}, {0.0});
@@ -300,14 +340,18 @@ TEST_CASE("light field: wall coverage says where the file measured what reaches 
     CHECK(far_wall[2] == 0.0f);
     const auto ff = lf.wall_coverage(3.0, {0.0, 0.1, 0.5, 5.0}, {0.0}, true);
     const double d[4] = {0.0, 0.1, 0.5, 5.0};
-    for (int i = 0; i < 4; ++i) CHECK(ff[std::size_t(i)] == (lf.covers_direction({d[i], 0.0, 3.0}) ? 1.0f : 0.0f));
+    for (int i = 0; i < 4; ++i)
+        CHECK(ff[std::size_t(i)] == (lf.covers_direction({d[i], 0.0, 3.0}) ? 1.0f : 0.0f));
     CHECK(ff[0] == 1.0f);
     CHECK(ff[3] == 0.0f);
     CHECK_THROWS_AS(lf.wall_coverage(NAN, xs, ys), InvalidArgument);
 }
 
-TEST_CASE("light field: far-field intensity equals brute-force projected-area integral", "[light_field][far_field]") {
-    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
+TEST_CASE("light field: far-field intensity equals brute-force projected-area integral",
+          "[light_field][far_field]") {
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
+        return 1.0 + 0.2 * (m - n) + 0.1 * (k + l);
+    });
     const auto ext = lf.extent_on_s();
     for (const Vec3 dir : {Vec3{0, 0, 1}, Vec3{0.1, -0.05, 1}, Vec3{-0.2, 0.12, 1}}) {
         const int n = 600;
@@ -316,14 +360,18 @@ TEST_CASE("light field: far-field intensity equals brute-force projected-area in
         const double c = dir.z / length(dir);
         for (int i = 0; i < n; ++i)
             for (int j = 0; j < n; ++j)
-                sum += lf.radiance({{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3}, dir}) * c * du * dv;
+                sum += lf.radiance({{ext[0] + (i + 0.5) * du, ext[1] + (j + 0.5) * dv, 0.3}, dir}) *
+                       c * du * dv;
         CHECK(lf.intensity(dir) == Approx(sum).epsilon(1e-4));
     }
     CHECK(lf.intensity({0, 0, -1}) == 0.0);
 }
 
-TEST_CASE("light field: far-field wall equals intensity * cos / d^2 pixel by pixel", "[light_field][far_field]") {
-    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.2 * (m - n) + 0.1 * (k + l); });
+TEST_CASE("light field: far-field wall equals intensity * cos / d^2 pixel by pixel",
+          "[light_field][far_field]") {
+    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) {
+        return 1.0 + 0.2 * (m - n) + 0.1 * (k + l);
+    });
     const std::vector<double> xs = {-0.3, 0.0, 0.21}, ys = {0.1, -0.25};
     const double D = 2.0;
     const auto w = lf.far_field_wall(D, xs, ys);
@@ -331,11 +379,14 @@ TEST_CASE("light field: far-field wall equals intensity * cos / d^2 pixel by pix
         for (std::size_t ix = 0; ix < xs.size(); ++ix) {
             const Vec3 p{xs[ix], ys[iy], D};
             const double r2 = dot(p, p);
-            CHECK(w[iy * xs.size() + ix] == Approx(lf.intensity(p) * (D / std::sqrt(r2)) / r2).epsilon(1e-12));
+            CHECK(w[iy * xs.size() + ix] ==
+                  Approx(lf.intensity(p) * (D / std::sqrt(r2)) / r2).epsilon(1e-12));
         }
 }
 
-TEST_CASE("light field: the generic S quadrature equals the exact planar wall and far-field integrals", "[light_field][quadrature]") {
+TEST_CASE(
+    "light field: the generic S quadrature equals the exact planar wall and far-field integrals",
+    "[light_field][quadrature]") {
     // irradiance() and intensity_quadrature() are what cylindrical files use; on a planar
     // file they must agree with the exact overlap formulas. Gauss–Legendre with p + 2 nodes
     // per S cell integrates the S pieces exactly; the M factor is piecewise polynomial with
@@ -343,7 +394,8 @@ TEST_CASE("light field: the generic S quadrature equals the exact planar wall an
     // measured below 1e-4 relative: tolerance 5e-4.
     for (int p : {1, 2, 3}) {
         const LightField lf = make_field(p, p, {6, 5, 9, 8}, [](int m, int n, int k, int l) {
-            return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) - 0.4 * ((m + k) % 2);
+            return 1.0 + 0.5 * std::sin(m + 0.7 * n) + 0.3 * std::cos(0.5 * k - l) -
+                   0.4 * ((m + k) % 2);
         });
         INFO("degree " << p);
         for (double D : {0.8, 1.4, 3.0}) {
@@ -368,7 +420,8 @@ TEST_CASE("light field: the generic S quadrature equals the exact planar wall an
     }
 }
 
-TEST_CASE("light field: the batched call gives each ray's radiance, edges and bad rays included", "[light_field][hard]") {
+TEST_CASE("light field: the batched call gives each ray's radiance, edges and bad rays included",
+          "[light_field][hard]") {
     // The batch locates blocks of rays and prefetches ahead; rays near the grid's edge,
     // outside it, backwards or NaN take the general path. Every value must equal the
     // one-ray call (the same arithmetic: exactly).
@@ -400,7 +453,8 @@ TEST_CASE("light field: the batched call gives each ray's radiance, edges and ba
     }
 }
 
-TEST_CASE("light field: radiance is C^(p-1) across knots and its p-th derivative jumps, p = 1..5", "[light_field][hard]") {
+TEST_CASE("light field: radiance is C^(p-1) across knots and its p-th derivative jumps, p = 1..5",
+          "[light_field][hard]") {
     // Along a family of rays whose S crossing u passes a knot (v, s, t fixed), one-sided
     // finite differences of order j at the knot must agree for j ≤ p − 1 (the spline is
     // C^(p−1) there; g is smooth) and differ for j = p (the p-th derivative of a degree-p
@@ -433,16 +487,21 @@ TEST_CASE("light field: radiance is C^(p-1) across knots and its p-th derivative
             right /= std::pow(d, j);
             left /= std::pow(d, j);
             const double scale = scale0 / std::pow(h, j);
-            INFO("degree " << p << ", derivative " << j << ": left " << left << ", right " << right << ", scale " << scale);
-            if (j < p) CHECK(std::fabs(right - left) < 1e-2 * scale);
-            else CHECK(std::fabs(right - left) > 1e-2 * scale);  // the test sees a jump where there is one
+            INFO("degree " << p << ", derivative " << j << ": left " << left << ", right " << right
+                           << ", scale " << scale);
+            if (j < p)
+                CHECK(std::fabs(right - left) < 1e-2 * scale);
+            else
+                CHECK(std::fabs(right - left) >
+                      1e-2 * scale);  // the test sees a jump where there is one
         }
     }
 }
 
 TEST_CASE("luminaire transform: placing the luminaire in a world frame", "[geometry][transform]") {
     // 90° about world y (the luminaire's +z along world +x), then moved to (1, 2, 3).
-    const LuminaireTransform t = LuminaireTransform::from_matrix({0, 0, 1, 1, 0, 1, 0, 2, -1, 0, 0, 3, 0, 0, 0, 1});
+    const LuminaireTransform t =
+        LuminaireTransform::from_matrix({0, 0, 1, 1, 0, 1, 0, 2, -1, 0, 0, 3, 0, 0, 0, 1});
     const Vec3 axis = t.to_world_dir({0, 0, 1});
     CHECK(axis.x == Approx(1.0).margin(1e-15));
     CHECK(std::fabs(axis.y) + std::fabs(axis.z) < 1e-15);
@@ -456,9 +515,11 @@ TEST_CASE("luminaire transform: placing the luminaire in a world frame", "[geome
     CHECK(back.z == Approx(0.3).margin(1e-14));
     // Radiance is frame-independent: a world ray carried into the luminaire frame sees the
     // same light field value as the luminaire-frame ray it came from.
-    const LightField lf = make_field(2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+    const LightField lf = make_field(
+        2, 2, {5, 5, 8, 8}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
     const Ray local = PlanarRig(0.3, 1.05).ray(0.02, -0.01, 0.05, 0.03);
-    CHECK(lf.radiance(t.to_luminaire(t.to_world(local))) == Approx(lf.radiance(local)).epsilon(1e-12));
+    CHECK(lf.radiance(t.to_luminaire(t.to_world(local))) ==
+          Approx(lf.radiance(local)).epsilon(1e-12));
     // look_at puts +z along the aim; the matrix round-trips.
     const LuminaireTransform a = LuminaireTransform::look_at({0, 1, 0}, {0, -0.25, -1});
     const Vec3 z = a.to_world_dir({0, 0, 1});
@@ -467,17 +528,28 @@ TEST_CASE("luminaire transform: placing the luminaire in a world frame", "[geome
     const auto m = a.matrix();
     CHECK(LuminaireTransform::from_matrix(m).matrix() == m);
     // Not a placement: a scale, a mirror, a projective row, NaN.
-    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1}), Catch::Contains("no scale or mirror"));
-    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), Catch::Contains("det -1"));
-    CHECK_THROWS_WITH(LuminaireTransform::from_matrix({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}), Catch::Contains("last row"));
-    CHECK_THROWS_AS(LuminaireTransform::from_matrix({NAN, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), InvalidArgument);
+    CHECK_THROWS_WITH(
+        LuminaireTransform::from_matrix({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1}),
+        Catch::Contains("no scale or mirror"));
+    CHECK_THROWS_WITH(
+        LuminaireTransform::from_matrix({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}),
+        Catch::Contains("det -1"));
+    CHECK_THROWS_WITH(
+        LuminaireTransform::from_matrix({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}),
+        Catch::Contains("last row"));
+    CHECK_THROWS_AS(
+        LuminaireTransform::from_matrix({NAN, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}),
+        InvalidArgument);
     CHECK_THROWS_AS(LuminaireTransform::look_at({0, 0, 0}, {0, 0, 0}), InvalidArgument);
 }
 
-TEST_CASE("light field: the luminous area on S is where the light is, not the basis's extent", "[light_field]") {
+TEST_CASE("light field: the luminous area on S is where the light is, not the basis's extent",
+          "[light_field]") {
     // Light only in filter positions m = 3..5, n = 2 of a 12 x 8 grid (spacing 0.05): the
     // support is those functions' supports (p = 2: ±1.5 spacings around their centres).
-    const LightField lf = make_field(2, 2, {12, 8, 6, 6}, [](int m, int n, int, int) { return (m >= 3 && m <= 5 && n == 2) ? 1.0 : 0.0; });
+    const LightField lf = make_field(2, 2, {12, 8, 6, 6}, [](int m, int n, int, int) {
+        return (m >= 3 && m <= 5 && n == 2) ? 1.0 : 0.0;
+    });
     const auto s = lf.support_on_s(0.0), e = lf.extent_on_s();
     const UniformBSpline& u = lf.basis(0);
     const UniformBSpline& v = lf.basis(1);
@@ -495,7 +567,8 @@ TEST_CASE("light field: the luminous area on S is where the light is, not the ba
     CHECK_THROWS_AS(lf.support_on_s(1.0), InvalidArgument);
 }
 
-TEST_CASE("light field: radiance from 4 threads at once equals the one-thread values", "[light_field][threads]") {
+TEST_CASE("light field: radiance from 4 threads at once equals the one-thread values",
+          "[light_field][threads]") {
     // Evaluation is const and shares no scratch state: renderers call it from every worker.
     // Under scripts/test --tsan this is also the race check of the evaluation paths.
     const LightField lf = make_field(2, 2, {7, 6, 11, 9}, [](int m, int n, int k, int l) {
@@ -504,8 +577,9 @@ TEST_CASE("light field: radiance from 4 threads at once equals the one-thread va
     std::vector<Ray> rays;
     Rng rng(5);
     for (int i = 0; i < 4000; ++i)
-        rays.push_back(PlanarRig(0.3, 1.05).ray(0.4 * (rng.uniform() - 0.5), 0.36 * (rng.uniform() - 0.5),
-                                                0.4 * (rng.uniform() - 0.5), 0.34 * (rng.uniform() - 0.5)));
+        rays.push_back(
+            PlanarRig(0.3, 1.05).ray(0.4 * (rng.uniform() - 0.5), 0.36 * (rng.uniform() - 0.5),
+                                     0.4 * (rng.uniform() - 0.5), 0.34 * (rng.uniform() - 0.5)));
     std::vector<double> serial(rays.size());
     for (std::size_t i = 0; i < rays.size(); ++i) serial[i] = lf.radiance(rays[i]);
     std::vector<std::vector<double>> got(4, std::vector<double>(rays.size()));
@@ -513,22 +587,32 @@ TEST_CASE("light field: radiance from 4 threads at once equals the one-thread va
     for (int w = 0; w < 4; ++w)
         workers.emplace_back([&, w] {
             // Half the workers use the one-ray call, half the batched one.
-            if (w % 2) lf.radiance(rays.data(), rays.size(), got[std::size_t(w)].data());
+            if (w % 2)
+                lf.radiance(rays.data(), rays.size(), got[std::size_t(w)].data());
             else
-                for (std::size_t i = 0; i < rays.size(); ++i) got[std::size_t(w)][i] = lf.radiance(rays[i]);
+                for (std::size_t i = 0; i < rays.size(); ++i)
+                    got[std::size_t(w)][i] = lf.radiance(rays[i]);
         });
     for (auto& t : workers) t.join();
     for (int w = 0; w < 4; ++w) CHECK(got[std::size_t(w)] == serial);
 }
 
-TEST_CASE("light field: hostile directions, points and walls give finite values or InvalidArgument, p = 0, 2, 9", "[light_field][hard]") {
+TEST_CASE(
+    "light field: hostile directions, points and walls give finite values or InvalidArgument, p = "
+    "0, 2, 9",
+    "[light_field][hard]") {
     // The far-field and wall calls after the ray calls: NaN, zero, huge, grazing and backward
     // directions; NaN and huge points; walls at NaN, negative, zero and huge distances.
     const double nan = NAN, inf = INFINITY;
-    const std::vector<Vec3> dirs = {{nan, 0, 1}, {0, 0, 0}, {1e300, 0, 1}, {1, 0, 1e-12}, {0, 0, -1}, {0, inf, 1}, {1e-300, 1e-300, 1e-300}};
-    const std::vector<Vec3> points = {{nan, 0, 2}, {0, 0, inf}, {1e300, 1e300, 2}, {0, 0, 0.3}, {0, 0, -5}};
+    const std::vector<Vec3> dirs = {
+        {nan, 0, 1}, {0, 0, 0},   {1e300, 0, 1},           {1, 0, 1e-12},
+        {0, 0, -1},  {0, inf, 1}, {1e-300, 1e-300, 1e-300}};
+    const std::vector<Vec3> points = {
+        {nan, 0, 2}, {0, 0, inf}, {1e300, 1e300, 2}, {0, 0, 0.3}, {0, 0, -5}};
     for (int p : {0, 2, 9}) {
-        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) { return 1.0 + 0.1 * (m - n + k - l); });
+        const LightField lf = make_field(p, p, {12, 12, 14, 14}, [](int m, int n, int k, int l) {
+            return 1.0 + 0.1 * (m - n + k - l);
+        });
         for (std::size_t i = 0; i < dirs.size(); ++i) {
             INFO("degree " << p << ", direction " << i);
             CHECK(std::isfinite(lf.intensity(dirs[i])));
@@ -553,23 +637,28 @@ TEST_CASE("light field: hostile directions, points and walls give finite values 
     }
 }
 
-TEST_CASE("light field: coverage — rays and directions inside the bases' domains, none outside", "[light_field][coverage]") {
+TEST_CASE("light field: coverage — rays and directions inside the bases' domains, none outside",
+          "[light_field][coverage]") {
     // Planar: a direction is covered when Δ·tan θ lies in [s_lo − u_hi, s_hi − u_lo] on both
     // axes. Just inside and just outside each bound, and the ray through the middle.
     const LightField lf = make_field(2, 2, {7, 6, 11, 9}, [](int, int, int, int) { return 1.0; });
     const double gap = lf.rig().gap();
-    const Interval u = lf.basis(0).domain(), v = lf.basis(1).domain(), s = lf.basis(2).domain(), t = lf.basis(3).domain();
-    const double lo_x = (s.lo - u.hi) / gap, hi_x = (s.hi - u.lo) / gap, mid_y = 0.5 * ((t.lo - v.hi) + (t.hi - v.lo)) / gap;
+    const Interval u = lf.basis(0).domain(), v = lf.basis(1).domain(), s = lf.basis(2).domain(),
+                   t = lf.basis(3).domain();
+    const double lo_x = (s.lo - u.hi) / gap, hi_x = (s.hi - u.lo) / gap,
+                 mid_y = 0.5 * ((t.lo - v.hi) + (t.hi - v.lo)) / gap;
     CHECK(lf.covers_direction({lo_x + 1e-6, mid_y, 1}));
     CHECK(lf.covers_direction({hi_x - 1e-6, mid_y, 1}));
     CHECK_FALSE(lf.covers_direction({lo_x - 1e-6, mid_y, 1}));
     CHECK_FALSE(lf.covers_direction({hi_x + 1e-6, mid_y, 1}));
     CHECK_FALSE(lf.covers_direction({0, 0, -1}));   // backwards
     CHECK_FALSE(lf.covers_direction({NAN, 0, 1}));  // not a direction
-    const Ray mid = lf.ray(0.5 * (u.lo + u.hi), 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi));
+    const Ray mid =
+        lf.ray(0.5 * (u.lo + u.hi), 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi));
     CHECK(lf.covers(mid));
     CHECK(lf.covers_direction(mid.direction));
-    CHECK_FALSE(lf.covers(lf.ray(u.hi + 0.01, 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi))));
+    CHECK_FALSE(lf.covers(
+        lf.ray(u.hi + 0.01, 0.5 * (v.lo + v.hi), 0.5 * (s.lo + s.hi), 0.5 * (t.lo + t.hi))));
     // What is not covered carries no radiance: the file holds nothing there.
     CHECK(lf.intensity({hi_x + 1e-3, mid_y, 1}) == 0.0);
 }

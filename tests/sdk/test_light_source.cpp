@@ -2,7 +2,6 @@
 // field, against the exact wall quadrature (light_field.h) and against the densities' own
 // definitions. Each check states its tolerance and why.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <memory>
 #include <thread>
@@ -20,7 +19,8 @@ namespace {
 // A small planar file (tests/support/synthetic_field.h); coefficients uniform in [lo, 1):
 // lo ≥ 0 gives a non-negative file, lo < 0 negative lobes.
 std::shared_ptr<const LightField> field(int p, unsigned seed, double lo) {
-    return std::make_shared<const LightField>(nearfield_test::synthetic_field(p, seed, lo, 1.0, 0.06, -0.18, -0.15));
+    return std::make_shared<const LightField>(
+        nearfield_test::synthetic_field(p, seed, lo, 1.0, 0.06, -0.18, -0.15));
 }
 
 // Mean and standard error of the NEE estimate of the irradiance at x on a surface with
@@ -51,7 +51,9 @@ double wall(const LightField& lf, Vec3 x) { return lf.wall_irradiance(x.z, {x.x}
 
 }  // namespace
 
-TEST_CASE("light source: non-negative file, receiver facing +z: every NEE sample is the exact irradiance", "[light_source]") {
+TEST_CASE(
+    "light source: non-negative file, receiver facing +z: every NEE sample is the exact irradiance",
+    "[light_source]") {
     // The pdf is the |L| term sum of the wall quadrature itself, so for L ≥ 0 and a receiver
     // parallel to S (normal −z, towards the luminaire) each sample's L cos θ_x / p_ω equals
     // α² Σ L A B, the exact irradiance: to rounding (1e-9 relative; the inverse CDFs are
@@ -60,7 +62,8 @@ TEST_CASE("light source: non-negative file, receiver facing +z: every NEE sample
     for (int p : {0, 1, 2, 3, 5}) {
         const auto lf = field(p, 7 + unsigned(p), 0.0);
         const LightSource ls(lf);
-        for (const Vec3 x : {Vec3{0.01, -0.02, 1.2}, Vec3{0.15, 0.1, 3.0}, Vec3{-0.05, 0.03, 0.5}, Vec3{0.0, 0.0, 1.05}}) {
+        for (const Vec3 x : {Vec3{0.01, -0.02, 1.2}, Vec3{0.15, 0.1, 3.0}, Vec3{-0.05, 0.03, 0.5},
+                             Vec3{0.0, 0.0, 1.05}}) {
             const double e = wall(*lf, x);
             REQUIRE(e > 0);
             Rng rng(3);
@@ -76,7 +79,8 @@ TEST_CASE("light source: non-negative file, receiver facing +z: every NEE sample
     }
 }
 
-TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receivers", "[light_source]") {
+TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receivers",
+          "[light_source]") {
     // Negative lobes (a third of the coefficients < 0): the estimate is no longer constant but
     // its mean must match the exact irradiance within 4 standard errors (a false alarm once in
     // ~16,000 checks), for the wall quadrature (receiver facing the luminaire) and the
@@ -87,17 +91,19 @@ TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receiv
     for (const Vec3 x : {Vec3{0.02, 0.01, 1.5}, Vec3{-0.1, 0.05, 0.6}}) {
         const Estimate w = nee(ls, x, {0, 0, -1}, N, 5);
         CHECK(std::fabs(w.mean - wall(*lf, x)) < 4 * w.stderr_);
-        for (const Vec3 n : {normalize(Vec3{0.4, 0, -1}), normalize(Vec3{0, -0.7, -0.5}), normalize(Vec3{1, 1, -0.2})}) {
+        for (const Vec3 n : {normalize(Vec3{0.4, 0, -1}), normalize(Vec3{0, -0.7, -0.5}),
+                             normalize(Vec3{1, 1, -0.2})}) {
             const Estimate e = nee(ls, x, n, N, 9);
             const double ref = lf->irradiance(x, n);
-            INFO("x = " << x.x << "," << x.y << "," << x.z << " normal " << n.x << "," << n.y << "," << n.z << ": " << e.mean
-                        << " +- " << e.stderr_ << " vs " << ref);
+            INFO("x = " << x.x << "," << x.y << "," << x.z << " normal " << n.x << "," << n.y << ","
+                        << n.z << ": " << e.mean << " +- " << e.stderr_ << " vs " << ref);
             CHECK(std::fabs(e.mean - ref) < 4 * e.stderr_ + 1e-6 * std::fabs(ref));
         }
     }
 }
 
-TEST_CASE("light source: sample_li's pdf is pdf_li's, and pdf_li integrates to 1", "[light_source]") {
+TEST_CASE("light source: sample_li's pdf is pdf_li's, and pdf_li integrates to 1",
+          "[light_source]") {
     const auto lf = field(2, 5, -0.3);
     const LightSource ls(lf);
     const Vec3 x{0.03, -0.01, 1.4};
@@ -119,10 +125,12 @@ TEST_CASE("light source: sample_li's pdf is pdf_li's, and pdf_li integrates to 1
     double sum = 0;
     for (int i = 0; i < G; ++i)
         for (int j = 0; j < G; ++j) {
-            const Vec3 y{du.lo + (i + 0.5) * (du.hi - du.lo) / G, dv.lo + (j + 0.5) * (dv.hi - dv.lo) / G, 0.3};
+            const Vec3 y{du.lo + (i + 0.5) * (du.hi - du.lo) / G,
+                         dv.lo + (j + 0.5) * (dv.hi - dv.lo) / G, 0.3};
             const Vec3 d = y - x;
             const double r = length(d), cos_y = (x.z - y.z) / r;
-            sum += ls.pdf_li(x, d) * cos_y / (r * r) * (du.hi - du.lo) * (dv.hi - dv.lo) / (double(G) * G);
+            sum += ls.pdf_li(x, d) * cos_y / (r * r) * (du.hi - du.lo) * (dv.hi - dv.lo) /
+                   (double(G) * G);
         }
     CHECK(sum == Approx(1.0).epsilon(1e-3));
     // Directions it cannot sample: away from S, parallel to it, NaN.
@@ -151,7 +159,8 @@ TEST_CASE("light source: n samples at one point are the single samples", "[light
     for (const LiSample& e : q) REQUIRE(e.pdf == 0.0);
 }
 
-TEST_CASE("light source: li is the radiance arriving along the sampled direction", "[light_source]") {
+TEST_CASE("light source: li is the radiance arriving along the sampled direction",
+          "[light_source]") {
     const auto lf = field(3, 2, -0.2);
     const LightSource ls(lf);
     const Vec3 x{-0.02, 0.04, 2.0};
@@ -161,7 +170,8 @@ TEST_CASE("light source: li is the radiance arriving along the sampled direction
         const LiSample q = ls.sample_li(x, u);
         REQUIRE(q.pdf > 0);
         REQUIRE(ls.li(x, q.wi) == Approx(q.radiance).epsilon(1e-9).margin(1e-12));
-        REQUIRE(lf->radiance({q.point, x - q.point}) == Approx(q.radiance).epsilon(1e-12).margin(1e-15));
+        REQUIRE(lf->radiance({q.point, x - q.point}) ==
+                Approx(q.radiance).epsilon(1e-12).margin(1e-15));
     }
 }
 
@@ -170,7 +180,8 @@ TEST_CASE("light source: points the file does not light and hostile uniforms", "
     const LightSource ls(lf);
     const double u[2] = {0.3, 0.6};
     // Behind S, on S, at NaN or infinity: no sample, no crash.
-    for (const Vec3 x : {Vec3{0, 0, 0.1}, Vec3{0, 0, 0.3}, Vec3{std::nan(""), 0, 1}, Vec3{0, 0, INFINITY}}) {
+    for (const Vec3 x :
+         {Vec3{0, 0, 0.1}, Vec3{0, 0, 0.3}, Vec3{std::nan(""), 0, 1}, Vec3{0, 0, INFINITY}}) {
         const LiSample q = ls.sample_li(x, u);
         CHECK(q.pdf == 0.0);
         CHECK(ls.li(x, {0, 0, -1}) == 0.0);
@@ -226,7 +237,8 @@ TEST_CASE("light source: sample_le from five uniforms, its densities and power",
     CHECK(ls.power() == Approx(es.flux()));
 }
 
-TEST_CASE("light source: non-negative file, every emitted ray carries the same power", "[light_source]") {
+TEST_CASE("light source: non-negative file, every emitted ray carries the same power",
+          "[light_source]") {
     const auto lf = field(3, 8, 0.0);
     const LightSource ls(lf);
     const EmissionSampler es(*lf);
@@ -275,7 +287,8 @@ TEST_CASE("light source: shared ownership and copies do not dangle", "[light_sou
     CHECK(after.radiance == before.radiance);
 }
 
-TEST_CASE("light source: one source from four threads gives the serial results", "[light_source][threads]") {
+TEST_CASE("light source: one source from four threads gives the serial results",
+          "[light_source][threads]") {
     const auto lf = field(2, 21, -0.5);
     const LightSource ls(lf);
     const int N = 400;
@@ -283,16 +296,20 @@ TEST_CASE("light source: one source from four threads gives the serial results",
     Rng rng(1);
     for (double& x : u) x = rng.uniform();
     std::vector<Vec3> xs(N);
-    for (int i = 0; i < N; ++i) xs[std::size_t(i)] = {0.001 * i - 0.2, 0.0005 * i - 0.1, 0.8 + 0.004 * i};
+    for (int i = 0; i < N; ++i)
+        xs[std::size_t(i)] = {0.001 * i - 0.2, 0.0005 * i - 0.1, 0.8 + 0.004 * i};
     std::vector<LiSample> serial(N);
     ls.sample_li(xs.data(), u.data(), N, serial.data());
     std::vector<std::vector<LiSample>> par(4, std::vector<LiSample>(N));
     std::vector<std::thread> th;
-    for (int t = 0; t < 4; ++t) th.emplace_back([&, t] { ls.sample_li(xs.data(), u.data(), N, par[std::size_t(t)].data()); });
+    for (int t = 0; t < 4; ++t)
+        th.emplace_back(
+            [&, t] { ls.sample_li(xs.data(), u.data(), N, par[std::size_t(t)].data()); });
     for (auto& t : th) t.join();
     for (int t = 0; t < 4; ++t)
         for (int i = 0; i < N; ++i) {
             REQUIRE(par[std::size_t(t)][std::size_t(i)].pdf == serial[std::size_t(i)].pdf);
-            REQUIRE(par[std::size_t(t)][std::size_t(i)].radiance == serial[std::size_t(i)].radiance);
+            REQUIRE(par[std::size_t(t)][std::size_t(i)].radiance ==
+                    serial[std::size_t(i)].radiance);
         }
 }

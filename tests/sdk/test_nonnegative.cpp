@@ -1,9 +1,8 @@
 // Tests for nearfield/nonnegative.h and nearfield/refinement.h: the projection onto the
 // flux simplex, the least-squares solver's optimality (KKT), the refinement's exactness,
 // and Richardson–Lucy on a sharp edge, degrees 0–9.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -19,21 +18,27 @@ using namespace nearfield;
 
 namespace {
 
-std::array<UniformBSpline, 4> bases_of(int p, std::array<std::size_t, 4> n, double hs = 0.05, double hm = 0.02) {
-    auto axis = [&](double h, std::size_t c) { return UniformBSpline(p, h, -0.5 * double(c - 1) * h, c); };
+std::array<UniformBSpline, 4> bases_of(int p, std::array<std::size_t, 4> n, double hs = 0.05,
+                                       double hm = 0.02) {
+    auto axis = [&](double h, std::size_t c) {
+        return UniformBSpline(p, h, -0.5 * double(c - 1) * h, c);
+    };
     return {axis(hs, n[0]), axis(hs, n[1]), axis(hm, n[2]), axis(hm, n[3])};
 }
 
 KroneckerGram gram_of(const std::array<UniformBSpline, 4>& b) {
-    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()), gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
-                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()), gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
+    return KroneckerGram({gram_matrix(b[0].degree(), b[0].spacing(), b[0].count()),
+                          gram_matrix(b[1].degree(), b[1].spacing(), b[1].count()),
+                          gram_matrix(b[2].degree(), b[2].spacing(), b[2].count()),
+                          gram_matrix(b[3].degree(), b[3].spacing(), b[3].count())},
                          {b[0].count(), b[1].count(), b[2].count(), b[3].count()}, 1);
 }
 
 std::vector<double> exact_dual(const std::array<UniformBSpline, 4>& b, std::vector<double> c) {
     const std::vector<std::size_t> shape = {b[0].count(), b[1].count(), b[2].count(), b[3].count()};
     for (int a = 3; a >= 0; --a)
-        apply_along_axis(*make_dual("exact", b[std::size_t(a)].degree(), b[std::size_t(a)].spacing(), b[std::size_t(a)].count()),
+        apply_along_axis(*make_dual("exact", b[std::size_t(a)].degree(),
+                                    b[std::size_t(a)].spacing(), b[std::size_t(a)].count()),
                          c.data(), shape, a);
     return c;
 }
@@ -71,7 +76,8 @@ std::vector<double> box_measurements(const std::array<UniformBSpline, 4>& b, dou
 
 }  // namespace
 
-TEST_CASE("nonnegative: the projection onto {x >= 0, sum x = F} equals the sorting algorithm's", "[nonnegative]") {
+TEST_CASE("nonnegative: the projection onto {x >= 0, sum x = F} equals the sorting algorithm's",
+          "[nonnegative]") {
     std::mt19937 rng(3);
     std::normal_distribution<double> N(0.0, 1.0);
     for (int trial = 0; trial < 50; ++trial) {
@@ -108,7 +114,8 @@ TEST_CASE("nonnegative: the projection onto {x >= 0, sum x = F} equals the sorti
     CHECK_THROWS_AS(project_nonnegative_sum(y.data(), 2, NAN), InvalidArgument);
 }
 
-TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small problem", "[nonnegative]") {
+TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small problem",
+          "[nonnegative]") {
     // A signed random field: about half the optimum's coefficients are active (0). KKT of
     // min ½cᵀGc − bᵀc, c ≥ 0, Σc = F: with g = Gc − b there is ν such that g_i = ν where
     // c_i > 0 and g_i ≥ ν where c_i = 0. FISTA with restart, 1e-12 tolerance: the
@@ -129,7 +136,8 @@ TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small prob
     s.iterations = 100000;
     const NonnegativeReport r = nonnegative_projection(G, b.data(), c.data(), s);
     CHECK(r.converged);
-    WARN("least squares: " << r.iterations << " iterations, residual " << r.residual << ", " << r.zero << " of " << c.size() << " zero");
+    WARN("least squares: " << r.iterations << " iterations, residual " << r.residual << ", "
+                           << r.zero << " of " << c.size() << " zero");
     std::vector<double> g(c.size());
     G.multiply(c.data(), g.data(), scratch);
     double bmax = 0, nu = 0, sum = 0;
@@ -144,8 +152,10 @@ TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small prob
     nu /= double(support);
     double stationarity = 0, dual_feasibility = 0;
     for (std::size_t i = 0; i < c.size(); ++i) {
-        if (c[i] > 0) stationarity = std::max(stationarity, std::fabs(g[i] - nu));
-        else dual_feasibility = std::max(dual_feasibility, nu - g[i]);
+        if (c[i] > 0)
+            stationarity = std::max(stationarity, std::fabs(g[i] - nu));
+        else
+            dual_feasibility = std::max(dual_feasibility, nu - g[i]);
     }
     CHECK(r.zero > c.size() / 5);
     CHECK(support > c.size() / 5);
@@ -156,7 +166,10 @@ TEST_CASE("nonnegative: least squares reaches its KKT conditions on a small prob
     CHECK(r.objective >= r.objective_exact);
 }
 
-TEST_CASE("refinement: the refined basis holds the same function, and restriction is its transpose, p = 0..9", "[nonnegative][refinement][hard]") {
+TEST_CASE(
+    "refinement: the refined basis holds the same function, and restriction is its transpose, p = "
+    "0..9",
+    "[nonnegative][refinement][hard]") {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> U(-1.0, 1.0);
     for (int p = 0; p <= 9; ++p) {
@@ -175,7 +188,8 @@ TEST_CASE("refinement: the refined basis holds the same function, and restrictio
             const double x = d.lo + (coarse.domain().hi - d.lo) * (q + 0.37) / 200.0;
             double a = 0, b = 0;
             for (std::size_t i = 0; i < 9; ++i) a += c[i] * coarse.value(std::ptrdiff_t(i), x);
-            for (std::size_t j = 0; j < fine.count(); ++j) b += f[j] * fine.value(std::ptrdiff_t(j), x);
+            for (std::size_t j = 0; j < fine.count(); ++j)
+                b += f[j] * fine.value(std::ptrdiff_t(j), x);
             INFO("p = " << p << ", x = " << x);
             REQUIRE(b == Approx(a).margin(1e-12));
         }
@@ -195,7 +209,8 @@ TEST_CASE("refinement: the refined basis holds the same function, and restrictio
             if (p == 2 && axis == 0) {
                 // Bad input is named, never read outside: wrong array size, axis, fine extent.
                 std::array<std::size_t, 4> sh = cs;
-                CHECK_THROWS_AS(refine_axis(std::vector<double>(nc - 1), sh, 0, p), InvalidArgument);
+                CHECK_THROWS_AS(refine_axis(std::vector<double>(nc - 1), sh, 0, p),
+                                InvalidArgument);
                 CHECK_THROWS_AS(refine_axis(x, sh, 4, p), InvalidArgument);
                 std::array<std::size_t, 4> odd = {3, 4, 2, 5};  // 2N + p cannot be 3
                 CHECK_THROWS_AS(restrict_axis(std::vector<double>(nc), odd, 0, p), InvalidArgument);
@@ -209,7 +224,10 @@ TEST_CASE("refinement: the refined basis holds the same function, and restrictio
     }
 }
 
-TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the exact flux, the measurements approached", "[nonnegative][hard][threads]") {
+TEST_CASE(
+    "nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the exact flux, the "
+    "measurements approached",
+    "[nonnegative][hard][threads]") {
     // A box 1.3 spacings wide in u (the disk's slanted sheet is 1.6 wide): its exact dual
     // rings, a third of the coefficients negative. RL on the once-refined basis: every
     // coefficient ≥ 0, the exact projection's flux (one final factor), and the measurement
@@ -234,27 +252,35 @@ TEST_CASE("nonnegative: Richardson-Lucy on a sharp edge, degree 3: c >= 0, the e
         }
         REQUIRE(f.bases[0].count() == 2 * 10 + 3);
         REQUIRE(f.bases[2].count() == 2 * 8 + 3);
-        const double h4 = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() * f.bases[3].spacing();
+        const double h4 = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() *
+                          f.bases[3].spacing();
         CHECK(sum * h4 == Approx(flux).epsilon(1e-12));
         CHECK(f.report.negative_exact == negative);
-        WARN("RL, " << iterations << " iterations: measurement residual " << f.report.residual << ", flux scale " << f.report.flux_scale);
+        WARN("RL, " << iterations << " iterations: measurement residual " << f.report.residual
+                    << ", flux scale " << f.report.flux_scale);
         if (iterations > 0) CHECK(f.report.residual < 0.8 * previous);
         previous = f.report.residual;
         // After iterations the flux scale is near 1: RL itself keeps Σ(Aᵀ1)·c = Σb. The start
         // (the exact dual clipped at 0) carries the ringing's positive lobes: more flux.
-        if (iterations > 0) CHECK(f.report.flux_scale == Approx(1.0).epsilon(0.05));
-        else CHECK(f.report.flux_scale < 1.0);
+        if (iterations > 0)
+            CHECK(f.report.flux_scale == Approx(1.0).epsilon(0.05));
+        else
+            CHECK(f.report.flux_scale < 1.0);
     }
     CHECK(previous < 0.05);
 }
 
-TEST_CASE("nonnegative: the solver gives the same coefficients, bit for bit, run after run and for any thread count", "[nonnegative][threads]") {
+TEST_CASE(
+    "nonnegative: the solver gives the same coefficients, bit for bit, run after run and for any "
+    "thread count",
+    "[nonnegative][threads]") {
     // Every axis operator sums each output in a fixed order whatever the chunking, so a seed-free
     // solver is deterministic: the same file from every run and every --threads.
     const auto b4 = bases_of(2, {9, 6, 8, 7});
     const std::vector<double> b = box_measurements(b4, -0.01, 0.055);
     const std::vector<double> exact = exact_dual(b4, b);
-    for (const NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+    for (const NonnegativeMethod m :
+         {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
         std::vector<double> first;
         for (int threads : {1, 2, 3, 2}) {
             NonnegativeSettings s;
@@ -263,15 +289,20 @@ TEST_CASE("nonnegative: the solver gives the same coefficients, bit for bit, run
             s.threads = threads;
             const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
             INFO(to_string(m) << ", " << threads << " threads");
-            if (first.empty()) first = f.coefficients;
-            else CHECK(f.coefficients == first);
+            if (first.empty())
+                first = f.coefficients;
+            else
+                CHECK(f.coefficients == first);
         }
     }
 }
 
-TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative field with the flux", "[nonnegative][hard]") {
+TEST_CASE(
+    "nonnegative: both methods on degrees 0..9 give a finite, non-negative field with the flux",
+    "[nonnegative][hard]") {
     for (int p = 0; p <= 9; ++p)
-        for (NonnegativeMethod m : {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+        for (NonnegativeMethod m :
+             {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
             const auto b4 = bases_of(p, {std::size_t(p) + 3, 3, std::size_t(p) + 4, 3});
             const std::vector<double> b = box_measurements(b4, -0.02, 0.04);
             const std::vector<double> exact = exact_dual(b4, b);
@@ -289,8 +320,10 @@ TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative
                 REQUIRE(v >= 0.0);
                 sum += v;
             }
-            const double ratio = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() * f.bases[3].spacing() /
-                                 (b4[0].spacing() * b4[1].spacing() * b4[2].spacing() * b4[3].spacing());
+            const double ratio =
+                f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() *
+                f.bases[3].spacing() /
+                (b4[0].spacing() * b4[1].spacing() * b4[2].spacing() * b4[3].spacing());
             INFO("p = " << p << ", method " << to_string(m));
             CHECK(sum * ratio == Approx(flux).epsilon(1e-9));
         }
@@ -302,5 +335,6 @@ TEST_CASE("nonnegative: both methods on degrees 0..9 give a finite, non-negative
     bad.iterations = -1;
     std::fill(exact.begin(), exact.end(), 1.0);
     CHECK_THROWS_AS(nonnegative_field(b4, b.data(), exact.data(), bad), InvalidArgument);
-    CHECK_THROWS_WITH(nonnegative_method("fista"), Catch::Contains("'rl'") && Catch::Contains("'fista'"));
+    CHECK_THROWS_WITH(nonnegative_method("fista"),
+                      Catch::Contains("'rl'") && Catch::Contains("'fista'"));
 }

@@ -1,11 +1,10 @@
 // Wall maps: EXR round trip with their attributes, the signed difference map, the error
 // measure, and clear errors.
-#include <catch2/catch.hpp>
-
 #include <OpenImageIO/imageio.h>
 #include <dirent.h>
 #include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,7 +35,8 @@ bool exists(const std::string& p) {
 TEST_CASE("wall map: EXR round trip keeps values (float32), distance and extent", "[wall_map]") {
     WallMap w = make_wall(1.2, 30.0, 31);
     // A 1:50,000 range with a negative pixel (signed photon estimates can dip below 0).
-    for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = 1e-5 + std::pow(double(i) / double(w.values.size()), 3);
+    for (std::size_t i = 0; i < w.values.size(); ++i)
+        w.values[i] = 1e-5 + std::pow(double(i) / double(w.values.size()), 3);
     w.values[7] = -2e-4;
     const std::string dir = tmp_dir("wallmap-roundtrip");
     const std::string path = write_wall_map(dir, w, "test");
@@ -49,15 +49,18 @@ TEST_CASE("wall map: EXR round trip keeps values (float32), distance and extent"
     CHECK(r.distance_m == Approx(1.2).epsilon(1e-7));  // stored as float
     CHECK(r.extent_m[2] == Approx(1.2 * std::tan(M_PI / 6)).epsilon(1e-7));
     // float32 storage: relative 2^-24.
-    for (std::size_t i = 0; i < w.values.size(); ++i) CHECK(r.values[i] == Approx(w.values[i]).epsilon(1e-7));
+    for (std::size_t i = 0; i < w.values.size(); ++i)
+        CHECK(r.values[i] == Approx(w.values[i]).epsilon(1e-7));
 }
 
-TEST_CASE("wall map: the difference map holds a - b, signed, and compare_walls measures it", "[wall_map]") {
+TEST_CASE("wall map: the difference map holds a - b, signed, and compare_walls measures it",
+          "[wall_map]") {
     WallMap a = make_wall(3.0, 30.0, 21), b = a;
     const auto xs = a.xs(), ys = a.ys();
     for (int y = 0; y < a.ny; ++y)
         for (int x = 0; x < a.nx; ++x) {
-            const double r2 = xs[std::size_t(x)] * xs[std::size_t(x)] + ys[std::size_t(y)] * ys[std::size_t(y)];
+            const double r2 =
+                xs[std::size_t(x)] * xs[std::size_t(x)] + ys[std::size_t(y)] * ys[std::size_t(y)];
             b.values[std::size_t(y * a.nx + x)] = std::exp(-r2);
             a.values[std::size_t(y * a.nx + x)] = std::exp(-r2) + (x < a.nx / 2 ? 0.01 : -0.01);
         }
@@ -75,23 +78,28 @@ TEST_CASE("wall map: the difference map holds a - b, signed, and compare_walls m
     CHECK(e.rms_rel_peak == Approx(0.01).epsilon(1e-9));
     CHECK(e.max_rel_peak == Approx(0.01).epsilon(1e-9));
     WallMap other = make_wall(3.0, 30.0, 22);
-    CHECK_THROWS_WITH(write_difference_map(dir, a, other), Catch::Contains("two walls on the same pixel grid"));
+    CHECK_THROWS_WITH(write_difference_map(dir, a, other),
+                      Catch::Contains("two walls on the same pixel grid"));
 }
 
 TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
     CHECK_THROWS_WITH(make_wall(0.0), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(NAN), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(1.0, 30.0, 1), Catch::Contains("2…8192"));
-    CHECK_THROWS_WITH(read_wall_map(tmp_dir("wallmap-missing") + "/none.exr"), Catch::Contains("none.exr"));
+    CHECK_THROWS_WITH(read_wall_map(tmp_dir("wallmap-missing") + "/none.exr"),
+                      Catch::Contains("none.exr"));
     // An EXR that is not a wall map (no nearfield.wall.* attributes).
-    CHECK_THROWS_WITH(read_wall_map(std::string(NEARFIELD_SOURCE_DIR) + "/tests/data/corrupt/bitflip_last_coefficient.nfl"),
+    CHECK_THROWS_WITH(read_wall_map(std::string(NEARFIELD_SOURCE_DIR) +
+                                    "/tests/data/corrupt/bitflip_last_coefficient.nfl"),
                       Catch::Contains("not a wall map"));
     // Writing into a folder that does not exist: an error, nothing left behind.
     WallMap w = make_wall(1.0, 30.0, 4);
-    CHECK_THROWS_WITH(write_wall_map("/nonexistent-nearfield-dir", w), Catch::Contains("nonexistent-nearfield-dir"));
+    CHECK_THROWS_WITH(write_wall_map("/nonexistent-nearfield-dir", w),
+                      Catch::Contains("nonexistent-nearfield-dir"));
 }
 
-TEST_CASE("output files: concurrent writers of one path leave one whole file and no temporaries", "[wall_map][atomic][threads]") {
+TEST_CASE("output files: concurrent writers of one path leave one whole file and no temporaries",
+          "[wall_map][atomic][threads]") {
     // Regression: a fixed ".tmp" name let two concurrent `export --tm25` runs to one path
     // report success for data that was not what landed. Eight writers of 200 kB each: the
     // file is exactly one of them, and the folder holds nothing else.
@@ -101,7 +109,8 @@ TEST_CASE("output files: concurrent writers of one path leave one whole file and
     std::vector<std::thread> pool;
     for (int t = 0; t < 8; ++t)
         pool.emplace_back([&, t] {
-            write_text_file(path, [&](std::ostream& o) { o << std::string(200000, char('a' + t)); });
+            write_text_file(path,
+                            [&](std::ostream& o) { o << std::string(200000, char('a' + t)); });
         });
     for (auto& th : pool) th.join();
     std::ifstream in(path);
@@ -138,22 +147,28 @@ WallMap low_beam(double b0, double w) {
     const auto xs = m.xs(), ys = m.ys();
     for (int iy = 0; iy < m.ny; ++iy)
         for (int ix = 0; ix < m.nx; ++ix) {
-            const double a = std::atan2(xs[std::size_t(ix)], 25) * 180 / M_PI, b = std::atan2(ys[std::size_t(iy)], 25) * 180 / M_PI;
-            m.values[std::size_t(iy * m.nx + ix)] = 1000 * std::exp(-a * a / 50) * std::exp(-(b + 1) * (b + 1) / 8) / (1 + std::exp((b - b0) / w));
+            const double a = std::atan2(xs[std::size_t(ix)], 25) * 180 / M_PI,
+                         b = std::atan2(ys[std::size_t(iy)], 25) * 180 / M_PI;
+            m.values[std::size_t(iy * m.nx + ix)] = 1000 * std::exp(-a * a / 50) *
+                                                    std::exp(-(b + 1) * (b + 1) / 8) /
+                                                    (1 + std::exp((b - b0) / w));
         }
     return m;
 }
 
 }  // namespace
 
-TEST_CASE("cut-off: a shifted cut-off moves by the shift, a blurred one is less sharp", "[wall_map][cutoff]") {
+TEST_CASE("cut-off: a shifted cut-off moves by the shift, a blurred one is less sharp",
+          "[wall_map][cutoff]") {
     // Constructed walls (issue 13's acceptance): the position follows a shift of the pattern
     // within a fifth of a pixel (0.01 deg of 0.05 deg pixels); doubling the logistic's width
     // halves the steepest log-slope (G ~ 0.1 / (w ln 10) far above the step) within 15%.
-    const WallMap sharp = low_beam(-0.57, 0.08), shifted = low_beam(-0.27, 0.08), blurred = low_beam(-0.57, 0.16);
+    const WallMap sharp = low_beam(-0.57, 0.08), shifted = low_beam(-0.27, 0.08),
+                  blurred = low_beam(-0.57, 0.16);
     for (double x : {-2.5, 0.0, 2.5}) {
         INFO("line at " << x << " deg");
-        const CutOff c = find_cut_off(sharp, x), s = find_cut_off(shifted, x), b = find_cut_off(blurred, x);
+        const CutOff c = find_cut_off(sharp, x), s = find_cut_off(shifted, x),
+                     b = find_cut_off(blurred, x);
         REQUIRE(c.found);
         REQUIRE(s.found);
         REQUIRE(b.found);
@@ -175,7 +190,8 @@ TEST_CASE("cut-off: a shifted cut-off moves by the shift, a blurred one is less 
     CHECK_THROWS_AS(find_cut_off(sharp, NAN), InvalidArgument);
 }
 
-TEST_CASE("wall map: an angular window has square pixels of the asked angle and covers the window", "[wall_map]") {
+TEST_CASE("wall map: an angular window has square pixels of the asked angle and covers the window",
+          "[wall_map]") {
     // At 25 m, -15..15 deg across and -12..5 deg up with 0.1 deg pixels: 25 tan 0.1° = 43.6 mm
     // pixels, 2 tan 15° / tan 0.1° = 307.05 -> 308 columns; the window is grown
     // symmetrically by less than one pixel to fit whole pixels.
@@ -191,14 +207,20 @@ TEST_CASE("wall map: an angular window has square pixels of the asked angle and 
     CHECK(w.extent_m[3] < 25 * std::tan(5 * deg) + pitch);
     CHECK(w.values.size() == std::size_t(w.nx) * std::size_t(w.ny));
     // Clear errors: an empty window, a pixel of 0, angles beyond ±80°, too many pixels.
-    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{5, -12, -5, 5, 0.1}), Catch::Contains("x_min < x_max"));
-    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, -12, 15, 5, 0.0}), Catch::Contains("(0, 10] deg"));
-    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-85, -12, 15, 5, 0.1}), Catch::Contains("within ±80 deg"));
-    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-60, -60, 60, 60, 0.01}), Catch::Contains("at most 8192 pixels"));
-    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, NAN, 15, 5, 0.1}), Catch::Contains("within ±80 deg"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{5, -12, -5, 5, 0.1}),
+                      Catch::Contains("x_min < x_max"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, -12, 15, 5, 0.0}),
+                      Catch::Contains("(0, 10] deg"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-85, -12, 15, 5, 0.1}),
+                      Catch::Contains("within ±80 deg"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-60, -60, 60, 60, 0.01}),
+                      Catch::Contains("at most 8192 pixels"));
+    CHECK_THROWS_WITH(make_wall(25.0, WallWindow{-15, NAN, 15, 5, 0.1}),
+                      Catch::Contains("within ±80 deg"));
 }
 
-TEST_CASE("wall map: the vertical profile runs bottom to top through the hot spot's column", "[wall_map][cutoff]") {
+TEST_CASE("wall map: the vertical profile runs bottom to top through the hot spot's column",
+          "[wall_map][cutoff]") {
     // The constructed low beam: its brightest column is the Gaussian's centre (x = 0 within
     // half a pixel of 1/3 deg), and the profile holds that column's values, β increasing.
     const WallMap w = low_beam(-0.57, 0.08);
@@ -216,7 +238,8 @@ TEST_CASE("wall map: the vertical profile runs bottom to top through the hot spo
     CHECK_THROWS_AS(vertical_profile(w, NAN), InvalidArgument);
 }
 
-TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins with the values", "[wall_map][coverage]") {
+TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins with the values",
+          "[wall_map][coverage]") {
     WallMap w = make_wall(2.0, 30.0, 12);
     for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = double(i);
     w.covered.assign(w.values.size(), 1.0f);
@@ -244,7 +267,8 @@ TEST_CASE("wall map: the covered channel goes through the EXR, by name, and bins
     CHECK(plain.covered.empty());
 }
 
-TEST_CASE("wall map: compare_walls_covered leaves out what the test's file did not measure", "[wall_map][coverage]") {
+TEST_CASE("wall map: compare_walls_covered leaves out what the test's file did not measure",
+          "[wall_map][coverage]") {
     // A reference lit everywhere; the test equal to it where covered and 0 on a band it did
     // not measure (a screen too small for the wall). The full comparison counts the band as
     // error (RMS over the lit region well above 0); over the measured part it is exact, and
@@ -268,5 +292,6 @@ TEST_CASE("wall map: compare_walls_covered leaves out what the test's file did n
     CHECK(part.rms_lit == 0.0);
     CHECK(part.peak_ratio == 1.0);
     WallMap none = b;
-    CHECK_THROWS_WITH(compare_walls_covered(none, b, 30.0, 0.05), Catch::Contains("covered channel"));
+    CHECK_THROWS_WITH(compare_walls_covered(none, b, 30.0, 0.05),
+                      Catch::Contains("covered channel"));
 }

@@ -32,7 +32,7 @@
 namespace nearfield_test {
 
 inline nearfield::LightField converted(const nearfield::Luminaire& lum, const std::string& name,
-                                      const nearfield::PlanarRigSettings& rig) {
+                                       const nearfield::PlanarRigSettings& rig) {
     const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/" + name;
     nearfield::simulate_planar(lum, rig, dir);
     nearfield::convert_acquisition(dir + "/manifest.json", dir + "/lf.nfl");
@@ -53,8 +53,10 @@ inline std::string chain_key(const nearfield::Luminaire& lum, const char* rig) {
     std::istringstream libs(NEARFIELD_CHAIN_LIBRARIES);
     for (std::string path; std::getline(libs, path, '|');) {
         struct stat st {};
-        if (::stat(path.c_str(), &st) != 0) throw nearfield::Error("a library of the chain is missing", path, "stat");
-        id << '|' << path << ':' << st.st_size << ':' << st.st_mtim.tv_sec << '.' << st.st_mtim.tv_nsec;
+        if (::stat(path.c_str(), &st) != 0)
+            throw nearfield::Error("a library of the chain is missing", path, "stat");
+        id << '|' << path << ':' << st.st_size << ':' << st.st_mtim.tv_sec << '.'
+           << st.st_mtim.tv_nsec;
     }
     char hex[17];
     std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)fnv1a(id.str()));
@@ -63,15 +65,17 @@ inline std::string chain_key(const nearfield::Luminaire& lum, const char* rig) {
 
 // Holds an exclusive flock(2) on a file for its lifetime.
 class FileLock {
-public:
-    explicit FileLock(const std::string& path) : m_fd(::open(path.c_str(), O_CREAT | O_RDWR, 0644)) {
-        if (m_fd < 0 || ::flock(m_fd, LOCK_EX) != 0) throw nearfield::Error("cannot lock the shared acquisition", path, "flock");
+  public:
+    explicit FileLock(const std::string& path)
+        : m_fd(::open(path.c_str(), O_CREAT | O_RDWR, 0644)) {
+        if (m_fd < 0 || ::flock(m_fd, LOCK_EX) != 0)
+            throw nearfield::Error("cannot lock the shared acquisition", path, "flock");
     }
     ~FileLock() { ::close(m_fd); }  // closing releases the lock
     FileLock(const FileLock&) = delete;
     FileLock& operator=(const FileLock&) = delete;
 
-private:
+  private:
     int m_fd;
 };
 
@@ -106,7 +110,8 @@ inline std::string shared_acquisition(const nearfield::Luminaire& lum, bool cyli
                                       nearfield::ConvertReport* report = nullptr) {
     const std::string root = std::string(NEARFIELD_BINARY_DIR) + "/shared-acquisitions";
     ::mkdir(root.c_str(), 0755);
-    const std::string dir = root + "/" + detail::chain_key(lum, cylindrical ? "cylindrical small" : "planar small");
+    const std::string dir =
+        root + "/" + detail::chain_key(lum, cylindrical ? "cylindrical small" : "planar small");
     const detail::FileLock lock(dir + ".lock");
     const std::string nfl = dir + "/lf.nfl", facts = dir + "/report.txt";
     if (!detail::exists(nfl) || !detail::exists(facts)) {
@@ -119,9 +124,11 @@ inline std::string shared_acquisition(const nearfield::Luminaire& lum, bool cyli
             rig.rays /= detail::tsan_ray_divisor;
             nearfield::simulate_planar(lum, rig, dir);
         }
-        const nearfield::ConvertReport r = nearfield::convert_acquisition(dir + "/manifest.json", nfl);
+        const nearfield::ConvertReport r =
+            nearfield::convert_acquisition(dir + "/manifest.json", nfl);
         // Written last, under the lock: its presence says the folder is complete.
-        std::ofstream(facts + ".tmp") << r.images << ' ' << std::hexfloat << r.flux << ' ' << r.roundtrip_residual << '\n';
+        std::ofstream(facts + ".tmp")
+            << r.images << ' ' << std::hexfloat << r.flux << ' ' << r.roundtrip_residual << '\n';
         std::rename((facts + ".tmp").c_str(), facts.c_str());
     }
     if (report) {
@@ -140,7 +147,8 @@ inline nearfield::LightField converted(const nearfield::Luminaire& lum) {
 }
 
 /// The same through the cylindrical rig's small preset.
-inline nearfield::LightField converted_cylindrical(const nearfield::Luminaire& lum, nearfield::ConvertReport* report = nullptr) {
+inline nearfield::LightField converted_cylindrical(const nearfield::Luminaire& lum,
+                                                   nearfield::ConvertReport* report = nullptr) {
     return nearfield::LightField::load(shared_acquisition(lum, true, report) + "/lf.nfl");
 }
 

@@ -9,7 +9,7 @@
 namespace nearfield_test {
 
 class PeakMemory {
-public:
+  public:
     /// Resets the peak; `ok()` is false where the kernel does not allow it.
     PeakMemory() {
         std::ofstream f("/proc/self/clear_refs");
@@ -22,7 +22,7 @@ public:
     /// How far the peak rose above the memory resident at the reset, in bytes.
     long long growth_bytes() const { return (kb("VmHWM:") - m_before) * 1024ll; }
 
-private:
+  private:
     static long kb(const char* key) {
         std::ifstream in("/proc/self/status");
         for (std::string line; std::getline(in, line);)

@@ -3,10 +3,9 @@
 // written by make_reader_corpus.py): every file must be refused with a nearfield::Error
 // whose message names the file and contains the parts listed for it in expected.tsv
 // ("file<TAB>part<TAB>part..."), and every file of the folder must be listed there.
-#include <catch2/catch.hpp>
-
 #include <dirent.h>
 
+#include <catch2/catch.hpp>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -49,7 +48,8 @@ void check_reader_corpus(const std::string& reader, Read read) {
         }
         INFO("message: " << message);
         CHECK(message.find(parts[0]) != std::string::npos);  // names the file
-        for (std::size_t i = 1; i < parts.size(); ++i) CHECK(message.find(parts[i]) != std::string::npos);
+        for (std::size_t i = 1; i < parts.size(); ++i)
+            CHECK(message.find(parts[i]) != std::string::npos);
     }
     // Every file of the folder is a case (a new file cannot be left out by accident).
     DIR* d = opendir(dir.c_str());

@@ -11,7 +11,9 @@ namespace nearfield_test {
 struct RigImage {
     int width = 0, height = 0;
     std::vector<float> pixels;  ///< row-major, row 0 at the top
-    float at(int x, int y) const { return pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)]; }
+    float at(int x, int y) const {
+        return pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)];
+    }
 };
 
 inline RigImage read_rig_image(const std::string& dir, int m, int n) {
@@ -22,7 +24,8 @@ inline RigImage read_rig_image(const std::string& dir, int m, int n) {
     r.width = in->spec().width;
     r.height = in->spec().height;
     r.pixels.resize(std::size_t(r.width) * std::size_t(r.height));
-    if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, r.pixels.data())) throw std::runtime_error("cannot read " + path);
+    if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, r.pixels.data()))
+        throw std::runtime_error("cannot read " + path);
     return r;
 }
 

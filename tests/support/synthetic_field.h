@@ -7,7 +7,8 @@
 
 namespace nearfield_test {
 
-inline nearfield::LightField synthetic_field(int p, unsigned seed, double lo, double hi, double m_spacing, double m_origin_s,
+inline nearfield::LightField synthetic_field(int p, unsigned seed, double lo, double hi,
+                                             double m_spacing, double m_origin_s,
                                              double m_origin_t) {
     nearfield::NflFile file;
     nearfield::NflHeader& h = file.header;

@@ -13,7 +13,7 @@ namespace nearfield {
 /// field that was wrong (may be empty), what was expected and what was found, and a
 /// full human-readable message in what().
 class Error : public std::runtime_error {
-public:
+  public:
     Error(const std::string& message, std::string file = {}, std::string field = {},
           std::string expected = {}, std::string found = {});
     /// Same, with a leading kind ("BadValue") before the composed message.
@@ -31,7 +31,7 @@ public:
                                const std::string& field, const std::string& expected,
                                const std::string& found);
 
-private:
+  private:
     std::string m_file, m_field, m_expected, m_found;
 };
 
@@ -41,9 +41,8 @@ std::string message_number(double v);
 
 /// A caller passed a value outside a function's documented domain.
 class InvalidArgument : public Error {
-public:
-    InvalidArgument(const std::string& field, const std::string& expected,
-                    const std::string& found)
+  public:
+    InvalidArgument(const std::string& field, const std::string& expected, const std::string& found)
         : Error("invalid argument", {}, field, expected, found) {}
 };
 

@@ -17,10 +17,13 @@ namespace nearfield {
 IesFile export_ies(const LightField& lf, const std::string& path, const IesExportOptions& opt) {
     const bool photometric = lf.header().units == Units::Photometric;
     if (!photometric && !(opt.efficacy_lm_per_w > 0))
-        throw InvalidArgument("efficacy", "lm/W > 0 for a radiometric light field (IES files hold candela)", "none given");
+        throw InvalidArgument("efficacy",
+                              "lm/W > 0 for a radiometric light field (IES files hold candela)",
+                              "none given");
     const double to_cd = photometric ? 1.0 : opt.efficacy_lm_per_w;
     FarFieldGridRequest q;
-    q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg, q.gamma_max_deg = opt.gamma_max_deg;
+    q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg,
+    q.gamma_max_deg = opt.gamma_max_deg;
     q.close_circle = true;
     q.flux_tolerance = opt.flux_tolerance;
     q.format = "IES";
@@ -37,34 +40,41 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     const ClampCost clamp = negative_intensity(t);
     f.clamped_values = clamp.values;
     f.clamped_flux_fraction = clamp.flux_fraction;
-    for (std::size_t i = 0; i < t.values.size(); ++i) f.candela[i] = std::max(0.0, t.values[i] * to_cd);
+    for (std::size_t i = 0; i < t.values.size(); ++i)
+        f.candela[i] = std::max(0.0, t.values[i] * to_cd);
     const auto e = lf.support_on_s();  // the luminous area, not the rig's basis extent
-    f.length = e[2] - e[0];  // X = +x
-    f.width = e[3] - e[1];   // Y = −y
+    f.length = e[2] - e[0];            // X = +x
+    f.width = e[3] - e[1];             // Y = −y
     if (!(opt.height_m >= 0) || !(opt.height_m <= 1e3))
         throw InvalidArgument("height_m", "a height of 0 to 1000 m", message_number(opt.height_m));
     f.height = opt.height_m;
-    f.keywords = {{"TEST", opt.test},
-                  {"TESTLAB", "nearfield (computed from a measured light field)"},
-                  {"ISSUEDATE", utc_now("%d-%b-%Y")},
-                  {"MANUFAC", "nearfield"},
-                  {"LUMINAIRE", opt.luminaire.empty() ? "near-field light source" : opt.luminaire},
-                  {"_NEARFIELD", std::string("far-field intensity of the light field (") +
-                                     (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S") +
-                                     "); optical axis +z = nadir, +x = C 0, IES Y = -y"},
-                  {"_NEARFIELD_FILE_CHECKSUM", lf.header().checksum},
-                  {"_NEARFIELD_CLAMPED", std::to_string(clamp.values) + " negative values (basis ringing) written as 0, holding " +
-                                             std::to_string(100 * clamp.flux_fraction) + "% of the table's flux"}};
+    f.keywords = {
+        {"TEST", opt.test},
+        {"TESTLAB", "nearfield (computed from a measured light field)"},
+        {"ISSUEDATE", utc_now("%d-%b-%Y")},
+        {"MANUFAC", "nearfield"},
+        {"LUMINAIRE", opt.luminaire.empty() ? "near-field light source" : opt.luminaire},
+        {"_NEARFIELD",
+         std::string("far-field intensity of the light field (") +
+             (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S") +
+             "); optical axis +z = nadir, +x = C 0, IES Y = -y"},
+        {"_NEARFIELD_FILE_CHECKSUM", lf.header().checksum},
+        {"_NEARFIELD_CLAMPED",
+         std::to_string(clamp.values) + " negative values (basis ringing) written as 0, holding " +
+             std::to_string(100 * clamp.flux_fraction) + "% of the table's flux"}};
     if (!photometric)
-        f.keywords.push_back({"_NEARFIELD_EFFICACY", std::to_string(opt.efficacy_lm_per_w) + " lm/W applied to W/sr"});
+        f.keywords.push_back({"_NEARFIELD_EFFICACY",
+                              std::to_string(opt.efficacy_lm_per_w) + " lm/W applied to W/sr"});
 
     write_text_file(path, [&](std::ostream& o) {
         o << "IESNA:LM-63-2002\r\n";
         for (const auto& [k, v] : f.keywords) o << '[' << k << "] " << v << "\r\n";
         o << "TILT=NONE\r\n";
         char line[256];
-        std::snprintf(line, sizeof line, "%d %g %g %zu %zu %d %d %.6g %.6g %.6g\r\n", f.lamps, f.lumens_per_lamp, f.multiplier,
-                      f.vertical_deg.size(), f.horizontal_deg.size(), f.photometric_type, f.units_type, f.width, f.length, f.height);
+        std::snprintf(line, sizeof line, "%d %g %g %zu %zu %d %d %.6g %.6g %.6g\r\n", f.lamps,
+                      f.lumens_per_lamp, f.multiplier, f.vertical_deg.size(),
+                      f.horizontal_deg.size(), f.photometric_type, f.units_type, f.width, f.length,
+                      f.height);
         o << line;
         std::snprintf(line, sizeof line, "%g 1 %g\r\n", f.ballast_factor, f.input_watts);
         o << line;
@@ -88,7 +98,7 @@ namespace {
 // The numbers after an IES file's TILT line, read in place from the file's text: separated
 // by blanks, commas or line breaks, each a finite number, with its line for messages.
 class IesNumbers {
-public:
+  public:
     IesNumbers(const std::string& text, std::size_t pos, int line, const std::string& path)
         : m_text(text), m_pos(pos), m_line(line), m_path(path) {}
 
@@ -101,7 +111,8 @@ public:
         char* end = nullptr;
         const double v = std::strtod(tok.c_str(), &end);
         if (m_pos - a > 64 || end == tok.c_str() || *end != '\0' || !std::isfinite(v))
-            throw Error("not a number", m_path, "line " + std::to_string(m_line), "a finite number", "'" + tok + "'");
+            throw Error("not a number", m_path, "line " + std::to_string(m_line), "a finite number",
+                        "'" + tok + "'");
         return {v, m_line};
     }
 
@@ -116,8 +127,10 @@ public:
     Mark mark() const { return {m_pos, m_line}; }
     void rewind(Mark m) { m_pos = m.pos, m_line = m.line; }
 
-private:
-    static bool separator(char c) { return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\n'; }
+  private:
+    static bool separator(char c) {
+        return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\n';
+    }
     bool skip() {
         while (m_pos < m_text.size() && separator(m_text[m_pos])) {
             if (m_text[m_pos] == '\n') ++m_line;
@@ -148,7 +161,9 @@ IesFile read_ies(const std::string& path) {
     std::size_t pos = 0;
     bool tilt = false;
     auto trim = [](std::string s) {
-        while (!s.empty() && (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
+        while (!s.empty() &&
+               (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t'))
+            s.pop_back();
         std::size_t a = 0;
         while (a < s.size() && (s[a] == ' ' || s[a] == '\t')) ++a;
         return s.substr(a);
@@ -158,10 +173,12 @@ IesFile read_ies(const std::string& path) {
         const std::string line = trim(text.substr(pos, eol - pos));
         pos = std::min(eol + 1, text.size());
         ++lineno;
-        if (lineno == 1 && line.rfind("IESNA", 0) == 0) continue;  // format line (LM-63-1986 files have none)
+        if (lineno == 1 && line.rfind("IESNA", 0) == 0)
+            continue;  // format line (LM-63-1986 files have none)
         if (line.rfind("TILT=", 0) == 0) {
             if (line != "TILT=NONE")
-                throw Error("unsupported tilt data", path, "line " + std::to_string(lineno) + ": TILT", "TILT=NONE",
+                throw Error("unsupported tilt data", path,
+                            "line " + std::to_string(lineno) + ": TILT", "TILT=NONE",
                             line.substr(0, 80));
             tilt = true;
             break;
@@ -169,20 +186,23 @@ IesFile read_ies(const std::string& path) {
         if (!line.empty() && line[0] == '[') {
             const auto close = line.find(']');
             if (close == std::string::npos)
-                throw Error("keyword without closing bracket", path, "line " + std::to_string(lineno), "[KEYWORD] text",
-                            line.substr(0, 80));
+                throw Error("keyword without closing bracket", path,
+                            "line " + std::to_string(lineno), "[KEYWORD] text", line.substr(0, 80));
             if (f.keywords.size() == kMaxIesKeywords)
                 throw Error("too many keyword lines", path, "line " + std::to_string(lineno),
                             "at most " + std::to_string(kMaxIesKeywords), "more");
             f.keywords.push_back({line.substr(1, close - 1), trim(line.substr(close + 1))});
         }
     }
-    if (!tilt) throw Error("no TILT= line: not an IES LM-63 file", path, "TILT", "a line TILT=NONE", "end of file");
+    if (!tilt)
+        throw Error("no TILT= line: not an IES LM-63 file", path, "TILT", "a line TILT=NONE",
+                    "end of file");
     IesNumbers in(text, pos, lineno + 1, path);
     auto count = [&](const char* field) {
         const auto [v, ln] = in.next(field);
         if (!(v >= 1) || v != std::floor(v) || v > 1e6)
-            throw Error("bad count", path, "line " + std::to_string(ln) + ": " + field, "an integer >= 1", message_number(v));
+            throw Error("bad count", path, "line " + std::to_string(ln) + ": " + field,
+                        "an integer >= 1", message_number(v));
         return std::size_t(v);
     };
     f.lamps = int(count("number of lamps"));
@@ -191,28 +211,33 @@ IesFile read_ies(const std::string& path) {
         const auto [m, ml] = in.next("candela multiplier");
         // A multiplier makes candela of the values; 0, negative or overflowing ones do not.
         if (!(m > 0) || !(m <= 1e12))
-            throw Error("bad candela multiplier", path, "line " + std::to_string(ml) + ": candela multiplier", "a value in (0, 1e12]",
-                        message_number(m));
+            throw Error("bad candela multiplier", path,
+                        "line " + std::to_string(ml) + ": candela multiplier",
+                        "a value in (0, 1e12]", message_number(m));
         f.multiplier = m;
     }
-    const std::size_t nv = count("number of vertical angles"), nh = count("number of horizontal angles");
+    const std::size_t nv = count("number of vertical angles"),
+                      nh = count("number of horizontal angles");
     // Each number takes at least two bytes (a digit and a separator): a table larger than
     // the file's text can hold is refused before anything is read for it (a 412 KB file
     // declaring 10^6 x 10^6 angles once asked for 3.25 GB). nv, nh ≤ 10^6: no overflow.
     const std::size_t needed = nv * nh + nv + nh;
     if (needed > text.size() / 2)
         throw Error("file ends early", path, "candela values",
-                    std::to_string(nv) + " x " + std::to_string(nh) + " values and their angles (" + std::to_string(needed) +
-                        " numbers, at least " + std::to_string(2 * needed) + " bytes)",
+                    std::to_string(nv) + " x " + std::to_string(nh) + " values and their angles (" +
+                        std::to_string(needed) + " numbers, at least " +
+                        std::to_string(2 * needed) + " bytes)",
                     std::to_string(text.size()) + " bytes in the file");
     const auto [pt, ptl] = in.next("photometric type");
     if (pt != 1 && pt != 2 && pt != 3)
-        throw Error("bad photometric type", path, "line " + std::to_string(ptl) + ": photometric type", "1 (C), 2 (B) or 3 (A)",
+        throw Error("bad photometric type", path,
+                    "line " + std::to_string(ptl) + ": photometric type", "1 (C), 2 (B) or 3 (A)",
                     message_number(pt));
     f.photometric_type = int(pt);
     const auto [ut, utl] = in.next("units type");
     if (ut != 1 && ut != 2)
-        throw Error("bad units type", path, "line " + std::to_string(utl) + ": units type", "1 (feet) or 2 (metres)", message_number(ut));
+        throw Error("bad units type", path, "line " + std::to_string(utl) + ": units type",
+                    "1 (feet) or 2 (metres)", message_number(ut));
     f.units_type = int(ut);
     f.width = in.next("width").first;
     f.length = in.next("length").first;
@@ -235,8 +260,9 @@ IesFile read_ies(const std::string& path) {
             for (std::size_t i = 0; i < n; ++i) {
                 const auto [v, ln] = in.next(field);
                 if (i > 0 && !(v > last))
-                    throw Error("angles not ascending", path, "line " + std::to_string(ln) + ": " + field, "> " + message_number(last),
-                                message_number(v));
+                    throw Error("angles not ascending", path,
+                                "line " + std::to_string(ln) + ": " + field,
+                                "> " + message_number(last), message_number(v));
                 last = v;
                 if (store) out.push_back(v);
             }
@@ -245,18 +271,24 @@ IesFile read_ies(const std::string& path) {
         angles(nh, "horizontal angles", f.horizontal_deg);
         for (std::size_t i = 0; i < nv * nh; ++i) {
             const auto [v, ln] = in.next("candela values");
-            if (v < 0) throw Error("negative candela", path, "line " + std::to_string(ln) + ": candela values", ">= 0", message_number(v));
+            if (v < 0)
+                throw Error("negative candela", path,
+                            "line " + std::to_string(ln) + ": candela values", ">= 0",
+                            message_number(v));
             const double cd = v * f.multiplier;
             if (!std::isfinite(cd))
-                throw Error("candela value overflows with the multiplier", path, "line " + std::to_string(ln) + ": candela values",
-                            "a finite product", message_number(v) + " x " + message_number(f.multiplier));
+                throw Error("candela value overflows with the multiplier", path,
+                            "line " + std::to_string(ln) + ": candela values", "a finite product",
+                            message_number(v) + " x " + message_number(f.multiplier));
             if (store) f.candela.push_back(cd);
         }
         if (in.more()) {
             std::size_t extra = 0;
             const int ln = in.line();
-            while (in.more() && extra < 1000000) in.next("numbers after the candela values"), ++extra;
-            throw Error("numbers after the candela values", path, "line " + std::to_string(ln), "end of file",
+            while (in.more() && extra < 1000000)
+                in.next("numbers after the candela values"), ++extra;
+            throw Error("numbers after the candela values", path, "line " + std::to_string(ln),
+                        "end of file",
                         std::to_string(extra) + (in.more() ? " or more" : "") + " more");
         }
     }

@@ -17,7 +17,8 @@ namespace nearfield {
 
 namespace {
 
-constexpr std::size_t kFixedHeader = 256, kFlags = 32, kDescriptions = 9 * 1000 * 4, kColumnName = 512;
+constexpr std::size_t kFixedHeader = 256, kFlags = 32, kDescriptions = 9 * 1000 * 4,
+                      kColumnName = 512;
 
 template <typename T>
 T get(const std::vector<char>& b, std::size_t at) {
@@ -52,15 +53,19 @@ Tm25RaySet read_tm25(const std::string& path) {
     std::vector<char> head(kFixedHeader + kFlags + kDescriptions);
     in.read(head.data(), std::streamsize(head.size()));
     if (in.gcount() < std::streamsize(kFixedHeader))
-        throw Error("file shorter than a TM-25 header", path, "4.7.1", "at least 256 bytes", std::to_string(in.gcount()) + " bytes");
-    if (std::memcmp(head.data(), "TM25", 4) != 0)
-        throw Error("not a TM-25 ray file", path, "4.7.1.1 file type", "'TM25'", "'" + std::string(head.data(), 4) + "'");
-    if (in.gcount() < std::streamsize(head.size()))
-        throw Error("file ends inside the header", path, "4.7.3 descriptions", std::to_string(head.size()) + " bytes",
+        throw Error("file shorter than a TM-25 header", path, "4.7.1", "at least 256 bytes",
                     std::to_string(in.gcount()) + " bytes");
+    if (std::memcmp(head.data(), "TM25", 4) != 0)
+        throw Error("not a TM-25 ray file", path, "4.7.1.1 file type", "'TM25'",
+                    "'" + std::string(head.data(), 4) + "'");
+    if (in.gcount() < std::streamsize(head.size()))
+        throw Error("file ends inside the header", path, "4.7.3 descriptions",
+                    std::to_string(head.size()) + " bytes", std::to_string(in.gcount()) + " bytes");
     Tm25RaySet r;
     const std::int32_t version = get<std::int32_t>(head, 4);
-    if (version != 2013) throw Error("unsupported TM-25 version", path, "4.7.1.2 file version", "2013", std::to_string(version));
+    if (version != 2013)
+        throw Error("unsupported TM-25 version", path, "4.7.1.2 file version", "2013",
+                    std::to_string(version));
     r.creation_method = get<std::int32_t>(head, 8);
     r.luminous_flux = get<float>(head, 12);
     r.radiant_flux = get<float>(head, 16);
@@ -72,23 +77,29 @@ Tm25RaySet read_tm25(const std::string& path) {
     r.additional_items = get<std::int32_t>(head, 80);
     const std::int32_t text_bytes = get<std::int32_t>(head, 84);
     if (n_spectra < 0 || n_spectra > 100000)
-        throw Error("bad number of spectral tables", path, "4.7.1.13", "0…100000", std::to_string(n_spectra));
+        throw Error("bad number of spectral tables", path, "4.7.1.13", "0…100000",
+                    std::to_string(n_spectra));
     if (r.additional_items < 0 || r.additional_items > 1000)
-        throw Error("bad number of additional ray items", path, "4.7.1.14", "0…1000", std::to_string(r.additional_items));
+        throw Error("bad number of additional ray items", path, "4.7.1.14", "0…1000",
+                    std::to_string(r.additional_items));
     if (text_bytes < 0 || text_bytes % 32 != 0)
-        throw Error("bad additional text block size", path, "4.7.1.15", "a multiple of 32 >= 0", std::to_string(text_bytes));
+        throw Error("bad additional text block size", path, "4.7.1.15", "a multiple of 32 >= 0",
+                    std::to_string(text_bytes));
     std::int32_t flag[8];
-    for (int i = 0; i < 8; ++i) flag[i] = get<std::int32_t>(head, kFixedHeader + 4 * std::size_t(i));
+    for (int i = 0; i < 8; ++i)
+        flag[i] = get<std::int32_t>(head, kFixedHeader + 4 * std::size_t(i));
     if (flag[0] != 1 || flag[1] != 1)
         throw Error("position and direction flags must be 1", path, "4.7.2.1/4.7.2.2", "1 and 1",
                     std::to_string(flag[0]) + " and " + std::to_string(flag[1]));
     for (int i = 2; i < 8; ++i)
         if (flag[i] != 0 && flag[i] != 1)
-            throw Error("a data flag is neither 0 nor 1", path, "4.7.2." + std::to_string(i + 1), "0 or 1", std::to_string(flag[i]));
-    r.has_radiant = flag[2], r.has_wavelength = flag[3], r.has_luminous = flag[4], r.has_stokes = flag[5],
-    r.has_tristimulus = flag[6], r.has_spectrum_index = flag[7];
+            throw Error("a data flag is neither 0 nor 1", path, "4.7.2." + std::to_string(i + 1),
+                        "0 or 1", std::to_string(flag[i]));
+    r.has_radiant = flag[2], r.has_wavelength = flag[3], r.has_luminous = flag[4],
+    r.has_stokes = flag[5], r.has_tristimulus = flag[6], r.has_spectrum_index = flag[7];
     if (!r.has_radiant && !r.has_luminous)
-        throw Error("the rays carry no flux", path, "4.7.2.3/4.7.2.5", "a radiant or luminous flux column", "neither");
+        throw Error("the rays carry no flux", path, "4.7.2.3/4.7.2.5",
+                    "a radiant or luminous flux column", "neither");
     const std::size_t desc = kFixedHeader + kFlags;
     r.name = utf32(head, desc, 1000);
     r.manufacturer = utf32(head, desc + 4000, 1000);
@@ -110,11 +121,13 @@ Tm25RaySet read_tm25(const std::string& path) {
         std::int32_t np = 0;
         in.read(reinterpret_cast<char*>(&np), 4);
         if (!in || np <= 0 || np > 1000000)
-            throw Error("bad spectral table", path, "4.7.4 table " + std::to_string(t + 1), "a pair count > 0", std::to_string(np));
+            throw Error("bad spectral table", path, "4.7.4 table " + std::to_string(t + 1),
+                        "a pair count > 0", std::to_string(np));
         spectral += 4 + 8 * std::uint64_t(np);
     }
     if (spectral % 32) spectral += 32 - spectral % 32;
-    offset += spectral + kColumnName * std::uint64_t(r.additional_items) + std::uint64_t(text_bytes);
+    offset +=
+        spectral + kColumnName * std::uint64_t(r.additional_items) + std::uint64_t(text_bytes);
     r.data_offset = offset;
     in.seekg(0, std::ios::end);
     const std::uint64_t size = std::uint64_t(in.tellg());
@@ -125,7 +138,8 @@ Tm25RaySet read_tm25(const std::string& path) {
         throw Error("the file declares no rays", path, "4.7.1.6 number of rays", "at least 1", "0");
     if (offset > size || r.n_rays > (size - offset) / row)
         throw Error("the ray data is shorter than the header says", path, "4.7.1.6 number of rays",
-                    std::to_string(r.n_rays) + " rays of " + std::to_string(r.items) + " floats after byte " + std::to_string(offset),
+                    std::to_string(r.n_rays) + " rays of " + std::to_string(r.items) +
+                        " floats after byte " + std::to_string(offset),
                     std::to_string(size) + " bytes in the file");
     r.rays.resize(std::size_t(r.n_rays) * std::size_t(r.items));
     in.seekg(std::streamoff(offset));
@@ -136,11 +150,12 @@ Tm25RaySet read_tm25(const std::string& path) {
         const float* v = r.ray(i);
         for (int k = 0; k < 6; ++k)
             if (!std::isfinite(v[k]))
-                throw Error("a ray has a non-finite position or direction", path, "ray " + std::to_string(i), "finite values",
-                            std::to_string(v[k]));
+                throw Error("a ray has a non-finite position or direction", path,
+                            "ray " + std::to_string(i), "finite values", std::to_string(v[k]));
         const double f = r.flux(i);
         if (!std::isfinite(f) || f < 0)
-            throw Error("a ray has a negative or non-finite flux", path, "ray " + std::to_string(i), ">= 0", std::to_string(f));
+            throw Error("a ray has a negative or non-finite flux", path, "ray " + std::to_string(i),
+                        ">= 0", std::to_string(f));
     }
     // The header's total (4.7.1.4/4.7.1.5) against the rays. Real writers get it wrong
     // (TM25RaySetTools' own Cyl10k file: 1 lm over 10,000 rays of 1 lm), so the rays are
@@ -153,23 +168,29 @@ Tm25RaySet read_tm25(const std::string& path) {
     const double stated = r.has_radiant ? double(r.radiant_flux) : double(r.luminous_flux);
     if (stated > 0 && std::isfinite(stated) && std::fabs(sum - stated) > 0.01 * stated) {
         char w[320];
-        std::snprintf(w, sizeof w, "%s: the header's %s (%s) is %.6g %s but the %llu rays sum to %.6g %s; the rays' sum is used",
-                      path.c_str(), r.has_radiant ? "radiant flux" : "luminous flux", r.has_radiant ? "4.7.1.5" : "4.7.1.4", stated,
-                      r.has_radiant ? "W" : "lm", (unsigned long long)r.n_rays, sum, r.has_radiant ? "W" : "lm");
+        std::snprintf(w, sizeof w,
+                      "%s: the header's %s (%s) is %.6g %s but the %llu rays sum to %.6g %s; the "
+                      "rays' sum is used",
+                      path.c_str(), r.has_radiant ? "radiant flux" : "luminous flux",
+                      r.has_radiant ? "4.7.1.5" : "4.7.1.4", stated, r.has_radiant ? "W" : "lm",
+                      (unsigned long long)r.n_rays, sum, r.has_radiant ? "W" : "lm");
         r.warnings.push_back(w);
     }
     return r;
 }
 
-Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed, const std::string& name,
-                       bool allow_signed) {
+Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n,
+                       std::uint64_t seed, const std::string& name, bool allow_signed) {
     if (n == 0) throw InvalidArgument("rays", ">= 1", "0");
     if (!lf.nonnegative() && !allow_signed) {
         char why[160];
-        std::snprintf(why, sizeof why, "min coefficient %.4g, sum|c|/sum c = %.3f", lf.min_coefficient(), lf.abs_flux_ratio());
-        throw Error("a signed light field is not a ray file: its positive rays would carry more flux than the file; convert with "
-                    "--nonnegative (or allow the clamped rays explicitly)",
-                    path, "coefficients", ">= 0", why);
+        std::snprintf(why, sizeof why, "min coefficient %.4g, sum|c|/sum c = %.3f",
+                      lf.min_coefficient(), lf.abs_flux_ratio());
+        throw Error(
+            "a signed light field is not a ray file: its positive rays would carry more flux than "
+            "the file; convert with "
+            "--nonnegative (or allow the clamped rays explicitly)",
+            path, "coefficients", ">= 0", why);
     }
     const PositiveSampler ps(lf);
     Tm25RaySet r;
@@ -189,20 +210,24 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
         }
         float* v = r.rays.data() + std::size_t(i) * 7;
         const Vec3 d = normalize(ph.direction);
-        v[0] = float(ph.origin.x * 1000), v[1] = float(ph.origin.y * 1000), v[2] = float(ph.origin.z * 1000);  // mm
+        v[0] = float(ph.origin.x * 1000), v[1] = float(ph.origin.y * 1000),
+        v[2] = float(ph.origin.z * 1000);  // mm
         v[3] = float(d.x), v[4] = float(d.y), v[5] = float(d.z);
     }
     // Each ray carries the positive flux / n; the positive flux is estimated by the
     // rejection itself (|L| flux × acceptance rate), known only once the rays are drawn.
     const double per_ray = ps.positive_flux() / double(n);
     for (std::uint64_t i = 0; i < n; ++i) r.rays[std::size_t(i) * 7 + 6] = float(per_ray);
-    const float total = float(ps.positive_flux()), none = std::numeric_limits<float>::signaling_NaN();
+    const float total = float(ps.positive_flux()),
+                none = std::numeric_limits<float>::signaling_NaN();
     r.radiant_flux = photometric ? none : total;
     r.luminous_flux = photometric ? total : none;
     r.date = utc_now("%Y-%m-%dT%H:%M:%SZ");
     write_text_file(path, [&](std::ostream& o) {
         std::vector<char> h(kFixedHeader + kFlags + kDescriptions, 0);
-        auto put = [&](std::size_t at, const void* v, std::size_t bytes) { std::memcpy(h.data() + at, v, bytes); };
+        auto put = [&](std::size_t at, const void* v, std::size_t bytes) {
+            std::memcpy(h.data() + at, v, bytes);
+        };
         const std::int32_t version = 2013, method = 0;
         put(0, "TM25", 4);
         put(4, &version, 4);
@@ -211,7 +236,8 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
         put(16, &r.radiant_flux, 4);
         put(20, &r.n_rays, 8);
         put(28, r.date.data(), std::min<std::size_t>(28, r.date.size()));
-        const std::int32_t flags[8] = {1, 1, r.has_radiant ? 1 : 0, 0, r.has_luminous ? 1 : 0, 0, 0, 0};
+        const std::int32_t flags[8] = {1, 1, r.has_radiant ? 1 : 0, 0, r.has_luminous ? 1 : 0, 0,
+                                       0, 0};
         put(kFixedHeader, flags, sizeof flags);
         auto text = [&](std::size_t field, const std::string& s) {
             for (std::size_t i = 0; i < s.size() && i < 999; ++i) {
@@ -222,7 +248,8 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
         text(0, r.name);
         text(1, r.manufacturer);
         text(3, lf.nonnegative() ? "nearfield export_tm25 (non-negative light field, exact flux)"
-                                 : "nearfield export_tm25 (positive part max(L,0) of a signed light field: more flux than the file)");
+                                 : "nearfield export_tm25 (positive part max(L,0) of a signed "
+                                   "light field: more flux than the file)");
         text(4, "nearfield");
         text(7, "rays start on the light field's S surface; equal flux per ray");
         o.write(h.data(), std::streamsize(h.size()));
@@ -235,15 +262,18 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
 namespace {
 
 class RayFileLuminaire final : public Luminaire {
-public:
-    RayFileLuminaire(const Tm25RaySet& r, std::string source) : m_rays(r), m_source(std::move(source)) {
+  public:
+    RayFileLuminaire(const Tm25RaySet& r, std::string source)
+        : m_rays(r), m_source(std::move(source)) {
         m_cdf.resize(std::size_t(r.n_rays));
         double s = 0;
         for (std::size_t i = 0; i < r.n_rays; ++i) {
             s += r.flux(i);
             m_cdf[i] = s;
             const float* v = r.ray(i);
-            m_radius = std::max(m_radius, 1e-3 * std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]));
+            m_radius = std::max(
+                m_radius,
+                1e-3 * std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]));
         }
         if (!(s > 0)) throw Error("the ray set carries no flux", source, "rays", "flux > 0", "0");
         m_flux = s;
@@ -252,7 +282,8 @@ public:
     int dimensions() const override { return 1; }
     bool emit(const double* u, Ray& ray) const override {
         const double target = u[0] * m_flux;
-        std::size_t i = std::size_t(std::upper_bound(m_cdf.begin(), m_cdf.end(), target) - m_cdf.begin());
+        std::size_t i =
+            std::size_t(std::upper_bound(m_cdf.begin(), m_cdf.end(), target) - m_cdf.begin());
         if (i >= m_cdf.size()) i = m_cdf.size() - 1;
         const float* v = m_rays.ray(i);
         ray.origin = {1e-3 * v[0], 1e-3 * v[1], 1e-3 * v[2]};
@@ -266,11 +297,13 @@ public:
     double radius() const override { return m_radius; }
     bool photometric() const override { return m_rays.photometric(); }
     std::string describe_json() const override {
-        return "{\"type\":\"ray file\",\"file\":\"" + m_source + "\",\"rays\":" + std::to_string(m_rays.n_rays) +
-               ",\"flux\":" + std::to_string(m_flux) + ",\"unit\":\"" + (m_rays.photometric() ? "lm" : "W") + "\"}";
+        return "{\"type\":\"ray file\",\"file\":\"" + m_source +
+               "\",\"rays\":" + std::to_string(m_rays.n_rays) +
+               ",\"flux\":" + std::to_string(m_flux) + ",\"unit\":\"" +
+               (m_rays.photometric() ? "lm" : "W") + "\"}";
     }
 
-private:
+  private:
     Tm25RaySet m_rays;
     std::string m_source;
     std::vector<double> m_cdf;
@@ -288,7 +321,8 @@ std::vector<FluxRay> flux_rays(const Tm25RaySet& rays) {
     return out;
 }
 
-RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl, RayProjectionSettings settings) {
+RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl,
+                                RayProjectionSettings settings) {
     const Tm25RaySet set = read_tm25(path);
     settings.photometric = set.photometric();
     RayProjectionReport r = project_rays(flux_rays(set), out_nfl, settings, path);
@@ -296,7 +330,8 @@ RayProjectionReport import_tm25(const std::string& path, const std::string& out_
     return r;
 }
 
-std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays, const std::string& source) {
+std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays,
+                                                   const std::string& source) {
     return std::make_unique<RayFileLuminaire>(rays, source);
 }
 

@@ -1,6 +1,5 @@
 #include "nearfield/renderer/camera_view.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -13,10 +12,9 @@ namespace nearfield {
 
 namespace {
 
-
 // Photons of every surface in a uniform 3D hash grid for k-nearest queries.
 class PhotonGrid {
-public:
+  public:
     // The cell follows the photons: first size/64, then resized so that an occupied cell
     // holds about k/2 photons on average (photons lie on surfaces: a cell's count grows as
     // its side squared). The k nearest then mostly lie in the first ring of cells, without
@@ -27,7 +25,8 @@ public:
         build();
         if (m_cells.empty()) return;
         const double mean = double(p.size()) / double(m_cells.size());
-        const double cell = std::clamp(m_cell * std::sqrt(0.5 * double(k) / mean), size / 4096, size / 8);
+        const double cell =
+            std::clamp(m_cell * std::sqrt(0.5 * double(k) / mean), size / 4096, size / 8);
         if (cell > 1.5 * m_cell || cell < m_cell / 1.5) {
             m_cell = cell;
             m_cells.clear();
@@ -37,7 +36,8 @@ public:
     // Σ power / (π r²) over the k nearest photons of `surface` around q (r ≤ max_r).
     double irradiance(Vec3 q, int surface, int k, double max_r) const {
         std::vector<std::pair<double, float>> cand;
-        const long cx = long(std::floor(q.x / m_cell)), cy = long(std::floor(q.y / m_cell)), cz = long(std::floor(q.z / m_cell));
+        const long cx = long(std::floor(q.x / m_cell)), cy = long(std::floor(q.y / m_cell)),
+                   cz = long(std::floor(q.z / m_cell));
         for (int ring = 1; ring * m_cell <= 2 * max_r + m_cell; ++ring) {
             cand.clear();
             for (long x = cx - ring; x <= cx + ring; ++x)
@@ -54,7 +54,8 @@ public:
                     }
             if (cand.size() >= std::size_t(k)) {
                 std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
-                if (cand[std::size_t(k - 1)].first <= double(ring * m_cell) * double(ring * m_cell)) break;
+                if (cand[std::size_t(k - 1)].first <= double(ring * m_cell) * double(ring * m_cell))
+                    break;
             }
         }
         if (cand.empty()) return 0.0;
@@ -70,15 +71,18 @@ public:
         return r2 > 0 ? sum / (M_PI * r2) : 0.0;
     }
 
-private:
+  private:
     void build() {
-        for (std::size_t i = 0; i < m_p.size(); ++i) m_cells[key(m_p[i].x, m_p[i].y, m_p[i].z)].push_back(std::uint32_t(i));
+        for (std::size_t i = 0; i < m_p.size(); ++i)
+            m_cells[key(m_p[i].x, m_p[i].y, m_p[i].z)].push_back(std::uint32_t(i));
     }
     static std::uint64_t pack(long x, long y, long z) {
-        return (std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) | std::uint64_t(z & 0x1FFFFF);
+        return (std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) |
+               std::uint64_t(z & 0x1FFFFF);
     }
     std::uint64_t key(double x, double y, double z) const {
-        return pack(long(std::floor(x / m_cell)), long(std::floor(y / m_cell)), long(std::floor(z / m_cell)));
+        return pack(long(std::floor(x / m_cell)), long(std::floor(y / m_cell)),
+                    long(std::floor(z / m_cell)));
     }
     const std::vector<PhotonRecord>& m_p;
     double m_cell;
@@ -87,13 +91,16 @@ private:
 
 }  // namespace
 
-std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons, const ViewCamera& cam, int k) {
+std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
+                                const ViewCamera& cam, int k) {
     return render_view(scene, photons, {}, cam, k, 1);
 }
 
 std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
-                                const std::vector<PhotonRecord>& caustic, const ViewCamera& cam, int k, int k_caustic) {
-    if (k < 1 || k_caustic < 1) throw InvalidArgument("k", ">= 1", std::to_string(std::min(k, k_caustic)));
+                                const std::vector<PhotonRecord>& caustic, const ViewCamera& cam,
+                                int k, int k_caustic) {
+    if (k < 1 || k_caustic < 1)
+        throw InvalidArgument("k", ">= 1", std::to_string(std::min(k, k_caustic)));
     if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
         throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
     const detail::EmbreeScene rs(scene);
@@ -107,7 +114,8 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
     std::vector<double> img(std::size_t(cam.width) * std::size_t(cam.height), 0.0);
     parallel_chunks(std::uint64_t(cam.height), 0, [&](int, std::uint64_t y) {
         for (int x = 0; x < cam.width; ++x) {
-            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx, sy = (1 - 2 * (double(y) + 0.5) / cam.height) * ty;
+            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx,
+                         sy = (1 - 2 * (double(y) + 0.5) / cam.height) * ty;
             Vec3 o = cam.position, d = normalize(f + sx * r + sy * u);
             double value = 0;
             for (int bounce = 0; bounce < 8; ++bounce) {
@@ -124,7 +132,8 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                     continue;
                 }
                 double e = grid.irradiance(p, tr.surface, k, size / 8);
-                if (!caustic.empty()) e += caustic_grid.irradiance(p, tr.surface, k_caustic, size / 8);
+                if (!caustic.empty())
+                    e += caustic_grid.irradiance(p, tr.surface, k_caustic, size / 8);
                 value = m.luminance_albedo() / M_PI * e;
                 break;
             }

@@ -1,6 +1,5 @@
 #include "nearfield/renderer/photon_map.h"
 
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,10 +18,12 @@
 namespace nearfield {
 
 std::string RenderPlan::describe() const {
-    std::string s = near_field ? "near-field emission from the light field" : "far-field point source";
+    std::string s =
+        near_field ? "near-field emission from the light field" : "far-field point source";
     s += interreflection ? ", diffuse interreflection" : ", direct light only";
     s += specular ? ", specular paths" : ", no specular paths";
-    if (specular && caustic_photons > 0) s += " (caustic map from " + std::to_string(caustic_photons) + " photons)";
+    if (specular && caustic_photons > 0)
+        s += " (caustic map from " + std::to_string(caustic_photons) + " photons)";
     s += positive_photons ? ", positive photons" : ", signed photons";
     return s;
 }
@@ -31,7 +32,8 @@ namespace {
 
 Vec3 normal_of(const Triangle& t) {
     const Vec3 e1 = t.b - t.a, e2 = t.c - t.a;
-    return normalize(Vec3{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x});
+    return normalize(
+        Vec3{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x});
 }
 
 // The point of triangle (a, b, c) closest to p, by the Voronoi regions of its vertices,
@@ -51,7 +53,8 @@ Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
     const double vb = d5 * d2 - d1 * d6;
     if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
     const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+        return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
     const double denom = 1.0 / (va + vb + vc);
     return a + (vb * denom) * ab + (vc * denom) * ac;
 }
@@ -75,7 +78,8 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
             const Vec3 d = cb - ca;
             // Facing: each centroid lies on the other's lit side (either side: glTF walls
             // are often single-sided with either winding).
-            if (std::fabs(dot(na, d)) > 1e-9 * length(d) && std::fabs(dot(nb, d)) > 1e-9 * length(d) &&
+            if (std::fabs(dot(na, d)) > 1e-9 * length(d) &&
+                std::fabs(dot(nb, d)) > 1e-9 * length(d) &&
                 std::fabs(std::fabs(dot(na, nb)) - 1.0) > 1e-9) {
                 p.interreflection = true;
                 break;
@@ -83,10 +87,12 @@ RenderPlan analyse_scene(const Scene& scene, double far_distance_m) {
         }
     }
     double nearest = HUGE_VAL;
-    const Vec3 o = LuminaireTransform::from_matrix(scene.luminaire_to_world).to_world_point({0, 0, 0});
+    const Vec3 o =
+        LuminaireTransform::from_matrix(scene.luminaire_to_world).to_world_point({0, 0, 0});
     // The true distance to each surface, not to its nearest vertex: a large wall 0.52 m in
     // front of the lamp has its vertices metres away and once counted as far field.
-    for (const Triangle& t : scene.triangles) nearest = std::min(nearest, length(closest_on_triangle(o, t.a, t.b, t.c) - o));
+    for (const Triangle& t : scene.triangles)
+        nearest = std::min(nearest, length(closest_on_triangle(o, t.a, t.b, t.c) - o));
     p.near_field = nearest < far_distance_m;
     return p;
 }
@@ -98,9 +104,10 @@ namespace {
 // at height z each coordinate is u(1−τ) + sτ, τ = (z − z_S)/Δ, linear in τ for every
 // corner, so over a mirror's z-range the rays lie within the corners' extremes at its two
 // ends (conservative: a kept coefficient may still miss, a dropped one cannot hit).
-std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(const LightField& lf, const Scene& scene,
-                                                                         const LuminaireTransform& place) {
-    std::vector<std::array<double, 6>> boxes;  // per mirror surface, luminaire frame: lo xyz, hi xyz
+std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(
+    const LightField& lf, const Scene& scene, const LuminaireTransform& place) {
+    std::vector<std::array<double, 6>>
+        boxes;  // per mirror surface, luminaire frame: lo xyz, hi xyz
     std::vector<int> box_of(scene.surfaces.size(), -1);
     for (const Triangle& t : scene.triangles) {
         if (!scene.materials.at(std::size_t(t.material)).mirror) continue;
@@ -113,7 +120,9 @@ std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(const Lig
         for (const Vec3& v : {t.a, t.b, t.c}) {
             const Vec3 q = place.to_luminaire_point(v);
             const double c[3] = {q.x, q.y, q.z};
-            for (int a = 0; a < 3; ++a) bx[std::size_t(a)] = std::min(bx[std::size_t(a)], c[a]), bx[std::size_t(a) + 3] = std::max(bx[std::size_t(a) + 3], c[a]);
+            for (int a = 0; a < 3; ++a)
+                bx[std::size_t(a)] = std::min(bx[std::size_t(a)], c[a]),
+                bx[std::size_t(a) + 3] = std::max(bx[std::size_t(a) + 3], c[a]);
         }
     }
     const double zs = lf.rig().z_s(), gap = lf.rig().gap();
@@ -143,8 +152,9 @@ std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(const Lig
 // a caustic map holds them) or the caustic map (only those).
 enum class Pass { global, caustic };
 
-std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                     std::uint64_t photons, std::uint64_t seed, Pass pass, PhotonStats* stats) {
+std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene,
+                                     const RenderPlan& plan, std::uint64_t photons,
+                                     std::uint64_t seed, Pass pass, PhotonStats* stats) {
     const bool caustic_map = plan.specular && plan.caustic_photons > 0;
     const detail::EmbreeScene rs(scene);
     const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
@@ -153,7 +163,8 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
     // The positive sampler holds a table of its own (as large as the file): built only when
     // its photons are asked for.
     const bool positive = plan.positive_photons && plan.near_field && pass == Pass::global;
-    const std::unique_ptr<const PositiveSampler> pos = positive ? std::make_unique<const PositiveSampler>(lf) : nullptr;
+    const std::unique_ptr<const PositiveSampler> pos =
+        positive ? std::make_unique<const PositiveSampler>(lf) : nullptr;
     // The caustic pass draws (signed photons) only from the coefficients that may reach a
     // mirror; the far-field point source and cylindrical files draw from all and reject.
     std::unique_ptr<EmissionSampler> toward_mirrors;
@@ -162,7 +173,8 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
         if (toward_mirrors->empty()) {
             if (stats) {
                 *stats = PhotonStats{};
-                stats->emitted = photons;  // drawn from nothing: no coefficient's rays reach a mirror
+                stats->emitted =
+                    photons;  // drawn from nothing: no coefficient's rays reach a mirror
             }
             return {};
         }
@@ -176,12 +188,14 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
     // One output per chunk, joined in chunk order: the map's photon order (and so every sum
     // over it) is the same whichever thread ran a chunk.
     std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(chunks));
-    std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0), t_trace(static_cast<std::size_t>(threads), 0.0);
+    std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0),
+        t_trace(static_cast<std::size_t>(threads), 0.0);
     std::vector<std::uint64_t> n_rays(static_cast<std::size_t>(threads), 0);
     Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
     parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
         auto& mine = out[std::size_t(c)];
-        mine.reserve(std::size_t(std::min(chunk, photons - c * chunk)));  // one per photon; bounces grow it
+        mine.reserve(
+            std::size_t(std::min(chunk, photons - c * chunk)));  // one per photon; bounces grow it
         using clk = std::chrono::steady_clock;
         {
             Rng rng(seed, c);
@@ -209,8 +223,10 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                 if (batched) {
                     const int group = int(std::min<std::uint64_t>(8, n - i0));
                     double u[8][KroneckerSequence::kMaxDims];
-                    for (int k = 0; k < group; ++k) qmc.point(c * chunk + i0 + std::uint64_t(k), u[k]);
-                    signed_sampler.sample(&u[0][0], KroneckerSequence::kMaxDims, std::size_t(group), drawn);
+                    for (int k = 0; k < group; ++k)
+                        qmc.point(c * chunk + i0 + std::uint64_t(k), u[k]);
+                    signed_sampler.sample(&u[0][0], KroneckerSequence::kMaxDims, std::size_t(group),
+                                          drawn);
                 }
                 for (int k = 0; k < 8 && i0 + std::uint64_t(k) < n; ++k) {
                     Photon ph;
@@ -253,11 +269,16 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                     const bool caustic = q.specular_only && q.mirrors > 0;  // an L S+ D path
                     q.specular_only = false;
                     if (pass == Pass::caustic) {
-                        if (caustic) mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+                        if (caustic)
+                            mine.push_back(
+                                {float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
                         return false;  // the caustic map ends at the first diffuse surface
                     }
-                    if (!(caustic && caustic_map)) mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
-                    if (!plan.interreflection || rng.uniform() >= m.luminance_albedo()) return false;
+                    if (!(caustic && caustic_map))
+                        mine.push_back(
+                            {float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+                    if (!plan.interreflection || rng.uniform() >= m.luminance_albedo())
+                        return false;
                     // Cosine-weighted direction (Malley's method: a uniform point of the unit
                     // disk lifted to the hemisphere), the disk point by rejection, no trig.
                     double dx, dy, r2;
@@ -268,7 +289,8 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                     } while (r2 >= 1.0);
                     const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
                     const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
-                    const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z, nrm.x * t1.y - nrm.y * t1.x};
+                    const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z,
+                                  nrm.x * t1.y - nrm.y * t1.x};
                     q.d = dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
                     return true;
                 };
@@ -289,7 +311,8 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
                         if (!q.active) continue;
                         // Score this hit; the photon goes on only if scattered, and at most
                         // max_bounces times (max_bounces + 1 queries, as one photon at a time).
-                        if (!(hit[k] && scatter(q, scene.triangles[tri[k]], th[k])) || ++q.bounce > plan.max_bounces) {
+                        if (!(hit[k] && scatter(q, scene.triangles[tri[k]], th[k])) ||
+                            ++q.bounce > plan.max_bounces) {
                             q.active = false;
                             --live;
                         }
@@ -313,8 +336,7 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
         std::vector<PhotonRecord>().swap(o);
     }
     // Photon power: each of the N emitted photons carries its sample's power / N.
-    const double scale = positive ? pos->positive_flux() / double(photons)
-                                                                                           : 1.0 / double(photons);
+    const double scale = positive ? pos->positive_flux() / double(photons) : 1.0 / double(photons);
     for (auto& p : all) p.power = float(p.power * scale);
     if (stats) {
         stats->emitted = photons;
@@ -330,31 +352,36 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene, c
 
 }  // namespace
 
-std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats) {
+std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene,
+                                        const RenderPlan& plan, std::uint64_t photons,
+                                        std::uint64_t seed, PhotonStats* stats) {
     return trace_pass(lf, scene, plan, photons, seed, Pass::global, stats);
 }
 
-std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                                std::uint64_t seed, PhotonStats* stats) {
+std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene,
+                                                const RenderPlan& plan, std::uint64_t seed,
+                                                PhotonStats* stats) {
     if (!plan.specular || plan.caustic_photons == 0) {
         if (stats) *stats = PhotonStats{};
         return {};
     }
     // Another stream of the sampler: the caustic photons are independent of the global ones.
-    return trace_pass(lf, scene, plan, plan.caustic_photons, seed ^ 0xCA057'1C5ULL, Pass::caustic, stats);
+    return trace_pass(lf, scene, plan, plan.caustic_photons, seed ^ 0xCA057'1C5ULL, Pass::caustic,
+                      stats);
 }
 
 int auto_wall_k(std::size_t n, double rho) {
     if (n == 0) return 1;
     if (!(rho >= 1.0) || !std::isfinite(rho)) rho = 1.0;  // Σ|p| ≥ |Σp| always; guard a 0/0
     const double k = 0.12 * std::pow(double(n) * rho, 2.0 / 3.0);
-    return int(std::clamp(std::round(k), 1.0, double(std::min<std::size_t>(n, std::size_t(1) << 30))));
+    return int(
+        std::clamp(std::round(k), 1.0, double(std::min<std::size_t>(n, std::size_t(1) << 30))));
 }
 
 int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
     std::fill(w.values.begin(), w.values.end(), 0.0);
-    if (k < 0) throw InvalidArgument("k", ">= 1, or 0 to choose it from the photons", std::to_string(k));
+    if (k < 0)
+        throw InvalidArgument("k", ">= 1, or 0 to choose it from the photons", std::to_string(k));
     // Summed-area tables of photon counts and powers on a grid 4x finer than the map: for
     // each pixel the smallest square (half-width in cells, by bisection) holding at least k
     // photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, in O(log) per pixel.
@@ -382,7 +409,8 @@ int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, 
             cnt[at(x, y)] += cnt[at(x - 1, y)] + cnt[at(x, y - 1)] - cnt[at(x - 1, y - 1)];
             pow_[at(x, y)] += pow_[at(x - 1, y)] + pow_[at(x, y - 1)] - pow_[at(x - 1, y - 1)];
         }
-    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb, int yb) {  // cells [xa, xb) × [ya, yb)
+    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb,
+                   int yb) {  // cells [xa, xb) × [ya, yb)
         return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] + t[at(xa, ya)];
     };
     const double need = double(std::min<std::size_t>(std::size_t(k), total));
@@ -391,18 +419,23 @@ int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, 
             const int mx = px * f + f / 2, my = py * f + f / 2;  // pixel centre on the fine grid
             int lo = 1, hi = std::max(gx, gy);
             auto counted = [&](int h) {
-                return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h), std::min(gy, my + h));
+                return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h),
+                           std::min(gy, my + h));
             };
             if (counted(hi) < need) lo = hi;
             while (lo < hi) {
                 const int mid = (lo + hi) / 2;
-                if (counted(mid) >= need) hi = mid;
-                else lo = mid + 1;
+                if (counted(mid) >= need)
+                    hi = mid;
+                else
+                    lo = mid + 1;
             }
-            const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo), xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
+            const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
+                      xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
             // Area of the box on the wall; at the map's edge only the part inside counts.
             const double area = double(xb - xa) * cx * double(yb - ya) * cy;
-            w.values[std::size_t(py) * std::size_t(w.nx) + std::size_t(px)] = box(pow_, xa, ya, xb, yb) / area;
+            w.values[std::size_t(py) * std::size_t(w.nx) + std::size_t(px)] =
+                box(pow_, xa, ya, xb, yb) / area;
         }
     return k;
 }

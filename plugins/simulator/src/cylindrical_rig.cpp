@@ -33,23 +33,28 @@ double slide_arc(const std::string& projection, double radius_s, double plane_r,
     // point; perpendicular: the cylinder point straight behind it (same tangential offset);
     // unprojected: the flat slide of the planar rig, arc length = offset.
     if (projection == "radial") return radius_s * std::atan2(x, plane_r);
-    if (projection == "perpendicular") return std::fabs(x) < radius_s ? radius_s * std::asin(x / radius_s) : HUGE_VAL;
+    if (projection == "perpendicular")
+        return std::fabs(x) < radius_s ? radius_s * std::asin(x / radius_s) : HUGE_VAL;
     if (projection == "unprojected") return x;
-    throw InvalidArgument("projection", "'radial', 'perpendicular' or 'unprojected'", "'" + projection + "'");
+    throw InvalidArgument("projection", "'radial', 'perpendicular' or 'unprojected'",
+                          "'" + projection + "'");
 }
 
 namespace {
 
 double plane_distance(const std::string& position, double radius_s, double aperture_rad) {
     if (position == "tangent") return radius_s;
-    if (position == "inner") return radius_s * std::cos(0.5 * aperture_rad);  // the slide's ends on S
+    if (position == "inner")
+        return radius_s * std::cos(0.5 * aperture_rad);  // the slide's ends on S
     throw InvalidArgument("position", "'tangent' or 'inner'", "'" + position + "'");
 }
 
 }  // namespace
 
 std::array<int, 2> cylindrical_grid(const CylindricalRigSettings& s, const Luminaire& lum) {
-    if (!(s.filter_spacing_m > 0)) throw InvalidArgument("filter_spacing_m", "a spacing > 0", std::to_string(s.filter_spacing_m));
+    if (!(s.filter_spacing_m > 0))
+        throw InvalidArgument("filter_spacing_m", "a spacing > 0",
+                              std::to_string(s.filter_spacing_m));
     const double h = s.filter_spacing_m, R = lum.radius();
     // Angles: rays from the source towards ±half_angle leave S within R_S·θ + R of the
     // axis' arc origin; the basis must be complete there (as the planar rig's grid).
@@ -83,21 +88,25 @@ CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminai
     return s;
 }
 
-SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s, const std::string& dir) {
+SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s,
+                                      const std::string& dir) {
     ::mkdir(dir.c_str(), 0755);
     const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
-    if (gu < 1 || gv < 1 || W < 1 || H < 1) throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
+    if (gu < 1 || gv < 1 || W < 1 || H < 1)
+        throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
     if (!(s.radius_m_m > s.radius_s_m) || !(s.radius_s_m > lum.radius()))
-        throw InvalidArgument("cylinders", "luminaire radius < R_S < R_M", std::to_string(s.radius_s_m) + ", " + std::to_string(s.radius_m_m));
+        throw InvalidArgument("cylinders", "luminaire radius < R_S < R_M",
+                              std::to_string(s.radius_s_m) + ", " + std::to_string(s.radius_m_m));
     const double h = s.filter_spacing_m, RS = s.radius_s_m, RM = s.radius_m_m;
     const int p = s.filter_degree;
     const UniformBSpline fu(p, h, -0.5 * (gu - 1) * h, std::size_t(gu));  // arc length on S
     const UniformBSpline fv(p, h, -0.5 * (gv - 1) * h, std::size_t(gv));  // height
-    const UniformBSpline slide(p, h, 0.0, 1);                              // one slide, centred at 0
+    const UniformBSpline slide(p, h, 0.0, 1);                             // one slide, centred at 0
     const double aperture = (p + 1) * h / RS;
     const double plane_r = plane_distance(s.position, RS, aperture);
     const bool curved = s.projection == "curved";  // the ideal filter on S itself (Fig. 4)
-    if (s.screen != "planar" && s.screen != "curved") throw InvalidArgument("screen", "'planar' or 'curved'", "'" + s.screen + "'");
+    if (s.screen != "planar" && s.screen != "curved")
+        throw InvalidArgument("screen", "'planar' or 'curved'", "'" + s.screen + "'");
     const bool curved_screen = s.screen == "curved";
     if (!curved) slide_arc(s.projection, RS, plane_r, 0.0);  // validates the projection name
     std::vector<Frame> fr(static_cast<std::size_t>(gu));
@@ -114,58 +123,65 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
     for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
     const auto t_start = std::chrono::steady_clock::now();
-    detail::for_each_emitted_ray(lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
-        std::vector<float>& img = acc[std::size_t(t)];
-        const Vec3 o = ray.origin, d = ray.direction;
-        double wv[kMaxDegree + 1];
-        for (int m = 0; m < gu; ++m) {
-            const Frame& f = fr[std::size_t(m)];
-            const double dn = d.x * f.nx + d.z * f.nz, on = o.x * f.nx + o.z * f.nz;
-            if (!(dn > 0) || on >= plane_r) continue;  // not towards this position's slide
-            // Where the ray meets the plane at distance r from the axis (offset along the
-            // tangent, height), and where it leaves the cylinder of radius R (arc length from
-            // φ_m, height).
-            auto on_plane = [&](double r, double& x, double& y) {
-                const double k = (r - on) / dn;
-                x = (o.x + k * d.x) * f.ex + (o.z + k * d.z) * f.ez;
-                y = o.y + k * d.y;
-            };
-            auto on_cylinder = [&](double R, double& arc, double& y) {
-                const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z, C = o.x * o.x + o.z * o.z - R * R;
-                const double k = (-B + std::sqrt(B * B - A * C)) / A;
-                const double px = o.x + k * d.x, pz = o.z + k * d.z;
-                arc = R * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
-                y = o.y + k * d.y;
-            };
-            // The slide: its plane at distance plane_r from the axis, transmittance the
-            // cylinder's filter carried by the projection; or the curved filter on S.
-            double a = 0, yf = 0;
-            if (curved) {
-                on_cylinder(RS, a, yf);
-            } else {
-                double xf = 0;
-                on_plane(plane_r, xf, yf);
-                a = slide_arc(s.projection, RS, plane_r, xf);
+    detail::for_each_emitted_ray(
+        lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
+            std::vector<float>& img = acc[std::size_t(t)];
+            const Vec3 o = ray.origin, d = ray.direction;
+            double wv[kMaxDegree + 1];
+            for (int m = 0; m < gu; ++m) {
+                const Frame& f = fr[std::size_t(m)];
+                const double dn = d.x * f.nx + d.z * f.nz, on = o.x * f.nx + o.z * f.nz;
+                if (!(dn > 0) || on >= plane_r) continue;  // not towards this position's slide
+                // Where the ray meets the plane at distance r from the axis (offset along the
+                // tangent, height), and where it leaves the cylinder of radius R (arc length from
+                // φ_m, height).
+                auto on_plane = [&](double r, double& x, double& y) {
+                    const double k = (r - on) / dn;
+                    x = (o.x + k * d.x) * f.ex + (o.z + k * d.z) * f.ez;
+                    y = o.y + k * d.y;
+                };
+                auto on_cylinder = [&](double R, double& arc, double& y) {
+                    const double A = d.x * d.x + d.z * d.z, B = o.x * d.x + o.z * d.z,
+                                 C = o.x * o.x + o.z * o.z - R * R;
+                    const double k = (-B + std::sqrt(B * B - A * C)) / A;
+                    const double px = o.x + k * d.x, pz = o.z + k * d.z;
+                    arc = R * std::atan2(px * f.ex + pz * f.ez, px * f.nx + pz * f.nz);
+                    y = o.y + k * d.y;
+                };
+                // The slide: its plane at distance plane_r from the axis, transmittance the
+                // cylinder's filter carried by the projection; or the curved filter on S.
+                double a = 0, yf = 0;
+                if (curved) {
+                    on_cylinder(RS, a, yf);
+                } else {
+                    double xf = 0;
+                    on_plane(plane_r, xf, yf);
+                    a = slide_arc(s.projection, RS, plane_r, xf);
+                }
+                if (!(std::fabs(a) < half_support)) continue;
+                const double wu = slide.value(0, a);
+                // The screen: the plane tangent to M, or M itself.
+                double xs = 0, ys = 0;
+                if (curved_screen)
+                    on_cylinder(RM, xs, ys);
+                else
+                    on_plane(RM, xs, ys);
+                const int ix = int(std::floor((xs - s0) / dx)),
+                          iy = int(std::floor((t1 - ys) / dy));
+                if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
+                const std::ptrdiff_t n0 = fv.nonzero(yf, wv);
+                const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
+                for (int j = 0; j <= p; ++j) {
+                    const std::ptrdiff_t nn = n0 + j;
+                    if (nn < 0 || nn >= gv) continue;
+                    const float tr = std::max(float(wu * wv[j]), floor_t);
+                    img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] +=
+                        float(weight) * tr;
+                }
             }
-            if (!(std::fabs(a) < half_support)) continue;
-            const double wu = slide.value(0, a);
-            // The screen: the plane tangent to M, or M itself.
-            double xs = 0, ys = 0;
-            if (curved_screen) on_cylinder(RM, xs, ys);
-            else on_plane(RM, xs, ys);
-            const int ix = int(std::floor((xs - s0) / dx)), iy = int(std::floor((t1 - ys) / dy));
-            if (ix < 0 || ix >= W || iy < 0 || iy >= H) continue;
-            const std::ptrdiff_t n0 = fv.nonzero(yf, wv);
-            const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
-            for (int j = 0; j <= p; ++j) {
-                const std::ptrdiff_t nn = n0 + j;
-                if (nn < 0 || nn >= gv) continue;
-                const float tr = std::max(float(wu * wv[j]), floor_t);
-                img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
-            }
-        }
-    });
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     for (int t = 1; t < threads; ++t)
         for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];
 
@@ -189,11 +205,15 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     for (int m = 0; m < gu; ++m)
         for (int n = 0; n < gv; ++n) {
             const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
-            detail::write_rig_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
+            detail::write_rig_image(
+                dir + "/" + file,
+                acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W,
+                H);
             man.images.push_back({{m, n}, file, 1.0});
         }
-    man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) + ",\"seed\":" +
-                         std::to_string(s.seed) + ",\"slide_range\":" + std::to_string(s.slide_range) + ",\"preset\":\"" +
+    man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) +
+                         ",\"seed\":" + std::to_string(s.seed) +
+                         ",\"slide_range\":" + std::to_string(s.slide_range) + ",\"preset\":\"" +
                          s.preset + "\",\"rig\":\"cylindrical\"}";
     write_manifest(dir + "/manifest.json", man);
     SimulationReport rep;
@@ -208,8 +228,9 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     return rep;
 }
 
-double max_parallax_error(double radius_s, double aperture_rad, int degree, const std::string& projection,
-                          const std::string& position, double source_radius) {
+double max_parallax_error(double radius_s, double aperture_rad, int degree,
+                          const std::string& projection, const std::string& position,
+                          double source_radius) {
     // The filter on S: one B-spline of degree p whose support (p+1)h spans the aperture.
     const double h = aperture_rad * radius_s / (degree + 1);
     const UniformBSpline f(degree, h, 0.0, 1);
@@ -243,7 +264,8 @@ double max_parallax_error(double radius_s, double aperture_rad, int degree, cons
     return worst;
 }
 
-double max_reprojection_error(double radius_s, double distance, double aperture_rad, double source_radius, double pixel_m) {
+double max_reprojection_error(double radius_s, double distance, double aperture_rad,
+                              double source_radius, double pixel_m) {
     const double RS = radius_s, RM = radius_s + distance;
     // Horizontal section; the filter centred at φ = 0, the screen the plane z = R_M.
     // g_plane/g_cyl for the ray from filter point y (on S) to screen point P: the line
@@ -251,7 +273,8 @@ double max_reprojection_error(double radius_s, double distance, double aperture_
     auto ratio = [&](double yx, double yz, double px) {
         const double dxr = px - yx, dzr = RM - yz;
         // q: |y + k (P − y)| = R_M, the root in (0, 1].
-        const double a = dxr * dxr + dzr * dzr, b = yx * dxr + yz * dzr, c = yx * yx + yz * yz - RM * RM;
+        const double a = dxr * dxr + dzr * dzr, b = yx * dxr + yz * dzr,
+                     c = yx * yx + yz * yz - RM * RM;
         const double k = (-b + std::sqrt(b * b - a * c)) / a;
         const double qx = yx + k * dxr, qz = yz + k * dzr;
         const double len = std::sqrt(a);

@@ -14,9 +14,9 @@ namespace nearfield {
 
 namespace {
 
-constexpr double kFocal = 0.020;          // paraboloid z = r²/(4f) − f, focus at the origin
-constexpr double kRim = 0.080;            // aperture radius
-constexpr double kHole = 0.012;           // bulb hole at the vertex
+constexpr double kFocal = 0.020;  // paraboloid z = r²/(4f) − f, focus at the origin
+constexpr double kRim = 0.080;    // aperture radius
+constexpr double kHole = 0.012;   // bulb hole at the vertex
 constexpr double kFilamentZ0 = 0.001, kFilamentZ1 = 0.006;  // axial filament in front of the focus
 constexpr double kFilamentR = 0.0007;
 constexpr double kShieldR = 0.0025, kShieldZ0 = -0.002, kShieldZ1 = 0.008;
@@ -29,7 +29,7 @@ void embree_error(void*, RTCError code, const char* str) {
 }
 
 class Headlight : public Luminaire {
-public:
+  public:
     explicit Headlight(double flux) : m_flux(flux) {
         m_device = rtcNewDevice("threads=1");  // the rig runs its own threads
         if (!m_device) throw Error("cannot create an Embree device");
@@ -52,7 +52,8 @@ public:
     }
     std::string describe_json() const override {
         return "{\"type\":\"headlight\",\"flux_w\":" + std::to_string(m_flux) +
-               ",\"focal_m\":0.02,\"aperture_radius_m\":0.08,\"filament\":\"axial, z 1-6 mm, r 0.7 mm\","
+               ",\"focal_m\":0.02,\"aperture_radius_m\":0.08,\"filament\":\"axial, z 1-6 mm, r 0.7 "
+               "mm\","
                "\"shield\":\"below the filament, 15 deg wedge open below +x\"}";
     }
 
@@ -100,7 +101,7 @@ public:
         return false;
     }
 
-private:
+  private:
     struct Mesh {
         std::vector<float> v;
         std::vector<unsigned> i;
@@ -113,7 +114,8 @@ private:
             const double rad = kHole + (kRim - kHole) * r / rings;
             for (int s = 0; s < seg; ++s) {
                 const double a = 2 * M_PI * s / seg;
-                m.v.insert(m.v.end(), {float(rad * std::cos(a)), float(rad * std::sin(a)), float(rad * rad / (4 * kFocal) - kFocal)});
+                m.v.insert(m.v.end(), {float(rad * std::cos(a)), float(rad * std::sin(a)),
+                                       float(rad * rad / (4 * kFocal) - kFocal)});
             }
         }
         for (int r = 0; r < rings; ++r)
@@ -131,7 +133,8 @@ private:
             for (int s = 0; s <= seg; ++s) {
                 const double a = kShieldA0 + (kShieldA1 - kShieldA0) * s / seg;
                 const double z = kShieldZ0 + (kShieldZ1 - kShieldZ0) * r / rows;
-                m.v.insert(m.v.end(), {float(kShieldR * std::cos(a)), float(kShieldR * std::sin(a)), float(z)});
+                m.v.insert(m.v.end(), {float(kShieldR * std::cos(a)), float(kShieldR * std::sin(a)),
+                                       float(z)});
             }
         for (int r = 0; r < rows; ++r)
             for (int s = 0; s < seg; ++s) {
@@ -143,8 +146,11 @@ private:
 
     unsigned add_mesh(const Mesh& mesh) {
         RTCGeometry g = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.v.size() / 3));
-        auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.i.size() / 3));
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.v.size() / 3));
+        auto* i = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), mesh.i.size() / 3));
         std::copy(mesh.v.begin(), mesh.v.end(), v);
         std::copy(mesh.i.begin(), mesh.i.end(), i);
         rtcCommitGeometry(g);
@@ -162,7 +168,8 @@ private:
 }  // namespace
 
 std::unique_ptr<Luminaire> make_headlight(double flux_w) {
-    if (!(flux_w > 0) || !std::isfinite(flux_w)) throw InvalidArgument("flux", "finite value > 0 W", std::to_string(flux_w));
+    if (!(flux_w > 0) || !std::isfinite(flux_w))
+        throw InvalidArgument("flux", "finite value > 0 W", std::to_string(flux_w));
     return std::make_unique<Headlight>(flux_w);
 }
 

@@ -1,25 +1,24 @@
 #include "nearfield/simulator/luminaire.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include "emit_rays.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/quadrature.h"
-#include "emit_rays.h"
-
-#include <algorithm>
-#include <atomic>
-#include <thread>
-#include <vector>
 
 namespace nearfield {
 
 namespace {
 
 class Point : public Luminaire {
-public:
+  public:
     explicit Point(double i) : m_i(i) {}
     double flux() const override { return 4 * M_PI * m_i; }
     int dimensions() const override { return 2; }
@@ -38,12 +37,12 @@ public:
         return "{\"type\":\"point\",\"intensity_w_sr\":" + std::to_string(m_i) + "}";
     }
 
-private:
+  private:
     double m_i;
 };
 
 class Disk : public Luminaire {
-public:
+  public:
     Disk(double r, double l) : m_r(r), m_l(l) {}
     double flux() const override { return M_PI * m_r * m_r * M_PI * m_l; }
     int dimensions() const override { return 4; }
@@ -52,7 +51,8 @@ public:
         const double a = std::sqrt(x[0]) * m_r, pa = 2 * M_PI * x[1];
         const double u = x[2], pd = 2 * M_PI * x[3];
         const double s = std::sqrt(u);
-        ray = {{a * std::cos(pa), a * std::sin(pa), 0}, {s * std::cos(pd), s * std::sin(pd), std::sqrt(1 - u)}};
+        ray = {{a * std::cos(pa), a * std::sin(pa), 0},
+               {s * std::cos(pd), s * std::sin(pd), std::sqrt(1 - u)}};
         return true;
     }
     double wall_irradiance(Vec3 p) const override {
@@ -77,44 +77,51 @@ public:
     }
     double radius() const override { return m_r; }
     std::string describe_json() const override {
-        return "{\"type\":\"disk\",\"radius_m\":" + std::to_string(m_r) + ",\"radiance_w_m2_sr\":" + std::to_string(m_l) + "}";
+        return "{\"type\":\"disk\",\"radius_m\":" + std::to_string(m_r) +
+               ",\"radiance_w_m2_sr\":" + std::to_string(m_l) + "}";
     }
 
-private:
+  private:
     double m_r, m_l;
 };
 
 }  // namespace
 
 std::unique_ptr<Luminaire> make_point(double i) {
-    if (!(i > 0) || !std::isfinite(i)) throw InvalidArgument("intensity", "finite value > 0 W/sr", std::to_string(i));
+    if (!(i > 0) || !std::isfinite(i))
+        throw InvalidArgument("intensity", "finite value > 0 W/sr", std::to_string(i));
     return std::make_unique<Point>(i);
 }
 
 std::unique_ptr<Luminaire> make_disk(double r, double l) {
-    if (!(r > 0) || !std::isfinite(r)) throw InvalidArgument("disk radius", "finite value > 0 m", std::to_string(r));
-    if (!(l > 0) || !std::isfinite(l)) throw InvalidArgument("radiance", "finite value > 0", std::to_string(l));
+    if (!(r > 0) || !std::isfinite(r))
+        throw InvalidArgument("disk radius", "finite value > 0 m", std::to_string(r));
+    if (!(l > 0) || !std::isfinite(l))
+        throw InvalidArgument("radiance", "finite value > 0", std::to_string(l));
     return std::make_unique<Disk>(r, l);
 }
 
 double disk_irradiance_closed_form(double r, double L, double D, double rho) {
     // docs/DESIGN.md §6: E(ρ) = (πL/2)(1 − (D² + ρ² − r²) / √((D² + ρ² + r²)² − 4r²ρ²)).
     const double a = D * D + rho * rho;
-    return 0.5 * M_PI * L * (1 - (a - r * r) / std::sqrt((a + r * r) * (a + r * r) - 4 * r * r * rho * rho));
+    return 0.5 * M_PI * L *
+           (1 - (a - r * r) / std::sqrt((a + r * r) * (a + r * r) - 4 * r * r * rho * rho));
 }
 
 }  // namespace nearfield
 
 namespace nearfield {
 
-std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances, int pixels,
-                                        double half_angle_deg, std::uint64_t rays, std::uint64_t seed) {
+std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances,
+                                        int pixels, double half_angle_deg, std::uint64_t rays,
+                                        std::uint64_t seed) {
     std::vector<WallMap> walls;
     for (double d : distances) walls.push_back(make_wall(d, half_angle_deg, pixels));
     return ground_truth_on_walls(lum, std::move(walls), rays, seed);
 }
 
-std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> out, std::uint64_t rays, std::uint64_t seed) {
+std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> out,
+                                           std::uint64_t rays, std::uint64_t seed) {
     if (lum.has_direct_irradiance()) {
         for (WallMap& w : out) {
             const auto xs = w.xs(), ys = w.ys();
@@ -131,22 +138,27 @@ std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<Wal
     for (std::size_t w = 0; w < out.size(); ++w) offset[w + 1] = offset[w] + out[w].values.size();
     std::vector<std::vector<double>> acc(static_cast<std::size_t>(threads));
     for (auto& a : acc) a.assign(offset.back(), 0.0);
-    detail::for_each_emitted_ray(lum, rays, seed, threads, "ground truth", [&](int t, const Ray& ray) {
-        auto& a = acc[std::size_t(t)];
-        for (std::size_t w = 0; w < out.size(); ++w) {
-            const WallMap& wm = out[w];
-            const double k = (wm.distance_m - ray.origin.z) / ray.direction.z;
-            if (!(k > 0)) continue;
-            const double px = ray.origin.x + k * ray.direction.x, py = ray.origin.y + k * ray.direction.y;
-            const int ix = int(std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
-            const int iy = int(std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
-            if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
-            a[offset[w] + std::size_t(iy) * std::size_t(wm.nx) + std::size_t(ix)] += 1.0;
-        }
-    });
+    detail::for_each_emitted_ray(
+        lum, rays, seed, threads, "ground truth", [&](int t, const Ray& ray) {
+            auto& a = acc[std::size_t(t)];
+            for (std::size_t w = 0; w < out.size(); ++w) {
+                const WallMap& wm = out[w];
+                const double k = (wm.distance_m - ray.origin.z) / ray.direction.z;
+                if (!(k > 0)) continue;
+                const double px = ray.origin.x + k * ray.direction.x,
+                             py = ray.origin.y + k * ray.direction.y;
+                const int ix = int(
+                    std::floor((px - wm.extent_m[0]) / (wm.extent_m[2] - wm.extent_m[0]) * wm.nx));
+                const int iy = int(
+                    std::floor((wm.extent_m[3] - py) / (wm.extent_m[3] - wm.extent_m[1]) * wm.ny));
+                if (ix < 0 || iy < 0 || ix >= wm.nx || iy >= wm.ny) continue;
+                a[offset[w] + std::size_t(iy) * std::size_t(wm.nx) + std::size_t(ix)] += 1.0;
+            }
+        });
     for (std::size_t w = 0; w < out.size(); ++w) {
         WallMap& wm = out[w];
-        const double area = (wm.extent_m[2] - wm.extent_m[0]) / wm.nx * (wm.extent_m[3] - wm.extent_m[1]) / wm.ny;
+        const double area =
+            (wm.extent_m[2] - wm.extent_m[0]) / wm.nx * (wm.extent_m[3] - wm.extent_m[1]) / wm.ny;
         const double per_ray = lum.flux() / double(rays) / area;
         for (std::size_t i = 0; i < wm.values.size(); ++i) {
             double s = 0;
@@ -163,7 +175,8 @@ WallMap disk_closed_form_wall(const WallMap& wall, double radius_m, double radia
     for (int y = 0; y < wall.ny; ++y)
         for (int x = 0; x < wall.nx; ++x)
             out.values[std::size_t(y) * std::size_t(wall.nx) + std::size_t(x)] =
-                disk_irradiance_closed_form(radius_m, radiance, wall.distance_m, std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
+                disk_irradiance_closed_form(radius_m, radiance, wall.distance_m,
+                                            std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
     return out;
 }
 

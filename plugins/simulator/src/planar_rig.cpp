@@ -4,17 +4,17 @@
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
 
+#include "emit_rays.h"
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
-#include "emit_rays.h"
 #include "rig_grid.h"
 #include "rig_images.h"
 
@@ -23,7 +23,9 @@ namespace nearfield {
 std::array<int, 2> planar_grid(const PlanarRigSettings& s, const Luminaire& lum) {
     if (!(s.filter_spacing_m > 0) || !(s.filter_z_m > 0) || !(s.screen_z_m > s.filter_z_m))
         throw InvalidArgument("rig", "filter spacing > 0 and 0 < filter distance < screen distance",
-                              std::to_string(s.filter_spacing_m) + ", " + std::to_string(s.filter_z_m) + ", " + std::to_string(s.screen_z_m));
+                              std::to_string(s.filter_spacing_m) + ", " +
+                                  std::to_string(s.filter_z_m) + ", " +
+                                  std::to_string(s.screen_z_m));
     // Footprint on S of every ray from the source to the screen: |u| ≤ R + (W/2 + R)·z_S/z_M.
     const double R = lum.radius(), h = s.filter_spacing_m;
     std::array<int, 2> g{};
@@ -75,7 +77,8 @@ namespace {
 // at 4x the brightest pixel of all images, the others are bracketed below it; each
 // exposure gets shot and read noise and clips at the full well; the merge averages the
 // unsaturated exposures with weights t²/variance and returns irradiance again.
-void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s, std::uint64_t stream) {
+void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s,
+              std::uint64_t stream) {
     if (!(peak > 0)) return;
     const double tmax = *std::max_element(s.exposures_s.begin(), s.exposures_s.end());
     const double gain = 4.0 * s.full_well_e / (peak * tmax);  // electrons per (W/m²·s)
@@ -98,16 +101,20 @@ void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s, 
         }
         // All saturated cannot happen (the shortest exposure is 4 stops below the longest,
         // which saturates at 4x the peak): keep the estimate finite anyway.
-        px = float(den > 0 ? num / den : s.full_well_e / (gain * *std::min_element(s.exposures_s.begin(), s.exposures_s.end())));
+        px = float(den > 0 ? num / den
+                           : s.full_well_e / (gain * *std::min_element(s.exposures_s.begin(),
+                                                                       s.exposures_s.end())));
     }
 }
 
 }  // namespace
 
-SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s, const std::string& dir) {
+SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s,
+                                 const std::string& dir) {
     ::mkdir(dir.c_str(), 0755);
     const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
-    if (gu < 1 || gv < 1 || W < 1 || H < 1) throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
+    if (gu < 1 || gv < 1 || W < 1 || H < 1)
+        throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
     const double h = s.filter_spacing_m;
     const UniformBSpline fu(s.filter_degree, h, -0.5 * (gu - 1) * h, std::size_t(gu));
     const UniformBSpline fv(s.filter_degree, h, -0.5 * (gv - 1) * h, std::size_t(gv));
@@ -126,30 +133,34 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     // noise than with independent samples (measured in the disk end-to-end test).
     for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
     const auto t_start = std::chrono::steady_clock::now();
-    detail::for_each_emitted_ray(lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
-        std::vector<float>& img = acc[std::size_t(t)];
-        double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
-        const double ax = ray.direction.x / ray.direction.z, ay = ray.direction.y / ray.direction.z;
-        const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
-        const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);
-        const int ix = int(std::floor((sx - s0) / dx)), iy = int(std::floor((t1 - sy) / dy));
-        if (ix < 0 || ix >= W || iy < 0 || iy >= H) return;
-        const double u = ray.origin.x + ax * (s.filter_z_m - ray.origin.z);
-        const double v = ray.origin.y + ay * (s.filter_z_m - ray.origin.z);
-        const std::ptrdiff_t m0 = fu.nonzero(u, wu), n0 = fv.nonzero(v, wv);
-        const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
-        for (int i = 0; i <= p; ++i) {
-            const std::ptrdiff_t m = m0 + i;
-            if (m < 0 || m >= gu) continue;
-            for (int j = 0; j <= p; ++j) {
-                const std::ptrdiff_t nn = n0 + j;
-                if (nn < 0 || nn >= gv) continue;
-                const float tr = std::max(float(wu[i] * wv[j]), floor_t);
-                img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] += float(weight) * tr;
+    detail::for_each_emitted_ray(
+        lum, rays, s.seed, threads, "simulate", [&](int t, const Ray& ray) {
+            std::vector<float>& img = acc[std::size_t(t)];
+            double wu[kMaxDegree + 1], wv[kMaxDegree + 1];
+            const double ax = ray.direction.x / ray.direction.z,
+                         ay = ray.direction.y / ray.direction.z;
+            const double sx = ray.origin.x + ax * (s.screen_z_m - ray.origin.z);
+            const double sy = ray.origin.y + ay * (s.screen_z_m - ray.origin.z);
+            const int ix = int(std::floor((sx - s0) / dx)), iy = int(std::floor((t1 - sy) / dy));
+            if (ix < 0 || ix >= W || iy < 0 || iy >= H) return;
+            const double u = ray.origin.x + ax * (s.filter_z_m - ray.origin.z);
+            const double v = ray.origin.y + ay * (s.filter_z_m - ray.origin.z);
+            const std::ptrdiff_t m0 = fu.nonzero(u, wu), n0 = fv.nonzero(v, wv);
+            const std::size_t pix = std::size_t(iy) * std::size_t(W) + std::size_t(ix);
+            for (int i = 0; i <= p; ++i) {
+                const std::ptrdiff_t m = m0 + i;
+                if (m < 0 || m >= gu) continue;
+                for (int j = 0; j <= p; ++j) {
+                    const std::ptrdiff_t nn = n0 + j;
+                    if (nn < 0 || nn >= gv) continue;
+                    const float tr = std::max(float(wu[i] * wv[j]), floor_t);
+                    img[(std::size_t(m) * std::size_t(gv) + std::size_t(nn)) * image_px + pix] +=
+                        float(weight) * tr;
+                }
             }
-        }
-    });
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     for (int t = 1; t < threads; ++t)
         for (std::size_t i = 0; i < acc[0].size(); ++i) acc[0][i] += acc[std::size_t(t)][i];
 
@@ -168,11 +179,13 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     man.units = lum.photometric() ? "photometric" : "radiometric";
     man.calibration = 1.0;
     if (s.camera_noise) {
-        if (s.exposures_s.empty()) throw InvalidArgument("exposures", "at least one exposure", "none");
+        if (s.exposures_s.empty())
+            throw InvalidArgument("exposures", "at least one exposure", "none");
         double peak = 0;
         for (float v : acc[0]) peak = std::max(peak, double(v));
         for (std::size_t i = 0; i < std::size_t(gu) * std::size_t(gv); ++i) {
-            std::vector<float> one(acc[0].begin() + std::ptrdiff_t(i * image_px), acc[0].begin() + std::ptrdiff_t((i + 1) * image_px));
+            std::vector<float> one(acc[0].begin() + std::ptrdiff_t(i * image_px),
+                                   acc[0].begin() + std::ptrdiff_t((i + 1) * image_px));
             take_hdr(one, peak, s, i);
             std::copy(one.begin(), one.end(), acc[0].begin() + std::ptrdiff_t(i * image_px));
         }
@@ -180,12 +193,17 @@ SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& 
     for (int m = 0; m < gu; ++m)
         for (int n = 0; n < gv; ++n) {
             const std::string file = "img_" + std::to_string(m) + "_" + std::to_string(n) + ".exr";
-            detail::write_rig_image(dir + "/" + file, acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W, H);
+            detail::write_rig_image(
+                dir + "/" + file,
+                acc[0].data() + (std::size_t(m) * std::size_t(gv) + std::size_t(n)) * image_px, W,
+                H);
             man.images.push_back({{m, n}, file, 1.0});
         }
     man.luminaire_json = "{\"model\":" + lum.describe_json() + ",\"rays\":" + std::to_string(rays) +
-                         ",\"seed\":" + std::to_string(s.seed) + ",\"slide_range\":" + std::to_string(s.slide_range) +
-                         ",\"preset\":\"" + s.preset + "\",\"camera_noise\":" + (s.camera_noise ? "true" : "false") + "}";
+                         ",\"seed\":" + std::to_string(s.seed) +
+                         ",\"slide_range\":" + std::to_string(s.slide_range) + ",\"preset\":\"" +
+                         s.preset + "\",\"camera_noise\":" + (s.camera_noise ? "true" : "false") +
+                         "}";
     write_manifest(dir + "/manifest.json", man);
     SimulationReport rep;
     rep.rays = rays;

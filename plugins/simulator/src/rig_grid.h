@@ -12,7 +12,9 @@ namespace nearfield::detail {
 // smallest centred N for which that holds ±half_width, plus `margin` positions on each side
 // (the rigs' filter_margin; negative is refused by name).
 inline int positions_covering(double half_width, double spacing, int degree, int margin) {
-    if (margin < 0) throw InvalidArgument("filter_margin", "a number of positions >= 0", std::to_string(margin));
+    if (margin < 0)
+        throw InvalidArgument("filter_margin", "a number of positions >= 0",
+                              std::to_string(margin));
     return int(std::ceil((2 * half_width + (degree - 1) * spacing) / spacing)) + 1 + 2 * margin;
 }
 

@@ -15,7 +15,8 @@ inline void write_rig_image(const std::string& path, const float* px, int w, int
     spec.attribute("compression", "zip");
     spec.attribute("nearfield.quantity", "irradiance W/m^2");
     auto out = OIIO::ImageOutput::create(path);
-    if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px) || !out->close())
+    if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px) ||
+        !out->close())
         throw Error("cannot write image: " + (out ? out->geterror() : OIIO::geterror()), path);
 }
 

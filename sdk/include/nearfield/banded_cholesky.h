@@ -29,7 +29,7 @@ struct SymmetricBandMatrix {
 /// positive definite (a pivot ≤ 0 or not finite).
 template <typename T>
 class BandedCholesky {
-public:
+  public:
     explicit BandedCholesky(const SymmetricBandMatrix<T>& g);
 
     std::size_t size() const noexcept { return m_l.n; }
@@ -43,7 +43,7 @@ public:
     /// This is how the dual is applied along any axis of a 2D or 4D array.
     void solve_blocked(T* data, std::size_t outer, std::size_t inner) const noexcept;
 
-private:
+  private:
     SymmetricBandMatrix<T> m_l;  // L in the same lower-band layout
     std::vector<T> m_inv_diag;
 };

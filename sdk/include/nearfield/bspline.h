@@ -38,7 +38,7 @@ double cardinal_bspline_cdf(int p, double x);
 /// spacing `spacing` (metres when the axis is a length), centre of function 0 at
 /// `origin` and of function i at origin + i·spacing.
 class UniformBSpline {
-public:
+  public:
     /// Throws InvalidArgument for a degree outside 0…9, a spacing that is not finite
     /// and > 0, a non-finite origin, or a count < 1.
     UniformBSpline(int degree, double spacing, double origin, std::size_t count);
@@ -82,7 +82,7 @@ public:
     /// Cumulative distribution of sample(): ∫_{−∞}^{x} Φ_i/h.
     double cdf(std::ptrdiff_t i, double x) const noexcept;
 
-private:
+  private:
     double local(std::ptrdiff_t i, double x) const noexcept {
         return (x - m_origin) / m_spacing - double(i);
     }

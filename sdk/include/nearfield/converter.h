@@ -35,11 +35,11 @@ struct ConvertReport {
     double flux = 0;                    ///< channel 0, W or lm
     double negative_fraction = 0;       ///< of coefficients < 0
     double border_energy_fraction = 0;  ///< Σ|L| on border functions / Σ|L|
-    double roundtrip_residual = 0;      ///< max |G⁴·L − c| / max |c| (≈ 1e-16 for the exact dual)
-    double min_coefficient = 0;         ///< the written file's smallest coefficient (all channels)
-    double abs_flux_ratio = 0;          ///< the written file's Σ|c| / Σc (1 when non-negative)
-    bool nonnegative = false;           ///< the non-negative projection was used
-    NonnegativeReport solve;            ///< its iterations, residual, time (channel 0)
+    double roundtrip_residual = 0;  ///< max |G⁴·L − c| / max |c| (≈ 1e-16 for the exact dual)
+    double min_coefficient = 0;     ///< the written file's smallest coefficient (all channels)
+    double abs_flux_ratio = 0;      ///< the written file's Σ|c| / Σc (1 when non-negative)
+    bool nonnegative = false;       ///< the non-negative projection was used
+    NonnegativeReport solve;        ///< its iterations, residual, time (channel 0)
     std::uint64_t negative_pixels = 0;
     std::uint64_t saturated_pixels = 0;
     std::vector<std::string> warnings;

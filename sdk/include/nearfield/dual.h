@@ -19,7 +19,7 @@ namespace nearfield {
 /// A linear operator on lines of length size(), applied in place along the middle axis of
 /// a [outer][n][inner] array.
 class DualOperator {
-public:
+  public:
     virtual ~DualOperator() = default;
     virtual std::size_t size() const noexcept = 0;
     /// Apply in place to `outer` blocks of size() rows of `inner` contiguous values.
@@ -30,14 +30,14 @@ public:
 
 /// G⁻¹ by banded Cholesky: exact to round-off.
 class ExactDual : public DualOperator {
-public:
+  public:
     ExactDual(int degree, double spacing, std::size_t count);
     std::size_t size() const noexcept override { return m_chol.size(); }
     void apply_blocked(double* data, std::size_t outer, std::size_t inner) const override;
     std::string description() const override { return "exact"; }
     const BandedCholesky<double>& factor() const noexcept { return m_chol; }
 
-private:
+  private:
     BandedCholesky<double> m_chol;
 };
 
@@ -56,7 +56,7 @@ std::vector<double> exact_inverse_row(int degree, double spacing, std::size_t co
 /// kept taps are scaled so their sum equals the exact row sum, which makes the operator
 /// exact on a constant signal away from the borders.
 class TapDual : public DualOperator {
-public:
+  public:
     TapDual(int degree, double spacing, std::size_t count, int taps, bool renormalise);
     std::size_t size() const noexcept override { return m_rows.size(); }
     void apply_blocked(double* data, std::size_t outer, std::size_t inner) const override;
@@ -64,7 +64,7 @@ public:
     int taps() const noexcept { return m_taps; }
     const DualRow& row(std::size_t i) const { return m_rows.at(i); }
 
-private:
+  private:
     std::vector<DualRow> m_rows;
     int m_taps;
     bool m_renormalise;

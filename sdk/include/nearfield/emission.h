@@ -28,7 +28,7 @@ struct Photon {
 };
 
 class EmissionSampler {
-public:
+  public:
     /// Builds an alias table over |L| of one channel, O(count). Keeps a reference to `lf`.
     explicit EmissionSampler(const LightField& lf, int channel = 0);
 
@@ -39,7 +39,8 @@ public:
     /// renderer's caustic pass keeps those that can hit a mirror. Photons carry
     /// sign·Σ_kept|L|h⁴, so any quantity the left-out coefficients cannot reach is estimated
     /// without bias. Planar files only (InvalidArgument otherwise). Nothing kept: empty().
-    EmissionSampler(const LightField& lf, int channel, const std::function<bool(const SupportBox&)>& keep);
+    EmissionSampler(const LightField& lf, int channel,
+                    const std::function<bool(const SupportBox&)>& keep);
 
     /// True when no coefficient is kept (a restricted sampler that must not be sampled).
     bool empty() const noexcept { return !(m_abs_sum > 0); }
@@ -68,7 +69,7 @@ public:
     /// Coefficient index of the sample drawn from these uniforms (for tests).
     std::size_t pick(const double* u) const noexcept;
 
-private:
+  private:
     const LightField& m_lf;
     int m_channel, m_dims;
     // Alias table entry j: draw j with probability |prob|, else alias & ~kNegativeAlias.
@@ -86,7 +87,7 @@ private:
     Pick resolve(std::size_t entry, double u1) const noexcept;
     Photon photon(const Pick& p, const double* u) const noexcept;
     std::vector<AliasEntry> m_table;
-    std::vector<float> m_abs;           // |L_i| in [m][n][k][l] order
+    std::vector<float> m_abs;  // |L_i| in [m][n][k][l] order
     void build(const std::function<bool(const SupportBox&)>* keep);
     double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0, m_kept_fraction = 1;
     bool m_restricted = false;
@@ -94,7 +95,7 @@ private:
 };
 
 class PositiveSampler {
-public:
+  public:
     explicit PositiveSampler(const LightField& lf, int channel = 0);
     /// Draw until a ray is accepted (at most max_tries draws; returns false if none was).
     /// The photon's power is left 0: every accepted ray has the same weight, positive_flux()/N.
@@ -109,7 +110,7 @@ public:
     /// ∫max(L̃,0)·g = Σ|L|h⁴ · acceptance probability, estimated from the draws so far.
     double positive_flux() const noexcept { return m_signed.abs_flux() * acceptance_rate(); }
 
-private:
+  private:
     const LightField& m_lf;
     EmissionSampler m_signed;
     int m_channel;

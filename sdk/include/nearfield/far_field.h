@@ -39,8 +39,8 @@ struct ClampCost {
 ClampCost negative_intensity(const IntensityTable& t);
 
 /// Throws InvalidArgument for an empty grid or angles that are not finite.
-IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
-                               int channel = 0);
+IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg,
+                               const std::vector<double>& gamma_deg, int channel = 0);
 /// The flux of a (C, γ) table as a reader of IES or EULUMDAT files sees it: values
 /// interpolated linearly in C around the full circle (a last plane below 360° wraps to the
 /// first) and linearly in γ, 0 outside the γ range, integrated exactly over solid angle.
@@ -95,8 +95,9 @@ struct NearFarDiscrepancy {
     double distance_m = 0;
     double rms_rel_peak = 0, max_rel_peak = 0;
 };
-NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double distance_m, double half_angle_deg = 14.0,
-                                        int pixels = 121, int channel = 0);
+NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double distance_m,
+                                        double half_angle_deg = 14.0, int pixels = 121,
+                                        int channel = 0);
 
 /// The smallest distance in [d_min, d_max] (bisection to 1%) at which the discrepancy's
 /// RMS falls below `tolerance`; d_max if it never does. Assumes the discrepancy decreases

@@ -16,7 +16,7 @@ struct PlanarCrossing {
 };
 
 class PlanarRig {
-public:
+  public:
     /// Throws InvalidArgument unless both are finite and z_s < z_m.
     PlanarRig(double z_s_m, double z_m_m);
 
@@ -29,8 +29,8 @@ public:
     /// measured radiance.
     bool cross(const Ray& ray, PlanarCrossing& out) const noexcept {
         const Vec3 d = ray.direction, o = ray.origin;
-        if (!(d.z > 0.0) || !std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) || !std::isfinite(o.x) ||
-            !std::isfinite(o.y) || !std::isfinite(o.z))
+        if (!(d.z > 0.0) || !std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) ||
+            !std::isfinite(o.x) || !std::isfinite(o.y) || !std::isfinite(o.z))
             return false;
         const double inv_z = 1.0 / d.z, ax = d.x * inv_z, ay = d.y * inv_z;
         out.u = o.x + ax * (m_zs - o.z);
@@ -41,7 +41,8 @@ public:
         const double inv_cos2 = 1.0 + ax * ax + ay * ay, gap = m_zm - m_zs;
         out.inv_g = inv_cos2 * inv_cos2 * gap * gap;
         out.g = 1.0 / out.inv_g;
-        return std::isfinite(out.u) && std::isfinite(out.v) && std::isfinite(out.s) && std::isfinite(out.t);
+        return std::isfinite(out.u) && std::isfinite(out.v) && std::isfinite(out.s) &&
+               std::isfinite(out.t);
     }
 
     /// The ray from (u, v) on S through (s, t) on M (origin on S, direction unnormalised).
@@ -49,7 +50,7 @@ public:
         return {{u, v, m_zs}, {s - u, t - v, m_zm - m_zs}};
     }
 
-private:
+  private:
     double m_zs, m_zm;
 };
 
@@ -64,10 +65,11 @@ struct CylindricalCrossing {
 };
 
 class CylindricalRig {
-public:
+  public:
     /// Throws InvalidArgument for non-finite values, a non-unit axis or angular origin, an
     /// angular origin not ⟂ the axis, or radii not 0 < R_S < R_M.
-    CylindricalRig(Vec3 axis_origin, Vec3 axis, Vec3 angular_origin, double radius_s_m, double radius_m_m);
+    CylindricalRig(Vec3 axis_origin, Vec3 axis, Vec3 angular_origin, double radius_s_m,
+                   double radius_m_m);
 
     double radius_s() const noexcept { return m_rs; }
     double radius_m() const noexcept { return m_rm; }
@@ -108,7 +110,7 @@ public:
         return a > 0 ? p - (dot(o, dp) / a) * d : p;
     }
 
-private:
+  private:
     Vec3 point(double r, double arc, double height) const noexcept;
     // Where the line of `r` leaves S and M as multiples ks < km of its direction, with the
     // origin relative to the axis (o) and both vectors' parts perpendicular to it.

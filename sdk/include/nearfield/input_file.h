@@ -13,9 +13,11 @@ namespace nearfield {
 /// The size in bytes of `path` after checking that it exists, is a regular file and holds
 /// at most `max_bytes`. `what` names the file's kind in messages ("IES file"). Throws Error
 /// naming the file, what it is and what was expected.
-std::uint64_t input_file_size(const std::string& path, const std::string& what, std::uint64_t max_bytes);
+std::uint64_t input_file_size(const std::string& path, const std::string& what,
+                              std::uint64_t max_bytes);
 
 /// The whole content of `path` under the same checks (one allocation, of the file's size).
-std::string read_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes);
+std::string read_input_file(const std::string& path, const std::string& what,
+                            std::uint64_t max_bytes);
 
 }  // namespace nearfield

@@ -20,7 +20,7 @@
 namespace nearfield {
 
 class LightField {
-public:
+  public:
     /// Takes the file's header and coefficients (moved in). Throws Error for a
     /// configuration this runtime does not evaluate yet.
     explicit LightField(NflFile file);
@@ -63,7 +63,9 @@ public:
         const int idx[4] = {m, n, k, l};
         for (int a = 0; a < 4; ++a)
             if (idx[a] < 0 || std::size_t(idx[a]) >= m_n[std::size_t(a)])
-                throw InvalidArgument("index", "0 … " + std::to_string(m_n[std::size_t(a)] - 1) + " on axis " + std::to_string(a),
+                throw InvalidArgument("index",
+                                      "0 … " + std::to_string(m_n[std::size_t(a)] - 1) +
+                                          " on axis " + std::to_string(a),
                                       std::to_string(idx[a]));
         return m_coef[std::size_t(c)][index(m, n, k, l)];
     }
@@ -101,8 +103,8 @@ public:
     /// the file covers (covers()); far field
     /// (`far_field` true), 1 where covers_direction() holds for the direction from the
     /// origin, else 0. Below 1 a wall's value is partly "not measured", not darkness.
-    std::vector<float> wall_coverage(double distance_m, const std::vector<double>& xs, const std::vector<double>& ys,
-                                     bool far_field = false) const;
+    std::vector<float> wall_coverage(double distance_m, const std::vector<double>& xs,
+                                     const std::vector<double>& ys, bool far_field = false) const;
 
     /// Far-field intensity (W/sr or cd) in direction `dir` (any length): ∫ L̃ cos θ dA over
     /// S — exact for a planar file (0 unless dir.z > 0), intensity_quadrature() for a
@@ -148,18 +150,20 @@ public:
     /// exporter states (the basis's extent is the rig's, not the lamp's).
     std::array<double, 4> support_on_s(double share_left_out = 1e-3) const;
 
-private:
+  private:
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
     // The planar fast path for equal degrees P = 1…3 on all axes, fully unrolled; returns
     // false (and leaves `out` alone) when the ray's terms reach past the grid's edge, where
     // the general path takes over.
     template <int P, bool Abs>
-    bool evaluate_interior(const double coord[4], double inv_g, int channel, double& out) const noexcept;
+    bool evaluate_interior(const double coord[4], double inv_g, int channel,
+                           double& out) const noexcept;
     // Its two halves: the first coefficient row and the weights of an interior ray, and the
     // contraction; and the batched call built on them (prefetching rays ahead).
     template <int P>
-    bool locate_interior(const double coord[4], int channel, const float*& base, double (*w)[P + 1]) const noexcept;
+    bool locate_interior(const double coord[4], int channel, const float*& base,
+                         double (*w)[P + 1]) const noexcept;
     template <int P, bool Abs>
     double contract_interior(const float* base, const double (*w)[P + 1]) const noexcept;
     template <int P>
@@ -178,7 +182,8 @@ private:
     // far: the far-field wall instead (each point's direction from the origin, the same for
     // every node: Σ w L cos θ_q, times cos θ / r² at the end).
     std::vector<double> cylindrical_wall(double distance_m, const std::vector<double>& xs,
-                                         const std::vector<double>& ys, int channel, bool far = false) const;
+                                         const std::vector<double>& ys, int channel,
+                                         bool far = false) const;
     // Quadrature nodes over the S basis's cells, built by the constructor.
     std::vector<SNode> m_s_nodes;
     // Σ_mnkl L_mnkl A[ix]_mk B[iy]_nl for every (ix, iy), the contraction shared by the
@@ -186,7 +191,8 @@ private:
     std::vector<double> separable_sum(const OverlapTables& t, int channel) const;
 
     std::size_t index(int m, int n, int k, int l) const noexcept {
-        return ((std::size_t(m) * m_n[1] + std::size_t(n)) * m_n[2] + std::size_t(k)) * m_n[3] + std::size_t(l);
+        return ((std::size_t(m) * m_n[1] + std::size_t(n)) * m_n[2] + std::size_t(k)) * m_n[3] +
+               std::size_t(l);
     }
 
     NflHeader m_header;
@@ -199,7 +205,8 @@ private:
     bool m_wrap[4] = {false, false, false, false};
     std::vector<UniformBSpline> m_basis;
     int m_common_degree = -1;
-    double m_min_coefficient = 0, m_abs_flux_ratio = 0;  // the degree of all four axes if equal, else −1
+    double m_min_coefficient = 0,
+           m_abs_flux_ratio = 0;  // the degree of all four axes if equal, else −1
     double m_origin[4] = {0, 0, 0, 0}, m_inv_spacing[4] = {1, 1, 1, 1};
     std::array<std::size_t, 4> m_n{};
     static constexpr std::size_t kPad = 4;

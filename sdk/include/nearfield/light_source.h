@@ -46,19 +46,19 @@ namespace nearfield {
 
 /// A point of the luminaire sampled as seen from x (next-event estimation).
 struct LiSample {
-    Vec3 point;            ///< y on S (world, m)
-    Vec3 wi;               ///< unit direction from x towards y (world)
-    double distance = 0;   ///< |y − x| (m): the shadow ray's length
-    double radiance = 0;   ///< L̃ of the light travelling y → x (signed for a signed file)
-    double pdf = 0;        ///< per unit solid angle at x (1/sr); 0 when the file sends no light to x
+    Vec3 point;           ///< y on S (world, m)
+    Vec3 wi;              ///< unit direction from x towards y (world)
+    double distance = 0;  ///< |y − x| (m): the shadow ray's length
+    double radiance = 0;  ///< L̃ of the light travelling y → x (signed for a signed file)
+    double pdf = 0;       ///< per unit solid angle at x (1/sr); 0 when the file sends no light to x
 };
 
 /// An emitted ray (light tracing, photon mapping, BDPT, VCM).
 struct LeSample {
-    Ray ray;               ///< origin on S, unit direction (world)
-    double radiance = 0;   ///< L̃ along the ray (signed)
-    double pdf_pos = 0;    ///< of the origin, per unit area of S (1/m²)
-    double pdf_dir = 0;    ///< of the direction given the origin, per unit solid angle (1/sr)
+    Ray ray;              ///< origin on S, unit direction (world)
+    double radiance = 0;  ///< L̃ along the ray (signed)
+    double pdf_pos = 0;   ///< of the origin, per unit area of S (1/m²)
+    double pdf_dir = 0;   ///< of the direction given the origin, per unit solid angle (1/sr)
     /// radiance·cos θ / (pdf_pos·pdf_dir): the ray's power (W or lm); its mean over samples is
     /// power(). Equals Σ|L|h⁴ times L̃/L̃_|L| (its magnitude is Σ|L|h⁴ on a non-negative file).
     double weight = 0;
@@ -72,13 +72,14 @@ struct EmittingSurface {
 };
 
 class LightSource {
-public:
+  public:
     /// Uniforms consumed by sample_li and sample_le.
     static constexpr int kLiDimensions = 2;
     static constexpr int kLeDimensions = 5;
 
     /// Throws InvalidArgument for a null or cylindrical light field or a channel it lacks.
-    explicit LightSource(std::shared_ptr<const LightField> lf, int channel = 0, LuminaireTransform to_world = {});
+    explicit LightSource(std::shared_ptr<const LightField> lf, int channel = 0,
+                         LuminaireTransform to_world = {});
 
     const LightField& light_field() const noexcept { return *m_lf; }
     const LuminaireTransform& to_world() const noexcept { return m_to_world; }
@@ -110,7 +111,9 @@ public:
     /// sees li()).
     EmittingSurface surface() const noexcept;
     /// Whether the file measured some light leaving in direction `dir` (world).
-    bool covers(Vec3 dir) const noexcept { return m_lf->covers_direction(m_to_world.to_luminaire_dir(dir)); }
+    bool covers(Vec3 dir) const noexcept {
+        return m_lf->covers_direction(m_to_world.to_luminaire_dir(dir));
+    }
 
     /// Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.
     void sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept;
@@ -121,7 +124,7 @@ public:
     void li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
     void sample_le(const double* u, std::size_t n, LeSample* out) const noexcept;
 
-private:
+  private:
     struct Terms;  // the per-point distribution of sample_li (light_source.cpp)
     bool terms(Vec3 x_lum, Terms& t) const noexcept;
     LiSample sample_from(const Terms& t, Vec3 x_lum, const double u[2]) const noexcept;
@@ -131,8 +134,9 @@ private:
     std::shared_ptr<const LightField> m_lf;
     int m_channel;
     LuminaireTransform m_to_world;
-    std::shared_ptr<const EmissionSampler> m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
-    std::vector<double> m_marginal_s;    // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
+    std::shared_ptr<const EmissionSampler>
+        m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
+    std::vector<double> m_marginal_s;  // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
 };
 
 /// Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting
@@ -141,7 +145,8 @@ private:
 /// partial integral inverted by bisection to a relative 1e-13 of the support. Returns the
 /// centre of Φ_i's support if the product vanishes. Also gives ∫Φ_iΨ_j (the normaliser) in
 /// `integral` when non-null.
-double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline* psi, std::ptrdiff_t j,
-                              double beta, double gamma, double xi, double* integral = nullptr) noexcept;
+double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
+                              const UniformBSpline* psi, std::ptrdiff_t j, double beta,
+                              double gamma, double xi, double* integral = nullptr) noexcept;
 
 }  // namespace nearfield

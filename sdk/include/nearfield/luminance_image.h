@@ -15,7 +15,7 @@ struct PinholeCamera {
     Vec3 position{0, 0, 3};  ///< metres, luminaire frame (beyond M: rays reach it)
     Vec3 look_at{0, 0, 0};
     Vec3 up{0, 1, 0};
-    double fov_deg = 10;     ///< horizontal field of view
+    double fov_deg = 10;  ///< horizontal field of view
     int width = 256, height = 256;
 };
 
@@ -29,6 +29,7 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
 
 /// Write PATH.exr (channel Y) and PATH.png (log false colour over 4 decades, with
 /// `isolines` isolines; 0 for noisy images such as photon-map views). Throws Error.
-void write_luminance_image(const std::string& path_without_extension, const LuminanceImage& img, int isolines = 15);
+void write_luminance_image(const std::string& path_without_extension, const LuminanceImage& img,
+                           int isolines = 15);
 
 }  // namespace nearfield

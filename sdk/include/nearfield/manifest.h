@@ -28,8 +28,9 @@ struct Manifest {
     /// φ_m = u_m / R_S of filter position m (u_m its arc-length centre).
     double radius_s_m = 0.30;
     double radius_m_m = 0.90;
-    std::string filter_projection = "radial";  ///< how the slide maps the cylinder's filter onto its plane
-    std::string filter_position = "tangent";   ///< "tangent" or "inner" (report §5.1.3)
+    std::string filter_projection =
+        "radial";  ///< how the slide maps the cylinder's filter onto its plane
+    std::string filter_position = "tangent";  ///< "tangent" or "inner" (report §5.1.3)
     /// "planar" (tangent to M, reprojected by the converter) or "curved" (the screen is M;
     /// then size and pixels are in arc length × height around φ_m).
     std::string screen_shape = "planar";

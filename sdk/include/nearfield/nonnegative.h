@@ -41,10 +41,10 @@ namespace nearfield {
 /// The Gram matrix of a 4-D tensor basis, G = G_0 ⊗ G_1 ⊗ G_2 ⊗ G_3, applied without
 /// forming it: one banded multiply along each axis of a row-major [n0][n1][n2][n3] array.
 class KroneckerGram {
-public:
+  public:
     /// Throws InvalidArgument when a factor's order differs from its axis extent.
-    KroneckerGram(std::array<SymmetricBandMatrix<double>, 4> factors, std::array<std::size_t, 4> shape,
-                  int threads = 0);
+    KroneckerGram(std::array<SymmetricBandMatrix<double>, 4> factors,
+                  std::array<std::size_t, 4> shape, int threads = 0);
     std::size_t size() const noexcept { return m_size; }
     const std::array<std::size_t, 4>& shape() const noexcept { return m_shape; }
     /// y = G·x (both of size()); `scratch` is resized to size() and used as work space.
@@ -54,7 +54,7 @@ public:
     /// Perron vector is positive and the iteration converges from the all-ones vector).
     double largest_eigenvalue() const;
 
-private:
+  private:
     std::array<SymmetricBandMatrix<double>, 4> m_factors;
     std::array<std::size_t, 4> m_shape;
     std::size_t m_size;
@@ -99,15 +99,15 @@ struct NonnegativeSettings {
 struct NonnegativeReport {
     NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
     int iterations = 0;
-    double residual = 0;          ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
-    bool converged = false;       ///< LS: residual ≤ tolerance; RL: true
-    double objective = 0;         ///< LS: ½cᵀGc − bᵀc at the solution
-    double objective_exact = 0;   ///< LS: the same at the exact dual (the unconstrained minimum)
-    double distance_l2 = 0;       ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
-    double min_exact = 0;         ///< the exact dual's smallest coefficient
-    std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
-    std::size_t zero = 0;         ///< coefficients of the solution that are 0
-    double flux_scale = 1;        ///< RL: the final factor that sets the exact flux
+    double residual = 0;         ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
+    bool converged = false;      ///< LS: residual ≤ tolerance; RL: true
+    double objective = 0;        ///< LS: ½cᵀGc − bᵀc at the solution
+    double objective_exact = 0;  ///< LS: the same at the exact dual (the unconstrained minimum)
+    double distance_l2 = 0;      ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
+    double min_exact = 0;        ///< the exact dual's smallest coefficient
+    std::size_t negative_exact = 0;             ///< the exact dual's negative coefficients
+    std::size_t zero = 0;                       ///< coefficients of the solution that are 0
+    double flux_scale = 1;                      ///< RL: the final factor that sets the exact flux
     bool refined_s = false, refined_m = false;  ///< the refinements made
     double seconds = 0;
 };
@@ -124,8 +124,8 @@ struct NonnegativeField {
 /// the tensor basis `bases`, row-major [u][v][s][t]) and its exact dual `exact` = G⁻¹b.
 /// Throws InvalidArgument when Σ exact ≤ 0 (no non-negative field has that flux) or the
 /// settings are out of range.
-NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b, const double* exact,
-                                   const NonnegativeSettings& settings = {});
+NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b,
+                                   const double* exact, const NonnegativeSettings& settings = {});
 
 /// The least-squares problem on one basis. `b`: the inner products (size g.size());
 /// `c`: on entry the exact dual G⁻¹b, on return the non-negative solution. Throws

@@ -23,13 +23,15 @@ int thread_count(int requested = 0);
 /// further chunks and is rethrown here after all threads have joined. A thread the system
 /// cannot start is not an error: the caller runs its share after its own (the results are
 /// the same, only later).
-void parallel_chunks(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn);
+void parallel_chunks(std::uint64_t chunks, int threads,
+                     const std::function<void(int, std::uint64_t)>& fn);
 
 /// The same with a fixed hand-out: thread t runs chunks t, t + T, t + 2T, … in increasing
 /// order (T = thread_count(threads)). For work that accumulates into per-thread sums
 /// (floating-point addition is not associative): each thread's sum then sees the same
 /// chunks in the same order on every run, so the result is bitwise reproducible for a given
 /// thread count. Exceptions as parallel_chunks.
-void parallel_chunks_strided(std::uint64_t chunks, int threads, const std::function<void(int, std::uint64_t)>& fn);
+void parallel_chunks_strided(std::uint64_t chunks, int threads,
+                             const std::function<void(int, std::uint64_t)>& fn);
 
 }  // namespace nearfield

@@ -11,7 +11,7 @@
 namespace nearfield {
 
 class Progress {
-public:
+  public:
     Progress(std::string what, std::uint64_t total, std::string unit);
     ~Progress();
     /// Thread-safe: add to the count done.
@@ -20,7 +20,7 @@ public:
     void finish();
     double seconds() const;
 
-private:
+  private:
     void draw(bool final);
     std::string m_what, m_unit;
     std::uint64_t m_total;

@@ -17,13 +17,15 @@ namespace nearfield {
 // sequences", 2018): x_n,i = frac(shift_i + n·α_i), α_i = φ_d^−(i+1), φ_d the real root of
 // x^(d+1) = x + 1, with a random shift per dimension from the seed (Cranley–Patterson).
 class KroneckerSequence {
-public:
+  public:
     /// The most dimensions: the emission sampler at degree 9 draws 2 + 2·10 + 2·10 = 42
     /// (32 once overflowed the arrays at degree 7 and above).
     static constexpr int kMaxDims = 48;
     /// 1 ≤ dims ≤ kMaxDims, else InvalidArgument.
     KroneckerSequence(std::uint64_t seed, int dims) : m_dims(dims) {
-        if (dims < 1 || dims > kMaxDims) throw InvalidArgument("dimensions", "1 … " + std::to_string(kMaxDims), std::to_string(dims));
+        if (dims < 1 || dims > kMaxDims)
+            throw InvalidArgument("dimensions", "1 … " + std::to_string(kMaxDims),
+                                  std::to_string(dims));
         double phi = 2.0;
         for (int it = 0; it < 100; ++it) phi = std::pow(1.0 + phi, 1.0 / (dims + 1));
         Rng shift(seed, 0xC0FFEE);
@@ -42,7 +44,7 @@ public:
         }
     }
 
-private:
+  private:
     int m_dims;
     double m_alpha[kMaxDims] = {}, m_shift[kMaxDims] = {};
 };

@@ -30,15 +30,15 @@ struct RayProjectionSettings {
     /// small emitter is small. A fixed plane far from a small emitter (0.30 m for a 6 mm LED)
     /// turns it into a lattice of blobs on a near wall (+43% at 0.5 m, issue 13).
     double s_z_m = 0;
-    double m_z_m = 1.05;             ///< the M plane (as the rig's screen)
-    int degree = 2;                  ///< on all four axes
+    double m_z_m = 1.05;  ///< the M plane (as the rig's screen)
+    int degree = 2;       ///< on all four axes
     /// Knot spacing on S; 0 = from the rays: a sixth of their origins' extent across.
     double s_spacing_m = 0;
-    double m_spacing_m = 0.01638;    ///< knot spacing on M
-    int margin = 2;                  ///< functions beyond the rays' footprint on each side of each axis
-    double half_angle_deg = 45;      ///< rays farther than this from +z are left out (reported)
-    bool photometric = false;        ///< the fluxes are lm (the file's units)
-    int threads = 0;                 ///< 0 = hardware concurrency
+    double m_spacing_m = 0.01638;  ///< knot spacing on M
+    int margin = 2;              ///< functions beyond the rays' footprint on each side of each axis
+    double half_angle_deg = 45;  ///< rays farther than this from +z are left out (reported)
+    bool photometric = false;    ///< the fluxes are lm (the file's units)
+    int threads = 0;             ///< 0 = hardware concurrency
     /// The non-negative projection (nonnegative.h) after the exact dual, from the same
     /// inner products; the file's bases are then the refined ones it chooses.
     bool nonnegative = false;
@@ -46,18 +46,23 @@ struct RayProjectionSettings {
 };
 
 struct RayProjectionReport {
-    std::uint64_t rays = 0, used = 0;  ///< in the set; inside the half-angle and travelling towards +z
-    double s_z_m = 0, s_spacing_m = 0;  ///< the S plane and spacing used (chosen from the rays when 0 was asked)
-    double origin_extent_m = 0;         ///< the used rays' origins across (x or y, the larger), when S was chosen from them
-    double flux_in = 0;                ///< Σ flux of all rays
-    double flux_used = 0;              ///< Σ flux of the rays used
-    double flux = 0;                   ///< the written light field's flux (Σ L h⁴)
+    std::uint64_t rays = 0,
+                  used = 0;  ///< in the set; inside the half-angle and travelling towards +z
+    double s_z_m = 0,
+           s_spacing_m =
+               0;  ///< the S plane and spacing used (chosen from the rays when 0 was asked)
+    double origin_extent_m =
+        0;  ///< the used rays' origins across (x or y, the larger), when S was chosen from them
+    double flux_in = 0;    ///< Σ flux of all rays
+    double flux_used = 0;  ///< Σ flux of the rays used
+    double flux = 0;       ///< the written light field's flux (Σ L h⁴)
     std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};
-    bool photometric = false;          ///< the file's units: lm (else W)
+    bool photometric = false;  ///< the file's units: lm (else W)
     double seconds = 0;
-    bool nonnegative = false;          ///< the non-negative projection was used
-    NonnegativeReport solve;           ///< its iterations, residual, time
-    std::vector<std::string> warnings;  ///< from the ray set's reader (a header that disagrees with its rays)
+    bool nonnegative = false;  ///< the non-negative projection was used
+    NonnegativeReport solve;   ///< its iterations, residual, time
+    std::vector<std::string>
+        warnings;  ///< from the ray set's reader (a header that disagrees with its rays)
 };
 
 /// The S plane and spacing chosen for rays whose used origins span `extent_m` across with
@@ -74,13 +79,16 @@ AutoSPlane auto_s_plane(double extent_m, double z_max_m);
 /// and write the .nfl file `out_nfl` atomically. Throws InvalidArgument for bad settings
 /// (naming the field) and Error when no ray is usable.
 RayProjectionReport project_rays(const std::vector<FluxRay>& rays, const std::string& out_nfl,
-                                 const RayProjectionSettings& settings = {}, const std::string& source = "");
+                                 const RayProjectionSettings& settings = {},
+                                 const std::string& source = "");
 
 /// The same for `n` rays made on demand: ray_at(i, ray) fills ray i (false: no ray). It is
 /// called twice per ray, from several threads, and must give the same ray each time — a
 /// generator instead of a stored set (10^8 rays would take 5.6 GB as FluxRay).
-RayProjectionReport project_rays(std::uint64_t n, const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
-                                 const std::string& out_nfl, const RayProjectionSettings& settings = {},
+RayProjectionReport project_rays(std::uint64_t n,
+                                 const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
+                                 const std::string& out_nfl,
+                                 const RayProjectionSettings& settings = {},
                                  const std::string& source = "");
 
 }  // namespace nearfield

@@ -26,12 +26,12 @@ std::vector<double> refinement_weights(int degree);
 
 /// Along axis `axis` of a row-major 4-D array of shape `shape` (updated to the fine shape):
 /// the fine coefficients of the same function, fine_j = Σ_i w_(j−2i)·coarse_i (Rᵀ·c).
-std::vector<double> refine_axis(const std::vector<double>& coarse, std::array<std::size_t, 4>& shape, int axis,
-                                int degree);
+std::vector<double> refine_axis(const std::vector<double>& coarse,
+                                std::array<std::size_t, 4>& shape, int axis, int degree);
 
 /// The transpose (R·x): coarse_i = Σ_k w_k·fine_(2i+k); maps the fine axis of 2N + p back
 /// to N. Inner products with the fine basis become inner products with the coarse one.
-std::vector<double> restrict_axis(const std::vector<double>& fine, std::array<std::size_t, 4>& shape, int axis,
-                                  int degree);
+std::vector<double> restrict_axis(const std::vector<double>& fine,
+                                  std::array<std::size_t, 4>& shape, int axis, int degree);
 
 }  // namespace nearfield

@@ -9,7 +9,7 @@
 namespace nearfield {
 
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed = 1, std::uint64_t stream = 0) {
         std::uint64_t x = seed * 0x9E3779B97F4A7C15ull ^ (stream + 0xD1B54A32D192ED03ull);
         for (auto& s : m_s) s = splitmix(x);
@@ -27,7 +27,7 @@ public:
         return r;
     }
 
-private:
+  private:
     static std::uint64_t splitmix(std::uint64_t& x) {
         std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
         z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;

@@ -11,7 +11,7 @@
 namespace nearfield {
 
 class LuminaireTransform {
-public:
+  public:
     LuminaireTransform() = default;
     /// From a row-major 4×4 affine matrix (the renderer's luminaire_to_world). Throws
     /// InvalidArgument unless its 3×3 part is a rotation (orthonormal to 1e-6, det +1) and
@@ -25,18 +25,24 @@ public:
     Vec3 to_world_dir(Vec3 d) const noexcept { return rotate(d); }
     Vec3 to_luminaire_point(Vec3 p) const noexcept { return rotate_back(p - m_t); }
     Vec3 to_luminaire_dir(Vec3 d) const noexcept { return rotate_back(d); }
-    Ray to_world(const Ray& r) const noexcept { return {to_world_point(r.origin), to_world_dir(r.direction)}; }
-    Ray to_luminaire(const Ray& r) const noexcept { return {to_luminaire_point(r.origin), to_luminaire_dir(r.direction)}; }
+    Ray to_world(const Ray& r) const noexcept {
+        return {to_world_point(r.origin), to_world_dir(r.direction)};
+    }
+    Ray to_luminaire(const Ray& r) const noexcept {
+        return {to_luminaire_point(r.origin), to_luminaire_dir(r.direction)};
+    }
     /// Row-major 4×4, as from_matrix takes it.
     std::array<double, 16> matrix() const noexcept;
 
-private:
+  private:
     Vec3 rotate(Vec3 v) const noexcept {
-        return {m_r[0] * v.x + m_r[1] * v.y + m_r[2] * v.z, m_r[3] * v.x + m_r[4] * v.y + m_r[5] * v.z,
+        return {m_r[0] * v.x + m_r[1] * v.y + m_r[2] * v.z,
+                m_r[3] * v.x + m_r[4] * v.y + m_r[5] * v.z,
                 m_r[6] * v.x + m_r[7] * v.y + m_r[8] * v.z};
     }
     Vec3 rotate_back(Vec3 v) const noexcept {  // Rᵀ: the inverse of a rotation
-        return {m_r[0] * v.x + m_r[3] * v.y + m_r[6] * v.z, m_r[1] * v.x + m_r[4] * v.y + m_r[7] * v.z,
+        return {m_r[0] * v.x + m_r[3] * v.y + m_r[6] * v.z,
+                m_r[1] * v.x + m_r[4] * v.y + m_r[7] * v.z,
                 m_r[2] * v.x + m_r[5] * v.y + m_r[8] * v.z};
     }
     std::array<double, 9> m_r{{1, 0, 0, 0, 1, 0, 0, 0, 1}};

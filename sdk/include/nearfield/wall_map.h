@@ -26,7 +26,9 @@ struct WallMap {
     /// Pixel-centre coordinates: x left to right, y top to bottom.
     std::vector<double> xs() const;
     std::vector<double> ys() const;
-    double at(int ix, int iy) const { return values[std::size_t(iy) * std::size_t(nx) + std::size_t(ix)]; }
+    double at(int ix, int iy) const {
+        return values[std::size_t(iy) * std::size_t(nx) + std::size_t(ix)];
+    }
 };
 
 /// A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
@@ -72,15 +74,16 @@ struct WallError {
     double lit_threshold = 0.05;      ///< the share of b's peak that defines the lit region
     int lit_pixels = 0;
 };
-WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold = 0.05);
+WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg,
+                        double lit_threshold = 0.05);
 /// The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):
 /// the reference's other pixels are left out of every sum, its lit region and its peak. A
 /// lit pixel the file did not measure is a miss of the rig, not of the light field: the
 /// full comparison counts it, this one separates it. `uncovered_lit` counts the reference's
 /// lit pixels (by the full comparison's threshold) left out. Throws InvalidArgument when
 /// `a` has no coverage.
-WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg, double lit_threshold,
-                                int* uncovered_lit = nullptr);
+WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg,
+                                double lit_threshold, int* uncovered_lit = nullptr);
 
 /// A headlight's cut-off along one vertical line of a wall: where the light falls and how
 /// sharply, as lighting regulations read it (UN ECE R112/R123: the sharpness G is the fall
@@ -88,14 +91,14 @@ WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_
 /// that place is the cut-off's position). On the column of pixels nearest the horizontal
 /// angle x_deg (angles seen from the origin, the wall at z = D), scanning upwards from the
 /// column's brightest pixel while E stays above floor × the wall's peak (below it, log E of
-/// stray light and noise has no meaning, nor does a step that ends below it): the largest −d(log10 E)/dβ between neighbouring
-/// rows, scaled to 0.1°, and the β where it occurs (parabolic interpolation of the three
-/// gradients around the largest).
+/// stray light and noise has no meaning, nor does a step that ends below it): the largest −d(log10
+/// E)/dβ between neighbouring rows, scaled to 0.1°, and the β where it occurs (parabolic
+/// interpolation of the three gradients around the largest).
 struct CutOff {
-    double x_deg = 0;             ///< horizontal angle of the line scanned
-    double position_deg = 0;      ///< vertical angle β of the steepest fall (valid only if found)
-    double sharpness = 0;         ///< G = −Δlog10 E per 0.1° there (R112 asks G ≥ 0.08 to 0.13)
-    bool found = false;           ///< a fall exists: the column holds light above the floor
+    double x_deg = 0;         ///< horizontal angle of the line scanned
+    double position_deg = 0;  ///< vertical angle β of the steepest fall (valid only if found)
+    double sharpness = 0;     ///< G = −Δlog10 E per 0.1° there (R112 asks G ≥ 0.08 to 0.13)
+    bool found = false;       ///< a fall exists: the column holds light above the floor
 };
 /// The default floor of a cut-off scan, a share of the wall's peak.
 constexpr double kCutOffFloor = 0.01;
@@ -128,12 +131,14 @@ struct CutOffComparison {
     double min_sharpness_ratio = 0, max_sharpness_ratio = 0;
     int lines = 0;  ///< lines where both walls have a cut-off
 };
-CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b, const std::vector<double>& x_deg, double floor = kCutOffFloor);
+CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b,
+                                  const std::vector<double>& x_deg, double floor = kCutOffFloor);
 
 /// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
 /// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating
-/// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if the grids
-/// differ.
-std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b, const std::string& title = {});
+/// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if
+/// the grids differ.
+std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
+                                 const std::string& title = {});
 
 }  // namespace nearfield

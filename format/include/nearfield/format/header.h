@@ -54,7 +54,7 @@ struct Provenance {
     /// The coefficients were constrained to c ≥ 0 (the non-negative projection): the
     /// light field is non-negative everywhere. Absent in a file means false.
     bool nonnegative = false;
-    std::string created_utc;    ///< ISO 8601, filled by the writer when empty
+    std::string created_utc;  ///< ISO 8601, filled by the writer when empty
 };
 
 /// Everything a .nfl file says besides its coefficients.
@@ -104,8 +104,8 @@ struct NflCoefficients {
     std::int64_t width = 0, height = 0, channels = 0;
     std::vector<float> data;
 
-    std::size_t index(std::int64_t m, std::int64_t n, std::int64_t k, std::int64_t l, std::int64_t c,
-                      std::int64_t nk, std::int64_t nl) const {
+    std::size_t index(std::int64_t m, std::int64_t n, std::int64_t k, std::int64_t l,
+                      std::int64_t c, std::int64_t nk, std::int64_t nl) const {
         return std::size_t(((n * nl + l) * width + m * nk + k) * channels + c);
     }
 };

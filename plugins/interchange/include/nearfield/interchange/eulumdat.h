@@ -32,7 +32,9 @@ struct EulumdatFile {
     double lamp_flux_lm = 0;  ///< total luminous flux of the lamps (line 26c), the cd/klm base
     std::vector<double> c_deg, gamma_deg;
     std::vector<double> cd_per_klm;  ///< [C][γ]
-    double at(std::size_t ic, std::size_t ig) const { return cd_per_klm[ic * gamma_deg.size() + ig]; }
+    double at(std::size_t ic, std::size_t ig) const {
+        return cd_per_klm[ic * gamma_deg.size() + ig];
+    }
     /// cd/klm in any direction (C, γ in degrees): C folded by the symmetry into the stored
     /// planes, then linear interpolation in C and γ; 0 outside the γ range.
     double value(double c_deg, double gamma_deg) const;
@@ -42,7 +44,7 @@ struct EulumdatExportOptions {
     /// Mc = 360 / step C-planes (0 … 360 − step); 0: chosen for the beam (far_field.h,
     /// far_field_grid). A given step must divide 360.
     double c_step_deg = 0;
-    double gamma_step_deg = 0;  ///< Ng = 180 / step + 1 angles (0 … 180); 0: chosen
+    double gamma_step_deg = 0;      ///< Ng = 180 / step + 1 angles (0 … 180); 0: chosen
     double flux_tolerance = 0.005;  ///< as IesExportOptions
     /// The luminaire's height (line 15) in mm. A light field records the light crossing S,
     /// not the depth of the body behind it: 0 (EULUMDAT's flat luminaire) unless given.
@@ -53,7 +55,8 @@ struct EulumdatExportOptions {
 
 /// Write the far field of `lf` as EULUMDAT, atomically. The cd/klm base is the light
 /// field's flux. Throws InvalidArgument (bad options, radiometric without efficacy) or Error.
-EulumdatFile export_eulumdat(const LightField& lf, const std::string& path, const EulumdatExportOptions& opt = {});
+EulumdatFile export_eulumdat(const LightField& lf, const std::string& path,
+                             const EulumdatExportOptions& opt = {});
 
 /// Read a .ldt file, any symmetry indicator: c_deg holds the angles of the stored planes
 /// (Isym 1: one; 2: C0…C180; 3: C90…C270; 4: C0…C90; 0: all), cd_per_klm their values.

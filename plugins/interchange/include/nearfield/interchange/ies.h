@@ -20,8 +20,8 @@ struct IesFile {
     int lamps = 1;
     double lumens_per_lamp = -1;  ///< −1: absolute photometry
     double multiplier = 1;
-    int photometric_type = 1;     ///< 1 = C, 2 = B, 3 = A
-    int units_type = 2;           ///< 1 = feet, 2 = metres
+    int photometric_type = 1;                  ///< 1 = C, 2 = B, 3 = A
+    int units_type = 2;                        ///< 1 = feet, 2 = metres
     double width = 0, length = 0, height = 0;  ///< luminous dimensions (Y, X, Z)
     double ballast_factor = 1, input_watts = 0;
     std::vector<double> vertical_deg, horizontal_deg;
@@ -35,7 +35,9 @@ struct IesFile {
     /// the largest γ it covers (FarFieldGrid).
     std::size_t uncovered_values = 0;
     double covered_gamma_max_deg = 0;
-    double at(std::size_t ih, std::size_t iv) const { return candela[ih * vertical_deg.size() + iv]; }
+    double at(std::size_t ih, std::size_t iv) const {
+        return candela[ih * vertical_deg.size() + iv];
+    }
 };
 
 struct IesExportOptions {

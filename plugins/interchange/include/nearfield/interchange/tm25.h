@@ -25,20 +25,20 @@
 namespace nearfield {
 
 struct Tm25RaySet {
-    std::int32_t creation_method = 0;  ///< 0 simulation, 1 measurement
+    std::int32_t creation_method = 0;           ///< 0 simulation, 1 measurement
     float luminous_flux = 0, radiant_flux = 0;  ///< header totals (may disagree with the rays)
     std::uint64_t n_rays = 0;
     std::string date;
     std::int32_t spectrum_type = 0;
     float wavelength_nm = 0;
-    bool has_radiant = false, has_wavelength = false, has_luminous = false, has_stokes = false, has_tristimulus = false,
-         has_spectrum_index = false;
+    bool has_radiant = false, has_wavelength = false, has_luminous = false, has_stokes = false,
+         has_tristimulus = false, has_spectrum_index = false;
     std::int32_t additional_items = 0;
     std::string name, manufacturer;
-    std::uint64_t data_offset = 0;  ///< byte where the rays start
-    int items = 6;                  ///< floats per ray
+    std::uint64_t data_offset = 0;              ///< byte where the rays start
+    int items = 6;                              ///< floats per ray
     int radiant_item = -1, luminous_item = -1;  ///< column of each flux, −1 if absent
-    std::vector<float> rays;        ///< n_rays × items, as stored (mm, unit vectors, W or lm)
+    std::vector<float> rays;  ///< n_rays × items, as stored (mm, unit vectors, W or lm)
 
     const float* ray(std::size_t i) const { return rays.data() + i * std::size_t(items); }
     /// The flux of ray i in the file's primary quantity (radiant if present, else luminous).
@@ -59,8 +59,9 @@ Tm25RaySet read_tm25(const std::string& path);
 /// smallest coefficient and Σ|c|/Σc, and `convert --nonnegative`) unless `allow_signed`,
 /// when the rays carry max(L̃, 0) — more flux than the file (+27% for the disk, +62% for
 /// the headlight on the small preset).
-Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed = 1,
-                       const std::string& name = "nearfield light field", bool allow_signed = false);
+Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n,
+                       std::uint64_t seed = 1, const std::string& name = "nearfield light field",
+                       bool allow_signed = false);
 
 /// The rays of a set in the luminaire frame: origins from mm to m, directions as stored,
 /// each with its flux in the file's primary quantity.
@@ -69,11 +70,13 @@ std::vector<FluxRay> flux_rays(const Tm25RaySet& rays);
 /// Import a TM-25 file into the basis directly (project_rays(): the rays' own inner
 /// products with the basis, then the exact dual; no rig in between), written to
 /// `out_nfl` in the file's units (lm for luminous rays).
-RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl, RayProjectionSettings settings = {});
+RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl,
+                                RayProjectionSettings settings = {});
 
 /// A luminaire that emits the rays of a ray set (picked in proportion to their flux; origins
 /// converted from mm to m), so that the virtual rig can "measure" it and the converter put
 /// it into the basis. Its ground truth is traced from the same rays.
-std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays, const std::string& source);
+std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays,
+                                                   const std::string& source);
 
 }  // namespace nearfield

@@ -21,13 +21,14 @@ struct ViewCamera {
 };
 
 /// Radiance image, row-major, row 0 at the top.
-std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons, const ViewCamera& cam,
-                                int k = 200);
+std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
+                                const ViewCamera& cam, int k = 200);
 
 /// The same with a caustic map (trace_caustic_photons()): E is the sum of the global map's
 /// estimate over k photons and the caustic map's over k_caustic (smaller: a caustic is
 /// sharp, and its map dense where it matters).
 std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
-                                const std::vector<PhotonRecord>& caustic, const ViewCamera& cam, int k, int k_caustic);
+                                const std::vector<PhotonRecord>& caustic, const ViewCamera& cam,
+                                int k, int k_caustic);
 
 }  // namespace nearfield

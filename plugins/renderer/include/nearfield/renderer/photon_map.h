@@ -21,7 +21,7 @@ namespace nearfield {
 
 /// What to simulate; the renderer's plan (decided by analyse_scene, each flag forceable).
 struct RenderPlan {
-    bool near_field = true;        ///< emission from the light field (else its far-field point source)
+    bool near_field = true;  ///< emission from the light field (else its far-field point source)
     bool interreflection = false;  ///< diffuse bounces between surfaces that see each other
     bool specular = false;         ///< mirror reflections (caustics)
     /// Photons emitted for the caustic map (Jensen 1996): with specular paths, the light
@@ -30,7 +30,7 @@ struct RenderPlan {
     /// stays sharp; the global map then leaves those photons out. 0: no caustic map, the
     /// caustic is in the global map. Ignored without specular paths.
     std::uint64_t caustic_photons = 0;
-    bool positive_photons = false; ///< the positive sampler instead of signed photons
+    bool positive_photons = false;  ///< the positive sampler instead of signed photons
     int max_bounces = 8;
     std::string describe() const;
 };
@@ -59,8 +59,9 @@ struct PhotonStats {
 /// surfaces, with their power (W or lm, signed). Photons travel in groups of 8, each bounce
 /// one Embree packet query (rtcIntersect8: 1.5× the single-ray rate on these incoherent
 /// rays, measured in the Cornell room).
-std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                        std::uint64_t photons, std::uint64_t seed, PhotonStats* stats = nullptr);
+std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene,
+                                        const RenderPlan& plan, std::uint64_t photons,
+                                        std::uint64_t seed, PhotonStats* stats = nullptr);
 
 /// The caustic map of a plan with specular paths: `plan.caustic_photons` photons emitted
 /// (another stream of the same sampler), traced only where their first hit is a mirror,
@@ -68,8 +69,9 @@ std::vector<PhotonRecord> trace_photons(const LightField& lf, const Scene& scene
 /// there (their further diffuse bounces are the global map's). Each carries its sample's
 /// power / caustic_photons, so the map is unbiased on its own and adds to the global map
 /// of trace_photons() under the same plan. Empty without specular paths.
-std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene, const RenderPlan& plan,
-                                                std::uint64_t seed, PhotonStats* stats = nullptr);
+std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scene& scene,
+                                                const RenderPlan& plan, std::uint64_t seed,
+                                                PhotonStats* stats = nullptr);
 
 /// Irradiance on the wall plane z = w.distance_m (luminaire frame = world for the built-in
 /// wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neighbour

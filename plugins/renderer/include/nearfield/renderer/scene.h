@@ -18,7 +18,9 @@ struct Material {
     std::string name;
     std::array<double, 3> albedo{{0.8, 0.8, 0.8}};
     bool mirror = false;
-    double luminance_albedo() const { return 0.2126 * albedo[0] + 0.7152 * albedo[1] + 0.0722 * albedo[2]; }
+    double luminance_albedo() const {
+        return 0.2126 * albedo[0] + 0.7152 * albedo[1] + 0.0722 * albedo[2];
+    }
 };
 
 struct Triangle {
@@ -41,7 +43,8 @@ struct Scene {
     /// optical axis +z.
     std::array<double, 16> luminaire_to_world{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}};
     bool has_luminaire = false;
-    std::string luminaire_file;  ///< from the glTF node's extras, if any; relative paths resolved against the glTF's folder
+    std::string luminaire_file;  ///< from the glTF node's extras, if any; relative paths resolved
+                                 ///< against the glTF's folder
 
     /// World-space axis-aligned bounds of all triangles: {xmin, ymin, zmin, xmax, ymax, zmax}.
     std::array<double, 6> bounds() const;
@@ -54,9 +57,9 @@ struct Scene {
 /// 0.001 for a file in millimetres). The luminaire is the node whose extras hold
 /// {"nearfield": {"file": "lamp.nfl"}} (its world rotation and translation place the
 /// luminaire frame, +z the optical axis; scale is ignored, the light field is in metres);
-/// none is also fine, has_luminaire then stays false; two such nodes are an error. Throws Error for a missing or unreadable
-/// file, non-finite vertices, degenerate triangles (naming mesh and triangle), and
-/// primitives that are not triangles.
+/// none is also fine, has_luminaire then stays false; two such nodes are an error. Throws Error for
+/// a missing or unreadable file, non-finite vertices, degenerate triangles (naming mesh and
+/// triangle), and primitives that are not triangles.
 Scene load_gltf(const std::string& path, double unit_scale = 1.0);
 
 /// The built-in wall scene: one diffuse wall (albedo 1) facing the luminaire at z = D,

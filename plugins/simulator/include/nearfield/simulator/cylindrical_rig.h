@@ -27,7 +27,7 @@ struct CylindricalRigSettings {
     int filter_degree = 2;
     double filter_spacing_m = 0.0455;  ///< arc length and height (support 136.5 mm; "small": 30 mm)
     std::array<int, 2> grid{{0, 0}};   ///< angle × height positions; 0 = cover the footprint
-    int filter_margin = 2;             ///< positions added on each side (PlanarRigSettings::filter_margin)
+    int filter_margin = 2;  ///< positions added on each side (PlanarRigSettings::filter_margin)
     /// "radial" (the report's choice), "perpendicular" or "unprojected" (the flat slide);
     /// or "curved": the ideal filter on S itself (the report's Fig. 4), no parallax.
     std::string projection = "radial";
@@ -55,7 +55,8 @@ std::array<int, 2> cylindrical_grid(const CylindricalRigSettings& s, const Lumin
 CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminaire& lum);
 
 /// Simulate and write DIR/manifest.json (configuration "cylindrical") and the images.
-SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s, const std::string& out_dir);
+SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s,
+                                      const std::string& out_dir);
 
 /// The arc coordinate on S (relative to the slide's centre) at which a slide of the given
 /// projection carries the cylinder's filter value, for a point of the slide's plane at
@@ -68,14 +69,16 @@ double slide_arc(const std::string& projection, double radius_s, double plane_r,
 /// crosses the theoretical filter's support on S, |ψ(cylinder crossing) − ψ_slide(plane
 /// crossing)| divided by the filter's peak. `aperture_rad` is the angular support of the
 /// degree-p filter on S.
-double max_parallax_error(double radius_s, double aperture_rad, int degree, const std::string& projection,
-                          const std::string& position, double source_radius);
+double max_parallax_error(double radius_s, double aperture_rad, int degree,
+                          const std::string& projection, const std::string& position,
+                          double source_radius);
 
 /// Table 3 of the report: the maximum reprojection error ε = max |1 − λ·g_plane/g_cyl| of
 /// the per-pixel correction λ (taken on the ray from the filter's centre to the pixel's
 /// centre, the report's Eq. 10), over rays from points of the filter's support to points of
 /// each pixel of a planar screen tangent to M covering the rays from the source through the
 /// filter. Distance D = R_M − R_S; pixel = the screen's pixel size.
-double max_reprojection_error(double radius_s, double distance, double aperture_rad, double source_radius, double pixel_m);
+double max_reprojection_error(double radius_s, double distance, double aperture_rad,
+                              double source_radius, double pixel_m);
 
 }  // namespace nearfield

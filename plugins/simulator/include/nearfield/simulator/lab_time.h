@@ -17,15 +17,16 @@ namespace nearfield {
 inline constexpr double kStageSettleSeconds = 2.0;
 
 struct AcquisitionCost {
-    int images = 0;                      ///< filter positions, one HDR image each
-    std::int64_t camera_pixels = 0;      ///< pixels of one image (the sensor's, as the rig uses them)
-    double seconds_per_image = 0;        ///< stage + exposure bracket
-    double lab_seconds = 0;              ///< images × seconds_per_image
+    int images = 0;                  ///< filter positions, one HDR image each
+    std::int64_t camera_pixels = 0;  ///< pixels of one image (the sensor's, as the rig uses them)
+    double seconds_per_image = 0;    ///< stage + exposure bracket
+    double lab_seconds = 0;          ///< images × seconds_per_image
 };
 
 /// The model for `images` positions, a camera of `pixels` and an exposure bracket (seconds
 /// each); throws InvalidArgument for negative counts, non-finite or negative times.
-AcquisitionCost acquisition_cost(int images, std::array<int, 2> pixels, const std::vector<double>& exposures_s,
+AcquisitionCost acquisition_cost(int images, std::array<int, 2> pixels,
+                                 const std::vector<double>& exposures_s,
                                  double stage_s = kStageSettleSeconds);
 
 }  // namespace nearfield

@@ -13,7 +13,7 @@
 namespace nearfield {
 
 class Luminaire {
-public:
+  public:
     virtual ~Luminaire() = default;
     /// Total emitted flux (W).
     virtual double flux() const = 0;
@@ -54,12 +54,15 @@ std::unique_ptr<Luminaire> make_disk(double radius_m = 0.05, double radiance = 1
 /// just in front of the focus of a parabolic mirror (focal length 20 mm, aperture 160 mm),
 /// with a shield below the filament that leaves only the upper mirror lit, except for a 15°
 /// wedge just below +x: the reflected beam falls below the horizon, with a cut-off that
-/// rises on the −x side (asymmetric, low-beam-like). Light that leaves without a reflection is stopped by the bulb cap. The mirror
-/// is ray traced with Embree. `flux_w` is the filament's emitted flux.
+/// rises on the −x side (asymmetric, low-beam-like). Light that leaves without a reflection is
+/// stopped by the bulb cap. The mirror is ray traced with Embree. `flux_w` is the filament's
+/// emitted flux.
 std::unique_ptr<Luminaire> make_headlight(double flux_w = 10.0);
 
-/// The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel wall.
-double disk_irradiance_closed_form(double radius_m, double radiance, double distance_m, double rho_m);
+/// The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel
+/// wall.
+double disk_irradiance_closed_form(double radius_m, double radiance, double distance_m,
+                                   double rho_m);
 
 }  // namespace nearfield
 
@@ -74,13 +77,15 @@ namespace nearfield {
 /// through any light field. Walls cover ±half_angle_deg.
 /// For luminaires without direct irradiance, the walls are estimated from `rays` traced rays
 /// (quasi-random, binned per pixel).
-std::vector<WallMap> ground_truth_walls(const Luminaire& lum, const std::vector<double>& distances_m,
-                                        int pixels = 241, double half_angle_deg = 30.0,
+std::vector<WallMap> ground_truth_walls(const Luminaire& lum,
+                                        const std::vector<double>& distances_m, int pixels = 241,
+                                        double half_angle_deg = 30.0,
                                         std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
 /// The same on walls given by the caller (their distances, extents and pixels, e.g. from a
 /// WallWindow); their values are replaced.
 std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> walls,
-                                        std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
+                                           std::uint64_t rays = 100'000'000,
+                                           std::uint64_t seed = 7);
 
 /// A map like `wall` (its distance, extent and pixels) holding that closed form at every
 /// pixel centre: the reference the disk's walls are compared with.

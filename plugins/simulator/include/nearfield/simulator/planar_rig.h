@@ -17,11 +17,11 @@ namespace nearfield {
 
 struct PlanarRigSettings {
     std::string preset = "small";
-    double filter_z_m = 0.30;   ///< source–filter distance
-    double screen_z_m = 1.05;   ///< source–screen distance (filter–screen 75 cm)
+    double filter_z_m = 0.30;  ///< source–filter distance
+    double screen_z_m = 1.05;  ///< source–screen distance (filter–screen 75 cm)
     int filter_degree = 2;
-    double filter_spacing_m = 0.0455;   ///< knot spacing (support 136.5 mm for p = 2)
-    std::array<int, 2> grid{{0, 0}};    ///< filter positions; 0 = cover the ray footprint
+    double filter_spacing_m = 0.0455;  ///< knot spacing (support 136.5 mm for p = 2)
+    std::array<int, 2> grid{{0, 0}};   ///< filter positions; 0 = cover the ray footprint
     /// Filter positions added on each side beyond the ray footprint (planar_grid()). The
     /// exact dual of a finite basis is distorted over its last few functions (the inverse
     /// Gram matrix decays by ~0.43 per function for p = 2); a margin keeps that distortion
@@ -41,12 +41,12 @@ struct PlanarRigSettings {
     /// saturation, and merged to HDR from the unsaturated exposures weighted by their
     /// signal-to-noise (exposure bracketing, as a lab does).
     bool camera_noise = false;
-    double full_well_e = 20000;                      ///< electrons at saturation
-    double read_noise_e = 5;                         ///< electrons RMS
+    double full_well_e = 20000;                                   ///< electrons at saturation
+    double read_noise_e = 5;                                      ///< electrons RMS
     std::vector<double> exposures_s{{1.0, 1.0 / 16, 1.0 / 256}};  ///< bracket, 4 stops apart
-    std::uint64_t rays = 0;  ///< 0 = the preset's default
+    std::uint64_t rays = 0;                                       ///< 0 = the preset's default
     std::uint64_t seed = 1;
-    int threads = 0;         ///< 0 = hardware concurrency
+    int threads = 0;  ///< 0 = hardware concurrency
 };
 
 /// Filter positions covering the luminaire's ray footprint on S (every ray from the source
@@ -68,6 +68,7 @@ struct SimulationReport {
 };
 
 /// Simulate and write DIR/manifest.json and DIR/img_<m>_<n>.exr (irradiance in W/m²).
-SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s, const std::string& out_dir);
+SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s,
+                                 const std::string& out_dir);
 
 }  // namespace nearfield

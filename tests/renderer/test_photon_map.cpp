@@ -1,6 +1,7 @@
 // The photon-mapped walls of the converted Lambertian disk against the closed form.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "nearfield/converter.h"
@@ -75,25 +76,13 @@ TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that
 }
 
 TEST_CASE(
-    "photons: the automatic kernel follows k = 0.12 (rho n)^(2/3) and a constant field comes out "
-    "flat",
+    "photons: k chosen from the photons: exact on a uniform field, small at an edge, near the best "
+    "fixed k",
     "[renderer][photons]") {
-    // The formula at its calibration points (docs/PHOTONS.md): 2.5·10⁷ positive photons give
-    // 10,260 — the measured optimum was 10⁴ — and ρ = 3.4 gives 2.26 times that.
-    CHECK(auto_wall_k(25'000'000, 1.0) == 10260);
-    CHECK(double(auto_wall_k(25'000'000, 3.4)) / auto_wall_k(25'000'000, 1.0) ==
-          Approx(std::pow(3.4, 2.0 / 3.0)).epsilon(1e-3));
-    // Clamped to [1, n], and a ρ below 1 (impossible) or not finite (0/0) read as 1.
-    CHECK(auto_wall_k(0, 1.0) == 1);
-    CHECK(auto_wall_k(1, 1.0) == 1);
-    CHECK(auto_wall_k(1000, 1e12) == 1000);
-    CHECK(auto_wall_k(1'000'000, 0.5) == auto_wall_k(1'000'000, 1.0));
-    CHECK(auto_wall_k(1'000'000, std::nan("")) == auto_wall_k(1'000'000, 1.0));
-
     // A uniform field on the map: photons on a regular lattice, 4 per cell of the estimate's
-    // 4x finer grid, each of 1/4 W: E = 1 W per cell area. k = 0 picks auto_wall_k of the
-    // photons in the map, and every pixel reads the exact irradiance (a box of whole cells
-    // over a uniform field has no bias, a lattice no noise), up to float rounding.
+    // 4x finer grid, each of 1/4 W: E = 1 W per cell area. Whatever k it picks (one of
+    // 16·2^j), every pixel reads the exact irradiance (a box of whole cells over a uniform
+    // field has no bias, a lattice no noise), up to float rounding.
     WallMap w = make_wall(1.0, 10.0, 20);
     const int f = 4, gx = w.nx * f, gy = w.ny * f;
     const double cx = (w.extent_m[2] - w.extent_m[0]) / gx,
@@ -105,9 +94,64 @@ TEST_CASE(
                           float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
     ph.push_back({0.0f, 0.0f, 1.0f, 5.0f, 1});  // another surface: not counted
     const int k = estimate_wall(ph, 0, 0, w);
-    CHECK(k == auto_wall_k(std::size_t(4) * gx * gy, 1.0));
+    CHECK(k >= 16);
+    CHECK(k % 16 == 0);
     for (double v : w.values) REQUIRE(v * cx * cy == Approx(1.0).epsilon(1e-6));
     // A fixed k is used as given; a negative one is refused by name.
     CHECK(estimate_wall(ph, 0, 16, w) == 16);
     CHECK_THROWS_WITH(estimate_wall(ph, 0, -1, w), Catch::Contains("k"));
+
+    // Random photons (Poisson noise): a smooth field, density ∝ 1 + x/2 over the map, and a
+    // sharp one, the same but dark right of x = 0.3·xmax. The sharp edge must get the smaller
+    // k, and on each the chosen k's RMS error against the exact density must be within 1.5x
+    // of the best fixed k of 16·2^j (the selection's bias estimate is itself noisy).
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    const double xmin = w.extent_m[0], xmax = w.extent_m[2], ymin = w.extent_m[1],
+                 ymax = w.extent_m[3];
+    auto density = [&](double x, bool edge) {
+        return edge && x > 0.3 * xmax ? 0.0 : 1 + 0.5 * (x - xmin) / (xmax - xmin);
+    };
+    int smooth_k = 0;
+    for (bool edge : {false, true}) {
+        std::vector<PhotonRecord> rp;
+        const int n = 400'000;
+        double mass = 0;  // ∫ density over the map, for the photons' power (1 W in all)
+        for (int i = 0; i < 2000; ++i)
+            mass += density(xmin + (i + 0.5) / 2000 * (xmax - xmin), edge);
+        mass *= (xmax - xmin) / 2000 * (ymax - ymin);
+        while (int(rp.size()) < n) {  // rejection sampling of the density (its max is 1.5)
+            const double x = xmin + u(rng) * (xmax - xmin), y = ymin + u(rng) * (ymax - ymin);
+            if (1.5 * u(rng) < density(x, edge))
+                rp.push_back({float(x), float(y), 1.0f, float(1.0 / n), 0});
+        }
+        auto rms_error = [&](const WallMap& m) {
+            const auto xs = m.xs();
+            double e2 = 0;
+            for (int py = 0; py < m.ny; ++py)
+                for (int px = 0; px < m.nx; ++px) {
+                    const double d = m.values[std::size_t(py * m.nx + px)] -
+                                     density(xs[std::size_t(px)], edge) / mass;
+                    e2 += d * d;
+                }
+            return std::sqrt(e2 / double(m.nx * m.ny));
+        };
+        WallMap a = make_wall(1.0, 10.0, 20);
+        const int chosen = estimate_wall(rp, 0, 0, a);
+        const double e_auto = rms_error(a);
+        double best = 1e300;
+        int best_k = 0;
+        for (int kk = 16; kk <= n / 8; kk *= 2) {
+            WallMap b = make_wall(1.0, 10.0, 20);
+            estimate_wall(rp, 0, kk, b);
+            if (rms_error(b) < best) best = rms_error(b), best_k = kk;
+        }
+        WARN((edge ? "edge" : "smooth") << ": chosen k " << chosen << " RMS " << e_auto
+                                        << ", best fixed k " << best_k << " RMS " << best);
+        CHECK(e_auto <= 1.5 * best);
+        if (edge)
+            CHECK(chosen < smooth_k);
+        else
+            smooth_k = chosen;
+    }
 }

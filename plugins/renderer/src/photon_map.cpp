@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "embree_scene.h"
@@ -370,74 +371,117 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
                       stats);
 }
 
-int auto_wall_k(std::size_t n, double rho) {
-    if (n == 0) return 1;
-    if (!(rho >= 1.0) || !std::isfinite(rho)) rho = 1.0;  // Σ|p| ≥ |Σp| always; guard a 0/0
-    const double k = 0.12 * std::pow(double(n) * rho, 2.0 / 3.0);
-    return int(
-        std::clamp(std::round(k), 1.0, double(std::min<std::size_t>(n, std::size_t(1) << 30))));
-}
-
 int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
     std::fill(w.values.begin(), w.values.end(), 0.0);
     if (k < 0)
         throw InvalidArgument("k", ">= 1, or 0 to choose it from the photons", std::to_string(k));
-    // Summed-area tables of photon counts and powers on a grid 4x finer than the map: for
-    // each pixel the smallest square (half-width in cells, by bisection) holding at least k
-    // photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, in O(log) per pixel.
+    // Summed-area tables of photon counts, powers and squared powers on a grid 4x finer than
+    // the map: for each pixel the smallest square (half-width in cells, by bisection)
+    // holding at least k photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, and
+    // its variance Σ power² / area², in O(log) per pixel.
     const int f = 4, gx = w.nx * f, gy = w.ny * f;
     const double x0 = w.extent_m[0], y1 = w.extent_m[3];
     const double cx = (w.extent_m[2] - x0) / gx, cy = (y1 - w.extent_m[1]) / gy;
-    std::vector<double> cnt(std::size_t(gx + 1) * std::size_t(gy + 1), 0.0), pow_(cnt.size(), 0.0);
+    const std::size_t cells = std::size_t(gx + 1) * std::size_t(gy + 1);
+    std::vector<double> cnt(cells, 0.0), pow_(cells, 0.0), pow2(cells, 0.0);
     auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(gx + 1) + std::size_t(x); };
     std::size_t total = 0;
-    double abs_sum = 0, sum = 0;
     for (const auto& p : photons) {
         if (p.surface != surface) continue;
         const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
         if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
         cnt[at(ix + 1, iy + 1)] += 1;
         pow_[at(ix + 1, iy + 1)] += p.power;
-        abs_sum += std::fabs(double(p.power));
-        sum += double(p.power);
+        pow2[at(ix + 1, iy + 1)] += double(p.power) * double(p.power);
         ++total;
     }
-    if (k == 0) k = auto_wall_k(total, abs_sum / std::fabs(sum));
-    if (total == 0) return k;
-    for (int y = 1; y <= gy; ++y)
-        for (int x = 1; x <= gx; ++x) {
-            cnt[at(x, y)] += cnt[at(x - 1, y)] + cnt[at(x, y - 1)] - cnt[at(x - 1, y - 1)];
-            pow_[at(x, y)] += pow_[at(x - 1, y)] + pow_[at(x, y - 1)] - pow_[at(x - 1, y - 1)];
-        }
-    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb,
-                   int yb) {  // cells [xa, xb) × [ya, yb)
-        return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] + t[at(xa, ya)];
+    if (total == 0) return std::max(k, 1);
+    for (std::vector<double>* t : {&cnt, &pow_, &pow2})
+        for (int y = 1; y <= gy; ++y)
+            for (int x = 1; x <= gx; ++x)
+                (*t)[at(x, y)] += (*t)[at(x - 1, y)] + (*t)[at(x, y - 1)] - (*t)[at(x - 1, y - 1)];
+    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb, int yb) {
+        return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] +
+               t[at(xa, ya)];  // [xa, xb) × [ya, yb)
     };
-    const double need = double(std::min<std::size_t>(std::size_t(k), total));
-    for (int py = 0; py < w.ny; ++py)
-        for (int px = 0; px < w.nx; ++px) {
-            const int mx = px * f + f / 2, my = py * f + f / 2;  // pixel centre on the fine grid
-            int lo = 1, hi = std::max(gx, gy);
-            auto counted = [&](int h) {
-                return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h),
-                           std::min(gy, my + h));
-            };
-            if (counted(hi) < need) lo = hi;
-            while (lo < hi) {
-                const int mid = (lo + hi) / 2;
-                if (counted(mid) >= need)
-                    hi = mid;
-                else
-                    lo = mid + 1;
+    // The map for one k, and (when asked) each pixel's variance and box area.
+    auto estimate = [&](int kk, std::vector<double>& e, std::vector<double>* var,
+                        std::vector<double>* box_area) {
+        const double need = double(std::min<std::size_t>(std::size_t(kk), total));
+        e.assign(std::size_t(w.nx) * std::size_t(w.ny), 0.0);
+        if (var) var->assign(e.size(), 0.0);
+        if (box_area) box_area->assign(e.size(), 0.0);
+        for (int py = 0; py < w.ny; ++py)
+            for (int px = 0; px < w.nx; ++px) {
+                const int mx = px * f + f / 2, my = py * f + f / 2;  // pixel centre, fine grid
+                int lo = 1, hi = std::max(gx, gy);
+                auto counted = [&](int h) {
+                    return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h),
+                               std::min(gy, my + h));
+                };
+                if (counted(hi) < need) lo = hi;
+                while (lo < hi) {
+                    const int mid = (lo + hi) / 2;
+                    if (counted(mid) >= need)
+                        hi = mid;
+                    else
+                        lo = mid + 1;
+                }
+                const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
+                          xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
+                // Area of the box on the wall; at the map's edge only the part inside counts.
+                const double area = double(xb - xa) * cx * double(yb - ya) * cy;
+                const std::size_t i = std::size_t(py) * std::size_t(w.nx) + std::size_t(px);
+                e[i] = box(pow_, xa, ya, xb, yb) / area;
+                if (var) (*var)[i] = box(pow2, xa, ya, xb, yb) / (area * area);
+                if (box_area) (*box_area)[i] = area;
             }
-            const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
-                      xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
-            // Area of the box on the wall; at the map's edge only the part inside counts.
-            const double area = double(xb - xa) * cx * double(yb - ya) * cy;
-            w.values[std::size_t(py) * std::size_t(w.nx) + std::size_t(px)] =
-                box(pow_, xa, ya, xb, yb) / area;
+    };
+    if (k > 0) {
+        estimate(k, w.values, nullptr, nullptr);
+        return k;
+    }
+    // k chosen from the photons: the candidate k_j = 16·2^j (up to an eighth of the photons)
+    // whose estimated squared error, summed over the map, is least. The box's bias grows
+    // about linearly with its area, i.e. with k, so E_2k − E_k ≈ bias(k); its expected square
+    // is bias(k)² + Var(E_2k − E_k), where the larger box holds the smaller, so their
+    // covariance is Var(E_k)·A_k/A_2k and Var(E_2k − E_k) = V_k + V_2k − 2 V_k A_k/A_2k (0
+    // where both boxes are the same). So
+    //   MSE(k) ≈ Σ_pixels [(E_2k − E_k)² − Var(E_2k − E_k)] + Σ_pixels V_k,
+    // each variance from the photons' own powers (Σp² / area²: signed photons' larger noise
+    // included). Smooth walls (a Lambertian disk) get a large k, sharp ones (a headlight's
+    // cut-off) a small one; docs/PHOTONS.md has the measurements.
+    std::vector<int> ks;
+    for (double c = 16; c <= std::max(16.0, double(total) / 8) && c < 1e9; c *= 2)
+        ks.push_back(int(c));
+    if (ks.size() < 2) {
+        estimate(ks[0], w.values, nullptr, nullptr);
+        return ks[0];
+    }
+    std::vector<double> e_prev, v_prev, a_prev, e_next, v_next, a_next;
+    estimate(ks[0], e_prev, &v_prev, &a_prev);
+    double best_mse = std::numeric_limits<double>::infinity();
+    int best = ks[0];
+    std::vector<double> best_map;
+    for (std::size_t j = 0; j + 1 < ks.size(); ++j) {
+        estimate(ks[j + 1], e_next, &v_next, &a_next);
+        double mse = 0;
+        for (std::size_t i = 0; i < e_prev.size(); ++i) {
+            const double d = e_next[i] - e_prev[i];
+            const double var_d = v_prev[i] + v_next[i] - 2 * v_prev[i] * a_prev[i] / a_next[i];
+            mse += d * d - var_d + v_prev[i];
         }
-    return k;
+        if (mse < best_mse) {
+            best_mse = mse;
+            best = ks[j];
+            best_map = e_prev;
+        }
+        e_prev.swap(e_next);
+        v_prev.swap(v_next);
+        a_prev.swap(a_next);
+    }
+    w.values = best_map;
+    return best;
 }
 
 }  // namespace nearfield

@@ -85,21 +85,13 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
 /// Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
 /// give 0.66% RMS of the peak; the bias term is below that there.
 ///
-/// k = 0 chooses k from the photons themselves (auto_wall_k) and is what a caller without
-/// a reason for another k should pass. Returns the k used.
+/// k = 0 chooses k from the photons themselves and is what a caller without a reason for
+/// another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
+/// map), the one whose squared error summed over the map is least, the bias estimated from
+/// the change between k and 2k, the variance from the photons' own powers. Returns the k
+/// used. Measured (docs/PHOTONS.md): on the headlight's walls within 3% of the best fixed k
+/// tried; on the smooth disk wall 1.2–1.5x the best fixed k's error, where a k sized for
+/// the headlight is 3x off there and one sized for the disk doubles the headlight's error.
 int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w);
-
-/// The k that balances the box kernel's bias against the photons' noise, for n photons in
-/// the map whose powers p have ρ = Σ|p| / |Σp| (1 for a non-negative file, larger for a
-/// signed one): k = 0.12 · (n·ρ)^(2/3), within [1, n].
-///
-/// Why this shape: the bias grows with the kernel's area, ∝ k/n, the variance falls as ρ²/k,
-/// so their sum is least at k ∝ (ρ·n)^(2/3). The constant is measured on the demo's headlight
-/// walls at 3, 10 and 25 m (2.5·10⁷ photons, 0.1° pixels, lit-region RMS against the direct
-/// ground truth): the non-negative file (ρ = 1) was best at k = 10⁴ of 3·10³, 10⁴ and
-/// 2.5·10⁴; the exact dual (ρ = 3.4) near 2.5·10⁴ of 10⁴, 2.5·10⁴, 4·10⁴ and 10⁵ (the old
-/// fixed default, which doubled the error at 3 m). The near walls (0.5 and 1.2 m, 0.25°
-/// pixels) changed by under 10% over the same range.
-int auto_wall_k(std::size_t n, double rho);
 
 }  // namespace nearfield

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,78 +15,103 @@
 
 namespace {
 
+// The usage text: one block per command, each starting "  COMMAND " at two spaces, its
+// continuation lines indented further.
+const char* const usage_text =
+    "usage: nearfield <command> [options]\n"
+    "commands:\n"
+    "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
+    "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
+    "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig "
+    "planar|cylindrical [--preset small|paper|headlight]\n"
+    "           [--projection radial|perpendicular|unprojected|curved] [--position "
+    "tangent|inner]\n"
+    "           [--screen planar|curved] [--margin N]   (cylindrical rig)\n"
+    "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] "
+    "[--margin N]\n"
+    "           [--screen-distance M] [--screen-size W,H] [--screen-pixels NX,NY]   (planar "
+    "rig)\n"
+    "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
+    "           [--camera-noise [--full-well E] [--read-noise E]] [--json FILE] --out DIR\n"
+    "  ground-truth --luminaire ... --wall-distance D[,D...] [--rays N] [WALL] "
+    "[--wide-wall-distance D[,D...]] --out DIR\n"
+    "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg "
+    "XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
+    "                           --wide-wall-distance: also walls of ±30 deg, 241 x 241, traced "
+    "by the same rays\n"
+    "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--storage float32|half] "
+    "[--threads N] [--json FILE]\n"
+    "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] "
+    "[--k K (default 0: chosen from the photons)]\n"
+    "         [--far-field|--near-field] [--far-tolerance F] [--positive] [--no-difference] "
+    "[WALL] [--json FILE]\n"
+    "           --no-difference: no far-field wall and near - far map beside a near-field one\n"
+    "         [--compare-to DIR [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]]\n"
+    "           each wall against DIR's of the same name, as `compare` does (printed, and in "
+    "--json)\n"
+    "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular "
+    "on|off]\n"
+    "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] "
+    "--out DIR\n"
+    "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when "
+    "left out\n"
+    "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
+    "  intensity FILE.nfl [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] -o TABLE.csv\n"
+    "                           far-field intensity on a (C, gamma) grid, gamma from the "
+    "optical axis\n"
+    "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] "
+    "[--efficacy LM_PER_W] [--flux-tolerance F]\n"
+    "         [--height M]      the far field as IES LM-63-2002 type C photometry (optical "
+    "axis = nadir)\n"
+    "  export FILE.nfl --ldt OUT.ldt [--c-step DEG] [--gamma-step DEG] [--efficacy LM_PER_W] "
+    "[--flux-tolerance F] [--height M]   EULUMDAT\n"
+    "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light "
+    "field\n"
+    "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] "
+    "[--filter-spacing M]   (S: from the rays when not given)\n"
+    "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
+    "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
+    "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off "
+    "X1,X2,...] [--cut-off-floor F] [--bin N] [--json FILE]\n"
+    "                           wall-map error over the lit region, % of the reference peak; "
+    "--cut-off: a\n"
+    "                           headlight's cut-off position and sharpness on vertical lines "
+    "at X deg\n"
+    "  profile REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv\n"
+    "                           E along the vertical line through the reference's hot spot (or "
+    "at X deg)\n"
+    "                           on walls of one grid, as CSV: beta_deg then one column per "
+    "wall\n"
+    "  version                  print the version\n"
+    "--json FILE (simulate, convert, render, compare): the command's record (settings, times, "
+    "results)\n"
+    "as one JSON object, for scripts that tabulate runs (scripts/report)\n";
+
 int usage(std::FILE* to) {
-    std::fprintf(
-        to,
-        "usage: nearfield <command> [options]\n"
-        "commands:\n"
-        "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
-        "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
-        "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig "
-        "planar|cylindrical [--preset small|paper|headlight]\n"
-        "           [--projection radial|perpendicular|unprojected|curved] [--position "
-        "tangent|inner]\n"
-        "           [--screen planar|curved] [--margin N]   (cylindrical rig)\n"
-        "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] "
-        "[--margin N]\n"
-        "           [--screen-distance M] [--screen-size W,H] [--screen-pixels NX,NY]   (planar "
-        "rig)\n"
-        "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
-        "           [--camera-noise [--full-well E] [--read-noise E]] [--json FILE] --out DIR\n"
-        "  ground-truth --luminaire ... --wall-distance D[,D...] [--rays N] [WALL] "
-        "[--wide-wall-distance D[,D...]] --out DIR\n"
-        "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg "
-        "XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
-        "                           --wide-wall-distance: also walls of ±30 deg, 241 x 241, traced "
-        "by the same rays\n"
-        "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--storage float32|half] "
-        "[--threads N] [--json FILE]\n"
-        "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] "
-        "[--k K (default 0: chosen from the photons)]\n"
-        "         [--far-field|--near-field] [--far-tolerance F] [--positive] [--no-difference] "
-        "[WALL] [--json FILE]\n"
-        "           --no-difference: no far-field wall and near - far map beside a near-field one\n"
-        "         [--compare-to DIR [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]]\n"
-        "           each wall against DIR's of the same name, as `compare` does (printed, and in "
-        "--json)\n"
-        "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular "
-        "on|off]\n"
-        "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] "
-        "--out DIR\n"
-        "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when "
-        "left out\n"
-        "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
-        "  intensity FILE.nfl [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] -o TABLE.csv\n"
-        "                           far-field intensity on a (C, gamma) grid, gamma from the "
-        "optical axis\n"
-        "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] "
-        "[--efficacy LM_PER_W] [--flux-tolerance F]\n"
-        "         [--height M]      the far field as IES LM-63-2002 type C photometry (optical "
-        "axis = nadir)\n"
-        "  export FILE.nfl --ldt OUT.ldt [--c-step DEG] [--gamma-step DEG] [--efficacy LM_PER_W] "
-        "[--flux-tolerance F] [--height M]   EULUMDAT\n"
-        "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light "
-        "field\n"
-        "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] "
-        "[--filter-spacing M]   (S: from the rays when not given)\n"
-        "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
-        "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
-        "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off "
-        "X1,X2,...] [--cut-off-floor F] [--bin N] [--json FILE]\n"
-        "                           wall-map error over the lit region, %% of the reference peak; "
-        "--cut-off: a\n"
-        "                           headlight's cut-off position and sharpness on vertical lines "
-        "at X deg\n"
-        "  profile REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv\n"
-        "                           E along the vertical line through the reference's hot spot (or "
-        "at X deg)\n"
-        "                           on walls of one grid, as CSV: beta_deg then one column per "
-        "wall\n"
-        "  version                  print the version\n"
-        "--json FILE (simulate, convert, render, compare): the command's record (settings, times, "
-        "results)\n"
-        "as one JSON object, for scripts that tabulate runs (scripts/report)\n");
+    std::fputs(usage_text, to);
     return to == stdout ? 0 : 2;
+}
+
+// `nearfield COMMAND --help`: that command's blocks of the usage text (render has two).
+int command_help(const std::string& cmd) {
+    std::istringstream in(usage_text);
+    std::string line, out;
+    bool mine = false;
+    while (std::getline(in, line)) {
+        const bool starts_block =
+            line.size() > 2 && line.compare(0, 2, "  ") == 0 && line[2] != ' ';
+        if (starts_block)
+            mine = line.compare(2, cmd.size() + 1, cmd + " ") == 0;
+        else if (line.compare(0, 2, "  ") != 0)
+            mine = false;  // the text after the commands
+        if (mine) out += line + "\n";
+    }
+    if (out.empty()) return usage(stderr);
+    std::printf("usage: nearfield %s ...\n%s", cmd.c_str(), out.c_str());
+    if (out.find("--json") != std::string::npos)
+        std::printf(
+            "--json FILE: the command's record (settings, times, results) as one JSON object\n");
+    return 0;
 }
 
 nlohmann::json basis_json(const nearfield::BasisInfo& b) {
@@ -217,6 +243,8 @@ int main(int argc, char** argv) {
             std::printf("nearfield %s\n", NEARFIELD_VERSION);
             return 0;
         }
+        for (const std::string& a : args)
+            if (a == "--help" || a == "-h") return command_help(cmd);
         if (cmd == "info") return cmd_info(args);
         if (cmd == "check") return cmd_check(args);
         if (cmd == "simulate") return cmd_simulate(args);

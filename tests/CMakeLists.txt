@@ -62,6 +62,12 @@ target_link_libraries(make_corrupt_corpus PRIVATE nearfield::format)
 add_test(NAME "cli: write sample" COMMAND test_format "[sample]")
 set_tests_properties("cli: write sample" PROPERTIES FIXTURES_SETUP sample_nfl)
 set(sample ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl)
+# nearfield COMMAND --help: that command's usage (its options and defaults), exit 0.
+add_test(NAME "cli: render --help prints the render command's options" COMMAND nearfield_cli render --help)
+set_tests_properties("cli: render --help prints the render command's options" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^usage: nearfield render [.][.][.]\n  render FILE.nfl --wall-distance .*--k K [(]default 0: chosen from the photons[)].*--scene FILE.gltf")
+add_test(NAME "cli: --help of an unknown command fails with the usage" COMMAND nearfield_cli frobnicate --help)
+set_tests_properties("cli: --help of an unknown command fails with the usage" PROPERTIES WILL_FAIL ON)
 add_test(NAME "cli: check accepts a valid file" COMMAND nearfield_cli check ${sample})
 set_tests_properties("cli: check accepts a valid file" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "^ok: .*sample.nfl \\(72 coefficients, crc32c:[0-9a-f]+\\)")

@@ -97,7 +97,9 @@ catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "~[large]~
 catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[e2e]~[large]" PROPERTIES LABELS e2e)
 # The headlight's non-negative chain measures accuracy (4 min under ASan, 1 min without):
 # labelled large, left out of the sanitizer run as the other accuracy-at-scale tests are.
-catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+# COST: the two longest tests of the suite (~2 min each) start first under ctest -j2; a
+# fresh build folder has no timings of its own and would start them last (CI: a 2-minute tail).
+catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large COST 130)
 
 add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp)
 target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main)
@@ -105,7 +107,7 @@ target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_renderer)
 catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "~[large]~[e2e]")
-catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large)
+catch_discover_tests(test_renderer EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large COST 110)
 
 # render --scene: the light field from the glTF luminaire node; bad scenes give one line.
 add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"

@@ -462,7 +462,7 @@ int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, 
     estimate(ks[0], e_prev, &v_prev, &a_prev);
     double best_mse = std::numeric_limits<double>::infinity();
     int best = ks[0];
-    std::vector<double> best_map;
+    std::vector<double> best_map = e_prev;  // the first candidate, should no MSE be finite
     for (std::size_t j = 0; j + 1 < ks.size(); ++j) {
         estimate(ks[j + 1], e_next, &v_next, &a_next);
         double mse = 0;

@@ -66,6 +66,10 @@ set(sample ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl)
 add_test(NAME "cli: render --help prints the render command's options" COMMAND nearfield_cli render --help)
 set_tests_properties("cli: render --help prints the render command's options" PROPERTIES
     PASS_REGULAR_EXPRESSION "^usage: nearfield render [.][.][.]\n  render FILE.nfl --wall-distance .*--k K [(]default 0: chosen from the photons[)].*--scene FILE.gltf")
+add_test(NAME "cli: render refuses a negative --k by name"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> render ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl --wall-distance 1 --method photons --photons 1000 --k -1 --out ${CMAKE_CURRENT_BINARY_DIR}/k-refused; test $? -eq 1")
+set_tests_properties("cli: render refuses a negative --k by name" PROPERTIES FIXTURES_REQUIRED sample_nfl
+    PASS_REGULAR_EXPRESSION "--k.*0 [(]chosen from the photons[)] or 1..1e9")
 add_test(NAME "cli: --help of an unknown command fails with the usage" COMMAND nearfield_cli frobnicate --help)
 set_tests_properties("cli: --help of an unknown command fails with the usage" PROPERTIES WILL_FAIL ON)
 add_test(NAME "cli: check accepts a valid file" COMMAND nearfield_cli check ${sample})

@@ -1,6 +1,7 @@
 // The photon-mapped walls of the converted Lambertian disk against the closed form.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -154,4 +155,20 @@ TEST_CASE(
         else
             smooth_k = chosen;
     }
+}
+
+TEST_CASE("photons: k chosen from photons with NaN or infinite power still gives a whole map",
+          "[renderer][photons][hard]") {
+    // Hostile powers: the estimated errors are not finite, so no candidate wins; the map
+    // must keep its size (the first candidate's), never come back empty or crash.
+    WallMap w = make_wall(1.0, 10.0, 20);
+    std::vector<PhotonRecord> ph;
+    for (int i = 0; i < 5000; ++i)
+        ph.push_back({float(-0.1 + 0.2 * (i % 100) / 100.0), float(-0.1 + 0.2 * (i / 50) / 100.0),
+                      1.0f, 1e-4f, 0});
+    ph[17].power = std::numeric_limits<float>::quiet_NaN();
+    ph[42].power = std::numeric_limits<float>::infinity();
+    const int k = estimate_wall(ph, 0, 0, w);
+    CHECK(k >= 16);
+    CHECK(w.values.size() == std::size_t(w.nx) * std::size_t(w.ny));
 }

@@ -109,6 +109,22 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
         throw InvalidArgument("screen", "'planar' or 'curved'", "'" + s.screen + "'");
     const bool curved_screen = s.screen == "curved";
     if (!curved) slide_arc(s.projection, RS, plane_r, 0.0);  // validates the projection name
+    // The slide's plane offsets whose arc can fall inside the filter's support, |a| <
+    // half_support: each projection's arc grows with |x|, so |x| < its inverse at
+    // half_support (radial: plane_r·tan, perpendicular: R_S·sin; past a quarter turn, any x).
+    // Most of the positions a ray is tried against lie far from it; this rejects them
+    // without slide_arc's string compares and atan2 (85% of the simulation's time: 53 s for
+    // the disk's small preset, 9 s for the planar rig's). The loosened bound (1 + 1e-9)
+    // keeps every ray the exact test below would keep, so the images are unchanged.
+    const double half_support = 0.5 * (p + 1) * h;
+    double x_reach = HUGE_VAL;
+    if (!curved) {
+        const double turn = half_support / RS;
+        if (s.projection == "radial" && turn < 0.5 * M_PI) x_reach = plane_r * std::tan(turn);
+        if (s.projection == "perpendicular" && turn < 0.5 * M_PI) x_reach = RS * std::sin(turn);
+        if (s.projection == "unprojected") x_reach = half_support;
+        x_reach *= 1 + 1e-9;
+    }
     std::vector<Frame> fr(static_cast<std::size_t>(gu));
     for (int m = 0; m < gu; ++m) fr[std::size_t(m)] = frame(fu.centre(std::size_t(m)) / RS);
     const double s0 = -0.5 * s.screen_size_m[0], t1 = 0.5 * s.screen_size_m[1];
@@ -118,7 +134,6 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
     const double weight = lum.flux() / double(rays) / (dx * dy);
     const float floor_t = s.slide_range > 0 ? float(1.0 / s.slide_range) : 0.0f;
     const int threads = thread_count(s.threads);
-    const double half_support = 0.5 * (p + 1) * h;
 
     std::vector<std::vector<float>> acc(static_cast<std::size_t>(threads));
     for (auto& img : acc) img.assign(std::size_t(gu) * std::size_t(gv) * image_px, 0.0f);
@@ -156,6 +171,7 @@ SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRig
                 } else {
                     double xf = 0;
                     on_plane(plane_r, xf, yf);
+                    if (!(std::fabs(xf) < x_reach)) continue;
                     a = slide_arc(s.projection, RS, plane_r, xf);
                 }
                 if (!(std::fabs(a) < half_support)) continue;

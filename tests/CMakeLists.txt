@@ -3,6 +3,10 @@ include(Catch)
 
 add_library(nearfield_test_main STATIC test_main.cpp)
 target_link_libraries(nearfield_test_main PUBLIC Catch2::Catch2)
+# Catch2 v2's whole implementation is this one file: 64 s at -O2, the build's longest
+# compile and on its critical path. It runs the tests, it is not under test: -O0 (after
+# the build type's -O2 on the command line, so it wins) compiles it in a fraction of that.
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS -O0)
 # The libraries that make a light field from a luminaire (tests/support/converted.h keys
 # its shared acquisitions on their builds), '|'-separated.
 target_compile_definitions(nearfield_test_main PUBLIC

@@ -10,20 +10,22 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"
+#include "support/converted.h"
 
 using namespace nearfield;
 
 TEST_CASE("chain: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg", "[e2e]") {
     const auto disk = make_disk(0.05, 1.0);
-    PlanarRigSettings s = planar_preset("small", *disk);
-    const std::string dir = std::string(NEARFIELD_BINARY_DIR) + "/e2e-disk";
-    simulate_planar(*disk, s, dir);
-    const ConvertReport rep = convert_acquisition(dir + "/manifest.json", dir + "/disk.nfl");
+    // The small preset's acquisition and exact conversion, made once per build and shared
+    // with the other tests of this disk (tests/support/converted.h); this test made its own
+    // copy of the same 4·10^7-ray simulation before.
+    ConvertReport rep;
+    const std::string dir = nearfield_test::shared_acquisition(*disk, false, &rep);
     // The re-filtered reconstruction gives the measurements back to round-off.
     CHECK(rep.roundtrip_residual < 1e-12);
     // A sharp-edged source has many negative coefficients (the flatland study: 45%).
     CHECK(rep.negative_fraction > 0.2);
-    const LightField lf = LightField::load(dir + "/disk.nfl");
+    const LightField lf = LightField::load(dir + "/lf.nfl");
     CHECK(lf.flux() == Approx(rep.flux).epsilon(1e-6));
     const auto truth = ground_truth_walls(*disk, {1.2, 3.0});
     for (const WallMap& gt : truth) {

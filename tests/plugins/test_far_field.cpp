@@ -56,16 +56,16 @@ TEST_CASE("far field: isotropic point and Lambertian disk give I0 and I0 cos(the
     // delta whose S projection aliases scale-free (4.4% per axis for p = 2 at the small
     // preset's z_M/z_S = 3.5, the next test). The rig that resolves it puts the filter
     // close to the source (z_M/z_S = 21, aliasing < 0.3%), with six positions of margin
-    // (the footprint is only six positions wide) and a 33 mm M basis; 1.6e8 rays. Measured
-    // worst 0.54% (0.80% with 4e7 rays). With the 16 mm M basis it is 1.9%, and 2.1% with
-    // 4x the rays: not noise, not explained (bench_far_field has the table).
+    // (the footprint is only six positions wide) and a 33 mm M basis; 8e7 rays. Measured
+    // worst 0.66% (0.54% with 1.6e8 rays, 0.80% with 4e7). With the 16 mm M basis it is 1.9%,
+    // and 2.1% with 4x the rays: not noise, not explained (bench_far_field has the table).
     const auto point = make_point(1.0);
     PlanarRigSettings rig = planar_preset("small", *point);
     rig.filter_z_m = 0.05;
     rig.filter_spacing_m = 0.015;
     rig.filter_margin = 6;
     rig.screen_spacing_m = 2 * 0.01638;
-    rig.rays = 160'000'000;
+    rig.rays = 80'000'000;
     rig.grid = planar_grid(rig, *point);
     const LightField lp = converted(*point, "point-far", rig);
     const double point_worst = worst_intensity_error(lp, 1.0, false);

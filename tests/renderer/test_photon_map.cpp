@@ -20,8 +20,11 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
     for (double d : {1.2, 3.0}) {
         RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
         PhotonStats st;
-        // The renderer's defaults (nearfield render): 10^8 signed photons, k = 10^5.
-        const auto rec = trace_photons(lf, wall_scene(d), plan, 100'000'000, 1, &st);
+        // 4·10^7 signed photons, k = 10^5 (the best fixed k on this smooth wall,
+        // docs/PHOTONS.md). Measured: 0.53% and 0.74% against the closed form, 0.70% and
+        // 0.74% against the quadrature (deterministic photons: the same numbers each run).
+        // 10^8 photons took 3.6 minutes of the suite's 14 for the same checks.
+        const auto rec = trace_photons(lf, wall_scene(d), plan, 40'000'000, 1, &st);
         WallMap w = make_wall(d);
         estimate_wall(rec, 0, 100000, w);
         const WallMap closed = disk_closed_form_wall(w, 0.05, 1.0);
@@ -34,7 +37,7 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
                     << " s (thread time)");
         CHECK(e.rms_rel_peak < 0.01);
         CHECK(eq.rms_rel_peak < 0.01);   // the quadrature cross-check agrees
-        CHECK(st.stored > 95'000'000u);  // a lone wall: every photon towards it lands
+        CHECK(st.stored > 38'000'000u);  // a lone wall: every photon towards it lands
     }
 }
 

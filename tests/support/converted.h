@@ -49,7 +49,8 @@ inline std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934
 // What identifies the chain's output: the luminaire, the rig, and the libraries' builds.
 inline std::string chain_key(const nearfield::Luminaire& lum, const char* rig) {
     std::ostringstream id;
-    id << lum.describe_json() << '|' << rig;
+    // "facts 2": report.txt's fields (a copy written with fewer is another folder).
+    id << lum.describe_json() << '|' << rig << "|facts 2";
     std::istringstream libs(NEARFIELD_CHAIN_LIBRARIES);
     for (std::string path; std::getline(libs, path, '|');) {
         struct stat st {};
@@ -105,7 +106,8 @@ inline bool exists(const std::string& path) {
 
 /// The folder of `lum`'s small-preset acquisition (manifest.json, the images) and its exact
 /// conversion (lf.nfl), made once per build (see above). `report`, when given, receives the
-/// conversion's images, flux and round-trip residual (the fields a cached copy keeps).
+/// conversion's images, flux, round-trip residual and negative fraction (the fields a cached
+/// copy keeps).
 inline std::string shared_acquisition(const nearfield::Luminaire& lum, bool cylindrical = false,
                                       nearfield::ConvertReport* report = nullptr) {
     const std::string root = std::string(NEARFIELD_BINARY_DIR) + "/shared-acquisitions";
@@ -127,16 +129,17 @@ inline std::string shared_acquisition(const nearfield::Luminaire& lum, bool cyli
         const nearfield::ConvertReport r =
             nearfield::convert_acquisition(dir + "/manifest.json", nfl);
         // Written last, under the lock: its presence says the folder is complete.
-        std::ofstream(facts + ".tmp")
-            << r.images << ' ' << std::hexfloat << r.flux << ' ' << r.roundtrip_residual << '\n';
+        std::ofstream(facts + ".tmp") << r.images << ' ' << std::hexfloat << r.flux << ' '
+                                      << r.roundtrip_residual << ' ' << r.negative_fraction << '\n';
         std::rename((facts + ".tmp").c_str(), facts.c_str());
     }
     if (report) {
         std::ifstream in(facts);
-        std::string flux, residual;
-        in >> report->images >> flux >> residual;
+        std::string flux, residual, negative;
+        in >> report->images >> flux >> residual >> negative;
         report->flux = std::strtod(flux.c_str(), nullptr);
         report->roundtrip_residual = std::strtod(residual.c_str(), nullptr);
+        report->negative_fraction = std::strtod(negative.c_str(), nullptr);
     }
     return dir;
 }

@@ -1,5 +1,5 @@
 # The Embree photon-mapping sample renderer: glTF scenes, photon tracing, density estimation.
 find_package(glm CONFIG REQUIRED)
 nearfield_library(renderer SOURCES src/scene.cpp src/photon_map.cpp src/camera_view.cpp)
-target_include_directories(nearfield_renderer PRIVATE /usr/include/stb)
+target_include_directories(nearfield_renderer PRIVATE /usr/include/stb ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(nearfield_renderer PUBLIC nearfield::sdk PRIVATE embree glm::glm Threads::Threads)

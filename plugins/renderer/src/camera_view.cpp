@@ -140,6 +140,7 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
             img[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = value;
         }
     });
+    rs.check("tracing the camera's rays");
     return img;
 }
 

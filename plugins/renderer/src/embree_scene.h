@@ -1,10 +1,11 @@
 #pragma once
 // Private: a Scene's triangles in an Embree 3 scene, and the first hit along a ray. One
-// device per instance, its error callback registered once.
+// device per instance; its errors are exceptions (plugins/common/embree_device.h).
 #include <embree3/rtcore.h>
 
-#include <cstdio>
+#include <string>
 
+#include "embree_device.h"
 #include "nearfield/error.h"
 #include "nearfield/renderer/scene.h"
 
@@ -12,43 +13,27 @@ namespace nearfield::detail {
 
 class EmbreeScene {
   public:
-    explicit EmbreeScene(const Scene& scene) {
+    explicit EmbreeScene(const Scene& scene) : m_device(nullptr) {
         if (scene.triangles.empty()) throw Error("the scene has no triangles", {}, "scene");
-        m_device = rtcNewDevice(nullptr);
-        if (!m_device) throw Error("cannot create an Embree device");
-        rtcSetDeviceErrorFunction(
-            m_device,
-            [](void*, RTCError code, const char* str) {
-                std::fprintf(stderr, "nearfield: Embree error %d: %s\n", int(code), str ? str : "");
-            },
-            nullptr);
-        m_scene = rtcNewScene(m_device);
-        RTCGeometry g = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        const std::size_t nt = scene.triangles.size();
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
-        auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
-        for (std::size_t t = 0; t < nt; ++t) {
-            const Vec3 p[3] = {scene.triangles[t].a, scene.triangles[t].b, scene.triangles[t].c};
-            for (std::size_t k = 0; k < 3; ++k) {
-                v[9 * t + 3 * k] = float(p[k].x);
-                v[9 * t + 3 * k + 1] = float(p[k].y);
-                v[9 * t + 3 * k + 2] = float(p[k].z);
-                ix[3 * t + k] = unsigned(3 * t + k);
-            }
+        m_scene = rtcNewScene(m_device.get());
+        m_device.check("creating the Embree scene");
+        try {
+            add_triangles(scene);
+            rtcCommitScene(m_scene);
+            m_device.check("building the Embree scene (" + std::to_string(scene.triangles.size()) +
+                           " triangles)");
+        } catch (...) {
+            rtcReleaseScene(m_scene);
+            throw;
         }
-        rtcCommitGeometry(g);
-        rtcAttachGeometry(m_scene, g);
-        rtcReleaseGeometry(g);
-        rtcCommitScene(m_scene);
     }
-    ~EmbreeScene() {
-        rtcReleaseScene(m_scene);
-        rtcReleaseDevice(m_device);
-    }
+    ~EmbreeScene() { rtcReleaseScene(m_scene); }
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+    /// Throws the first error Embree reported while tracing (the traversal itself cannot
+    /// throw: callers check after a pass).
+    void check(const std::string& step) const { m_device.check(step); }
 
     /// First triangle hit along o + t·d, t > tnear: its index and t; false for a miss.
     bool intersect(Vec3 o, Vec3 d, float tnear, unsigned& triangle, double& t) const noexcept {
@@ -97,7 +82,35 @@ class EmbreeScene {
     }
 
   private:
-    RTCDevice m_device = nullptr;
+    void add_triangles(const Scene& scene) {
+        RTCGeometry g = rtcNewGeometry(m_device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+        m_device.check("creating the Embree triangle geometry");
+        const std::size_t nt = scene.triangles.size();
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nt));
+        auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+        if (!v || !ix) {
+            rtcReleaseGeometry(g);
+            m_device.check("allocating the buffers of " + std::to_string(nt) + " triangles");
+            throw Error("Embree gave no buffer", {}, "triangles", "vertex and index buffers",
+                        std::to_string(nt) + " triangles");
+        }
+        for (std::size_t t = 0; t < nt; ++t) {
+            const Vec3 p[3] = {scene.triangles[t].a, scene.triangles[t].b, scene.triangles[t].c};
+            for (std::size_t k = 0; k < 3; ++k) {
+                v[9 * t + 3 * k] = float(p[k].x);
+                v[9 * t + 3 * k + 1] = float(p[k].y);
+                v[9 * t + 3 * k + 2] = float(p[k].z);
+                ix[3 * t + k] = unsigned(3 * t + k);
+            }
+        }
+        rtcCommitGeometry(g);
+        rtcAttachGeometry(m_scene, g);
+        rtcReleaseGeometry(g);
+    }
+
+    mutable EmbreeDevice m_device;
     RTCScene m_scene = nullptr;
 };
 

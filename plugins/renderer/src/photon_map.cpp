@@ -328,6 +328,7 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene,
         }
     });
     bar.finish();
+    rs.check("tracing photons");
     std::vector<PhotonRecord> all;
     std::size_t total = 0;
     for (auto& o : out) total += o.size();

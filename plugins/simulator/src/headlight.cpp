@@ -3,10 +3,10 @@
 #include <embree3/rtcore.h>
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
+#include "embree_device.h"
 #include "nearfield/error.h"
 #include "nearfield/simulator/luminaire.h"
 
@@ -24,25 +24,23 @@ constexpr double kShieldR = 0.0025, kShieldZ0 = -0.002, kShieldZ1 = 0.008;
 // 15° wedge on the +x side where the cut-off rises.
 constexpr double kShieldA0 = M_PI, kShieldA1 = 2 * M_PI - 15.0 * M_PI / 180.0;
 
-void embree_error(void*, RTCError code, const char* str) {
-    std::fprintf(stderr, "nearfield: Embree error %d: %s\n", int(code), str ? str : "");
-}
-
 class Headlight : public Luminaire {
   public:
-    explicit Headlight(double flux) : m_flux(flux) {
-        m_device = rtcNewDevice("threads=1");  // the rig runs its own threads
-        if (!m_device) throw Error("cannot create an Embree device");
-        rtcSetDeviceErrorFunction(m_device, embree_error, nullptr);
-        m_scene = rtcNewScene(m_device);
-        m_mirror = add_mesh(mirror_mesh());
-        m_shield = add_mesh(shield_mesh());
-        rtcCommitScene(m_scene);
+    explicit Headlight(double flux)
+        : m_flux(flux), m_device("threads=1") {  // the rig runs its own threads
+        m_scene = rtcNewScene(m_device.get());
+        m_device.check("creating the headlight's Embree scene");
+        try {
+            m_mirror = add_mesh(mirror_mesh());
+            m_shield = add_mesh(shield_mesh());
+            rtcCommitScene(m_scene);
+            m_device.check("building the headlight's Embree scene");
+        } catch (...) {
+            rtcReleaseScene(m_scene);
+            throw;
+        }
     }
-    ~Headlight() override {
-        rtcReleaseScene(m_scene);
-        rtcReleaseDevice(m_device);
-    }
+    ~Headlight() override { rtcReleaseScene(m_scene); }
     double flux() const override { return m_flux; }
     int dimensions() const override { return 4; }
     double radius() const override { return std::hypot(kRim, kRim * kRim / (4 * kFocal) - kFocal); }
@@ -145,12 +143,18 @@ class Headlight : public Luminaire {
     }
 
     unsigned add_mesh(const Mesh& mesh) {
-        RTCGeometry g = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        RTCGeometry g = rtcNewGeometry(m_device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+        m_device.check("creating a headlight mesh");
         auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
             g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.v.size() / 3));
         auto* i = static_cast<unsigned*>(
             rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                     3 * sizeof(unsigned), mesh.i.size() / 3));
+        if (!v || !i) {
+            rtcReleaseGeometry(g);
+            m_device.check("allocating a headlight mesh's buffers");
+            throw Error("Embree gave no buffer for a headlight mesh");
+        }
         std::copy(mesh.v.begin(), mesh.v.end(), v);
         std::copy(mesh.i.begin(), mesh.i.end(), i);
         rtcCommitGeometry(g);
@@ -160,7 +164,7 @@ class Headlight : public Luminaire {
     }
 
     double m_flux;
-    RTCDevice m_device = nullptr;
+    detail::EmbreeDevice m_device;
     RTCScene m_scene = nullptr;
     unsigned m_mirror = 0, m_shield = 0;
 };

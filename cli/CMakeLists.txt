@@ -1,4 +1,4 @@
-add_executable(nearfield_cli main.cpp commands.cpp)
+add_executable(nearfield_cli main.cpp commands.cpp progress_bar.cpp)
 set_target_properties(nearfield_cli PROPERTIES OUTPUT_NAME nearfield)
 target_link_libraries(nearfield_cli PRIVATE nearfield::sdk nearfield::simulator nearfield::renderer nearfield::interchange
     nlohmann_json::nlohmann_json)

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
+#include "progress_bar.h"
 
 namespace {
 
@@ -235,6 +236,7 @@ int cmd_check(const std::vector<std::string>& args) {
 
 int main(int argc, char** argv) {
     if (argc < 2) return usage(stderr);
+    nearfield::cli::install_progress_bar();
     const std::string cmd = argv[1];
     std::vector<std::string> args(argv + 2, argv + argc);
     try {

@@ -20,14 +20,16 @@ from ._nearfield import (  # noqa: E402
     Error,
     LightField,
     LightSource,
+    ProgressReport,
     __version__,
     convert,
     disk_irradiance,
     import_tm25,
     project_rays,
     read_header,
+    set_progress_handler,
     simulate,
 )
 
-__all__ = ["Error", "LightField", "LightSource", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "simulate",
+__all__ = ["Error", "LightField", "LightSource", "ProgressReport", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "set_progress_handler", "simulate",
            "__version__"]

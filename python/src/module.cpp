@@ -16,6 +16,7 @@
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
 #include "nearfield/light_source.h"
+#include "nearfield/progress.h"
 #include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
 #include "nearfield/simulator/cylindrical_rig.h"
@@ -290,6 +291,57 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
             "Whether the file measured light leaving in each direction (N, 3).");
 }
 
+// set_progress_handler(callable or None): the library's progress reports to a Python
+// callable. The callable is called with the GIL taken, from whichever thread advances the
+// work (the long calls release the GIL); it is released under the GIL too, and cleared at
+// interpreter exit, before Python's objects go.
+void bind_progress(py::module_& m) {
+    py::class_<ProgressReport>(m, "ProgressReport",
+                               "One report of a long call's progress (progress.h).")
+        .def_readonly("what", &ProgressReport::what, "the call: simulate, convert, photons, ...")
+        .def_readonly("unit", &ProgressReport::unit, "what it counts: rays, images, photons")
+        .def_readonly("done", &ProgressReport::done, "units done (== total when final)")
+        .def_readonly("total", &ProgressReport::total, "units in all")
+        .def_readonly("seconds", &ProgressReport::seconds, "since the call began")
+        .def_readonly("final", &ProgressReport::final, "the call's last report")
+        .def("__repr__", [](const ProgressReport& r) {
+            return "<ProgressReport " + r.what + " " + std::to_string(r.done) + "/" +
+                   std::to_string(r.total) + " " + r.unit + (r.final ? " final>" : ">");
+        });
+    m.def(
+        "set_progress_handler",
+        [](py::object fn) {
+            if (fn.is_none()) {
+                set_progress_handler({});
+                return;
+            }
+            if (!PyCallable_Check(fn.ptr()))
+                throw InvalidArgument("handler", "a callable or None",
+                                      py::str(py::type::of(fn)).cast<std::string>());
+            std::shared_ptr<py::object> held(new py::object(std::move(fn)), [](py::object* o) {
+                py::gil_scoped_acquire gil;
+                delete o;
+            });
+            set_progress_handler([held](const ProgressReport& r) {
+                py::gil_scoped_acquire gil;
+                try {
+                    (*held)(r);
+                } catch (py::error_already_set& e) {
+                    // Shown as Python shows an exception it cannot raise ("Exception
+                    // ignored in ..."), under the GIL; then this call's reports end.
+                    e.discard_as_unraisable("nearfield progress handler");
+                    throw std::runtime_error("the progress handler raised");
+                }
+            });
+        },
+        py::arg("handler"),
+        "Calls handler(ProgressReport) at most 10 times a second and at the end of each long "
+        "call (simulate, convert, ...); None (the default) reports nothing. An exception the "
+        "handler raises ends that call's reports, not the call.");
+    py::module_::import("atexit").attr("register")(
+        py::cpp_function([] { set_progress_handler({}); }));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_nearfield, m) {
@@ -429,6 +481,7 @@ PYBIND11_MODULE(_nearfield, m) {
             "mean power is the flux.");
 
     bind_light_source(m);
+    bind_progress(m);
 
     m.def(
         "read_header", [](const std::string& path) { return header_dict(read_nfl_header(path)); },

@@ -2,6 +2,7 @@
 runtime's buffer, and errors that name the problem. Each test states its tolerance."""
 import math
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -250,3 +251,42 @@ def test_radiance_from_four_threads_at_once(disk):
     assert not any(t.is_alive() for t in threads), "a thread is still inside radiance: deadlock"
     assert not errors
     assert all(np.array_equal(results[i], ref) for i in range(4))
+
+
+def test_progress_reports_reach_a_python_callable(tmp_path):
+    # The library reports to the handler Python installs (from the simulation's threads,
+    # the GIL taken for each call) and to nothing once it is None again.
+    seen = []
+    nf.set_progress_handler(seen.append)
+    try:
+        nf.simulate("point", str(tmp_path / "acq"), rays=200_000)
+    finally:
+        nf.set_progress_handler(None)
+    assert seen, "no progress report"
+    last = seen[-1]
+    assert isinstance(last, nf.ProgressReport)
+    assert (last.what, last.unit, last.done, last.total, last.final) == ("simulate", "rays", 200_000, 200_000, True)
+    assert sum(r.final for r in seen) == 1 and all(r.done <= r.total for r in seen)
+    seen.clear()
+    nf.simulate("point", str(tmp_path / "quiet"), rays=200_000)
+    assert seen == []
+    # A handler that raises ends its call's reports, not the call.
+    calls = []
+
+    def failing(report):
+        calls.append(report)
+        raise RuntimeError("the handler fails")
+
+    # Python reports the handler's exception as one it could not raise (sys.unraisablehook).
+    unraisable = []
+    hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    nf.set_progress_handler(failing)
+    try:
+        sim = nf.simulate("point", str(tmp_path / "failing"), rays=200_000)
+    finally:
+        nf.set_progress_handler(None)
+        sys.unraisablehook = hook
+    assert len(calls) == 1 and sim["images"] > 0
+    assert len(unraisable) == 1 and "the handler fails" in str(unraisable[0].exc_value)
+    with pytest.raises(ValueError, match="a callable or None"):
+        nf.set_progress_handler(42)

@@ -1,33 +1,62 @@
 #pragma once
 /// \file progress.h
-/// A terminal progress bar for long work: done/total, rate, time left. Draws on stderr
-/// only when it is a terminal (or NEARFIELD_PROGRESS=1), at most 10 times a second.
+/// Progress of long calls (simulation, conversion, photon tracing) as reports to a handler
+/// the application installs. The library draws nothing itself: the command-line tool
+/// installs a terminal bar, a Python program a callback of its own.
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 
 namespace nearfield {
 
+/// One report of a long call's progress.
+struct ProgressReport {
+    std::string what;         ///< the call: "simulate", "convert", "photons", …
+    std::string unit;         ///< what it counts: "rays", "images", "photons"
+    std::uint64_t done = 0;   ///< units done (done == total in the final report)
+    std::uint64_t total = 0;  ///< units in all
+    double seconds = 0;       ///< since the call began
+    bool final = false;       ///< the call's last report
+};
+
+/// Receives progress reports. Long calls report at most 10 times a second and once at
+/// their end, from whichever of their threads advances them: a handler must be
+/// thread-safe and quick. An exception it throws is caught and ends that call's reports.
+using ProgressHandler = std::function<void(const ProgressReport&)>;
+
+/// Installs the process's progress handler; an empty one (the default) silences progress.
+/// Calls already running keep the handler they started with. Returns the one replaced.
+/// Safe to call from any thread.
+ProgressHandler set_progress_handler(ProgressHandler handler);
+
+/// The reporting side, used by the library's long calls: counts units done from any
+/// thread and reports to the handler installed when it was made.
 class Progress {
   public:
     Progress(std::string what, std::uint64_t total, std::string unit);
     ~Progress();
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
     /// Thread-safe: add to the count done.
     void add(std::uint64_t n);
-    /// Print the final line (called by the destructor if not before).
+    /// Send the final report (the destructor does, if not before).
     void finish();
     double seconds() const;
 
   private:
-    void draw(bool final);
+    void report(bool final);
     std::string m_what, m_unit;
     std::uint64_t m_total;
     std::atomic<std::uint64_t> m_done{0};
-    std::atomic<std::int64_t> m_last_draw_ms{-1000};
+    std::atomic<std::int64_t> m_last_report_ms{-1000};
     std::chrono::steady_clock::time_point m_start;
-    bool m_enabled, m_finished = false;
+    std::shared_ptr<const ProgressHandler> m_handler;  // null: no reports
+    std::atomic<bool> m_enabled{false};
+    bool m_finished = false;
 };
 
 }  // namespace nearfield

@@ -1,0 +1,85 @@
+// Progress reports go to the installed handler, never to the terminal by themselves.
+#include <catch2/catch.hpp>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "nearfield/progress.h"
+
+using namespace nearfield;
+
+namespace {
+
+// Installs a handler for one test and puts the previous one back.
+struct HandlerScope {
+    explicit HandlerScope(ProgressHandler h) : previous(set_progress_handler(std::move(h))) {}
+    ~HandlerScope() { set_progress_handler(previous); }
+    ProgressHandler previous;
+};
+
+}  // namespace
+
+TEST_CASE("progress: reports from several threads reach the handler, the last one final",
+          "[progress][threads]") {
+    std::mutex mutex;
+    std::vector<ProgressReport> seen;
+    const HandlerScope scope([&](const ProgressReport& r) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        seen.push_back(r);
+    });
+    {
+        Progress p("count", 4000, "units");
+        std::vector<std::thread> threads;
+        for (int t = 0; t < 4; ++t)
+            threads.emplace_back([&] {
+                for (int i = 0; i < 1000; ++i) p.add(1);
+            });
+        for (auto& t : threads) t.join();
+    }  // the destructor sends the final report
+    REQUIRE_FALSE(seen.empty());
+    const ProgressReport& last = seen.back();
+    CHECK(last.final);
+    CHECK(last.done == 4000u);
+    CHECK(last.total == 4000u);
+    CHECK(last.what == "count");
+    CHECK(last.unit == "units");
+    CHECK(last.seconds >= 0);
+    // Exactly one final report, and no report counts past the total.
+    int finals = 0;
+    for (const ProgressReport& r : seen) {
+        finals += r.final ? 1 : 0;
+        CHECK(r.done <= r.total);
+    }
+    CHECK(finals == 1);
+}
+
+TEST_CASE("progress: no handler gives no reports, and a throwing handler ends the reports, not the work",
+          "[progress]") {
+    int calls = 0;
+    {
+        const HandlerScope scope({});  // the library's default: silent
+        Progress p("quiet", 10, "units");
+        p.add(10);
+        p.finish();
+    }
+    {
+        const HandlerScope scope([&](const ProgressReport&) {
+            ++calls;
+            throw std::runtime_error("the handler fails");
+        });
+        Progress p("failing", 10, "units");
+        CHECK_NOTHROW(p.add(5));  // the first report (at t = 0) throws inside: caught
+        CHECK_NOTHROW(p.finish());
+        CHECK(calls == 1);  // after the throw, no more reports of this call
+    }
+    // set_progress_handler gives back the handler it replaces.
+    int marks = 0;
+    const ProgressHandler mark = [&](const ProgressReport&) { ++marks; };
+    const HandlerScope scope(mark);
+    const ProgressHandler previous = set_progress_handler({});
+    REQUIRE(previous);
+    previous(ProgressReport{});
+    CHECK(marks == 1);
+    set_progress_handler(previous);
+}

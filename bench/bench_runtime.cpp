@@ -1,8 +1,8 @@
 // Runtime throughput on one core: radiance evaluations per second (scalar calls and the
 // batched call) for p = 1, 2, 3, and photons sampled per second (signed and positive), with
 // the coherent and batched rates as ratios to the random one-at-a-time rate of the same run.
-// NEARFIELD_SCALAR=1 runs the portable (non-AVX2) path for comparison.
-// Usage: bench_runtime [--seconds S]
+// --portable runs the portable (non-AVX2) path for comparison.
+// Usage: bench_runtime [--seconds S] [--portable]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -45,13 +45,17 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
             secs = std::atof(argv[++i]);
+        else if (!std::strcmp(argv[i], "--portable"))
+            set_portable_evaluation(true);
         else {
-            std::fprintf(stderr, "usage: bench_runtime [--seconds S]\n");
+            std::fprintf(stderr, "usage: bench_runtime [--seconds S] [--portable]\n");
             return 2;
         }
     }
     std::printf(
-        "# runtime, one core: a 16x14x73x61 light field (the small-preset headlight's size)\n");
+        "# runtime, one core: a 16x14x73x61 light field (the small-preset headlight's size), "
+        "%s evaluation\n",
+        avx2_evaluation() ? "AVX2+FMA" : "portable");
     std::printf("%-3s %20s %20s %20s %18s %20s %12s %12s\n", "p", "radiance random M/s",
                 "radiance coherent", "radiance batched", "signed photons M/s",
                 "positive photons M/s", "coh/random", "batch/random");

@@ -22,7 +22,9 @@ add_executable(test_sdk
     sdk/test_emission.cpp
     sdk/test_light_source.cpp
     sdk/test_cylinder.cpp
-    sdk/test_nonnegative.cpp)
+    sdk/test_nonnegative.cpp
+    sdk/portable_path.cpp
+    sdk/test_progress.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
@@ -109,8 +111,11 @@ catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[e2e]~[la
 # fresh build folder has no timings of its own and would start them last (CI: a 2-minute tail).
 catch_discover_tests(test_interchange EXTRA_ARGS -w NoTests TEST_SPEC "[large]" TEST_PREFIX "large: " PROPERTIES LABELS large COST 130)
 
-add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp)
-target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main)
+add_executable(test_renderer renderer/test_scene.cpp renderer/test_photon_map.cpp renderer/test_caustic.cpp
+    renderer/test_embree_device.cpp)
+target_link_libraries(test_renderer PRIVATE nearfield::renderer nearfield::simulator nearfield_test_main embree)
+# The plugins' private Embree device (its errors as exceptions), tested directly.
+target_include_directories(test_renderer PRIVATE ${PROJECT_SOURCE_DIR}/plugins/common)
 target_compile_definitions(test_renderer PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_renderer)
@@ -232,6 +237,19 @@ add_test(NAME "cli: export writes an EULUMDAT file"
     COMMAND nearfield_cli export ${sample} --ldt ${CMAKE_CURRENT_BINARY_DIR}/sample.ldt --efficacy 683)
 set_tests_properties("cli: export writes an EULUMDAT file" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "EULUMDAT, [0-9]+ C-planes x [0-9]+ gamma angles, steps chosen for the beam in cd/klm of .* holding (99.[5-9]|100.[0-4]).% of it")
+# Progress: the tool draws the library's reports as a bar on stderr when asked (or on a
+# terminal), and the library alone draws nothing.
+add_test(NAME "cli: NEARFIELD_PROGRESS=1 draws the progress bar, ending with the time taken"
+    COMMAND nearfield_cli simulate --luminaire disk --rig planar --preset small --rays 200000
+            --out ${CMAKE_CURRENT_BINARY_DIR}/cli-progress)
+set_tests_properties("cli: NEARFIELD_PROGRESS=1 draws the progress bar, ending with the time taken" PROPERTIES
+    ENVIRONMENT NEARFIELD_PROGRESS=1
+    PASS_REGULAR_EXPRESSION "simulate +\\[#+\\] 100.0% 200.0k/200.0k rays, .* took [0-9]+s")
+add_test(NAME "cli: NEARFIELD_PROGRESS=0 draws no bar"
+    COMMAND nearfield_cli simulate --luminaire disk --rig planar --preset small --rays 200000
+            --out ${CMAKE_CURRENT_BINARY_DIR}/cli-progress-off)
+set_tests_properties("cli: NEARFIELD_PROGRESS=0 draws no bar" PROPERTIES
+    ENVIRONMENT NEARFIELD_PROGRESS=0 FAIL_REGULAR_EXPRESSION "took|\\[#")
 
 # ThreadSanitizer (scripts/test --tsan): every test tagged [threads], each of which runs the
 # library's parallel paths (conversion, the solver, quadrature, photon tracing, samplers,

@@ -1,10 +1,12 @@
 #include "nearfield/light_field.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <string>
 
+#include "contract_kernels.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/overlap.h"
@@ -249,89 +251,23 @@ inline void weights(double t, double* w) noexcept {
     }
 }
 
-// Σ_ijkl w0_i w1_j w2_k w3_l L[i·sm + j·sn + k·sk + l] in double precision, fully
-// unrolled ((P+1)⁴ terms; GCC at -O2 would otherwise keep the inner loops). Measured faster
-// than 4-wide vector loads of each row, with or without AVX2 (bench_runtime).
-template <int P, bool Abs>
-inline double contract(const float* base, std::size_t sm, std::size_t sn, std::size_t sk,
-                       const double (*w)[P + 1]) noexcept {
-    double sum = 0.0;
-#pragma GCC unroll 4
-    for (int i = 0; i <= P; ++i) {
-        double si = 0.0;
-#pragma GCC unroll 4
-        for (int j = 0; j <= P; ++j) {
-            double sj = 0.0;
-            const float* rowj = base + std::size_t(i) * sm + std::size_t(j) * sn;
-#pragma GCC unroll 4
-            for (int k = 0; k <= P; ++k) {
-                const float* row = rowj + std::size_t(k) * sk;
-                double sl = 0.0;
-#pragma GCC unroll 4
-                for (int l = 0; l <= P; ++l)
-                    sl += w[3][l] * double(Abs ? std::fabs(row[l]) : row[l]);
-                sj += w[2][k] * sl;
-            }
-            si += w[1][j] * sj;
-        }
-        sum += w[0][i] * si;
-    }
-    return sum;
-}
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define NEARFIELD_AVX2_CONTRACT 1
-// The same sum on CPUs with AVX2 and FMA (picked at run time): each row of P+1 floats is
-// loaded as 4 (the weights past P are 0; LightField pads its arrays by kPad floats so the
-// last row can be read so), widened to 4 doubles and multiply-added at once, so a row costs
-// two instructions instead of 3(P+1). Double precision throughout, as the scalar path.
-typedef double v4d __attribute__((vector_size(32)));
-typedef float v4f __attribute__((vector_size(16)));
-typedef int v4i __attribute__((vector_size(16)));
-
-template <int P, bool Abs>
-__attribute__((target("avx2,fma"))) double contract_avx2(const float* base, std::size_t sm,
-                                                         std::size_t sn, std::size_t sk,
-                                                         const double (*w)[P + 1]) noexcept {
-    v4d wl = {0, 0, 0, 0};
-    for (int l = 0; l <= P; ++l) wl[l] = w[3][l];
-    // One accumulator per i: the (P+1)² row sums then form P+1 independent chains of
-    // multiply-adds instead of one (the chain's latency, not the loads, bounded coherent rays).
-    v4d part[P + 1];
-#pragma GCC unroll 4
-    for (int i = 0; i <= P; ++i) {
-        part[i] = v4d{0, 0, 0, 0};
-#pragma GCC unroll 4
-        for (int j = 0; j <= P; ++j) {
-            const float* rowj = base + std::size_t(i) * sm + std::size_t(j) * sn;
-            v4d acc = {0, 0, 0, 0};
-#pragma GCC unroll 4
-            for (int k = 0; k <= P; ++k) {
-                v4f f;
-                std::memcpy(&f, rowj + std::size_t(k) * sk, sizeof f);
-                if constexpr (Abs) f = (v4f)((v4i)f & 0x7fffffff);
-                acc += w[2][k] * __builtin_convertvector(f, v4d);
-            }
-            part[i] += w[1][j] * acc;
-        }
-    }
-    v4d total = w[0][0] * part[0];
-#pragma GCC unroll 4
-    for (int i = 1; i <= P; ++i) total += w[0][i] * part[i];
-    total *= wl;
-    return (total[0] + total[1]) + (total[2] + total[3]);
-}
-
-// NEARFIELD_SCALAR=1 in the environment forces the portable path (the tests run both).
-bool cpu_has_avx2_fma() noexcept {
-    static const bool yes =
-        __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-        !(std::getenv("NEARFIELD_SCALAR") && std::string(std::getenv("NEARFIELD_SCALAR")) == "1");
-    return yes;
-}
-#endif
-
 }  // namespace
+
+void set_portable_evaluation(bool portable) noexcept {
+#ifdef NEARFIELD_AVX2_CONTRACT
+    detail::g_portable.store(portable, std::memory_order_relaxed);
+#else
+    (void)portable;  // the portable path is the only one here
+#endif
+}
+
+bool avx2_evaluation() noexcept {
+#ifdef NEARFIELD_AVX2_CONTRACT
+    return detail::cpu_has_avx2_fma();
+#else
+    return false;
+#endif
+}
 
 template <int P>
 bool LightField::locate_interior(const double coord[4], int channel, const float*& base,
@@ -356,12 +292,7 @@ bool LightField::locate_interior(const double coord[4], int channel, const float
 template <int P, bool Abs>
 double LightField::contract_interior(const float* base, const double (*w)[P + 1]) const noexcept {
     const std::size_t sk = m_n[3], sn = m_n[2] * sk, sm = m_n[1] * sn;
-#ifdef NEARFIELD_AVX2_CONTRACT
-    return cpu_has_avx2_fma() ? contract_avx2<P, Abs>(base, sm, sn, sk, w)
-                              : contract<P, Abs>(base, sm, sn, sk, w);
-#else
-    return contract<P, Abs>(base, sm, sn, sk, w);
-#endif
+    return detail::contract_rows<P, Abs>(base, sm, sn, sk, w);
 }
 
 template <int P, bool Abs>

@@ -213,4 +213,14 @@ class LightField {
     std::vector<std::vector<float>> m_coef;  // per channel, [m][n][k][l], then kPad zeros
 };
 
+/// The evaluation path of radiance() and its batches, for the whole process: `true` runs
+/// the portable code on every CPU; `false` (the default) the AVX2+FMA kernels on CPUs that
+/// have them. The two agree to rounding; the switch is for comparisons and for testing the
+/// portable path on a machine with AVX2. Safe to call from any thread (an atomic flag);
+/// evaluations already running finish on the path they started with.
+void set_portable_evaluation(bool portable) noexcept;
+/// Whether radiance() uses the AVX2+FMA kernels now (the CPU has them and the portable path
+/// is not forced).
+bool avx2_evaluation() noexcept;
+
 }  // namespace nearfield

@@ -16,13 +16,20 @@ namespace nearfield::detail {
 /// Embree's name of an error code (rtcore_device.h), for messages.
 inline const char* embree_error_name(RTCError code) noexcept {
     switch (code) {
-        case RTC_ERROR_NONE: return "RTC_ERROR_NONE";
-        case RTC_ERROR_UNKNOWN: return "RTC_ERROR_UNKNOWN";
-        case RTC_ERROR_INVALID_ARGUMENT: return "RTC_ERROR_INVALID_ARGUMENT";
-        case RTC_ERROR_INVALID_OPERATION: return "RTC_ERROR_INVALID_OPERATION";
-        case RTC_ERROR_OUT_OF_MEMORY: return "RTC_ERROR_OUT_OF_MEMORY";
-        case RTC_ERROR_UNSUPPORTED_CPU: return "RTC_ERROR_UNSUPPORTED_CPU";
-        case RTC_ERROR_CANCELLED: return "RTC_ERROR_CANCELLED";
+        case RTC_ERROR_NONE:
+            return "RTC_ERROR_NONE";
+        case RTC_ERROR_UNKNOWN:
+            return "RTC_ERROR_UNKNOWN";
+        case RTC_ERROR_INVALID_ARGUMENT:
+            return "RTC_ERROR_INVALID_ARGUMENT";
+        case RTC_ERROR_INVALID_OPERATION:
+            return "RTC_ERROR_INVALID_OPERATION";
+        case RTC_ERROR_OUT_OF_MEMORY:
+            return "RTC_ERROR_OUT_OF_MEMORY";
+        case RTC_ERROR_UNSUPPORTED_CPU:
+            return "RTC_ERROR_UNSUPPORTED_CPU";
+        case RTC_ERROR_CANCELLED:
+            return "RTC_ERROR_CANCELLED";
     }
     return "an Embree error code this build does not know";
 }

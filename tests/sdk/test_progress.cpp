@@ -54,8 +54,9 @@ TEST_CASE("progress: reports from several threads reach the handler, the last on
     CHECK(finals == 1);
 }
 
-TEST_CASE("progress: no handler gives no reports, and a throwing handler ends the reports, not the work",
-          "[progress]") {
+TEST_CASE(
+    "progress: no handler gives no reports, and a throwing handler ends the reports, not the work",
+    "[progress]") {
     int calls = 0;
     {
         const HandlerScope scope({});  // the library's default: silent

@@ -17,10 +17,12 @@ def run_example(name, *args):
     return r.stdout
 
 
-def test_mitsuba_headlight(tmp_path):
+def test_mitsuba_headlight(tmp_path, headlight_nonnegative):
     pytest.importorskip("mitsuba")
-    out = run_example("mitsuba_headlight.py", "--out", str(tmp_path), "--preset", "small",
-                      "--rays", "4000000", "--spp", "8", "--width", "48")
+    # The Mitsuba tests' headlight file (conftest.py: small preset, non-negative), not one
+    # simulated again by the example.
+    out = run_example("mitsuba_headlight.py", "--out", str(tmp_path), "--nfl", headlight_nonnegative,
+                      "--spp", "8", "--width", "48")
     for f in ("wall.exr", "cornell.exr", "wall.png", "cornell.png", "mitsuba_headlight.png"):
         assert (tmp_path / f).stat().st_size > 0, f
     m = re.search(r"Mitsuba ([0-9.e+-]+), quadrature 0.8 E/pi ([0-9.e+-]+)", out)

@@ -116,12 +116,10 @@ def test_variance_against_mitsubas_area_disk(disk_files):
     assert nn_mean == pytest.approx(ref_mean, rel=5e-3)
 
 
-def test_headlight_wall_at_256_spp(tmp_path):
+def test_headlight_wall_at_256_spp(headlight_nonnegative):
     # The headlight (small preset, non-negative file) at 1.2 m through Mitsuba at 256 samples a
     # pixel, over the beam's part of the wall: within 0.5 % RMS of the peak of the quadrature.
-    sim = nf.simulate("headlight", str(tmp_path / "acq"), rays=8_000_000)
-    nf.convert(sim["manifest"], str(tmp_path / "h.nfl"), nonnegative=True)
-    path = str(tmp_path / "h.nfl")
+    path = headlight_nonnegative
     half, px, centre = 0.3, 16, (0.0, -0.1)
     img = np.array(mi.render(scene(path, half, px, 256, centre=centre)))[..., 0]
     lf = nf.LightField(path)

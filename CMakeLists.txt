@@ -17,6 +17,9 @@ option(NEARFIELD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(NEARFIELD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(NEARFIELD_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 option(NEARFIELD_TSAN "Build with ThreadSanitizer (scripts/test --tsan runs the [threads] tests)" OFF)
+# Only the libraries a renderer links (core, format, runtime): needs OpenEXR alone, none of
+# OpenImageIO, JSON, Embree, GLM, Catch2 or Python (scripts/test builds a consumer this way).
+option(NEARFIELD_RUNTIME_ONLY "Build only the core, format and runtime libraries" OFF)
 
 include(cmake/NearfieldHelpers.cmake)
 
@@ -40,20 +43,28 @@ if(NEARFIELD_SANITIZE)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenEXR 3 CONFIG REQUIRED)
-find_package(nlohmann_json 3 CONFIG REQUIRED)
-find_package(OpenImageIO CONFIG REQUIRED)
+# The folders in the order of the data flow: core -> format -> runtime -> converter ->
+# plugins (simulator, interchange, renderer) -> the tool and the bindings.
 find_package(Threads REQUIRED)
-find_package(embree 3 CONFIG REQUIRED)
-
+find_package(OpenEXR 3 CONFIG REQUIRED)
+add_subdirectory(sdk/core)
 add_subdirectory(format)
-add_subdirectory(sdk)
-add_subdirectory(plugins)
-add_subdirectory(cli)
-# Python bindings (not under the sanitizers: the interpreter is not instrumented).
-option(NEARFIELD_BUILD_PYTHON "Build the Python bindings in python/" ON)
-if(NEARFIELD_BUILD_PYTHON AND NOT NEARFIELD_SANITIZE AND NOT NEARFIELD_FUZZ)
-    add_subdirectory(python)
+add_subdirectory(sdk/runtime)
+if(NEARFIELD_RUNTIME_ONLY)
+    set(NEARFIELD_BUILD_TESTS OFF)
+    set(NEARFIELD_BUILD_BENCH OFF)
+else()
+    find_package(nlohmann_json 3 CONFIG REQUIRED)
+    find_package(OpenImageIO CONFIG REQUIRED)
+    find_package(embree 3 CONFIG REQUIRED)
+    add_subdirectory(sdk/converter)
+    add_subdirectory(plugins)
+    add_subdirectory(cli)
+    # Python bindings (not under the sanitizers: the interpreter is not instrumented).
+    option(NEARFIELD_BUILD_PYTHON "Build the Python bindings in python/" ON)
+    if(NEARFIELD_BUILD_PYTHON AND NOT NEARFIELD_SANITIZE AND NOT NEARFIELD_FUZZ)
+        add_subdirectory(python)
+    endif()
 endif()
 
 if(NEARFIELD_BUILD_TESTS)
@@ -67,8 +78,10 @@ if(NEARFIELD_FUZZ)
     set(fuzz_coverage COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
     file(GLOB format_sources ${PROJECT_SOURCE_DIR}/format/src/*.cpp)
     set_source_files_properties(${format_sources} TARGET_DIRECTORY nearfield_format PROPERTIES ${fuzz_coverage})
-    set_source_files_properties(sdk/src/manifest.cpp sdk/src/input_file.cpp sdk/src/text_file.cpp
-        TARGET_DIRECTORY nearfield_sdk PROPERTIES ${fuzz_coverage})
+    set_source_files_properties(sdk/converter/src/manifest.cpp
+        TARGET_DIRECTORY nearfield_converter PROPERTIES ${fuzz_coverage})
+    set_source_files_properties(sdk/core/src/input_file.cpp sdk/core/src/text_file.cpp
+        TARGET_DIRECTORY nearfield_core PROPERTIES ${fuzz_coverage})
     set_source_files_properties(plugins/interchange/src/ies.cpp plugins/interchange/src/eulumdat.cpp plugins/interchange/src/tm25.cpp
         TARGET_DIRECTORY nearfield_interchange PROPERTIES ${fuzz_coverage})
     set_source_files_properties(plugins/renderer/src/scene.cpp TARGET_DIRECTORY nearfield_renderer PROPERTIES ${fuzz_coverage})
@@ -77,14 +90,15 @@ if(NEARFIELD_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
 
-# Package config so that other projects can find_package(nearfield CONFIG).
+# Package config so that other projects can find_package(nearfield CONFIG [COMPONENTS ...]):
+# each component (one per library) loads its own targets and finds only its dependencies.
+get_property(NEARFIELD_COMPONENTS GLOBAL PROPERTY NEARFIELD_COMPONENTS)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/nearfieldConfig.cmake.in
     ${PROJECT_BINARY_DIR}/nearfieldConfig.cmake
     INSTALL_DESTINATION ${NEARFIELD_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/nearfieldConfigVersion.cmake
     COMPATIBILITY SameMinorVersion)
-install(EXPORT nearfieldTargets NAMESPACE nearfield:: DESTINATION ${NEARFIELD_CMAKE_DIR})
 install(FILES ${PROJECT_BINARY_DIR}/nearfieldConfig.cmake
               ${PROJECT_BINARY_DIR}/nearfieldConfigVersion.cmake
         DESTINATION ${NEARFIELD_CMAKE_DIR})

@@ -1,6 +1,6 @@
 # Benchmarks: never part of ctest's default run. Each prints a table; scripts/bench runs all.
 add_executable(bench_dual bench_dual.cpp)
-target_link_libraries(bench_dual PRIVATE nearfield::sdk)
+target_link_libraries(bench_dual PRIVATE nearfield::runtime)
 nearfield_warnings(bench_dual)
 
 add_executable(bench_format bench_format.cpp)
@@ -12,7 +12,7 @@ target_link_libraries(bench_convert PRIVATE nearfield::simulator OpenImageIO::Op
 nearfield_warnings(bench_convert)
 
 add_executable(bench_runtime bench_runtime.cpp)
-target_link_libraries(bench_runtime PRIVATE nearfield::sdk)
+target_link_libraries(bench_runtime PRIVATE nearfield::runtime)
 nearfield_warnings(bench_runtime)
 
 add_executable(bench_renderer bench_renderer.cpp)
@@ -22,7 +22,7 @@ target_compile_definitions(bench_renderer PRIVATE NEARFIELD_SHARED_DIR="${PROJEC
 nearfield_warnings(bench_renderer)
 
 add_executable(bench_cylinder bench_cylinder.cpp)
-target_link_libraries(bench_cylinder PRIVATE nearfield::simulator nearfield::sdk)
+target_link_libraries(bench_cylinder PRIVATE nearfield::simulator nearfield::runtime)
 nearfield_warnings(bench_cylinder)
 
 add_executable(bench_far_field bench_far_field.cpp)
@@ -30,5 +30,5 @@ target_link_libraries(bench_far_field PRIVATE nearfield::simulator)
 nearfield_warnings(bench_far_field)
 
 add_executable(bench_light_source bench_light_source.cpp)
-target_link_libraries(bench_light_source PRIVATE nearfield::simulator nearfield::sdk)
+target_link_libraries(bench_light_source PRIVATE nearfield::simulator nearfield::runtime)
 nearfield_warnings(bench_light_source)

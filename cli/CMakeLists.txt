@@ -1,6 +1,6 @@
 add_executable(nearfield_cli main.cpp commands.cpp progress_bar.cpp)
 set_target_properties(nearfield_cli PROPERTIES OUTPUT_NAME nearfield)
-target_link_libraries(nearfield_cli PRIVATE nearfield::sdk nearfield::simulator nearfield::renderer nearfield::interchange
+target_link_libraries(nearfield_cli PRIVATE nearfield::converter nearfield::simulator nearfield::renderer nearfield::interchange
     nlohmann_json::nlohmann_json)
 nearfield_warnings(nearfield_cli)
 target_compile_definitions(nearfield_cli PRIVATE NEARFIELD_VERSION="${PROJECT_VERSION}")

@@ -22,32 +22,32 @@
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
 #include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/text_file.h"
 #include "nearfield/transform.h"
+#include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
 #include "options.h"
 
 namespace {
 
 std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
-    const std::string kind = o.need("--luminaire");
-    if (kind == "disk")
-        return nearfield::make_disk(o.number("--disk-radius", 0.05), o.number("--radiance", 1.0));
-    if (kind == "point") return nearfield::make_point(o.number("--intensity", 1.0));
-    if (kind == "headlight") return nearfield::make_headlight(o.number("--flux", 10.0));
+    const nearfield::LuminaireSpec d;  // the library's defaults
+    nearfield::LuminaireSpec spec;
+    spec.kind = o.need("--luminaire");
+    spec.disk_radius_m = o.number("--disk-radius", d.disk_radius_m);
+    spec.radiance = o.number("--radiance", d.radiance);
+    spec.intensity_w_sr = o.number("--intensity", d.intensity_w_sr);
+    spec.headlight_flux_w = o.number("--flux", d.headlight_flux_w);
     // A measured ray set: the rig "measures" its rays, the converter puts them in the basis.
-    if (kind == "tm25") {
-        const std::string file = o.need("--ray-file");
-        const nearfield::Tm25RaySet set = nearfield::read_tm25(file);
-        for (const auto& w : set.warnings)
-            std::fprintf(stderr, "simulate: warning: %s\n", w.c_str());
-        return nearfield::make_ray_file_luminaire(set, file);
-    }
-    throw nearfield::InvalidArgument("--luminaire",
-                                     "'disk', 'point', 'headlight' or 'tm25' (with --ray-file)",
-                                     "'" + kind + "'");
+    if (spec.kind == "tm25") spec.ray_file = o.need("--ray-file");
+    std::vector<std::string> warnings;
+    auto lum = nearfield::make_luminaire(spec, &warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "simulate: warning: %s\n", w.c_str());
+    return lum;
 }
 
 // The wall at distance d: ±30° and --pixels square pixels, or the angular window of

@@ -15,7 +15,7 @@ endif()
 pybind11_add_module(nearfield_python MODULE src/module.cpp)
 set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
     LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/nearfield)
-target_link_libraries(nearfield_python PRIVATE nearfield::sdk nearfield::simulator nearfield::interchange)
+target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::simulator nearfield::interchange)
 target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 nearfield_warnings(nearfield_python)
 # `pip install .` (scikit-build-core, pyproject.toml): the extension into the package.

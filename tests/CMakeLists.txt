@@ -10,7 +10,7 @@ set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS -O0)
 # The libraries that make a light field from a luminaire (tests/support/converted.h keys
 # its shared acquisitions on their builds), '|'-separated.
 target_compile_definitions(nearfield_test_main PUBLIC
-    NEARFIELD_CHAIN_LIBRARIES="$<TARGET_FILE:nearfield_simulator>|$<TARGET_FILE:nearfield_sdk>|$<TARGET_FILE:nearfield_format>")
+    NEARFIELD_CHAIN_LIBRARIES="$<TARGET_FILE:nearfield_simulator>|$<TARGET_FILE:nearfield_converter>|$<TARGET_FILE:nearfield_runtime>|$<TARGET_FILE:nearfield_format>|$<TARGET_FILE:nearfield_core>")
 
 # One executable per library, its tests mirroring the library's headers.
 add_executable(test_sdk
@@ -25,7 +25,7 @@ add_executable(test_sdk
     sdk/test_nonnegative.cpp
     sdk/portable_path.cpp
     sdk/test_progress.cpp)
-target_link_libraries(test_sdk PRIVATE nearfield::sdk nearfield_test_main OpenImageIO::OpenImageIO)
+target_link_libraries(test_sdk PRIVATE nearfield::converter nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 nearfield_warnings(test_sdk)
@@ -39,7 +39,8 @@ set_tests_properties("light field: the portable (non-AVX2) path passes the same 
 
 add_executable(test_format
     format/test_nfl_io.cpp
-    format/test_corrupt_corpus.cpp)
+    format/test_corrupt_corpus.cpp
+    format/test_mosaic.cpp)
 target_link_libraries(test_format PRIVATE nearfield::format nearfield_test_main)
 target_compile_definitions(test_format PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -12,19 +12,19 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <fstream>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 #include "attributes.h"
+#include "nearfield/atomic_file.h"
 #include "nearfield/format/checksum.h"
+#include "nearfield/threads.h"
+#include "nearfield/utc_time.h"
 #include "streams.h"
 
 namespace nearfield {
@@ -678,11 +678,6 @@ void check_values(NflHeader& h, const ValueScan& scan, const std::string& file) 
     h.abs_flux_ratio = scan.abs_flux_ratio();
 }
 
-int thread_count(int requested) {
-    if (requested > 0) return requested;
-    return int(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 // What a read takes from the file: the header only, every value checked without keeping
 // them (check), or the coefficients.
 enum class Pixels { HeaderOnly, Verify, Read };
@@ -839,35 +834,6 @@ NflFile check_nfl_bytes(const void* data, std::size_t size, const std::string& n
 
 // ---- writing -------------------------------------------------------------------------
 
-namespace {
-
-std::string utc_now() {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char s[32];
-    std::strftime(s, sizeof s, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return s;
-}
-
-std::string temp_name(const std::string& path) {
-    static std::atomic<unsigned> counter{0};
-    return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-}
-
-void fsync_directory(const std::string& path) {
-    const auto slash = path.find_last_of('/');
-    const std::string dir =
-        slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-    if (fd >= 0) {
-        ::fsync(fd);
-        ::close(fd);
-    }
-}
-
-}  // namespace
-
 NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const NflCoefficients& co,
                     const WriteOptions& options) {
     NflHeader h = header_in;
@@ -919,13 +885,13 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
                           path, "coefficients", ">= 0 (provenance.nonnegative)",
                           num(h.min_coefficient));
     h.checksum = format_checksum(final_scan.crc);
-    if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now();
+    if (h.provenance.created_utc.empty()) h.provenance.created_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
     if (h.provenance.dual_method.empty()) h.provenance.dual_method = "none";
 
     Imf::Header exr(int(h.mosaic_width()), int(h.mosaic_height()));
     detail::to_imf(h, exr);
 
-    const std::string tmp = temp_name(path);
+    const std::string tmp = detail::unique_temp_name(path);
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0)
         throw FormatError(
@@ -960,17 +926,13 @@ NflHeader write_nfl(const std::string& path, const NflHeader& header_in, const N
         fail(e.what());
     }
     if (os.failed()) fail(os.failure());
-    if (options.durable && ::fsync(fd) != 0) fail(std::string("fsync: ") + std::strerror(errno));
     if (::close(fd) != 0) {
         ::unlink(tmp.c_str());
         throw FormatError(E::Io, std::string("close failed: ") + std::strerror(errno), path);
     }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-        const int err = errno;
-        ::unlink(tmp.c_str());
-        throw FormatError(E::Io, std::string("rename failed: ") + std::strerror(err), path);
-    }
-    if (options.durable) fsync_directory(path);
+    const std::string why = detail::try_commit_file(tmp, path, options.durable);
+    if (!why.empty())
+        throw FormatError(E::Io, "write failed, previous file left unchanged: " + why, path);
     return h;
 }
 

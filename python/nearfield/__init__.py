@@ -27,9 +27,11 @@ from ._nearfield import (  # noqa: E402
     import_tm25,
     project_rays,
     read_header,
+    default_threads,
+    set_default_threads,
     set_progress_handler,
     simulate,
 )
 
-__all__ = ["Error", "LightField", "LightSource", "ProgressReport", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "set_progress_handler", "simulate",
+__all__ = ["Error", "LightField", "LightSource", "ProgressReport", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "set_progress_handler", "set_default_threads", "default_threads", "simulate",
            "__version__"]

@@ -21,7 +21,9 @@
 #include "nearfield/rng.h"
 #include "nearfield/simulator/cylindrical_rig.h"
 #include "nearfield/simulator/luminaire.h"
+#include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/threads.h"
 
 namespace py = pybind11;
 using namespace nearfield;
@@ -106,11 +108,15 @@ py::dict header_dict(const NflHeader& h) {
     return d;
 }
 
+// `size` and `strength` (0: the library's default) as LuminaireSpec's fields of the kind.
 std::unique_ptr<Luminaire> luminaire(const std::string& kind, double size, double strength) {
-    if (kind == "disk") return make_disk(size > 0 ? size : 0.05, strength > 0 ? strength : 1.0);
-    if (kind == "point") return make_point(strength > 0 ? strength : 1.0);
-    if (kind == "headlight") return make_headlight(strength > 0 ? strength : 10.0);
-    throw InvalidArgument("luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+    LuminaireSpec spec;
+    spec.kind = kind;
+    if (size > 0) spec.disk_radius_m = size;
+    if (strength > 0) spec.radiance = spec.intensity_w_sr = spec.headlight_flux_w = strength;
+    if (kind == "tm25")
+        throw InvalidArgument("luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+    return make_luminaire(spec);
 }
 
 }  // namespace
@@ -342,6 +348,15 @@ void bind_progress(py::module_& m) {
         py::cpp_function([] { set_progress_handler({}); }));
 }
 
+void bind_threads(py::module_& m) {
+    m.def("set_default_threads", &set_default_threads, py::arg("threads"),
+          "Sets how many threads the library's parallel calls start when given threads=0 "
+          "(threads.h); 0 restores the hardware concurrency. Returns the previous setting.");
+    m.def(
+        "default_threads", [] { return thread_count(0); },
+        "The number of threads a call given threads=0 starts now.");
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_nearfield, m) {
@@ -482,6 +497,7 @@ PYBIND11_MODULE(_nearfield, m) {
 
     bind_light_source(m);
     bind_progress(m);
+    bind_threads(m);
 
     m.def(
         "read_header", [](const std::string& path) { return header_dict(read_nfl_header(path)); },

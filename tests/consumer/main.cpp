@@ -38,8 +38,8 @@ int main() {
     std::vector<double> c(n, h);  // ⟨1, Φ_j⟩ = h
     nearfield::ExactDual(2, h, n).apply_blocked(c.data(), 1, 1);
     const double err = std::fabs(c[n / 2] - 1.0);
-    std::printf("consumer: nearfield::sdk linked; constant through the exact dual: error %.2e\n",
-                err);
+    std::printf(
+        "consumer: nearfield::runtime linked; constant through the exact dual: error %.2e\n", err);
 
     // NEE at x on a tilted surface: mean of L cos θ / pdf over N samples.
     const auto lf = small_field();

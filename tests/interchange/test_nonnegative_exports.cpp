@@ -12,6 +12,7 @@
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
+#include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"

@@ -18,6 +18,8 @@
 #include "nearfield/qmc.h"
 #include "nearfield/ray_projection.h"
 #include "nearfield/rng.h"
+#include "nearfield/simulator/ground_truth.h"
+#include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/wall_map.h"
 #include "support/converted.h"

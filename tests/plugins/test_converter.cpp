@@ -15,6 +15,7 @@
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/wall_map.h"
 
 using namespace nearfield;
 

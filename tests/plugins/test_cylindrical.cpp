@@ -16,6 +16,7 @@
 #include "nearfield/light_field.h"
 #include "nearfield/manifest.h"
 #include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/simulator/ground_truth.h"
 #include "nearfield/wall_map.h"
 #include "support/converted.h"
 #include "support/rig_image.h"

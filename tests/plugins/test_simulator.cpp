@@ -11,6 +11,7 @@
 #include "nearfield/error.h"
 #include "nearfield/light_field.h"
 #include "nearfield/manifest.h"
+#include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/rig_image.h"

@@ -8,6 +8,7 @@
 #include "nearfield/converter.h"
 #include "nearfield/light_field.h"
 #include "nearfield/renderer/photon_map.h"
+#include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/converted.h"

@@ -306,6 +306,22 @@ TEST_CASE("parallel: a thread count beyond the limit is refused by name, and eve
     }
 }
 
+TEST_CASE("parallel: the default thread count is the application's setting, and 0 restores it",
+          "[parallel][threads]") {
+    const int hardware = thread_count(0);
+    CHECK(set_default_threads(3) == 0);
+    CHECK(thread_count(0) == 3);
+    CHECK(thread_count(5) == 5);  // an explicit count wins
+    // The strided hand-out gives chunk c to thread c mod T: on the default, T = 3.
+    std::vector<int> runner(30, -1);
+    parallel_chunks_strided(30, 0, [&](int t, std::uint64_t c) { runner[std::size_t(c)] = t; });
+    for (int c = 0; c < 30; ++c) CHECK(runner[std::size_t(c)] == c % 3);
+    CHECK_THROWS_AS(set_default_threads(kMaxThreads + 1), InvalidArgument);
+    CHECK(thread_count(0) == 3);  // a refused setting changes nothing
+    CHECK(set_default_threads(0) == 3);
+    CHECK(thread_count(0) == hardware);
+}
+
 TEST_CASE(
     "emission: any uniforms and any (u, v, s, t) give a finite photon, a valid index and a finite "
     "pdf",

@@ -16,6 +16,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/text_file.h"
+#include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
 
 using namespace nearfield;

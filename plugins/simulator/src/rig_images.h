@@ -1,11 +1,11 @@
 #pragma once
 // Private: writing one rig image (single-channel float EXR, irradiance in W/m²), shared by
-// the planar and the cylindrical rig.
+// the planar and the cylindrical rig, through the converter's atomic image writer.
 #include <OpenImageIO/imageio.h>
 
 #include <string>
 
-#include "nearfield/error.h"
+#include "nearfield/image_file.h"
 
 namespace nearfield::detail {
 
@@ -14,10 +14,7 @@ inline void write_rig_image(const std::string& path, const float* px, int w, int
     spec.channelnames = {"Y"};
     spec.attribute("compression", "zip");
     spec.attribute("nearfield.quantity", "irradiance W/m^2");
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px) ||
-        !out->close())
-        throw Error("cannot write image: " + (out ? out->geterror() : OIIO::geterror()), path);
+    write_image_file(path, spec, OIIO::TypeDesc::FLOAT, px);
 }
 
 }  // namespace nearfield::detail

@@ -20,7 +20,6 @@
 
 #include "nearfield/light_field.h"
 #include "nearfield/ray_projection.h"
-#include "nearfield/simulator/luminaire.h"
 
 namespace nearfield {
 
@@ -72,11 +71,5 @@ std::vector<FluxRay> flux_rays(const Tm25RaySet& rays);
 /// `out_nfl` in the file's units (lm for luminous rays).
 RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl,
                                 RayProjectionSettings settings = {});
-
-/// A luminaire that emits the rays of a ray set (picked in proportion to their flux; origins
-/// converted from mm to m), so that the virtual rig can "measure" it and the converter put
-/// it into the basis. Its ground truth is traced from the same rays.
-std::unique_ptr<Luminaire> make_ray_file_luminaire(const Tm25RaySet& rays,
-                                                   const std::string& source);
 
 }  // namespace nearfield

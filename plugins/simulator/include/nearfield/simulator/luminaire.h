@@ -65,30 +65,3 @@ double disk_irradiance_closed_form(double radius_m, double radiance, double dist
                                    double rho_m);
 
 }  // namespace nearfield
-
-#include <vector>
-
-#include "nearfield/wall_map.h"
-
-namespace nearfield {
-
-/// Ground truth (the report's "real light source", Fig. 10): wall maps at each distance,
-/// values at pixel centres computed directly from the luminaire (its wall_irradiance), not
-/// through any light field. Walls cover ±half_angle_deg.
-/// For luminaires without direct irradiance, the walls are estimated from `rays` traced rays
-/// (quasi-random, binned per pixel).
-std::vector<WallMap> ground_truth_walls(const Luminaire& lum,
-                                        const std::vector<double>& distances_m, int pixels = 241,
-                                        double half_angle_deg = 30.0,
-                                        std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
-/// The same on walls given by the caller (their distances, extents and pixels, e.g. from a
-/// WallWindow); their values are replaced.
-std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> walls,
-                                           std::uint64_t rays = 100'000'000,
-                                           std::uint64_t seed = 7);
-
-/// A map like `wall` (its distance, extent and pixels) holding that closed form at every
-/// pixel centre: the reference the disk's walls are compared with.
-WallMap disk_closed_form_wall(const WallMap& wall, double radius_m, double radiance);
-
-}  // namespace nearfield

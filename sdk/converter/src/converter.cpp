@@ -11,6 +11,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
+#include "nearfield/format/mosaic.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/gram.h"
 #include "nearfield/input_file.h"
@@ -505,21 +506,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     hd.provenance.dual_taps = opt.dual == "exact" ? 0 : std::atoi(opt.dual.c_str() + 5);
     hd.provenance.nonnegative = opt.nonnegative;
     hd.sample_type = opt.sample_type;
-    NflCoefficients co;
-    co.width = hd.mosaic_width();
-    co.height = hd.mosaic_height();
-    co.channels = channels;
-    co.data.resize(std::size_t(co.width) * std::size_t(co.height) * std::size_t(channels));
-    for (int ch = 0; ch < channels; ++ch)
-        for (std::size_t m = 0; m < NU; ++m)
-            for (std::size_t n = 0; n < NV; ++n)
-                for (std::size_t k = 0; k < NS; ++k)
-                    for (std::size_t l = 0; l < NT; ++l) {
-                        const std::size_t x = m * NS + k, y = n * NT + l;
-                        co.data[(y * std::size_t(co.width) + x) * std::size_t(channels) +
-                                std::size_t(ch)] =
-                            float(L[std::size_t(ch) * per_out + ((m * NV + n) * NS + k) * NT + l]);
-                    }
+    const NflCoefficients co = mosaic_from_blocks(hd, L.data(), channels);
     const NflHeader written = write_nfl(out_nfl, hd, co);
     rep.min_coefficient = written.min_coefficient;
     rep.abs_flux_ratio = written.abs_flux_ratio;

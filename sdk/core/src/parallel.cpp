@@ -12,11 +12,28 @@
 
 namespace nearfield {
 
-int thread_count(int requested) {
-    if (requested < 0 || requested > kMaxThreads)
+namespace {
+
+std::atomic<int> g_default_threads{0};  // 0: the hardware concurrency
+
+void check_threads(int threads) {
+    if (threads < 0 || threads > kMaxThreads)
         throw InvalidArgument("threads", "0 (all cores) … " + std::to_string(kMaxThreads),
-                              std::to_string(requested));
-    return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+                              std::to_string(threads));
+}
+
+}  // namespace
+
+int set_default_threads(int threads) {
+    check_threads(threads);
+    return g_default_threads.exchange(threads);
+}
+
+int thread_count(int requested) {
+    check_threads(requested);
+    if (requested > 0) return requested;
+    const int preset = g_default_threads.load();
+    return preset > 0 ? preset : int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 namespace {

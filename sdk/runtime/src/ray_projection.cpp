@@ -7,6 +7,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
+#include "nearfield/format/mosaic.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/parallel.h"
 
@@ -205,18 +206,7 @@ RayProjectionReport project_rays(std::uint64_t n_rays,
     hd.units = s.photometric ? Units::Photometric : Units::Radiometric;
     hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING " (ray projection)";
     hd.provenance.dual_method = "exact";
-    NflCoefficients co;
-    co.width = hd.mosaic_width();
-    co.height = hd.mosaic_height();
-    co.channels = 1;
-    co.data.resize(std::size_t(co.width) * std::size_t(co.height));
-    for (std::size_t m = 0; m < out_n[0]; ++m)
-        for (std::size_t nn = 0; nn < out_n[1]; ++nn)
-            for (std::size_t k = 0; k < out_n[2]; ++k)
-                for (std::size_t l = 0; l < out_n[3]; ++l)
-                    co.data[co.index(int(m), int(nn), int(k), int(l), 0, int(out_n[2]),
-                                     int(out_n[3]))] =
-                        float(L[((m * out_n[1] + nn) * out_n[2] + k) * out_n[3] + l]);
+    const NflCoefficients co = mosaic_from_blocks(hd, L.data(), 1);
     write_nfl(out_nfl, hd, co);
     rep.photometric = s.photometric;
     rep.counts = {std::int64_t(out_n[0]), std::int64_t(out_n[1]), std::int64_t(out_n[2]),

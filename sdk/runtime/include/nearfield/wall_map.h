@@ -50,17 +50,6 @@ WallMap make_wall(double distance_m, const WallWindow& window);
 /// "wall_120cm" for 1.2 m (rounded to whole centimetres).
 std::string wall_basename(double distance_m);
 
-/// Write DIR/wall_<D>cm.exr (channel Y, and `covered` when the map has it) and .png.
-/// Returns the EXR path. Throws Error.
-std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title = {});
-/// Read a wall map written by write_wall_map. Throws Error.
-WallMap read_wall_map(const std::string& exr_path);
-
-/// Log false colour with 15 isolines (display only: values ≤ floor are shown as floor).
-/// `decades`: dynamic range shown below the peak.
-void write_false_colour_png(const std::string& path, const WallMap& w, double decades = 3.0,
-                            int isolines = 15);
-
 /// How a wall `a` differs from a reference `b`, where users look (docs/DESIGN.md §7): over the lit
 /// region — pixels whose reference exceeds `lit_threshold` × the reference's peak — the RMS
 /// and maximum of (a − b) and the ratio of the peaks, each relative to the reference's peak;
@@ -133,12 +122,5 @@ struct CutOffComparison {
 };
 CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b,
                                   const std::vector<double>& x_deg, double floor = kCutOffFloor);
-
-/// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
-/// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating
-/// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if
-/// the grids differ.
-std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
-                                 const std::string& title = {});
 
 }  // namespace nearfield

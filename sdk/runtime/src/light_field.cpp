@@ -8,6 +8,7 @@
 
 #include "contract_kernels.h"
 #include "nearfield/error.h"
+#include "nearfield/format/mosaic.h"
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/overlap.h"
 #include "nearfield/parallel.h"
@@ -81,23 +82,13 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                                 {m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w, u, v});
                     }
     }
-    // Mosaic (x = m·nk + k, y = n·nl + l, channels interleaved) → [m][n][k][l] per channel,
-    // so the innermost evaluation loop reads contiguous l.
+    // The mosaic → [m][n][k][l] per channel (format/mosaic.h), so the innermost evaluation
+    // loop reads contiguous l. kPad zero floats after the last coefficient: the AVX2 path
+    // reads rows 4 floats wide.
     const NflCoefficients& co = file.coefficients;
-    const std::size_t C = std::size_t(co.channels), W = std::size_t(co.width);
-    // kPad zero floats after the last coefficient: the AVX2 path reads rows 4 floats wide.
+    const std::size_t C = std::size_t(co.channels);
     m_coef.assign(C, std::vector<float>(m_n[0] * m_n[1] * m_n[2] * m_n[3] + kPad, 0.0f));
-    for (std::size_t n = 0; n < m_n[1]; ++n)
-        for (std::size_t l = 0; l < m_n[3]; ++l) {
-            const std::size_t y = n * m_n[3] + l;
-            for (std::size_t mm = 0; mm < m_n[0]; ++mm)
-                for (std::size_t k = 0; k < m_n[2]; ++k) {
-                    const std::size_t x = mm * m_n[2] + k;
-                    for (std::size_t c = 0; c < C; ++c)
-                        m_coef[c][index(int(mm), int(n), int(k), int(l))] =
-                            co.data[(y * W + x) * C + c];
-                }
-        }
+    for (std::size_t c = 0; c < C; ++c) blocks_from_mosaic(m_header, co, int(c), m_coef[c].data());
     // The sign figures of the header (SPEC §3), from the coefficients themselves: a header
     // made in memory may lack them.
     double sum = 0, abs_sum = 0;

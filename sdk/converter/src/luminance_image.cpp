@@ -4,8 +4,9 @@
 
 #include <cmath>
 
-#include "atomic_file.h"
 #include "nearfield/error.h"
+#include "nearfield/image_file.h"
+#include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {

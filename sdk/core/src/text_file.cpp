@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "atomic_file.h"
+#include "nearfield/atomic_file.h"
 #include "nearfield/error.h"
 
 namespace nearfield {

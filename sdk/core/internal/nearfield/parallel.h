@@ -1,6 +1,6 @@
 #pragma once
 /// \file parallel.h
-/// The one threading pattern of the project: chunks handed out in order by an atomic
+/// Internal: the one threading pattern of the project: chunks handed out in order by an atomic
 /// counter to a few threads. Results must not depend on which thread ran a chunk (seed
 /// random streams by chunk index, write each chunk's results to its own place), so every
 /// run is deterministic; per-thread sums use parallel_chunks_strided instead.
@@ -8,15 +8,9 @@
 #include <cstdint>
 #include <functional>
 
+#include "nearfield/threads.h"
+
 namespace nearfield {
-
-/// The most threads a call may ask for: far above any machine's cores, low enough that
-/// per-thread buffers and stacks cannot exhaust memory (`--threads 40000` aborted once).
-constexpr int kMaxThreads = 1024;
-
-/// `requested` if > 0, else the hardware concurrency (at least 1). Throws InvalidArgument
-/// for a request above kMaxThreads or below 0.
-int thread_count(int requested = 0);
 
 /// Run fn(thread, chunk) for every chunk in [0, chunks) on thread_count(threads) threads,
 /// thread 0 being the caller. The first exception thrown by any call stops the hand-out of

@@ -1,0 +1,32 @@
+#pragma once
+/// \file wall_image.h
+/// Wall maps as files: `wall_<D cm>cm.exr` (channel Y, and `covered` when the map has it;
+/// attributes nearfield.wall.distance_m and nearfield.wall.extent_m = [xmin, ymin, xmax,
+/// ymax], pixel edges, metres) with a PNG beside it: log false colour and 15 isolines.
+/// Every file lands whole or not at all.
+
+#include <string>
+
+#include "nearfield/wall_map.h"
+
+namespace nearfield {
+
+/// Write DIR/wall_<D>cm.exr (channel Y, and `covered` when the map has it) and .png.
+/// Returns the EXR path. Throws Error.
+std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title = {});
+/// Read a wall map written by write_wall_map. Throws Error.
+WallMap read_wall_map(const std::string& exr_path);
+
+/// Log false colour with 15 isolines (display only: values ≤ floor are shown as floor).
+/// `decades`: dynamic range shown below the peak.
+void write_false_colour_png(const std::string& path, const WallMap& w, double decades = 3.0,
+                            int isolines = 15);
+
+/// Write DIR/wall_<D>cm_difference.exr holding a − b (signed, same units and attributes)
+/// and a .png beside it in diverging colours (blue a < b, white equal, red a > b, saturating
+/// at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if
+/// the grids differ.
+std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
+                                 const std::string& title = {});
+
+}  // namespace nearfield

@@ -1,0 +1,23 @@
+#pragma once
+// Internal: the one atomic writer of the project. Every output file (.nfl, images, text)
+// lands whole or not at all: it is written under a temporary name unique to the process and
+// the call (two concurrent writers of one path once shared a fixed ".tmp" name and both
+// reported success for data that was not what landed), in the same folder so the rename is
+// atomic; fsync before the rename, the folder after it.
+#include <string>
+
+namespace nearfield::detail {
+
+/// `path` + ".tmp-<pid>-<n>" + the extension of `path` (image writers choose the format by
+/// it).
+std::string unique_temp_name(const std::string& path);
+
+/// fsync `tmp` (when `durable`), rename it over `path`, fsync the folder (when `durable`).
+/// Returns an empty string on success; otherwise `tmp` has been removed and the result says
+/// why, for the caller's own error type.
+std::string try_commit_file(const std::string& tmp, const std::string& path, bool durable = true);
+
+/// try_commit_file, throwing Error naming `path` on failure.
+void commit_file(const std::string& tmp, const std::string& path, bool durable = true);
+
+}  // namespace nearfield::detail

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "nearfield/converter.h"
@@ -26,6 +27,7 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/simulator/rig_knobs.h"
 #include "nearfield/text_file.h"
 #include "nearfield/transform.h"
 #include "nearfield/wall_image.h"
@@ -146,6 +148,58 @@ nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::Wall
 
 }  // namespace
 
+namespace {
+
+// The rig's knobs as the options give them (rig_knobs.h decides what each rig takes).
+nearfield::RigKnobs rig_knobs(const Options& o) {
+    nearfield::RigKnobs k;
+    k.rig = o.get("--rig", k.rig);
+    k.preset = o.get("--preset", k.preset);
+    k.seed = std::uint64_t(o.number("--seed", double(k.seed)));
+    if (o.values.count("--rays")) k.rays = std::uint64_t(o.number("--rays", 0));
+    k.threads = int(o.number("--threads", k.threads));
+    auto number = [&](const char* name, std::optional<double>& knob) {
+        if (o.values.count(name)) knob = o.number(name, 0);
+    };
+    auto whole = [&](const char* name, std::optional<int>& knob) {
+        if (o.values.count(name)) knob = int(o.number(name, 0));
+    };
+    auto text = [&](const char* name, std::optional<std::string>& knob) {
+        if (o.values.count(name)) knob = o.get(name);
+    };
+    number("--slide-range", k.slide_range);
+    whole("--margin", k.margin);
+    number("--filter-distance", k.filter_distance_m);
+    number("--filter-spacing", k.filter_spacing_m);
+    number("--screen-distance", k.screen_distance_m);
+    number("--screen-spacing", k.screen_spacing_m);
+    whole("--degree", k.degree);
+    if (o.values.count("--screen-size")) {
+        const auto v = o.numbers("--screen-size");
+        if (v.size() != 2)
+            throw nearfield::InvalidArgument("--screen-size", "W,H (metres, > 0)",
+                                             "'" + o.get("--screen-size") + "'");
+        k.screen_size_m = std::array<double, 2>{v[0], v[1]};
+    }
+    if (o.values.count("--screen-pixels")) {
+        const auto v = o.numbers("--screen-pixels");
+        if (v.size() != 2 || !(v[0] >= 1 && v[0] <= 16384) || !(v[1] >= 1 && v[1] <= 16384) ||
+            v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+            throw nearfield::InvalidArgument("--screen-pixels", "NX,NY (whole numbers in 1…16384)",
+                                             "'" + o.get("--screen-pixels") + "'");
+        k.screen_pixels = std::array<int, 2>{int(v[0]), int(v[1])};
+    }
+    k.camera_noise = o.flag("--camera-noise");
+    number("--full-well", k.full_well_e);
+    number("--read-noise", k.read_noise_e);
+    text("--projection", k.projection);
+    text("--position", k.position);
+    text("--screen", k.screen);
+    return k;
+}
+
+}  // namespace
+
 int cmd_simulate(const std::vector<std::string>& args) {
     const Options o(args,
                     with(kLuminaireOptions, {"--rig",
@@ -171,34 +225,13 @@ int cmd_simulate(const std::vector<std::string>& args) {
                                              "--json"}),
                     {"--camera-noise"});
     const auto lum = luminaire(o);
-    const std::string rig = o.get("--rig", "planar");
-    if (rig == "cylindrical") {
-        if (o.flag("--camera-noise"))
-            throw nearfield::InvalidArgument("--camera-noise",
-                                             "the planar rig (the cylindrical rig is noise-free)",
-                                             "--rig cylindrical");
-        nearfield::CylindricalRigSettings c =
-            nearfield::cylindrical_preset(o.get("--preset", "small"), *lum);
-        c.seed = std::uint64_t(o.number("--seed", 1));
-        if (o.values.count("--rays")) c.rays = std::uint64_t(o.number("--rays", 0));
-        c.threads = int(o.number("--threads", 0));
-        c.slide_range = o.number("--slide-range", c.slide_range);
-        c.projection = o.get("--projection", c.projection);
-        c.position = o.get("--position", c.position);
-        c.screen = o.get("--screen", c.screen);
-        for (const char* k :
-             {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing",
-              "--screen-distance", "--screen-size", "--screen-pixels"})
-            if (o.values.count(k))
-                throw nearfield::InvalidArgument(
-                    k, "the planar rig (the cylindrical rig takes --margin)", "--rig cylindrical");
-        if (o.values.count("--margin")) {
-            c.filter_margin = int(o.number("--margin", c.filter_margin));
-            c.grid = nearfield::cylindrical_grid(c, *lum);
-        }
-        const std::string out = o.need("--out");
-        make_dir(out);
-        const auto rep = nearfield::simulate_cylindrical(*lum, c, out);
+    const nearfield::RigKnobs knobs = rig_knobs(o);
+    const std::string out = o.need("--out");
+    make_dir(out);
+    const nearfield::RigRun run = nearfield::simulate_rig(*lum, knobs, out);
+    const nearfield::SimulationReport& rep = run.report;
+    if (knobs.rig == "cylindrical") {
+        const nearfield::CylindricalRigSettings& c = run.cylindrical;
         std::printf(
             "simulate: %s, cylindrical rig (R_S %.2f m, R_M %.2f m, %s slide, %s position, %s "
             "screen), preset %s: %d x %d filter "
@@ -207,65 +240,18 @@ int cmd_simulate(const std::vector<std::string>& args) {
             c.position.c_str(), c.screen.c_str(), c.preset.c_str(), rep.grid[0], rep.grid[1],
             c.pixels[0], c.pixels[1], (unsigned long long)rep.rays, rep.seconds,
             rep.rays / rep.seconds / 1e6);
-        std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
-        print_cost(rep);
-        auto j = cost_json(rep);
-        j["rig"] = "cylindrical";
-        write_json_record(o, j);
-        return 0;
+    } else {
+        const nearfield::PlanarRigSettings& s = run.planar;
+        std::printf(
+            "simulate: %s, preset %s: %d x %d filter positions, %d x %d pixels, %llu rays in %.1f "
+            "s (%.1f M rays/s)\n",
+            lum->describe_json().c_str(), s.preset.c_str(), rep.grid[0], rep.grid[1], s.pixels[0],
+            s.pixels[1], (unsigned long long)rep.rays, rep.seconds, rep.rays / rep.seconds / 1e6);
     }
-    if (rig != "planar")
-        throw nearfield::InvalidArgument("--rig", "'planar' or 'cylindrical'", "'" + rig + "'");
-    nearfield::PlanarRigSettings s = nearfield::planar_preset(o.get("--preset", "small"), *lum);
-    s.seed = std::uint64_t(o.number("--seed", 1));
-    if (o.values.count("--rays")) s.rays = std::uint64_t(o.number("--rays", 0));
-    s.threads = int(o.number("--threads", 0));
-    s.slide_range = o.number("--slide-range", s.slide_range);
-    s.camera_noise = o.flag("--camera-noise");
-    s.full_well_e = o.number("--full-well", s.full_well_e);
-    s.read_noise_e = o.number("--read-noise", s.read_noise_e);
-    // The rig's geometry knobs: any of them re-sizes the filter grid to the footprint.
-    bool geometry = false;
-    for (const char* k : {"--filter-distance", "--filter-spacing", "--degree", "--screen-spacing",
-                          "--margin", "--screen-distance", "--screen-size", "--screen-pixels"})
-        geometry |= o.values.count(k) > 0;
-    if (geometry) {
-        s.filter_z_m = o.number("--filter-distance", s.filter_z_m);
-        s.screen_z_m = o.number("--screen-distance", s.screen_z_m);
-        if (o.values.count("--screen-size")) {
-            const auto v = o.numbers("--screen-size");
-            if (v.size() != 2 || !(v[0] > 0) || !(v[1] > 0))
-                throw nearfield::InvalidArgument("--screen-size", "W,H (metres, > 0)",
-                                                 "'" + o.get("--screen-size") + "'");
-            s.screen_size_m = {v[0], v[1]};
-        }
-        if (o.values.count("--screen-pixels")) {
-            const auto v = o.numbers("--screen-pixels");
-            if (v.size() != 2 || !(v[0] >= 1 && v[0] <= 16384) || !(v[1] >= 1 && v[1] <= 16384) ||
-                v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
-                throw nearfield::InvalidArgument("--screen-pixels",
-                                                 "NX,NY (whole numbers in 1…16384)",
-                                                 "'" + o.get("--screen-pixels") + "'");
-            s.pixels = {int(v[0]), int(v[1])};
-        }
-        s.filter_spacing_m = o.number("--filter-spacing", s.filter_spacing_m);
-        s.filter_degree = s.screen_degree = int(o.number("--degree", s.filter_degree));
-        s.screen_spacing_m = o.number("--screen-spacing", s.screen_spacing_m);
-        s.filter_margin = int(o.number("--margin", s.filter_margin));
-        s.grid = nearfield::planar_grid(s, *lum);
-    }
-    const std::string out = o.need("--out");
-    make_dir(out);
-    const auto rep = nearfield::simulate_planar(*lum, s, out);
-    std::printf(
-        "simulate: %s, preset %s: %d x %d filter positions, %d x %d pixels, %llu rays in %.1f s "
-        "(%.1f M rays/s)\n",
-        lum->describe_json().c_str(), s.preset.c_str(), rep.grid[0], rep.grid[1], s.pixels[0],
-        s.pixels[1], (unsigned long long)rep.rays, rep.seconds, rep.rays / rep.seconds / 1e6);
     std::printf("simulate: wrote %s/manifest.json and %d images\n", out.c_str(), rep.images);
     print_cost(rep);
     auto j = cost_json(rep);
-    j["rig"] = "planar";
+    j["rig"] = knobs.rig;
     write_json_record(o, j);
     return 0;
 }

@@ -23,6 +23,7 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/simulator/rig_knobs.h"
 #include "nearfield/threads.h"
 
 namespace py = pybind11;
@@ -563,41 +564,24 @@ PYBIND11_MODULE(_nearfield, m) {
            double strength, const py::object& filter_distance, const py::object& filter_spacing,
            const py::object& degree, const py::object& screen_spacing, const py::object& margin) {
             const auto lum = luminaire(kind, size, strength);
+            RigKnobs k;
+            k.rig = rig;
+            k.preset = preset;
+            if (rays) k.rays = rays;
+            k.seed = seed;
+            // The rig's knobs as `nearfield simulate` has them (rig_knobs.h decides).
+            auto knob = [](const py::object& v, auto& out) {
+                if (!v.is_none()) out = v.cast<typename std::decay_t<decltype(out)>::value_type>();
+            };
+            knob(filter_distance, k.filter_distance_m);
+            knob(filter_spacing, k.filter_spacing_m);
+            knob(degree, k.degree);
+            knob(screen_spacing, k.screen_spacing_m);
+            knob(margin, k.margin);
             SimulationReport r;
-            const bool geometry = !filter_distance.is_none() || !filter_spacing.is_none() ||
-                                  !degree.is_none() || !screen_spacing.is_none() ||
-                                  !margin.is_none();
-            if (rig == "planar") {
-                PlanarRigSettings s = planar_preset(preset, *lum);
-                if (rays) s.rays = rays;
-                s.seed = seed;
-                // The rig's geometry knobs, as `nearfield simulate` has them: any of them
-                // re-sizes the filter grid to the footprint.
-                if (geometry) {
-                    if (!filter_distance.is_none()) s.filter_z_m = filter_distance.cast<double>();
-                    if (!filter_spacing.is_none())
-                        s.filter_spacing_m = filter_spacing.cast<double>();
-                    if (!degree.is_none()) s.filter_degree = s.screen_degree = degree.cast<int>();
-                    if (!screen_spacing.is_none())
-                        s.screen_spacing_m = screen_spacing.cast<double>();
-                    if (!margin.is_none()) s.filter_margin = margin.cast<int>();
-                    s.grid = planar_grid(s, *lum);
-                }
+            {
                 py::gil_scoped_release release;
-                r = simulate_planar(*lum, s, out);
-            } else if (rig == "cylindrical") {
-                if (geometry)
-                    throw InvalidArgument("rig",
-                                          "the planar rig for filter_distance, filter_spacing, "
-                                          "degree, screen_spacing, margin",
-                                          "'cylindrical'");
-                CylindricalRigSettings s = cylindrical_preset(preset, *lum);
-                if (rays) s.rays = rays;
-                s.seed = seed;
-                py::gil_scoped_release release;
-                r = simulate_cylindrical(*lum, s, out);
-            } else {
-                throw InvalidArgument("rig", "'planar' or 'cylindrical'", "'" + rig + "'");
+                r = simulate_rig(*lum, k, out).report;
             }
             py::dict d;
             d["rays"] = r.rays;
@@ -617,8 +601,9 @@ PYBIND11_MODULE(_nearfield, m) {
         "strength = radiance; "
         "'point': strength = intensity W/sr; 'headlight': strength = flux W) into out/. The planar "
         "rig's geometry "
-        "(filter_distance m, filter_spacing m, degree, screen_spacing m, margin positions) "
-        "overrides the preset's.");
+        "(filter_distance m, filter_spacing m, degree, screen_spacing m) and the margin "
+        "(positions, "
+        "both rigs) override the preset's (rig_knobs.h).");
     // Ray sets into the basis (sdk/ray_projection.h): settings as keyword arguments.
     auto projection_settings = [](double s_z, double m_z, int degree, double s_spacing,
                                   double m_spacing, int margin, double half_angle,

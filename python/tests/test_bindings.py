@@ -115,8 +115,10 @@ def test_rig_knobs_resize_the_grid(tmp_path):
     assert sim["grid"] == (18, 18) and sim["images"] == 324
     with pytest.raises(ValueError, match="filter_margin"):
         nf.simulate("point", str(tmp_path / "bad"), margin=-1)
-    with pytest.raises(ValueError, match="planar rig"):
-        nf.simulate("point", str(tmp_path / "cyl"), rig="cylindrical", margin=1)
+    # The same rules as `nearfield simulate` (rig_knobs.h): the cylindrical rig takes a
+    # margin, not the planar rig's geometry.
+    with pytest.raises(ValueError, match="degree.*planar rig"):
+        nf.simulate("point", str(tmp_path / "cyl"), rig="cylindrical", degree=3)
 
 
 def test_header_and_errors(disk, tmp_path):
@@ -290,3 +292,22 @@ def test_progress_reports_reach_a_python_callable(tmp_path):
     assert len(unraisable) == 1 and "the handler fails" in str(unraisable[0].exc_value)
     with pytest.raises(ValueError, match="a callable or None"):
         nf.set_progress_handler(42)
+
+
+def test_default_threads_is_settable_and_restored(tmp_path):
+    # An embedding application sizes the library's threads once; 0 restores the hardware
+    # concurrency. The simulation is bit for bit the same on any count (parallel.h's rule),
+    # so the setting is checked through default_threads() and the refusal of a bad value.
+    hardware = nf.default_threads()
+    assert hardware >= 1
+    assert nf.set_default_threads(1) == 0
+    try:
+        assert nf.default_threads() == 1
+        one = nf.simulate("point", str(tmp_path / "one"), rays=100_000)
+    finally:
+        assert nf.set_default_threads(0) == 1
+    assert nf.default_threads() == hardware
+    assert one["images"] > 0
+    with pytest.raises(ValueError, match="threads"):
+        nf.set_default_threads(5000)
+    assert nf.default_threads() == hardware

@@ -14,6 +14,7 @@
 #include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
+#include "nearfield/simulator/rig_knobs.h"
 #include "support/rig_image.h"
 
 using namespace nearfield;
@@ -255,4 +256,39 @@ TEST_CASE("rig: the same seed and thread count give the same acquisition, bit fo
     for (std::size_t i = 0; i < n; ++i)
         differ += la.coefficient_data()[i] != lb.coefficient_data()[i];
     CHECK(differ == 0);
+}
+
+TEST_CASE(
+    "rig knobs: unset knobs keep the preset, geometry re-sizes the grid, each rig refuses "
+    "the other's knobs by name",
+    "[simulator][rig_knobs]") {
+    const auto lum = make_point(1.0);
+    RigKnobs k;
+    const PlanarRigSettings preset = planar_preset("small", *lum);
+    const PlanarRigSettings same = planar_settings(k, *lum);
+    CHECK(same.filter_z_m == preset.filter_z_m);
+    CHECK(same.grid == preset.grid);
+    CHECK(same.rays == preset.rays);
+    // The far-field rig of the CLI's test: 6 positions of footprint + 2 x 6 of margin.
+    k.filter_distance_m = 0.05;
+    k.filter_spacing_m = 0.015;
+    k.margin = 6;
+    const PlanarRigSettings far = planar_settings(k, *lum);
+    CHECK(far.grid == std::array<int, 2>{{18, 18}});
+    k.screen_pixels = std::array<int, 2>{{0, 10}};
+    CHECK_THROWS_WITH(planar_settings(k, *lum), Catch::Contains("screen_pixels"));
+    k.screen_pixels.reset();
+    k.projection = "exact";
+    CHECK_THROWS_WITH(planar_settings(k, *lum),
+                      Catch::Contains("projection") && Catch::Contains("cylindrical rig"));
+    RigKnobs c;
+    c.rig = "cylindrical";
+    c.margin = 1;  // the cylindrical rig takes a margin
+    CHECK_NOTHROW(cylindrical_settings(c, *lum));
+    c.degree = 3;
+    CHECK_THROWS_WITH(cylindrical_settings(c, *lum),
+                      Catch::Contains("degree") && Catch::Contains("planar rig"));
+    RigKnobs bad;
+    bad.rig = "spherical";
+    CHECK_THROWS_WITH(simulate_rig(*lum, bad, "/nonexistent"), Catch::Contains("'spherical'"));
 }

@@ -153,182 +153,197 @@ std::function<bool(const EmissionSampler::SupportBox&)> may_hit_mirror(
 // a caustic map holds them) or the caustic map (only those).
 enum class Pass { global, caustic };
 
-std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene,
-                                     const RenderPlan& plan, std::uint64_t photons,
-                                     std::uint64_t seed, Pass pass, PhotonStats* stats) {
-    const bool caustic_map = plan.specular && plan.caustic_photons > 0;
-    const detail::EmbreeScene rs(scene);
-    const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
+// A photon's path, traced in groups of 8: photons travel in groups, each bounce of the
+// group one rtcIntersect8 call (measured 1.5x the single-ray rate on these incoherent rays
+// in the Cornell room); a photon that ends leaves its lane idle until the group is done.
+struct Path {
+    Vec3 o, d;
+    double power = 0;
+    bool active = false, specular_only = true;  // the path so far is L S*
+    int mirrors = 0, bounce = 0;
+};
 
-    const EmissionSampler es(lf);
+// What a pass draws its photons from.
+struct PassSamplers {
+    EmissionSampler all;  // signed photons from every coefficient
     // The positive sampler holds a table of its own (as large as the file): built only when
     // its photons are asked for.
-    const bool positive = plan.positive_photons && plan.near_field && pass == Pass::global;
-    const std::unique_ptr<const PositiveSampler> pos =
-        positive ? std::make_unique<const PositiveSampler>(lf) : nullptr;
+    std::unique_ptr<const PositiveSampler> positive;
     // The caustic pass draws (signed photons) only from the coefficients that may reach a
     // mirror; the far-field point source and cylindrical files draw from all and reject.
     std::unique_ptr<EmissionSampler> toward_mirrors;
-    if (pass == Pass::caustic && plan.near_field && lf.planar()) {
-        toward_mirrors = std::make_unique<EmissionSampler>(lf, 0, may_hit_mirror(lf, scene, place));
-        if (toward_mirrors->empty()) {
-            if (stats) {
-                *stats = PhotonStats{};
-                stats->emitted =
-                    photons;  // drawn from nothing: no coefficient's rays reach a mirror
-            }
-            return {};
-        }
+
+    PassSamplers(const LightField& lf, const Scene& scene, const RenderPlan& plan, Pass pass,
+                 const LuminaireTransform& place)
+        : all(lf) {
+        if (plan.positive_photons && plan.near_field && pass == Pass::global)
+            positive = std::make_unique<const PositiveSampler>(lf);
+        if (pass == Pass::caustic && plan.near_field && lf.planar())
+            toward_mirrors =
+                std::make_unique<EmissionSampler>(lf, 0, may_hit_mirror(lf, scene, place));
     }
-    const EmissionSampler& signed_sampler = toward_mirrors ? *toward_mirrors : es;
-    const int threads = thread_count();
+    const EmissionSampler& signed_sampler() const { return toward_mirrors ? *toward_mirrors : all; }
+};
+
+// What every chunk of a pass reads.
+struct PassContext {
+    const Scene& scene;
+    const RenderPlan& plan;
+    Pass pass;
+    bool caustic_map;  // the L S+ D photons go to a caustic map, not the global one
+    const detail::EmbreeScene& rs;
+    const LuminaireTransform& place;
+    const PassSamplers& samplers;
     // Quasi-random uniforms for the signed sampler (measured: several times less noise in
     // the wall estimate than independent samples for the same photon count).
-    const KroneckerSequence qmc(seed, es.dimensions());
-    const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
-    // One output per chunk, joined in chunk order: the map's photon order (and so every sum
-    // over it) is the same whichever thread ran a chunk.
-    std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(chunks));
-    std::vector<double> t_sample(static_cast<std::size_t>(threads), 0.0),
-        t_trace(static_cast<std::size_t>(threads), 0.0);
-    std::vector<std::uint64_t> n_rays(static_cast<std::size_t>(threads), 0);
-    Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
-    parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
-        auto& mine = out[std::size_t(c)];
-        mine.reserve(
-            std::size_t(std::min(chunk, photons - c * chunk)));  // one per photon; bounces grow it
-        using clk = std::chrono::steady_clock;
-        {
-            Rng rng(seed, c);
-            // Per-chunk tallies, added to the thread's slot once (no false sharing per photon).
-            double ts = 0, tt = 0;
-            std::uint64_t nr = 0;
-            const std::uint64_t n = std::min(chunk, photons - c * chunk);
-            // Photons travel in groups of 8, each bounce of the group one rtcIntersect8 call
-            // (measured 1.5x the single-ray rate on these incoherent rays in the Cornell
-            // room); a photon that ends leaves its lane idle until the group is done.
-            struct Path {
-                Vec3 o, d;
-                double power = 0;
-                bool active = false, specular_only = true;  // the path so far is L S*
-                int mirrors = 0, bounce = 0;
-            };
-            for (std::uint64_t i0 = 0; i0 < n; i0 += 8) {
-                const auto s0 = clk::now();
-                Path path[8];
-                int live = 0;
-                // Signed photons of the near field: the group's uniforms first, then one
-                // batched draw (its alias-table reads overlap).
-                const bool batched = plan.near_field && !positive;
-                Photon drawn[8];
-                if (batched) {
-                    const int group = int(std::min<std::uint64_t>(8, n - i0));
-                    double u[8][KroneckerSequence::kMaxDims];
-                    for (int k = 0; k < group; ++k)
-                        qmc.point(c * chunk + i0 + std::uint64_t(k), u[k]);
-                    signed_sampler.sample(&u[0][0], KroneckerSequence::kMaxDims, std::size_t(group),
-                                          drawn);
-                }
-                for (int k = 0; k < 8 && i0 + std::uint64_t(k) < n; ++k) {
-                    Photon ph;
-                    if (batched) {
-                        ph = drawn[k];
-                    } else if (!plan.near_field) {
-                        // Far field: from the origin, direction drawn from the signed sampler's
-                        // directions (the same angular distribution integrated over S).
-                        ph = es.sample(rng);
-                        ph.origin = {0, 0, 0};
-                    } else {
-                        if (!pos->sample(rng, ph)) continue;
-                        ph.power = 1.0;  // rescaled below to the positive flux per photon
-                    }
-                    path[k].o = place.to_world_point(ph.origin);
-                    path[k].d = normalize(place.to_world_dir(ph.direction));
-                    path[k].power = ph.power;
-                    path[k].active = true;
-                    ++live;
-                }
-                const auto s1 = clk::now();
-                ts += std::chrono::duration<double>(s1 - s0).count();
-                // One hit of a path: store it where the pass keeps it, then reflect (mirror),
-                // bounce diffusely (Russian roulette with the albedo: survivors keep their
-                // power) or end. Returns whether the path goes on.
-                auto scatter = [&](Path& q, const Triangle& tr, double t) {
-                    const Material& m = scene.materials[std::size_t(tr.material)];
-                    const Vec3 p = q.o + t * q.d;
-                    Vec3 nrm = normal_of(tr);
-                    if (dot(nrm, q.d) > 0) nrm = -1.0 * nrm;
-                    q.o = p;
-                    if (m.mirror) {
-                        // A glTF metal reflects its baseColor (F0 = baseColor, glTF 2.0
-                        // spec, appendix B): Russian roulette with it.
-                        if (!plan.specular || rng.uniform() >= m.luminance_albedo()) return false;
-                        q.d = q.d - (2 * dot(q.d, nrm)) * nrm;
-                        ++q.mirrors;
-                        return true;
-                    }
-                    const bool caustic = q.specular_only && q.mirrors > 0;  // an L S+ D path
-                    q.specular_only = false;
-                    if (pass == Pass::caustic) {
-                        if (caustic)
-                            mine.push_back(
-                                {float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
-                        return false;  // the caustic map ends at the first diffuse surface
-                    }
-                    if (!(caustic && caustic_map))
-                        mine.push_back(
-                            {float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
-                    if (!plan.interreflection || rng.uniform() >= m.luminance_albedo())
-                        return false;
-                    // Cosine-weighted direction (Malley's method: a uniform point of the unit
-                    // disk lifted to the hemisphere), the disk point by rejection, no trig.
-                    double dx, dy, r2;
-                    do {
-                        dx = 2 * rng.uniform() - 1;
-                        dy = 2 * rng.uniform() - 1;
-                        r2 = dx * dx + dy * dy;
-                    } while (r2 >= 1.0);
-                    const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-                    const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
-                    const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z,
-                                  nrm.x * t1.y - nrm.y * t1.x};
-                    q.d = dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
-                    return true;
-                };
-                while (live > 0) {
-                    Vec3 o[8], d[8];
-                    float tnear[8];
-                    bool active[8], hit[8];
-                    unsigned tri[8];
-                    double th[8];
-                    for (int k = 0; k < 8; ++k) {
-                        o[k] = path[k].o, d[k] = path[k].d, active[k] = path[k].active;
-                        tnear[k] = path[k].bounce ? 1e-5f : 0.0f;
-                    }
-                    rs.intersect8(o, d, tnear, active, tri, th, hit);
-                    nr += std::uint64_t(live);
-                    for (int k = 0; k < 8; ++k) {
-                        Path& q = path[k];
-                        if (!q.active) continue;
-                        // Score this hit; the photon goes on only if scattered, and at most
-                        // max_bounces times (max_bounces + 1 queries, as one photon at a time).
-                        if (!(hit[k] && scatter(q, scene.triangles[tri[k]], th[k])) ||
-                            ++q.bounce > plan.max_bounces) {
-                            q.active = false;
-                            --live;
-                        }
-                    }
-                }
-                tt += std::chrono::duration<double>(clk::now() - s1).count();
-            }
-            t_sample[std::size_t(ti)] += ts;
-            t_trace[std::size_t(ti)] += tt;
-            n_rays[std::size_t(ti)] += nr;
-            bar.add(n);
+    const KroneckerSequence& qmc;
+};
+
+// Start the group of photons first … first + group − 1 in path[0 … group − 1]; returns how
+// many started (a positive photon may be rejected).
+int emit_group(const PassContext& cx, Rng& rng, std::uint64_t first, int group, Path path[8]) {
+    const bool positive = cx.samplers.positive != nullptr;
+    // Signed photons of the near field: the group's uniforms first, then one batched draw
+    // (its alias-table reads overlap).
+    const bool batched = cx.plan.near_field && !positive;
+    Photon drawn[8];
+    if (batched) {
+        double u[8][KroneckerSequence::kMaxDims];
+        for (int k = 0; k < group; ++k) cx.qmc.point(first + std::uint64_t(k), u[k]);
+        cx.samplers.signed_sampler().sample(&u[0][0], KroneckerSequence::kMaxDims,
+                                            std::size_t(group), drawn);
+    }
+    int live = 0;
+    for (int k = 0; k < group; ++k) {
+        Photon ph;
+        if (batched) {
+            ph = drawn[k];
+        } else if (!cx.plan.near_field) {
+            // Far field: from the origin, direction drawn from the signed sampler's
+            // directions (the same angular distribution integrated over S).
+            ph = cx.samplers.all.sample(rng);
+            ph.origin = {0, 0, 0};
+        } else {
+            if (!cx.samplers.positive->sample(rng, ph)) continue;
+            ph.power = 1.0;  // rescaled at the end to the positive flux per photon
         }
-    });
-    bar.finish();
-    rs.check("tracing photons");
+        path[k].o = cx.place.to_world_point(ph.origin);
+        path[k].d = normalize(cx.place.to_world_dir(ph.direction));
+        path[k].power = ph.power;
+        path[k].active = true;
+        ++live;
+    }
+    return live;
+}
+
+// A cosine-weighted direction about `nrm` (Malley's method: a uniform point of the unit
+// disk lifted to the hemisphere), the disk point by rejection, no trig.
+Vec3 cosine_direction(Rng& rng, const Vec3& nrm) {
+    double dx, dy, r2;
+    do {
+        dx = 2 * rng.uniform() - 1;
+        dy = 2 * rng.uniform() - 1;
+        r2 = dx * dx + dy * dy;
+    } while (r2 >= 1.0);
+    const Vec3 h = std::fabs(nrm.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 t1 = normalize(h - dot(h, nrm) * nrm);
+    const Vec3 t2{nrm.y * t1.z - nrm.z * t1.y, nrm.z * t1.x - nrm.x * t1.z,
+                  nrm.x * t1.y - nrm.y * t1.x};
+    return dx * t1 + dy * t2 + std::sqrt(1 - r2) * nrm;
+}
+
+// One hit of a path: store it where the pass keeps it, then reflect (mirror), bounce
+// diffusely (Russian roulette with the albedo: survivors keep their power) or end. Returns
+// whether the path goes on.
+bool scatter(const PassContext& cx, Rng& rng, std::vector<PhotonRecord>& mine, Path& q,
+             const Triangle& tr, double t) {
+    const Material& m = cx.scene.materials[std::size_t(tr.material)];
+    const Vec3 p = q.o + t * q.d;
+    Vec3 nrm = normal_of(tr);
+    if (dot(nrm, q.d) > 0) nrm = -1.0 * nrm;
+    q.o = p;
+    if (m.mirror) {
+        // A glTF metal reflects its baseColor (F0 = baseColor, glTF 2.0 spec, appendix B):
+        // Russian roulette with it.
+        if (!cx.plan.specular || rng.uniform() >= m.luminance_albedo()) return false;
+        q.d = q.d - (2 * dot(q.d, nrm)) * nrm;
+        ++q.mirrors;
+        return true;
+    }
+    const bool caustic = q.specular_only && q.mirrors > 0;  // an L S+ D path
+    q.specular_only = false;
+    if (cx.pass == Pass::caustic) {
+        if (caustic)
+            mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+        return false;  // the caustic map ends at the first diffuse surface
+    }
+    if (!(caustic && cx.caustic_map))
+        mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+    if (!cx.plan.interreflection || rng.uniform() >= m.luminance_albedo()) return false;
+    q.d = cosine_direction(rng, nrm);
+    return true;
+}
+
+// Trace a started group until every path has ended; returns the rays cast.
+std::uint64_t trace_group(const PassContext& cx, Rng& rng, std::vector<PhotonRecord>& mine,
+                          Path path[8], int live) {
+    std::uint64_t rays = 0;
+    while (live > 0) {
+        Vec3 o[8], d[8];
+        float tnear[8];
+        bool active[8], hit[8];
+        unsigned tri[8];
+        double th[8];
+        for (int k = 0; k < 8; ++k) {
+            o[k] = path[k].o, d[k] = path[k].d, active[k] = path[k].active;
+            tnear[k] = path[k].bounce ? 1e-5f : 0.0f;
+        }
+        cx.rs.intersect8(o, d, tnear, active, tri, th, hit);
+        rays += std::uint64_t(live);
+        for (int k = 0; k < 8; ++k) {
+            Path& q = path[k];
+            if (!q.active) continue;
+            // Score this hit; the photon goes on only if scattered, and at most max_bounces
+            // times (max_bounces + 1 queries, as one photon at a time).
+            if (!(hit[k] && scatter(cx, rng, mine, q, cx.scene.triangles[tri[k]], th[k])) ||
+                ++q.bounce > cx.plan.max_bounces) {
+                q.active = false;
+                --live;
+            }
+        }
+    }
+    return rays;
+}
+
+// Time spent drawing and tracing, and rays cast: per chunk, added to the thread's slot once
+// (no false sharing per photon).
+struct Tally {
+    double sampling = 0, tracing = 0;
+    std::uint64_t rays = 0;
+};
+
+// The n photons of chunk c (the first at index first), into `mine`.
+Tally trace_chunk(const PassContext& cx, std::uint64_t seed, std::uint64_t c, std::uint64_t first,
+                  std::uint64_t n, std::vector<PhotonRecord>& mine) {
+    using clk = std::chrono::steady_clock;
+    mine.reserve(std::size_t(n));  // one per photon; bounces grow it
+    Rng rng(seed, c);
+    Tally tally;
+    for (std::uint64_t i0 = 0; i0 < n; i0 += 8) {
+        const auto s0 = clk::now();
+        Path path[8];
+        const int live =
+            emit_group(cx, rng, first + i0, int(std::min<std::uint64_t>(8, n - i0)), path);
+        const auto s1 = clk::now();
+        tally.sampling += std::chrono::duration<double>(s1 - s0).count();
+        tally.rays += trace_group(cx, rng, mine, path, live);
+        tally.tracing += std::chrono::duration<double>(clk::now() - s1).count();
+    }
+    return tally;
+}
+
+// The chunks' photons joined in chunk order (each chunk's buffer released as it goes).
+std::vector<PhotonRecord> join_chunks(std::vector<std::vector<PhotonRecord>>& out) {
     std::vector<PhotonRecord> all;
     std::size_t total = 0;
     for (auto& o : out) total += o.size();
@@ -337,16 +352,55 @@ std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene,
         all.insert(all.end(), o.begin(), o.end());
         std::vector<PhotonRecord>().swap(o);
     }
+    return all;
+}
+
+std::vector<PhotonRecord> trace_pass(const LightField& lf, const Scene& scene,
+                                     const RenderPlan& plan, std::uint64_t photons,
+                                     std::uint64_t seed, Pass pass, PhotonStats* stats) {
+    const detail::EmbreeScene rs(scene);
+    const LuminaireTransform place = LuminaireTransform::from_matrix(scene.luminaire_to_world);
+    const PassSamplers samplers(lf, scene, plan, pass, place);
+    if (samplers.toward_mirrors && samplers.toward_mirrors->empty()) {
+        if (stats) {
+            *stats = PhotonStats{};
+            stats->emitted = photons;  // drawn from nothing: no coefficient's rays reach a mirror
+        }
+        return {};
+    }
+    const int threads = thread_count();
+    const KroneckerSequence qmc(seed, samplers.all.dimensions());
+    const PassContext cx{scene, plan,  pass,     plan.specular && plan.caustic_photons > 0,
+                         rs,    place, samplers, qmc};
+    const std::uint64_t chunk = 1 << 14, chunks = (photons + chunk - 1) / chunk;
+    // One output per chunk, joined in chunk order: the map's photon order (and so every sum
+    // over it) is the same whichever thread ran a chunk.
+    std::vector<std::vector<PhotonRecord>> out(static_cast<std::size_t>(chunks));
+    std::vector<Tally> tallies(static_cast<std::size_t>(threads));
+    Progress bar(pass == Pass::caustic ? "caustic photons" : "photons", photons, "photons");
+    parallel_chunks(chunks, threads, [&](int ti, std::uint64_t c) {
+        const std::uint64_t n = std::min(chunk, photons - c * chunk);
+        const Tally t = trace_chunk(cx, seed, c, c * chunk, n, out[std::size_t(c)]);
+        Tally& mine = tallies[std::size_t(ti)];
+        mine.sampling += t.sampling;
+        mine.tracing += t.tracing;
+        mine.rays += t.rays;
+        bar.add(n);
+    });
+    bar.finish();
+    rs.check("tracing photons");
+    std::vector<PhotonRecord> all = join_chunks(out);
     // Photon power: each of the N emitted photons carries its sample's power / N.
-    const double scale = positive ? pos->positive_flux() / double(photons) : 1.0 / double(photons);
+    const double scale = samplers.positive ? samplers.positive->positive_flux() / double(photons)
+                                           : 1.0 / double(photons);
     for (auto& p : all) p.power = float(p.power * scale);
     if (stats) {
         stats->emitted = photons;
         stats->stored = all.size();
-        for (int t = 0; t < threads; ++t) {
-            stats->seconds_sampling += t_sample[std::size_t(t)];
-            stats->seconds_tracing += t_trace[std::size_t(t)];
-            stats->rays += n_rays[std::size_t(t)];
+        for (const Tally& t : tallies) {
+            stats->seconds_sampling += t.sampling;
+            stats->seconds_tracing += t.tracing;
+            stats->rays += t.rays;
         }
     }
     return all;

@@ -1,5 +1,6 @@
 #pragma once
 /// \file qmc.h
+/// Internal (not installed): used by the rig, the ground truth and the photon tracer.
 /// Quasi-random points for emission (the virtual rig, ground truth, photon tracing): for the
 /// same count they integrate smooth and piecewise-smooth integrands with much less error
 /// than independent random samples.

@@ -7,6 +7,17 @@ if(NOT Python_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 endif()
 find_package(Python 3 COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
+# pybind11 from PyPI in that interpreter when it has it (scripts/requirements.txt), before
+# Debian's 2.10: 2.10's GIL handling deadlocked two threads calling into the bindings
+# (issues 14 and 16). pip's build isolation (pyproject.toml) provides PyPI's the same way.
+if(Python_Interpreter_FOUND)
+    execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+        OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
+        RESULT_VARIABLE _pybind11_rc)
+    if(_pybind11_rc EQUAL 0 AND EXISTS "${_pybind11_dir}")
+        set(pybind11_DIR "${_pybind11_dir}" CACHE PATH "pybind11's CMake package (from PyPI)" FORCE)
+    endif()
+endif()
 find_package(pybind11 CONFIG)
 if(NOT Python_FOUND OR NOT pybind11_FOUND)
     message(STATUS "nearfield: Python bindings not built (Python development files or pybind11 not found)")

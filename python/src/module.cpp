@@ -362,6 +362,9 @@ void bind_threads(py::module_& m) {
 
 PYBIND11_MODULE(_nearfield, m) {
     m.doc() = "nearfield: measured near-field light sources (B-spline light fields, .nfl files)";
+    // The pybind11 the module was built with: 2.10 (Debian's) deadlocked threads (issue 16).
+    m.attr("_pybind11_version") =
+        py::make_tuple(PYBIND11_VERSION_MAJOR, PYBIND11_VERSION_MINOR, PYBIND11_VERSION_PATCH);
     static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
     py::register_exception_translator([](std::exception_ptr p) {
         try {
@@ -369,7 +372,7 @@ PYBIND11_MODULE(_nearfield, m) {
         } catch (const InvalidArgument& e) {
             PyErr_SetString(PyExc_ValueError, e.what());
         } catch (const Error& e) {
-            error(e.what());
+            PyErr_SetString(error.ptr(), e.what());
         }
     });
 

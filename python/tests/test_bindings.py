@@ -229,6 +229,8 @@ def test_radiance_from_four_threads_at_once(disk):
     values, bit for bit."""
     import threading
 
+    # Built with PyPI's pybind11 (scripts/requirements.txt), not Debian's 2.10.
+    assert tuple(nf._nearfield._pybind11_version[:2]) >= (2, 11)
     lf, _, _ = disk
     rng = np.random.default_rng(3)
     o = np.zeros((2000, 3))

@@ -20,6 +20,7 @@ from ._nearfield import (  # noqa: E402
     Error,
     LightField,
     LightSource,
+    LuminaireTransform,
     ProgressReport,
     __version__,
     convert,
@@ -33,5 +34,5 @@ from ._nearfield import (  # noqa: E402
     simulate,
 )
 
-__all__ = ["Error", "LightField", "LightSource", "ProgressReport", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "set_progress_handler", "set_default_threads", "default_threads", "simulate",
+__all__ = ["Error", "LightField", "LightSource", "LuminaireTransform", "ProgressReport", "convert", "disk_irradiance", "import_tm25", "project_rays", "read_header", "set_progress_handler", "set_default_threads", "default_threads", "simulate",
            "__version__"]

@@ -25,6 +25,7 @@
 #include "nearfield/simulator/planar_rig.h"
 #include "nearfield/simulator/rig_knobs.h"
 #include "nearfield/threads.h"
+#include "nearfield/transform.h"
 
 namespace py = pybind11;
 using namespace nearfield;
@@ -49,6 +50,15 @@ py::array_t<double> new_array(std::vector<py::ssize_t> shape) {
     std::vector<py::ssize_t> strides(shape.size(), py::ssize_t(sizeof(double)));
     for (std::size_t a = shape.size(); a-- > 1;) strides[a - 1] = strides[a] * shape[a];
     return py::array_t<double>(shape, strides);
+}
+
+// f(direction) for each row of an (N, 3) array, as a boolean array (N,).
+template <typename F>
+py::array_t<bool> each_direction(const Array& directions, F f) {
+    const auto d = vectors(directions, "directions");
+    py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
+    for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = f(d[i]);
+    return out;
 }
 
 std::vector<double> values(const Array& a, const char* name) {
@@ -289,10 +299,7 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
         .def(
             "covers",
             [](const LightSource& ls, const Array& dirs) {
-                const auto d = vectors(dirs, "directions");
-                py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
-                for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = ls.covers(d[i]);
-                return out;
+                return each_direction(dirs, [&](Vec3 d) { return ls.covers(d); });
             },
             py::arg("directions"),
             "Whether the file measured light leaving in each direction (N, 3).");
@@ -347,6 +354,61 @@ void bind_progress(py::module_& m) {
         "handler raises ends that call's reports, not the call.");
     py::module_::import("atexit").attr("register")(
         py::cpp_function([] { set_progress_handler({}); }));
+}
+
+// LuminaireTransform: the luminaire's frame in a renderer's world (transform.h).
+void bind_transform(py::module_& m) {
+    auto apply = [](const LuminaireTransform& t, const Array& a, const char* name,
+                    Vec3 (LuminaireTransform::*f)(Vec3) const noexcept) {
+        const auto v = vectors(a, name);
+        py::array_t<double> out = new_array({py::ssize_t(v.size()), 3});
+        double* p = out.mutable_data();
+        for (std::size_t i = 0; i < v.size(); ++i) {
+            const Vec3 r = (t.*f)(v[i]);
+            p[3 * i] = r.x, p[3 * i + 1] = r.y, p[3 * i + 2] = r.z;
+        }
+        return out;
+    };
+    py::class_<LuminaireTransform>(m, "LuminaireTransform",
+                                   "A rigid placement of the luminaire frame (origin at the "
+                                   "source, axis +z) in the world (transform.h).")
+        .def(py::init<>(), "The identity.")
+        .def_static("from_matrix", &LuminaireTransform::from_matrix, py::arg("matrix"),
+                    "From a row-major 4x4 luminaire-to-world matrix (16 numbers); raises "
+                    "ValueError unless it is a rotation and a translation.")
+        .def_static(
+            "look_at",
+            [](std::array<double, 3> position, std::array<double, 3> axis) {
+                return LuminaireTransform::look_at({position[0], position[1], position[2]},
+                                                   {axis[0], axis[1], axis[2]});
+            },
+            py::arg("position"), py::arg("axis"),
+            "The luminaire at `position` with its optical axis along `axis` (world, m).")
+        .def("matrix", &LuminaireTransform::matrix, "The row-major 4x4 luminaire-to-world matrix.")
+        .def(
+            "to_world_points",
+            [apply](const LuminaireTransform& t, const Array& p) {
+                return apply(t, p, "points", &LuminaireTransform::to_world_point);
+            },
+            py::arg("points"), "Luminaire-frame points (N, 3) in the world.")
+        .def(
+            "to_world_directions",
+            [apply](const LuminaireTransform& t, const Array& d) {
+                return apply(t, d, "directions", &LuminaireTransform::to_world_dir);
+            },
+            py::arg("directions"), "Luminaire-frame directions (N, 3) in the world.")
+        .def(
+            "to_luminaire_points",
+            [apply](const LuminaireTransform& t, const Array& p) {
+                return apply(t, p, "points", &LuminaireTransform::to_luminaire_point);
+            },
+            py::arg("points"), "World points (N, 3) in the luminaire frame.")
+        .def(
+            "to_luminaire_directions",
+            [apply](const LuminaireTransform& t, const Array& d) {
+                return apply(t, d, "directions", &LuminaireTransform::to_luminaire_dir);
+            },
+            py::arg("directions"), "World directions (N, 3) in the luminaire frame.");
 }
 
 void bind_threads(py::module_& m) {
@@ -461,6 +523,40 @@ PYBIND11_MODULE(_nearfield, m) {
              py::arg("xs"), py::arg("ys"), py::arg("channel") = 0,
              "The same wall lit by the file's far-field point source.")
         .def(
+            "irradiance",
+            [](const LightField& lf, const Array& points, const Array& normals, int channel) {
+                lf.check_channel(channel);
+                const auto x = vectors(points, "points"), n = vectors(normals, "normals");
+                if (x.size() != n.size())
+                    throw InvalidArgument("normals", std::to_string(x.size()) + " rows, as points",
+                                          std::to_string(n.size()));
+                py::array_t<double> out = new_array({py::ssize_t(x.size())});
+                double* p = out.mutable_data();
+                py::gil_scoped_release release;
+                for (std::size_t i = 0; i < x.size(); ++i)
+                    p[i] = lf.irradiance(x[i], n[i], channel);
+                return out;
+            },
+            py::arg("points"), py::arg("normals"), py::arg("channel") = 0,
+            "Irradiance (W/m² or lx) at N points (N, 3) on surfaces of unit normals (N, 3), "
+            "integrated over S by the wall quadrature (light_field.h irradiance).")
+        .def_property_readonly("s_distance", &LightField::s_distance,
+                               "The plane S's distance from the origin (m): z_S, or R_S for a "
+                               "cylindrical file.")
+        .def(
+            "extent_on_s", [](const LightField& lf) { return lf.extent_on_s(); },
+            "(xmin, ymin, xmax, ymax) of the region of S the basis covers (m; for a cylindrical "
+            "file arc length and height).")
+        .def("support_on_s", &LightField::support_on_s, py::arg("share_left_out") = 1e-3,
+             "The smallest (xmin, ymin, xmax, ymax) on S holding all but share_left_out of Σ|c|.")
+        .def(
+            "covers_direction",
+            [](const LightField& lf, const Array& directions) {
+                return each_direction(directions, [&](Vec3 d) { return lf.covers_direction(d); });
+            },
+            py::arg("directions"),
+            "Whether the file measured light leaving in each of N directions (N, 3).")
+        .def(
             "intensity",
             [](const LightField& lf, const Array& directions, int channel) {
                 const auto d = vectors(directions, "directions");
@@ -502,6 +598,7 @@ PYBIND11_MODULE(_nearfield, m) {
     bind_light_source(m);
     bind_progress(m);
     bind_threads(m);
+    bind_transform(m);
 
     m.def(
         "read_header", [](const std::string& path) { return header_dict(read_nfl_header(path)); },

@@ -313,3 +313,46 @@ def test_default_threads_is_settable_and_restored(tmp_path):
     with pytest.raises(ValueError, match="threads"):
         nf.set_default_threads(5000)
     assert nf.default_threads() == hardware
+
+
+def test_runtime_parity_irradiance_extent_and_transform(disk):
+    # irradiance() at wall points facing the source against wall_irradiance at the same
+    # points: the same integral over S by two rules (Gauss-Legendre cells of the S basis;
+    # the wall's exact separable overlaps). Measured 4.6e-7 apart; asserted within 1e-5.
+    lf, _, _ = disk
+    xs = np.array([-0.2, 0.0, 0.15])
+    ys = np.array([-0.1, 0.05])
+    wall = lf.wall_irradiance(1.2, xs, ys)
+    X, Y = np.meshgrid(xs, ys)
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, 1.2)])
+    normals = np.tile([0.0, 0.0, -1.0], (X.size, 1))
+    e = lf.irradiance(pts, normals)
+    np.testing.assert_allclose(e, wall.ravel(), rtol=1e-5)
+    with pytest.raises(ValueError, match="normals"):
+        lf.irradiance(pts, normals[:2])
+    with pytest.raises(ValueError, match="channel"):
+        lf.irradiance(pts, normals, 3)
+    # The disk file's S plane is the rig's filter plane, 0.30 m from the source; its extent
+    # holds the disk (r = 5 cm) and the 1e-3 support lies inside the extent.
+    assert lf.s_distance == pytest.approx(0.30, abs=1e-12)
+    x0, y0, x1, y1 = lf.extent_on_s()
+    assert x0 < -0.05 and x1 > 0.05 and y0 < -0.05 and y1 > 0.05
+    sx0, sy0, sx1, sy1 = lf.support_on_s(1e-3)
+    assert x0 <= sx0 < sx1 <= x1 and y0 <= sy0 < sy1 <= y1
+    covered = lf.covers_direction(np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]))
+    assert covered.dtype == bool and covered.tolist() == [True, False]
+    # A placement and its inverse: points and directions taken to the world and back land
+    # where they started (1e-14: rounding); the optical axis +z points along `axis`; the
+    # matrix rebuilds the same placement; a scaling matrix is refused.
+    place = nf.LuminaireTransform.look_at([1.0, 2.0, 0.5], [0.0, -1.0, 1.0])
+    o = np.array([[0.01, -0.02, 0.0]])
+    d = np.array([[0.1, 0.05, 1.0]]) / np.linalg.norm([0.1, 0.05, 1.0])
+    wo, wd = place.to_world_points(o), place.to_world_directions(d)
+    np.testing.assert_allclose(place.to_luminaire_points(wo), o, atol=1e-14)
+    np.testing.assert_allclose(place.to_luminaire_directions(wd), d, atol=1e-14)
+    axis = place.to_world_directions(np.array([[0.0, 0.0, 1.0]]))[0]
+    np.testing.assert_allclose(axis, np.array([0.0, -1.0, 1.0]) / np.sqrt(2), atol=1e-14)
+    again = nf.LuminaireTransform.from_matrix(place.matrix())
+    np.testing.assert_allclose(again.to_world_points(o), wo, atol=1e-14)
+    with pytest.raises(ValueError):
+        nf.LuminaireTransform.from_matrix([2.0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1])

@@ -356,3 +356,22 @@ def test_runtime_parity_irradiance_extent_and_transform(disk):
     np.testing.assert_allclose(again.to_world_points(o), wo, atol=1e-14)
     with pytest.raises(ValueError):
         nf.LuminaireTransform.from_matrix([2.0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1])
+
+
+@pytest.mark.skipif(os.environ.get("NEARFIELD_TEST_INSTALLED") != "1",
+                    reason="scripts/test sets NEARFIELD_TEST_INSTALLED=1 after `pip install .`")
+def test_the_installed_package_is_the_one_under_test():
+    # scripts/test runs pytest against the package pip installed into the venv: the module
+    # and its extension come from site-packages, not from the source tree or the build
+    # folder, and the command-line tool is the venv's.
+    import subprocess
+    import sysconfig
+
+    site = os.path.realpath(sysconfig.get_paths()["platlib"])
+    assert os.path.realpath(nf.__file__).startswith(site), nf.__file__
+    assert os.path.realpath(nf._nearfield.__file__).startswith(site), nf._nearfield.__file__
+    tool = os.path.join(os.path.dirname(sys.executable), "nearfield")
+    assert os.path.exists(tool)
+    r = subprocess.run([tool, "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "usage: nearfield" in r.stdout
+    assert subprocess.run([tool, "--version"], capture_output=True, text=True).stdout.strip() == "nearfield " + nf.__version__

@@ -420,24 +420,8 @@ void bind_threads(py::module_& m) {
         "The number of threads a call given threads=0 starts now.");
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_nearfield, m) {
-    m.doc() = "nearfield: measured near-field light sources (B-spline light fields, .nfl files)";
-    // The pybind11 the module was built with: 2.10 (Debian's) deadlocked threads (issue 16).
-    m.attr("_pybind11_version") =
-        py::make_tuple(PYBIND11_VERSION_MAJOR, PYBIND11_VERSION_MINOR, PYBIND11_VERSION_PATCH);
-    static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
-    py::register_exception_translator([](std::exception_ptr p) {
-        try {
-            if (p) std::rethrow_exception(p);
-        } catch (const InvalidArgument& e) {
-            PyErr_SetString(PyExc_ValueError, e.what());
-        } catch (const Error& e) {
-            PyErr_SetString(error.ptr(), e.what());
-        }
-    });
-
+// LightField: reading, evaluation, walls, far field and photons (light_field.h).
+void bind_light_field(py::module_& m) {
     // Held by shared_ptr: a LightSource shares the file with the Python object (light_source.h).
     py::class_<LightField, std::shared_ptr<LightField>>(
         m, "LightField", "A .nfl light field: radiance, flux, wall irradiance, far field, photons.")
@@ -594,12 +578,10 @@ PYBIND11_MODULE(_nearfield, m) {
             py::arg("n"), py::arg("seed") = 1,
             "n signed photons (origins (n, 3), unit directions (n, 3), power (n,) in W): their "
             "mean power is the flux.");
+}
 
-    bind_light_source(m);
-    bind_progress(m);
-    bind_threads(m);
-    bind_transform(m);
-
+// The acquisition chain: headers, conversion and the virtual rig (converter.h, rig_knobs.h).
+void bind_conversion(py::module_& m) {
     m.def(
         "read_header", [](const std::string& path) { return header_dict(read_nfl_header(path)); },
         py::arg("path"), "The header of a .nfl file as a dict (no coefficients read).");
@@ -704,6 +686,10 @@ PYBIND11_MODULE(_nearfield, m) {
         "(filter_distance m, filter_spacing m, degree, screen_spacing m) and the margin "
         "(positions, "
         "both rigs) override the preset's (rig_knobs.h).");
+}
+
+// Ray sets into the basis and the disk's closed form (ray_projection.h, tm25.h).
+void bind_ray_sets(py::module_& m) {
     // Ray sets into the basis (sdk/ray_projection.h): settings as keyword arguments.
     auto projection_settings = [](double s_z, double m_z, int degree, double s_spacing,
                                   double m_spacing, int margin, double half_angle,
@@ -802,5 +788,33 @@ PYBIND11_MODULE(_nearfield, m) {
         py::arg("radius"), py::arg("radiance"), py::arg("distance"), py::arg("rho"),
         "Closed-form irradiance of a Lambertian disk on a parallel wall at distance, radial "
         "offsets rho (docs/DESIGN.md §6).");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_nearfield, m) {
+    m.doc() = "nearfield: measured near-field light sources (B-spline light fields, .nfl files)";
+    // The pybind11 the module was built with: 2.10 (Debian's) deadlocked threads (issue 16).
+    m.attr("_pybind11_version") =
+        py::make_tuple(PYBIND11_VERSION_MAJOR, PYBIND11_VERSION_MINOR, PYBIND11_VERSION_PATCH);
+    static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const InvalidArgument& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        } catch (const Error& e) {
+            PyErr_SetString(error.ptr(), e.what());
+        }
+    });
+
+    bind_light_field(m);
+    bind_light_source(m);
+    bind_progress(m);
+    bind_threads(m);
+    bind_transform(m);
+    bind_conversion(m);
+    bind_ray_sets(m);
+
     m.attr("__version__") = NEARFIELD_VERSION_STRING;
 }

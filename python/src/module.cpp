@@ -369,10 +369,10 @@ void bind_transform(py::module_& m) {
         }
         return out;
     };
-    py::class_<LuminaireTransform>(m, "LuminaireTransform",
-                                   "A rigid placement of the luminaire frame (origin at the "
-                                   "source, axis +z) in the world (transform.h).")
-        .def(py::init<>(), "The identity.")
+    py::class_<LuminaireTransform> cls(m, "LuminaireTransform",
+                                       "A rigid placement of the luminaire frame (origin at the "
+                                       "source, axis +z) in the world (transform.h).");
+    cls.def(py::init<>(), "The identity.")
         .def_static("from_matrix", &LuminaireTransform::from_matrix, py::arg("matrix"),
                     "From a row-major 4x4 luminaire-to-world matrix (16 numbers); raises "
                     "ValueError unless it is a rotation and a translation.")
@@ -384,31 +384,29 @@ void bind_transform(py::module_& m) {
             },
             py::arg("position"), py::arg("axis"),
             "The luminaire at `position` with its optical axis along `axis` (world, m).")
-        .def("matrix", &LuminaireTransform::matrix, "The row-major 4x4 luminaire-to-world matrix.")
-        .def(
-            "to_world_points",
-            [apply](const LuminaireTransform& t, const Array& p) {
-                return apply(t, p, "points", &LuminaireTransform::to_world_point);
+        .def("matrix", &LuminaireTransform::matrix, "The row-major 4x4 luminaire-to-world matrix.");
+    // Points and directions, both ways: (N, 3) arrays in and out.
+    struct Mapping {
+        const char* name;
+        const char* arg;
+        Vec3 (LuminaireTransform::*f)(Vec3) const noexcept;
+        const char* doc;
+    };
+    for (const Mapping& mp :
+         {Mapping{"to_world_points", "points", &LuminaireTransform::to_world_point,
+                  "Luminaire-frame points (N, 3) in the world."},
+          Mapping{"to_world_directions", "directions", &LuminaireTransform::to_world_dir,
+                  "Luminaire-frame directions (N, 3) in the world."},
+          Mapping{"to_luminaire_points", "points", &LuminaireTransform::to_luminaire_point,
+                  "World points (N, 3) in the luminaire frame."},
+          Mapping{"to_luminaire_directions", "directions", &LuminaireTransform::to_luminaire_dir,
+                  "World directions (N, 3) in the luminaire frame."}})
+        cls.def(
+            mp.name,
+            [apply, mp](const LuminaireTransform& t, const Array& a) {
+                return apply(t, a, mp.arg, mp.f);
             },
-            py::arg("points"), "Luminaire-frame points (N, 3) in the world.")
-        .def(
-            "to_world_directions",
-            [apply](const LuminaireTransform& t, const Array& d) {
-                return apply(t, d, "directions", &LuminaireTransform::to_world_dir);
-            },
-            py::arg("directions"), "Luminaire-frame directions (N, 3) in the world.")
-        .def(
-            "to_luminaire_points",
-            [apply](const LuminaireTransform& t, const Array& p) {
-                return apply(t, p, "points", &LuminaireTransform::to_luminaire_point);
-            },
-            py::arg("points"), "World points (N, 3) in the luminaire frame.")
-        .def(
-            "to_luminaire_directions",
-            [apply](const LuminaireTransform& t, const Array& d) {
-                return apply(t, d, "directions", &LuminaireTransform::to_luminaire_dir);
-            },
-            py::arg("directions"), "World directions (N, 3) in the luminaire frame.");
+            py::arg(mp.arg), mp.doc);
 }
 
 void bind_threads(py::module_& m) {

@@ -796,13 +796,23 @@ PYBIND11_MODULE(_nearfield, m) {
     m.attr("_pybind11_version") =
         py::make_tuple(PYBIND11_VERSION_MAJOR, PYBIND11_VERSION_MINOR, PYBIND11_VERSION_PATCH);
     static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+    // The library's Error as nearfield.Error, InvalidArgument as ValueError; both carry the
+    // parts of the message as attributes: file, field, expected, found (error.h).
     py::register_exception_translator([](std::exception_ptr p) {
+        auto raise = [](PyObject* type, const Error& e) {
+            py::object inst = py::reinterpret_borrow<py::object>(type)(e.what());
+            inst.attr("file") = e.file();
+            inst.attr("field") = e.field();
+            inst.attr("expected") = e.expected();
+            inst.attr("found") = e.found();
+            PyErr_SetObject(type, inst.ptr());
+        };
         try {
             if (p) std::rethrow_exception(p);
         } catch (const InvalidArgument& e) {
-            PyErr_SetString(PyExc_ValueError, e.what());
+            raise(PyExc_ValueError, e);
         } catch (const Error& e) {
-            PyErr_SetString(error.ptr(), e.what());
+            raise(error.ptr(), e);
         }
     });
 

@@ -375,3 +375,17 @@ def test_the_installed_package_is_the_one_under_test():
     r = subprocess.run([tool, "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "usage: nearfield" in r.stdout
     assert subprocess.run([tool, "--version"], capture_output=True, text=True).stdout.strip() == "nearfield " + nf.__version__
+
+
+def test_errors_carry_file_field_expected_found(tmp_path):
+    # A bad file raises nearfield.Error naming the file; a bad argument raises ValueError
+    # naming the field, what was expected and what was found (error.h's parts, as attributes).
+    bad = tmp_path / "not.nfl"
+    bad.write_bytes(b"not an OpenEXR file at all")
+    with pytest.raises(nf.Error) as info:
+        nf.LightField(str(bad))
+    assert info.value.file == str(bad) and str(bad) in str(info.value)
+    with pytest.raises(ValueError) as info:
+        nf.set_default_threads(5000)
+    assert (info.value.field, info.value.found) == ("threads", "5000")
+    assert "1024" in info.value.expected and info.value.file == ""

@@ -29,7 +29,30 @@ set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
 target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::simulator nearfield::interchange)
 target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 nearfield_warnings(nearfield_python)
-# `pip install .` (scikit-build-core, pyproject.toml): the extension into the package.
+# Typed stubs, generated from the built module (its signatures and docstrings) by
+# pybind11-stubgen from PyPI when the interpreter has it: build/python/nearfield/_nearfield.pyi,
+# installed beside the extension; python/nearfield/py.typed marks the package typed.
+execute_process(COMMAND ${Python_EXECUTABLE} -c "import pybind11_stubgen"
+    RESULT_VARIABLE _stubgen_rc OUTPUT_QUIET ERROR_QUIET)
+set(NEARFIELD_STUBS OFF)
+if(_stubgen_rc EQUAL 0)
+    set(NEARFIELD_STUBS ON)
+    add_custom_command(TARGET nearfield_python POST_BUILD
+        COMMAND ${CMAKE_COMMAND} -E env
+            "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
+            ${Python_EXECUTABLE} -m pybind11_stubgen nearfield._nearfield
+            -o ${PROJECT_BINARY_DIR}/python --exit-code
+        COMMENT "nearfield: typed stubs nearfield/_nearfield.pyi (pybind11-stubgen)"
+        VERBATIM)
+else()
+    message(STATUS "nearfield: no typed stubs (pybind11-stubgen not in ${Python_EXECUTABLE})")
+endif()
+# `pip install .` (scikit-build-core, pyproject.toml): the extension (and its stubs) into
+# the package.
 if(SKBUILD)
     install(TARGETS nearfield_python LIBRARY DESTINATION nearfield COMPONENT python)
+    if(NEARFIELD_STUBS)
+        install(FILES ${PROJECT_BINARY_DIR}/python/nearfield/_nearfield.pyi
+            DESTINATION nearfield COMPONENT python)
+    endif()
 endif()

@@ -59,3 +59,19 @@ def test_the_readme_python_snippet_runs(tmp_path):
     np.testing.assert_allclose(scope["back"], scope["dirs"], atol=1e-12)
     assert nf.LightField(str(tmp_path / "disk+.nfl")).min_coefficient() >= 0
     assert (tmp_path / "rays.nfl").exists()
+
+
+@pytest.mark.skipif(os.environ.get("NEARFIELD_TEST_INSTALLED") != "1",
+                    reason="the stubs are checked against the installed package (scripts/test)")
+def test_typed_example_passes_mypy_strict_and_runs(headlight_nonnegative):
+    # The installed package carries _nearfield.pyi and py.typed: mypy --strict accepts an
+    # application using the API, and rejects a wrong use of it (so the stubs are really read).
+    example = os.path.join(ROOT, "examples", "typed_api.py")
+    mypy = [sys.executable, "-m", "mypy", "--strict", "--no-incremental"]
+    r = subprocess.run(mypy + [example], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    bad = "import nearfield as nf\nlf: nf.LightField = nf.LightField('x.nfl')\nv: str = lf.flux()\n"
+    r = subprocess.run(mypy + ["-c", bad], capture_output=True, text=True)
+    assert r.returncode == 1 and "Incompatible types in assignment" in r.stdout, r.stdout
+    out = run_example("typed_api.py", headlight_nonnegative)
+    assert "flux" in out and "peak at 1.2 m" in out

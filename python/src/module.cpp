@@ -44,6 +44,17 @@ std::vector<Vec3> vectors(const Array& a, const char* name) {
     return v;
 }
 
+// Two (N, 3) arrays that go together (points and their directions or normals): the second
+// must have as many rows as the first.
+std::pair<std::vector<Vec3>, std::vector<Vec3>> paired_vectors(const Array& a, const char* a_name,
+                                                               const Array& b, const char* b_name) {
+    auto va = vectors(a, a_name), vb = vectors(b, b_name);
+    if (va.size() != vb.size())
+        throw InvalidArgument(b_name, std::to_string(va.size()) + " rows, as " + a_name,
+                              std::to_string(vb.size()));
+    return {std::move(va), std::move(vb)};
+}
+
 // A new C-contiguous double array. (pybind11 2.10's array_t(count) can leave the stride 0,
 // which numpy then reads as one value repeated: measured; shapes and strides are explicit.)
 py::array_t<double> new_array(std::vector<py::ssize_t> shape) {
@@ -153,10 +164,7 @@ using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_
                                             double*) const noexcept;
 auto per_direction(DirectionCall f) {
     return [f](const LightSource& ls, const Array& x_in, const Array& wi_in) {
-        const auto x = vectors(x_in, "x"), wi = vectors(wi_in, "wi");
-        if (x.size() != wi.size())
-            throw InvalidArgument("wi", std::to_string(x.size()) + " rows, as x",
-                                  std::to_string(wi.size()));
+        const auto [x, wi] = paired_vectors(x_in, "x", wi_in, "wi");
         py::array_t<double> out = new_array({py::ssize_t(x.size())});
         double* p = out.mutable_data();
         py::gil_scoped_release release;
@@ -266,11 +274,7 @@ pdf: per unit solid angle at x (1/sr); pdf_pos per m^2 of S, pdf_dir per sr.)")
         .def(
             "pdf_le",
             [](const LightSource& ls, const Array& o_in, const Array& d_in) {
-                const auto o = vectors(o_in, "origins"), d = vectors(d_in, "directions");
-                if (o.size() != d.size())
-                    throw InvalidArgument("directions",
-                                          std::to_string(o.size()) + " rows, as origins",
-                                          std::to_string(d.size()));
+                const auto [o, d] = paired_vectors(o_in, "origins", d_in, "directions");
                 py::array_t<double> out = new_array({py::ssize_t(o.size()), 2});
                 for (std::size_t i = 0; i < o.size(); ++i) {
                     const auto p = ls.pdf_le({o[i], d[i]});
@@ -479,11 +483,7 @@ void bind_light_field(py::module_& m) {
             [](const LightField& lf, const Array& origins, const Array& directions, int channel) {
                 lf.check_channel(
                     channel);  // the C++ call gives 0 for a channel the file lacks; Python raises
-                const auto o = vectors(origins, "origins"), d = vectors(directions, "directions");
-                if (o.size() != d.size())
-                    throw InvalidArgument("directions",
-                                          std::to_string(o.size()) + " rows, as origins",
-                                          std::to_string(d.size()));
+                const auto [o, d] = paired_vectors(origins, "origins", directions, "directions");
                 py::array_t<double> out = new_array({py::ssize_t(o.size())});
                 double* p = out.mutable_data();
                 {
@@ -508,10 +508,7 @@ void bind_light_field(py::module_& m) {
             "irradiance",
             [](const LightField& lf, const Array& points, const Array& normals, int channel) {
                 lf.check_channel(channel);
-                const auto x = vectors(points, "points"), n = vectors(normals, "normals");
-                if (x.size() != n.size())
-                    throw InvalidArgument("normals", std::to_string(x.size()) + " rows, as points",
-                                          std::to_string(n.size()));
+                const auto [x, n] = paired_vectors(points, "points", normals, "normals");
                 py::array_t<double> out = new_array({py::ssize_t(x.size())});
                 double* p = out.mutable_data();
                 py::gil_scoped_release release;

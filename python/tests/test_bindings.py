@@ -389,3 +389,22 @@ def test_errors_carry_file_field_expected_found(tmp_path):
         nf.set_default_threads(5000)
     assert (info.value.field, info.value.found) == ("threads", "5000")
     assert "1024" in info.value.expected and info.value.file == ""
+
+
+def test_new_bindings_refuse_hostile_inputs(disk):
+    # Wrong shapes raise ValueError naming the argument; a NaN point and a zero normal give
+    # 0 (no surface to light), never NaN or a crash; a degenerate placement is refused.
+    lf, _, _ = disk
+    with pytest.raises(ValueError, match="points"):
+        lf.irradiance(np.zeros((3, 2)), np.zeros((3, 3)))
+    e = lf.irradiance(np.array([[np.nan, 0.0, 1.2], [0.0, 0.0, 1.2]]), np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 0.0]]))
+    assert e.tolist() == [0.0, 0.0]
+    with pytest.raises(ValueError, match="directions"):
+        lf.covers_direction(np.zeros(3))
+    assert lf.covers_direction(np.array([[np.nan, 0.0, 1.0]])).tolist() == [False]
+    with pytest.raises(ValueError):
+        nf.LuminaireTransform.look_at([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError):
+        nf.LuminaireTransform.from_matrix([float("nan")] * 16)
+    with pytest.raises(ValueError, match="points"):
+        nf.LuminaireTransform().to_world_points(np.zeros((2, 4)))

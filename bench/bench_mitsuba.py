@@ -29,18 +29,7 @@ T = mi.ScalarTransform4f
 
 def scene(lamp, pixels, spp, seed):
     """The 1 cm patch of the wall at (0.1, 0, 1.2) m seen by an orthographic camera."""
-    cx, cy, half = 0.1, 0.0, 0.005
-    return mi.load_dict({
-        "type": "scene",
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
-        "sensor": {"type": "orthographic",
-                   "to_world": T().look_at(origin=[cx, cy, 0.5], target=[cx, cy, 1.2], up=[0, 1, 0]) @ T().scale([half, half, 1]),
-                   "film": {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}},
-                   "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
-        "wall": {"type": "rectangle", "to_world": T().translate([0, 0, 1.2]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
-                 "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}},
-        "lamp": lamp,
-    })
+    return nearfield.mitsuba.wall_patch_scene(lamp, (0.1, 0.0), 0.005, pixels, spp, seed)
 
 
 def measure(lamp, pixels):

@@ -108,3 +108,25 @@ class NearfieldEmitter(mi.Emitter):
 
 
 mi.register_emitter("nearfield", lambda props: NearfieldEmitter(props))
+
+
+def wall_patch_scene(lamp, centre=(0.0, 0.0), half=0.005, pixels=48, spp=1, seed=0, distance=1.2):
+    """A scene that measures an emitter's irradiance: a diffuse wall (reflectance 1, so its
+    radiance is E/π) at z = `distance` facing the lamp, seen by an orthographic camera over
+    the square of half-width `half` (m) around `centre`, with Mitsuba's `direct` integrator
+    (one emitter sample per pixel sample, no BSDF samples: next-event estimation only).
+    `lamp` is the emitter's scene dict, e.g. {"type": "nearfield", "filename": path}."""
+    T = mi.ScalarTransform4f
+    cx, cy = centre
+    return mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+        "sensor": {"type": "orthographic",
+                   "to_world": T().look_at(origin=[cx, cy, distance - 0.7], target=[cx, cy, distance], up=[0, 1, 0])
+                   @ T().scale([half, half, 1]),
+                   "film": {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
+        "wall": {"type": "rectangle", "to_world": T().translate([0, 0, distance]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
+                 "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}},
+        "lamp": lamp,
+    })

@@ -37,19 +37,7 @@ def scene(path, half, pixels, spp, to_world=None, centre=(0.0, 0.0), seed=0):
         lamp = {"type": "nearfield", "filename": path}
     if to_world is not None:
         lamp["to_world"] = to_world
-    cx, cy = centre
-    return mi.load_dict({
-        "type": "scene",
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
-        "sensor": {"type": "orthographic",
-                   "to_world": T().look_at(origin=[cx, cy, 0.5], target=[cx, cy, 1.2], up=[0, 1, 0]) @ T().scale([half, half, 1]),
-                   "film": {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}},
-                   "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
-        # A diffuse wall (reflectance 1) at 1.2 m facing the lamp: radiance E/π.
-        "wall": {"type": "rectangle", "to_world": T().translate([0, 0, 1.2]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
-                 "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}},
-        "lamp": lamp,
-    })
+    return nearfield.mitsuba.wall_patch_scene(lamp, centre, half, pixels, spp, seed)
 
 
 def pixel_means(lf, half, px, shift=0.0, sub=4):

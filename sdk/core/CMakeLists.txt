@@ -1,7 +1,8 @@
 # The core every library builds on: errors, the atomic writer, threads (a settable count),
-# progress reports to a handler, text and input files, UTC time. System libraries only.
+# progress reports to a handler, cancellation, text and input files, UTC time. System libraries only.
 nearfield_library(core SOURCES
     src/error.cpp
+    src/cancel.cpp
     src/atomic_file.cpp
     src/parallel.cpp
     src/progress.cpp

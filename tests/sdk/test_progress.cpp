@@ -1,10 +1,13 @@
 // Progress reports go to the installed handler, never to the terminal by themselves.
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include "nearfield/cancel.h"
+#include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 
 using namespace nearfield;
@@ -83,4 +86,44 @@ TEST_CASE(
     previous(ProgressReport{});
     CHECK(marks == 1);
     set_progress_handler(previous);
+}
+
+TEST_CASE("cancel: a set flag stops parallel work with Cancelled, and only inside its scope",
+          "[progress][cancel][threads]") {
+    std::atomic<bool> flag{false};
+    std::atomic<std::uint64_t> chunks_run{0};
+    {
+        const CancelScope scope(flag);
+        Progress p("work", 1000, "chunks");
+        // The flag is set by the work itself after 10 chunks: the hand-out stops at the
+        // next add() of any thread (parallel.h rethrows the first exception after joining).
+        CHECK_THROWS_AS(parallel_chunks(1000, 4,
+                                        [&](int, std::uint64_t c) {
+                                            if (c == 10) flag = true;
+                                            ++chunks_run;
+                                            p.add(1);
+                                        }),
+                        Cancelled);
+        // At most the chunks already handed to the 4 threads ran after the flag was set.
+        CHECK(chunks_run.load() < 10 + 8);
+        CHECK_THROWS_AS(check_cancelled("loop"), Cancelled);
+        try {
+            check_cancelled("loop");
+        } catch (const Cancelled& e) {
+            CHECK(std::string(e.what()).find("loop") != std::string::npos);
+        }
+    }
+    // Outside the scope nothing watches the flag, though it is still set.
+    CHECK(current_cancel_flag() == nullptr);
+    CHECK_NOTHROW(check_cancelled("loop"));
+    Progress q("after", 10, "units");
+    CHECK_NOTHROW(q.add(10));
+    // Nested scopes: the innermost flag counts, the outer one again after it ends.
+    std::atomic<bool> outer{false}, inner{true};
+    const CancelScope a(outer);
+    {
+        const CancelScope b(inner);
+        CHECK_THROWS_AS(check_cancelled("inner"), Cancelled);
+    }
+    CHECK_NOTHROW(check_cancelled("outer"));
 }

@@ -4,6 +4,8 @@
 #include <mutex>
 #include <utility>
 
+#include "nearfield/cancel.h"
+
 namespace nearfield {
 
 namespace {
@@ -33,7 +35,8 @@ Progress::Progress(std::string what, std::uint64_t total, std::string unit)
       m_unit(std::move(unit)),
       m_total(total),
       m_start(std::chrono::steady_clock::now()),
-      m_handler(current_handler()) {
+      m_handler(current_handler()),
+      m_cancel(current_cancel_flag()) {
     m_enabled = m_handler != nullptr;
 }
 
@@ -44,6 +47,7 @@ double Progress::seconds() const {
 }
 
 void Progress::add(std::uint64_t n) {
+    check_cancelled(m_cancel, m_what.c_str());
     m_done += n;
     if (!m_enabled.load(std::memory_order_relaxed)) return;
     const std::int64_t ms = std::int64_t(seconds() * 1000);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "nearfield/cancel.h"
 #include "nearfield/error.h"
 #include "nearfield/gram.h"
 #include "nearfield/parallel.h"
@@ -181,7 +182,10 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     double t = 1.0, residual = 0.0;
     int it = 0;
     // The residual at y, ‖P(y − step·∇f(y)) − y‖ / ‖y‖, costs nothing extra: next is that point.
+    // Ctrl-C and other cancellations (cancel.h) stop the solve between iterations.
+    const std::atomic<bool>* cancel = current_cancel_flag();
     for (; it < s.iterations; ++it) {
+        check_cancelled(cancel, "non-negative projection");
         g.multiply(y.data(), grad.data(), scratch);
         for (std::size_t i = 0; i < n; ++i) next[i] = y[i] - step * (grad[i] - b[i]);
         project(next.data());
@@ -488,7 +492,9 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     NonnegativeReport& rep = out.report;
     rep.method = NonnegativeMethod::RichardsonLucy;
     std::vector<double> ratio(n);
+    const std::atomic<bool>* cancel = current_cancel_flag();  // checked each iteration
     for (int it = 0; it < s.iterations; ++it) {
+        check_cancelled(cancel, "non-negative projection");
         const std::vector<double>& t = A(x.data());
         double r2 = 0.0;
         for (std::size_t i = 0; i < n; ++i) {

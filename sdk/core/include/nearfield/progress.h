@@ -34,14 +34,16 @@ using ProgressHandler = std::function<void(const ProgressReport&)>;
 ProgressHandler set_progress_handler(ProgressHandler handler);
 
 /// The reporting side, used by the library's long calls: counts units done from any
-/// thread and reports to the handler installed when it was made.
+/// thread and reports to the handler installed when it was made. It also watches the
+/// cancellation flag of the thread that made it (cancel.h): add() throws Cancelled once the
+/// flag is set, from whichever thread calls it.
 class Progress {
   public:
     Progress(std::string what, std::uint64_t total, std::string unit);
     ~Progress();
     Progress(const Progress&) = delete;
     Progress& operator=(const Progress&) = delete;
-    /// Thread-safe: add to the count done.
+    /// Thread-safe: add to the count done. Throws Cancelled when the call was cancelled.
     void add(std::uint64_t n);
     /// Send the final report (the destructor does, if not before).
     void finish();
@@ -55,6 +57,7 @@ class Progress {
     std::atomic<std::int64_t> m_last_report_ms{-1000};
     std::chrono::steady_clock::time_point m_start;
     std::shared_ptr<const ProgressHandler> m_handler;  // null: no reports
+    const std::atomic<bool>* m_cancel;                 // null: cannot be cancelled
     std::atomic<bool> m_enabled{false};
     bool m_finished = false;
 };

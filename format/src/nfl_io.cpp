@@ -35,6 +35,12 @@ const char* to_string(Configuration c) noexcept {
 const char* to_string(Units u) noexcept {
     return u == Units::Radiometric ? "radiometric" : "photometric";
 }
+const char* to_string(SampleType t) noexcept { return t == SampleType::Half ? "half" : "float32"; }
+SampleType sample_type_from_name(const std::string& name, const std::string& field) {
+    if (name == "float32") return SampleType::Float32;
+    if (name == "half") return SampleType::Half;
+    throw InvalidArgument(field, "'float32' or 'half'", "'" + name + "'");
+}
 std::string channel_set_name(const std::vector<std::string>& channels) {
     if (channels == std::vector<std::string>{"Y"}) return "Y";
     if (channels == std::vector<std::string>{"R", "G", "B"}) return "R,G,B";

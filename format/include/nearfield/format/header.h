@@ -22,17 +22,17 @@ enum class Compression { Zip, None };
 /// One surface's B-spline basis: function (i, j) is Φ_i(x)·Φ_j(y), centre of (0, 0) at
 /// origin_m, spacing_m per axis. On a cylinder x is arc length R·φ and y the height.
 struct BasisInfo {
-    int degree = 2;
-    std::array<double, 2> spacing_m{{0.0, 0.0}};
-    std::array<double, 2> origin_m{{0.0, 0.0}};
-    std::array<std::int64_t, 2> count{{0, 0}};
+    int degree = 2;                               ///< of the B-splines on both axes
+    std::array<double, 2> spacing_m{{0.0, 0.0}};  ///< knot spacing per axis (m)
+    std::array<double, 2> origin_m{{0.0, 0.0}};   ///< centre of function (0, 0) (m)
+    std::array<std::int64_t, 2> count{{0, 0}};    ///< functions per axis
 };
 
 /// Two parallel planes z = s_z_m (S, the filter) and z = m_z_m (M, the screen), with
 /// (u, v) and (s, t) the x and y coordinates on them.
 struct PlanarGeometry {
-    double s_z_m = 0.0;
-    double m_z_m = 0.0;
+    double s_z_m = 0.0;  ///< the plane S, z = s_z_m (m)
+    double m_z_m = 0.0;  ///< the plane M, z = m_z_m (m)
 };
 
 /// Two coaxial cylinders. φ is measured around `axis_direction` from `angular_origin`
@@ -41,8 +41,8 @@ struct CylindricalGeometry {
     std::array<double, 3> axis_origin_m{{0.0, 0.0, 0.0}};
     std::array<double, 3> axis_direction{{0.0, 1.0, 0.0}};
     std::array<double, 3> angular_origin{{0.0, 0.0, 1.0}};
-    double radius_s_m = 0.0;
-    double radius_m_m = 0.0;
+    double radius_s_m = 0.0;  ///< the cylinder S's radius (m)
+    double radius_m_m = 0.0;  ///< the cylinder M's radius (m)
 };
 
 /// Where the data came from.
@@ -59,8 +59,8 @@ struct Provenance {
 
 /// Everything a .nfl file says besides its coefficients.
 struct NflHeader {
-    int version = kNflVersion;
-    Configuration configuration = Configuration::Planar;
+    int version = kNflVersion;  ///< of the format specification (format/SPEC.md)
+    Configuration configuration = Configuration::Planar;  ///< "planar" or "cylindrical"
     PlanarGeometry planar;
     CylindricalGeometry cylindrical;
     /// Row-major 4×4 luminaire-to-world transform (identity by default).
@@ -69,8 +69,8 @@ struct NflHeader {
     BasisInfo basis_m;  ///< measurement surface M, coordinates (s, t), index (k, l)
     /// {"Y"}, {"R","G","B"}, or spectral bands {"S000", "S001", …} with wavelengths_nm.
     std::vector<std::string> channels{"Y"};
-    std::vector<double> wavelengths_nm;
-    Units units = Units::Radiometric;
+    std::vector<double> wavelengths_nm;  ///< per channel, spectral files only (nm)
+    Units units = Units::Radiometric;    ///< "radiometric" (W) or "photometric" (lm)
     /// Total flux per channel (W or lm) = Σ coefficients · hS_u·hS_v·hM_s·hM_t. The writer
     /// computes it; the reader checks it.
     std::vector<double> flux;
@@ -80,9 +80,9 @@ struct NflHeader {
     /// channels (1 for a non-negative file; 0 when Σc ≤ 0). The writer computes both and
     /// the reader checks them; NaN in a header read from a file that lacks them.
     double min_coefficient = std::numeric_limits<double>::quiet_NaN();
-    double abs_flux_ratio = std::numeric_limits<double>::quiet_NaN();
-    Provenance provenance;
-    SampleType sample_type = SampleType::Float32;
+    double abs_flux_ratio = std::numeric_limits<double>::quiet_NaN();  ///< Σ|c| / Σc (above)
+    Provenance provenance;                                             ///< where the data came from
+    SampleType sample_type = SampleType::Float32;                      ///< "float32" or "half"
     Compression compression = Compression::Zip;
     std::string checksum;  ///< "crc32c:xxxxxxxx" of the stored data; set by the writer
 
@@ -95,6 +95,10 @@ struct NflHeader {
 const char* to_string(Configuration c) noexcept;
 /// Units name as in the file: "radiometric" or "photometric".
 const char* to_string(Units u) noexcept;
+/// Storage name, as `nearfield convert --storage` takes it: "float32" or "half".
+const char* to_string(SampleType t) noexcept;
+/// The storage by name: "float32" or "half" (InvalidArgument naming `field` otherwise).
+SampleType sample_type_from_name(const std::string& name, const std::string& field = "storage");
 /// Channel set as written into nearfield.channels: "Y", "R,G,B" or "spectral".
 std::string channel_set_name(const std::vector<std::string>& channels);
 

@@ -16,6 +16,7 @@
 
 namespace nearfield {
 
+/// How convert_acquisition turns the images into coefficients and stores them.
 struct ConvertOptions {
     std::string dual = "exact";  ///< "exact", "taps=K" or "taps=K,renormalised"
     int threads = 0;             ///< 0 = hardware concurrency
@@ -28,21 +29,22 @@ struct ConvertOptions {
     SampleType sample_type = SampleType::Float32;
 };
 
+/// What convert_acquisition did: the basis, the time, the flux and the sign of the result.
 struct ConvertReport {
-    int images = 0;
+    int images = 0;                                    ///< the acquisition's images read
     std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};  ///< nS,u nS,v nM,s nM,t
-    double seconds = 0;
-    double flux = 0;                    ///< channel 0, W or lm
-    double negative_fraction = 0;       ///< of coefficients < 0
-    double border_energy_fraction = 0;  ///< Σ|L| on border functions / Σ|L|
+    double seconds = 0;                                ///< the whole conversion (wall clock)
+    double flux = 0;                                   ///< channel 0, W or lm
+    double negative_fraction = 0;                      ///< of coefficients < 0
+    double border_energy_fraction = 0;                 ///< Σ|L| on border functions / Σ|L|
     double roundtrip_residual = 0;  ///< max |G⁴·L − c| / max |c| (≈ 1e-16 for the exact dual)
     double min_coefficient = 0;     ///< the written file's smallest coefficient (all channels)
     double abs_flux_ratio = 0;      ///< the written file's Σ|c| / Σc (1 when non-negative)
     bool nonnegative = false;       ///< the non-negative projection was used
     NonnegativeReport solve;        ///< its iterations, residual, time (channel 0)
-    std::uint64_t negative_pixels = 0;
-    std::uint64_t saturated_pixels = 0;
-    std::vector<std::string> warnings;
+    std::uint64_t negative_pixels = 0;   ///< image pixels below 0 (noise), used as they are
+    std::uint64_t saturated_pixels = 0;  ///< image pixels at the manifest's saturation level
+    std::vector<std::string> warnings;   ///< what the conversion noticed and went on with
 };
 
 /// Convert and write `out_nfl` atomically. Throws Error (naming file and place) on bad

@@ -19,6 +19,9 @@
 
 namespace nearfield {
 
+/// A .nfl light field in memory: radiance, flux, wall irradiance, far field and the
+/// geometry of its bases. Immutable after construction; every member is const and may be
+/// called from any number of threads at once.
 class LightField {
   public:
     /// Takes the file's header and coefficients (moved in). Throws Error for a

@@ -71,6 +71,8 @@ struct EmittingSurface {
     double area() const noexcept { return length(cross(edge_u, edge_v)); }
 };
 
+/// A light field as a path tracer's light source (this file's comment: the sampling, the
+/// measures of the pdfs, thread safety).
 class LightSource {
   public:
     /// Uniforms consumed by sample_li and sample_le.

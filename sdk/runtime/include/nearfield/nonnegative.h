@@ -73,12 +73,15 @@ struct NonnegativeSettings;
 void set_refinement(NonnegativeSettings& s, const std::string& which);
 std::string refinement_name(const NonnegativeSettings& s);
 
+/// The non-negative projection's solver and its stopping rules (docs/NONNEGATIVE.md).
 struct NonnegativeSettings {
+    /// Richardson–Lucy ("rl", the default: sharper, the paper's choice) or projected least
+    /// squares ("l2").
     NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
     /// Refine the S axes (u, v) and the M axes (s, t) once (half the spacing) for the
     /// non-negative field: 4× the coefficients per refined surface.
     bool refine_s = true;
-    bool refine_m = true;
+    bool refine_m = true;  ///< as refine_s, for the M axes (s, t)
     /// A refinement that would make more coefficients than this is left out (M first, then
     /// S), and the report says so: 2^25 (134 MB of float32) holds the small and paper
     /// presets refined on all axes (2.9·10⁷); a TM-25 import's wider basis is refined on S.
@@ -96,20 +99,22 @@ struct NonnegativeSettings {
     std::function<void(int, double)> on_progress;
 };
 
+/// What the non-negative projection did.
 struct NonnegativeReport {
-    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
-    int iterations = 0;
+    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;  ///< "rl" or "l2"
+    int iterations = 0;                                            ///< iterations run
     double residual = 0;         ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
     bool converged = false;      ///< LS: residual ≤ tolerance; RL: true
     double objective = 0;        ///< LS: ½cᵀGc − bᵀc at the solution
     double objective_exact = 0;  ///< LS: the same at the exact dual (the unconstrained minimum)
     double distance_l2 = 0;      ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
     double min_exact = 0;        ///< the exact dual's smallest coefficient
-    std::size_t negative_exact = 0;             ///< the exact dual's negative coefficients
-    std::size_t zero = 0;                       ///< coefficients of the solution that are 0
-    double flux_scale = 1;                      ///< RL: the final factor that sets the exact flux
-    bool refined_s = false, refined_m = false;  ///< the refinements made
-    double seconds = 0;
+    std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
+    std::size_t zero = 0;            ///< coefficients of the solution that are 0
+    double flux_scale = 1;           ///< RL: the final factor that sets the exact flux
+    bool refined_s = false;          ///< S was refined
+    bool refined_m = false;          ///< M was refined
+    double seconds = 0;              ///< the solve (wall clock)
 };
 
 /// A non-negative light field for one channel: its bases (refined where asked) and its

@@ -25,6 +25,7 @@ struct FluxRay {
     double flux = 0;
 };
 
+/// How a ray set becomes a planar basis (the planes, spacings, degree) and its coefficients.
 struct RayProjectionSettings {
     /// The S plane; 0 = from the rays (auto_s_plane): just in front of their origins, where a
     /// small emitter is small. A fixed plane far from a small emitter (0.30 m for a 6 mm LED)
@@ -42,23 +43,23 @@ struct RayProjectionSettings {
     /// The non-negative projection (nonnegative.h) after the exact dual, from the same
     /// inner products; the file's bases are then the refined ones it chooses.
     bool nonnegative = false;
-    NonnegativeSettings nonnegative_settings;
+    NonnegativeSettings nonnegative_settings;  ///< its solver, when nonnegative
 };
 
+/// What a ray set's projection did.
 struct RayProjectionReport {
-    std::uint64_t rays = 0,
-                  used = 0;  ///< in the set; inside the half-angle and travelling towards +z
-    double s_z_m = 0,
-           s_spacing_m =
-               0;  ///< the S plane and spacing used (chosen from the rays when 0 was asked)
-    double origin_extent_m =
-        0;  ///< the used rays' origins across (x or y, the larger), when S was chosen from them
+    std::uint64_t rays = 0;  ///< in the set
+    std::uint64_t used = 0;  ///< inside the half-angle and travelling towards +z
+    double s_z_m = 0;        ///< the S plane used (chosen from the rays when 0 was asked)
+    double s_spacing_m = 0;  ///< the S spacing used (chosen from the rays when 0 was asked)
+    /// The used rays' origins across (x or y, the larger), when S was chosen from them.
+    double origin_extent_m = 0;
     double flux_in = 0;    ///< Σ flux of all rays
     double flux_used = 0;  ///< Σ flux of the rays used
     double flux = 0;       ///< the written light field's flux (Σ L h⁴)
-    std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};
-    bool photometric = false;  ///< the file's units: lm (else W)
-    double seconds = 0;
+    std::array<std::int64_t, 4> counts{{0, 0, 0, 0}};  ///< nS,u nS,v nM,s nM,t of the file
+    bool photometric = false;                          ///< the file's units: lm (else W)
+    double seconds = 0;        ///< the projection and the write (wall clock)
     bool nonnegative = false;  ///< the non-negative projection was used
     NonnegativeReport solve;   ///< its iterations, residual, time
     std::vector<std::string>

@@ -10,6 +10,8 @@
 
 namespace nearfield {
 
+/// A rigid placement of the luminaire frame (origin at the source, optical axis +z) in a
+/// renderer's world: a rotation and a translation.
 class LuminaireTransform {
   public:
     LuminaireTransform() = default;
@@ -21,9 +23,13 @@ class LuminaireTransform {
     /// +x is horizontal (⟂ world +y) unless the axis is nearly vertical.
     static LuminaireTransform look_at(Vec3 position, Vec3 axis);
 
+    /// A luminaire-frame point in the world.
     Vec3 to_world_point(Vec3 p) const noexcept { return rotate(p) + m_t; }
+    /// A luminaire-frame direction in the world.
     Vec3 to_world_dir(Vec3 d) const noexcept { return rotate(d); }
+    /// A world point in the luminaire frame.
     Vec3 to_luminaire_point(Vec3 p) const noexcept { return rotate_back(p - m_t); }
+    /// A world direction in the luminaire frame.
     Vec3 to_luminaire_dir(Vec3 d) const noexcept { return rotate_back(d); }
     Ray to_world(const Ray& r) const noexcept {
         return {to_world_point(r.origin), to_world_dir(r.direction)};

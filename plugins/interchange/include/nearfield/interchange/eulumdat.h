@@ -13,6 +13,7 @@
 
 namespace nearfield {
 
+/// A EULUMDAT (.ldt) photometric file: its header lines and cd/klm table.
 struct EulumdatFile {
     std::string company, report, luminaire, luminaire_number, file_name, date;
     int type = 3;      ///< Ityp: 3 = point source with any other symmetry
@@ -29,8 +30,9 @@ struct EulumdatFile {
     double length_mm = 0, width_mm = 0, height_mm = 0;  ///< luminaire
     double lum_length_mm = 0, lum_width_mm = 0;         ///< luminous area
     double downward_flux_percent = 100, lor_percent = 100, conversion_factor = 1, tilt_deg = 0;
-    double lamp_flux_lm = 0;  ///< total luminous flux of the lamps (line 26c), the cd/klm base
-    std::vector<double> c_deg, gamma_deg;
+    double lamp_flux_lm = 0;    ///< total luminous flux of the lamps (line 26c), the cd/klm base
+    std::vector<double> c_deg;  ///< the C-planes (degrees)
+    std::vector<double> gamma_deg;   ///< the angles γ in each plane (degrees, from nadir)
     std::vector<double> cd_per_klm;  ///< [C][γ]
     double at(std::size_t ic, std::size_t ig) const {
         return cd_per_klm[ic * gamma_deg.size() + ig];
@@ -40,6 +42,7 @@ struct EulumdatFile {
     double value(double c_deg, double gamma_deg) const;
 };
 
+/// How export_eulumdat samples the far field.
 struct EulumdatExportOptions {
     /// Mc = 360 / step C-planes (0 … 360 − step); 0: chosen for the beam (far_field.h,
     /// far_field_grid). A given step must divide 360.

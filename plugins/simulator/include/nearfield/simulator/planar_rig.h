@@ -58,13 +58,14 @@ std::array<int, 2> planar_grid(const PlanarRigSettings& s, const Luminaire& lum)
 /// with the filter grid sized to cover the luminaire's footprint when the preset has none.
 PlanarRigSettings planar_preset(const std::string& name, const Luminaire& lum);
 
+/// What a virtual acquisition did.
 struct SimulationReport {
-    std::uint64_t rays = 0;
-    double seconds = 0;
-    int images = 0;
-    std::array<int, 2> grid{{0, 0}};
-    double flux_emitted_w = 0;
-    AcquisitionCost cost;  ///< what the acquisition would cost a lab (lab_time.h)
+    std::uint64_t rays = 0;           ///< traced from the luminaire
+    double seconds = 0;               ///< the simulation (wall clock)
+    int images = 0;                   ///< written, one per filter position
+    std::array<int, 2> grid{{0, 0}};  ///< filter positions across and up
+    double flux_emitted_w = 0;        ///< the luminaire's flux the rays carried (W)
+    AcquisitionCost cost;             ///< what the acquisition would cost a lab (lab_time.h)
 };
 
 /// Simulate and write DIR/manifest.json and DIR/img_<m>_<n>.exr (irradiance in W/m²).

@@ -15,24 +15,27 @@
 
 namespace nearfield {
 
+/// The virtual rig's settings as `nearfield simulate` takes them: a preset and what to change
+/// in it (unset: the preset's value). planar_settings and cylindrical_settings apply them.
 struct RigKnobs {
-    std::string rig = "planar";  ///< "planar" or "cylindrical"
-    std::string preset = "small";
+    std::string rig = "planar";         ///< "planar" or "cylindrical"
+    std::string preset = "small";       ///< "small", "paper" or "headlight" (planar_rig.h)
     std::optional<std::uint64_t> rays;  ///< unset: the preset's
-    std::uint64_t seed = 1;
-    int threads = 0;  ///< 0: the default (threads.h)
-    std::optional<double> slide_range;
+    std::uint64_t seed = 1;             ///< of the rays' random streams
+    int threads = 0;                    ///< 0: the default (threads.h)
+    std::optional<double> slide_range;  ///< the cylindrical rig's slide travel (m)
     /// Filter positions beyond the footprint, each side (both rigs): re-sizes the grid.
     std::optional<int> margin;
 
     /// The planar rig's geometry: any of these re-sizes the filter grid to the footprint.
     std::optional<double> filter_distance_m, filter_spacing_m, screen_distance_m, screen_spacing_m;
-    std::optional<int> degree;  ///< of the filter and the screen basis
-    std::optional<std::array<double, 2>> screen_size_m;
-    std::optional<std::array<int, 2>> screen_pixels;
+    std::optional<int> degree;                           ///< of the filter and the screen basis
+    std::optional<std::array<double, 2>> screen_size_m;  ///< the screen's width and height (m)
+    std::optional<std::array<int, 2>> screen_pixels;     ///< the camera's pixels across it
     /// The planar rig's camera: shot and read noise on a bracket of exposures.
     bool camera_noise = false;
-    std::optional<double> full_well_e, read_noise_e;
+    std::optional<double> full_well_e;   ///< the sensor's full well (electrons)
+    std::optional<double> read_noise_e;  ///< the read noise (electrons, rms)
 
     /// The cylindrical rig's slide, position and screen models (cylindrical_rig.h).
     std::optional<std::string> projection, position, screen;

@@ -50,8 +50,8 @@ def main():
     work = tempfile.mkdtemp(prefix="bench_mitsuba-")
     sim = nf.simulate("disk", os.path.join(work, "acq"), rays=args.rays)
     nonneg, signed = os.path.join(work, "disk+.nfl"), os.path.join(work, "disk.nfl")
-    nf.convert(sim["manifest"], nonneg, nonnegative=True)
-    nf.convert(sim["manifest"], signed)
+    nf.convert(sim.manifest, nonneg, nonnegative=True)
+    nf.convert(sim.manifest, signed)
     lamps = [("Mitsuba area disk (reference)",
               {"type": "disk", "to_world": T().scale(0.05), "emitter": {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}}),
              ("nearfield, non-negative file", {"type": "nearfield", "filename": nonneg}),

@@ -26,7 +26,7 @@ def main():
     tool = os.path.join(ROOT, "build", "bin", "nearfield")
     with tempfile.TemporaryDirectory() as d:
         sim = nf.simulate("disk", os.path.join(d, "acq"), preset=args.preset)
-        manifest = sim["manifest"]
+        manifest = sim.manifest
         cli, py = [], []
         for i in range(args.repeats):
             t = time.perf_counter()

@@ -41,7 +41,7 @@ def light_field(args):
     work = os.path.join(args.out, "acquisition")
     sim = nf.simulate("headlight", work, preset=args.preset, rays=args.rays)
     path = os.path.join(args.out, "headlight-nonnegative.nfl")
-    nf.convert(sim["manifest"], path, nonnegative=True)
+    nf.convert(sim.manifest, path, nonnegative=True)
     return path
 
 

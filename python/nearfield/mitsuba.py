@@ -64,21 +64,21 @@ class NearfieldEmitter(mi.Emitter):
         x = np.array([[it.p[0], it.p[1], it.p[2]]])
         q = self.ls.sample_li(x, np.array([[sample[0], sample[1]]]))
         ds = mi.DirectionSample3f()
-        pdf = float(q["pdf"][0])
+        pdf = float(q.pdf[0])
         if not pdf > 0:
             ds.pdf = 0.0
             return ds, mi.Color3f(0.0)
-        p, wi = q["point"][0], q["wi"][0]
-        n = self.ls.surface()["normal"]
+        p, wi = q.point[0], q.wi[0]
+        n = self.ls.surface().normal
         ds.p = mi.Point3f(p[0], p[1], p[2])
         ds.n = mi.Normal3f(n[0], n[1], n[2])
         ds.d = mi.Vector3f(wi[0], wi[1], wi[2])
-        ds.dist = float(q["distance"][0])
+        ds.dist = float(q.distance[0])
         ds.pdf = pdf
         ds.delta = True
         ds.time = it.time
         ds.emitter = self
-        return ds, mi.Color3f(float(q["radiance"][0]) / pdf)
+        return ds, mi.Color3f(float(q.radiance[0]) / pdf)
 
     def pdf_direction(self, it, ds, active=True):
         x = np.array([[it.p[0], it.p[1], it.p[2]]])
@@ -93,9 +93,9 @@ class NearfieldEmitter(mi.Emitter):
 
     def sample_ray(self, time, sample1, sample2, sample3, active=True):
         e = self.ls.sample_le(np.array([[sample1, sample2[0], sample2[1], sample3[0], sample3[1]]]))
-        o, d = e["origin"][0], e["direction"][0]
+        o, d = e.origin[0], e.direction[0]
         ray = mi.Ray3f(mi.Point3f(o[0], o[1], o[2]), mi.Vector3f(d[0], d[1], d[2]), time)
-        return ray, mi.Color3f(float(e["weight"][0]))
+        return ray, mi.Color3f(float(e.weight[0]))
 
     def bbox(self):
         return self._bbox

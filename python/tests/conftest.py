@@ -10,5 +10,5 @@ def headlight_nonnegative(tmp_path_factory):
     non-negative projection: made once for the Mitsuba tests and the Mitsuba example."""
     d = tmp_path_factory.mktemp("headlight")
     sim = nf.simulate("headlight", str(d / "acq"), rays=8_000_000)
-    nf.convert(sim["manifest"], str(d / "h.nfl"), nonnegative=True)
+    nf.convert(sim.manifest, str(d / "h.nfl"), nonnegative=True)
     return str(d / "h.nfl")

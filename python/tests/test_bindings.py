@@ -16,15 +16,15 @@ def disk(tmp_path_factory):
     the C++ chain test), converted."""
     d = tmp_path_factory.mktemp("disk")
     sim = nf.simulate("disk", str(d / "acq"), rays=40_000_000)
-    rep = nf.convert(sim["manifest"], str(d / "disk.nfl"))
+    rep = nf.convert(sim.manifest, str(d / "disk.nfl"))
     return nf.LightField(str(d / "disk.nfl")), rep, d
 
 
 def test_convert_report(disk):
     lf, rep, _ = disk
     # Exact dual: the re-filtered reconstruction equals the measurements to round-off.
-    assert rep["roundtrip_residual"] < 1e-12
-    assert rep["counts"] == lf.counts
+    assert rep.roundtrip_residual < 1e-12
+    assert rep.counts == lf.counts
     assert lf.configuration == "planar"
     assert lf.channels == ["Y"]
 
@@ -40,9 +40,9 @@ def test_coefficients_are_a_view_of_the_runtime_buffer(disk):
     assert np.shares_memory(c, lf.coefficients())
     # Flux = Σ L · hS,u hS,v hM,s hM,t (float32 coefficients summed in double: 1e-6).
     h = lf.header
-    h4 = h["basis_s"]["spacing_m"][0] * h["basis_s"]["spacing_m"][1] * h["basis_m"]["spacing_m"][0] * h["basis_m"]["spacing_m"][1]
+    h4 = h.basis_s.spacing_m[0] * h.basis_s.spacing_m[1] * h.basis_m.spacing_m[0] * h.basis_m.spacing_m[1]
     assert float(c.astype(np.float64).sum()) * h4 == pytest.approx(lf.flux(), rel=1e-6)
-    assert lf.flux() == pytest.approx(rep["flux"], rel=1e-6)
+    assert lf.flux() == pytest.approx(rep.flux, rel=1e-6)
 
 
 def test_walls_against_the_closed_form(disk):
@@ -63,7 +63,7 @@ def test_walls_against_the_closed_form(disk):
 def test_radiance_and_photons(disk):
     lf, _, _ = disk
     h = lf.header
-    zs = h["plane_s_z_m"]
+    zs = h.s_z_m
     # Radiance depends on the line only: the same rays from two origins along them.
     d = np.array([[0.0, 0.0, 1.0], [0.05, 0.0, 1.0], [0.0, -0.08, 1.0]])
     o1 = np.zeros((3, 3))
@@ -75,8 +75,8 @@ def test_radiance_and_photons(disk):
     # E(x) = ∫_S L(q→x) cos²θ / r² dA_q, here a 240² midpoint rule over the S basis's
     # support (numpy), against the exact quadrature of wall_irradiance: 1e-3.
     nu, nv = lf.counts[0], lf.counts[1]
-    (hu, hv), (ou, ov) = h["basis_s"]["spacing_m"], h["basis_s"]["origin_m"]
-    p = h["basis_s"]["degree"]
+    (hu, hv), (ou, ov) = h.basis_s.spacing_m, h.basis_s.origin_m
+    p = h.basis_s.degree
     u = np.linspace(ou - (p + 1) * hu / 2, ou + (nu - 1) * hu + (p + 1) * hu / 2, 241)
     v = np.linspace(ov - (p + 1) * hv / 2, ov + (nv - 1) * hv + (p + 1) * hv / 2, 241)
     uc, vc = 0.5 * (u[1:] + u[:-1]), 0.5 * (v[1:] + v[:-1])
@@ -110,9 +110,9 @@ def test_far_field(disk):
 def test_rig_knobs_resize_the_grid(tmp_path):
     # The far-field rig of the C++ test (filter 5 cm from the source, 15 mm spacing, six
     # positions of margin): a footprint of 6 positions + 2 x 6 = 18 x 18 images.
-    sim = nf.simulate("point", str(tmp_path / "acq"), rays=1_000_000, filter_distance=0.05, filter_spacing=0.015,
-                      margin=6, screen_spacing=0.03276)
-    assert sim["grid"] == (18, 18) and sim["images"] == 324
+    sim = nf.simulate("point", str(tmp_path / "acq"), rays=1_000_000, filter_distance_m=0.05, filter_spacing_m=0.015,
+                      margin=6, screen_spacing_m=0.03276)
+    assert sim.grid == (18, 18) and sim.images == 324
     with pytest.raises(ValueError, match="filter_margin"):
         nf.simulate("point", str(tmp_path / "bad"), margin=-1)
     # The same rules as `nearfield simulate` (rig_knobs.h): the cylindrical rig takes a
@@ -124,7 +124,7 @@ def test_rig_knobs_resize_the_grid(tmp_path):
 def test_header_and_errors(disk, tmp_path):
     lf, _, d = disk
     h = nf.read_header(str(d / "disk.nfl"))
-    assert h["configuration"] == "planar" and h["plane_s_z_m"] == pytest.approx(0.30)
+    assert h.configuration == "planar" and h.s_z_m == pytest.approx(0.30)
     with pytest.raises(nf.Error, match="missing.nfl"):
         nf.LightField(str(tmp_path / "missing.nfl"))
     bad = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "corrupt", "bitflip_last_coefficient.nfl")
@@ -152,9 +152,9 @@ def test_ray_sets_into_the_basis(tmp_path):
     sin_t = np.sqrt(s2)
     dirs = np.stack([sin_t * np.cos(a), sin_t * np.sin(a), np.sqrt(1 - s2)], axis=1)
     flux = np.full(n, math.pi * math.pi * r * r / n)  # total π · (π r²) · L with L = 1
-    rep = nf.project_rays(origins, dirs, flux, str(tmp_path / "rays.nfl"), half_angle=40)
-    assert rep["rays"] == n and rep["used"] < n and not rep["photometric"]
-    assert rep["flux"] == pytest.approx(rep["flux_used"], rel=2e-3)
+    rep = nf.project_rays(origins, dirs, flux, str(tmp_path / "rays.nfl"), half_angle_deg=40)
+    assert rep.rays == n and rep.used < n and not rep.photometric
+    assert rep.flux == pytest.approx(rep.flux_used, rel=2e-3)
     lf = nf.LightField(str(tmp_path / "rays.nfl"))
     xs = np.linspace(-0.2, 0.2, 41)
     X, Y = np.meshgrid(xs, xs)
@@ -166,7 +166,7 @@ def test_ray_sets_into_the_basis(tmp_path):
     led = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "tm25",
                        "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
     rep = nf.import_tm25(led, str(tmp_path / "led.nfl"))
-    assert rep["photometric"] and rep["used"] == 53404  # the rays within 45° (the CLI test's count)
+    assert rep.photometric and rep.used == 53404  # the rays within 45° (the CLI test's count)
 
 
 def test_nonnegative_conversion(disk, tmp_path):
@@ -178,16 +178,16 @@ def test_nonnegative_conversion(disk, tmp_path):
     exact, _, d = disk
     manifest = str(d / "acq" / "manifest.json")
     rep = nf.convert(manifest, str(tmp_path / "nn.nfl"), nonnegative=True, iterations=20, refine="all")
-    assert rep["nonnegative"] and rep["solve"]["method"] == "rl" and rep["solve"]["iterations"] == 20
-    assert rep["solve"]["refined_s"] and rep["solve"]["refined_m"]
-    assert rep["min_coefficient"] >= 0.0
-    assert rep["abs_flux_ratio"] == pytest.approx(1.0, abs=1e-12)
+    assert rep.nonnegative and rep.solve.method == "rl" and rep.solve.iterations == 20
+    assert rep.solve.refined_s and rep.solve.refined_m
+    assert rep.min_coefficient >= 0.0
+    assert rep.abs_flux_ratio == pytest.approx(1.0, abs=1e-12)
     lf = nf.LightField(str(tmp_path / "nn.nfl"))
     assert lf.min_coefficient() >= 0.0 and exact.min_coefficient() < 0.0
     assert lf.flux() == pytest.approx(exact.flux(), rel=1e-4)
     h = nf.read_header(str(tmp_path / "nn.nfl"))
-    assert h["nonnegative"] is True and h["min_coefficient"] >= 0.0
-    assert nf.read_header(str(d / "disk.nfl"))["nonnegative"] is False
+    assert h.provenance.nonnegative is True and h.min_coefficient >= 0.0
+    assert nf.read_header(str(d / "disk.nfl")).provenance.nonnegative is False
     # The refined basis: 2N + p functions per axis.
     assert lf.counts == tuple(2 * n + 2 for n in exact.counts)
     xs = np.linspace(-0.3, 0.3, 61)
@@ -290,7 +290,7 @@ def test_progress_reports_reach_a_python_callable(tmp_path):
     finally:
         nf.set_progress_handler(None)
         sys.unraisablehook = hook
-    assert len(calls) == 1 and sim["images"] > 0
+    assert len(calls) == 1 and sim.images > 0
     assert len(unraisable) == 1 and "the handler fails" in str(unraisable[0].exc_value)
     with pytest.raises(ValueError, match="a callable or None"):
         nf.set_progress_handler(42)
@@ -309,7 +309,7 @@ def test_default_threads_is_settable_and_restored(tmp_path):
     finally:
         assert nf.set_default_threads(0) == 1
     assert nf.default_threads() == hardware
-    assert one["images"] > 0
+    assert one.images > 0
     with pytest.raises(ValueError, match="threads"):
         nf.set_default_threads(5000)
     assert nf.default_threads() == hardware

@@ -14,7 +14,7 @@ import nearfield as nf
 def disk(tmp_path_factory):
     d = tmp_path_factory.mktemp("ls")
     sim = nf.simulate("disk", str(d / "acq"), rays=4_000_000)
-    nf.convert(sim["manifest"], str(d / "disk.nfl"))
+    nf.convert(sim.manifest, str(d / "disk.nfl"))
     return nf.LightField(str(d / "disk.nfl"))
 
 
@@ -23,13 +23,13 @@ def test_nee_mean_is_the_wall(disk):
     rng = np.random.default_rng(3)
     x = np.array([[0.05, -0.02, 1.2]])
     q = ls.sample_li(x, rng.random((20000, 2)))
-    f = np.where(q["pdf"] > 0, q["radiance"] * -q["wi"][:, 2] / np.where(q["pdf"] > 0, q["pdf"], 1), 0)
+    f = np.where(q.pdf > 0, q.radiance * -q.wi[:, 2] / np.where(q.pdf > 0, q.pdf, 1), 0)
     e = disk.wall_irradiance(1.2, [0.05], [-0.02])[0, 0]
     # Unbiased on the signed exact dual: within 4 standard errors.
     assert abs(f.mean() - e) < 4 * f.std() / math.sqrt(len(f))
     # The density seen from the direction alone (MIS) is the sample's, to rounding.
-    p = ls.pdf_li(np.repeat(x, 50, 0), q["wi"][:50])
-    np.testing.assert_allclose(p, q["pdf"][:50], rtol=1e-9)
+    p = ls.pdf_li(np.repeat(x, 50, 0), q.wi[:50])
+    np.testing.assert_allclose(p, q.pdf[:50], rtol=1e-9)
 
 
 def test_world_placement_and_emission(disk):
@@ -37,13 +37,13 @@ def test_world_placement_and_emission(disk):
     m[:3, 3] = [1.0, 2.0, 3.0]
     ls = nf.LightSource(disk, to_world=m)
     s = ls.surface()
-    assert s["corner"][2] == pytest.approx(3.0 + disk.header["plane_s_z_m"])
+    assert s.corner[2] == pytest.approx(3.0 + disk.header.s_z_m)
     e = ls.sample_le(np.random.default_rng(1).random((50000, 5)))
-    assert np.all(e["pdf_pos"] > 0) and np.all(e["pdf_dir"] > 0)
+    assert np.all(e.pdf_pos > 0) and np.all(e.pdf_dir > 0)
     # Mean photon weight = flux (4 standard errors).
-    assert abs(e["weight"].mean() - ls.power()) < 4 * e["weight"].std() / math.sqrt(50000)
-    np.testing.assert_allclose(ls.pdf_le(e["origin"][:20], e["direction"][:20]),
-                               np.stack([e["pdf_pos"][:20], e["pdf_dir"][:20]], 1), rtol=1e-12)
+    assert abs(e.weight.mean() - ls.power()) < 4 * e.weight.std() / math.sqrt(50000)
+    np.testing.assert_allclose(ls.pdf_le(e.origin[:20], e.direction[:20]),
+                               np.stack([e.pdf_pos[:20], e.pdf_dir[:20]], 1), rtol=1e-12)
 
 
 def test_threads_at_once(disk):
@@ -51,11 +51,11 @@ def test_threads_at_once(disk):
     ls = nf.LightSource(disk)
     u = np.random.default_rng(2).random((3000, 2))
     x = np.array([[0.0, 0.0, 1.5]])
-    want = ls.sample_li(x, u)["pdf"]
+    want = ls.sample_li(x, u).pdf
     got = [None] * 4
 
     def run(i):
-        got[i] = ls.sample_li(x, u)["pdf"]
+        got[i] = ls.sample_li(x, u).pdf
 
     ts = [threading.Thread(target=run, args=(i,)) for i in range(4)]
     for t in ts:

@@ -17,8 +17,8 @@ import nearfield.mitsuba  # noqa: E402,F401  (registers the plugin)
 def disk_files(tmp_path_factory):
     d = tmp_path_factory.mktemp("mi")
     sim = nf.simulate("disk", str(d / "acq"), rays=20_000_000)
-    nf.convert(sim["manifest"], str(d / "disk.nfl"), nonnegative=True)
-    nf.convert(sim["manifest"], str(d / "disk-signed.nfl"))
+    nf.convert(sim.manifest, str(d / "disk.nfl"), nonnegative=True)
+    nf.convert(sim.manifest, str(d / "disk-signed.nfl"))
     return str(d / "disk.nfl"), str(d / "disk-signed.nfl")
 
 

@@ -1,0 +1,207 @@
+"""The package's contract beyond the numbers (issue 16): vectorised calls equal the scalar
+C++ path bit for bit, float32 inputs are read as given, `out=` arrays are filled in place,
+settings start from the C++ defaults, results are classes, docstrings come from the
+headers, progress reaches tqdm and Ctrl-C stops a long conversion without a file."""
+import io
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import nearfield as nf
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+@pytest.fixture(scope="module")
+def disk(tmp_path_factory):
+    """The disk through the small rig with few rays: the values do not matter here, only
+    that every path sees the same file."""
+    d = tmp_path_factory.mktemp("api")
+    sim = nf.simulate("disk", str(d / "acq"), rays=2_000_000)
+    nf.convert(sim.manifest, str(d / "disk.nfl"))
+    return nf.LightField(str(d / "disk.nfl")), sim, d
+
+
+def rays(n, seed=3):
+    """Rays from the disk's S towards the wall, with some outside the measured set."""
+    rng = np.random.default_rng(seed)
+    o = np.column_stack([rng.uniform(-0.08, 0.08, n), rng.uniform(-0.08, 0.08, n), np.zeros(n)])
+    d = np.column_stack([rng.normal(0, 0.3, n), rng.normal(0, 0.3, n), np.ones(n)])
+    return o, d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def test_vectorised_radiance_equals_the_scalar_path_bit_for_bit(disk):
+    lf, _, _ = disk
+    o, d = rays(2000)
+    batch = lf.radiance(o, d)
+    one = np.array([lf.radiance(tuple(o[i]), tuple(d[i])) for i in range(len(o))])
+    assert np.count_nonzero(batch) > 1000  # the comparison covers lit rays, not zeros
+    assert np.array_equal(batch, one)  # exactly: the same terms in the same order
+    # A (3,) array per ray is the same scalar call.
+    assert lf.radiance(o[5], d[5]) == batch[5]
+
+
+def test_float32_inputs_and_out_arrays(disk):
+    lf, _, _ = disk
+    o, d = rays(500)
+    o32, d32 = o.astype(np.float32), d.astype(np.float32)
+    # float32 is read as float32 (widened exactly), not rounded through some other path:
+    # the same as passing the float32 values as float64.
+    assert np.array_equal(lf.radiance(o32, d32), lf.radiance(o32.astype(np.float64), d32.astype(np.float64)))
+    out = np.full(500, -1.0)
+    r = lf.radiance(o, d, out=out)
+    assert r is out or np.shares_memory(r, out)
+    assert np.array_equal(out, lf.radiance(o, d))
+    xs = np.linspace(-0.2, 0.2, 7)
+    wall = np.empty((7, 7))
+    lf.wall_irradiance(1.2, xs, xs, out=wall)
+    assert np.array_equal(wall, lf.wall_irradiance(1.2, xs, xs))
+    normals = np.tile([0.0, 0.0, -1.0], (7, 1))
+    points = np.column_stack([xs, np.zeros(7), np.full(7, 1.2)])
+    e = np.empty(7)
+    lf.irradiance(points, normals, out=e)
+    assert np.array_equal(e, lf.irradiance(points, normals))
+    p32 = points.astype(np.float32)
+    assert np.array_equal(lf.irradiance(p32, normals), lf.irradiance(p32.astype(np.float64), normals))
+    # Wrong out arrays are refused by name, before anything is written.
+    for bad, what in ((np.empty(499), "shape"), (np.empty(500, np.float32), "float64"),
+                      (np.empty((500, 2))[:, 0], "C-contiguous")):
+        with pytest.raises(ValueError, match=f"out.*{what}"):
+            lf.radiance(o, d, out=bad)
+    ro = np.empty(500)
+    ro.setflags(write=False)
+    with pytest.raises(ValueError, match="writeable"):
+        lf.radiance(o, d, out=ro)
+    with pytest.raises(ValueError, match=r"origins.*shape \(N, 3\)"):
+        lf.radiance(np.zeros((4, 2)), np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="origins.*an array"):
+        lf.radiance(object(), d)
+
+
+def test_settings_are_the_cpp_defaults_and_take_fields_by_name():
+    # The defaults as the headers declare them (converter.h, nonnegative.h, rig_knobs.h,
+    # ray_projection.h, ies.h): read back from the bound classes, not re-declared here —
+    # the test only pins that Python shows the same values the C++ struct starts with.
+    opt = nf.ConvertOptions()
+    assert (opt.dual, opt.threads, opt.nonnegative, opt.storage) == ("exact", 0, False, "float32")
+    s = opt.nonnegative_settings
+    assert (s.method, s.refine, s.iterations, s.tolerance) == ("rl", "all", 20, 1e-4)
+    assert nf.RigKnobs().preset == "small" and nf.RigKnobs().rays is None
+    assert nf.RayProjectionSettings().m_spacing_m == pytest.approx(0.01638)
+    assert nf.IesExportOptions().gamma_max_deg == 90
+    # Keyword construction, nested settings changed in place, and clear errors.
+    opt = nf.ConvertOptions(dual="taps=9", storage="half")
+    opt.nonnegative_settings.iterations = 5
+    assert opt.nonnegative_settings.iterations == 5 and opt.dual == "taps=9"
+    assert "dual='taps=9'" in repr(opt) and "iterations=5" in repr(opt)
+    with pytest.raises(TypeError, match="no field 'duall'.*dual"):
+        nf.ConvertOptions(duall="exact")
+    with pytest.raises(ValueError, match="storage.*'float32' or 'half'"):
+        nf.ConvertOptions(storage="float16")
+    with pytest.raises(ValueError, match="refine"):
+        nf.NonnegativeSettings(refine="sideways")
+    with pytest.raises(TypeError, match="no field 'filter_distance'"):
+        nf.simulate("point", "/nonexistent", filter_distance=0.05)
+
+
+def test_results_are_classes(disk):
+    lf, sim, d = disk
+    assert isinstance(sim, nf.SimulationReport) and sim.images == 272 and sim.manifest.endswith("manifest.json")
+    rep = nf.convert(sim.manifest, str(d / "half.nfl"), nf.ConvertOptions(storage="half"))
+    assert isinstance(rep, nf.ConvertReport) and rep.solve is None and rep.images == 272
+    h = nf.read_header(str(d / "half.nfl"))
+    assert isinstance(h, nf.NflHeader) and h.storage == "half" and h.provenance.dual_method == "exact"
+    assert isinstance(h.basis_s, nf.BasisInfo) and h.basis_s.count == lf.counts[:2]
+    assert "images=272" in repr(rep) and "storage='half'" in repr(h)
+    q = nf.LightSource(lf).sample_li(np.array([[0.0, 0.0, 1.2]]), np.full((4, 2), 0.5))
+    assert isinstance(q, nf.LiSamples) and len(q) == 4 and q.point.shape == (4, 3)
+
+
+def header_comment(header, name):
+    """The /// comment right above `name(` or `name;` in a header, read here without libclang
+    (a second, independent way to find it)."""
+    lines = open(os.path.join(ROOT, header), encoding="utf-8").read().splitlines()
+    for i, line in enumerate(lines):
+        if re.search(rf"\b{name}\s*\(", line) and not line.strip().startswith("///"):
+            j, text = i - 1, []
+            while j >= 0 and lines[j].strip().startswith("///"):
+                text.insert(0, lines[j].strip()[3:].strip())
+                j -= 1
+            if text:
+                return " ".join(text)
+    raise AssertionError(f"{name} not documented in {header}")
+
+
+@pytest.mark.parametrize("obj, header, name", [
+    (nf.LightField.wall_irradiance, "sdk/runtime/include/nearfield/light_field.h", "wall_irradiance"),
+    (nf.LightField.irradiance, "sdk/runtime/include/nearfield/light_field.h", "irradiance"),
+    (nf.LightSource.pdf_le, "sdk/runtime/include/nearfield/light_source.h", "pdf_le"),
+    (nf.convert, "sdk/converter/include/nearfield/converter.h", "convert_acquisition"),
+    (nf.set_default_threads, "sdk/core/include/nearfield/threads.h", "set_default_threads"),
+])
+def test_docstrings_are_the_headers_comments(obj, header, name):
+    want = header_comment(header, name)
+    got = " ".join(line.strip() for line in obj.__doc__.splitlines())
+    assert " ".join(want.split()) in " ".join(got.split())
+
+
+def test_docstrings_header_is_current():
+    """python/src/docstrings.h is what python/mkdoc.py makes from the headers today."""
+    pytest.importorskip("clang.cindex")
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "python", "mkdoc.py"), "--check"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+
+
+def test_progress_bars_with_tqdm(tmp_path):
+    pytest.importorskip("tqdm")
+    from nearfield.progress import bars
+    stream = io.StringIO()
+    with bars(file=stream, mininterval=0):
+        nf.simulate("point", str(tmp_path / "acq"), rays=300_000)
+    text = stream.getvalue()
+    assert "simulate" in text and "300000/300000" in text.replace(",", "")
+    # The previous handler (none) is back: another call reports nothing.
+    with bars(file=stream):
+        pass
+    before = stream.getvalue()
+    nf.simulate("point", str(tmp_path / "quiet"), rays=100_000)
+    assert stream.getvalue() == before
+
+
+def test_ctrl_c_stops_a_conversion_and_writes_nothing(tmp_path):
+    """SIGINT during nf.convert: KeyboardInterrupt within a second or two (a progress step),
+    no output file and no temporary beside it."""
+    acq = tmp_path / "acq"
+    nf.simulate("disk", str(acq), preset="small", rays=2_000_000)
+    out = tmp_path / "stopped.nfl"
+    script = textwrap.dedent(f"""
+        import sys, time, nearfield as nf
+        print("ready", flush=True)
+        t = time.monotonic()
+        try:
+            nf.convert({str(acq / "manifest.json")!r}, {str(out)!r}, nonnegative=True, iterations=100000, threads=1)
+        except KeyboardInterrupt:
+            print("interrupted %.2f" % (time.monotonic() - t), flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(4.0)  # into the conversion (reading images or the non-negative solve)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    rc = p.wait(timeout=60)
+    waited = time.monotonic() - sent
+    line = p.stdout.read()
+    assert rc == 3 and "interrupted" in line, line
+    assert waited < 5.0  # one progress step or one solver iteration, not the whole call
+    assert not out.exists()
+    assert [f for f in os.listdir(tmp_path) if f.startswith("stopped")] == []

@@ -1,125 +1,32 @@
-// Subcommands that run the chain: simulate, ground-truth, convert, render.
+// The subcommands that make and measure light fields: simulate, ground-truth, convert,
+// import, export, intensity, compare, profile (render and luminance: render.cpp).
 #include "commands.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <optional>
-#include <sstream>
 
+#include "arguments.h"
+#include "common.h"
 #include "nearfield/converter.h"
 #include "nearfield/far_field.h"
 #include "nearfield/interchange/eulumdat.h"
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
-#include "nearfield/luminance_image.h"
-#include "nearfield/renderer/camera_view.h"
-#include "nearfield/renderer/photon_map.h"
-#include "nearfield/renderer/scene.h"
-#include "nearfield/simulator/cylindrical_rig.h"
+#include "nearfield/ray_projection.h"
 #include "nearfield/simulator/ground_truth.h"
-#include "nearfield/simulator/luminaire.h"
-#include "nearfield/simulator/luminaire_factory.h"
-#include "nearfield/simulator/planar_rig.h"
 #include "nearfield/simulator/rig_knobs.h"
 #include "nearfield/text_file.h"
-#include "nearfield/transform.h"
 #include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
-#include "options.h"
+
+namespace nearfield::cli {
 
 namespace {
-
-std::unique_ptr<nearfield::Luminaire> luminaire(const Options& o) {
-    const nearfield::LuminaireSpec d;  // the library's defaults
-    nearfield::LuminaireSpec spec;
-    spec.kind = o.need("--luminaire");
-    spec.disk_radius_m = o.number("--disk-radius", d.disk_radius_m);
-    spec.radiance = o.number("--radiance", d.radiance);
-    spec.intensity_w_sr = o.number("--intensity", d.intensity_w_sr);
-    spec.headlight_flux_w = o.number("--flux", d.headlight_flux_w);
-    // A measured ray set: the rig "measures" its rays, the converter puts them in the basis.
-    if (spec.kind == "tm25") spec.ray_file = o.need("--ray-file");
-    std::vector<std::string> warnings;
-    auto lum = nearfield::make_luminaire(spec, &warnings);
-    for (const auto& w : warnings) std::fprintf(stderr, "simulate: warning: %s\n", w.c_str());
-    return lum;
-}
-
-// The wall at distance d: ±30° and --pixels square pixels, or the angular window of
-// --window-deg XMIN,YMIN,XMAX,YMAX with pixels of --pixel-deg (0.25 if not given).
-const std::set<std::string> kWallOptions = {"--pixels", "--window-deg", "--pixel-deg"};
-nearfield::WallMap wall_for(const Options& o, double d) {
-    if (!o.values.count("--window-deg") && !o.values.count("--pixel-deg"))
-        return nearfield::make_wall(d, 30.0, int(o.number("--pixels", 241)));
-    if (o.values.count("--pixels"))
-        throw nearfield::InvalidArgument(
-            "--pixels", "not with --window-deg/--pixel-deg (the window sets the pixels)",
-            o.get("--pixels"));
-    nearfield::WallWindow win;
-    if (o.values.count("--window-deg")) {
-        const auto v = o.numbers("--window-deg");
-        if (v.size() != 4)
-            throw nearfield::InvalidArgument("--window-deg",
-                                             "XMIN,YMIN,XMAX,YMAX (four angles in degrees)",
-                                             "'" + o.get("--window-deg") + "'");
-        win = {v[0], v[1], v[2], v[3], win.pixel_deg};
-    }
-    win.pixel_deg = o.number("--pixel-deg", win.pixel_deg);
-    return nearfield::make_wall(d, win);
-}
-
-const std::set<std::string> kLuminaireOptions = {"--luminaire", "--disk-radius", "--radiance",
-                                                 "--intensity", "--flux",        "--ray-file"};
-
-// A camera (the renderer's view or the luminance image's pinhole) from --camera,
-// --look-at, --fov and --pixels.
-template <class Camera>
-Camera camera(const Options& o, double default_fov_deg) {
-    Camera cam;
-    const auto c = o.triple("--camera");
-    cam.position = {c[0], c[1], c[2]};
-    if (o.values.count("--look-at")) {
-        const auto l = o.triple("--look-at");
-        cam.look_at = {l[0], l[1], l[2]};
-    }
-    cam.fov_deg = o.number("--fov", default_fov_deg);
-    cam.width = cam.height = int(o.number("--pixels", 256));
-    return cam;
-}
-
-std::set<std::string> with(std::set<std::string> a, const std::set<std::string>& b) {
-    a.insert(b.begin(), b.end());
-    return a;
-}
-
-void make_dir(const std::string& d) {
-    std::string cur;
-    for (std::size_t i = 0; i <= d.size(); ++i) {
-        if (i == d.size() || d[i] == '/') {
-            if (!cur.empty()) ::mkdir(cur.c_str(), 0755);
-        }
-        if (i < d.size()) cur += d[i];
-    }
-    struct stat st;
-    if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-        throw nearfield::Error("cannot create output directory", d);
-}
-
-// --json FILE: the command's measured record (what it did, its times and results) as one
-// JSON object, written atomically, for scripts such as scripts/report that tabulate runs.
-void write_json_record(const Options& o, const nlohmann::json& j) {
-    if (!o.values.count("--json")) return;
-    nearfield::write_text_file(o.get("--json"), [&](std::ostream& os) {
-        os << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
-    });
-}
 
 void print_cost(const nearfield::SimulationReport& rep) {
     std::printf(
@@ -142,91 +49,58 @@ nlohmann::json cost_json(const nearfield::SimulationReport& rep) {
             {"simulation_s", rep.seconds}};
 }
 
-nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b,
-                              const std::string& test_name, const std::string& reference_name,
-                              const Options& o, double deg);
+struct SimulateArgs {
+    LuminaireArgs luminaire;
+    nearfield::RigKnobs knobs;  // the rig's knobs (rig_knobs.h decides what each rig takes)
+    std::vector<double> screen_size_m, screen_pixels;
+    std::string out, json;
+};
 
-}  // namespace
-
-namespace {
-
-// The rig's knobs as the options give them (rig_knobs.h decides what each rig takes).
-nearfield::RigKnobs rig_knobs(const Options& o) {
-    nearfield::RigKnobs k;
-    k.rig = o.get("--rig", k.rig);
-    k.preset = o.get("--preset", k.preset);
-    k.seed = std::uint64_t(o.number("--seed", double(k.seed)));
-    if (o.values.count("--rays")) k.rays = std::uint64_t(o.number("--rays", 0));
-    k.threads = int(o.number("--threads", k.threads));
-    auto number = [&](const char* name, std::optional<double>& knob) {
-        if (o.values.count(name)) knob = o.number(name, 0);
-    };
-    auto whole = [&](const char* name, std::optional<int>& knob) {
-        if (o.values.count(name)) knob = int(o.number(name, 0));
-    };
-    auto text = [&](const char* name, std::optional<std::string>& knob) {
-        if (o.values.count(name)) knob = o.get(name);
-    };
-    number("--slide-range", k.slide_range);
-    whole("--margin", k.margin);
-    number("--filter-distance", k.filter_distance_m);
-    number("--filter-spacing", k.filter_spacing_m);
-    number("--screen-distance", k.screen_distance_m);
-    number("--screen-spacing", k.screen_spacing_m);
-    whole("--degree", k.degree);
-    if (o.values.count("--screen-size")) {
-        const auto v = o.numbers("--screen-size");
-        if (v.size() != 2)
-            throw nearfield::InvalidArgument("--screen-size", "W,H (metres, > 0)",
-                                             "'" + o.get("--screen-size") + "'");
-        k.screen_size_m = std::array<double, 2>{v[0], v[1]};
-    }
-    if (o.values.count("--screen-pixels")) {
-        const auto v = o.numbers("--screen-pixels");
-        if (v.size() != 2 || !(v[0] >= 1 && v[0] <= 16384) || !(v[1] >= 1 && v[1] <= 16384) ||
-            v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
-            throw nearfield::InvalidArgument("--screen-pixels", "NX,NY (whole numbers in 1…16384)",
-                                             "'" + o.get("--screen-pixels") + "'");
-        k.screen_pixels = std::array<int, 2>{int(v[0]), int(v[1])};
-    }
-    k.camera_noise = o.flag("--camera-noise");
-    number("--full-well", k.full_well_e);
-    number("--read-noise", k.read_noise_e);
-    text("--projection", k.projection);
-    text("--position", k.position);
-    text("--screen", k.screen);
-    return k;
+// --rig, --preset and the knobs over the preset, each unset unless given.
+void add_rig_knobs(CLI::App& c, SimulateArgs& a) {
+    nearfield::RigKnobs& k = a.knobs;
+    c.add_option("--rig", k.rig, "planar or cylindrical")->capture_default_str();
+    c.add_option("--preset", k.preset, "small, paper or headlight")->capture_default_str();
+    add_value(c, "--seed", k.seed, "the rays' seed");
+    add_knob(c, "--rays", k.rays, "rays traced", "(preset)");
+    add_value(c, "--threads", k.threads, "0: the default (threads.h)");
+    add_knob(c, "--slide-range", k.slide_range, "the filter slide's range", "(preset)");
+    add_knob(c, "--margin", k.margin, "filter positions beyond the footprint, each side",
+             "(preset)");
+    add_knob(c, "--filter-distance", k.filter_distance_m, "planar: the filter plane S (m)",
+             "(preset)");
+    add_knob(c, "--filter-spacing", k.filter_spacing_m, "planar: filter knot spacing (m)",
+             "(preset)");
+    add_knob(c, "--screen-distance", k.screen_distance_m, "planar: the screen plane M (m)",
+             "(preset)");
+    add_knob(c, "--screen-spacing", k.screen_spacing_m, "planar: screen knot spacing (m)",
+             "(preset)");
+    add_knob(c, "--degree", k.degree, "planar: the filter and screen bases' degree", "(preset)");
+    add_numbers(c, "--screen-size", a.screen_size_m, "planar: the screen (m)", "W,H", 2)
+        ->default_str("(preset)");
+    add_numbers(c, "--screen-pixels", a.screen_pixels, "planar: the camera's pixels", "NX,NY", 2)
+        ->check(whole_number<int>())
+        ->default_str("(preset)");
+    CLI::Option* noise =
+        c.add_flag("--camera-noise", k.camera_noise, "planar: shot and read noise, bracketed");
+    add_knob(c, "--full-well", k.full_well_e, "the camera's full well (e-)", "(preset)")
+        ->needs(noise);
+    add_knob(c, "--read-noise", k.read_noise_e, "the camera's read noise (e-)", "(preset)")
+        ->needs(noise);
+    add_knob(c, "--projection", k.projection,
+             "cylindrical: radial, perpendicular, unprojected or curved", "(preset)");
+    add_knob(c, "--position", k.position, "cylindrical: tangent or inner", "(preset)");
+    add_knob(c, "--screen", k.screen, "cylindrical: planar or curved", "(preset)");
 }
 
-}  // namespace
-
-int cmd_simulate(const std::vector<std::string>& args) {
-    const Options o(args,
-                    with(kLuminaireOptions, {"--rig",
-                                             "--preset",
-                                             "--seed",
-                                             "--out",
-                                             "--rays",
-                                             "--threads",
-                                             "--slide-range",
-                                             "--full-well",
-                                             "--read-noise",
-                                             "--projection",
-                                             "--position",
-                                             "--screen",
-                                             "--filter-distance",
-                                             "--filter-spacing",
-                                             "--degree",
-                                             "--screen-spacing",
-                                             "--margin",
-                                             "--screen-distance",
-                                             "--screen-size",
-                                             "--screen-pixels",
-                                             "--json"}),
-                    {"--camera-noise"});
-    const auto lum = luminaire(o);
-    const nearfield::RigKnobs knobs = rig_knobs(o);
-    const std::string out = o.need("--out");
+int run_simulate(SimulateArgs& a) {
+    nearfield::RigKnobs& knobs = a.knobs;
+    if (!a.screen_size_m.empty())
+        knobs.screen_size_m = std::array<double, 2>{a.screen_size_m[0], a.screen_size_m[1]};
+    if (!a.screen_pixels.empty())
+        knobs.screen_pixels = std::array<int, 2>{int(a.screen_pixels[0]), int(a.screen_pixels[1])};
+    const auto lum = a.luminaire.make("simulate");
+    const std::string& out = a.out;
     make_dir(out);
     const nearfield::RigRun run = nearfield::simulate_rig(*lum, knobs, out);
     const nearfield::SimulationReport& rep = run.report;
@@ -252,34 +126,51 @@ int cmd_simulate(const std::vector<std::string>& args) {
     print_cost(rep);
     auto j = cost_json(rep);
     j["rig"] = knobs.rig;
-    write_json_record(o, j);
+    write_json_record(a.json, j);
     return 0;
 }
 
-int cmd_ground_truth(const std::vector<std::string>& args) {
-    const Options o(args,
-                    with(with(kLuminaireOptions, kWallOptions),
-                         {"--wall-distance", "--wide-wall-distance", "--out", "--rays", "--seed"}),
-                    {});
-    const auto lum = luminaire(o);
-    const std::string out = o.need("--out");
+}  // namespace
+
+Command add_simulate(CLI::App& app) {
+    auto a = std::make_shared<SimulateArgs>();
+    CLI::App* c = app.add_subcommand(
+        "simulate", "the virtual rig's acquisition of a luminaire: images and manifest.json");
+    a->luminaire.add_to(*c);
+    add_rig_knobs(*c, *a);
+    add_json_option(*c, a->json);
+    c->add_option("--out", a->out, "the acquisition's folder")->required()->type_name("DIR");
+    return {c, [a] { return run_simulate(*a); }};
+}
+
+namespace {
+
+// Ground truth at the limits the library sets by default (ground_truth.h).
+constexpr double kGroundTruthRays = 1e8;
+constexpr std::uint64_t kGroundTruthSeed = 7;
+
+struct GroundTruthArgs {
+    LuminaireArgs luminaire;
+    WallArgs wall;
+    std::vector<double> distances, wide_distances;
+    std::uint64_t rays = std::uint64_t(kGroundTruthRays), seed = kGroundTruthSeed;
+    std::string out;
+};
+
+int run_ground_truth(const GroundTruthArgs& a) {
+    const auto lum = a.luminaire.make("ground-truth");
     std::vector<nearfield::WallMap> shapes;
-    if (o.values.count("--wall-distance"))
-        for (double d : o.numbers("--wall-distance")) shapes.push_back(wall_for(o, d));
+    for (double d : a.distances) shapes.push_back(a.wall.wall(d));
     // Walls of the default shape (±30°, 241 x 241) traced by the same rays as the windowed
     // ones: near and far walls from one pass instead of two (the demo's ground truth).
-    if (o.values.count("--wide-wall-distance"))
-        for (double d : o.numbers("--wide-wall-distance"))
-            shapes.push_back(nearfield::make_wall(d, 30.0, 241));
+    for (double d : a.wide_distances) shapes.push_back(nearfield::make_wall(d));
     if (shapes.empty())
         throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
-    make_dir(out);
-    const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes),
-                                                        std::uint64_t(o.number("--rays", 1e8)),
-                                                        std::uint64_t(o.number("--seed", 7)));
+    make_dir(a.out);
+    const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes), a.rays, a.seed);
     for (const auto& w : walls) {
         const std::string path =
-            nearfield::write_wall_map(out, w, "ground truth: " + lum->describe_json());
+            nearfield::write_wall_map(a.out, w, "ground truth: " + lum->describe_json());
         double peak = 0;
         for (double v : w.values) peak = std::max(peak, v);
         std::printf("ground-truth: %s (peak %.6g W/m^2)\n", path.c_str(), peak);
@@ -287,77 +178,52 @@ int cmd_ground_truth(const std::vector<std::string>& args) {
     return 0;
 }
 
-namespace {
-
-// --nonnegative / --signed and the solver's knobs (--nonnegative-method, --iterations,
-// --tolerance, --refine), with its progress on stderr; returns whether the non-negative
-// projection is chosen.
-bool nonnegative_from(const Options& o, bool default_choice, nearfield::NonnegativeSettings& s) {
-    if (o.flag("--nonnegative") && o.flag("--signed"))
-        throw nearfield::InvalidArgument("--nonnegative", "either --nonnegative or --signed",
-                                         "both");
-    s.method = nearfield::nonnegative_method(
-        o.get("--nonnegative-method", nearfield::to_string(s.method)));
-    s.tolerance = o.number("--tolerance", s.tolerance);
-    const double cap = o.number("--iterations", s.iterations);
-    if (!(cap >= 0) || cap != std::floor(cap) || cap > 1e7)
-        throw nearfield::InvalidArgument("--iterations", "a whole number >= 0",
-                                         o.get("--iterations"));
-    s.iterations = int(cap);
-    nearfield::set_refinement(s, o.get("--refine", nearfield::refinement_name(s)));
-    s.on_progress = [](int it, double residual) {
-        std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.3e", it, residual);
-        std::fflush(stderr);
-    };
-    return o.flag("--nonnegative") ? true : o.flag("--signed") ? false : default_choice;
-}
-
-void print_solve(const char* what, const nearfield::NonnegativeReport& r,
-                 const nearfield::NonnegativeSettings& s) {
-    std::fprintf(stderr, "\n");
-    const bool capped = (s.refine_s && !r.refined_s) || (s.refine_m && !r.refined_m);
-    std::printf("%s: non-negative basis refined on %s%s\n", what,
-                r.refined_s ? (r.refined_m ? "S and M (half the spacings)" : "S (half its spacing)")
-                            : (r.refined_m ? "M" : "no axis"),
-                capped ? " (a refinement left out: it would exceed the coefficient cap)" : "");
-    if (r.method == nearfield::NonnegativeMethod::RichardsonLucy)
-        std::printf(
-            "%s: non-negative projection (Richardson-Lucy): %d iterations in %.2f s, measurement "
-            "residual %.3e, "
-            "flux scale %.6f; the exact dual had %zu negative coefficients (min %.4g)\n",
-            what, r.iterations, r.seconds, r.residual, r.flux_scale, r.negative_exact, r.min_exact);
-    else
-        std::printf(
-            "%s: non-negative projection (least squares): %d iterations in %.2f s, residual "
-            "%.2e%s; the exact dual had "
-            "%zu negative coefficients (min %.4g), %zu now 0; L2 distance to the exact projection "
-            "%.3f%%\n",
-            what, r.iterations, r.seconds, r.residual,
-            r.converged ? "" : " (tolerance NOT reached: raise --iterations)", r.negative_exact,
-            r.min_exact, r.zero, 100 * r.distance_l2);
-}
-
 }  // namespace
 
-int cmd_convert(const std::vector<std::string>& args) {
-    const Options o(args,
-                    {"--out-file", "--dual", "--threads", "--tolerance", "--iterations",
-                     "--nonnegative-method", "--refine", "--storage", "--json"},
-                    {"--nonnegative", "--signed"});
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument("convert", "MANIFEST.json -o OUT.nfl", "no manifest");
-    nearfield::ConvertOptions opt;
-    opt.dual = o.get("--dual", "exact");
-    opt.threads = int(o.number("--threads", 0));
-    opt.nonnegative = nonnegative_from(o, opt.nonnegative, opt.nonnegative_settings);
+Command add_ground_truth(CLI::App& app) {
+    auto a = std::make_shared<GroundTruthArgs>();
+    CLI::App* c = app.add_subcommand("ground-truth",
+                                     "the luminaire's walls traced directly (no light field)");
+    a->luminaire.add_to(*c);
+    add_numbers(*c, "--wall-distance", a->distances, "walls at these distances (m)", "D[,D...]");
+    add_numbers(*c, "--wide-wall-distance", a->wide_distances,
+                "also walls of ±30°, 241 x 241 pixels, traced by the same rays", "D[,D...]");
+    CLI::Option* pixels =
+        add_knob(*c, "--pixels", a->wall.pixels, "the wall's N x N pixels over ±30°",
+                 std::to_string(default_wall_pixels()));
+    a->wall.add_to(*c, pixels);
+    add_value(*c, "--rays", a->rays, "rays traced");
+    add_value(*c, "--seed", a->seed, "the rays' seed");
+    c->add_option("--out", a->out, "the walls' folder")->required()->type_name("DIR");
+    return {c, [a] { return run_ground_truth(*a); }};
+}
+
+namespace {
+
+// How the file stores coefficients, by name (ConvertOptions::sample_type).
+const std::map<std::string, nearfield::SampleType> kStorage = {
+    {"float32", nearfield::SampleType::Float32}, {"half", nearfield::SampleType::Half}};
+
+std::string storage_name(nearfield::SampleType t) {
+    for (const auto& [name, type] : kStorage)
+        if (type == t) return name;
+    return "?";
+}
+
+struct ConvertArgs {
+    std::string manifest, out, json, storage;
+    nearfield::ConvertOptions options;
+    NonnegativeArgs nonnegative;
+};
+
+int run_convert(ConvertArgs& a) {
+    nearfield::ConvertOptions& opt = a.options;
+    a.nonnegative.apply(opt.nonnegative_settings);
     opt.nonnegative_settings.threads = opt.threads;
-    const std::string storage = o.get("--storage", "float32");
-    if (storage != "float32" && storage != "half")
-        throw nearfield::InvalidArgument("--storage", "'float32' or 'half'", "'" + storage + "'");
-    opt.sample_type =
-        storage == "half" ? nearfield::SampleType::Half : nearfield::SampleType::Float32;
-    const std::string out = o.need("--out-file");
-    const auto r = nearfield::convert_acquisition(o.positional[0], out, opt);
+    const std::string& out = a.out;
+    opt.sample_type = kStorage.at(a.storage);
+    const std::string& storage = a.storage;
+    const auto r = nearfield::convert_acquisition(a.manifest, out, opt);
     std::printf(
         "convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n",
         r.images, out.c_str(), (long long)r.counts[0], (long long)r.counts[1],
@@ -371,332 +237,64 @@ int cmd_convert(const std::vector<std::string>& args) {
         r.flux, 100 * r.negative_fraction, r.min_coefficient, r.abs_flux_ratio,
         100 * r.border_energy_fraction, r.roundtrip_residual);
     for (const auto& w : r.warnings) std::printf("convert: warning: %s\n", w.c_str());
-    write_json_record(o, {{"images", r.images},
-                          {"counts", {r.counts[0], r.counts[1], r.counts[2], r.counts[3]}},
-                          {"dual", opt.dual},
-                          {"nonnegative", r.nonnegative},
-                          {"storage", storage},
-                          {"convert_s", r.seconds},
-                          {"nonnegative_iterations", r.solve.iterations},
-                          {"nonnegative_converged", r.solve.converged},
-                          {"flux", r.flux},
-                          {"negative_fraction", r.negative_fraction},
-                          {"abs_flux_ratio", r.abs_flux_ratio},
-                          {"file", out}});
-    return 0;
-}
-
-namespace {
-
-// A glTF scene: the plan from the scene, photons traced through it, a map of the photons
-// stored per surface printed as a summary (camera views are not built yet).
-int render_scene(const Options& o) {
-    nearfield::Scene scene = nearfield::load_gltf(o.get("--scene"), o.number("--unit-scale", 1.0));
-    // The light field: FILE.nfl on the command line, else the one the luminaire node names.
-    std::string file = o.positional.empty() ? scene.luminaire_file : o.positional[0];
-    if (file.empty())
-        throw nearfield::Error(
-            "no light field: give FILE.nfl or name it in the luminaire node's extras "
-            "({\"nearfield\": {\"file\": \"lamp.nfl\"}})",
-            o.get("--scene"), "nodes");
-    if (o.values.count("--luminaire-at")) {
-        // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
-        const auto p = o.triple("--luminaire-at");
-        const auto a = o.values.count("--luminaire-aim") ? o.triple("--luminaire-aim")
-                                                         : std::array<double, 3>{{0, 0, 1}};
-        scene.luminaire_to_world =
-            nearfield::LuminaireTransform::look_at({p[0], p[1], p[2]}, {a[0], a[1], a[2]}).matrix();
-        scene.has_luminaire = true;
-    }
-    if (!scene.has_luminaire)
-        throw nearfield::Error(
-            "the scene places no luminaire (a node with extras {\"nearfield\": {...}})",
-            o.get("--scene"), "nodes");
-    std::printf("render: light field %s%s\n", file.c_str(),
-                o.positional.empty() ? " (named by the scene's luminaire node)" : "");
-    const nearfield::LightField lf = nearfield::LightField::load(file);
-    const double d_far = nearfield::far_field_distance(lf, o.number("--far-tolerance", 0.01),
-                                                       lf.s_distance() * 1.5, 20.0);
-    nearfield::RenderPlan plan = nearfield::analyse_scene(scene, d_far);
-    auto force = [&](const char* name, bool& flag) {
-        if (!o.values.count(name)) return;
-        const std::string v = o.get(name);
-        if (v != "on" && v != "off")
-            throw nearfield::InvalidArgument(name, "'on' or 'off'", "'" + v + "'");
-        flag = v == "on";
-    };
-    force("--interreflection", plan.interreflection);
-    force("--specular", plan.specular);
-    if (o.flag("--far-field")) plan.near_field = false;
-    if (o.flag("--near-field")) plan.near_field = true;
-    plan.positive_photons = o.flag("--positive");
-    const std::uint64_t photons = std::uint64_t(o.number("--photons", 2e7));
-    // Specular paths get their own caustic map, from as many photons as the global one.
-    if (plan.specular)
-        plan.caustic_photons = std::uint64_t(o.number("--caustic-photons", double(photons)));
-    std::printf("render: plan: %s\n", plan.describe().c_str());
-    nearfield::PhotonStats st, cs;
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::uint64_t seed = std::uint64_t(o.number("--seed", 1));
-    const auto rec = nearfield::trace_photons(lf, scene, plan, photons, seed, &st);
-    const auto caustic = nearfield::trace_caustic_photons(lf, scene, plan, seed, &cs);
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> per(scene.surfaces.size(), 0.0);
-    for (const auto* map : {&rec, &caustic})
-        for (const auto& r : *map) per[std::size_t(r.surface)] += r.power;
-    std::printf(
-        "render: %llu photons in %.2f s (%.2f M photons/s), %llu rays traced, %llu stored\n",
-        (unsigned long long)(st.emitted + cs.emitted), sec, (st.emitted + cs.emitted) / sec / 1e6,
-        (unsigned long long)(st.rays + cs.rays), (unsigned long long)(st.stored + cs.stored));
-    if (cs.emitted)
-        std::printf(
-            "render: caustic map: %llu of %llu photons reached a diffuse surface through mirrors "
-            "only\n",
-            (unsigned long long)cs.stored, (unsigned long long)cs.emitted);
-    for (std::size_t i = 0; i < per.size(); ++i)
-        std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
-    if (o.values.count("--camera")) {
-        const auto cam = camera<nearfield::ViewCamera>(o, 40.0);
-        const int k = int(o.number("--k", 200));
-        const auto img = nearfield::render_view(scene, rec, caustic, cam, k,
-                                                int(o.number("--k-caustic", std::max(1, k / 4))));
-        const std::string out = o.need("--out");
-        make_dir(out);
-        nearfield::LuminanceImage li{cam.width, cam.height, img};
-        nearfield::write_luminance_image(out + "/view", li, 0);
-        std::printf(
-            "render: camera view %s/view.exr and .png (radiance of the photon map seen from the "
-            "camera)\n",
-            out.c_str());
-    }
+    write_json_record(a.json, {{"images", r.images},
+                               {"counts", {r.counts[0], r.counts[1], r.counts[2], r.counts[3]}},
+                               {"dual", opt.dual},
+                               {"nonnegative", r.nonnegative},
+                               {"storage", storage},
+                               {"convert_s", r.seconds},
+                               {"nonnegative_iterations", r.solve.iterations},
+                               {"nonnegative_converged", r.solve.converged},
+                               {"flux", r.flux},
+                               {"negative_fraction", r.negative_fraction},
+                               {"abs_flux_ratio", r.abs_flux_ratio},
+                               {"file", out}});
     return 0;
 }
 
 }  // namespace
 
-int cmd_render(const std::vector<std::string>& args) {
-    const Options o(args, {"--wall-distance",   "--out",       "--method",       "--photons",
-                           "--scene",           "--pixels",    "--window-deg",   "--pixel-deg",
-                           "--far-tolerance",   "--k",         "--within-deg",   "--seed",
-                           "--interreflection", "--specular",  "--unit-scale",   "--camera",
-                           "--look-at",         "--fov",       "--luminaire-at", "--luminaire-aim",
-                           "--caustic-photons", "--k-caustic", "--json",         "--compare-to",
-                           "--lit-threshold",   "--cut-off",   "--cut-off-floor"},
-                    {"--far-field", "--near-field", "--positive", "--no-difference"});
-    const std::string method = o.get("--method", "photons");
-    if (method != "quadrature" && method != "photons")
-        throw nearfield::InvalidArgument("--method", "'photons' or 'quadrature'",
-                                         "'" + method + "'");
-    if (o.values.count("--scene") && o.positional.size() <= 1) return render_scene(o);
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR",
-                                         "no file");
-    if (o.flag("--far-field") && o.flag("--near-field"))
-        throw nearfield::InvalidArgument("--far-field/--near-field", "at most one of them", "both");
-    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    const std::string out = o.need("--out");
-    make_dir(out);
-    const auto distances = o.numbers("--wall-distance");
-    nlohmann::json record = {
-        {"file", o.positional[0]}, {"method", method}, {"walls", nlohmann::json::array()}};
-    // The plan: near-field emission inside the distance where the far field's error exceeds
-    // the tolerance, the far-field point source beyond it, unless forced either way.
-    const double tol = o.number("--far-tolerance", 0.01);
-    double d_far = 0;
-    if (!o.flag("--far-field") && !o.flag("--near-field")) {
-        const double dmax = *std::max_element(distances.begin(), distances.end());
-        const double search = std::max(2 * dmax, 1.0);
-        d_far = nearfield::far_field_distance(lf, tol, lf.s_distance() * 1.5, search);
-        if (d_far >= search)
-            std::printf(
-                "render: the far field stays worse than %.1f%% RMS of the peak up to %.2f m "
-                "(measured on this file)\n",
-                100 * tol, search);
-        else
-            std::printf(
-                "render: far field within %.1f%% RMS of the peak beyond %.2f m (measured on this "
-                "file)\n",
-                100 * tol, d_far);
-    }
-    for (double d : distances) {
-        const bool far = o.flag("--far-field") || (!o.flag("--near-field") && d >= d_far);
-        std::printf(
-            "render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone "
-            "wall sees no other "
-            "surface), %s, %s%s\n",
-            d, far ? "far-field point source" : "near-field emission",
-            method == "quadrature"
-                ? (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S")
-                : "photon map (signed photons, k-nearest estimate)",
-            o.flag("--far-field") || o.flag("--near-field") ? " (forced)" : "");
-        nearfield::WallMap w = wall_for(o, d);
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto xs = w.xs(), ys = w.ys();
-        double sec = 0;
-        int k_used = 0;
-        if (method == "quadrature") {
-            w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
-        } else {
-            nearfield::RenderPlan plan;
-            plan.near_field = !far;
-            plan.positive_photons = o.flag("--positive");
-            const auto photons = std::uint64_t(o.number("--photons", 1e8));
-            nearfield::PhotonStats st;
-            const auto rec = nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons,
-                                                      std::uint64_t(o.number("--seed", 1)), &st);
-            // --k: the kernel's photon count; 0 (the default) lets the estimate choose it.
-            const double k_arg = o.number("--k", 0);
-            if (!(k_arg >= 0 && k_arg <= 1e9))
-                throw nearfield::InvalidArgument("--k", "0 (chosen from the photons) or 1..1e9",
-                                                 o.get("--k"));
-            k_used = nearfield::estimate_wall(rec, 0, int(k_arg), w);
-            sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
-            nearfield::WallMap q = w;
-            q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
-            const auto e = nearfield::compare_walls(w, q, 14.0);
-            std::printf(
-                "render: %llu photons (%llu on the wall), k = %d%s, sampling %.1f s, Embree "
-                "tracing %.1f s (thread time); "
-                "photon map vs quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
-                (unsigned long long)st.emitted, (unsigned long long)st.stored, k_used,
-                k_arg == 0 ? " (chosen from the photons)" : "", st.seconds_sampling,
-                st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
-        }
-        // The render's own time (a photon map's cross-check against the quadrature is not in it).
-        if (method == "quadrature")
-            sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        nlohmann::json wall = {
-            {"distance_m", d}, {"far_field", far}, {"render_s", sec}, {"pixels", {w.nx, w.ny}}};
-        if (method == "photons") {
-            wall["photons"] = o.number("--photons", 1e8);
-            wall["k"] = k_used;
-        }
-        // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
-        w.covered = lf.wall_coverage(d, xs, ys, far);
-        const auto none = std::count(w.covered.begin(), w.covered.end(), 0.0f);
-        const auto under_half =
-            std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 0.5f; });
-        const auto partly =
-            std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 1.0f; });
-        const std::string path = nearfield::write_wall_map(
-            out, w, std::string(far ? "far field" : "near field") + ", " + method);
-        std::printf("render: %s in %.2f s\n", path.c_str(), sec);
-        wall["path"] = path;
-        if (o.values.count("--compare-to")) {
-            // The wall as written (float32) against the reference of the same name in DIR:
-            // the numbers `compare` gives for these two files.
-            const std::string name = path.substr(path.find_last_of('/') + 1);
-            const std::string ref = o.get("--compare-to") + "/" + name;
-            wall["compare"] =
-                compare_record(nearfield::read_wall_map(path), nearfield::read_wall_map(ref), path,
-                               ref, o, o.number("--within-deg", 30.0));
-        }
-        record["walls"].push_back(wall);
-        if (partly > 0)
-            std::printf(
-                "render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no "
-                "ray the file measured, "
-                "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; "
-                "what they show there is "
-                "what was measured, not darkness\n",
-                w.covered.size(), (long long)none, (long long)under_half, (long long)partly);
-        if (!far && !o.flag("--no-difference")) {
-            // Near against far: the same wall under the far-field point source (exact
-            // quadrature of the file's intensity) and the difference map, near − far.
-            nearfield::WallMap f = w;
-            f.values = lf.far_field_wall(d, xs, ys);
-            f.covered = lf.wall_coverage(d, xs, ys, true);
-            make_dir(out + "/far-field");
-            nearfield::write_wall_map(out + "/far-field", f, "far field, quadrature");
-            const std::string dp =
-                nearfield::write_difference_map(out, w, f, "near field - far field");
-            const double half = o.number("--within-deg", 30.0);
-            const auto e = nearfield::compare_walls(f, w, half);
-            std::printf(
-                "render: near-field effect at %.2f m: far field vs near field within %.0f deg: RMS "
-                "%.3f%%, max %.3f%% of "
-                "the near-field peak (%s, far field in %s/far-field/)\n",
-                d, half, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, dp.c_str(), out.c_str());
-        }
-    }
-    write_json_record(o, record);
-    return 0;
+Command add_convert(CLI::App& app) {
+    auto a = std::make_shared<ConvertArgs>();
+    nearfield::ConvertOptions& opt = a->options;
+    CLI::App* c = app.add_subcommand("convert", "an acquisition into a .nfl light field");
+    c->add_option("MANIFEST.json", a->manifest, "the acquisition's manifest")->required();
+    c->add_option("-o,--out-file", a->out, "the light field written")
+        ->required()
+        ->type_name("FILE.nfl");
+    c->add_option("--dual", opt.dual, "the dual basis: exact, taps=K or taps=K,renormalised")
+        ->type_name("exact|taps=K")
+        ->capture_default_str();
+    a->storage = storage_name(opt.sample_type);
+    c->add_option("--storage", a->storage, "how the file stores coefficients (half: 2 bytes)")
+        ->check(CLI::IsMember({"float32", "half"}))
+        ->type_name("float32|half")
+        ->capture_default_str();
+    add_value(*c, "--threads", opt.threads, "0: hardware concurrency");
+    a->nonnegative.add_to(*c, opt.nonnegative, opt.nonnegative_settings);
+    add_json_option(*c, a->json);
+    return {c, [a] { return run_convert(*a); }};
 }
 
-int cmd_luminance(const std::vector<std::string>& args) {
-    const Options o(args, {"--camera", "--look-at", "--fov", "--pixels", "--out-file"}, {});
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument("luminance", "FILE.nfl --camera X,Y,Z -o OUT", "no file");
-    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    const auto cam = camera<nearfield::PinholeCamera>(o, 10.0);
-    const std::string out = o.need("--out-file");
-    nearfield::write_luminance_image(out, nearfield::luminance_image(lf, cam));
-    std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(),
-                out.c_str(), cam.width, cam.height);
-    return 0;
-}
+namespace {
 
-int cmd_intensity(const std::vector<std::string>& args) {
-    const Options o(args, {"--c-step", "--gamma-step", "--gamma-max", "--out-file"}, {});
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument("intensity", "FILE.nfl -o TABLE.csv", "no file");
-    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    const double cs = o.number("--c-step", 15.0), gs = o.number("--gamma-step", 5.0),
-                 gmax = o.number("--gamma-max", 90.0);
-    if (!(cs > 0) || !(gs > 0) || !(gmax >= 0) || !(gmax <= 180))
-        throw nearfield::InvalidArgument("--c-step/--gamma-step/--gamma-max",
-                                         "steps > 0 and 0 <= gamma-max <= 180", "invalid");
-    std::vector<double> c, g;
-    for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
-    for (double a = 0; a <= gmax + 1e-9; a += gs) g.push_back(a);
-    const auto t = nearfield::intensity_table(lf, c, g);
-    const std::string unit = lf.header().units == nearfield::Units::Photometric ? "cd" : "W/sr";
-    const std::string out = o.need("--out-file");
-    nearfield::write_intensity_csv(out, t, unit);
-    std::size_t best = 0;
-    for (std::size_t i = 1; i < t.values.size(); ++i)
-        if (t.values[i] > t.values[best]) best = i;
-    std::printf(
-        "intensity: %s (%zu C planes x %zu gamma angles); peak %.6g %s at C %.1f deg, gamma %.1f "
-        "deg\n",
-        out.c_str(), c.size(), g.size(), t.values[best], unit.c_str(), c[best / g.size()],
-        g[best % g.size()]);
-    const auto unmeasured = std::count(t.covered.begin(), t.covered.end(), 0);
-    if (unmeasured > 0)
-        std::printf(
-            "intensity: note: %lld of %zu directions lie outside what the file measured: written "
-            "as nan, not 0\n",
-            (long long)unmeasured, t.values.size());
-    return 0;
-}
+struct ImportArgs {
+    std::string rays, out;
+    nearfield::RayProjectionSettings settings;
+    NonnegativeArgs nonnegative;
+};
 
-int cmd_import(const std::vector<std::string>& args) {
-    const Options o(args,
-                    {"--out-file", "--filter-distance", "--screen-distance", "--filter-spacing",
-                     "--screen-spacing", "--degree", "--margin", "--half-angle", "--threads",
-                     "--tolerance", "--iterations", "--nonnegative-method", "--refine"},
-                    {"--nonnegative", "--signed"});
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument("import", "RAYS.tm25ray -o OUT.nfl", "no ray file");
-    nearfield::RayProjectionSettings s;
-    s.s_z_m = o.number("--filter-distance", s.s_z_m);
-    s.m_z_m = o.number("--screen-distance", s.m_z_m);
-    s.s_spacing_m = o.number("--filter-spacing", s.s_spacing_m);
-    s.m_spacing_m = o.number("--screen-spacing", s.m_spacing_m);
-    s.degree = int(o.number("--degree", s.degree));
-    s.margin = int(o.number("--margin", s.margin));
-    s.half_angle_deg = o.number("--half-angle", s.half_angle_deg);
-    s.threads = int(o.number("--threads", 0));
-    s.nonnegative = nonnegative_from(o, s.nonnegative, s.nonnegative_settings);
+int run_import(ImportArgs& a) {
+    nearfield::RayProjectionSettings& s = a.settings;
+    a.nonnegative.apply(s.nonnegative_settings);
     s.nonnegative_settings.threads = s.threads;
-    const std::string out = o.need("--out-file");
-    const auto r = nearfield::import_tm25(o.positional[0], out, s);
+    const std::string& out = a.out;
+    const auto r = nearfield::import_tm25(a.rays, out, s);
     if (r.nonnegative) print_solve("import", r.solve, s.nonnegative_settings);
     for (const auto& w : r.warnings) std::printf("import: warning: %s\n", w.c_str());
     const char* unit = r.photometric ? "lm" : "W";
-    if (r.origin_extent_m > 0 || o.values.count("--filter-distance") == 0 ||
-        o.values.count("--filter-spacing") == 0)
+    // The S plane when the rays chose it.
+    if (r.origin_extent_m > 0 || a.settings.s_z_m == 0 || a.settings.s_spacing_m == 0)
         std::printf("import: S plane at z = %.4g m, spacing %.4g m%s\n", r.s_z_m, r.s_spacing_m,
                     r.origin_extent_m > 0 ? (" (from the rays: their origins span " +
                                              std::to_string(r.origin_extent_m * 1000) +
@@ -707,79 +305,94 @@ int cmd_import(const std::vector<std::string>& args) {
         "import: %s -> %s: %llu of %llu rays projected (%.4g of %.4g %s; the rest beyond %.0f deg "
         "of +z), "
         "%lld x %lld x %lld x %lld coefficients, flux %.6g %s, in %.2f s\n",
-        o.positional[0].c_str(), out.c_str(), (unsigned long long)r.used,
-        (unsigned long long)r.rays, r.flux_used, r.flux_in, unit, s.half_angle_deg,
-        (long long)r.counts[0], (long long)r.counts[1], (long long)r.counts[2],
-        (long long)r.counts[3], r.flux, unit, r.seconds);
+        a.rays.c_str(), out.c_str(), (unsigned long long)r.used, (unsigned long long)r.rays,
+        r.flux_used, r.flux_in, unit, s.half_angle_deg, (long long)r.counts[0],
+        (long long)r.counts[1], (long long)r.counts[2], (long long)r.counts[3], r.flux, unit,
+        r.seconds);
     return 0;
 }
 
-int cmd_export(const std::vector<std::string>& args) {
-    const Options o(args,
-                    {"--ies", "--ldt", "--tm25", "--rays", "--seed", "--c-step", "--gamma-step",
-                     "--gamma-max", "--efficacy", "--name", "--flux-tolerance", "--height"},
-                    {"--clamp"});
-    if (o.positional.size() != 1)
-        throw nearfield::InvalidArgument(
-            "export", "FILE.nfl --ies OUT.ies | --ldt OUT.ldt | --tm25 OUT.tm25ray", "no file");
-    const nearfield::LightField lf = nearfield::LightField::load(o.positional[0]);
-    if (o.values.count("--ldt")) {
-        nearfield::EulumdatExportOptions e;
-        e.c_step_deg = o.number("--c-step", e.c_step_deg);
-        e.gamma_step_deg = o.number("--gamma-step", e.gamma_step_deg);
-        e.efficacy_lm_per_w = o.number("--efficacy", 0.0);
-        e.flux_tolerance = o.number("--flux-tolerance", e.flux_tolerance);
-        e.height_mm = 1000 * o.number("--height", 0.0);
-        e.luminaire = o.get("--name", o.positional[0]);
-        const auto f = nearfield::export_eulumdat(lf, o.get("--ldt"), e);
+}  // namespace
+
+Command add_import(CLI::App& app) {
+    auto a = std::make_shared<ImportArgs>();
+    nearfield::RayProjectionSettings& s = a->settings;
+    CLI::App* c =
+        app.add_subcommand("import", "a TM-25 ray file projected onto the basis directly (no rig)");
+    c->add_option("RAYS.tm25ray", a->rays, "the ray file")->required();
+    c->add_option("-o,--out-file", a->out, "the light field written")
+        ->required()
+        ->type_name("FILE.nfl");
+    add_value(*c, "--filter-distance", s.s_z_m, "the S plane (m); 0: from the rays");
+    add_value(*c, "--screen-distance", s.m_z_m, "the M plane (m)");
+    add_value(*c, "--filter-spacing", s.s_spacing_m, "knot spacing on S (m); 0: from the rays");
+    add_value(*c, "--screen-spacing", s.m_spacing_m, "knot spacing on M (m)");
+    add_value(*c, "--degree", s.degree, "the basis' degree on all four axes");
+    add_value(*c, "--margin", s.margin, "functions beyond the rays' footprint, each side");
+    add_value(*c, "--half-angle", s.half_angle_deg, "rays farther from +z are left out (deg)");
+    add_value(*c, "--threads", s.threads, "0: hardware concurrency");
+    a->nonnegative.add_to(*c, s.nonnegative, s.nonnegative_settings);
+    return {c, [a] { return run_import(*a); }};
+}
+
+namespace {
+
+// Export's tables share their grid and photometry options: given once, into the IES
+// options, and copied into EULUMDAT's (whose defaults are the same: eulumdat.h, ies.h).
+struct ExportArgs {
+    std::string file, ies, ldt, tm25, name;
+    nearfield::IesExportOptions table;
+    std::uint64_t rays = 1000000, seed = 1;  // the ray file's
+    bool clamp = false;
+};
+
+void export_ldt(const nearfield::LightField& lf, const ExportArgs& a) {
+    nearfield::EulumdatExportOptions e;
+    e.c_step_deg = a.table.c_step_deg;
+    e.gamma_step_deg = a.table.gamma_step_deg;
+    e.efficacy_lm_per_w = a.table.efficacy_lm_per_w;
+    e.flux_tolerance = a.table.flux_tolerance;
+    e.height_mm = 1000 * a.table.height_m;
+    e.luminaire = a.name.empty() ? a.file : a.name;
+    const auto f = nearfield::export_eulumdat(lf, a.ldt, e);
+    std::printf(
+        "export: %s (EULUMDAT, %zu C-planes x %zu gamma angles%s in cd/klm of %.6g lm, the "
+        "table holding %.2f%% of it; "
+        "optical axis = nadir)\n",
+        a.ldt.c_str(), f.c_deg.size(), f.gamma_deg.size(),
+        e.c_step_deg > 0 && e.gamma_step_deg > 0 ? "" : ", steps chosen for the beam",
+        f.lamp_flux_lm, 100 * f.flux_ratio);
+    if (f.clamped_values)
         std::printf(
-            "export: %s (EULUMDAT, %zu C-planes x %zu gamma angles%s in cd/klm of %.6g lm, the "
-            "table holding %.2f%% of it; "
-            "optical axis = nadir)\n",
-            o.get("--ldt").c_str(), f.c_deg.size(), f.gamma_deg.size(),
-            e.c_step_deg > 0 && e.gamma_step_deg > 0 ? "" : ", steps chosen for the beam",
-            f.lamp_flux_lm, 100 * f.flux_ratio);
-        if (f.clamped_values)
-            std::printf(
-                "export: warning: %zu negative intensities of the signed light field written as 0 "
-                "(%.2f%% of the table's flux); "
-                "convert with --nonnegative for a table without clamping\n",
-                f.clamped_values, 100 * f.clamped_flux_fraction);
-        if (f.uncovered_values)
-            std::printf(
-                "export: note: %zu of %zu directions of the table lie outside what the file "
-                "measured (beyond gamma %.4g deg "
-                "at most): their 0 is not measured darkness\n",
-                f.uncovered_values, f.cd_per_klm.size(), f.covered_gamma_max_deg);
-        if (!o.values.count("--ies") && !o.values.count("--tm25")) return 0;
-    }
-    if (o.values.count("--tm25")) {
-        const std::string out = o.get("--tm25");
-        const double n = o.number("--rays", 1e6);
-        if (!(n >= 1) || n != std::floor(n) || n > 1e10)
-            throw nearfield::InvalidArgument("--rays", "a whole number >= 1", o.get("--rays"));
-        const auto r =
-            nearfield::export_tm25(lf, out, std::uint64_t(n), std::uint64_t(o.number("--seed", 1)),
-                                   o.get("--name", o.positional[0]), o.flag("--clamp"));
-        double sum = 0;
-        for (std::size_t i = 0; i < r.n_rays; ++i) sum += r.flux(i);
+            "export: warning: %zu negative intensities of the signed light field written as 0 "
+            "(%.2f%% of the table's flux); "
+            "convert with --nonnegative for a table without clamping\n",
+            f.clamped_values, 100 * f.clamped_flux_fraction);
+    if (f.uncovered_values)
         std::printf(
-            "export: %s (IES TM-25, %llu rays drawn as %s, %.6g %s in all against the file's %.6g "
-            "(%+.2f%%), positions in mm on S)\n",
-            out.c_str(), (unsigned long long)r.n_rays,
-            lf.nonnegative() ? "L" : "max(L, 0) of a signed file", sum,
-            r.photometric() ? "lm" : "W", lf.flux(), 100 * (sum / lf.flux() - 1));
-        if (!o.values.count("--ies")) return 0;
-    }
-    nearfield::IesExportOptions opt;
-    opt.c_step_deg = o.number("--c-step", opt.c_step_deg);
-    opt.gamma_step_deg = o.number("--gamma-step", opt.gamma_step_deg);
-    opt.gamma_max_deg = o.number("--gamma-max", opt.gamma_max_deg);
-    opt.efficacy_lm_per_w = o.number("--efficacy", 0.0);
-    opt.flux_tolerance = o.number("--flux-tolerance", opt.flux_tolerance);
-    opt.height_m = o.number("--height", 0.0);
-    opt.luminaire = o.get("--name", o.positional[0]);
-    const std::string out = o.need("--ies");
+            "export: note: %zu of %zu directions of the table lie outside what the file "
+            "measured (beyond gamma %.4g deg "
+            "at most): their 0 is not measured darkness\n",
+            f.uncovered_values, f.cd_per_klm.size(), f.covered_gamma_max_deg);
+}
+
+void export_tm25(const nearfield::LightField& lf, const ExportArgs& a) {
+    const auto r = nearfield::export_tm25(lf, a.tm25, a.rays, a.seed,
+                                          a.name.empty() ? a.file : a.name, a.clamp);
+    double sum = 0;
+    for (std::size_t i = 0; i < r.n_rays; ++i) sum += r.flux(i);
+    std::printf(
+        "export: %s (IES TM-25, %llu rays drawn as %s, %.6g %s in all against the file's %.6g "
+        "(%+.2f%%), positions in mm on S)\n",
+        a.tm25.c_str(), (unsigned long long)r.n_rays,
+        lf.nonnegative() ? "L" : "max(L, 0) of a signed file", sum, r.photometric() ? "lm" : "W",
+        lf.flux(), 100 * (sum / lf.flux() - 1));
+}
+
+void export_ies(const nearfield::LightField& lf, const ExportArgs& a) {
+    nearfield::IesExportOptions opt = a.table;
+    opt.luminaire = a.name.empty() ? a.file : a.name;
+    const std::string& out = a.ies;
     const nearfield::IesFile f = nearfield::export_ies(lf, out, opt);
     const double peak = *std::max_element(f.candela.begin(), f.candela.end());
     std::printf(
@@ -801,158 +414,177 @@ int cmd_export(const std::vector<std::string>& args) {
             "(beyond gamma %.4g deg "
             "at most): their 0 is not measured darkness\n",
             f.uncovered_values, f.candela.size(), f.covered_gamma_max_deg);
-    return 0;
 }
 
-namespace {
-
-// TEST against REFERENCE where users look: the lit region, the part the test's file measured
-// (when it says), the cut-off on the lines of --cut-off; printed, and returned as the JSON
-// record. `compare` and `render --compare-to` both call it.
-nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b,
-                              const std::string& test_name, const std::string& reference_name,
-                              const Options& o, double deg) {
-    const auto e = nearfield::compare_walls(a, b, deg, o.number("--lit-threshold", 0.05));
-    std::printf(
-        "compare: %s vs %s: lit region (reference > %g%% of its peak, %d pixels): RMS %.4f%% of "
-        "peak, max %.4f%% of peak, "
-        "peak ratio %.4f; within %.1f deg: RMS %.4f%% of peak, max %.4f%% of peak (peak %.6g, %d "
-        "pixels)\n",
-        test_name.c_str(), reference_name.c_str(), 100 * e.lit_threshold, e.lit_pixels,
-        100 * e.rms_lit, 100 * e.max_lit, e.peak_ratio, deg, 100 * e.rms_rel_peak,
-        100 * e.max_rel_peak, e.peak, e.pixels);
-    auto errors = [](const nearfield::WallError& x) {
-        return nlohmann::json{{"lit_pixels", x.lit_pixels},
-                              {"rms_lit_pct", 100 * x.rms_lit},
-                              {"max_lit_pct", 100 * x.max_lit},
-                              {"peak_ratio", x.peak_ratio},
-                              {"rms_within_pct", 100 * x.rms_rel_peak},
-                              {"max_within_pct", 100 * x.max_rel_peak},
-                              {"peak", x.peak}};
-    };
-    nlohmann::json record = {
-        {"test", test_name}, {"reference", reference_name}, {"lit_threshold", e.lit_threshold},
-        {"within_deg", deg}, {"distance_m", b.distance_m},  {"lit", errors(e)}};
-    if (!a.covered.empty()) {
-        // The test wall says what its file measured: the same over that part alone.
-        int left = 0;
-        const auto c =
-            nearfield::compare_walls_covered(a, b, deg, o.number("--lit-threshold", 0.05), &left);
-        std::printf(
-            "compare: measured part (the test's covered = 1; %d lit pixels of the reference "
-            "outside it): lit region "
-            "%d pixels: RMS %.4f%% of peak, max %.4f%% of peak, peak ratio %.4f\n",
-            left, c.lit_pixels, 100 * c.rms_lit, 100 * c.max_lit, c.peak_ratio);
-        record["measured_part"] = errors(c);
-        record["measured_part"]["uncovered_lit_pixels"] = left;
-    }
-    if (o.values.count("--cut-off")) {
-        // A headlight's cut-off along vertical lines at these horizontal angles (wall_map.h).
-        std::vector<double> lines;
-        std::stringstream ss(o.get("--cut-off"));
-        for (std::string t; std::getline(ss, t, ',');) {
-            char* end = nullptr;
-            const double v = std::strtod(t.c_str(), &end);
-            if (t.empty() || *end != '\0' || !std::isfinite(v))
-                throw nearfield::InvalidArgument("--cut-off",
-                                                 "horizontal angles in degrees, comma separated",
-                                                 o.get("--cut-off"));
-            lines.push_back(v);
-        }
-        const auto c = nearfield::compare_cut_offs(
-            a, b, lines, o.number("--cut-off-floor", nearfield::kCutOffFloor));
-        for (std::size_t i = 0; i < lines.size(); ++i) {
-            const auto &t = c.test[i], &r = c.reference[i];
-            if (!r.found || !t.found) {
-                std::printf("compare: cut-off at %+.2f deg: %s\n", lines[i],
-                            r.found ? "none in the test wall" : "none in the reference");
-                continue;
-            }
-            std::printf(
-                "compare: cut-off at %+.2f deg: position %+.3f deg (reference %+.3f, error %+.3f), "
-                "sharpness G %.3f "
-                "(reference %.3f, ratio %.3f)\n",
-                lines[i], t.position_deg, r.position_deg, t.position_deg - r.position_deg,
-                t.sharpness, r.sharpness, t.sharpness / r.sharpness);
-        }
-        std::printf(
-            "compare: cut-off over %d lines: position error at most %.3f deg, sharpness ratio %.3f "
-            "to %.3f\n",
-            c.lines, c.max_position_error_deg, c.min_sharpness_ratio, c.max_sharpness_ratio);
-        record["cut_off"] = {{"lines", c.lines},
-                             {"max_position_error_deg", c.max_position_error_deg},
-                             {"min_sharpness_ratio", c.min_sharpness_ratio},
-                             {"max_sharpness_ratio", c.max_sharpness_ratio}};
-    }
-    return record;
+// In the order the tool has always written them: EULUMDAT, TM-25, IES.
+int run_export(const ExportArgs& a) {
+    const nearfield::LightField lf = nearfield::LightField::load(a.file);
+    if (!a.ldt.empty()) export_ldt(lf, a);
+    if (!a.tm25.empty()) export_tm25(lf, a);
+    if (!a.ies.empty()) export_ies(lf, a);
+    return 0;
 }
 
 }  // namespace
 
-int cmd_compare(const std::vector<std::string>& args) {
-    const Options o(
-        args,
-        {"--within-deg", "--lit-threshold", "--cut-off", "--cut-off-floor", "--bin", "--json"},
-        {"--angular"});
-    if (o.positional.size() != 2)
-        throw nearfield::InvalidArgument(
-            "compare", "TEST.exr REFERENCE.exr [--within-deg A] [--angular] [--cut-off X1,X2,...]",
-            "wrong arguments");
-    auto a = nearfield::read_wall_map(o.positional[0]);
-    auto b = nearfield::read_wall_map(o.positional[1]);
-    if (o.values.count("--bin")) {
+Command add_export(CLI::App& app) {
+    auto a = std::make_shared<ExportArgs>();
+    nearfield::IesExportOptions& t = a->table;
+    CLI::App* c = app.add_subcommand(
+        "export", "the far field as IES LM-63-2002 or EULUMDAT (optical axis = nadir), or rays");
+    c->add_option("FILE.nfl", a->file, "the light field")->required();
+    CLI::App* outputs = c->add_option_group("outputs", "the files written");
+    outputs->add_option("--ies", a->ies, "IES LM-63-2002, type C photometry")->type_name("OUT.ies");
+    outputs->add_option("--ldt", a->ldt, "EULUMDAT")->type_name("OUT.ldt");
+    outputs->add_option("--tm25", a->tm25, "IES TM-25 rays drawn from the light field")
+        ->type_name("OUT.tm25ray");
+    outputs->require_option(1, 0);
+    add_value(*c, "--c-step", t.c_step_deg, "table: C-plane step (deg); 0: chosen for the beam");
+    add_value(*c, "--gamma-step", t.gamma_step_deg,
+              "table: gamma step (deg); 0: chosen for the beam");
+    add_value(*c, "--gamma-max", t.gamma_max_deg, "IES: the largest gamma (deg)");
+    add_value(*c, "--efficacy", t.efficacy_lm_per_w,
+              "table: lm per W of a radiometric file (0: refused)");
+    add_value(*c, "--flux-tolerance", t.flux_tolerance,
+              "table: the share of the flux the table may miss");
+    add_value(*c, "--height", t.height_m, "table: the luminous opening's height (m)");
+    c->add_option("--name", a->name, "the luminaire's name in the file")->default_str("FILE.nfl");
+    c->add_option("--rays", a->rays, "TM-25: rays drawn")
+        ->transform(whole_number(1, 1e10, "a whole number >= 1"))
+        ->capture_default_str();
+    add_value(*c, "--seed", a->seed, "TM-25: the rays' seed");
+    c->add_flag("--clamp", a->clamp, "TM-25: draw max(L, 0) of a signed file");
+    return {c, [a] { return run_export(*a); }};
+}
+
+namespace {
+
+struct IntensityArgs {
+    std::string file, out;
+    double c_step_deg = 15, gamma_step_deg = 5, gamma_max_deg = 90;
+};
+
+int run_intensity(const IntensityArgs& a) {
+    const nearfield::LightField lf = nearfield::LightField::load(a.file);
+    const double cs = a.c_step_deg, gs = a.gamma_step_deg, gmax = a.gamma_max_deg;
+    if (!(cs > 0) || !(gs > 0) || !(gmax >= 0) || !(gmax <= 180))
+        throw nearfield::InvalidArgument("--c-step/--gamma-step/--gamma-max",
+                                         "steps > 0 and 0 <= gamma-max <= 180", "invalid");
+    std::vector<double> c, g;
+    for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
+    for (double a = 0; a <= gmax + 1e-9; a += gs) g.push_back(a);
+    const auto t = nearfield::intensity_table(lf, c, g);
+    const std::string unit = lf.header().units == nearfield::Units::Photometric ? "cd" : "W/sr";
+    const std::string& out = a.out;
+    nearfield::write_intensity_csv(out, t, unit);
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < t.values.size(); ++i)
+        if (t.values[i] > t.values[best]) best = i;
+    std::printf(
+        "intensity: %s (%zu C planes x %zu gamma angles); peak %.6g %s at C %.1f deg, gamma %.1f "
+        "deg\n",
+        out.c_str(), c.size(), g.size(), t.values[best], unit.c_str(), c[best / g.size()],
+        g[best % g.size()]);
+    const auto unmeasured = std::count(t.covered.begin(), t.covered.end(), 0);
+    if (unmeasured > 0)
+        std::printf(
+            "intensity: note: %lld of %zu directions lie outside what the file measured: written "
+            "as nan, not 0\n",
+            (long long)unmeasured, t.values.size());
+    return 0;
+}
+
+}  // namespace
+
+Command add_intensity(CLI::App& app) {
+    auto a = std::make_shared<IntensityArgs>();
+    CLI::App* c = app.add_subcommand(
+        "intensity",
+        "far-field intensity on a (C, gamma) grid as CSV, gamma from the optical axis");
+    c->add_option("FILE.nfl", a->file, "the light field")->required();
+    c->add_option("-o,--out-file", a->out, "the table written")->required()->type_name("TABLE.csv");
+    add_value(*c, "--c-step", a->c_step_deg, "C-plane step (deg)");
+    add_value(*c, "--gamma-step", a->gamma_step_deg, "gamma step (deg)");
+    add_value(*c, "--gamma-max", a->gamma_max_deg, "the largest gamma (deg)");
+    return {c, [a] { return run_intensity(*a); }};
+}
+
+namespace {
+
+struct CompareWallsArgs {
+    std::string test, reference, json;
+    CompareArgs compare;
+    double within_deg = 14;
+    int bin = 0;  // 0: no binning
+    bool angular = false;
+};
+
+int run_compare(const CompareWallsArgs& o) {
+    auto a = nearfield::read_wall_map(o.test);
+    auto b = nearfield::read_wall_map(o.reference);
+    if (o.bin > 0) {
         // Both walls averaged over the same blocks (a reference splatted from a finite ray set).
-        const double n = o.number("--bin", 1);
-        if (!(n >= 1 && n <= 4096) || n != std::floor(n))
-            throw nearfield::InvalidArgument("--bin", "a whole number of pixels >= 1",
-                                             o.get("--bin"));
-        a = nearfield::bin_wall(a, int(n));
-        b = nearfield::bin_wall(b, int(n));
+        a = nearfield::bin_wall(a, o.bin);
+        b = nearfield::bin_wall(b, o.bin);
     }
-    if (o.flag("--angular")) {
+    if (o.angular) {
         // Walls at different distances with the same angular pixel grid: compare E·D², the
         // angular pattern a far-field source would keep at every distance.
         for (double& v : a.values) v *= a.distance_m * a.distance_m;
         for (double& v : b.values) v *= b.distance_m * b.distance_m;
         a.distance_m = b.distance_m;
     }
-    const double deg = o.number("--within-deg", 14.0);
-    write_json_record(o, compare_record(a, b, o.positional[0], o.positional[1], o, deg));
+    write_json_record(o.json, compare_record(a, b, o.test, o.reference, o.compare, o.within_deg));
     return 0;
 }
 
-int cmd_profile(const std::vector<std::string>& args) {
-    const Options o(args, {"--x-deg", "--labels", "--out-file"}, {});
-    if (o.positional.empty())
-        throw nearfield::InvalidArgument(
-            "profile", "REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv",
-            "no wall");
+}  // namespace
+
+Command add_compare(CLI::App& app) {
+    auto a = std::make_shared<CompareWallsArgs>();
+    CLI::App* c = app.add_subcommand("compare",
+                                     "wall-map error over the lit region, % of the reference peak");
+    c->add_option("TEST.exr", a->test, "the wall measured")->required();
+    c->add_option("REFERENCE.exr", a->reference, "the wall it is measured against")->required();
+    add_value(*c, "--within-deg", a->within_deg, "also over every pixel within this angle");
+    a->compare.add_to(*c);
+    c->add_option("--bin", a->bin, "average both walls over N x N blocks of pixels")
+        ->transform(whole_number(1, 4096, "a whole number of pixels >= 1"))
+        ->default_str("(none)");
+    c->add_flag("--angular", a->angular,
+                "compare E D^2: walls at different distances on the same angular grid");
+    add_json_option(*c, a->json);
+    return {c, [a] { return run_compare(*a); }};
+}
+
+namespace {
+
+struct ProfileArgs {
+    std::vector<std::string> walls, labels;
+    std::optional<double> x_deg;
+    std::string out;
+};
+
+int run_profile(const ProfileArgs& a) {
     std::vector<nearfield::WallMap> walls;
-    for (const auto& p : o.positional) walls.push_back(nearfield::read_wall_map(p));
+    for (const auto& p : a.walls) walls.push_back(nearfield::read_wall_map(p));
     for (std::size_t i = 1; i < walls.size(); ++i)
         if (walls[i].nx != walls[0].nx || walls[i].ny != walls[0].ny ||
             walls[i].extent_m != walls[0].extent_m)
-            throw nearfield::InvalidArgument(
-                o.positional[i], "the reference's pixel grid and extent", "another grid");
-    std::vector<std::string> labels;
-    if (o.values.count("--labels")) {
-        std::stringstream ss(o.get("--labels"));
-        for (std::string t; std::getline(ss, t, ',');) labels.push_back(t);
-        if (labels.size() != walls.size())
-            throw nearfield::InvalidArgument(
-                "--labels", std::to_string(walls.size()) + " comma-separated names",
-                o.get("--labels"));
-    } else {
-        for (const auto& p : o.positional) labels.push_back(p);
-    }
+            throw nearfield::InvalidArgument(a.walls[i], "the reference's pixel grid and extent",
+                                             "another grid");
+    std::vector<std::string> labels = a.labels.empty() ? a.walls : a.labels;
+    if (labels.size() != walls.size())
+        throw nearfield::InvalidArgument("--labels",
+                                         std::to_string(walls.size()) + " comma-separated names",
+                                         CLI::detail::join(a.labels, ","));
     // The vertical line through the reference's hot spot unless asked otherwise: it crosses
     // a headlight's cut-off just above the spot.
-    const double x =
-        o.values.count("--x-deg") ? o.number("--x-deg", 0) : nearfield::hot_spot_x_deg(walls[0]);
+    const double x = a.x_deg ? *a.x_deg : nearfield::hot_spot_x_deg(walls[0]);
     std::vector<nearfield::WallProfile> prof;
     for (const auto& w : walls) prof.push_back(nearfield::vertical_profile(w, x));
     const auto cut = nearfield::find_cut_off(walls[0], prof[0].x_deg);
-    const std::string out = o.need("--out-file");
+    const std::string& out = a.out;
     nearfield::write_text_file(out, [&](std::ostream& f) {
         f << "# vertical profile of wall maps at " << walls[0].distance_m
           << " m, column at x = " << prof[0].x_deg
@@ -975,3 +607,27 @@ int cmd_profile(const std::vector<std::string>& args) {
                   : "");
     return 0;
 }
+
+}  // namespace
+
+Command add_profile(CLI::App& app) {
+    auto a = std::make_shared<ProfileArgs>();
+    CLI::App* c = app.add_subcommand(
+        "profile",
+        "E along the vertical line through the reference's hot spot (or at X deg) on walls of "
+        "one grid, as CSV: beta_deg then one column per wall");
+    c->add_option("WALL.exr", a->walls, "the reference, then the walls to profile beside it")
+        ->required();
+    add_knob(*c, "--x-deg", a->x_deg, "the vertical line's x (deg)", "(the reference's hot spot)");
+    c->add_option("--labels", a->labels, "the columns' names, one a wall")
+        ->delimiter(',')
+        ->allow_extra_args(false)
+        ->type_name("A,B,...")
+        ->default_str("(the files)");
+    c->add_option("-o,--out-file", a->out, "the profile written")
+        ->required()
+        ->type_name("PROFILE.csv");
+    return {c, [a] { return run_profile(*a); }};
+}
+
+}  // namespace nearfield::cli

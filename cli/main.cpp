@@ -1,119 +1,24 @@
-// nearfield: the one command-line tool. Each subcommand parses its options and calls the
-// library; errors thrown by the library become one line on stderr and exit code 1.
+// nearfield: the one command-line tool. CLI11 parses each subcommand's options (their
+// defaults those of the library's structs); the subcommand calls the library. A bad
+// command line and an error thrown by the library each become one line on stderr and exit
+// code 1; help and version exit 0.
+#include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
-#include <vector>
 
 #include "commands.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "progress_bar.h"
 
+using nearfield::cli::Command;
+
 namespace {
-
-// The usage text: one block per command, each starting "  COMMAND " at two spaces, its
-// continuation lines indented further.
-const char* const usage_text =
-    "usage: nearfield <command> [options]\n"
-    "commands:\n"
-    "  info FILE.nfl [--json]   header summary (--json: one JSON object)\n"
-    "  check FILE.nfl           full validation; exit 0 if valid, else 1 and one line\n"
-    "  simulate --luminaire point|disk|headlight|tm25 [--ray-file F.tm25ray] --rig "
-    "planar|cylindrical [--preset small|paper|headlight]\n"
-    "           [--projection radial|perpendicular|unprojected|curved] [--position "
-    "tangent|inner]\n"
-    "           [--screen planar|curved] [--margin N]   (cylindrical rig)\n"
-    "           [--filter-distance M] [--filter-spacing M] [--degree P] [--screen-spacing M] "
-    "[--margin N]\n"
-    "           [--screen-distance M] [--screen-size W,H] [--screen-pixels NX,NY]   (planar "
-    "rig)\n"
-    "           [--disk-radius M] [--radiance L] [--flux W] [--seed N] [--rays N]\n"
-    "           [--camera-noise [--full-well E] [--read-noise E]] [--json FILE] --out DIR\n"
-    "  ground-truth --luminaire ... --wall-distance D[,D...] [--rays N] [WALL] "
-    "[--wide-wall-distance D[,D...]] --out DIR\n"
-    "                           WALL: [--pixels N] (±30 deg, N x N) or [--window-deg "
-    "XMIN,YMIN,XMAX,YMAX] [--pixel-deg P]\n"
-    "                           --wide-wall-distance: also walls of ±30 deg, 241 x 241, traced "
-    "by the same rays\n"
-    "  convert MANIFEST.json -o FILE.nfl [--dual exact|taps=K] [--storage float32|half] "
-    "[--threads N] [--json FILE]\n"
-    "  render FILE.nfl --wall-distance D[,D...] [--method photons|quadrature] [--photons N] "
-    "[--k K (default 0: chosen from the photons)]\n"
-    "         [--far-field|--near-field] [--far-tolerance F] [--positive] [--no-difference] "
-    "[WALL] [--json FILE]\n"
-    "           --no-difference: no far-field wall and near - far map beside a near-field one\n"
-    "         [--compare-to DIR [--within-deg A] [--lit-threshold F] [--cut-off X1,X2,...]]\n"
-    "           each wall against DIR's of the same name, as `compare` does (printed, and in "
-    "--json)\n"
-    "         [--scene FILE.gltf [--unit-scale S] [--interreflection on|off] [--specular "
-    "on|off]\n"
-    "          [--caustic-photons N (default: --photons; 0 = no caustic map)] [--k-caustic K]] "
-    "--out DIR\n"
-    "  render [FILE.nfl] --scene FILE.gltf ...   FILE from the luminaire node's extras when "
-    "left out\n"
-    "  luminance FILE.nfl --camera X,Y,Z [--look-at X,Y,Z] [--fov DEG] [--pixels N] -o OUT\n"
-    "  intensity FILE.nfl [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] -o TABLE.csv\n"
-    "                           far-field intensity on a (C, gamma) grid, gamma from the "
-    "optical axis\n"
-    "  export FILE.nfl --ies OUT.ies [--c-step DEG] [--gamma-step DEG] [--gamma-max DEG] "
-    "[--efficacy LM_PER_W] [--flux-tolerance F]\n"
-    "         [--height M]      the far field as IES LM-63-2002 type C photometry (optical "
-    "axis = nadir)\n"
-    "  export FILE.nfl --ldt OUT.ldt [--c-step DEG] [--gamma-step DEG] [--efficacy LM_PER_W] "
-    "[--flux-tolerance F] [--height M]   EULUMDAT\n"
-    "  export FILE.nfl --tm25 OUT.tm25ray [--rays N] [--seed S]   N rays drawn from the light "
-    "field\n"
-    "  import RAYS.tm25ray -o OUT.nfl [--filter-distance M] [--screen-distance M] "
-    "[--filter-spacing M]   (S: from the rays when not given)\n"
-    "         [--screen-spacing M] [--degree P] [--margin N] [--half-angle DEG]\n"
-    "                           a TM-25 ray file projected onto the basis directly (no rig)\n"
-    "  compare TEST.exr REFERENCE.exr [--within-deg A] [--lit-threshold F] [--cut-off "
-    "X1,X2,...] [--cut-off-floor F] [--bin N] [--json FILE]\n"
-    "                           wall-map error over the lit region, % of the reference peak; "
-    "--cut-off: a\n"
-    "                           headlight's cut-off position and sharpness on vertical lines "
-    "at X deg\n"
-    "  profile REFERENCE.exr [TEST.exr ...] [--x-deg X] [--labels A,B,...] -o PROFILE.csv\n"
-    "                           E along the vertical line through the reference's hot spot (or "
-    "at X deg)\n"
-    "                           on walls of one grid, as CSV: beta_deg then one column per "
-    "wall\n"
-    "  version                  print the version\n"
-    "--json FILE (simulate, convert, render, compare): the command's record (settings, times, "
-    "results)\n"
-    "as one JSON object, for scripts that tabulate runs (scripts/report)\n";
-
-int usage(std::FILE* to) {
-    std::fputs(usage_text, to);
-    return to == stdout ? 0 : 2;
-}
-
-// `nearfield COMMAND --help`: that command's blocks of the usage text (render has two).
-int command_help(const std::string& cmd) {
-    std::istringstream in(usage_text);
-    std::string line, out;
-    bool mine = false;
-    while (std::getline(in, line)) {
-        const bool starts_block =
-            line.size() > 2 && line.compare(0, 2, "  ") == 0 && line[2] != ' ';
-        if (starts_block)
-            mine = line.compare(2, cmd.size() + 1, cmd + " ") == 0;
-        else if (line.compare(0, 2, "  ") != 0)
-            mine = false;  // the text after the commands
-        if (mine) out += line + "\n";
-    }
-    if (out.empty()) return usage(stderr);
-    std::printf("usage: nearfield %s ...\n%s", cmd.c_str(), out.c_str());
-    if (out.find("--json") != std::string::npos)
-        std::printf(
-            "--json FILE: the command's record (settings, times, results) as one JSON object\n");
-    return 0;
-}
 
 nlohmann::json basis_json(const nearfield::BasisInfo& b) {
     return {{"degree", b.degree},
@@ -122,18 +27,7 @@ nlohmann::json basis_json(const nearfield::BasisInfo& b) {
             {"origin_m", {b.origin_m[0], b.origin_m[1]}}};
 }
 
-int cmd_info(const std::vector<std::string>& args) {
-    std::string file;
-    bool json = false;
-    for (const auto& a : args) {
-        if (a == "--json")
-            json = true;
-        else if (file.empty() && a.rfind("--", 0) != 0)
-            file = a;
-        else
-            throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", a);
-    }
-    if (file.empty()) throw nearfield::InvalidArgument("info", "FILE.nfl [--json]", "no file");
+int run_info(const std::string& file, bool json) {
     nearfield::NflHeader h = nearfield::read_nfl_header(file);
     // Files written before the sign attributes existed: the figures from the data itself.
     if (std::isnan(h.min_coefficient) || std::isnan(h.abs_flux_ratio))
@@ -214,15 +108,12 @@ int cmd_info(const std::vector<std::string>& args) {
     return 0;
 }
 
-int cmd_check(const std::vector<std::string>& args) {
-    if (args.size() != 1)
-        throw nearfield::InvalidArgument("check", "exactly one FILE.nfl",
-                                         std::to_string(args.size()) + " arguments");
+int run_check(const std::string& file) {
     try {
         // In bands of rows: memory stays bounded whatever the file declares.
-        const nearfield::NflHeader h = nearfield::verify_nfl(args[0]);
+        const nearfield::NflHeader h = nearfield::verify_nfl(file);
         std::printf(
-            "ok: %s (%lld coefficients, %s)\n", args[0].c_str(),
+            "ok: %s (%lld coefficients, %s)\n", file.c_str(),
             (long long)(h.mosaic_width() * h.mosaic_height() * std::int64_t(h.channels.size())),
             h.checksum.c_str());
         return 0;
@@ -232,37 +123,87 @@ int cmd_check(const std::vector<std::string>& args) {
     }
 }
 
+Command add_info(CLI::App& app) {
+    auto a = std::make_shared<std::pair<std::string, bool>>();
+    CLI::App* c = app.add_subcommand("info", "header summary");
+    c->add_option("FILE.nfl", a->first, "the light field")->required();
+    c->add_flag("--json", a->second, "one JSON object");
+    return {c, [a] { return run_info(a->first, a->second); }};
+}
+
+Command add_check(CLI::App& app) {
+    auto file = std::make_shared<std::string>();
+    CLI::App* c =
+        app.add_subcommand("check", "full validation; exit 0 if valid, else 1 and one line");
+    c->add_option("FILE.nfl", *file, "the light field")->required();
+    return {c, [file] { return run_check(*file); }};
+}
+
+Command add_version(CLI::App& app) {
+    CLI::App* c = app.add_subcommand("version", "print the version");
+    return {c, [] {
+                std::printf("nearfield %s\n", NEARFIELD_VERSION);
+                return 0;
+            }};
+}
+
+// The command line's error as one line on stderr, naming the command, the option and what
+// was wrong (CLI11's message), and where the options are listed.
+int parse_error(const CLI::App& app, const CLI::ParseError& e) {
+    std::string cmd;
+    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();)
+        cmd += " " + (sub = sub->get_subcommands().front())->get_name();
+    std::fprintf(stderr, "nearfield%s: %s (nearfield%s --help lists the options)\n", cmd.c_str(),
+                 e.what(), cmd.c_str());
+    return 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2) return usage(stderr);
-    nearfield::cli::install_progress_bar();
-    const std::string cmd = argv[1];
-    std::vector<std::string> args(argv + 2, argv + argc);
-    try {
-        if (cmd == "--help" || cmd == "-h" || cmd == "help") return usage(stdout);
-        if (cmd == "version" || cmd == "--version") {
-            std::printf("nearfield %s\n", NEARFIELD_VERSION);
-            return 0;
-        }
-        for (const std::string& a : args)
-            if (a == "--help" || a == "-h") return command_help(cmd);
-        if (cmd == "info") return cmd_info(args);
-        if (cmd == "check") return cmd_check(args);
-        if (cmd == "simulate") return cmd_simulate(args);
-        if (cmd == "ground-truth") return cmd_ground_truth(args);
-        if (cmd == "convert") return cmd_convert(args);
-        if (cmd == "render") return cmd_render(args);
-        if (cmd == "compare") return cmd_compare(args);
-        if (cmd == "profile") return cmd_profile(args);
-        if (cmd == "luminance") return cmd_luminance(args);
-        if (cmd == "intensity") return cmd_intensity(args);
-        if (cmd == "export") return cmd_export(args);
-        if (cmd == "import") return cmd_import(args);
-        std::fprintf(stderr, "nearfield: unknown command '%s'\n", cmd.c_str());
-        return usage(stderr);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "nearfield %s: %s\n", cmd.c_str(), e.what());
-        return 1;
+    using namespace nearfield::cli;
+    CLI::App app(
+        "nearfield: near-field light sources, from a virtual acquisition to rendered "
+        "walls, one command at a time",
+        "nearfield");
+    app.set_version_flag("--version", std::string("nearfield ") + NEARFIELD_VERSION);
+    app.require_subcommand(1);
+    const Command commands[] = {add_info(app),         add_check(app),     add_simulate(app),
+                                add_ground_truth(app), add_convert(app),   add_render(app),
+                                add_luminance(app),    add_intensity(app), add_export(app),
+                                add_import(app),       add_compare(app),   add_profile(app),
+                                add_version(app)};
+    app.footer("nearfield COMMAND --help: that command's options, each with its default.");
+    // An unknown command fails even with --help after it (CLI11 would print the help).
+    if (argc < 2) {
+        std::fputs(app.help().c_str(), stderr);
+        return 2;
     }
+    if (argv[1][0] != '-' &&
+        std::none_of(std::begin(commands), std::end(commands),
+                     [&](const Command& c) { return c.app->check_name(argv[1]); })) {
+        std::fprintf(stderr, "nearfield: unknown command '%s' (nearfield --help lists them)\n",
+                     argv[1]);
+        return 2;
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        return parse_error(app, e);
+    }
+    for (const Command& c : commands) {
+        if (!c.app->parsed()) continue;
+        nearfield::cli::install_progress_bar();
+        try {
+            return c.run();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "nearfield %s: %s\n", c.app->get_name().c_str(), e.what());
+            return 1;
+        }
+    }
+    return 2;  // require_subcommand(1): not reached
 }

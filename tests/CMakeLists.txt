@@ -69,10 +69,21 @@ target_link_libraries(make_corrupt_corpus PRIVATE nearfield::format)
 add_test(NAME "cli: write sample" COMMAND test_format "[sample]")
 set_tests_properties("cli: write sample" PROPERTIES FIXTURES_SETUP sample_nfl)
 set(sample ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl)
-# nearfield COMMAND --help: that command's usage (its options and defaults), exit 0.
+# nearfield COMMAND --help: that command's options with their defaults (CLI11's help), exit 0.
 add_test(NAME "cli: render --help prints the render command's options" COMMAND nearfield_cli render --help)
 set_tests_properties("cli: render --help prints the render command's options" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^usage: nearfield render [.][.][.]\n  render FILE.nfl --wall-distance .*--k K [(]default 0: chosen from the photons[)].*--scene FILE.gltf")
+    PASS_REGULAR_EXPRESSION "Usage: nearfield render [[]OPTIONS[]] [[]FILE.nfl[]].*--wall-distance D.*--k INT=0: chosen from the photons.*--scene FILE.gltf")
+# The defaults shown are the library structs' (nearfield::ConvertOptions{}.dual), not retyped.
+add_test(NAME "cli: convert --help lists --dual with the library's default exact"
+    COMMAND sh -c "$<TARGET_FILE:nearfield_cli> convert --help | grep -E -- '^ +--dual [^ ]*=exact '")
+add_test(NAME "cli: --version prints the project version" COMMAND nearfield_cli --version)
+set_tests_properties("cli: --version prints the project version" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^nearfield ${PROJECT_VERSION}\n$")
+# A bad command line: one line on stderr naming the option, exit 1 (as a library error).
+add_test(NAME "cli: convert refuses an unknown option by name"
+    COMMAND sh -c "err=$($<TARGET_FILE:nearfield_cli> convert manifest.json -o out.nfl --frobnicate 2>&1 >/dev/null); echo \"exit $?: $err\"")
+set_tests_properties("cli: convert refuses an unknown option by name" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^exit 1: nearfield convert: [^\n]*--frobnicate[^\n]*\n$")
 add_test(NAME "cli: render refuses a negative --k by name"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> render ${CMAKE_CURRENT_BINARY_DIR}/sample.nfl --wall-distance 1 --method photons --photons 1000 --k -1 --out ${CMAKE_CURRENT_BINARY_DIR}/k-refused; test $? -eq 1")
 set_tests_properties("cli: render refuses a negative --k by name" PROPERTIES FIXTURES_REQUIRED sample_nfl

@@ -1,0 +1,417 @@
+// render (walls, or a glTF scene) and luminance: what the light field lights, and what a
+// camera sees of it.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "arguments.h"
+#include "commands.h"
+#include "common.h"
+#include "nearfield/far_field.h"
+#include "nearfield/light_field.h"
+#include "nearfield/luminance_image.h"
+#include "nearfield/renderer/camera_view.h"
+#include "nearfield/renderer/photon_map.h"
+#include "nearfield/renderer/scene.h"
+#include "nearfield/transform.h"
+#include "nearfield/wall_image.h"
+#include "nearfield/wall_map.h"
+
+namespace nearfield::cli {
+
+namespace {
+
+// The command's own defaults (no library struct holds them): photons a wall map and a
+// scene are traced with, the far field's tolerance that sets the plan's distance, and the
+// half-angle of the near - far and --compare-to comparisons.
+constexpr double kWallPhotons = 1e8, kScenePhotons = 2e7;
+constexpr int kViewK = 200;  // render_view's default kernel (camera_view.h)
+
+std::vector<double> as_vector(const nearfield::Vec3& v) { return {v.x, v.y, v.z}; }
+nearfield::Vec3 as_vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+
+struct RenderArgs {
+    std::string file, out, json, method = "photons";
+    std::vector<double> distances;
+    WallArgs wall;  // wall.pixels: the camera's too
+    std::optional<std::uint64_t> photons, caustic_photons;
+    std::optional<int> k, k_caustic;
+    std::uint64_t seed = 1;
+    bool far_field = false, near_field = false, positive = false, no_difference = false;
+    double far_tolerance = 0.01, within_deg = 30;
+    std::string compare_to;
+    CompareArgs compare;
+    // --scene and its camera
+    std::string scene, interreflection, specular;  // on/off; empty: the plan's choice
+    double unit_scale = 1.0;                       // load_gltf's default (scene.h)
+    std::vector<double> luminaire_at, luminaire_aim{0, 0, 1};
+    std::vector<double> camera, look_at = as_vector(nearfield::ViewCamera{}.look_at);
+    double fov_deg = nearfield::ViewCamera{}.fov_deg;
+};
+
+// The camera view of a scene's photon maps, when --camera is given.
+void render_view(const RenderArgs& o, const nearfield::Scene& scene,
+                 const std::vector<nearfield::PhotonRecord>& rec,
+                 const std::vector<nearfield::PhotonRecord>& caustic) {
+    nearfield::ViewCamera cam;
+    cam.position = as_vec3(o.camera);
+    cam.look_at = as_vec3(o.look_at);
+    cam.fov_deg = o.fov_deg;
+    cam.width = cam.height = o.wall.pixels.value_or(cam.width);
+    const int k = o.k.value_or(kViewK);
+    const auto img = nearfield::render_view(scene, rec, caustic, cam, k,
+                                            o.k_caustic.value_or(std::max(1, k / 4)));
+    const std::string& out = need(o.out, "--out");
+    make_dir(out);
+    nearfield::LuminanceImage li{cam.width, cam.height, img};
+    nearfield::write_luminance_image(out + "/view", li, 0);
+    std::printf(
+        "render: camera view %s/view.exr and .png (radiance of the photon map seen from the "
+        "camera)\n",
+        out.c_str());
+}
+
+// The scene's plan: from the scene (the far-field distance measured on the file), each
+// effect forced where the options say.
+nearfield::RenderPlan scene_plan(const RenderArgs& o, const nearfield::Scene& scene,
+                                 const nearfield::LightField& lf) {
+    const double d_far =
+        nearfield::far_field_distance(lf, o.far_tolerance, lf.s_distance() * 1.5, 20.0);
+    nearfield::RenderPlan plan = nearfield::analyse_scene(scene, d_far);
+    if (!o.interreflection.empty()) plan.interreflection = o.interreflection == "on";
+    if (!o.specular.empty()) plan.specular = o.specular == "on";
+    if (o.far_field) plan.near_field = false;
+    if (o.near_field) plan.near_field = true;
+    plan.positive_photons = o.positive;
+    // Specular paths get their own caustic map, from as many photons as the global one.
+    if (plan.specular)
+        plan.caustic_photons =
+            o.caustic_photons.value_or(o.photons.value_or(std::uint64_t(kScenePhotons)));
+    return plan;
+}
+
+// A glTF scene: the plan from the scene, photons traced through it, a map of the photons
+// stored per surface printed as a summary, and the camera's view when asked.
+int render_scene(const RenderArgs& o) {
+    nearfield::Scene scene = nearfield::load_gltf(o.scene, o.unit_scale);
+    // The light field: FILE.nfl on the command line, else the one the luminaire node names.
+    const std::string file = o.file.empty() ? scene.luminaire_file : o.file;
+    if (file.empty())
+        throw nearfield::Error(
+            "no light field: give FILE.nfl or name it in the luminaire node's extras "
+            "({\"nearfield\": {\"file\": \"lamp.nfl\"}})",
+            o.scene, "nodes");
+    if (!o.luminaire_at.empty()) {
+        // Place the luminaire frame: origin at the point, +z along --luminaire-aim.
+        scene.luminaire_to_world = nearfield::LuminaireTransform::look_at(as_vec3(o.luminaire_at),
+                                                                          as_vec3(o.luminaire_aim))
+                                       .matrix();
+        scene.has_luminaire = true;
+    }
+    if (!scene.has_luminaire)
+        throw nearfield::Error(
+            "the scene places no luminaire (a node with extras {\"nearfield\": {...}})", o.scene,
+            "nodes");
+    std::printf("render: light field %s%s\n", file.c_str(),
+                o.file.empty() ? " (named by the scene's luminaire node)" : "");
+    const nearfield::LightField lf = nearfield::LightField::load(file);
+    const nearfield::RenderPlan plan = scene_plan(o, scene, lf);
+    const std::uint64_t photons = o.photons.value_or(std::uint64_t(kScenePhotons));
+    std::printf("render: plan: %s\n", plan.describe().c_str());
+    nearfield::PhotonStats st, cs;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto rec = nearfield::trace_photons(lf, scene, plan, photons, o.seed, &st);
+    const auto caustic = nearfield::trace_caustic_photons(lf, scene, plan, o.seed, &cs);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> per(scene.surfaces.size(), 0.0);
+    for (const auto* map : {&rec, &caustic})
+        for (const auto& r : *map) per[std::size_t(r.surface)] += r.power;
+    std::printf(
+        "render: %llu photons in %.2f s (%.2f M photons/s), %llu rays traced, %llu stored\n",
+        (unsigned long long)(st.emitted + cs.emitted), sec, (st.emitted + cs.emitted) / sec / 1e6,
+        (unsigned long long)(st.rays + cs.rays), (unsigned long long)(st.stored + cs.stored));
+    if (cs.emitted)
+        std::printf(
+            "render: caustic map: %llu of %llu photons reached a diffuse surface through mirrors "
+            "only\n",
+            (unsigned long long)cs.stored, (unsigned long long)cs.emitted);
+    for (std::size_t i = 0; i < per.size(); ++i)
+        std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
+    if (!o.camera.empty()) render_view(o, scene, rec, caustic);
+    return 0;
+}
+
+// The distance beyond which the far field is within the tolerance, measured on this file
+// (0 when forced either way): the plan's near-field emission inside, the point source beyond.
+double far_field_from(const RenderArgs& o, const nearfield::LightField& lf) {
+    if (o.far_field || o.near_field) return 0;
+    const double dmax = *std::max_element(o.distances.begin(), o.distances.end());
+    const double search = std::max(2 * dmax, 1.0);
+    const double tol = o.far_tolerance;
+    const double d_far = nearfield::far_field_distance(lf, tol, lf.s_distance() * 1.5, search);
+    if (d_far >= search)
+        std::printf(
+            "render: the far field stays worse than %.1f%% RMS of the peak up to %.2f m "
+            "(measured on this file)\n",
+            100 * tol, search);
+    else
+        std::printf(
+            "render: far field within %.1f%% RMS of the peak beyond %.2f m (measured on this "
+            "file)\n",
+            100 * tol, d_far);
+    return d_far;
+}
+
+struct PhotonWall {
+    int k = 0;           ///< the kernel's photon count used
+    double seconds = 0;  ///< the render's time, without the cross-check
+};
+
+// The wall's values by photon map, cross-checked against the exact quadrature.
+PhotonWall photon_wall(const RenderArgs& o, const nearfield::LightField& lf, double d, bool far,
+                       nearfield::WallMap& w) {
+    const auto t0 = std::chrono::steady_clock::now();
+    nearfield::RenderPlan plan;
+    plan.near_field = !far;
+    plan.positive_photons = o.positive;
+    const auto photons = o.photons.value_or(std::uint64_t(kWallPhotons));
+    nearfield::PhotonStats st;
+    const auto rec =
+        nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, o.seed, &st);
+    // --k: the kernel's photon count; 0 (the default) lets the estimate choose it.
+    const int k_used = nearfield::estimate_wall(rec, 0, o.k.value_or(0), w);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
+    nearfield::WallMap q = w;
+    const auto xs = w.xs(), ys = w.ys();
+    q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
+    const auto e = nearfield::compare_walls(w, q, 14.0);
+    std::printf(
+        "render: %llu photons (%llu on the wall), k = %d%s, sampling %.1f s, Embree "
+        "tracing %.1f s (thread time); "
+        "photon map vs quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
+        (unsigned long long)st.emitted, (unsigned long long)st.stored, k_used,
+        o.k.value_or(0) == 0 ? " (chosen from the photons)" : "", st.seconds_sampling,
+        st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
+    return {k_used, sec};
+}
+
+// Near against far: the same wall under the far-field point source (exact quadrature of
+// the file's intensity) and the difference map, near − far.
+void near_far_difference(const RenderArgs& o, const nearfield::LightField& lf, double d,
+                         const nearfield::WallMap& w) {
+    const auto xs = w.xs(), ys = w.ys();
+    nearfield::WallMap f = w;
+    f.values = lf.far_field_wall(d, xs, ys);
+    f.covered = lf.wall_coverage(d, xs, ys, true);
+    make_dir(o.out + "/far-field");
+    nearfield::write_wall_map(o.out + "/far-field", f, "far field, quadrature");
+    const std::string dp = nearfield::write_difference_map(o.out, w, f, "near field - far field");
+    const auto e = nearfield::compare_walls(f, w, o.within_deg);
+    std::printf(
+        "render: near-field effect at %.2f m: far field vs near field within %.0f deg: RMS "
+        "%.3f%%, max %.3f%% of "
+        "the near-field peak (%s, far field in %s/far-field/)\n",
+        d, o.within_deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, dp.c_str(), o.out.c_str());
+}
+
+// One wall at distance d: rendered, written, compared where asked; its JSON record.
+nlohmann::json render_wall(const RenderArgs& o, const nearfield::LightField& lf, double d,
+                           bool far) {
+    const bool forced = o.far_field || o.near_field;
+    std::printf(
+        "render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone "
+        "wall sees no other "
+        "surface), %s, %s%s\n",
+        d, far ? "far-field point source" : "near-field emission",
+        o.method == "quadrature"
+            ? (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S")
+            : "photon map (signed photons, k-nearest estimate)",
+        forced ? " (forced)" : "");
+    nearfield::WallMap w = o.wall.wall(d);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto xs = w.xs(), ys = w.ys();
+    // The render's own time (a photon map's cross-check against the quadrature is not in it).
+    PhotonWall p;
+    if (o.method == "quadrature") {
+        w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
+        p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+        p = photon_wall(o, lf, d, far, w);
+    }
+    const int k_used = p.k;
+    const double sec = p.seconds;
+    nlohmann::json wall = {
+        {"distance_m", d}, {"far_field", far}, {"render_s", sec}, {"pixels", {w.nx, w.ny}}};
+    if (o.method == "photons") {
+        wall["photons"] = double(o.photons.value_or(std::uint64_t(kWallPhotons)));
+        wall["k"] = k_used;
+    }
+    // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
+    w.covered = lf.wall_coverage(d, xs, ys, far);
+    const auto none = std::count(w.covered.begin(), w.covered.end(), 0.0f);
+    const auto under_half =
+        std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 0.5f; });
+    const auto partly =
+        std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 1.0f; });
+    const std::string path = nearfield::write_wall_map(
+        o.out, w, std::string(far ? "far field" : "near field") + ", " + o.method);
+    std::printf("render: %s in %.2f s\n", path.c_str(), sec);
+    wall["path"] = path;
+    if (!o.compare_to.empty()) {
+        // The wall as written (float32) against the reference of the same name in DIR:
+        // the numbers `compare` gives for these two files.
+        const std::string ref = o.compare_to + "/" + path.substr(path.find_last_of('/') + 1);
+        wall["compare"] =
+            compare_record(nearfield::read_wall_map(path), nearfield::read_wall_map(ref), path, ref,
+                           o.compare, o.within_deg);
+    }
+    if (partly > 0)
+        std::printf(
+            "render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no "
+            "ray the file measured, "
+            "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; "
+            "what they show there is "
+            "what was measured, not darkness\n",
+            w.covered.size(), (long long)none, (long long)under_half, (long long)partly);
+    if (!far && !o.no_difference) near_far_difference(o, lf, d, w);
+    return wall;
+}
+
+int render_walls(const RenderArgs& o) {
+    if (o.file.empty())
+        throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR",
+                                         "no file");
+    const nearfield::LightField lf = nearfield::LightField::load(o.file);
+    need(o.out, "--out");
+    make_dir(o.out);
+    if (o.distances.empty())
+        throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
+    nlohmann::json record = {
+        {"file", o.file}, {"method", o.method}, {"walls", nlohmann::json::array()}};
+    const double d_far = far_field_from(o, lf);
+    for (double d : o.distances) {
+        const bool far = o.far_field || (!o.near_field && d >= d_far);
+        record["walls"].push_back(render_wall(o, lf, d, far));
+    }
+    write_json_record(o.json, record);
+    return 0;
+}
+
+// --scene and what only a scene takes (each needs --scene), the camera's view among them.
+void add_scene_options(CLI::App& c, RenderArgs& a) {
+    CLI::Option* scene = c.add_option("--scene", a.scene,
+                                      "a glTF scene lit by the light field (FILE.nfl from "
+                                      "the luminaire node's extras when left out)")
+                             ->type_name("FILE.gltf");
+    const CLI::IsMember on_off({"on", "off"});
+    CLI::Option* needs_scene[] = {
+        add_value(c, "--unit-scale", a.unit_scale, "the scene's units in metres"),
+        c.add_option("--interreflection", a.interreflection, "diffuse bounces: on or off")
+            ->check(on_off)
+            ->default_str("(the scene's plan)"),
+        c.add_option("--specular", a.specular, "mirror paths and their caustic map: on or off")
+            ->check(on_off)
+            ->default_str("(the scene's plan)"),
+        add_knob(c, "--caustic-photons", a.caustic_photons,
+                 "photons of the caustic map; 0: no caustic map", "(as --photons)"),
+        add_knob(c, "--k-caustic", a.k_caustic, "the camera's kernel on the caustic map",
+                 "(K/4, at least 1)"),
+        add_numbers(c, "--luminaire-at", a.luminaire_at,
+                    "place the luminaire: its origin here (m, the scene's frame)", "X,Y,Z", 3),
+        add_numbers(c, "--camera", a.camera, "the camera's view of the photon maps", "X,Y,Z", 3)};
+    for (CLI::Option* o : needs_scene) o->needs(scene);
+    add_numbers(c, "--luminaire-aim", a.luminaire_aim, "and its +z along this direction", "X,Y,Z",
+                3)
+        ->needs(needs_scene[5]);
+    add_numbers(c, "--look-at", a.look_at, "the camera's target", "X,Y,Z", 3)
+        ->needs(needs_scene[6]);
+    add_value(c, "--fov", a.fov_deg, "the camera's horizontal field of view (deg)")
+        ->needs(needs_scene[6]);
+}
+
+}  // namespace
+
+Command add_render(CLI::App& app) {
+    auto a = std::make_shared<RenderArgs>();
+    CLI::App* c = app.add_subcommand(
+        "render", "walls lit by a light field (photon map or quadrature), or a glTF scene");
+    c->add_option("FILE.nfl", a->file, "the light field");
+    add_numbers(*c, "--wall-distance", a->distances, "walls at these distances (m)", "D[,D...]");
+    c->add_option("--out", a->out, "the walls' folder")->type_name("DIR");
+    c->add_option("--method", a->method, "photons or quadrature")
+        ->check(CLI::IsMember({"photons", "quadrature"}))
+        ->capture_default_str();
+    add_knob(*c, "--photons", a->photons, "photons traced",
+             std::to_string(std::uint64_t(kWallPhotons)) + " a wall, " +
+                 std::to_string(std::uint64_t(kScenePhotons)) + " a scene");
+    c->add_option_function<int>(
+         "--k", [a](int k) { a->k = k; }, "the kernel's photon count (the camera's with --scene)")
+        ->transform(whole_number(0, 1e9, "0 (chosen from the photons) or 1..1e9"))
+        ->default_str("0: chosen from the photons; " + std::to_string(kViewK) + " for a camera");
+    add_value(*c, "--seed", a->seed, "the photons' seed");
+    CLI::Option* far = c->add_flag("--far-field", a->far_field, "force the far-field point source");
+    c->add_flag("--near-field", a->near_field, "force near-field emission")->excludes(far);
+    add_value(*c, "--far-tolerance", a->far_tolerance,
+              "the plan: the far field beyond the distance where its RMS error falls to this");
+    c->add_flag("--positive", a->positive, "the positive photon sampler instead of signed photons");
+    c->add_flag("--no-difference", a->no_difference,
+                "no far-field wall and near - far map beside a near-field one");
+    CLI::Option* pixels = add_knob(*c, "--pixels", a->wall.pixels,
+                                   "the wall's N x N pixels over ±30° (the camera's image)",
+                                   std::to_string(default_wall_pixels()) + " (a camera " +
+                                       std::to_string(nearfield::ViewCamera{}.width) + ")");
+    a->wall.add_to(*c, pixels);
+    add_value(*c, "--within-deg", a->within_deg,
+              "the near - far and --compare-to comparisons: pixels within this angle");
+    CLI::Option* compare_to =
+        c->add_option("--compare-to", a->compare_to,
+                      "each wall against DIR's of the same name, as `compare` does")
+            ->type_name("DIR");
+    a->compare.add_to(*c, compare_to);
+    add_scene_options(*c, *a);
+    add_json_option(*c, a->json);
+    return {c, [a] { return a->scene.empty() ? render_walls(*a) : render_scene(*a); }};
+}
+
+namespace {
+
+struct LuminanceArgs {
+    std::string file, out;
+    nearfield::PinholeCamera camera;
+    std::vector<double> position, look_at = as_vector(camera.look_at);
+};
+
+int run_luminance(LuminanceArgs& a) {
+    const nearfield::LightField lf = nearfield::LightField::load(a.file);
+    nearfield::PinholeCamera& cam = a.camera;
+    cam.position = as_vec3(a.position);
+    cam.look_at = as_vec3(a.look_at);
+    cam.height = cam.width;
+    const std::string& out = a.out;
+    nearfield::write_luminance_image(out, nearfield::luminance_image(lf, cam));
+    std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(),
+                out.c_str(), cam.width, cam.height);
+    return 0;
+}
+
+}  // namespace
+
+Command add_luminance(CLI::App& app) {
+    auto a = std::make_shared<LuminanceArgs>();
+    CLI::App* c = app.add_subcommand("luminance", "what a pinhole camera sees of the luminaire");
+    c->add_option("FILE.nfl", a->file, "the light field")->required();
+    add_numbers(*c, "--camera", a->position, "the camera (m, luminaire frame)", "X,Y,Z", 3)
+        ->required();
+    add_numbers(*c, "--look-at", a->look_at, "its target", "X,Y,Z", 3);
+    add_value(*c, "--fov", a->camera.fov_deg, "horizontal field of view (deg)");
+    add_value(*c, "--pixels", a->camera.width, "N x N pixels");
+    c->add_option("-o,--out-file", a->out, "OUT.exr and OUT.png written")
+        ->required()
+        ->type_name("OUT");
+    return {c, [a] { return run_luminance(*a); }};
+}
+
+}  // namespace nearfield::cli

@@ -200,16 +200,6 @@ Command add_ground_truth(CLI::App& app) {
 
 namespace {
 
-// How the file stores coefficients, by name (ConvertOptions::sample_type).
-const std::map<std::string, nearfield::SampleType> kStorage = {
-    {"float32", nearfield::SampleType::Float32}, {"half", nearfield::SampleType::Half}};
-
-std::string storage_name(nearfield::SampleType t) {
-    for (const auto& [name, type] : kStorage)
-        if (type == t) return name;
-    return "?";
-}
-
 struct ConvertArgs {
     std::string manifest, out, json, storage;
     nearfield::ConvertOptions options;
@@ -221,7 +211,7 @@ int run_convert(ConvertArgs& a) {
     a.nonnegative.apply(opt.nonnegative_settings);
     opt.nonnegative_settings.threads = opt.threads;
     const std::string& out = a.out;
-    opt.sample_type = kStorage.at(a.storage);
+    opt.sample_type = nearfield::sample_type_from_name(a.storage, "--storage");
     const std::string& storage = a.storage;
     const auto r = nearfield::convert_acquisition(a.manifest, out, opt);
     std::printf(
@@ -265,10 +255,9 @@ Command add_convert(CLI::App& app) {
     c->add_option("--dual", opt.dual, "the dual basis: exact, taps=K or taps=K,renormalised")
         ->type_name("exact|taps=K")
         ->capture_default_str();
-    a->storage = storage_name(opt.sample_type);
+    a->storage = nearfield::to_string(opt.sample_type);
     c->add_option("--storage", a->storage, "how the file stores coefficients (half: 2 bytes)")
-        ->check(CLI::IsMember({"float32", "half"}))
-        ->type_name("float32|half")
+        ->type_name("float32|half")  // the format library decides (sample_type_from_name)
         ->capture_default_str();
     add_value(*c, "--threads", opt.threads, "0: hardware concurrency");
     a->nonnegative.add_to(*c, opt.nonnegative, opt.nonnegative_settings);

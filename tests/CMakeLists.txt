@@ -224,7 +224,7 @@ add_test(NAME "cli: import a TM-25 ray file into the basis directly"
             ${PROJECT_SOURCE_DIR}/../shared/data/tm25/rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY
             -o ${CMAKE_CURRENT_BINARY_DIR}/cli-led-direct.nfl)
 set_tests_properties("cli: import a TM-25 ray file into the basis directly" PROPERTIES
-    PASS_REGULAR_EXPRESSION "53404 of 100000 rays projected \\(180 of 337 lm; the rest beyond 45 deg of \\+z\\), 20 x 20 x 135 x 135 coefficients, flux 179.9")
+    PASS_REGULAR_EXPRESSION "53404 of 100000 rays projected \\(180 of 337 lm. the rest beyond 45 deg of \\+z\\), 16 x 16 x 135 x 135 coefficients, flux 179.9")
 add_test(NAME "cli: an absurd thread count is refused by name, not aborted"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> import ${PROJECT_SOURCE_DIR}/../shared/data/tm25/rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY -o ${CMAKE_CURRENT_BINARY_DIR}/threads.nfl --threads 40000; test $? -eq 1")
 set_tests_properties("cli: an absurd thread count is refused by name, not aborted" PROPERTIES

@@ -121,3 +121,51 @@ def test_headlight_wall_at_256_spp(headlight_nonnegative):
     rms = np.sqrt(np.mean((img - e) ** 2)) / e.max()
     print(f"headlight at 1.2 m, 256 spp: RMS {100 * rms:.3f} % of the peak")
     assert rms < 5e-3
+
+
+def closed_form_pixels(half, px, sub=4):
+    """The disk's closed form (r = 5 cm, L = 1, wall at 1.2 m), E/π averaged over each pixel."""
+    c = -half + (np.arange(px * sub) + 0.5) * 2 * half / (px * sub)
+    rho = np.hypot(*np.meshgrid(c, c))
+    e = nf.disk_irradiance(0.05, 1.0, 1.2, rho.ravel()).reshape(rho.shape) / math.pi
+    return e.reshape(px, sub, px, sub).mean(axis=(1, 3))
+
+
+def z_score(img, ref):
+    """The image's mean residual against `ref` in units of its standard error, from the
+    pixels' scatter (each pixel an independent 64-sample estimate)."""
+    r = (img - ref).ravel()
+    return r.mean() / (r.std(ddof=1) / math.sqrt(r.size))
+
+
+def test_direct_64_spp_is_unbiased(disk_files):
+    # Mitsuba's `direct` integrator at 64 spp on the disk's wall at 1.2 m (24 x 24 pixels over
+    # ±15 cm, the wall facing the lamp). Each pixel's 64-sample mean is an independent
+    # estimate, so the image's mean residual over its standard error is a z-score.
+    nonneg, signed = disk_files
+    half, px = 0.15, 24
+    closed = closed_form_pixels(half, px)
+    for path in (nonneg, signed):
+        # The signed file's negative samples are accumulated as they are (Mitsuba's ImageBlock
+        # only warns about them, one line each): its warnings are silenced for this render.
+        mi.set_log_level(mi.LogLevel.Error)
+        try:
+            img = np.array(mi.render(scene(path, half, px, 64, seed=11)))[..., 0]
+        finally:
+            mi.set_log_level(mi.LogLevel.Warn)
+        quad = pixel_means(nf.LightField(path), half, px)
+        z_quad, z_closed = z_score(img, quad), z_score(img, closed)
+        err_closed = img.mean() / closed.mean() - 1
+        print(f"{path.rsplit('/', 1)[-1]}: z against the quadrature {z_quad:+.2f}, against the "
+              f"closed form {z_closed:+.2f}; mean {100 * err_closed:+.3f} % of the closed form")
+        # Unbiased estimator of the file's light: within 3σ of its exact quadrature.
+        assert abs(z_quad) < 3
+        if path == signed:
+            # The signed file's per-sample noise (~1e4 x the area light's) dwarfs the file's
+            # own error against the disk: within 3σ of the closed form as well.
+            assert abs(z_closed) < 3
+        else:
+            # The non-negative file's NEE is nearly noise-free, so its 3σ is far smaller than
+            # the file's measurement error: the image mean against the closed form within
+            # that error instead (0.5 %, the rig's accuracy for this preset).
+            assert abs(err_closed) < 5e-3

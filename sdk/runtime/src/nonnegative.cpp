@@ -9,6 +9,7 @@
 #include "nearfield/error.h"
 #include "nearfield/gram.h"
 #include "nearfield/parallel.h"
+#include "nearfield/progress.h"
 #include "nearfield/refinement.h"
 
 namespace nearfield {
@@ -182,9 +183,11 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
     double t = 1.0, residual = 0.0;
     int it = 0;
     // The residual at y, ‖P(y − step·∇f(y)) − y‖ / ‖y‖, costs nothing extra: next is that point.
-    // Ctrl-C and other cancellations (cancel.h) stop the solve between iterations.
+    // Progress per iteration (the cap: a converged solve ends early); Ctrl-C and other
+    // cancellations (cancel.h) stop the solve between iterations.
+    Progress bar("non-negative projection", std::uint64_t(s.iterations), "iterations");
     const std::atomic<bool>* cancel = current_cancel_flag();
-    for (; it < s.iterations; ++it) {
+    for (; it < s.iterations; ++it, bar.add(1)) {
         check_cancelled(cancel, "non-negative projection");
         g.multiply(y.data(), grad.data(), scratch);
         for (std::size_t i = 0; i < n; ++i) next[i] = y[i] - step * (grad[i] - b[i]);
@@ -492,8 +495,9 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     NonnegativeReport& rep = out.report;
     rep.method = NonnegativeMethod::RichardsonLucy;
     std::vector<double> ratio(n);
+    Progress bar("non-negative projection", std::uint64_t(s.iterations), "iterations");
     const std::atomic<bool>* cancel = current_cancel_flag();  // checked each iteration
-    for (int it = 0; it < s.iterations; ++it) {
+    for (int it = 0; it < s.iterations; ++it, bar.add(1)) {
         check_cancelled(cancel, "non-negative projection");
         const std::vector<double>& t = A(x.data());
         double r2 = 0.0;

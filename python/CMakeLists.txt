@@ -24,7 +24,7 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
     return()
 endif()
 pybind11_add_module(nearfield_python MODULE src/module.cpp src/light_field.cpp
-    src/light_source.cpp src/conversion.cpp)
+    src/light_source.cpp src/conversion.cpp src/walls.cpp)
 set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
     LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/nearfield)
 target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::simulator nearfield::interchange)

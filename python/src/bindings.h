@@ -84,6 +84,7 @@ void bind_settings(py::module_& m);
 void bind_reports(py::module_& m);
 void bind_conversion(py::module_& m);
 void bind_ray_sets(py::module_& m);
+void bind_walls(py::module_& m);  // after bind_light_field: it adds LightField.wall
 
 }  // namespace nearfield::python
 

@@ -502,6 +502,14 @@ inline constexpr const char* nf_doc_IntensityTable =
 axis +z (γ = 0 along +z), C the azimuth around it, from +x towards +y. values[ic·nγ + iγ].
 Each value is intensity() in that direction (exact for planar files).)doc";
 
+inline constexpr const char* nf_doc_IntensityTable_c_deg = R"doc(the azimuths C (degrees))doc";
+
+inline constexpr const char* nf_doc_IntensityTable_gamma_deg =
+    R"doc(the polar angles γ from +z (degrees))doc";
+
+inline constexpr const char* nf_doc_IntensityTable_values =
+    R"doc(W/sr or cd, values[ic·nγ + iγ])doc";
+
 inline constexpr const char* nf_doc_IntensityTable_covered =
     R"doc(Like values: whether the file measured the direction (LightField::covers_direction);
 a 0 there is "not measured", not darkness. write_intensity_csv writes such values as nan.)doc";
@@ -571,6 +579,18 @@ atomically (temporary file, then rename). Throws Error.)doc";
 inline constexpr const char* nf_doc_NearFarDiscrepancy =
     R"doc(RMS and maximum of (far-field − near-field) wall irradiance at distance D, in units of
 the near field's peak, over the pixels within half_angle_deg of the axis.)doc";
+
+inline constexpr const char* nf_doc_NearFarDiscrepancy_distance_m =
+    R"doc(the wall's distance (m))doc";
+
+inline constexpr const char* nf_doc_NearFarDiscrepancy_rms_rel_peak =
+    R"doc(RMS of far − near over the pixels, / the near peak)doc";
+
+inline constexpr const char* nf_doc_NearFarDiscrepancy_max_rel_peak =
+    R"doc(the largest |far − near|, / the near peak)doc";
+
+inline constexpr const char* nf_doc_near_far_discrepancy =
+    R"doc(The discrepancy at one distance (NearFarDiscrepancy above).)doc";
 
 inline constexpr const char* nf_doc_far_field_distance =
     R"doc(The smallest distance in [d_min, d_max] (bisection to 1%) at which the discrepancy's
@@ -1183,11 +1203,24 @@ inline constexpr const char* nf_doc_LuminaireTransform_matrix =
 inline constexpr const char* nf_doc_Ray =
     R"doc(A ray in the luminaire frame: origin in metres, direction of any non-zero length.)doc";
 
+inline constexpr const char* nf_doc_WallMap =
+    R"doc(A wall map: the values on a grid of square pixels of the wall plane z = distance_m.)doc";
+
+inline constexpr const char* nf_doc_WallMap_distance_m =
+    R"doc(the wall plane z = distance_m (m, luminaire frame))doc";
+
 inline constexpr const char* nf_doc_WallMap_extent_m =
     R"doc(xmin, ymin, xmax, ymax (pixel edges))doc";
 
+inline constexpr const char* nf_doc_WallMap_nx = R"doc(pixels across)doc";
+
+inline constexpr const char* nf_doc_WallMap_ny = R"doc(pixels up)doc";
+
 inline constexpr const char* nf_doc_WallMap_values =
     R"doc(Row-major, row 0 at the top (y = ymax), like the image.)doc";
+
+inline constexpr const char* nf_doc_WallMap_units =
+    R"doc("radiometric" (W/m²) or "photometric" (lx))doc";
 
 inline constexpr const char* nf_doc_WallMap_covered =
     R"doc(Optional, nx·ny like values: the share of each pixel's light the source file measured
@@ -1195,7 +1228,10 @@ inline constexpr const char* nf_doc_WallMap_covered =
 PNG where below 1/2. Empty: not known (a ground truth, or an older map).)doc";
 
 inline constexpr const char* nf_doc_WallMap_xs =
-    R"doc(Pixel-centre coordinates: x left to right, y top to bottom.)doc";
+    R"doc(Pixel-centre x coordinates, left to right (m).)doc";
+
+inline constexpr const char* nf_doc_WallMap_ys =
+    R"doc(Pixel-centre y coordinates, top to bottom (m).)doc";
 
 inline constexpr const char* nf_doc_make_wall =
     R"doc(A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.)doc";
@@ -1206,6 +1242,19 @@ angular size of a pixel on the axis: the wall spans D·tan(angle) and its square
 are D·tan(pixel_deg) wide (away from the axis a pixel subtends less, by cos² of the
 angle). Headlight photometry reads walls this way: at 10 and 25 m a beam of ±12° needs
 pixels of 0.1° or less to locate its cut-off.)doc";
+
+inline constexpr const char* nf_doc_WallWindow_x_min_deg =
+    R"doc(the window's left edge (degrees, x right))doc";
+
+inline constexpr const char* nf_doc_WallWindow_y_min_deg =
+    R"doc(its bottom edge (degrees, y up))doc";
+
+inline constexpr const char* nf_doc_WallWindow_x_max_deg = R"doc(its right edge)doc";
+
+inline constexpr const char* nf_doc_WallWindow_y_max_deg = R"doc(its top edge)doc";
+
+inline constexpr const char* nf_doc_WallWindow_pixel_deg =
+    R"doc(a pixel's angular size on the axis (degrees))doc";
 
 inline constexpr const char* nf_doc_make_wall_2 =
     R"doc(Throws InvalidArgument for an empty or non-finite window, angles beyond ±80° or more
@@ -1227,6 +1276,8 @@ inline constexpr const char* nf_doc_WallError_max_rel_peak = R"doc(within half_a
 
 inline constexpr const char* nf_doc_WallError_peak = R"doc(within half_angle_deg)doc";
 
+inline constexpr const char* nf_doc_WallError_pixels = R"doc(within half_angle_deg)doc";
+
 inline constexpr const char* nf_doc_WallError_rms_lit =
     R"doc(over the lit region, relative to the peak of b)doc";
 
@@ -1238,6 +1289,11 @@ inline constexpr const char* nf_doc_WallError_peak_ratio =
 
 inline constexpr const char* nf_doc_WallError_lit_threshold =
     R"doc(the share of b's peak that defines the lit region)doc";
+
+inline constexpr const char* nf_doc_WallError_lit_pixels = R"doc(pixels in the lit region)doc";
+
+inline constexpr const char* nf_doc_compare_walls =
+    R"doc(The comparison of `a` against the reference `b` (WallError: lit region and whole wall).)doc";
 
 inline constexpr const char* nf_doc_compare_walls_covered =
     R"doc(The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):
@@ -1272,6 +1328,9 @@ inline constexpr const char* nf_doc_CutOff_found =
 inline constexpr const char* nf_doc_kCutOffFloor =
     R"doc(The default floor of a cut-off scan, a share of the wall's peak.)doc";
 
+inline constexpr const char* nf_doc_find_cut_off =
+    R"doc(The cut-off on the vertical line nearest x_deg (CutOff above: the scan and its floor).)doc";
+
 inline constexpr const char* nf_doc_bin_wall =
     R"doc(The wall averaged over blocks of n×n pixels (the last partial row and column of blocks
 dropped, the extent trimmed to match): a reference traced from a finite ray set (10⁵
@@ -1286,6 +1345,14 @@ hot spot crosses a headlight's cut-off above it.)doc";
 
 inline constexpr const char* nf_doc_WallProfile_x_deg =
     R"doc(the column's own angle (nearest the one asked for))doc";
+
+inline constexpr const char* nf_doc_WallProfile_beta_deg =
+    R"doc(each row's vertical angle, bottom to top (degrees))doc";
+
+inline constexpr const char* nf_doc_WallProfile_values = R"doc(each row's value (W/m² or lx))doc";
+
+inline constexpr const char* nf_doc_vertical_profile =
+    R"doc(The profile along the column nearest x_deg (WallProfile above).)doc";
 
 inline constexpr const char* nf_doc_hot_spot_x_deg =
     R"doc(The horizontal angle of the column holding the wall's brightest pixel (its hot spot).)doc";

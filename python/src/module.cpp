@@ -123,5 +123,6 @@ PYBIND11_MODULE(_nearfield, m) {
     bind_threads(m);
     bind_conversion(m);
     bind_ray_sets(m);
+    bind_walls(m);
     m.attr("__version__") = NEARFIELD_VERSION_STRING;
 }

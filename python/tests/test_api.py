@@ -205,3 +205,30 @@ def test_ctrl_c_stops_a_conversion_and_writes_nothing(tmp_path):
     assert waited < 5.0  # one progress step or one solver iteration, not the whole call
     assert not out.exists()
     assert [f for f in os.listdir(tmp_path) if f.startswith("stopped")] == []
+
+
+def test_wall_maps_and_far_field(disk, tmp_path):
+    """Wall maps as classes (wall_map.h): filled from the light field, compared over the lit
+    region, written and read back as EXR; the far field's tables and cone flux."""
+    lf, _, _ = disk
+    w = lf.wall(nf.make_wall(1.2, 14.0, 61))
+    far = lf.wall(nf.make_wall(1.2, 14.0, 61), far_field=True)
+    assert w.values.shape == (61, 61) and w.covered is not None and w.units == "radiometric"
+    xs, ys = np.array(w.xs()), np.array(w.ys())
+    # The same numbers as wall_irradiance on the map's pixel centres (ys top to bottom).
+    assert np.array_equal(w.values, lf.wall_irradiance(1.2, xs, ys))
+    e = nf.compare_walls(far, w, 14.0)
+    assert e.lit_pixels > 0 and e.lit_threshold == 0.05 and 0.9 < e.peak_ratio < 1.1
+    path = nf.write_wall_map(str(tmp_path), w, "disk at 1.2 m")
+    back = nf.read_wall_map(path)
+    # EXR float32 pixels: the values to float32's rounding.
+    np.testing.assert_allclose(back.values, w.values, rtol=1e-7)
+    assert back.distance_m == pytest.approx(1.2) and os.path.exists(path.replace(".exr", ".png"))
+    t = nf.intensity_table(lf, [0.0, 90.0], [0.0, 10.0, 20.0])
+    assert t.values.shape == (2, 3)
+    d = np.array([[0.0, 0.0, 1.0]])
+    assert t.values[0, 0] == pytest.approx(lf.intensity(d)[0], rel=1e-12)
+    # The flux within 80° of the axis is nearly all the file's (a Lambertian disk's file).
+    assert 0.9 * lf.flux() < nf.flux_in_cone(lf, [0.0, 0.0, 1.0], 80.0) <= lf.flux() * 1.001
+    with pytest.raises(ValueError, match="pixels"):
+        nf.make_wall(1.2, pixels=11)

@@ -21,8 +21,9 @@ double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int 
 /// axis +z (γ = 0 along +z), C the azimuth around it, from +x towards +y. values[ic·nγ + iγ].
 /// Each value is intensity() in that direction (exact for planar files).
 struct IntensityTable {
-    std::vector<double> c_deg, gamma_deg;
-    std::vector<double> values;
+    std::vector<double> c_deg;      ///< the azimuths C (degrees)
+    std::vector<double> gamma_deg;  ///< the polar angles γ from +z (degrees)
+    std::vector<double> values;     ///< W/sr or cd, values[ic·nγ + iγ]
     /// Like values: whether the file measured the direction (LightField::covers_direction);
     /// a 0 there is "not measured", not darkness. write_intensity_csv writes such values as nan.
     std::vector<unsigned char> covered;
@@ -92,9 +93,11 @@ void write_intensity_csv(const std::string& path, const IntensityTable& t, const
 /// RMS and maximum of (far-field − near-field) wall irradiance at distance D, in units of
 /// the near field's peak, over the pixels within half_angle_deg of the axis.
 struct NearFarDiscrepancy {
-    double distance_m = 0;
-    double rms_rel_peak = 0, max_rel_peak = 0;
+    double distance_m = 0;    ///< the wall's distance (m)
+    double rms_rel_peak = 0;  ///< RMS of far − near over the pixels, / the near peak
+    double max_rel_peak = 0;  ///< the largest |far − near|, / the near peak
 };
+/// The discrepancy at one distance (NearFarDiscrepancy above).
 NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double distance_m,
                                         double half_angle_deg = 14.0, int pixels = 121,
                                         int channel = 0);

@@ -11,20 +11,23 @@
 
 namespace nearfield {
 
+/// A wall map: the values on a grid of square pixels of the wall plane z = distance_m.
 struct WallMap {
-    double distance_m = 0;
+    double distance_m = 0;  ///< the wall plane z = distance_m (m, luminaire frame)
     std::array<double, 4> extent_m{{0, 0, 0, 0}};  ///< xmin, ymin, xmax, ymax (pixel edges)
-    int nx = 0, ny = 0;
+    int nx = 0;                                    ///< pixels across
+    int ny = 0;                                    ///< pixels up
     /// Row-major, row 0 at the top (y = ymax), like the image.
     std::vector<double> values;
-    std::string units = "radiometric";
+    std::string units = "radiometric";  ///< "radiometric" (W/m²) or "photometric" (lx)
     /// Optional, nx·ny like values: the share of each pixel's light the source file measured
     /// (LightField::wall_coverage), written as the EXR channel `covered` and hatched in the
     /// PNG where below 1/2. Empty: not known (a ground truth, or an older map).
     std::vector<float> covered;
 
-    /// Pixel-centre coordinates: x left to right, y top to bottom.
+    /// Pixel-centre x coordinates, left to right (m).
     std::vector<double> xs() const;
+    /// Pixel-centre y coordinates, top to bottom (m).
     std::vector<double> ys() const;
     double at(int ix, int iy) const {
         return values[std::size_t(iy) * std::size_t(nx) + std::size_t(ix)];
@@ -40,8 +43,11 @@ WallMap make_wall(double distance_m, double half_angle_deg = 30.0, int pixels = 
 /// angle). Headlight photometry reads walls this way: at 10 and 25 m a beam of ±12° needs
 /// pixels of 0.1° or less to locate its cut-off.
 struct WallWindow {
-    double x_min_deg = -30, y_min_deg = -30, x_max_deg = 30, y_max_deg = 30;
-    double pixel_deg = 0.25;
+    double x_min_deg = -30;   ///< the window's left edge (degrees, x right)
+    double y_min_deg = -30;   ///< its bottom edge (degrees, y up)
+    double x_max_deg = 30;    ///< its right edge
+    double y_max_deg = 30;    ///< its top edge
+    double pixel_deg = 0.25;  ///< a pixel's angular size on the axis (degrees)
 };
 /// Throws InvalidArgument for an empty or non-finite window, angles beyond ±80° or more
 /// than 8192 pixels on a side.
@@ -57,12 +63,13 @@ std::string wall_basename(double distance_m);
 /// the axis as seen from the origin (mostly dark on a headlight wall: not a headline).
 struct WallError {
     double rms_rel_peak = 0, max_rel_peak = 0, peak = 0;  ///< within half_angle_deg
-    int pixels = 0;
+    int pixels = 0;                                       ///< within half_angle_deg
     double rms_lit = 0, max_lit = 0;  ///< over the lit region, relative to the peak of b
     double peak_ratio = 0;            ///< max a / max b over the lit region
     double lit_threshold = 0.05;      ///< the share of b's peak that defines the lit region
-    int lit_pixels = 0;
+    int lit_pixels = 0;               ///< pixels in the lit region
 };
+/// The comparison of `a` against the reference `b` (WallError: lit region and whole wall).
 WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg,
                         double lit_threshold = 0.05);
 /// The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):
@@ -91,6 +98,7 @@ struct CutOff {
 };
 /// The default floor of a cut-off scan, a share of the wall's peak.
 constexpr double kCutOffFloor = 0.01;
+/// The cut-off on the vertical line nearest x_deg (CutOff above: the scan and its floor).
 CutOff find_cut_off(const WallMap& w, double x_deg, double floor = kCutOffFloor);
 
 /// The wall averaged over blocks of n×n pixels (the last partial row and column of blocks
@@ -104,9 +112,11 @@ WallMap bin_wall(const WallMap& w, int n);
 /// bottom to top: the vertical angle β of each row and its value. A profile through the
 /// hot spot crosses a headlight's cut-off above it.
 struct WallProfile {
-    double x_deg = 0;  ///< the column's own angle (nearest the one asked for)
-    std::vector<double> beta_deg, values;
+    double x_deg = 0;              ///< the column's own angle (nearest the one asked for)
+    std::vector<double> beta_deg;  ///< each row's vertical angle, bottom to top (degrees)
+    std::vector<double> values;    ///< each row's value (W/m² or lx)
 };
+/// The profile along the column nearest x_deg (WallProfile above).
 WallProfile vertical_profile(const WallMap& w, double x_deg);
 /// The horizontal angle of the column holding the wall's brightest pixel (its hot spot).
 double hot_spot_x_deg(const WallMap& w);

@@ -38,7 +38,7 @@ def main():
             py.append(time.perf_counter() - t)
         same = nf.LightField(os.path.join(d, "cli.nfl")).flux() == nf.LightField(os.path.join(d, "py.nfl")).flux()
     c, p = statistics.median(cli), statistics.median(py)
-    print(f"# conversion of the disk's {args.preset}-preset acquisition ({sim['images']} images), "
+    print(f"# conversion of the disk's {args.preset}-preset acquisition ({sim.images} images), "
           f"{args.repeats} alternating runs each, wall time incl. process start for the CLI")
     print(f"{'path':<28}{'median s':>10}{'min s':>10}{'max s':>10}{'ratio':>8}")
     print(f"{'nearfield convert (CLI)':<28}{c:>10.3f}{min(cli):>10.3f}{max(cli):>10.3f}{1.0:>8.3f}")

@@ -70,6 +70,8 @@ from ._nearfield import (  # noqa: E402
     flux_in_cone,
     near_far_discrepancy,
     far_field_distance,
+    Tm25Rays,
+    read_tm25,
     __version__,
 )
 
@@ -127,6 +129,8 @@ __all__ = [
     "flux_in_cone",
     "near_far_discrepancy",
     "far_field_distance",
+    "Tm25Rays",
+    "read_tm25",
     "__version__",
 ]
 

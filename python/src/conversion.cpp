@@ -430,7 +430,58 @@ void bind_conversion(py::module_& m) {
               "Returns a SimulationReport. Ctrl-C stops it (KeyboardInterrupt)."));
 }
 
+namespace {
+
+// A TM-25 file's rays as arrays in the luminaire frame (flux_rays) and its header.
+struct Tm25Rays {
+    py::array_t<double> origins, directions, flux;
+    bool photometric = false;
+    std::string name, manufacturer, date;
+    double header_flux = 0, rays_flux = 0;
+    std::vector<std::string> warnings;
+};
+
+Tm25Rays read_tm25_rays(const std::string& path) {
+    Tm25Rays r;
+    std::vector<FluxRay> rays;
+    Tm25RaySet set;
+    {
+        py::gil_scoped_release release;
+        set = read_tm25(path);
+        rays = flux_rays(set);
+    }
+    const auto n = py::ssize_t(rays.size());
+    r.origins = new_array({n, 3}), r.directions = new_array({n, 3}), r.flux = new_array({n});
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        put(r.origins.mutable_data(), i, rays[i].origin);
+        put(r.directions.mutable_data(), i, rays[i].direction);
+        r.flux.mutable_data()[i] = rays[i].flux;
+    }
+    r.photometric = set.photometric();
+    r.name = set.name, r.manufacturer = set.manufacturer, r.date = set.date;
+    r.header_flux = r.photometric ? set.luminous_flux : set.radiant_flux;
+    r.rays_flux = set.rays_flux;
+    r.warnings = set.warnings;
+    return r;
+}
+
+}  // namespace
+
 void bind_ray_sets(py::module_& m) {
+    Struct<Tm25Rays>(m, "Tm25Rays", doc(DOC(read_tm25), DOC(flux_rays)))
+        .ro("origins", &Tm25Rays::origins, "(N, 3), m, luminaire frame")
+        .ro("directions", &Tm25Rays::directions, "(N, 3), unit")
+        .ro("flux", &Tm25Rays::flux, "(N,), W or lm (the file's primary quantity)")
+        .ro("photometric", &Tm25Rays::photometric, "the flux is lm (else W)")
+        .ro("name", &Tm25Rays::name, "the file's name field")
+        .ro("manufacturer", &Tm25Rays::manufacturer, "the file's manufacturer field")
+        .ro("date", &Tm25Rays::date, "the file's date field")
+        .ro("header_flux", &Tm25Rays::header_flux, DOC(Tm25RaySet, luminous_flux))
+        .ro("rays_flux", &Tm25Rays::rays_flux, DOC(Tm25RaySet, rays_flux))
+        .ro("warnings", &Tm25Rays::warnings, DOC(Tm25RaySet, warnings))
+        .repr();
+    m.def("read_tm25", &read_tm25_rays, py::arg("path"),
+          doc(DOC(read_tm25), "Python: the rays as arrays (Tm25Rays); project_rays takes them."));
     m.def(
         "project_rays",
         [](const py::object& origins, const py::object& directions, const py::object& flux,

@@ -167,6 +167,17 @@ def test_ray_sets_into_the_basis(tmp_path):
                        "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
     rep = nf.import_tm25(led, str(tmp_path / "led.nfl"))
     assert rep.photometric and rep.used == 53404  # the rays within 45° (the CLI test's count)
+    # The same file read into arrays and projected from Python: the same rays used, the same
+    # light field (bit for bit: one projection, the same settings).
+    rays = nf.read_tm25(led)
+    assert rays.origins.shape == (100_000, 3) and rays.photometric
+    assert float(rays.flux.sum()) == pytest.approx(rays.rays_flux, rel=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(rays.directions, axis=1), 1.0, atol=1e-6)
+    again = nf.project_rays(rays.origins, rays.directions, rays.flux, str(tmp_path / "led2.nfl"),
+                            photometric=True)
+    assert again.used == rep.used and again.counts == rep.counts
+    assert np.array_equal(nf.LightField(str(tmp_path / "led2.nfl")).coefficients(),
+                          nf.LightField(str(tmp_path / "led.nfl")).coefficients())
 
 
 def test_nonnegative_conversion(disk, tmp_path):

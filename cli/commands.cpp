@@ -145,15 +145,12 @@ Command add_simulate(CLI::App& app) {
 
 namespace {
 
-// Ground truth at the limits the library sets by default (ground_truth.h).
-constexpr double kGroundTruthRays = 1e8;
-constexpr std::uint64_t kGroundTruthSeed = 7;
-
 struct GroundTruthArgs {
     LuminaireArgs luminaire;
     WallArgs wall;
     std::vector<double> distances, wide_distances;
-    std::uint64_t rays = std::uint64_t(kGroundTruthRays), seed = kGroundTruthSeed;
+    // The library's defaults (ground_truth.h), shown in --help.
+    std::uint64_t rays = nearfield::kGroundTruthRays, seed = nearfield::kGroundTruthSeed;
     std::string out;
 };
 
@@ -331,7 +328,8 @@ namespace {
 struct ExportArgs {
     std::string file, ies, ldt, tm25, name;
     nearfield::IesExportOptions table;
-    std::uint64_t rays = 1000000, seed = 1;  // the ray file's
+    std::uint64_t rays = 1000000;                     // the ray file's (the CLI's choice)
+    std::uint64_t seed = nearfield::kExportTm25Seed;  // the library's default (tm25.h)
     bool clamp = false;
 };
 

@@ -1286,6 +1286,8 @@ inline constexpr const char* nf_doc_Tm25RaySet_warnings = R"doc(e.g. a header to
 
 inline constexpr const char* nf_doc_read_tm25 = R"doc(Read a TM-25 file. Throws Error naming the file, the section (TM-25 clause) and value.)doc";
 
+inline constexpr const char* nf_doc_kExportTm25Seed = R"doc(The seed export_tm25 draws its rays with unless told otherwise.)doc";
+
 inline constexpr const char* nf_doc_export_tm25 = R"doc(Write `n` rays drawn from `lf` by the positive sampler (rays distributed as max(L̃, 0),
 equal flux each, summing to its positive flux) as a TM-25 file (creation method 0,
 radiant or luminous flux per the file's units), atomically. Returns the set written.
@@ -1352,6 +1354,8 @@ the per-pixel correction λ (taken on the ray from the filter's centre to the pi
 centre, the report's Eq. 10), over rays from points of the filter's support to points of
 each pixel of a planar screen tangent to M covering the rays from the source through the
 filter. Distance D = R_M − R_S; pixel = the screen's pixel size.)doc";
+
+inline constexpr const char* nf_doc_kGroundTruthRays = R"doc(The rays and the seed a traced ground truth uses unless told otherwise.)doc";
 
 inline constexpr const char* nf_doc_ground_truth_walls = R"doc(Ground truth (the report's "real light source", Fig. 10): wall maps at each distance,
 values at pixel centres computed directly from the luminaire (its wall_irradiance), not

@@ -384,7 +384,7 @@ def test_the_installed_package_is_the_one_under_test():
     tool = os.path.join(os.path.dirname(sys.executable), "nearfield")
     assert os.path.exists(tool)
     r = subprocess.run([tool, "--help"], capture_output=True, text=True)
-    assert r.returncode == 0 and "usage: nearfield" in r.stdout
+    assert r.returncode == 0 and "Usage: nearfield" in r.stdout
     assert subprocess.run([tool, "--version"], capture_output=True, text=True).stdout.strip() == "nearfield " + nf.__version__
 
 

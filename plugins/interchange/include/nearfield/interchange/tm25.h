@@ -50,6 +50,9 @@ struct Tm25RaySet {
 /// Read a TM-25 file. Throws Error naming the file, the section (TM-25 clause) and value.
 Tm25RaySet read_tm25(const std::string& path);
 
+/// The seed export_tm25 draws its rays with unless told otherwise.
+constexpr std::uint64_t kExportTm25Seed = 1;
+
 /// Write `n` rays drawn from `lf` by the positive sampler (rays distributed as max(L̃, 0),
 /// equal flux each, summing to its positive flux) as a TM-25 file (creation method 0,
 /// radiant or luminous flux per the file's units), atomically. Returns the set written.
@@ -59,7 +62,8 @@ Tm25RaySet read_tm25(const std::string& path);
 /// when the rays carry max(L̃, 0) — more flux than the file (+27% for the disk, +62% for
 /// the headlight on the small preset).
 Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n,
-                       std::uint64_t seed = 1, const std::string& name = "nearfield light field",
+                       std::uint64_t seed = kExportTm25Seed,
+                       const std::string& name = "nearfield light field",
                        bool allow_signed = false);
 
 /// The rays of a set in the luminaire frame: origins from mm to m, directions as stored,

@@ -12,6 +12,10 @@
 
 namespace nearfield {
 
+/// The rays and the seed a traced ground truth uses unless told otherwise.
+constexpr std::uint64_t kGroundTruthRays = 100'000'000;
+constexpr std::uint64_t kGroundTruthSeed = 7;
+
 /// Ground truth (the report's "real light source", Fig. 10): wall maps at each distance,
 /// values at pixel centres computed directly from the luminaire (its wall_irradiance), not
 /// through any light field. Walls cover ±half_angle_deg.
@@ -20,12 +24,13 @@ namespace nearfield {
 std::vector<WallMap> ground_truth_walls(const Luminaire& lum,
                                         const std::vector<double>& distances_m, int pixels = 241,
                                         double half_angle_deg = 30.0,
-                                        std::uint64_t rays = 100'000'000, std::uint64_t seed = 7);
+                                        std::uint64_t rays = kGroundTruthRays,
+                                        std::uint64_t seed = kGroundTruthSeed);
 /// The same on walls given by the caller (their distances, extents and pixels, e.g. from a
 /// WallWindow); their values are replaced.
 std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> walls,
-                                           std::uint64_t rays = 100'000'000,
-                                           std::uint64_t seed = 7);
+                                           std::uint64_t rays = kGroundTruthRays,
+                                           std::uint64_t seed = kGroundTruthSeed);
 
 /// A map like `wall` (its distance, extent and pixels) holding that closed form at every
 /// pixel centre: the reference the disk's walls are compared with.

@@ -72,6 +72,7 @@ from ._nearfield import (  # noqa: E402
     far_field_distance,
     Tm25Rays,
     read_tm25,
+    EmissionSampler,
     __version__,
 )
 
@@ -131,6 +132,7 @@ __all__ = [
     "far_field_distance",
     "Tm25Rays",
     "read_tm25",
+    "EmissionSampler",
     "__version__",
 ]
 

@@ -165,6 +165,60 @@ void bind_exports(py::class_<LightField, std::shared_ptr<LightField>>& cls) {
             doc(DOC(export_tm25), "Returns the number of rays written."));
 }
 
+// The signed emission sampler driven by the caller's uniforms (emission.h): photons from
+// (N, dimensions()) uniforms, and the density of (u, v, s, t) points.
+void bind_emission_sampler(py::module_& m) {
+    py::class_<EmissionSampler>(m, "EmissionSampler", DOC(EmissionSampler, EmissionSampler))
+        // The sampler refers to the light field: keep_alive ties the file's lifetime to it.
+        .def(py::init([](const std::shared_ptr<LightField>& lf, int channel) {
+                 lf->check_channel(channel);
+                 return std::make_unique<EmissionSampler>(*lf, channel);
+             }),
+             py::arg("light_field"), py::arg("channel") = 0, py::keep_alive<1, 2>())
+        .def("dimensions", &EmissionSampler::dimensions, DOC(EmissionSampler, dimensions))
+        .def("abs_flux", &EmissionSampler::abs_flux, DOC(EmissionSampler, abs_flux))
+        .def("flux", &EmissionSampler::flux, DOC(EmissionSampler, flux))
+        .def(
+            "sample",
+            [](const EmissionSampler& es, const py::object& u_in) {
+                const Array u = rows(u_in, es.dimensions(), "u");
+                const std::size_t n = std::size_t(u.shape(0));
+                std::vector<Photon> ph(n);
+                {
+                    py::gil_scoped_release release;
+                    es.sample(u.data(), std::size_t(es.dimensions()), n, ph.data());
+                }
+                py::array_t<double> o = new_array({py::ssize_t(n), 3}),
+                                    d = new_array({py::ssize_t(n), 3}),
+                                    w = new_array({py::ssize_t(n)});
+                for (std::size_t i = 0; i < n; ++i) {
+                    put(o.mutable_data(), i, ph[i].origin);
+                    put(d.mutable_data(), i, ph[i].direction);
+                    w.mutable_data()[i] = ph[i].power;
+                }
+                return py::make_tuple(o, d, w);
+            },
+            py::arg("u"),
+            doc(DOC(EmissionSampler, sample_2),
+                "Python: uniforms u (N, dimensions()) give (origins (N, 3), directions (N, 3), "
+                "power (N,)), photon i from row i."))
+        .def(
+            "pdf",
+            [](const EmissionSampler& es, const py::object& uvst_in) {
+                const Array q = rows(uvst_in, 4, "uvst");
+                const std::size_t n = std::size_t(q.shape(0));
+                py::array_t<double> out = new_array({py::ssize_t(n)});
+                const double* p = q.data();
+                for (std::size_t i = 0; i < n; ++i)
+                    out.mutable_data()[i] =
+                        es.pdf(p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]);
+                return out;
+            },
+            py::arg("uvst"),
+            doc(DOC(EmissionSampler, pdf),
+                "Python: points (N, 4) of (u, v, s, t) in m give (N,)."));
+}
+
 }  // namespace
 
 void bind_light_field(py::module_& m) {
@@ -251,6 +305,7 @@ void bind_light_field(py::module_& m) {
                  "Python: n signed photons as (origins (n, 3), unit directions (n, 3), power "
                  "(n,) in W or lm), drawn from Rng(seed); their mean power is the flux."));
     bind_exports(cls);
+    bind_emission_sampler(m);
 }
 
 }  // namespace nearfield::python

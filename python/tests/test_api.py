@@ -3,6 +3,7 @@ C++ path bit for bit, float32 inputs are read as given, `out=` arrays are filled
 settings start from the C++ defaults, results are classes, docstrings come from the
 headers, progress reaches tqdm and Ctrl-C stops a long conversion without a file."""
 import io
+import math
 import os
 import re
 import signal
@@ -232,3 +233,35 @@ def test_wall_maps_and_far_field(disk, tmp_path):
     assert 0.9 * lf.flux() < nf.flux_in_cone(lf, [0.0, 0.0, 1.0], 80.0) <= lf.flux() * 1.001
     with pytest.raises(ValueError, match="pixels"):
         nf.make_wall(1.2, pixels=11)
+
+
+def test_emission_sampler_from_the_callers_uniforms(disk):
+    """EmissionSampler (emission.h) driven by uniforms: the same uniforms give the same
+    photons, their mean power is the flux (within 4 standard errors), every photon's
+    (u, v, s, t) has a positive density and a point outside the basis has none; the
+    sampler keeps its light field alive."""
+    lf, _, _ = disk
+    es = nf.EmissionSampler(lf)
+    n, k = 20000, es.dimensions()
+    u = np.random.default_rng(5).random((n, k))
+    o, d, w = es.sample(u)
+    o2, d2, w2 = es.sample(u)
+    assert np.array_equal(o, o2) and np.array_equal(w, w2)
+    assert np.allclose(np.abs(w), es.abs_flux())
+    assert abs(w.mean() - es.flux()) < 4 * w.std() / math.sqrt(n)
+    h = lf.header
+    t = (h.m_z_m - h.s_z_m) / d[:, 2]
+    uvst = np.column_stack([o[:, 0], o[:, 1], o[:, 0] + t * d[:, 0], o[:, 1] + t * d[:, 1]])
+    assert np.all(es.pdf(uvst) > 0)
+    assert es.pdf(np.array([[10.0, 10.0, 10.0, 10.0]]))[0] == 0.0
+    with pytest.raises(ValueError, match=f"u.*shape \\(N, {k}\\)"):
+        es.sample(np.zeros((3, k - 1)))
+    with pytest.raises(ValueError, match="channel"):
+        nf.EmissionSampler(lf, 3)
+    # Only the sampler holds the file now: it must still sample.
+    held = nf.EmissionSampler(nf.LightField(lf_path(disk)))
+    assert held.sample(u[:10])[2].shape == (10,)
+
+
+def lf_path(disk):
+    return str(disk[2] / "disk.nfl")

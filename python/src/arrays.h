@@ -118,6 +118,15 @@ inline py::array_t<double> output(const Out& out, std::vector<py::ssize_t> shape
     return py::reinterpret_borrow<py::array_t<double>>(o);
 }
 
+// f(direction) for each row of an (N, 3) array, as a boolean array (N,).
+template <typename F>
+py::array_t<bool> each_direction(const py::object& directions, F f) {
+    const auto d = vectors(directions, "directions");
+    py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
+    for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = f(d[i]);
+    return out;
+}
+
 inline void put(double* p, std::size_t i, Vec3 v) {
     p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z;
 }

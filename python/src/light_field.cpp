@@ -21,15 +21,6 @@ namespace nearfield::python {
 
 namespace {
 
-// f(direction) for each row of an (N, 3) array, as a boolean array (N,).
-template <typename F>
-py::array_t<bool> each_direction(const py::object& directions, F f) {
-    const auto d = vectors(directions, "directions");
-    py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
-    for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = f(d[i]);
-    return out;
-}
-
 // A wall method of LightField as a Python function of (distance, xs, ys, channel, out)
 // returning a (len(ys), len(xs)) array, computed without the GIL.
 using WallMethod = std::vector<double> (LightField::*)(double, const std::vector<double>&,

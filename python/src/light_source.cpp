@@ -182,10 +182,7 @@ batched calls take (N, 3) arrays and uniforms (N, k), float64 or float32.)"))
         .def(
             "covers",
             [](const LightSource& ls, const py::object& dirs) {
-                const auto d = vectors(dirs, "directions");
-                py::array_t<bool> out({py::ssize_t(d.size())}, {py::ssize_t(sizeof(bool))});
-                for (std::size_t i = 0; i < d.size(); ++i) out.mutable_data()[i] = ls.covers(d[i]);
-                return out;
+                return each_direction(dirs, [&](Vec3 d) { return ls.covers(d); });
             },
             py::arg("directions"),
             doc(DOC(LightSource, covers), "Python: directions (N, 3) give bools (N,)."));

@@ -265,3 +265,56 @@ def test_emission_sampler_from_the_callers_uniforms(disk):
 
 def lf_path(disk):
     return str(disk[2] / "disk.nfl")
+
+
+def test_hostile_inputs_of_the_new_bindings(disk, tmp_path):
+    """NaN, absurd sizes, wrong shapes and garbage files at the calls this issue added: a
+    Python exception naming the argument (or a defined value), never a crash."""
+    lf, _, _ = disk
+    nan = float("nan")
+    # Walls: a NaN distance or window, an absurd pixel count, values of the wrong rank.
+    for bad in (lambda: nf.make_wall(nan, 14.0, 11), lambda: nf.make_wall(1.2, 14.0, 10**9),
+                lambda: nf.make_wall(1.2, nf.WallWindow(x_min_deg=nan)),
+                lambda: nf.make_wall(1.2, nf.WallWindow(pixel_deg=1e-9))):
+        with pytest.raises(ValueError):
+            bad()
+    w = nf.make_wall(1.2, 14.0, 11)
+    with pytest.raises(ValueError, match="values.*2-D"):
+        w.values = np.zeros(5)
+    with pytest.raises(ValueError, match="channel"):
+        lf.wall(w, channel=4)
+    # Walls of different grids cannot be compared.
+    with pytest.raises((ValueError, nf.Error)):
+        nf.compare_walls(lf.wall(nf.make_wall(1.2, 14.0, 11)), lf.wall(nf.make_wall(1.2, 14.0, 13)), 14.0)
+    # A cut-off on an all-dark wall is "not found", not an error.
+    dark = nf.make_wall(1.2, 14.0, 11)
+    dark.values = np.zeros((11, 11))
+    assert not nf.find_cut_off(dark, 0.0).found
+    # The emission sampler takes NaN and out-of-range uniforms to [0, 1) (emission.h): finite
+    # photons of full magnitude.
+    es = nf.EmissionSampler(lf)
+    u = np.full((4, es.dimensions()), nan)
+    u[1] = 2.0
+    u[2] = -1.0
+    o, d, p = es.sample(u)
+    assert np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.allclose(np.abs(p), es.abs_flux())
+    assert es.pdf(np.array([[nan, 0.0, 0.0, 0.0]]))[0] == 0.0
+    with pytest.raises(ValueError, match="uvst"):
+        es.pdf(np.zeros((2, 3)))
+    # Intensity tables and cone flux with non-finite angles.
+    with pytest.raises(ValueError):
+        nf.intensity_table(lf, [nan], [0.0])
+    with pytest.raises(ValueError):
+        nf.intensity_table(lf, [], [0.0])
+    # Readers on garbage name the file.
+    junk = tmp_path / "junk.bin"
+    junk.write_bytes(b"\x00" * 64)
+    for reader in (nf.read_tm25, nf.read_ies, nf.read_eulumdat, nf.read_wall_map):
+        with pytest.raises((nf.Error, ValueError), match="junk.bin"):
+            reader(str(junk))
+    # Settings refuse a wrong type for a field, by Python's rules.
+    with pytest.raises(TypeError):
+        nf.ConvertOptions(threads="many")
+    # A grazing ray and a ray with a NaN direction: 0, as the scalar C++ call gives.
+    assert lf.radiance((0.0, 0.0, 0.0), (1.0, 0.0, 1e-12)) == 0.0
+    assert lf.radiance((0.0, 0.0, 0.0), (nan, 0.0, 1.0)) == 0.0

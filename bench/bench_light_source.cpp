@@ -1,17 +1,24 @@
 // Next-event estimation with the light-source interface (light_source.h) against the area
-// lights renderers already have: the per-sample variance of the irradiance estimate
-// L cos θ_x / p over the lit part of a wall, and the time per sample.
-//   - light source: sample_li (the per-point |L| term distribution of the wall quadrature);
-//   - uniform on S: y uniform over the file's S rectangle (what an emitter built on
-//     radiance() alone does without tabulating);
-//   - ideal disk: the Lambertian disk itself (r = 5 cm, L = 1) as an area light sampled
-//     uniformly by area — what Mitsuba's or pbrt's disk area light does; the floor a
-//     measured light source is compared with.
-// "ls, per point": the light source with a point's samples drawn in one call.
-// For the disk through the small planar rig (exact dual and non-negative projection) and the
-// procedural headlight (small preset), at walls 1.2 and 3 m; points on a 15 × 15 grid
-// within ±12° kept where the exact irradiance exceeds 5 % of the grid's peak.
-// Usage: bench_light_source [--samples N] [--dir D]
+// lights renderers already have: the per-point relative standard deviation of the irradiance
+// estimate L cos θ_x / p over the lit part of a wall (median and mean over the points), and
+// the time per sample with one sample per fresh point (each sample at a new point, jittered
+// within the wall's grid cell: what a path tracer's vertices are).
+//   - exact: sample_li with LiSampling::Exact (the point's distribution built per call);
+//   - cached: LiSampling::Cached at node spacings `--cells` (h_M units); its nodes are built
+//     in a first pass over fresh points (the "build" column: seconds, nodes, MB) and the
+//     timed pass reuses them, as a render does after its first samples;
+//   - uniform on S: y uniform over the file's S rectangle (an emitter built on radiance()
+//     alone, without tabulating);
+//   - ideal disk: the Lambertian disk itself (r = 5 cm, L = 1) sampled uniformly by area —
+//     what Mitsuba's or pbrt's disk area light does, the floor a measured source is held to;
+//   - radiance(): one evaluation of the file, the unit the cost is stated in.
+// For the disk through the small planar rig (exact dual and non-negative projection), the
+// procedural headlight (small preset), and any --file given (e.g. the demo's
+// headlight-nonnegative.nfl), at walls 1.2, 3 and 10 m; points on a 15 × 15 grid within
+// ±12° kept where the exact irradiance exceeds 5 % of the grid's peak.
+// Usage: bench_light_source [--samples N] [--dir D] [--file F.nfl]... [--cells c1,c2,...]
+//                           [--no-small]
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +26,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,19 +41,17 @@ using clk = std::chrono::steady_clock;
 
 namespace {
 
-struct Result {
-    double rel_var = 0;  // mean over points of Var[f]/E², per sample
-    double bias = 0;     // max over points |mean − E| / E in units of the standard error
-    double ns = 0;       // per sample
+struct Spread {
+    double median = 0, mean = 0;  // of the per-point relative standard deviation
+    double bias = 0;              // max over points |mean − E| / standard error
 };
 
-// f(y) estimates E at x (normal −z) from uniforms; the mean over points of the per-sample
-// relative variance.
+// Per-point relative std of f(x, u) (an estimate of E at x) from n samples at each point.
 template <class Estimator>
-Result measure(const std::vector<Vec3>& xs, const std::vector<double>& exact, int n, Estimator f) {
-    Result r;
+Spread spread(const std::vector<Vec3>& xs, const std::vector<double>& exact, int n, Estimator f) {
+    Spread r;
     Rng rng(5);
-    const auto t0 = clk::now();
+    std::vector<double> rel;
     for (std::size_t i = 0; i < xs.size(); ++i) {
         double s = 0, s2 = 0;
         for (int k = 0; k < n; ++k) {
@@ -55,26 +61,54 @@ Result measure(const std::vector<Vec3>& xs, const std::vector<double>& exact, in
             s2 += v * v;
         }
         const double mean = s / n, var = std::max(0.0, s2 / n - mean * mean);
-        r.rel_var += var / (exact[i] * exact[i]);
+        rel.push_back(std::sqrt(var) / exact[i]);
+        r.mean += rel.back();
         const double se = std::sqrt(var / n);
         if (se > 0) r.bias = std::max(r.bias, std::fabs(mean - exact[i]) / se);
     }
-    r.ns =
-        std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (double(xs.size()) * n);
-    r.rel_var /= double(xs.size());
+    r.mean /= double(xs.size());
+    std::sort(rel.begin(), rel.end());
+    r.median = rel[rel.size() / 2];
     return r;
 }
 
-// The bias column only for the light source: a heavy-tailed estimator (uniform on S, most
-// samples 0) underestimates its own variance over a few thousand samples, so its "bias in
-// standard errors" would mislead (2·10⁶ of its samples agree with the quadrature).
-void row(const char* file, double d, const char* method, const Result& r, double floor, bool bias) {
-    char b[32] = "-";
-    if (bias) std::snprintf(b, sizeof b, "%.1f", r.bias);
-    char v[32] = "-";
-    if (floor > 0) std::snprintf(v, sizeof v, "%.4g", r.rel_var / floor);
-    std::printf("%-22s %5.1f %-14s %14.4g %12s %10s %10.0f\n", file, d, method,
-                std::sqrt(r.rel_var), v, b, r.ns);
+// ns per sample of f over `count` fresh points: each a lit grid point jittered by up to half
+// a grid step in both directions on the wall.
+template <class Estimator>
+double ns_fresh(const std::vector<Vec3>& xs, double step_m, std::size_t count, unsigned seed,
+                Estimator f) {
+    Rng rng(seed);
+    std::vector<Vec3> pts(count);
+    std::vector<double> us(2 * count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const Vec3& x = xs[i % xs.size()];
+        pts[i] = {x.x + (rng.uniform() - 0.5) * step_m, x.y + (rng.uniform() - 0.5) * step_m, x.z};
+        us[2 * i] = rng.uniform();
+        us[2 * i + 1] = rng.uniform();
+    }
+    double sink = 0;
+    const auto t0 = clk::now();
+    for (std::size_t i = 0; i < count; ++i) sink += f(pts[i], &us[2 * i]);
+    const double ns = std::chrono::duration<double, std::nano>(clk::now() - t0).count() / count;
+    if (sink == 12345.678) std::puts("");  // keeps the loop
+    return ns;
+}
+
+void row(const std::string& file, double d, const std::string& method, const Spread& r, double ns,
+         double ns_radiance, const std::string& note) {
+    char med[32] = "-", mean[32] = "-", bias[32] = "-";
+    if (r.median >= 0) {
+        std::snprintf(med, sizeof med, "%.4g", r.median);
+        std::snprintf(mean, sizeof mean, "%.4g", r.mean);
+        std::snprintf(bias, sizeof bias, "%.1f", r.bias);
+    }
+    std::printf("%-24s %5.1f %-14s %10s %10s %8s %10.0f %9.1f  %s\n", file.c_str(), d,
+                method.c_str(), med, mean, bias, ns, ns / ns_radiance, note.c_str());
+}
+
+double nee(const LightSource& ls, Vec3 x, const double* u) {
+    const LiSample q = ls.sample_li(x, u);
+    return q.pdf > 0 ? q.radiance * (-q.wi.z) / q.pdf : 0.0;  // receiver normal −z
 }
 
 }  // namespace
@@ -82,51 +116,76 @@ void row(const char* file, double d, const char* method, const Result& r, double
 int main(int argc, char** argv) {
     int samples = 2000;
     std::string dir = "/tmp/nearfield-bench-light-source";
+    std::vector<std::string> files;
+    std::vector<double> cells = {0.25, 0.5, 1.0, 2.0};
+    bool small = true;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--samples") && i + 1 < argc)
             samples = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc)
             dir = argv[++i];
-        else {
-            std::fprintf(stderr, "usage: bench_light_source [--samples N] [--dir D]\n");
+        else if (!std::strcmp(argv[i], "--file") && i + 1 < argc)
+            files.push_back(argv[++i]);
+        else if (!std::strcmp(argv[i], "--no-small"))
+            small = false;
+        else if (!std::strcmp(argv[i], "--cells") && i + 1 < argc) {
+            cells.clear();
+            std::stringstream ss(argv[++i]);
+            for (std::string c; std::getline(ss, c, ',');) cells.push_back(std::atof(c.c_str()));
+        } else {
+            std::fprintf(stderr,
+                         "usage: bench_light_source [--samples N] [--dir D] [--file F.nfl]... "
+                         "[--cells c1,c2,...] [--no-small]\n");
             return 2;
         }
     }
-    std::filesystem::create_directories(dir + "/disk");
-    std::filesystem::create_directories(dir + "/headlight");
-    const auto disk = make_disk(0.05, 1.0);
-    const auto lamp = make_headlight(10.0);
-    simulate_planar(*disk, planar_preset("small", *disk), dir + "/disk");
-    simulate_planar(*lamp, planar_preset("small", *lamp), dir + "/headlight");
-    ConvertOptions nonneg;
-    nonneg.nonnegative = true;
-    convert_acquisition(dir + "/disk/manifest.json", dir + "/disk.nfl");
-    convert_acquisition(dir + "/disk/manifest.json", dir + "/disk-nonnegative.nfl", nonneg);
-    convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight.nfl");
-    convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight-nonnegative.nfl",
-                        nonneg);
+    std::vector<std::string> names;
+    if (small) {
+        std::filesystem::create_directories(dir + "/disk");
+        std::filesystem::create_directories(dir + "/headlight");
+        const auto disk = make_disk(0.05, 1.0);
+        const auto lamp = make_headlight(10.0);
+        ConvertOptions nonneg;
+        nonneg.nonnegative = true;
+        if (!std::filesystem::exists(dir + "/disk-nonnegative.nfl")) {
+            simulate_planar(*disk, planar_preset("small", *disk), dir + "/disk");
+            convert_acquisition(dir + "/disk/manifest.json", dir + "/disk.nfl");
+            convert_acquisition(dir + "/disk/manifest.json", dir + "/disk-nonnegative.nfl", nonneg);
+        }
+        if (!std::filesystem::exists(dir + "/headlight-nonnegative.nfl")) {
+            simulate_planar(*lamp, planar_preset("small", *lamp), dir + "/headlight");
+            convert_acquisition(dir + "/headlight/manifest.json", dir + "/headlight.nfl");
+            convert_acquisition(dir + "/headlight/manifest.json",
+                                dir + "/headlight-nonnegative.nfl", nonneg);
+        }
+        for (const char* n : {"disk", "disk-nonnegative", "headlight", "headlight-nonnegative"})
+            names.push_back(dir + "/" + n + ".nfl");
+    }
+    names.insert(names.end(), files.begin(), files.end());
 
     std::printf(
-        "# NEE of wall irradiance: per-sample relative std (mean over lit points), variance ratio "
-        "to the ideal\n"
-        "# disk area light on the same points, max |bias| in standard errors, ns per sample (one "
-        "thread);\n"
-        "# %d samples per point\n",
+        "# NEE of wall irradiance, one thread: per-point relative std of L cos/p (median, mean "
+        "over the lit points;\n# %d samples a point), max |bias| in standard errors, ns per "
+        "sample at fresh points, that over one radiance() call\n",
         samples);
-    std::printf("%-22s %5s %-14s %14s %12s %10s %10s\n", "file", "wall", "method", "rel. std",
-                "var / disk", "bias (se)", "ns/sample");
-    for (const char* name : {"disk", "disk-nonnegative", "headlight", "headlight-nonnegative"}) {
-        const auto lf =
-            std::make_shared<const LightField>(LightField::load(dir + "/" + name + ".nfl"));
-        const LightSource ls(lf);
-        const bool is_disk = std::strncmp(name, "disk", 4) == 0;
-        for (const double d : {1.2, 3.0}) {
+    std::printf("%-24s %5s %-14s %10s %10s %8s %10s %9s  %s\n", "file", "wall", "method",
+                "rel.std md", "mean", "bias", "ns/sample", "x rad()", "build / note");
+    const Spread none{-1, -1, -1};
+    for (const std::string& path : names) {
+        const auto lf = std::make_shared<const LightField>(LightField::load(path));
+        const std::string name = std::filesystem::path(path).stem().string();
+        LiSamplerSettings exact_settings;
+        exact_settings.method = LiSampling::Exact;
+        const LightSource exact_ls(lf, 0, {}, exact_settings);
+        const bool is_disk = name.rfind("disk", 0) == 0;
+        for (const double d : {1.2, 3.0, 10.0}) {
             std::vector<Vec3> grid, xs;
             std::vector<double> all, exact;
             for (int i = 0; i < 15; ++i)
                 for (int j = 0; j < 15; ++j)
                     grid.push_back({d * std::tan((-12 + 24.0 * i / 14) * M_PI / 180),
                                     d * std::tan((-12 + 24.0 * j / 14) * M_PI / 180), d});
+            const double step = d * std::tan(24.0 / 14 * M_PI / 180);
             double peak = 0;
             for (const Vec3& x : grid) {
                 all.push_back(lf->wall_irradiance(d, {x.x}, {x.y})[0]);
@@ -137,96 +196,71 @@ int main(int argc, char** argv) {
                     xs.push_back(grid[i]);
                     exact.push_back(all[i]);
                 }
-            const Vec3 n{0, 0, -1};
-            // The ideal disk: uniform by area over the disk at z = 0, E by its closed form.
-            double floor = 0;
+            // The unit of cost: radiance() along the exact sampler's directions.
+            std::vector<Ray> rays;
+            {
+                Rng rng(9);
+                for (const Vec3& x : xs)
+                    for (int k = 0; k < 50; ++k) {
+                        const double u[2] = {rng.uniform(), rng.uniform()};
+                        const LiSample q = exact_ls.sample_li(x, u);
+                        if (q.pdf > 0) rays.push_back({q.point, -1.0 * q.wi});
+                    }
+            }
+            double sink = 0;
+            auto t0 = clk::now();
+            for (int rep = 0; rep < 20; ++rep)
+                for (const Ray& r : rays) sink += lf->radiance(r);
+            const double ns_rad =
+                std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
+                (20.0 * double(rays.size()));
+            row(name, d, "radiance()", none, ns_rad, ns_rad, sink == 0 ? "(no light)" : "");
             if (is_disk) {
                 std::vector<double> closed;
                 for (const Vec3& x : xs)
                     closed.push_back(
                         disk_irradiance_closed_form(0.05, 1.0, d, std::hypot(x.x, x.y)));
-                const Result r = measure(xs, closed, samples, [&](Vec3 x, const double* u) {
+                auto disk = [](Vec3 x, const double* u) {
                     const double rr = 0.05 * std::sqrt(u[0]), ph = 2 * M_PI * u[1];
                     const Vec3 y{rr * std::cos(ph), rr * std::sin(ph), 0};
                     const Vec3 dd = x - y;
                     const double r2 = dot(dd, dd), c = dd.z / std::sqrt(r2);
                     return 1.0 * c * c / r2 * M_PI * 0.05 * 0.05;
-                });
-                floor = r.rel_var;
-                row(name, d, "ideal disk", r, floor, false);
+                };
+                row(name, d, "ideal disk", spread(xs, closed, samples, disk),
+                    ns_fresh(xs, step, 200000, 3, disk), ns_rad, "");
             }
-            row(name, d, "light source",
-                measure(xs, exact, samples,
-                        [&](Vec3 x, const double* u) {
-                            const LiSample q = ls.sample_li(x, u);
-                            return q.pdf > 0 ? q.radiance * dot(n, q.wi) / q.pdf : 0.0;
-                        }),
-                floor, true);
-            {
-                // The same estimator with all samples of a point drawn by one call: the point's
-                // distribution built once (several shadow rays per shading point).
-                Result r;
-                Rng rng(5);
-                std::vector<double> u(2 * std::size_t(samples));
-                std::vector<LiSample> q(static_cast<std::size_t>(samples));
-                const auto t0 = clk::now();
-                for (std::size_t i = 0; i < xs.size(); ++i) {
-                    for (double& v : u) v = rng.uniform();
-                    ls.sample_li(xs[i], u.data(), q.size(), q.data());
-                    double sum = 0, sum2 = 0;
-                    for (const LiSample& e : q) {
-                        const double v = e.pdf > 0 ? e.radiance * dot(n, e.wi) / e.pdf : 0.0;
-                        sum += v;
-                        sum2 += v * v;
-                    }
-                    const double mean = sum / samples;
-                    r.rel_var +=
-                        std::max(0.0, sum2 / samples - mean * mean) / (exact[i] * exact[i]);
-                }
-                r.ns = std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
-                       (double(xs.size()) * samples);
-                r.rel_var /= double(xs.size());
-                row(name, d, "ls, per point", r, floor, false);
+            auto f_exact = [&](Vec3 x, const double* u) { return nee(exact_ls, x, u); };
+            row(name, d, "exact", spread(xs, exact, std::min(samples, 200), f_exact),
+                ns_fresh(xs, step, std::max<std::size_t>(200, 20 * xs.size()), 3, f_exact), ns_rad,
+                "");
+            for (const double cell : cells) {
+                LiSamplerSettings cs;
+                cs.cell = cell;
+                const LightSource ls(lf, 0, {}, cs);
+                auto f = [&](Vec3 x, const double* u) { return nee(ls, x, u); };
+                // The first pass builds the nodes the wall's fresh points touch.
+                const auto b0 = clk::now();
+                ns_fresh(xs, step, 200000, 7, f);
+                const double build_s = std::chrono::duration<double>(clk::now() - b0).count();
+                const double ns = ns_fresh(xs, step, 200000, 3, f);
+                const LiCacheStats st = ls.cache_stats();
+                char note[128];
+                std::snprintf(note, sizeof note, "first 2e5: %.2f s, %zu nodes (%zu lit), %.1f MB",
+                              build_s, st.nodes, st.lit_nodes, double(st.bytes) / 1e6);
+                char method[32];
+                std::snprintf(method, sizeof method, "cached %.2g", cell);
+                row(name, d, method, spread(xs, exact, samples, f), ns, ns_rad, note);
             }
-            {
-                // The runtime's radiance() and the source's li() on the sampled directions, per
-                // call (the baseline a sample_li is measured against).
-                std::vector<LiSample> q;
-                Rng rng(9);
-                for (const Vec3& x : xs)
-                    for (int k = 0; k < 200; ++k) {
-                        const double u[2] = {rng.uniform(), rng.uniform()};
-                        q.push_back(ls.sample_li(x, u));
-                    }
-                double sink = 0;
-                auto t0 = clk::now();
-                for (int rep = 0; rep < 20; ++rep)
-                    for (std::size_t i = 0; i < q.size(); ++i)
-                        sink += lf->radiance({q[i].point, -1.0 * q[i].wi});
-                const double ns_rad =
-                    std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
-                    (20.0 * double(q.size()));
-                t0 = clk::now();
-                for (int rep = 0; rep < 20; ++rep)
-                    for (std::size_t i = 0; i < q.size(); ++i) sink += ls.li(xs[i / 200], q[i].wi);
-                const double ns_li =
-                    std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
-                    (20.0 * double(q.size()));
-                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f\n", name, d, "radiance()", "",
-                            "", "", ns_rad);
-                std::printf("%-22s %5.1f %-14s %14s %12s %10s %10.0f   (checksum %.3g)\n", name, d,
-                            "li()", "", "", "", ns_li, sink);
-            }
-            const EmittingSurface s = ls.surface();
-            row(name, d, "uniform on S",
-                measure(xs, exact, samples,
-                        [&](Vec3 x, const double* u) {
-                            const Vec3 y = s.corner + u[0] * s.edge_u + u[1] * s.edge_v;
-                            const Vec3 dd = x - y;
-                            const double r2 = dot(dd, dd), c = dd.z / std::sqrt(r2);
-                            return lf->radiance({y, dd}) * c * c / r2 * s.area();
-                        }),
-                floor, false);
+            const EmittingSurface s = exact_ls.surface();
+            auto uniform = [&](Vec3 x, const double* u) {
+                const Vec3 y = s.corner + u[0] * s.edge_u + u[1] * s.edge_v;
+                const Vec3 dd = x - y;
+                const double r2 = dot(dd, dd), c = dd.z / std::sqrt(r2);
+                return lf->radiance({y, dd}) * c * c / r2 * s.area();
+            };
+            row(name, d, "uniform on S", spread(xs, exact, samples, uniform),
+                ns_fresh(xs, step, 200000, 3, uniform), ns_rad, "");
         }
     }
     return 0;

@@ -647,12 +647,47 @@ power(). Equals Σ|L|h⁴ times L̃/L̃_|L| (its magnitude is Σ|L|h⁴ on a non
 inline constexpr const char* nf_doc_EmittingSurface = R"doc(The emitting surface: the S rectangle of the file's basis domain (every ray the file holds
 leaves it), with `corner` and edges `edge_u`, `edge_v` (world), emitting towards `normal`.)doc";
 
+inline constexpr const char* nf_doc_LiSampling = R"doc(How sample_li chooses the point of the luminaire (this file's comment).)doc";
+
+inline constexpr const char* nf_doc_LiSampling_Cached = R"doc(per-node distributions over receiver space, reused (the default))doc";
+
+inline constexpr const char* nf_doc_LiSampling_Exact = R"doc(the distribution of each point built for it (zero variance, O(N_S·b_M²)))doc";
+
+inline constexpr const char* nf_doc_li_sampling = R"doc("cached" or "exact" (InvalidArgument otherwise), and back.)doc";
+
+inline constexpr const char* nf_doc_LiSamplerSettings = R"doc(The settings of sample_li's sampler (this file's comment).)doc";
+
+inline constexpr const char* nf_doc_LiSamplerSettings_method = R"doc(Cached (default) or Exact)doc";
+
+inline constexpr const char* nf_doc_LiSamplerSettings_cell = R"doc(Cached: the node spacing in units of the M spacing h_M (0.05 … 8). Measured by
+bench_light_source (docs/LIGHT_SOURCE.md): the per-point variance grows and the build
+cost falls with it.)doc";
+
+inline constexpr const char* nf_doc_LiSamplerSettings_defensive = R"doc(Cached: the share of samples drawn from the S marginal (0.001 … 0.5): the floor of
+the density where the nodes' distributions miss x's light.)doc";
+
+inline constexpr const char* nf_doc_LiSamplerSettings_max_cache_bytes = R"doc(Cached: the memory the nodes may keep (bytes); beyond it nodes are rebuilt per call.)doc";
+
+inline constexpr const char* nf_doc_LiCacheStats = R"doc(What the cached sampler holds (for reports and benchmarks).)doc";
+
+inline constexpr const char* nf_doc_LiCacheStats_nodes = R"doc(nodes built and kept (lit or dark))doc";
+
+inline constexpr const char* nf_doc_LiCacheStats_lit_nodes = R"doc(of which receive light)doc";
+
+inline constexpr const char* nf_doc_LiCacheStats_bytes = R"doc(their memory)doc";
+
+inline constexpr const char* nf_doc_LiCacheStats_transient = R"doc(nodes built for one call only (the cache was full))doc";
+
 inline constexpr const char* nf_doc_LightSource = R"doc(A light field as a path tracer's light source (this file's comment: the sampling, the
 measures of the pdfs, thread safety).)doc";
 
 inline constexpr const char* nf_doc_LightSource_kLiDimensions = R"doc(Uniforms consumed by sample_li and sample_le.)doc";
 
-inline constexpr const char* nf_doc_LightSource_LightSource = R"doc(Throws InvalidArgument for a null or cylindrical light field or a channel it lacks.)doc";
+inline constexpr const char* nf_doc_LightSource_LightSource = R"doc(Throws InvalidArgument for a null or cylindrical light field, a channel it lacks or
+sampler settings out of range.)doc";
+
+inline constexpr const char* nf_doc_LightSource_cache_stats = R"doc(The cached sampler's nodes so far (zeros for the exact sampler). Copies of a
+LightSource share one cache.)doc";
 
 inline constexpr const char* nf_doc_LightSource_sample_li = R"doc(A point y of the luminaire as seen from `x` (world) from two uniforms in [0, 1) (values
 outside, NaN included, are taken to the nearest end). pdf = 0 (and the rest zero) when
@@ -681,8 +716,9 @@ inline constexpr const char* nf_doc_LightSource_covers = R"doc(Whether the file 
 
 inline constexpr const char* nf_doc_LightSource_sample_li_2 = R"doc(Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.)doc";
 
-inline constexpr const char* nf_doc_LightSource_sample_li_3 = R"doc(n samples at one point (2n uniforms): the point's distribution, the costly part
-(O(N_S·b_M²)), is built once for all of them — several shadow rays per shading point.)doc";
+inline constexpr const char* nf_doc_LightSource_sample_li_3 = R"doc(n samples at one point (2n uniforms), by the source's method: for the exact sampler
+the point's distribution, the costly part (O(N_S·b_M²)), is built once for all of
+them — several shadow rays per shading point.)doc";
 
 inline constexpr const char* nf_doc_sample_bspline_product = R"doc(Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting
 its CDF at xi ∈ [0, 1): the product is a polynomial between the knots of Φ_i and the

@@ -138,7 +138,8 @@ void bind_samples(py::module_& m) {
 }
 
 LightSource make_light_source(std::shared_ptr<LightField> lf, int channel,
-                              const std::optional<Array>& to_world) {
+                              const std::optional<Array>& to_world,
+                              const std::optional<LiSamplerSettings>& li) {
     LuminaireTransform t;
     if (to_world) {
         const Array& a = *to_world;
@@ -148,18 +149,43 @@ LightSource make_light_source(std::shared_ptr<LightField> lf, int channel,
         for (std::size_t i = 0; i < 16; ++i) mtx[i] = a.data()[i];
         t = LuminaireTransform::from_matrix(mtx);
     }
-    return LightSource(std::move(lf), channel, t);
+    return LightSource(std::move(lf), channel, t, li.value_or(LiSamplerSettings{}));
 }
 
 }  // namespace
 
+void bind_li_sampler(py::module_& m) {
+    Struct<LiSamplerSettings>(m, "LiSamplerSettings", DOC(LiSamplerSettings))
+        .get_set(
+            "method", [](const LiSamplerSettings& s) { return std::string(to_string(s.method)); },
+            [](LiSamplerSettings& s, const std::string& v) { s.method = li_sampling(v); },
+            DOC(li_sampling))
+        .rw("cell", &LiSamplerSettings::cell, DOC(LiSamplerSettings, cell))
+        .rw("defensive", &LiSamplerSettings::defensive, DOC(LiSamplerSettings, defensive))
+        .rw("max_cache_bytes", &LiSamplerSettings::max_cache_bytes,
+            DOC(LiSamplerSettings, max_cache_bytes))
+        .keyword_init()
+        .repr();
+    Struct<LiCacheStats>(m, "LiCacheStats", DOC(LiCacheStats))
+        .ro("nodes", &LiCacheStats::nodes, DOC(LiCacheStats, nodes))
+        .ro("lit_nodes", &LiCacheStats::lit_nodes, DOC(LiCacheStats, lit_nodes))
+        .ro("bytes", &LiCacheStats::bytes, DOC(LiCacheStats, bytes))
+        .ro("transient", &LiCacheStats::transient, DOC(LiCacheStats, transient))
+        .repr();
+}
+
 void bind_light_source(py::module_& m) {
     bind_samples(m);
+    bind_li_sampler(m);
     py::class_<LightSource>(m, "LightSource", doc(DOC(LightSource), R"(Python: positions and
 directions in the world frame of `to_world` (a 4x4 rigid matrix; None: the luminaire frame);
 batched calls take (N, 3) arrays and uniforms (N, k), float64 or float32.)"))
         .def(py::init(&make_light_source), py::arg("light_field"), py::arg("channel") = 0,
-             py::arg("to_world") = py::none(), DOC(LightSource, LightSource))
+             py::arg("to_world") = py::none(), py::arg("li") = py::none(),
+             doc(DOC(LightSource, LightSource), "Python: li None is LiSamplerSettings()."))
+        .def_property_readonly("li_settings", &LightSource::li_settings,
+                               DOC(LightSource, li_settings))
+        .def("cache_stats", &LightSource::cache_stats, DOC(LightSource, cache_stats))
         .def("sample_li", &sample_li, py::arg("x"), py::arg("u"),
              doc(DOC(LightSource, sample_li),
                  "Python: x (N, 3), or (1, 3) for N samples at one point, and uniforms u (N, 2) "

@@ -17,6 +17,7 @@ nearfield_library(runtime SOURCES
     src/ray_projection.cpp
     src/emission.cpp
     src/light_source.cpp
+    src/li_cache.cpp
     src/far_field.cpp
     src/quadrature.cpp)
 target_compile_definitions(nearfield_runtime PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")

@@ -49,10 +49,20 @@ Estimate nee(const LightSource& ls, Vec3 x, Vec3 nrm, int N, unsigned seed) {
 
 double wall(const LightField& lf, Vec3 x) { return lf.wall_irradiance(x.z, {x.x}, {x.y})[0]; }
 
+LiSamplerSettings exact_sampler() {
+    LiSamplerSettings s;
+    s.method = LiSampling::Exact;
+    return s;
+}
+
+// Both samplers: the default (cached) and the exact one.
+std::vector<LiSamplerSettings> samplers() { return {LiSamplerSettings{}, exact_sampler()}; }
+
 }  // namespace
 
 TEST_CASE(
-    "light source: non-negative file, receiver facing +z: every NEE sample is the exact irradiance",
+    "light source: exact sampler, non-negative file, receiver facing +z: every NEE sample is the "
+    "exact irradiance",
     "[light_source]") {
     // The pdf is the |L| term sum of the wall quadrature itself, so for L ≥ 0 and a receiver
     // parallel to S (normal −z, towards the luminaire) each sample's L cos θ_x / p_ω equals
@@ -61,7 +71,7 @@ TEST_CASE(
     // 0.5 m (α = 3.75: many M functions per S function), on M itself (β = 0), and beyond.
     for (int p : {0, 1, 2, 3, 5}) {
         const auto lf = field(p, 7 + unsigned(p), 0.0);
-        const LightSource ls(lf);
+        const LightSource ls(lf, 0, {}, exact_sampler());
         for (const Vec3 x : {Vec3{0.01, -0.02, 1.2}, Vec3{0.15, 0.1, 3.0}, Vec3{-0.05, 0.03, 0.5},
                              Vec3{0.0, 0.0, 1.05}}) {
             const double e = wall(*lf, x);
@@ -86,18 +96,22 @@ TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receiv
     // ~16,000 checks), for the wall quadrature (receiver facing the luminaire) and the
     // Gauss–Legendre quadrature irradiance(x, n) for tilted normals.
     const auto lf = field(2, 21, -0.5);
-    const LightSource ls(lf);
-    const int N = 40000;
-    for (const Vec3 x : {Vec3{0.02, 0.01, 1.5}, Vec3{-0.1, 0.05, 0.6}}) {
-        const Estimate w = nee(ls, x, {0, 0, -1}, N, 5);
-        CHECK(std::fabs(w.mean - wall(*lf, x)) < 4 * w.stderr_);
-        for (const Vec3 n : {normalize(Vec3{0.4, 0, -1}), normalize(Vec3{0, -0.7, -0.5}),
-                             normalize(Vec3{1, 1, -0.2})}) {
-            const Estimate e = nee(ls, x, n, N, 9);
-            const double ref = lf->irradiance(x, n);
-            INFO("x = " << x.x << "," << x.y << "," << x.z << " normal " << n.x << "," << n.y << ","
-                        << n.z << ": " << e.mean << " +- " << e.stderr_ << " vs " << ref);
-            CHECK(std::fabs(e.mean - ref) < 4 * e.stderr_ + 1e-6 * std::fabs(ref));
+    for (const LiSamplerSettings& li : samplers()) {
+        const LightSource ls(lf, 0, {}, li);
+        INFO("sampler " << to_string(li.method));
+        const int N = 40000;
+        for (const Vec3 x : {Vec3{0.02, 0.01, 1.5}, Vec3{-0.1, 0.05, 0.6}}) {
+            const Estimate w = nee(ls, x, {0, 0, -1}, N, 5);
+            CHECK(std::fabs(w.mean - wall(*lf, x)) < 4 * w.stderr_);
+            for (const Vec3 n : {normalize(Vec3{0.4, 0, -1}), normalize(Vec3{0, -0.7, -0.5}),
+                                 normalize(Vec3{1, 1, -0.2})}) {
+                const Estimate e = nee(ls, x, n, N, 9);
+                const double ref = lf->irradiance(x, n);
+                INFO("x = " << x.x << "," << x.y << "," << x.z << " normal " << n.x << "," << n.y
+                            << "," << n.z << ": " << e.mean << " +- " << e.stderr_ << " vs "
+                            << ref);
+                CHECK(std::fabs(e.mean - ref) < 4 * e.stderr_ + 1e-6 * std::fabs(ref));
+            }
         }
     }
 }
@@ -105,38 +119,41 @@ TEST_CASE("light source: signed file, NEE is unbiased on walls and tilted receiv
 TEST_CASE("light source: sample_li's pdf is pdf_li's, and pdf_li integrates to 1",
           "[light_source]") {
     const auto lf = field(2, 5, -0.3);
-    const LightSource ls(lf);
-    const Vec3 x{0.03, -0.01, 1.4};
-    Rng rng(11);
-    for (int i = 0; i < 500; ++i) {
-        const double u[2] = {rng.uniform(), rng.uniform()};
-        const LiSample q = ls.sample_li(x, u);
-        REQUIRE(q.pdf > 0);
-        // The same density evaluated from the direction alone (MIS needs this), to rounding.
-        REQUIRE(ls.pdf_li(x, q.wi) == Approx(q.pdf).epsilon(1e-9));
-        REQUIRE(ls.pdf_li(x, 3.7 * q.wi) == Approx(q.pdf).epsilon(1e-9));  // any length
-        REQUIRE(q.distance == Approx(length(q.point - x)).epsilon(1e-12));
-        REQUIRE(q.point.z == Approx(0.3));
-    }
-    // ∫ p_ω dω = ∫ p_ω cos θ_y / r² dA_y over S: midpoint rule on a 600² grid over the S
-    // domain, 1e-3 (the density is C¹ for p = 2; the grid resolves each function by ~50 cells).
-    const Interval du = lf->basis(0).domain(), dv = lf->basis(1).domain();
-    const int G = 600;
-    double sum = 0;
-    for (int i = 0; i < G; ++i)
-        for (int j = 0; j < G; ++j) {
-            const Vec3 y{du.lo + (i + 0.5) * (du.hi - du.lo) / G,
-                         dv.lo + (j + 0.5) * (dv.hi - dv.lo) / G, 0.3};
-            const Vec3 d = y - x;
-            const double r = length(d), cos_y = (x.z - y.z) / r;
-            sum += ls.pdf_li(x, d) * cos_y / (r * r) * (du.hi - du.lo) * (dv.hi - dv.lo) /
-                   (double(G) * G);
+    for (const LiSamplerSettings& li : samplers()) {
+        const LightSource ls(lf, 0, {}, li);
+        INFO("sampler " << to_string(li.method));
+        const Vec3 x{0.03, -0.01, 1.4};
+        Rng rng(11);
+        for (int i = 0; i < 500; ++i) {
+            const double u[2] = {rng.uniform(), rng.uniform()};
+            const LiSample q = ls.sample_li(x, u);
+            REQUIRE(q.pdf > 0);
+            // The same density evaluated from the direction alone (MIS needs this), to rounding.
+            REQUIRE(ls.pdf_li(x, q.wi) == Approx(q.pdf).epsilon(1e-9));
+            REQUIRE(ls.pdf_li(x, 3.7 * q.wi) == Approx(q.pdf).epsilon(1e-9));  // any length
+            REQUIRE(q.distance == Approx(length(q.point - x)).epsilon(1e-12));
+            REQUIRE(q.point.z == Approx(0.3));
         }
-    CHECK(sum == Approx(1.0).epsilon(1e-3));
-    // Directions it cannot sample: away from S, parallel to it, NaN.
-    CHECK(ls.pdf_li(x, {0, 0, 1}) == 0.0);
-    CHECK(ls.pdf_li(x, {1, 0, 0}) == 0.0);
-    CHECK(ls.pdf_li(x, {std::nan(""), 0, -1}) == 0.0);
+        // ∫ p_ω dω = ∫ p_ω cos θ_y / r² dA_y over S: midpoint rule on a 600² grid over the S
+        // domain, 1e-3 (the density is C¹ for p = 2; the grid resolves each function by ~50 cells).
+        const Interval du = lf->basis(0).domain(), dv = lf->basis(1).domain();
+        const int G = 600;
+        double sum = 0;
+        for (int i = 0; i < G; ++i)
+            for (int j = 0; j < G; ++j) {
+                const Vec3 y{du.lo + (i + 0.5) * (du.hi - du.lo) / G,
+                             dv.lo + (j + 0.5) * (dv.hi - dv.lo) / G, 0.3};
+                const Vec3 d = y - x;
+                const double r = length(d), cos_y = (x.z - y.z) / r;
+                sum += ls.pdf_li(x, d) * cos_y / (r * r) * (du.hi - du.lo) * (dv.hi - dv.lo) /
+                       (double(G) * G);
+            }
+        CHECK(sum == Approx(1.0).epsilon(1e-3));
+        // Directions it cannot sample: away from S, parallel to it, NaN.
+        CHECK(ls.pdf_li(x, {0, 0, 1}) == 0.0);
+        CHECK(ls.pdf_li(x, {1, 0, 0}) == 0.0);
+        CHECK(ls.pdf_li(x, {std::nan(""), 0, -1}) == 0.0);
+    }
 }
 
 TEST_CASE("light source: n samples at one point are the single samples", "[light_source]") {
@@ -312,4 +329,212 @@ TEST_CASE("light source: one source from four threads gives the serial results",
             REQUIRE(par[std::size_t(t)][std::size_t(i)].radiance ==
                     serial[std::size_t(i)].radiance);
         }
+}
+
+namespace {
+
+// Upper critical value of chi-square with k degrees of freedom at significance 1e-3
+// (Wilson–Hilferty approximation, z = 3.0902).
+double chi2_critical(int k) {
+    const double z = 3.0902, a = 2.0 / (9.0 * k);
+    return k * std::pow(1 - a + z * std::sqrt(a), 3);
+}
+
+// Pearson's chi-square of sample_li's points on S, binned G × G over the S domain, against
+// N ∫ p_A over each bin (p_A = pdf_li · cos θ_y / r², midpoint rule on 16 × 16 points a bin);
+// bins expecting < 5 pooled. Returns {statistic, degrees of freedom}.
+std::pair<double, int> chi_square_li(const LightSource& ls, Vec3 x, int N, unsigned seed) {
+    const LightField& lf = ls.light_field();
+    const Interval du = lf.basis(0).domain(), dv = lf.basis(1).domain();
+    const double zs = lf.rig().z_s();
+    const int G = 16, S = 16;
+    std::vector<double> obs(G * G, 0.0), ex(G * G, 0.0);
+    Rng rng(seed);
+    for (int k = 0; k < N; ++k) {
+        const double u[2] = {rng.uniform(), rng.uniform()};
+        const LiSample q = ls.sample_li(x, u);
+        if (!(q.pdf > 0)) continue;  // a sample without light: counted nowhere, expected nowhere
+        const int i = std::min(G - 1, int((q.point.x - du.lo) / (du.hi - du.lo) * G));
+        const int j = std::min(G - 1, int((q.point.y - dv.lo) / (dv.hi - dv.lo) * G));
+        obs[std::size_t(i * G + j)] += 1;
+    }
+    const double cu = (du.hi - du.lo) / (G * S), cv = (dv.hi - dv.lo) / (G * S);
+    for (int i = 0; i < G * S; ++i)
+        for (int j = 0; j < G * S; ++j) {
+            const Vec3 y{du.lo + (i + 0.5) * cu, dv.lo + (j + 0.5) * cv, zs};
+            const Vec3 d = y - x;
+            const double r = length(d), cos_y = (x.z - zs) / r;
+            ex[std::size_t((i / S) * G + j / S)] += N * ls.pdf_li(x, d) * cos_y / (r * r) * cu * cv;
+        }
+    double chi = 0, po = 0, pe = 0;
+    int dof = -1;
+    for (std::size_t b = 0; b < obs.size(); ++b) {
+        if (ex[b] < 5) {
+            po += obs[b];
+            pe += ex[b];
+            continue;
+        }
+        chi += (obs[b] - ex[b]) * (obs[b] - ex[b]) / ex[b];
+        ++dof;
+    }
+    if (pe >= 5) {
+        chi += (po - pe) * (po - pe) / pe;
+        ++dof;
+    } else {
+        chi += po;
+    }
+    return {chi, dof};
+}
+
+}  // namespace
+
+TEST_CASE("light source: cached sampler, chi-square of sample_li against pdf_li",
+          "[light_source][sampling]") {
+    // Signed and non-negative files, degrees 1–3; on axis, off axis, oblique, near S (many
+    // M functions per S function), on a node of the grid, and beyond the first α layer
+    // (far). Significance 1e-3 each (fixed seeds).
+    for (const double lo : {0.0, -0.5}) {
+        for (int p : {1, 2, 3}) {
+            const auto lf = field(p, 40 + unsigned(p), lo);
+            const LightSource ls(lf);
+            for (const Vec3 x :
+                 {Vec3{0.01, -0.02, 1.2}, Vec3{0.15, 0.1, 1.0}, Vec3{-0.2, 0.05, 0.8},
+                  Vec3{0.02, 0.01, 0.45}, Vec3{0.0, 0.0, 1.05}, Vec3{0.4, -0.3, 40.0}}) {
+                REQUIRE(wall(*lf, x) != 0);  // a lit point: the sampler has a distribution
+                const auto [chi, dof] = chi_square_li(ls, x, 100000, 3);
+                INFO("lo = " << lo << ", p = " << p << ", x = " << x.x << "," << x.y << "," << x.z
+                             << ": chi-square " << chi << " with " << dof << " dof, critical "
+                             << chi2_critical(dof));
+                REQUIRE(dof >= 3);
+                CHECK(chi < chi2_critical(dof));
+            }
+        }
+    }
+}
+
+TEST_CASE("light source: cached sampler, NEE is unbiased at random, grazing and node points",
+          "[light_source]") {
+    // The cached distribution is a proposal; the estimate must still average to the
+    // irradiance: within 4 standard errors (a false alarm once in ~16,000 checks; 26 checks)
+    // at points drawn at random in front of the file, at grid nodes (where one corner has all
+    // the weight), for the wall quadrature and for tilted and grazing receivers.
+    const auto lf = field(2, 9, -0.3);
+    const LightSource ls(lf);
+    Rng rng(123);
+    std::vector<Vec3> xs = {{0, 0, 1.05}, {0.1, 0.05, 0.3 + 0.75 / 0.5}};
+    for (int i = 0; i < 10; ++i)
+        xs.push_back(
+            {rng.uniform() * 0.8 - 0.4, rng.uniform() * 0.6 - 0.3, 0.4 + 3 * rng.uniform()});
+    for (const Vec3& x : xs) {
+        const double ref = wall(*lf, x);
+        const Estimate w = nee(ls, x, {0, 0, -1}, 20000, 5);
+        INFO("x = " << x.x << "," << x.y << "," << x.z << ": " << w.mean << " +- " << w.stderr_
+                    << " vs " << ref);
+        CHECK(std::fabs(w.mean - ref) <= 4 * w.stderr_ + 1e-9 * std::fabs(ref));
+        const Vec3 n = normalize(Vec3{1, 0.3, -0.08});  // 85° from the axis: grazing
+        const Estimate g = nee(ls, x, n, 20000, 6);
+        const double gref = lf->irradiance(x, n);
+        CHECK(std::fabs(g.mean - gref) <= 4 * g.stderr_ + 1e-6 * std::fabs(gref) + 1e-12);
+    }
+}
+
+TEST_CASE("light source: cached sampler on a non-negative file is close to zero variance",
+          "[light_source]") {
+    // Each node's distribution is the exact one at the node: at x between nodes the estimate
+    // varies only by how the light reaching x differs from the corners'. Relative std per
+    // sample ≤ 0.5 at a wall (measured 0.05–0.2 on this file; the bound keeps a margin), and
+    // the exact sampler's 0 to rounding as the reference.
+    const auto lf = field(2, 7, 0.0);
+    const LightSource cached(lf), exact(lf, 0, {}, exact_sampler());
+    for (const Vec3 x : {Vec3{0.013, -0.021, 1.2}, Vec3{0.15, 0.1, 3.0}}) {
+        const Estimate c = nee(cached, x, {0, 0, -1}, 20000, 2);
+        const Estimate e = nee(exact, x, {0, 0, -1}, 200, 2);
+        INFO("x.z = " << x.z << ": cached rel. std " << c.rel_std);
+        CHECK(c.rel_std < 0.5);
+        CHECK(e.rel_std < 1e-6);
+    }
+    const LiCacheStats st = cached.cache_stats();
+    CHECK(st.nodes > 0);
+    CHECK(st.lit_nodes > 0);
+    CHECK(st.bytes > 0);
+}
+
+TEST_CASE("light source: cached sampler, a full cache gives the same samples", "[light_source]") {
+    // Nodes built per call when the memory cap is reached are the nodes the cache would keep:
+    // bit-identical samples and densities, and the count of transient nodes says so.
+    const auto lf = field(2, 5, -0.3);
+    LiSamplerSettings none;
+    none.max_cache_bytes = 0;
+    const LightSource kept(lf), full(lf, 0, {}, none);
+    Rng rng(4);
+    for (int i = 0; i < 200; ++i) {
+        const Vec3 x{rng.uniform() * 0.6 - 0.3, rng.uniform() * 0.4 - 0.2, 0.5 + 2 * rng.uniform()};
+        const double u[2] = {rng.uniform(), rng.uniform()};
+        const LiSample a = kept.sample_li(x, u), b = full.sample_li(x, u);
+        REQUIRE(a.pdf == b.pdf);
+        REQUIRE(a.radiance == b.radiance);
+        REQUIRE(a.point.x == b.point.x);
+        if (a.pdf > 0) REQUIRE(full.pdf_li(x, a.wi) == kept.pdf_li(x, a.wi));
+    }
+    CHECK(full.cache_stats().nodes == 0);
+    CHECK(full.cache_stats().transient > 0);
+    CHECK(kept.cache_stats().transient == 0);
+}
+
+TEST_CASE("light source: cached sampler, four threads building one cache give the serial results",
+          "[light_source][threads]") {
+    const auto lf = field(2, 21, -0.5);
+    const int N = 400;
+    std::vector<double> u(2 * N);
+    Rng rng(1);
+    for (double& x : u) x = rng.uniform();
+    std::vector<Vec3> xs(N);
+    for (int i = 0; i < N; ++i)
+        xs[std::size_t(i)] = {0.001 * i - 0.2, 0.0005 * i - 0.1, 0.8 + 0.004 * i};
+    std::vector<LiSample> serial(N);
+    std::vector<double> serial_pdf(N);
+    {
+        const LightSource alone(lf);
+        alone.sample_li(xs.data(), u.data(), N, serial.data());
+        for (int i = 0; i < N; ++i)
+            serial_pdf[std::size_t(i)] =
+                alone.pdf_li(xs[std::size_t(i)], serial[std::size_t(i)].wi);
+    }
+    const LightSource shared(lf);  // empty: the threads build its nodes concurrently
+    std::vector<std::vector<LiSample>> par(4, std::vector<LiSample>(N));
+    std::vector<std::vector<double>> pdf(4, std::vector<double>(N));
+    std::vector<std::thread> th;
+    for (int t = 0; t < 4; ++t)
+        th.emplace_back([&, t] {
+            shared.sample_li(xs.data(), u.data(), N, par[std::size_t(t)].data());
+            for (int i = 0; i < N; ++i)
+                pdf[std::size_t(t)][std::size_t(i)] =
+                    shared.pdf_li(xs[std::size_t(i)], serial[std::size_t(i)].wi);
+        });
+    for (auto& t : th) t.join();
+    for (int t = 0; t < 4; ++t)
+        for (int i = 0; i < N; ++i) {
+            REQUIRE(par[std::size_t(t)][std::size_t(i)].pdf == serial[std::size_t(i)].pdf);
+            REQUIRE(par[std::size_t(t)][std::size_t(i)].radiance ==
+                    serial[std::size_t(i)].radiance);
+            REQUIRE(pdf[std::size_t(t)][std::size_t(i)] == serial_pdf[std::size_t(i)]);
+        }
+}
+
+TEST_CASE("light source: sampler settings out of range are refused", "[light_source]") {
+    const auto lf = field(2, 5, 0.0);
+    for (const double cell : {0.0, -1.0, 9.0, std::nan("")}) {
+        LiSamplerSettings s;
+        s.cell = cell;
+        CHECK_THROWS_AS(LightSource(lf, 0, {}, s), InvalidArgument);
+    }
+    for (const double eps : {0.0, 0.6, std::nan("")}) {
+        LiSamplerSettings s;
+        s.defensive = eps;
+        CHECK_THROWS_AS(LightSource(lf, 0, {}, s), InvalidArgument);
+    }
+    CHECK(li_sampling("exact") == LiSampling::Exact);
+    CHECK(std::string(to_string(li_sampling("cached"))) == "cached");
+    CHECK_THROWS_AS(li_sampling("fast"), InvalidArgument);
+    CHECK(LightSource(lf, 0, {}, exact_sampler()).cache_stats().nodes == 0);
 }

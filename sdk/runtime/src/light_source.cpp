@@ -4,27 +4,25 @@
 #include <cmath>
 #include <limits>
 
+#include "li_terms.h"
 #include "nearfield/error.h"
 #include "nearfield/overlap.h"
 #include "nearfield/quadrature.h"
 
 namespace nearfield {
 
-namespace {
-
-// [0, 1), NaN to 0 (the samplers' rule for uniforms from any source).
-double unit(double x) noexcept {
+double unit_interval(double x) noexcept {
     if (!(x > 0)) return 0.0;
     return x < 1 ? x : std::nextafter(1.0, 0.0);
 }
 
+namespace {
+
+double unit(double x) noexcept { return unit_interval(x); }
+
 bool finite(Vec3 v) noexcept {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
-
-// A wall closer to S than this has α = Δ/(z − z_S) beyond what the overlaps resolve
-// (light_field.cpp's wall limit).
-constexpr double kMinGap_m = 1e-6;
 
 }  // namespace
 
@@ -103,17 +101,6 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     return 0.5 * (a + b);
 }
 
-// The distribution of sample_li at one point: the overlaps of the S functions with the M
-// functions the rays to x cross, grouped by S function, and the |L|-weighted term sums.
-struct LightSource::Terms {
-    double alpha = 0, beta = 0, x = 0, y = 0;
-    // Per S function m (resp. n): its overlaps, entries [first[m], first[m + 1]) of a (b).
-    std::vector<std::size_t> first_a, first_b;
-    std::vector<OverlapEntry> a, b;
-    std::vector<double> w;  // W_mn = Σ_kl |L_mnkl| A_mk B_nl, [m][n]
-    double z = 0;           // Σ W_mn
-};
-
 namespace {
 
 // Overlap entries grouped by their first index i (0…count−1): CSR offsets.
@@ -129,9 +116,24 @@ void group(std::vector<OverlapEntry> e, std::size_t count, std::vector<std::size
 
 }  // namespace
 
+LiSampling li_sampling(const std::string& name) {
+    if (name == "cached") return LiSampling::Cached;
+    if (name == "exact") return LiSampling::Exact;
+    throw InvalidArgument("li sampling", "cached or exact", name);
+}
+
+const char* to_string(LiSampling s) noexcept {
+    return s == LiSampling::Cached ? "cached" : "exact";
+}
+
 LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
-                         LuminaireTransform to_world)
-    : m_lf(std::move(lf)), m_channel(channel), m_to_world(to_world) {
+                         LuminaireTransform to_world, LiSamplerSettings li)
+    : m_lf(std::move(lf)), m_channel(channel), m_to_world(to_world), m_li(li) {
+    if (!(li.cell >= 0.05 && li.cell <= 8))
+        throw InvalidArgument("cell", "0.05 … 8 (node spacing in M spacings)",
+                              std::to_string(li.cell));
+    if (!(li.defensive >= 0.001 && li.defensive <= 0.5))
+        throw InvalidArgument("defensive", "0.001 … 0.5", std::to_string(li.defensive));
     if (!m_lf) throw InvalidArgument("light field", "a light field", "none (null)");
     if (!m_lf->planar())
         throw InvalidArgument(
@@ -152,28 +154,31 @@ LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
         sum += s;
     }
     for (double& v : m_marginal_s) v = sum > 0 ? v / sum : 0.0;
+    m_marginal_cdf.resize(m_marginal_s.size());
+    double run = 0;
+    for (std::size_t i = 0; i < m_marginal_s.size(); ++i)
+        m_marginal_cdf[i] = run += m_marginal_s[i];
+    if (m_li.method == LiSampling::Cached) m_cache = make_li_cache(m_lf, m_channel, m_li);
 }
 
-bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
-    const PlanarRig& rig = m_lf->rig();
+bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) noexcept {
+    const PlanarRig& rig = lf.rig();
     const double gap = x.z - rig.z_s();
     if (!finite(x) || !(gap >= kMinGap_m)) return false;
     t.alpha = rig.gap() / gap;
     t.beta = std::fabs(1.0 - t.alpha) < 1e-12 ? 0.0 : 1.0 - t.alpha;
     t.x = x.x;
     t.y = x.y;
-    const std::size_t nm = m_lf->basis(0).count(), nn = m_lf->basis(1).count(),
-                      nk = m_lf->basis(2).count(), nl = m_lf->basis(3).count();
+    const std::size_t nm = lf.basis(0).count(), nn = lf.basis(1).count(), nk = lf.basis(2).count(),
+                      nl = lf.basis(3).count();
     try {
-        group(overlap_matrix(m_lf->basis(0), m_lf->basis(2), t.beta, t.alpha * x.x), nm, t.first_a,
-              t.a);
-        group(overlap_matrix(m_lf->basis(1), m_lf->basis(3), t.beta, t.alpha * x.y), nn, t.first_b,
-              t.b);
+        group(overlap_matrix(lf.basis(0), lf.basis(2), t.beta, t.alpha * x.x), nm, t.first_a, t.a);
+        group(overlap_matrix(lf.basis(1), lf.basis(3), t.beta, t.alpha * x.y), nn, t.first_b, t.b);
         t.w.assign(nm * nn, 0.0);
     } catch (...) {  // out of memory: no sample rather than an exception through noexcept
         return false;
     }
-    const float* c = m_lf->coefficient_data(m_channel);
+    const float* c = lf.coefficient_data(channel);
     t.z = 0;
     for (std::size_t m = 0; m < nm; ++m) {
         if (t.first_a[m] == t.first_a[m + 1]) continue;
@@ -193,6 +198,35 @@ bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
     return t.z > 0 && std::isfinite(t.z);
 }
 
+bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
+    return li_terms(*m_lf, m_channel, x, t);
+}
+
+TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std::size_t na,
+                   const OverlapEntry* b, std::size_t nb, double target) noexcept {
+    TermPick p;
+    double wsel = 0;
+    for (std::size_t ia = 0; ia < na; ++ia) {
+        const float* row = row0 + std::size_t(a[ia].j) * nl;
+        for (std::size_t ib = 0; ib < nb; ++ib) {
+            const double w = a[ia].value * b[ib].value * std::fabs(double(row[b[ib].j]));
+            if (!(w > 0)) continue;
+            p.ia = ia;
+            p.ib = ib;
+            wsel = w;
+            if (target < w) {
+                p.frac = std::min(std::max(target / w, 0.0), 1.0);
+                return p;
+            }
+            target -= w;
+        }
+    }
+    // Rounding past the end: the last non-zero term, at its middle.
+    p.frac = 0.5;
+    (void)wsel;
+    return p;
+}
+
 // p_A(y) on S (1/m²) of the point y for the distribution `t` of x: Σ|L|ΦΦΦΦ / Z, that is
 // the |L| mixture's radiance along y → x times g, over Z. Also the signed radiance.
 double LightSource::pdf_area(const Terms& t, Vec3 y, Vec3 x, double& radiance) const noexcept {
@@ -206,6 +240,7 @@ double LightSource::pdf_area(const Terms& t, Vec3 y, Vec3 x, double& radiance) c
 
 LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexcept {
     const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    if (m_cache) return sample_li_cached(x, u_in);
     Terms t;
     if (!terms(x, t)) return {};
     return sample_from(t, x, u_in);
@@ -214,13 +249,16 @@ LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexce
 void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n,
                             LiSample* out) const noexcept {
     const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    if (m_cache) {
+        for (std::size_t i = 0; i < n; ++i) out[i] = sample_li_cached(x, u + 2 * i);
+        return;
+    }
     Terms t;
     const bool lit = terms(x, t);
     for (std::size_t i = 0; i < n; ++i) out[i] = lit ? sample_from(t, x, u + 2 * i) : LiSample{};
 }
 
 LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) const noexcept {
-    LiSample out;
     const std::size_t nn = m_lf->basis(1).count(), nk = m_lf->basis(2).count(),
                       nl = m_lf->basis(3).count();
     // The S pair (m, n) by W_mn / Z, then (k, l) by |L|·A·B within it; the uniform's
@@ -237,39 +275,28 @@ LiSample LightSource::sample_from(const Terms& t, Vec3 x, const double u_in[2]) 
         target = t.w[mn] * 0.5;
     }
     const std::size_t m = mn / nn, n = mn % nn;
-    const float* c = m_lf->coefficient_data(m_channel);
-    std::size_t ka = t.first_a[m], lb = t.first_b[n];
-    bool found = false;
-    double wsel = 0;
-    for (std::size_t ia = t.first_a[m]; ia < t.first_a[m + 1] && !found; ++ia) {
-        const float* row = c + ((m * nn + n) * nk + std::size_t(t.a[ia].j)) * nl;
-        for (std::size_t ib = t.first_b[n]; ib < t.first_b[n + 1]; ++ib) {
-            const double w = t.a[ia].value * t.b[ib].value * std::fabs(double(row[t.b[ib].j]));
-            if (w > 0) {
-                ka = ia;
-                lb = ib;
-                wsel = w;
-            }
-            if (w > 0 && target < w) {
-                found = true;
-                break;
-            }
-            target -= w;
-        }
-    }
-    const double frac = wsel > 0 ? std::min(std::max(target / wsel, 0.0), 1.0) : 0.5;
+    const float* c = m_lf->coefficient_data(m_channel) + (m * nn + n) * nk * nl;
+    const TermPick pick =
+        pick_term(c, nl, t.a.data() + t.first_a[m], t.first_a[m + 1] - t.first_a[m],
+                  t.b.data() + t.first_b[n], t.first_b[n + 1] - t.first_b[n], target);
+    const std::size_t ka = t.first_a[m] + pick.ia, lb = t.first_b[n] + pick.ib;
     const double u = sample_bspline_product(m_lf->basis(0), std::ptrdiff_t(m), &m_lf->basis(2),
-                                            t.a[ka].j, t.beta, t.alpha * x.x, frac);
+                                            t.a[ka].j, t.beta, t.alpha * x.x, pick.frac);
     const double v = sample_bspline_product(m_lf->basis(1), std::ptrdiff_t(n), &m_lf->basis(3),
                                             t.b[lb].j, t.beta, t.alpha * x.y, unit(u_in[1]));
     const Vec3 y{u, v, m_lf->rig().z_s()};
+    double radiance = 0;
+    const double pa = pdf_area(t, y, x, radiance);
+    return finish_li(x, y, pa, radiance);
+}
+
+LiSample LightSource::finish_li(Vec3 x, Vec3 y, double pa, double radiance) const noexcept {
+    LiSample out;
     const Vec3 d = y - x;
     const double r = length(d);
     if (!(r > 0)) return out;
-    double radiance = 0;
-    const double pa = pdf_area(t, y, x, radiance);
     const double cos_y = (x.z - y.z) / r;  // S's normal is +z
-    if (!(pa > 0) || !(cos_y > 0)) return out;
+    if (!(pa > 0) || !(cos_y > 0) || !std::isfinite(pa)) return out;
     out.point = m_to_world.to_world_point(y);
     out.wi = m_to_world.to_world_dir((1.0 / r) * d);
     out.distance = r;
@@ -285,6 +312,7 @@ double LightSource::pdf_li(Vec3 x_world, Vec3 wi_world) const noexcept {
     const double zs = m_lf->rig().z_s();
     const double s = (zs - x.z) / wi.z;  // along wi from x to S
     if (!(s > 0) || !std::isfinite(s)) return 0.0;
+    if (m_cache) return pdf_li_cached(x, wi);
     Terms t;
     if (!terms(x, t)) return 0.0;
     const Vec3 y = x + s * wi;

@@ -26,6 +26,24 @@
 /// the origin (1/sr). Positions and directions are in the world frame of `to_world`
 /// (identity: the luminaire frame, origin at the source, optical axis +z, metres).
 ///
+/// Two samplers for sample_li (LiSampling). `Exact` builds the distribution above at every
+/// call: zero variance on a non-negative file, but O(N_S · b_M²) per fresh point (49–284 µs
+/// on the headlight). `Cached` (the default) builds the same exact distribution once per node
+/// of a grid over receiver space and reuses it: the grid is regular in (α, αx, αy), the
+/// coordinates the distribution depends on (a ray from u on S reaches M at
+/// s = (1 − α)u + αx), spaced `cell`·h_M in αx and αy and `cell`·h_M / U in α (U the largest
+/// |u| of the S domain), so that the rays of neighbouring nodes cross M within cell·h_M of
+/// each other. At x, a corner of x's cell is chosen with its trilinear weight and the point
+/// y drawn from that node's distribution; with probability `defensive` (and always where
+/// no corner receives light) y is drawn instead from the S marginal Σ_kl|L_mnkl| Φ_m Φ_n,
+/// which is positive wherever any ray of the file starts, so the estimator stays unbiased
+/// for every x. The density is the mixture, evaluated exactly:
+///     p_A(y | x) = (1 − ε) Σ_c w_c(x) p_A(y | x_c) + ε p_S(y),
+/// one |L|-mixture radiance per corner (light_field.h) — so pdf_li is the exact density of
+/// what sample_li draws, as MIS needs. Nodes are built on first use, by any thread (a
+/// sharded map, readers shared), and kept up to `max_cache_bytes`; past it a node is built
+/// for the call and dropped (same samples, slower). bench_light_source measures the trade.
+///
 /// Planar files only for now: a cylindrical file is refused by the constructor.
 ///
 /// Thread safety: every member function is const and touches no shared mutable state; one
@@ -35,6 +53,7 @@
 #include <array>
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "nearfield/emission.h"
@@ -71,6 +90,38 @@ struct EmittingSurface {
     double area() const noexcept { return length(cross(edge_u, edge_v)); }
 };
 
+/// How sample_li chooses the point of the luminaire (this file's comment).
+enum class LiSampling {
+    Cached,  ///< per-node distributions over receiver space, reused (the default)
+    Exact,   ///< the distribution of each point built for it (zero variance, O(N_S·b_M²))
+};
+
+/// "cached" or "exact" (InvalidArgument otherwise), and back.
+LiSampling li_sampling(const std::string& name);
+const char* to_string(LiSampling s) noexcept;
+
+/// The settings of sample_li's sampler (this file's comment).
+struct LiSamplerSettings {
+    LiSampling method = LiSampling::Cached;  ///< Cached (default) or Exact
+    /// Cached: the node spacing in units of the M spacing h_M (0.05 … 8). Measured by
+    /// bench_light_source (docs/LIGHT_SOURCE.md): the per-point variance grows and the build
+    /// cost falls with it.
+    double cell = 0.5;
+    /// Cached: the share of samples drawn from the S marginal (0.001 … 0.5): the floor of
+    /// the density where the nodes' distributions miss x's light.
+    double defensive = 0.05;
+    /// Cached: the memory the nodes may keep (bytes); beyond it nodes are rebuilt per call.
+    std::size_t max_cache_bytes = std::size_t(512) << 20;
+};
+
+/// What the cached sampler holds (for reports and benchmarks).
+struct LiCacheStats {
+    std::size_t nodes = 0;      ///< nodes built and kept (lit or dark)
+    std::size_t lit_nodes = 0;  ///< of which receive light
+    std::size_t bytes = 0;      ///< their memory
+    std::size_t transient = 0;  ///< nodes built for one call only (the cache was full)
+};
+
 /// A light field as a path tracer's light source (this file's comment: the sampling, the
 /// measures of the pdfs, thread safety).
 class LightSource {
@@ -79,13 +130,18 @@ class LightSource {
     static constexpr int kLiDimensions = 2;
     static constexpr int kLeDimensions = 5;
 
-    /// Throws InvalidArgument for a null or cylindrical light field or a channel it lacks.
+    /// Throws InvalidArgument for a null or cylindrical light field, a channel it lacks or
+    /// sampler settings out of range.
     explicit LightSource(std::shared_ptr<const LightField> lf, int channel = 0,
-                         LuminaireTransform to_world = {});
+                         LuminaireTransform to_world = {}, LiSamplerSettings li = {});
 
     const LightField& light_field() const noexcept { return *m_lf; }
     const LuminaireTransform& to_world() const noexcept { return m_to_world; }
     int channel() const noexcept { return m_channel; }
+    const LiSamplerSettings& li_settings() const noexcept { return m_li; }
+    /// The cached sampler's nodes so far (zeros for the exact sampler). Copies of a
+    /// LightSource share one cache.
+    LiCacheStats cache_stats() const noexcept;
 
     /// A point y of the luminaire as seen from `x` (world) from two uniforms in [0, 1) (values
     /// outside, NaN included, are taken to the nearest end). pdf = 0 (and the rest zero) when
@@ -119,19 +175,27 @@ class LightSource {
 
     /// Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.
     void sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept;
-    /// n samples at one point (2n uniforms): the point's distribution, the costly part
-    /// (O(N_S·b_M²)), is built once for all of them — several shadow rays per shading point.
+    /// n samples at one point (2n uniforms), by the source's method: for the exact sampler
+    /// the point's distribution, the costly part (O(N_S·b_M²)), is built once for all of
+    /// them — several shadow rays per shading point.
     void sample_li(Vec3 x, const double* u, std::size_t n, LiSample* out) const noexcept;
     void pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
     void li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
     void sample_le(const double* u, std::size_t n, LeSample* out) const noexcept;
 
+    struct Terms;  // the per-point distribution of sample_li (li_terms.h)
+    class Cache;   // the cached sampler's nodes (li_cache.cpp)
+
   private:
-    struct Terms;  // the per-point distribution of sample_li (light_source.cpp)
     bool terms(Vec3 x_lum, Terms& t) const noexcept;
     LiSample sample_from(const Terms& t, Vec3 x_lum, const double u[2]) const noexcept;
     double pdf_area(const Terms& t, Vec3 y_lum, Vec3 x_lum, double& radiance) const noexcept;
     double pdf_pos_lum(double u, double v) const noexcept;
+    LiSample sample_li_cached(Vec3 x_lum, const double u[2]) const noexcept;
+    double pdf_li_cached(Vec3 x_lum, Vec3 wi_lum) const noexcept;
+    LiSample finish_li(Vec3 x_lum, Vec3 y_lum, double pdf_area, double radiance) const noexcept;
+    // (u, v) on S from the S marginal (the defensive part), from a uniform pair.
+    void sample_marginal(const double u[2], double& us, double& vs) const noexcept;
 
     std::shared_ptr<const LightField> m_lf;
     int m_channel;
@@ -139,6 +203,9 @@ class LightSource {
     std::shared_ptr<const EmissionSampler>
         m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
     std::vector<double> m_marginal_s;  // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
+    std::vector<double> m_marginal_cdf;  // its running sum (the defensive part's pick)
+    LiSamplerSettings m_li;
+    std::shared_ptr<Cache> m_cache;  // the cached sampler's nodes; shared by copies
 };
 
 /// Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting

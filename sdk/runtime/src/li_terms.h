@@ -1,0 +1,52 @@
+#pragma once
+// The pieces of sample_li shared by the exact sampler (light_source.cpp) and the cached one
+// (li_cache.cpp): the distribution of the light arriving at one point, and the draws from it.
+// Private to the runtime (not installed).
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "nearfield/light_field.h"
+#include "nearfield/light_source.h"
+#include "nearfield/overlap.h"
+
+namespace nearfield {
+
+// A wall closer to S than this has α = Δ/(z − z_S) beyond what the overlaps resolve
+// (light_field.cpp's wall limit).
+constexpr double kMinGap_m = 1e-6;
+
+// [0, 1), NaN to 0 (the samplers' rule for uniforms from any source).
+double unit_interval(double x) noexcept;
+
+// The distribution of sample_li at one point: the overlaps of the S functions with the M
+// functions the rays to x cross, grouped by S function, and the |L|-weighted term sums.
+struct LightSource::Terms {
+    double alpha = 0, beta = 0, x = 0, y = 0;
+    // Per S function m (resp. n): its overlaps, entries [first[m], first[m + 1]) of a (b).
+    std::vector<std::size_t> first_a, first_b;
+    std::vector<OverlapEntry> a, b;
+    std::vector<double> w;  // W_mn = Σ_kl |L_mnkl| A_mk B_nl, [m][n]
+    double z = 0;           // Σ W_mn
+};
+
+// The distribution at x (luminaire frame) of the file's channel; false when no light of the
+// file reaches x (x not beyond S, non-finite, outside every ray) or memory ran out.
+bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) noexcept;
+
+// Within the S pair (m, n), whose coefficients [k][l] start at `row0`: the term (k, l) drawn
+// by |L_mnkl|·A_mk·B_nl from `target` ∈ [0, W_mn), a[0…na) and b[0…nb) the pair's overlaps.
+// Returns the chosen entries and the target's remainder as a fraction of the term.
+struct TermPick {
+    std::size_t ia = 0, ib = 0;
+    double frac = 0.5;
+};
+TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std::size_t na,
+                   const OverlapEntry* b, std::size_t nb, double target) noexcept;
+
+// The cached sampler's nodes for a file's channel (li_cache.cpp).
+std::shared_ptr<LightSource::Cache> make_li_cache(std::shared_ptr<const LightField> lf, int channel,
+                                                  const LiSamplerSettings& s);
+
+}  // namespace nearfield

@@ -17,6 +17,7 @@
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/light_field.h"
+#include "nearfield/output_file.h"
 #include "nearfield/ray_projection.h"
 #include "nearfield/simulator/ground_truth.h"
 #include "nearfield/simulator/rig_knobs.h"
@@ -99,8 +100,13 @@ int run_simulate(SimulateArgs& a) {
         knobs.screen_size_m = std::array<double, 2>{a.screen_size_m[0], a.screen_size_m[1]};
     if (!a.screen_pixels.empty())
         knobs.screen_pixels = std::array<int, 2>{int(a.screen_pixels[0]), int(a.screen_pixels[1])};
-    const auto lum = a.luminaire.make("simulate");
     const std::string& out = a.out;
+    nearfield::OutputPlan()
+        .input(a.luminaire.spec.ray_file, "--ray-file")
+        .output(out + "/manifest.json", "the manifest")
+        .output(a.json, "--json")
+        .check();
+    const auto lum = a.luminaire.make("simulate");
     make_dir(out);
     const nearfield::RigRun run = nearfield::simulate_rig(*lum, knobs, out);
     const nearfield::SimulationReport& rep = run.report;
@@ -155,6 +161,12 @@ struct GroundTruthArgs {
 };
 
 int run_ground_truth(const GroundTruthArgs& a) {
+    // Two distances of one centimetre name one file (wall_basename): refused before tracing.
+    nearfield::OutputPlan files;
+    files.input(a.luminaire.spec.ray_file, "--ray-file");
+    for (const auto* ds : {&a.distances, &a.wide_distances})
+        for (double d : *ds) add_wall_outputs(files, a.out, d);
+    files.check();
     const auto lum = a.luminaire.make("ground-truth");
     std::vector<nearfield::WallMap> shapes;
     for (double d : a.distances) shapes.push_back(a.wall.wall(d));
@@ -210,6 +222,12 @@ int run_convert(ConvertArgs& a) {
     const std::string& out = a.out;
     opt.sample_type = nearfield::sample_type_from_name(a.storage, "--storage");
     const std::string& storage = a.storage;
+    nearfield::OutputPlan files;
+    files.input(a.manifest, "the manifest");
+    for (const std::string& p :
+         nearfield::manifest_image_paths(nearfield::read_manifest(a.manifest)))
+        files.input(p, "an image of the manifest");
+    files.output(out, "-o").output(a.json, "--json").check();
     const auto r = nearfield::convert_acquisition(a.manifest, out, opt);
     std::printf(
         "convert: %d images -> %s (%lld x %lld x %lld x %lld coefficients, dual %s%s) in %.2f s\n",
@@ -275,6 +293,7 @@ int run_import(ImportArgs& a) {
     a.nonnegative.apply(s.nonnegative_settings);
     s.nonnegative_settings.threads = s.threads;
     const std::string& out = a.out;
+    nearfield::OutputPlan().input(a.rays, "the ray file").output(out, "-o").check();
     const auto r = nearfield::import_tm25(a.rays, out, s);
     if (r.nonnegative) print_solve("import", r.solve, s.nonnegative_settings);
     for (const auto& w : r.warnings) std::printf("import: warning: %s\n", w.c_str());
@@ -405,6 +424,12 @@ void export_ies(const nearfield::LightField& lf, const ExportArgs& a) {
 
 // In the order the tool has always written them: EULUMDAT, TM-25, IES.
 int run_export(const ExportArgs& a) {
+    nearfield::OutputPlan()
+        .input(a.file, "FILE.nfl")
+        .output(a.ldt, "--ldt")
+        .output(a.tm25, "--tm25")
+        .output(a.ies, "--ies")
+        .check();
     const nearfield::LightField lf = nearfield::LightField::load(a.file);
     if (!a.ldt.empty()) export_ldt(lf, a);
     if (!a.tm25.empty()) export_tm25(lf, a);
@@ -452,6 +477,7 @@ struct IntensityArgs {
 };
 
 int run_intensity(const IntensityArgs& a) {
+    nearfield::OutputPlan().input(a.file, "FILE.nfl").output(a.out, "-o").check();
     const nearfield::LightField lf = nearfield::LightField::load(a.file);
     const double cs = a.c_step_deg, gs = a.gamma_step_deg, gmax = a.gamma_max_deg;
     if (!(cs > 0) || !(gs > 0) || !(gmax >= 0) || !(gmax <= 180))
@@ -507,6 +533,11 @@ struct CompareWallsArgs {
 };
 
 int run_compare(const CompareWallsArgs& o) {
+    nearfield::OutputPlan()
+        .input(o.test, "TEST.exr")
+        .input(o.reference, "REFERENCE.exr")
+        .output(o.json, "--json")
+        .check();
     auto a = nearfield::read_wall_map(o.test);
     auto b = nearfield::read_wall_map(o.reference);
     if (o.bin > 0) {
@@ -553,6 +584,9 @@ struct ProfileArgs {
 };
 
 int run_profile(const ProfileArgs& a) {
+    nearfield::OutputPlan files;
+    for (const auto& p : a.walls) files.input(p, "WALL.exr");
+    files.output(a.out, "-o").check();
     std::vector<nearfield::WallMap> walls;
     for (const auto& p : a.walls) walls.push_back(nearfield::read_wall_map(p));
     for (std::size_t i = 1; i < walls.size(); ++i)

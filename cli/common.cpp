@@ -7,6 +7,7 @@
 #include "arguments.h"
 #include "nearfield/error.h"
 #include "nearfield/text_file.h"
+#include "nearfield/wall_image.h"
 
 namespace nearfield::cli {
 
@@ -190,6 +191,13 @@ nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::Wall
                              {"max_sharpness_ratio", c.max_sharpness_ratio}};
     }
     return record;
+}
+
+void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, double distance_m,
+                      const std::string& suffix, const std::string& what) {
+    const auto paths = nearfield::wall_map_files(dir, distance_m, suffix);
+    const std::string name = what + " at " + nearfield::message_number(distance_m) + " m";
+    files.output(paths[0], name).output(paths[1], name + " (PNG)");
 }
 
 void make_dir(const std::string& d) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "nearfield/nonnegative.h"
+#include "nearfield/output_file.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/luminaire_factory.h"
 #include "nearfield/wall_map.h"
@@ -68,6 +69,11 @@ struct CompareArgs {
 nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b,
                               const std::string& test_name, const std::string& reference_name,
                               const CompareArgs& args, double within_deg);
+
+/// The EXR and PNG of the wall at `distance_m` in DIR (wall_map_files) as outputs of
+/// `files`, named "the wall at D m" (two distances of one centimetre collide there).
+void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, double distance_m,
+                      const std::string& suffix = {}, const std::string& what = "the wall");
 
 /// Creates the folder and its parents; Error when it is not a folder afterwards.
 void make_dir(const std::string& d);

@@ -12,6 +12,7 @@
 #include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
 #include "nearfield/luminance_image.h"
+#include "nearfield/output_file.h"
 #include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
@@ -95,6 +96,12 @@ nearfield::RenderPlan scene_plan(const RenderArgs& o, const nearfield::Scene& sc
 // A glTF scene: the plan from the scene, photons traced through it, a map of the photons
 // stored per surface printed as a summary, and the camera's view when asked.
 int render_scene(const RenderArgs& o) {
+    nearfield::OutputPlan files;
+    files.input(o.scene, "--scene").input(o.file, "FILE.nfl");
+    if (!o.camera.empty() && !o.out.empty())
+        files.output(o.out + "/view.exr", "the camera view")
+            .output(o.out + "/view.png", "the camera view (PNG)");
+    files.check();
     nearfield::Scene scene = nearfield::load_gltf(o.scene, o.unit_scale);
     // The light field: FILE.nfl on the command line, else the one the luminaire node names.
     const std::string file = o.file.empty() ? scene.luminaire_file : o.file;
@@ -284,11 +291,26 @@ int render_walls(const RenderArgs& o) {
     if (o.file.empty())
         throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR",
                                          "no file");
-    const nearfield::LightField lf = nearfield::LightField::load(o.file);
     need(o.out, "--out");
-    make_dir(o.out);
     if (o.distances.empty())
         throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
+    // Every file the walls may write, checked before any work: two distances of one
+    // centimetre name one file (wall_basename), and --compare-to's walls are inputs.
+    nearfield::OutputPlan files;
+    files.input(o.file, "FILE.nfl");
+    for (double d : o.distances) {
+        if (!o.compare_to.empty())
+            files.input(nearfield::wall_map_files(o.compare_to, d)[0],
+                        "--compare-to's wall at " + nearfield::message_number(d) + " m");
+        add_wall_outputs(files, o.out, d);
+        if (!o.far_field && !o.no_difference) {
+            add_wall_outputs(files, o.out + "/far-field", d, {}, "the far-field wall");
+            add_wall_outputs(files, o.out, d, "_difference", "the difference map");
+        }
+    }
+    files.output(o.json, "--json").check();
+    const nearfield::LightField lf = nearfield::LightField::load(o.file);
+    make_dir(o.out);
     nlohmann::json record = {
         {"file", o.file}, {"method", o.method}, {"walls", nlohmann::json::array()}};
     const double d_far = far_field_from(o, lf);
@@ -385,6 +407,11 @@ struct LuminanceArgs {
 };
 
 int run_luminance(LuminanceArgs& a) {
+    nearfield::OutputPlan()
+        .input(a.file, "FILE.nfl")
+        .output(a.out + ".exr", "-o (EXR)")
+        .output(a.out + ".png", "-o (PNG)")
+        .check();
     const nearfield::LightField lf = nearfield::LightField::load(a.file);
     nearfield::PinholeCamera& cam = a.camera;
     cam.position = as_vec3(a.position);

@@ -24,7 +24,8 @@ add_executable(test_sdk
     sdk/test_cylinder.cpp
     sdk/test_nonnegative.cpp
     sdk/portable_path.cpp
-    sdk/test_progress.cpp)
+    sdk/test_progress.cpp
+    sdk/test_output_file.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::converter nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
@@ -140,6 +141,26 @@ add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"
             ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-render-scene)
 set_tests_properties("cli: render a glTF scene, and bad scenes fail clearly" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "^ok")
+
+# The output rule (issue 33, output_file.h): every command that writes refuses a FIFO, a
+# folder, a device node and each input as an output, and two outputs that are one file,
+# before any work, leaving the target as it was; links are followed; the wall-map readers
+# refuse what is not a regular file.
+foreach(section writers-a writers-b inputs readers)
+    set(t "cli: outputs (${section}): no device, FIFO, folder or input replaced, no two outputs one file")
+    add_test(NAME "${t}"
+        COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/outputs.sh $<TARGET_FILE:nearfield_cli> ${sample}
+                ${PROJECT_SOURCE_DIR}/../shared/data/tm25/Cyl10k.1.tm25ray ${CMAKE_CURRENT_BINARY_DIR}/cli-outputs ${section})
+    set_tests_properties("${t}" PROPERTIES FIXTURES_REQUIRED sample_nfl
+        PASS_REGULAR_EXPRESSION "outputs cli: ${section} ok" FAIL_REGULAR_EXPRESSION "FAIL:")
+endforeach()
+
+# Values that became bad data: control characters in header strings, a non-finite
+# efficacy, a full well of 0, a ray count that wraps; refused by name, nothing written.
+add_test(NAME "cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/values.sh $<TARGET_FILE:nearfield_cli> ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-values)
+set_tests_properties("cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
+    PROPERTIES FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "values cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:")
 
 # intensity: the (C, gamma) table as CSV, 24 C planes x 19 gamma angles, the peak printed.
 add_test(NAME "cli: intensity writes the (C, gamma) table"

@@ -47,6 +47,29 @@ inline constexpr const char* nf_doc_message_number = R"doc(A number as messages 
 
 inline constexpr const char* nf_doc_InvalidArgument = R"doc(A caller passed a value outside a function's documented domain.)doc";
 
+inline constexpr const char* nf_doc_OutputError = R"doc(An output that the output rule refuses: names the file, field "output", what was
+expected and what was found ("a FIFO", "the input MANIFEST.json").)doc";
+
+inline constexpr const char* nf_doc_output_target = R"doc(The file that writing `path` replaces or creates: `path` itself, or the end of its chain
+of symbolic links. Throws OutputError when that file exists and is not a regular file, or
+when the chain is too long or loops.)doc";
+
+inline constexpr const char* nf_doc_check_header_text = R"doc(Throws InvalidArgument naming `field` when `text`, which a writer puts into a file's
+header, holds a control character (C0 or DEL): a newline would start a header line of its
+own ("TILT=INCLUDE" in a name made our own IES file unreadable).)doc";
+
+inline constexpr const char* nf_doc_OutputPlan = R"doc(The outputs of one call, checked as a whole before it starts: each against the rule of
+output_target, against every input, and against every other output. `what` names the
+file's role in messages ("--ies", "the wall at 1.2 m"); empty paths (an option not
+given) are left out.)doc";
+
+inline constexpr const char* nf_doc_OutputPlan_input = R"doc(A file the call reads.)doc";
+
+inline constexpr const char* nf_doc_OutputPlan_output = R"doc(A file the call writes.)doc";
+
+inline constexpr const char* nf_doc_OutputPlan_check = R"doc(Throws OutputError naming the first output that breaks the rule, and the input or
+other output it is the same file as.)doc";
+
 inline constexpr const char* nf_doc_ProgressReport = R"doc(One report of a long call's progress.)doc";
 
 inline constexpr const char* nf_doc_ProgressReport_what = R"doc(the call: "simulate", "convert", "photons", …)doc";
@@ -1131,14 +1154,23 @@ inline constexpr const char* nf_doc_Manifest_directory = R"doc(Directory of the 
 
 inline constexpr const char* nf_doc_read_manifest = R"doc(Parse and validate; throws Error naming the file, field and value.)doc";
 
+inline constexpr const char* nf_doc_manifest_image_paths = R"doc(The image files of `m` as the converter opens them (relative names resolved against the
+manifest's directory), in the manifest's order: the acquisition's inputs besides the
+manifest itself.)doc";
+
 inline constexpr const char* nf_doc_write_manifest = R"doc(Write atomically (temporary file + rename).)doc";
 
 inline constexpr const char* nf_doc_manifest_hash = R"doc(Hex digest (FNV-1a 64) of the manifest file's bytes, for provenance.)doc";
 
+inline constexpr const char* nf_doc_wall_map_files = R"doc(The files of the wall map at `distance_m` in DIR: DIR/wall_<D>cm<suffix>.exr and its .png
+(suffix "_difference": write_difference_map's). Two distances that round to the same
+centimetre name the same files: a command checks them before it writes (output_file.h).)doc";
+
 inline constexpr const char* nf_doc_write_wall_map = R"doc(Write DIR/wall_<D>cm.exr (channel Y, and `covered` when the map has it) and .png.
 Returns the EXR path. Throws Error.)doc";
 
-inline constexpr const char* nf_doc_read_wall_map = R"doc(Read a wall map written by write_wall_map. Throws Error.)doc";
+inline constexpr const char* nf_doc_read_wall_map = R"doc(Read a wall map written by write_wall_map. Throws Error (for a path that is not a regular
+file too, as every reader: input_file.h).)doc";
 
 inline constexpr const char* nf_doc_write_false_colour_png = R"doc(Log false colour with 15 isolines (display only: values ≤ floor are shown as floor).
 `decades`: dynamic range shown below the peak.)doc";
@@ -1510,7 +1542,7 @@ inline constexpr const char* nf_doc_RigKnobs_rig = R"doc("planar" or "cylindrica
 
 inline constexpr const char* nf_doc_RigKnobs_preset = R"doc("small", "paper" or "headlight" (planar_rig.h))doc";
 
-inline constexpr const char* nf_doc_RigKnobs_rays = R"doc(unset: the preset's)doc";
+inline constexpr const char* nf_doc_RigKnobs_rays = R"doc(1…10^12; unset: the preset's)doc";
 
 inline constexpr const char* nf_doc_RigKnobs_seed = R"doc(of the rays' random streams)doc";
 
@@ -1536,9 +1568,9 @@ inline constexpr const char* nf_doc_RigKnobs_screen_pixels = R"doc(the camera's 
 
 inline constexpr const char* nf_doc_RigKnobs_camera_noise = R"doc(The planar rig's camera: shot and read noise on a bracket of exposures.)doc";
 
-inline constexpr const char* nf_doc_RigKnobs_full_well_e = R"doc(the sensor's full well (electrons))doc";
+inline constexpr const char* nf_doc_RigKnobs_full_well_e = R"doc(the sensor's full well (electrons, finite > 0))doc";
 
-inline constexpr const char* nf_doc_RigKnobs_read_noise_e = R"doc(the read noise (electrons, rms))doc";
+inline constexpr const char* nf_doc_RigKnobs_read_noise_e = R"doc(the read noise (electrons rms, finite >= 0))doc";
 
 inline constexpr const char* nf_doc_RigKnobs_projection = R"doc(The cylindrical rig's slide, position and screen models (cylindrical_rig.h).)doc";
 

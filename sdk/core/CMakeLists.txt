@@ -1,5 +1,5 @@
 # The core every library builds on: errors, the atomic writer, threads (a settable count),
-# progress reports to a handler, cancellation, text and input files, UTC time. System libraries only.
+# progress reports to a handler, cancellation, text, input and output files, UTC time. System libraries only.
 nearfield_library(core SOURCES
     src/error.cpp
     src/cancel.cpp
@@ -8,5 +8,6 @@ nearfield_library(core SOURCES
     src/progress.cpp
     src/text_file.cpp
     src/input_file.cpp
+    src/output_file.cpp
     src/utc_time.cpp)
 target_link_libraries(nearfield_core PUBLIC Threads::Threads)

@@ -9,6 +9,7 @@
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/input_file.h"
+#include "nearfield/output_file.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
 
@@ -16,6 +17,7 @@ namespace nearfield {
 
 EulumdatFile export_eulumdat(const LightField& lf, const std::string& path,
                              const EulumdatExportOptions& opt) {
+    OutputPlan().output(path, "the EULUMDAT file").check();  // before any work
     auto divides = [](double step, double whole) {
         return step == 0 ||
                (step > 0 && std::fabs(whole / step - std::round(whole / step)) <= 1e-9);
@@ -24,11 +26,14 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path,
         throw InvalidArgument(
             "EULUMDAT grid", "steps dividing 360° (C) and 180° (γ), or 0 to have them chosen",
             message_number(opt.c_step_deg) + ", " + message_number(opt.gamma_step_deg));
+    check_header_text("luminaire", opt.luminaire);
+    check_header_text("path", path);  // its file name is line 5 of the file
     const bool photometric = lf.header().units == Units::Photometric;
-    if (!photometric && !(opt.efficacy_lm_per_w > 0))
-        throw InvalidArgument("efficacy",
-                              "lm/W > 0 for a radiometric light field (EULUMDAT holds cd/klm)",
-                              "none given");
+    const double eff = opt.efficacy_lm_per_w;
+    if (!photometric && !(eff > 0 && std::isfinite(eff)))
+        throw InvalidArgument(
+            "efficacy", "finite lm/W > 0 for a radiometric light field (EULUMDAT holds cd/klm)",
+            eff == 0 ? "0 (none given)" : message_number(eff));
     const double to_lm = photometric ? 1.0 : opt.efficacy_lm_per_w;
     EulumdatFile f;
     f.lamp_flux_lm = lf.flux() * to_lm;

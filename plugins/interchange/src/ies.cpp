@@ -9,17 +9,22 @@
 #include "nearfield/error.h"
 #include "nearfield/far_field.h"
 #include "nearfield/input_file.h"
+#include "nearfield/output_file.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
 
 namespace nearfield {
 
 IesFile export_ies(const LightField& lf, const std::string& path, const IesExportOptions& opt) {
+    OutputPlan().output(path, "the IES file").check();  // before any work
+    check_header_text("luminaire", opt.luminaire);
+    check_header_text("test", opt.test);
     const bool photometric = lf.header().units == Units::Photometric;
-    if (!photometric && !(opt.efficacy_lm_per_w > 0))
-        throw InvalidArgument("efficacy",
-                              "lm/W > 0 for a radiometric light field (IES files hold candela)",
-                              "none given");
+    const double eff = opt.efficacy_lm_per_w;
+    if (!photometric && !(eff > 0 && std::isfinite(eff)))
+        throw InvalidArgument(
+            "efficacy", "finite lm/W > 0 for a radiometric light field (IES files hold candela)",
+            eff == 0 ? "0 (none given)" : message_number(eff));
     const double to_cd = photometric ? 1.0 : opt.efficacy_lm_per_w;
     FarFieldGridRequest q;
     q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg,

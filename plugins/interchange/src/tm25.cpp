@@ -9,6 +9,7 @@
 #include "nearfield/emission.h"
 #include "nearfield/error.h"
 #include "nearfield/input_file.h"
+#include "nearfield/output_file.h"
 #include "nearfield/rng.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
@@ -181,6 +182,8 @@ Tm25RaySet read_tm25(const std::string& path) {
 
 Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint64_t n,
                        std::uint64_t seed, const std::string& name, bool allow_signed) {
+    OutputPlan().output(path, "the ray file").check();  // before any work
+    check_header_text("name", name);
     if (n == 0) throw InvalidArgument("rays", ">= 1", "0");
     if (!lf.nonnegative() && !allow_signed) {
         char why[160];
@@ -270,6 +273,8 @@ std::vector<FluxRay> flux_rays(const Tm25RaySet& rays) {
 
 RayProjectionReport import_tm25(const std::string& path, const std::string& out_nfl,
                                 RayProjectionSettings settings) {
+    // Before any work: the light field may not replace the ray file it is made from.
+    OutputPlan().input(path, "the ray file").output(out_nfl, "the light field").check();
     const Tm25RaySet set = read_tm25(path);
     settings.photometric = set.photometric();
     RayProjectionReport r = project_rays(flux_rays(set), out_nfl, settings, path);

@@ -1,6 +1,10 @@
 #include "nearfield/simulator/rig_knobs.h"
 
+#include <cmath>
+#include <string>
+
 #include "nearfield/error.h"
+#include "nearfield/output_file.h"
 
 namespace nearfield {
 
@@ -13,6 +17,22 @@ void refuse(const std::string& rig, const std::string& takes,
         if (set) throw InvalidArgument(name, "the " + takes, "the " + rig + " rig");
 }
 
+// The knobs of every rig that bad numbers would turn into bad data: rays whose count wraps
+// (2^64 - 1 traced none, and the converter wrote a flux-0 file), a full well of 0 (NaN
+// images).
+void check_numbers(const RigKnobs& k) {
+    constexpr double kMaxRays = 1e12;  // ~days of tracing: beyond it, a typo
+    if (k.rays && !(*k.rays >= 1 && double(*k.rays) <= kMaxRays))
+        throw InvalidArgument("rays", "a whole number of rays in 1…10^12 (unset: the preset's)",
+                              std::to_string(*k.rays));
+    if (k.full_well_e && !(*k.full_well_e > 0 && std::isfinite(*k.full_well_e)))
+        throw InvalidArgument("full_well", "a finite full well > 0 electrons",
+                              message_number(*k.full_well_e));
+    if (k.read_noise_e && !(*k.read_noise_e >= 0 && std::isfinite(*k.read_noise_e)))
+        throw InvalidArgument("read_noise", "a finite read noise >= 0 electrons",
+                              message_number(*k.read_noise_e));
+}
+
 }  // namespace
 
 PlanarRigSettings planar_settings(const RigKnobs& k, const Luminaire& lum) {
@@ -20,6 +40,7 @@ PlanarRigSettings planar_settings(const RigKnobs& k, const Luminaire& lum) {
            {{"projection", bool(k.projection)},
             {"position", bool(k.position)},
             {"screen", bool(k.screen)}});
+    check_numbers(k);
     PlanarRigSettings s = planar_preset(k.preset, lum);
     if (k.rays) s.rays = *k.rays;
     s.seed = k.seed;
@@ -68,6 +89,7 @@ CylindricalRigSettings cylindrical_settings(const RigKnobs& k, const Luminaire& 
             {"screen_distance", bool(k.screen_distance_m)},
             {"screen_size", bool(k.screen_size_m)},
             {"screen_pixels", bool(k.screen_pixels)}});
+    check_numbers(k);
     CylindricalRigSettings c = cylindrical_preset(k.preset, lum);
     c.seed = k.seed;
     if (k.rays) c.rays = *k.rays;
@@ -84,6 +106,8 @@ CylindricalRigSettings cylindrical_settings(const RigKnobs& k, const Luminaire& 
 }
 
 RigRun simulate_rig(const Luminaire& lum, const RigKnobs& knobs, const std::string& out_dir) {
+    // Before any work: the manifest is written last, after every image.
+    OutputPlan().output(out_dir + "/manifest.json", "the manifest").check();
     RigRun run;
     if (knobs.rig == "planar") {
         run.planar = planar_settings(knobs, lum);

@@ -15,6 +15,7 @@
 #include "nearfield/format/nfl_io.h"
 #include "nearfield/gram.h"
 #include "nearfield/input_file.h"
+#include "nearfield/output_file.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 
@@ -55,6 +56,17 @@ PixelIntegrals pixel_integrals(const UniformBSpline& b, double lo, double pixel,
 std::string image_path(const Manifest& m, const std::string& file) {
     return (!file.empty() && file[0] == '/') ? file : m.directory + "/" + file;
 }
+
+}  // namespace
+
+std::vector<std::string> manifest_image_paths(const Manifest& m) {
+    std::vector<std::string> paths;
+    paths.reserve(m.images.size());
+    for (const auto& im : m.images) paths.push_back(image_path(m, im.file));
+    return paths;
+}
+
+namespace {
 
 // The grid the inner products run on: the screen itself for rectified planar images, or a
 // regular grid the images are resampled onto (the screen plane for a homography; the M
@@ -606,6 +618,12 @@ NflHeader conversion_header(const Plan& p, const FileBases& fb, int channels,
 ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
                                   const ConvertOptions& opt) {
     const Manifest man = read_manifest(manifest_path);
+    // Before any work: the light field may replace neither the manifest nor an image.
+    OutputPlan files;
+    files.input(manifest_path, "the manifest");
+    for (const std::string& p : manifest_image_paths(man))
+        files.input(p, "an image of the manifest");
+    files.output(out_nfl, "the light field").check();
     Progress bar("convert", man.images.size(), "images");
     const Plan plan(man, manifest_path);
     const Measurements m = measure(plan, opt, bar);

@@ -12,6 +12,7 @@
 
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
+#include "nearfield/input_file.h"
 
 namespace nearfield {
 
@@ -86,9 +87,8 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
 
 namespace {
 
-// The EXR of a wall map at `base`.exr, written to a temporary name and renamed into place.
-std::string write_wall_exr(const std::string& base, const WallMap& w, const std::string& title) {
-    const std::string exr = base + ".exr";
+// The EXR of a wall map at `exr`, written to a temporary name and renamed into place.
+std::string write_wall_exr(const std::string& exr, const WallMap& w, const std::string& title) {
     const bool cov = w.covered.size() == w.values.size() && !w.covered.empty();
     const int nc = cov ? 2 : 1;
     std::vector<float> px(w.values.size() * std::size_t(nc));
@@ -112,10 +112,16 @@ std::string write_wall_exr(const std::string& base, const WallMap& w, const std:
 
 }  // namespace
 
+std::array<std::string, 2> wall_map_files(const std::string& dir, double distance_m,
+                                          const std::string& suffix) {
+    const std::string base = dir + "/" + wall_basename(distance_m) + suffix;
+    return {base + ".exr", base + ".png"};
+}
+
 std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title) {
-    const std::string base = dir + "/" + wall_basename(w.distance_m);
-    const std::string exr = write_wall_exr(base, w, title);
-    write_false_colour_png(base + ".png", w);
+    const auto files = wall_map_files(dir, w.distance_m);
+    const std::string exr = write_wall_exr(files[0], w, title);
+    write_false_colour_png(files[1], w);
     return exr;
 }
 
@@ -140,8 +146,8 @@ std::string write_difference_map(const std::string& dir, const WallMap& a, const
         std::nth_element(mag.begin(), mag.begin() + std::ptrdiff_t(k), mag.end());
         big = mag[k];
     }
-    const std::string base = dir + "/" + wall_basename(a.distance_m) + "_difference";
-    const std::string exr = write_wall_exr(base, d, title);
+    const auto files = wall_map_files(dir, a.distance_m, "_difference");
+    const std::string exr = write_wall_exr(files[0], d, title);
     // Diverging colours: blue where a < b, white where equal, red where a > b (the values
     // are in the EXR, the PNG is for looking).
     std::vector<unsigned char> img(d.values.size() * 3);
@@ -152,11 +158,14 @@ std::string write_difference_map(const std::string& dir, const WallMap& a, const
         img[i * 3 + 1] = (unsigned char)std::lround(255 * (0.15 + 0.85 * g));
         img[i * 3 + 2] = (unsigned char)std::lround(255 * (0.15 + 0.85 * bl));
     }
-    write_png(base + ".png", d.nx, d.ny, img);
+    write_png(files[1], d.nx, d.ny, img);
     return exr;
 }
 
 WallMap read_wall_map(const std::string& path) {
+    // Only regular files, as every reader (input_file.h): OpenImageIO opened /dev/zero and
+    // FIFOs and never returned. Any size: the pixels are sized by the decoded header.
+    input_file_size(path, "wall map", UINT64_MAX);
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error("cannot open wall map: " + OIIO::geterror(), path);
     const OIIO::ImageSpec& spec = in->spec();

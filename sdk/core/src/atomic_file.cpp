@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "nearfield/error.h"
+#include "nearfield/output_file.h"
 
 namespace nearfield::detail {
 
@@ -32,23 +33,31 @@ std::string sync_file(const std::string& tmp) {
 
 std::string unique_temp_name(const std::string& path) {
     static std::atomic<unsigned> counter{0};
+    const std::string target = output_target(path);
     const auto slash = path.find_last_of('/'), dot = path.find_last_of('.');
     const std::string ext = dot != std::string::npos && (slash == std::string::npos || dot > slash)
                                 ? path.substr(dot)
                                 : "";
-    return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext;
+    return target + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext;
 }
 
 std::string try_commit_file(const std::string& tmp, const std::string& path, bool durable) {
+    std::string target;
+    try {
+        target = output_target(path);
+    } catch (...) {
+        std::remove(tmp.c_str());
+        throw;
+    }
     std::string why = durable ? sync_file(tmp) : std::string();
-    if (why.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
+    if (why.empty() && std::rename(tmp.c_str(), target.c_str()) != 0)
         why = std::string("cannot rename into place: ") + std::strerror(errno);
     if (!why.empty()) {
         std::remove(tmp.c_str());
         return why;
     }
     if (durable) {
-        const int dfd = ::open(parent_folder(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        const int dfd = ::open(parent_folder(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
         if (dfd >= 0) {
             ::fsync(dfd);
             ::close(dfd);

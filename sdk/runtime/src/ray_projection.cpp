@@ -9,6 +9,7 @@
 #include "nearfield/error.h"
 #include "nearfield/format/mosaic.h"
 #include "nearfield/format/nfl_io.h"
+#include "nearfield/output_file.h"
 #include "nearfield/parallel.h"
 
 namespace nearfield {
@@ -47,6 +48,7 @@ RayProjectionReport project_rays(std::uint64_t n_rays,
                                  const std::function<bool(std::uint64_t, FluxRay&)>& ray_at,
                                  const std::string& out_nfl, const RayProjectionSettings& asked,
                                  const std::string& source) {
+    OutputPlan().output(out_nfl, "the light field").check();  // before any work
     const auto t0 = std::chrono::steady_clock::now();
     RayProjectionSettings s = asked;
     RayProjectionReport rep;

@@ -68,6 +68,10 @@ struct Manifest {
 
 /// Parse and validate; throws Error naming the file, field and value.
 Manifest read_manifest(const std::string& path);
+/// The image files of `m` as the converter opens them (relative names resolved against the
+/// manifest's directory), in the manifest's order: the acquisition's inputs besides the
+/// manifest itself.
+std::vector<std::string> manifest_image_paths(const Manifest& m);
 /// Write atomically (temporary file + rename).
 void write_manifest(const std::string& path, const Manifest& m);
 /// Hex digest (FNV-1a 64) of the manifest file's bytes, for provenance.

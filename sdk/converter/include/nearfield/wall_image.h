@@ -5,16 +5,24 @@
 /// ymax], pixel edges, metres) with a PNG beside it: log false colour and 15 isolines.
 /// Every file lands whole or not at all.
 
+#include <array>
 #include <string>
 
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
 
+/// The files of the wall map at `distance_m` in DIR: DIR/wall_<D>cm<suffix>.exr and its .png
+/// (suffix "_difference": write_difference_map's). Two distances that round to the same
+/// centimetre name the same files: a command checks them before it writes (output_file.h).
+std::array<std::string, 2> wall_map_files(const std::string& dir, double distance_m,
+                                          const std::string& suffix = {});
+
 /// Write DIR/wall_<D>cm.exr (channel Y, and `covered` when the map has it) and .png.
 /// Returns the EXR path. Throws Error.
 std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title = {});
-/// Read a wall map written by write_wall_map. Throws Error.
+/// Read a wall map written by write_wall_map. Throws Error (for a path that is not a regular
+/// file too, as every reader: input_file.h).
 WallMap read_wall_map(const std::string& exr_path);
 
 /// Log false colour with 15 isolines (display only: values ≤ floor are shown as floor).

@@ -4,17 +4,24 @@
 // the call (two concurrent writers of one path once shared a fixed ".tmp" name and both
 // reported success for data that was not what landed), in the same folder so the rename is
 // atomic; fsync before the rename, the folder after it.
+//
+// Both steps apply the output rule of output_file.h: a device, FIFO, socket or folder at
+// the path is never replaced (OutputError, before the temporary exists, and again just
+// before the rename), and a symbolic link is followed: the temporary is made beside the
+// link's target and renamed over it, so the link stays and its target gets the bytes.
 #include <string>
 
 namespace nearfield::detail {
 
-/// `path` + ".tmp-<pid>-<n>" + the extension of `path` (image writers choose the format by
-/// it).
+/// output_target(`path`) + ".tmp-<pid>-<n>" + the extension of `path` (image writers choose
+/// the format by it). Throws OutputError when `path` breaks the output rule.
 std::string unique_temp_name(const std::string& path);
 
-/// fsync `tmp` (when `durable`), rename it over `path`, fsync the folder (when `durable`).
-/// Returns an empty string on success; otherwise `tmp` has been removed and the result says
-/// why, for the caller's own error type.
+/// fsync `tmp` (when `durable`), rename it over output_target(`path`), fsync the folder
+/// (when `durable`). Returns an empty string on success; otherwise `tmp` has been removed
+/// and the result says why, for the caller's own error type. Throws OutputError (after
+/// removing `tmp`) when `path` has come to break the output rule since the temporary was
+/// named.
 std::string try_commit_file(const std::string& tmp, const std::string& path, bool durable = true);
 
 /// try_commit_file, throwing Error naming `path` on failure.

@@ -20,7 +20,7 @@ namespace nearfield {
 struct RigKnobs {
     std::string rig = "planar";         ///< "planar" or "cylindrical"
     std::string preset = "small";       ///< "small", "paper" or "headlight" (planar_rig.h)
-    std::optional<std::uint64_t> rays;  ///< unset: the preset's
+    std::optional<std::uint64_t> rays;  ///< 1…10^12; unset: the preset's
     std::uint64_t seed = 1;             ///< of the rays' random streams
     int threads = 0;                    ///< 0: the default (threads.h)
     std::optional<double> slide_range;  ///< the cylindrical rig's slide travel (m)
@@ -34,8 +34,8 @@ struct RigKnobs {
     std::optional<std::array<int, 2>> screen_pixels;     ///< the camera's pixels across it
     /// The planar rig's camera: shot and read noise on a bracket of exposures.
     bool camera_noise = false;
-    std::optional<double> full_well_e;   ///< the sensor's full well (electrons)
-    std::optional<double> read_noise_e;  ///< the read noise (electrons, rms)
+    std::optional<double> full_well_e;   ///< the sensor's full well (electrons, finite > 0)
+    std::optional<double> read_noise_e;  ///< the read noise (electrons rms, finite >= 0)
 
     /// The cylindrical rig's slide, position and screen models (cylindrical_rig.h).
     std::optional<std::string> projection, position, screen;

@@ -12,6 +12,7 @@
 #include "bindings.h"
 #include "nearfield/cancel.h"
 #include "nearfield/error.h"
+#include "nearfield/output_file.h"
 #include "nearfield/progress.h"
 #include "nearfield/threads.h"
 
@@ -81,11 +82,14 @@ void bind_threads(py::module_& m) {
         doc(DOC(thread_count), "Python: the count a call given threads=0 starts now."));
 }
 
-// The library's Error as nearfield.Error, InvalidArgument as ValueError; both carry the
-// parts of the message as attributes: file, field, expected, found (error.h).
+// The library's Error as nearfield.Error, OutputError as its subclass nearfield.OutputError,
+// InvalidArgument as ValueError; all carry the parts of the message as attributes: file,
+// field, expected, found (error.h).
 void bind_errors(py::module_& m) {
     static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
     error.doc() = DOC(Error);
+    static py::exception<OutputError> output_error(m, "OutputError", error.ptr());
+    output_error.doc() = DOC(OutputError);
     py::register_exception_translator([](std::exception_ptr p) {
         auto raise = [](PyObject* type, const Error& e) {
             py::object inst = py::reinterpret_borrow<py::object>(type)(e.what());
@@ -99,6 +103,8 @@ void bind_errors(py::module_& m) {
             if (p) std::rethrow_exception(p);
         } catch (const InvalidArgument& e) {
             raise(PyExc_ValueError, e);
+        } catch (const OutputError& e) {
+            raise(output_error.ptr(), e);
         } catch (const Error& e) {
             raise(error.ptr(), e);
         }

@@ -131,3 +131,21 @@ def test_read_wall_map_refuses_what_is_not_a_regular_file(tmp_path, kind):
         make_target(kind, path, str(tmp_path))
     with pytest.raises(nf.Error, match="the wall map is not a regular file"):
         nf.read_wall_map(path)
+
+
+def test_what_would_make_an_unreadable_file_is_refused_by_name(small, tmp_path):
+    """A newline in a name written into a header (it injected IES lines: TILT=INCLUDE made
+    our own file unreadable), an infinite efficacy (inf candela), a full well of 0 (NaN
+    images): ValueError naming the field, nothing written."""
+    lf = small[0]
+    out = str(tmp_path / "x.ies")
+    with pytest.raises(ValueError, match="field 'luminaire'.*character code 10"):
+        lf.export_ies(out, nf.IesExportOptions(efficacy_lm_per_w=683,
+                                               luminaire="lamp\nTILT=INCLUDE"))
+    with pytest.raises(ValueError, match="field 'efficacy'.*found inf"):
+        lf.export_ies(out, nf.IesExportOptions(efficacy_lm_per_w=float("inf")))
+    with pytest.raises(ValueError, match="field 'name'"):
+        lf.export_tm25(str(tmp_path / "x.tm25ray"), 100, name="a\rb", allow_signed=True)
+    with pytest.raises(ValueError, match="field 'full_well'"):
+        nf.simulate("disk", str(tmp_path / "sim"), camera_noise=True, full_well_e=0.0)
+    assert not os.path.exists(out) and not os.path.exists(str(tmp_path / "sim" / "manifest.json"))

@@ -196,8 +196,8 @@ int main(int argc, char** argv) {
         t_read = std::min(t_read, read_all(man, threads));
         t_exr = std::min(t_exr, read_all_openexr(man, threads));
     }
-    std::printf("%-26s %10s %10s %10s %14s %14s\n", "step", "seconds", "x read", "peak MB",
-                "wall err 1.2m", "wall err 3.0m");
+    std::printf("%-26s %10s %10s %10s %14s %14s  %s\n", "step", "seconds", "x read", "peak MB",
+                "wall err 1.2m", "wall err 3.0m", "solver");
     std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OIIO only)", t_read, 1.0, "-",
                 "-", "-");
     std::printf("%-26s %10.3f %10.2f %10s %14s %14s\n", "read images (OpenEXR only)", t_exr,
@@ -217,6 +217,9 @@ int main(int argc, char** argv) {
         {"nonneg rl, refine none", {"--nonnegative", "--refine", "none"}},
         {"nonneg l2, refine none",
          {"--nonnegative", "--nonnegative-method", "l2", "--refine", "none"}},
+        {"nonneg pg (gram weight)", {"--nonnegative", "--nonnegative-method", "pg"}},
+        {"nonneg pg, weight none",
+         {"--nonnegative", "--nonnegative-method", "pg", "--weight", "none"}},
     };
     for (const auto& [name, options] : runs) {
         double best = 1e30, mem = 0;
@@ -226,9 +229,18 @@ int main(int argc, char** argv) {
             best = std::min(best, t);
             mem = std::max(mem, rss);
         }
-        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%\n", ("convert, " + name).c_str(),
-                    best, best / t_read, mem, 100 * wall_error(dir + "/bench.nfl", 1.2),
-                    100 * wall_error(dir + "/bench.nfl", 3.0));
+        // The solver's iterations and residuals, from the file's provenance (format/SPEC.md).
+        const Provenance pv = LightField::load(dir + "/bench.nfl").header().provenance;
+        char solve[96] = "-";
+        if (!pv.nonnegative_method.empty())
+            std::snprintf(solve, sizeof solve, "%s %d it, res %.1e%s, meas %.2e",
+                          pv.nonnegative_method.c_str(), pv.nonnegative_iterations,
+                          pv.nonnegative_residual, pv.nonnegative_converged ? "" : " (not conv.)",
+                          pv.nonnegative_measurement_residual);
+        std::printf("%-26s %10.3f %10.2f %10.0f %13.3f%% %13.3f%%  %s\n",
+                    ("convert, " + name).c_str(), best, best / t_read, mem,
+                    100 * wall_error(dir + "/bench.nfl", 1.2),
+                    100 * wall_error(dir + "/bench.nfl", 3.0), solve);
         std::fflush(stdout);
     }
     std::printf(

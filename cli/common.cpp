@@ -63,10 +63,18 @@ void NonnegativeArgs::add_to(CLI::App& cmd, bool& nonnegative, nearfield::Nonneg
     on->excludes(off);
     method = nearfield::to_string(s.method);
     refine = nearfield::refinement_name(s);
-    cmd.add_option("--nonnegative-method", method, "rl (Richardson-Lucy) or l2 (least squares)")
+    weight = nearfield::to_string(s.weight);
+    cmd.add_option("--nonnegative-method", method,
+                   "rl (Richardson-Lucy, fixed count), pg (projected gradient on the "
+                   "measurements, to a tolerance) or l2 (least squares to the exact field)")
         ->capture_default_str();
     add_value(cmd, "--iterations", s.iterations, "rl: the iterations; l2: their cap");
-    add_value(cmd, "--tolerance", s.tolerance, "l2: the residual to stop at");
+    add_value(cmd, "--max-iterations", s.max_iterations, "pg: the iteration cap");
+    add_value(cmd, "--tolerance", s.tolerance,
+              "l2, pg: the projected-gradient residual to stop at");
+    cmd.add_option("--weight", weight,
+                   "pg: the misfit's weight, gram (the coarse inverse Gram matrix) or none")
+        ->capture_default_str();
     cmd.add_option("--refine", refine,
                    "the axes refined once (half the spacing): all, s, m or none")
         ->capture_default_str();
@@ -74,6 +82,7 @@ void NonnegativeArgs::add_to(CLI::App& cmd, bool& nonnegative, nearfield::Nonneg
 
 void NonnegativeArgs::apply(nearfield::NonnegativeSettings& s) const {
     s.method = nearfield::nonnegative_method(method);
+    s.weight = nearfield::nonnegative_weight(weight);
     nearfield::set_refinement(s, refine);
     s.on_progress = [](int it, double residual) {
         std::fprintf(stderr, "\rnonnegative: iteration %d, residual %.3e", it, residual);
@@ -95,6 +104,15 @@ void print_solve(const char* what, const nearfield::NonnegativeReport& r,
             "residual %.3e, "
             "flux scale %.6f; the exact dual had %zu negative coefficients (min %.4g)\n",
             what, r.iterations, r.seconds, r.residual, r.flux_scale, r.negative_exact, r.min_exact);
+    else if (r.method == nearfield::NonnegativeMethod::ProjectedGradient)
+        std::printf(
+            "%s: non-negative projection (projected gradient, weight %s): %d iterations in %.2f "
+            "s, projected-gradient residual %.2e (tolerance %.1e%s), measurement residual %.3e, "
+            "misfit %.3e, flux scale %.6f; the exact dual had %zu negative coefficients (min "
+            "%.4g), %zu now 0\n",
+            what, nearfield::to_string(s.weight), r.iterations, r.seconds, r.residual, s.tolerance,
+            r.converged ? ", converged" : ": NOT reached, raise --max-iterations",
+            r.measurement_residual, r.misfit, r.flux_scale, r.negative_exact, r.min_exact, r.zero);
     else
         std::printf(
             "%s: non-negative projection (least squares): %d iterations in %.2f s, residual "

@@ -41,9 +41,9 @@ struct WallArgs {
 int default_wall_pixels();
 
 /// --nonnegative / --signed and the solver's knobs (--nonnegative-method, --iterations,
-/// --tolerance, --refine), defaults from the settings given.
+/// --max-iterations, --tolerance, --weight, --refine), defaults from the settings given.
 struct NonnegativeArgs {
-    std::string method, refine;
+    std::string method, refine, weight;
     void add_to(CLI::App& cmd, bool& nonnegative, nearfield::NonnegativeSettings& s);
     /// The method and refinement by name into `s` (the library checks them), and the
     /// solver's progress on stderr.

@@ -69,6 +69,14 @@ int run_info(const std::string& file, bool json) {
     // The sign of the light field (SPEC §3): declared non-negative by its projection, the
     // smallest coefficient, and Σ|c|/Σc (how much flux an |L| consumer carries in excess).
     j["nonnegative"] = h.provenance.nonnegative;
+    // The non-negative solver's report, when the file has it (written since issue 30).
+    if (!h.provenance.nonnegative_method.empty())
+        j["nonnegative_solver"] = {
+            {"method", h.provenance.nonnegative_method},
+            {"iterations", h.provenance.nonnegative_iterations},
+            {"residual", h.provenance.nonnegative_residual},
+            {"converged", h.provenance.nonnegative_converged},
+            {"measurement_residual", h.provenance.nonnegative_measurement_residual}};
     j["min_coefficient"] = h.min_coefficient;
     j["abs_flux_ratio"] = h.abs_flux_ratio;
     if (json) {

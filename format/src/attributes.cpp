@@ -43,6 +43,11 @@ std::set<std::string> known_names(const std::vector<std::string>& channels) {
                                "nearfield.provenance.created_utc",
                                "nearfield.checksum",
                                "nearfield.provenance.nonnegative",
+                               "nearfield.provenance.nonnegative_method",
+                               "nearfield.provenance.nonnegative_iterations",
+                               "nearfield.provenance.nonnegative_residual",
+                               "nearfield.provenance.nonnegative_converged",
+                               "nearfield.provenance.nonnegative_measurement_residual",
                                "nearfield.min_coefficient",
                                "nearfield.abs_flux_ratio"};
     for (const char* b : {"basis_s", "basis_m"})
@@ -119,6 +124,18 @@ void to_imf(const NflHeader& h, Imf::Header& out) {
     out.insert("nearfield.provenance.dual_taps", Imf::IntAttribute(pv.dual_taps));
     out.insert("nearfield.provenance.created_utc", Imf::StringAttribute(pv.created_utc));
     out.insert("nearfield.provenance.nonnegative", Imf::IntAttribute(pv.nonnegative ? 1 : 0));
+    if (!pv.nonnegative_method.empty()) {
+        out.insert("nearfield.provenance.nonnegative_method",
+                   Imf::StringAttribute(pv.nonnegative_method));
+        out.insert("nearfield.provenance.nonnegative_iterations",
+                   Imf::IntAttribute(pv.nonnegative_iterations));
+        out.insert("nearfield.provenance.nonnegative_residual",
+                   Imf::DoubleAttribute(pv.nonnegative_residual));
+        out.insert("nearfield.provenance.nonnegative_converged",
+                   Imf::IntAttribute(pv.nonnegative_converged ? 1 : 0));
+        out.insert("nearfield.provenance.nonnegative_measurement_residual",
+                   Imf::DoubleAttribute(pv.nonnegative_measurement_residual));
+    }
     if (!std::isnan(h.min_coefficient))
         out.insert("nearfield.min_coefficient", Imf::DoubleAttribute(h.min_coefficient));
     if (!std::isnan(h.abs_flux_ratio))
@@ -240,6 +257,22 @@ NflHeader from_imf(const Imf::Header& in, const std::string& file) {
                               std::to_string(a->value()));
         pv.nonnegative = a->value() == 1;
     }
+    // Optional: the solver's report (added with the projected gradient, issue 30).
+    if (const auto* a =
+            find<Imf::StringAttribute>(in, "nearfield.provenance.nonnegative_method", file, false))
+        pv.nonnegative_method = a->value();
+    if (const auto* a =
+            find<Imf::IntAttribute>(in, "nearfield.provenance.nonnegative_iterations", file, false))
+        pv.nonnegative_iterations = a->value();
+    if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.provenance.nonnegative_residual",
+                                                   file, false))
+        pv.nonnegative_residual = a->value();
+    if (const auto* a =
+            find<Imf::IntAttribute>(in, "nearfield.provenance.nonnegative_converged", file, false))
+        pv.nonnegative_converged = a->value() != 0;
+    if (const auto* a = find<Imf::DoubleAttribute>(
+            in, "nearfield.provenance.nonnegative_measurement_residual", file, false))
+        pv.nonnegative_measurement_residual = a->value();
     if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.min_coefficient", file, false))
         h.min_coefficient = a->value();
     if (const auto* a = find<Imf::DoubleAttribute>(in, "nearfield.abs_flux_ratio", file, false))

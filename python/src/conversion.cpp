@@ -53,7 +53,13 @@ void bind_nonnegative_settings(py::module_& m) {
         .rw("max_coefficients", &NonnegativeSettings::max_coefficients,
             DOC(NonnegativeSettings, max_coefficients))
         .rw("iterations", &NonnegativeSettings::iterations, DOC(NonnegativeSettings, iterations))
+        .rw("max_iterations", &NonnegativeSettings::max_iterations,
+            DOC(NonnegativeSettings, max_iterations))
         .rw("tolerance", &NonnegativeSettings::tolerance, DOC(NonnegativeSettings, tolerance))
+        .get_set(
+            "weight", [](const NonnegativeSettings& s) { return std::string(to_string(s.weight)); },
+            [](NonnegativeSettings& s, const std::string& v) { s.weight = nonnegative_weight(v); },
+            DOC(nonnegative_weight))
         .rw("keep_flux", &NonnegativeSettings::keep_flux, DOC(NonnegativeSettings, keep_flux))
         .rw("threads", &NonnegativeSettings::threads, DOC(NonnegativeSettings, threads))
         .keyword_init()
@@ -186,6 +192,16 @@ void bind_header(py::module_& m) {
         .ro("dual_method", &Provenance::dual_method, DOC(Provenance, dual_method))
         .ro("dual_taps", &Provenance::dual_taps, DOC(Provenance, dual_taps))
         .ro("nonnegative", &Provenance::nonnegative, DOC(Provenance, nonnegative))
+        .ro("nonnegative_method", &Provenance::nonnegative_method,
+            DOC(Provenance, nonnegative_method))
+        .ro("nonnegative_iterations", &Provenance::nonnegative_iterations,
+            DOC(Provenance, nonnegative_iterations))
+        .ro("nonnegative_residual", &Provenance::nonnegative_residual,
+            DOC(Provenance, nonnegative_residual))
+        .ro("nonnegative_converged", &Provenance::nonnegative_converged,
+            DOC(Provenance, nonnegative_converged))
+        .ro("nonnegative_measurement_residual", &Provenance::nonnegative_measurement_residual,
+            DOC(Provenance, nonnegative_measurement_residual))
         .ro("created_utc", &Provenance::created_utc, DOC(Provenance, created_utc))
         .repr();
     Struct<NflHeader>(m, "NflHeader", DOC(NflHeader))
@@ -234,6 +250,9 @@ void bind_conversion_reports(py::module_& m) {
         .ro("iterations", &NonnegativeReport::iterations, DOC(NonnegativeReport, iterations))
         .ro("residual", &NonnegativeReport::residual, DOC(NonnegativeReport, residual))
         .ro("converged", &NonnegativeReport::converged, DOC(NonnegativeReport, converged))
+        .ro("measurement_residual", &NonnegativeReport::measurement_residual,
+            DOC(NonnegativeReport, measurement_residual))
+        .ro("misfit", &NonnegativeReport::misfit, DOC(NonnegativeReport, misfit))
         .ro("min_exact", &NonnegativeReport::min_exact, DOC(NonnegativeReport, min_exact))
         .ro("negative_exact", &NonnegativeReport::negative_exact,
             DOC(NonnegativeReport, negative_exact))

@@ -165,6 +165,19 @@ inline constexpr const char* nf_doc_Provenance_dual_taps = R"doc(K for "taps", e
 inline constexpr const char* nf_doc_Provenance_nonnegative = R"doc(The coefficients were constrained to c ≥ 0 (the non-negative projection): the
 light field is non-negative everywhere. Absent in a file means false.)doc";
 
+inline constexpr const char* nf_doc_Provenance_nonnegative_method = R"doc(The non-negative projection's solver and how it ended (docs/NONNEGATIVE.md), channel
+0: "rl", "pg" or "l2"; "" when none ran or the file predates these attributes (then
+the four below are absent too and keep their defaults).)doc";
+
+inline constexpr const char* nf_doc_Provenance_nonnegative_iterations = R"doc(iterations run)doc";
+
+inline constexpr const char* nf_doc_Provenance_nonnegative_residual = R"doc(pg, l2: the projected-gradient residual the tolerance was on; rl: the measurement
+residual ‖A·c − b‖/‖b‖ (it has no optimality test).)doc";
+
+inline constexpr const char* nf_doc_Provenance_nonnegative_converged = R"doc(pg, l2: residual ≤ tolerance; rl: true)doc";
+
+inline constexpr const char* nf_doc_Provenance_nonnegative_measurement_residual = R"doc(rl, pg: ‖A·c − b‖/‖b‖)doc";
+
 inline constexpr const char* nf_doc_Provenance_created_utc = R"doc(ISO 8601, filled by the writer when empty)doc";
 
 inline constexpr const char* nf_doc_NflHeader = R"doc(Everything a .nfl file says besides its coefficients.)doc";
@@ -710,7 +723,13 @@ inline constexpr const char* nf_doc_KroneckerGram_largest_eigenvalue = R"doc(λ_
 accuracy 1e-10; the B-spline Gram matrices have non-negative entries, so the
 Perron vector is positive and the iteration converges from the all-ones vector).)doc";
 
-inline constexpr const char* nf_doc_nonnegative_method = R"doc("rl" or "l2" (InvalidArgument otherwise), and back.)doc";
+inline constexpr const char* nf_doc_nonnegative_method = R"doc("rl", "l2" or "pg" (InvalidArgument otherwise), and back.)doc";
+
+inline constexpr const char* nf_doc_NonnegativeWeight = R"doc(The projected gradient's misfit weight W in ½(A·c − b)ᵀW(A·c − b): the coarse inverse
+Gram matrix ("gram": the L² distance between the field's projection onto the
+measurement basis and the exact one) or none ("none": the measurements themselves).)doc";
+
+inline constexpr const char* nf_doc_nonnegative_weight = R"doc("gram" or "none" (InvalidArgument otherwise), and back.)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings = R"doc(The non-negative projection's solver and its stopping rules (docs/NONNEGATIVE.md).)doc";
 
@@ -733,8 +752,14 @@ presets refined on all axes (2.9·10⁷); a TM-25 import's wider basis is refine
 
 inline constexpr const char* nf_doc_NonnegativeSettings_iterations = R"doc(RL: the number of iterations (the regularisation: each sharpens). LS: the cap.)doc";
 
-inline constexpr const char* nf_doc_NonnegativeSettings_tolerance = R"doc(LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
-falls to this (one full gradient step, relative to the solution).)doc";
+inline constexpr const char* nf_doc_NonnegativeSettings_max_iterations = R"doc(PG: the iteration cap (a converged solve stops earlier, on the tolerance).)doc";
+
+inline constexpr const char* nf_doc_NonnegativeSettings_tolerance = R"doc(LS and PG: stop when the relative projected-gradient residual
+‖c − P(c − ∇f(c)/L)‖₂ / ‖c‖₂ of the returned c falls to this (one full gradient step,
+relative to the solution; P the projection onto the feasible set, L the step's
+Lipschitz bound).)doc";
+
+inline constexpr const char* nf_doc_NonnegativeSettings_weight = R"doc(PG: the misfit's weight (NonnegativeWeight).)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_keep_flux = R"doc(LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone))doc";
 
@@ -746,15 +771,20 @@ throw to stop (the exception propagates, nothing is written).)doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport = R"doc(What the non-negative projection did.)doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_method = R"doc("rl" or "l2")doc";
+inline constexpr const char* nf_doc_NonnegativeReport_method = R"doc("rl", "l2" or "pg")doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport_iterations = R"doc(iterations run)doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_residual = R"doc(LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂)doc";
+inline constexpr const char* nf_doc_NonnegativeReport_residual = R"doc(LS and PG: the optimality (projected-gradient) residual of the returned c, the one
+the tolerance is on; RL: ‖A·c − b‖₂ / ‖b‖₂ (it has no optimality test).)doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_converged = R"doc(LS: residual ≤ tolerance; RL: true)doc";
+inline constexpr const char* nf_doc_NonnegativeReport_converged = R"doc(LS and PG: residual ≤ tolerance; RL: true (a fixed count))doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_objective = R"doc(LS: ½cᵀGc − bᵀc at the solution)doc";
+inline constexpr const char* nf_doc_NonnegativeReport_measurement_residual = R"doc(RL and PG: the relative measurement residual ‖A·c − b‖₂ / ‖b‖₂ of the returned c.)doc";
+
+inline constexpr const char* nf_doc_NonnegativeReport_misfit = R"doc(PG: the relative weighted misfit √((A·c − b)ᵀW(A·c − b) / bᵀWb).)doc";
+
+inline constexpr const char* nf_doc_NonnegativeReport_objective = R"doc(LS: ½cᵀGc − bᵀc at the solution; PG: ½(Ac − b)ᵀW(Ac − b))doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport_objective_exact = R"doc(LS: the same at the exact dual (the unconstrained minimum))doc";
 
@@ -766,7 +796,7 @@ inline constexpr const char* nf_doc_NonnegativeReport_negative_exact = R"doc(the
 
 inline constexpr const char* nf_doc_NonnegativeReport_zero = R"doc(coefficients of the solution that are 0)doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_flux_scale = R"doc(RL: the final factor that sets the exact flux)doc";
+inline constexpr const char* nf_doc_NonnegativeReport_flux_scale = R"doc(RL and PG: the final factor that sets the exact flux)doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport_refined_s = R"doc(S was refined)doc";
 

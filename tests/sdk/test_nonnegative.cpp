@@ -74,6 +74,51 @@ std::vector<double> box_measurements(const std::array<UniformBSpline, 4>& b, dou
     return out;
 }
 
+// The inner products of a field D(u, v)·g(s)g(t) with the tensor basis, D the indicator of
+// the disk u² + v² ≤ r² (a sharp round edge on S, as the disk luminaire's) and g the
+// Gaussian of box_measurements: the disk by a 64² midpoint rule per knot cell, g as there.
+std::vector<double> disk_measurements(const std::array<UniformBSpline, 4>& b, double r) {
+    const UniformBSpline &U = b[0], &V = b[1];
+    std::vector<double> uv(U.count() * V.count(), 0.0);
+    const int m = 64;
+    for (std::size_t i = 0; i < U.count(); ++i)
+        for (std::size_t j = 0; j < V.count(); ++j) {
+            const Interval su = U.support(std::ptrdiff_t(i)), sv = V.support(std::ptrdiff_t(j));
+            const int cu = int(std::lround((su.hi - su.lo) / U.spacing())) * m,
+                      cv = int(std::lround((sv.hi - sv.lo) / V.spacing())) * m;
+            const double du = (su.hi - su.lo) / cu, dv = (sv.hi - sv.lo) / cv;
+            double sum = 0;
+            for (int q = 0; q < cu; ++q) {
+                const double x = su.lo + (q + 0.5) * du, bu = U.value(std::ptrdiff_t(i), x);
+                for (int w = 0; w < cv; ++w) {
+                    const double y = sv.lo + (w + 0.5) * dv;
+                    if (x * x + y * y <= r * r) sum += bu * V.value(std::ptrdiff_t(j), y);
+                }
+            }
+            uv[i * V.count() + j] = sum * du * dv;
+        }
+    // s, t: the Gaussian of box_measurements, 2.5 spacings wide.
+    std::array<std::vector<double>, 2> g;
+    for (int a = 2; a < 4; ++a) {
+        const UniformBSpline& B = b[std::size_t(a)];
+        for (std::size_t i = 0; i < B.count(); ++i) {
+            const Interval sup = B.support(std::ptrdiff_t(i));
+            const double sigma = 2.5 * B.spacing();
+            double sum = 0;
+            for (int q = 0; q < 400; ++q) {
+                const double x = sup.lo + (q + 0.5) * (sup.hi - sup.lo) / 400;
+                sum += B.value(std::ptrdiff_t(i), x) * std::exp(-0.5 * x * x / (sigma * sigma));
+            }
+            g[std::size_t(a - 2)].push_back(sum * (sup.hi - sup.lo) / 400);
+        }
+    }
+    std::vector<double> out;
+    for (double d : uv)
+        for (double x : g[0])
+            for (double y : g[1]) out.push_back(d * x * y);
+    return out;
+}
+
 }  // namespace
 
 TEST_CASE("nonnegative: the projection onto {x >= 0, sum x = F} equals the sorting algorithm's",
@@ -280,12 +325,14 @@ TEST_CASE(
     const std::vector<double> b = box_measurements(b4, -0.01, 0.055);
     const std::vector<double> exact = exact_dual(b4, b);
     for (const NonnegativeMethod m :
-         {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+         {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares,
+          NonnegativeMethod::ProjectedGradient}) {
         std::vector<double> first;
-        for (int threads : {1, 2, 3, 2}) {
+        for (int threads : {1, 2, 3, 4, 2}) {
             NonnegativeSettings s;
             s.method = m;
             s.iterations = 12;
+            s.max_iterations = 40;
             s.threads = threads;
             const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
             INFO(to_string(m) << ", " << threads << " threads");
@@ -302,7 +349,8 @@ TEST_CASE(
     "[nonnegative][hard]") {
     for (int p = 0; p <= 9; ++p)
         for (NonnegativeMethod m :
-             {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares}) {
+             {NonnegativeMethod::RichardsonLucy, NonnegativeMethod::LeastSquares,
+              NonnegativeMethod::ProjectedGradient}) {
             const auto b4 = bases_of(p, {std::size_t(p) + 3, 3, std::size_t(p) + 4, 3});
             const std::vector<double> b = box_measurements(b4, -0.02, 0.04);
             const std::vector<double> exact = exact_dual(b4, b);
@@ -335,6 +383,74 @@ TEST_CASE(
     bad.iterations = -1;
     std::fill(exact.begin(), exact.end(), 1.0);
     CHECK_THROWS_AS(nonnegative_field(b4, b.data(), exact.data(), bad), InvalidArgument);
-    CHECK_THROWS_WITH(nonnegative_method("fista"),
-                      Catch::Contains("'rl'") && Catch::Contains("'fista'"));
+    CHECK_THROWS_WITH(nonnegative_method("fista"), Catch::Contains("'rl'") &&
+                                                       Catch::Contains("'pg'") &&
+                                                       Catch::Contains("'fista'"));
+    CHECK(nonnegative_method(to_string(NonnegativeMethod::ProjectedGradient)) ==
+          NonnegativeMethod::ProjectedGradient);
+    CHECK_THROWS_AS(nonnegative_weight("l1"), InvalidArgument);
+    NonnegativeSettings bad_tolerance;
+    bad_tolerance.method = NonnegativeMethod::ProjectedGradient;
+    bad_tolerance.tolerance = 0;
+    CHECK_THROWS_AS(nonnegative_field(b4, b.data(), exact.data(), bad_tolerance), InvalidArgument);
+}
+
+TEST_CASE(
+    "nonnegative: the projected gradient converges to its tolerance on a sharp edge (degree 3) and "
+    "a disk, c >= 0 with the exact flux, and fits the measurements closer than 20 RL iterations",
+    "[nonnegative][pg][hard]") {
+    struct Case {
+        const char* name;
+        std::array<UniformBSpline, 4> bases;
+        std::vector<double> b;
+    };
+    std::vector<Case> cases;
+    {
+        const auto b4 = bases_of(3, {10, 6, 8, 6});  // the RL test's box: 1.3 spacings wide
+        cases.push_back({"sharp edge, degree 3", b4, box_measurements(b4, -0.01, 0.055)});
+    }
+    {
+        const auto b4 = bases_of(2, {9, 9, 6, 6});  // a disk 1.7 spacings across on S
+        cases.push_back({"disk, degree 2", b4, disk_measurements(b4, 0.042)});
+    }
+    for (const Case& c : cases) {
+        INFO(c.name);
+        const std::vector<double> exact = exact_dual(c.bases, c.b);
+        std::size_t negative = 0;
+        double flux = 0;
+        for (double v : exact) negative += v < 0, flux += v;
+        flux *= c.bases[0].spacing() * c.bases[1].spacing() * c.bases[2].spacing() *
+                c.bases[3].spacing();
+        CHECK(negative > exact.size() / 10);  // the exact dual rings
+        NonnegativeSettings rl;
+        const NonnegativeField r = nonnegative_field(c.bases, c.b.data(), exact.data(), rl);
+        for (const NonnegativeWeight w :
+             {NonnegativeWeight::InverseGram, NonnegativeWeight::None}) {
+            INFO("weight " << to_string(w));
+            NonnegativeSettings s;
+            s.method = NonnegativeMethod::ProjectedGradient;
+            s.weight = w;
+            s.max_iterations = 5000;
+            const NonnegativeField f = nonnegative_field(c.bases, c.b.data(), exact.data(), s);
+            WARN(c.name << ", weight " << to_string(w) << ": " << f.report.iterations
+                        << " iterations, residual " << f.report.residual
+                        << ", measurement residual " << f.report.measurement_residual
+                        << " (RL 20: " << r.report.measurement_residual << "), flux scale "
+                        << f.report.flux_scale);
+            CHECK(f.report.method == NonnegativeMethod::ProjectedGradient);
+            CHECK(f.report.converged);
+            CHECK(f.report.residual <= s.tolerance);
+            CHECK(f.report.iterations < s.max_iterations);
+            double sum = 0;
+            for (double v : f.coefficients) {
+                REQUIRE(v >= 0.0);
+                sum += v;
+            }
+            const double h4 = f.bases[0].spacing() * f.bases[1].spacing() * f.bases[2].spacing() *
+                              f.bases[3].spacing();
+            CHECK(sum * h4 == Approx(flux).epsilon(1e-12));
+            CHECK(f.report.negative_exact == negative);
+            CHECK(f.report.measurement_residual < r.report.measurement_residual);
+        }
+    }
 }

@@ -244,12 +244,33 @@ NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b
 NonnegativeMethod nonnegative_method(const std::string& name) {
     if (name == "rl") return NonnegativeMethod::RichardsonLucy;
     if (name == "l2") return NonnegativeMethod::LeastSquares;
-    throw InvalidArgument("method", "'rl' (Richardson-Lucy) or 'l2' (least squares)",
-                          "'" + name + "'");
+    if (name == "pg") return NonnegativeMethod::ProjectedGradient;
+    throw InvalidArgument(
+        "method", "'rl' (Richardson-Lucy), 'pg' (projected gradient) or 'l2' (least squares)",
+        "'" + name + "'");
 }
 
 const char* to_string(NonnegativeMethod m) noexcept {
-    return m == NonnegativeMethod::RichardsonLucy ? "rl" : "l2";
+    switch (m) {
+        case NonnegativeMethod::RichardsonLucy:
+            return "rl";
+        case NonnegativeMethod::ProjectedGradient:
+            return "pg";
+        case NonnegativeMethod::LeastSquares:
+            break;
+    }
+    return "l2";
+}
+
+NonnegativeWeight nonnegative_weight(const std::string& name) {
+    if (name == "gram") return NonnegativeWeight::InverseGram;
+    if (name == "none") return NonnegativeWeight::None;
+    throw InvalidArgument("weight", "'gram' (the coarse inverse Gram matrix) or 'none'",
+                          "'" + name + "'");
+}
+
+const char* to_string(NonnegativeWeight w) noexcept {
+    return w == NonnegativeWeight::InverseGram ? "gram" : "none";
 }
 
 void set_refinement(NonnegativeSettings& s, const std::string& which) {
@@ -412,49 +433,32 @@ AxisOperator measurement_axis(const UniformBSpline& coarse, const UniformBSpline
     return AxisOperator::from_dense(dense, nf);
 }
 
-// Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
-NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in,
-                                 const double* exact, double flux, const NonnegativeSettings& s) {
-    const Refinement ref = make_refinement(bases, s);
-    const KroneckerGram coarse = gram_of(bases, s.threads);
+// The measurement operator A = R·G_f (fine coefficients → coarse inner products) and its
+// transpose, axis by axis, with the buffers they work in, and the start of both
+// measurement-fitting methods.
+struct Measurement {
+    Refinement ref;
     std::array<AxisOperator, 4> down, up;  // A = ⊗ down_a (fine → coarse), Aᵀ = ⊗ up_a
-    for (int a = 0; a < 4; ++a) {
-        down[std::size_t(a)] = measurement_axis(bases[std::size_t(a)], ref.fine[std::size_t(a)],
-                                                ref.axis[std::size_t(a)]);
-        up[std::size_t(a)] = down[std::size_t(a)].transposed();
-    }
-    const std::size_t n = coarse.size();
-    std::size_t nf = 1;
-    for (std::size_t e : ref.fine_shape) nf *= e;
-    std::vector<double> scratch, g1(n), ones(n, 1.0), b(b_in, b_in + n);
-    // Negative measurements (camera noise) are no light: RL models b as non-negative.
-    for (double& v : b) v = std::max(v, 0.0);
-    double b2 = 0.0;
-    for (double v : b) b2 += v * v;
-    // The start: the exact dual put on the fine basis (Rᵀ·c, the same function) and clipped
-    // at 0. It keeps the exact dual's sharpness where it is positive, and a coefficient
-    // that starts at 0 stays 0 (RL is multiplicative): the ringing's negative lobes become
-    // zeros, not light. Measured on the headlight (docs/NONNEGATIVE.md) against the earlier
-    // start b / G·1 (the measurements as coefficients, positive and blurred): at 1.2 m the
-    // lit-region maximum 9.17% instead of 10.3% (the exact dual 8.94%), at 3 m 48.9%
-    // instead of 50.2%, from the same 20 iterations. A field whose clipped dual is empty
-    // everywhere (nothing positive) starts from b / G·1 instead.
-    std::vector<double> start = ref.up(std::vector<double>(exact, exact + n));
-    double positive = 0.0;
-    for (double& v : start) v = std::max(v, 0.0), positive += v;
-    if (!(positive > 0)) {
-        coarse.multiply(ones.data(), g1.data(), scratch);
-        start.assign(n, 0.0);
-        for (std::size_t i = 0; i < n; ++i) start[i] = g1[i] > 0 ? b[i] / g1[i] : 0.0;
-        start = ref.up(std::move(start));
-    }
+    std::size_t n = 0, nf = 1;             // coarse and fine sizes
+    int threads = 0;
     // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
     // first (each step grows it last), ping-ponging between two buffers sized for the
     // largest intermediate (allocated once: fresh 10^8-byte arrays each step cost as much
-    // in page faults as the arithmetic). Measured on the demo's headlight (35M coefficients, 2
-    // cores): 20 iterations in 50 s before, 27 s after, the same coefficients bit for bit.
-    std::size_t largest = std::max(n, nf);
-    {
+    // in page faults as the arithmetic). Measured on the demo's headlight (35M coefficients,
+    // 2 cores): 20 RL iterations in 50 s before, 27 s after, the same coefficients bit for bit.
+    std::vector<double> ping, pong;
+
+    Measurement(const std::array<UniformBSpline, 4>& bases, const NonnegativeSettings& s)
+        : ref(make_refinement(bases, s)), threads(s.threads) {
+        for (int a = 0; a < 4; ++a) {
+            const std::size_t i = std::size_t(a);
+            down[i] = measurement_axis(bases[i], ref.fine[i], ref.axis[i]);
+            up[i] = down[i].transposed();
+        }
+        n = 1;
+        for (std::size_t e : ref.coarse_shape) n *= e;
+        for (std::size_t e : ref.fine_shape) nf *= e;
+        std::size_t largest = std::max(n, nf);
         std::array<std::size_t, 4> shape = ref.fine_shape;
         for (int a = 3; a >= 0; --a) {
             shape[std::size_t(a)] = down[std::size_t(a)].rows.size();
@@ -465,31 +469,85 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
             shape[std::size_t(a)] = up[std::size_t(a)].rows.size();
             largest = std::max(largest, shape[0] * shape[1] * shape[2] * shape[3]);
         }
+        ping.resize(largest);
+        pong.resize(largest);
     }
-    std::vector<double> ping(largest), pong(largest);
-    // Each returns the buffer that holds its result (ping or pong).
-    auto A = [&](const double* x) -> std::vector<double>& {
+    // Each returns the buffer that holds its result (ping or pong; the next call reuses it).
+    std::vector<double>& A(const double* x) {
         std::array<std::size_t, 4> shape = ref.fine_shape;
-        down[3].apply(x, ping.data(), shape, 3, s.threads);
+        down[3].apply(x, ping.data(), shape, 3, threads);
         std::vector<double>*from = &ping, *to = &pong;
         for (int a = 2; a >= 0; --a) {
-            down[std::size_t(a)].apply(from->data(), to->data(), shape, a, s.threads);
+            down[std::size_t(a)].apply(from->data(), to->data(), shape, a, threads);
             std::swap(from, to);
         }
         return *from;
-    };
-    auto At = [&](const double* y) -> std::vector<double>& {
+    }
+    std::vector<double>& At(const double* y) {
         std::array<std::size_t, 4> shape = ref.coarse_shape;
-        up[0].apply(y, ping.data(), shape, 0, s.threads);
+        up[0].apply(y, ping.data(), shape, 0, threads);
         std::vector<double>*from = &ping, *to = &pong;
         for (int a = 1; a < 4; ++a) {
-            up[std::size_t(a)].apply(from->data(), to->data(), shape, a, s.threads);
+            up[std::size_t(a)].apply(from->data(), to->data(), shape, a, threads);
             std::swap(from, to);
         }
         return *from;
-    };
-    NonnegativeField out{ref.fine, std::move(start), {}};
-    const std::vector<double>& all_ones = At(ones.data());
+    }
+    // The start: the exact dual put on the fine basis (Rᵀ·c, the same function) and clipped
+    // at 0. It keeps the exact dual's sharpness where it is positive, and for RL a
+    // coefficient that starts at 0 stays 0 (the update is multiplicative): the ringing's
+    // negative lobes become zeros, not light. Measured on the headlight (docs/NONNEGATIVE.md)
+    // against the earlier start b / G·1 (the measurements as coefficients, positive and
+    // blurred): at 1.2 m the lit-region maximum 9.17% instead of 10.3% (the exact dual
+    // 8.94%), at 3 m 48.9% instead of 50.2%, from the same 20 RL iterations. A field whose
+    // clipped dual is empty everywhere (nothing positive) starts from b / G·1 instead.
+    std::vector<double> start(const std::array<UniformBSpline, 4>& bases, const double* b,
+                              const double* exact) const {
+        std::vector<double> x = ref.up(std::vector<double>(exact, exact + n));
+        double positive = 0.0;
+        for (double& v : x) v = std::max(v, 0.0), positive += v;
+        if (positive > 0) return x;
+        const KroneckerGram coarse = gram_of(bases, threads);
+        std::vector<double> ones(n, 1.0), g1(n), scratch;
+        coarse.multiply(ones.data(), g1.data(), scratch);
+        x.assign(n, 0.0);
+        for (std::size_t i = 0; i < n; ++i) x[i] = g1[i] > 0 ? std::max(b[i], 0.0) / g1[i] : 0.0;
+        return ref.up(std::move(x));
+    }
+};
+
+// Sums over n elements of f(i) in fixed chunks of 2^15, each chunk's partial sums stored by
+// its index and added in chunk order: the same bits for any thread count (parallel.h).
+// f(i, acc) adds to acc[0 … K−1].
+template <std::size_t K, typename F>
+std::array<double, K> chunked_sums(std::size_t n, int threads, F f) {
+    constexpr std::size_t kChunk = std::size_t(1) << 15;
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    std::vector<std::array<double, K>> part(chunks);
+    parallel_chunks(chunks, threads, [&](int, std::uint64_t c) {
+        std::array<double, K> acc{};
+        const std::size_t i1 = std::min(n, (std::size_t(c) + 1) * kChunk);
+        for (std::size_t i = std::size_t(c) * kChunk; i < i1; ++i) f(i, acc);
+        part[std::size_t(c)] = acc;
+    });
+    std::array<double, K> total{};
+    for (const auto& p : part)
+        for (std::size_t k = 0; k < K; ++k) total[k] += p[k];
+    return total;
+}
+
+// Richardson–Lucy on the fine basis with A = R·G_f: c ← c · Aᵀ(b / A·c) / Aᵀ1.
+NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, const double* b_in,
+                                 const double* exact, double flux, const NonnegativeSettings& s) {
+    Measurement M(bases, s);
+    const std::size_t n = M.n, nf = M.nf;
+    std::vector<double> ones(n, 1.0), b(b_in, b_in + n);
+    // Negative measurements (camera noise) are no light: RL models b as non-negative.
+    for (double& v : b) v = std::max(v, 0.0);
+    double b2 = 0.0;
+    for (double v : b) b2 += v * v;
+    NonnegativeField out{M.ref.fine, M.start(bases, b.data(), exact), {}};
+    const std::vector<double>& all_ones = M.At(ones.data());
     const std::vector<double> at1(all_ones.begin(), all_ones.begin() + std::ptrdiff_t(nf));
     std::vector<double>& x = out.coefficients;
     NonnegativeReport& rep = out.report;
@@ -499,20 +557,20 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     const std::atomic<bool>* cancel = current_cancel_flag();  // checked each iteration
     for (int it = 0; it < s.iterations; ++it, bar.add(1)) {
         check_cancelled(cancel, "non-negative projection");
-        const std::vector<double>& t = A(x.data());
+        const std::vector<double>& t = M.A(x.data());
         double r2 = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             r2 += (t[i] - b[i]) * (t[i] - b[i]);
             ratio[i] = t[i] > 0 ? b[i] / t[i] : 0.0;
         }
         const double residual = b2 > 0 ? std::sqrt(r2 / b2) : 0.0;
-        const std::vector<double>& q = At(ratio.data());
+        const std::vector<double>& q = M.At(ratio.data());
         for (std::size_t i = 0; i < nf; ++i) x[i] = at1[i] > 0 ? x[i] * q[i] / at1[i] : 0.0;
         rep.iterations = it + 1;
         if (s.on_progress && it % 5 == 0) s.on_progress(it, residual);
     }
     {
-        const std::vector<double>& t = A(x.data());
+        const std::vector<double>& t = M.A(x.data());
         double r2 = 0.0;
         for (std::size_t i = 0; i < n; ++i) r2 += (t[i] - b[i]) * (t[i] - b[i]);
         rep.residual = b2 > 0 ? std::sqrt(r2 / b2) : 0.0;
@@ -521,12 +579,246 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     // the exact projection's flux.
     double sum = 0.0;
     for (double v : x) sum += v;
-    rep.flux_scale = sum > 0 ? flux / (sum * h4(ref.fine)) : 0.0;
+    rep.flux_scale = sum > 0 ? flux / (sum * h4(M.ref.fine)) : 0.0;
     for (double& v : x) {
         v *= rep.flux_scale;
         rep.zero += v == 0.0;
     }
+    rep.measurement_residual = rep.residual;
     rep.converged = true;
+    return out;
+}
+
+// The banded Cholesky factors of the coarse Gram matrix, one per axis, applied as
+// G_c⁻¹ = ⊗ G_a⁻¹ to a coarse array in place: each line's solve is independent, so the
+// outer blocks are shared out to the threads without changing a bit.
+struct CoarseInverse {
+    std::vector<BandedCholesky<double>> chol;
+    std::array<std::size_t, 4> shape{};
+    int threads = 0;
+
+    CoarseInverse(const std::array<UniformBSpline, 4>& b, int t) : threads(t) {
+        for (int a = 0; a < 4; ++a) {
+            const UniformBSpline& B = b[std::size_t(a)];
+            chol.emplace_back(gram_matrix(B.degree(), B.spacing(), B.count()));
+            shape[std::size_t(a)] = B.count();
+        }
+    }
+    void solve(double* data) const {
+        for (int a = 3; a >= 0; --a) {
+            std::size_t outer = 1, inner = 1;
+            for (int k = 0; k < a; ++k) outer *= shape[std::size_t(k)];
+            for (int k = a + 1; k < 4; ++k) inner *= shape[std::size_t(k)];
+            const std::size_t len = shape[std::size_t(a)] * inner;
+            const BandedCholesky<double>& c = chol[std::size_t(a)];
+            if (outer == 1) {
+                c.solve_blocked(data, 1, inner);
+                continue;
+            }
+            const std::size_t group = std::max<std::size_t>(1, (std::size_t(1) << 15) / len);
+            parallel_chunks((outer + group - 1) / group, threads, [&](int, std::uint64_t task) {
+                const std::size_t o1 = std::min(outer, (std::size_t(task) + 1) * group);
+                for (std::size_t o = std::size_t(task) * group; o < o1; ++o)
+                    c.solve_blocked(data + o * len, 1, inner);
+            });
+        }
+    }
+};
+
+// An upper bound of λ_max(A_aᵀ W_a A_a) on one axis (W_a = G_a⁻¹ or 1): its largest absolute
+// row sum (Gershgorin), from the dense nf × nf matrix (a few hundred functions an axis). For
+// W = 1 the entries are ≥ 0 and the bound is the interior symbol at frequency 0, which is
+// λ_max within the border's share.
+double axis_lipschitz(const AxisOperator& down, const UniformBSpline& coarse, bool weighted) {
+    const std::size_t nc = down.rows.size(), nf = down.in;
+    std::vector<double> a(nc * nf, 0.0);  // dense A_a, row-major [coarse][fine]
+    for (std::size_t i = 0; i < nc; ++i)
+        for (std::size_t k = 0; k < down.rows[i].values.size(); ++k)
+            a[i * nf + down.rows[i].first + k] = down.rows[i].values[k];
+    std::vector<double> wa = a;
+    if (weighted)
+        BandedCholesky<double>(gram_matrix(coarse.degree(), coarse.spacing(), coarse.count()))
+            .solve_blocked(wa.data(), 1, nf);
+    double bound = 0.0;
+    std::vector<double> row(nf);
+    for (std::size_t i = 0; i < nf; ++i) {
+        std::fill(row.begin(), row.end(), 0.0);
+        for (std::size_t k = 0; k < nc; ++k) {
+            const double v = a[k * nf + i];
+            if (v == 0.0) continue;
+            for (std::size_t j = 0; j < nf; ++j) row[j] += v * wa[k * nf + j];
+        }
+        double sum = 0.0;
+        for (double v : row) sum += std::fabs(v);
+        bound = std::max(bound, sum);
+    }
+    return bound;
+}
+
+// The threshold τ of the projection onto {x ≥ 0, Σx = total}, x_i = max(y_i − τ, 0), as
+// project_nonnegative_sum finds it (Michelot's monotone Newton steps from the left of the
+// root) but on a shrinking copy: τ only grows, so a value at or below τ never counts
+// again, and after the first full pass each step reads only the values still above τ
+// (the few passes over 10⁷ fine coefficients would cost as much as the gradient).
+double simplex_threshold(const std::vector<double>& y, double total, std::vector<double>& keep) {
+    double sum = 0.0;
+    for (double v : y) sum += v;
+    double tau = (sum - total) / double(y.size());
+    keep.clear();
+    for (double v : y)
+        if (v > tau) keep.push_back(v);
+    for (int pass = 0; pass < 200 && !keep.empty(); ++pass) {
+        double s = 0.0;
+        for (double v : keep) s += v;
+        const double next = (s - total) / double(keep.size());
+        if (!(next > tau)) break;
+        tau = next;
+        std::size_t k = 0;
+        for (double v : keep)
+            if (v > tau) keep[k++] = v;
+        keep.resize(k);
+    }
+    return tau;
+}
+
+// Projected gradient on the fine basis: minimise f(c) = ½(A·c − b)ᵀW(A·c − b) subject to
+// c ≥ 0 and Σc·h_f⁴ = the exact projection's flux, W = G_c⁻¹ (the L² distance between the
+// field's coarse projection and the exact one) or 1 (the measurements), by FISTA with
+// adaptive restart, step 1/L with L = Π_a λ_max-bound(A_aᵀW_aA_a) (A and W are Kronecker
+// products). Stops when the projected-gradient residual ‖c − P(c − ∇f(c)/L)‖₂ / ‖c‖₂ of
+// the iterate it returns is at most the tolerance (P the projection onto the feasible set),
+// or at the iteration cap. The flux is a constraint, not a final factor: the measurements
+// fix it only up to the border functions (the coarse basis is no partition of unity
+// there), and a factor after convergence undid the optimality (measured on the small
+// disk: the residual 1e-4 at the solution, 6.5e-3 after the factor 0.98).
+//
+// The set {c ≥ 0, Σc = F} is not a box, so its projection is a threshold τ, found in
+// serial sums (simplex_threshold): the result does not depend on the threads.
+NonnegativeField projected_gradient(const std::array<UniformBSpline, 4>& bases, const double* b,
+                                    const double* exact, double flux,
+                                    const NonnegativeSettings& s) {
+    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
+        throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
+    if (s.max_iterations < 0)
+        throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.max_iterations));
+    Measurement M(bases, s);
+    const std::size_t n = M.n, nf = M.nf;
+    const int threads = s.threads;
+    const bool weighted = s.weight == NonnegativeWeight::InverseGram;
+    const CoarseInverse W(bases, threads);
+    double lipschitz = 1.0;
+    for (int a = 0; a < 4; ++a)
+        lipschitz *= axis_lipschitz(M.down[std::size_t(a)], bases[std::size_t(a)], weighted);
+    const double step = 1.0 / lipschitz;
+    // bᵀWb: W·b is the exact dual itself when weighted.
+    double bwb = 0.0, b2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        bwb += b[i] * (weighted ? exact[i] : b[i]);
+        b2 += b[i] * b[i];
+    }
+    NonnegativeField out{M.ref.fine, M.start(bases, b, exact), {}};
+    NonnegativeReport& rep = out.report;
+    rep.method = NonnegativeMethod::ProjectedGradient;
+    std::vector<double>& x = out.coefficients;
+    // Σc on the fine basis for the exact flux; the start (the clipped dual) scaled to it.
+    const double total = flux / h4(M.ref.fine);
+    {
+        double sum = 0.0;
+        for (double v : x) sum += v;
+        for (double& v : x) v = sum > 0 ? v * total / sum : total / double(nf);
+    }
+    std::vector<double> y = x, z(nf), r(n), keep;
+    keep.reserve(nf);
+    // z = P(v − step·g) in place of z (v, g, z of size nf): the threshold, then max(· − τ, 0).
+    auto project_step = [&](const std::vector<double>& v, const std::vector<double>& g) {
+        parallel_chunks((nf + 32767) / 32768, threads, [&](int, std::uint64_t c) {
+            const std::size_t i1 = std::min(nf, (std::size_t(c) + 1) * 32768);
+            for (std::size_t i = std::size_t(c) * 32768; i < i1; ++i) z[i] = v[i] - step * g[i];
+        });
+        const double tau = simplex_threshold(z, total, keep);
+        parallel_chunks((nf + 32767) / 32768, threads, [&](int, std::uint64_t c) {
+            const std::size_t i1 = std::min(nf, (std::size_t(c) + 1) * 32768);
+            for (std::size_t i = std::size_t(c) * 32768; i < i1; ++i)
+                z[i] = std::max(z[i] - tau, 0.0);
+        });
+    };
+    // ∇f at v into the buffer returned (M's ping or pong); r holds W·(A·v − b) and the
+    // misfit's ‖A·v − b‖² and (A·v − b)ᵀW(A·v − b) come back in *sq.
+    auto gradient = [&](const double* v, std::array<double, 2>* sq) -> std::vector<double>& {
+        const std::vector<double>& av = M.A(v);
+        for (std::size_t i = 0; i < n; ++i) r[i] = av[i] - b[i];
+        double rr = 0.0;
+        for (std::size_t i = 0; i < n; ++i) rr += r[i] * r[i];
+        if (weighted) W.solve(r.data());
+        if (sq) {
+            double rwr = 0.0;
+            const std::vector<double>& a2 = av;  // A·v is still there: r = W(Av − b)
+            for (std::size_t i = 0; i < n; ++i) rwr += (a2[i] - b[i]) * r[i];
+            *sq = {rr, rwr};
+        }
+        return M.At(r.data());
+    };
+    // The stated residual at x itself (one more gradient), and the misfit there.
+    auto state = [&](const std::vector<double>& v) {
+        std::array<double, 2> sq{};
+        project_step(v, gradient(v.data(), &sq));
+        const auto m = chunked_sums<2>(nf, threads, [&](std::size_t i, std::array<double, 2>& a) {
+            const double d = z[i] - v[i];
+            a[0] += d * d;
+            a[1] += v[i] * v[i];
+        });
+        rep.residual = std::sqrt(m[0] / std::max(m[1], 1e-300));
+        rep.measurement_residual = b2 > 0 ? std::sqrt(sq[0] / b2) : 0.0;
+        rep.objective = 0.5 * sq[1];
+        rep.objective_exact = 0.0;  // the exact dual fits: A·Rᵀc_exact = b
+        rep.misfit = bwb > 0 ? std::sqrt(std::max(sq[1], 0.0) / bwb) : 0.0;
+    };
+    double t = 1.0;
+    int it = 0;
+    bool done = false;
+    Progress bar("non-negative projection", std::uint64_t(s.max_iterations), "iterations");
+    const std::atomic<bool>* cancel = current_cancel_flag();
+    for (; it < s.max_iterations && !done; ++it, bar.add(1)) {
+        check_cancelled(cancel, "non-negative projection");
+        // z = P(y − step·∇f(y)); the residual at y comes free (z is its step), and
+        // O'Donoghue & Candès's gradient restart: momentum against the step is dropped.
+        project_step(y, gradient(y.data(), nullptr));
+        const auto m = chunked_sums<3>(nf, threads, [&](std::size_t i, std::array<double, 3>& a) {
+            const double zi = z[i];
+            const double d = zi - y[i];
+            a[0] += d * d;
+            a[1] += zi * zi;
+            a[2] += -d * (zi - x[i]);
+        });
+        const double residual = std::sqrt(m[0] / std::max(m[1], 1e-300));
+        if (m[2] > 0) t = 1.0;
+        const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+        const double beta = m[2] > 0 ? 0.0 : (t - 1.0) / t_next;
+        t = t_next;
+        parallel_chunks((nf + 32767) / 32768, threads, [&](int, std::uint64_t c) {
+            const std::size_t i1 = std::min(nf, (std::size_t(c) + 1) * 32768);
+            for (std::size_t i = std::size_t(c) * 32768; i < i1; ++i) {
+                y[i] = z[i] + beta * (z[i] - x[i]);
+                x[i] = z[i];
+            }
+        });
+        if (s.on_progress && it % 5 == 0) s.on_progress(it, residual);
+        // Near the tolerance at y, the residual of x itself decides (x is what is returned).
+        if (residual <= s.tolerance) {
+            state(x);
+            done = rep.residual <= s.tolerance;
+        }
+    }
+    // The report of the point returned; its flux is the constraint's (the factor is 1 to
+    // rounding, applied so that Σc·h⁴ is the exact flux to the last digits, as RL's).
+    double sum = 0.0;
+    for (double v : x) sum += v;
+    rep.flux_scale = sum > 0 ? flux / (sum * h4(M.ref.fine)) : 0.0;
+    for (double& v : x) v *= rep.flux_scale;
+    state(x);
+    for (double v : x) rep.zero += v == 0.0;
+    rep.iterations = it;
+    rep.converged = rep.residual <= s.tolerance;
     return out;
 }
 
@@ -568,6 +860,8 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
             std::to_string(flux));
     NonnegativeField out = s.method == NonnegativeMethod::RichardsonLucy
                                ? richardson_lucy(bases, b, exact, flux, s)
+                           : s.method == NonnegativeMethod::ProjectedGradient
+                               ? projected_gradient(bases, b, exact, flux, s)
                                : least_squares(bases, exact, s);
     out.report.refined_s = out.bases[0].count() != bases[0].count();
     out.report.refined_m = out.bases[2].count() != bases[2].count();

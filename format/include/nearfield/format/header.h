@@ -54,7 +54,17 @@ struct Provenance {
     /// The coefficients were constrained to c ≥ 0 (the non-negative projection): the
     /// light field is non-negative everywhere. Absent in a file means false.
     bool nonnegative = false;
-    std::string created_utc;  ///< ISO 8601, filled by the writer when empty
+    /// The non-negative projection's solver and how it ended (docs/NONNEGATIVE.md), channel
+    /// 0: "rl", "pg" or "l2"; "" when none ran or the file predates these attributes (then
+    /// the four below are absent too and keep their defaults).
+    std::string nonnegative_method;
+    int nonnegative_iterations = 0;  ///< iterations run
+    /// pg, l2: the projected-gradient residual the tolerance was on; rl: the measurement
+    /// residual ‖A·c − b‖/‖b‖ (it has no optimality test).
+    double nonnegative_residual = 0.0;
+    bool nonnegative_converged = false;             ///< pg, l2: residual ≤ tolerance; rl: true
+    double nonnegative_measurement_residual = 0.0;  ///< rl, pg: ‖A·c − b‖/‖b‖
+    std::string created_utc;                        ///< ISO 8601, filled by the writer when empty
 };
 
 /// Everything a .nfl file says besides its coefficients.

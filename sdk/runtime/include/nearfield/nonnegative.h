@@ -61,11 +61,19 @@ class KroneckerGram {
     int m_threads;
 };
 
-enum class NonnegativeMethod { RichardsonLucy, LeastSquares };
+enum class NonnegativeMethod { RichardsonLucy, LeastSquares, ProjectedGradient };
 
-/// "rl" or "l2" (InvalidArgument otherwise), and back.
+/// "rl", "l2" or "pg" (InvalidArgument otherwise), and back.
 NonnegativeMethod nonnegative_method(const std::string& name);
 const char* to_string(NonnegativeMethod m) noexcept;
+
+/// The projected gradient's misfit weight W in ½(A·c − b)ᵀW(A·c − b): the coarse inverse
+/// Gram matrix ("gram": the L² distance between the field's projection onto the
+/// measurement basis and the exact one) or none ("none": the measurements themselves).
+enum class NonnegativeWeight { InverseGram, None };
+/// "gram" or "none" (InvalidArgument otherwise), and back.
+NonnegativeWeight nonnegative_weight(const std::string& name);
+const char* to_string(NonnegativeWeight w) noexcept;
 
 struct NonnegativeSettings;
 /// The refinement by name — "all", "s", "m" or "none" (InvalidArgument otherwise) — into
@@ -88,9 +96,15 @@ struct NonnegativeSettings {
     std::size_t max_coefficients = std::size_t(1) << 25;
     /// RL: the number of iterations (the regularisation: each sharpens). LS: the cap.
     int iterations = 20;
-    /// LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
-    /// falls to this (one full gradient step, relative to the solution).
+    /// PG: the iteration cap (a converged solve stops earlier, on the tolerance).
+    int max_iterations = 300;
+    /// LS and PG: stop when the relative projected-gradient residual
+    /// ‖c − P(c − ∇f(c)/L)‖₂ / ‖c‖₂ of the returned c falls to this (one full gradient step,
+    /// relative to the solution; P the projection onto the feasible set, L the step's
+    /// Lipschitz bound).
     double tolerance = 1e-4;
+    /// PG: the misfit's weight (NonnegativeWeight).
+    NonnegativeWeight weight = NonnegativeWeight::InverseGram;
     bool keep_flux = true;  ///< LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone)
     int threads = 0;        ///< 0 = hardware concurrency
     /// Called every few iterations and at the end with (iteration, residual: LS its
@@ -101,17 +115,23 @@ struct NonnegativeSettings {
 
 /// What the non-negative projection did.
 struct NonnegativeReport {
-    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;  ///< "rl" or "l2"
+    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;  ///< "rl", "l2" or "pg"
     int iterations = 0;                                            ///< iterations run
-    double residual = 0;         ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
-    bool converged = false;      ///< LS: residual ≤ tolerance; RL: true
-    double objective = 0;        ///< LS: ½cᵀGc − bᵀc at the solution
+    /// LS and PG: the optimality (projected-gradient) residual of the returned c, the one
+    /// the tolerance is on; RL: ‖A·c − b‖₂ / ‖b‖₂ (it has no optimality test).
+    double residual = 0;
+    bool converged = false;  ///< LS and PG: residual ≤ tolerance; RL: true (a fixed count)
+    /// RL and PG: the relative measurement residual ‖A·c − b‖₂ / ‖b‖₂ of the returned c.
+    double measurement_residual = 0;
+    /// PG: the relative weighted misfit √((A·c − b)ᵀW(A·c − b) / bᵀWb).
+    double misfit = 0;
+    double objective = 0;  ///< LS: ½cᵀGc − bᵀc at the solution; PG: ½(Ac − b)ᵀW(Ac − b)
     double objective_exact = 0;  ///< LS: the same at the exact dual (the unconstrained minimum)
     double distance_l2 = 0;      ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
     double min_exact = 0;        ///< the exact dual's smallest coefficient
     std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
     std::size_t zero = 0;            ///< coefficients of the solution that are 0
-    double flux_scale = 1;           ///< RL: the final factor that sets the exact flux
+    double flux_scale = 1;           ///< RL and PG: the final factor that sets the exact flux
     bool refined_s = false;          ///< S was refined
     bool refined_m = false;          ///< M was refined
     double seconds = 0;              ///< the solve (wall clock)

@@ -2,7 +2,7 @@
 /// \file nonnegative.h
 /// The non-negative projection (docs/NONNEGATIVE.md): coefficients c ≥ 0 of a tensor
 /// B-spline basis, so that the light field is ≥ 0 everywhere (the B-splines are), with the
-/// flux of the exact projection. Two methods, chosen between by measurement:
+/// flux of the exact projection. Three methods, chosen between by measurement:
 ///
 /// - Richardson–Lucy (the default): the measurements b (inner products of the light field
 ///   with the primary basis, what the converter and the ray projection compute before the
@@ -23,9 +23,18 @@
 ///   by Newton's method on Σ max(y_i − τ, 0) = F (Michelot 1986). Measured: its optimum
 ///   concentrates the flux (1.6·10⁶ → 289 non-zero coefficients for the headlight) and
 ///   misses walls by 5–9% — the L² distance in 4-D is not what a wall sees.
+/// - Projected gradient ("pg", issue 30): the model of RL, solved to optimality: minimise
+///   ½(A·c − b)ᵀW(A·c − b), W = G_c⁻¹ (NonnegativeWeight::InverseGram) or 1, subject to
+///   c ≥ 0 and the exact flux, by FISTA with adaptive restart from the clipped exact dual,
+///   step 1/L, L = Π_a of per-axis Gershgorin bounds of A_aᵀW_aA_a (Kronecker), until the
+///   relative projected-gradient residual reaches `tolerance`. It converges (80 iterations
+///   on the small disk) and fits the measurements twice as closely as RL-20, but its optimum
+///   on the refined basis is a worse light field at the walls (docs/NONNEGATIVE.md): the
+///   fine basis has 18× the coefficients the measurements constrain, and the optimum puts
+///   99% of them at 0.
 ///
-/// Both end with the flux equal to the exact projection's, Σ c·h⁴ = Σ G⁻¹b·h⁴ (LS by its
-/// constraint, RL by one final scale factor, measured within 1e-4 of 1).
+/// All end with the flux equal to the exact projection's, Σ c·h⁴ = Σ G⁻¹b·h⁴ (LS and PG by
+/// their constraint, RL by one final scale factor, measured within 1e-4 of 1).
 
 #include <array>
 #include <cstddef>

@@ -2,7 +2,7 @@
 /// \file nonnegative.h
 /// The non-negative projection (docs/NONNEGATIVE.md): coefficients c ≥ 0 of a tensor
 /// B-spline basis, so that the light field is ≥ 0 everywhere (the B-splines are), with the
-/// flux of the exact projection. Two methods, chosen between by measurement:
+/// flux of the exact projection. Three methods, chosen between by measurement:
 ///
 /// - Richardson–Lucy (the default): the measurements b (inner products of the light field
 ///   with the primary basis, what the converter and the ray projection compute before the
@@ -23,9 +23,18 @@
 ///   by Newton's method on Σ max(y_i − τ, 0) = F (Michelot 1986). Measured: its optimum
 ///   concentrates the flux (1.6·10⁶ → 289 non-zero coefficients for the headlight) and
 ///   misses walls by 5–9% — the L² distance in 4-D is not what a wall sees.
+/// - Projected gradient ("pg", issue 30): the model of RL, solved to optimality: minimise
+///   ½(A·c − b)ᵀW(A·c − b), W = G_c⁻¹ (NonnegativeWeight::InverseGram) or 1, subject to
+///   c ≥ 0 and the exact flux, by FISTA with adaptive restart from the clipped exact dual,
+///   step 1/L, L = Π_a of per-axis Gershgorin bounds of A_aᵀW_aA_a (Kronecker), until the
+///   relative projected-gradient residual reaches `tolerance`. It converges (80 iterations
+///   on the small disk) and fits the measurements twice as closely as RL-20, but its optimum
+///   on the refined basis is a worse light field at the walls (docs/NONNEGATIVE.md): the
+///   fine basis has 18× the coefficients the measurements constrain, and the optimum puts
+///   99% of them at 0.
 ///
-/// Both end with the flux equal to the exact projection's, Σ c·h⁴ = Σ G⁻¹b·h⁴ (LS by its
-/// constraint, RL by one final scale factor, measured within 1e-4 of 1).
+/// All end with the flux equal to the exact projection's, Σ c·h⁴ = Σ G⁻¹b·h⁴ (LS and PG by
+/// their constraint, RL by one final scale factor, measured within 1e-4 of 1).
 
 #include <array>
 #include <cstddef>
@@ -61,11 +70,19 @@ class KroneckerGram {
     int m_threads;
 };
 
-enum class NonnegativeMethod { RichardsonLucy, LeastSquares };
+enum class NonnegativeMethod { RichardsonLucy, LeastSquares, ProjectedGradient };
 
-/// "rl" or "l2" (InvalidArgument otherwise), and back.
+/// "rl", "l2" or "pg" (InvalidArgument otherwise), and back.
 NonnegativeMethod nonnegative_method(const std::string& name);
 const char* to_string(NonnegativeMethod m) noexcept;
+
+/// The projected gradient's misfit weight W in ½(A·c − b)ᵀW(A·c − b): the coarse inverse
+/// Gram matrix ("gram": the L² distance between the field's projection onto the
+/// measurement basis and the exact one) or none ("none": the measurements themselves).
+enum class NonnegativeWeight { InverseGram, None };
+/// "gram" or "none" (InvalidArgument otherwise), and back.
+NonnegativeWeight nonnegative_weight(const std::string& name);
+const char* to_string(NonnegativeWeight w) noexcept;
 
 struct NonnegativeSettings;
 /// The refinement by name — "all", "s", "m" or "none" (InvalidArgument otherwise) — into
@@ -88,9 +105,15 @@ struct NonnegativeSettings {
     std::size_t max_coefficients = std::size_t(1) << 25;
     /// RL: the number of iterations (the regularisation: each sharpens). LS: the cap.
     int iterations = 20;
-    /// LS: stop when the relative projected-gradient residual ‖c − P(c − ∇f/λ_max)‖₂ / ‖c‖₂
-    /// falls to this (one full gradient step, relative to the solution).
+    /// PG: the iteration cap (a converged solve stops earlier, on the tolerance).
+    int max_iterations = 300;
+    /// LS and PG: stop when the relative projected-gradient residual
+    /// ‖c − P(c − ∇f(c)/L)‖₂ / ‖c‖₂ of the returned c falls to this (one full gradient step,
+    /// relative to the solution; P the projection onto the feasible set, L the step's
+    /// Lipschitz bound).
     double tolerance = 1e-4;
+    /// PG: the misfit's weight (NonnegativeWeight).
+    NonnegativeWeight weight = NonnegativeWeight::InverseGram;
     bool keep_flux = true;  ///< LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone)
     int threads = 0;        ///< 0 = hardware concurrency
     /// Called every few iterations and at the end with (iteration, residual: LS its
@@ -101,17 +124,23 @@ struct NonnegativeSettings {
 
 /// What the non-negative projection did.
 struct NonnegativeReport {
-    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;  ///< "rl" or "l2"
+    NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;  ///< "rl", "l2" or "pg"
     int iterations = 0;                                            ///< iterations run
-    double residual = 0;         ///< LS: optimality residual; RL: ‖A·c − b‖₂ / ‖b‖₂
-    bool converged = false;      ///< LS: residual ≤ tolerance; RL: true
-    double objective = 0;        ///< LS: ½cᵀGc − bᵀc at the solution
+    /// LS and PG: the optimality (projected-gradient) residual of the returned c, the one
+    /// the tolerance is on; RL: ‖A·c − b‖₂ / ‖b‖₂ (it has no optimality test).
+    double residual = 0;
+    bool converged = false;  ///< LS and PG: residual ≤ tolerance; RL: true (a fixed count)
+    /// RL and PG: the relative measurement residual ‖A·c − b‖₂ / ‖b‖₂ of the returned c.
+    double measurement_residual = 0;
+    /// PG: the relative weighted misfit √((A·c − b)ᵀW(A·c − b) / bᵀWb).
+    double misfit = 0;
+    double objective = 0;  ///< LS: ½cᵀGc − bᵀc at the solution; PG: ½(Ac − b)ᵀW(Ac − b)
     double objective_exact = 0;  ///< LS: the same at the exact dual (the unconstrained minimum)
     double distance_l2 = 0;      ///< LS: ‖Σ(c − c_exact)Φ‖_L² / ‖Σ c_exact Φ‖_L²
     double min_exact = 0;        ///< the exact dual's smallest coefficient
     std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
     std::size_t zero = 0;            ///< coefficients of the solution that are 0
-    double flux_scale = 1;           ///< RL: the final factor that sets the exact flux
+    double flux_scale = 1;           ///< RL and PG: the final factor that sets the exact flux
     bool refined_s = false;          ///< S was refined
     bool refined_m = false;          ///< M was refined
     double seconds = 0;              ///< the solve (wall clock)

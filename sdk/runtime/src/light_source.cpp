@@ -91,14 +91,25 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     while (c + 2 < nc && target >= part[c]) target -= part[c++];
     double a = cut[c], b = cut[c + 1];
     const double a0 = a, tol = 1e-13 * (sp.hi - sp.lo);
-    for (int it = 0; it < 60 && b - a > tol; ++it) {
-        const double mid = 0.5 * (a + b);
-        if (piece(a0, mid) < target)
-            a = mid;
+    // Safeguarded Newton on F(t) = ∫_a0^t f − target (F' = f ≥ 0): the bracket [a, b] shrinks
+    // at every step, a step leaving it is replaced by bisection. 4–6 steps from the linear
+    // guess instead of the ~45 of bisection alone (bench_light_source: a sample_li of the
+    // cached sampler spent most of its time here).
+    double t = a + (b - a) * std::min(std::max(target / part[c], 0.0), 1.0);
+    for (int it = 0; it < 100 && b - a > tol; ++it) {
+        const double F = piece(a0, t) - target;
+        if (F < 0)
+            a = t;
         else
-            b = mid;
+            b = t;
+        const double d = f(t);
+        double next = d > 0 ? t - F / d : 0.5 * (a + b);
+        if (!(next > a && next < b)) next = 0.5 * (a + b);
+        const bool done = std::fabs(next - t) <= tol;
+        t = next;
+        if (done) break;
     }
-    return 0.5 * (a + b);
+    return t;
 }
 
 namespace {

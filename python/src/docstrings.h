@@ -722,6 +722,10 @@ inline constexpr const char* nf_doc_LightSource_kLiDimensions = R"doc(Uniforms c
 inline constexpr const char* nf_doc_LightSource_LightSource = R"doc(Throws InvalidArgument for a null or cylindrical light field, a channel it lacks or
 sampler settings out of range.)doc";
 
+inline constexpr const char* nf_doc_LightSource_light_field_ptr = R"doc(The light field, shared (for another LightSource of the same file).)doc";
+
+inline constexpr const char* nf_doc_LightSource_li_settings = R"doc(The settings of sample_li's sampler (LiSamplerSettings).)doc";
+
 inline constexpr const char* nf_doc_LightSource_cache_stats = R"doc(The cached sampler's nodes so far (zeros for the exact sampler). Copies of a
 LightSource share one cache.)doc";
 

@@ -1,5 +1,6 @@
 // The light-source interface (light_source.h) on converted files of the disk and the
-// headlight (small preset): chi-square tests of sample_li against pdf_li and of sample_le's
+// headlight (small preset): chi-square tests of sample_li (the cached sampler, and the exact
+// one at one point) against pdf_li and of sample_le's
 // origins against pdf_le, at several shading points including oblique and grazing ones, and
 // L cos θ / pdf against the irradiance quadrature. Significance 1e-3 per test (fixed seeds).
 #include <catch2/catch.hpp>
@@ -43,6 +44,12 @@ std::pair<double, int> pearson(const std::vector<double>& obs, const std::vector
         chi += po;  // observations where almost nothing is expected count in full
     }
     return {chi, dof};
+}
+
+LiSamplerSettings exact_sampler() {
+    LiSamplerSettings s;
+    s.method = LiSampling::Exact;
+    return s;
 }
 
 std::shared_ptr<const LightField> file(const Luminaire& lum, const char* name) {
@@ -175,6 +182,8 @@ TEST_CASE(
     for (const Vec3 x :
          {Vec3{0, 0, 1.2}, Vec3{0.2, -0.1, 1.2}, Vec3{0.35, 0.0, 0.8}, Vec3{0.05, 0.02, 0.45}})
         chi_square_li(ls, x);
+    // The exact sampler (LiSampling::Exact) at one oblique point.
+    chi_square_li(LightSource(ls.light_field_ptr(), 0, {}, exact_sampler()), {0.2, -0.1, 1.2});
     chi_square_le(ls);
     // Facing the lamp, tilted, and grazing (the receiver's normal 84° from the light).
     for (const Vec3 n :
@@ -190,6 +199,7 @@ TEST_CASE(
     const LightSource ls(file(*lamp, "light-source-headlight"));
     for (const Vec3 x : {Vec3{0, -0.02, 1.2}, Vec3{0.25, -0.05, 1.2}, Vec3{-0.3, -0.1, 0.9}})
         chi_square_li(ls, x);
+    chi_square_li(LightSource(ls.light_field_ptr(), 0, {}, exact_sampler()), {0.25, -0.05, 1.2});
     chi_square_le(ls);
     for (const Vec3 n :
          {Vec3{0, 0, -1}, normalize(Vec3{-0.4, 0.3, -1}), normalize(Vec3{0, 1, -0.12})})

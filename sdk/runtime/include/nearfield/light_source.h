@@ -136,8 +136,11 @@ class LightSource {
                          LuminaireTransform to_world = {}, LiSamplerSettings li = {});
 
     const LightField& light_field() const noexcept { return *m_lf; }
+    /// The light field, shared (for another LightSource of the same file).
+    const std::shared_ptr<const LightField>& light_field_ptr() const noexcept { return m_lf; }
     const LuminaireTransform& to_world() const noexcept { return m_to_world; }
     int channel() const noexcept { return m_channel; }
+    /// The settings of sample_li's sampler (LiSamplerSettings).
     const LiSamplerSettings& li_settings() const noexcept { return m_li; }
     /// The cached sampler's nodes so far (zeros for the exact sampler). Copies of a
     /// LightSource share one cache.

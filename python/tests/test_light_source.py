@@ -75,3 +75,34 @@ def test_bad_arguments(disk):
         ls.sample_le(np.zeros((5, 4)))
     with pytest.raises(ValueError):
         nf.LightSource(disk, to_world=np.ones(3))
+
+
+def test_samplers_cached_and_exact(disk):
+    # The default sampler is the cached one; the exact one is a setting away. Both unbiased at
+    # fresh points (one sample each, the way a path tracer calls it): within 4 standard
+    # errors of the exact quadrature averaged over the same points.
+    cached = nf.LightSource(disk)
+    exact = nf.LightSource(disk, li=nf.LiSamplerSettings(method="exact"))
+    assert cached.li_settings.method == "cached" and exact.li_settings.method == "exact"
+    rng = np.random.default_rng(8)
+    n = 4000
+    x = np.column_stack([rng.uniform(-0.05, 0.05, n), rng.uniform(-0.05, 0.05, n), np.full(n, 1.2)])
+    u = rng.random((n, 2))
+    e = np.array([disk.wall_irradiance(1.2, [p[0]], [p[1]])[0, 0] for p in x[:200]])
+    for ls in (cached, exact):
+        q = ls.sample_li(x[:200], u[:200])
+        f = np.where(q.pdf > 0, q.radiance * -q.wi[:, 2] / np.where(q.pdf > 0, q.pdf, 1), 0)
+        assert abs((f - e).mean()) < 4 * (f - e).std() / math.sqrt(200) + 1e-12
+    q = cached.sample_li(x, u)
+    ok = q.pdf > 0
+    np.testing.assert_allclose(cached.pdf_li(x[ok][:100], q.wi[ok][:100]), q.pdf[ok][:100],
+                               rtol=1e-9)
+    st = cached.cache_stats()
+    assert st.nodes > 0 and st.lit_nodes > 0 and st.bytes > 0 and st.transient == 0
+    assert exact.cache_stats().nodes == 0
+    with pytest.raises(ValueError):
+        nf.LiSamplerSettings(method="fast")
+    with pytest.raises(ValueError):
+        nf.LightSource(disk, li=nf.LiSamplerSettings(cell=0.0))
+    with pytest.raises(TypeError):
+        nf.LiSamplerSettings(cells=1.0)

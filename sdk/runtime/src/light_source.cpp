@@ -109,7 +109,10 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
         t = next;
         if (done) break;
     }
-    return t;
+    // Strictly inside the piece, as bisection's midpoints were: a uniform at 1 (or 0) must
+    // not land on the end of the support (the domain's edge, where the density is 0).
+    const double lo_end = cut[c] + 0.5 * tol, hi_end = cut[c + 1] - 0.5 * tol;
+    return lo_end < hi_end ? std::min(std::max(t, lo_end), hi_end) : 0.5 * (cut[c] + cut[c + 1]);
 }
 
 namespace {

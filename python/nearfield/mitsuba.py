@@ -13,6 +13,12 @@ Parameters:
     filename    the .nfl file (single channel; planar)
     to_world    rigid luminaire-to-world transform (default: identity; origin at the
                 source, optical axis +z, metres)
+    sampler     ``exact`` (default) or ``cached``: LightSource's sample_li samplers
+                (docs/LIGHT_SOURCE.md). Through this scalar, per-sample Python emitter the
+                round trip dominates a cached sample's few µs, and the cached sampler's
+                per-point variance (relative std ~0.2 on the disk) costs more than it saves
+                on a wall facing the lamp; ``cached`` pays off where the exact sampler's
+                0.1–0.9 ms a fresh point dominates.
     ==========  ==========================================================================
 
 Everything is the SDK's ``LightSource`` (light_source.h): ``sample_direction`` is its
@@ -32,7 +38,7 @@ import numpy as np
 
 import mitsuba as mi
 
-from . import LightField, LightSource
+from . import LightField, LightSource, LiSamplerSettings
 
 if not mi.variant() or not mi.variant().startswith("scalar"):
     raise ImportError(f"nearfield.mitsuba: set a scalar Mitsuba variant first (mi.set_variant('scalar_rgb')); "
@@ -55,7 +61,8 @@ class NearfieldEmitter(mi.Emitter):
             raise ValueError(f"nearfield emitter: {self.filename}: {len(self.lf.channels)} channels; this plugin renders "
                              "single-channel files only")
         m = _matrix(props["to_world"]) if "to_world" in props else np.eye(4)
-        self.ls = LightSource(self.lf, 0, m)
+        sampler = str(props["sampler"]) if "sampler" in props else "exact"
+        self.ls = LightSource(self.lf, 0, m, li=LiSamplerSettings(method=sampler))
         self.m_flags = mi.EmitterFlags.DeltaPosition
         b = self.ls.bounds()
         self._bbox = mi.BoundingBox3f(mi.Point3f(b[0], b[1], b[2]), mi.Point3f(b[3], b[4], b[5]))

@@ -17,7 +17,7 @@
 // headlight-nonnegative.nfl), at walls 1.2, 3 and 10 m; points on a 15 × 15 grid within
 // ±12° kept where the exact irradiance exceeds 5 % of the grid's peak.
 // Usage: bench_light_source [--samples N] [--dir D] [--file F.nfl]... [--cells c1,c2,...]
-//                           [--no-small]
+//                           [--defensive EPS] [--no-small]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
     int samples = 2000;
     std::string dir = "/tmp/nearfield-bench-light-source";
     std::vector<std::string> files;
-    std::vector<double> cells = {0.25, 0.5, 1.0, 2.0};
+    std::vector<double> cells = {0.5, 1.0, 2.0};
+    double defensive = LiSamplerSettings{}.defensive;
     bool small = true;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--samples") && i + 1 < argc)
@@ -126,6 +127,8 @@ int main(int argc, char** argv) {
             dir = argv[++i];
         else if (!std::strcmp(argv[i], "--file") && i + 1 < argc)
             files.push_back(argv[++i]);
+        else if (!std::strcmp(argv[i], "--defensive") && i + 1 < argc)
+            defensive = std::atof(argv[++i]);
         else if (!std::strcmp(argv[i], "--no-small"))
             small = false;
         else if (!std::strcmp(argv[i], "--cells") && i + 1 < argc) {
@@ -135,7 +138,7 @@ int main(int argc, char** argv) {
         } else {
             std::fprintf(stderr,
                          "usage: bench_light_source [--samples N] [--dir D] [--file F.nfl]... "
-                         "[--cells c1,c2,...] [--no-small]\n");
+                         "[--cells c1,c2,...] [--defensive EPS] [--no-small]\n");
             return 2;
         }
     }
@@ -237,6 +240,7 @@ int main(int argc, char** argv) {
             for (const double cell : cells) {
                 LiSamplerSettings cs;
                 cs.cell = cell;
+                cs.defensive = defensive;
                 const LightSource ls(lf, 0, {}, cs);
                 auto f = [&](Vec3 x, const double* u) { return nee(ls, x, u); };
                 // The first pass builds the nodes the wall's fresh points touch.

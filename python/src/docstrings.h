@@ -700,7 +700,11 @@ bench_light_source (docs/LIGHT_SOURCE.md): the per-point variance grows and the 
 cost falls with it.)doc";
 
 inline constexpr const char* nf_doc_LiSamplerSettings_defensive = R"doc(Cached: the share of samples drawn from the S marginal (0.001 … 0.5): the floor of
-the density where the nodes' distributions miss x's light.)doc";
+the density where the nodes' distributions miss x's light. Most marginal samples
+land where x receives little, so the per-point variance grows about ∝ ε; measured by
+bench_light_source on the small non-negative disk at 1.2–10 m (median relative std a
+sample): 0.20 at 0.05, 0.09 at 0.01, 0.011 at 0.002. Smaller ε, rarer but larger
+outliers where the corners miss light (a weight of up to 1/ε times the mean).)doc";
 
 inline constexpr const char* nf_doc_LiSamplerSettings_max_cache_bytes = R"doc(Cached: the memory the nodes may keep (bytes); beyond it nodes are rebuilt per call.)doc";
 
@@ -754,7 +758,11 @@ sees li()).)doc";
 
 inline constexpr const char* nf_doc_LightSource_covers = R"doc(Whether the file measured some light leaving in direction `dir` (world).)doc";
 
-inline constexpr const char* nf_doc_LightSource_sample_li_2 = R"doc(Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.)doc";
+inline constexpr const char* nf_doc_LightSource_sample_li_2 = R"doc(Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms,
+on `threads` threads (threads.h: 0 the default count; 1, the default, the caller's
+alone — a renderer calling from its own pool). The results are those of the calls one
+by one, whatever the thread count (a wavefront renderer's batch: a whole image's
+shading points in one call). Throws InvalidArgument for a thread count out of range.)doc";
 
 inline constexpr const char* nf_doc_LightSource_sample_li_3 = R"doc(n samples at one point (2n uniforms), by the source's method: for the exact sampler
 the point's distribution, the costly part (O(N_S·b_M²)), is built once for all of

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bindings.h"
+#include "nearfield/threads.h"
 #include "nearfield/transform.h"
 
 namespace nearfield::python {
@@ -27,7 +28,9 @@ struct LeSamples {
     py::array_t<double> origin, direction, radiance, pdf_pos, pdf_dir, weight;
 };
 
-LiSamples sample_li(const LightSource& ls, const py::object& x_in, const py::object& u_in) {
+LiSamples sample_li(const LightSource& ls, const py::object& x_in, const py::object& u_in,
+                    int threads) {
+    thread_count(threads);  // refused before any work
     const auto x = vectors(x_in, "x");
     const Array u = rows(u_in, LightSource::kLiDimensions, "u");
     const std::size_t n = std::size_t(u.shape(0));
@@ -40,7 +43,7 @@ LiSamples sample_li(const LightSource& ls, const py::object& x_in, const py::obj
         if (x.size() == 1)
             ls.sample_li(x[0], u.data(), n, q.data());
         else
-            ls.sample_li(x.data(), u.data(), n, q.data());
+            ls.sample_li(x.data(), u.data(), n, q.data(), threads);
     }
     const auto N = py::ssize_t(n);
     LiSamples r{new_array({N, 3}), new_array({N, 3}), new_array({N}), new_array({N}),
@@ -55,13 +58,14 @@ LiSamples sample_li(const LightSource& ls, const py::object& x_in, const py::obj
     return r;
 }
 
-LeSamples sample_le(const LightSource& ls, const py::object& u_in) {
+LeSamples sample_le(const LightSource& ls, const py::object& u_in, int threads) {
+    thread_count(threads);  // refused before any work
     const Array u = rows(u_in, LightSource::kLeDimensions, "u");
     const std::size_t n = std::size_t(u.shape(0));
     std::vector<LeSample> q(n);
     {
         py::gil_scoped_release release;
-        ls.sample_le(u.data(), n, q.data());
+        ls.sample_le(u.data(), n, q.data(), threads);
     }
     const auto N = py::ssize_t(n);
     LeSamples r{new_array({N, 3}), new_array({N, 3}), new_array({N}),
@@ -78,16 +82,17 @@ LeSamples sample_le(const LightSource& ls, const py::object& u_in) {
 }
 
 // A batched LightSource call over points x and directions wi, both (N, 3): (N,) out.
-using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_t,
-                                            double*) const noexcept;
+using DirectionCall = void (LightSource::*)(const Vec3*, const Vec3*, std::size_t, double*,
+                                            int) const;
 auto per_direction(DirectionCall f) {
     return [f](const LightSource& ls, const py::object& x_in, const py::object& wi_in,
-               const Out& out) {
+               const Out& out, int threads) {
+        thread_count(threads);  // refused before any work
         const auto [x, wi] = paired_vectors(x_in, "x", wi_in, "wi");
         py::array_t<double> result = output(out, {py::ssize_t(x.size())});
         double* p = result.mutable_data();
         py::gil_scoped_release release;
-        (ls.*f)(x.data(), wi.data(), x.size(), p);
+        (ls.*f)(x.data(), wi.data(), x.size(), p, threads);
         return result;
     };
 }
@@ -186,18 +191,21 @@ batched calls take (N, 3) arrays and uniforms (N, k), float64 or float32.)"))
         .def_property_readonly("li_settings", &LightSource::li_settings,
                                DOC(LightSource, li_settings))
         .def("cache_stats", &LightSource::cache_stats, DOC(LightSource, cache_stats))
-        .def("sample_li", &sample_li, py::arg("x"), py::arg("u"),
+        .def("sample_li", &sample_li, py::arg("x"), py::arg("u"), py::arg("threads") = 0,
              doc(DOC(LightSource, sample_li),
                  "Python: x (N, 3), or (1, 3) for N samples at one point, and uniforms u (N, 2) "
-                 "give LiSamples."))
+                 "give LiSamples; N points on `threads` threads (0: all cores; the results do "
+                 "not depend on it)."))
         .def("pdf_li", per_direction(&LightSource::pdf_li), py::arg("x"), py::arg("wi"),
-             py::arg("out") = py::none(),
-             doc(DOC(LightSource, pdf_li), "Python: x and wi (N, 3) give (N,)."))
+             py::arg("out") = py::none(), py::arg("threads") = 0,
+             doc(DOC(LightSource, pdf_li),
+                 "Python: x and wi (N, 3) give (N,); threads as sample_li."))
         .def("li", per_direction(&LightSource::li), py::arg("x"), py::arg("wi"),
-             py::arg("out") = py::none(),
-             doc(DOC(LightSource, li), "Python: x and wi (N, 3) give (N,)."))
-        .def("sample_le", &sample_le, py::arg("u"),
-             doc(DOC(LightSource, sample_le), "Python: uniforms u (N, 5) give LeSamples."))
+             py::arg("out") = py::none(), py::arg("threads") = 0,
+             doc(DOC(LightSource, li), "Python: x and wi (N, 3) give (N,); threads as sample_li."))
+        .def("sample_le", &sample_le, py::arg("u"), py::arg("threads") = 0,
+             doc(DOC(LightSource, sample_le),
+                 "Python: uniforms u (N, 5) give LeSamples; threads as sample_li."))
         .def("pdf_le", &pdf_le, py::arg("origins"), py::arg("directions"),
              py::arg("out") = py::none(),
              doc(DOC(LightSource, pdf_le),

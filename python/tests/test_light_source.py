@@ -106,3 +106,24 @@ def test_samplers_cached_and_exact(disk):
         nf.LightSource(disk, li=nf.LiSamplerSettings(cell=0.0))
     with pytest.raises(TypeError):
         nf.LiSamplerSettings(cells=1.0)
+
+
+def test_batched_calls_on_threads(disk):
+    # One batch on all cores (threads=0, the default), on 1 and on 3 threads: the same arrays
+    # bit for bit (each chunk of rows is one thread's); a thread count out of range refused.
+    ls = nf.LightSource(disk)
+    rng = np.random.default_rng(4)
+    n = 9000
+    x = np.column_stack([rng.uniform(-0.1, 0.1, n), rng.uniform(-0.1, 0.1, n), np.full(n, 1.2)])
+    u = rng.random((n, 2))
+    wi = -x / np.linalg.norm(x, axis=1)[:, None]
+    ref = ls.sample_li(x, u, threads=1)
+    for threads in (0, 3):
+        q = ls.sample_li(x, u, threads=threads)
+        assert np.array_equal(q.pdf, ref.pdf) and np.array_equal(q.point, ref.point)
+        assert np.array_equal(ls.li(x, wi, threads=threads), ls.li(x, wi, threads=1))
+        assert np.array_equal(ls.pdf_li(x, wi, threads=threads), ls.pdf_li(x, wi, threads=1))
+        e = rng.random((n, 5))
+        assert np.array_equal(ls.sample_le(e, threads=threads).weight, ls.sample_le(e, threads=1).weight)
+    with pytest.raises(ValueError, match="threads"):
+        ls.sample_li(x, u, threads=-1)

@@ -331,6 +331,43 @@ TEST_CASE("light source: one source from four threads gives the serial results",
         }
 }
 
+TEST_CASE("light source: batched calls on several threads give the one-by-one results",
+          "[light_source][threads]") {
+    // 10^4 points: three chunks of 4096, handed to 1, 3 and all threads; every result
+    // bitwise the call's own, and a thread count out of range refused before any work.
+    const auto lf = field(2, 21, -0.5);
+    const LightSource ls(lf);
+    const std::size_t N = 10000;
+    std::vector<double> u(5 * N);
+    Rng rng(2);
+    for (double& x : u) x = rng.uniform();
+    std::vector<Vec3> xs(N), wi(N);
+    for (std::size_t i = 0; i < N; ++i) {
+        xs[i] = {1e-5 * double(i) - 0.05, 0.02, 0.8 + 1e-4 * double(i)};
+        wi[i] = normalize(Vec3{0.01, -0.02, -1.0} - 1e-6 * double(i) * Vec3{1, 0, 0});
+    }
+    for (const int threads : {1, 3, 0}) {
+        std::vector<LiSample> q(N);
+        std::vector<LeSample> e(N);
+        std::vector<double> pdf(N), li(N);
+        ls.sample_li(xs.data(), u.data(), N, q.data(), threads);
+        ls.pdf_li(xs.data(), wi.data(), N, pdf.data(), threads);
+        ls.li(xs.data(), wi.data(), N, li.data(), threads);
+        ls.sample_le(u.data(), N, e.data(), threads);
+        for (std::size_t i = 0; i < N; i += 7) {
+            INFO("threads " << threads << ", i " << i);
+            const LiSample one = ls.sample_li(xs[i], u.data() + 2 * i);
+            REQUIRE(q[i].pdf == one.pdf);
+            REQUIRE(q[i].radiance == one.radiance);
+            REQUIRE(pdf[i] == ls.pdf_li(xs[i], wi[i]));
+            REQUIRE(li[i] == ls.li(xs[i], wi[i]));
+            REQUIRE(e[i].weight == ls.sample_le(u.data() + 5 * i).weight);
+        }
+    }
+    std::vector<LiSample> q(N);
+    CHECK_THROWS_AS(ls.sample_li(xs.data(), u.data(), N, q.data(), -1), InvalidArgument);
+}
+
 namespace {
 
 // Upper critical value of chi-square with k degrees of freedom at significance 1e-3
@@ -441,16 +478,17 @@ TEST_CASE("light source: cached sampler, NEE is unbiased at random, grazing and 
 TEST_CASE("light source: cached sampler on a non-negative file is close to zero variance",
           "[light_source]") {
     // Each node's distribution is the exact one at the node: at x between nodes the estimate
-    // varies only by how the light reaching x differs from the corners'. Relative std per
-    // sample ≤ 0.5 at a wall (measured 0.05–0.2 on this file; the bound keeps a margin), and
-    // the exact sampler's 0 to rounding as the reference.
+    // varies only by how the light reaching x differs from the corners' and by the
+    // defensive share ε = 0.002 (most of the variance, ∝ ε). Relative std per sample ≤ 0.1
+    // at a wall (measured ~0.01–0.03 on the small files; 0.05–0.2 with ε = 0.05, which the
+    // bound would catch), and the exact sampler's 0 to rounding as the reference.
     const auto lf = field(2, 7, 0.0);
     const LightSource cached(lf), exact(lf, 0, {}, exact_sampler());
     for (const Vec3 x : {Vec3{0.013, -0.021, 1.2}, Vec3{0.15, 0.1, 3.0}}) {
         const Estimate c = nee(cached, x, {0, 0, -1}, 20000, 2);
         const Estimate e = nee(exact, x, {0, 0, -1}, 200, 2);
         INFO("x.z = " << x.z << ": cached rel. std " << c.rel_std);
-        CHECK(c.rel_std < 0.5);
+        CHECK(c.rel_std < 0.1);
         CHECK(e.rel_std < 1e-6);
     }
     const LiCacheStats st = cached.cache_stats();

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "li_terms.h"
 #include "nearfield/error.h"
 #include "nearfield/overlap.h"
+#include "nearfield/parallel.h"
 #include "nearfield/quadrature.h"
 
 namespace nearfield {
@@ -431,21 +433,46 @@ EmittingSurface LightSource::surface() const noexcept {
     return s;
 }
 
-void LightSource::sample_li(const Vec3* x, const double* u, std::size_t n,
-                            LiSample* out) const noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = sample_li(x[i], u + 2 * i);
+namespace {
+
+// f(i0, i1) over [0, n) in chunks of 4096, on `threads` threads (parallel.h): each chunk
+// writes its own rows, so the results do not depend on the thread count.
+template <typename F>
+void in_chunks(std::size_t n, int threads, F f) {
+    constexpr std::size_t kChunk = 4096;
+    const std::uint64_t chunks = (n + kChunk - 1) / kChunk;
+    if (thread_count(threads) == 1 || chunks <= 1) return f(std::size_t(0), n);
+    parallel_chunks(chunks, threads, [&](int, std::uint64_t c) {
+        f(std::size_t(c) * kChunk, std::min(n, std::size_t(c + 1) * kChunk));
+    });
 }
 
-void LightSource::pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = pdf_li(x[i], wi[i]);
+}  // namespace
+
+void LightSource::sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out,
+                            int threads) const {
+    in_chunks(n, threads, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) out[i] = sample_li(x[i], u + 2 * i);
+    });
 }
 
-void LightSource::li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = li(x[i], wi[i]);
+void LightSource::pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out,
+                         int threads) const {
+    in_chunks(n, threads, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) out[i] = pdf_li(x[i], wi[i]);
+    });
 }
 
-void LightSource::sample_le(const double* u, std::size_t n, LeSample* out) const noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = sample_le(u + 5 * i);
+void LightSource::li(const Vec3* x, const Vec3* wi, std::size_t n, double* out, int threads) const {
+    in_chunks(n, threads, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) out[i] = li(x[i], wi[i]);
+    });
+}
+
+void LightSource::sample_le(const double* u, std::size_t n, LeSample* out, int threads) const {
+    in_chunks(n, threads, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) out[i] = sample_le(u + 5 * i);
+    });
 }
 
 }  // namespace nearfield

@@ -108,8 +108,12 @@ struct LiSamplerSettings {
     /// cost falls with it.
     double cell = 0.5;
     /// Cached: the share of samples drawn from the S marginal (0.001 … 0.5): the floor of
-    /// the density where the nodes' distributions miss x's light.
-    double defensive = 0.05;
+    /// the density where the nodes' distributions miss x's light. Most marginal samples
+    /// land where x receives little, so the per-point variance grows about ∝ ε; measured by
+    /// bench_light_source on the small non-negative disk at 1.2–10 m (median relative std a
+    /// sample): 0.20 at 0.05, 0.09 at 0.01, 0.011 at 0.002. Smaller ε, rarer but larger
+    /// outliers where the corners miss light (a weight of up to 1/ε times the mean).
+    double defensive = 0.002;
     /// Cached: the memory the nodes may keep (bytes); beyond it nodes are rebuilt per call.
     std::size_t max_cache_bytes = std::size_t(512) << 20;
 };
@@ -176,15 +180,20 @@ class LightSource {
         return m_lf->covers_direction(m_to_world.to_luminaire_dir(dir));
     }
 
-    /// Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms.
-    void sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out) const noexcept;
+    /// Batched forms: n points (and 2n uniforms, x-major), n rays, n samples of 5 uniforms,
+    /// on `threads` threads (threads.h: 0 the default count; 1, the default, the caller's
+    /// alone — a renderer calling from its own pool). The results are those of the calls one
+    /// by one, whatever the thread count (a wavefront renderer's batch: a whole image's
+    /// shading points in one call). Throws InvalidArgument for a thread count out of range.
+    void sample_li(const Vec3* x, const double* u, std::size_t n, LiSample* out,
+                   int threads = 1) const;
     /// n samples at one point (2n uniforms), by the source's method: for the exact sampler
     /// the point's distribution, the costly part (O(N_S·b_M²)), is built once for all of
     /// them — several shadow rays per shading point.
     void sample_li(Vec3 x, const double* u, std::size_t n, LiSample* out) const noexcept;
-    void pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
-    void li(const Vec3* x, const Vec3* wi, std::size_t n, double* out) const noexcept;
-    void sample_le(const double* u, std::size_t n, LeSample* out) const noexcept;
+    void pdf_li(const Vec3* x, const Vec3* wi, std::size_t n, double* out, int threads = 1) const;
+    void li(const Vec3* x, const Vec3* wi, std::size_t n, double* out, int threads = 1) const;
+    void sample_le(const double* u, std::size_t n, LeSample* out, int threads = 1) const;
 
     struct Terms;  // the per-point distribution of sample_li (li_terms.h)
     class Cache;   // the cached sampler's nodes (li_cache.cpp)

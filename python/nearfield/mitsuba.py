@@ -1,11 +1,13 @@
 """A Mitsuba 3 emitter for .nfl light fields: ``import nearfield.mitsuba`` registers the
-plugin ``nearfield`` (parameters ``filename``, ``to_world``) with the variant already set.
+plugin ``nearfield`` in the current variant (``register()`` registers it in another).
 
     import mitsuba as mi
-    mi.set_variant("scalar_rgb")
+    mi.set_variant("llvm_ad_rgb")                 # or scalar_rgb, *_mono, *_spectral, cuda_*
     import nearfield.mitsuba                      # registers type "nearfield"
-    scene = mi.load_dict({..., "lamp": {"type": "nearfield", "filename": "lamp.nfl",
-                                        "to_world": mi.ScalarTransform4f().translate([0, 1, 0])}})
+    scene = mi.load_dict({..., "lamp": nearfield.mitsuba.lamp("lamp.nfl", to_world=...)})
+
+``lamp()`` gives the light with its emitting surface (below); ``{"type": "nearfield",
+"filename": ...}`` alone gives it without one.
 
 Parameters:
 
@@ -13,36 +15,52 @@ Parameters:
     filename    the .nfl file (single channel; planar)
     to_world    rigid luminaire-to-world transform (default: identity; origin at the
                 source, optical axis +z, metres)
-    sampler     ``exact`` (default) or ``cached``: LightSource's sample_li samplers
-                (docs/LIGHT_SOURCE.md). Through this scalar, per-sample Python emitter the
-                round trip dominates a cached sample's few µs, and the cached sampler's
-                per-point variance (relative std ~0.2 on the disk) costs more than it saves
-                on a wall facing the lamp; ``cached`` pays off where the exact sampler's
-                0.1–0.9 ms a fresh point dominates.
+    sampler     ``exact`` or ``cached``: LightSource's sample_li samplers
+                (docs/LIGHT_SOURCE.md). Default: ``exact`` in scalar variants (one Python
+                round trip a sample dominates a cached sample's few µs there, and the exact
+                sampler has no per-point variance on a non-negative file), ``cached`` in the
+                vectorized ones (a whole wavefront per call: the sampler's µs are the cost).
     ==========  ==========================================================================
 
 Everything is the SDK's ``LightSource`` (light_source.h): ``sample_direction`` is its
-next-event estimation (the density of the light arriving at the shading point: zero variance
-on a non-negative file for surfaces facing the lamp), ``pdf_direction`` its pdf_li,
-``eval_direction`` its li, ``sample_ray`` its sample_le (weight = radiance·cos θ /
-(pdf_pos·pdf_dir)), ``bbox`` its emitting rectangle on S.
+next-event estimation (the density of the light arriving at the shading point),
+``pdf_direction`` its pdf_li, ``eval_direction`` and ``eval`` its li, ``sample_ray`` its
+sample_le (weight = radiance·cos θ / (pdf_pos·pdf_dir)), ``bbox`` its emitting rectangle.
 
-The emitter has no shape: rays cannot hit it, so it is flagged like Mitsuba's point and spot
-lights (``DeltaPosition``) and its samples carry ``delta = True``, which gives next-event
-estimation the whole MIS weight — the estimate stays unbiased because BSDF sampling can never
-reach the light. Single-channel files are rendered grey (the channel in every colour
-component); three-channel files are refused until sampling per channel is designed.
-Scalar variants only (one call per sample, through the Python bindings).
+**The emitting surface.** Every ray the file holds leaves the rectangle S of its basis
+(``LightSource.surface()``). ``lamp()`` makes that rectangle a Mitsuba ``rectangle`` shape
+with the emitter attached: the camera sees the lamp, BSDF-sampled rays that hit it get
+``eval`` = li, and the integrators weight both strategies by MIS with ``pdf_direction``. An
+emitter not attached to a shape has no surface: rays cannot hit it, so it is flagged like
+Mitsuba's point and spot lights (``DeltaPosition``) and its samples carry ``delta = True``,
+which gives next-event estimation the whole MIS weight (unbiased, because BSDF sampling can
+never reach the light).
+
+**Vectorized variants** (``llvm_*``, ``cuda_*``): each call receives a whole wavefront and
+makes one batched SDK call on all cores (no Python per lane). The SDK runs on the CPU, so
+the wavefront must be evaluated when the emitter is called: importing this module in (or
+``register()``-ing it for) a vectorized variant turns Dr.Jit's symbolic calls, loops and
+conditionals off (``dr.JitFlag.SymbolicCalls``, ``SymbolicLoops``,
+``SymbolicConditionals``: Mitsuba's wavefront mode), and a call recorded symbolically
+anyway is refused with that advice.
+
+Single-channel files are rendered grey (the channel in every colour component, a constant
+spectrum in spectral variants); three-channel files and polarized variants are refused. A
+signed file (the exact dual) is accepted with a warning: its negative radiance makes every
+estimate noisy (~10⁴ × a non-negative file's variance); convert with ``--nonnegative``.
 """
+import math
+import warnings
+
 import numpy as np
 
+import drjit as dr
 import mitsuba as mi
 
 from . import LightField, LightSource, LiSamplerSettings
 
-if not mi.variant() or not mi.variant().startswith("scalar"):
-    raise ImportError(f"nearfield.mitsuba: set a scalar Mitsuba variant first (mi.set_variant('scalar_rgb')); "
-                      f"the variant is {mi.variant()!r}")
+#: Dr.Jit's symbolic modes, which a Python emitter calling numpy cannot run in.
+_SYMBOLIC = (dr.JitFlag.SymbolicCalls, dr.JitFlag.SymbolicLoops, dr.JitFlag.SymbolicConditionals)
 
 
 def _matrix(t):
@@ -50,89 +68,270 @@ def _matrix(t):
     return np.array(t.matrix, dtype=float).reshape(4, 4)
 
 
-class NearfieldEmitter(mi.Emitter):
-    def __init__(self, props):
-        super().__init__(props)
-        if "filename" not in props:
-            raise ValueError("nearfield emitter: the parameter 'filename' (a .nfl file) is required")
-        self.filename = str(props["filename"])
-        self.lf = LightField(self.filename)
-        if len(self.lf.channels) != 1:
-            raise ValueError(f"nearfield emitter: {self.filename}: {len(self.lf.channels)} channels; this plugin renders "
-                             "single-channel files only")
-        m = _matrix(props["to_world"]) if "to_world" in props else np.eye(4)
-        sampler = str(props["sampler"]) if "sampler" in props else "exact"
-        self.ls = LightSource(self.lf, 0, m, li=LiSamplerSettings(method=sampler))
-        self.m_flags = mi.EmitterFlags.DeltaPosition
-        b = self.ls.bounds()
-        self._bbox = mi.BoundingBox3f(mi.Point3f(b[0], b[1], b[2]), mi.Point3f(b[3], b[4], b[5]))
+class _Lanes:
+    """Conversions between a variant's values (Python floats in scalar variants, Dr.Jit arrays
+    of n lanes in vectorized ones) and numpy rows of float64."""
 
-    def sample_direction(self, it, sample, active=True):
-        x = np.array([[it.p[0], it.p[1], it.p[2]]])
-        q = self.ls.sample_li(x, np.array([[sample[0], sample[1]]]))
-        ds = mi.DirectionSample3f()
-        pdf = float(q.pdf[0])
-        if not pdf > 0:
-            ds.pdf = 0.0
-            return ds, mi.Color3f(0.0)
-        p, wi = q.point[0], q.wi[0]
-        n = self.ls.surface().normal
-        ds.p = mi.Point3f(p[0], p[1], p[2])
-        ds.n = mi.Normal3f(n[0], n[1], n[2])
-        ds.d = mi.Vector3f(wi[0], wi[1], wi[2])
-        ds.dist = float(q.distance[0])
-        ds.pdf = pdf
-        ds.delta = True
-        ds.time = it.time
-        ds.emitter = self
-        return ds, mi.Color3f(float(q.radiance[0]) / pdf)
+    def __init__(self, m):
+        self.m = m
+        self.jit = dr.is_jit_v(m.Float)
+        self.dtype = np.float64 if self.jit and dr.type_v(m.Float) == dr.VarType.Float64 else np.float32
 
-    def pdf_direction(self, it, ds, active=True):
-        x = np.array([[it.p[0], it.p[1], it.p[2]]])
-        return float(self.ls.pdf_li(x, np.array([[ds.d[0], ds.d[1], ds.d[2]]]))[0])
+    def width(self, *values):
+        return max(dr.width(v) for v in values) if self.jit else 1
 
-    def eval_direction(self, it, ds, active=True):
-        x = np.array([[it.p[0], it.p[1], it.p[2]]])
-        return mi.Color3f(float(self.ls.li(x, np.array([[ds.d[0], ds.d[1], ds.d[2]]]))[0]))
+    def column(self, c, n):
+        return np.broadcast_to(np.asarray(dr.detach(c) if self.jit else c, dtype=np.float64), (n,))
 
-    def eval(self, si, active=True):
-        return mi.Color3f(0.0)  # no surface: rays never hit this emitter
+    def rows(self, v, n, k=3):
+        """A k-vector of the variant as (n, k)."""
+        return np.stack([self.column(v[i], n) for i in range(k)], axis=1)
 
-    def sample_ray(self, time, sample1, sample2, sample3, active=True):
-        e = self.ls.sample_le(np.array([[sample1, sample2[0], sample2[1], sample3[0], sample3[1]]]))
-        o, d = e.origin[0], e.direction[0]
-        ray = mi.Ray3f(mi.Point3f(o[0], o[1], o[2]), mi.Vector3f(d[0], d[1], d[2]), time)
-        return ray, mi.Color3f(float(e.weight[0]))
+    def mask(self, active, n):
+        if not self.jit or isinstance(active, bool):
+            return np.full(n, bool(active))
+        return np.broadcast_to(np.asarray(active, dtype=bool), (n,))
 
-    def bbox(self):
-        return self._bbox
+    def float(self, a):
+        return self.m.Float(np.ascontiguousarray(a, dtype=self.dtype)) if self.jit else float(a[0])
 
-    def traverse(self, callback):
-        pass
-
-    def to_string(self):
-        return f"NearfieldEmitter[filename={self.filename!r}, power={self.ls.power():.6g}]"
+    def vector(self, cls, a):
+        if not self.jit:
+            return cls(float(a[0, 0]), float(a[0, 1]), float(a[0, 2]))
+        return cls(*(self.float(a[:, i]) for i in range(3)))
 
 
-mi.register_emitter("nearfield", lambda props: NearfieldEmitter(props))
+def _emitter_class(m, spectral):
+    """The emitter class of variant module `m` (mitsuba.scalar_rgb, mitsuba.llvm_ad_rgb …)."""
+
+    class NearfieldEmitter(m.Emitter):
+        def __init__(self, props):
+            super().__init__(props)
+            self.lanes = lanes = _Lanes(m)
+            if "filename" not in props:
+                raise ValueError("nearfield emitter: the parameter 'filename' (a .nfl file) is required")
+            self.filename = str(props["filename"])
+            self.lf = LightField(self.filename)
+            if len(self.lf.channels) != 1:
+                raise ValueError(f"nearfield emitter: {self.filename}: {len(self.lf.channels)} channels; this plugin "
+                                 "renders single-channel files only")
+            if self.lf.min_coefficient() < 0:
+                warnings.warn(f"nearfield emitter: {self.filename} is a signed light field (the exact dual): its "
+                              "negative radiance makes every estimate noisy (~1e4 x a non-negative file's variance); "
+                              "convert it with --nonnegative for rendering", stacklevel=2)
+            matrix = _matrix(props["to_world"]) if "to_world" in props else np.eye(4)
+            sampler = str(props["sampler"]) if "sampler" in props else ("cached" if lanes.jit else "exact")
+            self.ls = LightSource(self.lf, 0, matrix, li=LiSamplerSettings(method=sampler))
+            self.surface = bool(props["surface"]) if "surface" in props else False
+            self.m_flags = mi.EmitterFlags.Surface if self.surface else mi.EmitterFlags.DeltaPosition
+            s = self.ls.surface()
+            self.normal = np.asarray(s.normal, dtype=float)
+            self.corner, self.edge_u, self.edge_v = (np.asarray(v, dtype=float) for v in (s.corner, s.edge_u, s.edge_v))
+            b = self.ls.bounds()
+            self._bbox = m.BoundingBox3f(m.Point3f(b[0], b[1], b[2]), m.Point3f(b[3], b[4], b[5]))
+            # Spectral variants: wavelengths drawn as Mitsuba's own uniform spectra draw them.
+            self._unit = mi.load_dict({"type": "uniform", "value": 1.0}) if spectral else None
+
+        # -- helpers ---------------------------------------------------------------------
+        def _check(self):
+            if self.lanes.jit and dr.flag(dr.JitFlag.SymbolicScope):
+                raise RuntimeError("nearfield emitter: called while Dr.Jit records symbolically; the SDK needs "
+                                   "evaluated wavefronts: dr.set_flag(dr.JitFlag.SymbolicCalls, False) (and "
+                                   "SymbolicLoops, SymbolicConditionals), as nearfield.mitsuba.register() does")
+
+        def _spectrum(self, v, active):
+            """Grey radiance (n,) as the variant's Spectrum, zero where not active."""
+            L = self.lanes
+            return L.m.Spectrum(L.float(np.where(active, v, 0.0)))
+
+        def _li_leaving(self, p, d, n):
+            """li of the light leaving points p (n, 3) of S in directions d (n, 3)."""
+            return self.ls.li(p + 0.01 * d, -d)
+
+        # -- next-event estimation -------------------------------------------------------
+        def sample_direction(self, it, sample, active=True):
+            self._check()
+            L = self.lanes
+            n = L.width(it.p, sample)
+            on = L.mask(active, n)
+            q = self.ls.sample_li(L.rows(it.p, n), L.rows(sample, n, 2))
+            ok = on & (q.pdf > 0)
+            pdf = np.where(ok, q.pdf, 0.0)
+            weight = np.where(ok, q.radiance / np.where(ok, q.pdf, 1.0), 0.0)
+            ds = dr.zeros(m.DirectionSample3f, n) if L.jit else m.DirectionSample3f()
+            ds.p = L.vector(m.Point3f, q.point)
+            ds.n = L.vector(m.Normal3f, np.broadcast_to(self.normal, (n, 3)))
+            ds.d = L.vector(m.Vector3f, q.wi)
+            ds.dist = L.float(q.distance)
+            ds.pdf = L.float(pdf)
+            ds.delta = m.Bool(not self.surface) if L.jit else not self.surface
+            ds.time = it.time
+            ds.emitter = m.EmitterPtr(self) if L.jit else self
+            return ds, self._spectrum(weight, ok)
+
+        def pdf_direction(self, it, ds, active=True):
+            self._check()
+            L = self.lanes
+            n = L.width(it.p, ds.d)
+            on = L.mask(active, n)
+            return L.float(np.where(on, self.ls.pdf_li(L.rows(it.p, n), L.rows(ds.d, n)), 0.0))
+
+        def eval_direction(self, it, ds, active=True):
+            self._check()
+            L = self.lanes
+            n = L.width(it.p, ds.d)
+            return self._spectrum(self.ls.li(L.rows(it.p, n), L.rows(ds.d, n)), L.mask(active, n))
+
+        # -- the emitting surface --------------------------------------------------------
+        def eval(self, si, active=True):
+            """The radiance a ray sees where it hits the surface: the light leaving si.p
+            towards the ray's origin (si.wi, local)."""
+            self._check()
+            if not self.surface:
+                return dr.zeros(m.Spectrum) if self.lanes.jit else m.Spectrum(0.0)
+            L = self.lanes
+            d = si.to_world(si.wi)
+            n = L.width(si.p, d)
+            return self._spectrum(self._li_leaving(L.rows(si.p, n), L.rows(d, n), n), L.mask(active, n))
+
+        def sample_position(self, time, sample, active=True):
+            """A point of S, uniform by area (the particle tracer's visible-emitter step)."""
+            self._check()
+            L = self.lanes
+            n = L.width(sample)
+            u = L.rows(sample, n, 2)
+            p = self.corner + u[:, :1] * self.edge_u + u[:, 1:2] * self.edge_v
+            area = float(np.linalg.norm(np.cross(self.edge_u, self.edge_v)))
+            on = L.mask(active, n) & self.surface
+            ps = dr.zeros(m.PositionSample3f, n) if L.jit else m.PositionSample3f()
+            ps.p = L.vector(m.Point3f, p)
+            ps.n = L.vector(m.Normal3f, np.broadcast_to(self.normal, (n, 3)))
+            ps.uv = m.Point2f(L.float(u[:, 0]), L.float(u[:, 1]))
+            ps.pdf = L.float(np.where(on, 1.0 / area, 0.0))
+            ps.delta = m.Bool(False) if L.jit else False
+            ps.time = time
+            return ps, L.float(np.where(on, area, 0.0))
+
+        def pdf_position(self, ps, active=True):
+            L = self.lanes
+            area = float(np.linalg.norm(np.cross(self.edge_u, self.edge_v)))
+            n = L.width(ps.p)
+            return L.float(np.where(L.mask(active, n) & self.surface, 1.0 / area, 0.0))
+
+        def sample_wavelengths(self, si, sample, active=True):
+            """Wavelengths (spectral variants: as a uniform spectrum samples them) and their
+            weight: the radiance leaving si.p towards si.wi (world, as the particle tracer
+            sets it)."""
+            self._check()
+            L = self.lanes
+            n = L.width(si.p, si.wi, sample)
+            on = L.mask(active, n) & self.surface
+            radiance = self._li_leaving(L.rows(si.p, n), L.rows(si.wi, n), n) if self.surface else np.zeros(n)
+            if self._unit is not None:
+                wavelengths, unit = self._unit.sample_spectrum(si, mi.sample_shifted(sample), active)
+                return wavelengths, unit * self._spectrum(radiance, on)
+            return (dr.zeros(m.Color0f, n) if L.jit else m.Color0f()), self._spectrum(radiance, on)
+
+        # -- light tracing ---------------------------------------------------------------
+        def sample_ray(self, time, sample1, sample2, sample3, active=True):
+            self._check()
+            L = self.lanes
+            n = L.width(sample1, sample2, sample3)
+            u = np.concatenate([L.column(sample1, n)[:, None], L.rows(sample2, n, 2), L.rows(sample3, n, 2)], axis=1)
+            e = self.ls.sample_le(u)
+            on = L.mask(active, n) & (e.weight != 0)
+            # The origin lies on S; the rays start a hair beyond it so that they do not hit
+            # the emitting surface itself (the lamp's shape in lamp()).
+            origin = e.origin + 1e-6 * e.direction
+            ray = m.Ray3f(L.vector(m.Point3f, origin), L.vector(m.Vector3f, e.direction), time)
+            weight = self._spectrum(e.weight, on)
+            if self._unit is not None:
+                si = dr.zeros(m.SurfaceInteraction3f, n) if L.jit else m.SurfaceInteraction3f()
+                wavelengths, unit = self._unit.sample_spectrum(si, mi.sample_shifted(sample1), active)
+                ray.wavelengths = wavelengths
+                weight = unit * weight
+            return ray, weight
+
+        def bbox(self):
+            return self._bbox
+
+        def traverse(self, callback):
+            pass
+
+        def to_string(self):
+            return f"NearfieldEmitter[filename={self.filename!r}, power={self.ls.power():.6g}]"
+
+    return NearfieldEmitter
 
 
-def wall_patch_scene(lamp, centre=(0.0, 0.0), half=0.005, pixels=48, spp=1, seed=0, distance=1.2):
+def register(variant=None):
+    """Registers the plugin ``nearfield`` in `variant` (default: the current one). In a
+    vectorized variant it turns Dr.Jit's symbolic modes off (the module's comment)."""
+    variant = variant or mi.variant()
+    if not variant:
+        raise ImportError("nearfield.mitsuba: set a Mitsuba variant first, e.g. mi.set_variant('llvm_ad_rgb')")
+    if "polarized" in variant:
+        raise ImportError(f"nearfield.mitsuba: the variant {variant!r} is polarized; the light field holds "
+                          "unpolarized radiance (use a non-polarized variant)")
+    m = getattr(mi, variant)
+    if not variant.startswith("scalar"):
+        for flag in _SYMBOLIC:
+            dr.set_flag(flag, False)
+    cls = _emitter_class(m, "spectral" in variant)
+    m.register_emitter("nearfield", lambda props: cls(props))
+    return cls
+
+
+NearfieldEmitter = register()
+
+
+def lamp(filename, to_world=None, sampler=None):
+    """The scene-dict entry of the light with its emitting surface: a Mitsuba ``rectangle``
+    over the file's S rectangle (placed by `to_world`, a ScalarTransform4f) carrying the
+    ``nearfield`` emitter. The camera and BSDF-sampled rays see the lamp; MIS weighs them
+    against next-event estimation. The rectangle is the file's first plane, in front of the
+    source (the rig's S, e.g. 0.3 m ahead for the small presets): what lies between the
+    source and S is the luminaire as measured, so keep cameras and objects beyond it."""
+    T = mi.ScalarTransform4f
+    to_world = to_world if to_world is not None else T()
+    ls = LightSource(LightField(str(filename)), 0, _matrix(to_world))
+    s = ls.surface()
+    corner, eu, ev, normal = (np.asarray(v, dtype=float) for v in (s.corner, s.edge_u, s.edge_v, s.normal))
+    centre = corner + 0.5 * (eu + ev)
+    # Mitsuba's rectangle spans [-1, 1]² in its local xy plane, its normal +z.
+    frame = np.eye(4)
+    frame[:3, 0], frame[:3, 1], frame[:3, 2], frame[:3, 3] = 0.5 * eu, 0.5 * ev, normal, centre
+    emitter = {"type": "nearfield", "filename": str(filename), "to_world": to_world, "surface": True}
+    if sampler is not None:
+        emitter["sampler"] = sampler
+    return {"type": "rectangle", "to_world": T(frame.tolist()), "emitter": emitter}
+
+
+def wall_patch_scene(lamp, centre=(0.0, 0.0), half=0.005, pixels=48, spp=1, seed=0, distance=1.2,
+                     integrator=None, camera="orthographic"):
     """A scene that measures an emitter's irradiance: a diffuse wall (reflectance 1, so its
     radiance is E/π) at z = `distance` facing the lamp, seen by an orthographic camera over
     the square of half-width `half` (m) around `centre`, with Mitsuba's `direct` integrator
-    (one emitter sample per pixel sample, no BSDF samples: next-event estimation only).
-    `lamp` is the emitter's scene dict, e.g. {"type": "nearfield", "filename": path}."""
+    (one emitter sample per pixel sample, no BSDF samples: next-event estimation only) unless
+    `integrator` (a dict) says otherwise. `lamp` is the emitter's scene dict, e.g.
+    {"type": "nearfield", "filename": path}. `camera` "perspective" sees the same square from
+    0.7 m (the particle tracer needs a camera it can connect to; the orthographic one is not)."""
     T = mi.ScalarTransform4f
     cx, cy = centre
+    look = T().look_at(origin=[cx, cy, distance - 0.7], target=[cx, cy, distance], up=[0, 1, 0])
+    film = {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}}
+    sampler = {"type": "independent", "sample_count": spp, "seed": seed}
+    if camera == "orthographic":
+        sensor = {"type": "orthographic", "to_world": look @ T().scale([half, half, 1])}
+    elif camera == "perspective":
+        sensor = {"type": "perspective", "to_world": look, "fov_axis": "x", "fov": 2 * math.degrees(math.atan(half / 0.7))}
+    else:
+        raise ValueError(f"wall_patch_scene: camera {camera!r}; expected 'orthographic' or 'perspective'")
+    sensor.update(film=film, sampler=sampler)
     return mi.load_dict({
         "type": "scene",
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
-        "sensor": {"type": "orthographic",
-                   "to_world": T().look_at(origin=[cx, cy, distance - 0.7], target=[cx, cy, distance], up=[0, 1, 0])
-                   @ T().scale([half, half, 1]),
-                   "film": {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}},
-                   "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
+        "integrator": integrator or {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+        "sensor": sensor,
         "wall": {"type": "rectangle", "to_world": T().translate([0, 0, distance]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
                  "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}},
         "lamp": lamp,

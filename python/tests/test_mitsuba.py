@@ -9,8 +9,26 @@ import pytest
 mi = pytest.importorskip("mitsuba")
 mi.set_variant("scalar_rgb")
 
+import drjit as dr  # noqa: E402
 import nearfield as nf  # noqa: E402
 import nearfield.mitsuba  # noqa: E402,F401  (registers the plugin)
+
+#: The vectorized variant tested here: LLVM (clang's libLLVM, scripts/install-deps).
+VECTOR = "llvm_ad_rgb"
+
+
+def use(variant):
+    """Mitsuba's variant is process-wide: each test sets the one it renders in (and registers
+    the plugin there)."""
+    mi.set_variant(variant)
+    nearfield.mitsuba.register()
+
+
+@pytest.fixture(autouse=True)
+def scalar_by_default():
+    use("scalar_rgb")
+    yield
+    use("scalar_rgb")
 
 
 @pytest.fixture(scope="module")
@@ -138,10 +156,13 @@ def z_score(img, ref):
     return r.mean() / (r.std(ddof=1) / math.sqrt(r.size))
 
 
-def test_direct_64_spp_is_unbiased(disk_files):
+@pytest.mark.parametrize("variant", ["scalar_rgb", VECTOR])
+def test_direct_64_spp_is_unbiased(disk_files, variant):
     # Mitsuba's `direct` integrator at 64 spp on the disk's wall at 1.2 m (24 x 24 pixels over
     # ±15 cm, the wall facing the lamp). Each pixel's 64-sample mean is an independent
-    # estimate, so the image's mean residual over its standard error is a z-score.
+    # estimate, so the image's mean residual over its standard error is a z-score. In the
+    # vectorized variant the emitter's default is the cached sampler, in scalar the exact one.
+    use(variant)
     nonneg, signed = disk_files
     half, px = 0.15, 24
     closed = closed_form_pixels(half, px)
@@ -156,7 +177,7 @@ def test_direct_64_spp_is_unbiased(disk_files):
         quad = pixel_means(nf.LightField(path), half, px)
         z_quad, z_closed = z_score(img, quad), z_score(img, closed)
         err_closed = img.mean() / closed.mean() - 1
-        print(f"{path.rsplit('/', 1)[-1]}: z against the quadrature {z_quad:+.2f}, against the "
+        print(f"{variant} {path.rsplit('/', 1)[-1]}: z against the quadrature {z_quad:+.2f}, against the "
               f"closed form {z_closed:+.2f}; mean {100 * err_closed:+.3f} % of the closed form")
         # Unbiased estimator of the file's light: within 3σ of its exact quadrature.
         assert abs(z_quad) < 3
@@ -169,3 +190,148 @@ def test_direct_64_spp_is_unbiased(disk_files):
             # the file's measurement error: the image mean against the closed form within
             # that error instead (0.5 %, the rig's accuracy for this preset).
             assert abs(err_closed) < 5e-3
+
+
+def test_signed_file_warns_and_names_nonnegative(disk_files):
+    _, signed = disk_files
+    with pytest.warns(UserWarning, match="--nonnegative"):
+        mi.load_dict({"type": "scene", "lamp": {"type": "nearfield", "filename": signed}})
+
+
+def test_vectorized_variant_calls_the_sdk_once_per_wavefront(disk, monkeypatch):
+    # In a vectorized variant a render's emitter samples reach the plugin as whole wavefronts:
+    # here one sample_direction call for all 24 x 24 x 4 lanes, not one per lane.
+    use(VECTOR)
+    calls = []
+    sc = scene(disk, 0.15, 24, 4)
+    lamp = [e for e in sc.emitters()][0]
+    original = lamp.ls.sample_li
+
+    class Counting:
+        def __getattr__(self, name):
+            return getattr(original.__self__, name)
+
+        def sample_li(self, x, u, threads=0):
+            calls.append(len(x))
+            return original(x, u, threads=threads)
+
+    lamp.ls = Counting()
+    img = np.array(mi.render(sc))[..., 0]
+    assert calls == [24 * 24 * 4]
+    assert img.mean() > 0
+
+
+def test_symbolic_recording_is_refused_with_advice(disk):
+    # The SDK runs on evaluated numpy rows: a call recorded symbolically cannot be served, and
+    # the error says which Dr.Jit flag to turn off.
+    use(VECTOR)
+    sc = scene(disk, 0.15, 8, 1)
+    dr.set_flag(dr.JitFlag.SymbolicCalls, True)
+    try:
+        with pytest.raises(Exception) as raised:
+            mi.render(sc)
+    finally:
+        dr.set_flag(dr.JitFlag.SymbolicCalls, False)
+    # Mitsuba re-raises it from its render operation: the plugin's message is in the chain.
+    chain, e = [], raised.value
+    while e is not None:
+        chain.append(str(e))
+        e = e.__cause__ or e.__context__
+    assert any("nearfield emitter" in m and "SymbolicCalls" in m for m in chain), chain
+
+
+@pytest.mark.parametrize("variant", ["scalar_spectral", "llvm_ad_mono"])
+def test_spectral_and_mono_variants_match_mitsubas_area_disk(disk, variant):
+    # In spectral and monochrome variants the grey light field is a constant spectrum, as
+    # Mitsuba's own area disk with a uniform radiance of 1 is: both render the same wall (the
+    # file's measurement error, 0.5 %, between them), whatever the variant makes of colour.
+    use(variant)
+    T = mi.ScalarTransform4f
+    area = {"type": "disk", "to_world": T().scale(0.05),
+            "emitter": {"type": "area", "radiance": {"type": "uniform", "value": 1.0}}}
+    half, px = 0.15, 12
+    ref = np.array(mi.render(nearfield.mitsuba.wall_patch_scene(area, (0, 0), half, px, 16, 1)))
+    img = np.array(mi.render(nearfield.mitsuba.wall_patch_scene({"type": "nearfield", "filename": disk}, (0, 0), half, px, 16, 1)))
+    assert img.shape == ref.shape
+    assert img.mean() == pytest.approx(ref.mean(), rel=5e-3)
+
+
+def image_z(a, b):
+    """z-score of the mean difference of two independent renders of one image."""
+    d = (a - b).ravel()
+    return d.mean() / (d.std(ddof=1) / math.sqrt(d.size))
+
+
+@pytest.mark.parametrize("variant", ["scalar_rgb", VECTOR])
+def test_particle_tracer_agrees_with_the_path_tracer(disk, variant):
+    # Light tracing (`ptracer`: sample_ray, sample_wavelengths, the camera connection) and
+    # path tracing (NEE) of the disk's wall at 1.2 m through a perspective camera: the same
+    # image within 3σ of the particle tracer's noise. 16 x 16 pixels over ±15 cm.
+    use(variant)
+    half, px = 0.15, 16
+    lamp = {"type": "nearfield", "filename": disk}
+    path = np.array(mi.render(nearfield.mitsuba.wall_patch_scene(
+        lamp, (0, 0), half, px, 64, 3, integrator={"type": "path", "max_depth": 2}, camera="perspective")))[..., 0]
+    light = np.array(mi.render(nearfield.mitsuba.wall_patch_scene(
+        lamp, (0, 0), half, px, 1024, 4, integrator={"type": "ptracer", "max_depth": 2}, camera="perspective")))[..., 0]
+    z = image_z(light, path)
+    print(f"{variant}: ptracer/path {light.mean() / path.mean():.4f}, z {z:+.2f}")
+    assert abs(z) < 3
+    assert light.mean() == pytest.approx(path.mean(), rel=0.05)
+
+
+def glossy_plate_scene(disk, emitter_samples, bsdf_samples, seed):
+    """A rough metal plate at z = 1 m facing the lamp (the lamp with its emitting surface,
+    nearfield.mitsuba.lamp: the file's S rectangle at z = 0.3 m), seen from beside the beam
+    where the plate mirrors the lamp: the camera at (0.3, 0, 0.5), beyond S (the space
+    between the source and S is the luminaire as measured), looking at (0.2, 0, 1), 16 x 16
+    pixels over 4°."""
+    T = mi.ScalarTransform4f
+    return mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
+        "sensor": {"type": "perspective", "fov": 4,
+                   "to_world": T().look_at(origin=[0.3, 0, 0.5], target=[0.2, 0, 1], up=[0, 1, 0]),
+                   "film": {"type": "hdrfilm", "width": 16, "height": 16, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 256, "seed": seed}},
+        "plate": {"type": "rectangle", "to_world": T().translate([0, 0, 1]) @ T().rotate([1, 0, 0], 180) @ T().scale(0.5),
+                  "bsdf": {"type": "roughconductor", "material": "Al", "alpha": 0.2}},
+        "lamp": nearfield.mitsuba.lamp(disk),
+    })
+
+
+def test_glossy_reflection_converges_by_nee_and_by_bsdf_sampling(disk):
+    # The lamp's emitting surface: BSDF-sampled rays that hit it see li (eval), next-event
+    # estimation samples it with pdf_li; the plate's reflection of the lamp by each strategy
+    # alone and by both with MIS: the same image within 3σ.
+    use(VECTOR)
+    nee = np.array(mi.render(glossy_plate_scene(disk, 1, 0, 1)))[..., 0]
+    bsdf = np.array(mi.render(glossy_plate_scene(disk, 0, 1, 2)))[..., 0]
+    mis = np.array(mi.render(glossy_plate_scene(disk, 1, 1, 3)))[..., 0]
+    print(f"glossy plate: NEE {nee.mean():.5g}, BSDF {bsdf.mean():.5g}, MIS {mis.mean():.5g}; "
+          f"z {image_z(bsdf, nee):+.2f}, {image_z(mis, nee):+.2f}")
+    assert nee.mean() > 0
+    assert abs(image_z(bsdf, nee)) < 3
+    assert abs(image_z(mis, nee)) < 3
+    assert bsdf.mean() == pytest.approx(nee.mean(), rel=0.05)
+
+
+def test_the_camera_sees_the_lamp(disk):
+    # Looking into the lamp from 1 m on its axis (the emitting surface of lamp()): the central
+    # pixels show the file's radiance along their rays (li), within 1 % (a pixel averages its
+    # footprint: 0.2° across).
+    use(VECTOR)
+    T = mi.ScalarTransform4f
+    px, fov = 8, 1.6
+    sc = mi.load_dict({
+        "type": "scene", "integrator": {"type": "path", "max_depth": 1},
+        "sensor": {"type": "perspective", "fov": fov, "to_world": T().look_at(origin=[0, 0, 1], target=[0, 0, 0], up=[0, 1, 0]),
+                   "film": {"type": "hdrfilm", "width": px, "height": px, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 16}},
+        "lamp": nearfield.mitsuba.lamp(disk)})
+    img = np.array(mi.render(sc))[..., 0]
+    ls = nf.LightSource(nf.LightField(disk))
+    li = ls.li(np.array([[0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, -1.0]]))[0]
+    centre = img[px // 2 - 1:px // 2 + 1, px // 2 - 1:px // 2 + 1]
+    assert li > 0.5
+    assert np.allclose(centre, li, rtol=0.01)

@@ -2,16 +2,18 @@
 emitter plugin: its beam on a wall 3 m ahead, and the lamp in Mitsuba's Cornell box.
 
     .venv/bin/python examples/mitsuba_headlight.py --out out/mitsuba [--nfl LAMP.nfl]
-        [--spp N] [--width W] [--preset headlight|small] [--rays N]
+        [--spp N] [--width W] [--preset headlight|small] [--rays N] [--variant V]
 
 Without --nfl it simulates the headlight through the rig and converts the acquisition with
 the non-negative projection (the file a path tracer should sample: next-event estimation is
 exact per sample on it, see the README). Writes wall.exr, cornell.exr (linear radiance,
 W/(m^2 sr)), a tone-mapped PNG of each and mitsuba_headlight.png (both side by side), and
-prints the wall's brightest pixel against the SDK's own quadrature at the point it sees.
+prints the wall's brightest pixel against the SDK's own quadrature at the point it sees,
+and the Cornell box's noise: two renders of different seeds, their relative difference over
+the lit back wall.
 
-Run with PYTHONPATH=build/python:python (the bindings of `scripts/build`) or an installed
-package. Scalar Mitsuba variants only (the plugin is called once per sample from Python).
+The default variant is llvm_ad_rgb (the plugin gets whole wavefronts, one SDK call each);
+scalar variants call it once per sample from Python (minutes instead of seconds).
 """
 import argparse
 import math
@@ -20,18 +22,17 @@ import time
 
 import numpy as np
 
+import importlib
+
 import mitsuba as mi
 
-mi.set_variant("scalar_rgb")
-
-import nearfield as nf  # noqa: E402
-import nearfield.mitsuba  # noqa: E402,F401  (registers the emitter "nearfield")
-
-T = mi.ScalarTransform4f
+import nearfield
+import nearfield as nf
 
 WALL_Z = 3.0  # the wall's distance from the lamp along its axis, m
 CAMERA = ([0.0, 0.35, -0.6], [0.0, -0.1, WALL_Z])  # behind and above the lamp, looking at the wall
 WALL_FOV = 50.0  # degrees, horizontal
+T = None  # mi.ScalarTransform4f, once the variant is set (main)
 
 
 def light_field(args):
@@ -58,11 +59,11 @@ def wall_scene(path, width, height, spp):
         "wall": {"type": "rectangle",
                  "to_world": T().translate([0, 0, WALL_Z]) @ T().rotate([1, 0, 0], 180) @ T().scale([3, 2, 1]),
                  "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.8}}},
-        "lamp": {"type": "nearfield", "filename": path},
+        "lamp": {"type": "nearfield", "filename": path},  # no surface: the camera is behind S
     })
 
 
-def cornell_scene(path, width, spp):
+def cornell_scene(path, width, spp, seed=0):
     """Mitsuba's Cornell box (a 2 x 2 x 2 room, read as metres) with its ceiling light taken
     out and the headlight at the open front, 0.9 m above the floor, aimed at the back wall
     and slightly down."""
@@ -71,10 +72,27 @@ def cornell_scene(path, width, spp):
     d["integrator"] = {"type": "path", "max_depth": 6}
     d["sensor"]["film"]["width"] = d["sensor"]["film"]["height"] = width
     d["sensor"]["sampler"]["sample_count"] = spp
+    d["sensor"]["sampler"]["seed"] = seed
     origin = [0.0, -0.1, 0.9]
+    # The light without its surface: S lies 0.3 m ahead of the lamp, between the camera and
+    # the beam's spot, and its rectangle (dark from behind) would hide the spot.
     d["lamp"] = {"type": "nearfield", "filename": path,
                  "to_world": T().look_at(origin=origin, target=[0.0, -0.35, -1.0], up=[0, 1, 0])}
     return mi.load_dict(d)
+
+
+def lit_back_wall_noise(a, b):
+    """Relative noise of one render from two of different seeds, over the lit back wall:
+    the image's central half (the back wall in Mitsuba's Cornell view) where the mean is
+    above 5 % of its peak there. RMS over those pixels of |a − b| / √2 over the mean."""
+    la, lb = a[..., :3].mean(axis=2), b[..., :3].mean(axis=2)
+    n = la.shape[0]
+    c = slice(n // 4, 3 * n // 4)
+    la, lb = la[c, c], lb[c, c]
+    mean = 0.5 * (la + lb)
+    lit = mean > 0.05 * mean.max()
+    rel = (la - lb)[lit] / np.sqrt(2) / mean[lit]
+    return float(np.sqrt(np.mean(rel ** 2))), int(lit.sum())
 
 
 def render(scene, name, out):
@@ -122,13 +140,20 @@ def main():
     ap.add_argument("--width", type=int, default=192, help="image width in pixels (default 192)")
     ap.add_argument("--preset", default="headlight", help="rig preset when simulating (default headlight)")
     ap.add_argument("--rays", type=int, default=0, help="rays when simulating (default: the preset's)")
+    ap.add_argument("--variant", default="llvm_ad_rgb", help="Mitsuba variant (default llvm_ad_rgb)")
     args = ap.parse_args()
+    mi.set_variant(args.variant)
+    importlib.import_module("nearfield.mitsuba")  # registers the emitter "nearfield" in the variant
+    global T
+    T = mi.ScalarTransform4f
     os.makedirs(args.out, exist_ok=True)
     path = light_field(args)
 
     w, h = args.width, args.width * 2 // 3
     wall, t_wall = render(wall_scene(path, w, h, args.spp), "wall", args.out)
     cornell, t_cornell = render(cornell_scene(path, args.width, args.spp), "cornell", args.out)
+    second = np.array(mi.render(cornell_scene(path, args.width, args.spp, seed=1)))
+    noise, lit = lit_back_wall_noise(cornell, second)
     mi.util.write_bitmap(os.path.join(args.out, "wall.png"), tone_map(wall))
     mi.util.write_bitmap(os.path.join(args.out, "cornell.png"), tone_map(cornell))
     # Side by side, the Cornell box scaled to the wall's height.
@@ -143,7 +168,9 @@ def main():
     p = wall_point(w, h, i, j)
     e = nf.LightField(path).wall_irradiance(WALL_Z, np.array([p[0]]), np.array([p[1]]))[0, 0]
     print(f"mitsuba_headlight: wall {w}x{h} at {args.spp} spp in {t_wall:.1f} s, Cornell box "
-          f"{args.width}x{args.width} in {t_cornell:.1f} s")
+          f"{args.width}x{args.width} in {t_cornell:.1f} s ({args.variant})")
+    print(f"mitsuba_headlight: Cornell box relative noise over the lit back wall (two seeds, {lit} pixels): "
+          f"{100 * noise:.2f} %")
     print(f"mitsuba_headlight: brightest wall pixel ({i}, {j}) sees ({p[0]:.3f}, {p[1]:.3f}) m: "
           f"Mitsuba {lum[i, j]:.6g}, quadrature 0.8 E/pi {0.8 * e / math.pi:.6g} W/(m^2 sr)")
     print(f"mitsuba_headlight: wrote {args.out}/wall.exr, cornell.exr, their PNGs and mitsuba_headlight.png")

@@ -287,20 +287,24 @@ NearfieldEmitter = register()
 
 def lamp(filename, to_world=None, sampler=None):
     """The scene-dict entry of the light with its emitting surface: a Mitsuba ``rectangle``
-    over the file's S rectangle (placed by `to_world`, a ScalarTransform4f) carrying the
-    ``nearfield`` emitter. The camera and BSDF-sampled rays see the lamp; MIS weighs them
-    against next-event estimation. The rectangle is the file's first plane, in front of the
-    source (the rig's S, e.g. 0.3 m ahead for the small presets): what lies between the
-    source and S is the luminaire as measured, so keep cameras and objects beyond it."""
+    on the file's S plane over the support of its light (``support_on_s(0)``: every ray
+    the file holds starts inside it), placed by `to_world` (a ScalarTransform4f), carrying
+    the ``nearfield`` emitter. The camera and BSDF-sampled rays see the lamp; MIS weighs them
+    against next-event estimation. S is the file's first plane, in front of the source (the
+    rig's S, 0.3 m ahead for the built-in presets): what lies between the source and S is the
+    luminaire as measured, so keep cameras and objects beyond it; seen from behind, the
+    rectangle is dark, like a lamp's housing."""
     T = mi.ScalarTransform4f
     to_world = to_world if to_world is not None else T()
-    ls = LightSource(LightField(str(filename)), 0, _matrix(to_world))
-    s = ls.surface()
-    corner, eu, ev, normal = (np.asarray(v, dtype=float) for v in (s.corner, s.edge_u, s.edge_v, s.normal))
-    centre = corner + 0.5 * (eu + ev)
+    lf = LightField(str(filename))
+    u0, v0, u1, v1 = lf.support_on_s(0.0)
+    zs = lf.s_distance
+    m = _matrix(to_world)
+    centre = m @ np.array([0.5 * (u0 + u1), 0.5 * (v0 + v1), zs, 1.0])
     # Mitsuba's rectangle spans [-1, 1]² in its local xy plane, its normal +z.
     frame = np.eye(4)
-    frame[:3, 0], frame[:3, 1], frame[:3, 2], frame[:3, 3] = 0.5 * eu, 0.5 * ev, normal, centre
+    frame[:3, :3] = m[:3, :3] @ np.diag([0.5 * (u1 - u0), 0.5 * (v1 - v0), 1.0])
+    frame[:3, 3] = centre[:3]
     emitter = {"type": "nearfield", "filename": str(filename), "to_world": to_world, "surface": True}
     if sampler is not None:
         emitter["sampler"] = sampler

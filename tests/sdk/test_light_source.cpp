@@ -576,3 +576,31 @@ TEST_CASE("light source: sampler settings out of range are refused", "[light_sou
     CHECK_THROWS_AS(li_sampling("fast"), InvalidArgument);
     CHECK(LightSource(lf, 0, {}, exact_sampler()).cache_stats().nodes == 0);
 }
+
+TEST_CASE("light source: points no ray can reach get no sample and build no node",
+          "[light_source]") {
+    // field(…) fills the whole basis; the reach test must refuse only points that no ray
+    // starting on S's box and crossing M's box reaches: far off axis and behind S. Points on
+    // the frustum's edge keep their light (irradiance > 0 there: the test is conservative).
+    const auto lf = field(2, 7, 0.0);
+    const LightSource cached(lf), exact(lf, 0, {}, exact_sampler());
+    const double u[2] = {0.3, 0.7};
+    for (const Vec3 x : {Vec3{50, 0, 1.2}, Vec3{0, -80, 2.0}, Vec3{1e6, 1e6, 1.5}}) {
+        INFO("x = " << x.x << ", " << x.y << ", " << x.z);
+        CHECK(lf->irradiance(x, {0, 0, -1}) == 0.0);
+        CHECK(cached.sample_li(x, u).pdf == 0.0);
+        CHECK(exact.sample_li(x, u).pdf == 0.0);
+        CHECK(cached.pdf_li(x, {-x.x, -x.y, -x.z}) == 0.0);
+    }
+    CHECK(cached.cache_stats().nodes == 0);
+    // Every lit point of a fan of points across the light's edge is reached.
+    int lit = 0;
+    for (int i = 0; i <= 200; ++i) {
+        const Vec3 x{0.01 * i - 1.0, 0.003 * i, 1.0 + 0.01 * i};
+        if (lf->irradiance(x, normalize(Vec3{-x.x, -x.y, -x.z})) > 0) {
+            ++lit;
+            CHECK(exact.sample_li(x, u).pdf > 0);
+        }
+    }
+    CHECK(lit > 10);
+}

@@ -163,11 +163,32 @@ LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
     const float* c = m_lf->coefficient_data(channel);
     m_marginal_s.assign(nm * nn, 0.0);
     double sum = 0;
+    // The ranges of the functions that carry light, for reachable().
+    std::size_t m_lo = nm, m_hi = 0, n_lo = nn, n_hi = 0, k_lo = nk, k_hi = 0, l_lo = nl, l_hi = 0;
     for (std::size_t mn = 0; mn < nm * nn; ++mn) {
         double s = 0;
-        for (std::size_t kl = 0; kl < nk * nl; ++kl) s += std::fabs(double(c[mn * nk * nl + kl]));
+        const float* row = c + mn * nk * nl;
+        for (std::size_t kl = 0; kl < nk * nl; ++kl) {
+            if (row[kl] == 0.0f) continue;
+            s += std::fabs(double(row[kl]));
+            k_lo = std::min(k_lo, kl / nl), k_hi = std::max(k_hi, kl / nl);
+            l_lo = std::min(l_lo, kl % nl), l_hi = std::max(l_hi, kl % nl);
+        }
         m_marginal_s[mn] = s;
         sum += s;
+        if (s > 0) {
+            m_lo = std::min(m_lo, mn / nn), m_hi = std::max(m_hi, mn / nn);
+            n_lo = std::min(n_lo, mn % nn), n_hi = std::max(n_hi, mn % nn);
+        }
+    }
+    if (m_lo <= m_hi) {
+        const auto span = [](const UniformBSpline& b, std::size_t lo, std::size_t hi) {
+            return Interval{b.support(std::ptrdiff_t(lo)).lo, b.support(std::ptrdiff_t(hi)).hi};
+        };
+        m_reach_u = span(m_lf->basis(0), m_lo, m_hi);
+        m_reach_v = span(m_lf->basis(1), n_lo, n_hi);
+        m_reach_s = span(m_lf->basis(2), k_lo, k_hi);
+        m_reach_t = span(m_lf->basis(3), l_lo, l_hi);
     }
     for (double& v : m_marginal_s) v = sum > 0 ? v / sum : 0.0;
     m_marginal_cdf.resize(m_marginal_s.size());
@@ -175,6 +196,25 @@ LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
     for (std::size_t i = 0; i < m_marginal_s.size(); ++i)
         m_marginal_cdf[i] = run += m_marginal_s[i];
     if (m_li.method == LiSampling::Cached) m_cache = make_li_cache(m_lf, m_channel, m_li);
+}
+
+bool LightSource::reachable(Vec3 x) const noexcept {
+    const PlanarRig& rig = m_lf->rig();
+    const double gap = x.z - rig.z_s();
+    if (!finite(x) || !(gap >= kMinGap_m) || m_reach_u.lo > m_reach_u.hi) return false;
+    // The ray from u on S through x crosses M at s = (1 − α)u + αx, α = (z_M − z_S)/(z − z_S):
+    // some u of the S box must give an s in the M box, on each axis.
+    const double alpha = rig.gap() / gap, beta = 1.0 - alpha;
+    const auto axis = [&](double xc, Interval on_s, Interval on_m) {
+        double lo = beta * on_s.lo, hi = beta * on_s.hi;
+        if (lo > hi) std::swap(lo, hi);
+        const double ax = alpha * xc;
+        // A rounding margin, so that a ray grazing a box's edge is never refused.
+        const double tol = 1e-9 * (std::fabs(ax) + std::fabs(lo) + std::fabs(hi) +
+                                   std::fabs(on_m.lo) + std::fabs(on_m.hi));
+        return ax + hi >= on_m.lo - tol && ax + lo <= on_m.hi + tol;
+    };
+    return axis(x.x, m_reach_u, m_reach_s) && axis(x.y, m_reach_v, m_reach_t);
 }
 
 bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) noexcept {
@@ -256,6 +296,7 @@ double LightSource::pdf_area(const Terms& t, Vec3 y, Vec3 x, double& radiance) c
 
 LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexcept {
     const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    if (!reachable(x)) return {};
     if (m_cache) return sample_li_cached(x, u_in);
     Terms t;
     if (!terms(x, t)) return {};
@@ -265,6 +306,10 @@ LiSample LightSource::sample_li(Vec3 x_world, const double u_in[2]) const noexce
 void LightSource::sample_li(Vec3 x_world, const double* u, std::size_t n,
                             LiSample* out) const noexcept {
     const Vec3 x = m_to_world.to_luminaire_point(x_world);
+    if (!reachable(x)) {
+        std::fill(out, out + n, LiSample{});
+        return;
+    }
     if (m_cache) {
         for (std::size_t i = 0; i < n; ++i) out[i] = sample_li_cached(x, u + 2 * i);
         return;
@@ -327,7 +372,7 @@ double LightSource::pdf_li(Vec3 x_world, Vec3 wi_world) const noexcept {
     if (!finite(wi) || !(wi.z < 0)) return 0.0;
     const double zs = m_lf->rig().z_s();
     const double s = (zs - x.z) / wi.z;  // along wi from x to S
-    if (!(s > 0) || !std::isfinite(s)) return 0.0;
+    if (!(s > 0) || !std::isfinite(s) || !reachable(x)) return 0.0;
     if (m_cache) return pdf_li_cached(x, wi);
     Terms t;
     if (!terms(x, t)) return 0.0;

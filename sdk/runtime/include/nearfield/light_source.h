@@ -43,6 +43,9 @@
 /// what sample_li draws, as MIS needs. Nodes are built on first use, by any thread (a
 /// sharded map, readers shared), and kept up to `max_cache_bytes`; past it a node is built
 /// for the call and dropped (same samples, slower). bench_light_source measures the trade.
+/// Both samplers first test whether any ray of the file can reach x at all (it must start in
+/// the box on S of the functions that carry light and cross M in theirs): a point outside
+/// that frustum gets pdf = 0 at once and builds no node — most of a room lit by a beam.
 ///
 /// Planar files only for now: a cylindrical file is refused by the constructor.
 ///
@@ -208,6 +211,10 @@ class LightSource {
     LiSample finish_li(Vec3 x_lum, Vec3 y_lum, double pdf_area, double radiance) const noexcept;
     // (u, v) on S from the S marginal (the defensive part), from a uniform pair.
     void sample_marginal(const double u[2], double& us, double& vs) const noexcept;
+    // Whether any ray of the file may reach x (luminaire frame): one starting in the box of
+    // the S functions that carry light and crossing M in the box of the M functions that
+    // do. False means no light reaches x (a necessary condition, so never a wrong 0).
+    bool reachable(Vec3 x_lum) const noexcept;
 
     std::shared_ptr<const LightField> m_lf;
     int m_channel;
@@ -216,6 +223,8 @@ class LightSource {
         m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
     std::vector<double> m_marginal_s;  // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
     std::vector<double> m_marginal_cdf;  // its running sum (the defensive part's pick)
+    // The boxes of reachable(): u, v on S and s, t on M (m); empty (lo > hi) for a dark file.
+    Interval m_reach_u{1, 0}, m_reach_v{1, 0}, m_reach_s{1, 0}, m_reach_t{1, 0};
     LiSamplerSettings m_li;
     std::shared_ptr<Cache> m_cache;  // the cached sampler's nodes; shared by copies
 };

@@ -275,8 +275,9 @@ TEST_CASE("light source: world placement, surface and bounds", "[light_source]")
     const Vec3 x_lum{0.02, 0.01, 1.3};
     const double u[2] = {0.4, 0.7};
     const LiSample a = local.sample_li(x_lum, u), b = placed.sample_li(t.to_world_point(x_lum), u);
-    CHECK(b.pdf == Approx(a.pdf).epsilon(1e-12));
-    CHECK(b.radiance == Approx(a.radiance).epsilon(1e-12));
+    // The world point's round trip to the luminaire frame rounds x: the same sample to 1e-9.
+    CHECK(b.pdf == Approx(a.pdf).epsilon(1e-9));
+    CHECK(b.radiance == Approx(a.radiance).epsilon(1e-9));
     const Vec3 pw = t.to_world_point(a.point);
     CHECK(length(b.point - pw) < 1e-12);
     CHECK(placed.pdf_li(t.to_world_point(x_lum), b.wi) == Approx(a.pdf).epsilon(1e-9));
@@ -479,16 +480,23 @@ TEST_CASE("light source: cached sampler on a non-negative file is close to zero 
           "[light_source]") {
     // Each node's distribution is the exact one at the node: at x between nodes the estimate
     // varies only by how the light reaching x differs from the corners' and by the
-    // defensive share ε = 0.002 (most of the variance, ∝ ε). Relative std per sample ≤ 0.1
-    // at a wall (measured ~0.01–0.03 on the small files; 0.05–0.2 with ε = 0.05, which the
-    // bound would catch), and the exact sampler's 0 to rounding as the reference.
+    // defensive share ε (the samples drawn from the S marginal, most of which land where x
+    // receives little). Relative std per sample ≤ 0.25 at a wall on this random field (rougher
+    // than any measured file: 0.10 at 3 m with the default cell 1; the small files measure
+    // 0.01–0.03, the issue's bound is 0.5), less than with ε = 0.05, and the exact sampler's
+    // 0 to rounding as the reference.
     const auto lf = field(2, 7, 0.0);
-    const LightSource cached(lf), exact(lf, 0, {}, exact_sampler());
+    LiSamplerSettings wide;
+    wide.defensive = 0.05;
+    const LightSource cached(lf), exact(lf, 0, {}, exact_sampler()), old(lf, 0, {}, wide);
     for (const Vec3 x : {Vec3{0.013, -0.021, 1.2}, Vec3{0.15, 0.1, 3.0}}) {
         const Estimate c = nee(cached, x, {0, 0, -1}, 20000, 2);
+        const Estimate w = nee(old, x, {0, 0, -1}, 20000, 2);
         const Estimate e = nee(exact, x, {0, 0, -1}, 200, 2);
-        INFO("x.z = " << x.z << ": cached rel. std " << c.rel_std);
-        CHECK(c.rel_std < 0.1);
+        INFO("x.z = " << x.z << ": cached rel. std " << c.rel_std << ", with ε = 0.05 "
+                      << w.rel_std);
+        CHECK(c.rel_std < 0.25);
+        CHECK(c.rel_std < w.rel_std);
         CHECK(e.rel_std < 1e-6);
     }
     const LiCacheStats st = cached.cache_stats();

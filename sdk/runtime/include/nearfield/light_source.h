@@ -108,8 +108,12 @@ struct LiSamplerSettings {
     LiSampling method = LiSampling::Cached;  ///< Cached (default) or Exact
     /// Cached: the node spacing in units of the M spacing h_M (0.05 … 8). Measured by
     /// bench_light_source (docs/LIGHT_SOURCE.md): the per-point variance grows and the build
-    /// cost falls with it.
-    double cell = 0.5;
+    /// cost falls with it. On the small non-negative files at 1.2–10 m (defensive 0.002),
+    /// median relative std a sample 0.005–0.008 at 0.5, 0.008–0.019 at 1, 0.02–0.05 at 2,
+    /// with 3.5–4× fewer nodes each step: 1 keeps the noise near an area light's (0.007 for
+    /// Mitsuba's disk at 1.2 m) at a quarter of 0.5's nodes, which a render builds once per
+    /// region it lights (each costs as much as one exact sample: 0.1–0.6 ms).
+    double cell = 1.0;
     /// Cached: the share of samples drawn from the S marginal (0.001 … 0.5): the floor of
     /// the density where the nodes' distributions miss x's light. Most marginal samples
     /// land where x receives little, so the per-point variance grows about ∝ ε; measured by

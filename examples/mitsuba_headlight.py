@@ -115,7 +115,7 @@ def tone_map(img):
     return (255 * srgb + 0.5).astype(np.uint8)
 
 
-def wall_point(width, height, i, j):
+def wall_point(width, height, i, j, di=0.5, dj=0.5):
     """Where the camera's ray through the centre of pixel (row i, column j) meets the wall
     (Mitsuba's perspective camera: +x of the image to the left of the look direction)."""
     o, t = np.array(CAMERA[0]), np.array(CAMERA[1])
@@ -125,8 +125,8 @@ def wall_point(width, height, i, j):
     up = np.cross(f, left)
     tx = math.tan(math.radians(WALL_FOV) / 2)
     ty = tx * height / width
-    sx = (1 - 2 * (j + 0.5) / width) * tx
-    sy = (1 - 2 * (i + 0.5) / height) * ty
+    sx = (1 - 2 * (j + dj) / width) * tx
+    sy = (1 - 2 * (i + di) / height) * ty
     d = f + sx * left + sy * up
     k = (WALL_Z - o[2]) / d[2]
     return o + k * d
@@ -161,18 +161,22 @@ def main():
     both = np.concatenate([tone_map(wall), np.zeros((h, 8, 3), np.uint8), tone_map(cornell)[rows][:, rows]], axis=1)
     mi.util.write_bitmap(os.path.join(args.out, "mitsuba_headlight.png"), both)
 
-    # The wall's brightest pixel against the quadrature: radiance = 0.8 E / pi at the point
-    # the pixel's centre sees (E from the SDK's exact wall integral of the same file).
+    # The wall's brightest pixel against the quadrature: radiance = 0.8 E / pi averaged over
+    # the pixel's footprint (8 x 8 points; E from the SDK's exact wall integral of the same
+    # file), and the point its centre sees.
     lum = wall[..., :3].mean(axis=2)
     i, j = np.unravel_index(np.argmax(lum), lum.shape)
     p = wall_point(w, h, i, j)
-    e = nf.LightField(path).wall_irradiance(WALL_Z, np.array([p[0]]), np.array([p[1]]))[0, 0]
+    lf = nf.LightField(path)
+    offsets = (np.arange(8) + 0.5) / 8
+    pts = np.array([wall_point(w, h, i, j, di, dj) for di in offsets for dj in offsets])
+    e = np.mean([lf.wall_irradiance(WALL_Z, np.array([q[0]]), np.array([q[1]]))[0, 0] for q in pts])
     print(f"mitsuba_headlight: wall {w}x{h} at {args.spp} spp in {t_wall:.1f} s, Cornell box "
           f"{args.width}x{args.width} in {t_cornell:.1f} s ({args.variant})")
     print(f"mitsuba_headlight: Cornell box relative noise over the lit back wall (two seeds, {lit} pixels): "
           f"{100 * noise:.2f} %")
     print(f"mitsuba_headlight: brightest wall pixel ({i}, {j}) sees ({p[0]:.3f}, {p[1]:.3f}) m: "
-          f"Mitsuba {lum[i, j]:.6g}, quadrature 0.8 E/pi {0.8 * e / math.pi:.6g} W/(m^2 sr)")
+          f"Mitsuba {lum[i, j]:.6g}, quadrature 0.8 E/pi {0.8 * e / math.pi:.6g} W/(m^2 sr) (the pixel's mean)")
     print(f"mitsuba_headlight: wrote {args.out}/wall.exr, cornell.exr, their PNGs and mitsuba_headlight.png")
 
 

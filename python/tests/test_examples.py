@@ -29,10 +29,16 @@ def test_mitsuba_headlight(tmp_path, headlight_nonnegative):
     m = re.search(r"Mitsuba ([0-9.e+-]+), quadrature 0.8 E/pi ([0-9.e+-]+)", out)
     assert m, out
     mitsuba, quadrature = float(m.group(1)), float(m.group(2))
-    # Next-event estimation on the non-negative file is exact per sample on a wall facing the
-    # lamp: what differs is the pixel's footprint (a box filter over ~1 degree, 5 cm at 3 m)
-    # against the value at its centre, on the hot spot's slope. 10 %.
+    # The quadrature is averaged over the pixel's footprint (a box filter over ~1 degree,
+    # 12 cm at 3 m at this width); what differs is where the 8 samples fall in it on the hot
+    # spot's slope and the cached sampler's noise. 10 % (measured 1–2 %).
     assert mitsuba == pytest.approx(quadrature, rel=0.10), out
+    # The Cornell box's two-seed noise over the lit back wall: 8 spp at 48² (measured 0.32;
+    # 0.03 at 256², 32 spp). A broken sampler or a lost wavefront gives ~1 or nothing.
+    m = re.search(r"lit back wall \(two seeds, (\d+) pixels\): ([0-9.]+) %", out)
+    assert m, out
+    assert int(m.group(1)) > 5
+    assert float(m.group(2)) < 60, out
 
 
 def test_the_readme_python_snippet_runs(tmp_path):

@@ -38,9 +38,16 @@ execute_process(COMMAND ${Python_EXECUTABLE} -c "import pybind11_stubgen"
 set(NEARFIELD_STUBS OFF)
 if(_stubgen_rc EQUAL 0)
     set(NEARFIELD_STUBS ON)
+    # The build's module first, then the PYTHONPATH the build was configured under: pip's
+    # isolated build environment, where pybind11-stubgen was installed, is on it (replacing
+    # it made `pip install .` fail in a bare venv, issue 32).
+    set(_stubgen_path "${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python")
+    if(DEFINED ENV{PYTHONPATH} AND NOT "$ENV{PYTHONPATH}" STREQUAL "")
+        string(APPEND _stubgen_path ":$ENV{PYTHONPATH}")
+    endif()
     add_custom_command(TARGET nearfield_python POST_BUILD
         COMMAND ${CMAKE_COMMAND} -E env
-            "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
+            "PYTHONPATH=${_stubgen_path}"
             ${Python_EXECUTABLE} -m pybind11_stubgen nearfield._nearfield
             -o ${PROJECT_BINARY_DIR}/python --exit-code
         COMMENT "nearfield: typed stubs nearfield/_nearfield.pyi (pybind11-stubgen)"

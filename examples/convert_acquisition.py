@@ -31,12 +31,13 @@ def main(argv: list[str]) -> int:
     if (a.manifest is None) == (a.simulate is None):
         p.error("give MANIFEST.json or --simulate LUMINAIRE")
 
-    with bars():
+    # The simulated acquisition lives in a temporary folder removed after the conversion
+    # (issue 32: it was left behind).
+    with bars(), tempfile.TemporaryDirectory(prefix="nearfield-acq-") as folder:
         if a.simulate:
-            folder = tempfile.mkdtemp(prefix="nearfield-acq-")
             sim = nf.simulate(a.simulate, folder, rays=a.rays)
             print(f"simulated {sim.images} images ({sim.grid[0]} x {sim.grid[1]} filter positions) "
-                  f"in {sim.seconds:.1f} s -> {sim.manifest}")
+                  f"in {sim.seconds:.1f} s (a temporary acquisition, removed after the conversion)")
             manifest = sim.manifest
         else:
             manifest = a.manifest

@@ -32,6 +32,11 @@ def main(argv: list[str]) -> int:
 
     lf = nf.LightField(a.nfl)
     photometric = nf.read_header(a.nfl).units == "photometric"
+    if not photometric and not a.efficacy > 0:
+        # The README's files are radiometric (W): candela need an efficacy (issue 32: this
+        # was a traceback from the export).
+        p.error(f"{a.nfl} is radiometric (W): give --efficacy LM_PER_W to state candela "
+                "(683 for light at 555 nm; a white LED is about 300)")
     opt = nf.IesExportOptions(efficacy_lm_per_w=a.efficacy, c_step_deg=a.c_step,
                               gamma_step_deg=a.gamma_step, luminaire=a.nfl.rsplit("/", 1)[-1])
     written = lf.export_ies(a.ies, opt)

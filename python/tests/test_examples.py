@@ -89,11 +89,14 @@ def test_convert_acquisition_example(tmp_path):
     # bars: the file read back matches the report (flux to 1e-6, the basis exactly).
     pytest.importorskip("tqdm")
     out = tmp_path / "disk.nfl"
-    env = dict(os.environ)
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    env = dict(os.environ, TMPDIR=str(scratch))
     r = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "convert_acquisition.py"),
                         "--simulate", "disk", "--rays", "2000000", str(out)],
                        env=env, capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
+    assert list(scratch.iterdir()) == []  # the temporary acquisition removed
     assert "matches the report" in r.stdout and "simulated 272 images" in r.stdout, r.stdout
     assert "convert: 100%" in r.stderr and "272/272" in r.stderr  # the tqdm bars
     import nearfield as nf
@@ -131,6 +134,17 @@ def parse_ies(path):
     v, h = np.array(rest[:nv]), np.array(rest[nv:nv + nh])
     cd = np.array(rest[nv + nh:nv + nh + nv * nh]).reshape(nh, nv) * mult
     return v, h, cd
+
+
+def test_export_ies_example_asks_for_an_efficacy(tmp_path, headlight_nonnegative):
+    # The usage line's command on a radiometric file (every file the README makes): a usage
+    # error naming --efficacy, nothing written; not a traceback.
+    ies = tmp_path / "h.ies"
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "export_ies.py"), headlight_nonnegative, str(ies)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "--efficacy" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not ies.exists()
 
 
 def test_export_ies_example(tmp_path, headlight_nonnegative):

@@ -23,6 +23,7 @@
 #include "attributes.h"
 #include "nearfield/atomic_file.h"
 #include "nearfield/format/checksum.h"
+#include "nearfield/input_file.h"
 #include "nearfield/threads.h"
 #include "nearfield/utc_time.h"
 #include "streams.h"
@@ -792,6 +793,7 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
 }
 
 std::uint64_t file_size_of(const std::string& path) {
+    check_path(path, "the .nfl file");
     struct stat st;
     if (::stat(path.c_str(), &st) != 0)
         throw FormatError(E::Io, std::string("cannot open: ") + std::strerror(errno), path);

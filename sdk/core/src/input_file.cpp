@@ -10,8 +10,17 @@
 
 namespace nearfield {
 
+void check_path(const std::string& path, const std::string& what) {
+    const std::size_t nul = path.find('\0');
+    if (nul != std::string::npos)
+        throw InvalidArgument(
+            what, "a path without NUL bytes",
+            "'" + printable_text(path) + "' (a NUL byte at position " + std::to_string(nul) + ")");
+}
+
 std::uint64_t input_file_size(const std::string& path, const std::string& what,
                               std::uint64_t max_bytes) {
+    check_path(path, what);
     struct stat st;
     if (::stat(path.c_str(), &st) != 0)
         throw Error("cannot open " + what + ": " + std::strerror(errno), path);

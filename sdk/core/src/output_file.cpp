@@ -10,6 +10,8 @@
 #include <cstring>
 #include <memory>
 
+#include "nearfield/input_file.h"
+
 namespace nearfield {
 
 namespace {
@@ -33,6 +35,7 @@ std::string folder_of(const std::string& path) {
 
 // `path` (which `what` names in messages) followed through its symbolic links.
 std::string target_of(const std::string& path, const std::string& what) {
+    check_path(path, what);
     std::string cur = path;
     for (int links = 0; links <= kMaxLinks; ++links) {
         struct stat st;
@@ -153,7 +156,10 @@ OutputPlan& OutputPlan::output(const std::string& path, const std::string& what)
 
 void OutputPlan::check() const {
     std::vector<Identity> in, out;
-    for (const Entry& e : m_inputs) in.push_back(identity(e.path));
+    for (const Entry& e : m_inputs) {
+        check_path(e.path, e.what);
+        in.push_back(identity(e.path));
+    }
     for (const Entry& e : m_outputs) out.push_back(identity(target_of(e.path, e.what)));
     for (std::size_t o = 0; o < out.size(); ++o) {
         const Entry& eo = m_outputs[o];

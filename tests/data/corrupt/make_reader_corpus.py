@@ -43,6 +43,10 @@ def make_ies():
     w("no_tilt.ies", "IESNA:LM-63-2002\n[TEST] no tilt line\n1 -1 1 2 1 1 2 0 0 0\n")
     w("tilt_include.ies", "IESNA:LM-63-2002\nTILT=INCLUDE\n1\n2\n0 90\n1 1\n")
     w("keyword_unclosed.ies", "IESNA:LM-63-2002\n[TEST corrupt\nTILT=NONE\n")
+    # Bytes that are not text where a line is quoted (issue 33: Python's read_ies raised
+    # UnicodeDecodeError on the message): quoted as \xNN.
+    w("binary_keyword.ies", b"IESNA:LM-63-2002\n[TEST\xff\xfe\x00\x01\x89PNG\nTILT=NONE\n")
+    w("binary_number.ies", (IES_HEAD + "1 -1 1 2 1 1 2 0 0 ").encode() + b"\xff\xfe\x01\n")
     # The issue's reproducer: 10^6 x 10^6 angles declared by a file of a few hundred bytes.
     w("counts_bomb.ies", ies("1 -1 1 1000000 1000000 1 2 0 0 0"))
     w("count_fraction.ies", ies("1 -1 1 2.5 1 1 2 0 0 0"))

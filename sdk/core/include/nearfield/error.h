@@ -11,7 +11,7 @@ namespace nearfield {
 
 /// Base class of every error nearfield throws. Carries the file (may be empty), the
 /// field that was wrong (may be empty), what was expected and what was found, and a
-/// full human-readable message in what().
+/// full human-readable message in what(), the parts printable UTF-8 (printable_text).
 class Error : public std::runtime_error {
   public:
     Error(const std::string& message, std::string file = {}, std::string field = {},
@@ -34,6 +34,11 @@ class Error : public std::runtime_error {
   private:
     std::string m_file, m_field, m_expected, m_found;
 };
+
+/// `text` as messages show it: printable ASCII and valid UTF-8 kept, every other byte
+/// (control characters, bytes of a binary file) written as \xNN. The file, field, expected
+/// and found of every Error pass through it.
+std::string printable_text(const std::string& text);
 
 /// A number as messages show it: the shortest decimal that reads back as the same double
 /// (0.0455, not 0.045499999999999999; 1e+308, not 309 digits; 2.5, not 2.500000).

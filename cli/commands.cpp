@@ -458,8 +458,8 @@ Command add_export(CLI::App& app) {
     add_value(*c, "--gamma-step", t.gamma_step_deg,
               "table: gamma step (deg); 0: chosen for the beam");
     add_value(*c, "--gamma-max", t.gamma_max_deg, "IES: the largest gamma (deg)");
-    add_value(*c, "--efficacy", t.efficacy_lm_per_w,
-              "table: lm per W of a radiometric file (0: refused)");
+    add_knob(*c, "--efficacy", t.efficacy_lm_per_w, "table: lm per W of a radiometric file",
+             "none: a radiometric file refused");
     add_value(*c, "--flux-tolerance", t.flux_tolerance,
               "table: the share of the flux the table may miss");
     add_value(*c, "--height", t.height_m, "table: the luminous opening's height (m)");
@@ -482,14 +482,8 @@ struct IntensityArgs {
 int run_intensity(const IntensityArgs& a) {
     nearfield::OutputPlan().input(a.file, "FILE.nfl").output(a.out, "-o").check();
     const nearfield::LightField lf = nearfield::LightField::load(a.file);
-    const double cs = a.c_step_deg, gs = a.gamma_step_deg, gmax = a.gamma_max_deg;
-    if (!(cs > 0) || !(gs > 0) || !(gmax >= 0) || !(gmax <= 180))
-        throw nearfield::InvalidArgument("--c-step/--gamma-step/--gamma-max",
-                                         "steps > 0 and 0 <= gamma-max <= 180", "invalid");
-    std::vector<double> c, g;
-    for (double a = 0; a < 360 - 1e-9; a += cs) c.push_back(a);
-    for (double a = 0; a <= gmax + 1e-9; a += gs) g.push_back(a);
-    const auto t = nearfield::intensity_table(lf, c, g);
+    const auto t = nearfield::intensity_grid(lf, a.c_step_deg, a.gamma_step_deg, a.gamma_max_deg);
+    const std::vector<double>&c = t.c_deg, &g = t.gamma_deg;
     const std::string unit = lf.header().units == nearfield::Units::Photometric ? "cd" : "W/sr";
     const std::string& out = a.out;
     nearfield::write_intensity_csv(out, t, unit);

@@ -9,6 +9,7 @@
 #include "arguments.h"
 #include "commands.h"
 #include "common.h"
+#include "nearfield/camera.h"
 #include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
 #include "nearfield/luminance_image.h"
@@ -52,15 +53,21 @@ struct RenderArgs {
     double fov_deg = nearfield::ViewCamera{}.fov_deg;
 };
 
-// The camera view of a scene's photon maps, when --camera is given.
-void render_view(const RenderArgs& o, const nearfield::Scene& scene,
-                 const std::vector<nearfield::PhotonRecord>& rec,
-                 const std::vector<nearfield::PhotonRecord>& caustic) {
+// The camera --camera, --look-at, --fov and --pixels describe.
+nearfield::ViewCamera view_camera(const RenderArgs& o) {
     nearfield::ViewCamera cam;
     cam.position = as_vec3(o.camera);
     cam.look_at = as_vec3(o.look_at);
     cam.fov_deg = o.fov_deg;
     cam.width = cam.height = o.wall.pixels.value_or(cam.width);
+    return cam;
+}
+
+// The camera view of a scene's photon maps, when --camera is given.
+void render_view(const RenderArgs& o, const nearfield::Scene& scene,
+                 const std::vector<nearfield::PhotonRecord>& rec,
+                 const std::vector<nearfield::PhotonRecord>& caustic) {
+    const nearfield::ViewCamera cam = view_camera(o);
     const int k = o.k.value_or(kViewK);
     const auto img = nearfield::render_view(scene, rec, caustic, cam, k,
                                             o.k_caustic.value_or(std::max(1, k / 4)));
@@ -102,6 +109,11 @@ int render_scene(const RenderArgs& o) {
         files.output(o.out + "/view.exr", "the camera view")
             .output(o.out + "/view.png", "the camera view (PNG)");
     files.check();
+    if (!o.camera.empty()) {  // the camera's rule (camera.h) before the photons are traced
+        const nearfield::ViewCamera cam = view_camera(o);
+        nearfield::camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width,
+                                cam.height);
+    }
     nearfield::Scene scene = nearfield::load_gltf(o.scene, o.unit_scale);
     // The light field: FILE.nfl on the command line, else the one the luminaire node names.
     const std::string file = o.file.empty() ? scene.luminaire_file : o.file;

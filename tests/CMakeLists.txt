@@ -25,7 +25,10 @@ add_executable(test_sdk
     sdk/test_nonnegative.cpp
     sdk/portable_path.cpp
     sdk/test_progress.cpp
-    sdk/test_output_file.cpp)
+    sdk/test_output_file.cpp
+    sdk/test_error.cpp
+    sdk/test_camera.cpp
+    sdk/test_size_limit.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::converter nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")

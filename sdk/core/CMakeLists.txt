@@ -8,6 +8,7 @@ nearfield_library(core SOURCES
     src/progress.cpp
     src/text_file.cpp
     src/input_file.cpp
+    src/size_limit.cpp
     src/output_file.cpp
     src/utc_time.cpp)
 target_link_libraries(nearfield_core PUBLIC Threads::Threads)

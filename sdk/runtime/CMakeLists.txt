@@ -8,6 +8,7 @@ nearfield_library(runtime SOURCES
     src/dual.cpp
     src/ndarray.cpp
     src/geometry.cpp
+    src/camera.cpp
     src/overlap.cpp
     src/light_field.cpp
     src/wall_map.cpp

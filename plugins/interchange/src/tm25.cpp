@@ -10,7 +10,9 @@
 #include "nearfield/error.h"
 #include "nearfield/input_file.h"
 #include "nearfield/output_file.h"
+#include "nearfield/progress.h"
 #include "nearfield/rng.h"
+#include "nearfield/size_limit.h"
 #include "nearfield/text_file.h"
 #include "nearfield/utc_time.h"
 
@@ -185,6 +187,7 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
     OutputPlan().output(path, "the ray file").check();  // before any work
     check_header_text("name", name);
     if (n == 0) throw InvalidArgument("rays", ">= 1", "0");
+    check_array_size("rays", n, 7 * sizeof(float), "rays of 7 floats");  // before the sampler
     if (!lf.nonnegative() && !allow_signed) {
         char why[160];
         std::snprintf(why, sizeof why, "min coefficient %.4g, sum|c|/sum c = %.3f",
@@ -207,7 +210,11 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
     r.manufacturer = "nearfield";
     r.rays.resize(std::size_t(n) * 7);
     Rng rng(seed);
+    // Reported (and cancellable, cancel.h) every 2^16 rays: 10^9 rays take minutes.
+    constexpr std::uint64_t kBatch = 1 << 16;
+    Progress progress("export TM-25", n, "rays");
     for (std::uint64_t i = 0; i < n; ++i) {
+        if ((i + 1) % kBatch == 0 || i + 1 == n) progress.add((i % kBatch) + 1);
         Photon ph;
         while (!ps.sample(rng, ph)) {
         }
@@ -217,6 +224,7 @@ Tm25RaySet export_tm25(const LightField& lf, const std::string& path, std::uint6
         v[2] = float(ph.origin.z * 1000);  // mm
         v[3] = float(d.x), v[4] = float(d.y), v[5] = float(d.z);
     }
+    progress.finish();
     // Each ray carries the positive flux / n; the positive flux is estimated by the
     // rejection itself (|L| flux × acceptance rate), known only once the rays are drawn.
     const double per_ray = ps.positive_flux() / double(n);

@@ -5,8 +5,10 @@
 #include <unordered_map>
 
 #include "embree_scene.h"
+#include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield {
 
@@ -101,22 +103,19 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                                 int k, int k_caustic) {
     if (k < 1 || k_caustic < 1)
         throw InvalidArgument("k", ">= 1", std::to_string(std::min(k, k_caustic)));
-    if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
-        throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
+    const CameraFrame c =
+        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
+    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
+    check_array_size("camera.width x camera.height", pixels, sizeof(double), "pixels");
     const detail::EmbreeScene rs(scene);
     // Grid cell and the kernel's largest radius from the scene's size.
     const auto b = scene.bounds();
     const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
     const PhotonGrid grid(photons, size, k), caustic_grid(caustic, size, k_caustic);
-    const Vec3 f = normalize(cam.look_at - cam.position);
-    const Vec3 r = normalize(cross(f, cam.up)), u = cross(r, f);
-    const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
-    std::vector<double> img(std::size_t(cam.width) * std::size_t(cam.height), 0.0);
-    parallel_chunks(std::uint64_t(cam.height), 0, [&](int, std::uint64_t y) {
-        for (int x = 0; x < cam.width; ++x) {
-            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx,
-                         sy = (1 - 2 * (double(y) + 0.5) / cam.height) * ty;
-            Vec3 o = cam.position, d = normalize(f + sx * r + sy * u);
+    std::vector<double> img(std::size_t(pixels), 0.0);
+    parallel_chunks(std::uint64_t(c.height), 0, [&](int, std::uint64_t y) {
+        for (int x = 0; x < c.width; ++x) {
+            Vec3 o = c.position, d = normalize(c.pixel_direction(x, int(y)));
             double value = 0;
             for (int bounce = 0; bounce < 8; ++bounce) {
                 unsigned hit = 0;
@@ -137,7 +136,7 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                 value = m.luminance_albedo() / M_PI * e;
                 break;
             }
-            img[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = value;
+            img[y * std::uint64_t(c.width) + std::uint64_t(x)] = value;
         }
     });
     rs.check("tracing the camera's rays");

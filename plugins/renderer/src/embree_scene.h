@@ -3,6 +3,7 @@
 // device per instance; its errors are exceptions (plugins/common/embree_device.h).
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <string>
 
 #include "embree_device.h"
@@ -35,8 +36,19 @@ class EmbreeScene {
     /// throw: callers check after a pass).
     void check(const std::string& step) const { m_device.check(step); }
 
+    /// Whether Embree takes the ray: origin and direction finite as floats. Embree asserts
+    /// (aborts the process) on any other; such a ray hits nothing here instead, whatever
+    /// upstream let it through.
+    static bool takes(Vec3 o, Vec3 d) noexcept {
+        const float v[6] = {float(o.x), float(o.y), float(o.z), float(d.x), float(d.y), float(d.z)};
+        for (float x : v)
+            if (!std::isfinite(x)) return false;
+        return true;
+    }
+
     /// First triangle hit along o + t·d, t > tnear: its index and t; false for a miss.
     bool intersect(Vec3 o, Vec3 d, float tnear, unsigned& triangle, double& t) const noexcept {
+        if (!takes(o, d)) return false;
         RTCRayHit rh;
         rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
         rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
@@ -61,7 +73,7 @@ class EmbreeScene {
         alignas(32) RTCRayHit8 rh;
         alignas(32) int valid[8];
         for (int k = 0; k < 8; ++k) {
-            valid[k] = active[k] ? -1 : 0;
+            valid[k] = active[k] && takes(o[k], d[k]) ? -1 : 0;
             rh.ray.org_x[k] = float(o[k].x), rh.ray.org_y[k] = float(o[k].y),
             rh.ray.org_z[k] = float(o[k].z);
             rh.ray.dir_x[k] = float(d[k].x), rh.ray.dir_y[k] = float(d[k].y),
@@ -76,7 +88,7 @@ class EmbreeScene {
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
         rtcIntersect8(valid, m_scene, &ctx, &rh);
         for (int k = 0; k < 8; ++k) {
-            hit[k] = active[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            hit[k] = valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
             if (hit[k]) triangle[k] = rh.hit.primID[k], t[k] = double(rh.ray.tfar[k]);
         }
     }

@@ -4,37 +4,45 @@
 
 #include <cmath>
 
+#include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
+#include "nearfield/parallel.h"
+#include "nearfield/progress.h"
+#include "nearfield/size_limit.h"
 #include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
 
+namespace {
+
+// What one pixel costs from luminance_image to its files: the double image, the float copy
+// the EXR is written from, the false-colour map's double copy and its 8-bit RGB.
+constexpr std::uint64_t kBytesPerPixel = 8 + 4 + 8 + 3;
+
+}  // namespace
+
 LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, int channel) {
-    if (cam.width < 1 || cam.height < 1 || !(cam.fov_deg > 0) || !(cam.fov_deg < 180))
-        throw InvalidArgument("camera", "width, height >= 1 and 0 < fov < 180", "invalid");
-    const Vec3 f = normalize(cam.look_at - cam.position);
-    Vec3 r{f.y * cam.up.z - f.z * cam.up.y, f.z * cam.up.x - f.x * cam.up.z,
-           f.x * cam.up.y - f.y * cam.up.x};
-    if (!(length(r) > 0))
-        throw InvalidArgument("camera.up", "not parallel to the view direction", "parallel");
-    r = normalize(r);
-    const Vec3 u{r.y * f.z - r.z * f.y, r.z * f.x - r.x * f.z, r.x * f.y - r.y * f.x};
-    const double tx = std::tan(0.5 * cam.fov_deg * M_PI / 180.0), ty = tx * cam.height / cam.width;
+    const CameraFrame c =
+        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
+    // The image in double, and for writing its float copy and the false-colour map's copy
+    // and RGB bytes: sized before any of them exists.
+    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
+    check_array_size("camera.width x camera.height", pixels, kBytesPerPixel, "pixels");
     LuminanceImage img;
     img.width = cam.width;
     img.height = cam.height;
-    img.values.resize(std::size_t(cam.width) * std::size_t(cam.height));
-    for (int y = 0; y < cam.height; ++y)
-        for (int x = 0; x < cam.width; ++x) {
-            const double sx = (2 * (x + 0.5) / cam.width - 1) * tx,
-                         sy = (1 - 2 * (y + 0.5) / cam.height) * ty;
-            const Vec3 d = f + sx * r + sy * u;  // from the camera into the scene
+    img.values.resize(std::size_t(pixels));
+    Progress progress("luminance", std::uint64_t(c.height), "rows");
+    parallel_chunks(std::uint64_t(c.height), 0, [&](int, std::uint64_t y) {
+        for (int x = 0; x < c.width; ++x)
             // The light travels towards the camera: the line through the camera, direction −d.
-            img.values[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] =
-                lf.radiance_through(cam.position, -1.0 * d, channel);
-        }
+            img.values[y * std::uint64_t(c.width) + std::uint64_t(x)] =
+                lf.radiance_through(c.position, -1.0 * c.pixel_direction(x, int(y)), channel);
+        progress.add(1);
+    });
+    progress.finish();
     return img;
 }
 

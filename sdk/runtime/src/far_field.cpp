@@ -5,11 +5,44 @@
 
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
+#include "nearfield/progress.h"
 #include "nearfield/quadrature.h"
+#include "nearfield/size_limit.h"
 #include "nearfield/text_file.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
+
+namespace {
+
+// Bytes a table holds per (C, γ) direction: its value and its covered flag.
+constexpr std::uint64_t kTableBytesPerDirection = sizeof(double) + 1;
+
+// How many angles 0, step, 2·step, … ≤ last there are (as a double: a step of 1e-300 counts
+// more than 64 bits hold). step > 0, last >= 0.
+double angle_count(double step, double last) { return std::floor(last / step + 1e-9) + 1; }
+
+// The grid of nc x ng directions (each count + 1 for a closing angle) checked against the
+// array limit before any list of angles exists; `field` names the request's steps.
+void check_grid_size(const std::string& field, double nc, double ng) {
+    const double n = (nc + 1) * (ng + 1);
+    check_array_size(field, n < 1.8e19 ? std::uint64_t(n) : UINT64_MAX, kTableBytesPerDirection,
+                     "directions");
+}
+
+// 0, step, 2·step, … up to `last`: with `last` itself appended when `include_last` and the
+// step does not reach it exactly, without it when not. Sized by check_grid_size first.
+std::vector<double> uniform_angles(double step, double last, bool include_last) {
+    std::vector<double> v;
+    const long n = std::lround(angle_count(step, last)) - 1;
+    v.reserve(std::size_t(n) + 2);
+    for (long i = 0; i <= n; ++i) v.push_back(std::min(last, double(i) * step));
+    if (include_last && std::fabs(v.back() - last) > 1e-9) v.push_back(last);
+    if (!include_last && std::fabs(v.back() - last) <= 1e-9) v.pop_back();
+    return v;
+}
+
+}  // namespace
 
 double flux_in_cone(const LightField& lf, Vec3 axis, double half_angle_deg, int channel) {
     if (!(half_angle_deg > 0) || !(half_angle_deg < 90))
@@ -49,8 +82,12 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
     for (double a : gamma_deg)
         if (!std::isfinite(a))
             throw InvalidArgument("gamma angle", "finite degrees", std::to_string(a));
+    check_grid_size("intensity grid", double(c_deg.size()) - 1, double(gamma_deg.size()) - 1);
     IntensityTable t{c_deg, gamma_deg, std::vector<double>(c_deg.size() * gamma_deg.size()),
                      std::vector<unsigned char>(c_deg.size() * gamma_deg.size(), 0)};
+    // One report per C plane: a fine grid (0.1° x 0.1°: 6.5 million directions) takes minutes,
+    // and the progress is also where a cancelled call stops (cancel.h).
+    Progress progress("intensity", c_deg.size(), "C planes");
     parallel_chunks(c_deg.size(), 0, [&](int, std::uint64_t ic) {
         const double c = c_deg[ic] * M_PI / 180;
         for (std::size_t ig = 0; ig < gamma_deg.size(); ++ig) {
@@ -59,8 +96,26 @@ IntensityTable intensity_table(const LightField& lf, const std::vector<double>& 
             t.values[ic * gamma_deg.size() + ig] = lf.intensity(dir, channel);
             t.covered[ic * gamma_deg.size() + ig] = lf.covers_direction(dir) ? 1 : 0;
         }
+        progress.add(1);
     });
+    progress.finish();
     return t;
+}
+
+IntensityTable intensity_grid(const LightField& lf, double c_step_deg, double gamma_step_deg,
+                              double gamma_max_deg, int channel) {
+    if (!(c_step_deg > 0) || !(c_step_deg <= 360))
+        throw InvalidArgument("c_step_deg", "a step in (0, 360] degrees",
+                              message_number(c_step_deg));
+    if (!(gamma_step_deg > 0) || !(gamma_step_deg <= 180))
+        throw InvalidArgument("gamma_step_deg", "a step in (0, 180] degrees",
+                              message_number(gamma_step_deg));
+    if (!(gamma_max_deg >= 0) || !(gamma_max_deg <= 180))
+        throw InvalidArgument("gamma_max_deg", "0 to 180 degrees", message_number(gamma_max_deg));
+    check_grid_size("c_step_deg x gamma_step_deg", angle_count(c_step_deg, 360.0),
+                    angle_count(gamma_step_deg, gamma_max_deg));
+    return intensity_table(lf, uniform_angles(c_step_deg, 360.0, false),
+                           uniform_angles(gamma_step_deg, gamma_max_deg, true), channel);
 }
 
 double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
@@ -121,19 +176,13 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
         throw InvalidArgument("flux tolerance", "a fraction > 0", message_number(q.flux_tolerance));
     const double flux = lf.flux(q.channel);
     if (!(flux > 0)) throw InvalidArgument("light field", "a positive flux", message_number(flux));
-    auto angles = [](double step, double last, bool include_last) {
-        std::vector<double> v;
-        const long n = std::lround(std::floor(last / step + 1e-9));
-        for (long i = 0; i <= n; ++i) v.push_back(std::min(last, double(i) * step));
-        if (include_last && std::fabs(v.back() - last) > 1e-9) v.push_back(last);
-        if (!include_last && std::fabs(v.back() - last) <= 1e-9) v.pop_back();
-        return v;
-    };
     auto make = [&](double cs, double gs) {
         FarFieldGrid g;
         g.c_step_deg = cs, g.gamma_step_deg = gs;
-        const std::vector<double> c = angles(cs, 360.0, q.close_circle),
-                                  gamma = angles(gs, q.gamma_max_deg, true);
+        check_grid_size(q.format + " grid", angle_count(cs, 360.0),
+                        angle_count(gs, q.gamma_max_deg));
+        const std::vector<double> c = uniform_angles(cs, 360.0, q.close_circle),
+                                  gamma = uniform_angles(gs, q.gamma_max_deg, true);
         // (C, γ) of the file is the direction (sin γ cos C, −sin γ sin C, cos γ): azimuth −C.
         std::vector<double> c_ours(c.size());
         for (std::size_t i = 0; i < c.size(); ++i) c_ours[i] = -c[i];

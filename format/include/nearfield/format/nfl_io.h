@@ -12,13 +12,14 @@
 
 #include "nearfield/format/format_error.h"
 #include "nearfield/format/header.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield {
 
 /// Limits applied before anything is allocated. Both are settable.
 struct ReadLimits {
     std::uint64_t max_coefficients = 4'000'000'000ull;  ///< counts product × channels
-    std::uint64_t max_bytes = 16ull << 30;              ///< decoded coefficient bytes
+    std::uint64_t max_bytes = kMaxArrayBytes;           ///< decoded coefficient bytes
 };
 
 /// Read and fully validate a file. Throws FormatError naming file, field and values.

@@ -39,9 +39,18 @@ struct ClampCost {
 };
 ClampCost negative_intensity(const IntensityTable& t);
 
-/// Throws InvalidArgument for an empty grid or angles that are not finite.
+/// Throws InvalidArgument for an empty grid, angles that are not finite, or a grid larger
+/// than one array may be (size_limit.h). Reports progress per C plane ("intensity") and
+/// stops when cancelled (cancel.h).
 IntensityTable intensity_table(const LightField& lf, const std::vector<double>& c_deg,
                                const std::vector<double>& gamma_deg, int channel = 0);
+/// intensity_table on the uniform grid C = 0, c_step, … below 360° and γ = 0, γ_step, … up
+/// to gamma_max_deg (the last γ appended when the step does not reach it). Throws
+/// InvalidArgument naming c_step_deg, gamma_step_deg or gamma_max_deg out of range, or the
+/// steps when the grid is larger than one array may be, before anything is allocated.
+IntensityTable intensity_grid(const LightField& lf, double c_step_deg, double gamma_step_deg,
+                              double gamma_max_deg, int channel = 0);
+
 /// The flux of a (C, γ) table as a reader of IES or EULUMDAT files sees it: values
 /// interpolated linearly in C around the full circle (a last plane below 360° wraps to the
 /// first) and linearly in γ, 0 outside the γ range, integrated exactly over solid angle.

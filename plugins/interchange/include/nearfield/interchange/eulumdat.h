@@ -6,6 +6,7 @@
 /// Lines 1–29 are the format's fixed header (Stockmar 1990/1998); line 27's ten direct
 /// ratios, which depend on room photometry this project does not model, are written as 0.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,7 +53,7 @@ struct EulumdatExportOptions {
     /// The luminaire's height (line 15) in mm. A light field records the light crossing S,
     /// not the depth of the body behind it: 0 (EULUMDAT's flat luminaire) unless given.
     double height_mm = 0;
-    double efficacy_lm_per_w = 0;  ///< for radiometric files, as IesExportOptions
+    std::optional<double> efficacy_lm_per_w;  ///< for radiometric files, as IesExportOptions
     std::string luminaire = "near-field light source";
 };
 

@@ -8,6 +8,7 @@
 /// nadir and +x as the 0° plane, so the IES axes are X = +x, Y = −y, Z (up) = −z (a half
 /// turn about x): IES direction (C, γ) = (sin γ cos C, −sin γ sin C, cos γ) here.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,9 +55,9 @@ struct IesExportOptions {
     /// The luminous opening's height (Z) in metres: 0 (flat) unless given; the light field
     /// records where the light crosses S, not the depth of what emits it.
     double height_m = 0;
-    /// For radiometric files: lm per W to turn W/sr into cd (0: refuse, the file has no
-    /// photometric meaning without it). Photometric files ignore it.
-    double efficacy_lm_per_w = 0;
+    /// For radiometric files: lm per W to turn W/sr into cd, finite and > 0 (none: refused,
+    /// the file has no photometric meaning without it). Photometric files ignore it.
+    std::optional<double> efficacy_lm_per_w;
     std::string test = "nearfield far-field export";  ///< the [TEST] keyword
     std::string luminaire;                            ///< the [LUMINAIRE] keyword ("": none)
 };

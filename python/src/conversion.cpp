@@ -400,19 +400,25 @@ ConvertReport convert(const std::string& manifest, const std::string& out,
     return interruptible([&] { return convert_acquisition(manifest, out, opt); });
 }
 
-// `size` and `strength` (0: the library's default) as LuminaireSpec's fields of the kind.
-std::unique_ptr<Luminaire> luminaire(const std::string& kind, double size, double strength) {
+// `size` and `strength` (None: the library's default) as LuminaireSpec's fields of the kind;
+// a value given is the library's to check (make_luminaire), never replaced by the default.
+std::unique_ptr<Luminaire> luminaire(const std::string& kind, std::optional<double> size,
+                                     std::optional<double> strength) {
     LuminaireSpec spec;
     spec.kind = kind;
-    if (size > 0) spec.disk_radius_m = size;
-    if (strength > 0) spec.radiance = spec.intensity_w_sr = spec.headlight_flux_w = strength;
     if (kind == "tm25")
         throw InvalidArgument("luminaire", "'disk', 'point' or 'headlight'", "'" + kind + "'");
+    if (size && kind != "disk")
+        throw InvalidArgument("size", "no size for a '" + kind + "' luminaire (the disk's radius)",
+                              message_number(*size));
+    if (size) spec.disk_radius_m = *size;
+    if (strength) spec.radiance = spec.intensity_w_sr = spec.headlight_flux_w = *strength;
     return make_luminaire(spec);
 }
 
 Simulation simulate(const std::string& kind, const std::string& out, std::optional<RigKnobs> knobs,
-                    double size, double strength, const py::kwargs& fields) {
+                    std::optional<double> size, std::optional<double> strength,
+                    const py::kwargs& fields) {
     const auto lum = luminaire(kind, size, strength);
     RigKnobs k = knobs.value_or(RigKnobs{});
     set_fields(k, fields);  // by name: rig_knobs.h decides what they mean
@@ -439,12 +445,13 @@ void bind_conversion(py::module_& m) {
               "non-negative projection's method, iterations, refine, tolerance. Returns the "
               "ConvertReport. Ctrl-C stops it (KeyboardInterrupt; nothing is written)."));
     m.def("simulate", &simulate, py::arg("luminaire"), py::arg("out"),
-          py::arg("knobs") = py::none(), py::kw_only(), py::arg("size") = 0.0,
-          py::arg("strength") = 0.0,
+          py::arg("knobs") = py::none(), py::kw_only(), py::arg("size") = py::none(),
+          py::arg("strength") = py::none(),
           doc(DOC(simulate_rig),
               "Python: the luminaire by kind ('disk': size = radius m, strength = radiance; "
-              "'point': strength = intensity W/sr; 'headlight': strength = flux W; 0: the "
-              "library's default), knobs (RigKnobs; None: its defaults) and keyword "
+              "'point': strength = intensity W/sr; 'headlight': strength = flux W; None: the "
+              "library's default; a value given is checked, never replaced), knobs (RigKnobs; "
+              "None: its defaults) and keyword "
               "arguments that set RigKnobs' fields by name (rays=..., filter_distance_m=...). "
               "Returns a SimulationReport. Ctrl-C stops it (KeyboardInterrupt)."));
 }

@@ -35,12 +35,16 @@ between parallel steps (a solver's iterations).)doc";
 
 inline constexpr const char* nf_doc_Error = R"doc(Base class of every error nearfield throws. Carries the file (may be empty), the
 field that was wrong (may be empty), what was expected and what was found, and a
-full human-readable message in what().)doc";
+full human-readable message in what(), the parts printable UTF-8 (printable_text).)doc";
 
 inline constexpr const char* nf_doc_Error_Error = R"doc(Same, with a leading kind ("BadValue") before the composed message.)doc";
 
 inline constexpr const char* nf_doc_Error_compose = R"doc(Compose "file 'F': field 'X': message: expected E, found V" from the parts that
 are present.)doc";
+
+inline constexpr const char* nf_doc_printable_text = R"doc(`text` as messages show it: printable ASCII and valid UTF-8 kept, every other byte
+(control characters, bytes of a binary file) written as \xNN. The file, field, expected
+and found of every Error pass through it.)doc";
 
 inline constexpr const char* nf_doc_message_number = R"doc(A number as messages show it: the shortest decimal that reads back as the same double
 (0.0455, not 0.045499999999999999; 1e+308, not 309 digits; 2.5, not 2.500000).)doc";
@@ -86,7 +90,11 @@ inline constexpr const char* nf_doc_ProgressReport_final = R"doc(the call's last
 
 inline constexpr const char* nf_doc_ProgressHandler = R"doc(Receives progress reports. Long calls report at most 10 times a second and once at
 their end, from whichever of their threads advances them: a handler must be
-thread-safe and quick. An exception it throws is caught and ends that call's reports.)doc";
+thread-safe and quick. An exception it throws ends that call: it leaves the library's
+Progress::add() (or finish()) on the reporting thread and stops the call as Cancelled
+would (nothing written), and reaches the caller; no more reports of that call follow.
+Only the final report a Progress sends from its destructor (finish() not called) cannot
+pass an exception on, and drops it.)doc";
 
 inline constexpr const char* nf_doc_set_progress_handler = R"doc(Installs the process's progress handler; an empty one (the default) silences progress.
 Calls already running keep the handler they started with. Returns the one replaced.
@@ -97,9 +105,20 @@ thread and reports to the handler installed when it was made. It also watches th
 cancellation flag of the thread that made it (cancel.h): add() throws Cancelled once the
 flag is set, from whichever thread calls it.)doc";
 
-inline constexpr const char* nf_doc_Progress_add = R"doc(Thread-safe: add to the count done. Throws Cancelled when the call was cancelled.)doc";
+inline constexpr const char* nf_doc_Progress_add = R"doc(Thread-safe: add to the count done. Throws Cancelled when the call was cancelled, and
+what the handler threw when it failed.)doc";
 
-inline constexpr const char* nf_doc_Progress_finish = R"doc(Send the final report (the destructor does, if not before).)doc";
+inline constexpr const char* nf_doc_Progress_finish = R"doc(Send the final report (the destructor does, if not before, dropping what a failing
+handler throws). Throws what the handler throws.)doc";
+
+inline constexpr const char* nf_doc_kMaxArrayBytes = R"doc(The most bytes one array may take: 16 GiB (ReadLimits::max_bytes, the readers' limit).)doc";
+
+inline constexpr const char* nf_doc_array_byte_limit = R"doc(The limit a request is held to: kMaxArrayBytes, or the machine's physical memory if less
+(more can never be allocated and touched).)doc";
+
+inline constexpr const char* nf_doc_check_array_size = R"doc(Throws InvalidArgument naming `field` when `count` items of `bytes_each` bytes overflow
+64 bits or exceed array_byte_limit(): expected "at most L bytes", found the count and
+the bytes it would need. `count` says what is counted in messages ("pixels").)doc";
 
 inline constexpr const char* nf_doc_kMaxThreads = R"doc(The most threads a call may ask for: far above any machine's cores, low enough that
 per-thread buffers and stacks cannot exhaust memory (`--threads 40000` aborted once).)doc";
@@ -345,6 +364,32 @@ inline constexpr const char* nf_doc_UniformBSpline_pdf = R"doc(Density of sample
 
 inline constexpr const char* nf_doc_UniformBSpline_cdf = R"doc(Cumulative distribution of sample(): ∫_{−∞}^{x} Φ_i/h.)doc";
 
+inline constexpr const char* nf_doc_CameraFrame = R"doc(An orthonormal camera frame, metres in the frame of the position and target.)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_forward = R"doc(unit vectors: view direction, image x, image y)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_right = R"doc(unit vectors: view direction, image x, image y)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_up = R"doc(unit vectors: view direction, image x, image y)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_tan_half_x = R"doc(tangents of the half fields of view)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_tan_half_y = R"doc(tangents of the half fields of view)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_width = R"doc(pixels)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_height = R"doc(pixels)doc";
+
+inline constexpr const char* nf_doc_CameraFrame_pixel_direction = R"doc(The direction (not normalised) from the camera through the centre of pixel (x, y),
+row 0 at the top.)doc";
+
+inline constexpr const char* nf_doc_camera_frame = R"doc(The frame of a camera at `position` looking at `look_at` with `up` (any length, not
+parallel to the view), a horizontal field of view of `fov_deg` over width x height
+pixels. Throws InvalidArgument naming the field: camera.position or camera.look_at not
+finite or beyond ±1e6 m (the readers' bound on lengths), the two the same point, camera.up zero,
+non-finite or parallel to the view (a camera looking straight down with up +z), camera.fov_deg
+outside (0, 180), camera.width or camera.height below 1.)doc";
+
 inline constexpr const char* nf_doc_DualOperator = R"doc(A linear operator on lines of length size(), applied in place along the middle axis of
 a [outer][n][inner] array.)doc";
 
@@ -433,7 +478,14 @@ a signed light field rings below 0 outside its beam): how many, and the flux the
 relative to the flux of the positive values, both integrated over the grid's solid
 angle (trapezoids in γ, uniform C cells). 0 for a non-negative light field.)doc";
 
-inline constexpr const char* nf_doc_intensity_table = R"doc(Throws InvalidArgument for an empty grid or angles that are not finite.)doc";
+inline constexpr const char* nf_doc_intensity_table = R"doc(Throws InvalidArgument for an empty grid, angles that are not finite, or a grid larger
+than one array may be (size_limit.h). Reports progress per C plane ("intensity") and
+stops when cancelled (cancel.h).)doc";
+
+inline constexpr const char* nf_doc_intensity_grid = R"doc(intensity_table on the uniform grid C = 0, c_step, … below 360° and γ = 0, γ_step, … up
+to gamma_max_deg (the last γ appended when the step does not reach it). Throws
+InvalidArgument naming c_step_deg, gamma_step_deg or gamma_max_deg out of range, or the
+steps when the grid is larger than one array may be, before anything is allocated.)doc";
 
 inline constexpr const char* nf_doc_table_flux = R"doc(The flux of a (C, γ) table as a reader of IES or EULUMDAT files sees it: values
 interpolated linearly in C around the full circle (a last plane below 360° wraps to the
@@ -1023,7 +1075,9 @@ inline constexpr const char* nf_doc_WallMap_xs = R"doc(Pixel-centre x coordinate
 
 inline constexpr const char* nf_doc_WallMap_ys = R"doc(Pixel-centre y coordinates, top to bottom (m).)doc";
 
-inline constexpr const char* nf_doc_make_wall = R"doc(A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.)doc";
+inline constexpr const char* nf_doc_make_wall = R"doc(A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
+Throws InvalidArgument naming the distance (finite, > 0), the half angle (in (0, 80]
+degrees, as a WallWindow's angles) or the pixels (2…8192).)doc";
 
 inline constexpr const char* nf_doc_WallWindow = R"doc(A window of the wall in angles seen from the origin (x right, y up, degrees) and the
 angular size of a pixel on the axis: the wall spans D·tan(angle) and its square pixels
@@ -1172,7 +1226,8 @@ inline constexpr const char* nf_doc_ConvertReport_saturated_pixels = R"doc(image
 inline constexpr const char* nf_doc_ConvertReport_warnings = R"doc(what the conversion noticed and went on with)doc";
 
 inline constexpr const char* nf_doc_convert_acquisition = R"doc(Convert and write `out_nfl` atomically. Throws Error (naming file and place) on bad
-data; never writes a partial output.)doc";
+data, and for an acquisition that holds no light (every pixel of every image 0 or below:
+a file of flux 0); never writes a partial output.)doc";
 
 inline constexpr const char* nf_doc_PinholeCamera_position = R"doc(metres, luminaire frame (beyond M: rays reach it))doc";
 
@@ -1354,8 +1409,8 @@ inline constexpr const char* nf_doc_IesExportOptions_flux_tolerance = R"doc(The 
 inline constexpr const char* nf_doc_IesExportOptions_height_m = R"doc(The luminous opening's height (Z) in metres: 0 (flat) unless given; the light field
 records where the light crosses S, not the depth of what emits it.)doc";
 
-inline constexpr const char* nf_doc_IesExportOptions_efficacy_lm_per_w = R"doc(For radiometric files: lm per W to turn W/sr into cd (0: refuse, the file has no
-photometric meaning without it). Photometric files ignore it.)doc";
+inline constexpr const char* nf_doc_IesExportOptions_efficacy_lm_per_w = R"doc(For radiometric files: lm per W to turn W/sr into cd, finite and > 0 (none: refused,
+the file has no photometric meaning without it). Photometric files ignore it.)doc";
 
 inline constexpr const char* nf_doc_IesExportOptions_test = R"doc(the [TEST] keyword)doc";
 

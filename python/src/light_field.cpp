@@ -129,31 +129,37 @@ py::array_t<double> intensity(const LightField& lf, const py::object& directions
     return result;
 }
 
+constexpr const char* kExportCancel =
+    "Python: reports progress (the intensity table, per C plane); Ctrl-C stops it "
+    "(KeyboardInterrupt; nothing is written).";
+
 void bind_exports(py::class_<LightField, std::shared_ptr<LightField>>& cls) {
     cls.def(
            "export_ies",
            [](const LightField& lf, const std::string& path, const IesExportOptions& opt) {
-               py::gil_scoped_release release;
-               return export_ies(lf, path, opt);
+               return interruptible([&] { return export_ies(lf, path, opt); });
            },
-           py::arg("path"), py::arg("options") = IesExportOptions{}, DOC(export_ies))
+           py::arg("path"), py::arg("options") = IesExportOptions{},
+           doc(DOC(export_ies), kExportCancel))
         .def(
             "export_eulumdat",
             [](const LightField& lf, const std::string& path, const EulumdatExportOptions& opt) {
-                py::gil_scoped_release release;
-                return export_eulumdat(lf, path, opt);
+                return interruptible([&] { return export_eulumdat(lf, path, opt); });
             },
-            py::arg("path"), py::arg("options") = EulumdatExportOptions{}, DOC(export_eulumdat))
+            py::arg("path"), py::arg("options") = EulumdatExportOptions{},
+            doc(DOC(export_eulumdat), kExportCancel))
         .def(
             "export_tm25",
             [](const LightField& lf, const std::string& path, std::uint64_t n, std::uint64_t seed,
                const std::string& name, bool allow_signed) {
-                py::gil_scoped_release release;
-                return export_tm25(lf, path, n, seed, name, allow_signed).n_rays;
+                return interruptible(
+                    [&] { return export_tm25(lf, path, n, seed, name, allow_signed).n_rays; });
             },
             py::arg("path"), py::arg("rays"), py::arg("seed") = kExportTm25Seed,
             py::arg("name") = "nearfield light field", py::arg("allow_signed") = false,
-            doc(DOC(export_tm25), "Returns the number of rays written."));
+            doc(DOC(export_tm25),
+                "Returns the number of rays written. Ctrl-C stops it (KeyboardInterrupt; nothing "
+                "is written)."));
 }
 
 // The signed emission sampler driven by the caller's uniforms (emission.h): photons from

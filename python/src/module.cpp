@@ -53,22 +53,20 @@ void bind_progress(py::module_& m) {
                 py::gil_scoped_acquire gil;
                 delete o;
             });
+            // What the callable raises (error_already_set, holding the Python exception)
+            // leaves the library's call like Cancelled (progress.h) and is raised again, as
+            // it was, where the call was made: a KeyboardInterrupt or a bug in the handler
+            // stops the work instead of vanishing.
             set_progress_handler([held](const ProgressReport& r) {
                 py::gil_scoped_acquire gil;
-                try {
-                    (*held)(r);
-                } catch (py::error_already_set& e) {
-                    // Shown as Python shows an exception it cannot raise ("Exception
-                    // ignored in ..."), under the GIL; then this call's reports end.
-                    e.discard_as_unraisable("nearfield progress handler");
-                    throw std::runtime_error("the progress handler raised");
-                }
+                (*held)(r);
             });
         },
         py::arg("handler"),
         doc(DOC(set_progress_handler),
             "Python: handler(ProgressReport), or None (the default: no reports). An exception "
-            "the handler raises ends that call's reports, not the call. "
+            "the handler raises (KeyboardInterrupt too) stops the call, which writes nothing, "
+            "and is raised from it. "
             "nearfield.progress.bars() shows tqdm bars."));
     py::module_::import("atexit").attr("register")(
         py::cpp_function([] { set_progress_handler({}); }));

@@ -148,8 +148,23 @@ void bind_far_field(py::module_& m) {
                 return grid(t.values, t.c_deg.size(), t.gamma_deg.size());
             },
             doc(DOC(IntensityTable, values), "Python: a (len(c_deg), len(gamma_deg)) array."));
-    m.def("intensity_table", &intensity_table, py::arg("light_field"), py::arg("c_deg"),
-          py::arg("gamma_deg"), py::arg("channel") = 0, DOC(intensity_table));
+    m.def(
+        "intensity_table",
+        [](const LightField& lf, const std::vector<double>& c, const std::vector<double>& g,
+           int channel) {
+            return interruptible([&] { return intensity_table(lf, c, g, channel); });
+        },
+        py::arg("light_field"), py::arg("c_deg"), py::arg("gamma_deg"), py::arg("channel") = 0,
+        doc(DOC(intensity_table), "Python: Ctrl-C stops it (KeyboardInterrupt)."));
+    m.def(
+        "intensity_grid",
+        [](const LightField& lf, double c_step, double gamma_step, double gamma_max, int channel) {
+            return interruptible(
+                [&] { return intensity_grid(lf, c_step, gamma_step, gamma_max, channel); });
+        },
+        py::arg("light_field"), py::arg("c_step_deg"), py::arg("gamma_step_deg"),
+        py::arg("gamma_max_deg") = 180.0, py::arg("channel") = 0,
+        doc(DOC(intensity_grid), "Python: Ctrl-C stops it (KeyboardInterrupt)."));
     m.def(
         "flux_in_cone",
         [](const LightField& lf, std::array<double, 3> axis, double half_angle_deg, int channel) {

@@ -285,24 +285,21 @@ def test_progress_reports_reach_a_python_callable(tmp_path):
     seen.clear()
     nf.simulate("point", str(tmp_path / "quiet"), rays=200_000)
     assert seen == []
-    # A handler that raises ends its call's reports, not the call.
+    # A handler that raises stops its call, and its exception is raised from the call
+    # (issue 33; test_strict_calls.py tests KeyboardInterrupt and the exports).
     calls = []
 
     def failing(report):
         calls.append(report)
         raise RuntimeError("the handler fails")
 
-    # Python reports the handler's exception as one it could not raise (sys.unraisablehook).
-    unraisable = []
-    hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
     nf.set_progress_handler(failing)
     try:
-        sim = nf.simulate("point", str(tmp_path / "failing"), rays=200_000)
+        with pytest.raises(RuntimeError, match="^the handler fails$"):
+            nf.simulate("point", str(tmp_path / "failing"), rays=200_000)
     finally:
         nf.set_progress_handler(None)
-        sys.unraisablehook = hook
-    assert len(calls) == 1 and sim.images > 0
-    assert len(unraisable) == 1 and "the handler fails" in str(unraisable[0].exc_value)
+    assert len(calls) == 1 and not (tmp_path / "failing" / "manifest.json").exists()
     with pytest.raises(ValueError, match="a callable or None"):
         nf.set_progress_handler(42)
 

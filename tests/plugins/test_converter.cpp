@@ -133,6 +133,19 @@ TEST_CASE("converter: an empty (all-zero) image is data, not an error", "[conver
     CHECK_NOTHROW(convert_acquisition(dir + "/manifest.json", dir + "/out.nfl"));
 }
 
+TEST_CASE("converter: an acquisition of black images only is refused, nothing written",
+          "[converter][bad-data][hard]") {
+    // A rig that traced no rays once gave a light field of flux 0 (issue 33).
+    const std::string dir = tiny_acquisition("black");
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 5; ++j)
+            write_float_image(dir + "/img_" + std::to_string(i) + "_" + std::to_string(j) + ".exr",
+                              60, 50, 0.0f);
+    expect_failure(dir,
+                   "the acquisition holds no light: expected some light: a pixel above 0 in "
+                   "some image, found every pixel 0 or below in all 25 images");
+}
+
 TEST_CASE("converter: duplicate, missing and out-of-grid indices in the manifest",
           "[converter][bad-data]") {
     const std::string dir = tiny_acquisition("manifest");

@@ -662,3 +662,26 @@ TEST_CASE("light field: coverage — rays and directions inside the bases' domai
     // What is not covered carries no radiance: the file holds nothing there.
     CHECK(lf.intensity({hi_x + 1e-3, mid_y, 1}) == 0.0);
 }
+
+TEST_CASE("light field: irradiance far away is the far field's I/z², never NaN",
+          "[light_field][hostile]") {
+    // At z = 1e300 the terms were inf/inf (r⁴ overflows): NaN. The right answer is I(+z)/z²
+    // by the same S quadrature (intensity_quadrature), which underflows to 0 beyond ~1e154 m.
+    // At 1e6 m the rays still spread by ~1e-7 rad: ~2e-6 of the intensity; beyond, exact.
+    const LightField lf = make_field(2, 2, {5, 5, 6, 6}, [](int, int, int, int) { return 1.0; });
+    const double I = lf.intensity_quadrature({0, 0, 1});
+    REQUIRE(I > 0);
+    CHECK(lf.irradiance({0, 0, 1e6}, {0, 0, -1}) * 1e12 == Approx(I).epsilon(1e-5));
+    for (double z : {1e80, 1e100, 1e150}) {
+        const double e = lf.irradiance({0, 0, z}, {0, 0, -1});
+        INFO("z = " << z);
+        CHECK(e * z * z == Approx(I).epsilon(1e-12));
+    }
+    for (double z : {1e160, 1e300, 1.7e308}) {
+        const double e = lf.irradiance({0, 0, z}, {0, 0, -1});
+        INFO("z = " << z);
+        CHECK(e == 0.0);
+    }
+    CHECK(lf.irradiance({0, 0, INFINITY}, {0, 0, -1}) == 0.0);
+    CHECK(lf.irradiance({0, 0, NAN}, {0, 0, -1}) == 0.0);
+}

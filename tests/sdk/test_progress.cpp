@@ -58,7 +58,8 @@ TEST_CASE("progress: reports from several threads reach the handler, the last on
 }
 
 TEST_CASE(
-    "progress: no handler gives no reports, and a throwing handler ends the reports, not the work",
+    "progress: no handler gives no reports, and a throwing handler stops the work with its own "
+    "exception",
     "[progress]") {
     int calls = 0;
     {
@@ -68,14 +69,43 @@ TEST_CASE(
         p.finish();
     }
     {
+        // Issue 33: a Python handler's KeyboardInterrupt was swallowed here; now what the
+        // handler throws leaves add() (the first report is at t = 0), as it was thrown.
         const HandlerScope scope([&](const ProgressReport&) {
             ++calls;
             throw std::runtime_error("the handler fails");
         });
         Progress p("failing", 10, "units");
-        CHECK_NOTHROW(p.add(5));  // the first report (at t = 0) throws inside: caught
+        CHECK_THROWS_WITH(p.add(5), "the handler fails");
+        CHECK_NOTHROW(p.add(5));  // its reports have ended
         CHECK_NOTHROW(p.finish());
-        CHECK(calls == 1);  // after the throw, no more reports of this call
+        CHECK(calls == 1);
+    }
+    {
+        // From parallel work: the hand-out stops and the handler's exception reaches the
+        // caller (parallel.h rethrows the first), not a Cancelled or a wrapped copy.
+        std::atomic<int> reports{0};
+        const HandlerScope scope([&](const ProgressReport& r) {
+            if (!r.final && ++reports == 1) throw std::logic_error("stop from the handler");
+        });
+        std::atomic<std::uint64_t> run{0};
+        Progress p("parallel", 1000, "chunks");
+        CHECK_THROWS_AS(parallel_chunks(1000, 4,
+                                        [&](int, std::uint64_t) {
+                                            ++run;
+                                            p.add(1);
+                                        }),
+                        std::logic_error);
+        CHECK(run < 1000);
+    }
+    {
+        // The final report sent by a destructor cannot throw: dropped there.
+        const HandlerScope scope([](const ProgressReport& r) {
+            if (r.final) throw std::runtime_error("final");
+        });
+        CHECK_NOTHROW([] { Progress p("dropped", 1, "units"); }());
+        Progress p("explicit", 1, "units");
+        CHECK_THROWS_WITH(p.finish(), "final");
     }
     // set_progress_handler gives back the handler it replaces.
     int marks = 0;

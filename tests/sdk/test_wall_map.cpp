@@ -87,6 +87,12 @@ TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
     CHECK_THROWS_WITH(make_wall(0.0), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(NAN), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(1.0, 30.0, 1), Catch::Contains("2…8192"));
+    // A NaN or 90° half angle made a wall of NaN or infinite extent (issue 33).
+    CHECK_THROWS_WITH(make_wall(1.0, NAN),
+                      "field 'wall half angle': invalid argument: expected an angle in (0, 80] "
+                      "deg, found nan");
+    CHECK_THROWS_WITH(make_wall(1.0, 90.0), Catch::Contains("found 90"));
+    CHECK_THROWS_WITH(make_wall(1.0, -5.0), Catch::Contains("found -5"));
     CHECK_THROWS_WITH(read_wall_map(tmp_dir("wallmap-missing") + "/none.exr"),
                       Catch::Contains("none.exr"));
     // An EXR that is not a wall map (no nearfield.wall.* attributes).

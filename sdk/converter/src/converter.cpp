@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <new>
 
 #include "nearfield/bspline.h"
+#include "nearfield/cancel.h"
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
 #include "nearfield/format/mosaic.h"
@@ -418,10 +420,15 @@ Measurements measure(const Plan& p, const ConvertOptions& opt, Progress& bar) {
     try {
         parallel_chunks(p.man.images.size(), opt.threads,
                         [&](int, std::uint64_t i) { process(p.man.images[std::size_t(i)]); });
-    } catch (const std::exception& e) {
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
         throw Error(std::string("conversion stopped, nothing written: ") + e.what(),
                     p.manifest_path);
-    }
+    } catch (const std::bad_alloc& e) {
+        throw Error(std::string("conversion stopped, nothing written: ") + e.what(),
+                    p.manifest_path);
+    }  // anything else (a progress handler's own exception) reaches the caller as it is
     bar.finish();
     return r;
 }
@@ -613,6 +620,15 @@ NflHeader conversion_header(const Plan& p, const FileBases& fb, int channels,
     return hd;
 }
 
+// An acquisition whose images hold no light (every pixel 0 or below: a rig that traced no
+// rays, a lens cap) would become a light field of flux 0, readable and useless: refused.
+void check_some_light(const Measurements& m, const Manifest& man, const std::string& path) {
+    if (std::any_of(m.c.begin(), m.c.end(), [](double v) { return v > 0; })) return;
+    throw Error("the acquisition holds no light", path, "images",
+                "some light: a pixel above 0 in some image",
+                "every pixel 0 or below in all " + std::to_string(man.images.size()) + " images");
+}
+
 }  // namespace
 
 ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
@@ -627,6 +643,7 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     Progress bar("convert", man.images.size(), "images");
     const Plan plan(man, manifest_path);
     const Measurements m = measure(plan, opt, bar);
+    check_some_light(m, man, manifest_path);
     ConvertReport rep;
     std::vector<double> L = apply_duals(plan, opt.dual, m.c, m.channels);
     rep.roundtrip_residual = roundtrip_residual(plan, L, m.c);

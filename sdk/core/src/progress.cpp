@@ -40,7 +40,12 @@ Progress::Progress(std::string what, std::uint64_t total, std::string unit)
     m_enabled = m_handler != nullptr;
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    try {
+        finish();
+    } catch (...) {  // a destructor cannot pass it on (progress.h)
+    }
+}
 
 double Progress::seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
@@ -72,7 +77,11 @@ void Progress::report(bool final) {
     try {
         (*m_handler)(r);
     } catch (...) {
-        m_enabled = false;  // a failing handler ends this call's reports, not the call
+        // A failing handler ends the call (an exception from a Python handler, even
+        // KeyboardInterrupt, is the user's and goes back to them): no more reports, and
+        // the exception leaves add() or finish() like Cancelled.
+        m_enabled = false;
+        throw;
     }
 }
 

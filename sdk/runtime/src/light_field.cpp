@@ -727,8 +727,21 @@ double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
     check_channel(channel);
     double e = 0.0;
     for (const SNode& n : m_s_nodes) {
-        const Vec3 d = x - n.point;
-        const double r2 = dot(d, d), cy = dot(n.normal, d), cx = -dot(normal, d);
+        Vec3 d = x - n.point;
+        double r2 = dot(d, d), cy = dot(n.normal, d), cx = -dot(normal, d);
+        if (!(r2 * r2 < HUGE_VAL)) {
+            // Far (|d| beyond ~1e77 m: r⁴ overflows, and the term was inf/inf = NaN at z =
+            // 1e300): the same term in the unit direction, which underflows to its value.
+            const double r = std::hypot(d.x, d.y, d.z);
+            if (!(r < HUGE_VAL)) continue;  // x not finite, or beyond double range
+            d = (1 / r) * d;
+            cy = dot(n.normal, d), cx = -dot(normal, d);
+            r2 = r * r;
+            if (!(cy > 0) || !(cx > 0)) continue;
+            const double L = radiance(Ray{n.point, d}, channel);
+            if (L != 0.0) e += n.weight * L * cy * cx / r2;
+            continue;
+        }
         if (!(cy > 0) || !(cx > 0)) continue;
         const double L = radiance(Ray{n.point, d}, channel);
         if (L != 0.0) e += n.weight * L * cy * cx / (r2 * r2);

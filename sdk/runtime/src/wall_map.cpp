@@ -29,6 +29,11 @@ WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
                               std::to_string(distance_m));
     if (pixels < 2 || pixels > 8192)
         throw InvalidArgument("wall pixels", "2…8192", std::to_string(pixels));
+    // The window's rule (make_wall with a WallWindow below): ±80° at most; NaN or ±90°
+    // made a wall of NaN or infinite extent.
+    if (!(half_angle_deg > 0) || !(half_angle_deg <= 80))
+        throw InvalidArgument("wall half angle", "an angle in (0, 80] deg",
+                              message_number(half_angle_deg));
     WallMap w;
     w.distance_m = distance_m;
     const double half = distance_m * std::tan(half_angle_deg * M_PI / 180.0);

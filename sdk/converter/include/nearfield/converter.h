@@ -48,7 +48,8 @@ struct ConvertReport {
 };
 
 /// Convert and write `out_nfl` atomically. Throws Error (naming file and place) on bad
-/// data; never writes a partial output.
+/// data, and for an acquisition that holds no light (every pixel of every image 0 or below:
+/// a file of flux 0); never writes a partial output.
 ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
                                   const ConvertOptions& options = {});
 

@@ -25,7 +25,11 @@ struct ProgressReport {
 
 /// Receives progress reports. Long calls report at most 10 times a second and once at
 /// their end, from whichever of their threads advances them: a handler must be
-/// thread-safe and quick. An exception it throws is caught and ends that call's reports.
+/// thread-safe and quick. An exception it throws ends that call: it leaves the library's
+/// Progress::add() (or finish()) on the reporting thread and stops the call as Cancelled
+/// would (nothing written), and reaches the caller; no more reports of that call follow.
+/// Only the final report a Progress sends from its destructor (finish() not called) cannot
+/// pass an exception on, and drops it.
 using ProgressHandler = std::function<void(const ProgressReport&)>;
 
 /// Installs the process's progress handler; an empty one (the default) silences progress.
@@ -43,9 +47,11 @@ class Progress {
     ~Progress();
     Progress(const Progress&) = delete;
     Progress& operator=(const Progress&) = delete;
-    /// Thread-safe: add to the count done. Throws Cancelled when the call was cancelled.
+    /// Thread-safe: add to the count done. Throws Cancelled when the call was cancelled, and
+    /// what the handler threw when it failed.
     void add(std::uint64_t n);
-    /// Send the final report (the destructor does, if not before).
+    /// Send the final report (the destructor does, if not before, dropping what a failing
+    /// handler throws). Throws what the handler throws.
     void finish();
     double seconds() const;
 

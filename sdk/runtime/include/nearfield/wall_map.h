@@ -35,6 +35,8 @@ struct WallMap {
 };
 
 /// A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
+/// Throws InvalidArgument naming the distance (finite, > 0), the half angle (in (0, 80]
+/// degrees, as a WallWindow's angles) or the pixels (2…8192).
 WallMap make_wall(double distance_m, double half_angle_deg = 30.0, int pixels = 241);
 
 /// A window of the wall in angles seen from the origin (x right, y up, degrees) and the

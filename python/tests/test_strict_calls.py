@@ -1,0 +1,157 @@
+"""Every public call as strict as the readers (issue 33), through the Python package: values
+refused by a named field where they enter (a NUL in a path, a size of -1, a NaN angle), the
+right finite answer where there is one (irradiance at z = 1e300), requests sized before they
+allocate (export_tm25 of 10^13 rays, a 1e-6° grid), errors that are text (read_ies on a
+binary file), and a progress handler's exception, KeyboardInterrupt included, raised from the
+call it stopped, with nothing written."""
+import math
+import os
+
+import pytest
+
+import nearfield as nf
+
+
+@pytest.fixture(scope="module")
+def disk(tmp_path_factory):
+    d = tmp_path_factory.mktemp("strict")
+    sim = nf.simulate("disk", str(d / "acq"), rays=20_000)
+    nf.convert(sim.manifest, str(d / "F.nfl"))
+    return nf.LightField(str(d / "F.nfl")), d
+
+
+def test_a_nul_byte_in_a_path_is_refused_by_name(disk, tmp_path):
+    lf, d = disk
+    with pytest.raises(ValueError, match=r"field 'the \.nfl file'.*a path without NUL bytes, "
+                                         r"found '.*F\.nfl\\x00\.bak' \(a NUL byte at position"):
+        nf.LightField(str(d / "F.nfl") + "\0.bak")
+    out = str(tmp_path / "x.ies")
+    with pytest.raises(ValueError, match=r"field 'the IES file'.*NUL byte at position"):
+        lf.export_ies(out + "\0.txt", nf.IesExportOptions(efficacy_lm_per_w=683))
+    with pytest.raises(ValueError, match=r"field 'IES file'.*NUL byte"):
+        nf.read_ies(out + "\0")
+    assert os.listdir(tmp_path) == []  # neither x.ies nor anything else written
+
+
+def test_read_ies_on_a_binary_file_is_a_parse_error_naming_the_file(tmp_path):
+    # Bytes that are not UTF-8 in the quoted line once made the message undecodable.
+    p = tmp_path / "lamp.ies"
+    p.write_bytes(b"IESNA:LM-63-2002\n[TEST\xff\xfe\x00\x01\x89PNG\n")
+    with pytest.raises(nf.Error) as e:
+        nf.read_ies(str(p))
+    assert e.value.file == str(p)
+    assert "keyword without closing bracket" in str(e.value)
+    assert e.value.found == "[TEST\\xff\\xfe\\x00\\x01\\x89PNG"
+    p.write_bytes(bytes(range(256)) * 64)
+    with pytest.raises(nf.Error, match="lamp.ies"):
+        nf.read_ies(str(p))
+
+
+def test_simulate_refuses_a_size_or_strength_it_cannot_use(tmp_path):
+    for size in (-1.0, 0.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="field 'disk radius'.*finite value > 0 m"):
+            nf.simulate("disk", str(tmp_path / "a"), size=size, rays=1000)
+    with pytest.raises(ValueError, match="field 'radiance'"):
+        nf.simulate("disk", str(tmp_path / "a"), strength=-1, rays=1000)
+    with pytest.raises(ValueError, match="field 'intensity'"):
+        nf.simulate("point", str(tmp_path / "a"), strength=0.0, rays=1000)
+    with pytest.raises(ValueError, match="field 'size': .*no size for a 'point' luminaire"):
+        nf.simulate("point", str(tmp_path / "a"), size=0.1, rays=1000)
+    assert not (tmp_path / "a").exists()
+
+
+def test_irradiance_far_away_is_finite_and_follows_the_inverse_square_law(disk):
+    lf, _ = disk
+    I = lf.intensity([[0.0, 0.0, 1.0]])[0]  # exact; irradiance is a quadrature (0.3% off here)
+    assert I > 0
+    z = [1e6, 1e100, 1e300]
+    e = lf.irradiance([[0.0, 0.0, v] for v in z], [[0.0, 0.0, -1.0]] * 3)
+    assert e[0] * 1e12 == pytest.approx(I, rel=1e-2)
+    assert e[1] * 1e200 == pytest.approx(e[0] * 1e12, rel=1e-5)
+    assert e[2] == 0.0  # I/z² = ~1e-600: 0 in double, not NaN
+
+
+def test_make_wall_refuses_a_nan_angle():
+    for a in (math.nan, 90.0, -1.0):
+        with pytest.raises(ValueError, match="field 'wall half angle'.*in \\(0, 80\\] deg"):
+            nf.make_wall(1.0, a)
+
+
+def test_requests_are_sized_before_they_allocate(disk, tmp_path):
+    lf, _ = disk
+    out = str(tmp_path / "rays.tm25ray")
+    with pytest.raises(ValueError, match=r"field 'rays'.*expected a request of at most \d+ bytes"
+                                         r".*found 10000000000000 rays of 7 floats "
+                                         r"\(280000000000000 bytes\)"):
+        lf.export_tm25(out, 10**13, allow_signed=True)
+    with pytest.raises(ValueError, match=r"field 'c_step_deg x gamma_step_deg'.*directions"):
+        nf.intensity_grid(lf, 1e-6, 1e-6)
+    with pytest.raises(ValueError, match=r"field 'IES grid'.*directions"):
+        lf.export_ies(str(tmp_path / "x.ies"),
+                      nf.IesExportOptions(efficacy_lm_per_w=683, c_step_deg=1e-6,
+                                          gamma_step_deg=1e-6))
+    assert os.listdir(tmp_path) == []
+
+
+def test_an_efficacy_given_is_shown_as_given(disk, tmp_path):
+    lf, _ = disk
+    with pytest.raises(ValueError, match=r"field 'efficacy'.*found none given"):
+        lf.export_ies(str(tmp_path / "x.ies"))
+    with pytest.raises(ValueError, match=r"field 'efficacy'.*found 0$"):
+        lf.export_ies(str(tmp_path / "x.ies"), nf.IesExportOptions(efficacy_lm_per_w=0))
+    with pytest.raises(ValueError, match=r"field 'efficacy'.*found 0$"):
+        lf.export_eulumdat(str(tmp_path / "x.ldt"), nf.EulumdatExportOptions(efficacy_lm_per_w=0))
+    assert nf.IesExportOptions().efficacy_lm_per_w is None
+
+
+class Stop(Exception):
+    pass
+
+
+@pytest.mark.parametrize("exc", [Stop, KeyboardInterrupt])
+def test_an_exception_in_the_progress_handler_stops_the_call_and_is_raised(tmp_path, exc):
+    calls = []
+
+    def handler(report):
+        calls.append(report)
+        raise exc("from the handler")
+
+    nf.set_progress_handler(handler)
+    try:
+        with pytest.raises(exc, match="from the handler"):
+            nf.simulate("point", str(tmp_path / "acq"), rays=2_000_000)
+    finally:
+        nf.set_progress_handler(None)
+    assert len(calls) == 1
+    assert not (tmp_path / "acq" / "manifest.json").exists()
+
+
+def test_exports_report_progress_and_stop_when_the_handler_raises(disk, tmp_path):
+    lf, _ = disk
+    seen = []
+    nf.set_progress_handler(seen.append)
+    try:
+        lf.export_ies(str(tmp_path / "a.ies"), nf.IesExportOptions(efficacy_lm_per_w=683))
+        lf.export_tm25(str(tmp_path / "a.tm25ray"), 100_000, allow_signed=True)
+    finally:
+        nf.set_progress_handler(None)
+    assert {r.what for r in seen} >= {"intensity", "export TM-25"}
+    final = [r for r in seen if r.what == "export TM-25" and r.final]
+    assert len(final) == 1 and final[0].done == final[0].total == 100_000
+
+    def stop(report):
+        raise KeyboardInterrupt("Ctrl-C in the handler")
+
+    nf.set_progress_handler(stop)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            lf.export_ies(str(tmp_path / "b.ies"),
+                          nf.IesExportOptions(efficacy_lm_per_w=683, c_step_deg=1,
+                                              gamma_step_deg=1))
+        with pytest.raises(KeyboardInterrupt):
+            lf.export_tm25(str(tmp_path / "b.tm25ray"), 100_000, allow_signed=True)
+        with pytest.raises(KeyboardInterrupt):
+            nf.intensity_grid(lf, 1, 1)
+    finally:
+        nf.set_progress_handler(None)
+    assert not (tmp_path / "b.ies").exists() and not (tmp_path / "b.tm25ray").exists()

@@ -194,17 +194,18 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
     auto holds = [&](const FarFieldGrid& g) {
         return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance;
     };
+    // From the table's own covered flags (intensity_table computed them, in parallel, for
+    // the same directions): a serial second pass over 6.5 million directions took most of
+    // a 0.1° export's minutes, after the cancellable part.
     auto coverage = [&](FarFieldGrid& g) {
         const IntensityTable& t = g.table;
-        for (double c : t.c_deg)
-            for (double gd : t.gamma_deg) {
-                const double cr = -c * M_PI / 180, gr = gd * M_PI / 180;
-                if (lf.covers_direction(
-                        {std::sin(gr) * std::cos(cr), std::sin(gr) * std::sin(cr), std::cos(gr)}))
-                    g.covered_gamma_max_deg = std::max(g.covered_gamma_max_deg, gd);
-                else
-                    ++g.uncovered;
-            }
+        const std::size_t ng = t.gamma_deg.size();
+        for (std::size_t i = 0; i < t.covered.size(); ++i) {
+            if (t.covered[i])
+                g.covered_gamma_max_deg = std::max(g.covered_gamma_max_deg, t.gamma_deg[i % ng]);
+            else
+                ++g.uncovered;
+        }
         return g;
     };
     auto percent = [](double r) { return message_number(std::round(1e4 * r) / 100) + "%"; };

@@ -1124,7 +1124,10 @@ inline constexpr const char* nf_doc_WallError_lit_threshold = R"doc(the share of
 
 inline constexpr const char* nf_doc_WallError_lit_pixels = R"doc(pixels in the lit region)doc";
 
-inline constexpr const char* nf_doc_compare_walls = R"doc(The comparison of `a` against the reference `b` (WallError: lit region and whole wall).)doc";
+inline constexpr const char* nf_doc_compare_walls = R"doc(The comparison of `a` against the reference `b` (WallError: lit region and whole wall).
+Where b is dark over the whole half-angle region, the errors there are relative to a's
+peak in it (0 when both are dark). Throws InvalidArgument for different grids, a half
+angle outside (0, 90) degrees or a lit threshold outside (0, 1).)doc";
 
 inline constexpr const char* nf_doc_compare_walls_covered = R"doc(The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):
 the reference's other pixels are left out of every sum, its lit region and its peak. A

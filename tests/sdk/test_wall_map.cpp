@@ -87,6 +87,18 @@ TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
     CHECK_THROWS_WITH(make_wall(0.0), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(NAN), Catch::Contains("a finite distance > 0 m"));
     CHECK_THROWS_WITH(make_wall(1.0, 30.0, 1), Catch::Contains("2…8192"));
+    // compare_walls: a NaN half angle, and a reference dark over the region (0/0 printed
+    // "RMS nan%" in `compare` and in render's near - far line; found by tests/cli/sweep.py).
+    WallMap dark = make_wall(1.0, 30.0, 4), lit = dark;
+    CHECK_THROWS_WITH(compare_walls(dark, dark, NAN), Catch::Contains("field 'half angle'"));
+    CHECK_THROWS_WITH(compare_walls(dark, dark, 90.0), Catch::Contains("found 90"));
+    const WallError both_dark = compare_walls(dark, dark, 14.0);
+    CHECK(both_dark.rms_rel_peak == 0.0);
+    CHECK(both_dark.max_rel_peak == 0.0);
+    for (double& v : lit.values) v = 2.0;
+    const WallError lit_on_dark = compare_walls(lit, dark, 80.0);
+    CHECK(lit_on_dark.rms_rel_peak == 1.0);
+    CHECK(lit_on_dark.max_rel_peak == 1.0);
     // A NaN or 90° half angle made a wall of NaN or infinite extent (issue 33).
     CHECK_THROWS_WITH(make_wall(1.0, NAN),
                       "field 'wall half angle': invalid argument: expected an angle in (0, 80] "

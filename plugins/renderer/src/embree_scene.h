@@ -36,13 +36,15 @@ class EmbreeScene {
     /// throw: callers check after a pass).
     void check(const std::string& step) const { m_device.check(step); }
 
-    /// Whether Embree takes the ray: origin and direction finite as floats. Embree asserts
-    /// (aborts the process) on any other; such a ray hits nothing here instead, whatever
-    /// upstream let it through.
+    /// Whether Embree takes the ray: origin and direction within ±1.8e18 as floats (its
+    /// ray.valid(): FLT_LARGE = 1.844e18). Embree asserts (aborts the process) on any
+    /// other; such a ray hits nothing here instead, whatever upstream let it through (a
+    /// luminaire placed at 1.8e19 m aborted `render --scene`).
     static bool takes(Vec3 o, Vec3 d) noexcept {
+        constexpr float kLarge = 1.8e18f;
         const float v[6] = {float(o.x), float(o.y), float(o.z), float(d.x), float(d.y), float(d.z)};
         for (float x : v)
-            if (!std::isfinite(x)) return false;
+            if (!(std::fabs(x) <= kLarge)) return false;
         return true;
     }
 

@@ -90,6 +90,9 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
     if (!(lit_threshold > 0 && lit_threshold < 1))
         throw InvalidArgument("lit threshold", "a share of the peak in (0, 1)",
                               std::to_string(lit_threshold));
+    if (!(half_angle_deg > 0) || !(half_angle_deg < 90))
+        throw InvalidArgument("half angle", "an angle in (0, 90) deg",
+                              message_number(half_angle_deg));
     const auto xs = b.xs(), ys = b.ys();
     const double t = std::tan(half_angle_deg * M_PI / 180.0);
     WallError r;
@@ -98,12 +101,22 @@ WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_de
             const double rho = std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]);
             if (rho <= t * b.distance_m) r.peak = std::max(r.peak, b.at(x, y));
         }
+    // A reference dark over the region has no peak to be relative to: the test's own
+    // peak there is the scale (a lit test against a dark reference is 100% off), and two
+    // dark walls agree (0, where 0/0 printed "RMS nan%").
+    double scale = r.peak;
+    if (!(scale > 0))
+        for (int y = 0; y < b.ny; ++y)
+            for (int x = 0; x < b.nx; ++x)
+                if (std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]) <= t * b.distance_m)
+                    scale = std::max(scale, std::fabs(a.at(x, y)));
     double sum2 = 0;
     for (int y = 0; y < b.ny; ++y)
         for (int x = 0; x < b.nx; ++x) {
             const double rho = std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]);
             if (rho > t * b.distance_m) continue;
-            const double d = (a.at(x, y) - b.at(x, y)) / r.peak;
+            const double diff = a.at(x, y) - b.at(x, y);
+            const double d = diff == 0 ? 0.0 : diff / scale;
             sum2 += d * d;
             r.max_rel_peak = std::max(r.max_rel_peak, std::fabs(d));
             ++r.pixels;

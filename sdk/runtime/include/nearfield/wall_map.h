@@ -72,6 +72,9 @@ struct WallError {
     int lit_pixels = 0;               ///< pixels in the lit region
 };
 /// The comparison of `a` against the reference `b` (WallError: lit region and whole wall).
+/// Where b is dark over the whole half-angle region, the errors there are relative to a's
+/// peak in it (0 when both are dark). Throws InvalidArgument for different grids, a half
+/// angle outside (0, 90) degrees or a lit threshold outside (0, 1).
 WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg,
                         double lit_threshold = 0.05);
 /// The same over the part of the wall that `a`'s source file measured whole (a.covered = 1):

@@ -165,6 +165,21 @@ add_test(NAME "cli: control characters, non-finite efficacy, zero full well and 
 set_tests_properties("cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
     PROPERTIES FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "values cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:")
 
+# The hostile-value sweep of the command line (issue 33): every value option of every
+# command, as CLI11's help lists them, x {nan, ±inf, 0, -1, 2^64-1, 1e300, 1e-300, empty, a
+# control character, a word}: exit 0 or one clear error line, never a crash, a hang (60 s) or a
+# non-finite result. Needs a Python 3 interpreter (standard library only).
+find_program(NEARFIELD_PYTHON3 NAMES python3)
+if(NEARFIELD_PYTHON3)
+    add_test(NAME "cli: every option survives hostile values (the sweep)"
+        COMMAND ${NEARFIELD_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/cli/sweep.py $<TARGET_FILE:nearfield_cli> ${sample}
+                ${PROJECT_SOURCE_DIR}/../shared/data/tm25/Cyl10k.1.tm25ray
+                ${PROJECT_SOURCE_DIR}/tests/data/scenes/mirror_wall.gltf ${CMAKE_CURRENT_BINARY_DIR}/cli-sweep 3)
+    set_tests_properties("cli: every option survives hostile values (the sweep)" PROPERTIES
+        FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "sweep cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:"
+        TIMEOUT 600 LABELS sweep)
+endif()
+
 # intensity: the (C, gamma) table as CSV, 24 C planes x 19 gamma angles, the peak printed.
 add_test(NAME "cli: intensity writes the (C, gamma) table"
     COMMAND sh -c "$<TARGET_FILE:nearfield_cli> intensity ${sample} -o ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv && head -2 ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv | tail -1 && wc -l < ${CMAKE_CURRENT_BINARY_DIR}/sample_intensity.csv")

@@ -540,7 +540,8 @@ inline constexpr const char* nf_doc_near_far_discrepancy = R"doc(The discrepancy
 
 inline constexpr const char* nf_doc_far_field_distance = R"doc(The smallest distance in [d_min, d_max] (bisection to 1%) at which the discrepancy's
 RMS falls below `tolerance`; d_max if it never does. Assumes the discrepancy decreases
-with distance, which it does for a source of finite size.)doc";
+with distance, which it does for a source of finite size. Throws InvalidArgument for a
+tolerance that is not finite and > 0, or a range not beyond S.)doc";
 
 inline constexpr const char* nf_doc_PlanarCrossing = R"doc(Where a ray crosses S and M, and the geometric term g = cos⁴θ / Δ² (1/m²).)doc";
 

@@ -18,6 +18,7 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/converted.h"
+#include "support/synthetic_field.h"
 
 using namespace nearfield;
 
@@ -289,4 +290,14 @@ TEST_CASE(
     nearfield::FarFieldGridRequest bad = q;
     bad.c_step_deg = -1;
     CHECK_THROWS_AS(nearfield::far_field_grid(lf, bad), nearfield::InvalidArgument);
+}
+
+TEST_CASE("far field distance: a tolerance that is not a finite share > 0 is refused",
+          "[far_field][hostile]") {
+    // render --far-tolerance nan/inf ran and printed the NaN (tests/cli/sweep.py).
+    const LightField lf = nearfield_test::synthetic_field(2, 1, 0.1, 1.0, 0.2, -0.7, -0.6);
+    for (double tol : {double(NAN), double(INFINITY), -double(INFINITY), 0.0, -1.0})
+        CHECK_THROWS_WITH(far_field_distance(lf, tol, 1.0, 20.0),
+                          Catch::Contains("field 'tolerance'") &&
+                              Catch::Contains("expected a finite RMS share > 0"));
 }

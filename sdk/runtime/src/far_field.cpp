@@ -270,6 +270,8 @@ NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double d, double h
 
 double far_field_distance(const LightField& lf, double tol, double d_min, double d_max,
                           double half_angle_deg, int channel) {
+    if (!(tol > 0) || !std::isfinite(tol))
+        throw InvalidArgument("tolerance", "a finite RMS share > 0", message_number(tol));
     if (!(d_min > lf.s_distance()) || !(d_max > d_min))
         throw InvalidArgument("distance range", "z_S < d_min < d_max",
                               std::to_string(d_min) + "…" + std::to_string(d_max));

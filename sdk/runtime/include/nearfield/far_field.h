@@ -113,7 +113,8 @@ NearFarDiscrepancy near_far_discrepancy(const LightField& lf, double distance_m,
 
 /// The smallest distance in [d_min, d_max] (bisection to 1%) at which the discrepancy's
 /// RMS falls below `tolerance`; d_max if it never does. Assumes the discrepancy decreases
-/// with distance, which it does for a source of finite size.
+/// with distance, which it does for a source of finite size. Throws InvalidArgument for a
+/// tolerance that is not finite and > 0, or a range not beyond S.
 double far_field_distance(const LightField& lf, double tolerance, double d_min, double d_max,
                           double half_angle_deg = 14.0, int channel = 0);
 

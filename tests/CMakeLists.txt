@@ -25,7 +25,10 @@ add_executable(test_sdk
     sdk/test_nonnegative.cpp
     sdk/portable_path.cpp
     sdk/test_progress.cpp
-    sdk/test_output_file.cpp)
+    sdk/test_output_file.cpp
+    sdk/test_error.cpp
+    sdk/test_camera.cpp
+    sdk/test_size_limit.cpp)
 target_link_libraries(test_sdk PRIVATE nearfield::converter nearfield_test_main OpenImageIO::OpenImageIO)
 target_compile_definitions(test_sdk PRIVATE
     NEARFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NEARFIELD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
@@ -161,6 +164,21 @@ add_test(NAME "cli: control characters, non-finite efficacy, zero full well and 
     COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/values.sh $<TARGET_FILE:nearfield_cli> ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-values)
 set_tests_properties("cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
     PROPERTIES FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "values cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:")
+
+# The hostile-value sweep of the command line (issue 33): every value option of every
+# command, as CLI11's help lists them, x {nan, ±inf, 0, -1, 2^64-1, 1e300, 1e-300, empty, a
+# control character, a word}: exit 0 or one clear error line, never a crash, a hang (60 s) or a
+# non-finite result. Needs a Python 3 interpreter (standard library only).
+find_program(NEARFIELD_PYTHON3 NAMES python3)
+if(NEARFIELD_PYTHON3)
+    add_test(NAME "cli: every option survives hostile values (the sweep)"
+        COMMAND ${NEARFIELD_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/cli/sweep.py $<TARGET_FILE:nearfield_cli> ${sample}
+                ${PROJECT_SOURCE_DIR}/../shared/data/tm25/Cyl10k.1.tm25ray
+                ${PROJECT_SOURCE_DIR}/tests/data/scenes/mirror_wall.gltf ${CMAKE_CURRENT_BINARY_DIR}/cli-sweep 3)
+    set_tests_properties("cli: every option survives hostile values (the sweep)" PROPERTIES
+        FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "sweep cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:"
+        TIMEOUT 600 LABELS sweep)
+endif()
 
 # intensity: the (C, gamma) table as CSV, 24 C planes x 19 gamma angles, the peak printed.
 add_test(NAME "cli: intensity writes the (C, gamma) table"

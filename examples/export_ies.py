@@ -32,7 +32,7 @@ def main(argv: list[str]) -> int:
 
     lf = nf.LightField(a.nfl)
     photometric = nf.read_header(a.nfl).units == "photometric"
-    if not photometric and not a.efficacy > 0:
+    if not photometric and a.efficacy is None:
         # The README's files are radiometric (W): candela need an efficacy (issue 32: this
         # was a traceback from the export).
         p.error(f"{a.nfl} is radiometric (W): give --efficacy LM_PER_W to state candela "

@@ -524,6 +524,11 @@ naming the flux it holds and the tolerance) when it misses the flux. With a step
 the first rung of the ladder (the given step kept) that holds the flux; Error when even
 the finest does not. Throws InvalidArgument for steps or γ max out of range.)doc";
 
+inline constexpr const char* nf_doc_lumens_per_unit = R"doc(The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):
+1 for a photometric file, `efficacy_lm_per_w` for a radiometric one. Throws
+InvalidArgument ("efficacy", expecting a finite lm/W > 0; `holds` names what the format
+holds) for a radiometric file without one — the IES and EULUMDAT exporters' one rule.)doc";
+
 inline constexpr const char* nf_doc_write_intensity_csv = R"doc(Write a table as CSV (first row "gamma_deg\C_deg" then the C angles; one row per γ),
 atomically (temporary file, then rename). Throws Error.)doc";
 
@@ -931,6 +936,9 @@ inline constexpr const char* nf_doc_NonnegativeReport_refined_s = R"doc(S was re
 inline constexpr const char* nf_doc_NonnegativeReport_refined_m = R"doc(M was refined)doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport_seconds = R"doc(the solve (wall clock))doc";
+
+inline constexpr const char* nf_doc_record_solver = R"doc(The solver's record in a file's provenance (format/SPEC.md §3): method, iterations,
+residual, convergence and measurement residual — what `convert` and `import` write.)doc";
 
 inline constexpr const char* nf_doc_NonnegativeField = R"doc(A non-negative light field for one channel: its bases (refined where asked) and its
 coefficients, row-major [u][v][s][t].)doc";

@@ -28,13 +28,7 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path,
             message_number(opt.c_step_deg) + ", " + message_number(opt.gamma_step_deg));
     check_header_text("luminaire", opt.luminaire);
     check_header_text("path", path);  // its file name is line 5 of the file
-    const bool photometric = lf.header().units == Units::Photometric;
-    const double eff = opt.efficacy_lm_per_w.value_or(0);
-    if (!photometric && !(opt.efficacy_lm_per_w && eff > 0 && std::isfinite(eff)))
-        throw InvalidArgument(
-            "efficacy", "finite lm/W > 0 for a radiometric light field (EULUMDAT holds cd/klm)",
-            opt.efficacy_lm_per_w ? message_number(eff) : "none given");
-    const double to_lm = photometric ? 1.0 : eff;
+    const double to_lm = lumens_per_unit(lf, opt.efficacy_lm_per_w, "EULUMDAT holds cd/klm");
     EulumdatFile f;
     f.lamp_flux_lm = lf.flux() * to_lm;
     if (!(f.lamp_flux_lm > 0))

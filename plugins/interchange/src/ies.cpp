@@ -20,12 +20,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     check_header_text("luminaire", opt.luminaire);
     check_header_text("test", opt.test);
     const bool photometric = lf.header().units == Units::Photometric;
-    const double eff = opt.efficacy_lm_per_w.value_or(0);
-    if (!photometric && !(opt.efficacy_lm_per_w && eff > 0 && std::isfinite(eff)))
-        throw InvalidArgument(
-            "efficacy", "finite lm/W > 0 for a radiometric light field (IES files hold candela)",
-            opt.efficacy_lm_per_w ? message_number(eff) : "none given");
-    const double to_cd = photometric ? 1.0 : eff;
+    const double to_cd = lumens_per_unit(lf, opt.efficacy_lm_per_w, "IES files hold candela");
     FarFieldGridRequest q;
     q.c_step_deg = opt.c_step_deg, q.gamma_step_deg = opt.gamma_step_deg,
     q.gamma_max_deg = opt.gamma_max_deg;
@@ -69,7 +64,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
              std::to_string(100 * clamp.flux_fraction) + "% of the table's flux"}};
     if (!photometric)
         f.keywords.push_back(
-            {"_NEARFIELD_EFFICACY", std::to_string(eff) + " lm/W applied to W/sr"});
+            {"_NEARFIELD_EFFICACY", std::to_string(to_cd) + " lm/W applied to W/sr"});
 
     write_text_file(path, [&](std::ostream& o) {
         o << "IESNA:LM-63-2002\r\n";

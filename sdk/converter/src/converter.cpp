@@ -653,14 +653,8 @@ ConvertReport convert_acquisition(const std::string& manifest_path, const std::s
     add_statistics(fb, L, rep);
     add_pixel_warnings(m, man.saturation, rep);
     NflHeader hd = conversion_header(plan, fb, m.channels, opt);
-    if (opt.nonnegative) {  // the solver's report, channel 0 (format/SPEC.md §3)
-        Provenance& pv = hd.provenance;
-        pv.nonnegative_method = to_string(rep.solve.method);
-        pv.nonnegative_iterations = rep.solve.iterations;
-        pv.nonnegative_residual = rep.solve.residual;
-        pv.nonnegative_converged = rep.solve.converged;
-        pv.nonnegative_measurement_residual = rep.solve.measurement_residual;
-    }
+    if (opt.nonnegative)
+        record_solver(rep.solve, hd.provenance);  // the solver's report (channel 0)
     const NflHeader written = write_nfl(out_nfl, hd, mosaic_from_blocks(hd, L.data(), m.channels));
     rep.min_coefficient = written.min_coefficient;
     rep.abs_flux_ratio = written.abs_flux_ratio;

@@ -163,6 +163,17 @@ const std::vector<std::pair<double, double>>& far_field_step_ladder() {
     return ladder;
 }
 
+double lumens_per_unit(const LightField& lf, std::optional<double> efficacy,
+                       const std::string& holds) {
+    if (lf.header().units == Units::Photometric) return 1.0;
+    const double eff = efficacy.value_or(0);
+    if (!(efficacy && eff > 0 && std::isfinite(eff)))
+        throw InvalidArgument("efficacy",
+                              "finite lm/W > 0 for a radiometric light field (" + holds + ")",
+                              efficacy ? message_number(eff) : "none given");
+    return eff;
+}
+
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) {
     auto bad_step = [](double s, double whole) { return !(s >= 0) || !(s <= whole); };
     if (bad_step(q.c_step_deg, 360) || bad_step(q.gamma_step_deg, 180) || !(q.gamma_max_deg > 0) ||

@@ -873,4 +873,12 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
     return out;
 }
 
+void record_solver(const NonnegativeReport& r, Provenance& pv) {
+    pv.nonnegative_method = to_string(r.method);
+    pv.nonnegative_iterations = r.iterations;
+    pv.nonnegative_residual = r.residual;
+    pv.nonnegative_converged = r.converged;
+    pv.nonnegative_measurement_residual = r.measurement_residual;
+}
+
 }  // namespace nearfield

@@ -204,14 +204,7 @@ RayProjectionReport project_rays(std::uint64_t n_rays,
                   {{out_b[2].origin(), out_b[3].origin()}},
                   {{std::int64_t(out_n[2]), std::int64_t(out_n[3])}}};
     hd.provenance.nonnegative = s.nonnegative;
-    if (s.nonnegative) {  // the solver's report (format/SPEC.md §3)
-        Provenance& pv = hd.provenance;
-        pv.nonnegative_method = to_string(rep.solve.method);
-        pv.nonnegative_iterations = rep.solve.iterations;
-        pv.nonnegative_residual = rep.solve.residual;
-        pv.nonnegative_converged = rep.solve.converged;
-        pv.nonnegative_measurement_residual = rep.solve.measurement_residual;
-    }
+    if (s.nonnegative) record_solver(rep.solve, hd.provenance);  // the solver's report
     hd.channels = {"Y"};
     hd.units = s.photometric ? Units::Photometric : Units::Radiometric;
     hd.provenance.software = "nearfield " NEARFIELD_VERSION_STRING " (ray projection)";

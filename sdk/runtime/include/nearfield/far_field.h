@@ -5,6 +5,7 @@
 /// field is good enough (docs/DESIGN.md §5: "about five times the luminaire's size", measured here
 /// instead of assumed).
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -94,6 +95,13 @@ const std::vector<std::pair<double, double>>& far_field_step_ladder();
 /// the first rung of the ladder (the given step kept) that holds the flux; Error when even
 /// the finest does not. Throws InvalidArgument for steps or γ max out of range.
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& request);
+
+/// The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):
+/// 1 for a photometric file, `efficacy_lm_per_w` for a radiometric one. Throws
+/// InvalidArgument ("efficacy", expecting a finite lm/W > 0; `holds` names what the format
+/// holds) for a radiometric file without one — the IES and EULUMDAT exporters' one rule.
+double lumens_per_unit(const LightField& lf, std::optional<double> efficacy_lm_per_w,
+                       const std::string& holds);
 
 /// Write a table as CSV (first row "gamma_deg\C_deg" then the C angles; one row per γ),
 /// atomically (temporary file, then rename). Throws Error.

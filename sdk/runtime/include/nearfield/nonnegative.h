@@ -44,6 +44,7 @@
 
 #include "nearfield/banded_cholesky.h"
 #include "nearfield/bspline.h"
+#include "nearfield/format/header.h"
 
 namespace nearfield {
 
@@ -145,6 +146,10 @@ struct NonnegativeReport {
     bool refined_m = false;          ///< M was refined
     double seconds = 0;              ///< the solve (wall clock)
 };
+
+/// The solver's record in a file's provenance (format/SPEC.md §3): method, iterations,
+/// residual, convergence and measurement residual — what `convert` and `import` write.
+void record_solver(const NonnegativeReport& r, Provenance& pv);
 
 /// A non-negative light field for one channel: its bases (refined where asked) and its
 /// coefficients, row-major [u][v][s][t].

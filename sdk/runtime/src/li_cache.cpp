@@ -47,10 +47,10 @@ void slice(const std::vector<std::size_t>& first, const std::vector<OverlapEntry
     out.assign(e.begin() + std::ptrdiff_t(base), e.begin() + std::ptrdiff_t(first[hi + 1]));
 }
 
-void build_node(const LightField& lf, int channel, Vec3 x, LiNode& node) {
+void build_node(const LightField& lf, int channel, const double* pair_mass, Vec3 x, LiNode& node) {
     node.x = x;
     LightSource::Terms t;
-    if (!li_terms(lf, channel, x, t)) return;  // dark (z = 0)
+    if (!li_terms(lf, channel, x, t, pair_mass)) return;  // dark (z = 0)
     node.alpha = t.alpha;
     node.beta = t.beta;
     node.gamma_u = t.alpha * x.x;
@@ -84,8 +84,12 @@ constexpr std::int64_t kLayers = std::int64_t(1) << 22, kHalf = std::int64_t(1) 
 
 class LightSource::Cache {
   public:
-    Cache(std::shared_ptr<const LightField> lf, int channel, const LiSamplerSettings& s)
-        : m_lf(std::move(lf)), m_channel(channel), m_settings(s) {
+    Cache(std::shared_ptr<const LightField> lf, int channel, const LiSamplerSettings& s,
+          std::vector<double> pair_mass)
+        : m_lf(std::move(lf)),
+          m_channel(channel),
+          m_settings(s),
+          m_pair_mass(std::move(pair_mass)) {
         const UniformBSpline &bu = m_lf->basis(0), &bv = m_lf->basis(1);
         const double hm = std::min(m_lf->basis(2).spacing(), m_lf->basis(3).spacing());
         const double reach = std::max({std::fabs(bu.domain().lo), std::fabs(bu.domain().hi),
@@ -172,7 +176,7 @@ class LightSource::Cache {
         }
         try {
             auto node = std::make_unique<LiNode>();
-            build_node(*m_lf, m_channel, node_point(i, j, k), *node);
+            build_node(*m_lf, m_channel, m_pair_mass.data(), node_point(i, j, k), *node);
             const std::size_t bytes = node->bytes() + 3 * sizeof(void*) + sizeof(key);
             if (m_bytes.load(std::memory_order_relaxed) + bytes > m_settings.max_cache_bytes) {
                 m_transient.fetch_add(1, std::memory_order_relaxed);
@@ -191,14 +195,16 @@ class LightSource::Cache {
     std::shared_ptr<const LightField> m_lf;
     int m_channel;
     LiSamplerSettings m_settings;
+    std::vector<double> m_pair_mass;  // Σ_kl|L_mnkl| per S pair (li_terms skips empty ones)
     double m_dp = 0, m_dalpha = 0;
     mutable std::array<Shard, kShards> m_shards;
     mutable std::atomic<std::size_t> m_bytes{0}, m_transient{0};
 };
 
 std::shared_ptr<LightSource::Cache> make_li_cache(std::shared_ptr<const LightField> lf, int channel,
-                                                  const LiSamplerSettings& s) {
-    return std::make_shared<LightSource::Cache>(std::move(lf), channel, s);
+                                                  const LiSamplerSettings& s,
+                                                  std::vector<double> pair_mass) {
+    return std::make_shared<LightSource::Cache>(std::move(lf), channel, s, std::move(pair_mass));
 }
 
 LiCacheStats LightSource::cache_stats() const noexcept {

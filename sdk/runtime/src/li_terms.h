@@ -33,7 +33,10 @@ struct LightSource::Terms {
 
 // The distribution at x (luminaire frame) of the file's channel; false when no light of the
 // file reaches x (x not beyond S, non-finite, outside every ray) or memory ran out.
-bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) noexcept;
+// `pair_mass` (nm·nn, or null): Σ_kl|L_mnkl| per S pair; pairs with none are skipped (most of
+// S for a lamp smaller than the rig's screen).
+bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
+              const double* pair_mass = nullptr) noexcept;
 
 // Within the S pair (m, n), whose coefficients [k][l] start at `row0`: the term (k, l) drawn
 // by |L_mnkl|·A_mk·B_nl from `target` ∈ [0, W_mn), a[0…na) and b[0…nb) the pair's overlaps.
@@ -47,6 +50,7 @@ TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std
 
 // The cached sampler's nodes for a file's channel (li_cache.cpp).
 std::shared_ptr<LightSource::Cache> make_li_cache(std::shared_ptr<const LightField> lf, int channel,
-                                                  const LiSamplerSettings& s);
+                                                  const LiSamplerSettings& s,
+                                                  std::vector<double> pair_mass);
 
 }  // namespace nearfield

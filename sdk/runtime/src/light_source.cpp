@@ -195,7 +195,8 @@ LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
     double run = 0;
     for (std::size_t i = 0; i < m_marginal_s.size(); ++i)
         m_marginal_cdf[i] = run += m_marginal_s[i];
-    if (m_li.method == LiSampling::Cached) m_cache = make_li_cache(m_lf, m_channel, m_li);
+    if (m_li.method == LiSampling::Cached)
+        m_cache = make_li_cache(m_lf, m_channel, m_li, m_marginal_s);
 }
 
 bool LightSource::reachable(Vec3 x) const noexcept {
@@ -217,7 +218,8 @@ bool LightSource::reachable(Vec3 x) const noexcept {
     return axis(x.x, m_reach_u, m_reach_s) && axis(x.y, m_reach_v, m_reach_t);
 }
 
-bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) noexcept {
+bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
+              const double* pair_mass) noexcept {
     const PlanarRig& rig = lf.rig();
     const double gap = x.z - rig.z_s();
     if (!finite(x) || !(gap >= kMinGap_m)) return false;
@@ -239,6 +241,7 @@ bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) 
     for (std::size_t m = 0; m < nm; ++m) {
         if (t.first_a[m] == t.first_a[m + 1]) continue;
         for (std::size_t n = 0; n < nn; ++n) {
+            if (pair_mass && !(pair_mass[m * nn + n] > 0)) continue;  // W_mn = 0
             double w = 0;
             for (std::size_t ia = t.first_a[m]; ia < t.first_a[m + 1]; ++ia) {
                 const float* row = c + ((m * nn + n) * nk + std::size_t(t.a[ia].j)) * nl;
@@ -255,7 +258,7 @@ bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t) 
 }
 
 bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
-    return li_terms(*m_lf, m_channel, x, t);
+    return li_terms(*m_lf, m_channel, x, t, m_marginal_s.data());
 }
 
 TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std::size_t na,

@@ -218,7 +218,6 @@ struct ConvertArgs {
 int run_convert(ConvertArgs& a) {
     nearfield::ConvertOptions& opt = a.options;
     a.nonnegative.apply(opt.nonnegative_settings);
-    opt.nonnegative_settings.threads = opt.threads;
     const std::string& out = a.out;
     opt.sample_type = nearfield::sample_type_from_name(a.storage, "--storage");
     const std::string& storage = a.storage;
@@ -294,7 +293,6 @@ struct ImportArgs {
 int run_import(ImportArgs& a) {
     nearfield::RayProjectionSettings& s = a.settings;
     a.nonnegative.apply(s.nonnegative_settings);
-    s.nonnegative_settings.threads = s.threads;
     const std::string& out = a.out;
     nearfield::OutputPlan().input(a.rays, "the ray file").output(out, "-o").check();
     const auto r = nearfield::import_tm25(a.rays, out, s);

@@ -390,7 +390,7 @@ ConvertReport convert(const std::string& manifest, const std::string& out,
     ConvertOptions opt = options.value_or(ConvertOptions{});
     NonnegativeSettings& s = opt.nonnegative_settings;
     if (dual) opt.dual = *dual;
-    if (threads) opt.threads = s.threads = *threads;
+    if (threads) opt.threads = *threads;
     if (nonnegative) opt.nonnegative = *nonnegative;
     if (method) s.method = nonnegative_method(*method);
     if (iterations) s.iterations = *iterations;

@@ -896,7 +896,8 @@ inline constexpr const char* nf_doc_NonnegativeSettings_weight = R"doc(PG: the m
 
 inline constexpr const char* nf_doc_NonnegativeSettings_keep_flux = R"doc(LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone))doc";
 
-inline constexpr const char* nf_doc_NonnegativeSettings_threads = R"doc(0 = hardware concurrency)doc";
+inline constexpr const char* nf_doc_NonnegativeSettings_threads = R"doc(0 = hardware concurrency. Within convert and import the call's own thread count
+(ConvertOptions, RayProjectionSettings) replaces it.)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_on_progress = R"doc(Called every few iterations and at the end with (iteration, residual: LS its
 optimality residual, RL the relative measurement residual ‖A·c − b‖ / ‖b‖); may
@@ -989,7 +990,7 @@ inline constexpr const char* nf_doc_RayProjectionSettings_half_angle_deg = R"doc
 
 inline constexpr const char* nf_doc_RayProjectionSettings_photometric = R"doc(the fluxes are lm (the file's units))doc";
 
-inline constexpr const char* nf_doc_RayProjectionSettings_threads = R"doc(0 = hardware concurrency)doc";
+inline constexpr const char* nf_doc_RayProjectionSettings_threads = R"doc(0 = hardware concurrency; the solver's too)doc";
 
 inline constexpr const char* nf_doc_RayProjectionSettings_nonnegative = R"doc(The non-negative projection (nonnegative.h) after the exact dual, from the same
 inner products; the file's bases are then the refined ones it chooses.)doc";
@@ -1209,7 +1210,7 @@ inline constexpr const char* nf_doc_ConvertOptions = R"doc(How convert_acquisiti
 
 inline constexpr const char* nf_doc_ConvertOptions_dual = R"doc("exact", "taps=K" or "taps=K,renormalised")doc";
 
-inline constexpr const char* nf_doc_ConvertOptions_threads = R"doc(0 = hardware concurrency)doc";
+inline constexpr const char* nf_doc_ConvertOptions_threads = R"doc(0 = hardware concurrency; the solver's too)doc";
 
 inline constexpr const char* nf_doc_ConvertOptions_nonnegative = R"doc(The non-negative projection (nonnegative.h): c ≥ 0 with the exact dual's flux,
 started from the exact dual (requires dual = "exact").)doc";

@@ -514,10 +514,13 @@ FileBases project_nonnegative(const Plan& p, const ConvertOptions& opt, const Me
     const std::size_t per = p.per_channel();
     FileBases fb;
     std::vector<double> out;
+    // The solver runs on the conversion's thread count (the one rule: the CLI and Python
+    // set only ConvertOptions::threads).
+    NonnegativeSettings settings = opt.nonnegative_settings;
+    settings.threads = opt.threads;
     for (int ch = 0; ch < m.channels; ++ch) {
-        NonnegativeField f =
-            nonnegative_field(bases, m.c.data() + std::size_t(ch) * per,
-                              L.data() + std::size_t(ch) * per, opt.nonnegative_settings);
+        NonnegativeField f = nonnegative_field(bases, m.c.data() + std::size_t(ch) * per,
+                                               L.data() + std::size_t(ch) * per, settings);
         if (ch == 0) {
             rep.solve = f.report;
             fb.B.assign(f.bases.begin(), f.bases.end());

@@ -180,8 +180,11 @@ RayProjectionReport project_rays(std::uint64_t n_rays,
     std::vector<UniformBSpline> out_b(b, b + 4);
     std::size_t out_n[4] = {n[0], n[1], n[2], n[3]};
     if (s.nonnegative) {
-        NonnegativeField f = nonnegative_field({b[0], b[1], b[2], b[3]}, inner.data(), L.data(),
-                                               s.nonnegative_settings);
+        // The solver runs on the projection's thread count (the one rule, as convert's).
+        NonnegativeSettings settings = s.nonnegative_settings;
+        settings.threads = s.threads;
+        NonnegativeField f =
+            nonnegative_field({b[0], b[1], b[2], b[3]}, inner.data(), L.data(), settings);
         L = std::move(f.coefficients);
         out_b.assign(f.bases.begin(), f.bases.end());
         for (int a = 0; a < 4; ++a) out_n[a] = f.bases[std::size_t(a)].count();

@@ -19,7 +19,7 @@ namespace nearfield {
 /// How convert_acquisition turns the images into coefficients and stores them.
 struct ConvertOptions {
     std::string dual = "exact";  ///< "exact", "taps=K" or "taps=K,renormalised"
-    int threads = 0;             ///< 0 = hardware concurrency
+    int threads = 0;             ///< 0 = hardware concurrency; the solver's too
     /// The non-negative projection (nonnegative.h): c ≥ 0 with the exact dual's flux,
     /// started from the exact dual (requires dual = "exact").
     bool nonnegative = false;

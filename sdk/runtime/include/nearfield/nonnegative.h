@@ -116,7 +116,9 @@ struct NonnegativeSettings {
     /// PG: the misfit's weight (NonnegativeWeight).
     NonnegativeWeight weight = NonnegativeWeight::InverseGram;
     bool keep_flux = true;  ///< LS: the equality Σc = Σ G⁻¹b (else c ≥ 0 alone)
-    int threads = 0;        ///< 0 = hardware concurrency
+    /// 0 = hardware concurrency. Within convert and import the call's own thread count
+    /// (ConvertOptions, RayProjectionSettings) replaces it.
+    int threads = 0;
     /// Called every few iterations and at the end with (iteration, residual: LS its
     /// optimality residual, RL the relative measurement residual ‖A·c − b‖ / ‖b‖); may
     /// throw to stop (the exception propagates, nothing is written).

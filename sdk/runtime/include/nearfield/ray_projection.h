@@ -39,7 +39,7 @@ struct RayProjectionSettings {
     int margin = 2;              ///< functions beyond the rays' footprint on each side of each axis
     double half_angle_deg = 45;  ///< rays farther than this from +z are left out (reported)
     bool photometric = false;    ///< the fluxes are lm (the file's units)
-    int threads = 0;             ///< 0 = hardware concurrency
+    int threads = 0;             ///< 0 = hardware concurrency; the solver's too
     /// The non-negative projection (nonnegative.h) after the exact dual, from the same
     /// inner products; the file's bases are then the refined ones it chooses.
     bool nonnegative = false;

@@ -178,6 +178,11 @@ if(NEARFIELD_PYTHON3)
     set_tests_properties("cli: every option survives hostile values (the sweep)" PROPERTIES
         FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "sweep cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:"
         TIMEOUT 600 LABELS sweep)
+    # docs/CLI.md is the tool's --help, generated (scripts/cli-reference): an option changed
+    # without regenerating it fails here with the diff.
+    add_test(NAME "docs: docs/CLI.md is current (scripts/cli-reference --check)"
+        COMMAND ${NEARFIELD_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/cli-reference --check
+                --nearfield $<TARGET_FILE:nearfield_cli>)
 endif()
 
 # intensity: the (C, gamma) table as CSV, 24 C planes x 19 gamma angles, the peak printed.

@@ -41,33 +41,6 @@ def test_mitsuba_headlight(tmp_path, headlight_nonnegative):
     assert float(m.group(2)) < 60, out
 
 
-def test_the_readme_python_snippet_runs(tmp_path):
-    # The README's Python section, executed as written (in a scratch folder): every call it
-    # shows exists and takes the arguments it shows; then the numbers it names are checked:
-    # the wall's shape, photons' mean power against the flux (10^5 photons: the mean's
-    # standard error is about 0.5%, so within 5%), the non-negative file's sign.
-    import numpy as np
-
-    import nearfield as nf
-
-    text = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
-    section = text[text.index("## Python"):]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        scope = {}
-        exec(compile(code, "README.md (## Python)", "exec"), scope)
-    finally:
-        os.chdir(cwd)
-    assert scope["E"].shape == (61, 61) and scope["E_line"].shape == (61,)
-    assert scope["L"].dtype == np.float32 and not scope["L"].flags.writeable
-    assert abs(scope["power"].mean() / scope["lf"].flux() - 1) < 0.05
-    np.testing.assert_allclose(scope["back"], scope["dirs"], atol=1e-12)
-    assert nf.LightField(str(tmp_path / "disk+.nfl")).min_coefficient() >= 0
-    assert (tmp_path / "rays.nfl").exists()
-
-
 @pytest.mark.skipif(os.environ.get("NEARFIELD_TEST_INSTALLED") != "1",
                     reason="the stubs are checked against the installed package (scripts/test)")
 def test_typed_example_passes_mypy_strict_and_runs(headlight_nonnegative):

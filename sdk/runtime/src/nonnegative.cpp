@@ -11,6 +11,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/refinement.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield {
 
@@ -440,6 +441,7 @@ struct Measurement {
     Refinement ref;
     std::array<AxisOperator, 4> down, up;  // A = ⊗ down_a (fine → coarse), Aᵀ = ⊗ up_a
     std::size_t n = 0, nf = 1;             // coarse and fine sizes
+    std::array<int, 4> order{};            // the axes in the order A applies them
     int threads = 0;
     // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
     // first (each step grows it last), ping-ponging between two buffers sized for the
@@ -458,14 +460,26 @@ struct Measurement {
         n = 1;
         for (std::size_t e : ref.coarse_shape) n *= e;
         for (std::size_t e : ref.fine_shape) nf *= e;
+        // The solvers hold about five arrays of the fine size (the iterate, Aᵀ1 or the
+        // gradient, the two work buffers, the start): checked before any is allocated.
+        check_array_size("max_coefficients", nf, 5 * sizeof(double), "refined coefficients");
+        // The refined axes first in A (each halves the array the later axes work on) and
+        // last in Aᵀ (each doubles it): on the headlight preset refined on S (1.5·10⁸ fine,
+        // 3.5·10⁷ coarse coefficients) the passes read 2.9·10⁸ values an A instead of
+        // 5.2·10⁸ in the fixed order t, s, v, u.
+        for (int a = 0; a < 4; ++a) order[std::size_t(a)] = a;
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+            return ref.axis[std::size_t(a)] && !ref.axis[std::size_t(b)];
+        });
         std::size_t largest = std::max(n, nf);
         std::array<std::size_t, 4> shape = ref.fine_shape;
-        for (int a = 3; a >= 0; --a) {
+        for (int a : order) {
             shape[std::size_t(a)] = down[std::size_t(a)].rows.size();
             largest = std::max(largest, shape[0] * shape[1] * shape[2] * shape[3]);
         }
         shape = ref.coarse_shape;
-        for (int a = 0; a < 4; ++a) {
+        for (int k = 3; k >= 0; --k) {
+            const int a = order[std::size_t(k)];
             shape[std::size_t(a)] = up[std::size_t(a)].rows.size();
             largest = std::max(largest, shape[0] * shape[1] * shape[2] * shape[3]);
         }
@@ -475,9 +489,10 @@ struct Measurement {
     // Each returns the buffer that holds its result (ping or pong; the next call reuses it).
     std::vector<double>& A(const double* x) {
         std::array<std::size_t, 4> shape = ref.fine_shape;
-        down[3].apply(x, ping.data(), shape, 3, threads);
+        down[std::size_t(order[0])].apply(x, ping.data(), shape, order[0], threads);
         std::vector<double>*from = &ping, *to = &pong;
-        for (int a = 2; a >= 0; --a) {
+        for (std::size_t k = 1; k < 4; ++k) {
+            const int a = order[k];
             down[std::size_t(a)].apply(from->data(), to->data(), shape, a, threads);
             std::swap(from, to);
         }
@@ -485,9 +500,10 @@ struct Measurement {
     }
     std::vector<double>& At(const double* y) {
         std::array<std::size_t, 4> shape = ref.coarse_shape;
-        up[0].apply(y, ping.data(), shape, 0, threads);
+        up[std::size_t(order[3])].apply(y, ping.data(), shape, order[3], threads);
         std::vector<double>*from = &ping, *to = &pong;
-        for (int a = 1; a < 4; ++a) {
+        for (int k = 2; k >= 0; --k) {
+            const int a = order[std::size_t(k)];
             up[std::size_t(a)].apply(from->data(), to->data(), shape, a, threads);
             std::swap(from, to);
         }
@@ -558,14 +574,20 @@ NonnegativeField richardson_lucy(const std::array<UniformBSpline, 4>& bases, con
     for (int it = 0; it < s.iterations; ++it, bar.add(1)) {
         check_cancelled(cancel, "non-negative projection");
         const std::vector<double>& t = M.A(x.data());
-        double r2 = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-            r2 += (t[i] - b[i]) * (t[i] - b[i]);
+        // The element-wise passes on the threads too (serial, they were a third of an
+        // iteration on 1.5·10⁸ coefficients); the residual's sum in fixed chunks.
+        const double r2 = chunked_sums<1>(n, s.threads, [&](std::size_t i, auto& acc) {
+            acc[0] += (t[i] - b[i]) * (t[i] - b[i]);
             ratio[i] = t[i] > 0 ? b[i] / t[i] : 0.0;
-        }
+        })[0];
         const double residual = b2 > 0 ? std::sqrt(r2 / b2) : 0.0;
         const std::vector<double>& q = M.At(ratio.data());
-        for (std::size_t i = 0; i < nf; ++i) x[i] = at1[i] > 0 ? x[i] * q[i] / at1[i] : 0.0;
+        constexpr std::uint64_t kChunk = std::uint64_t(1) << 16;
+        parallel_chunks((nf + kChunk - 1) / kChunk, s.threads, [&](int, std::uint64_t c) {
+            const std::size_t i1 = std::min<std::size_t>(nf, (c + 1) * kChunk);
+            for (std::size_t i = std::size_t(c * kChunk); i < i1; ++i)
+                x[i] = at1[i] > 0 ? x[i] * q[i] / at1[i] : 0.0;
+        });
         rep.iterations = it + 1;
         if (s.on_progress && it % 5 == 0) s.on_progress(it, residual);
     }

@@ -79,6 +79,8 @@ void NonnegativeArgs::add_to(CLI::App& cmd, bool& nonnegative, nearfield::Nonneg
     cmd.add_option("--refine", refine,
                    "the axes refined once (half the spacing): all, s, m or none")
         ->capture_default_str();
+    add_value(cmd, "--max-coefficients", s.max_coefficients,
+              "a refinement that would exceed this many coefficients is left out (M first)");
 }
 
 void NonnegativeArgs::apply(nearfield::NonnegativeSettings& s) const {

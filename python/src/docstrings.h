@@ -880,8 +880,12 @@ non-negative field: 4× the coefficients per refined surface.)doc";
 inline constexpr const char* nf_doc_NonnegativeSettings_refine_m = R"doc(as refine_s, for the M axes (s, t))doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_max_coefficients = R"doc(A refinement that would make more coefficients than this is left out (M first, then
-S), and the report says so: 2^25 (134 MB of float32) holds the small and paper
-presets refined on all axes (2.9·10⁷); a TM-25 import's wider basis is refined on S.)doc";
+S), and the report says so. 2^28: the small and paper presets and a TM-25 import
+refine all axes, the headlight preset S only (1.5·10⁸ coefficients; a solver working
+set of 6 GB). S is the axis that matters (docs/NONNEGATIVE.md, the headlight preset:
+its walls 1.3–3.3× closer to the truth refined on S, no closer refined on M alone).
+The working set (five arrays of doubles of the refined size) is checked against the
+machine's memory before it is allocated: a smaller cap is the remedy.)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_iterations = R"doc(RL: the number of iterations (the regularisation: each sharpens). LS: the cap.)doc";
 

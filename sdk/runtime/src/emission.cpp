@@ -30,9 +30,13 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
                               std::to_string(m_channel));
     for (int a = 0; a < 4; ++a) m_n[a] = lf.basis(a).count();
     m_dims = 2 + 2 * (lf.basis(0).degree() + 1) + 2 * (lf.basis(2).degree() + 1);
+    m_coef = lf.coefficient_data(m_channel);
     const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
-    m_abs.resize(n);
-    std::vector<std::uint8_t> negative(n, 0);
+    // The table holds only the coefficients drawn from: a non-negative file refined on S is
+    // mostly zeros (the demo's headlight: 5.4·10⁵ non-zero of 1.5·10⁸), and a dense table of
+    // 8 bytes a coefficient plus |L| as floats took 1.8 GB to draw from 0.4% of it.
+    std::vector<std::uint64_t> drawn;
+    if (keep) m_kept.assign(n, false);
     double sum = 0, all = 0;
     std::size_t i = 0;
     SupportBox box;
@@ -43,17 +47,15 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
             for (std::size_t k = 0; k < m_n[2]; ++k) {
                 box[2] = lf.basis(2).support(std::ptrdiff_t(k));
                 for (std::size_t l = 0; l < m_n[3]; ++l, ++i) {
-                    const double c = lf.coefficient(int(m), int(nn), int(k), int(l), m_channel);
-                    negative[i] = c < 0;
+                    const double c = m_coef[i];
                     all += std::fabs(c);
-                    if (keep && c != 0) {
+                    if (c == 0) continue;
+                    if (keep) {
                         box[3] = lf.basis(3).support(std::ptrdiff_t(l));
-                        if (!(*keep)(box)) {
-                            m_abs[i] = 0.0f;
-                            continue;
-                        }
+                        if (!(*keep)(box)) continue;
+                        m_kept[i] = true;
                     }
-                    m_abs[i] = float(std::fabs(c));
+                    drawn.push_back(i);
                     m_abs_sum += std::fabs(c);
                     sum += c;
                 }
@@ -66,37 +68,45 @@ void EmissionSampler::build(const std::function<bool(const SupportBox&)>* keep) 
     m_flux = sum * h4;
     m_kept_fraction = all > 0 ? m_abs_sum / all : 0.0;
     if (!(m_abs_sum > 0)) return;
-    // Vose's alias method: O(1) draws, one table entry (8 bytes, one cache line) a draw.
-    if (n > (std::size_t(1) << 31))
-        throw InvalidArgument("light field",
-                              "at most 2^31 coefficients a channel (the emission sampler's table)",
-                              std::to_string(n));
-    m_table.assign(n, AliasEntry{1.0f, 0});
-    std::vector<double> scaled(n);
-    std::vector<std::uint32_t> small, large;
-    for (std::size_t j = 0; j < n; ++j) {
-        scaled[j] = double(m_abs[j]) * double(n) / m_abs_sum;
+    // Vose's alias method: O(1) draws, one table entry (24 bytes) a draw.
+    const std::size_t nz = drawn.size();
+    if (nz > (std::size_t(1) << 31))
+        throw InvalidArgument(
+            "light field",
+            "at most 2^31 non-zero coefficients a channel (the emission sampler's table)",
+            std::to_string(nz));
+    std::vector<double> scaled(nz);
+    std::vector<std::uint32_t> small, large, alias(nz);
+    std::vector<float> prob(nz, 1.0f);
+    for (std::size_t j = 0; j < nz; ++j) {
+        alias[j] = std::uint32_t(j);
+        scaled[j] = std::fabs(double(m_coef[drawn[j]])) * double(nz) / m_abs_sum;
         (scaled[j] < 1.0 ? small : large).push_back(std::uint32_t(j));
     }
     while (!small.empty() && !large.empty()) {
         const std::uint32_t sm = small.back(), l = large.back();
         small.pop_back();
-        m_table[sm] = {float(scaled[sm]), l};
+        prob[sm] = float(scaled[sm]);
+        alias[sm] = l;
         scaled[l] -= 1.0 - scaled[sm];
         if (scaled[l] < 1.0) {
             large.pop_back();
             small.push_back(l);
         }
     }
-    for (std::uint32_t j : large) m_table[j] = {1.0f, j};
-    for (std::uint32_t j : small) m_table[j] = {1.0f, j};
-    // The signs ride in the entry, so a draw reads no coefficient: the sign bit of `prob` is
-    // the sign of coefficient j, bit 31 of `alias` that of the alternative.
-    for (std::size_t j = 0; j < n; ++j) {
-        AliasEntry& e = m_table[j];
-        if (negative[j]) e.prob = -e.prob;
-        if (negative[e.alias]) e.alias |= kNegativeAlias;
+    m_table.resize(nz);
+    for (std::size_t j = 0; j < nz; ++j) {
+        const std::uint64_t self = drawn[j], other = drawn[alias[j]];
+        m_table[j] = {prob[j],
+                      std::uint32_t((m_coef[self] < 0 ? 1u : 0u) | (m_coef[other] < 0 ? 2u : 0u)),
+                      self, other};
     }
+}
+
+double EmissionSampler::drawn_abs(std::size_t i) const noexcept {
+    const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
+    if (i >= n || (!m_kept.empty() && !m_kept[i])) return 0.0;
+    return std::fabs(double(m_coef[i]));
 }
 
 namespace {
@@ -117,9 +127,9 @@ std::size_t EmissionSampler::entry_of(double u0) const noexcept {
 }
 
 EmissionSampler::Pick EmissionSampler::resolve(std::size_t i, double u1) const noexcept {
-    const AliasEntry e = m_table[i];
-    if (unit(u1) < double(std::fabs(e.prob))) return {i, std::signbit(e.prob)};
-    return {std::size_t(e.alias & ~kNegativeAlias), (e.alias & kNegativeAlias) != 0};
+    const AliasEntry& e = m_table[i];
+    if (unit(u1) < double(e.prob)) return {std::size_t(e.index), (e.negative & 1u) != 0};
+    return {std::size_t(e.alias), (e.negative & 2u) != 0};
 }
 
 std::size_t EmissionSampler::pick(const double* u) const noexcept {
@@ -147,9 +157,9 @@ Photon EmissionSampler::sample(const double* u) const noexcept {
 
 void EmissionSampler::sample(const double* u, std::size_t stride, std::size_t count,
                              Photon* out) const noexcept {
-    // The table is ~8 bytes a coefficient (10^8 bytes for the demo's headlight): a draw is
-    // a cache miss. Prefetching a group's entries first lets their misses overlap
-    // (measured on the demo's headlight, one thread: 360 ns a photon instead of 570).
+    // The table is 24 bytes a drawn coefficient (4·10⁸ bytes for the demo's signed
+    // headlight): a draw is a cache miss. Prefetching a group's entries first lets their misses
+    // overlap (measured on the demo's headlight, one thread: 360 ns a photon instead of 570).
     constexpr std::size_t kGroup = 16;
     for (std::size_t g = 0; g < count; g += kGroup) {
         const std::size_t end = std::min(count, g + kGroup);
@@ -170,7 +180,7 @@ Photon EmissionSampler::sample(Rng& rng) const noexcept {
 }
 
 double EmissionSampler::index_pdf(std::size_t i) const noexcept {
-    return i < m_abs.size() && m_abs_sum > 0 ? double(m_abs[i]) / m_abs_sum : 0.0;
+    return m_abs_sum > 0 ? drawn_abs(i) / m_abs_sum : 0.0;
 }
 
 double EmissionSampler::pdf(double u, double v, double s, double t) const noexcept {
@@ -199,7 +209,7 @@ double EmissionSampler::pdf(double u, double v, double s, double t) const noexce
                              std::size_t(first[2] + c)) *
                                 m_n[3] +
                             std::size_t(first[3] + d);
-                        sum += double(m_abs[i]) * wt;
+                        sum += drawn_abs(i) * wt;
                     }
         return sum / (m_abs_sum * h4);
     }

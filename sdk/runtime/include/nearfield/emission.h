@@ -72,13 +72,15 @@ class EmissionSampler {
   private:
     const LightField& m_lf;
     int m_channel, m_dims;
-    // Alias table entry j: draw j with probability |prob|, else alias & ~kNegativeAlias.
-    // The sign bit of prob is coefficient j's sign, bit 31 of alias the alternative's.
+    // Alias table entry j over the coefficients drawn from (non-zero and kept, in index
+    // order): draw `index` with probability prob, else `alias`; bit 0 of `negative` is the
+    // sign of the first, bit 1 that of the second. The coefficient indices ride in the
+    // entry, so a draw reads one entry and no coefficient.
     struct AliasEntry {
         float prob;
-        std::uint32_t alias;
+        std::uint32_t negative;
+        std::uint64_t index, alias;
     };
-    static constexpr std::uint32_t kNegativeAlias = 0x80000000u;
     struct Pick {
         std::size_t index;
         bool negative;
@@ -86,8 +88,12 @@ class EmissionSampler {
     std::size_t entry_of(double u0) const noexcept;
     Pick resolve(std::size_t entry, double u1) const noexcept;
     Photon photon(const Pick& p, const double* u) const noexcept;
+    // |L_i| as drawn: the file's coefficient where kept (m_kept: a restricted sampler's
+    // bit per coefficient; empty when every coefficient is kept), else 0.
+    double drawn_abs(std::size_t i) const noexcept;
     std::vector<AliasEntry> m_table;
-    std::vector<float> m_abs;  // |L_i| in [m][n][k][l] order
+    std::vector<bool> m_kept;
+    const float* m_coef = nullptr;  // the channel's coefficients, [m][n][k][l]
     void build(const std::function<bool(const SupportBox&)>* keep);
     double m_abs_sum = 0, m_abs_flux = 0, m_flux = 0, m_kept_fraction = 1;
     bool m_restricted = false;

@@ -51,6 +51,8 @@ struct RenderArgs {
     std::vector<double> luminaire_at, luminaire_aim{0, 0, 1};
     std::vector<double> camera, look_at = as_vector(nearfield::ViewCamera{}.look_at);
     double fov_deg = nearfield::ViewCamera{}.fov_deg;
+    std::string view = "path";  // path (path_trace_view) or photons (render_view)
+    int spp = nearfield::PathTraceSettings{}.samples_per_pixel;
 };
 
 // The camera --camera, --look-at, --fov and --pixels describe.
@@ -63,22 +65,58 @@ nearfield::ViewCamera view_camera(const RenderArgs& o) {
     return cam;
 }
 
-// The camera view of a scene's photon maps, when --camera is given.
+// The camera view, when --camera is given: path-traced through the light source (the
+// default), or the photon maps seen directly (--view photons).
 void render_view(const RenderArgs& o, const nearfield::Scene& scene,
-                 const std::vector<nearfield::PhotonRecord>& rec,
+                 const std::shared_ptr<const nearfield::LightField>& lf,
+                 const nearfield::RenderPlan& plan, const std::vector<nearfield::PhotonRecord>& rec,
                  const std::vector<nearfield::PhotonRecord>& caustic) {
     const nearfield::ViewCamera cam = view_camera(o);
     const int k = o.k.value_or(kViewK);
-    const auto img = nearfield::render_view(scene, rec, caustic, cam, k,
-                                            o.k_caustic.value_or(std::max(1, k / 4)));
+    const int k_caustic = o.k_caustic.value_or(std::max(1, k / 4));
+    std::vector<double> img;
+    std::string what;
+    if (o.view == "photons") {
+        img = nearfield::render_view(scene, rec, caustic, cam, k, k_caustic);
+        what = "radiance of the photon map seen from the camera";
+    } else {
+        if (!lf->nonnegative())
+            std::fprintf(stderr,
+                         "render: warning: the light field is signed: its next-event estimates "
+                         "are signed and far noisier; convert with --nonnegative for the view\n");
+        // The exact sampler: in a room the shading points spread over the light's whole
+        // reach and the cached sampler's nodes are hardly reused (the demo's Cornell room,
+        // 128² pixels, 16 samples: 78,361 nodes for 235,216 light samples, 88 s, against
+        // 13.5 s exact; at the largest node spacing 9.3 s with 14,184 nodes, noisier).
+        nearfield::LiSamplerSettings li;
+        li.method = nearfield::LiSampling::Exact;
+        const nearfield::LightSource light(
+            lf, 0, nearfield::LuminaireTransform::from_matrix(scene.luminaire_to_world), li);
+        nearfield::PathTraceSettings ps;
+        ps.samples_per_pixel = o.spp;
+        ps.max_bounces = plan.interreflection ? ps.max_bounces : 0;
+        ps.seed = o.seed;
+        ps.k_caustic = k_caustic;
+        nearfield::PathTraceStats st;
+        ps.k = k;
+        img = nearfield::path_trace_view(scene, light, rec, caustic, cam, ps, &st);
+        const nearfield::LiCacheStats cs = light.cache_stats();
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "path-traced: %d samples a pixel, direct light by next-event estimation, "
+                      "%s%s, %llu light samples in %.1f s; the light's cache: %zu nodes, %.1f MB",
+                      ps.samples_per_pixel,
+                      plan.interreflection ? "interreflection from the photon map's bounced photons"
+                                           : "no interreflection (the plan's)",
+                      caustic.empty() ? "" : ", the caustic map at each diffuse vertex",
+                      (unsigned long long)st.light_samples, st.seconds, cs.nodes, cs.bytes / 1e6);
+        what = buf;
+    }
     const std::string& out = need(o.out, "--out");
     make_dir(out);
     nearfield::LuminanceImage li{cam.width, cam.height, img};
     nearfield::write_luminance_image(out + "/view", li, 0);
-    std::printf(
-        "render: camera view %s/view.exr and .png (radiance of the photon map seen from the "
-        "camera)\n",
-        out.c_str());
+    std::printf("render: camera view %s/view.exr and .png (%s)\n", out.c_str(), what.c_str());
 }
 
 // The scene's plan: from the scene (the far-field distance measured on the file), each
@@ -135,7 +173,9 @@ int render_scene(const RenderArgs& o) {
             "nodes");
     std::printf("render: light field %s%s\n", file.c_str(),
                 o.file.empty() ? " (named by the scene's luminaire node)" : "");
-    const nearfield::LightField lf = nearfield::LightField::load(file);
+    const auto lf_ptr =
+        std::make_shared<const nearfield::LightField>(nearfield::LightField::load(file));
+    const nearfield::LightField& lf = *lf_ptr;
     const nearfield::RenderPlan plan = scene_plan(o, scene, lf);
     const std::uint64_t photons = o.photons.value_or(std::uint64_t(kScenePhotons));
     std::printf("render: plan: %s\n", plan.describe().c_str());
@@ -158,7 +198,7 @@ int render_scene(const RenderArgs& o) {
             (unsigned long long)cs.stored, (unsigned long long)cs.emitted);
     for (std::size_t i = 0; i < per.size(); ++i)
         std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
-    if (!o.camera.empty()) render_view(o, scene, rec, caustic);
+    if (!o.camera.empty()) render_view(o, scene, lf_ptr, plan, rec, caustic);
     return 0;
 }
 
@@ -355,7 +395,8 @@ void add_scene_options(CLI::App& c, RenderArgs& a) {
                  "(K/4, at least 1)"),
         add_numbers(c, "--luminaire-at", a.luminaire_at,
                     "place the luminaire: its origin here (m, the scene's frame)", "X,Y,Z", 3),
-        add_numbers(c, "--camera", a.camera, "the camera's view of the photon maps", "X,Y,Z", 3)};
+        add_numbers(c, "--camera", a.camera, "the camera's position (a view of the scene)", "X,Y,Z",
+                    3)};
     for (CLI::Option* o : needs_scene) o->needs(scene);
     add_numbers(c, "--luminaire-aim", a.luminaire_aim, "and its +z along this direction", "X,Y,Z",
                 3)
@@ -364,6 +405,13 @@ void add_scene_options(CLI::App& c, RenderArgs& a) {
         ->needs(needs_scene[6]);
     add_value(c, "--fov", a.fov_deg, "the camera's horizontal field of view (deg)")
         ->needs(needs_scene[6]);
+    c.add_option("--view", a.view,
+                 "the camera's view: path (path-traced, next-event estimation through the "
+                 "light source) or photons (the photon maps seen directly)")
+        ->check(CLI::IsMember({"path", "photons"}))
+        ->capture_default_str()
+        ->needs(needs_scene[6]);
+    add_value(c, "--spp", a.spp, "--view path: camera rays a pixel")->needs(needs_scene[6]);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
 #include "support/converted.h"
+#include "support/synthetic_field.h"
 
 using namespace nearfield;
 
@@ -193,4 +194,43 @@ TEST_CASE("photon tracing: the same seed gives the same photons, bit for bit, in
     // Another seed, other photons.
     CHECK(trace_photons(lf, scene, plan, 300'000, 8).size() !=
           trace_photons(lf, scene, plan, 300'000, 7).size());
+}
+
+TEST_CASE("path-traced view: the wall seen by next-event estimation equals albedo * E / pi",
+          "[renderer][view][path]") {
+    // The camera at 0.5 m looks at the wall 1.2 m ahead; direct light only (the wall scene
+    // has nothing to interreflect with). A non-negative file and the exact sampler on a
+    // receiver parallel to S: every next-event sample is the exact irradiance there
+    // (test_light_source.cpp), so a pixel is ρ/π times E averaged over its jittered
+    // points — within 0.5% of E at its centre (E is smooth over a 1 cm pixel at 1.2 m).
+    auto lf = std::make_shared<const LightField>(
+        nearfield_test::synthetic_field(2, 7, 0.0, 1.0, 0.06, -0.18, -0.15));
+    const Scene wall = wall_scene(1.2);
+    LiSamplerSettings li;
+    li.method = LiSampling::Exact;
+    const LightSource light(lf, 0, LuminaireTransform::from_matrix(wall.luminaire_to_world), li);
+    ViewCamera cam;
+    cam.position = {0.0, 0.0, 0.5};
+    cam.look_at = {0.0, 0.0, 1.2};
+    cam.fov_deg = 20;
+    cam.width = cam.height = 21;
+    PathTraceSettings s;
+    s.samples_per_pixel = 64;
+    s.max_bounces = 0;
+    PathTraceStats st;
+    const auto img = path_trace_view(wall, light, {}, {}, cam, s, &st);
+    const double e = lf->irradiance({0.0, 0.0, 1.2}, {0.0, 0.0, -1.0});
+    REQUIRE(e > 0);
+    const double centre = img[10 * 21 + 10];
+    INFO("centre " << centre << ", rho E / pi " << e / M_PI << ", " << st.light_samples
+                   << " light samples in " << st.seconds << " s");
+    CHECK(centre == Approx(e / M_PI).epsilon(0.005));
+    for (double v : img) CHECK(std::isfinite(v));
+    CHECK(st.paths == 21u * 21u * 64u);
+    // The image is a function of the seed, not of the thread count.
+    s.threads = 1;
+    CHECK(path_trace_view(wall, light, {}, {}, cam, s) == img);
+    s.samples_per_pixel = 0;
+    CHECK_THROWS_WITH(path_trace_view(wall, light, {}, {}, cam, s),
+                      Catch::Contains("samples_per_pixel"));
 }

@@ -1,6 +1,8 @@
 #include "nearfield/renderer/camera_view.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -8,6 +10,7 @@
 #include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
+#include "nearfield/rng.h"
 #include "nearfield/size_limit.h"
 
 namespace nearfield {
@@ -140,6 +143,125 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
         }
     });
     rs.check("tracing the camera's rays");
+    return img;
+}
+
+std::vector<double> path_trace_view(const Scene& scene, const LightSource& light,
+                                    const std::vector<PhotonRecord>& photons,
+                                    const std::vector<PhotonRecord>& caustic, const ViewCamera& cam,
+                                    const PathTraceSettings& s, PathTraceStats* stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (s.samples_per_pixel < 1 || s.samples_per_pixel > (1 << 20))
+        throw InvalidArgument("samples_per_pixel", "1 … 2^20", std::to_string(s.samples_per_pixel));
+    if (s.max_bounces < 0 || s.max_bounces > 64)
+        throw InvalidArgument("max_bounces", "0 … 64", std::to_string(s.max_bounces));
+    if (s.k_caustic < 1) throw InvalidArgument("k_caustic", ">= 1", std::to_string(s.k_caustic));
+    if (s.k < 1) throw InvalidArgument("k", ">= 1", std::to_string(s.k));
+    const CameraFrame c =
+        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
+    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
+    check_array_size("camera.width x camera.height", pixels, sizeof(double), "pixels");
+    const detail::EmbreeScene rs(scene);
+    const auto b = scene.bounds();
+    const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    const PhotonGrid caustic_grid(caustic, size, s.k_caustic);
+    std::vector<PhotonRecord> bounced;  // the global map's photons after a diffuse bounce
+    for (const PhotonRecord& r : photons)
+        if (r.diffuse > 0) bounced.push_back(r);
+    const bool map_indirect = !photons.empty();
+    const PhotonGrid indirect_grid(bounced, size, s.k);
+    // The surface offset of a ray leaving a hit, as render_view's (metres, the scene's unit
+    // after unit_scale): below the triangles' size, above float round-off at a few metres.
+    constexpr float kEps = 1e-5f;
+    constexpr int kMirrorBounces = 8;
+    std::vector<double> img(std::size_t(pixels), 0.0);
+    std::atomic<std::uint64_t> light_samples{0}, shadow_rays{0};
+    parallel_chunks(std::uint64_t(c.height), s.threads, [&](int, std::uint64_t y) {
+        std::uint64_t n_light = 0, n_shadow = 0;
+        for (int x = 0; x < c.width; ++x) {
+            const std::uint64_t pixel = y * std::uint64_t(c.width) + std::uint64_t(x);
+            double sum = 0;
+            for (int k = 0; k < s.samples_per_pixel; ++k) {
+                // One stream per (pixel, sample): the image does not depend on the threads.
+                Rng rng(s.seed, pixel * std::uint64_t(s.samples_per_pixel) + std::uint64_t(k));
+                const double sx = (2 * (x + rng.uniform()) / c.width - 1) * c.tan_half_x,
+                             sy = (1 - 2 * (double(y) + rng.uniform()) / c.height) * c.tan_half_y;
+                Vec3 o = c.position, d = normalize(c.forward + sx * c.right + sy * c.up);
+                double beta = 1, value = 0;
+                int diffuse = 0, mirror = 0;
+                bool first = true;
+                for (;;) {
+                    unsigned hit = 0;
+                    double th = 0;
+                    if (!rs.intersect(o, d, first ? 0.0f : kEps, hit, th)) break;
+                    first = false;
+                    const Triangle& tr = scene.triangles[hit];
+                    const Material& m = scene.materials[std::size_t(tr.material)];
+                    const Vec3 p = o + th * d;
+                    Vec3 n = normalize(cross(tr.b - tr.a, tr.c - tr.a));
+                    if (dot(n, d) > 0) n = -1.0 * n;  // the side the path arrives on
+                    if (m.mirror) {
+                        if (++mirror > kMirrorBounces) break;
+                        beta *= m.luminance_albedo();
+                        d = d - (2 * dot(d, n)) * n;
+                        o = p;
+                        continue;
+                    }
+                    const double rho = m.luminance_albedo();
+                    // Next-event estimation: f = ρ/π, the light's own pdf per solid angle.
+                    const double u[2] = {rng.uniform(), rng.uniform()};
+                    const LiSample ls = light.sample_li(p, u);
+                    ++n_light;
+                    const double cos = ls.pdf > 0 ? dot(n, ls.wi) : 0.0;
+                    if (cos > 0 && ls.radiance != 0) {
+                        ++n_shadow;
+                        unsigned blocker = 0;
+                        double tb = 0;
+                        const bool blocked = rs.intersect(p, ls.wi, kEps, blocker, tb) &&
+                                             tb < ls.distance * (1 - 1e-6);
+                        if (!blocked) value += beta * rho / M_PI * ls.radiance * cos / ls.pdf;
+                    }
+                    if (!caustic.empty())
+                        value += beta * rho / M_PI *
+                                 caustic_grid.irradiance(p, tr.surface, s.k_caustic, size / 8);
+                    if (map_indirect) {
+                        if (!bounced.empty())
+                            value += beta * rho / M_PI *
+                                     indirect_grid.irradiance(p, tr.surface, s.k, size / 8);
+                        break;
+                    }
+                    if (diffuse == s.max_bounces) break;
+                    // Cosine sampling of the hemisphere around n (Malley's method).
+                    beta *= rho;
+                    if (diffuse >= 2) {  // Russian roulette: survive with q, weight 1/q
+                        const double q = std::min(0.95, beta);
+                        if (!(rng.uniform() < q)) break;
+                        beta /= q;
+                    }
+                    const double r = std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
+                    const Vec3 t = normalize(std::fabs(n.x) > 0.5 ? cross(n, Vec3{0, 1, 0})
+                                                                  : cross(n, Vec3{1, 0, 0}));
+                    const Vec3 bt = cross(n, t);
+                    d = normalize(r * std::cos(phi) * t + r * std::sin(phi) * bt +
+                                  std::sqrt(std::max(0.0, 1 - r * r)) * n);
+                    o = p;
+                    ++diffuse;
+                }
+                sum += value;
+            }
+            img[pixel] = sum / s.samples_per_pixel;
+        }
+        light_samples += n_light;
+        shadow_rays += n_shadow;
+    });
+    rs.check("path tracing the camera's view");
+    if (stats) {
+        stats->paths = pixels * std::uint64_t(s.samples_per_pixel);
+        stats->light_samples = light_samples;
+        stats->shadow_rays = shadow_rays;
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     return img;
 }
 

@@ -160,7 +160,7 @@ struct Path {
     Vec3 o, d;
     double power = 0;
     bool active = false, specular_only = true;  // the path so far is L S*
-    int mirrors = 0, bounce = 0;
+    int mirrors = 0, bounce = 0, diffuse = 0;
 };
 
 // What a pass draws its photons from.
@@ -274,13 +274,14 @@ bool scatter(const PassContext& cx, Rng& rng, std::vector<PhotonRecord>& mine, P
     q.specular_only = false;
     if (cx.pass == Pass::caustic) {
         if (caustic)
-            mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+            mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface, 0});
         return false;  // the caustic map ends at the first diffuse surface
     }
     if (!(caustic && cx.caustic_map))
-        mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface});
+        mine.push_back({float(p.x), float(p.y), float(p.z), float(q.power), tr.surface, q.diffuse});
     if (!cx.plan.interreflection || rng.uniform() >= m.luminance_albedo()) return false;
     q.d = cosine_direction(rng, nrm);
+    ++q.diffuse;
     return true;
 }
 

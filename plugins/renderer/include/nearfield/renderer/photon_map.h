@@ -46,6 +46,10 @@ struct PhotonRecord {
     float x = 0, y = 0, z = 0;
     float power = 0;
     int surface = 0;
+    /// Diffuse bounces before this hit: 0 for light that came straight from the luminaire
+    /// (or through mirrors only); a path tracer that estimates direct light itself looks up
+    /// the photons with 1 or more (path_trace_view).
+    int diffuse = 0;
 };
 
 struct PhotonStats {

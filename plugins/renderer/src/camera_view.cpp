@@ -94,6 +94,32 @@ class PhotonGrid {
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_cells;
 };
 
+// What both views start from: the camera's frame (its rule, camera.h), the image's size
+// checked, the scene in Embree, and the scene's size (the photon grids' cell and the
+// kernel's largest radius follow it).
+struct ViewSetup {
+    CameraFrame frame;
+    std::uint64_t pixels;
+    detail::EmbreeScene embree;
+    double size;
+
+    ViewSetup(const Scene& scene, const ViewCamera& cam)
+        : frame(
+              camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height)),
+          pixels(checked_pixels(frame)),
+          embree(scene),
+          size(extent(scene)) {}
+    static std::uint64_t checked_pixels(const CameraFrame& c) {
+        const std::uint64_t n = std::uint64_t(c.width) * std::uint64_t(c.height);
+        check_array_size("camera.width x camera.height", n, sizeof(double), "pixels");
+        return n;
+    }
+    static double extent(const Scene& scene) {
+        const auto b = scene.bounds();
+        return std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    }
+};
+
 }  // namespace
 
 std::vector<double> render_view(const Scene& scene, const std::vector<PhotonRecord>& photons,
@@ -106,14 +132,11 @@ std::vector<double> render_view(const Scene& scene, const std::vector<PhotonReco
                                 int k, int k_caustic) {
     if (k < 1 || k_caustic < 1)
         throw InvalidArgument("k", ">= 1", std::to_string(std::min(k, k_caustic)));
-    const CameraFrame c =
-        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
-    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
-    check_array_size("camera.width x camera.height", pixels, sizeof(double), "pixels");
-    const detail::EmbreeScene rs(scene);
-    // Grid cell and the kernel's largest radius from the scene's size.
-    const auto b = scene.bounds();
-    const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    const ViewSetup v(scene, cam);
+    const CameraFrame& c = v.frame;
+    const std::uint64_t pixels = v.pixels;
+    const detail::EmbreeScene& rs = v.embree;
+    const double size = v.size;
     const PhotonGrid grid(photons, size, k), caustic_grid(caustic, size, k_caustic);
     std::vector<double> img(std::size_t(pixels), 0.0);
     parallel_chunks(std::uint64_t(c.height), 0, [&](int, std::uint64_t y) {
@@ -157,13 +180,11 @@ std::vector<double> path_trace_view(const Scene& scene, const LightSource& light
         throw InvalidArgument("max_bounces", "0 … 64", std::to_string(s.max_bounces));
     if (s.k_caustic < 1) throw InvalidArgument("k_caustic", ">= 1", std::to_string(s.k_caustic));
     if (s.k < 1) throw InvalidArgument("k", ">= 1", std::to_string(s.k));
-    const CameraFrame c =
-        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
-    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
-    check_array_size("camera.width x camera.height", pixels, sizeof(double), "pixels");
-    const detail::EmbreeScene rs(scene);
-    const auto b = scene.bounds();
-    const double size = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    const ViewSetup v(scene, cam);
+    const CameraFrame& c = v.frame;
+    const std::uint64_t pixels = v.pixels;
+    const detail::EmbreeScene& rs = v.embree;
+    const double size = v.size;
     const PhotonGrid caustic_grid(caustic, size, s.k_caustic);
     std::vector<PhotonRecord> bounced;  // the global map's photons after a diffuse bounce
     for (const PhotonRecord& r : photons)

@@ -353,6 +353,16 @@ struct ExportArgs {
     bool clamp = false;
 };
 
+// The table's flux by the readers' other rules (far_field.h, TableFluxRules), after the exact.
+std::string other_rules(const nearfield::TableFluxRules& r) {
+    char b[160];
+    std::snprintf(b, sizeof b,
+                  " (exactly; %.2f%% by the trapezoid in gamma, %.2f%% by zones, %.2f%% by the "
+                  "planes' mean)",
+                  100 * r.trapezoid, 100 * r.zonal, 100 * r.plane_mean);
+    return b;
+}
+
 void export_ldt(const nearfield::LightField& lf, const ExportArgs& a) {
     nearfield::EulumdatExportOptions e;
     e.c_step_deg = a.table.c_step_deg;
@@ -364,11 +374,11 @@ void export_ldt(const nearfield::LightField& lf, const ExportArgs& a) {
     const auto f = nearfield::export_eulumdat(lf, a.ldt, e);
     std::printf(
         "export: %s (EULUMDAT, %zu C-planes x %zu gamma angles%s in cd/klm of %.6g lm, the "
-        "table holding %.2f%% of it; "
+        "table holding %.2f%% of it%s; "
         "optical axis = nadir)\n",
         a.ldt.c_str(), f.c_deg.size(), f.gamma_deg.size(),
         e.c_step_deg > 0 && e.gamma_step_deg > 0 ? "" : ", steps chosen for the beam",
-        f.lamp_flux_lm, 100 * f.flux_ratio);
+        f.lamp_flux_lm, 100 * f.flux_ratio, other_rules(f.flux_ratios).c_str());
     if (f.clamped_values)
         std::printf(
             "export: warning: %zu negative intensities of the signed light field written as 0 "
@@ -405,10 +415,10 @@ void export_ies(const nearfield::LightField& lf, const ExportArgs& a) {
     std::printf(
         "export: %s (IES LM-63-2002, type C, %zu vertical x %zu horizontal angles%s, peak %.6g cd, "
         "the table holding %.2f%% "
-        "of the file's flux; optical axis = nadir)\n",
+        "of the file's flux%s; optical axis = nadir)\n",
         out.c_str(), f.vertical_deg.size(), f.horizontal_deg.size(),
         opt.c_step_deg > 0 && opt.gamma_step_deg > 0 ? "" : ", steps chosen for the beam", peak,
-        100 * f.flux_ratio);
+        100 * f.flux_ratio, other_rules(f.flux_ratios).c_str());
     if (f.clamped_values)
         std::printf(
             "export: warning: %zu negative intensities of the signed light field written as 0 "

@@ -331,6 +331,12 @@ void bind_other_reports(py::module_& m) {
             DOC(AcquisitionCost, lab_seconds))
         .ro("manifest", &Simulation::manifest, "The acquisition's manifest.json (its path).")
         .repr();
+    Struct<TableFluxRules>(m, "TableFluxRules", DOC(TableFluxRules))
+        .ro("exact", &TableFluxRules::exact, DOC(TableFluxRules, exact))
+        .ro("trapezoid", &TableFluxRules::trapezoid, DOC(TableFluxRules, trapezoid))
+        .ro("zonal", &TableFluxRules::zonal, DOC(TableFluxRules, zonal))
+        .ro("plane_mean", &TableFluxRules::plane_mean, DOC(TableFluxRules, plane_mean))
+        .repr();
     Struct<IesFile>(m, "IesFile", DOC(IesFile))
         .ro("vertical_deg", &IesFile::vertical_deg, DOC(IesFile, vertical_deg))
         .ro("horizontal_deg", &IesFile::horizontal_deg, DOC(IesFile, horizontal_deg))
@@ -347,6 +353,7 @@ void bind_other_reports(py::module_& m) {
         .ro("clamped_flux_fraction", &IesFile::clamped_flux_fraction,
             DOC(IesFile, clamped_flux_fraction))
         .ro("flux_ratio", &IesFile::flux_ratio, DOC(IesFile, flux_ratio))
+        .ro("flux_ratios", &IesFile::flux_ratios, DOC(IesFile, flux_ratios))
         .ro("uncovered_values", &IesFile::uncovered_values, DOC(IesFile, uncovered_values))
         .ro("covered_gamma_max_deg", &IesFile::covered_gamma_max_deg,
             DOC(IesFile, covered_gamma_max_deg));
@@ -364,7 +371,10 @@ void bind_other_reports(py::module_& m) {
             doc(DOC(EulumdatFile, cd_per_klm), "Python: (C, gamma) array."))
         .ro("lamp_flux_lm", &EulumdatFile::lamp_flux_lm, DOC(EulumdatFile, lamp_flux_lm))
         .ro("clamped_values", &EulumdatFile::clamped_values, DOC(EulumdatFile, clamped_values))
+        .ro("clamped_flux_fraction", &EulumdatFile::clamped_flux_fraction,
+            DOC(EulumdatFile, clamped_flux_fraction))
         .ro("flux_ratio", &EulumdatFile::flux_ratio, DOC(EulumdatFile, flux_ratio))
+        .ro("flux_ratios", &EulumdatFile::flux_ratios, DOC(EulumdatFile, flux_ratios))
         .ro("uncovered_values", &EulumdatFile::uncovered_values,
             DOC(EulumdatFile, uncovered_values));
     m.def("read_ies", &read_ies, py::arg("path"), DOC(read_ies));

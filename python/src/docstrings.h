@@ -475,8 +475,8 @@ a 0 there is "not measured", not darkness. write_intensity_csv writes such value
 
 inline constexpr const char* nf_doc_ClampCost = R"doc(What clamping a table's negative values to 0 costs (a candela table cannot hold them;
 a signed light field rings below 0 outside its beam): how many, and the flux they hold
-relative to the flux of the positive values, both integrated over the grid's solid
-angle (trapezoids in γ, uniform C cells). 0 for a non-negative light field.)doc";
+relative to the flux of the positive values, both by table_flux (so: the share of the
+written table's flux that clamping added). 0 for a non-negative light field.)doc";
 
 inline constexpr const char* nf_doc_intensity_table = R"doc(Throws InvalidArgument for an empty grid, angles that are not finite, or a grid larger
 than one array may be (size_limit.h). Reports progress per C plane ("intensity") and
@@ -492,6 +492,28 @@ interpolated linearly in C around the full circle (a last plane below 360° wrap
 first) and linearly in γ, 0 outside the γ range, integrated exactly over solid angle.
 `c_deg` ascending in [0, 360], `gamma_deg` ascending in [0, 180]; values[ic·nγ + iγ].)doc";
 
+inline constexpr const char* nf_doc_TableFluxRules = R"doc(A table's flux by each rule its readers integrate it with (the values' unit times sr: W
+or lm). All weigh the C planes alike, by the trapezoid rule around the circle (a listed
+360° plane closes it, a last plane below 360° wraps to the first); they differ in γ, on
+[γⱼ, γⱼ₊₁] with h = γⱼ₊₁ − γⱼ (radians):)doc";
+
+inline constexpr const char* nf_doc_TableFluxRules_exact = R"doc(The linear interpolant integrated exactly against sin γ dγ (table_flux).)doc";
+
+inline constexpr const char* nf_doc_TableFluxRules_trapezoid = R"doc(The composite trapezoid rule on I(γ) sin γ: h (Iⱼ sin γⱼ + Iⱼ₊₁ sin γⱼ₊₁) / 2, the
+textbook numerical form of Φ = ∫∫ I sin γ dγ dC.)doc";
+
+inline constexpr const char* nf_doc_TableFluxRules_zonal = R"doc(The zonal rule: the band's solid angle per radian of C, cos γⱼ − cos γⱼ₊₁ (the zonal
+constants 2π(cos γ₁ − cos γ₂) of the IES Lighting Handbook's zonal-lumen method), times
+the mean of its two ends (Iⱼ + Iⱼ₊₁) / 2: the flux eulumdat 0.7.1 computes for a .ldt
+(crates/eulumdat/src/calculations.rs, downward_for_plane).)doc";
+
+inline constexpr const char* nf_doc_TableFluxRules_plane_mean = R"doc(The trapezoid rule on I sin γ of the plain mean of the listed planes, times 2π: the flux
+eulumdat 0.7.1 gives an absolute IES file it imports (crates/eulumdat/src/ies.rs,
+calculate_flux_from_intensities). A table listing 360° counts C = 0 twice in it: the
+export reports this rule but does not choose its grid by it (far_field_grid).)doc";
+
+inline constexpr const char* nf_doc_table_flux_rules = R"doc(The flux of a table by each rule (TableFluxRules); arguments as table_flux.)doc";
+
 inline constexpr const char* nf_doc_FarFieldGridRequest = R"doc(How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 (from +x towards −y); γ from the optical axis +z, taken as nadir.)doc";
 
@@ -501,16 +523,20 @@ inline constexpr const char* nf_doc_FarFieldGridRequest_gamma_step_deg = R"doc(0
 
 inline constexpr const char* nf_doc_FarFieldGridRequest_close_circle = R"doc(list C = 360° too (IES); EULUMDAT stops one step before)doc";
 
-inline constexpr const char* nf_doc_FarFieldGridRequest_flux_tolerance = R"doc(The table's flux (the interpolated table_flux of the signed values) must be within
-this fraction of the light field's: a grid too coarse for a narrow beam misses it or
-counts it too often (the default 15° x 5° EULUMDAT grid held −8% to +37% of the
-headlight's flux, depending on the reader).)doc";
+inline constexpr const char* nf_doc_FarFieldGridRequest_flux_tolerance = R"doc(The table's flux (of the signed values) by the exact, trapezoid and zonal rules of
+TableFluxRules must be within this fraction of the light field's: a grid too coarse
+for a narrow beam misses it or counts it too often, and the rules disagree on it (the
+default 15° x 5° EULUMDAT grid held −8% to +37% of the headlight's flux, depending on
+the reader; a 10° x 2.5° one 99.7% exactly but 98.7% by the trapezoid). A signed
+file's negative values, written as 0, add to this on any grid (ClampCost).)doc";
 
 inline constexpr const char* nf_doc_FarFieldGridRequest_format = R"doc(for messages: "IES", "EULUMDAT")doc";
 
 inline constexpr const char* nf_doc_FarFieldGrid = R"doc(The grid and its table. `table.c_deg` holds C as the request counts it.)doc";
 
-inline constexpr const char* nf_doc_FarFieldGrid_flux_ratio = R"doc(table_flux / the light field's flux)doc";
+inline constexpr const char* nf_doc_FarFieldGrid_flux_ratios = R"doc(Each rule's flux of the table (signed values) / the light field's flux.)doc";
+
+inline constexpr const char* nf_doc_FarFieldGrid_flux_ratio = R"doc(flux_ratios.exact: table_flux / the light field's flux)doc";
 
 inline constexpr const char* nf_doc_FarFieldGrid_chosen = R"doc(the steps came from the ladder)doc";
 
@@ -520,9 +546,11 @@ inline constexpr const char* nf_doc_FarFieldGrid_uncovered = R"doc(Directions of
 inline constexpr const char* nf_doc_far_field_step_ladder = R"doc(Steps the export tries, coarsest first, when none are given: each divides 360° and 180°.)doc";
 
 inline constexpr const char* nf_doc_far_field_grid = R"doc(The table a far-field export writes. With both steps given: that grid, refused (Error
-naming the flux it holds and the tolerance) when it misses the flux. With a step left 0:
-the first rung of the ladder (the given step kept) that holds the flux; Error when even
-the finest does not. Throws InvalidArgument for steps or γ max out of range.)doc";
+naming each rule's flux and the tolerance) when a rule misses the flux (the exact,
+trapezoid and zonal rules; the planes' mean is reported only). With a step left 0: the
+first rung of the ladder (the given step kept) on which those rules hold the flux; Error
+when even the finest does not. Throws InvalidArgument for steps or
+γ max out of range.)doc";
 
 inline constexpr const char* nf_doc_lumens_per_unit = R"doc(The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):
 1 for a photometric file, `efficacy_lm_per_w` for a radiometric one. Throws
@@ -1343,7 +1371,11 @@ inline constexpr const char* nf_doc_EulumdatFile_symmetry = R"doc(Isym: 0 = none
 inline constexpr const char* nf_doc_EulumdatFile_clamped_values = R"doc(Export only (not in the file's data): negative values of the far field written as 0,
 and the flux they held relative to the positive values' (far_field.h, ClampCost).)doc";
 
+inline constexpr const char* nf_doc_EulumdatFile_clamped_flux_fraction = R"doc(export only: the clamped values' flux, relative)doc";
+
 inline constexpr const char* nf_doc_EulumdatFile_flux_ratio = R"doc(export only: the table's flux / the light field's (FarFieldGrid))doc";
+
+inline constexpr const char* nf_doc_EulumdatFile_flux_ratios = R"doc(Export only: the table's flux by each reader's rule / the light field's (FarFieldGrid).)doc";
 
 inline constexpr const char* nf_doc_EulumdatFile_uncovered_values = R"doc(Export only: table directions the file does not cover (written 0: not measured) and
 the largest γ it covers (FarFieldGrid).)doc";
@@ -1418,6 +1450,8 @@ and the flux they held relative to the positive values' (far_field.h, ClampCost)
 inline constexpr const char* nf_doc_IesFile_clamped_flux_fraction = R"doc(export only: the flux of the clamped values, relative)doc";
 
 inline constexpr const char* nf_doc_IesFile_flux_ratio = R"doc(export only: the table's flux / the light field's (FarFieldGrid))doc";
+
+inline constexpr const char* nf_doc_IesFile_flux_ratios = R"doc(Export only: the table's flux by each reader's rule / the light field's (FarFieldGrid).)doc";
 
 inline constexpr const char* nf_doc_IesFile_uncovered_values = R"doc(Export only: table directions the file does not cover (written 0: not measured) and
 the largest γ it covers (FarFieldGrid).)doc";

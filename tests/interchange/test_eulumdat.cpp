@@ -54,9 +54,12 @@ TEST_CASE("eulumdat: the disk's far field in cd/klm, read back", "[interchange][
     opt.c_step_deg = 30;
     opt.gamma_step_deg = 2.5;
     // 2.5 deg in gamma interpolates the edge of the file's cone of directions linearly: the
-    // table holds 98.7% of the flux, refused at the default 0.5%, accepted at 2%.
+    // table holds 98.71% of the flux exactly (and each reader's rule a similar share), refused
+    // at the default 0.5%, accepted at 2%.
     CHECK_THROWS_WITH(export_eulumdat(lf, tmp("disk.ldt"), opt),
-                      Catch::Contains("too coarse for this beam") && Catch::Contains("98.71%"));
+                      Catch::Contains("too coarse for this beam") &&
+                          Catch::Contains("98.71% of it exactly") &&
+                          Catch::Contains("by the trapezoid in gamma"));
     opt.flux_tolerance = 0.02;
     const EulumdatFile w = export_eulumdat(lf, tmp("disk.ldt"), opt);
     const EulumdatFile r = read_eulumdat(tmp("disk.ldt"));

@@ -24,6 +24,9 @@ TEST_CASE("ies: the disk's far field exported as type C candela, read back", "[i
     opt.c_step_deg = 15;
     opt.gamma_step_deg = 2.5;
     opt.gamma_max_deg = 90;
+    // The round trip, not the grid: at 2.5° the disk's edge leaves 99.77% of the flux exactly
+    // but 99.53% by the trapezoid in γ (far_field.h, TableFluxRules), outside the default 0.5%.
+    opt.flux_tolerance = 0.01;
     // A radiometric file needs an efficacy: refused without one, naming it.
     CHECK_THROWS_WITH(export_ies(lf, tmp("disk.ies"), opt), Catch::Contains("efficacy"));
     opt.efficacy_lm_per_w = 683.0;  // lm/W at 555 nm: W/sr → cd

@@ -254,6 +254,37 @@ TEST_CASE("far field: a table's flux is the exact integral of its interpolant, o
     }
 }
 
+TEST_CASE("far field: the readers' rules of a table against their closed forms", "[far_field]") {
+    // I = 1 over the sphere: the exact and zonal rules give 4 pi to rounding; the trapezoid on
+    // sin gamma with n intervals of h gives h cot(h/2) per radian of C (h sum sin(k h)), and
+    // so does the planes' mean of a table that wraps (its planes weigh alike).
+    for (double gs : {5.0, 2.5, 1.0}) {
+        std::vector<double> c, g;
+        for (double a = 0; a < 360 - 1e-9; a += 15) c.push_back(a);
+        for (double a = 0; a <= 180 + 1e-9; a += gs) g.push_back(std::min(a, 180.0));
+        const nearfield::TableFluxRules r =
+            nearfield::table_flux_rules(c, g, std::vector<double>(c.size() * g.size(), 1.0));
+        const double h = gs * M_PI / 180, trapezoid = 2 * M_PI * h / std::tan(h / 2);
+        INFO("gamma step " << gs);
+        CHECK(r.exact == Approx(4 * M_PI).epsilon(1e-12));
+        CHECK(r.zonal == Approx(4 * M_PI).epsilon(1e-12));
+        CHECK(r.trapezoid == Approx(trapezoid).epsilon(1e-12));
+        CHECK(r.plane_mean == Approx(trapezoid).epsilon(1e-12));
+        CHECK(r.trapezoid < 4 * M_PI);  // h cot(h/2) = 2 − h²/6 − …: the trapezoid undercounts
+    }
+    // A table listing 360° (IES) with the plane C = 0 (and 360) at 2, the others at 1: the
+    // trapezoid in C weighs 0 and 360 half each, the planes' mean counts plane 0 twice, so
+    // with N planes below 360 the mean over the trapezoid is N (N + 3) / (N + 1)².
+    std::vector<double> c, g{0, 30, 60, 90}, v;
+    for (double a = 0; a <= 360 + 1e-9; a += 30) c.push_back(a);
+    for (double a : c)
+        for (std::size_t j = 0; j < g.size(); ++j) v.push_back(a == 0 || a == 360 ? 2.0 : 1.0);
+    const nearfield::TableFluxRules r = nearfield::table_flux_rules(c, g, v);
+    const double n = double(c.size() - 1);
+    CHECK(r.plane_mean / r.trapezoid == Approx(n * (n + 3) / ((n + 1) * (n + 1))).epsilon(1e-12));
+    CHECK(r.exact == Approx(nearfield::table_flux(c, g, v)).epsilon(1e-15));
+}
+
 TEST_CASE(
     "far field: the export grid is chosen for the beam, a coarse one refused by the flux it holds",
     "[far_field]") {
@@ -265,7 +296,11 @@ TEST_CASE(
     q.format = "EULUMDAT";
     const nearfield::FarFieldGrid g = nearfield::far_field_grid(lf, q);
     CHECK(g.chosen);
-    CHECK(std::fabs(g.flux_ratio - 1) <= 0.005);
+    // Every reader's rule holds the flux, not only the exact integral.
+    for (double r : {g.flux_ratios.exact, g.flux_ratios.trapezoid, g.flux_ratios.zonal,
+                     g.flux_ratios.plane_mean})
+        CHECK(std::fabs(r - 1) <= 0.005);
+    CHECK(g.flux_ratio == g.flux_ratios.exact);
     // EULUMDAT's γ runs to 180°: the planar file covers a cone in front of it only, and the
     // table counts the directions it does not (their 0 is "not measured").
     CHECK(g.uncovered > 0);

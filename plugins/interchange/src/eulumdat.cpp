@@ -43,6 +43,7 @@ EulumdatFile export_eulumdat(const LightField& lf, const std::string& path,
     f.c_deg = t.c_deg;
     f.gamma_deg = t.gamma_deg;
     f.flux_ratio = grid.flux_ratio;
+    f.flux_ratios = grid.flux_ratios;
     f.uncovered_values = grid.uncovered;
     f.covered_gamma_max_deg = grid.covered_gamma_max_deg;
     f.cd_per_klm.resize(t.values.size());

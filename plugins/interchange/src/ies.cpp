@@ -33,6 +33,7 @@ IesFile export_ies(const LightField& lf, const std::string& path, const IesExpor
     f.vertical_deg = t.gamma_deg;
     f.horizontal_deg = t.c_deg;
     f.flux_ratio = grid.flux_ratio;
+    f.flux_ratios = grid.flux_ratios;
     f.uncovered_values = grid.uncovered;
     f.covered_gamma_max_deg = grid.covered_gamma_max_deg;
     f.candela.resize(t.values.size());

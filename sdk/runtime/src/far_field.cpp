@@ -118,29 +118,24 @@ IntensityTable intensity_grid(const LightField& lf, double c_step_deg, double ga
                            uniform_angles(gamma_step_deg, gamma_max_deg, true), channel);
 }
 
-double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
-                  const std::vector<double>& values) {
+namespace {
+
+void check_table(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
+                 const std::vector<double>& values) {
     const std::size_t nc = c_deg.size(), ng = g_deg.size();
     if (nc == 0 || ng == 0 || values.size() != nc * ng)
         throw InvalidArgument("intensity table", "values for every (C, gamma) of the grid",
                               std::to_string(values.size()) + " values for " + std::to_string(nc) +
                                   " x " + std::to_string(ng));
+}
+
+// C: linear between planes, each plane weighted by half its two neighbouring gaps (radians);
+// a table whose last plane is below 360° wraps to the first (EULUMDAT), one listing 360°
+// closes the circle itself (IES). A single plane stands for the whole circle. On a uniform
+// grid these are also eulumdat's rectangles ΔC·I(Cᵢ) (calculations.rs, downward_no_symmetry).
+std::vector<double> c_weights(const std::vector<double>& c_deg) {
+    const std::size_t nc = c_deg.size();
     const double rad = M_PI / 180;
-    // γ: on [a, b] the interpolant is I_a (1 − τ) + I_b τ, τ = (γ − a)/(b − a); its weights
-    // against sin γ dγ are ∫(1 − τ) sin γ dγ and ∫τ sin γ dγ, in closed form:
-    // ∫τ sin γ = (sin b − sin a)/(b − a) − cos b.
-    std::vector<double> wg(ng, 0.0);
-    for (std::size_t j = 0; j + 1 < ng; ++j) {
-        const double a = g_deg[j] * rad, b = g_deg[j + 1] * rad, h = b - a;
-        if (!(h > 0)) continue;
-        const double whole = std::cos(a) - std::cos(b);
-        const double upper = (std::sin(b) - std::sin(a)) / h - std::cos(b);
-        wg[j] += whole - upper;
-        wg[j + 1] += upper;
-    }
-    // C: linear between planes, each plane weighted by half its two neighbouring gaps; a
-    // table whose last plane is below 360° wraps to the first (EULUMDAT), one listing 360°
-    // closes the circle itself (IES). A single plane stands for the whole circle.
     std::vector<double> wc(nc, 0.0);
     if (nc == 1) wc[0] = 2 * M_PI;
     for (std::size_t i = 0; i + 1 < nc; ++i) {
@@ -151,15 +146,66 @@ double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g
         const double h = (c_deg.front() + 360 - c_deg.back()) * rad;
         wc[nc - 1] += 0.5 * h, wc[0] += 0.5 * h;
     }
-    double sum = 0;
+    return wc;
+}
+
+// Each γ rule's weights of the nodes (TableFluxRules), per radian of C.
+struct GammaWeights {
+    std::vector<double> exact, trapezoid, zonal;
+};
+GammaWeights gamma_weights(const std::vector<double>& g_deg) {
+    const std::size_t ng = g_deg.size();
+    const double rad = M_PI / 180;
+    GammaWeights w{std::vector<double>(ng, 0.0), std::vector<double>(ng, 0.0),
+                   std::vector<double>(ng, 0.0)};
+    for (std::size_t j = 0; j + 1 < ng; ++j) {
+        const double a = g_deg[j] * rad, b = g_deg[j + 1] * rad, h = b - a;
+        if (!(h > 0)) continue;
+        // On [a, b] the interpolant is I_a (1 − τ) + I_b τ, τ = (γ − a)/(b − a); its weights
+        // against sin γ dγ are ∫(1 − τ) sin γ dγ and ∫τ sin γ dγ, in closed form:
+        // ∫τ sin γ = (sin b − sin a)/(b − a) − cos b.
+        const double whole = std::cos(a) - std::cos(b);
+        const double upper = (std::sin(b) - std::sin(a)) / h - std::cos(b);
+        w.exact[j] += whole - upper, w.exact[j + 1] += upper;
+        w.trapezoid[j] += 0.5 * h * std::sin(a), w.trapezoid[j + 1] += 0.5 * h * std::sin(b);
+        w.zonal[j] += 0.5 * whole, w.zonal[j + 1] += 0.5 * whole;
+    }
+    return w;
+}
+
+}  // namespace
+
+TableFluxRules table_flux_rules(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
+                                const std::vector<double>& values) {
+    check_table(c_deg, g_deg, values);
+    const std::size_t nc = c_deg.size(), ng = g_deg.size();
+    const std::vector<double> wc = c_weights(c_deg);
+    const GammaWeights wg = gamma_weights(g_deg);
+    TableFluxRules r;
     for (std::size_t i = 0; i < nc; ++i)
-        for (std::size_t j = 0; j < ng; ++j) sum += wc[i] * wg[j] * values[i * ng + j];
-    return sum;
+        for (std::size_t j = 0; j < ng; ++j) {
+            const double v = values[i * ng + j];
+            r.exact += wc[i] * wg.exact[j] * v;
+            r.trapezoid += wc[i] * wg.trapezoid[j] * v;
+            r.zonal += wc[i] * wg.zonal[j] * v;
+            r.plane_mean += 2 * M_PI / double(nc) * wg.trapezoid[j] * v;
+        }
+    return r;
+}
+
+double table_flux(const std::vector<double>& c_deg, const std::vector<double>& g_deg,
+                  const std::vector<double>& values) {
+    return table_flux_rules(c_deg, g_deg, values).exact;
 }
 
 const std::vector<std::pair<double, double>>& far_field_step_ladder() {
+    // The rules of TableFluxRules agree in C (the same trapezoid weights) and differ in γ by
+    // O(h²) of the beam's curvature, so γ is refined before C: 10 x 1 between 10 x 2.5 and
+    // 5 x 1 (the demo's first non-negative headlight file: 10 x 2.5 held 99.72% exactly but
+    // 98.68% by the trapezoid and 98.37% by eulumdat's IES import), 1 x 0.25 before 1 x 0.1.
     static const std::vector<std::pair<double, double>> ladder = {
-        {15, 5}, {10, 2.5}, {5, 1}, {5, 0.5}, {2.5, 0.5}, {2.5, 0.25}, {1, 0.1}};
+        {15, 5},    {10, 2.5},   {10, 1},   {5, 1},  {5, 0.5},
+        {2.5, 0.5}, {2.5, 0.25}, {1, 0.25}, {1, 0.1}};
     return ladder;
 }
 
@@ -199,11 +245,24 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
         for (std::size_t i = 0; i < c.size(); ++i) c_ours[i] = -c[i];
         g.table = intensity_table(lf, c_ours, gamma, q.channel);
         g.table.c_deg = c;
-        g.flux_ratio = table_flux(c, gamma, g.table.values) / flux;
+        // The signed values: the grid decides how well the rules agree, not what a signed file
+        // rings below 0. Written as 0, that ringing adds its share to every reader's flux
+        // (ClampCost, reported by the exports): the small preset's signed headlight +5.3% on
+        // any grid, the demo's headlight preset +0.2%.
+        const TableFluxRules r = table_flux_rules(c, gamma, g.table.values);
+        g.flux_ratios = {r.exact / flux, r.trapezoid / flux, r.zonal / flux, r.plane_mean / flux};
+        g.flux_ratio = g.flux_ratios.exact;
         return g;
     };
     auto holds = [&](const FarFieldGrid& g) {
-        return std::fabs(g.flux_ratio - 1) <= q.flux_tolerance;
+        const TableFluxRules& r = g.flux_ratios;
+        // Not the planes' mean: its error is C = 0's share counted twice, (I(C = 0) / mean − 1)
+        // / (planes + 1), which a beam dark at C = 0 keeps near −1 / (planes + 1) (the CLI's
+        // sample at 2.5°: 99.31% while the other rules held 100.00%); only 1° planes would
+        // hold it, 2.5 times the table, for one reader's import of IES files.
+        for (double x : {r.exact, r.trapezoid, r.zonal})
+            if (!(std::fabs(x - 1) <= q.flux_tolerance)) return false;
+        return true;
     };
     // From the table's own covered flags (intensity_table computed them, in parallel, for
     // the same directions): a serial second pass over 6.5 million directions took most of
@@ -220,28 +279,39 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
         return g;
     };
     auto percent = [](double r) { return message_number(std::round(1e4 * r) / 100) + "%"; };
+    auto found = [&](const FarFieldGrid& g) {
+        const TableFluxRules& r = g.flux_ratios;
+        return percent(r.exact) + " of it exactly, " + percent(r.trapezoid) +
+               " by the trapezoid in gamma, " + percent(r.zonal) + " by zones, " +
+               percent(r.plane_mean) + " by the planes' mean";
+    };
     if (q.c_step_deg > 0 && q.gamma_step_deg > 0) {
         FarFieldGrid g = make(q.c_step_deg, q.gamma_step_deg);
         if (!holds(g))
-            throw Error("the " + q.format + " grid is too coarse for this beam", {},
-                        "grid " + message_number(q.c_step_deg) + " x " +
-                            message_number(q.gamma_step_deg) + " deg (C x gamma)",
-                        "a table within " + percent(q.flux_tolerance) +
-                            " of the light field's flux (leave the steps out to have them chosen)",
-                        percent(g.flux_ratio) + " of it");
+            throw Error(
+                "the " + q.format + " grid is too coarse for this beam", {},
+                "grid " + message_number(q.c_step_deg) + " x " + message_number(q.gamma_step_deg) +
+                    " deg (C x gamma)",
+                "a table within " + percent(q.flux_tolerance) +
+                    " of the light field's flux by the exact, trapezoid and zonal rules (leave the "
+                    "steps out to have them chosen)",
+                found(g));
         return coverage(g);
     }
     FarFieldGrid g;
-    for (const auto& [cs, gs] : far_field_step_ladder()) {
-        g = make(q.c_step_deg > 0 ? q.c_step_deg : cs,
-                 q.gamma_step_deg > 0 ? q.gamma_step_deg : gs);
+    for (const auto& [rung_c, rung_gamma] : far_field_step_ladder()) {
+        const double cs = q.c_step_deg > 0 ? q.c_step_deg : rung_c,
+                     gs = q.gamma_step_deg > 0 ? q.gamma_step_deg : rung_gamma;
+        if (g.chosen && cs == g.c_step_deg && gs == g.gamma_step_deg) continue;  // a given step
+        g = make(cs, gs);
         g.chosen = true;
         if (holds(g)) return coverage(g);
     }
     throw Error("no " + q.format + " grid of the ladder holds this beam's flux", {}, "grid",
-                "a table within " + percent(q.flux_tolerance) + " of the light field's flux",
-                percent(g.flux_ratio) + " at " + message_number(g.c_step_deg) + " x " +
-                    message_number(g.gamma_step_deg) + " deg");
+                "a table within " + percent(q.flux_tolerance) +
+                    " of the light field's flux by the exact, trapezoid and zonal rules",
+                "at " + message_number(g.c_step_deg) + " x " + message_number(g.gamma_step_deg) +
+                    " deg " + found(g));
 }
 
 void write_intensity_csv(const std::string& path, const IntensityTable& t,
@@ -303,23 +373,17 @@ double far_field_distance(const LightField& lf, double tol, double d_min, double
 }
 
 ClampCost negative_intensity(const IntensityTable& t) {
+    // By the exact rule, so that the fraction is what clamping adds to the written table's
+    // table_flux: the trapezoid on I sin γ gives γ = 0 no weight, and the demo's signed
+    // headlight is negative at nadir (behind its shield): 0.05% by the trapezoid, 0.19% added.
     ClampCost r;
-    const std::size_t nc = t.c_deg.size(), ng = t.gamma_deg.size();
-    double negative = 0, positive = 0;
-    for (std::size_t ig = 0; ig < ng; ++ig) {
-        // The trapezoid rule's weight of node ig in γ, times sin γ (the solid angle).
-        const double lo = ig > 0 ? t.gamma_deg[ig - 1] : t.gamma_deg[ig],
-                     hi = ig + 1 < ng ? t.gamma_deg[ig + 1] : t.gamma_deg[ig];
-        const double w = 0.5 * (hi - lo) * M_PI / 180.0 * std::sin(t.gamma_deg[ig] * M_PI / 180.0);
-        for (std::size_t ic = 0; ic < nc; ++ic) {
-            const double v = t.at(ic, ig);
-            if (v < 0)
-                ++r.values, negative -= v * w;
-            else
-                positive += v * w;
-        }
+    std::vector<double> negative(t.values.size()), positive(t.values.size());
+    for (std::size_t i = 0; i < t.values.size(); ++i) {
+        if (t.values[i] < 0) ++r.values;
+        negative[i] = std::max(0.0, -t.values[i]), positive[i] = std::max(0.0, t.values[i]);
     }
-    r.flux_fraction = positive > 0 ? negative / positive : 0.0;
+    const double pos = table_flux(t.c_deg, t.gamma_deg, positive);
+    r.flux_fraction = pos > 0 ? table_flux(t.c_deg, t.gamma_deg, negative) / pos : 0.0;
     return r;
 }
 

@@ -32,8 +32,8 @@ struct IntensityTable {
 };
 /// What clamping a table's negative values to 0 costs (a candela table cannot hold them;
 /// a signed light field rings below 0 outside its beam): how many, and the flux they hold
-/// relative to the flux of the positive values, both integrated over the grid's solid
-/// angle (trapezoids in γ, uniform C cells). 0 for a non-negative light field.
+/// relative to the flux of the positive values, both by table_flux (so: the share of the
+/// written table's flux that clamping added). 0 for a non-negative light field.
 struct ClampCost {
     std::size_t values = 0;
     double flux_fraction = 0;
@@ -59,6 +59,32 @@ IntensityTable intensity_grid(const LightField& lf, double c_step_deg, double ga
 double table_flux(const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
                   const std::vector<double>& values);
 
+/// A table's flux by each rule its readers integrate it with (the values' unit times sr: W
+/// or lm). All weigh the C planes alike, by the trapezoid rule around the circle (a listed
+/// 360° plane closes it, a last plane below 360° wraps to the first); they differ in γ, on
+/// [γⱼ, γⱼ₊₁] with h = γⱼ₊₁ − γⱼ (radians):
+struct TableFluxRules {
+    /// The linear interpolant integrated exactly against sin γ dγ (table_flux).
+    double exact = 0;
+    /// The composite trapezoid rule on I(γ) sin γ: h (Iⱼ sin γⱼ + Iⱼ₊₁ sin γⱼ₊₁) / 2, the
+    /// textbook numerical form of Φ = ∫∫ I sin γ dγ dC.
+    double trapezoid = 0;
+    /// The zonal rule: the band's solid angle per radian of C, cos γⱼ − cos γⱼ₊₁ (the zonal
+    /// constants 2π(cos γ₁ − cos γ₂) of the IES Lighting Handbook's zonal-lumen method), times
+    /// the mean of its two ends (Iⱼ + Iⱼ₊₁) / 2: the flux eulumdat 0.7.1 computes for a .ldt
+    /// (crates/eulumdat/src/calculations.rs, downward_for_plane).
+    double zonal = 0;
+    /// The trapezoid rule on I sin γ of the plain mean of the listed planes, times 2π: the flux
+    /// eulumdat 0.7.1 gives an absolute IES file it imports (crates/eulumdat/src/ies.rs,
+    /// calculate_flux_from_intensities). A table listing 360° counts C = 0 twice in it: the
+    /// export reports this rule but does not choose its grid by it (far_field_grid).
+    double plane_mean = 0;
+};
+/// The flux of a table by each rule (TableFluxRules); arguments as table_flux.
+TableFluxRules table_flux_rules(const std::vector<double>& c_deg,
+                                const std::vector<double>& gamma_deg,
+                                const std::vector<double>& values);
+
 /// How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 /// (from +x towards −y); γ from the optical axis +z, taken as nadir.
 struct FarFieldGridRequest {
@@ -66,10 +92,12 @@ struct FarFieldGridRequest {
     double gamma_step_deg = 0;  ///< 0: choose from the ladder
     double gamma_max_deg = 180;
     bool close_circle = false;  ///< list C = 360° too (IES); EULUMDAT stops one step before
-    /// The table's flux (the interpolated table_flux of the signed values) must be within
-    /// this fraction of the light field's: a grid too coarse for a narrow beam misses it or
-    /// counts it too often (the default 15° x 5° EULUMDAT grid held −8% to +37% of the
-    /// headlight's flux, depending on the reader).
+    /// The table's flux (of the signed values) by the exact, trapezoid and zonal rules of
+    /// TableFluxRules must be within this fraction of the light field's: a grid too coarse
+    /// for a narrow beam misses it or counts it too often, and the rules disagree on it (the
+    /// default 15° x 5° EULUMDAT grid held −8% to +37% of the headlight's flux, depending on
+    /// the reader; a 10° x 2.5° one 99.7% exactly but 98.7% by the trapezoid). A signed
+    /// file's negative values, written as 0, add to this on any grid (ClampCost).
     double flux_tolerance = 0.005;
     int channel = 0;
     std::string format = "far-field";  ///< for messages: "IES", "EULUMDAT"
@@ -79,7 +107,9 @@ struct FarFieldGridRequest {
 struct FarFieldGrid {
     double c_step_deg = 0, gamma_step_deg = 0;
     IntensityTable table;
-    double flux_ratio = 0;  ///< table_flux / the light field's flux
+    /// Each rule's flux of the table (signed values) / the light field's flux.
+    TableFluxRules flux_ratios;
+    double flux_ratio = 0;  ///< flux_ratios.exact: table_flux / the light field's flux
     bool chosen = false;    ///< the steps came from the ladder
     /// Directions of the table the file does not cover (LightField::covers_direction): their
     /// 0 is "not measured", not darkness. `covered_gamma_max_deg`: the largest γ covered.
@@ -91,9 +121,11 @@ struct FarFieldGrid {
 const std::vector<std::pair<double, double>>& far_field_step_ladder();
 
 /// The table a far-field export writes. With both steps given: that grid, refused (Error
-/// naming the flux it holds and the tolerance) when it misses the flux. With a step left 0:
-/// the first rung of the ladder (the given step kept) that holds the flux; Error when even
-/// the finest does not. Throws InvalidArgument for steps or γ max out of range.
+/// naming each rule's flux and the tolerance) when a rule misses the flux (the exact,
+/// trapezoid and zonal rules; the planes' mean is reported only). With a step left 0: the
+/// first rung of the ladder (the given step kept) on which those rules hold the flux; Error
+/// when even the finest does not. Throws InvalidArgument for steps or
+/// γ max out of range.
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& request);
 
 /// The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
 
 namespace nearfield {
@@ -34,6 +35,8 @@ struct IesFile {
     std::size_t clamped_values = 0;
     double clamped_flux_fraction = 0;  ///< export only: the flux of the clamped values, relative
     double flux_ratio = 0;  ///< export only: the table's flux / the light field's (FarFieldGrid)
+    /// Export only: the table's flux by each reader's rule / the light field's (FarFieldGrid).
+    TableFluxRules flux_ratios;
     /// Export only: table directions the file does not cover (written 0: not measured) and
     /// the largest γ it covers (FarFieldGrid).
     std::size_t uncovered_values = 0;

@@ -492,6 +492,8 @@ interpolated linearly in C around the full circle (a last plane below 360° wrap
 first) and linearly in γ, 0 outside the γ range, integrated exactly over solid angle.
 `c_deg` ascending in [0, 360], `gamma_deg` ascending in [0, 180]; values[ic·nγ + iγ].)doc";
 
+inline constexpr const char* nf_doc_kMinFluxTolerance = R"doc(The tightest flux tolerance a far-field grid may be asked for: no table is closer.)doc";
+
 inline constexpr const char* nf_doc_FarFieldGridRequest = R"doc(How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 (from +x towards −y); γ from the optical axis +z, taken as nadir.)doc";
 
@@ -504,7 +506,7 @@ inline constexpr const char* nf_doc_FarFieldGridRequest_close_circle = R"doc(lis
 inline constexpr const char* nf_doc_FarFieldGridRequest_flux_tolerance = R"doc(The table's flux (the interpolated table_flux of the signed values) must be within
 this fraction of the light field's: a grid too coarse for a narrow beam misses it or
 counts it too often (the default 15° x 5° EULUMDAT grid held −8% to +37% of the
-headlight's flux, depending on the reader).)doc";
+headlight's flux, depending on the reader). In [kMinFluxTolerance, 1].)doc";
 
 inline constexpr const char* nf_doc_FarFieldGridRequest_format = R"doc(for messages: "IES", "EULUMDAT")doc";
 
@@ -522,7 +524,7 @@ inline constexpr const char* nf_doc_far_field_step_ladder = R"doc(Steps the expo
 inline constexpr const char* nf_doc_far_field_grid = R"doc(The table a far-field export writes. With both steps given: that grid, refused (Error
 naming the flux it holds and the tolerance) when it misses the flux. With a step left 0:
 the first rung of the ladder (the given step kept) that holds the flux; Error when even
-the finest does not. Throws InvalidArgument for steps or γ max out of range.)doc";
+the finest does not. Throws InvalidArgument for steps, γ max or the flux tolerance out of range.)doc";
 
 inline constexpr const char* nf_doc_lumens_per_unit = R"doc(The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):
 1 for a photometric file, `efficacy_lm_per_w` for a radiometric one. Throws
@@ -675,7 +677,8 @@ cylindrical one.)doc";
 inline constexpr const char* nf_doc_LightField_irradiance = R"doc(Irradiance (W/m² or lx) at point `x` of a surface with unit normal `normal` (the side
 facing the luminaire), in either configuration: E = ∫_S L̃(y→x) cos θ_x cos θ_y / r²
 dA_y by Gauss–Legendre quadrature over the cells of the S basis (⌈4/p⌉² sub-cells of
-(p + 2)² nodes each; only S points whose outward normal faces x emit towards it).)doc";
+(p + 2)² nodes each; only S points whose outward normal faces x emit towards it).
+Throws InvalidArgument for a normal that is not finite; a point that is not is 0.)doc";
 
 inline constexpr const char* nf_doc_LightField_intensity_quadrature = R"doc(Far-field intensity by the same quadrature: I(ω) = ∫_S L̃(y, ω) (n_y·ω) dA_y over the
 S points facing ω. Either configuration; intensity() uses it for cylinders.)doc";
@@ -938,6 +941,10 @@ inline constexpr const char* nf_doc_NonnegativeReport_refined_m = R"doc(M was re
 
 inline constexpr const char* nf_doc_NonnegativeReport_seconds = R"doc(the solve (wall clock))doc";
 
+inline constexpr const char* nf_doc_check_nonnegative_settings = R"doc(Throws InvalidArgument naming the first setting out of range (a tolerance not finite > 0,
+negative iteration counts, a thread count outside 0…kMaxThreads), whichever method is
+chosen: the converters check the settings given even when the projection is off.)doc";
+
 inline constexpr const char* nf_doc_record_solver = R"doc(The solver's record in a file's provenance (format/SPEC.md §3): method, iterations,
 residual, convergence and measurement residual — what `convert` and `import` write.)doc";
 
@@ -1096,6 +1103,12 @@ PNG where below 1/2. Empty: not known (a ground truth, or an older map).)doc";
 inline constexpr const char* nf_doc_WallMap_xs = R"doc(Pixel-centre x coordinates, left to right (m).)doc";
 
 inline constexpr const char* nf_doc_WallMap_ys = R"doc(Pixel-centre y coordinates, top to bottom (m).)doc";
+
+inline constexpr const char* nf_doc_check_wall = R"doc(Throws InvalidArgument naming the member (field "<what>.values", "<what>.distance_m" …)
+unless `w` is a wall map every function here can read: a finite distance > 0, a finite
+extent with xmin < xmax and ymin < ymax, nx, ny ≥ 1 with nx·ny finite values, `covered`
+empty or nx·ny shares, units "radiometric" or "photometric". Every function taking a
+WallMap checks it first (a map of infinite values crashed the PNG writer).)doc";
 
 inline constexpr const char* nf_doc_make_wall = R"doc(A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
 Throws InvalidArgument naming the distance (finite, > 0), the half angle (in (0, 80]
@@ -1601,7 +1614,8 @@ stopped by the bulb cap. The mirror is ray traced with Embree. `flux_w` is the f
 emitted flux.)doc";
 
 inline constexpr const char* nf_doc_disk_irradiance_closed_form = R"doc(The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel
-wall.)doc";
+wall. Throws InvalidArgument for a radius or distance that is not finite > 0, a radiance
+not finite >= 0 or an offset not finite; finite for every other input (1e300 m too).)doc";
 
 inline constexpr const char* nf_doc_LuminaireSpec = R"doc(What make_luminaire builds. Each kind reads its own fields; the defaults are the
 luminaires' own (make_disk, make_point, make_headlight).)doc";

@@ -301,3 +301,17 @@ TEST_CASE("far field distance: a tolerance that is not a finite share > 0 is ref
                           Catch::Contains("field 'tolerance'") &&
                               Catch::Contains("expected a finite RMS share > 0"));
 }
+
+TEST_CASE("far-field grid: a flux tolerance no table can meet is refused before any work",
+          "[far_field][hostile]") {
+    // 1e-300 ran every rung of the ladder (minutes at one thread) before refusing; inf
+    // held on any grid (the Python sweep, issue 33).
+    const LightField lf = nearfield_test::synthetic_field(2, 1, 0.1, 1.0, 0.2, -0.7, -0.6);
+    FarFieldGridRequest q;
+    for (double tol : {1e-300, 1e-7, 1.5, double(INFINITY), double(NAN), 0.0}) {
+        q.flux_tolerance = tol;
+        CHECK_THROWS_WITH(far_field_grid(lf, q),
+                          Catch::Contains("field 'flux tolerance'") &&
+                              Catch::Contains("expected a fraction in [1e-6, 1]"));
+    }
+}

@@ -292,3 +292,46 @@ TEST_CASE(
     bad.rig = "spherical";
     CHECK_THROWS_WITH(simulate_rig(*lum, bad, "/nonexistent"), Catch::Contains("'spherical'"));
 }
+
+TEST_CASE("rig knobs: a length that is not finite > 0 is refused by name (the Python sweep)",
+          "[simulator][rig_knobs][hostile]") {
+    // A NaN slide range was written into the manifest as `nan`, which the converter's JSON
+    // reader could not read back; a NaN screen spacing was accepted.
+    const auto lum = make_point(1.0);
+    RigKnobs k;
+    k.slide_range = NAN;
+    CHECK_THROWS_WITH(planar_settings(k, *lum),
+                      "field 'slide_range': invalid argument: expected a finite length > 0 m, "
+                      "found nan");
+    k.slide_range.reset();
+    k.screen_spacing_m = INFINITY;
+    CHECK_THROWS_WITH(planar_settings(k, *lum),
+                      Catch::Contains("field 'screen_spacing'") && Catch::Contains("found inf"));
+    k.screen_spacing_m.reset();
+    k.screen_size_m = std::array<double, 2>{{INFINITY, 0.5}};
+    CHECK_THROWS_WITH(planar_settings(k, *lum), Catch::Contains("field 'screen_size'"));
+    RigKnobs c;
+    c.rig = "cylindrical";
+    c.slide_range = -1.0;
+    CHECK_THROWS_WITH(cylindrical_settings(c, *lum), Catch::Contains("found -1"));
+}
+
+TEST_CASE("disk: the closed form refuses what is not a disk and is finite at any scale",
+          "[simulator][hostile]") {
+    // A radius or distance of 1e300 m gave NaN (the squares overflowed), a NaN anything NaN.
+    CHECK_THROWS_WITH(disk_irradiance_closed_form(NAN, 1.0, 1.2, 0.0),
+                      "field 'disk radius': invalid argument: expected a finite value > 0 m, "
+                      "found nan");
+    CHECK_THROWS_WITH(disk_irradiance_closed_form(0.05, INFINITY, 1.2, 0.0),
+                      Catch::Contains("field 'radiance'"));
+    CHECK_THROWS_WITH(disk_irradiance_closed_form(0.05, 1.0, 0.0, 0.0),
+                      Catch::Contains("field 'distance'"));
+    CHECK_THROWS_WITH(disk_irradiance_closed_form(0.05, 1.0, 1.2, -INFINITY),
+                      Catch::Contains("field 'rho'"));
+    // Scaled by a power of two: the same value to the last bit at ordinary sizes.
+    const double e = disk_irradiance_closed_form(0.05, 1.0, 1.2, 0.1);
+    CHECK(disk_irradiance_closed_form(0.05 * 0x1p600, 1.0, 1.2 * 0x1p600, 0.1 * 0x1p600) == e);
+    // An infinite disk right in front (E = πL), and one seen from infinitely far (E = 0).
+    CHECK(disk_irradiance_closed_form(1e300, 1.0, 1.2, 0.0) == Approx(M_PI));
+    CHECK(disk_irradiance_closed_form(0.05, 1.0, 1e300, 0.0) == 0.0);
+}

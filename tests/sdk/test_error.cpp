@@ -41,3 +41,14 @@ TEST_CASE("error: a path with a NUL byte is refused by name, never truncated",
                       Catch::Contains("field 'FILE.nfl'"));
     CHECK_THROWS_WITH(output_target(path), Catch::Contains("field 'the output'"));
 }
+
+TEST_CASE("error: an empty path is refused by name, not as a file not found",
+          "[error][output][hostile]") {
+    // "cannot open: No such file or directory" named no file (the Python sweep, issue 33).
+    CHECK_THROWS_WITH(input_file_size("", "IES file", 1000),
+                      "field 'IES file': invalid argument: expected a path, found an empty one");
+    // An OutputPlan leaves an empty path out (an option not given); the writer's own
+    // output_target refuses it.
+    CHECK_THROWS_WITH(output_target(""),
+                      "field 'the output': invalid argument: expected a path, found an empty one");
+}

@@ -618,11 +618,14 @@ TEST_CASE(
             CHECK(std::isfinite(lf.intensity(dirs[i])));
             CHECK(std::isfinite(lf.intensity_quadrature(dirs[i])));
         }
-        for (std::size_t i = 0; i < points.size(); ++i)
-            for (const Vec3& nrm : {Vec3{0, 0, -1}, Vec3{nan, 0, 0}, Vec3{0, 0, 0}}) {
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            for (const Vec3& nrm : {Vec3{0, 0, -1}, Vec3{0, 0, 0}}) {
                 INFO("degree " << p << ", point " << i);
                 CHECK(std::isfinite(lf.irradiance(points[i], nrm)));
             }
+            // A normal that is not finite is refused (-inf made NaN terms).
+            CHECK_THROWS_AS(lf.irradiance(points[i], {nan, 0, 0}), InvalidArgument);
+        }
         const std::vector<double> xs = {-0.1, 0.0, nan, 1e300}, ys = {0.0, inf};
         for (double d : {nan, -1.0, 0.0, 1e-300, 1e308, inf}) {
             INFO("degree " << p << ", wall at " << d);
@@ -684,4 +687,24 @@ TEST_CASE("light field: irradiance far away is the far field's I/z², never NaN"
     }
     CHECK(lf.irradiance({0, 0, INFINITY}, {0, 0, -1}) == 0.0);
     CHECK(lf.irradiance({0, 0, NAN}, {0, 0, -1}) == 0.0);
+}
+
+TEST_CASE(
+    "light field: intensity of a huge direction is that of its unit direction; a normal "
+    "that is not finite is refused",
+    "[light_field][hard]") {
+    // (1e300, 1e300, 1e300) overflowed length() to inf: cos θ = 0 and the intensity inf (the
+    // Python sweep, issue 33); a normal of -inf made each irradiance term inf · 0 = NaN.
+    const LightField lf = make_field(2, 2, {12, 12, 14, 14}, [](int m, int n, int k, int l) {
+        return 1.0 + 0.1 * (m - n + k - l);
+    });
+    const double I = lf.intensity({0.01, 0.02, 1.0});
+    REQUIRE(I > 0);
+    CHECK(lf.intensity({1e298, 2e298, 1e300}) == Approx(I).epsilon(1e-12));
+    CHECK(lf.intensity({0, 0, INFINITY}) == 0.0);
+    CHECK_THROWS_WITH(lf.irradiance({0, 0, 1.2}, {-INFINITY, -INFINITY, -INFINITY}),
+                      "field 'normal': invalid argument: expected a finite unit vector, found "
+                      "(-inf, -inf, -inf)");
+    CHECK_THROWS_WITH(lf.irradiance({0, 0, 1.2}, {0, NAN, -1}), Catch::Contains("(0, nan, -1)"));
+    CHECK(std::isfinite(lf.irradiance({NAN, 0, 1.2}, {0, 0, -1})));
 }

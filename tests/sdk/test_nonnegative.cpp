@@ -454,3 +454,22 @@ TEST_CASE(
         }
     }
 }
+
+TEST_CASE("nonnegative: settings out of range are refused whichever method is chosen",
+          "[nonnegative][hostile]") {
+    // The default RL solver has no tolerance: a NaN one was accepted and recorded (the
+    // Python sweep, issue 33). The converters check the settings given even when the
+    // projection is off.
+    NonnegativeSettings s;
+    CHECK_NOTHROW(check_nonnegative_settings(s));
+    s.tolerance = NAN;
+    CHECK_THROWS_WITH(
+        check_nonnegative_settings(s),
+        "field 'tolerance': invalid argument: expected a finite value > 0, found nan");
+    s = {};
+    s.max_iterations = -1;
+    CHECK_THROWS_WITH(check_nonnegative_settings(s), Catch::Contains("field 'max_iterations'"));
+    s = {};
+    s.threads = 100000;
+    CHECK_THROWS_WITH(check_nonnegative_settings(s), Catch::Contains("threads"));
+}

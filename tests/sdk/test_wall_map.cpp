@@ -314,3 +314,53 @@ TEST_CASE("wall map: compare_walls_covered leaves out what the test's file did n
     CHECK_THROWS_WITH(compare_walls_covered(none, b, 30.0, 0.05),
                       Catch::Contains("covered channel"));
 }
+
+TEST_CASE("wall map: every function taking a map refuses one it cannot read, by member",
+          "[wall_map][hostile]") {
+    // A map of infinite values crashed the PNG writer (NaN colour levels indexed the
+    // palette; the Python sweep, issue 33); a NaN distance was written into the EXR.
+    const WallMap good = make_wall(1.0, 30.0, 4);
+    WallMap w = good;
+    w.values[5] = INFINITY;
+    const std::string dir = tmp_dir("wallmap-hostile");
+    CHECK_THROWS_WITH(write_wall_map(dir, w),
+                      "field 'wall.values': invalid argument: expected finite values, found inf "
+                      "at row 1, column 1");
+    CHECK_THROWS_WITH(compare_walls(good, w, 20.0), Catch::Contains("field 'b.values'"));
+    CHECK_THROWS_WITH(write_difference_map(dir, w, good), Catch::Contains("field 'a.values'"));
+    CHECK_THROWS_WITH(find_cut_off(w, 0.0), Catch::Contains("field 'wall.values'"));
+    CHECK_THROWS_WITH(hot_spot_x_deg(w), Catch::Contains("field 'wall.values'"));
+    CHECK_THROWS_WITH(bin_wall(w, 2), Catch::Contains("field 'wall.values'"));
+    CHECK_THROWS_WITH(vertical_profile(w, 0.0), Catch::Contains("field 'wall.values'"));
+    w = good;
+    w.distance_m = NAN;
+    CHECK_THROWS_WITH(write_wall_map(dir, w),
+                      Catch::Contains("field 'wall.distance_m'") && Catch::Contains("found nan"));
+    w = good;
+    w.extent_m[2] = w.extent_m[0];
+    CHECK_THROWS_WITH(write_wall_map(dir, w), Catch::Contains("field 'wall.extent_m'"));
+    w = good;
+    w.units =
+        "a\x01"
+        "b";
+    CHECK_THROWS_WITH(write_wall_map(dir, w),
+                      Catch::Contains("field 'wall.units'") &&
+                          Catch::Contains("expected 'radiometric' or 'photometric'"));
+    w = good;
+    w.values.pop_back();
+    CHECK_THROWS_WITH(write_wall_map(dir, w), Catch::Contains("4 x 4, 15 values"));
+    // The title goes into the EXR's header: no control characters.
+    CHECK_THROWS_WITH(write_wall_map(dir, good, "a\nb"),
+                      Catch::Contains("field 'title'") && Catch::Contains("character code 10"));
+    CHECK_FALSE(exists(dir + "/wall_100cm.exr"));
+}
+
+TEST_CASE("wall map: a photometric map reads back photometric", "[wall_map]") {
+    WallMap w = make_wall(1.0, 30.0, 4);
+    w.units = "photometric";
+    for (double& v : w.values) v = 1.0;
+    const std::string exr = write_wall_map(tmp_dir("wallmap-units"), w);
+    CHECK(read_wall_map(exr).units == "photometric");
+    w.units = "radiometric";
+    CHECK(read_wall_map(write_wall_map(tmp_dir("wallmap-units"), w)).units == "radiometric");
+}

@@ -97,6 +97,19 @@ std::unique_ptr<Luminaire> make_disk(double r, double l) {
 }
 
 double disk_irradiance_closed_form(double r, double L, double D, double rho) {
+    if (!(r > 0) || !std::isfinite(r))
+        throw InvalidArgument("disk radius", "a finite value > 0 m", message_number(r));
+    if (!(L >= 0) || !std::isfinite(L))
+        throw InvalidArgument("radiance", "a finite value >= 0", message_number(L));
+    if (!(D > 0) || !std::isfinite(D))
+        throw InvalidArgument("distance", "a finite value > 0 m", message_number(D));
+    if (!std::isfinite(rho))
+        throw InvalidArgument("rho", "a finite offset (m)", message_number(rho));
+    // E depends on the ratios of the lengths only: scaled by a power of two (exact) to the
+    // largest near 1, so that their squares neither overflow (a radius of 1e300 m gave NaN)
+    // nor underflow.
+    const int e = std::ilogb(std::max({r, D, std::abs(rho)}));
+    r = std::ldexp(r, -e), D = std::ldexp(D, -e), rho = std::ldexp(rho, -e);
     // docs/DESIGN.md §6: E(ρ) = (πL/2)(1 − (D² + ρ² − r²) / √((D² + ρ² + r²)² − 4r²ρ²)).
     const double a = D * D + rho * rho;
     return 0.5 * M_PI * L *

@@ -1,7 +1,9 @@
 #include "nearfield/simulator/rig_knobs.h"
 
 #include <cmath>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "nearfield/error.h"
 #include "nearfield/output_file.h"
@@ -31,6 +33,16 @@ void check_numbers(const RigKnobs& k) {
     if (k.read_noise_e && !(*k.read_noise_e >= 0 && std::isfinite(*k.read_noise_e)))
         throw InvalidArgument("read_noise", "a finite read noise >= 0 electrons",
                               message_number(*k.read_noise_e));
+    // Lengths: a NaN slide range was written into the manifest as `nan`, which no JSON
+    // reader reads back; a NaN screen spacing made a simulation of nothing.
+    for (const auto& [name, v] :
+         {std::pair<const char*, const std::optional<double>&>{"slide_range", k.slide_range},
+          {"filter_distance", k.filter_distance_m},
+          {"filter_spacing", k.filter_spacing_m},
+          {"screen_distance", k.screen_distance_m},
+          {"screen_spacing", k.screen_spacing_m}})
+        if (v && !(*v > 0 && std::isfinite(*v)))
+            throw InvalidArgument(name, "a finite length > 0 m", message_number(*v));
 }
 
 }  // namespace
@@ -57,8 +69,8 @@ PlanarRigSettings planar_settings(const RigKnobs& k, const Luminaire& lum) {
     s.screen_z_m = k.screen_distance_m.value_or(s.screen_z_m);
     if (k.screen_size_m) {
         const auto& v = *k.screen_size_m;
-        if (!(v[0] > 0) || !(v[1] > 0))
-            throw InvalidArgument("screen_size", "W,H (metres, > 0)",
+        if (!(v[0] > 0 && std::isfinite(v[0])) || !(v[1] > 0 && std::isfinite(v[1])))
+            throw InvalidArgument("screen_size", "W,H (metres, finite > 0)",
                                   message_number(v[0]) + "," + message_number(v[1]));
         s.screen_size_m = v;
     }

@@ -636,6 +636,7 @@ void check_some_light(const Measurements& m, const Manifest& man, const std::str
 
 ConvertReport convert_acquisition(const std::string& manifest_path, const std::string& out_nfl,
                                   const ConvertOptions& opt) {
+    check_nonnegative_settings(opt.nonnegative_settings);  // given, used or not
     const Manifest man = read_manifest(manifest_path);
     // Before any work: the light field may replace neither the manifest nor an image.
     OutputPlan files;

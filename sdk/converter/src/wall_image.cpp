@@ -13,6 +13,7 @@
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
 #include "nearfield/input_file.h"
+#include "nearfield/output_file.h"
 
 namespace nearfield {
 
@@ -89,6 +90,7 @@ namespace {
 
 // The EXR of a wall map at `exr`, written to a temporary name and renamed into place.
 std::string write_wall_exr(const std::string& exr, const WallMap& w, const std::string& title) {
+    check_header_text("title", title);  // the EXR's ImageDescription
     const bool cov = w.covered.size() == w.values.size() && !w.covered.empty();
     const int nc = cov ? 2 : 1;
     std::vector<float> px(w.values.size() * std::size_t(nc));
@@ -119,6 +121,7 @@ std::array<std::string, 2> wall_map_files(const std::string& dir, double distanc
 }
 
 std::string write_wall_map(const std::string& dir, const WallMap& w, const std::string& title) {
+    check_wall(w);
     const auto files = wall_map_files(dir, w.distance_m);
     const std::string exr = write_wall_exr(files[0], w, title);
     write_false_colour_png(files[1], w);
@@ -127,6 +130,7 @@ std::string write_wall_map(const std::string& dir, const WallMap& w, const std::
 
 std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
                                  const std::string& title) {
+    check_wall(a, "a"), check_wall(b, "b");
     if (a.nx != b.nx || a.ny != b.ny || a.extent_m != b.extent_m)
         throw InvalidArgument("difference map", "two walls on the same pixel grid",
                               std::to_string(a.nx) + "x" + std::to_string(a.ny) + " vs " +
@@ -179,6 +183,7 @@ WallMap read_wall_map(const std::string& path) {
         throw Error("not a wall map (missing nearfield.wall.* attributes)", path);
     const float* e = static_cast<const float*>(ext->data());
     w.extent_m = {e[0], e[1], e[2], e[3]};
+    if (spec.get_string_attribute("nearfield.wall.units") == "lx") w.units = "photometric";
     // Channels by name: the file may hold `covered` beside Y, in either order.
     const int cy = std::max(0, spec.channelindex("Y")), cc = spec.channelindex("covered");
     std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));
@@ -189,6 +194,14 @@ WallMap read_wall_map(const std::string& path) {
         if (!in->read_image(0, 0, cc, cc + 1, OIIO::TypeDesc::FLOAT, px.data()))
             throw Error("cannot read wall map's covered channel: " + in->geterror(), path);
         w.covered = px;
+    }
+    // A map no function could read (NaN or infinite pixels, a reversed extent) is refused
+    // here, naming the file, rather than by the first function given it.
+    try {
+        check_wall(w);
+    } catch (const InvalidArgument& e) {
+        throw Error("not a wall map the library can read", path, e.field(), e.expected(),
+                    e.found());
     }
     return w;
 }

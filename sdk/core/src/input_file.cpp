@@ -11,6 +11,8 @@
 namespace nearfield {
 
 void check_path(const std::string& path, const std::string& what) {
+    // The system's calls would say "No such file or directory" of no file at all.
+    if (path.empty()) throw InvalidArgument(what, "a path", "an empty one");
     const std::size_t nul = path.find('\0');
     if (nul != std::string::npos)
         throw InvalidArgument(

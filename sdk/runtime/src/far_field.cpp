@@ -183,8 +183,11 @@ FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& q) 
             "0 <= C step <= 360, 0 <= gamma step <= 180 (0: chosen), 0 < gamma max <= 180",
             message_number(q.c_step_deg) + ", " + message_number(q.gamma_step_deg) + ", " +
                 message_number(q.gamma_max_deg));
-    if (!(q.flux_tolerance > 0))
-        throw InvalidArgument("flux tolerance", "a fraction > 0", message_number(q.flux_tolerance));
+    // Below 1e-6 no rung can hold the flux (the table's float32 values and its quadrature
+    // are not that close), so 1e-300 ran the whole ladder for minutes before refusing.
+    if (!(q.flux_tolerance >= kMinFluxTolerance && q.flux_tolerance <= 1))
+        throw InvalidArgument("flux tolerance", "a fraction in [1e-6, 1]",
+                              message_number(q.flux_tolerance));
     const double flux = lf.flux(q.channel);
     if (!(flux > 0)) throw InvalidArgument("light field", "a positive flux", message_number(flux));
     auto make = [&](double cs, double gs) {

@@ -725,6 +725,11 @@ std::vector<double> LightField::cylindrical_wall(double D, const std::vector<dou
 
 double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
     check_channel(channel);
+    // A normal of infinities made each term inf · 0 = NaN.
+    if (!std::isfinite(normal.x) || !std::isfinite(normal.y) || !std::isfinite(normal.z))
+        throw InvalidArgument("normal", "a finite unit vector",
+                              "(" + message_number(normal.x) + ", " + message_number(normal.y) +
+                                  ", " + message_number(normal.z) + ")");
     double e = 0.0;
     for (const SNode& n : m_s_nodes) {
         Vec3 d = x - n.point;
@@ -751,7 +756,7 @@ double LightField::irradiance(Vec3 x, Vec3 normal, int channel) const {
 
 double LightField::intensity_quadrature(Vec3 dir, int channel) const {
     check_channel(channel);
-    const double len = length(dir);
+    const double len = std::hypot(dir.x, dir.y, dir.z);  // length() overflows beyond ~1e154
     if (!(len > 0) || !std::isfinite(len)) return 0.0;
     const Vec3 w = (1.0 / len) * dir;
     double I = 0.0;
@@ -826,9 +831,11 @@ double LightField::intensity(Vec3 dir, int channel) const {
     check_channel(channel);
     if (!m_planar) return intensity_quadrature(dir, channel);
     const double gap = rig().gap();
-    if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y)) return 0.0;
+    if (!(dir.z > 0.0) || !std::isfinite(dir.x) || !std::isfinite(dir.y) || !std::isfinite(dir.z))
+        return 0.0;
     const double tx = dir.x / dir.z, ty = dir.y / dir.z;
-    const double cos_t = dir.z / length(dir);
+    // hypot: length() overflows beyond ~1e154, and cos θ = 0 made the intensity inf.
+    const double cos_t = dir.z / std::hypot(dir.x, dir.y, dir.z);
     // I = Δ²/cos³θ · Σ L A_mk B_nl with A_mk = ∫Φ_m(u) Φ_k(u + Δ·tan θx) du.
     const auto A = overlap_matrix(m_basis[0], m_basis[2], 1.0, gap * tx);
     const auto B = overlap_matrix(m_basis[1], m_basis[3], 1.0, gap * ty);

@@ -11,6 +11,7 @@
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/refinement.h"
+#include "nearfield/threads.h"
 
 namespace nearfield {
 
@@ -282,6 +283,17 @@ void set_refinement(NonnegativeSettings& s, const std::string& which) {
 
 std::string refinement_name(const NonnegativeSettings& s) {
     return s.refine_s ? (s.refine_m ? "all" : "s") : (s.refine_m ? "m" : "none");
+}
+
+void check_nonnegative_settings(const NonnegativeSettings& s) {
+    // Every method's numbers, whichever method runs: a NaN tolerance given to the default
+    // RL solver (which has no tolerance) was accepted and recorded.
+    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
+        throw InvalidArgument("tolerance", "a finite value > 0", message_number(s.tolerance));
+    if (s.iterations < 0) throw InvalidArgument("iterations", ">= 0", std::to_string(s.iterations));
+    if (s.max_iterations < 0)
+        throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.max_iterations));
+    thread_count(s.threads);  // refused outside 0…kMaxThreads
 }
 
 namespace {
@@ -842,7 +854,7 @@ NonnegativeField least_squares(const std::array<UniformBSpline, 4>& bases, const
 NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, const double* b,
                                    const double* exact, const NonnegativeSettings& s) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (s.iterations < 0) throw InvalidArgument("iterations", ">= 0", std::to_string(s.iterations));
+    check_nonnegative_settings(s);
     std::size_t n = 1;
     for (const auto& basis : bases) n *= basis.count();
     double sum = 0.0, lo = n ? exact[0] : 0.0;

@@ -49,6 +49,7 @@ RayProjectionReport project_rays(std::uint64_t n_rays,
                                  const std::string& out_nfl, const RayProjectionSettings& asked,
                                  const std::string& source) {
     OutputPlan().output(out_nfl, "the light field").check();  // before any work
+    check_nonnegative_settings(asked.nonnegative_settings);   // given, used or not
     const auto t0 = std::chrono::steady_clock::now();
     RayProjectionSettings s = asked;
     RayProjectionReport rep;

@@ -23,6 +23,35 @@ std::vector<double> WallMap::ys() const {
     return v;
 }
 
+void check_wall(const WallMap& w, const std::string& what) {
+    if (!(w.distance_m > 0) || !std::isfinite(w.distance_m))
+        throw InvalidArgument(what + ".distance_m", "a finite distance > 0 m",
+                              message_number(w.distance_m));
+    const auto& e = w.extent_m;
+    if (!std::all_of(e.begin(), e.end(), [](double v) { return std::isfinite(v); }) ||
+        !(e[0] < e[2]) || !(e[1] < e[3]))
+        throw InvalidArgument(what + ".extent_m", "finite xmin < xmax, ymin < ymax (m)",
+                              message_number(e[0]) + ", " + message_number(e[1]) + ", " +
+                                  message_number(e[2]) + ", " + message_number(e[3]));
+    const std::size_t n = std::size_t(std::max(w.nx, 0)) * std::size_t(std::max(w.ny, 0));
+    if (w.nx < 1 || w.ny < 1 || w.values.size() != n)
+        throw InvalidArgument(what + ".values", "nx x ny values, nx and ny >= 1",
+                              std::to_string(w.nx) + " x " + std::to_string(w.ny) + ", " +
+                                  std::to_string(w.values.size()) + " values");
+    for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(w.values[i]))
+            throw InvalidArgument(what + ".values", "finite values",
+                                  message_number(w.values[i]) + " at row " +
+                                      std::to_string(i / std::size_t(w.nx)) + ", column " +
+                                      std::to_string(i % std::size_t(w.nx)));
+    if (!w.covered.empty() && w.covered.size() != n)
+        throw InvalidArgument(what + ".covered", "none or nx x ny shares",
+                              std::to_string(w.covered.size()));
+    if (w.units != "radiometric" && w.units != "photometric")
+        throw InvalidArgument(what + ".units", "'radiometric' or 'photometric'",
+                              "'" + w.units + "'");
+}
+
 WallMap make_wall(double distance_m, double half_angle_deg, int pixels) {
     if (!(distance_m > 0) || !std::isfinite(distance_m))
         throw InvalidArgument("wall distance", "a finite distance > 0 m",
@@ -85,6 +114,7 @@ std::string wall_basename(double distance_m) {
 
 WallError compare_walls(const WallMap& a, const WallMap& b, double half_angle_deg,
                         double lit_threshold) {
+    check_wall(a, "a"), check_wall(b, "b");
     if (a.nx != b.nx || a.ny != b.ny)
         throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
     if (!(lit_threshold > 0 && lit_threshold < 1))
@@ -160,6 +190,7 @@ double degrees_seen(double coordinate, double distance) {
 }  // namespace
 
 WallMap bin_wall(const WallMap& w, int n) {
+    check_wall(w);
     if (n < 1 || n > w.nx || n > w.ny)
         throw InvalidArgument("bin", "1 to the wall's pixels on a side", std::to_string(n));
     if (n == 1) return w;
@@ -194,8 +225,7 @@ WallMap bin_wall(const WallMap& w, int n) {
 WallProfile vertical_profile(const WallMap& w, double x_deg) {
     if (!std::isfinite(x_deg))
         throw InvalidArgument("profile line", "a finite horizontal angle", message_number(x_deg));
-    if (w.nx < 1 || w.ny < 1 || w.values.size() != std::size_t(w.nx) * std::size_t(w.ny))
-        throw InvalidArgument("wall map", "nx x ny values", std::to_string(w.values.size()));
+    check_wall(w);
     const int ix = nearest_column(w, x_deg);
     const auto ys = w.ys();
     WallProfile p;
@@ -208,7 +238,7 @@ WallProfile vertical_profile(const WallMap& w, double x_deg) {
 }
 
 double hot_spot_x_deg(const WallMap& w) {
-    if (w.values.empty()) throw InvalidArgument("wall map", "at least one pixel", "none");
+    check_wall(w);
     const std::size_t k =
         std::size_t(std::max_element(w.values.begin(), w.values.end()) - w.values.begin());
     return degrees_seen(w.xs()[k % std::size_t(w.nx)], w.distance_m);
@@ -216,6 +246,7 @@ double hot_spot_x_deg(const WallMap& w) {
 
 WallError compare_walls_covered(const WallMap& a, const WallMap& b, double half_angle_deg,
                                 double lit_threshold, int* uncovered_lit) {
+    check_wall(a, "a"), check_wall(b, "b");
     if (a.covered.size() != a.values.size() || a.covered.empty())
         throw InvalidArgument("wall coverage", "a test wall with a covered channel", "none");
     if (a.nx != b.nx || a.ny != b.ny)
@@ -239,6 +270,7 @@ CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
     if (!(floor > 0 && floor < 1))
         throw InvalidArgument("cut-off floor", "a share of the peak in (0, 1)",
                               message_number(floor));
+    check_wall(w);
     CutOff c;
     c.x_deg = x_deg;
     if (w.nx == 0 || w.ny < 3 || !(w.distance_m > 0)) return c;
@@ -280,6 +312,7 @@ CutOff find_cut_off(const WallMap& w, double x_deg, double floor) {
 
 CutOffComparison compare_cut_offs(const WallMap& a, const WallMap& b,
                                   const std::vector<double>& x_deg, double floor) {
+    check_wall(a, "a"), check_wall(b, "b");
     if (a.nx != b.nx || a.ny != b.ny)
         throw InvalidArgument("wall maps", "the same pixel grid", "different sizes");
     CutOffComparison r;

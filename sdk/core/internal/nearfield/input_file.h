@@ -11,9 +11,10 @@
 namespace nearfield {
 
 /// Throws InvalidArgument naming `what` (the argument: "IES file", "the output") when `path`
-/// holds a NUL byte: the system's calls would read the name only up to it and open another
-/// file than the one given (a Python str may hold one; a command line cannot). Every reader
-/// and writer checks its paths with it.
+/// is empty (the system would report "No such file or directory" of no name) or holds a NUL
+/// byte: the system's calls would read the name only up to it and open another file than
+/// the one given (a Python str may hold one; a command line cannot). Every reader and writer
+/// checks its paths with it.
 void check_path(const std::string& path, const std::string& what);
 
 /// The size in bytes of `path` after checking that it exists, is a regular file and holds

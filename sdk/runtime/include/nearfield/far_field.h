@@ -59,6 +59,9 @@ IntensityTable intensity_grid(const LightField& lf, double c_step_deg, double ga
 double table_flux(const std::vector<double>& c_deg, const std::vector<double>& gamma_deg,
                   const std::vector<double>& values);
 
+/// The tightest flux tolerance a far-field grid may be asked for: no table is closer.
+constexpr double kMinFluxTolerance = 1e-6;
+
 /// How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 /// (from +x towards −y); γ from the optical axis +z, taken as nadir.
 struct FarFieldGridRequest {
@@ -69,7 +72,7 @@ struct FarFieldGridRequest {
     /// The table's flux (the interpolated table_flux of the signed values) must be within
     /// this fraction of the light field's: a grid too coarse for a narrow beam misses it or
     /// counts it too often (the default 15° x 5° EULUMDAT grid held −8% to +37% of the
-    /// headlight's flux, depending on the reader).
+    /// headlight's flux, depending on the reader). In [kMinFluxTolerance, 1].
     double flux_tolerance = 0.005;
     int channel = 0;
     std::string format = "far-field";  ///< for messages: "IES", "EULUMDAT"
@@ -93,7 +96,7 @@ const std::vector<std::pair<double, double>>& far_field_step_ladder();
 /// The table a far-field export writes. With both steps given: that grid, refused (Error
 /// naming the flux it holds and the tolerance) when it misses the flux. With a step left 0:
 /// the first rung of the ladder (the given step kept) that holds the flux; Error when even
-/// the finest does not. Throws InvalidArgument for steps or γ max out of range.
+/// the finest does not. Throws InvalidArgument for steps, γ max or the flux tolerance out of range.
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& request);
 
 /// The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):

@@ -118,6 +118,7 @@ class LightField {
     /// facing the luminaire), in either configuration: E = ∫_S L̃(y→x) cos θ_x cos θ_y / r²
     /// dA_y by Gauss–Legendre quadrature over the cells of the S basis (⌈4/p⌉² sub-cells of
     /// (p + 2)² nodes each; only S points whose outward normal faces x emit towards it).
+    /// Throws InvalidArgument for a normal that is not finite; a point that is not is 0.
     double irradiance(Vec3 x, Vec3 normal, int channel = 0) const;
 
     /// Far-field intensity by the same quadrature: I(ω) = ∫_S L̃(y, ω) (n_y·ω) dA_y over the

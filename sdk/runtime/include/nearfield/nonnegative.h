@@ -149,6 +149,11 @@ struct NonnegativeReport {
     double seconds = 0;              ///< the solve (wall clock)
 };
 
+/// Throws InvalidArgument naming the first setting out of range (a tolerance not finite > 0,
+/// negative iteration counts, a thread count outside 0…kMaxThreads), whichever method is
+/// chosen: the converters check the settings given even when the projection is off.
+void check_nonnegative_settings(const NonnegativeSettings& s);
+
 /// The solver's record in a file's provenance (format/SPEC.md §3): method, iterations,
 /// residual, convergence and measurement residual — what `convert` and `import` write.
 void record_solver(const NonnegativeReport& r, Provenance& pv);

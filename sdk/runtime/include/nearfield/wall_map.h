@@ -34,6 +34,13 @@ struct WallMap {
     }
 };
 
+/// Throws InvalidArgument naming the member (field "<what>.values", "<what>.distance_m" …)
+/// unless `w` is a wall map every function here can read: a finite distance > 0, a finite
+/// extent with xmin < xmax and ymin < ymax, nx, ny ≥ 1 with nx·ny finite values, `covered`
+/// empty or nx·ny shares, units "radiometric" or "photometric". Every function taking a
+/// WallMap checks it first (a map of infinite values crashed the PNG writer).
+void check_wall(const WallMap& w, const std::string& what = "wall");
+
 /// A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
 /// Throws InvalidArgument naming the distance (finite, > 0), the half angle (in (0, 80]
 /// degrees, as a WallWindow's angles) or the pixels (2…8192).

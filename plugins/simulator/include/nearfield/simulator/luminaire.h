@@ -60,7 +60,8 @@ std::unique_ptr<Luminaire> make_disk(double radius_m = 0.05, double radiance = 1
 std::unique_ptr<Luminaire> make_headlight(double flux_w = 10.0);
 
 /// The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel
-/// wall.
+/// wall. Throws InvalidArgument for a radius or distance that is not finite > 0, a radiance
+/// not finite >= 0 or an offset not finite; finite for every other input (1e300 m too).
 double disk_irradiance_closed_form(double radius_m, double radiance, double distance_m,
                                    double rho_m);
 

@@ -50,6 +50,8 @@ signed file (the exact dual) is accepted with a warning: its negative radiance m
 estimate noisy (~10⁴ × a non-negative file's variance); convert with ``--nonnegative``.
 """
 import math
+import numbers
+import os
 import warnings
 
 import numpy as np
@@ -57,7 +59,7 @@ import numpy as np
 import drjit as dr
 import mitsuba as mi
 
-from . import LightField, LightSource, LiSamplerSettings
+from . import LightField, LightSource, LiSamplerSettings, LuminaireTransform
 
 #: Dr.Jit's symbolic modes, which a Python emitter calling numpy cannot run in.
 _SYMBOLIC = (dr.JitFlag.SymbolicCalls, dr.JitFlag.SymbolicLoops, dr.JitFlag.SymbolicConditionals)
@@ -264,9 +266,26 @@ def _emitter_class(m, spectral):
     return NearfieldEmitter
 
 
+def _number(call, name, value, lo, hi, whole=False):
+    """`value` checked as a helper's plain argument: a number (a whole one if `whole`) in
+    [lo, hi], else TypeError or ValueError naming the call and the argument."""
+    kind = "a whole number" if whole else "a finite number"
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral if whole else numbers.Real):
+        raise TypeError(f"{call}: {name} must be {kind} in [{lo}, {hi}], not {type(value).__name__} {value!r}")
+    if not (lo <= value <= hi):  # NaN fails too
+        raise ValueError(f"{call}: {name} must be {kind} in [{lo}, {hi}], found {value!r}")
+    return value
+
+
 def register(variant=None):
     """Registers the plugin ``nearfield`` in `variant` (default: the current one). In a
     vectorized variant it turns Dr.Jit's symbolic modes off (the module's comment)."""
+    if variant is not None and not isinstance(variant, str):
+        raise TypeError(f"nearfield.mitsuba.register: variant must be a Mitsuba variant's name (str) or None, "
+                        f"not {type(variant).__name__} {variant!r}")
+    if variant is not None and variant not in mi.variants():
+        raise ValueError(f"nearfield.mitsuba.register: variant {variant!r} is not one of this Mitsuba's "
+                         f"({', '.join(mi.variants())})")
     variant = variant or mi.variant()
     if not variant:
         raise ImportError("nearfield.mitsuba: set a Mitsuba variant first, e.g. mi.set_variant('llvm_ad_rgb')")
@@ -295,7 +314,20 @@ def lamp(filename, to_world=None, sampler=None):
     luminaire as measured, so keep cameras and objects beyond it; seen from behind, the
     rectangle is dark, like a lamp's housing."""
     T = mi.ScalarTransform4f
+    if not isinstance(filename, (str, os.PathLike)):
+        raise TypeError(f"nearfield.mitsuba.lamp: filename must be the .nfl file's path, not "
+                        f"{type(filename).__name__} {filename!r}")
+    if to_world is not None and not isinstance(to_world, T):
+        raise TypeError(f"nearfield.mitsuba.lamp: to_world must be a mitsuba.ScalarTransform4f or None, not "
+                        f"{type(to_world).__name__} {to_world!r}")
+    if sampler is not None:
+        if not isinstance(sampler, str):
+            raise TypeError(f"nearfield.mitsuba.lamp: sampler must be 'exact', 'cached' or None, not "
+                            f"{type(sampler).__name__} {sampler!r}")
+        LiSamplerSettings(method=sampler)  # the library's refusal of another name
     to_world = to_world if to_world is not None else T()
+    # The library's rule for a luminaire's placement (finite, rigid), as the emitter applies it.
+    LuminaireTransform.from_matrix(_matrix(to_world).ravel().tolist())
     lf = LightField(str(filename))
     u0, v0, u1, v1 = lf.support_on_s(0.0)
     zs = lf.s_distance
@@ -321,7 +353,20 @@ def wall_patch_scene(lamp, centre=(0.0, 0.0), half=0.005, pixels=48, spp=1, seed
     {"type": "nearfield", "filename": path}. `camera` "perspective" sees the same square from
     0.7 m (the particle tracer needs a camera it can connect to; the orthographic one is not)."""
     T = mi.ScalarTransform4f
-    cx, cy = centre
+    call = "nearfield.mitsuba.wall_patch_scene"
+    if not isinstance(lamp, dict):
+        raise TypeError(f"{call}: lamp must be an emitter's scene dict, not {type(lamp).__name__} {lamp!r}")
+    if isinstance(centre, (str, bytes)) or not hasattr(centre, "__len__") or len(centre) != 2:
+        raise TypeError(f"{call}: centre must be a pair (x, y) in m, not {centre!r}")
+    cx, cy = (_number(call, "centre", c, -1e6, 1e6) for c in centre)
+    _number(call, "half", half, 1e-9, 1e6)
+    _number(call, "distance", distance, 1e-6, 1e6)
+    _number(call, "pixels", pixels, 1, 8192, whole=True)
+    _number(call, "spp", spp, 1, 2**20, whole=True)
+    _number(call, "seed", seed, 0, 2**32 - 1, whole=True)
+    if integrator is not None and not isinstance(integrator, dict):
+        raise TypeError(f"{call}: integrator must be an integrator's scene dict or None, not "
+                        f"{type(integrator).__name__} {integrator!r}")
     look = T().look_at(origin=[cx, cy, distance - 0.7], target=[cx, cy, distance], up=[0, 1, 0])
     film = {"type": "hdrfilm", "width": pixels, "height": pixels, "rfilter": {"type": "box"}}
     sampler = {"type": "independent", "sample_count": spp, "seed": seed}

@@ -26,8 +26,8 @@ def set_progress_handler(handler: Optional[Handler]) -> Optional[Handler]:
     one it replaces."""
     global _current
     with _lock:
+        _nearfield.set_progress_handler(handler)  # first: a refused handler is not remembered
         previous, _current = _current, handler
-        _nearfield.set_progress_handler(handler)
     return previous
 
 

@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <utility>
@@ -58,6 +59,18 @@ inline std::vector<Vec3> vectors(const py::object& o, const char* name) {
             v[i] = {double(p[3 * i]), double(p[3 * i + 1]), double(p[3 * i + 2])};
         return v;
     });
+}
+
+// The same, each row finite (a call whose result a NaN or an infinity would make NaN).
+inline std::vector<Vec3> finite_vectors(const py::object& o, const char* name) {
+    auto v = vectors(o, name);
+    for (std::size_t i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i].x) || !std::isfinite(v[i].y) || !std::isfinite(v[i].z))
+            throw InvalidArgument(name, "finite coordinates",
+                                  "(" + message_number(v[i].x) + ", " + message_number(v[i].y) +
+                                      ", " + message_number(v[i].z) + ") in row " +
+                                      std::to_string(i));
+    return v;
 }
 
 // Two (N, 3) arrays that go together (points and their directions or normals): the second

@@ -135,9 +135,20 @@ class Struct {
         return *this;
     }
     // __repr__, and the field names as the class's _fields (set_fields below reads them).
+    // A field set to a value of the wrong type raises pybind11's TypeError with the field's
+    // name in front: its own message names no field ("(): incompatible function arguments").
     Struct& repr() {
         auto names = m_names;
         cls.attr("_fields") = py::tuple(py::cast(*names));
+        cls.def("__setattr__", [](const py::object& self, const py::str& name,
+                                  const py::object& value) {
+            if (PyObject_GenericSetAttr(self.ptr(), name.ptr(), value.ptr()) == 0) return;
+            py::error_already_set e;
+            if (!e.matches(PyExc_TypeError)) throw e;
+            throw py::type_error(
+                py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() + "." +
+                name.cast<std::string>() + ": " + e.value().attr("__str__")().cast<std::string>());
+        });
         cls.def("__repr__", [names](const py::object& self) {
             std::string s =
                 py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() + "(";

@@ -16,6 +16,7 @@
 #include "nearfield/interchange/ies.h"
 #include "nearfield/interchange/tm25.h"
 #include "nearfield/rng.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield::python {
 
@@ -87,7 +88,10 @@ py::array coefficients(py::object self, int channel) {
 }
 
 // n signed photons from the emission sampler, as (origins, directions, power).
-py::tuple sample_photons(const LightField& lf, std::size_t n, std::uint64_t seed) {
+py::tuple sample_photons(const LightField& lf, std::uint64_t n, std::uint64_t seed) {
+    // 7 doubles a photon, sized before numpy allocates (2^64 - 1 gave numpy's "negative
+    // dimensions are not allowed").
+    check_array_size("n", n, 7 * sizeof(double), "photons");
     py::array_t<double> origins = new_array({py::ssize_t(n), 3}),
                         dirs = new_array({py::ssize_t(n), 3});
     py::array_t<double> power = new_array({py::ssize_t(n)});

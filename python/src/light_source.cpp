@@ -254,14 +254,14 @@ void bind_transform(py::module_& m) {
         cls.def(
             mp.name,
             [mp](const LuminaireTransform& t, const py::object& a, const Out& out) {
-                const auto v = vectors(a, mp.arg);
+                const auto v = finite_vectors(a, mp.arg);
                 py::array_t<double> result = output(out, {py::ssize_t(v.size()), 3});
                 for (std::size_t i = 0; i < v.size(); ++i)
                     put(result.mutable_data(), i, (t.*mp.f)(v[i]));
                 return result;
             },
             py::arg(mp.arg), py::arg("out") = py::none(),
-            doc(mp.doc, "Python: (N, 3) in and out."));
+            doc(mp.doc, "Python: (N, 3) in and out; rows that are not finite are refused."));
 }
 
 }  // namespace nearfield::python

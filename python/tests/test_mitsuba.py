@@ -335,3 +335,33 @@ def test_the_camera_sees_the_lamp(disk):
     centre = img[px // 2 - 1:px // 2 + 1, px // 2 - 1:px // 2 + 1]
     assert li > 0.5
     assert np.allclose(centre, li, rtol=0.01)
+
+
+def test_the_helpers_refuse_plain_values_they_cannot_use_by_name():
+    # Found by the hostile-value sweep: lamp(to_world=nan) raised AttributeError, lamp took
+    # any sampler, register(nan) "argument of type 'float' is not iterable", and
+    # wall_patch_scene passed every number on to Mitsuba's parser (RuntimeError).
+    lamp = {"type": "nearfield", "filename": "x.nfl"}
+    with pytest.raises(TypeError, match=r"lamp: to_world must be a mitsuba\.ScalarTransform4f or None, not float"):
+        nearfield.mitsuba.lamp("x.nfl", to_world=math.nan)
+    with pytest.raises(TypeError, match=r"lamp: sampler must be 'exact', 'cached' or None, not float"):
+        nearfield.mitsuba.lamp("x.nfl", sampler=math.nan)
+    with pytest.raises(ValueError, match=r"field 'li sampling'.*found fast"):
+        nearfield.mitsuba.lamp("x.nfl", sampler="fast")
+    with pytest.raises(TypeError, match=r"lamp: filename must be the \.nfl file's path, not int"):
+        nearfield.mitsuba.lamp(0)
+    with pytest.raises(TypeError, match=r"register: variant must be a Mitsuba variant's name"):
+        nearfield.mitsuba.register(1.5)
+    with pytest.raises(ValueError, match=r"register: variant 'a\\x01b' is not one of this Mitsuba's"):
+        nearfield.mitsuba.register("a\x01b")
+    call = "nearfield.mitsuba.wall_patch_scene"
+    with pytest.raises(ValueError, match=call + r": pixels must be a whole number in \[1, 8192\], found -1"):
+        nearfield.mitsuba.wall_patch_scene(lamp, pixels=-1)
+    with pytest.raises(TypeError, match=call + r": spp must be a whole number .*not float nan"):
+        nearfield.mitsuba.wall_patch_scene(lamp, spp=math.nan)
+    with pytest.raises(ValueError, match=call + r": half must be a finite number .*found nan"):
+        nearfield.mitsuba.wall_patch_scene(lamp, half=math.nan)
+    with pytest.raises(TypeError, match=call + r": centre must be a pair"):
+        nearfield.mitsuba.wall_patch_scene(lamp, centre=[])
+    with pytest.raises(TypeError, match=call + r": lamp must be an emitter's scene dict"):
+        nearfield.mitsuba.wall_patch_scene(0.0)

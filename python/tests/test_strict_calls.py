@@ -10,6 +10,7 @@ import os
 import pytest
 
 import nearfield as nf
+import nearfield.progress
 
 
 @pytest.fixture(scope="module")
@@ -155,3 +156,140 @@ def test_exports_report_progress_and_stop_when_the_handler_raises(disk, tmp_path
     finally:
         nf.set_progress_handler(None)
     assert not (tmp_path / "b.ies").exists() and not (tmp_path / "b.tm25ray").exists()
+
+
+# What the hostile-value sweep (test_hostile_sweep.py) found, one test per fix.
+
+def test_an_empty_path_is_refused_by_name(disk, tmp_path):
+    lf, _ = disk
+    # "cannot open: No such file or directory" named no file.
+    with pytest.raises(ValueError, match=r"^field 'the \.nfl file': invalid argument: expected a "
+                                         r"path, found an empty one$"):
+        nf.LightField("")
+    with pytest.raises(ValueError, match=r"field 'IES file'.*found an empty one"):
+        nf.read_ies("")
+    with pytest.raises(ValueError, match=r"field 'the output'.*found an empty one"):
+        lf.export_ies("", nf.IesExportOptions(efficacy_lm_per_w=683))
+
+
+def test_disk_irradiance_refuses_what_is_not_a_disk_and_is_finite_at_any_scale():
+    with pytest.raises(ValueError, match=r"field 'disk radius'.*finite value > 0 m, found nan"):
+        nf.disk_irradiance(math.nan, 1.0, 1.2, [0.0])
+    with pytest.raises(ValueError, match=r"field 'distance'.*found inf"):
+        nf.disk_irradiance(0.05, 1.0, math.inf, [0.0])
+    with pytest.raises(ValueError, match=r"field 'rho'"):
+        nf.disk_irradiance(0.05, 1.0, 1.2, [0.0, math.nan])
+    # 1e300 m gave NaN: an infinite disk just in front gives pi L, one infinitely far 0.
+    assert nf.disk_irradiance(1e300, 2.0, 1.2, [0.0])[0] == pytest.approx(2 * math.pi)
+    assert nf.disk_irradiance(0.05, 1.0, 1e300, [0.0])[0] == 0.0
+
+
+def test_intensity_of_a_huge_direction_and_irradiance_with_an_infinite_normal(disk):
+    lf, _ = disk
+    one = lf.intensity([[0.1, 0.0, 1.0]])[0]
+    assert one > 0
+    # length() overflowed to inf: the intensity was inf.
+    assert lf.intensity([[1e299, 0.0, 1e300]])[0] == pytest.approx(one, rel=1e-12)
+    with pytest.raises(ValueError, match=r"field 'normal'.*a finite unit vector, found "
+                                         r"\(-inf, -inf, -inf\)"):
+        lf.irradiance([[0.0, 0.0, 1.2]], [[-math.inf] * 3])
+
+
+def test_sample_photons_sizes_its_arrays_before_numpy_does(disk):
+    lf, _ = disk
+    # numpy's "negative dimensions are not allowed" named nothing.
+    with pytest.raises(ValueError, match=r"field 'n'.*found 18446744073709551615 photons"):
+        lf.sample_photons(2**64 - 1)
+
+
+def test_transforms_refuse_points_that_are_not_finite():
+    t = nf.LuminaireTransform.look_at((0.0, 1.0, 2.0), (0.0, 0.0, -1.0))
+    # inf · 0 in the matrix product made NaN.
+    with pytest.raises(ValueError, match=r"field 'points'.*finite coordinates, found "
+                                         r"\(0, inf, 0\) in row 1"):
+        t.to_world_points([[0.0, 0.0, 0.0], [0.0, math.inf, 0.0]])
+    with pytest.raises(ValueError, match=r"field 'directions'.*\(nan, 0, 1\) in row 0"):
+        t.to_luminaire_directions([[math.nan, 0.0, 1.0]])
+
+
+def test_a_flux_tolerance_no_table_can_meet_is_refused_at_once(disk, tmp_path):
+    lf, _ = disk
+    # 1e-300 ran every rung of the ladder for minutes before refusing.
+    for tol in (1e-300, math.inf, 2.0):
+        with pytest.raises(ValueError, match=r"field 'flux tolerance'.*a fraction in \[1e-6, 1\]"):
+            lf.export_ies(str(tmp_path / "x.ies"),
+                          nf.IesExportOptions(efficacy_lm_per_w=683, flux_tolerance=tol))
+        with pytest.raises(ValueError, match=r"field 'flux tolerance'"):
+            lf.export_eulumdat(str(tmp_path / "x.ldt"),
+                               nf.EulumdatExportOptions(efficacy_lm_per_w=683, flux_tolerance=tol))
+    assert os.listdir(tmp_path) == []
+
+
+def test_projection_settings_given_are_checked_even_with_the_projection_off(disk, tmp_path):
+    _, d = disk
+    # The default RL solver has no tolerance: a NaN one was accepted.
+    with pytest.raises(ValueError, match=r"field 'tolerance'.*a finite value > 0, found nan"):
+        nf.convert(str(d / "acq" / "manifest.json"), str(tmp_path / "c.nfl"), tolerance=math.nan)
+    with pytest.raises(ValueError, match=r"field 'tolerance'"):
+        nf.convert(str(d / "acq" / "manifest.json"), str(tmp_path / "c.nfl"),
+                   nf.ConvertOptions(nonnegative=True,
+                                     nonnegative_settings=nf.NonnegativeSettings(tolerance=math.nan)))
+    assert os.listdir(tmp_path) == []
+
+
+def test_rig_lengths_that_are_not_finite_are_refused_by_name(tmp_path):
+    # A NaN slide range was written into the manifest as `nan`: the converter's JSON reader
+    # then failed with a bare parse error (RuntimeError).
+    with pytest.raises(ValueError, match=r"field 'slide_range'.*a finite length > 0 m, found nan"):
+        nf.simulate("disk", str(tmp_path / "a"), rays=1000, slide_range=math.nan)
+    with pytest.raises(ValueError, match=r"field 'screen_spacing'.*found nan"):
+        nf.simulate("disk", str(tmp_path / "a"), rays=1000, screen_spacing_m=math.nan)
+    assert not (tmp_path / "a").exists()
+
+
+def test_a_wall_map_no_function_can_read_is_refused_by_member(disk, tmp_path):
+    lf, _ = disk
+    w = lf.wall(nf.make_wall(1.2, 20.0, 9))
+    bad = lf.wall(nf.make_wall(1.2, 20.0, 9))
+    bad.values = w.values * math.inf  # the PNG writer crashed on it (SIGSEGV)
+    with pytest.raises(ValueError, match=r"field 'wall\.values'.*finite values, found inf at row 0"):
+        nf.write_wall_map(str(tmp_path), bad)
+    with pytest.raises(ValueError, match=r"field 'b\.values'"):
+        nf.compare_walls(w, bad, 20.0)
+    bad = lf.wall(nf.make_wall(1.2, 20.0, 9))
+    bad.distance_m = math.nan  # was written into the EXR
+    with pytest.raises(ValueError, match=r"field 'wall\.distance_m'.*found nan"):
+        nf.write_wall_map(str(tmp_path), bad)
+    bad = lf.wall(nf.make_wall(1.2, 20.0, 9))
+    bad.units = "lux\x01"
+    with pytest.raises(ValueError, match=r"field 'wall\.units'.*'radiometric' or 'photometric'"):
+        nf.write_wall_map(str(tmp_path), bad)
+    with pytest.raises(ValueError, match=r"field 'title'.*character code 1 at position 1"):
+        nf.write_wall_map(str(tmp_path), w, "a\x01b")
+    with pytest.raises(ValueError, match=r"field 'title'"):
+        nf.write_difference_map(str(tmp_path), w, w, "a\nb")
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_field_set_to_the_wrong_type_is_named():
+    # pybind11's own message began "(): incompatible function arguments", naming no field.
+    with pytest.raises(TypeError, match=r"^IesExportOptions\.c_step_deg: "):
+        nf.IesExportOptions(c_step_deg="abc")
+    o = nf.RigKnobs()
+    with pytest.raises(TypeError, match=r"^RigKnobs\.rays: "):
+        o.rays = "many"
+    with pytest.raises(AttributeError):
+        o.no_such_field = 1
+
+
+def test_a_refused_progress_handler_leaves_the_previous_one():
+    def handler(report):
+        pass
+
+    nf.set_progress_handler(handler)
+    try:
+        with pytest.raises(ValueError, match=r"field 'handler'.*a callable or None"):
+            nf.set_progress_handler(math.nan)
+        assert nearfield.progress.progress_handler() is handler  # was nan
+    finally:
+        nf.set_progress_handler(None)

@@ -4,6 +4,12 @@ import pytest
 import nearfield as nf
 
 
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "sweep: the hostile-value sweep of the Python API (test_hostile_sweep.py); "
+        "`-m sweep` runs it alone, `-m 'not sweep'` leaves it out")
+
+
 @pytest.fixture(scope="session")
 def headlight_nonnegative(tmp_path_factory):
     """The headlight through the small planar rig (8·10^6 rays), converted with the

@@ -690,7 +690,7 @@ TEST_CASE("light field: irradiance far away is the far field's I/z², never NaN"
 }
 
 TEST_CASE(
-    "light field: intensity of a huge direction is that of its unit direction; a normal "
+    "light field: intensity of a huge direction is that of its unit direction, a normal "
     "that is not finite is refused",
     "[light_field][hard]") {
     // (1e300, 1e300, 1e300) overflowed length() to inf: cos θ = 0 and the intensity inf (the

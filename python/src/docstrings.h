@@ -514,6 +514,8 @@ export reports this rule but does not choose its grid by it (far_field_grid).)do
 
 inline constexpr const char* nf_doc_table_flux_rules = R"doc(The flux of a table by each rule (TableFluxRules); arguments as table_flux.)doc";
 
+inline constexpr const char* nf_doc_kMinFluxTolerance = R"doc(The tightest flux tolerance a far-field grid may be asked for: no table is closer.)doc";
+
 inline constexpr const char* nf_doc_FarFieldGridRequest = R"doc(How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 (from +x towards −y); γ from the optical axis +z, taken as nadir.)doc";
 
@@ -528,7 +530,7 @@ TableFluxRules must be within this fraction of the light field's: a grid too coa
 for a narrow beam misses it or counts it too often, and the rules disagree on it (the
 default 15° x 5° EULUMDAT grid held −8% to +37% of the headlight's flux, depending on
 the reader; a 10° x 2.5° one 99.7% exactly but 98.7% by the trapezoid). A signed
-file's negative values, written as 0, add to this on any grid (ClampCost).)doc";
+file's negative values, written as 0, add to this on any grid (ClampCost). In [kMinFluxTolerance, 1].)doc";
 
 inline constexpr const char* nf_doc_FarFieldGridRequest_format = R"doc(for messages: "IES", "EULUMDAT")doc";
 
@@ -549,8 +551,8 @@ inline constexpr const char* nf_doc_far_field_grid = R"doc(The table a far-field
 naming each rule's flux and the tolerance) when a rule misses the flux (the exact,
 trapezoid and zonal rules; the planes' mean is reported only). With a step left 0: the
 first rung of the ladder (the given step kept) on which those rules hold the flux; Error
-when even the finest does not. Throws InvalidArgument for steps or
-γ max out of range.)doc";
+when even the finest does not. Throws InvalidArgument for steps, γ max
+or the flux tolerance out of range.)doc";
 
 inline constexpr const char* nf_doc_lumens_per_unit = R"doc(The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):
 1 for a photometric file, `efficacy_lm_per_w` for a radiometric one. Throws
@@ -703,7 +705,8 @@ cylindrical one.)doc";
 inline constexpr const char* nf_doc_LightField_irradiance = R"doc(Irradiance (W/m² or lx) at point `x` of a surface with unit normal `normal` (the side
 facing the luminaire), in either configuration: E = ∫_S L̃(y→x) cos θ_x cos θ_y / r²
 dA_y by Gauss–Legendre quadrature over the cells of the S basis (⌈4/p⌉² sub-cells of
-(p + 2)² nodes each; only S points whose outward normal faces x emit towards it).)doc";
+(p + 2)² nodes each; only S points whose outward normal faces x emit towards it).
+Throws InvalidArgument for a normal that is not finite; a point that is not is 0.)doc";
 
 inline constexpr const char* nf_doc_LightField_intensity_quadrature = R"doc(Far-field intensity by the same quadrature: I(ω) = ∫_S L̃(y, ω) (n_y·ω) dA_y over the
 S points facing ω. Either configuration; intensity() uses it for cylinders.)doc";
@@ -970,6 +973,10 @@ inline constexpr const char* nf_doc_NonnegativeReport_refined_m = R"doc(M was re
 
 inline constexpr const char* nf_doc_NonnegativeReport_seconds = R"doc(the solve (wall clock))doc";
 
+inline constexpr const char* nf_doc_check_nonnegative_settings = R"doc(Throws InvalidArgument naming the first setting out of range (a tolerance not finite > 0,
+negative iteration counts, a thread count outside 0…kMaxThreads), whichever method is
+chosen: the converters check the settings given even when the projection is off.)doc";
+
 inline constexpr const char* nf_doc_record_solver = R"doc(The solver's record in a file's provenance (format/SPEC.md §3): method, iterations,
 residual, convergence and measurement residual — what `convert` and `import` write.)doc";
 
@@ -1128,6 +1135,12 @@ PNG where below 1/2. Empty: not known (a ground truth, or an older map).)doc";
 inline constexpr const char* nf_doc_WallMap_xs = R"doc(Pixel-centre x coordinates, left to right (m).)doc";
 
 inline constexpr const char* nf_doc_WallMap_ys = R"doc(Pixel-centre y coordinates, top to bottom (m).)doc";
+
+inline constexpr const char* nf_doc_check_wall = R"doc(Throws InvalidArgument naming the member (field "<what>.values", "<what>.distance_m" …)
+unless `w` is a wall map every function here can read: a finite distance > 0, a finite
+extent with xmin < xmax and ymin < ymax, nx, ny ≥ 1 with nx·ny finite values, `covered`
+empty or nx·ny shares, units "radiometric" or "photometric". Every function taking a
+WallMap checks it first (a map of infinite values crashed the PNG writer).)doc";
 
 inline constexpr const char* nf_doc_make_wall = R"doc(A wall at distance D covering ±half_angle_deg around the axis, n×n square pixels.
 Throws InvalidArgument naming the distance (finite, > 0), the half angle (in (0, 80]
@@ -1639,7 +1652,8 @@ stopped by the bulb cap. The mirror is ray traced with Embree. `flux_w` is the f
 emitted flux.)doc";
 
 inline constexpr const char* nf_doc_disk_irradiance_closed_form = R"doc(The closed form of docs/DESIGN.md §6: on-axis-offset ρ irradiance of the disk on a parallel
-wall.)doc";
+wall. Throws InvalidArgument for a radius or distance that is not finite > 0, a radiance
+not finite >= 0 or an offset not finite; finite for every other input (1e300 m too).)doc";
 
 inline constexpr const char* nf_doc_LuminaireSpec = R"doc(What make_luminaire builds. Each kind reads its own fields; the defaults are the
 luminaires' own (make_disk, make_point, make_headlight).)doc";

@@ -84,6 +84,8 @@ struct TableFluxRules {
 TableFluxRules table_flux_rules(const std::vector<double>& c_deg,
                                 const std::vector<double>& gamma_deg,
                                 const std::vector<double>& values);
+/// The tightest flux tolerance a far-field grid may be asked for: no table is closer.
+constexpr double kMinFluxTolerance = 1e-6;
 
 /// How a far-field export asks for its (C, γ) grid. C counts as IES and EULUMDAT count it
 /// (from +x towards −y); γ from the optical axis +z, taken as nadir.
@@ -97,7 +99,8 @@ struct FarFieldGridRequest {
     /// for a narrow beam misses it or counts it too often, and the rules disagree on it (the
     /// default 15° x 5° EULUMDAT grid held −8% to +37% of the headlight's flux, depending on
     /// the reader; a 10° x 2.5° one 99.7% exactly but 98.7% by the trapezoid). A signed
-    /// file's negative values, written as 0, add to this on any grid (ClampCost).
+    /// file's negative values, written as 0, add to this on any grid (ClampCost). In
+    /// [kMinFluxTolerance, 1].
     double flux_tolerance = 0.005;
     int channel = 0;
     std::string format = "far-field";  ///< for messages: "IES", "EULUMDAT"
@@ -124,8 +127,8 @@ const std::vector<std::pair<double, double>>& far_field_step_ladder();
 /// naming each rule's flux and the tolerance) when a rule misses the flux (the exact,
 /// trapezoid and zonal rules; the planes' mean is reported only). With a step left 0: the
 /// first rung of the ladder (the given step kept) on which those rules hold the flux; Error
-/// when even the finest does not. Throws InvalidArgument for steps or
-/// γ max out of range.
+/// when even the finest does not. Throws InvalidArgument for steps, γ max
+/// or the flux tolerance out of range.
 FarFieldGrid far_field_grid(const LightField& lf, const FarFieldGridRequest& request);
 
 /// The factor from the file's unit to lumens (a far-field table's candela, a lamp's flux):

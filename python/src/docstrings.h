@@ -530,7 +530,8 @@ TableFluxRules must be within this fraction of the light field's: a grid too coa
 for a narrow beam misses it or counts it too often, and the rules disagree on it (the
 default 15° x 5° EULUMDAT grid held −8% to +37% of the headlight's flux, depending on
 the reader; a 10° x 2.5° one 99.7% exactly but 98.7% by the trapezoid). A signed
-file's negative values, written as 0, add to this on any grid (ClampCost). In [kMinFluxTolerance, 1].)doc";
+file's negative values, written as 0, add to this on any grid (ClampCost). In
+[kMinFluxTolerance, 1].)doc";
 
 inline constexpr const char* nf_doc_FarFieldGridRequest_format = R"doc(for messages: "IES", "EULUMDAT")doc";
 

@@ -6,7 +6,7 @@ emitter plugin: its beam on a wall 3 m ahead, and the lamp in Mitsuba's Cornell 
 
 Without --nfl it simulates the headlight through the rig and converts the acquisition with
 the non-negative projection (the file a path tracer should sample: next-event estimation is
-exact per sample on it, see the README). Writes wall.exr, cornell.exr (linear radiance,
+exact per sample on it, see docs/LIGHT_SOURCE.md). Writes wall.exr, cornell.exr (linear radiance,
 W/(m^2 sr)), a tone-mapped PNG of each and mitsuba_headlight.png (both side by side), and
 prints the wall's brightest pixel against the SDK's own quadrature at the point it sees,
 and the Cornell box's noise: two renders of different seeds, their relative difference over

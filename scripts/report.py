@@ -17,7 +17,7 @@ Same seeds give the same errors on every run (times drift with the machine).
 
 `full` (scripts/bench report, < 30 min on 2 cores), `small` (scripts/demo, < 2 min), `tiny`
 (the test's two rows, seconds). --readme copies the headlight's trade-off picture to
-docs/images/tradeoff.png and its near-vs-far plot to tradeoff_distance.png (the README shows them).
+docs/images/tradeoff.png and its near-vs-far plot to tradeoff_distance.png (docs/RESULTS.md shows them).
 """
 import argparse
 import csv
@@ -612,7 +612,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", choices=sorted(CONFIGS), default="full", help="which sweep (default: full)")
     ap.add_argument("--out", required=True, type=Path, help="output folder")
-    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture and the near-vs-far plot to docs/images/ (the README's)")
+    ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture and the near-vs-far plot to docs/images/ (the pictures docs/RESULTS.md shows)")
     ap.add_argument("--ground-truth", action="append", default=[], metavar="CASE=DIR",
                     help="take CASE's ground-truth walls from DIR (same lamp, same walls: scripts/demo passes its own)")
     a = ap.parse_args()
@@ -629,7 +629,7 @@ def main():
     (a.out / "details.json").write_text(json.dumps(details, indent=1))
     write_report(a.out, a.config, rows, details, seconds)
     if a.readme:
-        # The README's pictures (the report itself stays in --out: it is generated).
+        # The pictures docs/RESULTS.md shows (the report itself stays in --out: it is generated).
         shutil.copy(a.out / "pareto_headlight.png", ROOT / "docs" / "images" / "tradeoff.png")
         shutil.copy(a.out / "distance.png", ROOT / "docs" / "images" / "tradeoff_distance.png")
     print(f"report: {a.out}/report.md, accuracy.csv ({len(rows)} rows) and plots in {seconds / 60:.1f} min")

@@ -6,8 +6,10 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -111,6 +113,28 @@ TEST_CASE("wall map: bad input gets a clear error", "[wall_map]") {
     CHECK_THROWS_WITH(read_wall_map(std::string(NEARFIELD_SOURCE_DIR) +
                                     "/tests/data/corrupt/bitflip_last_coefficient.nfl"),
                       Catch::Contains("not a wall map"));
+    // A wall map whose header claims 2·10⁵ × 2·10⁵ pixels (its data window forged in a
+    // small valid file): a clear error naming the file, never the 640 GB its pixels would
+    // take asked for (std::bad_alloc) — OpenEXR refuses its short line-offset table when it
+    // opens it; read_wall_map's own size check (the data window against the array limit)
+    // is the guard behind it, for a file whose table is whole.
+    {
+        const std::string d = tmp_dir("wallmap-forged");
+        WallMap small = make_wall(1.0, 30.0, 8);
+        write_wall_map(d, small);  // d/wall_100cm.exr
+        std::ifstream in(d + "/wall_100cm.exr", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string key = std::string("dataWindow") + '\0' + "box2i" + '\0';
+        const std::size_t at = bytes.find(key);
+        REQUIRE(at != std::string::npos);
+        const std::size_t box = at + key.size() + 4;  // after the attribute's size (int32)
+        const std::int32_t big = 199999;
+        std::memcpy(&bytes[box + 8], &big, 4);   // xMax
+        std::memcpy(&bytes[box + 12], &big, 4);  // yMax
+        std::ofstream(d + "/forged.exr", std::ios::binary) << bytes;
+        CHECK_THROWS_AS(read_wall_map(d + "/forged.exr"), Error);
+        CHECK_THROWS_WITH(read_wall_map(d + "/forged.exr"), Catch::Contains("forged.exr"));
+    }
     // Writing into a folder that does not exist: an error, nothing left behind.
     WallMap w = make_wall(1.0, 30.0, 4);
     CHECK_THROWS_WITH(write_wall_map("/nonexistent-nearfield-dir", w),

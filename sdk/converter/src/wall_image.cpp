@@ -14,6 +14,7 @@
 #include "nearfield/image_file.h"
 #include "nearfield/input_file.h"
 #include "nearfield/output_file.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield {
 
@@ -184,6 +185,20 @@ WallMap read_wall_map(const std::string& path) {
     const float* e = static_cast<const float*>(ext->data());
     w.extent_m = {e[0], e[1], e[2], e[3]};
     if (spec.get_string_attribute("nearfield.wall.units") == "lx") w.units = "photometric";
+    // The header sizes the pixels: checked before they are allocated (issue 33), as every
+    // reader does (OpenEXR refuses a forged data window whose line-offset table is short;
+    // this is the guard for one whose table is whole: 2·10⁵ × 2·10⁵ would ask for 640 GB).
+    if (w.nx < 1 || w.ny < 1)
+        throw Error("not a wall map the library can read", path, "data window", "at least 1 x 1",
+                    std::to_string(w.nx) + " x " + std::to_string(w.ny));
+    try {
+        // The float pixels read, the values kept as doubles, the covered channel.
+        check_array_size("wall map", std::uint64_t(w.nx) * std::uint64_t(w.ny),
+                         sizeof(float) + sizeof(double) + sizeof(float), "pixels");
+    } catch (const InvalidArgument& e) {
+        throw Error("not a wall map the library can read", path, "data window", e.expected(),
+                    e.found());
+    }
     // Channels by name: the file may hold `covered` beside Y, in either order.
     const int cy = std::max(0, spec.channelindex("Y")), cc = spec.channelindex("covered");
     std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));

@@ -145,10 +145,7 @@ double project_nonnegative_sum(double* y, std::size_t n, double total) {
 NonnegativeReport nonnegative_projection(const KroneckerGram& g, const double* b, double* c,
                                          const NonnegativeSettings& s) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
-        throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
-    if (s.iterations < 0)
-        throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.iterations));
+    check_nonnegative_settings(s);
     const std::size_t n = g.size();
     NonnegativeReport rep;
     rep.method = NonnegativeMethod::LeastSquares;
@@ -455,8 +452,8 @@ struct Measurement {
     std::size_t n = 0, nf = 1;             // coarse and fine sizes
     std::array<int, 4> order{};            // the axes in the order A applies them
     int threads = 0;
-    // Fine → coarse from the last axis (each step shrinks the array), coarse → fine from the
-    // first (each step grows it last), ping-ponging between two buffers sized for the
+    // Fine → coarse and coarse → fine one axis at a time, in `order` (the refined axes where
+    // they shrink the array most), ping-ponging between two buffers sized for the
     // largest intermediate (allocated once: fresh 10^8-byte arrays each step cost as much
     // in page faults as the arithmetic). Measured on the demo's headlight (35M coefficients,
     // 2 cores): 20 RL iterations in 50 s before, 27 s after, the same coefficients bit for bit.
@@ -731,10 +728,7 @@ double simplex_threshold(const std::vector<double>& y, double total, std::vector
 NonnegativeField projected_gradient(const std::array<UniformBSpline, 4>& bases, const double* b,
                                     const double* exact, double flux,
                                     const NonnegativeSettings& s) {
-    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
-        throw InvalidArgument("tolerance", "a finite value > 0", std::to_string(s.tolerance));
-    if (s.max_iterations < 0)
-        throw InvalidArgument("max_iterations", ">= 0", std::to_string(s.max_iterations));
+    // The settings are checked by nonnegative_field, the only caller.
     Measurement M(bases, s);
     const std::size_t n = M.n, nf = M.nf;
     const int threads = s.threads;

@@ -15,12 +15,42 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "arrays.h"
 #include "docstrings.h"
 #include "nearfield/cancel.h"
+
+namespace nearfield::python {
+// A bool that takes True or False only (numpy's bool too), for settings fields: pybind11's
+// own bool conversion takes any number by its truth value, so that `refine_s = 0.5` or a
+// NaN would set it. Its signature reads `bool` (stubs, help()).
+struct StrictBool {
+    bool value = false;
+};
+}  // namespace nearfield::python
+
+namespace pybind11::detail {
+template <>
+struct type_caster<nearfield::python::StrictBool> {
+    PYBIND11_TYPE_CASTER(nearfield::python::StrictBool, const_name("bool"));
+    bool load(handle src, bool /*convert*/) {
+        if (src.ptr() == Py_True || src.ptr() == Py_False) {
+            value.value = src.ptr() == Py_True;
+            return true;
+        }
+        const std::string type = Py_TYPE(src.ptr())->tp_name;
+        if (type != "numpy.bool_" && type != "numpy.bool") return false;
+        value.value = PyObject_IsTrue(src.ptr()) == 1;
+        return true;
+    }
+    static handle cast(nearfield::python::StrictBool b, return_value_policy, handle) {
+        return handle(b.value ? Py_True : Py_False).inc_ref();
+    }
+};
+}  // namespace pybind11::detail
 
 namespace nearfield::python {
 
@@ -99,9 +129,17 @@ class Struct {
     Struct(py::module_& m, const char* name, const char* doc)
         : cls(m, name, doc), m_names(std::make_shared<std::vector<std::string>>()) {}
 
+    // A bool field takes True or False only (numpy's bool too): pybind11's own conversion
+    // would take any object by its truth value, so that `refine_s = 0.5` or a NaN set it.
     template <typename C, typename M>
     Struct& rw(const char* name, M C::*pm, const char* d) {
-        cls.def_readwrite(name, pm, d);
+        if constexpr (std::is_same_v<M, bool>) {
+            cls.def_property(
+                name, [pm](const C& c) { return c.*pm; },
+                [pm](C& c, StrictBool v) { c.*pm = v.value; }, d);
+        } else {
+            cls.def_readwrite(name, pm, d);
+        }
         m_names->push_back(name);
         return *this;
     }

@@ -446,7 +446,7 @@ void bind_conversion(py::module_& m) {
         py::arg("path"), DOC(read_nfl_header));
     m.def("convert", &convert, py::arg("manifest"), py::arg("out"), py::arg("options") = py::none(),
           py::kw_only(), py::arg("dual") = py::none(), py::arg("threads") = py::none(),
-          py::arg("nonnegative") = py::none(), py::arg("method") = py::none(),
+          py::arg("nonnegative").noconvert() = py::none(), py::arg("method") = py::none(),
           py::arg("iterations") = py::none(), py::arg("refine") = py::none(),
           py::arg("tolerance") = py::none(), py::arg("storage") = py::none(),
           doc(DOC(convert_acquisition),

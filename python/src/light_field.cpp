@@ -160,7 +160,7 @@ void bind_exports(py::class_<LightField, std::shared_ptr<LightField>>& cls) {
                     [&] { return export_tm25(lf, path, n, seed, name, allow_signed).n_rays; });
             },
             py::arg("path"), py::arg("rays"), py::arg("seed") = kExportTm25Seed,
-            py::arg("name") = "nearfield light field", py::arg("allow_signed") = false,
+            py::arg("name") = "nearfield light field", py::arg("allow_signed").noconvert() = false,
             doc(DOC(export_tm25),
                 "Returns the number of rays written. Ctrl-C stops it (KeyboardInterrupt; nothing "
                 "is written)."));

@@ -215,7 +215,7 @@ void bind_walls(py::module_& m) {
     bind_far_field(m);
     py::type::of<LightField>().attr("wall") = py::cpp_function(
         &light_field_wall, py::is_method(py::type::of<LightField>()), py::name("wall"),
-        py::arg("wall"), py::arg("channel") = 0, py::arg("far_field") = false,
+        py::arg("wall"), py::arg("channel") = 0, py::arg("far_field").noconvert() = false,
         doc(DOC(LightField, wall_irradiance),
             "Python: the pixels of `wall` (a WallMap, e.g. make_wall(...)) filled, near field "
             "or far_field, with `covered` (LightField.wall_coverage): a new WallMap."));

@@ -603,6 +603,8 @@ def wrong_type(kind, name, value):
     """Whether a hostile value is of a type the parameter must not take."""
     if name == "wrong type":
         return True
+    if kind == "bool":  # True or False only: a number's truth value is not a choice made
+        return not isinstance(value, (bool, np.bool_))
     if kind in ("float", "int"):
         return isinstance(value, str)
     if kind == "text":

@@ -7,6 +7,7 @@ call it stopped, with nothing written."""
 import math
 import os
 
+import numpy as np
 import pytest
 
 import nearfield as nf
@@ -280,6 +281,25 @@ def test_a_field_set_to_the_wrong_type_is_named():
         o.rays = "many"
     with pytest.raises(AttributeError):
         o.no_such_field = 1
+
+
+def test_a_bool_takes_true_or_false_only(disk, tmp_path):
+    # pybind11's bool conversion took any number by its truth value: refine_s = 0.5 or NaN
+    # switched a choice on, and far_field=float("nan") rendered the far field.
+    s = nf.NonnegativeSettings()
+    for v in (1, 0.5, float("nan"), None, "yes"):
+        with pytest.raises(TypeError, match=r"(?s)^NonnegativeSettings\.refine_s: .*arg1: bool"):
+            s.refine_s = v
+    with pytest.raises(TypeError, match=r"^RayProjectionSettings\.nonnegative: "):
+        nf.RayProjectionSettings(nonnegative=1)
+    s.refine_s = np.bool_(False)  # numpy's bool is a bool
+    assert s.refine_s is False
+    lf = disk[0]
+    with pytest.raises(TypeError, match=r"wall\(\): incompatible function arguments"):
+        lf.wall(nf.make_wall(1.2, 20.0, 9), far_field=float("nan"))
+    with pytest.raises(TypeError, match=r"export_tm25\(\): incompatible"):
+        lf.export_tm25(str(tmp_path / "x.tm25ray"), 10, allow_signed=1)
+    assert os.listdir(tmp_path) == []
 
 
 def test_a_refused_progress_handler_leaves_the_previous_one():

@@ -107,7 +107,7 @@ int run_simulate(SimulateArgs& a) {
         .output(a.json, "--json")
         .check();
     const auto lum = a.luminaire.make("simulate");
-    make_dir(out);
+    const nearfield::OutputFolder folder(out);
     const nearfield::RigRun run = nearfield::simulate_rig(*lum, knobs, out);
     const nearfield::SimulationReport& rep = run.report;
     if (knobs.rig == "cylindrical") {
@@ -175,7 +175,7 @@ int run_ground_truth(const GroundTruthArgs& a) {
     for (double d : a.wide_distances) shapes.push_back(nearfield::make_wall(d));
     if (shapes.empty())
         throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
-    make_dir(a.out);
+    const nearfield::OutputFolder folder(a.out);
     const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes), a.rays, a.seed);
     for (const auto& w : walls) {
         const std::string path =

@@ -220,19 +220,6 @@ void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, doub
     files.output(paths[0], name).output(paths[1], name + " (PNG)");
 }
 
-void make_dir(const std::string& d) {
-    std::string cur;
-    for (std::size_t i = 0; i <= d.size(); ++i) {
-        if (i == d.size() || d[i] == '/') {
-            if (!cur.empty()) ::mkdir(cur.c_str(), 0755);
-        }
-        if (i < d.size()) cur += d[i];
-    }
-    struct stat st;
-    if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-        throw nearfield::Error("cannot create output directory", d);
-}
-
 void write_json_record(const std::string& path, const nlohmann::json& j) {
     if (path.empty()) return;
     nearfield::write_text_file(path, [&](std::ostream& os) {

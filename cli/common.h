@@ -75,9 +75,6 @@ nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::Wall
 void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, double distance_m,
                       const std::string& suffix = {}, const std::string& what = "the wall");
 
-/// Creates the folder and its parents; Error when it is not a folder afterwards.
-void make_dir(const std::string& d);
-
 /// --json FILE: the command's measured record (what it did, its times and results) as one
 /// JSON object, written atomically, for scripts such as scripts/report that tabulate runs.
 /// Nothing when `path` is empty.

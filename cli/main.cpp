@@ -2,16 +2,25 @@
 // defaults those of the library's structs); the subcommand calls the library. A bad
 // command line and an error thrown by the library each become one line on stderr and exit
 // code 1; help and version exit 0.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
+#include "nearfield/cancel.h"
 #include "nearfield/error.h"
 #include "nearfield/format/nfl_io.h"
 #include "progress_bar.h"
@@ -168,6 +177,66 @@ int parse_error(const CLI::App& app, const CLI::ParseError& e) {
 
 }  // namespace
 
+// Ctrl-C (or SIGTERM) stops the command the way a Python caller's Ctrl-C stops a call: the
+// library's cancellation flag is set, the running call throws Cancelled at its next check
+// and its destructors run, so no temporary file and no empty output folder is left; the
+// command exits 130. A second signal ends the process at once (the default action), for a
+// step that does not check the flag.
+std::atomic<bool> g_cancel{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "a signal handler may only store it then");
+
+extern "C" void on_stop_signal(int sig) {
+    g_cancel.store(true, std::memory_order_relaxed);
+    static const char msg[] = "\nnearfield: stopping (again to quit at once)\n";
+    [[maybe_unused]] const auto n = ::write(2, msg, sizeof msg - 1);
+    std::signal(sig, SIG_DFL);
+}
+
+// The options of `cmd` that a library error's field stands for: the library names its
+// settings' fields ('c_step_deg x gamma_step_deg', 'full_well', 'camera.look_at'), the
+// user typed options (--c-step, --full-well, --look-at). Each word of the field, with its
+// unit suffix dropped and '_' as '-', is looked up among the command's options; the few
+// whose option is named otherwise are listed here.
+std::string options_for(const CLI::App& cmd, const std::string& field) {
+    static const std::pair<const char*, const char*> renamed[] = {
+        {"camera.width", "--pixels"},      {"camera.height", "--pixels"},
+        {"camera.position", "--camera"},   {"IES grid", "--c-step"},
+        {"IES grid", "--gamma-step"},      {"EULUMDAT grid", "--c-step"},
+        {"EULUMDAT grid", "--gamma-step"}, {"intensity grid", "--c-step"},
+        {"intensity grid", "--gamma-step"}};
+    std::vector<std::string> found;
+    const auto add = [&](const std::string& name) {
+        if (cmd.get_option_no_throw(name) != nullptr &&
+            std::find(found.begin(), found.end(), name) == found.end())
+            found.push_back(name);
+    };
+    for (const auto& [f, option] : renamed)
+        if (field == f) add(option);
+    std::string word;
+    for (std::size_t i = 0; i <= field.size(); ++i) {
+        const char ch = i < field.size() ? field[i] : ' ';
+        if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.') {
+            word += ch;
+            continue;
+        }
+        if (word.empty()) continue;
+        for (const auto& [f, option] : renamed)
+            if (word == f) add(option);
+        std::string name = word.substr(word.find_last_of('.') + 1);
+        for (const char* unit : {"_deg", "_m", "_nm", "_s", "_lm_per_w"}) {
+            const std::size_t n = std::strlen(unit);
+            if (name.size() > n && name.compare(name.size() - n, n, unit) == 0)
+                name.resize(name.size() - n);
+        }
+        std::replace(name.begin(), name.end(), '_', '-');
+        add("--" + name);
+        word.clear();
+    }
+    std::string out;
+    for (const auto& o : found) out += (out.empty() ? "" : ", ") + o;
+    return out;
+}
+
 int main(int argc, char** argv) {
     using namespace nearfield::cli;
     CLI::App app(
@@ -206,8 +275,21 @@ int main(int argc, char** argv) {
     for (const Command& c : commands) {
         if (!c.app->parsed()) continue;
         nearfield::cli::install_progress_bar();
+        const nearfield::CancelScope scope(g_cancel);
+        std::signal(SIGINT, on_stop_signal);
+        std::signal(SIGTERM, on_stop_signal);
         try {
             return c.run();
+        } catch (const nearfield::Cancelled& e) {
+            std::fprintf(stderr,
+                         "nearfield %s: stopped by a signal (in %s); no partial file is left\n",
+                         c.app->get_name().c_str(), e.field().c_str());
+            return 130;
+        } catch (const nearfield::Error& e) {
+            const std::string options = options_for(*c.app, e.field());
+            std::fprintf(stderr, "nearfield %s: %s%s\n", c.app->get_name().c_str(), e.what(),
+                         options.empty() ? "" : (" [" + options + "]").c_str());
+            return 1;
         } catch (const std::exception& e) {
             std::fprintf(stderr, "nearfield %s: %s\n", c.app->get_name().c_str(), e.what());
             return 1;

@@ -113,7 +113,7 @@ void render_view(const RenderArgs& o, const nearfield::Scene& scene,
         what = buf;
     }
     const std::string& out = need(o.out, "--out");
-    make_dir(out);
+    const nearfield::OutputFolder folder(out);
     nearfield::LuminanceImage li{cam.width, cam.height, img};
     nearfield::write_luminance_image(out + "/view", li, 0);
     std::printf("render: camera view %s/view.exr and .png (%s)\n", out.c_str(), what.c_str());
@@ -265,7 +265,7 @@ void near_far_difference(const RenderArgs& o, const nearfield::LightField& lf, d
     nearfield::WallMap f = w;
     f.values = lf.far_field_wall(d, xs, ys);
     f.covered = lf.wall_coverage(d, xs, ys, true);
-    make_dir(o.out + "/far-field");
+    const nearfield::OutputFolder far_folder(o.out + "/far-field");
     nearfield::write_wall_map(o.out + "/far-field", f, "far field, quadrature");
     const std::string dp = nearfield::write_difference_map(o.out, w, f, "near field - far field");
     const auto e = nearfield::compare_walls(f, w, o.within_deg);
@@ -362,7 +362,7 @@ int render_walls(const RenderArgs& o) {
     }
     files.output(o.json, "--json").check();
     const nearfield::LightField lf = nearfield::LightField::load(o.file);
-    make_dir(o.out);
+    const nearfield::OutputFolder folder(o.out);
     nlohmann::json record = {
         {"file", o.file}, {"method", o.method}, {"walls", nlohmann::json::array()}};
     const double d_far = far_field_from(o, lf);

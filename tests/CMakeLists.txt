@@ -159,10 +159,11 @@ foreach(section writers-a writers-b inputs readers)
 endforeach()
 
 # Values that became bad data: control characters in header strings, a non-finite
-# efficacy, a full well of 0, a ray count that wraps; refused by name, nothing written.
-add_test(NAME "cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
+# efficacy, a full well of 0, a ray count that wraps; refused by name (and the options the
+# field stands for), nothing written. A run stopped by Ctrl-C leaves no empty output folder.
+add_test(NAME "cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused, by option; Ctrl-C leaves nothing"
     COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/values.sh $<TARGET_FILE:nearfield_cli> ${sample} ${CMAKE_CURRENT_BINARY_DIR}/cli-values)
-set_tests_properties("cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused"
+set_tests_properties("cli: control characters, non-finite efficacy, zero full well and wrapping ray counts are refused, by option; Ctrl-C leaves nothing"
     PROPERTIES FIXTURES_REQUIRED sample_nfl PASS_REGULAR_EXPRESSION "values cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:")
 
 # The hostile-value sweep of the command line (issue 33): every value option of every

@@ -35,9 +35,9 @@ refuse "field 'name'.*$ctl 9" x.tm25ray export "$sample" --tm25 x.tm25ray --rays
 refuse "field 'path'.*$ctl 10" "$nl.ldt" export "$sample" --ldt "$nl.ldt" --efficacy 683
 refuse "field 'efficacy'.*finite lm/W > 0.*found inf" x.ies export "$sample" --ies x.ies --efficacy inf
 refuse "field 'efficacy'.*found nan" x.ldt export "$sample" --ldt x.ldt --efficacy nan
-refuse "field 'efficacy'.*found none given$" x.ies export "$sample" --ies x.ies
-refuse "field 'efficacy'.*found 0$" x.ies export "$sample" --ies x.ies --efficacy 0
-refuse "field 'full_well'.*finite full well > 0 electrons, found 0" sim/manifest.json \
+refuse "field 'efficacy'.*found none given \[--efficacy\]$" x.ies export "$sample" --ies x.ies
+refuse "field 'efficacy'.*found 0 \[--efficacy\]$" x.ies export "$sample" --ies x.ies --efficacy 0
+refuse "field 'full_well'.*finite full well > 0 electrons, found 0 \[--full-well\]$" sim/manifest.json \
     simulate --luminaire disk --camera-noise --full-well 0 --out sim
 refuse "field 'rays'.*1…10\^12.*found 18446744073709551615" sim/manifest.json \
     simulate --luminaire disk --rays 18446744073709551615 --out sim
@@ -53,14 +53,30 @@ refuse "field 'camera.look_at'.*found 0, 0, 2 \(the position is 0, 0, 2\)" v/vie
     render "$sample" --scene "$scene" --camera 0,0,2 --look-at 0,0,2 --out v
 refuse "field 'camera.up'.*found 0, 1, 0 along the view 0, 1, 0" l.exr \
     luminance "$sample" --camera 0,-3,0 --look-at 0,0,0 -o l
+# The library's errors name its settings' fields; the CLI adds the options they stand for
+# (the [--full-well], [--pixels], [--c-step, --gamma-step] asserted below).
 # Sizes a request would need, refused by name with the bytes and the limit.
 limit="a request of at most [0-9]+ bytes \(the limit of one array: 16 GiB or the physical memory\)"
-refuse "field 'camera.width x camera.height'.*$limit, found 40000000000 pixels \(920000000000 bytes\)" \
+refuse "field 'camera.width x camera.height'.*$limit, found 40000000000 pixels \(920000000000 bytes\) \[--pixels\]$" \
     l.exr luminance "$sample" --camera 0,0,3 --pixels 200000 -o l
-refuse "field 'c_step_deg x gamma_step_deg'.*$limit, found 3240000[0-9]* directions" i.csv \
+refuse "field 'c_step_deg x gamma_step_deg'.*$limit, found 3240000[0-9]* directions.*\[--c-step, --gamma-step\]$" i.csv \
     intensity "$sample" --c-step 1e-6 --gamma-step 1e-6 -o i.csv
-refuse "field 'IES grid'.*$limit, found 3240000[0-9]* directions" x.ies \
+refuse "field 'IES grid'.*$limit, found 3240000[0-9]* directions.*\[--c-step, --gamma-step\]$" x.ies \
     export "$sample" --ies x.ies --efficacy 683 --c-step 1e-6 --gamma-step 1e-6
 refuse "field 'rays'.*$limit, found 10000000000 rays of 7 floats \(280000000000 bytes\)" x.tm25ray \
     export "$sample" --tm25 x.tm25ray --clamp --rays 1e10
-echo "values cli: ok ($n refusals)"
+# Ctrl-C (SIGINT): the running call is cancelled, exit 130, and the output folder it made
+# for a run that wrote nothing yet is gone (was left behind, empty).
+set +e
+"$nf" simulate --luminaire disk --rays 1e12 --out new/deeper/sim > out.log 2> err.log &
+pid=$!
+sleep 2
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+set -e
+[ "$rc" -eq 130 ] || { echo "FAIL: exit $rc after SIGINT: $(cat err.log)"; exit 1; }
+grep -q "nearfield simulate: stopped by a signal (in simulate); no partial file is left" err.log ||
+    { echo "FAIL: no stop message in: $(cat err.log)"; exit 1; }
+[ ! -e new ] || { echo "FAIL: an empty output folder was left: $(find new)"; exit 1; }
+echo "values cli: ok ($n refusals, and a stopped run)"

@@ -1,6 +1,7 @@
 // The output rule (output_file.h) on the library's own terms: what output_target follows
 // and refuses, how OutputPlan tells one file from another (device and inode for files that
-// exist, the normalised path for the rest), and the atomic writer applying it.
+// exist, the normalised path for the rest), the atomic writer applying it (at the move
+// too: move_into_place), and an output folder that leaves nothing behind when a call fails.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "nearfield/atomic_file.h"
 #include "nearfield/output_file.h"
 #include "nearfield/text_file.h"
 
@@ -114,4 +116,60 @@ TEST_CASE("check_header_text refuses control characters by field", "[output]") {
         check_header_text("luminaire", "a\nTILT=INCLUDE"),
         Catch::Contains("field 'luminaire'") && Catch::Contains("character code 10 at position 1"));
     CHECK_THROWS_AS(check_header_text("name", std::string("a\0b", 3)), InvalidArgument);
+}
+
+TEST_CASE("the move into place refuses what took the target's place after the check", "[output]") {
+    // move_into_place is what runs after output_target's look: a FIFO or a folder standing
+    // at the target by then (the check-to-rename race, made here by placing it before the
+    // call) is left as it is, and the temporary is removed.
+    const std::string d = fresh_dir("move");
+    struct stat st;
+    put(d + "/tmp1", "new");
+    REQUIRE(::mkfifo((d + "/out").c_str(), 0600) == 0);
+    CHECK_THROWS_WITH(detail::move_into_place(d + "/tmp1", d + "/out"),
+                      Catch::Contains("became a FIFO while it was written"));
+    REQUIRE(::lstat((d + "/out").c_str(), &st) == 0);
+    CHECK(S_ISFIFO(st.st_mode));
+    CHECK(::access((d + "/tmp1").c_str(), F_OK) != 0);
+    put(d + "/tmp2", "new");
+    REQUIRE(::mkdir((d + "/folder").c_str(), 0755) == 0);
+    CHECK_THROWS_AS(detail::move_into_place(d + "/tmp2", d + "/folder"), OutputError);
+    REQUIRE(::lstat((d + "/folder").c_str(), &st) == 0);
+    CHECK(S_ISDIR(st.st_mode));
+    // A regular file is replaced, and a new name created; nothing else is left in the folder.
+    put(d + "/old.txt", "old");
+    put(d + "/tmp3", "new");
+    CHECK(detail::move_into_place(d + "/tmp3", d + "/old.txt").empty());
+    CHECK(slurp(d + "/old.txt") == "new");
+    put(d + "/tmp4", "fresh");
+    CHECK(detail::move_into_place(d + "/tmp4", d + "/fresh.txt").empty());
+    CHECK(slurp(d + "/fresh.txt") == "fresh");
+    CHECK(::access((d + "/tmp3").c_str(), F_OK) != 0);
+    CHECK(::access((d + "/tmp4").c_str(), F_OK) != 0);
+}
+
+TEST_CASE("an output folder made for a call that fails is removed again", "[output]") {
+    const std::string d = fresh_dir("folder");
+    struct stat st;
+    {
+        const OutputFolder f(d + "/a/b/c");
+        REQUIRE(::stat((d + "/a/b/c").c_str(), &st) == 0);
+        CHECK(S_ISDIR(st.st_mode));
+    }  // nothing written: all three made folders go
+    CHECK(::access((d + "/a").c_str(), F_OK) != 0);
+    {
+        const OutputFolder f(d + "/a/b");
+        put(d + "/a/b/x.txt", "x");
+    }  // written into: kept
+    CHECK(slurp(d + "/a/b/x.txt") == "x");
+    {
+        const OutputFolder f(d + "/a/b/empty");  // an existing parent is never removed
+    }
+    CHECK(::access((d + "/a/b/empty").c_str(), F_OK) != 0);
+    CHECK(::access((d + "/a/b").c_str(), F_OK) == 0);
+    put(d + "/file", "x");
+    CHECK_THROWS_WITH(
+        OutputFolder(d + "/file/sub"),
+        Catch::Contains("'" + d + "/file' is not a folder") && Catch::Contains("a regular file"));
+    CHECK(slurp(d + "/file") == "x");
 }

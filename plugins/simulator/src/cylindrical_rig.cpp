@@ -1,7 +1,5 @@
 #include "nearfield/simulator/cylindrical_rig.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
+#include "nearfield/output_file.h"
 #include "nearfield/parallel.h"
 #include "rig_grid.h"
 #include "rig_images.h"
@@ -90,13 +89,14 @@ CylindricalRigSettings cylindrical_preset(const std::string& name, const Luminai
 
 SimulationReport simulate_cylindrical(const Luminaire& lum, const CylindricalRigSettings& s,
                                       const std::string& dir) {
-    ::mkdir(dir.c_str(), 0755);
     const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
     if (gu < 1 || gv < 1 || W < 1 || H < 1)
         throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
     if (!(s.radius_m_m > s.radius_s_m) || !(s.radius_s_m > lum.radius()))
         throw InvalidArgument("cylinders", "luminaire radius < R_S < R_M",
                               std::to_string(s.radius_s_m) + ", " + std::to_string(s.radius_m_m));
+    // Made after the settings are checked; removed again if the run fails before it writes.
+    const OutputFolder folder(dir);
     const double h = s.filter_spacing_m, RS = s.radius_s_m, RM = s.radius_m_m;
     const int p = s.filter_degree;
     const UniformBSpline fu(p, h, -0.5 * (gu - 1) * h, std::size_t(gu));  // arc length on S

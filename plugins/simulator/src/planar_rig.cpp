@@ -1,7 +1,6 @@
 #include "nearfield/simulator/planar_rig.h"
 
 #include <OpenImageIO/imageio.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +12,7 @@
 #include "nearfield/bspline.h"
 #include "nearfield/error.h"
 #include "nearfield/manifest.h"
+#include "nearfield/output_file.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "rig_grid.h"
@@ -111,10 +111,11 @@ void take_hdr(std::vector<float>& img, double peak, const PlanarRigSettings& s,
 
 SimulationReport simulate_planar(const Luminaire& lum, const PlanarRigSettings& s,
                                  const std::string& dir) {
-    ::mkdir(dir.c_str(), 0755);
     const int gu = s.grid[0], gv = s.grid[1], W = s.pixels[0], H = s.pixels[1];
     if (gu < 1 || gv < 1 || W < 1 || H < 1)
         throw InvalidArgument("rig", "a grid and pixels > 0", "empty");
+    // Made after the settings are checked; removed again if the run fails before it writes.
+    const OutputFolder folder(dir);
     const double h = s.filter_spacing_m;
     const UniformBSpline fu(s.filter_degree, h, -0.5 * (gu - 1) * h, std::size_t(gu));
     const UniformBSpline fv(s.filter_degree, h, -0.5 * (gv - 1) * h, std::size_t(gv));

@@ -1,6 +1,7 @@
 #include "nearfield/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -31,6 +32,63 @@ std::string sync_file(const std::string& tmp) {
 
 }  // namespace
 
+std::string move_into_place(const std::string& tmp, const std::string& target) {
+    const auto changed = [&](mode_t mode) {
+        return OutputError(
+            "the output became " + file_kind(mode) + " while it was written, and is left as it is",
+            target, "a regular file or a new file", file_kind(mode));
+    };
+    // A few tries: each lost race (a file appearing or vanishing at `target` between the
+    // look and the move) is looked at again.
+    for (int attempt = 0; attempt < 8; ++attempt) {
+        struct stat st;
+        if (::lstat(target.c_str(), &st) != 0) {
+            // Nothing there: created only if still nothing is there.
+            if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) == 0)
+                return {};
+            if (errno == EEXIST) continue;
+            if (errno != EINVAL && errno != ENOSYS)
+                return std::string("cannot rename into place: ") + std::strerror(errno);
+            break;  // the filesystem has no RENAME_NOREPLACE
+        }
+        if (!S_ISREG(st.st_mode)) {
+            std::remove(tmp.c_str());
+            throw changed(st.st_mode);
+        }
+        // A regular file: swapped with the temporary in one step, and what came out looked
+        // at before it is removed. Something other than a regular file that took its place
+        // after the look is swapped back, unchanged.
+        if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
+            struct stat old;
+            if (::lstat(tmp.c_str(), &old) == 0 && !S_ISREG(old.st_mode)) {
+                const bool back = ::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(),
+                                              RENAME_EXCHANGE) == 0;
+                if (back) std::remove(tmp.c_str());
+                OutputError e = changed(old.st_mode);
+                if (!back)
+                    throw OutputError(std::string(e.what()) +
+                                          "; it could not be swapped back and "
+                                          "is now at " +
+                                          tmp,
+                                      target, "a regular file or a new file",
+                                      file_kind(old.st_mode));
+                throw e;
+            }
+            std::remove(tmp.c_str());
+            return {};
+        }
+        if (errno == ENOENT) continue;
+        if (errno != EINVAL && errno != ENOSYS)
+            return std::string("cannot rename into place: ") + std::strerror(errno);
+        break;  // the filesystem has no RENAME_EXCHANGE
+    }
+    // A filesystem without the flags (or a target that kept changing): the plain rename,
+    // after output_target's look.
+    if (std::rename(tmp.c_str(), target.c_str()) != 0)
+        return std::string("cannot rename into place: ") + std::strerror(errno);
+    return {};
+}
+
 std::string unique_temp_name(const std::string& path) {
     static std::atomic<unsigned> counter{0};
     const std::string target = output_target(path);
@@ -50,8 +108,7 @@ std::string try_commit_file(const std::string& tmp, const std::string& path, boo
         throw;
     }
     std::string why = durable ? sync_file(tmp) : std::string();
-    if (why.empty() && std::rename(tmp.c_str(), target.c_str()) != 0)
-        why = std::string("cannot rename into place: ") + std::strerror(errno);
+    if (why.empty()) why = move_into_place(tmp, target);
     if (!why.empty()) {
         std::remove(tmp.c_str());
         return why;

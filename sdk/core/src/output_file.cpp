@@ -10,6 +10,7 @@
 #include <cstring>
 #include <memory>
 
+#include "nearfield/atomic_file.h"
 #include "nearfield/input_file.h"
 
 namespace nearfield {
@@ -18,15 +19,6 @@ namespace {
 
 // Linux's own limit on the links of one path (MAXSYMLINKS).
 constexpr int kMaxLinks = 40;
-
-std::string kind_of(mode_t mode) {
-    if (S_ISDIR(mode)) return "a folder";
-    if (S_ISFIFO(mode)) return "a FIFO";
-    if (S_ISCHR(mode)) return "a character device";
-    if (S_ISBLK(mode)) return "a block device";
-    if (S_ISSOCK(mode)) return "a socket";
-    return "a file of another kind";
-}
 
 std::string folder_of(const std::string& path) {
     const auto slash = path.find_last_of('/');
@@ -47,7 +39,7 @@ std::string target_of(const std::string& path, const std::string& what) {
             throw OutputError(
                 what + " is not a regular file, and is never replaced", path,
                 "a regular file or a new file",
-                kind_of(st.st_mode) +
+                detail::file_kind(st.st_mode) +
                     (cur == path ? std::string() : " '" + cur + "' (the link's target)"));
         std::string to(std::size_t(st.st_size > 0 ? st.st_size : PATH_MAX) + 1, '\0');
         const ssize_t n = ::readlink(cur.c_str(), to.data(), to.size());
@@ -176,5 +168,56 @@ void OutputPlan::check() const {
                     "'" + m_outputs[p].path + "' and '" + eo.path + "', the same file");
     }
 }
+
+OutputFolder::OutputFolder(const std::string& path) {
+    check_path(path, "the output folder");
+    try {
+        for (std::size_t i = 1; i <= path.size(); ++i) {
+            if (i < path.size() && path[i] != '/') continue;
+            const std::string part = path.substr(0, i);
+            struct stat st;
+            if (::stat(part.c_str(), &st) == 0) {
+                if (!S_ISDIR(st.st_mode))
+                    throw OutputError(
+                        "the output folder cannot be made: '" + part + "' is not a folder", path,
+                        "a folder or a new path", detail::file_kind(st.st_mode));
+                continue;
+            }
+            if (::mkdir(part.c_str(), 0755) == 0) {
+                m_made.push_back(part);
+            } else if (errno != EEXIST) {
+                throw OutputError("the output folder cannot be made", path,
+                                  "a folder we may create",
+                                  "'" + part + "': " + std::strerror(errno));
+            }
+        }
+    } catch (...) {
+        remove_empty();
+        throw;
+    }
+}
+
+OutputFolder::~OutputFolder() { remove_empty(); }
+
+void OutputFolder::remove_empty() {
+    // Innermost first; rmdir removes only an empty folder.
+    for (auto it = m_made.rbegin(); it != m_made.rend(); ++it) ::rmdir(it->c_str());
+    m_made.clear();
+}
+
+namespace detail {
+
+std::string file_kind(unsigned mode) {
+    if (S_ISREG(mode)) return "a regular file";
+    if (S_ISDIR(mode)) return "a folder";
+    if (S_ISFIFO(mode)) return "a FIFO";
+    if (S_ISCHR(mode)) return "a character device";
+    if (S_ISBLK(mode)) return "a block device";
+    if (S_ISSOCK(mode)) return "a socket";
+    if (S_ISLNK(mode)) return "a symbolic link";
+    return "a file of another kind";
+}
+
+}  // namespace detail
 
 }  // namespace nearfield

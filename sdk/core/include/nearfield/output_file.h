@@ -62,4 +62,21 @@ class OutputPlan {
     std::vector<Entry> m_inputs, m_outputs;
 };
 
+/// A folder that a call writes its outputs into, made with its missing parents when the
+/// object is constructed (a folder already there is used as it is). The folders it made are
+/// removed again when it is destroyed if they are still empty: a call that fails before it
+/// writes anything leaves no empty folder behind, and one that wrote keeps them. Throws
+/// OutputError when a part of the path exists and is not a folder, or cannot be made.
+class OutputFolder {
+  public:
+    explicit OutputFolder(const std::string& path);
+    ~OutputFolder();
+    OutputFolder(const OutputFolder&) = delete;
+    OutputFolder& operator=(const OutputFolder&) = delete;
+
+  private:
+    void remove_empty();
+    std::vector<std::string> m_made;  // outermost first
+};
+
 }  // namespace nearfield

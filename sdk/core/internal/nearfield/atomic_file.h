@@ -6,12 +6,26 @@
 // atomic; fsync before the rename, the folder after it.
 //
 // Both steps apply the output rule of output_file.h: a device, FIFO, socket or folder at
-// the path is never replaced (OutputError, before the temporary exists, and again just
-// before the rename), and a symbolic link is followed: the temporary is made beside the
-// link's target and renamed over it, so the link stays and its target gets the bytes.
+// the path is never replaced (OutputError, before the temporary exists, and again at the
+// move, which looks at what it replaces in the same step: move_into_place), and a symbolic
+// link is followed: the temporary is made beside the link's target and renamed over it, so
+// the link stays and its target gets the bytes.
 #include <string>
 
 namespace nearfield::detail {
+
+/// What a stat mode is, for messages: "a regular file", "a FIFO", "a character device"...
+std::string file_kind(unsigned mode);
+
+/// Moves the temporary `tmp` to `target` (a path output_target has resolved) without the
+/// check-to-rename race: a target that does not exist is created only if it still does not
+/// (renameat2 RENAME_NOREPLACE), an existing regular file is swapped with the temporary in
+/// one step (RENAME_EXCHANGE) and what came out is looked at before it is removed, so a
+/// device, FIFO or folder that took the target's place after the check is swapped back
+/// unchanged (OutputError, `tmp` removed). Filesystems without the flags get the plain
+/// rename. Returns an empty string on success, else why it failed (`tmp` left for the
+/// caller to remove).
+std::string move_into_place(const std::string& tmp, const std::string& target);
 
 /// output_target(`path`) + ".tmp-<pid>-<n>" + the extension of `path` (image writers choose
 /// the format by it). Throws OutputError when `path` breaks the output rule.

@@ -74,6 +74,12 @@ inline constexpr const char* nf_doc_OutputPlan_output = R"doc(A file the call wr
 inline constexpr const char* nf_doc_OutputPlan_check = R"doc(Throws OutputError naming the first output that breaks the rule, and the input or
 other output it is the same file as.)doc";
 
+inline constexpr const char* nf_doc_OutputFolder = R"doc(A folder that a call writes its outputs into, made with its missing parents when the
+object is constructed (a folder already there is used as it is). The folders it made are
+removed again when it is destroyed if they are still empty: a call that fails before it
+writes anything leaves no empty folder behind, and one that wrote keeps them. Throws
+OutputError when a part of the path exists and is not a folder, or cannot be made.)doc";
+
 inline constexpr const char* nf_doc_ProgressReport = R"doc(One report of a long call's progress.)doc";
 
 inline constexpr const char* nf_doc_ProgressReport_what = R"doc(the call: "simulate", "convert", "photons", …)doc";

@@ -165,7 +165,7 @@ int run_ground_truth(const GroundTruthArgs& a) {
     nearfield::OutputPlan files;
     files.input(a.luminaire.spec.ray_file, "--ray-file");
     for (const auto* ds : {&a.distances, &a.wide_distances})
-        for (double d : *ds) add_wall_outputs(files, a.out, d);
+        for (double d : *ds) nearfield::plan_wall_map(files, a.out, d);
     files.check();
     const auto lum = a.luminaire.make("ground-truth");
     std::vector<nearfield::WallMap> shapes;

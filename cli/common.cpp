@@ -48,11 +48,15 @@ void WallArgs::add_to(CLI::App& cmd, CLI::Option* pixels_option) {
 nearfield::WallMap WallArgs::wall(double d) const {
     if (window_deg.empty() && !pixel_deg)
         return pixels ? nearfield::make_wall(d, 30.0, *pixels) : nearfield::make_wall(d);
+    return nearfield::make_wall(d, window());
+}
+
+nearfield::WallWindow WallArgs::window() const {
     nearfield::WallWindow win;
     if (!window_deg.empty())
         win = {window_deg[0], window_deg[1], window_deg[2], window_deg[3], win.pixel_deg};
     win.pixel_deg = pixel_deg.value_or(win.pixel_deg);
-    return nearfield::make_wall(d, win);
+    return win;
 }
 
 void NonnegativeArgs::add_to(CLI::App& cmd, bool& nonnegative, nearfield::NonnegativeSettings& s) {
@@ -211,13 +215,6 @@ nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::Wall
                              {"max_sharpness_ratio", c.max_sharpness_ratio}};
     }
     return record;
-}
-
-void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, double distance_m,
-                      const std::string& suffix, const std::string& what) {
-    const auto paths = nearfield::wall_map_files(dir, distance_m, suffix);
-    const std::string name = what + " at " + nearfield::message_number(distance_m) + " m";
-    files.output(paths[0], name).output(paths[1], name + " (PNG)");
 }
 
 void write_json_record(const std::string& path, const nlohmann::json& j) {

@@ -37,6 +37,8 @@ struct WallArgs {
     /// command: render's --pixels is also its camera's).
     void add_to(CLI::App& cmd, CLI::Option* pixels_option);
     nearfield::WallMap wall(double distance_m) const;
+    /// The window of --window-deg / --pixel-deg (the defaults for the one not given).
+    nearfield::WallWindow window() const;
 };
 /// The pixels of make_wall's default wall (the help's default of --pixels).
 int default_wall_pixels();
@@ -69,11 +71,6 @@ struct CompareArgs {
 nlohmann::json compare_record(const nearfield::WallMap& a, const nearfield::WallMap& b,
                               const std::string& test_name, const std::string& reference_name,
                               const CompareArgs& args, double within_deg);
-
-/// The EXR and PNG of the wall at `distance_m` in DIR (wall_map_files) as outputs of
-/// `files`, named "the wall at D m" (two distances of one centimetre collide there).
-void add_wall_outputs(nearfield::OutputPlan& files, const std::string& dir, double distance_m,
-                      const std::string& suffix = {}, const std::string& what = "the wall");
 
 /// --json FILE: the command's measured record (what it did, its times and results) as one
 /// JSON object, written atomically, for scripts such as scripts/report that tabulate runs.

@@ -17,6 +17,7 @@
 #include "nearfield/renderer/camera_view.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
+#include "nearfield/renderer/wall_render.h"
 #include "nearfield/transform.h"
 #include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
@@ -25,10 +26,9 @@ namespace nearfield::cli {
 
 namespace {
 
-// The command's own defaults (no library struct holds them): photons a wall map and a
-// scene are traced with, the far field's tolerance that sets the plan's distance, and the
-// half-angle of the near - far and --compare-to comparisons.
-constexpr double kWallPhotons = 1e8, kScenePhotons = 2e7;
+// The command's own defaults for a scene (no library struct holds them): the photons it is
+// traced with. A wall's are WallRenderSettings' (wall_render.h).
+constexpr double kScenePhotons = 2e7;
 constexpr int kViewK = 200;  // render_view's default kernel (camera_view.h)
 
 std::vector<double> as_vector(const nearfield::Vec3& v) { return {v.x, v.y, v.z}; }
@@ -202,143 +202,8 @@ int render_scene(const RenderArgs& o) {
     return 0;
 }
 
-// The distance beyond which the far field is within the tolerance, measured on this file
-// (0 when forced either way): the plan's near-field emission inside, the point source beyond.
-double far_field_from(const RenderArgs& o, const nearfield::LightField& lf) {
-    if (o.far_field || o.near_field) return 0;
-    const double dmax = *std::max_element(o.distances.begin(), o.distances.end());
-    const double search = std::max(2 * dmax, 1.0);
-    const double tol = o.far_tolerance;
-    const double d_far = nearfield::far_field_distance(lf, tol, lf.s_distance() * 1.5, search);
-    if (d_far >= search)
-        std::printf(
-            "render: the far field stays worse than %.1f%% RMS of the peak up to %.2f m "
-            "(measured on this file)\n",
-            100 * tol, search);
-    else
-        std::printf(
-            "render: far field within %.1f%% RMS of the peak beyond %.2f m (measured on this "
-            "file)\n",
-            100 * tol, d_far);
-    return d_far;
-}
-
-struct PhotonWall {
-    int k = 0;           ///< the kernel's photon count used
-    double seconds = 0;  ///< the render's time, without the cross-check
-};
-
-// The wall's values by photon map, cross-checked against the exact quadrature.
-PhotonWall photon_wall(const RenderArgs& o, const nearfield::LightField& lf, double d, bool far,
-                       nearfield::WallMap& w) {
-    const auto t0 = std::chrono::steady_clock::now();
-    nearfield::RenderPlan plan;
-    plan.near_field = !far;
-    plan.positive_photons = o.positive;
-    const auto photons = o.photons.value_or(std::uint64_t(kWallPhotons));
-    nearfield::PhotonStats st;
-    const auto rec =
-        nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, o.seed, &st);
-    // --k: the kernel's photon count; 0 (the default) lets the estimate choose it.
-    const int k_used = nearfield::estimate_wall(rec, 0, o.k.value_or(0), w);
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
-    nearfield::WallMap q = w;
-    const auto xs = w.xs(), ys = w.ys();
-    q.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
-    const auto e = nearfield::compare_walls(w, q, 14.0);
-    std::printf(
-        "render: %llu photons (%llu on the wall), k = %d%s, sampling %.1f s, Embree "
-        "tracing %.1f s (thread time); "
-        "photon map vs quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
-        (unsigned long long)st.emitted, (unsigned long long)st.stored, k_used,
-        o.k.value_or(0) == 0 ? " (chosen from the photons)" : "", st.seconds_sampling,
-        st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
-    return {k_used, sec};
-}
-
-// Near against far: the same wall under the far-field point source (exact quadrature of
-// the file's intensity) and the difference map, near − far.
-void near_far_difference(const RenderArgs& o, const nearfield::LightField& lf, double d,
-                         const nearfield::WallMap& w) {
-    const auto xs = w.xs(), ys = w.ys();
-    nearfield::WallMap f = w;
-    f.values = lf.far_field_wall(d, xs, ys);
-    f.covered = lf.wall_coverage(d, xs, ys, true);
-    const nearfield::OutputFolder far_folder(o.out + "/far-field");
-    nearfield::write_wall_map(o.out + "/far-field", f, "far field, quadrature");
-    const std::string dp = nearfield::write_difference_map(o.out, w, f, "near field - far field");
-    const auto e = nearfield::compare_walls(f, w, o.within_deg);
-    std::printf(
-        "render: near-field effect at %.2f m: far field vs near field within %.0f deg: RMS "
-        "%.3f%%, max %.3f%% of "
-        "the near-field peak (%s, far field in %s/far-field/)\n",
-        d, o.within_deg, 100 * e.rms_rel_peak, 100 * e.max_rel_peak, dp.c_str(), o.out.c_str());
-}
-
-// One wall at distance d: rendered, written, compared where asked; its JSON record.
-nlohmann::json render_wall(const RenderArgs& o, const nearfield::LightField& lf, double d,
-                           bool far) {
-    const bool forced = o.far_field || o.near_field;
-    std::printf(
-        "render: plan for the wall at %.2f m: one planar receiver, direct light only (a lone "
-        "wall sees no other "
-        "surface), %s, %s%s\n",
-        d, far ? "far-field point source" : "near-field emission",
-        o.method == "quadrature"
-            ? (lf.planar() ? "exact quadrature over S" : "Gauss-Legendre quadrature over S")
-            : "photon map (signed photons, k-nearest estimate)",
-        forced ? " (forced)" : "");
-    nearfield::WallMap w = o.wall.wall(d);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto xs = w.xs(), ys = w.ys();
-    // The render's own time (a photon map's cross-check against the quadrature is not in it).
-    PhotonWall p;
-    if (o.method == "quadrature") {
-        w.values = far ? lf.far_field_wall(d, xs, ys) : lf.wall_irradiance(d, xs, ys);
-        p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    } else {
-        p = photon_wall(o, lf, d, far, w);
-    }
-    const int k_used = p.k;
-    const double sec = p.seconds;
-    nlohmann::json wall = {
-        {"distance_m", d}, {"far_field", far}, {"render_s", sec}, {"pixels", {w.nx, w.ny}}};
-    if (o.method == "photons") {
-        wall["photons"] = double(o.photons.value_or(std::uint64_t(kWallPhotons)));
-        wall["k"] = k_used;
-    }
-    // What the file measured of each pixel: the EXR's `covered` channel, hatched in the PNG.
-    w.covered = lf.wall_coverage(d, xs, ys, far);
-    const auto none = std::count(w.covered.begin(), w.covered.end(), 0.0f);
-    const auto under_half =
-        std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 0.5f; });
-    const auto partly =
-        std::count_if(w.covered.begin(), w.covered.end(), [](float c) { return c < 1.0f; });
-    const std::string path = nearfield::write_wall_map(
-        o.out, w, std::string(far ? "far field" : "near field") + ", " + o.method);
-    std::printf("render: %s in %.2f s\n", path.c_str(), sec);
-    wall["path"] = path;
-    if (!o.compare_to.empty()) {
-        // The wall as written (float32) against the reference of the same name in DIR:
-        // the numbers `compare` gives for these two files.
-        const std::string ref = o.compare_to + "/" + path.substr(path.find_last_of('/') + 1);
-        wall["compare"] =
-            compare_record(nearfield::read_wall_map(path), nearfield::read_wall_map(ref), path, ref,
-                           o.compare, o.within_deg);
-    }
-    if (partly > 0)
-        std::printf(
-            "render: coverage (the EXR's `covered` channel): of %zu pixels, %lld receive no "
-            "ray the file measured, "
-            "%lld fewer than half of them (hatched in the PNG), %lld some unmeasured rays; "
-            "what they show there is "
-            "what was measured, not darkness\n",
-            w.covered.size(), (long long)none, (long long)under_half, (long long)partly);
-    if (!far && !o.no_difference) near_far_difference(o, lf, d, w);
-    return wall;
-}
-
+// The walls: planned and rendered by the renderer library (wall_render.h, which Python calls
+// too), written here into --out with the comparisons asked for.
 int render_walls(const RenderArgs& o) {
     if (o.file.empty())
         throw nearfield::InvalidArgument("render", "FILE.nfl --wall-distance D,... --out DIR",
@@ -354,21 +219,58 @@ int render_walls(const RenderArgs& o) {
         if (!o.compare_to.empty())
             files.input(nearfield::wall_map_files(o.compare_to, d)[0],
                         "--compare-to's wall at " + nearfield::message_number(d) + " m");
-        add_wall_outputs(files, o.out, d);
-        if (!o.far_field && !o.no_difference) {
-            add_wall_outputs(files, o.out + "/far-field", d, {}, "the far-field wall");
-            add_wall_outputs(files, o.out, d, "_difference", "the difference map");
-        }
+        // A far-field wall and a difference map beside every wall that may be near field.
+        nearfield::plan_rendered_wall(files, o.out, d, !o.far_field && !o.no_difference);
     }
     files.output(o.json, "--json").check();
+    nearfield::WallRenderSettings s;
+    s.distances_m = o.distances;
+    s.method = o.method;
+    if (o.wall.pixels) s.pixels = *o.wall.pixels;
+    if (!o.wall.window_deg.empty() || o.wall.pixel_deg) s.window = o.wall.window();
+    if (o.photons) s.photons = *o.photons;
+    s.k = o.k.value_or(0);
+    s.seed = o.seed;
+    s.positive_photons = o.positive;
+    s.far_field = o.far_field;
+    s.near_field = o.near_field;
+    s.far_tolerance = o.far_tolerance;
+    s.difference = !o.no_difference;
+    s.within_deg = o.within_deg;
     const nearfield::LightField lf = nearfield::LightField::load(o.file);
     const nearfield::OutputFolder folder(o.out);
+    const auto report = nearfield::render_walls(lf, s, [](const std::string& line) {
+        std::printf("render: %s\n", line.c_str());
+        std::fflush(stdout);
+    });
     nlohmann::json record = {
         {"file", o.file}, {"method", o.method}, {"walls", nlohmann::json::array()}};
-    const double d_far = far_field_from(o, lf);
-    for (double d : o.distances) {
-        const bool far = o.far_field || (!o.near_field && d >= d_far);
-        record["walls"].push_back(render_wall(o, lf, d, far));
+    for (const auto& r : report.walls) {
+        nlohmann::json wall = {{"distance_m", r.distance_m},
+                               {"far_field", r.far_field},
+                               {"render_s", r.seconds},
+                               {"pixels", {r.wall.nx, r.wall.ny}}};
+        if (o.method == "photons") {
+            wall["photons"] = double(s.photons);
+            wall["k"] = r.k;
+        }
+        const auto written = nearfield::write_rendered_wall(o.out, r.wall, r.title,
+                                                            r.far_wall ? &*r.far_wall : nullptr);
+        const std::string& path = written.wall;
+        std::printf("render: %s in %.2f s\n", path.c_str(), r.seconds);
+        if (r.far_wall)
+            std::printf("render: near - far at %.2f m: %s (far field %s)\n", r.distance_m,
+                        written.difference.c_str(), written.far_field.c_str());
+        wall["path"] = path;
+        if (!o.compare_to.empty()) {
+            // The wall as written (float32) against the reference of the same name in DIR:
+            // the numbers `compare` gives for these two files.
+            const std::string ref = o.compare_to + "/" + path.substr(path.find_last_of('/') + 1);
+            wall["compare"] =
+                compare_record(nearfield::read_wall_map(path), nearfield::read_wall_map(ref), path,
+                               ref, o.compare, o.within_deg);
+        }
+        record["walls"].push_back(wall);
     }
     write_json_record(o.json, record);
     return 0;
@@ -427,7 +329,7 @@ Command add_render(CLI::App& app) {
         ->check(CLI::IsMember({"photons", "quadrature"}))
         ->capture_default_str();
     add_knob(*c, "--photons", a->photons, "photons traced",
-             std::to_string(std::uint64_t(kWallPhotons)) + " a wall, " +
+             std::to_string(nearfield::WallRenderSettings{}.photons) + " a wall, " +
                  std::to_string(std::uint64_t(kScenePhotons)) + " a scene");
     c->add_option_function<int>(
          "--k", [a](int k) { a->k = k; }, "the kernel's photon count (the camera's with --scene)")

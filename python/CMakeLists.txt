@@ -27,7 +27,8 @@ pybind11_add_module(nearfield_python MODULE src/module.cpp src/light_field.cpp
     src/light_source.cpp src/conversion.cpp src/walls.cpp)
 set_target_properties(nearfield_python PROPERTIES OUTPUT_NAME _nearfield
     LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/nearfield)
-target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::simulator nearfield::interchange)
+target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::simulator nearfield::interchange
+    nearfield::renderer)
 target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 nearfield_warnings(nearfield_python)
 # Typed stubs, generated from the built module (its signatures and docstrings) by

@@ -24,7 +24,7 @@ OUT = ROOT / "python" / "src" / "docstrings.h"
 # The libraries the module links, in the order of the data flow.
 INCLUDE_DIRS = ["sdk/core/include", "format/include", "sdk/runtime/include",
                 "sdk/converter/include", "plugins/interchange/include",
-                "plugins/simulator/include"]
+                "plugins/simulator/include", "plugins/renderer/include"]
 
 
 def headers():

@@ -7,6 +7,7 @@
 //   sdk/converter/include
 //   plugins/interchange/include
 //   plugins/simulator/include
+//   plugins/renderer/include
 // Do not edit: change the header's comment and run python/mkdoc.py (scripts/test
 // checks this file is current). DOC(Class, member) names one, as pybind11_mkdoc
 // does; overloads after the first end in _2, _3, ...
@@ -1382,6 +1383,26 @@ and a .png beside it in diverging colours (blue a < b, white equal, red a > b, s
 at the 98th percentile of |a − b|). Returns the EXR path. Throws Error, or InvalidArgument if
 the grids differ.)doc";
 
+inline constexpr const char* nf_doc_plan_wall_map = R"doc(Adds the two files of wall_map_files(dir, distance_m, suffix) to `plan` as outputs,
+named "<what> at <D> m" (and "(PNG)") in its messages.)doc";
+
+inline constexpr const char* nf_doc_RenderedWallFiles = R"doc(A rendered wall's files in DIR, as `nearfield render` and Python's render_walls write
+them: the wall (write_wall_map), and when its far-field wall is given the far-field wall
+in DIR/far-field/ and the near − far difference map (write_difference_map) in DIR.)doc";
+
+inline constexpr const char* nf_doc_RenderedWallFiles_wall = R"doc(EXR paths; empty when not written)doc";
+
+inline constexpr const char* nf_doc_RenderedWallFiles_far_field = R"doc(EXR paths; empty when not written)doc";
+
+inline constexpr const char* nf_doc_RenderedWallFiles_difference = R"doc(EXR paths; empty when not written)doc";
+
+inline constexpr const char* nf_doc_plan_rendered_wall = R"doc(Adds the files write_rendered_wall writes for the wall at `distance_m` (with or without
+its far-field wall) to `plan` as outputs, so a call checks them all before any work.)doc";
+
+inline constexpr const char* nf_doc_write_rendered_wall = R"doc(Writes the wall `w` (title `title`) and, when `far` is not null, the far-field wall and
+the difference w − far. Makes DIR/far-field/ when needed (removed again if that write
+fails). Throws Error.)doc";
+
 inline constexpr const char* nf_doc_EulumdatFile = R"doc(A EULUMDAT (.ldt) photometric file: its header lines and cd/klm table.)doc";
 
 inline constexpr const char* nf_doc_EulumdatFile_type = R"doc(Ityp: 3 = point source with any other symmetry)doc";
@@ -1803,5 +1824,220 @@ inline constexpr const char* nf_doc_RigRun_cylindrical = R"doc(when knobs.rig is
 inline constexpr const char* nf_doc_simulate_rig = R"doc(Simulate the acquisition of `lum` into the folder `out_dir` (which must exist) on the
 rig the knobs name. Throws InvalidArgument for an unknown rig, and what the settings and
 the rig throw.)doc";
+
+inline constexpr const char* nf_doc_render_view = R"doc(Radiance image, row-major, row 0 at the top.)doc";
+
+inline constexpr const char* nf_doc_render_view_2 = R"doc(The same with a caustic map (trace_caustic_photons()): E is the sum of the global map's
+estimate over k photons and the caustic map's over k_caustic (smaller: a caustic is
+sharp, and its map dense where it matters).)doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings = R"doc(The path tracer's settings (path_trace_view).)doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_samples_per_pixel = R"doc(jittered camera rays a pixel (1 … 2^20))doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_max_bounces = R"doc(Diffuse bounces after the first diffuse hit: 0 is direct light only (a scene whose
+plan has no interreflection: nothing is lost), 3 the default with interreflection.)doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_seed = R"doc(the image is a function of the seed, not the thread count)doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_threads = R"doc(0: all cores)doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_k_caustic = R"doc(the caustic map's kernel (used when caustic photons are given))doc";
+
+inline constexpr const char* nf_doc_PathTraceSettings_k = R"doc(the global map's kernel on its indirect photons)doc";
+
+inline constexpr const char* nf_doc_PathTraceStats = R"doc(What path_trace_view did.)doc";
+
+inline constexpr const char* nf_doc_PathTraceStats_paths = R"doc(camera rays traced)doc";
+
+inline constexpr const char* nf_doc_PathTraceStats_light_samples = R"doc(next-event estimates (sample_li calls))doc";
+
+inline constexpr const char* nf_doc_PathTraceStats_shadow_rays = R"doc(of which reached a surface-free segment test)doc";
+
+inline constexpr const char* nf_doc_path_trace_view = R"doc(A camera view path-traced (issue 29): each pixel averages `samples_per_pixel` jittered
+camera rays; a mirror reflects a path (up to 8 times); at each diffuse vertex the light
+is estimated by next-event estimation through `light` (LightSource::sample_li in the
+world frame, its pdf per solid angle; Embree for the shadow ray) and the path continues
+by cosine sampling (the Lambertian BSDF's f·cos/pdf = ρ), with Russian roulette after
+two bounces. The luminaire is not a surface of the scene (a BSDF-sampled ray cannot hit
+it), so next-event estimation is the whole of its direct light: no MIS weight is needed.
+Light that reaches a diffuse surface through mirrors only (a caustic) cannot be found by
+next-event estimation; when `caustic` photons (trace_caustic_photons) are given, their
+k-nearest estimate is added at each diffuse vertex. With `photons` (trace_photons' global
+map) the indirect light is the map's instead of more bounces (Jensen's two passes): at
+the first diffuse vertex, ρ/π times the estimate of its photons that bounced diffusely
+at least once (PhotonRecord::diffuse ≥ 1), and the path ends there — the direct light
+exact and sharp, the interreflection smooth, where bounced paths that must find a small
+bright spot by chance are fireflies. Radiance in W·m⁻²·sr⁻¹ (luminance
+albedo ρ), row-major, row 0 at the top; unbiased for the light source, signed or not
+(a signed file's estimates are signed: its variance is far larger).
+Throws InvalidArgument naming a setting out of range, the camera's rule (camera.h).)doc";
+
+inline constexpr const char* nf_doc_RenderPlan = R"doc(What to simulate; the renderer's plan (decided by analyse_scene, each flag forceable).)doc";
+
+inline constexpr const char* nf_doc_RenderPlan_near_field = R"doc(emission from the light field (else its far-field point source))doc";
+
+inline constexpr const char* nf_doc_RenderPlan_interreflection = R"doc(diffuse bounces between surfaces that see each other)doc";
+
+inline constexpr const char* nf_doc_RenderPlan_specular = R"doc(mirror reflections (caustics))doc";
+
+inline constexpr const char* nf_doc_RenderPlan_caustic_photons = R"doc(Photons emitted for the caustic map (Jensen 1996): with specular paths, the light
+that reaches a diffuse surface through mirrors only (L S+ D) is estimated from its
+own map, denser and with a smaller kernel than the global one, so a caustic's edge
+stays sharp; the global map then leaves those photons out. 0: no caustic map, the
+caustic is in the global map. Ignored without specular paths.)doc";
+
+inline constexpr const char* nf_doc_RenderPlan_positive_photons = R"doc(the positive sampler instead of signed photons)doc";
+
+inline constexpr const char* nf_doc_analyse_scene = R"doc(Decide the effects from the scene: specular paths only if a material is a mirror;
+interreflection only if some pair of surfaces can see each other (non-coplanar surfaces
+whose triangles face each other); near field unless every surface is beyond the far-field
+distance `far_distance_m` from the luminaire.)doc";
+
+inline constexpr const char* nf_doc_PhotonRecord = R"doc(A stored photon, 20 bytes (10^8 photons = 2 GB): world position (m), power, surface.)doc";
+
+inline constexpr const char* nf_doc_PhotonRecord_diffuse = R"doc(Diffuse bounces before this hit: 0 for light that came straight from the luminaire
+(or through mirrors only); a path tracer that estimates direct light itself looks up
+the photons with 1 or more (path_trace_view).)doc";
+
+inline constexpr const char* nf_doc_PhotonStats_rays = R"doc(Embree intersection queries: the work the plan's effects cost)doc";
+
+inline constexpr const char* nf_doc_trace_photons = R"doc(Trace `photons` photons through the scene (multi-threaded, deterministic for a seed: the
+same photons in the same order on every run) and keep those that land on diffuse
+surfaces, with their power (W or lm, signed). Photons travel in groups of 8, each bounce
+one Embree packet query (rtcIntersect8: 1.5× the single-ray rate on these incoherent
+rays, measured in the Cornell room).)doc";
+
+inline constexpr const char* nf_doc_trace_caustic_photons = R"doc(The caustic map of a plan with specular paths: `plan.caustic_photons` photons emitted
+(another stream of the same sampler), traced only where their first hit is a mirror,
+stored where they first reach a diffuse surface after one or more mirrors, and ended
+there (their further diffuse bounces are the global map's). Each carries its sample's
+power / caustic_photons, so the map is unbiased on its own and adds to the global map
+of trace_photons() under the same plan. Empty without specular paths.)doc";
+
+inline constexpr const char* nf_doc_estimate_wall = R"doc(Irradiance on the wall plane z = w.distance_m (luminaire frame = world for the built-in
+wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neighbour
+density estimation with a square kernel, O(log) per pixel through summed-area tables.
+
+The kernel: the smallest axis-aligned square around the pixel centre (half-width r, on
+a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area (clipped
+at the map's edge). Its bias is that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴),
+so it flattens peaks and fills valleys where the irradiance curves, and r grows where
+photons are sparse (r² ∝ k/E). The noise falls as 1/√k (signed photons: times
+Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
+give 0.66% RMS of the peak; the bias term is below that there.
+
+k = 0 chooses k from the photons themselves and is what a caller without a reason for
+another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
+map), the one whose squared error summed over the map is least, the bias estimated from
+the change between k and 2k, the variance from the photons' own powers. Returns the k
+used. Measured (docs/PHOTONS.md): on the headlight's walls within 3% of the best fixed k
+tried; on the smooth disk wall 1.2–1.5x the best fixed k's error, where a k sized for
+the headlight is 3x off there and one sized for the disk doubles the headlight's error.)doc";
+
+inline constexpr const char* nf_doc_Material = R"doc(Diffuse (Lambertian, albedo = glTF baseColor) or a perfect mirror (glTF metallic ≈ 1
+with roughness ≈ 0: metallic ≥ 0.9 and roughness ≤ 0.1) reflecting baseColor (a
+metal's F0 in glTF's BRDF).)doc";
+
+inline constexpr const char* nf_doc_Triangle_surface = R"doc(index into Scene::surfaces (one per glTF mesh primitive instance))doc";
+
+inline constexpr const char* nf_doc_Surface = R"doc(A named group of triangles (one mesh primitive as placed by one node).)doc";
+
+inline constexpr const char* nf_doc_Scene_luminaire_to_world = R"doc(Luminaire frame → world, row-major 4×4 (affine). Identity: luminaire at the origin,
+optical axis +z.)doc";
+
+inline constexpr const char* nf_doc_Scene_luminaire_file = R"doc(from the glTF node's extras, if any; relative paths resolved
+against the glTF's folder)doc";
+
+inline constexpr const char* nf_doc_Scene_bounds = R"doc(World-space axis-aligned bounds of all triangles: {xmin, ymin, zmin, xmax, ymax, zmax}.)doc";
+
+inline constexpr const char* nf_doc_load_gltf = R"doc(Load a glTF 2.0 scene. Node matrices and TRS, hierarchies, shared meshes, missing
+indices (non-indexed), missing materials (glTF's default: white, metallic 1,
+roughness 1 — diffuse here), sparse accessors, .gltf and .glb, and files without a
+default scene (then every scene's root nodes). `unit_scale` multiplies positions (e.g.
+0.001 for a file in millimetres). The luminaire is the node whose extras hold
+{"nearfield": {"file": "lamp.nfl"}} (its world rotation and translation place the
+luminaire frame, +z the optical axis; scale is ignored, the light field is in metres);
+none is also fine, has_luminaire then stays false; two such nodes are an error. Throws Error for
+a missing or unreadable file, non-finite vertices, degenerate triangles (naming mesh and
+triangle), and primitives that are not triangles.)doc";
+
+inline constexpr const char* nf_doc_wall_scene = R"doc(The built-in wall scene: one diffuse wall (albedo 1) facing the luminaire at z = D,
+covering ±half_angle_deg around the axis, luminaire at the origin.)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings = R"doc(What to render. The defaults are the command line's.)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_distances_m = R"doc(one wall at each (m), facing the luminaire's axis)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_method = R"doc("photons" (the photon map: what a renderer of scenes does, cross-checked against the
+quadrature) or "quadrature" (the exact wall).)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_half_angle_deg = R"doc(The wall's shape: ±half_angle_deg seen from the origin, pixels × pixels (make_wall),
+unless a window is given.)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_pixels = R"doc(the wall's pixels along each side (without a window))doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_window = R"doc(the wall's window and pixel size, when given)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_photons = R"doc(photons a wall (photon map))doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_k = R"doc(the kernel's photon count; 0: chosen (estimate_wall))doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_seed = R"doc(the photons' random stream (the same walls for the same seed))doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_positive_photons = R"doc(the positive sampler instead of signed photons)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_far_field = R"doc(Forced plans: the far-field point source at every distance, or the near field at
+every distance. Neither: measured on the file (far_tolerance).)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_near_field = R"doc(Forced plans: the far-field point source at every distance, or the near field at
+every distance. Neither: measured on the file (far_tolerance).)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_far_tolerance = R"doc(The far field counts as reached where its wall is within this RMS of the peak.)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_difference = R"doc(The far-field wall and the near − far difference beside each near-field wall.)doc";
+
+inline constexpr const char* nf_doc_WallRenderSettings_within_deg = R"doc(Half-angle (degrees) of the near − far comparison printed for each wall.)doc";
+
+inline constexpr const char* nf_doc_RenderedWall = R"doc(One wall as rendered.)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_distance_m = R"doc(the wall's distance (m))doc";
+
+inline constexpr const char* nf_doc_RenderedWall_far_field = R"doc(rendered from the far-field point source)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_wall = R"doc(The wall, its `covered` channel the share of each pixel's light the file measured.)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_title = R"doc(what the wall is ("near field, photons"), for its file)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_seconds = R"doc(the render's own time (not the photon map's cross-check))doc";
+
+inline constexpr const char* nf_doc_RenderedWall_k = R"doc(the kernel's photon count used (photon map), else 0)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_photon_stats = R"doc(the photon map's counts and times (photon map))doc";
+
+inline constexpr const char* nf_doc_RenderedWall_vs_quadrature = R"doc(photon map against the exact quadrature within 14°)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_far_wall = R"doc(The same wall under the far field, when `difference` is set and the wall is near
+field; title "far field, quadrature".)doc";
+
+inline constexpr const char* nf_doc_RenderedWall_near_vs_far = R"doc(far against near within `within_deg`, when far_wall is set)doc";
+
+inline constexpr const char* nf_doc_WallRenderReport = R"doc(The walls, with the plan and what was printed about them.)doc";
+
+inline constexpr const char* nf_doc_WallRenderReport_far_field_distance_m = R"doc(The distance beyond which the far field is within the tolerance, measured on the
+file (0 when the plan was forced); `far_field_found` false when it is not reached
+within the distance searched (the far field is then used nowhere).)doc";
+
+inline constexpr const char* nf_doc_WallRenderReport_far_field_found = R"doc(whether far_field_distance_m was reached in the search)doc";
+
+inline constexpr const char* nf_doc_WallRenderReport_plan = R"doc(The plan as lines of text (the far-field distance, then each wall's plan): the same
+for the same file and settings, whoever calls.)doc";
+
+inline constexpr const char* nf_doc_WallRenderReport_walls = R"doc(the walls, in the order of distances_m)doc";
+
+inline constexpr const char* nf_doc_render_walls = R"doc(Renders the walls of `s`. `log` (may be empty) receives each line of text as it is
+decided or measured: the plan's lines (also in the report), each photon map's counts,
+kernel and cross-check, the coverage, the near − far difference. Throws InvalidArgument
+naming the setting for a method, distance or wall shape out of range.)doc";
 
 }  // namespace nearfield_docs

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,8 @@
 #include "bindings.h"
 #include "nearfield/far_field.h"
 #include "nearfield/light_field.h"
+#include "nearfield/output_file.h"
+#include "nearfield/renderer/wall_render.h"
 #include "nearfield/wall_image.h"
 #include "nearfield/wall_map.h"
 
@@ -207,12 +210,113 @@ void bind_far_field(py::module_& m) {
         doc(DOC(far_field_distance), "Python: None keeps the C++ default; channel 0."));
 }
 
+// Walls as `nearfield render FILE --wall-distance ...` renders them (wall_render.h): the
+// same library call, the same lines printed ("render: ..."), the same files in `out`.
+void bind_wall_render(py::module_& m) {
+    Struct<PhotonStats>(m, "PhotonStats",
+                        "What a photon map traced: its photons, queries and times.")
+        .ro("emitted", &PhotonStats::emitted, "photons emitted")
+        .ro("stored", &PhotonStats::stored, "photons stored on a diffuse surface")
+        .ro("rays", &PhotonStats::rays, DOC(PhotonStats, rays))
+        .ro("seconds_tracing", &PhotonStats::seconds_tracing, "Embree tracing, thread time (s)")
+        .ro("seconds_sampling", &PhotonStats::seconds_sampling,
+            "emission sampling, thread time (s)")
+        .repr();
+    Struct<WallRenderSettings>(m, "WallRenderSettings", DOC(WallRenderSettings))
+        .rw("distances_m", &WallRenderSettings::distances_m, DOC(WallRenderSettings, distances_m))
+        .rw("method", &WallRenderSettings::method, DOC(WallRenderSettings, method))
+        .rw("half_angle_deg", &WallRenderSettings::half_angle_deg,
+            DOC(WallRenderSettings, half_angle_deg))
+        .rw("pixels", &WallRenderSettings::pixels, DOC(WallRenderSettings, pixels))
+        .rw("window", &WallRenderSettings::window, DOC(WallRenderSettings, window))
+        .rw("photons", &WallRenderSettings::photons, DOC(WallRenderSettings, photons))
+        .rw("k", &WallRenderSettings::k, DOC(WallRenderSettings, k))
+        .rw("seed", &WallRenderSettings::seed, DOC(WallRenderSettings, seed))
+        .rw("positive_photons", &WallRenderSettings::positive_photons,
+            DOC(WallRenderSettings, positive_photons))
+        .rw("far_field", &WallRenderSettings::far_field, DOC(WallRenderSettings, far_field))
+        .rw("near_field", &WallRenderSettings::near_field, DOC(WallRenderSettings, near_field))
+        .rw("far_tolerance", &WallRenderSettings::far_tolerance,
+            DOC(WallRenderSettings, far_tolerance))
+        .rw("difference", &WallRenderSettings::difference, DOC(WallRenderSettings, difference))
+        .rw("within_deg", &WallRenderSettings::within_deg, DOC(WallRenderSettings, within_deg))
+        .keyword_init()
+        .repr();
+    Struct<RenderedWall>(m, "RenderedWall", DOC(RenderedWall))
+        .ro("distance_m", &RenderedWall::distance_m, DOC(RenderedWall, distance_m))
+        .ro("far_field", &RenderedWall::far_field, DOC(RenderedWall, far_field))
+        .ro("wall", &RenderedWall::wall, DOC(RenderedWall, wall))
+        .ro("title", &RenderedWall::title, DOC(RenderedWall, title))
+        .ro("seconds", &RenderedWall::seconds, DOC(RenderedWall, seconds))
+        .ro("k", &RenderedWall::k, DOC(RenderedWall, k))
+        .ro("photon_stats", &RenderedWall::photon_stats, DOC(RenderedWall, photon_stats))
+        .ro("vs_quadrature", &RenderedWall::vs_quadrature, DOC(RenderedWall, vs_quadrature))
+        .ro("far_wall", &RenderedWall::far_wall, DOC(RenderedWall, far_wall))
+        .ro("near_vs_far", &RenderedWall::near_vs_far, DOC(RenderedWall, near_vs_far))
+        .repr();
+    Struct<WallRenderReport>(m, "WallRenderReport", DOC(WallRenderReport))
+        .ro("far_field_distance_m", &WallRenderReport::far_field_distance_m,
+            DOC(WallRenderReport, far_field_distance_m))
+        .ro("far_field_found", &WallRenderReport::far_field_found,
+            DOC(WallRenderReport, far_field_found))
+        .ro("plan", &WallRenderReport::plan, DOC(WallRenderReport, plan))
+        .ro("walls", &WallRenderReport::walls, DOC(WallRenderReport, walls))
+        .repr();
+    m.def(
+        "render_walls",
+        [](const LightField& lf, std::optional<WallRenderSettings> settings,
+           std::optional<std::string> out, bool quiet, const py::kwargs& fields) {
+            WallRenderSettings s = settings.value_or(WallRenderSettings{});
+            set_fields(s, fields);
+            // Every file written, checked before any work (output_file.h), as the CLI does.
+            if (out) {
+                OutputPlan files;
+                for (double d : s.distances_m)
+                    plan_rendered_wall(files, *out, d, !s.far_field && s.difference);
+                files.check();
+            }
+            // The lines printed as the CLI prints them, on Python's stdout (GIL taken for
+            // each: the call runs on a worker thread, interruptible's).
+            const auto log = [quiet](const std::string& line) {
+                if (quiet) return;
+                const py::gil_scoped_acquire gil;
+                py::print("render: " + line, py::arg("flush") = true);
+            };
+            WallRenderReport r = interruptible([&] { return render_walls(lf, s, log); });
+            if (out) {
+                const OutputFolder folder(*out);
+                for (const auto& w : r.walls) {
+                    const auto written = write_rendered_wall(*out, w.wall, w.title,
+                                                             w.far_wall ? &*w.far_wall : nullptr);
+                    char secs[32];
+                    std::snprintf(secs, sizeof secs, "%.2f", w.seconds);
+                    log(written.wall + " in " + secs + " s");
+                    if (w.far_wall) {
+                        std::snprintf(secs, sizeof secs, "%.2f", w.distance_m);
+                        log(std::string("near - far at ") + secs + " m: " + written.difference +
+                            " (far field " + written.far_field + ")");
+                    }
+                }
+            }
+            return r;
+        },
+        py::arg("light_field"), py::arg("settings") = py::none(), py::arg("out") = py::none(),
+        py::kw_only(), py::arg("quiet").noconvert() = false,
+        doc(DOC(render_walls),
+            "Python: settings (a WallRenderSettings) and/or its fields as keywords "
+            "(distances_m=[1.2, 3], method='quadrature', ...); `out`: the folder the walls are "
+            "written into as `nearfield render --out` writes them (wall, far-field wall, "
+            "difference), every file checked before any work; the lines the command prints "
+            "are printed unless quiet. Ctrl-C stops it (KeyboardInterrupt)."));
+}
+
 }  // namespace
 
 void bind_walls(py::module_& m) {
     bind_wall_map(m);
     bind_wall_comparisons(m);
     bind_far_field(m);
+    bind_wall_render(m);
     py::type::of<LightField>().attr("wall") = py::cpp_function(
         &light_field_wall, py::is_method(py::type::of<LightField>()), py::name("wall"),
         py::arg("wall"), py::arg("channel") = 0, py::arg("far_field").noconvert() = false,

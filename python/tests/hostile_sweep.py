@@ -468,6 +468,10 @@ BASE = {
     "EmissionSampler.sample": Call(
         lambda E: nf.EmissionSampler(E.lf()).sample,
         lambda E: dict(u=np.full((2, nf.EmissionSampler(E.lf()).dimensions()), 0.5))),
+    "render_walls": Call(lambda E: nf.render_walls,
+                         lambda E: dict(light_field=E.lf(), out="w", quiet=True,
+                                        settings=nf.WallRenderSettings(
+                                            distances_m=[1.2], method="quadrature", pixels=9))),
     "EmissionSampler.pdf": Call(lambda E: nf.EmissionSampler(E.lf()).pdf,
                                 lambda E: dict(uvst=np.array([[0.0, 0.0, 0.0, 0.0],
                                                               [0.01, 0.0, 0.05, 0.02]]))),
@@ -495,6 +499,9 @@ BASE = {
                                            base=dict(efficacy_lm_per_w=683)),
     "LiSamplerSettings.fields": Fields(keyword(nf.LiSamplerSettings),
                                        lambda E, s: nf.LightSource(E.lf(), li=s).sample_li(X3, U2)),
+    "WallRenderSettings.fields": Fields(
+        keyword(nf.WallRenderSettings), lambda E, s: nf.render_walls(E.lf(), s, quiet=True),
+        base=dict(distances_m=[1.2], method="quadrature", pixels=9)),
     "WallWindow.fields": Fields(keyword(nf.WallWindow), lambda E, w: nf.make_wall(1.2, w),
                                 base=dict(x_min_deg=-10, x_max_deg=10, y_min_deg=-5,
                                           y_max_deg=5, pixel_deg=2)),

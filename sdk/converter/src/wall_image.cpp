@@ -222,3 +222,40 @@ WallMap read_wall_map(const std::string& path) {
 }
 
 }  // namespace nearfield
+
+namespace nearfield {
+
+namespace {
+
+constexpr const char* kFarFieldFolder = "/far-field";
+
+}  // namespace
+
+void plan_wall_map(OutputPlan& plan, const std::string& dir, double distance_m,
+                   const std::string& suffix, const std::string& what) {
+    const auto paths = wall_map_files(dir, distance_m, suffix);
+    const std::string name = what + " at " + message_number(distance_m) + " m";
+    plan.output(paths[0], name).output(paths[1], name + " (PNG)");
+}
+
+void plan_rendered_wall(OutputPlan& plan, const std::string& dir, double distance_m,
+                        bool with_far_field) {
+    plan_wall_map(plan, dir, distance_m, {}, "the wall");
+    if (!with_far_field) return;
+    plan_wall_map(plan, dir + kFarFieldFolder, distance_m, {}, "the far-field wall");
+    plan_wall_map(plan, dir, distance_m, "_difference", "the difference map");
+}
+
+RenderedWallFiles write_rendered_wall(const std::string& dir, const WallMap& w,
+                                      const std::string& title, const WallMap* far) {
+    RenderedWallFiles out;
+    out.wall = write_wall_map(dir, w, title);
+    if (far) {
+        const OutputFolder folder(dir + kFarFieldFolder);
+        out.far_field = write_wall_map(dir + kFarFieldFolder, *far, "far field, quadrature");
+        out.difference = write_difference_map(dir, w, *far, "near field - far field");
+    }
+    return out;
+}
+
+}  // namespace nearfield

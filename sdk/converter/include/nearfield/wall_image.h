@@ -8,6 +8,7 @@
 #include <array>
 #include <string>
 
+#include "nearfield/output_file.h"
 #include "nearfield/wall_map.h"
 
 namespace nearfield {
@@ -36,5 +37,28 @@ void write_false_colour_png(const std::string& path, const WallMap& w, double de
 /// the grids differ.
 std::string write_difference_map(const std::string& dir, const WallMap& a, const WallMap& b,
                                  const std::string& title = {});
+
+/// Adds the two files of wall_map_files(dir, distance_m, suffix) to `plan` as outputs,
+/// named "<what> at <D> m" (and "(PNG)") in its messages.
+void plan_wall_map(OutputPlan& plan, const std::string& dir, double distance_m,
+                   const std::string& suffix = {}, const std::string& what = "the wall");
+
+/// A rendered wall's files in DIR, as `nearfield render` and Python's render_walls write
+/// them: the wall (write_wall_map), and when its far-field wall is given the far-field wall
+/// in DIR/far-field/ and the near − far difference map (write_difference_map) in DIR.
+struct RenderedWallFiles {
+    std::string wall, far_field, difference;  ///< EXR paths; empty when not written
+};
+
+/// Adds the files write_rendered_wall writes for the wall at `distance_m` (with or without
+/// its far-field wall) to `plan` as outputs, so a call checks them all before any work.
+void plan_rendered_wall(OutputPlan& plan, const std::string& dir, double distance_m,
+                        bool with_far_field);
+
+/// Writes the wall `w` (title `title`) and, when `far` is not null, the far-field wall and
+/// the difference w − far. Makes DIR/far-field/ when needed (removed again if that write
+/// fails). Throws Error.
+RenderedWallFiles write_rendered_wall(const std::string& dir, const WallMap& w,
+                                      const std::string& title, const WallMap* far = nullptr);
 
 }  // namespace nearfield

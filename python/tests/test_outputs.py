@@ -79,10 +79,12 @@ WRITERS = {
     "export_tm25": lambda s, t: s[0].export_tm25(t, 1000, allow_signed=True),
     "write_wall_map": lambda s, t: nf.write_wall_map(os.path.dirname(t), s[2]),
     "write_difference_map": lambda s, t: nf.write_difference_map(os.path.dirname(t), s[2], s[2]),
+    "render_walls": lambda s, t: nf.render_walls(s[0], out=os.path.dirname(t), distances_m=[1.2],
+                                                 method="quadrature", pixels=9, quiet=True),
 }
 # The file each writer is given (or writes, for those given a folder).
 NAMES = {"simulate": "sim/manifest.json", "write_wall_map": "w/wall_120cm.exr",
-         "write_difference_map": "d/wall_120cm_difference.exr"}
+         "write_difference_map": "d/wall_120cm_difference.exr", "render_walls": "r/wall_120cm.exr"}
 
 
 @pytest.mark.parametrize("kind", KINDS)

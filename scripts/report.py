@@ -286,7 +286,7 @@ def intensity_error(run, case, spec, nfl, d: Path, log: Path):
     return math.inf, seconds, {"lit": {"rms_lit_pct": rms, "max_lit_pct": mx, "peak_ratio": peak / i0}}
 
 
-def sweep(config, out: Path, reuse_gt=None, verbose=False):
+def sweep(config, out: Path, reuse_gt=None, verbose=False, acquisitions=None):
     out.mkdir(parents=True, exist_ok=True)
     run = Runner(out, verbose)
     rows, details = [], []
@@ -297,6 +297,10 @@ def sweep(config, out: Path, reuse_gt=None, verbose=False):
         gt = ground_truth(run, case, spec, work, (reuse_gt or {}).get(case))
         base_acq = None
         variants = [knob("base", "base")] + spec["knobs"]
+        # A rig measured elsewhere (scripts/demo's acquisition, --acquisition): converted and
+        # rendered like the others, so the recommendations weigh the rig the demo uses too.
+        for label, folder, record in (acquisitions or {}).get(case, []):
+            variants.append(dict(knob("rig", label), acq=(Path(folder), Path(record))))
         for i, kb in enumerate(variants):
             name = f"{i:02d}-{kb['knob']}-{kb['value']}".replace(" ", "_").replace("/", "_")
             d = work / name
@@ -304,7 +308,10 @@ def sweep(config, out: Path, reuse_gt=None, verbose=False):
             log = d / "log.txt"
             log.write_text("")
             # The acquisition: the base one unless the knob changes the rig.
-            if kb["sim"] or base_acq is None:
+            if kb.get("acq"):
+                acq = kb["acq"][0]
+                sim = json.loads(kb["acq"][1].read_text())
+            elif kb["sim"] or base_acq is None:
                 acq = d / "acquisition"
                 sim_args = list(spec["base"])
                 # A later --rig/--preset replaces the base's (the cylindrical rig has its own preset).
@@ -615,7 +622,21 @@ def main():
     ap.add_argument("--readme", action="store_true", help="also copy the headlight's trade-off picture and the near-vs-far plot to docs/images/ (the pictures docs/RESULTS.md shows)")
     ap.add_argument("--ground-truth", action="append", default=[], metavar="CASE=DIR",
                     help="take CASE's ground-truth walls from DIR (same lamp, same walls: scripts/demo passes its own)")
+    ap.add_argument("--acquisition", action="append", default=[], metavar="CASE=LABEL,DIR,RECORD",
+                    help="also a row of CASE from the acquisition in DIR (its simulate --json RECORD), labelled 'rig = LABEL': "
+                         "scripts/demo passes its own, so the sweep weighs the rig the demo uses")
     a = ap.parse_args()
+    acquisitions = {}
+    for g in a.acquisition:
+        case, _, rest = g.partition("=")
+        parts = rest.split(",")
+        if case not in CONFIGS[a.config] or len(parts) != 3 or not all(parts):
+            raise SystemExit(f"report: --acquisition {g!r}: expected CASE=LABEL,DIR,RECORD with CASE one of "
+                             f"{sorted(CONFIGS[a.config])}")
+        for f in (Path(parts[1]) / "manifest.json", Path(parts[2])):
+            if not f.is_file():
+                raise SystemExit(f"report: --acquisition {g!r}: {f} is not a file")
+        acquisitions.setdefault(case, []).append(tuple(parts))
     reuse = {}
     for g in a.ground_truth:
         case, _, folder = g.partition("=")
@@ -624,7 +645,7 @@ def main():
         reuse[case] = folder
     if not NF.exists():
         raise SystemExit(f"report: {NF} not found: build first (scripts/build)")
-    rows, details, seconds = sweep(a.config, a.out, reuse)
+    rows, details, seconds = sweep(a.config, a.out, reuse, acquisitions=acquisitions)
     write_csv(a.out / "accuracy.csv", rows)
     (a.out / "details.json").write_text(json.dumps(details, indent=1))
     write_report(a.out, a.config, rows, details, seconds)

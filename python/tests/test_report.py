@@ -3,6 +3,7 @@
 from the EXR files by OpenImageIO's own tool, the reference from the disk's closed form
 written here, the lit-region metrics in numpy, the cost from the acquisition's files."""
 import csv
+import json
 import math
 import re
 import shutil
@@ -112,3 +113,30 @@ def test_reproducible(report, tmp_path):
     keep = ["case", "knob", "value", "images", "lab_hours", "file_mb", "render_method", "distance_m", "rms_lit_pct", "max_pct",
             "peak_ratio"]
     assert [{k: r[k] for k in keep} for r in again] == [{k: r[k] for k in keep} for r in rows]
+
+
+def test_an_acquisition_made_elsewhere_is_a_row_of_its_own(tmp_path):
+    # scripts/demo passes its own acquisition (--acquisition), so the sweep's recommendations
+    # weigh the rig the demo uses (issue 32: they recommended against a rig the demo's walls
+    # showed meeting the target). Here: another disk acquisition, with fewer rays.
+    tool = str(ROOT / "build" / "bin" / "nearfield")  # the tool report.py runs
+    acq, record = tmp_path / "acq", tmp_path / "simulate.json"
+    subprocess.run([tool, "simulate", "--luminaire", "disk", "--disk-radius", "0.05", "--radiance", "1", "--rig",
+                    "planar", "--preset", "small", "--rays", "2e6", "--seed", "3", "--out", str(acq), "--json",
+                    str(record)], check=True, capture_output=True)
+    out = tmp_path / "report"
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "report.py"), "--config", "tiny", "--out", str(out),
+                    "--acquisition", f"disk=2e6 rays,{acq},{record}"], check=True, capture_output=True)
+    with open(out / "accuracy.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3
+    mine = rows[-1]
+    assert (mine["knob"], mine["value"], mine["render_method"]) == ("rig", "2e6 rays", "quadrature")
+    assert int(mine["images"]) == json.loads(record.read_text())["images"]
+    # Fewer rays than the base rig's 4e6: a real, larger error (the row is measured, not copied).
+    base = rows[0]
+    assert float(mine["rms_lit_pct"]) > float(base["rms_lit_pct"]) > 0.05
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "report.py"), "--config", "tiny", "--out",
+                          str(tmp_path / "x"), "--acquisition", f"disk=label,{tmp_path / 'none'},{record}"],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "manifest.json is not a file" in bad.stderr

@@ -93,6 +93,20 @@ endif()
 # Package config so that other projects can find_package(nearfield CONFIG [COMPONENTS ...]):
 # each component (one per library) loads its own targets and finds only its dependencies.
 get_property(NEARFIELD_COMPONENTS GLOBAL PROPERTY NEARFIELD_COMPONENTS)
+# Each component's nearfield:: links, read from its target (the names target_link_libraries
+# was given, $<LINK_ONLY:...> of a static library's private links included) into the
+# config's _nearfield_links_<component> lines: the package config follows the CMakeLists.
+set(NEARFIELD_COMPONENT_LINKS "")
+foreach(_c IN LISTS NEARFIELD_COMPONENTS)
+    get_target_property(_links nearfield_${_c} INTERFACE_LINK_LIBRARIES)
+    set(_deps "")
+    foreach(_l IN LISTS _links)
+        if(_l MATCHES "nearfield::([a-z_]+)" AND NOT CMAKE_MATCH_1 IN_LIST _deps)
+            list(APPEND _deps ${CMAKE_MATCH_1})
+        endif()
+    endforeach()
+    string(APPEND NEARFIELD_COMPONENT_LINKS "set(_nearfield_links_${_c} \"${_deps}\")\n")
+endforeach()
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/nearfieldConfig.cmake.in
     ${PROJECT_BINARY_DIR}/nearfieldConfig.cmake

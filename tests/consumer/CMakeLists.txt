@@ -6,7 +6,7 @@ cmake_minimum_required(VERSION 3.20)
 project(nearfield_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 # The components asked for: `runtime` by default; "" names none (the package's "all built");
-# scripts/test also asks for `simulator` alone. Every nearfield target found is linked, so a
+# scripts/test also asks for each other component alone. Every nearfield target found is linked, so a
 # target whose links the package did not load fails at generation.
 set(NEARFIELD_CONSUMER_COMPONENTS "runtime" CACHE STRING "components for find_package; empty: none named")
 if(NEARFIELD_CONSUMER_COMPONENTS)

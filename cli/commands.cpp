@@ -158,6 +158,9 @@ struct GroundTruthArgs {
     // The library's defaults (ground_truth.h), shown in --help.
     std::uint64_t rays = nearfield::kGroundTruthRays, seed = nearfield::kGroundTruthSeed;
     std::string out;
+    // --camera: what a camera sees of the luminaire itself (ground_truth_view).
+    nearfield::PinholeCamera camera;
+    std::vector<double> camera_at, look_at{0, 0, 0};
 };
 
 int run_ground_truth(const GroundTruthArgs& a) {
@@ -166,15 +169,34 @@ int run_ground_truth(const GroundTruthArgs& a) {
     files.input(a.luminaire.spec.ray_file, "--ray-file");
     for (const auto* ds : {&a.distances, &a.wide_distances})
         for (double d : *ds) nearfield::plan_wall_map(files, a.out, d);
+    if (!a.camera_at.empty())
+        files.output(a.out + "/view.exr", "the camera view")
+            .output(a.out + "/view.png", "the camera view (PNG)");
     files.check();
     const auto lum = a.luminaire.make("ground-truth");
+    if (!a.camera_at.empty()) {
+        // The camera's view of the lamp, traced back into its geometry (no rays to draw).
+        nearfield::PinholeCamera cam = a.camera;
+        cam.position = {a.camera_at[0], a.camera_at[1], a.camera_at[2]};
+        cam.look_at = {a.look_at[0], a.look_at[1], a.look_at[2]};
+        cam.height = cam.width;
+        const nearfield::LuminanceImage view = nearfield::ground_truth_view(*lum, cam);
+        const nearfield::OutputFolder folder(a.out);
+        nearfield::write_luminance_image(a.out + "/view", view);
+        std::printf(
+            "ground-truth: %s/view.exr and .png (the camera's rays traced back into the "
+            "luminaire, %d x %d pixels, 4 x 4 samples each)\n",
+            a.out.c_str(), cam.width, cam.height);
+        if (a.distances.empty() && a.wide_distances.empty()) return 0;
+    }
     std::vector<nearfield::WallMap> shapes;
     for (double d : a.distances) shapes.push_back(a.wall.wall(d));
     // Walls of the default shape (±30°, 241 x 241) traced by the same rays as the windowed
     // ones: near and far walls from one pass instead of two (the demo's ground truth).
     for (double d : a.wide_distances) shapes.push_back(nearfield::make_wall(d));
     if (shapes.empty())
-        throw nearfield::InvalidArgument("--wall-distance", "at least one wall distance", "none");
+        throw nearfield::InvalidArgument("--wall-distance",
+                                         "at least one wall distance, or --camera", "none");
     const nearfield::OutputFolder folder(a.out);
     const auto walls = nearfield::ground_truth_on_walls(*lum, std::move(shapes), a.rays, a.seed);
     for (const auto& w : walls) {
@@ -203,6 +225,13 @@ Command add_ground_truth(CLI::App& app) {
     a->wall.add_to(*c, pixels);
     add_value(*c, "--rays", a->rays, "rays traced");
     add_value(*c, "--seed", a->seed, "the rays' seed");
+    add_numbers(*c, "--camera", a->camera_at,
+                "also DIR/view.exr: what a pinhole camera here sees of the luminaire itself (m, "
+                "luminaire frame; as `luminance` renders a file's)",
+                "X,Y,Z", 3);
+    add_numbers(*c, "--look-at", a->look_at, "the camera's target", "X,Y,Z", 3);
+    add_value(*c, "--fov", a->camera.fov_deg, "the camera's horizontal field of view (deg)");
+    add_value(*c, "--camera-pixels", a->camera.width, "the camera's N x N pixels");
     c->add_option("--out", a->out, "the walls' folder")->required()->type_name("DIR");
     return {c, [a] { return run_ground_truth(*a); }};
 }

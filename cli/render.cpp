@@ -363,7 +363,7 @@ Command add_render(CLI::App& app) {
 namespace {
 
 struct LuminanceArgs {
-    std::string file, out;
+    std::string file, out, compare_to;
     nearfield::PinholeCamera camera;
     std::vector<double> position, look_at = as_vector(camera.look_at);
 };
@@ -371,6 +371,7 @@ struct LuminanceArgs {
 int run_luminance(LuminanceArgs& a) {
     nearfield::OutputPlan()
         .input(a.file, "FILE.nfl")
+        .input(a.compare_to, "--compare-to")
         .output(a.out + ".exr", "-o (EXR)")
         .output(a.out + ".png", "-o (PNG)")
         .check();
@@ -380,9 +381,23 @@ int run_luminance(LuminanceArgs& a) {
     cam.look_at = as_vec3(a.look_at);
     cam.height = cam.width;
     const std::string& out = a.out;
-    nearfield::write_luminance_image(out, nearfield::luminance_image(lf, cam));
+    const nearfield::LuminanceImage img = nearfield::luminance_image(lf, cam);
+    nearfield::write_luminance_image(out, img);
     std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(),
                 out.c_str(), cam.width, cam.height);
+    if (!a.compare_to.empty()) {
+        // Against the reference where it is lit (ground-truth --camera: the lamp itself).
+        const auto e =
+            nearfield::compare_images(img, nearfield::read_luminance_image(a.compare_to));
+        const auto negative =
+            std::count_if(img.values.begin(), img.values.end(), [](double v) { return v < 0; });
+        std::printf(
+            "luminance: against %s over the lit region (reference > %.0f%% of its peak, %d "
+            "pixels): RMS %.2f%%, max %.1f%% of the reference's peak, peak ratio %.3f; %lld "
+            "negative pixels\n",
+            a.compare_to.c_str(), 100 * e.lit_threshold, e.lit_pixels, 100 * e.rms_lit,
+            100 * e.max_lit, e.peak_ratio, (long long)negative);
+    }
     return 0;
 }
 
@@ -400,6 +415,10 @@ Command add_luminance(CLI::App& app) {
     c->add_option("-o,--out-file", a->out, "OUT.exr and OUT.png written")
         ->required()
         ->type_name("OUT");
+    c->add_option("--compare-to", a->compare_to,
+                  "a reference image of the same camera (ground-truth --camera's view.exr): "
+                  "the error over its lit region and the negative pixels, printed")
+        ->type_name("VIEW.exr");
     return {c, [a] { return run_luminance(*a); }};
 }
 

@@ -1316,6 +1316,14 @@ inline constexpr const char* nf_doc_LuminanceImage = R"doc(Row-major image, row 
 inline constexpr const char* nf_doc_write_luminance_image = R"doc(Write PATH.exr (channel Y) and PATH.png (log false colour over 4 decades, with
 `isolines` isolines; 0 for noisy images such as photon-map views). Throws Error.)doc";
 
+inline constexpr const char* nf_doc_read_luminance_image = R"doc(Read PATH.exr as write_luminance_image wrote it (channel Y). Throws Error naming the
+file (for a path that is not a regular file too, as every reader: input_file.h).)doc";
+
+inline constexpr const char* nf_doc_compare_images = R"doc(`test` against `reference` (the same pixels) where users look: WallError's lit-region
+figures — RMS and maximum of test − reference over the pixels where the reference exceeds
+lit_threshold of its peak, relative to that peak, and the peak ratio (rms_lit, max_lit,
+peak_ratio, lit_pixels). Throws InvalidArgument when the sizes differ.)doc";
+
 inline constexpr const char* nf_doc_ManifestImage = R"doc(One filtered image: filter grid position (m, n), file (relative to the manifest),
 exposure in seconds.)doc";
 
@@ -1627,6 +1635,13 @@ For luminaires without direct irradiance, the walls are estimated from `rays` tr
 inline constexpr const char* nf_doc_ground_truth_on_walls = R"doc(The same on walls given by the caller (their distances, extents and pixels, e.g. from a
 WallWindow); their values are replaced.)doc";
 
+inline constexpr const char* nf_doc_ground_truth_view = R"doc(What the camera `cam` sees of the luminaire itself (its radiance_seen: the camera's rays
+traced back into its geometry, no light field and no noise): each pixel the mean over
+samples_per_side² stratified points of its area, so that an edge sharper than a pixel is
+averaged as a sensor would. The reference a light field's luminance_image() is compared
+with. Throws Error for a luminaire without radiance_seen (a point, a set of rays), and
+InvalidArgument naming the camera's field or samples_per_side (1…16).)doc";
+
 inline constexpr const char* nf_doc_disk_closed_form_wall = R"doc(A map like `wall` (its distance, extent and pixels) holding that closed form at every
 pixel centre: the reference the disk's walls are compared with.)doc";
 
@@ -1658,6 +1673,14 @@ inline constexpr const char* nf_doc_Luminaire_has_direct_irradiance = R"doc(Whet
 
 inline constexpr const char* nf_doc_Luminaire_wall_irradiance = R"doc(Irradiance (W/m²) at point `p` on a surface facing −z (a wall z = const), computed
 directly from the emitter by quadrature.)doc";
+
+inline constexpr const char* nf_doc_Luminaire_has_radiance = R"doc(Whether radiance_seen() is available: the luminaire's own geometry can be looked at
+(the disk, the headlight; not a point or a set of rays).)doc";
+
+inline constexpr const char* nf_doc_Luminaire_radiance_seen = R"doc(The radiance (W·m⁻²·sr⁻¹) that arrives at `eye` from direction `view` (any length;
+the light travels along −view): what a camera at `eye` looking along `view` sees of the
+luminaire itself, traced back through its geometry (0 where the line sees no emitting
+surface). Throws Error when has_radiance() is false.)doc";
 
 inline constexpr const char* nf_doc_Luminaire_photometric = R"doc(Whether the flux is luminous (lm, so the acquisition's units are photometric) rather
 than radiant (W). The synthetic luminaires are radiometric.)doc";

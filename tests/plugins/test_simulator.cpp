@@ -1,6 +1,7 @@
 // Tests for the virtual rig: luminaires against closed forms, images against quadrature.
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -334,4 +335,68 @@ TEST_CASE("disk: the closed form refuses what is not a disk and is finite at any
     // An infinite disk right in front (E = πL), and one seen from infinitely far (E = 0).
     CHECK(disk_irradiance_closed_form(1e300, 1.0, 1.2, 0.0) == Approx(M_PI));
     CHECK(disk_irradiance_closed_form(0.05, 1.0, 1e300, 0.0) == 0.0);
+}
+
+namespace {
+
+// The irradiance a camera's view carries onto the plane facing the view at the camera:
+// E = Σ L Ω cos θ over the pixels, Ω cos θ = (pixel area in the tangent plane) · cos⁴ θ.
+double irradiance_of_view(const nearfield::LuminanceImage& img,
+                          const nearfield::PinholeCamera& cam) {
+    const double th = std::tan(cam.fov_deg * M_PI / 360.0);
+    const double dx = 2 * th / img.width, dy = 2 * th * img.height / img.width / img.height;
+    double e = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const double sx = (x + 0.5) * dx - th,
+                         sy = th * img.height / img.width - (y + 0.5) * dy;
+            const double c2 = 1 / (1 + sx * sx + sy * sy);
+            e += img.values[std::size_t(y) * std::size_t(img.width) + std::size_t(x)] * dx * dy *
+                 c2 * c2;
+        }
+    return e;
+}
+
+}  // namespace
+
+TEST_CASE("ground truth view: the lamp a camera sees carries the irradiance traced forward",
+          "[simulator]") {
+    using namespace nearfield;
+    // The disk seen face on from (x, y, D): radiance L inside its image, and Σ L Ω cos θ the
+    // closed form's irradiance there (the image's geometry, supersampled edges: 0.3%).
+    const auto disk = make_disk(0.05, 2.0);
+    PinholeCamera cam;
+    cam.position = {0.03, -0.02, 1.2};
+    cam.look_at = {0.03, -0.02, 0.0};
+    cam.fov_deg = 8;
+    cam.width = cam.height = 160;
+    const LuminanceImage v = ground_truth_view(*disk, cam);
+    CHECK(*std::max_element(v.values.begin(), v.values.end()) == Approx(2.0));
+    CHECK(
+        irradiance_of_view(v, cam) ==
+        Approx(disk_irradiance_closed_form(0.05, 2.0, 1.2, std::hypot(0.03, 0.02))).epsilon(0.003));
+    // The headlight: traced back through its mirror to the filament, against its own rays
+    // traced forward onto a 2 cm patch of the wall z = 3 m at the camera (2·10⁴ of 10⁷ rays
+    // land there: 0.7% noise, so 3% is 4σ; the view is averaged over 3 x 3 points of the same
+    // patch). Measured: 53.09 against 52.97 W/m² (4·10⁷ rays).
+    const auto lamp = make_headlight(10.0);
+    cam.fov_deg = 6;
+    cam.width = cam.height = 96;
+    const double x0 = 0.05, y0 = -0.03, h = 0.01, d = 3.0;
+    double back = 0;
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+            cam.position = {x0 + (i - 1) * 2 * h / 3, y0 + (j - 1) * 2 * h / 3, d};
+            cam.look_at = {cam.position.x, cam.position.y, 0.0};
+            back += irradiance_of_view(ground_truth_view(*lamp, cam), cam) / 9;
+        }
+    WallMap patch = make_wall(d, 30.0, 2);
+    patch.nx = patch.ny = 1;
+    patch.extent_m = {x0 - h, y0 - h, x0 + h, y0 + h};
+    patch.values.assign(1, 0.0);
+    const double forward = ground_truth_on_walls(*lamp, {patch}, 10'000'000, 3)[0].values[0];
+    INFO("backward " << back << " W/m², forward " << forward << " W/m²");
+    REQUIRE(forward > 0);
+    CHECK(back == Approx(forward).epsilon(0.03));
+    CHECK_THROWS_WITH(ground_truth_view(*make_point(1.0), cam), Catch::Contains("no geometry"));
 }

@@ -8,10 +8,12 @@
 #include <vector>
 
 #include "emit_rays.h"
+#include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/quadrature.h"
+#include "nearfield/size_limit.h"
 
 namespace nearfield {
 
@@ -81,6 +83,43 @@ WallMap disk_closed_form_wall(const WallMap& wall, double radius_m, double radia
                 disk_irradiance_closed_form(radius_m, radiance, wall.distance_m,
                                             std::hypot(xs[std::size_t(x)], ys[std::size_t(y)]));
     return out;
+}
+
+LuminanceImage ground_truth_view(const Luminaire& lum, const PinholeCamera& cam,
+                                 int samples_per_side) {
+    if (!lum.has_radiance())
+        throw Error("ground truth view: the luminaire has no geometry to look at (" +
+                    lum.describe_json() + ")");
+    if (samples_per_side < 1 || samples_per_side > 16)
+        throw InvalidArgument("samples_per_side", "1 to 16", std::to_string(samples_per_side));
+    const CameraFrame c =
+        camera_frame(cam.position, cam.look_at, cam.up, cam.fov_deg, cam.width, cam.height);
+    const std::uint64_t pixels = std::uint64_t(c.width) * std::uint64_t(c.height);
+    check_array_size("camera.width x camera.height", pixels, sizeof(double), "pixels");
+    LuminanceImage img;
+    img.width = c.width;
+    img.height = c.height;
+    img.values.assign(std::size_t(pixels), 0.0);
+    const int n = samples_per_side;
+    Progress progress("ground truth view", std::uint64_t(c.height), "rows");
+    parallel_chunks(std::uint64_t(c.height), 0, [&](int, std::uint64_t y) {
+        for (int x = 0; x < c.width; ++x) {
+            double sum = 0;
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    // The point (i + ½)/n, (j + ½)/n of the pixel (pixel_direction's centre
+                    // is ½, ½): one pixel spans 2·tan_half / width in the image plane.
+                    const double sx = (2 * (x + (i + 0.5) / n) / c.width - 1) * c.tan_half_x,
+                                 sy = (1 - 2 * (double(y) + (j + 0.5) / n) / c.height) *
+                                      c.tan_half_y;
+                    sum += lum.radiance_seen(c.position, c.forward + sx * c.right + sy * c.up);
+                }
+            img.values[y * std::uint64_t(c.width) + std::uint64_t(x)] = sum / (n * n);
+        }
+        progress.add(1);
+    });
+    progress.finish();
+    return img;
 }
 
 }  // namespace nearfield

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -99,7 +100,68 @@ class Headlight : public Luminaire {
         return false;
     }
 
+    bool has_radiance() const override { return true; }
+    // The camera's ray traced back: its first hit must be the mirror (the light that leaves
+    // without a reflection is stopped by the bulb cap, and the shield absorbs), then, after
+    // each reflection, the filament's lateral surface before anything else: the filament's
+    // radiance, that of a uniform Lambertian surface, Φ / (π · 2π r (z1 − z0)); the mirror
+    // reflects all (as emit()). At most emit()'s 4 bounces.
+    double radiance_seen(Vec3 eye, Vec3 view) const override {
+        Vec3 o = eye, d = normalize(view);
+        for (int bounce = 0; bounce < 4; ++bounce) {
+            RTCRayHit rh = ray_hit(o, d);
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            rtcIntersect1(m_scene, &ctx, &rh);
+            const double t_scene = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID
+                                       ? std::numeric_limits<double>::infinity()
+                                       : double(rh.ray.tfar);
+            if (bounce > 0 && filament_hit(o, d) < t_scene) return filament_radiance();
+            if (rh.hit.geomID != m_mirror) return 0.0;  // shield, or out of the lamp
+            const Vec3 p = o + t_scene * d;
+            const Vec3 nn = normalize(Vec3{-p.x / (2 * kFocal), -p.y / (2 * kFocal), 1.0});
+            d = d - (2 * dot(d, nn)) * nn;
+            o = p;
+        }
+        return 0.0;
+    }
+
   private:
+    double filament_radiance() const {
+        return m_flux / (M_PI * 2 * M_PI * kFilamentR * (kFilamentZ1 - kFilamentZ0));
+    }
+    // The distance along o + t·d (d unit) to the filament's lateral surface, hit from
+    // outside (t > 1e-6), or infinity.
+    static double filament_hit(Vec3 o, Vec3 d) {
+        const double a = d.x * d.x + d.y * d.y;
+        if (a < 1e-300) return std::numeric_limits<double>::infinity();
+        const double b = o.x * d.x + o.y * d.y, c = o.x * o.x + o.y * o.y - kFilamentR * kFilamentR;
+        const double disc = b * b - a * c;
+        if (c <= 0 || disc < 0) return std::numeric_limits<double>::infinity();
+        const double t = (-b - std::sqrt(disc)) / a;
+        const double z = o.z + t * d.z;
+        return t > 1e-6 && z >= kFilamentZ0 && z <= kFilamentZ1
+                   ? t
+                   : std::numeric_limits<double>::infinity();
+    }
+    static RTCRayHit ray_hit(Vec3 o, Vec3 d) {
+        RTCRayHit rh;
+        rh.ray.org_x = float(o.x);
+        rh.ray.org_y = float(o.y);
+        rh.ray.org_z = float(o.z);
+        rh.ray.dir_x = float(d.x);
+        rh.ray.dir_y = float(d.y);
+        rh.ray.dir_z = float(d.z);
+        rh.ray.tnear = 1e-6f;
+        rh.ray.tfar = 1e3f;
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.flags = 0;
+        rh.ray.time = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        return rh;
+    }
+
     struct Mesh {
         std::vector<float> v;
         std::vector<unsigned> i;

@@ -70,6 +70,14 @@ class Disk : public Luminaire {
         }
         return m_l * p.z * p.z * sum;
     }
+    bool has_radiance() const override { return true; }
+    double radiance_seen(Vec3 eye, Vec3 view) const override {
+        // The disk z = 0, |p| < r, emitting towards +z: seen from z > 0 looking towards it.
+        if (!(eye.z > 0) || !(view.z < 0)) return 0.0;
+        const double k = -eye.z / view.z;
+        const double x = eye.x + k * view.x, y = eye.y + k * view.y;
+        return x * x + y * y < m_r * m_r ? m_l : 0.0;
+    }
     double radius() const override { return m_r; }
     std::string describe_json() const override {
         return "{\"type\":\"disk\",\"radius_m\":" + std::to_string(m_r) +
@@ -81,6 +89,12 @@ class Disk : public Luminaire {
 };
 
 }  // namespace
+
+double Luminaire::radiance_seen(Vec3, Vec3) const {
+    throw Error(
+        "this luminaire cannot be looked at: it has no geometry to trace a camera ray "
+        "into (a point source, or a set of rays)");
+}
 
 std::unique_ptr<Luminaire> make_point(double i) {
     if (!(i > 0) || !std::isfinite(i))

@@ -2,11 +2,14 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
+#include "nearfield/input_file.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/size_limit.h"
@@ -57,6 +60,51 @@ void write_luminance_image(const std::string& path, const LuminanceImage& img, i
     w.ny = img.height;
     w.values = img.values;
     write_false_colour_png(path + ".png", w, 4.0, isolines);
+}
+
+LuminanceImage read_luminance_image(const std::string& path) {
+    input_file_size(path, "luminance image", UINT64_MAX);
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error("cannot open luminance image: " + OIIO::geterror(), path);
+    const OIIO::ImageSpec& spec = in->spec();
+    LuminanceImage img;
+    img.width = spec.width;
+    img.height = spec.height;
+    if (img.width < 1 || img.height < 1)
+        throw Error("not a luminance image the library can read", path, "data window",
+                    "at least 1 x 1",
+                    std::to_string(img.width) + " x " + std::to_string(img.height));
+    try {
+        check_array_size("luminance image", std::uint64_t(img.width) * std::uint64_t(img.height),
+                         sizeof(float) + sizeof(double), "pixels");
+    } catch (const InvalidArgument& e) {
+        throw Error("not a luminance image the library can read", path, "data window", e.expected(),
+                    e.found());
+    }
+    const int cy = std::max(0, spec.channelindex("Y"));
+    std::vector<float> px(std::size_t(img.width) * std::size_t(img.height));
+    if (!in->read_image(0, 0, cy, cy + 1, OIIO::TypeDesc::FLOAT, px.data()))
+        throw Error("cannot read luminance image: " + in->geterror(), path);
+    img.values.assign(px.begin(), px.end());
+    return img;
+}
+
+WallError compare_images(const LuminanceImage& test, const LuminanceImage& reference,
+                         double lit_threshold) {
+    if (test.width != reference.width || test.height != reference.height)
+        throw InvalidArgument("images", "the same pixels",
+                              std::to_string(test.width) + " x " + std::to_string(test.height) +
+                                  " against " + std::to_string(reference.width) + " x " +
+                                  std::to_string(reference.height));
+    // As wall maps on one grid (their angles play no part in the lit-region figures).
+    const auto as_wall = [](const LuminanceImage& img) {
+        WallMap w = make_wall(1.0, 45.0, 2);
+        w.nx = img.width;
+        w.ny = img.height;
+        w.values = img.values;
+        return w;
+    };
+    return compare_walls(as_wall(test), as_wall(reference), 89.0, lit_threshold);
 }
 
 }  // namespace nearfield

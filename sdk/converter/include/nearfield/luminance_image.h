@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nearfield/light_field.h"
+#include "nearfield/wall_map.h"
 
 namespace nearfield {
 
@@ -31,5 +32,16 @@ LuminanceImage luminance_image(const LightField& lf, const PinholeCamera& cam, i
 /// `isolines` isolines; 0 for noisy images such as photon-map views). Throws Error.
 void write_luminance_image(const std::string& path_without_extension, const LuminanceImage& img,
                            int isolines = 15);
+
+/// Read PATH.exr as write_luminance_image wrote it (channel Y). Throws Error naming the
+/// file (for a path that is not a regular file too, as every reader: input_file.h).
+LuminanceImage read_luminance_image(const std::string& exr_path);
+
+/// `test` against `reference` (the same pixels) where users look: WallError's lit-region
+/// figures — RMS and maximum of test − reference over the pixels where the reference exceeds
+/// lit_threshold of its peak, relative to that peak, and the peak ratio (rms_lit, max_lit,
+/// peak_ratio, lit_pixels). Throws InvalidArgument when the sizes differ.
+WallError compare_images(const LuminanceImage& test, const LuminanceImage& reference,
+                         double lit_threshold = 0.05);
 
 }  // namespace nearfield

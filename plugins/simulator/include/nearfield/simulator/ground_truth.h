@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "nearfield/luminance_image.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/wall_map.h"
 
@@ -31,6 +32,15 @@ std::vector<WallMap> ground_truth_walls(const Luminaire& lum,
 std::vector<WallMap> ground_truth_on_walls(const Luminaire& lum, std::vector<WallMap> walls,
                                            std::uint64_t rays = kGroundTruthRays,
                                            std::uint64_t seed = kGroundTruthSeed);
+
+/// What the camera `cam` sees of the luminaire itself (its radiance_seen: the camera's rays
+/// traced back into its geometry, no light field and no noise): each pixel the mean over
+/// samples_per_side² stratified points of its area, so that an edge sharper than a pixel is
+/// averaged as a sensor would. The reference a light field's luminance_image() is compared
+/// with. Throws Error for a luminaire without radiance_seen (a point, a set of rays), and
+/// InvalidArgument naming the camera's field or samples_per_side (1…16).
+LuminanceImage ground_truth_view(const Luminaire& lum, const PinholeCamera& cam,
+                                 int samples_per_side = 4);
 
 /// A map like `wall` (its distance, extent and pixels) holding that closed form at every
 /// pixel centre: the reference the disk's walls are compared with.

@@ -34,6 +34,14 @@ class Luminaire {
     /// Irradiance (W/m²) at point `p` on a surface facing −z (a wall z = const), computed
     /// directly from the emitter by quadrature.
     virtual double wall_irradiance(Vec3 p) const = 0;
+    /// Whether radiance_seen() is available: the luminaire's own geometry can be looked at
+    /// (the disk, the headlight; not a point or a set of rays).
+    virtual bool has_radiance() const { return false; }
+    /// The radiance (W·m⁻²·sr⁻¹) that arrives at `eye` from direction `view` (any length;
+    /// the light travels along −view): what a camera at `eye` looking along `view` sees of the
+    /// luminaire itself, traced back through its geometry (0 where the line sees no emitting
+    /// surface). Throws Error when has_radiance() is false.
+    virtual double radiance_seen(Vec3 eye, Vec3 view) const;
     /// Whether the flux is luminous (lm, so the acquisition's units are photometric) rather
     /// than radiant (W). The synthetic luminaires are radiometric.
     virtual bool photometric() const { return false; }

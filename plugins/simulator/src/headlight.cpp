@@ -66,20 +66,7 @@ class Headlight : public Luminaire {
         Vec3 o{kFilamentR * n.x, kFilamentR * n.y, z};
         bool reflected = false;
         for (int bounce = 0; bounce < 4; ++bounce) {
-            RTCRayHit rh;
-            rh.ray.org_x = float(o.x);
-            rh.ray.org_y = float(o.y);
-            rh.ray.org_z = float(o.z);
-            rh.ray.dir_x = float(d.x);
-            rh.ray.dir_y = float(d.y);
-            rh.ray.dir_z = float(d.z);
-            rh.ray.tnear = 1e-6f;
-            rh.ray.tfar = 1e3f;
-            rh.ray.mask = 0xFFFFFFFFu;
-            rh.ray.flags = 0;
-            rh.ray.time = 0;
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            RTCRayHit rh = ray_hit(o, d);
             RTCIntersectContext ctx;
             rtcInitIntersectContext(&ctx);
             rtcIntersect1(m_scene, &ctx, &rh);

@@ -239,7 +239,8 @@ PhotonWall photon_wall(const RenderArgs& o, const nearfield::LightField& lf, dou
     nearfield::PhotonStats st;
     const auto rec =
         nearfield::trace_photons(lf, nearfield::wall_scene(d), plan, photons, o.seed, &st);
-    // --k: the kernel's photon count; 0 (the default) lets the estimate choose it.
+    // --k: the kernel's photon count; 0 (the default) lets the estimate choose it per pixel
+    // (k_used is then the median over the lit region).
     const int k_used = nearfield::estimate_wall(rec, 0, o.k.value_or(0), w);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
@@ -252,8 +253,10 @@ PhotonWall photon_wall(const RenderArgs& o, const nearfield::LightField& lf, dou
         "tracing %.1f s (thread time); "
         "photon map vs quadrature within 14 deg: RMS %.3f%%, max %.3f%% of peak\n",
         (unsigned long long)st.emitted, (unsigned long long)st.stored, k_used,
-        o.k.value_or(0) == 0 ? " (chosen from the photons)" : "", st.seconds_sampling,
-        st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
+        o.k.value_or(0) == 0
+            ? " (chosen per pixel from the photons: the median over the lit region)"
+            : "",
+        st.seconds_sampling, st.seconds_tracing, 100 * e.rms_rel_peak, 100 * e.max_rel_peak);
     return {k_used, sec};
 }
 

@@ -1,4 +1,5 @@
 // The photon-mapped walls of the converted Lambertian disk against the closed form.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -81,8 +82,8 @@ TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that
 }
 
 TEST_CASE(
-    "photons: k chosen from the photons: exact on a uniform field, small at an edge, near the best "
-    "fixed k",
+    "photons: k chosen from the photons per pixel: exact on a uniform field, small at an edge, "
+    "large away from it, near the best fixed k",
     "[renderer][photons]") {
     // A uniform field on the map: photons on a regular lattice, 4 per cell of the estimate's
     // 4x finer grid, each of 1/4 W: E = 1 W per cell area. Whatever k it picks (one of
@@ -98,18 +99,25 @@ TEST_CASE(
             ph.push_back({float(w.extent_m[0] + (x + 0.5) * cx / 2),
                           float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
     ph.push_back({0.0f, 0.0f, 1.0f, 5.0f, 1});  // another surface: not counted
-    const int k = estimate_wall(ph, 0, 0, w);
+    std::vector<int> k_of;
+    const int k = estimate_wall(ph, 0, 0, w, &k_of);
     CHECK(k >= 16);
     CHECK(k % 16 == 0);
     for (double v : w.values) REQUIRE(v * cx * cy == Approx(1.0).epsilon(1e-6));
-    // A fixed k is used as given; a negative one is refused by name.
-    CHECK(estimate_wall(ph, 0, 16, w) == 16);
+    REQUIRE(k_of.size() == w.values.size());
+    for (int kp : k_of) REQUIRE((kp >= 16 && kp % 16 == 0));
+    // A fixed k is used as given, at every pixel; a negative one is refused by name.
+    CHECK(estimate_wall(ph, 0, 16, w, &k_of) == 16);
+    CHECK(std::count(k_of.begin(), k_of.end(), 16) == long(k_of.size()));
     CHECK_THROWS_WITH(estimate_wall(ph, 0, -1, w), Catch::Contains("k"));
 
     // Random photons (Poisson noise): a smooth field, density ∝ 1 + x/2 over the map, and a
-    // sharp one, the same but dark right of x = 0.3·xmax. The sharp edge must get the smaller
-    // k, and on each the chosen k's RMS error against the exact density must be within 1.5x
-    // of the best fixed k of 16·2^j (the selection's bias estimate is itself noisy).
+    // sharp one, the same but dark right of x = 0.3·xmax. On each the chosen k's RMS error
+    // against the exact density must be within 1.5x of the best fixed k of 16·2^j (the
+    // selection's bias estimate is itself noisy; measured 0.94x and 0.97x). On the sharp
+    // one the pixels next to the edge must get a k at most 1/8 of that of the pixels a
+    // third of the map away from it (measured 256–512 against 16384: the window of the
+    // error estimate is local), and those in turn at least half the smooth field's there.
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
     const double xmin = w.extent_m[0], xmax = w.extent_m[2], ymin = w.extent_m[1],
@@ -117,7 +125,7 @@ TEST_CASE(
     auto density = [&](double x, bool edge) {
         return edge && x > 0.3 * xmax ? 0.0 : 1 + 0.5 * (x - xmin) / (xmax - xmin);
     };
-    int smooth_k = 0;
+    int smooth_far_k = 0;
     for (bool edge : {false, true}) {
         std::vector<PhotonRecord> rp;
         const int n = 400'000;
@@ -142,8 +150,22 @@ TEST_CASE(
             return std::sqrt(e2 / double(m.nx * m.ny));
         };
         WallMap a = make_wall(1.0, 10.0, 20);
-        const int chosen = estimate_wall(rp, 0, 0, a);
+        std::vector<int> k_map;
+        const int chosen = estimate_wall(rp, 0, 0, a, &k_map);
         const double e_auto = rms_error(a);
+        // The median k of the pixels whose centre lies in [x_lo, x_hi).
+        auto median_k = [&](double x_lo, double x_hi) {
+            const auto xs = a.xs();
+            std::vector<int> sel;
+            for (int py = 0; py < a.ny; ++py)
+                for (int px = 0; px < a.nx; ++px)
+                    if (xs[std::size_t(px)] >= x_lo && xs[std::size_t(px)] < x_hi)
+                        sel.push_back(k_map[std::size_t(py * a.nx + px)]);
+            std::sort(sel.begin(), sel.end());
+            return sel.at(sel.size() / 2);
+        };
+        const double pixel = (xmax - xmin) / a.nx, edge_x = 0.3 * xmax;
+        const int k_far = median_k(xmin, edge_x - (xmax - xmin) / 3);
         double best = 1e300;
         int best_k = 0;
         for (int kk = 16; kk <= n / 8; kk *= 2) {
@@ -151,13 +173,18 @@ TEST_CASE(
             estimate_wall(rp, 0, kk, b);
             if (rms_error(b) < best) best = rms_error(b), best_k = kk;
         }
-        WARN((edge ? "edge" : "smooth") << ": chosen k " << chosen << " RMS " << e_auto
-                                        << ", best fixed k " << best_k << " RMS " << best);
+        WARN((edge ? "edge" : "smooth")
+             << ": chosen k " << chosen << " (median; " << k_far << " far from x = 0.3 xmax) RMS "
+             << e_auto << ", best fixed k " << best_k << " RMS " << best);
         CHECK(e_auto <= 1.5 * best);
-        if (edge)
-            CHECK(chosen < smooth_k);
-        else
-            smooth_k = chosen;
+        if (edge) {
+            const int k_edge = median_k(edge_x - 2 * pixel, edge_x);
+            WARN("edge: median k of the two columns next to it " << k_edge);
+            CHECK(8 * k_edge <= k_far);
+            CHECK(2 * k_far >= smooth_far_k);
+        } else {
+            smooth_far_k = k_far;
+        }
     }
 }
 

@@ -427,117 +427,199 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
                       stats);
 }
 
-int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w) {
+namespace {
+
+// Summed-area tables of the photons on one surface, on a grid f× finer than the map: counts,
+// powers and squared powers, so that any axis-aligned box of cells sums in O(1).
+struct PhotonGrid {
+    static constexpr int f = 4;  // grid cells per map pixel, each axis
+    int gx = 0, gy = 0;
+    double cx = 0, cy = 0;  // cell size (m)
+    std::size_t photons = 0;
+    std::vector<double> count, power, power2;
+
+    PhotonGrid(const std::vector<PhotonRecord>& photons, int surface, const WallMap& w)
+        : gx(w.nx * f), gy(w.ny * f) {
+        const double x0 = w.extent_m[0], y1 = w.extent_m[3];
+        cx = (w.extent_m[2] - x0) / gx, cy = (y1 - w.extent_m[1]) / gy;
+        const std::size_t cells = std::size_t(gx + 1) * std::size_t(gy + 1);
+        count.assign(cells, 0.0), power.assign(cells, 0.0), power2.assign(cells, 0.0);
+        for (const auto& p : photons) {
+            if (p.surface != surface) continue;
+            const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
+            if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
+            count[at(ix + 1, iy + 1)] += 1;
+            power[at(ix + 1, iy + 1)] += p.power;
+            power2[at(ix + 1, iy + 1)] += double(p.power) * double(p.power);
+            ++this->photons;
+        }
+        for (std::vector<double>* t : {&count, &power, &power2})
+            for (int y = 1; y <= gy; ++y)
+                for (int x = 1; x <= gx; ++x)
+                    (*t)[at(x, y)] +=
+                        (*t)[at(x - 1, y)] + (*t)[at(x, y - 1)] - (*t)[at(x - 1, y - 1)];
+    }
+    std::size_t at(int x, int y) const {
+        return std::size_t(y) * std::size_t(gx + 1) + std::size_t(x);
+    }
+    // The sum of table t over the cells [xa, xb) × [ya, yb).
+    double box(const std::vector<double>& t, int xa, int ya, int xb, int yb) const {
+        return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] + t[at(xa, ya)];
+    }
+};
+
+// The map for one k: per pixel the estimate, its variance (Poisson: Σp² / area²), the box's
+// area on the wall and its half-width in grid cells (before clipping at the map's edge).
+struct KernelMap {
+    std::vector<double> e, var, area;
+    std::vector<int> half_cells;
+};
+
+KernelMap estimate_for_k(const PhotonGrid& g, const WallMap& w, int k) {
+    const double need = double(std::min<std::size_t>(std::size_t(k), g.photons));
+    const std::size_t n = std::size_t(w.nx) * std::size_t(w.ny);
+    KernelMap m{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n),
+                std::vector<int>(n)};
+    for (int py = 0; py < w.ny; ++py)
+        for (int px = 0; px < w.nx; ++px) {
+            const int mx = px * g.f + g.f / 2, my = py * g.f + g.f / 2;  // pixel centre, grid
+            auto counted = [&](int h) {
+                return g.box(g.count, std::max(0, mx - h), std::max(0, my - h),
+                             std::min(g.gx, mx + h), std::min(g.gy, my + h));
+            };
+            // The smallest half-width holding `need` photons, by bisection.
+            int lo = 1, hi = std::max(g.gx, g.gy);
+            if (counted(hi) < need) lo = hi;
+            while (lo < hi) {
+                const int mid = (lo + hi) / 2;
+                if (counted(mid) >= need)
+                    hi = mid;
+                else
+                    lo = mid + 1;
+            }
+            const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
+                      xb = std::min(g.gx, mx + lo), yb = std::min(g.gy, my + lo);
+            // Area of the box on the wall; at the map's edge only the part inside counts.
+            const double area = double(xb - xa) * g.cx * double(yb - ya) * g.cy;
+            const std::size_t i = std::size_t(py) * std::size_t(w.nx) + std::size_t(px);
+            m.e[i] = g.box(g.power, xa, ya, xb, yb) / area;
+            m.var[i] = g.box(g.power2, xa, ya, xb, yb) / (area * area);
+            m.area[i] = area;
+            m.half_cells[i] = lo;
+        }
+    return m;
+}
+
+// Per pixel, the mean of `v` (a map of nx × ny) over the square of half-width half[i]
+// pixels around it (clipped at the map's edge), through one summed-area table.
+std::vector<double> local_mean(const std::vector<double>& v, int nx, int ny,
+                               const std::vector<int>& half) {
+    std::vector<double> sat(std::size_t(nx + 1) * std::size_t(ny + 1), 0.0);
+    auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(nx + 1) + std::size_t(x); };
+    for (int y = 1; y <= ny; ++y)
+        for (int x = 1; x <= nx; ++x)
+            sat[at(x, y)] = v[std::size_t(y - 1) * std::size_t(nx) + std::size_t(x - 1)] +
+                            sat[at(x - 1, y)] + sat[at(x, y - 1)] - sat[at(x - 1, y - 1)];
+    std::vector<double> out(v.size());
+    for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(nx) + std::size_t(x);
+            const int xa = std::max(0, x - half[i]), ya = std::max(0, y - half[i]),
+                      xb = std::min(nx, x + half[i] + 1), yb = std::min(ny, y + half[i] + 1);
+            out[i] = (sat[at(xb, yb)] - sat[at(xa, yb)] - sat[at(xb, ya)] + sat[at(xa, ya)]) /
+                     double((xb - xa) * (yb - ya));
+        }
+    return out;
+}
+
+// The window of the local error estimate, in multiples of the candidate box's half-width.
+// Measured with 0.5, 1, 2 and 3 on the disk's wall and the headlight's 3 and 25 m walls
+// (docs/PHOTONS.md): 2 is within 2% of the best of them on each; 0.5 is 7% worse on the disk
+// (a noisier choice), 3 3% worse on the exact dual's headlight at 25 m (a less local one).
+constexpr int kWindowPerHalfWidth = 2;
+
+// The median of the pixels' k over those whose estimate exceeds 5% of the map's peak (the
+// lit region, where the errors are read), or over all pixels where none does.
+int median_lit_k(const std::vector<double>& e, const std::vector<int>& k_of) {
+    double peak = 0;
+    for (double v : e)
+        if (std::isfinite(v)) peak = std::max(peak, v);
+    std::vector<int> lit;
+    for (std::size_t i = 0; i < e.size(); ++i)
+        if (e[i] > 0.05 * peak) lit.push_back(k_of[i]);
+    if (lit.empty()) lit = k_of;
+    std::nth_element(lit.begin(), lit.begin() + std::ptrdiff_t(lit.size() / 2), lit.end());
+    return lit[lit.size() / 2];
+}
+
+}  // namespace
+
+int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w,
+                  std::vector<int>* k_per_pixel) {
     std::fill(w.values.begin(), w.values.end(), 0.0);
     if (k < 0)
         throw InvalidArgument("k", ">= 1, or 0 to choose it from the photons", std::to_string(k));
-    // Summed-area tables of photon counts, powers and squared powers on a grid 4x finer than
-    // the map: for each pixel the smallest square (half-width in cells, by bisection)
-    // holding at least k photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, and
-    // its variance Σ power² / area², in O(log) per pixel.
-    const int f = 4, gx = w.nx * f, gy = w.ny * f;
-    const double x0 = w.extent_m[0], y1 = w.extent_m[3];
-    const double cx = (w.extent_m[2] - x0) / gx, cy = (y1 - w.extent_m[1]) / gy;
-    const std::size_t cells = std::size_t(gx + 1) * std::size_t(gy + 1);
-    std::vector<double> cnt(cells, 0.0), pow_(cells, 0.0), pow2(cells, 0.0);
-    auto at = [&](int x, int y) { return std::size_t(y) * std::size_t(gx + 1) + std::size_t(x); };
-    std::size_t total = 0;
-    for (const auto& p : photons) {
-        if (p.surface != surface) continue;
-        const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
-        if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
-        cnt[at(ix + 1, iy + 1)] += 1;
-        pow_[at(ix + 1, iy + 1)] += p.power;
-        pow2[at(ix + 1, iy + 1)] += double(p.power) * double(p.power);
-        ++total;
-    }
-    if (total == 0) return std::max(k, 1);
-    for (std::vector<double>* t : {&cnt, &pow_, &pow2})
-        for (int y = 1; y <= gy; ++y)
-            for (int x = 1; x <= gx; ++x)
-                (*t)[at(x, y)] += (*t)[at(x - 1, y)] + (*t)[at(x, y - 1)] - (*t)[at(x - 1, y - 1)];
-    auto box = [&](const std::vector<double>& t, int xa, int ya, int xb, int yb) {
-        return t[at(xb, yb)] - t[at(xa, yb)] - t[at(xb, ya)] +
-               t[at(xa, ya)];  // [xa, xb) × [ya, yb)
+    const std::size_t n = std::size_t(w.nx) * std::size_t(w.ny);
+    // For each pixel the smallest square (half-width in grid cells, by bisection) holding at
+    // least k photons gives the k nearest in the L∞ norm, E ≈ Σ power / area, and its
+    // variance Σ power² / area², in O(log) per pixel.
+    const PhotonGrid grid(photons, surface, w);
+    auto fixed = [&](int kk) {
+        if (k_per_pixel) k_per_pixel->assign(n, kk);
+        return kk;
     };
-    // The map for one k, and (when asked) each pixel's variance and box area.
-    auto estimate = [&](int kk, std::vector<double>& e, std::vector<double>* var,
-                        std::vector<double>* box_area) {
-        const double need = double(std::min<std::size_t>(std::size_t(kk), total));
-        e.assign(std::size_t(w.nx) * std::size_t(w.ny), 0.0);
-        if (var) var->assign(e.size(), 0.0);
-        if (box_area) box_area->assign(e.size(), 0.0);
-        for (int py = 0; py < w.ny; ++py)
-            for (int px = 0; px < w.nx; ++px) {
-                const int mx = px * f + f / 2, my = py * f + f / 2;  // pixel centre, fine grid
-                int lo = 1, hi = std::max(gx, gy);
-                auto counted = [&](int h) {
-                    return box(cnt, std::max(0, mx - h), std::max(0, my - h), std::min(gx, mx + h),
-                               std::min(gy, my + h));
-                };
-                if (counted(hi) < need) lo = hi;
-                while (lo < hi) {
-                    const int mid = (lo + hi) / 2;
-                    if (counted(mid) >= need)
-                        hi = mid;
-                    else
-                        lo = mid + 1;
-                }
-                const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
-                          xb = std::min(gx, mx + lo), yb = std::min(gy, my + lo);
-                // Area of the box on the wall; at the map's edge only the part inside counts.
-                const double area = double(xb - xa) * cx * double(yb - ya) * cy;
-                const std::size_t i = std::size_t(py) * std::size_t(w.nx) + std::size_t(px);
-                e[i] = box(pow_, xa, ya, xb, yb) / area;
-                if (var) (*var)[i] = box(pow2, xa, ya, xb, yb) / (area * area);
-                if (box_area) (*box_area)[i] = area;
-            }
-    };
+    if (grid.photons == 0) return fixed(std::max(k, 1));
     if (k > 0) {
-        estimate(k, w.values, nullptr, nullptr);
-        return k;
+        w.values = estimate_for_k(grid, w, k).e;
+        return fixed(k);
     }
-    // k chosen from the photons: the candidate k_j = 16·2^j (up to an eighth of the photons)
-    // whose estimated squared error, summed over the map, is least. The box's bias grows
-    // about linearly with its area, i.e. with k, so E_2k − E_k ≈ bias(k); its expected square
-    // is bias(k)² + Var(E_2k − E_k), where the larger box holds the smaller, so their
-    // covariance is Var(E_k)·A_k/A_2k and Var(E_2k − E_k) = V_k + V_2k − 2 V_k A_k/A_2k (0
-    // where both boxes are the same). So
-    //   MSE(k) ≈ Σ_pixels [(E_2k − E_k)² − Var(E_2k − E_k)] + Σ_pixels V_k,
+    // k chosen from the photons, per pixel: of the candidates k_j = 16·2^j (up to an eighth
+    // of the photons), the one whose estimated squared error, averaged over a window around
+    // the pixel, is least. The box's bias grows about linearly with its area, i.e. with k,
+    // so E_2k − E_k ≈ bias(k); its expected square is bias(k)² + Var(E_2k − E_k), where the
+    // larger box holds the smaller, so their covariance is Var(E_k)·A_k/A_2k and
+    // Var(E_2k − E_k) = V_k + V_2k − 2 V_k A_k/A_2k (0 where both boxes are the same). So
+    //   MSE_k ≈ (E_2k − E_k)² − Var(E_2k − E_k) + V_k,
     // each variance from the photons' own powers (Σp² / area²: signed photons' larger noise
-    // included). Smooth walls (a Lambertian disk) get a large k, sharp ones (a headlight's
-    // cut-off) a small one; docs/PHOTONS.md has the measurements.
+    // included). One pixel's estimate is too noisy to choose by; one sum over the whole map
+    // (the rule before) let a wall's sharp parts (a headlight's cut-off, the edge of what a
+    // file measured) set the k of its smooth ones. The window, kWindowPerHalfWidth times the
+    // candidate box's half-width around the pixel, is local at small k and wide at large k,
+    // where the boxes of neighbouring pixels overlap anyway. docs/PHOTONS.md has the
+    // measurements.
     std::vector<int> ks;
-    for (double c = 16; c <= std::max(16.0, double(total) / 8) && c < 1e9; c *= 2)
+    for (double c = 16; c <= std::max(16.0, double(grid.photons) / 8) && c < 1e9; c *= 2)
         ks.push_back(int(c));
-    if (ks.size() < 2) {
-        estimate(ks[0], w.values, nullptr, nullptr);
-        return ks[0];
-    }
-    std::vector<double> e_prev, v_prev, a_prev, e_next, v_next, a_next;
-    estimate(ks[0], e_prev, &v_prev, &a_prev);
-    double best_mse = std::numeric_limits<double>::infinity();
-    int best = ks[0];
-    std::vector<double> best_map = e_prev;  // the first candidate, should no MSE be finite
+    KernelMap prev = estimate_for_k(grid, w, ks[0]);
+    // The first candidate everywhere, should no estimated error be finite (hostile powers).
+    std::vector<double> best_mse(n, std::numeric_limits<double>::infinity());
+    w.values = prev.e;
+    std::vector<int> k_of(n, ks[0]);
     for (std::size_t j = 0; j + 1 < ks.size(); ++j) {
-        estimate(ks[j + 1], e_next, &v_next, &a_next);
-        double mse = 0;
-        for (std::size_t i = 0; i < e_prev.size(); ++i) {
-            const double d = e_next[i] - e_prev[i];
-            const double var_d = v_prev[i] + v_next[i] - 2 * v_prev[i] * a_prev[i] / a_next[i];
-            mse += d * d - var_d + v_prev[i];
+        KernelMap next = estimate_for_k(grid, w, ks[j + 1]);
+        std::vector<double> mse(n);
+        std::vector<int> window(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const double d = next.e[i] - prev.e[i];
+            const double var_d =
+                prev.var[i] + next.var[i] - 2 * prev.var[i] * prev.area[i] / next.area[i];
+            mse[i] = d * d - var_d + prev.var[i];
+            // Grid cells to pixels, rounded; at least the 3 × 3 pixels around.
+            window[i] = std::max(
+                1, (kWindowPerHalfWidth * prev.half_cells[i] + PhotonGrid::f / 2) / PhotonGrid::f);
         }
-        if (mse < best_mse) {
-            best_mse = mse;
-            best = ks[j];
-            best_map = e_prev;
-        }
-        e_prev.swap(e_next);
-        v_prev.swap(v_next);
-        a_prev.swap(a_next);
+        const std::vector<double> local = local_mean(mse, w.nx, w.ny, window);
+        for (std::size_t i = 0; i < n; ++i)
+            if (local[i] < best_mse[i]) {
+                best_mse[i] = local[i];
+                w.values[i] = prev.e[i];
+                k_of[i] = ks[j];
+            }
+        prev = std::move(next);
     }
-    w.values = best_map;
-    return best;
+    const int median = median_lit_k(w.values, k_of);
+    if (k_per_pixel) *k_per_pixel = std::move(k_of);
+    return median;
 }
 
 }  // namespace nearfield

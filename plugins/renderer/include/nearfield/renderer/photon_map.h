@@ -89,13 +89,24 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
 /// Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
 /// give 0.66% RMS of the peak; the bias term is below that there.
 ///
-/// k = 0 chooses k from the photons themselves and is what a caller without a reason for
-/// another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
-/// map), the one whose squared error summed over the map is least, the bias estimated from
-/// the change between k and 2k, the variance from the photons' own powers. Returns the k
-/// used. Measured (docs/PHOTONS.md): on the headlight's walls within 3% of the best fixed k
-/// tried; on the smooth disk wall 1.2–1.5x the best fixed k's error, where a k sized for
-/// the headlight is 3x off there and one sized for the disk doubles the headlight's error.
-int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w);
+/// k = 0 chooses k from the photons, for each pixel, and is what a caller without a reason
+/// for another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
+/// map), the one whose estimated squared error, averaged over the pixels within twice the
+/// candidate box's half-width, is least; the bias estimated from the change between k and
+/// 2k, the variance from the photons' own powers. So a wall's smooth parts get a large k and
+/// its edges a small one. Measured (docs/PHOTONS.md), 10⁸ photons on the small-preset disk's
+/// default walls (±30°, far-field plan) against the closed form within 14°: 0.34% RMS of
+/// the peak for the exact dual (signed photons; 1.20% with the one k for the whole map that
+/// the rule before chose, k = 65,536), 0.48% for its non-negative projection (0.90%); the
+/// exact dual's near-field walls at 1.2 and 3 m 0.28% and 0.34% (1.40%, 1.61%). On the
+/// headlight's 3 and 25 m walls (2.5·10⁷ photons, lit region) 0.22–0.60%, 10–23% below the
+/// single k's error and below the best fixed k's. Deterministic: the same map and k for the
+/// same photons, whatever the thread count.
+///
+/// Returns k itself when k > 0; with k = 0 the median of the pixels' k over the lit region
+/// (the estimate above 5% of its peak). `k_per_pixel`, when given, receives each pixel's k
+/// (row-major like w.values). Throws InvalidArgument for k < 0.
+int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, WallMap& w,
+                  std::vector<int>* k_per_pixel = nullptr);
 
 }  // namespace nearfield

@@ -188,6 +188,52 @@ TEST_CASE(
     }
 }
 
+TEST_CASE(
+    "photons: a map that is a window of the lit wall reads its edge pixels from centred boxes",
+    "[renderer][photons]") {
+    // A field linear in x, photons on a regular lattice (4 per cell of the estimate's grid,
+    // each of power p(x)): a box centred on a pixel reads p at its centre exactly, whatever
+    // its size; one clipped at an edge reads the mean of one side. The photons cover the map
+    // and 8 pixels beyond each edge; the grid reaches up to a quarter of the map (5 pixels)
+    // beyond, so with k = 1600 (boxes of half-width 2.5 pixels) every pixel is exact to
+    // float rounding. The same photons cut at the map's edges: there the boxes are clipped,
+    // and the edge columns are off by the gradient (measured 4.9%: the test can fail).
+    WallMap w = make_wall(1.0, 10.0, 20);
+    const int f = 4, gx = w.nx * f, gy = w.ny * f;
+    const double cx = (w.extent_m[2] - w.extent_m[0]) / gx,
+                 cy = (w.extent_m[3] - w.extent_m[1]) / gy;
+    auto p_of = [&](double x) {
+        return 1.0 + 0.5 * (x - w.extent_m[0]) / (w.extent_m[2] - w.extent_m[0]);
+    };
+    auto lattice = [&](int beyond_pixels) {
+        std::vector<PhotonRecord> ph;
+        const int b = 2 * f * beyond_pixels;  // lattice points beyond each edge
+        for (int y = -b; y < 2 * gy + b; ++y)
+            for (int x = -b; x < 2 * gx + b; ++x) {
+                const double px = w.extent_m[0] + (x + 0.5) * cx / 2;
+                ph.push_back({float(px), float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f,
+                              float(p_of(px)), 0});
+            }
+        return ph;
+    };
+    const auto xs = w.xs();
+    auto worst = [&](const WallMap& m) {
+        double e = 0;
+        for (int y = 0; y < m.ny; ++y)
+            for (int x = 0; x < m.nx; ++x) {
+                const double exact = p_of(xs[std::size_t(x)]) / (cx * cy / 4);
+                e = std::max(e, std::fabs(m.at(x, y) / exact - 1));
+            }
+        return e;
+    };
+    estimate_wall(lattice(8), 0, 1600, w);
+    CHECK(worst(w) < 1e-6);
+    WallMap cut = make_wall(1.0, 10.0, 20);
+    estimate_wall(lattice(0), 0, 1600, cut);
+    WARN("photons only on the map: worst pixel " << 100 * worst(cut) << "% off");
+    CHECK(worst(cut) > 0.01);
+}
+
 TEST_CASE("photons: k chosen from photons with NaN or infinite power still gives a whole map",
           "[renderer][photons][hard]") {
     // Hostile powers: the estimated errors are not finite, so no candidate wins; the map

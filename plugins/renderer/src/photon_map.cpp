@@ -430,24 +430,47 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
 namespace {
 
 // Summed-area tables of the photons on one surface, on a grid f× finer than the map: counts,
-// powers and squared powers, so that any axis-aligned box of cells sums in O(1).
+// powers and squared powers, so that any axis-aligned box of cells sums in O(1). The grid
+// reaches beyond the map by up to a quarter of its size each side, as far as the photons
+// do: a map that is a window of the lit surface estimates its edge pixels from centred
+// boxes, not from boxes clipped at the window (one-sided, biased by the gradient: on the
+// disk's ±14° window with 3·10⁷ photons 0.82% RMS against 0.40%). Where the map is the
+// whole surface (render's wall) no photon lies beyond it and nothing changes.
 struct PhotonGrid {
     static constexpr int f = 4;  // grid cells per map pixel, each axis
+    int left = 0, top = 0;       // map pixels of margin left of and above the map
     int gx = 0, gy = 0;
     double cx = 0, cy = 0;  // cell size (m)
     std::size_t photons = 0;
     std::vector<double> count, power, power2;
 
-    PhotonGrid(const std::vector<PhotonRecord>& photons, int surface, const WallMap& w)
-        : gx(w.nx * f), gy(w.ny * f) {
-        const double x0 = w.extent_m[0], y1 = w.extent_m[3];
-        cx = (w.extent_m[2] - x0) / gx, cy = (y1 - w.extent_m[1]) / gy;
+    PhotonGrid(const std::vector<PhotonRecord>& photons, int surface, const WallMap& w) {
+        const double px = (w.extent_m[2] - w.extent_m[0]) / w.nx,
+                     py = (w.extent_m[3] - w.extent_m[1]) / w.ny;
+        // The photons' bounding box (finite positions only), and the whole pixels of it
+        // beyond each edge of the map, at most a quarter of the map.
+        double lo_x = HUGE_VAL, hi_x = -HUGE_VAL, lo_y = HUGE_VAL, hi_y = -HUGE_VAL;
+        for (const auto& p : photons)
+            if (p.surface == surface && std::isfinite(p.x) && std::isfinite(p.y)) {
+                lo_x = std::min(lo_x, double(p.x)), hi_x = std::max(hi_x, double(p.x));
+                lo_y = std::min(lo_y, double(p.y)), hi_y = std::max(hi_y, double(p.y));
+            }
+        auto margin = [](double room, double pixel, int pixels) {
+            return room > 0 ? int(std::min(std::floor(room / pixel), double(pixels / 4))) : 0;
+        };
+        left = margin(w.extent_m[0] - lo_x, px, w.nx), top = margin(hi_y - w.extent_m[3], py, w.ny);
+        const int right = margin(hi_x - w.extent_m[2], px, w.nx),
+                  bottom = margin(w.extent_m[1] - lo_y, py, w.ny);
+        gx = (w.nx + left + right) * f, gy = (w.ny + top + bottom) * f;
+        const double x0 = w.extent_m[0] - left * px, y1 = w.extent_m[3] + top * py;
+        cx = (w.extent_m[2] + right * px - x0) / gx, cy = (y1 - (w.extent_m[1] - bottom * py)) / gy;
         const std::size_t cells = std::size_t(gx + 1) * std::size_t(gy + 1);
         count.assign(cells, 0.0), power.assign(cells, 0.0), power2.assign(cells, 0.0);
         for (const auto& p : photons) {
             if (p.surface != surface) continue;
-            const int ix = int(std::floor((p.x - x0) / cx)), iy = int(std::floor((y1 - p.y) / cy));
-            if (ix < 0 || iy < 0 || ix >= gx || iy >= gy) continue;
+            const double fx = std::floor((p.x - x0) / cx), fy = std::floor((y1 - p.y) / cy);
+            if (!(fx >= 0 && fy >= 0 && fx < gx && fy < gy)) continue;
+            const int ix = int(fx), iy = int(fy);
             count[at(ix + 1, iy + 1)] += 1;
             power[at(ix + 1, iy + 1)] += p.power;
             power2[at(ix + 1, iy + 1)] += double(p.power) * double(p.power);
@@ -469,7 +492,7 @@ struct PhotonGrid {
 };
 
 // The map for one k: per pixel the estimate, its variance (Poisson: Σp² / area²), the box's
-// area on the wall and its half-width in grid cells (before clipping at the map's edge).
+// area on the wall and its half-width in grid cells (before clipping at the grid's edge).
 struct KernelMap {
     std::vector<double> e, var, area;
     std::vector<int> half_cells;
@@ -482,7 +505,8 @@ KernelMap estimate_for_k(const PhotonGrid& g, const WallMap& w, int k) {
                 std::vector<int>(n)};
     for (int py = 0; py < w.ny; ++py)
         for (int px = 0; px < w.nx; ++px) {
-            const int mx = px * g.f + g.f / 2, my = py * g.f + g.f / 2;  // pixel centre, grid
+            // The pixel's centre on the grid.
+            const int mx = (px + g.left) * g.f + g.f / 2, my = (py + g.top) * g.f + g.f / 2;
             auto counted = [&](int h) {
                 return g.box(g.count, std::max(0, mx - h), std::max(0, my - h),
                              std::min(g.gx, mx + h), std::min(g.gy, my + h));
@@ -499,7 +523,7 @@ KernelMap estimate_for_k(const PhotonGrid& g, const WallMap& w, int k) {
             }
             const int xa = std::max(0, mx - lo), ya = std::max(0, my - lo),
                       xb = std::min(g.gx, mx + lo), yb = std::min(g.gy, my + lo);
-            // Area of the box on the wall; at the map's edge only the part inside counts.
+            // Area of the box on the wall; at the grid's edge only the part inside counts.
             const double area = double(xb - xa) * g.cx * double(yb - ya) * g.cy;
             const std::size_t i = std::size_t(py) * std::size_t(w.nx) + std::size_t(px);
             m.e[i] = g.box(g.power, xa, ya, xb, yb) / area;
@@ -574,8 +598,8 @@ int estimate_wall(const std::vector<PhotonRecord>& photons, int surface, int k, 
         return fixed(k);
     }
     // k chosen from the photons, per pixel: of the candidates k_j = 16·2^j (up to an eighth
-    // of the photons), the one whose estimated squared error, averaged over a window around
-    // the pixel, is least. The box's bias grows about linearly with its area, i.e. with k,
+    // of the photons on the grid), the one whose estimated squared error, averaged over a window
+    // around the pixel, is least. The box's bias grows about linearly with its area, i.e. with k,
     // so E_2k − E_k ≈ bias(k); its expected square is bias(k)² + Var(E_2k − E_k), where the
     // larger box holds the smaller, so their covariance is Var(E_k)·A_k/A_2k and
     // Var(E_2k − E_k) = V_k + V_2k − 2 V_k A_k/A_2k (0 where both boxes are the same). So

@@ -82,16 +82,21 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
 /// density estimation with a square kernel, O(log) per pixel through summed-area tables.
 ///
 /// The kernel: the smallest axis-aligned square around the pixel centre (half-width r, on
-/// a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area (clipped
-/// at the map's edge). Its bias is that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴),
-/// so it flattens peaks and fills valleys where the irradiance curves, and r grows where
-/// photons are sparse (r² ∝ k/E). The noise falls as 1/√k (signed photons: times
-/// Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
-/// give 0.66% RMS of the peak; the bias term is below that there.
+/// a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area. Its bias is
+/// that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴), so it flattens peaks and fills
+/// valleys where the irradiance curves, and r grows where photons are sparse (r² ∝ k/E).
+/// The noise falls as 1/√k (signed photons: times Σ|L|/ΣL). Measured on the disk wall at
+/// 1.2 m (bench_renderer, k = N/1000): 10⁸ photons give 0.66% RMS of the peak; the bias
+/// term is below that there. The grid reaches beyond the map as far as the photons do, up
+/// to a quarter of the map each side, so a map that is a window of a larger lit wall reads
+/// its edge pixels from centred boxes (on the disk's ±14° window, 3·10⁷ photons: 0.40% RMS
+/// against 0.82% with boxes clipped at the window, biased by the gradient); at the grid's
+/// edge a box is clipped and its area is the part inside. Memory: three tables of 8-byte
+/// sums over that grid (22 MB for 241 × 241 pixels, at most 2.25× that with the margins).
 ///
 /// k = 0 chooses k from the photons, for each pixel, and is what a caller without a reason
-/// for another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
-/// map), the one whose estimated squared error, averaged over the pixels within twice the
+/// for another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons on the
+/// grid), the one whose estimated squared error, averaged over the pixels within twice the
 /// candidate box's half-width, is least; the bias estimated from the change between k and
 /// 2k, the variance from the photons' own powers. So a wall's smooth parts get a large k and
 /// its edges a small one. Measured (docs/PHOTONS.md), 10⁸ photons on the small-preset disk's

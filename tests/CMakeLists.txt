@@ -145,6 +145,16 @@ add_test(NAME "cli: render a glTF scene, and bad scenes fail clearly"
 set_tests_properties("cli: render a glTF scene, and bad scenes fail clearly" PROPERTIES FIXTURES_REQUIRED sample_nfl
     PASS_REGULAR_EXPRESSION "^ok")
 
+# Issue 32's acceptance: render's photon-map defaults on the converted disk within 0.6% RMS of
+# its closed form at 1.2 and 3 m (the script says why 0.6%). 10^8 photons a wall: ~2 minutes
+# on two cores, labelled e2e (left out of the sanitizer run, as the other accuracy chains).
+add_test(NAME "cli: render's photon defaults: the disk's walls within 0.6% of the closed form at 1.2 and 3 m"
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/photon_defaults.sh $<TARGET_FILE:nearfield_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/cli-photon-defaults)
+set_tests_properties("cli: render's photon defaults: the disk's walls within 0.6% of the closed form at 1.2 and 3 m"
+    PROPERTIES PASS_REGULAR_EXPRESSION "photon defaults cli: ok" FAIL_REGULAR_EXPRESSION "FAIL:"
+    LABELS e2e TIMEOUT 900 COST 120)
+
 # The output rule (issue 33, output_file.h): every command that writes refuses a FIFO, a
 # folder, a device node and each input as an output, and two outputs that are one file,
 # before any work, leaving the target as it was; links are followed; the wall-map readers

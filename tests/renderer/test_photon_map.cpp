@@ -16,8 +16,10 @@
 
 using namespace nearfield;
 
-TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg",
-          "[renderer][photons][e2e][large]") {
+TEST_CASE(
+    "photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak inside 14 deg at k = 10^5 "
+    "and 0.6% with k chosen per pixel",
+    "[renderer][photons][e2e][large]") {
     const LightField lf = nearfield_test::converted(*make_disk(0.05, 1.0));
     for (double d : {1.2, 3.0}) {
         RenderPlan plan = analyse_scene(wall_scene(d), 100.0);
@@ -40,6 +42,17 @@ TEST_CASE("photons: disk walls at 1.2 m and 3.0 m within 1% RMS of the peak insi
         CHECK(e.rms_rel_peak < 0.01);
         CHECK(eq.rms_rel_peak < 0.01);   // the quadrature cross-check agrees
         CHECK(st.stored > 38'000'000u);  // a lone wall: every photon towards it lands
+        // The default, k = 0 (chosen per pixel), from the same photons. Measured 0.341% and
+        // 0.405% (the single k for the whole map of the rule before: 1.08% and 1.51%);
+        // 0.6% leaves 1.5x for another platform's photons and fails that rule. It must also
+        // beat the fixed k above (0.53%, 0.74%).
+        WallMap chosen = make_wall(d);
+        estimate_wall(rec, 0, 0, chosen);
+        const WallError ec = compare_walls(chosen, closed, 14.0);
+        WARN("D = " << d << " m: k chosen per pixel, vs closed form RMS " << 100 * ec.rms_rel_peak
+                    << "%");
+        CHECK(ec.rms_rel_peak < 0.006);
+        CHECK(ec.rms_rel_peak < e.rms_rel_peak);
     }
 }
 

@@ -100,13 +100,13 @@ std::vector<PhotonRecord> trace_caustic_photons(const LightField& lf, const Scen
 /// candidate box's half-width, is least; the bias estimated from the change between k and
 /// 2k, the variance from the photons' own powers. So a wall's smooth parts get a large k and
 /// its edges a small one. Measured (docs/PHOTONS.md), 10⁸ photons on the small-preset disk's
-/// default walls (±30°, far-field plan) against the closed form within 14°: 0.34% RMS of
-/// the peak for the exact dual (signed photons; 1.20% with the one k for the whole map that
-/// the rule before chose, k = 65,536), 0.48% for its non-negative projection (0.90%); the
-/// exact dual's near-field walls at 1.2 and 3 m 0.28% and 0.34% (1.40%, 1.61%). On the
-/// headlight's 3 and 25 m walls (2.5·10⁷ photons, lit region) 0.22–0.60%, 10–23% below the
-/// single k's error and below the best fixed k's. Deterministic: the same map and k for the
-/// same photons, whatever the thread count.
+/// default walls (±30°, far-field plan) against the closed form within 14°: 0.34% and 0.41%
+/// RMS of the peak at 1.2 and 3 m for the exact dual (signed photons; 1.20% at both with the
+/// one k for the whole map that the rule before chose, k = 65,536), 0.48% at both for its
+/// non-negative projection (0.90%, 0.89%); the exact dual's near-field walls at 1.2 and 3 m
+/// 0.28% and 0.34% (1.40%, 1.61%). On the headlight's 3 and 25 m walls (2.5·10⁷ photons,
+/// lit region) 0.22–0.60%, 10–23% below the single k's error and below the best fixed k's.
+/// Deterministic: the same map and k for the same photons, whatever the thread count.
 ///
 /// Returns k itself when k > 0; with k = 0 the median of the pixels' k over the lit region
 /// (the estimate above 5% of its peak). `k_per_pixel`, when given, receives each pixel's k

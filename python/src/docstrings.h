@@ -1943,20 +1943,35 @@ wall scene) at each pixel centre, from the photons on `surface`: k-nearest-neigh
 density estimation with a square kernel, O(log) per pixel through summed-area tables.
 
 The kernel: the smallest axis-aligned square around the pixel centre (half-width r, on
-a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area (clipped
-at the map's edge). Its bias is that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴),
-so it flattens peaks and fills valleys where the irradiance curves, and r grows where
-photons are sparse (r² ∝ k/E). The noise falls as 1/√k (signed photons: times
-Σ|L|/ΣL). Measured on the disk wall at 1.2 m (bench_renderer, k = N/1000): 10⁸ photons
-give 0.66% RMS of the peak; the bias term is below that there.
+a grid 4× finer than the map) holding at least k photons; E ≈ Σ power / area. Its bias is
+that of a box filter: E_est = E + (r²/6)·∇²E + O(r⁴), so it flattens peaks and fills
+valleys where the irradiance curves, and r grows where photons are sparse (r² ∝ k/E).
+The noise falls as 1/√k (signed photons: times Σ|L|/ΣL). Measured on the disk wall at
+1.2 m (bench_renderer, k = N/1000): 10⁸ photons give 0.66% RMS of the peak; the bias
+term is below that there. The grid reaches beyond the map as far as the photons do, up
+to a quarter of the map each side, so a map that is a window of a larger lit wall reads
+its edge pixels from centred boxes (on the disk's ±14° window, 3·10⁷ photons: 0.40% RMS
+against 0.82% with boxes clipped at the window, biased by the gradient); at the grid's
+edge a box is clipped and its area is the part inside. Memory: three tables of 8-byte
+sums over that grid (22 MB for 241 × 241 pixels, at most 2.25× that with the margins).
 
-k = 0 chooses k from the photons themselves and is what a caller without a reason for
-another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons in the
-map), the one whose squared error summed over the map is least, the bias estimated from
-the change between k and 2k, the variance from the photons' own powers. Returns the k
-used. Measured (docs/PHOTONS.md): on the headlight's walls within 3% of the best fixed k
-tried; on the smooth disk wall 1.2–1.5x the best fixed k's error, where a k sized for
-the headlight is 3x off there and one sized for the disk doubles the headlight's error.)doc";
+k = 0 chooses k from the photons, for each pixel, and is what a caller without a reason
+for another k should pass: of k = 16, 32, 64, … (up to an eighth of the photons on the
+grid), the one whose estimated squared error, averaged over the pixels within twice the
+candidate box's half-width, is least; the bias estimated from the change between k and
+2k, the variance from the photons' own powers. So a wall's smooth parts get a large k and
+its edges a small one. Measured (docs/PHOTONS.md), 10⁸ photons on the small-preset disk's
+default walls (±30°, far-field plan) against the closed form within 14°: 0.34% and 0.41%
+RMS of the peak at 1.2 and 3 m for the exact dual (signed photons; 1.20% at both with the
+one k for the whole map that the rule before chose, k = 65,536), 0.48% at both for its
+non-negative projection (0.90%, 0.89%); the exact dual's near-field walls at 1.2 and 3 m
+0.28% and 0.34% (1.40%, 1.61%). On the headlight's 3 and 25 m walls (2.5·10⁷ photons,
+lit region) 0.22–0.60%, 10–23% below the single k's error and below the best fixed k's.
+Deterministic: the same map and k for the same photons, whatever the thread count.
+
+Returns k itself when k > 0; with k = 0 the median of the pixels' k over the lit region
+(the estimate above 5% of its peak). `k_per_pixel`, when given, receives each pixel's k
+(row-major like w.values). Throws InvalidArgument for k < 0.)doc";
 
 inline constexpr const char* nf_doc_Material = R"doc(Diffuse (Lambertian, albedo = glTF baseColor) or a perfect mirror (glTF metallic ≈ 1
 with roughness ≈ 0: metallic ≥ 0.9 and roughness ≤ 0.1) reflecting baseColor (a
@@ -2004,7 +2019,7 @@ inline constexpr const char* nf_doc_WallRenderSettings_window = R"doc(the wall's
 
 inline constexpr const char* nf_doc_WallRenderSettings_photons = R"doc(photons a wall (photon map))doc";
 
-inline constexpr const char* nf_doc_WallRenderSettings_k = R"doc(the kernel's photon count; 0: chosen (estimate_wall))doc";
+inline constexpr const char* nf_doc_WallRenderSettings_k = R"doc(the kernel's photon count; 0: chosen per pixel (estimate_wall))doc";
 
 inline constexpr const char* nf_doc_WallRenderSettings_seed = R"doc(the photons' random stream (the same walls for the same seed))doc";
 

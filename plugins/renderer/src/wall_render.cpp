@@ -116,6 +116,7 @@ WallRenderReport render_walls(const LightField& lf, const WallRenderSettings& s,
             plan.positive_photons = s.positive_photons;
             const auto photons =
                 trace_photons(lf, wall_scene(d), plan, s.photons, s.seed, &r.photon_stats);
+            // k = 0 lets the estimate choose it per pixel (r.k: the median over the lit region).
             r.k = estimate_wall(photons, 0, s.k, w);
             r.seconds = seconds_since(t0);
             // A lone planar receiver: the exact quadrature cross-checks the photon estimate.
@@ -127,8 +128,10 @@ WallRenderReport render_walls(const LightField& lf, const WallRenderSettings& s,
                        "tracing %.1f s (thread time); photon map vs quadrature within 14 deg: "
                        "RMS %.3f%%, max %.3f%% of peak",
                        (unsigned long long)st.emitted, (unsigned long long)st.stored, r.k,
-                       s.k == 0 ? " (chosen from the photons)" : "", st.seconds_sampling,
-                       st.seconds_tracing, 100 * r.vs_quadrature.rms_rel_peak,
+                       s.k == 0
+                           ? " (chosen per pixel from the photons: the median over the lit region)"
+                           : "",
+                       st.seconds_sampling, st.seconds_tracing, 100 * r.vs_quadrature.rms_rel_peak,
                        100 * r.vs_quadrature.max_rel_peak),
                 false);
         }

@@ -36,7 +36,7 @@ struct WallRenderSettings {
     int pixels = 241;                     ///< the wall's pixels along each side (without a window)
     std::optional<WallWindow> window;     ///< the wall's window and pixel size, when given
     std::uint64_t photons = 100'000'000;  ///< photons a wall (photon map)
-    int k = 0;                            ///< the kernel's photon count; 0: chosen (estimate_wall)
+    int k = 0;               ///< the kernel's photon count; 0: chosen per pixel (estimate_wall)
     std::uint64_t seed = 1;  ///< the photons' random stream (the same walls for the same seed)
     bool positive_photons = false;  ///< the positive sampler instead of signed photons
     /// Forced plans: the far-field point source at every distance, or the near field at

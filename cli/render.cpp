@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "arguments.h"
 #include "commands.h"
@@ -381,14 +382,17 @@ int run_luminance(LuminanceArgs& a) {
     cam.look_at = as_vec3(a.look_at);
     cam.height = cam.width;
     const std::string& out = a.out;
+    // The reference read before any work (a bad one is refused with nothing written).
+    const std::optional<nearfield::LuminanceImage> reference =
+        a.compare_to.empty() ? std::nullopt
+                             : std::optional(nearfield::read_luminance_image(a.compare_to));
     const nearfield::LuminanceImage img = nearfield::luminance_image(lf, cam);
     nearfield::write_luminance_image(out, img);
     std::printf("luminance: %s.exr and %s.png (radiance along %d x %d camera rays)\n", out.c_str(),
                 out.c_str(), cam.width, cam.height);
-    if (!a.compare_to.empty()) {
+    if (reference) {
         // Against the reference where it is lit (ground-truth --camera: the lamp itself).
-        const auto e =
-            nearfield::compare_images(img, nearfield::read_luminance_image(a.compare_to));
+        const auto e = nearfield::compare_images(img, *reference);
         const auto negative =
             std::count_if(img.values.begin(), img.values.end(), [](double v) { return v < 0; });
         std::printf(

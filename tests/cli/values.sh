@@ -55,6 +55,12 @@ refuse "field 'camera.up'.*found 0, 1, 0 along the view 0, 1, 0" l.exr \
     luminance "$sample" --camera 0,-3,0 --look-at 0,0,0 -o l
 # The library's errors name its settings' fields; the CLI adds the options they stand for
 # (the [--full-well], [--pixels], [--c-step, --gamma-step] asserted below).
+# luminance --compare-to: a reference that is not a luminance image is refused before the
+# image is rendered (nothing written).
+mkfifo ref.fifo
+refuse "file 'ref.fifo'.*not a regular file" l.exr luminance "$sample" --camera 0,0,3 -o l --compare-to ref.fifo
+printf 'not an image' > ref.exr
+refuse "file 'ref.exr'.*cannot open luminance image" l.exr luminance "$sample" --camera 0,0,3 -o l --compare-to ref.exr
 # Sizes a request would need, refused by name with the bytes and the limit.
 limit="a request of at most [0-9]+ bytes \(the limit of one array: 16 GiB or the physical memory\)"
 refuse "field 'camera.width x camera.height'.*$limit, found 40000000000 pixels \(920000000000 bytes\) \[--pixels\]$" \

@@ -9,7 +9,6 @@
 #include "nearfield/camera.h"
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
-#include "nearfield/input_file.h"
 #include "nearfield/parallel.h"
 #include "nearfield/progress.h"
 #include "nearfield/size_limit.h"
@@ -63,24 +62,12 @@ void write_luminance_image(const std::string& path, const LuminanceImage& img, i
 }
 
 LuminanceImage read_luminance_image(const std::string& path) {
-    input_file_size(path, "luminance image", UINT64_MAX);
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error("cannot open luminance image: " + OIIO::geterror(), path);
+    const auto in =
+        detail::open_image_for_reading(path, "luminance image", sizeof(float) + sizeof(double));
     const OIIO::ImageSpec& spec = in->spec();
     LuminanceImage img;
     img.width = spec.width;
     img.height = spec.height;
-    if (img.width < 1 || img.height < 1)
-        throw Error("not a luminance image the library can read", path, "data window",
-                    "at least 1 x 1",
-                    std::to_string(img.width) + " x " + std::to_string(img.height));
-    try {
-        check_array_size("luminance image", std::uint64_t(img.width) * std::uint64_t(img.height),
-                         sizeof(float) + sizeof(double), "pixels");
-    } catch (const InvalidArgument& e) {
-        throw Error("not a luminance image the library can read", path, "data window", e.expected(),
-                    e.found());
-    }
     const int cy = std::max(0, spec.channelindex("Y"));
     std::vector<float> px(std::size_t(img.width) * std::size_t(img.height));
     if (!in->read_image(0, 0, cy, cy + 1, OIIO::TypeDesc::FLOAT, px.data()))

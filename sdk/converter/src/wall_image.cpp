@@ -12,7 +12,6 @@
 
 #include "nearfield/error.h"
 #include "nearfield/image_file.h"
-#include "nearfield/input_file.h"
 #include "nearfield/output_file.h"
 #include "nearfield/size_limit.h"
 
@@ -168,11 +167,10 @@ std::string write_difference_map(const std::string& dir, const WallMap& a, const
 }
 
 WallMap read_wall_map(const std::string& path) {
-    // Only regular files, as every reader (input_file.h): OpenImageIO opened /dev/zero and
-    // FIFOs and never returned. Any size: the pixels are sized by the decoded header.
-    input_file_size(path, "wall map", UINT64_MAX);
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error("cannot open wall map: " + OIIO::geterror(), path);
+    // A regular file whose data window fits (open_image_for_reading), sized for the float
+    // pixels read, the values kept as doubles and the covered channel.
+    const auto in = detail::open_image_for_reading(path, "wall map",
+                                                   sizeof(float) + sizeof(double) + sizeof(float));
     const OIIO::ImageSpec& spec = in->spec();
     WallMap w;
     w.nx = spec.width;
@@ -185,20 +183,6 @@ WallMap read_wall_map(const std::string& path) {
     const float* e = static_cast<const float*>(ext->data());
     w.extent_m = {e[0], e[1], e[2], e[3]};
     if (spec.get_string_attribute("nearfield.wall.units") == "lx") w.units = "photometric";
-    // The header sizes the pixels: checked before they are allocated (issue 33), as every
-    // reader does (OpenEXR refuses a forged data window whose line-offset table is short;
-    // this is the guard for one whose table is whole: 2·10⁵ × 2·10⁵ would ask for 640 GB).
-    if (w.nx < 1 || w.ny < 1)
-        throw Error("not a wall map the library can read", path, "data window", "at least 1 x 1",
-                    std::to_string(w.nx) + " x " + std::to_string(w.ny));
-    try {
-        // The float pixels read, the values kept as doubles, the covered channel.
-        check_array_size("wall map", std::uint64_t(w.nx) * std::uint64_t(w.ny),
-                         sizeof(float) + sizeof(double) + sizeof(float), "pixels");
-    } catch (const InvalidArgument& e) {
-        throw Error("not a wall map the library can read", path, "data window", e.expected(),
-                    e.found());
-    }
     // Channels by name: the file may hold `covered` beside Y, in either order.
     const int cy = std::max(0, spec.channelindex("Y")), cc = spec.channelindex("covered");
     std::vector<float> px(std::size_t(w.nx) * std::size_t(w.ny));

@@ -210,13 +210,15 @@ int main(int argc, char** argv) {
                         if (q.pdf > 0) rays.push_back({q.point, -1.0 * q.wi});
                     }
             }
-            double sink = 0;
-            auto t0 = clk::now();
-            for (int rep = 0; rep < 20; ++rep)
-                for (const Ray& r : rays) sink += lf->radiance(r);
-            const double ns_rad =
-                std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
-                (20.0 * double(rays.size()));
+            double sink = 0, ns_rad = 1e300;
+            for (int pass = 0; pass < 3; ++pass) {  // the fastest of three, as for the samplers
+                const auto t0 = clk::now();
+                for (int rep = 0; rep < 20; ++rep)
+                    for (const Ray& r : rays) sink += lf->radiance(r);
+                ns_rad = std::min(
+                    ns_rad, std::chrono::duration<double, std::nano>(clk::now() - t0).count() /
+                                (20.0 * double(rays.size())));
+            }
             row(name, d, "radiance()", none, ns_rad, ns_rad, sink == 0 ? "(no light)" : "");
             if (is_disk) {
                 std::vector<double> closed;
@@ -247,7 +249,11 @@ int main(int argc, char** argv) {
                 const auto b0 = clk::now();
                 ns_fresh(xs, step, 200000, 7, f);
                 const double build_s = std::chrono::duration<double>(clk::now() - b0).count();
-                const double ns = ns_fresh(xs, step, 200000, 3, f);
+                // The fastest of three passes over the same fresh points (the first may still
+                // build a few nodes; the shared cores' drift shows in the others).
+                double ns = ns_fresh(xs, step, 200000, 3, f);
+                for (int rep = 0; rep < 2; ++rep)
+                    ns = std::min(ns, ns_fresh(xs, step, 200000, 3, f));
                 const LiCacheStats st = ls.cache_stats();
                 char note[128];
                 std::snprintf(note, sizeof note, "first 2e5: %.2f s, %zu nodes (%zu lit), %.1f MB",

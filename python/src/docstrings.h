@@ -871,8 +871,9 @@ them — several shadow rays per shading point.)doc";
 
 inline constexpr const char* nf_doc_sample_bspline_product = R"doc(Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting
 its CDF at xi ∈ [0, 1): the product is a polynomial between the knots of Φ_i and the
-preimages of Ψ_j's knots, integrated exactly piece by piece (Gauss–Legendre), the piece's
-partial integral inverted by bisection to a relative 1e-13 of the support. Returns the
+preimages of Ψ_j's knots; on each piece it is one polynomial of degree p + q, built from
+the two segments' polynomials and integrated exactly, and the piece holding xi is inverted
+by safeguarded Newton steps to a relative 1e-13 of the support. Returns the
 centre of Φ_i's support if the product vanishes. Also gives ∫Φ_iΨ_j (the normaliser) in
 `integral` when non-null.)doc";
 
@@ -1895,6 +1896,27 @@ bright spot by chance are fireflies. Radiance in W·m⁻²·sr⁻¹ (luminance
 albedo ρ), row-major, row 0 at the top; unbiased for the light source, signed or not
 (a signed file's estimates are signed: its variance is far larger).
 Throws InvalidArgument naming a setting out of range, the camera's rule (camera.h).)doc";
+
+inline constexpr const char* nf_doc_SurfaceFlux = R"doc(One surface's direct flux (W, or lm for a photometric file) and its Monte Carlo
+standard error; zero with zero samples for a mirror (photon maps store no photon there)
+and for a surface without area.)doc";
+
+inline constexpr const char* nf_doc_direct_surface_flux = R"doc(The flux arriving straight from `light` on each surface of `scene` (index as
+Scene::surfaces), from either side: Φ = E[E(x)/q(x)] over points x of density q per unit
+area, E(x) = L·|cos θ_x| / p by one LightSource::sample_li at x and an Embree shadow ray
+to the drawn point. `samples` points a diffuse surface. Without `guide` the points are
+uniform by area; with photons (trace_photons') they are drawn mostly where the photons
+straight from the lamp landed (16 × 16 cells a triangle, 10% of the weight by area):
+a lamp lights a small part of a room, where uniform points gave standard errors of
+5–15% with 2·10⁴ points a surface. The guide decides only where the points go; the
+estimate is unbiased whatever it is, so the comparison with the photons stays a test.
+Deterministic for a seed whatever `threads` (0: all cores). Light through mirrors is not
+direct light here. Throws InvalidArgument for samples = 0 or above 2^32, Error for a
+scene Embree refuses.)doc";
+
+inline constexpr const char* nf_doc_direct_photon_flux = R"doc(The photons that came straight from the luminaire (PhotonRecord::diffuse = 0, stored on
+their first diffuse hit; through mirrors too), summed by surface: the photon map's
+direct flux, to compare.)doc";
 
 inline constexpr const char* nf_doc_RenderPlan = R"doc(What to simulate; the renderer's plan (decided by analyse_scene, each flag forceable).)doc";
 

@@ -1,6 +1,7 @@
 // Tests for nearfield/light_source.h: next-event estimation and emitted rays of a light
 // field, against the exact wall quadrature (light_field.h) and against the densities' own
 // definitions. Each check states its tolerance and why.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
@@ -611,4 +612,70 @@ TEST_CASE("light source: points no ray can reach get no sample and build no node
         }
     }
     CHECK(lit > 10);
+}
+
+// sample_bspline_product builds the product's polynomial on each piece from the segments'
+// polynomials (no evaluation of either function). Checked here against the functions
+// themselves: the CDF at the returned point, integrated independently (8-point
+// Gauss–Legendre of UniformBSpline::value on 4 sub-intervals of each interval between the
+// two functions' knots, where the product is smooth), must equal xi, and the returned
+// integral the whole product's. Tolerance 1e-9: far above the reference's own error (the
+// rule is exact to degree 15 on a sub-interval, the product has degree ≤ 18) and far below
+// any error a wrong piece, segment or slope would make.
+TEST_CASE("light source: the B-spline product's inversion at degrees 0 to 9 and any slope",
+          "[light_source]") {
+    const double gl_x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                            -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                            0.7966664774136267,  0.9602898564975363};
+    const double gl_w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                            0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                            0.2223810344533745, 0.1012285362903763};
+    Rng rng(17);
+    int checked = 0;
+    for (int p = 0; p <= 9; ++p)
+        for (int q = 0; q <= 9; q += 3)
+            for (const double beta : {0.37, 1.0, -0.71, 2.3}) {
+                const UniformBSpline phi(p, 0.045, -0.2, 12), psi(q, 0.013, 0.05, 60);
+                const std::ptrdiff_t i = 5;
+                // Ψ_j centred near Φ_i's image, offset by a random fraction of its spacing.
+                const double centre = beta * phi.centre(5) + 0.01 * (rng.uniform() - 0.5);
+                const double gamma = 0.0;
+                const std::ptrdiff_t j = std::ptrdiff_t(std::lround((centre - 0.05) / 0.013));
+                const Interval sp = phi.support(i), sq = psi.support(j);
+                auto cdf = [&](double x) {
+                    std::vector<double> cuts = {sp.lo, x};
+                    for (int r = 0; r <= p + 1; ++r) cuts.push_back(sp.lo + r * phi.spacing());
+                    for (int r = 0; r <= q + 1; ++r)
+                        cuts.push_back((sq.lo + r * psi.spacing() - gamma) / beta);
+                    std::sort(cuts.begin(), cuts.end());
+                    double s = 0;
+                    for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+                        const double a = std::max(cuts[c], sp.lo), b = std::min(cuts[c + 1], x);
+                        if (!(b > a)) continue;
+                        const double h = (b - a) / 4;
+                        for (int k = 0; k < 4; ++k)
+                            for (int g = 0; g < 8; ++g) {
+                                const double t = a + h * (k + 0.5 + 0.5 * gl_x[g]);
+                                s += 0.5 * h * gl_w[g] * phi.value(i, t) *
+                                     psi.value(j, beta * t + gamma);
+                            }
+                    }
+                    return s;
+                };
+                double total = 0;
+                sample_bspline_product(phi, i, &psi, j, beta, gamma, 0.5, &total);
+                const double ref_total = cdf(sp.hi);
+                if (!(ref_total > 1e-6 * phi.spacing())) continue;  // hardly overlapping
+                CAPTURE(p, q, beta, j);
+                CHECK(std::fabs(total - ref_total) <= 1e-9 * ref_total);
+                for (const double xi : {0.0, 1e-7, 0.1, 0.37, 0.5, 0.83, 0.999999, 1.0}) {
+                    const double x = sample_bspline_product(phi, i, &psi, j, beta, gamma, xi);
+                    CAPTURE(xi, x);
+                    REQUIRE(x >= sp.lo);
+                    REQUIRE(x <= sp.hi);
+                    CHECK(std::fabs(cdf(x) / ref_total - xi) <= 1e-9);
+                }
+                ++checked;
+            }
+    CHECK(checked >= 120);  // most of the 160 combinations overlap
 }

@@ -25,17 +25,36 @@ struct LiNode {
     double z = 0;                      // Σ W_mn; 0: the node receives no light
     std::vector<std::uint32_t> pairs;  // m·nn + n with W_mn > 0, increasing
     std::vector<double> cdf;           // running Σ W_mn over `pairs`
-    std::size_t m_lo = 0, n_lo = 0;    // the first S functions that `first_a`, `first_b` hold
+    // The guide table of `cdf` (Chen & Asau 1974): guide[k] = the first pair whose cdf exceeds
+    // guide_level(k), so that a draw starts there and steps forward (O(1) expected) instead
+    // of a binary search over thousands of pairs — with the same result.
+    std::vector<std::uint32_t> guide;
+    std::size_t m_lo = 0, n_lo = 0;  // the first S functions that `first_a`, `first_b` hold
     std::vector<std::uint32_t> first_a, first_b;  // CSR offsets, index m − m_lo (n − n_lo)
     std::vector<OverlapEntry> a, b;
 
     std::size_t bytes() const noexcept {
         return sizeof(LiNode) + pairs.capacity() * sizeof(std::uint32_t) +
-               cdf.capacity() * sizeof(double) +
+               cdf.capacity() * sizeof(double) + guide.capacity() * sizeof(std::uint32_t) +
                (first_a.capacity() + first_b.capacity()) * sizeof(std::uint32_t) +
                (a.capacity() + b.capacity()) * sizeof(OverlapEntry);
     }
 };
+
+// The level of guide entry k of a node with `count` pairs and total z.
+double guide_level(const LiNode& node, std::size_t k) noexcept {
+    return node.z * double(k) / double(node.pairs.size());
+}
+
+// The first pair p whose cdf exceeds `target` (std::upper_bound's answer) through the guide.
+std::size_t find_pair(const LiNode& node, double u0, double target) noexcept {
+    const std::size_t count = node.pairs.size();
+    std::size_t k = std::min(count - 1, std::size_t(u0 * double(count)));
+    while (k > 0 && guide_level(node, k) > target) --k;  // rounding of u0·count
+    std::size_t p = node.guide[k];
+    while (p < count && node.cdf[p] <= target) ++p;
+    return p;
+}
 
 // The CSR rows lo … hi of `first`/`e` as a compact copy.
 void slice(const std::vector<std::size_t>& first, const std::vector<OverlapEntry>& e,
@@ -73,12 +92,30 @@ void build_node(const LightField& lf, int channel, const double* pair_mass, Vec3
     slice(t.first_a, t.a, m_lo, m_hi, node.first_a, node.a);
     slice(t.first_b, t.b, n_lo, n_hi, node.first_b, node.b);
     node.z = run;
+    node.guide.resize(node.pairs.size());
+    for (std::size_t k = 0; k < node.guide.size(); ++k)
+        node.guide[k] =
+            std::uint32_t(std::upper_bound(node.cdf.begin(), node.cdf.end(), guide_level(node, k)) -
+                          node.cdf.begin());
 }
 
 constexpr int kShards = 64;
 // Node indices packed in 64 bits: the α layer in 22, each transverse index in 21 (signed,
 // offset by 2^20). A node beyond them receives no light of any file (|αx| > 2^20 cells).
 constexpr std::int64_t kLayers = std::int64_t(1) << 22, kHalf = std::int64_t(1) << 20;
+
+// A thread's memo of the nodes it found last, (cache, key) → node, direct-mapped: a node this
+// thread has seen is found without the shard's lock (8 shared locks a sample were a tenth
+// of its time). Caches are told apart by a serial number, never reused (an address may be);
+// a kept node lives as long as its cache, which the calling LightSource holds, so an entry
+// that matches is never dangling. Transient nodes (a full cache) are not memoised.
+struct MemoEntry {
+    std::uint64_t cache = 0, key = 0;
+    const LiNode* node = nullptr;
+};
+constexpr std::size_t kMemo = 4096;  // 96 kB a thread
+thread_local std::array<MemoEntry, kMemo> t_memo;
+std::atomic<std::uint64_t> g_cache_serial{1};
 
 }  // namespace
 
@@ -98,6 +135,9 @@ class LightSource::Cache {
         m_dalpha = s.cell * hm / reach;
     }
 
+    // Nodes built for one call when the cache is full (allocated only then).
+    using Spare = std::array<std::unique_ptr<LiNode>, 8>;
+
     struct Corner {
         const LiNode* node = nullptr;
         double w = 0;
@@ -105,7 +145,7 @@ class LightSource::Cache {
 
     // The lit corners of x's cell with weights summing to 1; `spare` holds nodes built for
     // this call when the cache is full. Returns their count (0: no corner receives light).
-    int corners(Vec3 x, Corner out[8], std::array<LiNode, 8>& spare) const noexcept {
+    int corners(Vec3 x, Corner out[8], Spare& spare) const noexcept {
         const double alpha = m_lf->rig().gap() / (x.z - m_lf->rig().z_s());
         double qa = alpha / m_dalpha;
         std::int64_t i0 = 0;
@@ -165,14 +205,20 @@ class LightSource::Cache {
     // The node (i, j, k), built on first use. Two threads may build the same node at once;
     // the first to insert it wins and the other's copy is dropped (the same content).
     const LiNode* get(std::int64_t i, std::int64_t j, std::int64_t k,
-                      LiNode& spare) const noexcept {
+                      std::unique_ptr<LiNode>& spare) const noexcept {
         const std::uint64_t key =
             std::uint64_t(i) << 42 | std::uint64_t(j + kHalf) << 21 | std::uint64_t(k + kHalf);
-        Shard& shard = m_shards[std::size_t((key * 0x9E3779B97F4A7C15ull) >> 58)];
+        const std::uint64_t hash = key * 0x9E3779B97F4A7C15ull;
+        MemoEntry& memo = t_memo[std::size_t(hash >> 40) % kMemo];
+        if (memo.cache == m_serial && memo.key == key) return memo.node;
+        Shard& shard = m_shards[std::size_t(hash >> 58)];
         {
             std::shared_lock<std::shared_mutex> lock(shard.mutex);
             const auto it = shard.nodes.find(key);
-            if (it != shard.nodes.end()) return it->second.get();
+            if (it != shard.nodes.end()) {
+                memo = {m_serial, key, it->second.get()};
+                return memo.node;
+            }
         }
         try {
             auto node = std::make_unique<LiNode>();
@@ -180,13 +226,14 @@ class LightSource::Cache {
             const std::size_t bytes = node->bytes() + 3 * sizeof(void*) + sizeof(key);
             if (m_bytes.load(std::memory_order_relaxed) + bytes > m_settings.max_cache_bytes) {
                 m_transient.fetch_add(1, std::memory_order_relaxed);
-                spare = std::move(*node);
-                return &spare;
+                spare = std::move(node);
+                return spare.get();
             }
             std::unique_lock<std::shared_mutex> lock(shard.mutex);
             auto [it, inserted] = shard.nodes.emplace(key, std::move(node));
             if (inserted) m_bytes.fetch_add(bytes, std::memory_order_relaxed);
-            return it->second.get();
+            memo = {m_serial, key, it->second.get()};
+            return memo.node;
         } catch (...) {  // out of memory: the corner is left out (documented as dark)
             return nullptr;
         }
@@ -197,6 +244,7 @@ class LightSource::Cache {
     LiSamplerSettings m_settings;
     std::vector<double> m_pair_mass;  // Σ_kl|L_mnkl| per S pair (li_terms skips empty ones)
     double m_dp = 0, m_dalpha = 0;
+    std::uint64_t m_serial = g_cache_serial.fetch_add(1);  // this cache's name in t_memo
     mutable std::array<Shard, kShards> m_shards;
     mutable std::atomic<std::size_t> m_bytes{0}, m_transient{0};
 };
@@ -226,8 +274,7 @@ double node_density(const LightField& lf, int channel, const LiNode& node, Vec3 
 void sample_node(const LightField& lf, int channel, const LiNode& node, double u0, double u1,
                  double& us, double& vs) noexcept {
     const double target = u0 * node.z;
-    std::size_t p =
-        std::size_t(std::upper_bound(node.cdf.begin(), node.cdf.end(), target) - node.cdf.begin());
+    std::size_t p = find_pair(node, u0, target);
     if (p >= node.pairs.size()) p = node.pairs.size() - 1;
     const double below = p ? node.cdf[p - 1] : 0.0;
     const std::size_t nn = lf.basis(1).count(), nk = lf.basis(2).count(), nl = lf.basis(3).count();
@@ -282,7 +329,7 @@ LiSample LightSource::sample_li_cached(Vec3 x, const double u_in[2]) const noexc
     if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !(gap >= kMinGap_m))
         return {};
     Cache::Corner c[8];
-    std::array<LiNode, 8> spare;
+    Cache::Spare spare;
     const int n = m_cache->corners(x, c, spare);
     double u0 = unit_interval(u_in[0]);
     const double eps = m_li.defensive;
@@ -312,7 +359,7 @@ double LightSource::pdf_li_cached(Vec3 x, Vec3 wi) const noexcept {
     if (!std::isfinite(x.x) || !std::isfinite(x.y) || !(gap >= kMinGap_m)) return 0.0;
     const Vec3 y = x + ((zs - x.z) / wi.z) * wi;
     Cache::Corner c[8];
-    std::array<LiNode, 8> spare;
+    Cache::Spare spare;
     const int n = m_cache->corners(x, c, spare);
     const double pa =
         mixture_density(*m_lf, m_channel, c, n, y, m_li.defensive, pdf_pos_lum(y.x, y.y));

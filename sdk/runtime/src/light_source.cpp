@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "li_terms.h"
 #include "nearfield/error.h"
 #include "nearfield/overlap.h"
 #include "nearfield/parallel.h"
-#include "nearfield/quadrature.h"
 
 namespace nearfield {
 
@@ -24,6 +24,97 @@ double unit(double x) noexcept { return unit_interval(x); }
 
 bool finite(Vec3 v) noexcept {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+}  // namespace
+
+namespace {
+
+constexpr int kMaxProduct = 2 * kMaxDegree;  // the degree of Φ_i·Ψ_j
+
+// The segments of the cardinal B-splines as polynomials: N_p(t + r) = Σ_k c_k t^k on
+// t ∈ [0, 1], r = 0…p, from the recurrence of cardinal_bspline_local applied to the
+// coefficients, P_(d,r)(t) = ((t + r)·P_(d−1,r)(t) + (d + 1 − r − t)·P_(d−1,r−1)(t)) / d
+// (de Boor, "A Practical Guide to Splines", 1978, ch. IX), built once.
+struct SegmentPolynomials {
+    // [p][r][k], k ≤ p.
+    double c[kMaxDegree + 1][kMaxDegree + 1][kMaxDegree + 1] = {};
+    SegmentPolynomials() {
+        c[0][0][0] = 1;
+        for (int d = 1; d <= kMaxDegree; ++d)
+            for (int r = 0; r <= d; ++r)
+                for (int k = 0; k <= d; ++k) {
+                    double v = 0;
+                    if (r <= d - 1) {  // (t + r)·P_(d−1,r)
+                        v += r * c[d - 1][r][k];
+                        if (k > 0) v += c[d - 1][r][k - 1];
+                    }
+                    if (r >= 1) {  // (d + 1 − r − t)·P_(d−1,r−1)
+                        v += (d + 1 - r) * c[d - 1][r - 1][k];
+                        if (k > 0) v -= c[d - 1][r - 1][k - 1];
+                    }
+                    c[d][r][k] = v / d;
+                }
+    }
+};
+
+const SegmentPolynomials& segment_polynomials() {
+    static const SegmentPolynomials table;
+    return table;
+}
+
+// A polynomial in τ ∈ [−1, 1], coefficients of τ^k.
+struct Poly {
+    int degree;
+    double c[kMaxProduct + 1];  // c[0 … degree] set
+};
+
+// Basis function i of `b` at x = mid + half·τ, on a piece inside one of its segments
+// (x ↦ βx + γ first: the M function seen through the ray's map), as a polynomial in τ:
+// the segment's polynomial composed with t = t0 + s·τ by Horner's scheme.
+Poly factor(const UniformBSpline& b, std::ptrdiff_t i, double beta, double gamma, double mid,
+            double half) noexcept {
+    const int p = b.degree();
+    const double y = (beta * mid + gamma - b.support(i).lo) / b.spacing();
+    const int r = std::min(std::max(int(std::floor(y)), 0), p);
+    const double t0 = y - r, s = beta * half / b.spacing();
+    const double* seg = segment_polynomials().c[p][r];
+    Poly q;  // NOLINT(cppcoreguidelines-pro-type-member-init): set up to its degree
+    q.degree = 0;
+    q.c[0] = seg[p];
+    for (int k = p - 1; k >= 0; --k) {  // q ← q·(t0 + sτ) + seg_k
+        q.c[q.degree + 1] = 0;
+        for (int j = q.degree + 1; j >= 1; --j) q.c[j] = q.c[j] * t0 + q.c[j - 1] * s;
+        q.c[0] = q.c[0] * t0 + seg[k];
+        ++q.degree;
+    }
+    return q;
+}
+
+Poly multiply(const Poly& a, const Poly& b) noexcept {
+    Poly out;  // NOLINT(cppcoreguidelines-pro-type-member-init): set up to its degree
+    out.degree = a.degree + b.degree;
+    for (int k = 0; k <= out.degree; ++k) out.c[k] = 0;
+    for (int i = 0; i <= a.degree; ++i)
+        for (int j = 0; j <= b.degree; ++j) out.c[i + j] += a.c[i] * b.c[j];
+    return out;
+}
+
+double horner(const double* c, int degree, double t) noexcept {
+    double v = c[degree];
+    for (int k = degree - 1; k >= 0; --k) v = v * t + c[k];
+    return v;
+}
+
+// ∫_−1^τ of the polynomial f (coefficients of its antiderivative, the constant making it 0
+// at −1).
+void antiderivative(const Poly& f, double* out) noexcept {
+    double at_minus1 = 0;
+    for (int k = 0; k <= f.degree; ++k) {
+        out[k + 1] = f.c[k] / (k + 1);
+        at_minus1 += (k % 2 ? out[k + 1] : -out[k + 1]);  // (−1)^(k+1)
+    }
+    out[0] = -at_minus1;
 }
 
 }  // namespace
@@ -58,63 +149,77 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
         const double k = sp.lo + r * phi.spacing();
         if (k > lo && k < hi) cut[nc++] = k;
     }
-    int q = 0;
-    if (psi) {
-        q = psi->degree();
-        if (beta != 0.0) {
-            const Interval sq = psi->support(j);
-            for (int r = 0; r <= q + 1; ++r) {
-                const double k = (sq.lo + r * psi->spacing() - gamma) / beta;
-                if (k > lo && k < hi) cut[nc++] = k;
-            }
+    if (psi && beta != 0.0) {
+        const Interval sq = psi->support(j);
+        for (int r = 0; r <= psi->degree() + 1; ++r) {
+            const double k = (sq.lo + r * psi->spacing() - gamma) / beta;
+            if (k > lo && k < hi) cut[nc++] = k;
         }
     }
     std::sort(cut, cut + nc);
-    // Exact on each piece: the product has degree p + q, the rule 2n − 1 ≥ p + q.
-    const GaussRule& rule = gauss_legendre((p + q) / 2 + 1);
-    auto f = [&](double x) {
-        return phi.value(i, x) * (psi ? psi->value(j, beta * x + gamma) : 1.0);
-    };
-    auto piece = [&](double a, double b) {
-        const double h = 0.5 * (b - a), m = 0.5 * (a + b);
-        double s = 0;
-        for (std::size_t g = 0; g < rule.x.size(); ++g) s += rule.w[g] * f(m + h * rule.x[g]);
-        return s * h;
+    // On each piece the product is one polynomial of degree p + q: its coefficients follow
+    // from the two segments' polynomials (no evaluation of either function), its integral and
+    // partial integrals are exact. (Gauss–Legendre at every Newton step before: two B-spline
+    // evaluations a node a step, most of a cached sample's time — bench_light_source.)
+    auto product = [&](int c) {
+        const double half = 0.5 * (cut[c + 1] - cut[c]), mid = 0.5 * (cut[c] + cut[c + 1]);
+        const Poly a = factor(phi, i, 1.0, 0.0, mid, half);
+        return psi ? multiply(a, factor(*psi, j, beta, gamma, mid, half)) : a;
     };
     double part[2 * (kMaxDegree + 2) + 2];
+    Poly f[2 * (kMaxDegree + 2) + 2];  // NOLINT: each set before use
     double total = 0;
-    for (int c = 0; c + 1 < nc; ++c)
-        total += part[c] = cut[c + 1] > cut[c] ? piece(cut[c], cut[c + 1]) : 0.0;
+    for (int c = 0; c + 1 < nc; ++c) {
+        part[c] = 0;
+        f[c].degree = -1;
+        if (!(cut[c + 1] > cut[c])) continue;
+        f[c] = product(c);
+        // ∫ over the piece: τ^k integrates to 2/(k + 1) for even k, 0 for odd.
+        double s = 0;
+        for (int k = 0; k <= f[c].degree; k += 2) s += 2 * f[c].c[k] / (k + 1);
+        part[c] = std::max(0.0, 0.5 * (cut[c + 1] - cut[c]) * s);
+        total += part[c];
+    }
     if (integral) *integral = total;
     if (!(total > 0)) return centre;
-    // The piece holding the target, then bisection on its partial integral (monotone: f ≥ 0).
+    // The piece holding the target, then a safeguarded Newton iteration on its partial
+    // integral F(τ) − target (F' = f ≥ 0): the bracket shrinks at every step, a step leaving
+    // it is replaced by bisection; 4–6 steps from the linear guess.
     double target = unit(xi) * total;
     int c = 0;
     while (c + 2 < nc && target >= part[c]) target -= part[c++];
-    double a = cut[c], b = cut[c + 1];
-    const double a0 = a, tol = 1e-13 * (sp.hi - sp.lo);
-    // Safeguarded Newton on F(t) = ∫_a0^t f − target (F' = f ≥ 0): the bracket [a, b] shrinks
-    // at every step, a step leaving it is replaced by bisection. 4–6 steps from the linear
-    // guess instead of the ~45 of bisection alone (bench_light_source: a sample_li of the
-    // cached sampler spent most of its time here).
-    double t = a + (b - a) * std::min(std::max(target / part[c], 0.0), 1.0);
-    for (int it = 0; it < 100 && b - a > tol; ++it) {
-        const double F = piece(a0, t) - target;
+    const double a0 = cut[c], b0 = cut[c + 1];
+    const double half = 0.5 * (b0 - a0), mid = 0.5 * (a0 + b0);
+    if (f[c].degree < 0) return 0.5 * (a0 + b0);  // an empty piece (rounding)
+    double anti[kMaxProduct + 2];
+    antiderivative(f[c], anti);
+    const int deg = f[c].degree;
+    const double goal = target / half;  // in τ's measure
+    const double tol_x = 1e-13 * (sp.hi - sp.lo), tol = tol_x / half;
+    double lo_t = -1, hi_t = 1;
+    double t = -1 + 2 * std::min(std::max(target / part[c], 0.0), 1.0);
+    // F's own rounding (a few ulps of the piece's mass): below it a Newton step is noise,
+    // and the bracket would shrink by bisection alone (12 steps on average instead of 4).
+    const double resolution = 1e-14 * part[c] / half;
+    for (int it = 0; it < 100 && hi_t - lo_t > tol; ++it) {
+        const double F = horner(anti, deg + 1, t) - goal;
+        if (std::fabs(F) <= resolution) break;
         if (F < 0)
-            a = t;
+            lo_t = t;
         else
-            b = t;
-        const double d = f(t);
-        double next = d > 0 ? t - F / d : 0.5 * (a + b);
-        if (!(next > a && next < b)) next = 0.5 * (a + b);
+            hi_t = t;
+        const double d = horner(f[c].c, deg, t);
+        double next = d > 0 ? t - F / d : 0.5 * (lo_t + hi_t);
+        if (!(next > lo_t && next < hi_t)) next = 0.5 * (lo_t + hi_t);
         const bool done = std::fabs(next - t) <= tol;
         t = next;
         if (done) break;
     }
     // Strictly inside the piece, as bisection's midpoints were: a uniform at 1 (or 0) must
     // not land on the end of the support (the domain's edge, where the density is 0).
-    const double lo_end = cut[c] + 0.5 * tol, hi_end = cut[c + 1] - 0.5 * tol;
-    return lo_end < hi_end ? std::min(std::max(t, lo_end), hi_end) : 0.5 * (cut[c] + cut[c + 1]);
+    const double lo_end = a0 + 0.5 * tol_x, hi_end = b0 - 0.5 * tol_x;
+    const double x = mid + half * t;
+    return lo_end < hi_end ? std::min(std::max(x, lo_end), hi_end) : mid;
 }
 
 namespace {
@@ -265,6 +370,16 @@ TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std
                    const OverlapEntry* b, std::size_t nb, double target) noexcept {
     TermPick p;
     double wsel = 0;
+    // The pair's rows are far apart in the coefficient array (one cache miss each, and the
+    // draw reads them in order): ask for all of them first, so that the misses overlap.
+    if (nb > 0) {
+        const std::size_t l0 = std::size_t(b[0].j), l1 = std::size_t(b[nb - 1].j);
+        for (std::size_t ia = 0; ia < na; ++ia) {
+            const char* lo = reinterpret_cast<const char*>(row0 + std::size_t(a[ia].j) * nl + l0);
+            const char* hi = reinterpret_cast<const char*>(row0 + std::size_t(a[ia].j) * nl + l1);
+            for (const char* q = lo; q <= hi + 63; q += 64) __builtin_prefetch(q);
+        }
+    }
     for (std::size_t ia = 0; ia < na; ++ia) {
         const float* row = row0 + std::size_t(a[ia].j) * nl;
         for (std::size_t ib = 0; ib < nb; ++ib) {

@@ -235,8 +235,9 @@ class LightSource {
 
 /// Draw x from the density ∝ Φ_i(x)·Ψ_j(β x + γ) (psi = nullptr: Φ_i alone) by inverting
 /// its CDF at xi ∈ [0, 1): the product is a polynomial between the knots of Φ_i and the
-/// preimages of Ψ_j's knots, integrated exactly piece by piece (Gauss–Legendre), the piece's
-/// partial integral inverted by bisection to a relative 1e-13 of the support. Returns the
+/// preimages of Ψ_j's knots; on each piece it is one polynomial of degree p + q, built from
+/// the two segments' polynomials and integrated exactly, and the piece holding xi is inverted
+/// by safeguarded Newton steps to a relative 1e-13 of the support. Returns the
 /// centre of Φ_i's support if the product vanishes. Also gives ∫Φ_iΨ_j (the normaliser) in
 /// `integral` when non-null.
 double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,

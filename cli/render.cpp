@@ -16,6 +16,7 @@
 #include "nearfield/luminance_image.h"
 #include "nearfield/output_file.h"
 #include "nearfield/renderer/camera_view.h"
+#include "nearfield/renderer/direct_light.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/renderer/scene.h"
 #include "nearfield/renderer/wall_render.h"
@@ -54,6 +55,7 @@ struct RenderArgs {
     double fov_deg = nearfield::ViewCamera{}.fov_deg;
     std::string view = "path";  // path (path_trace_view) or photons (render_view)
     int spp = nearfield::PathTraceSettings{}.samples_per_pixel;
+    std::uint64_t direct_flux = 0;  // --direct-flux: next-event points a surface (0: none)
 };
 
 // The camera --camera, --look-at, --fov and --pixels describe.
@@ -139,6 +141,34 @@ nearfield::RenderPlan scene_plan(const RenderArgs& o, const nearfield::Scene& sc
     return plan;
 }
 
+// --direct-flux N: each surface's direct flux by next-event estimation (direct_light.h), the
+// exact sampler as the camera view's, beside the photon map's photons that came straight
+// from the lamp — two routes to the same light (issue 29).
+void direct_flux(const RenderArgs& o, const nearfield::Scene& scene,
+                 const std::shared_ptr<const nearfield::LightField>& lf,
+                 const std::vector<nearfield::PhotonRecord>& rec) {
+    nearfield::LiSamplerSettings li;
+    li.method = nearfield::LiSampling::Exact;
+    const nearfield::LightSource light(
+        lf, 0, nearfield::LuminaireTransform::from_matrix(scene.luminaire_to_world), li);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto nee = nearfield::direct_surface_flux(scene, light, o.direct_flux, o.seed, 0, &rec);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto photons = nearfield::direct_photon_flux(scene, rec);
+    std::printf(
+        "render: direct flux, next-event estimation (%llu points a surface, %.1f s) "
+        "against the photons straight from the lamp:\n",
+        (unsigned long long)o.direct_flux, sec);
+    for (std::size_t i = 0; i < nee.size(); ++i) {
+        if (!nee[i].samples) continue;
+        const double ratio = photons[i] != 0 ? nee[i].flux / photons[i] : 0.0;
+        std::printf("render:   surface '%s': next-event %.6g W ± %.2g, photons %.6g W",
+                    scene.surfaces[i].name.c_str(), nee[i].flux, nee[i].standard_error, photons[i]);
+        if (photons[i] != 0) std::printf(" (ratio %.4f)", ratio);
+        std::printf("\n");
+    }
+}
+
 // A glTF scene: the plan from the scene, photons traced through it, a map of the photons
 // stored per surface printed as a summary, and the camera's view when asked.
 int render_scene(const RenderArgs& o) {
@@ -199,6 +229,7 @@ int render_scene(const RenderArgs& o) {
             (unsigned long long)cs.stored, (unsigned long long)cs.emitted);
     for (std::size_t i = 0; i < per.size(); ++i)
         std::printf("render: surface '%s': %.6g W\n", scene.surfaces[i].name.c_str(), per[i]);
+    if (o.direct_flux) direct_flux(o, scene, lf_ptr, rec);
     if (!o.camera.empty()) render_view(o, scene, lf_ptr, plan, rec, caustic);
     return 0;
 }
@@ -315,6 +346,11 @@ void add_scene_options(CLI::App& c, RenderArgs& a) {
         ->capture_default_str()
         ->needs(needs_scene[6]);
     add_value(c, "--spp", a.spp, "--view path: camera rays a pixel")->needs(needs_scene[6]);
+    add_value(c, "--direct-flux", a.direct_flux,
+              "check the photon map: each surface's direct flux by next-event estimation from "
+              "N points, beside the photons that came straight from the lamp")
+        ->needs(scene)
+        ->type_name("N");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "nearfield/converter.h"
 #include "nearfield/light_field.h"
 #include "nearfield/renderer/camera_view.h"
+#include "nearfield/renderer/direct_light.h"
 #include "nearfield/renderer/photon_map.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -233,4 +234,53 @@ TEST_CASE("path-traced view: the wall seen by next-event estimation equals albed
     s.samples_per_pixel = 0;
     CHECK_THROWS_WITH(path_trace_view(wall, light, {}, {}, cam, s),
                       Catch::Contains("samples_per_pixel"));
+}
+
+TEST_CASE("direct light: each surface's flux by next-event estimation equals the photon map's",
+          "[renderer][path][flux]") {
+    // The wall and the diffuse panel of mirror_wall_diffuse.gltf lit by a non-negative file
+    // (every photon carries the same power, so the photon map's direct flux is a count):
+    // the photons that reached each surface straight from the lamp, against the next-event
+    // estimate of the same flux (points uniform by area, LightSource::sample_li, Embree
+    // shadow rays). The two share only the light field: photons are drawn from |L| over the
+    // whole 4-D field (EmissionSampler), next-event samples from the light arriving at each
+    // point. Tolerance: 2% (the issue's bound) plus 3 combined standard errors.
+    const Scene scene = load_gltf(scene_file("mirror_wall_diffuse.gltf"));
+    const auto shared = std::make_shared<const LightField>(
+        nearfield_test::synthetic_field(2, 7, 0.0, 1.0, 0.06, -0.18, -0.15));
+    const LightField& lf = *shared;
+    const RenderPlan plan = analyse_scene(scene, 100.0);
+    const std::uint64_t n_photons = 2'000'000;
+    const auto photons = trace_photons(lf, scene, plan, n_photons, 3);
+    const auto by_photons = direct_photon_flux(scene, photons);
+    const LightSource light(shared, 0, LuminaireTransform::from_matrix(scene.luminaire_to_world));
+    // Uniform points, and points guided by another photon map's hits (seed 4: the guide
+    // shares nothing with the photons compared against).
+    const auto by_nee = direct_surface_flux(scene, light, 200'000, 5);
+    const auto guide = trace_photons(lf, scene, plan, 300'000, 4);
+    const auto guided = direct_surface_flux(scene, light, 50'000, 6, 0, &guide);
+    REQUIRE(by_nee.size() == scene.surfaces.size());
+    const double photon_power = lf.flux(0) / double(n_photons);
+    int lit = 0;
+    for (std::size_t s = 0; s < scene.surfaces.size(); ++s) {
+        const double ph = by_photons[s], se_ph = photon_power * std::sqrt(ph / photon_power);
+        INFO(scene.surfaces[s].name << ": photons " << ph << " W, next-event " << by_nee[s].flux
+                                    << " ± " << by_nee[s].standard_error << " W");
+        if (ph < 0.02 * lf.flux(0)) continue;  // a surface the lamp hardly reaches
+        ++lit;
+        const double se = std::hypot(se_ph, by_nee[s].standard_error);
+        CHECK(std::fabs(by_nee[s].flux - ph) <= 0.02 * ph + 3 * se);
+        CHECK(by_nee[s].standard_error < 0.01 * ph);  // the check can tell 2% apart
+        INFO("guided: " << guided[s].flux << " ± " << guided[s].standard_error);
+        CHECK(std::fabs(guided[s].flux - ph) <=
+              0.02 * ph + 3 * std::hypot(se_ph, guided[s].standard_error));
+        // A quarter of the points, no larger an error: the guide puts them where the light is.
+        CHECK(guided[s].standard_error < by_nee[s].standard_error);
+    }
+    CHECK(lit == 2);  // the wall and the panel
+    // Deterministic for a seed, whatever the thread count.
+    const auto one = direct_surface_flux(scene, light, 20'000, 5, 1);
+    const auto two = direct_surface_flux(scene, light, 20'000, 5, 2);
+    for (std::size_t s = 0; s < one.size(); ++s) CHECK(one[s].flux == two[s].flux);
+    CHECK_THROWS_WITH(direct_surface_flux(scene, light, 0), Catch::Contains("samples"));
 }

@@ -32,6 +32,15 @@ namespace {
 
 constexpr int kMaxProduct = 2 * kMaxDegree;  // the degree of Φ_i·Ψ_j
 
+// 1/(k + 1), k = 0 … kMaxProduct + 1: the integrals of τ^k without a division each.
+struct Reciprocals {
+    double r[kMaxProduct + 2];
+    constexpr Reciprocals() : r() {
+        for (int k = 0; k < kMaxProduct + 2; ++k) r[k] = 1.0 / (k + 1);
+    }
+};
+constexpr Reciprocals kInverse{};
+
 // The segments of the cardinal B-splines as polynomials: N_p(t + r) = Σ_k c_k t^k on
 // t ∈ [0, 1], r = 0…p, from the recurrence of cardinal_bspline_local applied to the
 // coefficients, P_(d,r)(t) = ((t + r)·P_(d−1,r)(t) + (d + 1 − r − t)·P_(d−1,r−1)(t)) / d
@@ -69,15 +78,21 @@ struct Poly {
     double c[kMaxProduct + 1];  // c[0 … degree] set
 };
 
+// The helpers below take their degree as a template argument D, or −1 for the spline's own:
+// sample_bspline_product instantiates degrees 1–3 with fixed loops (the compiler unrolls
+// them: 2.3× faster on a degree-2 file) and keeps the general form for the rest.
+
 // Basis function i of `b` at x = mid + half·τ, on a piece inside one of its segments
 // (x ↦ βx + γ first: the M function seen through the ray's map), as a polynomial in τ:
 // the segment's polynomial composed with t = t0 + s·τ by Horner's scheme.
-Poly factor(const UniformBSpline& b, std::ptrdiff_t i, double beta, double gamma, double mid,
+// `lo` is the function's support's start, `inv_h` 1/spacing.
+template <int D>
+Poly factor(const UniformBSpline& b, double lo, double inv_h, double beta, double gamma, double mid,
             double half) noexcept {
-    const int p = b.degree();
-    const double y = (beta * mid + gamma - b.support(i).lo) / b.spacing();
+    const int p = D >= 0 ? D : b.degree();
+    const double y = (beta * mid + gamma - lo) * inv_h;
     const int r = std::min(std::max(int(std::floor(y)), 0), p);
-    const double t0 = y - r, s = beta * half / b.spacing();
+    const double t0 = y - r, s = beta * half * inv_h;
     const double* seg = segment_polynomials().c[p][r];
     Poly q;  // NOLINT(cppcoreguidelines-pro-type-member-init): set up to its degree
     q.degree = 0;
@@ -91,27 +106,33 @@ Poly factor(const UniformBSpline& b, std::ptrdiff_t i, double beta, double gamma
     return q;
 }
 
+template <int DA, int DB>
 Poly multiply(const Poly& a, const Poly& b) noexcept {
+    const int da = DA >= 0 ? DA : a.degree, db = DB >= 0 ? DB : b.degree;
     Poly out;  // NOLINT(cppcoreguidelines-pro-type-member-init): set up to its degree
-    out.degree = a.degree + b.degree;
-    for (int k = 0; k <= out.degree; ++k) out.c[k] = 0;
-    for (int i = 0; i <= a.degree; ++i)
-        for (int j = 0; j <= b.degree; ++j) out.c[i + j] += a.c[i] * b.c[j];
+    out.degree = da + db;
+    for (int k = 0; k <= da + db; ++k) out.c[k] = 0;
+    for (int i = 0; i <= da; ++i)
+        for (int j = 0; j <= db; ++j) out.c[i + j] += a.c[i] * b.c[j];
     return out;
 }
 
+template <int D>
 double horner(const double* c, int degree, double t) noexcept {
-    double v = c[degree];
-    for (int k = degree - 1; k >= 0; --k) v = v * t + c[k];
+    const int d = D >= 0 ? D : degree;
+    double v = c[d];
+    for (int k = d - 1; k >= 0; --k) v = v * t + c[k];
     return v;
 }
 
 // ∫_−1^τ of the polynomial f (coefficients of its antiderivative, the constant making it 0
 // at −1).
+template <int D>
 void antiderivative(const Poly& f, double* out) noexcept {
+    const int d = D >= 0 ? D : f.degree;
     double at_minus1 = 0;
-    for (int k = 0; k <= f.degree; ++k) {
-        out[k + 1] = f.c[k] / (k + 1);
+    for (int k = 0; k <= d; ++k) {
+        out[k + 1] = f.c[k] * kInverse.r[k];
         at_minus1 += (k % 2 ? out[k + 1] : -out[k + 1]);  // (−1)^(k+1)
     }
     out[0] = -at_minus1;
@@ -119,9 +140,14 @@ void antiderivative(const Poly& f, double* out) noexcept {
 
 }  // namespace
 
-double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
-                              const UniformBSpline* psi, std::ptrdiff_t j, double beta,
-                              double gamma, double xi, double* integral) noexcept {
+namespace {
+
+// sample_bspline_product for degrees P of Φ and Q of Ψ (−1: any, read from the splines).
+template <int P, int Q>
+double sample_product(const UniformBSpline& phi, std::ptrdiff_t i, const UniformBSpline* psi,
+                      std::ptrdiff_t j, double beta, double gamma, double xi,
+                      double* integral) noexcept {
+    constexpr int kProduct = P >= 0 && Q >= 0 ? P + Q : -1;
     const Interval sp = phi.support(i);
     double lo = sp.lo, hi = sp.hi;
     // Where Ψ_j(βx + γ) is non-zero.
@@ -130,7 +156,8 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
         if (beta == 0.0) {
             if (!(gamma > sq.lo && gamma < sq.hi)) lo = hi;
         } else {
-            double a = (sq.lo - gamma) / beta, b = (sq.hi - gamma) / beta;
+            const double inv_beta = 1.0 / beta;
+            double a = (sq.lo - gamma) * inv_beta, b = (sq.hi - gamma) * inv_beta;
             if (a > b) std::swap(a, b);
             lo = std::max(lo, a);
             hi = std::min(hi, b);
@@ -144,27 +171,30 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     int nc = 0;
     cut[nc++] = lo;
     cut[nc++] = hi;
-    const int p = phi.degree();
+    const int p = P >= 0 ? P : phi.degree();
     for (int r = 0; r <= p + 1; ++r) {
         const double k = sp.lo + r * phi.spacing();
         if (k > lo && k < hi) cut[nc++] = k;
     }
+    const double psi_lo = psi ? psi->support(j).lo : 0.0;
     if (psi && beta != 0.0) {
-        const Interval sq = psi->support(j);
-        for (int r = 0; r <= psi->degree() + 1; ++r) {
-            const double k = (sq.lo + r * psi->spacing() - gamma) / beta;
+        const double inv_beta = 1.0 / beta;
+        for (int r = 0; r <= (Q >= 0 ? Q : psi->degree()) + 1; ++r) {
+            const double k = (psi_lo + r * psi->spacing() - gamma) * inv_beta;
             if (k > lo && k < hi) cut[nc++] = k;
         }
     }
     std::sort(cut, cut + nc);
+    const double inv_h_phi = 1.0 / phi.spacing(), inv_h_psi = psi ? 1.0 / psi->spacing() : 0.0;
     // On each piece the product is one polynomial of degree p + q: its coefficients follow
     // from the two segments' polynomials (no evaluation of either function), its integral and
     // partial integrals are exact. (Gauss–Legendre at every Newton step before: two B-spline
     // evaluations a node a step, most of a cached sample's time — bench_light_source.)
     auto product = [&](int c) {
         const double half = 0.5 * (cut[c + 1] - cut[c]), mid = 0.5 * (cut[c] + cut[c + 1]);
-        const Poly a = factor(phi, i, 1.0, 0.0, mid, half);
-        return psi ? multiply(a, factor(*psi, j, beta, gamma, mid, half)) : a;
+        const Poly a = factor<P>(phi, sp.lo, inv_h_phi, 1.0, 0.0, mid, half);
+        return psi ? multiply<P, Q>(a, factor<Q>(*psi, psi_lo, inv_h_psi, beta, gamma, mid, half))
+                   : a;
     };
     double part[2 * (kMaxDegree + 2) + 2];
     Poly f[2 * (kMaxDegree + 2) + 2];  // NOLINT: each set before use
@@ -176,7 +206,7 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
         f[c] = product(c);
         // ∫ over the piece: τ^k integrates to 2/(k + 1) for even k, 0 for odd.
         double s = 0;
-        for (int k = 0; k <= f[c].degree; k += 2) s += 2 * f[c].c[k] / (k + 1);
+        for (int k = 0; k <= f[c].degree; k += 2) s += 2 * f[c].c[k] * kInverse.r[k];
         part[c] = std::max(0.0, 0.5 * (cut[c + 1] - cut[c]) * s);
         total += part[c];
     }
@@ -192,7 +222,7 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     const double half = 0.5 * (b0 - a0), mid = 0.5 * (a0 + b0);
     if (f[c].degree < 0) return 0.5 * (a0 + b0);  // an empty piece (rounding)
     double anti[kMaxProduct + 2];
-    antiderivative(f[c], anti);
+    antiderivative<kProduct>(f[c], anti);
     const int deg = f[c].degree;
     const double goal = target / half;  // in τ's measure
     const double tol_x = 1e-13 * (sp.hi - sp.lo), tol = tol_x / half;
@@ -202,13 +232,13 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     // and the bracket would shrink by bisection alone (12 steps on average instead of 4).
     const double resolution = 1e-14 * part[c] / half;
     for (int it = 0; it < 100 && hi_t - lo_t > tol; ++it) {
-        const double F = horner(anti, deg + 1, t) - goal;
+        const double F = horner < kProduct >= 0 ? kProduct + 1 : -1 > (anti, deg + 1, t) - goal;
         if (std::fabs(F) <= resolution) break;
         if (F < 0)
             lo_t = t;
         else
             hi_t = t;
-        const double d = horner(f[c].c, deg, t);
+        const double d = horner<kProduct>(f[c].c, deg, t);
         double next = d > 0 ? t - F / d : 0.5 * (lo_t + hi_t);
         if (!(next > lo_t && next < hi_t)) next = 0.5 * (lo_t + hi_t);
         const bool done = std::fabs(next - t) <= tol;
@@ -220,6 +250,23 @@ double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
     const double lo_end = a0 + 0.5 * tol_x, hi_end = b0 - 0.5 * tol_x;
     const double x = mid + half * t;
     return lo_end < hi_end ? std::min(std::max(x, lo_end), hi_end) : mid;
+}
+
+}  // namespace
+
+double sample_bspline_product(const UniformBSpline& phi, std::ptrdiff_t i,
+                              const UniformBSpline* psi, std::ptrdiff_t j, double beta,
+                              double gamma, double xi, double* integral) noexcept {
+    const int p = phi.degree(), q = psi ? psi->degree() : -1;
+#define NEARFIELD_PRODUCT(P, Q) \
+    if (p == P && q == Q) return sample_product<P, Q>(phi, i, psi, j, beta, gamma, xi, integral);
+    NEARFIELD_PRODUCT(1, 1)
+    NEARFIELD_PRODUCT(2, 2)
+    NEARFIELD_PRODUCT(3, 3)
+    NEARFIELD_PRODUCT(2, 3)
+    NEARFIELD_PRODUCT(3, 2)
+#undef NEARFIELD_PRODUCT
+    return sample_product<-1, -1>(phi, i, psi, j, beta, gamma, xi, integral);
 }
 
 namespace {

@@ -1,6 +1,6 @@
 // The cached sampler of sample_li (light_source.h's comment): the exact per-point
 // distribution built at the nodes of a grid over receiver space, kept in a sharded map, and
-// mixed trilinearly with the S marginal as the defensive part.
+// mixed bilinearly (the nearest α layer) with the S marginal as the defensive part.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -105,10 +105,10 @@ constexpr int kShards = 64;
 constexpr std::int64_t kLayers = std::int64_t(1) << 22, kHalf = std::int64_t(1) << 20;
 
 // A thread's memo of the nodes it found last, (cache, key) → node, direct-mapped: a node this
-// thread has seen is found without the shard's lock (8 shared locks a sample were a tenth
-// of its time). Caches are told apart by a serial number, never reused (an address may be);
-// a kept node lives as long as its cache, which the calling LightSource holds, so an entry
-// that matches is never dangling. Transient nodes (a full cache) are not memoised.
+// thread has seen is found without the shard's lock (8 shared locks a sample, when the corners were
+// eight, were a tenth of its time). Caches are told apart by a serial number, never reused (an
+// address may be); a kept node lives as long as its cache, which the calling LightSource holds, so
+// an entry that matches is never dangling. Transient nodes (a full cache) are not memoised.
 struct MemoEntry {
     std::uint64_t cache = 0, key = 0;
     const LiNode* node = nullptr;
@@ -136,38 +136,35 @@ class LightSource::Cache {
     }
 
     // Nodes built for one call when the cache is full (allocated only then).
-    using Spare = std::array<std::unique_ptr<LiNode>, 8>;
+    using Spare = std::array<std::unique_ptr<LiNode>, 4>;
 
     struct Corner {
         const LiNode* node = nullptr;
         double w = 0;
     };
 
-    // The lit corners of x's cell with weights summing to 1; `spare` holds nodes built for
-    // this call when the cache is full. Returns their count (0: no corner receives light).
-    int corners(Vec3 x, Corner out[8], Spare& spare) const noexcept {
+    // The lit corners of x's cell with weights summing to 1: the nearest α layer, bilinear
+    // in (αx, αy) there. (Trilinear, with the next layer too, was measured no less noisy —
+    // the median relative std within 3% on every file and wall of bench_light_source — at
+    // twice the densities: 1.2–2× the time a sample.) `spare` holds nodes built for this
+    // call when the cache is full. Returns their count (0: no corner receives light).
+    int corners(Vec3 x, Corner out[4], Spare& spare) const noexcept {
         const double alpha = m_lf->rig().gap() / (x.z - m_lf->rig().z_s());
-        double qa = alpha / m_dalpha;
-        std::int64_t i0 = 0;
-        double fa = 0;
+        const double qa = alpha / m_dalpha;
         if (!(qa < double(kLayers - 2))) return 0;  // closer to S than any layer
-        if (qa < 1) {                               // beyond the first layer: that layer
-            i0 = 1;
-        } else {
-            i0 = std::int64_t(std::floor(qa));
-            fa = qa - double(i0);
-        }
+        // Beyond the first layer: that layer.
+        const std::int64_t i0 = std::max<std::int64_t>(1, std::int64_t(std::floor(qa + 0.5)));
         const double qx = alpha * x.x / m_dp, qy = alpha * x.y / m_dp;
         if (!(std::fabs(qx) < double(kHalf - 2)) || !(std::fabs(qy) < double(kHalf - 2))) return 0;
         const std::int64_t j0 = std::int64_t(std::floor(qx)), k0 = std::int64_t(std::floor(qy));
         const double fx = qx - double(j0), fy = qy - double(k0);
         int n = 0;
         double sum = 0;
-        for (int c = 0; c < 8; ++c) {
-            const int di = c >> 2, dj = (c >> 1) & 1, dk = c & 1;
-            const double w = (di ? fa : 1 - fa) * (dj ? fx : 1 - fx) * (dk ? fy : 1 - fy);
+        for (int c = 0; c < 4; ++c) {
+            const int dj = c >> 1, dk = c & 1;
+            const double w = (dj ? fx : 1 - fx) * (dk ? fy : 1 - fy);
             if (!(w > 0)) continue;
-            const LiNode* node = get(i0 + di, j0 + dj, k0 + dk, spare[std::size_t(c)]);
+            const LiNode* node = get(i0, j0 + dj, k0 + dk, spare[std::size_t(c)]);
             if (!node || !(node->z > 0)) continue;
             out[n++] = {node, w};
             sum += w;
@@ -328,7 +325,7 @@ LiSample LightSource::sample_li_cached(Vec3 x, const double u_in[2]) const noexc
     const double gap = x.z - m_lf->rig().z_s();
     if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !(gap >= kMinGap_m))
         return {};
-    Cache::Corner c[8];
+    Cache::Corner c[4];
     Cache::Spare spare;
     const int n = m_cache->corners(x, c, spare);
     double u0 = unit_interval(u_in[0]);
@@ -358,7 +355,7 @@ double LightSource::pdf_li_cached(Vec3 x, Vec3 wi) const noexcept {
     const double zs = m_lf->rig().z_s(), gap = x.z - zs;
     if (!std::isfinite(x.x) || !std::isfinite(x.y) || !(gap >= kMinGap_m)) return 0.0;
     const Vec3 y = x + ((zs - x.z) / wi.z) * wi;
-    Cache::Corner c[8];
+    Cache::Corner c[4];
     Cache::Spare spare;
     const int n = m_cache->corners(x, c, spare);
     const double pa =

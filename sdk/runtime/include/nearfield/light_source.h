@@ -33,8 +33,9 @@
 /// coordinates the distribution depends on (a ray from u on S reaches M at
 /// s = (1 − α)u + αx), spaced `cell`·h_M in αx and αy and `cell`·h_M / U in α (U the largest
 /// |u| of the S domain), so that the rays of neighbouring nodes cross M within cell·h_M of
-/// each other. At x, a corner of x's cell is chosen with its trilinear weight and the point
-/// y drawn from that node's distribution; with probability `defensive` (and always where
+/// each other. At x, one of the four corners of x's cell in the nearest α layer is chosen
+/// with its bilinear weight in (αx, αy) and the point y drawn from that node's
+/// distribution; with probability `defensive` (and always where
 /// no corner receives light) y is drawn instead from the S marginal Σ_kl|L_mnkl| Φ_m Φ_n,
 /// which is positive wherever any ray of the file starts, so the estimator stays unbiased
 /// for every x. The density is the mixture, evaluated exactly:

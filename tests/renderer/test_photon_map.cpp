@@ -94,6 +94,24 @@ TEST_CASE("photons: degrees 0..9 trace, the photons' power sums to the flux that
     }
 }
 
+// Photons on a regular lattice over the wall map w, 2 × 2 to a cell of the estimate's grid
+// (f times finer than the pixels), reaching `beyond` pixels past each edge, each of
+// power(x) W on surface 0.
+template <class Power>
+std::vector<PhotonRecord> photon_lattice(const WallMap& w, int f, int beyond, Power power) {
+    const int gx = w.nx * f, gy = w.ny * f, b = 2 * f * beyond;
+    const double cx = (w.extent_m[2] - w.extent_m[0]) / gx,
+                 cy = (w.extent_m[3] - w.extent_m[1]) / gy;
+    std::vector<PhotonRecord> ph;
+    for (int y = -b; y < 2 * gy + b; ++y)
+        for (int x = -b; x < 2 * gx + b; ++x) {
+            const double px = w.extent_m[0] + (x + 0.5) * cx / 2;
+            ph.push_back(
+                {float(px), float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, float(power(px)), 0});
+        }
+    return ph;
+}
+
 TEST_CASE(
     "photons: k chosen from the photons per pixel: exact on a uniform field, small at an edge, "
     "large away from it, near the best fixed k",
@@ -106,11 +124,7 @@ TEST_CASE(
     const int f = 4, gx = w.nx * f, gy = w.ny * f;
     const double cx = (w.extent_m[2] - w.extent_m[0]) / gx,
                  cy = (w.extent_m[3] - w.extent_m[1]) / gy;
-    std::vector<PhotonRecord> ph;
-    for (int y = 0; y < 2 * gy; ++y)
-        for (int x = 0; x < 2 * gx; ++x)
-            ph.push_back({float(w.extent_m[0] + (x + 0.5) * cx / 2),
-                          float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f, 0.25f, 0});
+    std::vector<PhotonRecord> ph = photon_lattice(w, f, 0, [](double) { return 0.25; });
     ph.push_back({0.0f, 0.0f, 1.0f, 5.0f, 1});  // another surface: not counted
     std::vector<int> k_of;
     const int k = estimate_wall(ph, 0, 0, w, &k_of);
@@ -218,17 +232,7 @@ TEST_CASE(
     auto p_of = [&](double x) {
         return 1.0 + 0.5 * (x - w.extent_m[0]) / (w.extent_m[2] - w.extent_m[0]);
     };
-    auto lattice = [&](int beyond_pixels) {
-        std::vector<PhotonRecord> ph;
-        const int b = 2 * f * beyond_pixels;  // lattice points beyond each edge
-        for (int y = -b; y < 2 * gy + b; ++y)
-            for (int x = -b; x < 2 * gx + b; ++x) {
-                const double px = w.extent_m[0] + (x + 0.5) * cx / 2;
-                ph.push_back({float(px), float(w.extent_m[1] + (y + 0.5) * cy / 2), 1.0f,
-                              float(p_of(px)), 0});
-            }
-        return ph;
-    };
+    auto lattice = [&](int beyond_pixels) { return photon_lattice(w, f, beyond_pixels, p_of); };
     const auto xs = w.xs();
     auto worst = [&](const WallMap& m) {
         double e = 0;

@@ -283,4 +283,6 @@ TEST_CASE("direct light: each surface's flux by next-event estimation equals the
     const auto two = direct_surface_flux(scene, light, 20'000, 5, 2);
     for (std::size_t s = 0; s < one.size(); ++s) CHECK(one[s].flux == two[s].flux);
     CHECK_THROWS_WITH(direct_surface_flux(scene, light, 0), Catch::Contains("samples"));
+    CHECK_THROWS_WITH(direct_surface_flux(scene, light, (std::uint64_t(1) << 32) + 1),
+                      Catch::Contains("samples"));
 }

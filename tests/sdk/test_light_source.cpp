@@ -679,3 +679,26 @@ TEST_CASE("light source: the B-spline product's inversion at degrees 0 to 9 and 
             }
     CHECK(checked >= 120);  // most of the 160 combinations overlap
 }
+
+TEST_CASE("light source: the B-spline product's inversion with hostile values", "[light_source]") {
+    // NaN or infinite slopes and offsets, uniforms outside [0, 1): a point of Φ_i's support
+    // (its centre where nothing can be drawn), a zero integral, no hang and no crash.
+    const UniformBSpline phi(2, 0.045, -0.2, 12), psi(2, 0.013, 0.05, 60);
+    const Interval sp = phi.support(5);
+    const double nan = std::nan(""), inf = HUGE_VAL;
+    for (const double beta : {nan, inf, -inf, 0.7})
+        for (const double gamma : {nan, inf, 0.0})
+            for (const double xi : {nan, -1.0, 0.5, 2.0}) {
+                double integral = -1;
+                const double x =
+                    sample_bspline_product(phi, 5, &psi, 3, beta, gamma, xi, &integral);
+                CAPTURE(beta, gamma, xi, x);
+                CHECK(x >= sp.lo);
+                CHECK(x <= sp.hi);
+                CHECK(std::isfinite(integral));
+                if (!std::isfinite(beta) || !std::isfinite(gamma)) {
+                    CHECK(integral == 0.0);
+                    CHECK(x == 0.5 * (sp.lo + sp.hi));
+                }
+            }
+}

@@ -166,6 +166,9 @@ double sample_product(const UniformBSpline& phi, std::ptrdiff_t i, const Uniform
     if (integral) *integral = 0.0;
     const double centre = 0.5 * (sp.lo + sp.hi);
     if (!(hi > lo)) return centre;
+    // A non-finite map has no piece to draw from (and the segment index below must come
+    // from a finite coordinate).
+    if (psi && !(std::isfinite(beta) && std::isfinite(gamma))) return centre;
     // Breakpoints: Φ_i's knots and the preimages of Ψ_j's, inside [lo, hi].
     double cut[2 * (kMaxDegree + 2) + 2];
     int nc = 0;
@@ -417,16 +420,6 @@ TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std
                    const OverlapEntry* b, std::size_t nb, double target) noexcept {
     TermPick p;
     double wsel = 0;
-    // The pair's rows are far apart in the coefficient array (one cache miss each, and the
-    // draw reads them in order): ask for all of them first, so that the misses overlap.
-    if (nb > 0) {
-        const std::size_t l0 = std::size_t(b[0].j), l1 = std::size_t(b[nb - 1].j);
-        for (std::size_t ia = 0; ia < na; ++ia) {
-            const char* lo = reinterpret_cast<const char*>(row0 + std::size_t(a[ia].j) * nl + l0);
-            const char* hi = reinterpret_cast<const char*>(row0 + std::size_t(a[ia].j) * nl + l1);
-            for (const char* q = lo; q <= hi + 63; q += 64) __builtin_prefetch(q);
-        }
-    }
     for (std::size_t ia = 0; ia < na; ++ia) {
         const float* row = row0 + std::size_t(a[ia].j) * nl;
         for (std::size_t ib = 0; ib < nb; ++ib) {

@@ -1,6 +1,7 @@
 // Progress reports go to the installed handler, never to the terminal by themselves.
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -90,12 +91,18 @@ TEST_CASE(
         });
         std::atomic<std::uint64_t> run{0};
         Progress p("parallel", 1000, "chunks");
-        CHECK_THROWS_AS(parallel_chunks(1000, 4,
-                                        [&](int, std::uint64_t) {
-                                            ++run;
-                                            p.add(1);
-                                        }),
-                        std::logic_error);
+        // Each chunk takes 0.2 ms, so the 1000 take 50 ms on the 4 threads: far longer than
+        // the exception takes to stop the hand-out. (With chunks of no work the other threads
+        // could finish all 999 while the throwing one was descheduled: a clean clone's run on
+        // 2 busy cores saw run = 1000.)
+        CHECK_THROWS_AS(
+            parallel_chunks(1000, 4,
+                            [&](int, std::uint64_t) {
+                                ++run;
+                                p.add(1);
+                                std::this_thread::sleep_for(std::chrono::microseconds(200));
+                            }),
+            std::logic_error);
         CHECK(run < 1000);
     }
     {

@@ -16,6 +16,7 @@ target_compile_definitions(nearfield_test_main PUBLIC
 add_executable(test_sdk
     sdk/test_wall_map.cpp
     sdk/test_bspline.cpp
+    sdk/test_overlap.cpp
     sdk/test_gram.cpp
     sdk/test_dual.cpp
     sdk/test_light_field.cpp

@@ -1009,6 +1009,8 @@ inline constexpr const char* nf_doc_bspline_overlap = R"doc(∫ Φ_i(u) Ψ_j(β 
 
 inline constexpr const char* nf_doc_OverlapEntry = R"doc(All non-zero overlaps for i in 0…phi.count()−1 and j in 0…psi.count()−1.)doc";
 
+inline constexpr const char* nf_doc_overlap_matrix = R"doc(The same for the rows i_begin ≤ i < min(i_end, phi.count()) only, in order of i.)doc";
+
 inline constexpr const char* nf_doc_GaussRule_x = R"doc(nodes in (−1, 1), ascending; weights summing to 2)doc";
 
 inline constexpr const char* nf_doc_GaussRule_w = R"doc(nodes in (−1, 1), ascending; weights summing to 2)doc";

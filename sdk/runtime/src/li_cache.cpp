@@ -66,10 +66,10 @@ void slice(const std::vector<std::size_t>& first, const std::vector<OverlapEntry
     out.assign(e.begin() + std::ptrdiff_t(base), e.begin() + std::ptrdiff_t(first[hi + 1]));
 }
 
-void build_node(const LightField& lf, int channel, const double* pair_mass, Vec3 x, LiNode& node) {
+void build_node(const LightField& lf, int channel, const LitPairs& lit, Vec3 x, LiNode& node) {
     node.x = x;
     LightSource::Terms t;
-    if (!li_terms(lf, channel, x, t, pair_mass)) return;  // dark (z = 0)
+    if (!li_terms(lf, channel, x, t, lit)) return;  // dark (z = 0)
     node.alpha = t.alpha;
     node.beta = t.beta;
     node.gamma_u = t.alpha * x.x;
@@ -126,7 +126,8 @@ class LightSource::Cache {
         : m_lf(std::move(lf)),
           m_channel(channel),
           m_settings(s),
-          m_pair_mass(std::move(pair_mass)) {
+          m_pair_mass(std::move(pair_mass)),
+          m_lit(lit_pairs(m_pair_mass, m_lf->basis(0).count(), m_lf->basis(1).count())) {
         const UniformBSpline &bu = m_lf->basis(0), &bv = m_lf->basis(1);
         const double hm = std::min(m_lf->basis(2).spacing(), m_lf->basis(3).spacing());
         const double reach = std::max({std::fabs(bu.domain().lo), std::fabs(bu.domain().hi),
@@ -219,7 +220,7 @@ class LightSource::Cache {
         }
         try {
             auto node = std::make_unique<LiNode>();
-            build_node(*m_lf, m_channel, m_pair_mass.data(), node_point(i, j, k), *node);
+            build_node(*m_lf, m_channel, m_lit, node_point(i, j, k), *node);
             const std::size_t bytes = node->bytes() + 3 * sizeof(void*) + sizeof(key);
             if (m_bytes.load(std::memory_order_relaxed) + bytes > m_settings.max_cache_bytes) {
                 m_transient.fetch_add(1, std::memory_order_relaxed);
@@ -240,6 +241,7 @@ class LightSource::Cache {
     int m_channel;
     LiSamplerSettings m_settings;
     std::vector<double> m_pair_mass;  // Σ_kl|L_mnkl| per S pair (li_terms skips empty ones)
+    LitPairs m_lit;                   // points into m_pair_mass
     double m_dp = 0, m_dalpha = 0;
     std::uint64_t m_serial = g_cache_serial.fetch_add(1);  // this cache's name in t_memo
     mutable std::array<Shard, kShards> m_shards;

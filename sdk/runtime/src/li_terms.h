@@ -4,6 +4,7 @@
 // Private to the runtime (not installed).
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -31,12 +32,20 @@ struct LightSource::Terms {
     double z = 0;           // Σ W_mn
 };
 
+// The S pairs that carry light: `mass` (nm·nn, or null for all) is Σ_kl|L_mnkl| per pair,
+// and the rows m0 ≤ m < m1, n0 ≤ n < n1 hold every pair with mass (most of S is dark for a
+// lamp smaller than the rig's screen). Points into the vector lit_pairs() was given.
+struct LitPairs {
+    const double* mass = nullptr;
+    std::size_t m0 = 0, m1 = SIZE_MAX, n0 = 0, n1 = SIZE_MAX;
+};
+LitPairs lit_pairs(const std::vector<double>& mass, std::size_t nm, std::size_t nn) noexcept;
+
 // The distribution at x (luminaire frame) of the file's channel; false when no light of the
-// file reaches x (x not beyond S, non-finite, outside every ray) or memory ran out.
-// `pair_mass` (nm·nn, or null): Σ_kl|L_mnkl| per S pair; pairs with none are skipped (most of
-// S for a lamp smaller than the rig's screen).
+// file reaches x (x not beyond S, non-finite, outside every ray) or memory ran out. Pairs
+// without mass in `lit` are skipped, rows outside its ranges not computed.
 bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
-              const double* pair_mass = nullptr) noexcept;
+              const LitPairs& lit = {}) noexcept;
 
 // Within the S pair (m, n), whose coefficients [k][l] start at `row0`: the term (k, l) drawn
 // by |L_mnkl|·A_mk·B_nl from `target` ∈ [0, W_mn), a[0…na) and b[0…nb) the pair's overlaps.

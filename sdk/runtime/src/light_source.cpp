@@ -346,6 +346,8 @@ LightSource::LightSource(std::shared_ptr<const LightField> lf, int channel,
         m_reach_t = span(m_lf->basis(3), l_lo, l_hi);
     }
     for (double& v : m_marginal_s) v = sum > 0 ? v / sum : 0.0;
+    const LitPairs lit = lit_pairs(m_marginal_s, nm, nn);
+    m_lit_rows = {lit.m0, lit.m1, lit.n0, lit.n1};
     m_marginal_cdf.resize(m_marginal_s.size());
     double run = 0;
     for (std::size_t i = 0; i < m_marginal_s.size(); ++i)
@@ -373,8 +375,21 @@ bool LightSource::reachable(Vec3 x) const noexcept {
     return axis(x.x, m_reach_u, m_reach_s) && axis(x.y, m_reach_v, m_reach_t);
 }
 
+LitPairs lit_pairs(const std::vector<double>& mass, std::size_t nm, std::size_t nn) noexcept {
+    LitPairs lit;
+    lit.mass = mass.data();
+    lit.m0 = nm, lit.m1 = 0, lit.n0 = nn, lit.n1 = 0;
+    for (std::size_t mn = 0; mn < nm * nn && mn < mass.size(); ++mn) {
+        if (!(mass[mn] > 0)) continue;
+        lit.m0 = std::min(lit.m0, mn / nn), lit.m1 = std::max(lit.m1, mn / nn + 1);
+        lit.n0 = std::min(lit.n0, mn % nn), lit.n1 = std::max(lit.n1, mn % nn + 1);
+    }
+    return lit;
+}
+
 bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
-              const double* pair_mass) noexcept {
+              const LitPairs& lit) noexcept {
+    const double* pair_mass = lit.mass;
     const PlanarRig& rig = lf.rig();
     const double gap = x.z - rig.z_s();
     if (!finite(x) || !(gap >= kMinGap_m)) return false;
@@ -385,8 +400,10 @@ bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
     const std::size_t nm = lf.basis(0).count(), nn = lf.basis(1).count(), nk = lf.basis(2).count(),
                       nl = lf.basis(3).count();
     try {
-        group(overlap_matrix(lf.basis(0), lf.basis(2), t.beta, t.alpha * x.x), nm, t.first_a, t.a);
-        group(overlap_matrix(lf.basis(1), lf.basis(3), t.beta, t.alpha * x.y), nn, t.first_b, t.b);
+        group(overlap_matrix(lf.basis(0), lf.basis(2), t.beta, t.alpha * x.x, lit.m0, lit.m1), nm,
+              t.first_a, t.a);
+        group(overlap_matrix(lf.basis(1), lf.basis(3), t.beta, t.alpha * x.y, lit.n0, lit.n1), nn,
+              t.first_b, t.b);
         t.w.assign(nm * nn, 0.0);
     } catch (...) {  // out of memory: no sample rather than an exception through noexcept
         return false;
@@ -413,7 +430,10 @@ bool li_terms(const LightField& lf, int channel, Vec3 x, LightSource::Terms& t,
 }
 
 bool LightSource::terms(Vec3 x, Terms& t) const noexcept {
-    return li_terms(*m_lf, m_channel, x, t, m_marginal_s.data());
+    LitPairs lit;
+    lit.mass = m_marginal_s.data();
+    lit.m0 = m_lit_rows[0], lit.m1 = m_lit_rows[1], lit.n0 = m_lit_rows[2], lit.n1 = m_lit_rows[3];
+    return li_terms(*m_lf, m_channel, x, t, lit);
 }
 
 TermPick pick_term(const float* row0, std::size_t nl, const OverlapEntry* a, std::size_t na,

@@ -228,6 +228,8 @@ class LightSource {
         m_emission;  // the alias table over |L| (refers to *m_lf, kept alive here)
     std::vector<double> m_marginal_s;  // Σ_kl |L_mnkl| / Σ|L| per (m, n): the origin's distribution
     std::vector<double> m_marginal_cdf;  // its running sum (the defensive part's pick)
+    // The S rows that hold every pair with light: m0, m1 (u) and n0, n1 (v), half-open.
+    std::array<std::size_t, 4> m_lit_rows{};
     // The boxes of reachable(): u, v on S and s, t on M (m); empty (lo > hi) for a dark file.
     Interval m_reach_u{1, 0}, m_reach_v{1, 0}, m_reach_s{1, 0}, m_reach_t{1, 0};
     LiSamplerSettings m_li;

@@ -23,5 +23,9 @@ struct OverlapEntry {
 };
 std::vector<OverlapEntry> overlap_matrix(const UniformBSpline& phi, const UniformBSpline& psi,
                                          double beta, double gamma);
+/// The same for the rows i_begin ≤ i < min(i_end, phi.count()) only, in order of i.
+std::vector<OverlapEntry> overlap_matrix(const UniformBSpline& phi, const UniformBSpline& psi,
+                                         double beta, double gamma, std::size_t i_begin,
+                                         std::size_t i_end);
 
 }  // namespace nearfield

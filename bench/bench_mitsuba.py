@@ -5,6 +5,8 @@ off the axis where the irradiance is constant to 1e-4. Per sample: the relative 
 the pixel values (one sample a pixel), the time (a render of `--spp` samples a pixel, after a
 warm-up render: JIT kernels compiled, the cached sampler's nodes built), and their product
 (the cost of a given noise), each as a ratio to the area disk's in the same variant and run.
+In scalar_rgb the nearfield rows come twice: the C++ emitter (plugins/mitsuba, where the build
+had Mitsuba) and the Python one.
 
     .venv/bin/python bench/bench_mitsuba.py [--rays N] [--pixels P] [--spp S] [--variants V,...]
 
@@ -35,9 +37,16 @@ def measure_variant(variant, files, pixels, spp):
              ("non-negative, cached sampler", {"type": "nearfield", "filename": nonneg, "sampler": "cached"}),
              ("non-negative, exact sampler", {"type": "nearfield", "filename": nonneg, "sampler": "exact"}),
              ("signed exact dual, cached", {"type": "nearfield", "filename": signed, "sampler": "cached"})]
+    # In scalar_rgb the C++ emitter (plugins/mitsuba) where this build has it, and the Python
+    # one beside it for the same lamps: what the Python round trip a sample costs.
+    kinds = ["C++", "Python"] if nm.native_status(variant)[0] else ["Python"]
+    runs = [(name, lamp, None) for name, lamp in lamps[:1]]
+    runs += [(f"{name} ({kind})", lamp, kind == "C++") for kind in kinds for name, lamp in lamps[1:]]
     rows = []
     mi.set_log_level(mi.LogLevel.Error)  # the signed file's negative samples warn, one line each
-    for name, lamp in lamps:
+    for name, lamp, native in runs:
+        if native is not None:
+            nm.register(variant, native=native)
         one = nm.wall_patch_scene(lamp, (0.1, 0.0), 0.005, pixels, 1, 3)
         mi.render(one, seed=1)  # warm-up
         img = np.array(mi.render(one, seed=2))[..., 0]
@@ -72,7 +81,7 @@ def main():
     print(f"# Mitsuba {mi.__version__}, direct integrator, 1 emitter sample a pixel sample, {args.pixels}^2 pixels of a "
           f"1 cm wall patch at 1.2 m (disk r = 5 cm, L = 1; files from {args.rays:.0e} rays); time at {args.spp} spp, "
           f"{os.cpu_count()} cores")
-    print(f"{'variant':12s} {'emitter':30s} {'mean W/(m2 sr)':>14s} {'rel.var':>10s} {'ns/sample':>10s} {'var ratio':>10s} "
+    print(f"{'variant':12s} {'emitter':40s} {'mean W/(m2 sr)':>14s} {'rel.var':>10s} {'ns/sample':>10s} {'var ratio':>10s} "
           f"{'time ratio':>10s} {'var x time':>10s}")
     for variant in args.variants.split(","):
         out = subprocess.run([sys.executable, __file__, "--pixels", str(args.pixels), "--spp", str(args.spp),
@@ -84,7 +93,7 @@ def main():
         _, _, ref_var, ref_t = rows[0]
         for name, mean, var, t in rows:
             vr, tr = var / ref_var, t / ref_t
-            print(f"{variant:12s} {name:30s} {mean:14.6g} {var:10.3g} {1e9 * t:10.0f} {vr:10.3g} {tr:10.3g} {vr * tr:10.3g}")
+            print(f"{variant:12s} {name:40s} {mean:14.6g} {var:10.3g} {1e9 * t:10.0f} {vr:10.3g} {tr:10.3g} {vr * tr:10.3g}")
 
 
 if __name__ == "__main__":

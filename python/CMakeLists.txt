@@ -31,6 +31,8 @@ target_link_libraries(nearfield_python PRIVATE nearfield::converter nearfield::s
     nearfield::renderer)
 target_compile_definitions(nearfield_python PRIVATE NEARFIELD_VERSION_STRING="${PROJECT_VERSION}")
 nearfield_warnings(nearfield_python)
+# The C++ Mitsuba emitter for the scalar variants, where the interpreter has Mitsuba.
+add_subdirectory(${PROJECT_SOURCE_DIR}/plugins/mitsuba ${PROJECT_BINARY_DIR}/plugins/mitsuba)
 # Typed stubs, generated from the built module (its signatures and docstrings) by
 # pybind11-stubgen from PyPI when the interpreter has it: build/python/nearfield/_nearfield.pyi,
 # installed beside the extension; python/nearfield/py.typed marks the package typed.

@@ -16,10 +16,10 @@ Parameters:
     to_world    rigid luminaire-to-world transform (default: identity; origin at the
                 source, optical axis +z, metres)
     sampler     ``exact`` or ``cached``: LightSource's sample_li samplers
-                (docs/LIGHT_SOURCE.md). Default: ``exact`` in scalar variants (one Python
-                round trip a sample dominates a cached sample's few µs there, and the exact
-                sampler has no per-point variance on a non-negative file), ``cached`` in the
-                vectorized ones (a whole wavefront per call: the sampler's µs are the cost).
+                (docs/LIGHT_SOURCE.md). Default: ``exact`` in scalar variants (its zero
+                per-point variance on a non-negative file beats the cached sampler's
+                variance × time there, C++ emitter included), ``cached`` in the vectorized
+                ones (a whole wavefront per call: the sampler's µs are the cost).
     ==========  ==========================================================================
 
 Everything is the SDK's ``LightSource`` (light_source.h): ``sample_direction`` is its
@@ -43,6 +43,11 @@ the wavefront must be evaluated when the emitter is called: importing this modul
 conditionals off (``dr.JitFlag.SymbolicCalls``, ``SymbolicLoops``,
 ``SymbolicConditionals``: Mitsuba's wavefront mode), and a call recorded symbolically
 anyway is refused with that advice.
+
+**scalar_rgb** gets the C++ emitter (plugins/mitsuba/nearfield_emitter.cpp: the same
+light and parameters, no Python call a sample) where this build has it: compiled against
+this Mitsuba's headers where the build's Python had Mitsuba and nanobind. ``native_status()``
+says whether it is in use and why not; ``register(native=False)`` takes this module's emitter.
 
 Single-channel files are rendered grey (the channel in every colour component, a constant
 spectrum in spectral variants); three-channel files and polarized variants are refused. A
@@ -277,9 +282,76 @@ def _number(call, name, value, lo, hi, whole=False):
     return value
 
 
-def register(variant=None):
+#: The variants the C++ emitter provides (plugins/mitsuba/nearfield_emitter.cpp).
+NATIVE_VARIANTS = ("scalar_rgb",)
+
+_native = {}  # "lib": the loaded C++ emitter or None, "why": why it is None
+
+
+def _native_library():
+    """The C++ emitter of the scalar variants (libnearfield_mitsuba_scalar.so beside the
+    extension module), loaded once; None when this build has none or it was compiled against
+    another Mitsuba than the one imported (``native_status()`` says which)."""
+    if "lib" in _native:
+        return _native["lib"]
+    import ctypes
+    from . import _nearfield
+    path = os.path.join(os.path.dirname(_nearfield.__file__), "libnearfield_mitsuba_scalar.so")
+    lib, why = None, ""
+    if not os.path.exists(path):
+        why = (f"not built ({os.path.basename(path)} is not beside {os.path.basename(_nearfield.__file__)}: the "
+               "build's Python had no Mitsuba, Dr.Jit and nanobind)")
+    else:
+        try:
+            lib = ctypes.CDLL(path)
+            lib.nearfield_mitsuba_version.restype = ctypes.c_char_p
+            lib.nearfield_mitsuba_error.restype = ctypes.c_char_p
+            lib.nearfield_mitsuba_register.argtypes = [ctypes.c_char_p]
+            lib.nearfield_mitsuba_probe.argtypes = [ctypes.c_char_p]
+            built = lib.nearfield_mitsuba_version().decode()
+            if built != mi.__version__:
+                lib, why = None, f"compiled against Mitsuba {built}, this is {mi.__version__}"
+        except (OSError, AttributeError) as e:
+            lib, why = None, f"{path} does not load: {e}"
+    _native.update(lib=lib, why=why)
+    return lib
+
+
+def native_status(variant=None):
+    """Whether ``nearfield`` in `variant` (default: the current one) is the C++ emitter, and
+    why not: (True, "") or (False, reason)."""
+    variant = variant or mi.variant()
+    if variant not in NATIVE_VARIANTS:
+        return False, f"{variant} is not one of the C++ emitter's variants ({', '.join(NATIVE_VARIANTS)})"
+    if _native_library() is None:
+        return False, _native["why"]
+    return True, ""
+
+
+def _register_native(variant):
+    """Registers the C++ emitter in `variant`; the reason when it cannot (its records must
+    read back as Mitsuba writes them: the library's layout probe)."""
+    lib = _native_library()
+    if lib is None:
+        return _native["why"]
+    name = variant.encode()
+    rc = lib.nearfield_mitsuba_probe(name)
+    if rc != 0:
+        return (f"its layout of Mitsuba's records differs from this Mitsuba's ({lib.nearfield_mitsuba_error().decode()})"
+                if rc == 2 else "its layout of Mitsuba's records differs from this Mitsuba's (compile flags)")
+    if lib.nearfield_mitsuba_register(name) != 0:
+        return f"registration failed: {lib.nearfield_mitsuba_error().decode()}"
+    return ""
+
+
+def register(variant=None, native=None):
     """Registers the plugin ``nearfield`` in `variant` (default: the current one). In a
-    vectorized variant it turns Dr.Jit's symbolic modes off (the module's comment)."""
+    vectorized variant it turns Dr.Jit's symbolic modes off (the module's comment).
+
+    In ``scalar_rgb`` the plugin is the C++ emitter where this build has
+    it (``native=None``, the default; ``True`` requires it, ``False`` takes the Python one):
+    the same light without a Python call per sample. Returns the Python emitter's class, or
+    None where the C++ emitter was registered."""
     if variant is not None and not isinstance(variant, str):
         raise TypeError(f"nearfield.mitsuba.register: variant must be a Mitsuba variant's name (str) or None, "
                         f"not {type(variant).__name__} {variant!r}")
@@ -292,6 +364,16 @@ def register(variant=None):
     if "polarized" in variant:
         raise ImportError(f"nearfield.mitsuba: the variant {variant!r} is polarized; the light field holds "
                           "unpolarized radiance (use a non-polarized variant)")
+    if native not in (None, True, False):
+        raise TypeError(f"nearfield.mitsuba.register: native must be None, True or False, not {native!r}")
+    if native is not False and variant in NATIVE_VARIANTS:
+        why = _register_native(variant)
+        if not why:
+            return None
+        if native:
+            raise ImportError(f"nearfield.mitsuba: no C++ emitter in {variant}: {why}")
+    elif native:
+        raise ImportError(f"nearfield.mitsuba: no C++ emitter in {variant}: {native_status(variant)[1]}")
     m = getattr(mi, variant)
     if not variant.startswith("scalar"):
         for flag in _SYMBOLIC:
@@ -301,7 +383,7 @@ def register(variant=None):
     return cls
 
 
-NearfieldEmitter = register()
+register()
 
 
 def lamp(filename, to_world=None, sampler=None):

@@ -1,6 +1,7 @@
 """The Mitsuba 3 emitter plugin (nearfield.mitsuba): a diffuse wall lit by the disk's
 non-negative light field, rendered by Mitsuba's own `direct` integrator and orthographic
 camera, against the SDK's exact wall quadrature."""
+import importlib.util
 import math
 
 import numpy as np
@@ -192,10 +193,66 @@ def test_direct_64_spp_is_unbiased(disk_files, variant):
             assert abs(err_closed) < 5e-3
 
 
-def test_signed_file_warns_and_names_nonnegative(disk_files):
+def native_expected():
+    """The build compiles the C++ emitter wherever its Python has Mitsuba and nanobind
+    (plugins/mitsuba/CMakeLists.txt): the tests' interpreter is that Python."""
+    return importlib.util.find_spec("nanobind") is not None
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_signed_file_warns_and_names_nonnegative(disk_files, native, capfd):
+    # The Python emitter warns through Python's warnings, the C++ one through Mitsuba's log.
+    if native and not native_expected():
+        pytest.skip("this build has no C++ emitter (no nanobind in the build's Python)")
     _, signed = disk_files
-    with pytest.warns(UserWarning, match="--nonnegative"):
+    nearfield.mitsuba.register("scalar_rgb", native=native)
+    if native:
+        capfd.readouterr()
         mi.load_dict({"type": "scene", "lamp": {"type": "nearfield", "filename": signed}})
+        out = capfd.readouterr()
+        assert "WARN" in out.out + out.err and "--nonnegative" in out.out + out.err
+    else:
+        with pytest.warns(UserWarning, match="--nonnegative"):
+            mi.load_dict({"type": "scene", "lamp": {"type": "nearfield", "filename": signed}})
+
+
+def test_scalar_rgb_renders_with_the_cpp_emitter():
+    # Where the build has it, `nearfield` in scalar_rgb is the C++ emitter (no Python call a
+    # sample); vectorized and spectral variants keep the Python one.
+    if not native_expected():
+        pytest.skip("this build has no C++ emitter (no nanobind in the build's Python)")
+    assert nearfield.mitsuba.native_status("scalar_rgb") == (True, "")
+    assert not nearfield.mitsuba.native_status(VECTOR)[0]
+    assert not nearfield.mitsuba.native_status("scalar_spectral")[0]
+    with pytest.raises(ImportError, match="C\\+\\+ emitter"):
+        nearfield.mitsuba.register(VECTOR, native=True)
+    mi.set_variant("scalar_rgb")
+
+
+@pytest.mark.parametrize("sampler", ["exact", "cached"])
+def test_cpp_and_python_emitters_render_the_same_image(disk, sampler):
+    # Both call the same LightSource with the same uniforms (Mitsuba's sampler, one seed):
+    # NEE on the wall, and the camera looking into the lamp's surface (eval), agree to float
+    # rounding (Mitsuba's records are float32).
+    if not native_expected():
+        pytest.skip("this build has no C++ emitter (no nanobind in the build's Python)")
+    T = mi.ScalarTransform4f
+    lamp = {"type": "nearfield", "filename": disk, "sampler": sampler}
+    eye = {"type": "scene", "integrator": {"type": "path", "max_depth": 1},
+           "sensor": {"type": "perspective", "fov": 30, "to_world": T().look_at(origin=[0.05, 0, 1], target=[0, 0, 0], up=[0, 1, 0]),
+                      "film": {"type": "hdrfilm", "width": 8, "height": 8, "rfilter": {"type": "box"}},
+                      "sampler": {"type": "independent", "sample_count": 4}},
+           "lamp": nearfield.mitsuba.lamp(disk, sampler=sampler)}
+    images = {}
+    for native in (True, False):
+        nearfield.mitsuba.register("scalar_rgb", native=native)
+        wall = np.array(mi.render(nearfield.mitsuba.wall_patch_scene(lamp, (0.05, 0.0), 0.15, 12, 4, 7)))
+        images[native] = wall, np.array(mi.render(mi.load_dict(eye)))
+    for a, b in zip(images[True], images[False]):
+        print(f"{sampler}: C++ / Python images, largest relative difference "
+              f"{np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-30)):.2g}")
+        assert a.mean() > 0
+        assert np.allclose(a, b, rtol=1e-4, atol=1e-6 * a.max())
 
 
 def test_vectorized_variant_calls_the_sdk_once_per_wavefront(disk, monkeypatch):
@@ -300,11 +357,12 @@ def glossy_plate_scene(disk, emitter_samples, bsdf_samples, seed):
     })
 
 
-def test_glossy_reflection_converges_by_nee_and_by_bsdf_sampling(disk):
+@pytest.mark.parametrize("variant", ["scalar_rgb", VECTOR])
+def test_glossy_reflection_converges_by_nee_and_by_bsdf_sampling(disk, variant):
     # The lamp's emitting surface: BSDF-sampled rays that hit it see li (eval), next-event
     # estimation samples it with pdf_li; the plate's reflection of the lamp by each strategy
-    # alone and by both with MIS: the same image within 3σ.
-    use(VECTOR)
+    # alone and by both with MIS: the same image within 3σ (scalar_rgb: the C++ emitter).
+    use(variant)
     nee = np.array(mi.render(glossy_plate_scene(disk, 1, 0, 1)))[..., 0]
     bsdf = np.array(mi.render(glossy_plate_scene(disk, 0, 1, 2)))[..., 0]
     mis = np.array(mi.render(glossy_plate_scene(disk, 1, 1, 3)))[..., 0]
@@ -316,11 +374,12 @@ def test_glossy_reflection_converges_by_nee_and_by_bsdf_sampling(disk):
     assert bsdf.mean() == pytest.approx(nee.mean(), rel=0.05)
 
 
-def test_the_camera_sees_the_lamp(disk):
+@pytest.mark.parametrize("variant", ["scalar_rgb", VECTOR])
+def test_the_camera_sees_the_lamp(disk, variant):
     # Looking into the lamp from 1 m on its axis (the emitting surface of lamp()): the central
     # pixels show the file's radiance along their rays (li), within 1 % (a pixel averages its
     # footprint: 0.2° across).
-    use(VECTOR)
+    use(variant)
     T = mi.ScalarTransform4f
     px, fov = 8, 1.6
     sc = mi.load_dict({

@@ -3,7 +3,10 @@
 // reading every image with OpenImageIO alone (the floor), the exact conversion, and the
 // K-tap conversions, each with its peak memory (measured in a child process) and the disk
 // wall error at 1.2 m and 3.0 m inside ±14° against the closed form.
-// Usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]
+// Usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R] [--only A,B]
+//        [--reuse]
+// --only runs the named conversion rows alone ("dual exact,nonneg rl (default)"); --reuse
+// converts the acquisition already in D (its manifest.json) instead of simulating one.
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -138,6 +141,8 @@ int main(int argc, char** argv) {
     std::string preset = "paper", dir = "/tmp/nearfield-bench-convert";
     std::uint64_t rays = 0;
     int repeat = 2;
+    std::string only;  // ",name,name," or empty: every row
+    bool reuse = false;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--preset") && i + 1 < argc)
             preset = argv[++i];
@@ -147,10 +152,14 @@ int main(int argc, char** argv) {
             dir = argv[++i];
         else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
             repeat = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+            only = std::string(",") + argv[++i] + ",";
+        else if (!std::strcmp(argv[i], "--reuse"))
+            reuse = true;
         else {
-            std::fprintf(
-                stderr,
-                "usage: bench_convert [--preset paper|small] [--rays N] [--dir D] [--repeat R]\n");
+            std::fprintf(stderr,
+                         "usage: bench_convert [--preset paper|small] [--rays N] [--dir D] "
+                         "[--repeat R] [--only A,B] [--reuse]\n");
             return 2;
         }
     }
@@ -162,7 +171,7 @@ int main(int argc, char** argv) {
     if (rays) s.rays = rays;
     // Simulated in a child too (the CLI), so this process starts no thread pool before forking.
     const auto t0 = clk::now();
-    {
+    if (!(reuse && access((dir + "/manifest.json").c_str(), R_OK) == 0)) {
         const pid_t pid = fork();
         if (pid == 0) {
             if (!freopen("/dev/null", "w", stdout)) _exit(127);
@@ -222,6 +231,7 @@ int main(int argc, char** argv) {
          {"--nonnegative", "--nonnegative-method", "pg", "--weight", "none"}},
     };
     for (const auto& [name, options] : runs) {
+        if (!only.empty() && only.find("," + name + ",") == std::string::npos) continue;
         double best = 1e30, mem = 0;
         for (int r = 0; r < repeat; ++r) {
             const auto [t, rss] =

@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "nearfield/converter.h"
 #include "nearfield/dual.h"
+#include "nearfield/format/nfl_io.h"
 #include "nearfield/light_field.h"
 #include "nearfield/simulator/luminaire.h"
 #include "nearfield/simulator/planar_rig.h"
@@ -388,4 +390,88 @@ TEST_CASE(
     CHECK_THROWS_WITH(convert_acquisition(mfifo, dir + "/out.nfl"),
                       Catch::Contains("not a regular file"));
     save(dir + "/manifest.json", good);
+}
+
+namespace {
+
+// Every image of an acquisition rewritten by OpenImageIO as `ext` (its pixels, `channels`
+// copies of the first: "Y" for 1, "R", "G", "B"[, "A" = 1] otherwise) and the manifest
+// pointed at the new files.
+void rewrite_images(const std::string& dir, const std::string& ext, int channels) {
+    nlohmann::json j = load(dir + "/manifest.json");
+    for (auto& im : j["images"]) {
+        const std::string from = dir + "/" + im["file"].get<std::string>();
+        auto in = OIIO::ImageInput::open(from);
+        REQUIRE(in);
+        const int w = in->spec().width, h = in->spec().height;
+        std::vector<float> y(std::size_t(w) * std::size_t(h));
+        REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, y.data()));
+        in->close();
+        std::vector<float> px(y.size() * std::size_t(channels));
+        for (std::size_t i = 0; i < y.size(); ++i)
+            for (int c = 0; c < channels; ++c)
+                px[i * std::size_t(channels) + std::size_t(c)] = c == 3 ? 1.0f : y[i];
+        const std::string name = im["file"].get<std::string>() + "." + ext;
+        OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::FLOAT);
+        if (channels == 1) spec.channelnames = {"Y"};
+        auto out = OIIO::ImageOutput::create(dir + "/" + name);
+        REQUIRE(out);
+        REQUIRE(out->open(dir + "/" + name, spec));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+        out->close();
+        im["file"] = name;
+    }
+    save(dir + "/manifest.json", j);
+}
+
+}  // namespace
+
+TEST_CASE("converter: OpenEXR's reader and OpenImageIO's give the same coefficients",
+          "[converter][images]") {
+    // OpenEXR images are decoded through OpenEXR's own API (issue 32: OpenImageIO's layer
+    // cost a quarter of a conversion), other formats through OpenImageIO: the same pixels
+    // give bit-identical coefficients either way, for Y, RGB and RGBA images.
+    const std::string dir = tiny_acquisition("readers");
+    const ConvertReport ref = convert_acquisition(dir + "/manifest.json", dir + "/exr.nfl");
+    const NflCoefficients c0 = read_nfl(dir + "/exr.nfl").coefficients;
+    REQUIRE(c0.channels == 1);
+    const nlohmann::json good = load(dir + "/manifest.json");
+    for (const auto& [ext, channels] :
+         std::vector<std::pair<std::string, int>>{{"tif", 1}, {"exr", 3}, {"tif", 3}, {"exr", 4}}) {
+        save(dir + "/manifest.json", good);
+        rewrite_images(dir, ext, channels);
+        INFO(ext << " with " << channels << " channels");
+        const ConvertReport r = convert_acquisition(dir + "/manifest.json", dir + "/other.nfl");
+        const NflCoefficients c = read_nfl(dir + "/other.nfl").coefficients;
+        const std::size_t nc = channels == 1 ? 1 : 3;
+        REQUIRE(c.channels == std::int64_t(nc));
+        REQUIRE(c.data.size() == nc * c0.data.size());
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < c0.data.size(); ++i)
+            for (std::size_t k = 0; k < nc; ++k) differ += c.data[i * nc + k] != c0.data[i];
+        CHECK(differ == 0);
+        CHECK(r.flux == ref.flux);
+    }
+    save(dir + "/manifest.json", good);
+}
+
+TEST_CASE("converter: a truncated or corrupt OpenEXR image is named, nothing is written",
+          "[converter][bad-data]") {
+    const std::string dir = tiny_acquisition("corrupt-exr");
+    const std::string path = dir + "/img_1_2.exr";
+    std::string bytes;
+    {
+        std::ifstream f(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    REQUIRE(bytes.size() > 1000);
+    // Half the file: the line-offset table is whole, the pixel blocks are not.
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+    expect_failure(dir, "img_1_2.exr");
+    expect_failure(dir, "cannot decode image");
+    // The pixel blocks overwritten with garbage: zlib refuses them.
+    std::string garbage = bytes;
+    for (std::size_t i = garbage.size() / 2; i < garbage.size(); ++i) garbage[i] = char(i * 7919);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << garbage;
+    expect_failure(dir, "img_1_2.exr");
 }

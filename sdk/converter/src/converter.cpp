@@ -1,5 +1,10 @@
 #include "nearfield/converter.h"
 
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfTestFile.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -276,26 +281,79 @@ std::vector<float> resampled(const Plan& p, const std::vector<float>& cam, int n
     return out;
 }
 
-// One camera image, checked against the manifest: its size and channels (nc: 1 or 3).
-std::vector<float> read_camera_image(const Plan& p, const std::string& path, int& nc) {
+// The manifest's image size, or the error naming both.
+void check_image_size(const Plan& p, const std::string& path, long long w, long long h) {
+    if (w != p.CW || h != p.CH)
+        throw Error("image size differs from the manifest", path, "pixels",
+                    std::to_string(p.CW) + "x" + std::to_string(p.CH),
+                    std::to_string(w) + "x" + std::to_string(h));
+}
+
+// An OpenEXR camera image through OpenEXR's own API, into `img` (resized): the one channel
+// of a single-channel image, or R, G, B of an RGB(A) one, as float. False, with nothing
+// read, for a file this path leaves to OpenImageIO: not OpenEXR, deep, multi-part, or other
+// channels (OpenImageIO reads or refuses those with its own errors). OpenImageIO's layer
+// over the same decoder cost a quarter of the paper preset's conversion (bench_convert:
+// 4.0 s to read its images through OIIO, 3.2 s through OpenEXR; issue 32).
+bool read_exr_image(const Plan& p, const std::string& path, std::vector<float>& img, int& nc) {
+    bool tiled = false, deep = false, multipart = false;
+    if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multipart) || deep || multipart)
+        return false;
+    try {
+        Imf::InputFile in(path.c_str(), 1);
+        const Imath::Box2i dw = in.header().dataWindow();
+        const Imf::ChannelList& channels = in.header().channels();
+        std::vector<std::string> names;
+        for (auto it = channels.begin(); it != channels.end(); ++it) names.emplace_back(it.name());
+        const auto has = [&](const char* n) {
+            return std::find(names.begin(), names.end(), n) != names.end();
+        };
+        std::vector<std::string> use;
+        if (names.size() == 1)
+            use = names;
+        else if ((names.size() == 3 || (names.size() == 4 && has("A"))) && has("R") && has("G") &&
+                 has("B"))
+            use = {"R", "G", "B"};
+        else
+            return false;
+        // The header's size against the manifest before the pixels are allocated.
+        check_image_size(p, path, (long long)dw.max.x - dw.min.x + 1,
+                         (long long)dw.max.y - dw.min.y + 1);
+        nc = int(use.size());
+        img.resize(std::size_t(p.CW) * std::size_t(p.CH) * std::size_t(nc));
+        Imf::FrameBuffer fb;
+        const std::size_t xs = sizeof(float) * std::size_t(nc), ys = xs * std::size_t(p.CW);
+        for (int c = 0; c < nc; ++c)
+            fb.insert(use[std::size_t(c)],
+                      Imf::Slice::Make(Imf::FLOAT, img.data() + c, dw, xs, ys));
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {  // OpenEXR's Iex exceptions: a corrupt or short file
+        throw Error(std::string("cannot decode image: ") + e.what(), path);
+    }
+    return true;
+}
+
+// One camera image, checked against the manifest: its size and channels (nc: 1 or 3), into
+// `img` (its buffer reused from image to image).
+void read_camera_image(const Plan& p, const std::string& path, std::vector<float>& img, int& nc) {
     // Only regular files: an image path to /dev/zero or a FIFO hung the converter. Any size:
     // the decoded image is checked against the manifest's pixels before it is read.
     input_file_size(path, "image", UINT64_MAX);
+    if (read_exr_image(p, path, img, nc)) return;
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error("cannot read image: " + OIIO::geterror(), path);
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width != p.CW || spec.height != p.CH)
-        throw Error("image size differs from the manifest", path, "pixels",
-                    std::to_string(p.CW) + "x" + std::to_string(p.CH),
-                    std::to_string(spec.width) + "x" + std::to_string(spec.height));
+    check_image_size(p, path, spec.width, spec.height);
     nc = spec.nchannels >= 3 ? 3 : 1;
     if (spec.nchannels != 1 && spec.nchannels != 3 && spec.nchannels != 4)
         throw Error("images must have 1 (Y) or 3 (RGB) channels", path, "channels", "1 or 3",
                     std::to_string(spec.nchannels));
-    std::vector<float> img(std::size_t(p.CW) * std::size_t(p.CH) * std::size_t(nc));
+    img.resize(std::size_t(p.CW) * std::size_t(p.CH) * std::size_t(nc));
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.data()))
         throw Error("cannot decode image: " + in->geterror(), path);
-    return img;
 }
 
 // What the pixels of one image hold besides finite values in range.
@@ -374,10 +432,21 @@ struct Measurements {
 Measurements measure(const Plan& p, const ConvertOptions& opt, Progress& bar) {
     Measurements r;
     std::mutex lock;
+    // Image buffers handed from image to image (a fresh 3 MB buffer per image was page
+    // faults on every pixel), freed when the measurements are done.
+    std::vector<std::vector<float>> buffers;
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(p.man, im.file);
         int nc = 0;
-        std::vector<float> img = read_camera_image(p, path, nc);
+        std::vector<float> img;
+        {
+            std::lock_guard<std::mutex> g(lock);
+            if (!buffers.empty()) {
+                img = std::move(buffers.back());
+                buffers.pop_back();
+            }
+        }
+        read_camera_image(p, path, img, nc);
         {
             std::lock_guard<std::mutex> g(lock);
             if (r.channels == 0) {
@@ -406,15 +475,21 @@ Measurements measure(const Plan& p, const ConvertOptions& opt, Progress& bar) {
             if (scan.saturated)
                 r.saturated_images.push_back(im.file + " (" + std::to_string(scan.saturated) + ")");
         }
-        if (p.resample) img = resampled(p, img, nc, im);
+        std::vector<float> resampled_img;
+        if (p.resample) resampled_img = resampled(p, img, nc, im);
+        const std::vector<float>& used = p.resample ? resampled_img : img;
         const double scale = p.man.calibration / im.exposure_s;
         for (int ch = 0; ch < nc; ++ch)
             add_inner_products(
-                p, img, nc, ch, scale,
+                p, used, nc, ch, scale,
                 r.c.data() + ((std::size_t(ch) * std::size_t(p.gu) + std::size_t(im.index[0])) *
                                   std::size_t(p.gv) +
                               std::size_t(im.index[1])) *
                                  p.block);
+        {
+            std::lock_guard<std::mutex> g(lock);
+            buffers.push_back(std::move(img));
+        }
         bar.add(1);
     };
     try {

@@ -372,6 +372,12 @@ def register(variant=None, native=None):
             return None
         if native:
             raise ImportError(f"nearfield.mitsuba: no C++ emitter in {variant}: {why}")
+        if not why.startswith("not built") and not _native.get("warned"):
+            # Built, but unusable with this Mitsuba: say so once (a build without it is silent).
+            _native["warned"] = True
+            warnings.warn(f"nearfield.mitsuba: the C++ emitter is not used in {variant} ({why}); the Python "
+                          "emitter serves it, ~100 µs a sample slower: rebuild nearfield against this Mitsuba",
+                          stacklevel=2)
     elif native:
         raise ImportError(f"nearfield.mitsuba: no C++ emitter in {variant}: {native_status(variant)[1]}")
     m = getattr(mi, variant)

@@ -3,6 +3,7 @@ non-negative light field, rendered by Mitsuba's own `direct` integrator and orth
 camera, against the SDK's exact wall quadrature."""
 import importlib.util
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -227,6 +228,23 @@ def test_scalar_rgb_renders_with_the_cpp_emitter():
     with pytest.raises(ImportError, match="C\\+\\+ emitter"):
         nearfield.mitsuba.register(VECTOR, native=True)
     mi.set_variant("scalar_rgb")
+
+
+def test_an_unusable_cpp_emitter_warns_once_and_the_python_one_serves(monkeypatch):
+    # A C++ emitter built against another Mitsuba is not loaded: the Python emitter serves
+    # scalar_rgb, and the user is told once why and what to do; a build without one is silent.
+    monkeypatch.setattr(nearfield.mitsuba, "_native", {"lib": None, "why": "compiled against Mitsuba 0.0.1, this is "
+                                                       f"{mi.__version__}"})
+    with pytest.warns(UserWarning, match="rebuild nearfield against this Mitsuba"):
+        assert nearfield.mitsuba.register("scalar_rgb") is not None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert nearfield.mitsuba.register("scalar_rgb") is not None  # no second warning
+    monkeypatch.setattr(nearfield.mitsuba, "_native", {"lib": None, "why": "not built (no Mitsuba in the build)"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert nearfield.mitsuba.register("scalar_rgb") is not None
+    assert not nearfield.mitsuba.native_status("scalar_rgb")[0]
 
 
 @pytest.mark.parametrize("sampler", ["exact", "cached"])

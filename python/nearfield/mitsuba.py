@@ -317,10 +317,24 @@ def _native_library():
     return lib
 
 
+def _variant(call, variant):
+    """`variant` checked as a call's argument: a Mitsuba variant's name of this Mitsuba, or
+    None for the current one (ImportError when none is set)."""
+    if variant is not None and not isinstance(variant, str):
+        raise TypeError(f"{call}: variant must be a Mitsuba variant's name (str) or None, "
+                        f"not {type(variant).__name__} {variant!r}")
+    if variant is not None and variant not in mi.variants():
+        raise ValueError(f"{call}: variant {variant!r} is not one of this Mitsuba's ({', '.join(mi.variants())})")
+    variant = variant or mi.variant()
+    if not variant:
+        raise ImportError("nearfield.mitsuba: set a Mitsuba variant first, e.g. mi.set_variant('llvm_ad_rgb')")
+    return variant
+
+
 def native_status(variant=None):
     """Whether ``nearfield`` in `variant` (default: the current one) is the C++ emitter, and
     why not: (True, "") or (False, reason)."""
-    variant = variant or mi.variant()
+    variant = _variant("nearfield.mitsuba.native_status", variant)
     if variant not in NATIVE_VARIANTS:
         return False, f"{variant} is not one of the C++ emitter's variants ({', '.join(NATIVE_VARIANTS)})"
     if _native_library() is None:
@@ -352,20 +366,13 @@ def register(variant=None, native=None):
     it (``native=None``, the default; ``True`` requires it, ``False`` takes the Python one):
     the same light without a Python call per sample. Returns the Python emitter's class, or
     None where the C++ emitter was registered."""
-    if variant is not None and not isinstance(variant, str):
-        raise TypeError(f"nearfield.mitsuba.register: variant must be a Mitsuba variant's name (str) or None, "
-                        f"not {type(variant).__name__} {variant!r}")
-    if variant is not None and variant not in mi.variants():
-        raise ValueError(f"nearfield.mitsuba.register: variant {variant!r} is not one of this Mitsuba's "
-                         f"({', '.join(mi.variants())})")
-    variant = variant or mi.variant()
-    if not variant:
-        raise ImportError("nearfield.mitsuba: set a Mitsuba variant first, e.g. mi.set_variant('llvm_ad_rgb')")
+    variant = _variant("nearfield.mitsuba.register", variant)
     if "polarized" in variant:
         raise ImportError(f"nearfield.mitsuba: the variant {variant!r} is polarized; the light field holds "
                           "unpolarized radiance (use a non-polarized variant)")
-    if native not in (None, True, False):
-        raise TypeError(f"nearfield.mitsuba.register: native must be None, True or False, not {native!r}")
+    if native is not None and not isinstance(native, bool):
+        raise TypeError(f"nearfield.mitsuba.register: native must be None, True or False, not "
+                        f"{type(native).__name__} {native!r}")
     if native is not False and variant in NATIVE_VARIANTS:
         why = _register_native(variant)
         if not why:

@@ -514,6 +514,8 @@ BASE = {
                                      .__exit__(None, None, None))),
     "mitsuba.register": Call(lambda E: E.mitsuba()[1].register,
                              lambda E: dict(variant="scalar_rgb")),
+    "mitsuba.native_status": Call(lambda E: E.mitsuba()[1].native_status,
+                                  lambda E: dict(variant="scalar_rgb")),
     "mitsuba.lamp": Call(lambda E: E.mitsuba()[1].lamp,
                          lambda E: dict(filename=E.nfl, to_world=E.mitsuba()[0].ScalarTransform4f(),
                                         sampler="cached")),

@@ -183,8 +183,12 @@ def test_ctrl_c_stops_a_conversion_and_writes_nothing(tmp_path):
     acq = tmp_path / "acq"
     nf.simulate("disk", str(acq), preset="small", rays=2_000_000)
     out = tmp_path / "stopped.nfl"
+    # Python's own Ctrl-C handler in the child, whatever it inherited: a shell's background
+    # job (`nohup … &`) starts with SIGINT ignored, and Python keeps an ignored SIGINT ignored
+    # (a clean-clone CI run launched that way hung here, the child converting on for ever).
     script = textwrap.dedent(f"""
-        import sys, time, nearfield as nf
+        import signal, sys, time, nearfield as nf
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         print("ready", flush=True)
         t = time.monotonic()
         try:
@@ -199,7 +203,12 @@ def test_ctrl_c_stops_a_conversion_and_writes_nothing(tmp_path):
     time.sleep(4.0)  # into the conversion (reading images or the non-negative solve)
     sent = time.monotonic()
     p.send_signal(signal.SIGINT)
-    rc = p.wait(timeout=60)
+    try:
+        rc = p.wait(timeout=60)
+    finally:
+        if p.poll() is None:  # never leave the child running (it would convert for hours)
+            p.kill()
+            p.wait()
     waited = time.monotonic() - sent
     line = p.stdout.read()
     assert rc == 3 and "interrupted" in line, line

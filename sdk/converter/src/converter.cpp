@@ -337,7 +337,7 @@ bool read_exr_image(const Plan& p, const std::string& path, std::vector<float>& 
 }
 
 // One camera image, checked against the manifest: its size and channels (nc: 1 or 3), into
-// `img` (its buffer reused from image to image).
+// `img` (resized).
 void read_camera_image(const Plan& p, const std::string& path, std::vector<float>& img, int& nc) {
     // Only regular files: an image path to /dev/zero or a FIFO hung the converter. Any size:
     // the decoded image is checked against the manifest's pixels before it is read.
@@ -432,20 +432,10 @@ struct Measurements {
 Measurements measure(const Plan& p, const ConvertOptions& opt, Progress& bar) {
     Measurements r;
     std::mutex lock;
-    // Image buffers handed from image to image (a fresh 3 MB buffer per image was page
-    // faults on every pixel), freed when the measurements are done.
-    std::vector<std::vector<float>> buffers;
     auto process = [&](const ManifestImage& im) {
         const std::string path = image_path(p.man, im.file);
         int nc = 0;
         std::vector<float> img;
-        {
-            std::lock_guard<std::mutex> g(lock);
-            if (!buffers.empty()) {
-                img = std::move(buffers.back());
-                buffers.pop_back();
-            }
-        }
         read_camera_image(p, path, img, nc);
         {
             std::lock_guard<std::mutex> g(lock);
@@ -486,10 +476,6 @@ Measurements measure(const Plan& p, const ConvertOptions& opt, Progress& bar) {
                                   std::size_t(p.gv) +
                               std::size_t(im.index[1])) *
                                  p.block);
-        {
-            std::lock_guard<std::mutex> g(lock);
-            buffers.push_back(std::move(img));
-        }
         bar.add(1);
     };
     try {

@@ -81,10 +81,12 @@ void NonnegativeArgs::add_to(CLI::App& cmd, bool& nonnegative, nearfield::Nonneg
                    "pg: the misfit's weight, gram (the coarse inverse Gram matrix) or none")
         ->capture_default_str();
     cmd.add_option("--refine", refine,
-                   "the axes refined once (half the spacing): all, s, m or none")
+                   "the axes refined once (half the spacing): all, none, or parts joined by + "
+                   "of s (u and v), m (s and t), su, sv, ms, mt (one axis), e.g. s+mt")
         ->capture_default_str();
     add_value(cmd, "--max-coefficients", s.max_coefficients,
-              "a refinement that would exceed this many coefficients is left out (M first)");
+              "a refinement that would exceed this many coefficients is left out, an axis at a "
+              "time (M's s, t, then S's v, u)");
 }
 
 void NonnegativeArgs::apply(nearfield::NonnegativeSettings& s) const {
@@ -100,11 +102,18 @@ void NonnegativeArgs::apply(nearfield::NonnegativeSettings& s) const {
 void print_solve(const char* what, const nearfield::NonnegativeReport& r,
                  const nearfield::NonnegativeSettings& s) {
     std::fprintf(stderr, "\n");
-    const bool capped = (s.refine_s && !r.refined_s) || (s.refine_m && !r.refined_m);
-    std::printf("%s: non-negative basis refined on %s%s\n", what,
-                r.refined_s ? (r.refined_m ? "S and M (half the spacings)" : "S (half its spacing)")
-                            : (r.refined_m ? "M" : "no axis"),
-                capped ? " (a refinement left out: it would exceed the coefficient cap)" : "");
+    const bool capped = s.refine != r.refined;
+    static const char* const axis_names[4] = {"u", "v", "s", "t"};
+    std::string axes;
+    for (int a = 0; a < 4; ++a)
+        if (r.refined[std::size_t(a)])
+            axes += (axes.empty() ? "" : ", ") + std::string(axis_names[a]);
+    std::printf("%s: non-negative basis refined on %s%s%s\n", what,
+                axes.empty() ? "no axis" : "the axes ", axes.c_str(),
+                capped         ? " (half the spacing; a refinement left out: it would exceed the "
+                                 "coefficient cap)"
+                : axes.empty() ? ""
+                               : " (half the spacing)");
     if (r.method == nearfield::NonnegativeMethod::RichardsonLucy)
         std::printf(
             "%s: non-negative projection (Richardson-Lucy): %d iterations in %.2f s, measurement "

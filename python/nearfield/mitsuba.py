@@ -331,28 +331,40 @@ def _variant(call, variant):
     return variant
 
 
-def native_status(variant=None):
-    """Whether ``nearfield`` in `variant` (default: the current one) is the C++ emitter, and
-    why not: (True, "") or (False, reason)."""
-    variant = _variant("nearfield.mitsuba.native_status", variant)
+def _native_usable(variant):
+    """Why the C++ emitter cannot serve `variant` ("" when it can): the library loads, is of
+    this Mitsuba, and its records read back as Mitsuba writes them (the library's layout
+    probe, run once a variant)."""
     if variant not in NATIVE_VARIANTS:
-        return False, f"{variant} is not one of the C++ emitter's variants ({', '.join(NATIVE_VARIANTS)})"
-    if _native_library() is None:
-        return False, _native["why"]
-    return True, ""
-
-
-def _register_native(variant):
-    """Registers the C++ emitter in `variant`; the reason when it cannot (its records must
-    read back as Mitsuba writes them: the library's layout probe)."""
+        return f"{variant} is not one of the C++ emitter's variants ({', '.join(NATIVE_VARIANTS)})"
     lib = _native_library()
     if lib is None:
         return _native["why"]
+    probes = _native.setdefault("probe", {})
+    if variant not in probes:
+        rc = lib.nearfield_mitsuba_probe(variant.encode())
+        probes[variant] = ("" if rc == 0 else
+                           "its layout of Mitsuba's records differs from this Mitsuba's (compile flags)" if rc == 1
+                           else f"its layout probe failed: {lib.nearfield_mitsuba_error().decode()}")
+    return probes[variant]
+
+
+def native_status(variant=None):
+    """Whether ``nearfield`` in `variant` (default: the current one) can be the C++ emitter —
+    built, of this Mitsuba, its layout probe passed — and why not: (True, "") or
+    (False, reason). ``register()`` uses it there unless told otherwise."""
+    variant = _variant("nearfield.mitsuba.native_status", variant)
+    why = _native_usable(variant)
+    return not why, why
+
+
+def _register_native(variant):
+    """Registers the C++ emitter in `variant`; the reason when it cannot."""
+    why = _native_usable(variant)
+    if why:
+        return why
+    lib = _native_library()
     name = variant.encode()
-    rc = lib.nearfield_mitsuba_probe(name)
-    if rc != 0:
-        return (f"its layout of Mitsuba's records differs from this Mitsuba's ({lib.nearfield_mitsuba_error().decode()})"
-                if rc == 2 else "its layout of Mitsuba's records differs from this Mitsuba's (compile flags)")
     if lib.nearfield_mitsuba_register(name) != 0:
         return f"registration failed: {lib.nearfield_mitsuba_error().decode()}"
     return ""

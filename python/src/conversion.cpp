@@ -48,8 +48,12 @@ void bind_nonnegative_settings(py::module_& m) {
             "refine", [](const NonnegativeSettings& s) { return refinement_name(s); },
             [](NonnegativeSettings& s, const std::string& v) { set_refinement(s, v); },
             DOC(set_refinement))
-        .rw("refine_s", &NonnegativeSettings::refine_s, DOC(NonnegativeSettings, refine_s))
-        .rw("refine_m", &NonnegativeSettings::refine_m, DOC(NonnegativeSettings, refine_m))
+        .get_set(
+            "refine_axes", [](const NonnegativeSettings& s) { return tuple_of(s.refine); },
+            [](NonnegativeSettings& s, std::array<StrictBool, 4> v) {
+                for (std::size_t a = 0; a < 4; ++a) s.refine[a] = v[a].value;
+            },
+            DOC(NonnegativeSettings, refine))
         .rw("max_coefficients", &NonnegativeSettings::max_coefficients,
             DOC(NonnegativeSettings, max_coefficients))
         .rw("iterations", &NonnegativeSettings::iterations, DOC(NonnegativeSettings, iterations))
@@ -258,8 +262,12 @@ void bind_conversion_reports(py::module_& m) {
             DOC(NonnegativeReport, negative_exact))
         .ro("zero", &NonnegativeReport::zero, DOC(NonnegativeReport, zero))
         .ro("flux_scale", &NonnegativeReport::flux_scale, DOC(NonnegativeReport, flux_scale))
-        .ro("refined_s", &NonnegativeReport::refined_s, DOC(NonnegativeReport, refined_s))
-        .ro("refined_m", &NonnegativeReport::refined_m, DOC(NonnegativeReport, refined_m))
+        .get(
+            "refined", [](const NonnegativeReport& r) { return refinement_name(r.refined); },
+            DOC(NonnegativeReport, refined))
+        .get(
+            "refined_axes", [](const NonnegativeReport& r) { return tuple_of(r.refined); },
+            DOC(NonnegativeReport, refined))
         .ro("seconds", &NonnegativeReport::seconds, DOC(NonnegativeReport, seconds))
         .repr();
     Struct<ConvertReport>(m, "ConvertReport", DOC(ConvertReport))

@@ -906,21 +906,26 @@ inline constexpr const char* nf_doc_nonnegative_weight = R"doc("gram" or "none" 
 
 inline constexpr const char* nf_doc_NonnegativeSettings = R"doc(The non-negative projection's solver and its stopping rules (docs/NONNEGATIVE.md).)doc";
 
-inline constexpr const char* nf_doc_set_refinement = R"doc(The refinement by name — "all", "s", "m" or "none" (InvalidArgument otherwise) — into
-refine_s / refine_m, and back.)doc";
+inline constexpr const char* nf_doc_set_refinement = R"doc(The refinement by name into NonnegativeSettings::refine, and back: "all", "none", or
+parts joined by '+' — "s" (both S axes, u and v), "m" (both M axes, s and t), or one
+axis: "su", "sv", "ms", "mt" (e.g. "s+mt": S and M's t axis, the vertical one across a
+headlight's cut-off). InvalidArgument for any other name. refinement_name gives the
+shortest name of a set of axes ("s+mt", not "su+sv+mt").)doc";
+
+inline constexpr const char* nf_doc_refinement_name = R"doc(The same name for a set of axes (u, v, s, t).)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_2 = R"doc(The non-negative projection's solver and its stopping rules (docs/NONNEGATIVE.md).)doc";
 
 inline constexpr const char* nf_doc_NonnegativeSettings_method = R"doc(Richardson–Lucy ("rl", the default: sharper, the paper's choice) or projected least
 squares ("l2").)doc";
 
-inline constexpr const char* nf_doc_NonnegativeSettings_refine_s = R"doc(Refine the S axes (u, v) and the M axes (s, t) once (half the spacing) for the
-non-negative field: 4× the coefficients per refined surface.)doc";
+inline constexpr const char* nf_doc_NonnegativeSettings_refine = R"doc(The axes (u, v on S; s, t on M) refined once (half the spacing) for the
+non-negative field: about 2× the coefficients per refined axis. set_refinement()
+sets them by name.)doc";
 
-inline constexpr const char* nf_doc_NonnegativeSettings_refine_m = R"doc(as refine_s, for the M axes (s, t))doc";
-
-inline constexpr const char* nf_doc_NonnegativeSettings_max_coefficients = R"doc(A refinement that would make more coefficients than this is left out (M first, then
-S), and the report says so. 2^28: the small and paper presets and a TM-25 import
+inline constexpr const char* nf_doc_NonnegativeSettings_max_coefficients = R"doc(A refinement that would make more coefficients than this is left out an axis at a
+time (M's s, then t, then S's v, then u), and the report says so (its `refined`).
+2^28: the small and paper presets and a TM-25 import
 refine all axes, the headlight preset S only (1.5·10⁸ coefficients; a solver working
 set of 6 GB). S is the axis that matters (docs/NONNEGATIVE.md, the headlight preset:
 its walls 1.3–3.3× closer to the truth refined on S, no closer refined on M alone).
@@ -976,9 +981,7 @@ inline constexpr const char* nf_doc_NonnegativeReport_zero = R"doc(coefficients 
 
 inline constexpr const char* nf_doc_NonnegativeReport_flux_scale = R"doc(RL and PG: the final factor that sets the exact flux)doc";
 
-inline constexpr const char* nf_doc_NonnegativeReport_refined_s = R"doc(S was refined)doc";
-
-inline constexpr const char* nf_doc_NonnegativeReport_refined_m = R"doc(M was refined)doc";
+inline constexpr const char* nf_doc_NonnegativeReport_refined = R"doc(the axes refined (u, v, s, t))doc";
 
 inline constexpr const char* nf_doc_NonnegativeReport_seconds = R"doc(the solve (wall clock))doc";
 

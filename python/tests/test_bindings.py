@@ -190,7 +190,7 @@ def test_nonnegative_conversion(disk, tmp_path):
     manifest = str(d / "acq" / "manifest.json")
     rep = nf.convert(manifest, str(tmp_path / "nn.nfl"), nonnegative=True, iterations=20, refine="all")
     assert rep.nonnegative and rep.solve.method == "rl" and rep.solve.iterations == 20
-    assert rep.solve.refined_s and rep.solve.refined_m
+    assert rep.solve.refined == "all" and rep.solve.refined_axes == (True, True, True, True)
     assert rep.min_coefficient >= 0.0
     assert rep.abs_flux_ratio == pytest.approx(1.0, abs=1e-12)
     lf = nf.LightField(str(tmp_path / "nn.nfl"))

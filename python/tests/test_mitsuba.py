@@ -3,6 +3,7 @@ non-negative light field, rendered by Mitsuba's own `direct` integrator and orth
 camera, against the SDK's exact wall quadrature."""
 import importlib.util
 import math
+import re
 import warnings
 
 import numpy as np
@@ -245,6 +246,41 @@ def test_an_unusable_cpp_emitter_warns_once_and_the_python_one_serves(monkeypatc
         warnings.simplefilter("error")
         assert nearfield.mitsuba.register("scalar_rgb") is not None
     assert not nearfield.mitsuba.native_status("scalar_rgb")[0]
+
+
+def test_native_status_carries_the_layout_probe(monkeypatch):
+    # native_status() said True as soon as the library loaded, before the layout probe that
+    # register() runs; and a probe that threw was reported as a layout difference.
+    class Lib:
+        def __init__(self, rc):
+            self.rc, self.registered = rc, 0
+
+        def nearfield_mitsuba_probe(self, name):
+            assert name == b"scalar_rgb"
+            return self.rc
+
+        def nearfield_mitsuba_error(self):
+            return b"Properties::set threw"
+
+        def nearfield_mitsuba_register(self, name):
+            self.registered += 1
+            return 0
+
+    for rc, why in ((1, r"layout of Mitsuba's records differs .*compile flags"),
+                    (2, r"layout probe failed: Properties::set threw")):
+        lib = Lib(rc)
+        monkeypatch.setattr(nearfield.mitsuba, "_native", {"lib": lib, "why": ""})
+        ok, reason = nearfield.mitsuba.native_status("scalar_rgb")
+        assert not ok and re.search(why, reason), reason
+        with pytest.warns(UserWarning, match=why):
+            assert nearfield.mitsuba.register("scalar_rgb") is not None  # the Python emitter
+        assert lib.registered == 0
+    lib = Lib(0)
+    monkeypatch.setattr(nearfield.mitsuba, "_native", {"lib": lib, "why": ""})
+    assert nearfield.mitsuba.native_status("scalar_rgb") == (True, "")
+    monkeypatch.undo()
+    nearfield.mitsuba.register("scalar_rgb")  # the real emitter back for the other tests
+    mi.set_variant("scalar_rgb")
 
 
 @pytest.mark.parametrize("sampler", ["exact", "cached"])

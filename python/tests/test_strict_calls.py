@@ -288,12 +288,12 @@ def test_a_bool_takes_true_or_false_only(disk, tmp_path):
     # switched a choice on, and far_field=float("nan") rendered the far field.
     s = nf.NonnegativeSettings()
     for v in (1, 0.5, float("nan"), None, "yes"):
-        with pytest.raises(TypeError, match=r"(?s)^NonnegativeSettings\.refine_s: .*arg1: bool"):
-            s.refine_s = v
+        with pytest.raises(TypeError, match=r"(?s)^NonnegativeSettings\.refine_axes: .*bool"):
+            s.refine_axes = (True, True, v, True)
     with pytest.raises(TypeError, match=r"^RayProjectionSettings\.nonnegative: "):
         nf.RayProjectionSettings(nonnegative=1)
-    s.refine_s = np.bool_(False)  # numpy's bool is a bool
-    assert s.refine_s is False
+    s.refine_axes = (True, True, np.bool_(False), True)  # numpy's bool is a bool
+    assert s.refine_axes == (True, True, False, True) and s.refine == "s+mt"
     lf = disk[0]
     with pytest.raises(TypeError, match=r"wall\(\): incompatible function arguments"):
         lf.wall(nf.make_wall(1.2, 20.0, 9), far_field=float("nan"))

@@ -359,7 +359,7 @@ TEST_CASE(
             NonnegativeSettings s;
             s.method = m;
             s.iterations = 50;
-            s.refine_m = (p % 2) == 0;  // both refinements and none on the M axes
+            s.refine[2] = s.refine[3] = (p % 2) == 0;  // both refinements and none on M
             const NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
             double sum = 0;
             for (double v : f.coefficients) {
@@ -472,4 +472,65 @@ TEST_CASE("nonnegative: settings out of range are refused whichever method is ch
     s = {};
     s.threads = 100000;
     CHECK_THROWS_WITH(check_nonnegative_settings(s), Catch::Contains("threads"));
+}
+
+TEST_CASE("nonnegative: refinement names round-trip for every set of axes, others are refused",
+          "[nonnegative][refinement]") {
+    // Every one of the 16 sets of axes has one shortest name, which reads back as itself.
+    for (int mask = 0; mask < 16; ++mask) {
+        const std::array<bool, 4> axes = {(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0,
+                                          (mask & 8) != 0};
+        NonnegativeSettings s;
+        set_refinement(s, refinement_name(axes));
+        INFO(refinement_name(axes));
+        CHECK(s.refine == axes);
+    }
+    NonnegativeSettings s;
+    set_refinement(s, "s+mt");
+    CHECK(s.refine == std::array<bool, 4>{{true, true, false, true}});
+    CHECK(refinement_name(s) == "s+mt");
+    set_refinement(s, "su+sv+ms+mt");
+    CHECK(refinement_name(s) == "all");
+    set_refinement(s, "m+su");
+    CHECK(refinement_name(s) == "su+m");
+    for (const char* bad : {"", "+", "s+", "+m", "S", "t", "s,mt", "all+s", "mt+x"}) {
+        INFO("'" << bad << "'");
+        CHECK_THROWS_AS(set_refinement(s, bad), InvalidArgument);
+    }
+}
+
+TEST_CASE("nonnegative: the refined axes are the ones asked for, the cap leaves out M's s first",
+          "[nonnegative][refinement]") {
+    const int p = 2;
+    const auto b4 = bases_of(p, {5, 4, 6, 5});
+    const std::vector<double> b = box_measurements(b4, -0.02, 0.04);
+    const std::vector<double> exact = exact_dual(b4, b);
+    NonnegativeSettings s;
+    s.iterations = 5;
+    set_refinement(s, "s+mt");
+    NonnegativeField f = nonnegative_field(b4, b.data(), exact.data(), s);
+    CHECK(f.report.refined == std::array<bool, 4>{{true, true, false, true}});
+    // A refined axis has 2N + p functions, half the spacing; the others are the coarse ones.
+    const std::size_t coarse[4] = {5, 4, 6, 5};
+    for (std::size_t a = 0; a < 4; ++a) {
+        const bool r = s.refine[a];
+        INFO("axis " << a);
+        CHECK(f.bases[a].count() == (r ? 2 * coarse[a] + p : coarse[a]));
+        CHECK(f.bases[a].spacing() == Approx(b4[a].spacing() * (r ? 0.5 : 1.0)));
+    }
+    std::size_t n = 1;
+    for (const auto& basis : f.bases) n *= basis.count();
+    CHECK(f.coefficients.size() == n);
+    // All four asked, room for three: s (M's horizontal axis) is the one left out.
+    set_refinement(s, "all");
+    s.max_coefficients = (2 * 5 + p) * (2 * 4 + p) * 6 * (2 * 5 + p);
+    f = nonnegative_field(b4, b.data(), exact.data(), s);
+    CHECK(refinement_name(f.report.refined) == "s+mt");
+    // Room for S alone: then t goes too, then (room for u only) v.
+    s.max_coefficients = (2 * 5 + p) * (2 * 4 + p) * 6 * 5;
+    f = nonnegative_field(b4, b.data(), exact.data(), s);
+    CHECK(refinement_name(f.report.refined) == "s");
+    s.max_coefficients = (2 * 5 + p) * 4 * 6 * 5;
+    f = nonnegative_field(b4, b.data(), exact.data(), s);
+    CHECK(refinement_name(f.report.refined) == "su");
 }

@@ -272,16 +272,61 @@ const char* to_string(NonnegativeWeight w) noexcept {
     return w == NonnegativeWeight::InverseGram ? "gram" : "none";
 }
 
+namespace {
+// The parts of a refinement's name and their axes (u, v, s, t), the planes first.
+struct RefinePart {
+    const char* name;
+    std::array<bool, 4> axes;
+};
+constexpr RefinePart kRefineParts[] = {
+    {"s", {{true, true, false, false}}},   {"m", {{false, false, true, true}}},
+    {"su", {{true, false, false, false}}}, {"sv", {{false, true, false, false}}},
+    {"ms", {{false, false, true, false}}}, {"mt", {{false, false, false, true}}},
+};
+}  // namespace
+
 void set_refinement(NonnegativeSettings& s, const std::string& which) {
-    if (which != "all" && which != "s" && which != "m" && which != "none")
-        throw InvalidArgument("refine", "'all', 's', 'm' or 'none'", "'" + which + "'");
-    s.refine_s = which == "all" || which == "s";
-    s.refine_m = which == "all" || which == "m";
+    const char* expected =
+        "'all', 'none', or parts joined by '+': 's', 'm', 'su', 'sv', 'ms', 'mt'";
+    if (which == "all" || which == "none") {
+        s.refine.fill(which == "all");
+        return;
+    }
+    std::array<bool, 4> axes{};
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t end = std::min(which.find('+', start), which.size());
+        const std::string part = which.substr(start, end - start);
+        bool known = false;
+        for (const RefinePart& p : kRefineParts)
+            if (part == p.name) {
+                known = true;
+                for (int a = 0; a < 4; ++a) axes[std::size_t(a)] |= p.axes[std::size_t(a)];
+            }
+        if (!known) throw InvalidArgument("refine", expected, "'" + which + "'");
+        if (end == which.size()) break;
+        start = end + 1;
+    }
+    s.refine = axes;
 }
 
-std::string refinement_name(const NonnegativeSettings& s) {
-    return s.refine_s ? (s.refine_m ? "all" : "s") : (s.refine_m ? "m" : "none");
+std::string refinement_name(const std::array<bool, 4>& axes) {
+    if (axes[0] && axes[1] && axes[2] && axes[3]) return "all";
+    if (!axes[0] && !axes[1] && !axes[2] && !axes[3]) return "none";
+    std::string name;
+    auto add = [&name](const char* part) { name += (name.empty() ? "" : "+") + std::string(part); };
+    if (axes[0] && axes[1])
+        add("s");
+    else if (axes[0] || axes[1])
+        add(axes[0] ? "su" : "sv");
+    if (axes[2] && axes[3])
+        add("m");
+    else if (axes[2] || axes[3])
+        add(axes[2] ? "ms" : "mt");
+    return name;
 }
+
+std::string refinement_name(const NonnegativeSettings& s) { return refinement_name(s.refine); }
 
 void check_nonnegative_settings(const NonnegativeSettings& s) {
     // Every method's numbers, whichever method runs: a NaN tolerance given to the default
@@ -326,19 +371,19 @@ struct Refinement {
 
 Refinement make_refinement(const std::array<UniformBSpline, 4>& bases,
                            const NonnegativeSettings& s) {
-    auto count = [&](bool rs, bool rm) {
+    auto count = [&](const std::array<bool, 4>& axes) {
         std::size_t n = 1;
         for (int a = 0; a < 4; ++a) {
-            const bool r = a < 2 ? rs : rm;
             const std::size_t c = bases[std::size_t(a)].count();
-            n *= r ? 2 * c + std::size_t(bases[std::size_t(a)].degree()) : c;
+            n *= axes[std::size_t(a)] ? 2 * c + std::size_t(bases[std::size_t(a)].degree()) : c;
         }
         return n;
     };
-    bool rs = s.refine_s, rm = s.refine_m;
-    if (rm && count(rs, rm) > s.max_coefficients) rm = false;
-    if (rs && count(rs, rm) > s.max_coefficients) rs = false;
-    Refinement r{{{rs, rs, rm, rm}}, bases, {{}}, {{}}};
+    // Over the cap: M's axes are left out first (s before t, the cut-off's axis), then S's.
+    std::array<bool, 4> axes = s.refine;
+    for (int a : {2, 3, 1, 0})
+        if (axes[std::size_t(a)] && count(axes) > s.max_coefficients) axes[std::size_t(a)] = false;
+    Refinement r{axes, bases, {{}}, {{}}};
     for (int a = 0; a < 4; ++a) {
         const std::size_t i = std::size_t(a);
         if (r.axis[i]) r.fine[i] = refined_basis(bases[i]);
@@ -891,8 +936,8 @@ NonnegativeField nonnegative_field(const std::array<UniformBSpline, 4>& bases, c
                            : s.method == NonnegativeMethod::ProjectedGradient
                                ? projected_gradient(bases, b, exact, flux, s)
                                : least_squares(bases, exact, s);
-    out.report.refined_s = out.bases[0].count() != bases[0].count();
-    out.report.refined_m = out.bases[2].count() != bases[2].count();
+    for (std::size_t a = 0; a < 4; ++a)
+        out.report.refined[a] = out.bases[a].count() != bases[a].count();
     out.report.min_exact = lo;
     out.report.negative_exact = negative;
     if (s.on_progress) s.on_progress(out.report.iterations, out.report.residual);

@@ -86,22 +86,28 @@ NonnegativeWeight nonnegative_weight(const std::string& name);
 const char* to_string(NonnegativeWeight w) noexcept;
 
 struct NonnegativeSettings;
-/// The refinement by name — "all", "s", "m" or "none" (InvalidArgument otherwise) — into
-/// refine_s / refine_m, and back.
+/// The refinement by name into NonnegativeSettings::refine, and back: "all", "none", or
+/// parts joined by '+' — "s" (both S axes, u and v), "m" (both M axes, s and t), or one
+/// axis: "su", "sv", "ms", "mt" (e.g. "s+mt": S and M's t axis, the vertical one across a
+/// headlight's cut-off). InvalidArgument for any other name. refinement_name gives the
+/// shortest name of a set of axes ("s+mt", not "su+sv+mt").
 void set_refinement(NonnegativeSettings& s, const std::string& which);
 std::string refinement_name(const NonnegativeSettings& s);
+/// The same name for a set of axes (u, v, s, t).
+std::string refinement_name(const std::array<bool, 4>& axes);
 
 /// The non-negative projection's solver and its stopping rules (docs/NONNEGATIVE.md).
 struct NonnegativeSettings {
     /// Richardson–Lucy ("rl", the default: sharper, the paper's choice) or projected least
     /// squares ("l2").
     NonnegativeMethod method = NonnegativeMethod::RichardsonLucy;
-    /// Refine the S axes (u, v) and the M axes (s, t) once (half the spacing) for the
-    /// non-negative field: 4× the coefficients per refined surface.
-    bool refine_s = true;
-    bool refine_m = true;  ///< as refine_s, for the M axes (s, t)
-    /// A refinement that would make more coefficients than this is left out (M first, then
-    /// S), and the report says so. 2^28: the small and paper presets and a TM-25 import
+    /// The axes (u, v on S; s, t on M) refined once (half the spacing) for the
+    /// non-negative field: about 2× the coefficients per refined axis. set_refinement()
+    /// sets them by name.
+    std::array<bool, 4> refine{{true, true, true, true}};
+    /// A refinement that would make more coefficients than this is left out an axis at a
+    /// time (M's s, then t, then S's v, then u), and the report says so (its `refined`).
+    /// 2^28: the small and paper presets and a TM-25 import
     /// refine all axes, the headlight preset S only (1.5·10⁸ coefficients; a solver working
     /// set of 6 GB). S is the axis that matters (docs/NONNEGATIVE.md, the headlight preset:
     /// its walls 1.3–3.3× closer to the truth refined on S, no closer refined on M alone).
@@ -148,8 +154,7 @@ struct NonnegativeReport {
     std::size_t negative_exact = 0;  ///< the exact dual's negative coefficients
     std::size_t zero = 0;            ///< coefficients of the solution that are 0
     double flux_scale = 1;           ///< RL and PG: the final factor that sets the exact flux
-    bool refined_s = false;          ///< S was refined
-    bool refined_m = false;          ///< M was refined
+    std::array<bool, 4> refined{};   ///< the axes refined (u, v, s, t)
     double seconds = 0;              ///< the solve (wall clock)
 };
 

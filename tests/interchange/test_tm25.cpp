@@ -310,6 +310,47 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "ray projection: the LED imported non-negative follows its rays as closely as the exact "
+    "import at 0.5 and 1.0 m",
+    "[interchange][tm25][e2e][nonnegative]") {
+    // Issue 30: `import --nonnegative` of the green LED against the same direct splat of its
+    // rays as the test above (10^7 draws, 3° blocks), at 0.5 and 1.0 m. Measured: exact
+    // 2.758% / 2.748% lit RMS, peak 1.0083 / 0.9893; non-negative (RL, all axes refined,
+    // 20 iterations) 2.720% / 2.706%, peak 1.0088 / 0.9903. Bounds: the non-negative file's
+    // RMS within 1.05× the exact's (the splat's own noise, 0.09% RMS between seeds, is the
+    // scale of a real difference) and its peak within 1% of the exact's; c ≥ 0 and the
+    // exact import's flux within 1e-4 (float32 sums).
+    if (!exists(kLed)) FAIL("the shared TM-25 files are missing: " << kData);
+    const Tm25RaySet set = read_tm25(kLed);
+    const auto splat = make_ray_file_luminaire(set, kLed);
+    const std::vector<WallMap> grids = {make_wall(0.5, WallWindow{-30, -30, 30, 30, 0.25}),
+                                        make_wall(1.0, WallWindow{-30, -30, 30, 30, 0.25})};
+    const std::vector<WallMap> truth = ground_truth_on_walls(*splat, grids, 10'000'000);
+    RayProjectionSettings nn;
+    nn.nonnegative = true;
+    import_tm25(kLed, tmp("led-exact.nfl"), {});
+    import_tm25(kLed, tmp("led-nonnegative.nfl"), nn);
+    const LightField exact = LightField::load(tmp("led-exact.nfl"));
+    const LightField positive = LightField::load(tmp("led-nonnegative.nfl"));
+    CHECK(positive.min_coefficient() >= 0.0);
+    CHECK(positive.flux() == Approx(exact.flux()).epsilon(1e-4));
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const double D = grids[i].distance_m;
+        auto error_of = [&](const LightField& lf) {
+            WallMap w = grids[i];
+            w.values = lf.wall_irradiance(D, w.xs(), w.ys());
+            return compare_walls(bin_wall(w, 12), bin_wall(truth[i], 12), 30.0);
+        };
+        const WallError e = error_of(exact), p = error_of(positive);
+        WARN("LED at " << D << " m, 3 deg blocks: exact lit RMS " << 100 * e.rms_lit
+                       << "%, peak ratio " << e.peak_ratio << "; non-negative " << 100 * p.rms_lit
+                       << "%, " << p.peak_ratio);
+        CHECK(p.rms_lit <= 1.05 * e.rms_lit);
+        CHECK(p.peak_ratio == Approx(e.peak_ratio).epsilon(0.01));
+    }
+}
+
+TEST_CASE(
     "ray projection: S chosen from rays ignores non-finite and unusable rays, and refuses a "
     "non-finite extent",
     "[interchange][hard]") {

@@ -17,11 +17,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
 #include "attributes.h"
 #include "nearfield/atomic_file.h"
+#include "nearfield/error.h"
 #include "nearfield/format/checksum.h"
 #include "nearfield/input_file.h"
 #include "nearfield/threads.h"
@@ -586,7 +588,13 @@ class ValueScan {
                 a[lane] += std::fabs(x);
                 lo = std::min(lo, v[i]);
             }
-            if (!m_any || double(lo) < m_min) m_min = double(lo);
+            // Over all channels of all pieces. (It was `!m_any || lo < m_min`, with m_any
+            // set after the piece: within the first piece every channel replaced the one
+            // before, so a file read or written in one piece kept its last channel's
+            // minimum — an RGB file's channel B — and `check`, reading in bands, refused a
+            // valid multi-channel file of more than 16 MB.)
+            m_min = std::min(m_min, double(lo));
+            m_channel_min[k] = std::min(m_channel_min[k], double(lo));
             const double sum = (s[0] + s[1]) + (s[2] + s[3]), asum = (a[0] + a[1]) + (a[2] + a[3]);
             // A NaN or Inf anywhere makes the absolute sum non-finite: only then search for it.
             if (!std::isfinite(asum) && first_non_finite == kNone)
@@ -609,7 +617,8 @@ class ValueScan {
                          m_h.basis_m.spacing_m[0] * m_h.basis_m.spacing_m[1];
         for (std::size_t k = 0; k < m_channels; ++k)
             flux[k] = m_sum[k] * w, abs_flux[k] = m_asum[k] * w;
-        min_value = m_min * m_h.scale;
+        min_value = m_any ? m_min * m_h.scale : 0.0;
+        last_channel_min = m_any && m_channels ? m_channel_min[m_channels - 1] * m_h.scale : 0.0;
     }
 
     // Σ|c| / Σc over all channels, 0 when Σc ≤ 0 (SPEC §3, nearfield.abs_flux_ratio).
@@ -626,7 +635,9 @@ class ValueScan {
     std::size_t m_channels;
     std::vector<double> m_sum = std::vector<double>(m_channels, 0.0),
                         m_asum = std::vector<double>(m_channels, 0.0);
-    double m_min = 0;
+    double m_min = std::numeric_limits<double>::infinity();
+    std::vector<double> m_channel_min =
+        std::vector<double>(m_channels, std::numeric_limits<double>::infinity());
     bool m_any = false;
     std::size_t m_seen = 0;
 
@@ -635,7 +646,8 @@ class ValueScan {
     std::uint32_t crc = 0;
     std::size_t first_non_finite = kNone;
     float bad_value = 0;
-    double min_value = 0;  // the smallest coefficient (stored value times the scale)
+    double min_value = 0;         // the smallest coefficient (stored value times the scale)
+    double last_channel_min = 0;  // the same over the last channel alone (see check_values)
 };
 
 ValueScan scan_values(const NflHeader& h, const float* v, std::size_t n) {
@@ -669,7 +681,11 @@ void check_values(NflHeader& h, const ValueScan& scan, const std::string& file) 
         if (std::fabs(scan.flux[c] - h.flux[c]) > 1e-9 * scan.abs_flux[c] + 1e-300)
             throw FormatError(E::BadValue, "flux disagrees with the coefficients", file,
                               "nearfield.flux." + h.channels[c], num(scan.flux[c]), num(h.flux[c]));
-    if (!std::isnan(h.min_coefficient) && h.min_coefficient != scan.min_value)
+    // Files of several channels written before 2026-12-25 state their last channel's
+    // minimum (the scan's bug, ValueScan::add): that value is accepted too, and replaced
+    // below by the true one (SPEC §3).
+    const bool legacy_min = h.channels.size() > 1 && h.min_coefficient == scan.last_channel_min;
+    if (!std::isnan(h.min_coefficient) && h.min_coefficient != scan.min_value && !legacy_min)
         throw FormatError(E::BadValue, "smallest coefficient disagrees with the coefficients", file,
                           "nearfield.min_coefficient", num(scan.min_value), num(h.min_coefficient));
     if (!std::isnan(h.abs_flux_ratio) && std::fabs(h.abs_flux_ratio - scan.abs_flux_ratio()) >
@@ -687,10 +703,17 @@ void check_values(NflHeader& h, const ValueScan& scan, const std::string& file) 
 
 // What a read takes from the file: the header only, every value checked without keeping
 // them (check), or the coefficients.
-enum class Pixels { HeaderOnly, Verify, Read };
+enum class Pixels { HeaderOnly, Verify, Read, Rows };
+
+// Where Pixels::Rows hands the header and the coefficients' rows (read_nfl_rows).
+struct RowSink {
+    const std::function<void(const NflHeader&)>* on_header = nullptr;
+    const std::function<void(const float*, std::int64_t, std::int64_t)>* on_rows = nullptr;
+};
 
 NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t size,
-                    const std::string& file, const ReadLimits& limits, Pixels mode) {
+                    const std::string& file, const ReadLimits& limits, Pixels mode,
+                    const RowSink& sink = {}) {
     check_magic(first8, size, file);
     // The same version field (with its long-names flag) drives both walks of the header.
     const int version =
@@ -744,7 +767,9 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
     // and are decoded once; the threshold is what a hostile file can cost: 256 x its size.
     const std::uint64_t raw = std::uint64_t(n) * bytes_per;
     const bool stream_first = mode == Pixels::Verify || (raw > (64u << 20) && raw / 256 > size);
-    if (stream_first) {
+    // Every value in bands of at most 16 MB of rows, each band handed to `band_done` (rows
+    // y, y + rows) after the scan has seen it; then the checks of the whole.
+    auto stream = [&](const std::function<void(float*, std::size_t, std::size_t)>& band_done) {
         ValueScan scan(h);
         try {
             is.seekg(0);
@@ -757,6 +782,7 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
                 const std::size_t rows = std::min(band_rows, height - y);
                 decode(in, band.data(), int(y), int(y + rows));
                 scan.add(band.data(), rows * row_values);
+                if (band_done) band_done(band.data(), y, rows);
             }
         } catch (const FormatError&) {
             throw;
@@ -765,7 +791,32 @@ NflFile read_stream(Imf::IStream& is, const unsigned char* first8, std::uint64_t
         }
         scan.finish();
         check_values(h, scan, file);
+    };
+    if (stream_first) {
+        stream({});
         if (mode == Pixels::Verify) return out;
+    }
+    if (mode == Pixels::Rows) {
+        // The receiver allocates on the header (for a file that decodes to far more than its
+        // size, only after the pass above found every value right) and gets coefficients:
+        // stored values times the scale, checked to stay within float32.
+        // An overflow is reported after the whole file's checks, as read_nfl reports it.
+        (*sink.on_header)(h);
+        bool overflow = false;
+        stream([&](float* v, std::size_t y, std::size_t rows) {
+            const std::size_t count = rows * width * nc;
+            if (h.scale != 1.0)
+                for (std::size_t i = 0; i < count; ++i) {
+                    v[i] = float(double(v[i]) * h.scale);
+                    overflow = overflow || !std::isfinite(v[i]);
+                }
+            (*sink.on_rows)(v, std::int64_t(y), std::int64_t(y + rows));
+        });
+        if (overflow)
+            throw FormatError(E::BadValue, "a coefficient overflows float32 with the scale", file,
+                              "nearfield.scale", "stored values x scale within float32",
+                              num(h.scale));
+        return out;
     }
     co.width = h.mosaic_width();
     co.height = h.mosaic_height();
@@ -801,7 +852,8 @@ std::uint64_t file_size_of(const std::string& path) {
     return std::uint64_t(st.st_size);
 }
 
-NflFile read_path(const std::string& path, const ReadLimits& limits, Pixels pixels) {
+NflFile read_path(const std::string& path, const ReadLimits& limits, Pixels pixels,
+                  const RowSink& sink = {}) {
     const std::uint64_t size = file_size_of(path);
     unsigned char first8[8] = {0};
     {
@@ -815,7 +867,7 @@ NflFile read_path(const std::string& path, const ReadLimits& limits, Pixels pixe
     } catch (const std::exception& e) {
         throw FormatError(E::Io, "cannot open", path, {}, {}, e.what());
     }
-    return read_stream(*is, first8, size, path, limits, pixels);
+    return read_stream(*is, first8, size, path, limits, pixels, sink);
 }
 
 }  // namespace
@@ -826,6 +878,16 @@ NflFile read_nfl(const std::string& path, const ReadLimits& limits) {
 
 NflHeader verify_nfl(const std::string& path, const ReadLimits& limits) {
     return read_path(path, limits, Pixels::Verify).header;
+}
+
+NflHeader read_nfl_rows(
+    const std::string& path, const std::function<void(const NflHeader&)>& on_header,
+    const std::function<void(const float*, std::int64_t, std::int64_t)>& on_rows,
+    const ReadLimits& limits) {
+    if (!on_header || !on_rows)
+        throw InvalidArgument("read_nfl_rows", "both receivers set", "an empty function");
+    const RowSink sink{&on_header, &on_rows};
+    return read_path(path, limits, Pixels::Rows, sink).header;
 }
 
 NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits) {

@@ -303,6 +303,16 @@ coefficients: rows are decoded in bands of at most 16 MB, so memory stays bounde
 whatever size the file declares (`nearfield check`). Returns the header with the
 smallest coefficient and the abs flux ratio filled in. Throws FormatError.)doc";
 
+inline constexpr const char* nf_doc_read_nfl_rows = R"doc(Read and fully validate a file as read_nfl does, without its whole mosaic in memory:
+`on_header` gets the validated header (to allocate), then `on_rows` the coefficients
+(stored value × scale, channels interleaved as in the mosaic, SPEC §1) of mosaic rows
+y0 … y1 − 1, in order, in bands of at most 16 MB. The checksum, flux and sign checks
+come after the last band: a FormatError then means the rows handed over are of a bad
+file, and the receiver must discard them. A file that decodes to far more than its size
+is verified completely before `on_header` is called (as read_nfl does before it
+allocates). Returns the header with the smallest coefficient and the abs flux ratio.
+InvalidArgument for an empty receiver.)doc";
+
 inline constexpr const char* nf_doc_read_nfl_header = R"doc(Read and validate only the header (no pixel data, no checksum).)doc";
 
 inline constexpr const char* nf_doc_check_nfl_bytes = R"doc(Full validation of a file in memory; `name` is used in messages. The one entry point

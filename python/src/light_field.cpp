@@ -227,7 +227,7 @@ void bind_light_field(py::module_& m) {
     py::class_<LightField, std::shared_ptr<LightField>> cls(m, "LightField", DOC(LightField));
     cls.def(py::init([](const std::string& path) {
                 py::gil_scoped_release release;
-                return std::make_shared<LightField>(read_nfl(path));
+                return std::make_shared<LightField>(LightField::load(path));
             }),
             py::arg("path"), DOC(read_nfl))
         .def_property_readonly(

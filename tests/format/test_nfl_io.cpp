@@ -15,6 +15,7 @@
 #include <iterator>
 #include <string>
 
+#include "nearfield/error.h"
 #include "nearfield/format/checksum.h"
 #include "nearfield/format/nfl_io.h"
 #include "nfl_samples.h"
@@ -381,4 +382,133 @@ TEST_CASE(
     }
     std::remove(path.c_str());
     std::remove(bad.c_str());
+}
+
+TEST_CASE("nfl: read_nfl_rows hands over the mosaic's rows in bands, the same values as read_nfl",
+          "[format][roundtrip]") {
+    // RGB, float32 and half (whose scale the rows must carry), over several 16 MB bands
+    // (3 channels × 2,400 × 880 floats = 25 MB): every row exactly once, in order, and the
+    // values bit-equal to read_nfl's mosaic.
+    for (SampleType type : {SampleType::Float32, SampleType::Half}) {
+        NflHeader h = nt::planar_header(10, 8, 240, 110);
+        h.channels = {"R", "G", "B"};
+        h.sample_type = type;
+        const NflCoefficients c = nt::coefficients_for(h);
+        const std::string path = temp_dir() + "/rows.nfl";
+        write_nfl(path, h, c);
+        const NflFile whole = read_nfl(path);
+        std::vector<float> rows;
+        std::int64_t next = 0, bands = 0, headers = 0;
+        const NflHeader got = read_nfl_rows(
+            path,
+            [&](const NflHeader& hh) {
+                ++headers;
+                CHECK(hh.mosaic_width() == h.mosaic_width());
+            },
+            [&](const float* v, std::int64_t y0, std::int64_t y1) {
+                CHECK(y0 == next);
+                CHECK(y1 > y0);
+                next = y1;
+                ++bands;
+                rows.insert(rows.end(), v, v + (y1 - y0) * whole.coefficients.width * 3);
+            });
+        INFO(to_string(type));
+        CHECK(headers == 1);
+        CHECK(bands >= 2);
+        CHECK(next == h.mosaic_height());
+        CHECK(bit_equal(rows, whole.coefficients.data));
+        CHECK(got.min_coefficient == whole.header.min_coefficient);
+        // Sums in bands (four lanes a band) against one piece: the same to rounding.
+        CHECK(got.abs_flux_ratio == Approx(whole.header.abs_flux_ratio).epsilon(1e-12));
+        CHECK(got.flux == whole.header.flux);
+        std::remove(path.c_str());
+    }
+    CHECK_THROWS_AS(read_nfl_rows("x.nfl", {}, [](const float*, std::int64_t, std::int64_t) {}),
+                    InvalidArgument);
+}
+
+TEST_CASE("nfl: read_nfl_rows of a bad file throws after its rows, and of a bomb before its header",
+          "[format][hostile]") {
+    // A checksum that disagrees is found after the last band: the rows went out and the
+    // receiver is told by the throw. A file that decodes to far more than its size is
+    // verified before the receiver is asked to allocate: its bad checksum then arrives
+    // with no header and no row handed over.
+    auto with_bad_checksum = [](const std::string& path) {
+        std::vector<char> bytes;
+        {
+            std::ifstream f(path, std::ios::binary);
+            bytes.assign(std::istreambuf_iterator<char>(f), {});
+        }
+        const std::string key = "crc32c:";
+        const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+        REQUIRE(at != bytes.end());
+        char& digit = *(at + std::ptrdiff_t(key.size()));
+        digit = digit == '0' ? '1' : '0';
+        std::ofstream f(path, std::ios::binary);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    };
+    for (int bomb = 0; bomb < 2; ++bomb) {
+        NflHeader h = bomb ? nt::planar_header(17, 16, 256, 256) : nt::planar_header(3, 5, 7, 2);
+        NflCoefficients c = nt::coefficients_for(h);
+        if (bomb) std::fill(c.data.begin(), c.data.end(), 0.0f), c.data[12345] = 1.0f;
+        const std::string path = temp_dir() + "/rows_bad.nfl";
+        write_nfl(path, h, c);
+        with_bad_checksum(path);
+        int headers = 0, bands = 0;
+        INFO((bomb ? "bomb" : "small file"));
+        CHECK_THROWS_WITH(read_nfl_rows(
+                              path, [&](const NflHeader&) { ++headers; },
+                              [&](const float*, std::int64_t, std::int64_t) { ++bands; }),
+                          Catch::Contains("does not match its checksum"));
+        CHECK(headers == (bomb ? 0 : 1));
+        CHECK(bands == (bomb ? 0 : 1));
+        std::remove(path.c_str());
+    }
+}
+
+TEST_CASE(
+    "nfl: the smallest coefficient is over every channel, and old files' last-channel value reads",
+    "[format][hostile]") {
+    // The value scan kept its last channel's minimum when it saw a file in one piece (the
+    // writer, read_nfl) and the true one in bands (check): an RGB file whose smallest value
+    // is in R stated B's, and `check` refused a valid RGB file of more than 16 MB.
+    NflHeader h = nt::planar_header(10, 8, 240, 110);  // 3 × 2.1·10⁶ floats: two bands
+    h.channels = {"R", "G", "B"};
+    NflCoefficients c = nt::coefficients_for(h);
+    for (std::size_t i = 0; i < c.data.size(); ++i) c.data[i] = std::fabs(c.data[i]) + 1.0f;
+    c.data[3 * 777] = -5.0f;     // R: the file's smallest value
+    c.data[3 * 999 + 2] = 0.5f;  // B's smallest
+    const std::string path = temp_dir() + "/rgb_min.nfl";
+    const NflHeader written = write_nfl(path, h, c);
+    CHECK(written.min_coefficient == -5.0);
+    CHECK(read_nfl(path).header.min_coefficient == -5.0);
+    CHECK(verify_nfl(path).min_coefficient == -5.0);
+    // A file of the old writer: the same with B's minimum stated. It reads, with the true one.
+    std::vector<char> bytes;
+    {
+        std::ifstream f(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    const std::string key = std::string("nearfield.min_coefficient") + '\0' + "double" + '\0';
+    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    REQUIRE(at != bytes.end());
+    const double old_value = 0.5;
+    std::memcpy(&*(at + std::ptrdiff_t(key.size()) + 4), &old_value, 8);  // after the size
+    const std::string legacy = temp_dir() + "/rgb_min_legacy.nfl";
+    {
+        std::ofstream f(legacy, std::ios::binary);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    CHECK(read_nfl(legacy).header.min_coefficient == -5.0);
+    CHECK(verify_nfl(legacy).min_coefficient == -5.0);
+    // Any other stated value is still refused.
+    const double wrong = 0.25;
+    std::memcpy(&*(at + std::ptrdiff_t(key.size()) + 4), &wrong, 8);
+    {
+        std::ofstream f(legacy, std::ios::binary);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    CHECK_THROWS_WITH(read_nfl(legacy), Catch::Contains("smallest coefficient disagrees"));
+    std::remove(path.c_str());
+    std::remove(legacy.c_str());
 }

@@ -1,17 +1,24 @@
 // Tests for nearfield/light_field.h: evaluation, flux, wall quadrature and far field.
+#include <stdlib.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <random>
 #include <thread>
 #include <vector>
 
 #include "nearfield/dual.h"
 #include "nearfield/error.h"
+#include "nearfield/format/nfl_io.h"
 #include "nearfield/geometry.h"
 #include "nearfield/light_field.h"
 #include "nearfield/quadrature.h"
 #include "nearfield/rng.h"
 #include "nearfield/transform.h"
+#include "support/peak_memory.h"
 
 using namespace nearfield;
 
@@ -707,4 +714,72 @@ TEST_CASE(
                       "(-inf, -inf, -inf)");
     CHECK_THROWS_WITH(lf.irradiance({0, 0, 1.2}, {0, NAN, -1}), Catch::Contains("(0, nan, -1)"));
     CHECK(std::isfinite(lf.irradiance({NAN, 0, 1.2}, {0, 0, -1})));
+}
+
+TEST_CASE(
+    "light field: load() holds the same coefficients as reading the whole mosaic, in less memory",
+    "[light_field][format]") {
+    // load() puts the file's rows straight into the [m][n][k][l] arrays (read_nfl_rows)
+    // instead of keeping the reader's mosaic beside them. The same light field either way —
+    // every coefficient of every channel, the sign figures, the radiance — and the load's
+    // peak above the arrays themselves (3 × 3.0·10⁶ floats, 36 MB) is a band (16 MB) and
+    // the decoder's buffers, not a second 36 MB.
+    NflHeader h;
+    h.planar = {0.3, 1.05};
+    h.basis_s = {2, {{0.05, 0.05}}, {{-0.2, -0.15}}, {{9, 7}}};
+    h.basis_m = {2, {{0.01, 0.01}}, {{-1.0, -1.2}}, {{200, 240}}};
+    h.channels = {"R", "G", "B"};
+    h.provenance.software = "nearfield tests";
+    h.provenance.dual_method = "exact";
+    NflCoefficients c;
+    c.width = h.mosaic_width();
+    c.height = h.mosaic_height();
+    c.channels = 3;
+    c.data.resize(std::size_t(c.width * c.height * 3));
+    Rng rng(5);
+    for (float& v : c.data) v = float(rng.uniform() * 2.0 - 0.4);
+    char dir[] = "/tmp/nearfield-lf-load-XXXXXX";
+    REQUIRE(mkdtemp(dir) != nullptr);
+    const std::string path = std::string(dir) + "/rgb.nfl";
+    write_nfl(path, h, c);
+    c.data = {};
+    const std::size_t floats = 9 * 7 * 200 * 240;
+    long long grown_whole = -1, grown_rows = -1;
+    std::unique_ptr<LightField> whole, rows;
+    {
+        const nearfield_test::PeakMemory peak;
+        whole = std::make_unique<LightField>(read_nfl(path));
+        if (peak.ok()) grown_whole = peak.growth_bytes();
+    }
+    {
+        const nearfield_test::PeakMemory peak;
+        rows = std::make_unique<LightField>(LightField::load(path));
+        if (peak.ok()) grown_rows = peak.growth_bytes();
+    }
+    for (int ch = 0; ch < 3; ++ch) {
+        INFO("channel " << ch);
+        CHECK(std::memcmp(whole->coefficient_data(ch), rows->coefficient_data(ch),
+                          floats * sizeof(float)) == 0);
+        CHECK(rows->flux(ch) == whole->flux(ch));
+    }
+    CHECK(rows->min_coefficient() == whole->min_coefficient());
+    CHECK(rows->abs_flux_ratio() == Approx(whole->abs_flux_ratio()).epsilon(1e-14));
+    CHECK(rows->header().checksum == whole->header().checksum);
+    const Ray r{{0.01, -0.02, 0.3}, {0.1, 0.05, 1.0}};
+    CHECK(rows->radiance(r, 1) == whole->radiance(r, 1));
+    const long long arrays = 3ll * (long long)floats * 4;
+    WARN("peak growth: read_nfl + LightField " << grown_whole / 1e6 << " MB, LightField::load "
+                                               << grown_rows / 1e6 << " MB (arrays " << arrays / 1e6
+                                               << " MB)");
+    // Measured: 73 MB and 57 MB for 36 MB of arrays. The bounds: read_nfl's path holds the
+    // mosaic beside the arrays (at least twice them), load() a band and the decoder's
+    // buffers beyond them (16 MB and about 5 MB here, whatever the file's size), so it
+    // saves the mosaic less a band (20 MB here; 600 MB for the demo's headlight).
+    if (grown_whole >= 0 && grown_rows >= 0) {
+        CHECK(grown_whole > 2 * arrays - (4ll << 20));
+        CHECK(grown_rows < arrays + (32ll << 20));
+        CHECK(grown_rows < grown_whole - arrays / 4);
+    }
+    std::remove(path.c_str());
+    rmdir(dir);
 }

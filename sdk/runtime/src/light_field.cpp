@@ -22,6 +22,42 @@ constexpr double kMinWallGap_m = 1e-6;
 }  // namespace
 
 LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
+    set_up();
+    // The mosaic → [m][n][k][l] per channel (format/mosaic.h), so the innermost evaluation
+    // loop reads contiguous l. kPad zero floats after the last coefficient: the AVX2 path
+    // reads rows 4 floats wide.
+    const NflCoefficients& co = file.coefficients;
+    allocate_coefficients(std::size_t(co.channels));
+    for (std::size_t c = 0; c < m_coef.size(); ++c)
+        blocks_from_mosaic(m_header, co, int(c), m_coef[c].data());
+    sign_figures();
+}
+
+void LightField::allocate_coefficients(std::size_t channels) {
+    // Each channel allocated in place: assign(count, prototype) held a prototype array
+    // beside the copies (600 MB more at the peak for the demo's non-negative headlight).
+    m_coef.clear();
+    m_coef.resize(channels);
+    for (std::vector<float>& c : m_coef) c.assign(m_n[0] * m_n[1] * m_n[2] * m_n[3] + kPad, 0.0f);
+}
+
+void LightField::sign_figures() {
+    // The sign figures of the header (SPEC §3), from the coefficients themselves: a header
+    // made in memory may lack them.
+    const std::size_t n = m_n[0] * m_n[1] * m_n[2] * m_n[3];
+    double sum = 0, abs_sum = 0;
+    m_min_coefficient = m_coef.empty() || n == 0 ? 0.0 : double(m_coef[0][0]);
+    for (const std::vector<float>& co : m_coef)
+        for (std::size_t i = 0; i < n; ++i) {
+            const float v = co[i];
+            sum += v;
+            abs_sum += std::fabs(v);
+            m_min_coefficient = std::min(m_min_coefficient, double(v));
+        }
+    m_abs_flux_ratio = sum > 0 ? abs_sum / sum : 0.0;
+}
+
+void LightField::set_up() {
     m_planar = m_header.configuration == Configuration::Planar;
     if (m_planar) {
         m_rig = PlanarRig(m_header.planar.s_z_m, m_header.planar.m_z_m);
@@ -82,26 +118,45 @@ LightField::LightField(NflFile file) : m_header(std::move(file.header)) {
                                 {m_cyl->point_on_s(u, v), m_cyl->normal_on_s(u), w, u, v});
                     }
     }
-    // The mosaic → [m][n][k][l] per channel (format/mosaic.h), so the innermost evaluation
-    // loop reads contiguous l. kPad zero floats after the last coefficient: the AVX2 path
-    // reads rows 4 floats wide.
-    const NflCoefficients& co = file.coefficients;
-    const std::size_t C = std::size_t(co.channels);
-    m_coef.assign(C, std::vector<float>(m_n[0] * m_n[1] * m_n[2] * m_n[3] + kPad, 0.0f));
-    for (std::size_t c = 0; c < C; ++c) blocks_from_mosaic(m_header, co, int(c), m_coef[c].data());
-    // The sign figures of the header (SPEC §3), from the coefficients themselves: a header
-    // made in memory may lack them.
-    double sum = 0, abs_sum = 0;
-    m_min_coefficient = co.data.empty() ? 0.0 : double(co.data[0]);
-    for (float v : co.data) {
-        sum += v;
-        abs_sum += std::fabs(v);
-        m_min_coefficient = std::min(m_min_coefficient, double(v));
-    }
-    m_abs_flux_ratio = sum > 0 ? abs_sum / sum : 0.0;
 }
 
-LightField LightField::load(const std::string& path) { return LightField(read_nfl(path)); }
+LightField LightField::load(const std::string& path) {
+    // The file's rows go straight into the [m][n][k][l] arrays (read_nfl_rows): the mosaic
+    // is never whole in memory. Loading the demo's non-negative headlight (1.5·10⁸
+    // coefficients) peaked at 1.87 GB resident through read_nfl (the mosaic beside the
+    // arrays), for 0.76 GB once loaded.
+    LightField lf{Empty{}};
+    std::size_t nc = 0;
+    std::int64_t nk = 0, nl = 0, width = 0;
+    lf.m_header = read_nfl_rows(
+        path,
+        [&](const NflHeader& h) {
+            lf.m_header = h;
+            lf.set_up();
+            nc = h.channels.size();
+            lf.allocate_coefficients(nc);
+            nk = h.basis_m.count[0];
+            nl = h.basis_m.count[1];
+            width = h.mosaic_width();
+        },
+        [&](const float* v, std::int64_t y0, std::int64_t y1) {
+            const std::size_t nn = lf.m_n[1];
+            for (std::int64_t y = y0; y < y1; ++y) {
+                // Mosaic pixel (x, y) is coefficient (x / nk, y / nl, x % nk, y % nl).
+                const std::size_t n = std::size_t(y / nl), l = std::size_t(y % nl);
+                const float* row = v + std::size_t(y - y0) * std::size_t(width) * nc;
+                for (std::int64_t x = 0; x < width; ++x) {
+                    const std::size_t m = std::size_t(x / nk), k = std::size_t(x % nk);
+                    const std::size_t at =
+                        ((m * nn + n) * std::size_t(nk) + k) * std::size_t(nl) + l;
+                    for (std::size_t c = 0; c < nc; ++c)
+                        lf.m_coef[c][at] = row[std::size_t(x) * nc + c];
+                }
+            }
+        });
+    lf.sign_figures();
+    return lf;
+}
 
 const PlanarRig& LightField::rig() const {
     if (!m_planar)

@@ -31,6 +31,20 @@ NflFile read_nfl(const std::string& path, const ReadLimits& limits = {});
 /// smallest coefficient and the abs flux ratio filled in. Throws FormatError.
 NflHeader verify_nfl(const std::string& path, const ReadLimits& limits = {});
 
+/// Read and fully validate a file as read_nfl does, without its whole mosaic in memory:
+/// `on_header` gets the validated header (to allocate), then `on_rows` the coefficients
+/// (stored value × scale, channels interleaved as in the mosaic, SPEC §1) of mosaic rows
+/// y0 … y1 − 1, in order, in bands of at most 16 MB. The checksum, flux and sign checks
+/// come after the last band: a FormatError then means the rows handed over are of a bad
+/// file, and the receiver must discard them. A file that decodes to far more than its size
+/// is verified completely before `on_header` is called (as read_nfl does before it
+/// allocates). Returns the header with the smallest coefficient and the abs flux ratio.
+/// InvalidArgument for an empty receiver.
+NflHeader read_nfl_rows(
+    const std::string& path, const std::function<void(const NflHeader&)>& on_header,
+    const std::function<void(const float*, std::int64_t, std::int64_t)>& on_rows,
+    const ReadLimits& limits = {});
+
 /// Read and validate only the header (no pixel data, no checksum).
 NflHeader read_nfl_header(const std::string& path, const ReadLimits& limits = {});
 

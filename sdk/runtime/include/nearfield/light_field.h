@@ -155,6 +155,14 @@ class LightField {
     std::array<double, 4> support_on_s(double share_left_out = 1e-3) const;
 
   private:
+    struct Empty {};
+    explicit LightField(Empty) {}
+    // The geometry, bases and quadrature nodes from m_header (the constructors' first step).
+    void set_up();
+    // m_coef for `channels` channels, zeros.
+    void allocate_coefficients(std::size_t channels);
+    // m_min_coefficient and m_abs_flux_ratio from m_coef.
+    void sign_figures();
     template <bool Abs>
     double evaluate(const Ray& ray, int channel) const noexcept;
     // The planar fast path for equal degrees P = 1…3 on all axes, fully unrolled; returns

@@ -12,7 +12,7 @@ mkdir -p "$dir"
 "$nf" convert "$dir/acq/manifest.json" -o "$dir/exact.nfl" > /dev/null
 "$nf" convert "$dir/acq/manifest.json" -o "$dir/nn.nfl" --nonnegative --iterations 5 --refine s 2> /dev/null | tee "$dir/convert.log"
 grep -q "non-negative projection (Richardson-Lucy): 5 iterations" "$dir/convert.log"
-grep -q "refined on S (half its spacing" "$dir/convert.log"
+grep -q "refined on the axes u, v (half the spacing)" "$dir/convert.log"
 grep -q "negative coefficients 0.0%, min coefficient 0," "$dir/convert.log"
 "$nf" check "$dir/nn.nfl"
 "$nf" info "$dir/nn.nfl" --json | grep -q '"nonnegative": true'

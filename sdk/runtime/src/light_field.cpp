@@ -142,16 +142,17 @@ LightField LightField::load(const std::string& path) {
         [&](const float* v, std::int64_t y0, std::int64_t y1) {
             const std::size_t nn = lf.m_n[1];
             for (std::int64_t y = y0; y < y1; ++y) {
-                // Mosaic pixel (x, y) is coefficient (x / nk, y / nl, x % nk, y % nl).
+                // Mosaic pixel (x, y) is coefficient (x / nk, y / nl, x % nk, y % nl):
+                // x = m·nk + k runs over the row.
                 const std::size_t n = std::size_t(y / nl), l = std::size_t(y % nl);
                 const float* row = v + std::size_t(y - y0) * std::size_t(width) * nc;
-                for (std::int64_t x = 0; x < width; ++x) {
-                    const std::size_t m = std::size_t(x / nk), k = std::size_t(x % nk);
-                    const std::size_t at =
-                        ((m * nn + n) * std::size_t(nk) + k) * std::size_t(nl) + l;
-                    for (std::size_t c = 0; c < nc; ++c)
-                        lf.m_coef[c][at] = row[std::size_t(x) * nc + c];
-                }
+                const std::size_t nm = lf.m_n[0], K = std::size_t(nk), L = std::size_t(nl);
+                for (std::size_t m = 0; m < nm; ++m)
+                    for (std::size_t k = 0; k < K; ++k) {
+                        const std::size_t at = ((m * nn + n) * K + k) * L + l;
+                        const float* px = row + (m * K + k) * nc;
+                        for (std::size_t c = 0; c < nc; ++c) lf.m_coef[c][at] = px[c];
+                    }
             }
         });
     lf.sign_figures();

@@ -171,10 +171,15 @@ def test_direct_64_spp_is_unbiased(disk_files, variant):
     closed = closed_form_pixels(half, px)
     for path in (nonneg, signed):
         # The signed file's negative samples are accumulated as they are (Mitsuba's ImageBlock
-        # only warns about them, one line each): its warnings are silenced for this render.
+        # only warns about them, one line each): its warnings are silenced for this render,
+        # and so is the emitter's own about the signed file (Mitsuba's log in C++, a Python
+        # warning from the Python emitter): test_signed_file_warns_and_names_nonnegative
+        # asserts that one.
         mi.set_log_level(mi.LogLevel.Error)
         try:
-            img = np.array(mi.render(scene(path, half, px, 64, seed=11)))[..., 0]
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=r".*is a signed light field", category=UserWarning)
+                img = np.array(mi.render(scene(path, half, px, 64, seed=11)))[..., 0]
         finally:
             mi.set_log_level(mi.LogLevel.Warn)
         quad = pixel_means(nf.LightField(path), half, px)

@@ -43,7 +43,12 @@ namespace {
 
 struct Spread {
     double median = 0, mean = 0;  // of the per-point relative standard deviation
-    double bias = 0;              // max over points |mean − E| / standard error
+    // max over points |mean/E − 1| over the pooled standard error: the relative variance
+    // averaged over the points (a point's own 1000 samples understate a near-zero-variance
+    // estimator's: the cached sampler's values sit within 0.5% of E but for rare zeros, 553
+    // in 2·10⁶ at the disk's worst point, which most sets of 1000 miss — the per-point
+    // error made an unbiased sampler look 56σ off).
+    double bias = 0;
 };
 
 // Per-point relative std of f(x, u) (an estimate of E at x) from n samples at each point.
@@ -51,7 +56,8 @@ template <class Estimator>
 Spread spread(const std::vector<Vec3>& xs, const std::vector<double>& exact, int n, Estimator f) {
     Spread r;
     Rng rng(5);
-    std::vector<double> rel;
+    std::vector<double> rel, off;
+    double pooled = 0;
     for (std::size_t i = 0; i < xs.size(); ++i) {
         double s = 0, s2 = 0;
         for (int k = 0; k < n; ++k) {
@@ -63,10 +69,13 @@ Spread spread(const std::vector<Vec3>& xs, const std::vector<double>& exact, int
         const double mean = s / n, var = std::max(0.0, s2 / n - mean * mean);
         rel.push_back(std::sqrt(var) / exact[i]);
         r.mean += rel.back();
-        const double se = std::sqrt(var / n);
-        if (se > 0) r.bias = std::max(r.bias, std::fabs(mean - exact[i]) / se);
+        pooled += rel.back() * rel.back();
+        off.push_back(std::fabs(mean / exact[i] - 1));
     }
     r.mean /= double(xs.size());
+    const double se = std::sqrt(pooled / double(xs.size()) / n);
+    for (double o : off)
+        if (se > 0) r.bias = std::max(r.bias, o / se);
     std::sort(rel.begin(), rel.end());
     r.median = rel[rel.size() / 2];
     return r;
@@ -168,7 +177,7 @@ int main(int argc, char** argv) {
 
     std::printf(
         "# NEE of wall irradiance, one thread: per-point relative std of L cos/p (median, mean "
-        "over the lit points;\n# %d samples a point), max |bias| in standard errors, ns per "
+        "over the lit points;\n# %d samples a point), max |bias| in pooled standard errors, ns per "
         "sample at fresh points, that over one radiance() call\n",
         samples);
     std::printf("%-24s %5s %-14s %10s %10s %8s %10s %9s  %s\n", "file", "wall", "method",

@@ -40,6 +40,23 @@ NflCoefficients mosaic_from_blocks(const NflHeader& h, const double* blocks, int
     return co;
 }
 
+void blocks_from_mosaic_rows(const NflHeader& h, const float* rows, std::int64_t y0,
+                             std::int64_t y1, float* const* out) {
+    const BlockCounts b = block_counts(h);
+    const std::size_t C = h.channels.size(), width = std::size_t(h.mosaic_width());
+    for (std::int64_t y = y0; y < y1; ++y) {
+        // Row y = n·nl + l holds (m, k) at x = m·nk + k.
+        const std::int64_t n = y / b.nl, l = y % b.nl;
+        const float* row = rows + std::size_t(y - y0) * width * C;
+        for (std::int64_t m = 0; m < b.nm; ++m)
+            for (std::int64_t k = 0; k < b.nk; ++k) {
+                const std::size_t block = std::size_t(((m * b.nn + n) * b.nk + k) * b.nl + l);
+                const float* px = row + std::size_t(m * b.nk + k) * C;
+                for (std::size_t c = 0; c < C; ++c) out[c][block] = px[c];
+            }
+    }
+}
+
 void blocks_from_mosaic(const NflHeader& h, const NflCoefficients& co, int c, float* out) {
     const BlockCounts b = block_counts(h);
     if (co.width != h.mosaic_width() || co.height != h.mosaic_height() ||

@@ -3,6 +3,7 @@
 #include <dirent.h>
 
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -151,6 +152,17 @@ TEST_CASE("corrupt corpus: each file is rejected with its code and message", "[f
         try {
             nearfield::verify_nfl(path);
             FAIL("verify_nfl accepted " << c.file);
+        } catch (const nearfield::FormatError& e) {
+            CHECK(std::string(nearfield::to_string(e.code())) == nearfield::to_string(c.code));
+            CHECK_THAT(e.what(), Catch::Contains(c.message));
+        }
+        // The banded reader that LightField::load uses gives the same one (whatever rows it
+        // handed over before the verdict).
+        try {
+            nearfield::read_nfl_rows(
+                path, [](const nearfield::NflHeader&) {},
+                [](const float*, std::int64_t, std::int64_t) {});
+            FAIL("read_nfl_rows accepted " << c.file);
         } catch (const nearfield::FormatError& e) {
             CHECK(std::string(nearfield::to_string(e.code())) == nearfield::to_string(c.code));
             CHECK_THAT(e.what(), Catch::Contains(c.message));

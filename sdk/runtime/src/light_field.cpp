@@ -126,34 +126,17 @@ LightField LightField::load(const std::string& path) {
     // coefficients) peaked at 1.87 GB resident through read_nfl (the mosaic beside the
     // arrays), for 0.76 GB once loaded.
     LightField lf{Empty{}};
-    std::size_t nc = 0;
-    std::int64_t nk = 0, nl = 0, width = 0;
+    std::vector<float*> out;
     lf.m_header = read_nfl_rows(
         path,
         [&](const NflHeader& h) {
             lf.m_header = h;
             lf.set_up();
-            nc = h.channels.size();
-            lf.allocate_coefficients(nc);
-            nk = h.basis_m.count[0];
-            nl = h.basis_m.count[1];
-            width = h.mosaic_width();
+            lf.allocate_coefficients(h.channels.size());
+            for (std::vector<float>& c : lf.m_coef) out.push_back(c.data());
         },
         [&](const float* v, std::int64_t y0, std::int64_t y1) {
-            const std::size_t nn = lf.m_n[1];
-            for (std::int64_t y = y0; y < y1; ++y) {
-                // Mosaic pixel (x, y) is coefficient (x / nk, y / nl, x % nk, y % nl):
-                // x = m·nk + k runs over the row.
-                const std::size_t n = std::size_t(y / nl), l = std::size_t(y % nl);
-                const float* row = v + std::size_t(y - y0) * std::size_t(width) * nc;
-                const std::size_t nm = lf.m_n[0], K = std::size_t(nk), L = std::size_t(nl);
-                for (std::size_t m = 0; m < nm; ++m)
-                    for (std::size_t k = 0; k < K; ++k) {
-                        const std::size_t at = ((m * nn + n) * K + k) * L + l;
-                        const float* px = row + (m * K + k) * nc;
-                        for (std::size_t c = 0; c < nc; ++c) lf.m_coef[c][at] = px[c];
-                    }
-            }
+            blocks_from_mosaic_rows(lf.m_header, v, y0, y1, out.data());
         });
     lf.sign_figures();
     return lf;

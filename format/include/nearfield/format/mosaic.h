@@ -25,6 +25,12 @@ BlockCounts block_counts(const NflHeader& h);
 /// rounded to float.
 NflCoefficients mosaic_from_blocks(const NflHeader& h, const double* blocks, int channels);
 
+/// Mosaic rows y0 … y1 − 1 of a file with header `h` (`rows`: its channels interleaved, as
+/// read_nfl_rows hands them) into `out[c]` (per_channel() floats each, block order) for
+/// every channel c. Indices unchecked: y0 ≤ y1 ≤ mosaic_height().
+void blocks_from_mosaic_rows(const NflHeader& h, const float* rows, std::int64_t y0,
+                             std::int64_t y1, float* const* out);
+
 /// Channel `c` of a mosaic sized for `h` into `out` (per_channel() floats) in block order.
 /// Throws InvalidArgument if the mosaic's sizes do not match `h` or `c` is not a channel.
 void blocks_from_mosaic(const NflHeader& h, const NflCoefficients& co, int c, float* out);

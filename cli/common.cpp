@@ -108,12 +108,10 @@ void print_solve(const char* what, const nearfield::NonnegativeReport& r,
     for (int a = 0; a < 4; ++a)
         if (r.refined[std::size_t(a)])
             axes += (axes.empty() ? "" : ", ") + std::string(axis_names[a]);
-    std::printf("%s: non-negative basis refined on %s%s%s\n", what,
+    std::printf("%s: non-negative basis refined on %s%s%s%s\n", what,
                 axes.empty() ? "no axis" : "the axes ", axes.c_str(),
-                capped         ? " (half the spacing; a refinement left out: it would exceed the "
-                                 "coefficient cap)"
-                : axes.empty() ? ""
-                               : " (half the spacing)");
+                axes.empty() ? "" : " (half the spacing)",
+                capped ? " (a refinement left out: it would exceed the coefficient cap)" : "");
     if (r.method == nearfield::NonnegativeMethod::RichardsonLucy)
         std::printf(
             "%s: non-negative projection (Richardson-Lucy): %d iterations in %.2f s, measurement "

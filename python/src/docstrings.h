@@ -287,6 +287,10 @@ inline constexpr const char* nf_doc_mosaic_from_blocks = R"doc(A mosaic sized fo
 after channel (value of channel c at block index ((m·nn + n)·nk + k)·nl + l). Values are
 rounded to float.)doc";
 
+inline constexpr const char* nf_doc_blocks_from_mosaic_rows = R"doc(Mosaic rows y0 … y1 − 1 of a file with header `h` (`rows`: its channels interleaved, as
+read_nfl_rows hands them) into `out[c]` (per_channel() floats each, block order) for
+every channel c. Indices unchecked: y0 ≤ y1 ≤ mosaic_height().)doc";
+
 inline constexpr const char* nf_doc_blocks_from_mosaic = R"doc(Channel `c` of a mosaic sized for `h` into `out` (per_channel() floats) in block order.
 Throws InvalidArgument if the mosaic's sizes do not match `h` or `c` is not a channel.)doc";
 
